@@ -1,0 +1,65 @@
+"""Mesh excitations handed to the dynamic model: TVMS Fourier series (Eq. 47).
+
+k_l(tau) = k_mean,l + sum_u k_u,l cos(2 pi u tau + phi_u,l), tau the time in
+mesh cycles (Omega_m t / 2 pi in the dimensionless model), counted from the
+instant a sun-planet tooth pair of planet 0 passes its pitch point.  The
+planet-ring series already contains the relative phase gamma_rs of
+:func:`sim_core.geometry.planet_mesh_phases`, so the model needs no further
+phasing for the symmetric set.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .geometry import planet_mesh_phases
+from .params import PlanetarySet
+from .stiffness import MeshStiffness, mesh_stiffness
+
+__all__ = ["MeshExcitation", "planetary_excitation"]
+
+
+@dataclass(frozen=True)
+class MeshExcitation:
+    """Fourier series of one mesh's stiffness.
+
+    mean_n_per_m: k_mean [N/m]; amplitudes_n_per_m: k_u [N/m], u = 1..n;
+    phases_rad: phi_u [rad]; stiffness: the sampled cycle it came from.
+    """
+
+    mean_n_per_m: float
+    amplitudes_n_per_m: np.ndarray
+    phases_rad: np.ndarray
+    stiffness: MeshStiffness
+
+    def evaluate(self, tau):
+        """k(tau) [N/m] from the truncated series."""
+        tau = np.asarray(tau, dtype=float)
+        u = np.arange(1, self.amplitudes_n_per_m.size + 1)
+        return self.mean_n_per_m + np.sum(
+            self.amplitudes_n_per_m * np.cos(2 * np.pi * u * tau[..., None] + self.phases_rad), axis=-1
+        )
+
+
+def planetary_excitation(pset: PlanetarySet, wear_state=None, n_harmonics: int = 10, n_points: int = 400) -> dict:
+    """Sun-planet and planet-ring MeshExcitation, healthy or at a WearState."""
+    if wear_state is None:
+        sp = mesh_stiffness(pset.sun_planet, n_points)
+        rp = mesh_stiffness(pset.planet_ring, n_points)
+    else:
+        sw = wear_state.stiffness_wear(pset)
+        sp = mesh_stiffness(pset.sun_planet, n_points, *sw["sun_planet"])
+        rp = mesh_stiffness(pset.planet_ring, n_points, *sw["planet_ring"])
+    gamma = planet_mesh_phases(pset)["gamma_rs"]
+    m_sp, a_sp, p_sp = sp.harmonics(n_harmonics)
+    # Ring mesh counted from its own pitch passage, which happens gamma_rs later.
+    m_rp, a_rp, p_rp = rp.harmonics(n_harmonics)
+    u = np.arange(1, n_harmonics + 1)
+    p_rp = np.angle(np.exp(1j * (p_rp - 2 * np.pi * u * gamma)))
+    return {
+        "sun_planet": MeshExcitation(m_sp, a_sp, p_sp, sp),
+        "planet_ring": MeshExcitation(m_rp, a_rp, p_rp, rp),
+        "gamma_rs": gamma,
+    }

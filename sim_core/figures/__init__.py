@@ -1,0 +1,1 @@
+"""Figures equivalent to the paper's, one module per group, each a function from results to files."""

@@ -1,0 +1,154 @@
+"""Figures 4-6, 8 and 9 of the paper (mesh physics), from sim_core results.
+
+:func:`write_mesh_figures` computes everything once and writes PNGs and a
+``mesh_summary.json`` with the numbers quoted in docs/mesh-physics.md.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from ..backlash import dead_zone_array, worn_backlash
+from ..geometry import mesh_geometry
+from ..params import PlanetarySet, WearParams
+from ..wear import initial_wear_state, simulate_wear, wear_rates, worn_mesh_stiffness
+
+CHECKPOINTS = (2e10, 2e11, 2e12)
+PAPER = {"k_sp": 3.824e8, "k_rp": 7.922e8,
+         "table4": {2e10: (3.809e8, 7.901e8), 2e11: (3.796e8, 7.880e8), 2e12: (3.612e8, 7.691e8)},
+         "table5_bbar": {2e10: 1.1, 2e11: 1.2, 2e12: 2.0}}
+
+
+def _plt():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def write_mesh_figures(out_dir, pset: PlanetarySet | None = None, params: WearParams | None = None,
+                       b_d_m: float = 5e-6) -> dict:
+    """Write fig04..fig09 PNGs and mesh_summary.json into ``out_dir``; return the summary."""
+    plt = _plt()
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    pset = pset or PlanetarySet()
+    params = params or WearParams()
+    g_sp = mesh_geometry(pset.sun_planet)
+    states = simulate_wear(pset, CHECKPOINTS, params)
+    healthy = initial_wear_state(pset, params.n_profile_points)
+    _, cs = wear_rates(pset, healthy, params)
+    c = cs["sun_planet"]
+    ang_sun = np.degrees(g_sp.pressure_angle_driver(c.s))
+    ang_pl = np.degrees(g_sp.pressure_angle_driven(c.s))
+    zones = g_sp.zone_boundaries()
+
+    def zone_lines(ax, key):
+        for z in ("single_start", "single_end"):
+            if z in zones:
+                ax.axvline(zones[z][key], color="grey", ls=":", lw=1)
+
+    # Fig. 4: wear depth vs pressure angle, sun and planet (sun-planet pair).
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4))
+    for st in states:
+        ax[0].plot(ang_sun, st.sun_planet.driver * 1e6, label=f"N = {st.mesh_cycles:.0e}")
+        ax[1].plot(ang_pl, st.sun_planet.driven * 1e6, label=f"N = {st.mesh_cycles:.0e}")
+    for a_, t, key in ((ax[0], "(a) sun gear", "driver_pressure_angle_deg"), (ax[1], "(b) planet gear", "driven_pressure_angle_deg")):
+        zone_lines(a_, key)
+        a_.set(title=t, xlabel="pressure angle at contact [deg]", ylabel="wear depth [um]")
+        a_.legend()
+        a_.grid(alpha=0.3)
+    fig.suptitle("Fig. 4 equivalent: wear depth, sun-planet pair (dotted: single-contact zone)")
+    fig.tight_layout()
+    fig.savefig(out / "fig04_wear_depth.png", dpi=120)
+    plt.close(fig)
+
+    # Fig. 5: sliding distance per contact.
+    fig, ax = plt.subplots(figsize=(6.5, 4))
+    ax.plot(ang_sun, c.sliding_driver * 1e6, label="driving (sun)")
+    ax.plot(ang_sun, c.sliding_driven * 1e6, label="driven (planet)")
+    zone_lines(ax, "driver_pressure_angle_deg")
+    ax.set(title="Fig. 5 equivalent: sliding distance per contact", xlabel="sun pressure angle at contact [deg]",
+           ylabel="sliding distance [um]")
+    ax.legend()
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(out / "fig05_sliding_distance.png", dpi=120)
+    plt.close(fig)
+
+    # Fig. 6: load sharing along the profile, healthy and worn.
+    _, cs_w = wear_rates(pset, states[-1], params)
+    fig, ax = plt.subplots(figsize=(6.5, 4))
+    ax.plot(ang_sun, c.load_share, label="healthy")
+    ax.plot(ang_sun, cs_w["sun_planet"].load_share, "--", label=f"worn, {states[-1].mesh_cycles:.0e} cycles")
+    ax.set(title="Fig. 6 equivalent: load share of a tooth pair", xlabel="sun pressure angle at contact [deg]",
+           ylabel="load share [-]", ylim=(0, 1.05))
+    ax.legend()
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(out / "fig06_load_sharing.png", dpi=120)
+    plt.close(fig)
+
+    # Fig. 8: TVMS of both meshes, healthy and worn.
+    tv = {0.0: worn_mesh_stiffness(pset, healthy)}
+    for st in states:
+        tv[st.mesh_cycles] = worn_mesh_stiffness(pset, st)
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4))
+    for n, (ksp, krp) in tv.items():
+        lab = "healthy" if n == 0 else f"N = {n:.0e}"
+        ax[0].plot(ksp.phase, ksp.k / 1e8, label=lab)
+        ax[1].plot(krp.phase, krp.k / 1e8, label=lab)
+    for a_, t in ((ax[0], "(a) sun-planet"), (ax[1], "(b) planet-ring")):
+        a_.set(title=t, xlabel="mesh cycle fraction", ylabel="mesh stiffness [1e8 N/m]")
+        a_.legend()
+        a_.grid(alpha=0.3)
+    fig.suptitle("Fig. 8 equivalent: TVMS with wear")
+    fig.tight_layout()
+    fig.savefig(out / "fig08_tvms.png", dpi=120)
+    plt.close(fig)
+
+    # Fig. 9: backlash function with wear (dimensionless, b = b_d).
+    x = np.linspace(-4, 4, 801)
+    fig, ax = plt.subplots(figsize=(6.5, 4))
+    bl = {0.0: {"sun_planet": b_d_m}}
+    for st in states:
+        bl[st.mesh_cycles] = worn_backlash(b_d_m, st)
+    for n, b in bl.items():
+        bb = b["sun_planet"] / b_d_m
+        ax.plot(x, dead_zone_array(x, bb), label=("healthy" if n == 0 else f"N = {n:.0e}") + f", b = {bb:.3f}")
+    ax.set(title="Fig. 9 equivalent: sun-planet dead zone (x, b in units of b_d = 5 um)",
+           xlabel="relative mesh displacement x / b_d", ylabel="f(x) / b_d")
+    ax.legend()
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(out / "fig09_backlash.png", dpi=120)
+    plt.close(fig)
+
+    summary = {
+        "wear_coefficient_m2_per_n": params.coefficient_m2_per_n,
+        "sun_torque_nm": params.sun_torque_nm,
+        "zones_sun_planet": zones,
+        "zones_planet_ring": mesh_geometry(pset.planet_ring).zone_boundaries(),
+        "contact_ratio": {"sun_planet": g_sp.contact_ratio, "planet_ring": mesh_geometry(pset.planet_ring).contact_ratio},
+        "healthy_mean_n_per_m": {"sun_planet": tv[0.0][0].mean, "planet_ring": tv[0.0][1].mean},
+        "ratio_to_paper": {"sun_planet": tv[0.0][0].mean / PAPER["k_sp"], "planet_ring": tv[0.0][1].mean / PAPER["k_rp"]},
+        "states": [],
+    }
+    for st in states:
+        ksp, krp = tv[st.mesh_cycles]
+        n = st.mesh_cycles
+        summary["states"].append({
+            "mesh_cycles": n,
+            "wear": st.summary(),
+            "mean_n_per_m": {"sun_planet": ksp.mean, "planet_ring": krp.mean},
+            "stiffness_change": {"sun_planet": ksp.mean / tv[0.0][0].mean - 1, "planet_ring": krp.mean / tv[0.0][1].mean - 1},
+            "paper_table4_change": {"sun_planet": PAPER["table4"][n][0] / PAPER["k_sp"] - 1,
+                                    "planet_ring": PAPER["table4"][n][1] / PAPER["k_rp"] - 1},
+            "backlash_bbar": {k: v / b_d_m for k, v in bl[n].items()},
+            "paper_table5_bbar": PAPER["table5_bbar"][n],
+        })
+    (out / "mesh_summary.json").write_text(json.dumps(summary, indent=2, default=float))
+    return summary

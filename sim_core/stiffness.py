@@ -1,0 +1,324 @@
+"""Time-varying mesh stiffness by the potential energy method, healthy or worn.
+
+The equations, with their derivation, are in docs/mesh-physics.md
+("Mesh stiffness").  In short, for a unit normal force at a profile point:
+
+* Hertz (paper Eq. 35, generalised to two materials):
+  1/k_h = 2/(pi L) [(1-nu_1^2)/E_1 + (1-nu_2^2)/E_2]
+  = 4 (1-nu^2)/(pi E L) for one material.
+* Bending, shear, axial compression of the tooth as a cantilever of
+  variable section (Eqs. 23-25, 32-34), integrated along the tooth
+  centreline x from the root section to the contact point:
+  1/k_b = int M(x)^2 / (E I(x)) dx,  M = (x_c - x) cos a_m - (y_c - y_0(x)) sin a_m
+  1/k_s = int 1.2 cos^2 a_m / (G A(x)) dx
+  1/k_a = int sin^2 a_m / (E A(x)) dx
+  with I = t^3 L / 12, A = t L, t(x) the local tooth thickness and y_0 the
+  section centroid.  Wear thins the section (t = 2 y - h_w1/cos - h_w2/cos on
+  the two flanks), which is what lowers the stiffness; the paper's Eqs. 23-25
+  only shorten the beam, which would make a worn tooth stiffer.
+* Fillet-foundation (Sainsot, Velex & Duverger 2004, replacing the garbled
+  Eq. 39 and Table 1 whose minus signs were lost):
+  1/k_f = cos^2 a_m / (E L) [L* (u_f/S_f)^2 + M* (u_f/S_f) + P* (1 + Q* tan^2 a_m)]
+  X* = A/theta_f^2 + B h^2 + C h/theta_f + D/theta_f + E h + F,  h = r_f / r_int.
+* Pair: 1/k = 1/k_h + sum over both gears of (1/k_b + 1/k_s + 1/k_a + 1/k_f)
+  (Eq. 31); mesh: the sum over the pairs in contact (Eq. 31, double zone).
+
+The integrals are Gauss-Legendre quadratures in the profile radius, written
+once for external and internal teeth from the tooth outline psi(r)
+(:func:`sim_core.geometry.tooth_half_angle`).  An independent closed-form
+check for external teeth (Tian's angle integrals) lives in the tests.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+
+from .geometry import MeshGeometry, force_angle, mesh_geometry, tooth_half_angle
+from .params import Gear, MeshPair
+
+__all__ = [
+    "SAINSOT_COEFFS",
+    "FlankWear",
+    "ToothCompliance",
+    "hertz_compliance",
+    "tooth_compliance",
+    "fillet_coefficients",
+    "pair_stiffness",
+    "MeshStiffness",
+    "mesh_stiffness",
+    "fourier_coefficients",
+]
+
+# Sainsot et al. (2004), Table 1 with its signs: rows L*, M*, P*, Q*; columns
+# A, B, C, D, E, F of X = A/theta^2 + B h^2 + C h/theta + D/theta + E h + F.
+SAINSOT_COEFFS = np.array(
+    [
+        [-5.574e-5, -1.9986e-3, -2.3015e-4, 4.7702e-3, 0.0271, 6.8045],
+        [60.111e-5, 28.100e-3, -83.431e-4, -9.9256e-3, 0.1624, 0.9086],
+        [-50.952e-5, 185.50e-3, 0.0538e-4, 53.300e-3, 0.2895, 0.9236],
+        [-6.2042e-5, 9.0889e-3, -4.0964e-4, 7.8297e-3, -0.1472, 0.6904],
+    ]
+)
+# Range over which the fit is trusted here; outside it a warning is issued.
+SAINSOT_H_RANGE = (1.4, 7.0)
+SAINSOT_THETA_RANGE = (0.01, 0.13)
+
+_GL_CACHE: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+
+
+def _gauss(n: int):
+    if n not in _GL_CACHE:
+        _GL_CACHE[n] = np.polynomial.legendre.leggauss(n)
+    return _GL_CACHE[n]
+
+
+@dataclass(frozen=True)
+class FlankWear:
+    """Wear depth [m] (normal to the profile) of one flank, against radius [m].
+
+    ``radius`` must be increasing.  Outside the tabulated range the depth is
+    zero (below the active profile nothing is worn).
+    """
+
+    radius: np.ndarray
+    depth: np.ndarray
+
+    def at(self, r):
+        return np.interp(r, self.radius, self.depth, left=0.0, right=0.0)
+
+    @staticmethod
+    def from_path(r, h) -> "FlankWear":
+        r, h = np.asarray(r, float), np.asarray(h, float)
+        order = np.argsort(r)
+        return FlankWear(r[order], h[order])
+
+
+@dataclass(frozen=True)
+class ToothCompliance:
+    """Compliances [m/N] of one tooth for a unit normal force at each radius."""
+
+    bending: np.ndarray
+    shear: np.ndarray
+    axial: np.ndarray
+    fillet: np.ndarray
+
+    @property
+    def total(self) -> np.ndarray:
+        return self.bending + self.shear + self.axial + self.fillet
+
+
+def hertz_compliance(g1: Gear, g2: Gear) -> float:
+    """1/k_h [m/N] of a line contact of face width min(L1, L2) (Eq. 35)."""
+    L = min(g1.face_width_m, g2.face_width_m)
+    c = sum((1 - g.material.poisson_ratio**2) / g.material.youngs_modulus_pa for g in (g1, g2))
+    return 2.0 * c / (math.pi * L)
+
+
+def _root_geometry(gear: Gear):
+    """Root section: radius where the beam starts, its centreline coordinate
+    X0 and the half angle theta_f of the tooth on the root circle."""
+    rf, rb = gear.root_radius, gear.base_radius
+    theta_f = float(tooth_half_angle(gear, rf))
+    return rf, rf * math.cos(theta_f), theta_f
+
+
+def fillet_coefficients(gear: Gear, warn: bool = True):
+    """(L*, M*, P*, Q*, h, theta_f) of Sainsot's formula for this gear.
+
+    External gear: h = r_f / r_bore.  Internal gear: Sainsot fitted external
+    gears only; the ring rim is treated by the mirrored ratio
+    h = r_rim / r_f (documented extrapolation).
+    """
+    rf, _, theta_f = _root_geometry(gear)
+    h = gear.bore_radius_m / rf if gear.internal else rf / gear.bore_radius_m
+    if warn and not (SAINSOT_H_RANGE[0] <= h <= SAINSOT_H_RANGE[1]
+                     and SAINSOT_THETA_RANGE[0] <= theta_f <= SAINSOT_THETA_RANGE[1]):
+        warnings.warn(
+            f"Sainsot fillet fit used outside its range for z={gear.teeth}: h={h:.3f} "
+            f"(fit {SAINSOT_H_RANGE}), theta_f={theta_f:.4f} rad (fit {SAINSOT_THETA_RANGE})",
+            stacklevel=2,
+        )
+    v = np.array([1 / theta_f**2, h**2, h / theta_f, 1 / theta_f, h, 1.0])
+    Ls, Ms, Ps, Qs = SAINSOT_COEFFS @ v
+    return Ls, Ms, Ps, Qs, h, theta_f
+
+
+def tooth_compliance(
+    gear: Gear,
+    r_contact,
+    loaded_wear: FlankWear | None = None,
+    other_wear: FlankWear | None = None,
+    n_gauss: int = 48,
+) -> ToothCompliance:
+    """Compliances of one tooth loaded at radius ``r_contact`` (array) [m/N].
+
+    ``loaded_wear`` is the wear of the flank in contact, ``other_wear`` that
+    of the opposite flank (the planet's two flanks both wear: one meets the
+    sun, the other the ring).  Wear reduces the local thickness by
+    h_w / cos(a_m), a_m being the angle of the profile normal to the
+    perpendicular to the centreline.
+    """
+    rc = np.atleast_1d(np.asarray(r_contact, dtype=float))
+    E = gear.material.youngs_modulus_pa
+    G = gear.material.shear_modulus_pa
+    L = gear.face_width_m
+    rb = gear.base_radius
+    rf, X0, theta_f = _root_geometry(gear)
+    sign = -1.0 if gear.internal else 1.0  # x = sign (X - X0): root -> tip
+
+    def worn_half_thicknesses(r):
+        psi = tooth_half_angle(gear, r)
+        y = r * np.sin(psi)
+        cos_n = np.cos(force_angle(gear, np.maximum(r, rb)))
+        yl = y - (loaded_wear.at(r) / cos_n if loaded_wear is not None else 0.0)
+        yo = y - (other_wear.at(r) / cos_n if other_wear is not None else 0.0)
+        return r * np.cos(psi), yl, yo
+
+    # Contact point (on the worn loaded flank).
+    Xc, yc, _ = worn_half_thicknesses(rc)
+    xc = sign * (Xc - X0)
+    am = force_angle(gear, rc)
+    ca, sa = np.cos(am), np.sin(am)
+
+    xi, wi = _gauss(n_gauss)
+    segments = []  # (x nodes, weights dx, loaded y, other y) per segment
+    r_lo = max(rf, rb) if not gear.internal else None
+    if not gear.internal and rf < rb:
+        # Straight part between root circle and base circle: constant thickness.
+        yb = float(rb * math.sin(tooth_half_angle(gear, rb)))
+        xb = rb * math.cos(float(tooth_half_angle(gear, rb))) - X0
+        xs = 0.5 * xb * (xi + 1.0)
+        xk = np.broadcast_to(xs, (rc.size, n_gauss))
+        yk = np.full_like(xk, yb)
+        segments.append((xk, np.broadcast_to(0.5 * xb * wi, xk.shape), yk, yk))
+    # Involute part, Gauss nodes in radius between the root end and r_contact.
+    ra = rc[:, None]
+    rs = r_lo if r_lo is not None else rf
+    half = 0.5 * (ra - rs)
+    rk = rs + half * (xi[None, :] + 1.0)
+    Xk, ylk, yok = worn_half_thicknesses(rk)
+    # dX/dr = cos(psi) - r sin(psi) psi'(r), psi' = -/+ tan(alpha_r)/r.
+    psi_k = tooth_half_angle(gear, rk)
+    tan_ar = np.sqrt(np.maximum((rk / rb) ** 2 - 1.0, 0.0))
+    dpsi = (tan_ar / rk) * (1.0 if gear.internal else -1.0)
+    dXdr = np.cos(psi_k) - rk * np.sin(psi_k) * dpsi
+    segments.append((sign * (Xk - X0), np.abs(dXdr) * np.abs(half) * wi[None, :], ylk, yok))
+
+    cb = np.zeros(rc.size)
+    cs = np.zeros(rc.size)
+    cax = np.zeros(rc.size)
+    for xk, wk, ylk, yok in segments:
+        t = ylk + yok
+        y0 = 0.5 * (ylk - yok)  # centroid offset towards the loaded flank
+        M = (xc[:, None] - xk) * ca[:, None] - (yc[:, None] - y0) * sa[:, None]
+        inertia = t**3 * L / 12.0
+        area = t * L
+        cb += np.sum(wk * M**2 / (E * inertia), axis=1)
+        cs += np.sum(wk * 1.2 * ca[:, None] ** 2 / (G * area), axis=1)
+        cax += np.sum(wk * sa[:, None] ** 2 / (E * area), axis=1)
+
+    # Fillet foundation: u_f from the root circle to where the load line
+    # crosses the centreline, S_f the root chord arc 2 r_f theta_f.
+    Ls, Ms, Ps, Qs, _, _ = fillet_coefficients(gear, warn=False)
+    X_int = Xc - sign * yc * np.tan(am)
+    uf = sign * (X_int - rf)
+    Sf = 2.0 * rf * theta_f
+    ratio = uf / Sf
+    cf = ca**2 / (E * L) * (Ls * ratio**2 + Ms * ratio + Ps * (1.0 + Qs * np.tan(am) ** 2))
+    return ToothCompliance(cb, cs, cax, cf)
+
+
+def pair_stiffness(
+    geom: MeshGeometry,
+    s,
+    driver_wear: tuple[FlankWear | None, FlankWear | None] = (None, None),
+    driven_wear: tuple[FlankWear | None, FlankWear | None] = (None, None),
+    n_gauss: int = 48,
+    detail: bool = False,
+):
+    """Stiffness [N/m] of one tooth pair in contact at line-of-action position s.
+
+    ``driver_wear`` / ``driven_wear`` are (loaded flank, opposite flank) wear.
+    With ``detail`` also returns the two ToothCompliance and the Hertz term.
+    """
+    s = np.atleast_1d(np.asarray(s, dtype=float))
+    m = geom.mesh
+    c1 = tooth_compliance(m.driver, geom.radius_driver(s), *driver_wear, n_gauss=n_gauss)
+    c2 = tooth_compliance(m.driven, geom.radius_driven(s), *driven_wear, n_gauss=n_gauss)
+    ch = hertz_compliance(m.driver, m.driven)
+    k = 1.0 / (ch + c1.total + c2.total)
+    return (k, c1, c2, ch) if detail else k
+
+
+@dataclass(frozen=True)
+class MeshStiffness:
+    """One mesh cycle of the time-varying mesh stiffness.
+
+    phase: mesh-cycle fraction in [0, 1); phase 0 is the instant a tooth
+    pair enters contact at s_start, and the reference pair's position is
+    s = s_start + phase * p_b.
+    k: mesh stiffness [N/m] at each phase; pairs: tooth pairs in contact.
+    pitch_phase: phase at which the reference pair passes the pitch point.
+    """
+
+    geometry: MeshGeometry
+    phase: np.ndarray
+    k: np.ndarray
+    pairs: np.ndarray
+
+    @property
+    def mean(self) -> float:
+        return float(np.mean(self.k))
+
+    @property
+    def pitch_phase(self) -> float:
+        g = self.geometry
+        return ((g.s_pitch - g.s_start) / g.base_pitch) % 1.0
+
+    def harmonics(self, n: int = 10, reference: str = "pitch"):
+        """(mean, amplitudes k_u, phases phi_u) of Eq. 47,
+        k(tau) = k_mean + sum_u k_u cos(2 pi u tau + phi_u), where tau is the
+        mesh-cycle fraction counted from the pitch-point passage (``reference
+        = "pitch"``) or from the start of contact (``"start"``)."""
+        shift = self.pitch_phase if reference == "pitch" else 0.0
+        return fourier_coefficients(self.k, n, shift)
+
+
+def fourier_coefficients(samples, n_harmonics: int, shift: float = 0.0):
+    """Mean, amplitudes and phases of a periodic signal sampled uniformly on
+    [0, 1) so that x(tau) = mean + sum_u a_u cos(2 pi u (tau + ... )):
+
+    returns (mean, a[1..n], phi[1..n]) with
+    x(tau) = mean + sum_u a_u cos(2 pi u tau + phi_u), tau counted from
+    ``shift`` (a fraction of the period)."""
+    x = np.asarray(samples, dtype=float)
+    N = x.size
+    if n_harmonics >= N // 2:
+        raise ValueError(f"n_harmonics = {n_harmonics} must be < samples/2 = {N // 2}")
+    X = np.fft.rfft(x) / N
+    u = np.arange(1, n_harmonics + 1)
+    c = X[1 : n_harmonics + 1] * np.exp(2j * np.pi * u * shift)
+    return float(X[0].real), 2.0 * np.abs(c), np.angle(c)
+
+
+def mesh_stiffness(
+    mesh: MeshPair | MeshGeometry,
+    n_points: int = 400,
+    driver_wear: tuple[FlankWear | None, FlankWear | None] = (None, None),
+    driven_wear: tuple[FlankWear | None, FlankWear | None] = (None, None),
+    n_gauss: int = 48,
+) -> MeshStiffness:
+    """The TVMS over one mesh cycle at ``n_points`` phases (Eqs. 31, 45-46)."""
+    geom = mesh if isinstance(mesh, MeshGeometry) else mesh_geometry(mesh)
+    phase = np.arange(n_points) / n_points
+    pb = geom.base_pitch
+    n_max = int(math.ceil(geom.contact_ratio)) + 1
+    s = geom.s_start + (phase[:, None] + np.arange(n_max)[None, :]) * pb
+    inside = s <= geom.s_end + 1e-15
+    kp = np.zeros_like(s)
+    kp[inside] = pair_stiffness(geom, s[inside], driver_wear, driven_wear, n_gauss)
+    return MeshStiffness(geom, phase, kp.sum(axis=1), inside.sum(axis=1))

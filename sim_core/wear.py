@@ -1,0 +1,317 @@
+"""Archard tooth wear along the profiles of a planetary set (Sec. 3.1, Eqs. 9-22).
+
+Per contact of one tooth, at each point of its active profile (docs/mesh-physics.md,
+"Wear"):
+
+* load sharing: the pairs in contact at the same instant share the mesh load
+  W through their stiffness and the gaps the wear has opened,
+  sum_i k_i max(delta - e_i, 0) = W with e_i = h_1 + h_2 of pair i;
+* Hertz line contact (Eq. 12): a_H = sqrt(4 F' R' / (pi E*)),
+  F' = W_i / L, 1/R' = 1/rho_1 +/- 1/rho_2, 1/E* = sum (1 - nu^2)/E;
+  pressure C(y) = p_0 sqrt(1 - y^2/a_H^2), p_0 = 2 F'/(pi a_H) (Eq. 22);
+* rolling velocities U_i = omega_i rho_i in the carrier frame (Eqs. 16-19),
+  sliding distances s_1 = 2 a_H |U_1 - U_2| / U_1, s_2 = 2 a_H |U_1 - U_2| / U_2
+  (Eqs. 14-15);
+* wear per contact (Eq. 11, with Eq. 10 integrated over the Hertz strip):
+  dh = k_w * p_mean * s, p_mean = pi p_0 / 4.
+
+Eq. 11 is applied over blocks of mesh cycles: in each block every tooth of
+gear g sees (mesh cycles) x (contacts per mesh cycle of g) contacts, and load
+sharing and pressure are recomputed from the worn profile at each block.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from .geometry import MeshGeometry, mesh_geometry
+from .params import MeshPair, PlanetarySet, WearParams
+from .stiffness import FlankWear, mesh_stiffness, pair_stiffness
+
+__all__ = [
+    "MeshWear",
+    "ContactState",
+    "WearState",
+    "contact_state",
+    "load_sharing",
+    "nominal_mesh_load",
+    "initial_wear_state",
+    "wear_rates",
+    "advance_wear",
+    "simulate_wear",
+    "calibrate_wear_coefficient",
+    "worn_mesh_stiffness",
+]
+
+
+@dataclass(frozen=True)
+class MeshWear:
+    """Wear depth [m] along the contact path of one mesh.
+
+    s: contact positions on the line of action [m] (see geometry.py);
+    driver, driven: wear depth of the driver / driven flank at the profile
+    point that contacts at s.
+    """
+
+    s: np.ndarray
+    driver: np.ndarray
+    driven: np.ndarray
+
+    @property
+    def total(self) -> np.ndarray:
+        """h_1 + h_2 at each contact position, the gap of Eq. 40."""
+        return self.driver + self.driven
+
+    def flank(self, geom: MeshGeometry, which: str) -> FlankWear:
+        r = geom.radius_driver(self.s) if which == "driver" else geom.radius_driven(self.s)
+        return FlankWear.from_path(r, self.driver if which == "driver" else self.driven)
+
+
+@dataclass(frozen=True)
+class ContactState:
+    """Contact quantities along one mesh's path (arrays on ``s``)."""
+
+    s: np.ndarray
+    load_share: np.ndarray  # fraction of the mesh load on the pair at s [-]
+    pair_stiffness: np.ndarray  # [N/m]
+    half_width: np.ndarray  # a_H [m]
+    max_pressure: np.ndarray  # p_0 [Pa]
+    sliding_driver: np.ndarray  # s_1 [m] per contact
+    sliding_driven: np.ndarray  # s_2 [m] per contact
+    dh_driver: np.ndarray  # wear per contact of a driver tooth [m]
+    dh_driven: np.ndarray
+
+
+@dataclass(frozen=True)
+class WearState:
+    """Wear of the symmetric planetary set after ``mesh_cycles`` mesh cycles.
+
+    Contacts per tooth of each gear follow from
+    :meth:`PlanetarySet.contacts_per_mesh_cycle`.
+    """
+
+    mesh_cycles: float
+    sun_planet: MeshWear
+    planet_ring: MeshWear
+
+    def contacts(self, pset: PlanetarySet) -> dict:
+        """Number of contacts one tooth of each gear (flank) has seen."""
+        return {k: v * self.mesh_cycles for k, v in pset.contacts_per_mesh_cycle().items()}
+
+    def stiffness_wear(self, pset: PlanetarySet):
+        """(driver_wear, driven_wear) tuples for both meshes' stiffness.
+
+        The planet's loaded flank in one mesh is the opposite flank in the
+        other, so both wear profiles thin the planet tooth in both meshes.
+        """
+        g_sp, g_rp = mesh_geometry(pset.sun_planet), mesh_geometry(pset.planet_ring)
+        sun = self.sun_planet.flank(g_sp, "driver")
+        planet_a = self.sun_planet.flank(g_sp, "driven")
+        planet_b = self.planet_ring.flank(g_rp, "driver")
+        ring = self.planet_ring.flank(g_rp, "driven")
+        return {
+            "sun_planet": ((sun, None), (planet_a, planet_b)),
+            "planet_ring": ((planet_b, planet_a), (ring, None)),
+        }
+
+    def summary(self) -> dict:
+        """Mean and max of each flank's wear depth [m] and the mean gap h_1 + h_2."""
+        out = {"mesh_cycles": self.mesh_cycles}
+        for name, mw in (("sun_planet", self.sun_planet), ("planet_ring", self.planet_ring)):
+            out[name] = {
+                "driver_mean_m": float(np.mean(mw.driver)),
+                "driver_max_m": float(np.max(mw.driver)),
+                "driven_mean_m": float(np.mean(mw.driven)),
+                "driven_max_m": float(np.max(mw.driven)),
+                "gap_mean_m": float(np.mean(mw.total)),
+            }
+        return out
+
+
+def nominal_mesh_load(pset: PlanetarySet, sun_torque_nm: float) -> float:
+    """Normal load W [N] of each sun-planet (= planet-ring) mesh, equal sharing:
+    W = T_s / (N r_b,s).  Planet moment balance makes the ring mesh load equal."""
+    return sun_torque_nm / (pset.n_planets * pset.sun.base_radius)
+
+
+def load_sharing(geom: MeshGeometry, s, k_pair, gap, load_n: float):
+    """Load fraction carried by the pair at each s (pairs at s + n p_b share).
+
+    Solves sum_i k_i max(delta - e_i, 0) = W for the common approach delta,
+    with pair stiffness k_i and gap e_i (worn-flank clearance) interpolated on
+    the path.  With no wear this is the stiffness-proportional sharing
+    k_i / sum k.
+    """
+    s = np.asarray(s, float)
+    pb = geom.base_pitch
+    n = int(math.ceil(geom.contact_ratio)) + 1
+    offs = np.arange(-n, n + 1) * pb
+    pos = s[:, None] + offs[None, :]
+    inside = (pos >= geom.s_start - 1e-12) & (pos <= geom.s_end + 1e-12)
+    kk = np.where(inside, np.interp(pos, s, k_pair), 0.0)
+    ee = np.where(inside, np.interp(pos, s, gap), np.inf)
+    order = np.argsort(ee, axis=1)
+    ks = np.take_along_axis(kk, order, 1)
+    es = np.take_along_axis(ee, order, 1)
+    es_f = np.where(np.isfinite(es), es, 0.0)
+    csum_k = np.cumsum(ks, axis=1)
+    csum_ke = np.cumsum(ks * es_f, axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        delta = (load_n + csum_ke) / csum_k
+    nxt = np.concatenate([es[:, 1:], np.full((s.size, 1), np.inf)], axis=1)
+    valid = (csum_k > 0) & (delta <= nxt + 1e-30) & (delta >= es_f)
+    first = np.argmax(valid, axis=1)
+    d = delta[np.arange(s.size), first]
+    centre = np.where(np.isclose(offs, 0.0))[0][0]
+    return k_pair * np.maximum(d - ee[:, centre], 0.0) / load_n
+
+
+def contact_state(
+    geom: MeshGeometry,
+    wear: MeshWear,
+    load_n: float,
+    k_w: float,
+    stiffness_wear=((None, None), (None, None)),
+) -> ContactState:
+    """Load sharing, Hertz contact, sliding and wear per contact along a mesh."""
+    m = geom.mesh
+    s = wear.s
+    kp = pair_stiffness(geom, s, *stiffness_wear)
+    share = load_sharing(geom, s, kp, wear.total, load_n)
+    L = m.face_width
+    rho1, rho2 = geom.rho_driver(s), geom.rho_driven(s)
+    # Internal mesh: concave ring profile, 1/R' = 1/rho_1 - 1/rho_2.
+    inv_r = 1.0 / rho1 - 1.0 / rho2 if m.internal else 1.0 / rho1 + 1.0 / rho2
+    e_star = 1.0 / sum((1 - g.material.poisson_ratio**2) / g.material.youngs_modulus_pa for g in (m.driver, m.driven))
+    f_line = share * load_n / L
+    a_h = np.sqrt(4.0 * f_line / (inv_r * math.pi * e_star))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        p0 = np.where(a_h > 0, 2.0 * f_line / (math.pi * a_h), 0.0)
+    # Rolling speeds in the carrier frame, omega_1 r_b1 = omega_2 r_b2.
+    u1 = rho1 / m.driver.base_radius
+    u2 = rho2 / m.driven.base_radius
+    slide1 = 2.0 * a_h * np.abs(u1 - u2) / u1
+    slide2 = 2.0 * a_h * np.abs(u1 - u2) / u2
+    p_mean = 0.25 * math.pi * p0
+    return ContactState(s, share, kp, a_h, p0, slide1, slide2, k_w * p_mean * slide1, k_w * p_mean * slide2)
+
+
+def initial_wear_state(pset: PlanetarySet, n_points: int = 201) -> WearState:
+    """Unworn state on ``n_points`` positions of each contact path."""
+    def zero(mesh: MeshPair) -> MeshWear:
+        g = mesh_geometry(mesh)
+        s = np.linspace(g.s_start, g.s_end, n_points)
+        return MeshWear(s, np.zeros(n_points), np.zeros(n_points))
+
+    return WearState(0.0, zero(pset.sun_planet), zero(pset.planet_ring))
+
+
+def wear_rates(pset: PlanetarySet, state: WearState, params: WearParams, load_n: float | None = None):
+    """Wear depth growth per mesh cycle [m/cycle] of each flank, and the
+    ContactState of both meshes, at the current worn state.
+
+    ``load_n`` overrides the nominal mesh load (e.g. the mean mesh force seen
+    by the dynamic model)."""
+    load = nominal_mesh_load(pset, params.sun_torque_nm) if load_n is None else float(load_n)
+    cpm = pset.contacts_per_mesh_cycle()
+    sw = state.stiffness_wear(pset)
+    cs_sp = contact_state(mesh_geometry(pset.sun_planet), state.sun_planet, load, params.coefficient_m2_per_n, sw["sun_planet"])
+    cs_rp = contact_state(mesh_geometry(pset.planet_ring), state.planet_ring, load, params.coefficient_m2_per_n, sw["planet_ring"])
+    rates = {
+        "sun": cs_sp.dh_driver * cpm["sun"],
+        "planet_sun_flank": cs_sp.dh_driven * cpm["planet_sun_flank"],
+        "planet_ring_flank": cs_rp.dh_driver * cpm["planet_ring_flank"],
+        "ring": cs_rp.dh_driven * cpm["ring"],
+    }
+    return rates, {"sun_planet": cs_sp, "planet_ring": cs_rp}
+
+
+def advance_wear(
+    pset: PlanetarySet,
+    state: WearState,
+    cycles: float,
+    params: WearParams = WearParams(),
+    n_blocks: int | None = None,
+    load_n: float | None = None,
+    freeze_load_sharing: bool = False,
+) -> WearState:
+    """Advance the wear state by ``cycles`` mesh cycles (Eq. 11 in blocks).
+
+    Each block recomputes load sharing and pressure from the worn profile,
+    unless ``freeze_load_sharing`` (then the rates of the starting state are
+    used throughout, and wear grows exactly in proportion to cycles).
+    """
+    if not (cycles >= 0 and math.isfinite(cycles)):
+        raise ValueError(f"cycles = {cycles!r} is invalid: allowed [0, inf)")
+    nb = params.n_blocks if n_blocks is None else int(n_blocks)
+    dn = cycles / nb
+    rates = None
+    for _ in range(nb):
+        if rates is None or not freeze_load_sharing:
+            rates, _ = wear_rates(pset, state, params, load_n)
+        sp, rp = state.sun_planet, state.planet_ring
+        state = WearState(
+            state.mesh_cycles + dn,
+            replace(sp, driver=sp.driver + dn * rates["sun"], driven=sp.driven + dn * rates["planet_sun_flank"]),
+            replace(rp, driver=rp.driver + dn * rates["planet_ring_flank"], driven=rp.driven + dn * rates["ring"]),
+        )
+    return state
+
+
+def simulate_wear(
+    pset: PlanetarySet,
+    checkpoints,
+    params: WearParams = WearParams(),
+    load_n: float | None = None,
+) -> list[WearState]:
+    """Wear states at increasing cycle counts ``checkpoints`` (mesh cycles).
+
+    The blocks are spread geometrically: each interval between checkpoints
+    gets ``params.n_blocks`` blocks.
+    """
+    cps = [float(c) for c in checkpoints]
+    if any(b < a for a, b in zip(cps, cps[1:])) or (cps and cps[0] < 0):
+        raise ValueError(f"checkpoints = {checkpoints!r} is invalid: allowed non-negative, increasing cycle counts")
+    state = initial_wear_state(pset, params.n_profile_points)
+    out = []
+    for c in cps:
+        if c > state.mesh_cycles:
+            state = advance_wear(pset, state, c - state.mesh_cycles, params, load_n=load_n)
+        out.append(state)
+    return out
+
+
+def calibrate_wear_coefficient(
+    pset: PlanetarySet,
+    target_gap_m: float = 5e-6,
+    cycles: float = 2e12,
+    params: WearParams = WearParams(),
+    rtol: float = 1e-3,
+) -> float:
+    """k_w [m^2/N] for which the mean sun-planet gap h_sun + h_planet after
+    ``cycles`` mesh cycles equals ``target_gap_m`` (bisection in log k_w)."""
+    def gap(kw):
+        p = replace(params, coefficient_m2_per_n=kw)
+        st = advance_wear(pset, initial_wear_state(pset, p.n_profile_points), cycles, p)
+        return float(np.mean(st.sun_planet.total))
+
+    lo, hi = 1e-26, 1e-18
+    while hi / lo > 1 + rtol:
+        mid = math.sqrt(lo * hi)
+        if gap(mid) < target_gap_m:
+            lo = mid
+        else:
+            hi = mid
+    return math.sqrt(lo * hi)
+
+
+def worn_mesh_stiffness(pset: PlanetarySet, state: WearState, n_points: int = 400):
+    """TVMS of both meshes (MeshStiffness) at a wear state."""
+    sw = state.stiffness_wear(pset)
+    return (
+        mesh_stiffness(pset.sun_planet, n_points, *sw["sun_planet"]),
+        mesh_stiffness(pset.planet_ring, n_points, *sw["planet_ring"]),
+    )
