@@ -94,7 +94,7 @@ class Gear:
     """A standard (unshifted) involute spur gear, external or internal.
 
     teeth: tooth count z [-].  External gears need z >= 2 h_a*/sin^2(alpha)
-        (no undercut, 17 at 20 deg); internal gears z >= 20.
+        (the conventional undercut limit, 17 at 20 deg); internal gears z >= 20.
     module_m: module m [m], > 0.
     face_width_m: face width L [m], > 0.
     pressure_angle_deg: standard pressure angle alpha_0 [deg], in [10, 35].
@@ -126,7 +126,7 @@ class Gear:
         if self.internal:
             _check_int("teeth", self.teeth, 20)
         else:
-            zmin = math.ceil(2 * self.addendum_coef / math.sin(math.radians(self.pressure_angle_deg)) ** 2 - 1e-9)
+            zmin = int(2 * self.addendum_coef / math.sin(math.radians(self.pressure_angle_deg)) ** 2)
             _check_int("teeth", self.teeth, zmin)
         object.__setattr__(self, "teeth", int(self.teeth))
         if not isinstance(self.material, Material):
