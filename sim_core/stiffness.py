@@ -152,7 +152,7 @@ def tooth_compliance(
     r_contact,
     loaded_wear: FlankWear | None = None,
     other_wear: FlankWear | None = None,
-    n_gauss: int = 48,
+    n_gauss: int = 32,
 ) -> ToothCompliance:
     """Compliances of one tooth loaded at radius ``r_contact`` (array) [m/N].
 
@@ -237,7 +237,7 @@ def pair_stiffness(
     s,
     driver_wear: tuple[FlankWear | None, FlankWear | None] = (None, None),
     driven_wear: tuple[FlankWear | None, FlankWear | None] = (None, None),
-    n_gauss: int = 48,
+    n_gauss: int = 32,
     detail: bool = False,
 ):
     """Stiffness [N/m] of one tooth pair in contact at line-of-action position s.
@@ -310,7 +310,7 @@ def mesh_stiffness(
     n_points: int = 400,
     driver_wear: tuple[FlankWear | None, FlankWear | None] = (None, None),
     driven_wear: tuple[FlankWear | None, FlankWear | None] = (None, None),
-    n_gauss: int = 48,
+    n_gauss: int = 32,
 ) -> MeshStiffness:
     """The TVMS over one mesh cycle at ``n_points`` phases (Eqs. 31, 45-46)."""
     geom = mesh if isinstance(mesh, MeshGeometry) else mesh_geometry(mesh)

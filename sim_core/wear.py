@@ -274,7 +274,7 @@ def simulate_wear(
     """
     cps = [float(c) for c in checkpoints]
     if any(b < a for a, b in zip(cps, cps[1:])) or (cps and cps[0] < 0):
-        raise ValueError(f"checkpoints = {checkpoints!r} is invalid: allowed non-negative, increasing cycle counts")
+        raise ValueError(f"checkpoints (mesh cycles) = {checkpoints!r} is invalid: allowed non-negative, increasing cycle counts")
     state = initial_wear_state(pset, params.n_profile_points)
     out = []
     for c in cps:

@@ -68,6 +68,8 @@ def _stiffness_dict(ms, n_harm) -> dict:
 
 
 def run(a) -> int:
+    if not a.cycles >= 0:
+        raise ValueError(f"--cycles = {a.cycles} is invalid: allowed >= 0 mesh cycles")
     if a.points < 16:
         raise ValueError(f"--points = {a.points} is invalid: allowed >= 16")
     if a.pair is not None:
