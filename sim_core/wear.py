@@ -43,6 +43,7 @@ __all__ = [
     "advance_wear",
     "simulate_wear",
     "calibrate_wear_coefficient",
+    "TABLE4_COEFFICIENT_M2_PER_N",
     "worn_mesh_stiffness",
 ]
 
@@ -284,24 +285,41 @@ def simulate_wear(
     return out
 
 
+# k_w [m^2/N] calibrated on Table 4 instead (sun-planet mean stiffness -5.5 % after 2e12
+# cycles); computed by calibrate_wear_coefficient(pset, "stiffness_loss", 1 - 3.612/3.824).
+# Shown for comparison only: it implies wear hundreds of micrometres deep.
+TABLE4_COEFFICIENT_M2_PER_N = 1.95e-19
+
+
 def calibrate_wear_coefficient(
     pset: PlanetarySet,
-    target_gap_m: float = 5e-6,
+    metric: str = "gap",
+    target: float = 5e-6,
     cycles: float = 2e12,
     params: WearParams = WearParams(),
     rtol: float = 1e-3,
 ) -> float:
-    """k_w [m^2/N] for which the mean sun-planet gap h_sun + h_planet after
-    ``cycles`` mesh cycles equals ``target_gap_m`` (bisection in log k_w)."""
-    def gap(kw):
+    """k_w [m^2/N] that makes a wear metric reach ``target`` after ``cycles`` mesh cycles.
+
+    metric "gap": the mean sun-planet gap h_sun + h_planet [m] (Table 5's backlash growth);
+    metric "stiffness_loss": 1 - k_mean(worn)/k_mean(healthy) of the sun-planet mesh
+    (Table 4).  Bisection in log k_w; both metrics grow monotonically with k_w.
+    """
+    if metric not in ("gap", "stiffness_loss"):
+        raise ValueError(f"metric = {metric!r} is invalid: allowed 'gap' or 'stiffness_loss'")
+    k0 = mesh_stiffness(pset.sun_planet, 200).mean
+
+    def value(kw):
         p = replace(params, coefficient_m2_per_n=kw)
         st = advance_wear(pset, initial_wear_state(pset, p.n_profile_points), cycles, p)
-        return float(np.mean(st.sun_planet.total))
+        if metric == "gap":
+            return float(np.mean(st.sun_planet.total))
+        return 1.0 - worn_mesh_stiffness(pset, st, 200)[0].mean / k0
 
-    lo, hi = 1e-26, 1e-18
+    lo, hi = 1e-26, 1e-16
     while hi / lo > 1 + rtol:
         mid = math.sqrt(lo * hi)
-        if gap(mid) < target_gap_m:
+        if value(mid) < target:
             lo = mid
         else:
             hi = mid

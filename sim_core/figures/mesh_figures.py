@@ -7,6 +7,7 @@
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -14,7 +15,8 @@ import numpy as np
 from ..backlash import dead_zone_array, worn_backlash
 from ..geometry import mesh_geometry
 from ..params import PlanetarySet, WearParams
-from ..wear import initial_wear_state, simulate_wear, wear_rates, worn_mesh_stiffness
+from ..wear import (TABLE4_COEFFICIENT_M2_PER_N, advance_wear, initial_wear_state, simulate_wear, wear_rates,
+                    worn_mesh_stiffness)
 
 CHECKPOINTS = (2e10, 2e11, 2e12)
 PAPER = {"k_sp": 3.824e8, "k_rp": 7.922e8,
@@ -96,16 +98,30 @@ def write_mesh_figures(out_dir, pset: PlanetarySet | None = None, params: WearPa
     tv = {0.0: worn_mesh_stiffness(pset, healthy)}
     for st in states:
         tv[st.mesh_cycles] = worn_mesh_stiffness(pset, st)
-    fig, ax = plt.subplots(1, 2, figsize=(11, 4))
-    for n, (ksp, krp) in tv.items():
+    st_t4 = advance_wear(pset, initial_wear_state(pset, params.n_profile_points), CHECKPOINTS[-1],
+                         replace(params, coefficient_m2_per_n=TABLE4_COEFFICIENT_M2_PER_N))
+    tv_t4 = worn_mesh_stiffness(pset, st_t4)
+    fig, ax = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
+    for n, pair in tv.items():
         lab = "healthy" if n == 0 else f"N = {n:.0e}"
-        ax[0].plot(ksp.phase, ksp.k / 1e8, label=lab)
-        ax[1].plot(krp.phase, krp.k / 1e8, label=lab)
-    for a_, t in ((ax[0], "(a) sun-planet"), (ax[1], "(b) planet-ring")):
-        a_.set(title=t, xlabel="mesh cycle fraction", ylabel="mesh stiffness [1e8 N/m]")
-        a_.legend()
-        a_.grid(alpha=0.3)
-    fig.suptitle("Fig. 8 equivalent: TVMS with wear")
+        for col in (0, 1):
+            ax[0, col].plot(pair[col].phase, pair[col].k / 1e8, label=lab)
+            if n:
+                ax[1, col].plot(pair[col].phase, 100 * (pair[col].k / tv[0.0][col].k - 1), label=lab)
+    for col in (0, 1):
+        ax[0, col].plot(tv_t4[col].phase, tv_t4[col].k / 1e8, "k--", lw=1,
+                        label=f"N = 2e+12, k_w calibrated on Table 4")
+        ax[1, col].plot(tv_t4[col].phase, 100 * (tv_t4[col].k / tv[0.0][col].k - 1), "k--", lw=1,
+                        label="Table-4 k_w (wear ~0.7 mm deep)")
+    for col, t in ((0, "(a) sun-planet"), (1, "(b) planet-ring")):
+        ax[0, col].set(title=t, ylabel="mesh stiffness [1e8 N/m]")
+        ax[1, col].set(xlabel="mesh cycle fraction (0 = pair enters contact)", ylabel="change vs healthy [%]")
+        ax[1, col].set_yscale("symlog", linthresh=1e-4)
+        ax[1, col].set_ylim(-20, 0)
+        for r in (0, 1):
+            ax[r, col].legend(fontsize=7)
+            ax[r, col].grid(alpha=0.3)
+    fig.suptitle(f"Fig. 8 equivalent: TVMS with wear (k_w = {params.coefficient_m2_per_n:.3g} m^2/N, Table-5 calibration)")
     fig.tight_layout()
     fig.savefig(out / "fig08_tvms.png", dpi=120)
     plt.close(fig)
@@ -136,6 +152,14 @@ def write_mesh_figures(out_dir, pset: PlanetarySet | None = None, params: WearPa
         "healthy_mean_n_per_m": {"sun_planet": tv[0.0][0].mean, "planet_ring": tv[0.0][1].mean},
         "ratio_to_paper": {"sun_planet": tv[0.0][0].mean / PAPER["k_sp"], "planet_ring": tv[0.0][1].mean / PAPER["k_rp"]},
         "states": [],
+        "table4_calibration": {
+            "wear_coefficient_m2_per_n": TABLE4_COEFFICIENT_M2_PER_N,
+            "mesh_cycles": CHECKPOINTS[-1],
+            "stiffness_change": {"sun_planet": tv_t4[0].mean / tv[0.0][0].mean - 1,
+                                 "planet_ring": tv_t4[1].mean / tv[0.0][1].mean - 1},
+            "wear": st_t4.summary(),
+            "backlash_bbar": {k: v / b_d_m for k, v in worn_backlash(b_d_m, st_t4).items()},
+        },
     }
     for st in states:
         ksp, krp = tv[st.mesh_cycles]

@@ -9,7 +9,7 @@ import pytest
 from sim_core.backlash import dead_zone, dead_zone_array, dead_zone_slope, worn_backlash
 from sim_core.geometry import mesh_geometry
 from sim_core.params import PlanetarySet, WearParams
-from sim_core.wear import (MeshWear, advance_wear, contact_state, initial_wear_state, load_sharing,
+from sim_core.wear import (MeshWear, advance_wear, calibrate_wear_coefficient, contact_state, initial_wear_state, load_sharing,
                            nominal_mesh_load, simulate_wear, wear_rates, worn_mesh_stiffness)
 
 
@@ -168,3 +168,21 @@ def test_dead_zone():
     assert [dead_zone_slope(v, 1.0) for v in x] == [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0]
     with pytest.raises(ValueError, match="b_m"):
         worn_backlash(-1.0, None)
+
+
+def test_table4_calibration_implies_implausible_wear(pset, wear_params):
+    """Tables 4 and 5 cannot share one k_w: the Table 4 coefficient (-5.5 % stiffness at 2e12)
+    gives wear ~700 um deep and b_bar ~140 instead of 2."""
+    from sim_core.wear import TABLE4_COEFFICIENT_M2_PER_N
+    p = replace(wear_params, coefficient_m2_per_n=TABLE4_COEFFICIENT_M2_PER_N)
+    st = advance_wear(pset, initial_wear_state(pset), 2e12, p)
+    k0 = worn_mesh_stiffness(pset, initial_wear_state(pset), 200)[0].mean
+    k1 = worn_mesh_stiffness(pset, st, 200)[0].mean
+    assert 1 - k1 / k0 == pytest.approx(1 - 3.612 / 3.824, abs=0.005)
+    assert np.mean(st.sun_planet.total) > 100 * 5e-6
+    assert TABLE4_COEFFICIENT_M2_PER_N / wear_params.coefficient_m2_per_n > 100
+
+
+def test_calibration_finds_the_default(pset):
+    kw = calibrate_wear_coefficient(pset, "gap", 5e-6, 2e12, WearParams(n_blocks=10), rtol=1e-2)
+    assert kw == pytest.approx(WearParams().coefficient_m2_per_n, rel=0.03)
