@@ -1,0 +1,817 @@
+"""Fixed-step RK4 integration of the reducer model: simulate, stream, sweep.
+
+The step divides the excitation period exactly (h = T_ex / n, T_ex = 2 pi /
+Omega_m in tau), so every excitation (TVMS, transmission error) is read from
+a per-period table at the 2n half-step phases k / (2n) of the period instead
+of being recomputed by trigonometry.  One table row is (kappa_sp, kappa_rp,
+E sin_sp, E sin_rp) for the symmetric model, a (6, N) block of
+(kappa_sp, kappa_rp, E sin_sp, E cos_sp, E sin_rp, E cos_rp) per planet for
+the general model (sim_core.model).
+
+* :func:`simulate` one operating point, time series + Poincare samples + forces in N;
+* :class:`Stepper` holds a state and advances k steps at a time; operating
+  point, stiffness and backlash may change between calls;
+* :func:`sweep` a batch of operating points (Omega_m, torques, backlash) in
+  parallel (numba prange over blocks, structure-of-arrays state,
+  branch-free dead zone), returning Poincare samples per point;
+* :func:`static_equilibrium` Newton on the model's right-hand side.
+
+Divergence (NaN, Inf or a displacement beyond IntegrationSettings.divergence_bound,
+checked once per excitation period) raises :class:`DivergenceError`,
+which names the parameters of the trajectory.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+from numba import njit, prange
+
+from .dynamics_params import IntegrationSettings, OperatingPoint, ReducerDynamics
+from .model import (GEN_STATE_NAMES, SYM_STATE, gen_forces, gen_jacobian, gen_mesh, gen_rhs, gen_state_size,
+                    sym_forces, sym_jacobian, sym_ptuple, sym_rhs)
+from .params import ParameterError
+from .scaling import Scales, general_parameters, scales, stiffness_ratio, symmetric_parameters
+
+__all__ = [
+    "DivergenceError",
+    "SimulationResult",
+    "SweepResult",
+    "Stepper",
+    "simulate",
+    "sweep",
+    "static_equilibrium",
+    "sym_tables",
+    "gen_tables",
+    "sym_excitation_at",
+    "gen_excitation_at",
+    "sym_run",
+    "gen_run",
+    "sym_sweep_kernel",
+    "sym_step_tangent",
+    "sym_monodromy",
+]
+
+_MODELS = ("symmetric", "general")
+
+
+class DivergenceError(ValueError):
+    """The trajectory left the sane region; ``params`` names what it ran with."""
+
+    def __init__(self, message: str, params: dict):
+        self.params = params
+        detail = ", ".join(f"{k} = {v:.6g}" if isinstance(v, float) else f"{k} = {v}" for k, v in params.items())
+        super().__init__(f"{message}; parameters: {detail}. Omega_m may lie in a parametric "
+                         "instability window of the mesh stiffness (docs/model.md, 'Parametric instability'), "
+                         "or the step may be too coarse (raise steps_per_period)")
+
+
+def _check_model(model):
+    if model not in _MODELS:
+        raise ParameterError("model", model, "'symmetric' or 'general'")
+
+
+# ---------------------------------------------------------------------------
+# excitation tables
+# ---------------------------------------------------------------------------
+def _kappa(series, s: Scales, phase):
+    m, a, ph = stiffness_ratio(series, s)
+    phase = np.asarray(phase, dtype=float)
+    if a.size == 0:
+        return np.full(phase.shape, m)
+    u = np.arange(1, a.size + 1)
+    return m + np.sum(a * np.cos(2 * np.pi * u * phase[..., None] + ph), axis=-1)
+
+
+def sym_excitation_at(dyn: ReducerDynamics, phase) -> np.ndarray:
+    """Rows (..., 4) = (kappa_sp, kappa_rp, E sin_sp, E sin_rp) at mesh-cycle phases."""
+    s = scales(dyn)
+    phase = np.asarray(phase, dtype=float)
+    te = dyn.transmission_error
+    out = np.empty(phase.shape + (4,))
+    out[..., 0] = _kappa(dyn.sun_planet, s, phase)
+    out[..., 1] = _kappa(dyn.planet_ring, s, phase)
+    out[..., 2] = te.amplitude * np.sin(2 * np.pi * phase + te.phase_sun_rad)
+    out[..., 3] = te.amplitude * np.sin(2 * np.pi * phase + te.phase_ring_rad)
+    return out
+
+
+def gen_excitation_at(dyn: ReducerDynamics, phase) -> np.ndarray:
+    """Blocks (..., 6, N) of the general model at mesh-cycle phases of planet 0."""
+    s = scales(dyn)
+    phase = np.asarray(phase, dtype=float)
+    te = dyn.transmission_error
+    pm = dyn.planet_meshes()
+    out = np.empty(phase.shape + (6, len(pm)))
+    for j, m in enumerate(pm):
+        ph = phase - m["phase_cycles"]
+        out[..., 0, j] = _kappa(m["sun_planet"], s, ph)
+        out[..., 1, j] = _kappa(m["planet_ring"], s, ph)
+        out[..., 2, j] = te.amplitude * np.sin(2 * np.pi * ph + te.phase_sun_rad)
+        out[..., 3, j] = te.amplitude * np.cos(2 * np.pi * ph + te.phase_sun_rad)
+        out[..., 4, j] = te.amplitude * np.sin(2 * np.pi * ph + te.phase_ring_rad)
+        out[..., 5, j] = te.amplitude * np.cos(2 * np.pi * ph + te.phase_ring_rad)
+    return out
+
+
+def _phases(n_steps):
+    return np.arange(2 * n_steps + 1) / (2.0 * n_steps)
+
+
+def sym_tables(dyn: ReducerDynamics, n_steps: int) -> np.ndarray:
+    """(2n+1, 4) table at phases k/(2n), k = 0..2n (the last row repeats the first)."""
+    return np.ascontiguousarray(sym_excitation_at(dyn, _phases(n_steps)))
+
+
+def gen_tables(dyn: ReducerDynamics, n_steps: int) -> np.ndarray:
+    """(2n+1, 6, N) table of the general model."""
+    return np.ascontiguousarray(gen_excitation_at(dyn, _phases(n_steps)))
+
+
+# ---------------------------------------------------------------------------
+# numba kernels
+# ---------------------------------------------------------------------------
+@njit(cache=True)
+def _lin8(y, a, k):
+    return (y[0] + a * k[0], y[1] + a * k[1], y[2] + a * k[2], y[3] + a * k[3],
+            y[4] + a * k[4], y[5] + a * k[5], y[6] + a * k[6], y[7] + a * k[7])
+
+
+@njit(cache=True)
+def _comb8(y, h6, k1, k2, k3, k4):
+    return (y[0] + h6 * (k1[0] + 2.0 * (k2[0] + k3[0]) + k4[0]),
+            y[1] + h6 * (k1[1] + 2.0 * (k2[1] + k3[1]) + k4[1]),
+            y[2] + h6 * (k1[2] + 2.0 * (k2[2] + k3[2]) + k4[2]),
+            y[3] + h6 * (k1[3] + 2.0 * (k2[3] + k3[3]) + k4[3]),
+            y[4] + h6 * (k1[4] + 2.0 * (k2[4] + k3[4]) + k4[4]),
+            y[5] + h6 * (k1[5] + 2.0 * (k2[5] + k3[5]) + k4[5]),
+            y[6] + h6 * (k1[6] + 2.0 * (k2[6] + k3[6]) + k4[6]),
+            y[7] + h6 * (k1[7] + 2.0 * (k2[7] + k3[7]) + k4[7]))
+
+
+@njit(cache=True)
+def _sym_step(y, h, a0, b0, c0, d0, a1, b1, c1, d1, a2, b2, c2, d2, pt):
+    """One RK4 step; (a, b, c, d) = (kappa_sp, kappa_rp, s_sp, s_rp) at t, t+h/2, t+h."""
+    k1 = sym_rhs(y, a0, b0, c0, d0, pt)
+    k2 = sym_rhs(_lin8(y, 0.5 * h, k1), a1, b1, c1, d1, pt)
+    k3 = sym_rhs(_lin8(y, 0.5 * h, k2), a1, b1, c1, d1, pt)
+    k4 = sym_rhs(_lin8(y, h, k3), a2, b2, c2, d2, pt)
+    return _comb8(y, h / 6.0, k1, k2, k3, k4)
+
+
+@njit(cache=True)
+def _tab_step(y, h, tab, k, pt):
+    i = 2 * k
+    return _sym_step(y, h, tab[i, 0], tab[i, 1], tab[i, 2], tab[i, 3],
+                     tab[i + 1, 0], tab[i + 1, 1], tab[i + 1, 2], tab[i + 1, 3],
+                     tab[i + 2, 0], tab[i + 2, 1], tab[i + 2, 2], tab[i + 2, 3], pt)
+
+
+@njit(cache=True)
+def _sane8(y, bound):
+    ok = True
+    for i in range(8):
+        v = y[i]
+        if not (abs(v) < bound * (1.0 if i % 2 == 0 else 1e3)):
+            ok = False
+    return ok
+
+
+@njit(cache=True)
+def sym_run(y0, tab, p, n_per, k0, nsteps, dec, bound, out):
+    """Advance the symmetric model nsteps RK4 steps from phase index k0.
+
+    y0 (8,) is overwritten with the final state; every dec-th state goes to
+    out[r] (out may have 0 rows).  The state is checked once per period and
+    at the end.  Returns (status, steps_done, k_final): status 0 ok, 1
+    diverged (y0 then holds the offending state).
+    """
+    pt = sym_ptuple(p)
+    h = 2.0 * math.pi / (p[16] * n_per)
+    y = (y0[0], y0[1], y0[2], y0[3], y0[4], y0[5], y0[6], y0[7])
+    k = k0
+    rec = out.shape[0]
+    r = 0
+    status = 0
+    done = 0
+    for i in range(nsteps):
+        y = _tab_step(y, h, tab, k, pt)
+        k += 1
+        done += 1
+        if k == n_per:
+            k = 0
+            if not _sane8(y, bound):
+                status = 1
+                break
+        if (i + 1) % dec == 0 and r < rec:
+            for c in range(8):
+                out[r, c] = y[c]
+            r += 1
+    if status == 0 and not _sane8(y, bound):
+        status = 1
+    for c in range(8):
+        y0[c] = y[c]
+    return status, done, k
+
+
+@njit(cache=True)
+def _gen_step(y, h, tab, k, p, q, k1, k2, k3, k4, yt):
+    i = 2 * k
+    m = y.shape[0]
+    gen_rhs(y, tab[i], p, q, k1)
+    for c in range(m):
+        yt[c] = y[c] + 0.5 * h * k1[c]
+    gen_rhs(yt, tab[i + 1], p, q, k2)
+    for c in range(m):
+        yt[c] = y[c] + 0.5 * h * k2[c]
+    gen_rhs(yt, tab[i + 1], p, q, k3)
+    for c in range(m):
+        yt[c] = y[c] + h * k3[c]
+    gen_rhs(yt, tab[i + 2], p, q, k4)
+    h6 = h / 6.0
+    for c in range(m):
+        y[c] += h6 * (k1[c] + 2.0 * (k2[c] + k3[c]) + k4[c])
+
+
+@njit(cache=True)
+def _sane(y, bound):
+    for i in range(y.shape[0]):
+        if not (abs(y[i]) < bound * (1.0 if i % 2 == 0 else 1e3)):
+            return False
+    return True
+
+
+@njit(cache=True)
+def gen_run(y, tab, p, q, n_per, k0, nsteps, dec, bound, out):
+    """General-model analogue of :func:`sym_run` (y advanced in place)."""
+    m = y.shape[0]
+    h = 2.0 * math.pi / (p[16] * n_per)
+    k1 = np.empty(m)
+    k2 = np.empty(m)
+    k3 = np.empty(m)
+    k4 = np.empty(m)
+    yt = np.empty(m)
+    k = k0
+    rec = out.shape[0]
+    r = 0
+    status = 0
+    done = 0
+    for i in range(nsteps):
+        _gen_step(y, h, tab, k, p, q, k1, k2, k3, k4, yt)
+        k += 1
+        done += 1
+        if k == n_per:
+            k = 0
+            if not _sane(y, bound):
+                status = 1
+                break
+        if (i + 1) % dec == 0 and r < rec:
+            for c in range(m):
+                out[r, c] = y[c]
+            r += 1
+    if status == 0 and not _sane(y, bound):
+        status = 1
+    return status, done, k
+
+
+@njit(cache=True, parallel=True)
+def sym_sweep_kernel(Y, P, tab, n_per, n_trans, n_rec, bound, block, out, status):
+    """Batch of B symmetric trajectories, structure of arrays.
+
+    Y (8, B) initial states (overwritten with the final ones), P (17, B)
+    per-lane parameter vectors, tab the shared (2n+1, 4) table.  After
+    n_trans periods, the state at the start of each of n_rec periods goes to
+    out (B, n_rec, 8).  status[b] = 0 ok, else 1 + the period of divergence
+    (the lane is then frozen at zero).  Lanes are processed in blocks of
+    `block` in parallel; inside a block the lane loop is branch-free.
+    """
+    B = Y.shape[1]
+    nblk = (B + block - 1) // block
+    for ib in prange(nblk):
+        b0 = ib * block
+        nb = min(block, B - b0)
+        ys = np.empty((8, block))
+        pb = np.empty((17, block))
+        hs = np.empty(block)
+        alive = np.ones(block)
+        for b in range(nb):
+            for c in range(8):
+                ys[c, b] = Y[c, b0 + b]
+            for c in range(17):
+                pb[c, b] = P[c, b0 + b]
+            hs[b] = 2.0 * math.pi / (P[16, b0 + b] * n_per)
+            status[b0 + b] = 0
+        for per in range(n_trans + n_rec):
+            if per >= n_trans:
+                r = per - n_trans
+                for b in range(nb):
+                    for c in range(8):
+                        out[b0 + b, r, c] = ys[c, b]
+            for k in range(n_per):
+                i = 2 * k
+                a0, b0_, c0, d0 = tab[i, 0], tab[i, 1], tab[i, 2], tab[i, 3]
+                a1, b1, c1, d1 = tab[i + 1, 0], tab[i + 1, 1], tab[i + 1, 2], tab[i + 1, 3]
+                a2, b2, c2, d2 = tab[i + 2, 0], tab[i + 2, 1], tab[i + 2, 2], tab[i + 2, 3]
+                for b in range(nb):
+                    y = (ys[0, b], ys[1, b], ys[2, b], ys[3, b], ys[4, b], ys[5, b], ys[6, b], ys[7, b])
+                    pt = (pb[0, b], pb[1, b], pb[2, b], pb[3, b], pb[4, b], pb[5, b], pb[6, b], pb[7, b],
+                          pb[8, b], pb[9, b], pb[10, b], pb[11, b], pb[12, b], pb[13, b], pb[14, b],
+                          pb[15, b], pb[16, b])
+                    y = _sym_step(y, hs[b], a0, b0_, c0, d0, a1, b1, c1, d1, a2, b2, c2, d2, pt)
+                    ys[0, b] = y[0]
+                    ys[1, b] = y[1]
+                    ys[2, b] = y[2]
+                    ys[3, b] = y[3]
+                    ys[4, b] = y[4]
+                    ys[5, b] = y[5]
+                    ys[6, b] = y[6]
+                    ys[7, b] = y[7]
+            for b in range(nb):
+                ok = True
+                for c in range(8):
+                    if not (abs(ys[c, b]) < bound * (1.0 if c % 2 == 0 else 1e3)):
+                        ok = False
+                if not ok and alive[b] > 0:
+                    alive[b] = 0.0
+                    status[b0 + b] = 1 + per
+                if alive[b] == 0.0:
+                    for c in range(8):
+                        ys[c, b] = 0.0
+        for b in range(nb):
+            for c in range(8):
+                Y[c, b0 + b] = ys[c, b]
+
+
+# ---------------------------------------------------------------------------
+# tangent (variational) RK4 map: exact derivative of the discrete step
+# ---------------------------------------------------------------------------
+@njit(cache=True)
+def sym_step_tangent(y, V, h, tab, k, p):
+    """One RK4 step of the symmetric model and of its tangent matrix V (8, m).
+
+    Returns the new state (8,) and the new V = dPhi_h/dy V, the derivative of
+    the RK4 map itself (dead-zone slope 0/1), for Floquet and Lyapunov analyses.
+    """
+    pt = sym_ptuple(p)
+    i = 2 * k
+    J = np.empty((8, 8))
+    ya = np.empty(8)
+    for c in range(8):
+        ya[c] = y[c]
+    rows = (i, i + 1, i + 1, i + 2)
+    fac = (0.5 * h, 0.5 * h, h, 0.0)
+    K = np.zeros((4, 8))
+    KV = np.zeros((4, 8, V.shape[1]))
+    ys = ya.copy()
+    Vs = V.copy()
+    for st in range(4):
+        r = rows[st]
+        kk = sym_rhs(ys, tab[r, 0], tab[r, 1], tab[r, 2], tab[r, 3], pt)
+        sym_jacobian(ys, tab[r, 0], tab[r, 1], p, J)
+        for c in range(8):
+            K[st, c] = kk[c]
+        KV[st] = J @ Vs
+        if st < 3:
+            for c in range(8):
+                ys[c] = ya[c] + fac[st] * K[st, c]
+            Vs = V + fac[st] * KV[st]
+    yn = ya + h / 6.0 * (K[0] + 2.0 * (K[1] + K[2]) + K[3])
+    Vn = V + h / 6.0 * (KV[0] + 2.0 * (KV[1] + KV[2]) + KV[3])
+    return yn, Vn
+
+
+@njit(cache=True)
+def sym_monodromy(y0, tab, p, n_per, periods):
+    """State after `periods` excitation periods from phase 0 and the monodromy
+    matrix of the RK4 map over them (8x8)."""
+    h = 2.0 * math.pi / (p[16] * n_per)
+    y = y0.copy()
+    V = np.eye(8)
+    for per in range(periods):
+        for k in range(n_per):
+            y, V = sym_step_tangent(y, V, h, tab, k, p)
+    return y, V
+
+
+@njit(cache=True)
+def _sym_forces_series(Y, kidx, tab, p):
+    n = Y.shape[0]
+    F = np.empty((n, 4))
+    for r in range(n):
+        i = 2 * kidx[r]
+        f = sym_forces(Y[r], tab[i, 0], tab[i, 1], p)
+        for c in range(4):
+            F[r, c] = f[c]
+    return F
+
+
+@njit(cache=True)
+def _gen_forces_series(Y, kidx, tab, p, q):
+    n = Y.shape[0]
+    N = q.shape[1]
+    F = np.empty((n, 2 + 2 * N))
+    XR = np.empty((n, N))
+    VR = np.empty((n, N))
+    for r in range(n):
+        i = 2 * kidx[r]
+        gen_forces(Y[r], tab[i], p, q, F[r])
+        for j in range(N):
+            fs, fr, xr, vr = gen_mesh(Y[r], tab[i], p, q, j)
+            XR[r, j] = xr
+            VR[r, j] = vr
+    return F, XR, VR
+
+
+# ---------------------------------------------------------------------------
+# static equilibrium
+# ---------------------------------------------------------------------------
+def static_equilibrium(dyn: ReducerDynamics | None = None, op: OperatingPoint | None = None,
+                       model: str = "symmetric") -> np.ndarray:
+    """State with zero velocities where the model's accelerations vanish under
+    the mean stiffness and no transmission error (Newton on the RHS)."""
+    _check_model(model)
+    dyn = dyn or ReducerDynamics()
+    op = op or OperatingPoint()
+    s = scales(dyn)
+    if model == "symmetric":
+        p = symmetric_parameters(dyn, op)
+        ks = dyn.sun_planet.mean_n_per_m / s.k_ref
+        kr = dyn.planet_ring.mean_n_per_m / s.k_ref
+        m = 8
+        y = np.zeros(m)
+        y[2], y[4] = p[11] + 1.0, p[12] + 1.0
+        J = np.empty((m, m))
+
+        def F(y):
+            return np.array(sym_rhs(y, ks, kr, 0.0, 0.0, p))
+
+        def jac(y):
+            sym_jacobian(y, ks, kr, p, J)
+            return J
+    else:
+        p, q = general_parameters(dyn, op)
+        pm = dyn.planet_meshes()
+        ex = np.zeros((6, len(pm)))
+        ex[0] = [x["sun_planet"].mean_n_per_m / s.k_ref for x in pm]
+        ex[1] = [x["planet_ring"].mean_n_per_m / s.k_ref for x in pm]
+        m = gen_state_size(len(pm))
+        y = np.zeros(m)
+        y[6::2] = q[2] + 1.0
+        y[2] = np.mean(q[2] + q[3]) + 2.0
+        J = np.empty((m, m))
+        dy = np.empty(m)
+
+        def F(y):
+            gen_rhs(y, ex, p, q, dy)
+            return dy.copy()
+
+        def jac(y):
+            gen_jacobian(y, ex, p, q, J)
+            return J
+    pos = np.arange(0, m, 2)
+    for _ in range(50):
+        r = F(y)[pos + 1]
+        A = jac(y)[np.ix_(pos + 1, pos)]
+        dx = np.linalg.lstsq(A, -r, rcond=None)[0]
+        y[pos] += dx
+        if np.max(np.abs(dx)) < 1e-13 * (1.0 + np.max(np.abs(y))):
+            break
+    return y
+
+
+# ---------------------------------------------------------------------------
+# Python-level API
+# ---------------------------------------------------------------------------
+def _divergence_params(dyn: ReducerDynamics, op: OperatingPoint, n_per: int) -> dict:
+    return {
+        "omega_m": float(op.omega_m),
+        "steps_per_period": n_per,
+        "backlash_sun": float(dyn.backlash.sun_planet),
+        "backlash_ring": float(dyn.backlash.planet_ring),
+        "k_sun_planet_mean_n_per_m": float(dyn.sun_planet.mean_n_per_m),
+        "k_planet_ring_mean_n_per_m": float(dyn.planet_ring.mean_n_per_m),
+        "te_amplitude": float(dyn.transmission_error.amplitude),
+        "damping_ratio": float(dyn.damping_ratio),
+        "motor_torque_nm": float(op.motor_torque_nm),
+        "wheel_torque_nm": float(op.wheel_torque_nm),
+    }
+
+
+@dataclass
+class SimulationResult:
+    """Output of :func:`simulate` (recorded part only).
+
+    tau: dimensionless times; t_s: seconds.  state: (n, m) dimensionless
+    states (names in ``state_names``).  X, V: dicts of dimensionless relative
+    displacements/velocities 'ms', 'sp', 'rp', 'cw' ('sp'/'rp' of shape (n, N)).
+    forces_n: dict of line-of-action forces [N] 'ms', 'cw' (shafts, torque
+    = R F), 'sp', 'rp' (n, N) mesh forces.  poincare: (periods, m) states at
+    the start of each recorded period.  scales: the :class:`Scales`.
+    """
+
+    model: str
+    tau: np.ndarray
+    t_s: np.ndarray
+    state: np.ndarray
+    state_names: tuple
+    X: dict
+    V: dict
+    forces_n: dict
+    poincare: np.ndarray
+    scales: Scales
+    params: dict
+    final_state: np.ndarray = field(repr=False, default=None)
+
+    def summary(self) -> dict:
+        """Mean and amplitude (half peak-to-peak) of every force [N] and
+        displacement [-], plus the operating point in SI."""
+        out = {"forces_n": {}, "displacements": {}}
+        for name, F in self.forces_n.items():
+            F2 = F.reshape(F.shape[0], -1)
+            for j in range(F2.shape[1]):
+                key = name if F2.shape[1] == 1 else f"{name}{j + 1}"
+                col = F2[:, j]
+                out["forces_n"][key] = {"mean": float(col.mean()), "amplitude": float(0.5 * (col.max() - col.min())),
+                                        "min": float(col.min()), "max": float(col.max())}
+        for name, X in self.X.items():
+            X2 = X.reshape(X.shape[0], -1)
+            for j in range(X2.shape[1]):
+                key = name if X2.shape[1] == 1 else f"{name}{j + 1}"
+                col = X2[:, j]
+                out["displacements"][key] = {"mean": float(col.mean()), "amplitude": float(0.5 * (col.max() - col.min()))}
+        out["params"] = self.params
+        return out
+
+
+def _settings(settings, periods, transient_periods, steps_per_period, decimation):
+    st = settings or IntegrationSettings()
+    kw = {}
+    if periods is not None:
+        kw["record_periods"] = periods
+    if transient_periods is not None:
+        kw["transient_periods"] = transient_periods
+    if steps_per_period is not None:
+        kw["steps_per_period"] = steps_per_period
+    if decimation is not None:
+        kw["decimation"] = decimation
+    return replace(st, **kw) if kw else st
+
+
+def simulate(dyn: ReducerDynamics | None = None, op: OperatingPoint | None = None,
+             settings: IntegrationSettings | None = None, *, model: str = "symmetric",
+             y0=None, periods: int | None = None, transient_periods: int | None = None,
+             steps_per_period: int | None = None, decimation: int | None = None) -> SimulationResult:
+    """Integrate one operating point with fixed-step RK4 (h = T_ex / steps_per_period).
+
+    Starts at phase 0 from y0 (dimensionless; default the static equilibrium),
+    drops `transient_periods`, records `periods` periods every `decimation`
+    steps.  Raises DivergenceError when the motion diverges.
+    """
+    _check_model(model)
+    dyn = dyn or ReducerDynamics()
+    op = op or OperatingPoint()
+    st = _settings(settings, periods, transient_periods, steps_per_period, decimation)
+    n = st.steps_per_period
+    s = scales(dyn)
+    N = dyn.pset.n_planets
+    if model == "symmetric":
+        p = symmetric_parameters(dyn, op)
+        tab = sym_tables(dyn, n)
+        m = 8
+    else:
+        p, q = general_parameters(dyn, op)
+        tab = gen_tables(dyn, n)
+        m = gen_state_size(N)
+    y = static_equilibrium(dyn, op, model) if y0 is None else np.array(y0, dtype=float)
+    if y.shape != (m,):
+        raise ParameterError("y0", y.shape, f"shape ({m},) for the {model} model")
+    n_rec = st.record_periods * n // st.decimation
+    out = np.empty((n_rec, m))
+    empty = np.empty((0, m))
+    divp = _divergence_params(dyn, op, n)
+    for nsteps, buf, label in ((st.transient_periods * n, empty, "transient"), (st.record_periods * n, out, "record")):
+        if nsteps == 0:
+            continue
+        if model == "symmetric":
+            status, done, k = sym_run(y, tab, p, n, 0, nsteps, st.decimation, st.divergence_bound, buf)
+        else:
+            status, done, k = gen_run(y, tab, p, q, n, 0, nsteps, st.decimation, st.divergence_bound, buf)
+        if status:
+            off = 0 if label == "transient" else st.transient_periods * n
+            raise DivergenceError(f"{model} model diverged after {(off + done) / n:.0f} excitation periods "
+                                  f"(|state| beyond {st.divergence_bound:g} or not finite)", divp)
+    step_idx = (np.arange(n_rec) + 1) * st.decimation  # steps after the recording start
+    kidx = (step_idx % n).astype(np.int64)
+    h = 2 * np.pi / (op.omega_m * n)
+    tau = (st.transient_periods * n + step_idx) * h
+    per = n // st.decimation
+    poinc = np.vstack([out[per - 1::per]])  # states at the end of each recorded period (= start of the next)
+    if model == "symmetric":
+        F = _sym_forces_series(out, kidx, tab, p)
+        X = {"ms": out[:, 0], "sp": np.repeat(out[:, 2:3], N, 1), "rp": np.repeat(out[:, 4:5], N, 1), "cw": out[:, 6]}
+        V = {"ms": out[:, 1], "sp": np.repeat(out[:, 3:4], N, 1), "rp": np.repeat(out[:, 5:6], N, 1), "cw": out[:, 7]}
+        forces = {"ms": s.force_n(F[:, 0]), "sp": s.force_n(np.repeat(F[:, 1:2], N, 1)),
+                  "rp": s.force_n(np.repeat(F[:, 2:3], N, 1)), "cw": s.force_n(F[:, 3])}
+        names = SYM_STATE
+    else:
+        F, XR, VR = _gen_forces_series(out, kidx, tab, p, q)
+        X = {"ms": out[:, 0], "sp": out[:, 6::2], "rp": XR, "cw": out[:, 4]}
+        V = {"ms": out[:, 1], "sp": out[:, 7::2], "rp": VR, "cw": out[:, 5]}
+        forces = {"ms": s.force_n(F[:, 0]), "sp": s.force_n(F[:, 2:2 + N]), "rp": s.force_n(F[:, 2 + N:]),
+                  "cw": s.force_n(F[:, 1])}
+        names = GEN_STATE_NAMES(N)
+    params = dict(divp)
+    params.update({"model": model, "omega_d_rad_s": s.omega_d, "mesh_frequency_hz": s.mesh_frequency_rad_s(op.omega_m) / (2 * np.pi),
+                   "motor_speed_rpm": s.sun_speed_rad_s(op.omega_m) * 30 / np.pi,
+                   "transient_periods": st.transient_periods, "record_periods": st.record_periods})
+    return SimulationResult(model, tau, s.time_s(tau), out, names, X, V, forces, poinc, s, params, y.copy())
+
+
+class Stepper:
+    """A streaming integrator: holds the state, advances k RK4 steps per call.
+
+    The time scale (k_es, hence w_d) and b_d are fixed at construction so that
+    changing the stiffness (wear) does not rescale the state; the operating
+    point, stiffness series and backlash may change between calls
+    (:meth:`set_operating_point`, :meth:`set_dynamics`, :meth:`set_backlash`,
+    :meth:`set_stiffness`); the mesh phase carries over, so a speed change
+    keeps the excitations continuous.  Same kernels as :func:`simulate`.
+    """
+
+    def __init__(self, dyn: ReducerDynamics | None = None, op: OperatingPoint | None = None,
+                 settings: IntegrationSettings | None = None, *, model: str = "symmetric", y0=None):
+        _check_model(model)
+        dyn = dyn or ReducerDynamics()
+        self.model = model
+        self.settings = settings or IntegrationSettings()
+        self._kref = dyn.k_ref
+        self._bd = dyn.displacement_scale_m
+        self.op = op or OperatingPoint()
+        self.k = 0  # phase index within the period
+        self.tau = 0.0
+        self._set(dyn)
+        self.y = static_equilibrium(self.dyn, self.op, model) if y0 is None else np.array(y0, dtype=float)
+        if self.y.shape != (self._m,):
+            raise ParameterError("y0", self.y.shape, f"shape ({self._m},)")
+
+    def _set(self, dyn):
+        if dyn.reference_stiffness_n_per_m is None:
+            dyn = replace(dyn, reference_stiffness_n_per_m=self._kref)
+        if dyn.k_ref != self._kref or dyn.displacement_scale_m != self._bd:
+            raise ParameterError("reference_stiffness_n_per_m/displacement_scale_m",
+                                 (dyn.k_ref, dyn.displacement_scale_m),
+                                 f"unchanged during streaming ({self._kref}, {self._bd})")
+        n = self.settings.steps_per_period
+        self.dyn = dyn
+        self.scales = scales(dyn)
+        if self.model == "symmetric":
+            self._p = symmetric_parameters(dyn, self.op)
+            self._q = None
+            self._tab = sym_tables(dyn, n)
+            self._m = 8
+        else:
+            self._p, self._q = general_parameters(dyn, self.op)
+            self._tab = gen_tables(dyn, n)
+            self._m = gen_state_size(dyn.pset.n_planets)
+
+    # -- parameter changes -------------------------------------------------
+    def set_operating_point(self, op: OperatingPoint) -> None:
+        self.op = op
+        self._set(self.dyn)
+
+    def set_dynamics(self, dyn: ReducerDynamics) -> None:
+        self._set(dyn)
+
+    def set_backlash(self, sun_planet: float, planet_ring: float) -> None:
+        from .dynamics_params import Backlash
+
+        self._set(replace(self.dyn, backlash=Backlash(sun_planet, planet_ring)))
+
+    def set_stiffness(self, sun_planet=None, planet_ring=None) -> None:
+        kw = {}
+        if sun_planet is not None:
+            kw["sun_planet"] = sun_planet
+        if planet_ring is not None:
+            kw["planet_ring"] = planet_ring
+        self._set(replace(self.dyn, **kw))
+
+    # -- stepping ------------------------------------------------------------
+    @property
+    def h(self) -> float:
+        """Dimensionless step."""
+        return 2 * np.pi / (self.op.omega_m * self.settings.steps_per_period)
+
+    @property
+    def time_s(self) -> float:
+        return self.tau / self.scales.omega_d
+
+    def advance(self, k: int, record: bool = False):
+        """Advance k steps; returns the final state, or (k, m) states if record."""
+        if int(k) != k or k < 0:
+            raise ParameterError("k", k, "an integer >= 0")
+        k = int(k)
+        n = self.settings.steps_per_period
+        out = np.empty((k if record else 0, self._m))
+        if self.model == "symmetric":
+            status, done, kf = sym_run(self.y, self._tab, self._p, n, self.k, k, 1, self.settings.divergence_bound, out)
+        else:
+            status, done, kf = gen_run(self.y, self._tab, self._p, self._q, n, self.k, k, 1,
+                                       self.settings.divergence_bound, out)
+        self.tau += done * self.h
+        self.k = kf
+        if status:
+            raise DivergenceError(f"streamed {self.model} model diverged at t = {self.time_s:.6g} s",
+                                  _divergence_params(self.dyn, self.op, n))
+        return out if record else self.y.copy()
+
+    def mesh_forces_n(self) -> dict:
+        """Current forces [N] along the lines of action: 'ms', 'cw', 'sp' (N,), 'rp' (N,)."""
+        s = self.scales
+        kidx = np.array([self.k], dtype=np.int64)
+        N = self.dyn.pset.n_planets
+        if self.model == "symmetric":
+            F = _sym_forces_series(self.y[None, :], kidx, self._tab, self._p)[0]
+            return {"ms": float(s.force_n(F[0])), "sp": s.force_n(np.full(N, F[1])),
+                    "rp": s.force_n(np.full(N, F[2])), "cw": float(s.force_n(F[3]))}
+        F, _, _ = _gen_forces_series(self.y[None, :], kidx, self._tab, self._p, self._q)
+        F = F[0]
+        return {"ms": float(s.force_n(F[0])), "sp": s.force_n(F[2:2 + N]), "rp": s.force_n(F[2 + N:]),
+                "cw": float(s.force_n(F[1]))}
+
+
+@dataclass
+class SweepResult:
+    """Output of :func:`sweep`: poincare (B, record_periods, 8) dimensionless
+    states at the start of each recorded period; status (B,) 0 ok, else
+    1 + the period at which the lane diverged (its samples are then NaN);
+    grid: the per-lane parameter arrays; final_state (8, B)."""
+
+    poincare: np.ndarray
+    status: np.ndarray
+    grid: dict
+    final_state: np.ndarray
+
+
+def sweep(dyn: ReducerDynamics | None = None, omega_m=None, settings: IntegrationSettings | None = None, *,
+          motor_torque_nm=None, wheel_torque_nm=None, backlash_sun=None, backlash_ring=None,
+          y0=None, on_divergence: str = "raise", block: int = 64) -> SweepResult:
+    """Symmetric-model trajectories over a grid, in parallel (numba prange).
+
+    omega_m, the torques [N m] and the backlashes (dimensionless) are
+    broadcast to a common 1-D grid; the other parameters come from `dyn`.
+    Every lane starts at phase 0 from y0 (default: its static equilibrium).
+    on_divergence: 'raise' (DivergenceError naming the first divergent
+    lane's parameters) or 'nan' (its Poincare samples become NaN).
+    """
+    dyn = dyn or ReducerDynamics()
+    st = settings or IntegrationSettings()
+    if on_divergence not in ("raise", "nan"):
+        raise ParameterError("on_divergence", on_divergence, "'raise' or 'nan'")
+    if int(block) != block or block < 1:
+        raise ParameterError("block", block, "an integer >= 1")
+    op0 = OperatingPoint()
+    arrs = np.broadcast_arrays(
+        np.atleast_1d(np.asarray(op0.omega_m if omega_m is None else omega_m, dtype=float)),
+        np.atleast_1d(np.asarray(op0.motor_torque_nm if motor_torque_nm is None else motor_torque_nm, dtype=float)),
+        np.atleast_1d(np.asarray(op0.wheel_torque_nm if wheel_torque_nm is None else wheel_torque_nm, dtype=float)),
+        np.atleast_1d(np.asarray(dyn.backlash.sun_planet if backlash_sun is None else backlash_sun, dtype=float)),
+        np.atleast_1d(np.asarray(dyn.backlash.planet_ring if backlash_ring is None else backlash_ring, dtype=float)),
+    )
+    om, tm, tw, bs, br = (a.ravel().copy() for a in arrs)
+    B = om.size
+    from .dynamics_params import Backlash
+
+    P = np.empty((17, B))
+    Y = np.empty((8, B))
+    base = symmetric_parameters(dyn, op0)
+    s = scales(dyn)
+    for b in range(B):  # validates every lane's values through the dataclasses
+        op = OperatingPoint(om[b], tm[b], tw[b])
+        Backlash(bs[b], br[b])
+        P[:, b] = base
+        P[16, b] = op.omega_m
+        P[13, b] = op.motor_torque_nm / (s.R_s * s.k_ref * s.b_d)
+        P[14, b] = op.wheel_torque_nm / (s.R_c * s.k_ref * s.b_d)
+        P[11, b], P[12, b] = bs[b], br[b]
+        if y0 is None:
+            Y[:, b] = static_equilibrium(replace(dyn, backlash=Backlash(bs[b], br[b])), op)
+        else:
+            Y[:, b] = np.asarray(y0, dtype=float)
+    n = st.steps_per_period
+    tab = sym_tables(dyn, n)
+    out = np.empty((B, st.record_periods, 8))
+    status = np.zeros(B, dtype=np.int64)
+    sym_sweep_kernel(Y, P, tab, n, st.transient_periods, st.record_periods, st.divergence_bound, int(block), out, status)
+    bad = np.nonzero(status)[0]
+    grid = {"omega_m": om, "motor_torque_nm": tm, "wheel_torque_nm": tw, "backlash_sun": bs, "backlash_ring": br}
+    if bad.size:
+        if on_divergence == "raise":
+            b = int(bad[0])
+            d = replace(dyn, backlash=Backlash(bs[b], br[b]))
+            prm = _divergence_params(d, OperatingPoint(om[b], tm[b], tw[b]), n)
+            prm["divergent_lanes"] = int(bad.size)
+            raise DivergenceError(f"sweep lane {b} diverged in excitation period {int(status[b]) - 1}", prm)
+        out[bad] = np.nan
+    return SweepResult(out, status, grid, Y)

@@ -1,0 +1,271 @@
+"""Right-hand sides of the dimensionless torsional reducer model (docs/model.md).
+
+Written once here and used by every caller (simulate, stepper, sweep, the
+Jacobian-based analyses and the tests).  Everything is dimensionless
+(sim_core.scaling): displacements in b_d, time tau = w_d t, forces in k_es b_d.
+Parameters come as the vector p of :data:`sim_core.scaling.PARAM_NAMES`
+(a float64 array, or the tuple :func:`sym_ptuple` makes of it).
+
+Line accelerations a_i = R_i theta_i'' of the bodies, forces along the lines
+of action (F_ms, F_cw shafts; F_sj, F_rj meshes, F = kappa f(X, b) + c X'):
+
+    a_m = mu_m (T_m - F_ms)             a_s = mu_s (F_ms - sum_j F_sj)
+    a_pj = mu_p (F_sj - F_rj)           a_c = mu_c (sum_j (F_sj + F_rj) - F_cw)
+    a_w = mu_w (F_cw - T_w)
+
+Symmetric model (identical in-phase planets), state
+y = (X_ms, X_ms', X_sp, X_sp', X_rp, X_rp', X_cw, X_cw')  (the paper's, Sec. 4.3):
+
+    X_ms'' = a_m - a_s        X_sp'' = a_s - a_p - a_c - e_sp''
+    X_rp'' = a_p - a_c - e_rp''      X_cw'' = a_c - a_w
+
+General model, N independent planets, state
+y = (X_ms, X_ms', S, S', X_cw, X_cw', X_sp1, X_sp1', ..., X_spN, X_spN')
+with S = (R_s theta_s - 2 R_c theta_c) / b_d, so X_rpj = S - X_spj - e_spj - e_rpj:
+
+    S'' = a_s - 2 a_c,  X_spj'' = a_s - a_pj - a_c - e_spj''.
+
+Excitations at one instant come in as arguments: for the symmetric model
+kappa_sp, kappa_rp (stiffness / k_es) and s_sp = E sin(Omega t + phi_sp),
+s_rp (so e'' = -Omega^2 s); for the general model a (6, N) array ex of
+(kappa_sp, kappa_rp, E sin_sp, E cos_sp, E sin_rp, E cos_rp) per planet
+(e = E sin, e' = Omega E cos, e'' = -Omega^2 E sin).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from .backlash import dead_zone, dead_zone_slope
+
+__all__ = [
+    "SYM_STATE", "GEN_STATE_NAMES", "gen_state_size",
+    "sym_ptuple", "sym_forces", "sym_rhs", "sym_rhs_array", "sym_jacobian",
+    "gen_mesh", "gen_rhs", "gen_jacobian", "gen_forces",
+    "sym_to_general", "general_relative",
+]
+
+SYM_STATE = ("X_ms", "V_ms", "X_sp", "V_sp", "X_rp", "V_rp", "X_cw", "V_cw")
+
+
+def GEN_STATE_NAMES(n: int):
+    """State names of the general model with n planets."""
+    names = ["X_ms", "V_ms", "S", "V_S", "X_cw", "V_cw"]
+    for j in range(n):
+        names += [f"X_sp{j + 1}", f"V_sp{j + 1}"]
+    return tuple(names)
+
+
+def gen_state_size(n: int) -> int:
+    return 2 * (3 + n)
+
+
+@njit(cache=True)
+def sym_ptuple(p):
+    """The parameter vector as a 17-tuple (kept in registers by the kernels)."""
+    return (p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11],
+            p[12], p[13], p[14], p[15], p[16])
+
+
+# ---------------------------------------------------------------------------
+# symmetric 8-state model
+# ---------------------------------------------------------------------------
+@njit(cache=True)
+def sym_forces(y, ks, kr, p):
+    """Dimensionless (F_ms, F_sp, F_rp, F_cw) of one planet's meshes."""
+    fms = p[5] * y[0] + p[6] * y[1]
+    fs = ks * dead_zone(y[2], p[11]) + p[9] * y[3]
+    fr = kr * dead_zone(y[4], p[12]) + p[10] * y[5]
+    fcw = p[7] * y[6] + p[8] * y[7]
+    return fms, fs, fr, fcw
+
+
+@njit(cache=True)
+def sym_rhs(y, ks, kr, ss, sr, p):
+    """dy/dtau of the symmetric model; y and p tuples (or arrays), returns an 8-tuple."""
+    fms, fs, fr, fcw = sym_forces(y, ks, kr, p)
+    n = p[15]
+    om2 = p[16] * p[16]
+    am = p[0] * (p[13] - fms)
+    a_s = p[1] * (fms - n * fs)
+    ap = p[2] * (fs - fr)
+    ac = p[3] * (n * (fs + fr) - fcw)
+    aw = p[4] * (fcw - p[14])
+    return (y[1], am - a_s, y[3], a_s - ap - ac + om2 * ss, y[5], ap - ac + om2 * sr, y[7], ac - aw)
+
+
+@njit(cache=True)
+def sym_rhs_array(y, ks, kr, ss, sr, p, dy):
+    """Array form of :func:`sym_rhs`: writes dy (8,)."""
+    r = sym_rhs(y, ks, kr, ss, sr, p)
+    for i in range(8):
+        dy[i] = r[i]
+
+
+@njit(cache=True)
+def sym_jacobian(y, ks, kr, p, J):
+    """d(dy/dtau)/dy (8x8) into J, with the dead-zone slope (0 inside the clearance)."""
+    n = p[15]
+    mu_m, mu_s, mu_p, mu_c, mu_w = p[0], p[1], p[2], p[3], p[4]
+    # force gradients: dF/dy, F = (F_ms, F_sp, F_rp, F_cw)
+    D = np.zeros((4, 8))
+    D[0, 0] = p[5]
+    D[0, 1] = p[6]
+    D[1, 2] = ks * dead_zone_slope(y[2], p[11])
+    D[1, 3] = p[9]
+    D[2, 4] = kr * dead_zone_slope(y[4], p[12])
+    D[2, 5] = p[10]
+    D[3, 6] = p[7]
+    D[3, 7] = p[8]
+    # acceleration rows as combinations of the forces
+    C = np.zeros((4, 4))
+    C[0, 0] = -mu_m - mu_s
+    C[0, 1] = mu_s * n
+    C[1, 0] = mu_s
+    C[1, 1] = -(mu_s * n + mu_p + mu_c * n)
+    C[1, 2] = mu_p - mu_c * n
+    C[1, 3] = mu_c
+    C[2, 1] = mu_p - mu_c * n
+    C[2, 2] = -mu_p - mu_c * n
+    C[2, 3] = mu_c
+    C[3, 1] = mu_c * n
+    C[3, 2] = mu_c * n
+    C[3, 3] = -mu_c - mu_w
+    J[:, :] = 0.0
+    for r in range(4):
+        J[2 * r, 2 * r + 1] = 1.0
+        for c in range(8):
+            acc = 0.0
+            for f in range(4):
+                acc += C[r, f] * D[f, c]
+            J[2 * r + 1, c] = acc
+
+
+# ---------------------------------------------------------------------------
+# general N-planet model
+# ---------------------------------------------------------------------------
+@njit(cache=True)
+def gen_mesh(y, ex, p, q, j):
+    """Planet j: (F_sp, F_rp, X_rp, X_rp') dimensionless."""
+    om = p[16]
+    xs = y[6 + 2 * j]
+    vs = y[7 + 2 * j]
+    xr = y[2] - xs - ex[2, j] - ex[4, j]
+    vr = y[3] - vs - om * (ex[3, j] + ex[5, j])
+    fs = ex[0, j] * dead_zone(xs, q[2, j]) + q[0, j] * vs
+    fr = ex[1, j] * dead_zone(xr, q[3, j]) + q[1, j] * vr
+    return fs, fr, xr, vr
+
+
+@njit(cache=True)
+def gen_rhs(y, ex, p, q, dy):
+    """dy/dtau of the general model into dy (2 (3 + N),)."""
+    n = q.shape[1]
+    om2 = p[16] * p[16]
+    fms = p[5] * y[0] + p[6] * y[1]
+    fcw = p[7] * y[4] + p[8] * y[5]
+    sum_s = 0.0
+    sum_sr = 0.0
+    for j in range(n):
+        fs, fr, xr, vr = gen_mesh(y, ex, p, q, j)
+        sum_s += fs
+        sum_sr += fs + fr
+        dy[7 + 2 * j] = p[2] * (fs - fr)  # a_pj, finished below
+    am = p[0] * (p[13] - fms)
+    a_s = p[1] * (fms - sum_s)
+    ac = p[3] * (sum_sr - fcw)
+    aw = p[4] * (fcw - p[14])
+    dy[0] = y[1]
+    dy[1] = am - a_s
+    dy[2] = y[3]
+    dy[3] = a_s - 2.0 * ac
+    dy[4] = y[5]
+    dy[5] = ac - aw
+    for j in range(n):
+        dy[6 + 2 * j] = y[7 + 2 * j]
+        dy[7 + 2 * j] = a_s - dy[7 + 2 * j] - ac + om2 * ex[2, j]
+
+
+@njit(cache=True)
+def gen_forces(y, ex, p, q, out):
+    """Dimensionless forces into out (2 + 2N,): F_ms, F_cw, F_sp1..N, F_rp1..N."""
+    n = q.shape[1]
+    out[0] = p[5] * y[0] + p[6] * y[1]
+    out[1] = p[7] * y[4] + p[8] * y[5]
+    for j in range(n):
+        fs, fr, xr, vr = gen_mesh(y, ex, p, q, j)
+        out[2 + j] = fs
+        out[2 + n + j] = fr
+
+
+@njit(cache=True)
+def gen_jacobian(y, ex, p, q, J):
+    """d(dy/dtau)/dy of the general model into J (m x m, m = 2 (3 + N))."""
+    n = q.shape[1]
+    m = 2 * (3 + n)
+    mu_m, mu_s, mu_p, mu_c, mu_w = p[0], p[1], p[2], p[3], p[4]
+    gms = np.zeros(m)
+    gms[0] = p[5]
+    gms[1] = p[6]
+    gcw = np.zeros(m)
+    gcw[4] = p[7]
+    gcw[5] = p[8]
+    gs = np.zeros((n, m))
+    gr = np.zeros((n, m))
+    for j in range(n):
+        fs, fr, xr, vr = gen_mesh(y, ex, p, q, j)
+        ds = ex[0, j] * dead_zone_slope(y[6 + 2 * j], q[2, j])
+        dr = ex[1, j] * dead_zone_slope(xr, q[3, j])
+        gs[j, 6 + 2 * j] = ds
+        gs[j, 7 + 2 * j] = q[0, j]
+        gr[j, 2] = dr
+        gr[j, 3] = q[1, j]
+        gr[j, 6 + 2 * j] = -dr
+        gr[j, 7 + 2 * j] = -q[1, j]
+    J[:, :] = 0.0
+    for c in range(m):
+        sgs = 0.0
+        sgsr = 0.0
+        for j in range(n):
+            sgs += gs[j, c]
+            sgsr += gs[j, c] + gr[j, c]
+        am = -mu_m * gms[c]
+        a_s = mu_s * (gms[c] - sgs)
+        ac = mu_c * (sgsr - gcw[c])
+        aw = mu_w * gcw[c]
+        J[1, c] = am - a_s
+        J[3, c] = a_s - 2.0 * ac
+        J[5, c] = ac - aw
+        for j in range(n):
+            J[7 + 2 * j, c] = a_s - mu_p * (gs[j, c] - gr[j, c]) - ac
+    for r in range(3 + n):
+        J[2 * r, 2 * r + 1] = 1.0
+
+
+# ---------------------------------------------------------------------------
+# coordinate maps between the two models
+# ---------------------------------------------------------------------------
+def sym_to_general(y_sym, n: int, es=0.0, des=0.0, er=0.0, der=0.0):
+    """General-model state of the symmetric state y_sym (all planets alike);
+    es, er, des, der: transmission errors and their tau-derivatives now."""
+    y = np.asarray(y_sym, dtype=float)
+    out = np.zeros(y.shape[:-1] + (gen_state_size(n),))
+    out[..., 0:2] = y[..., 0:2]
+    out[..., 2] = y[..., 2] + y[..., 4] + es + er
+    out[..., 3] = y[..., 3] + y[..., 5] + des + der
+    out[..., 4:6] = y[..., 6:8]
+    for j in range(n):
+        out[..., 6 + 2 * j] = y[..., 2]
+        out[..., 7 + 2 * j] = y[..., 3]
+    return out
+
+
+def general_relative(y_gen, n: int, es, des, er, der):
+    """(X_sp, V_sp, X_rp, V_rp) arrays (..., n) of general states; es..der (..., n)."""
+    y = np.asarray(y_gen, dtype=float)
+    xs = y[..., 6::2][..., :n]
+    vs = y[..., 7::2][..., :n]
+    xr = y[..., 2:3] - xs - es - er
+    vr = y[..., 3:4] - vs - des - der
+    return xs, vs, xr, vr

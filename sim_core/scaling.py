@@ -1,0 +1,218 @@
+"""Every dimensional <-> dimensionless conversion of the torsional model (Eqs. 41-44).
+
+Radii along the lines of action (docs/model.md, "Kinematics"):
+R_s = r_b,sun, R_p = r_b,planet, R_c = r_b,sun + r_b,planet = r_c cos(alpha)
+(the carrier's lever arm projected on the line of action; it equals
+r_b,ring - r_b,planet, so both meshes see the same R_c).  The motor uses R_s,
+the wheel R_c (X_ms = R_s (theta_m - theta_s), X_cw = R_c (theta_c - theta_w)).
+
+Equivalent masses M_i = I_i / R_i^2, M_c = (I_c + N m_p r_c^2) / R_c^2;
+M_d = (1/M_s + 1/M_p + 1/M_c)^-1 (Eq. 44); w_d = sqrt(k_es / M_d) (Eq. 43);
+x_bar = x / b_d, time tau = w_d t, Omega_m = w_m / w_d (Eq. 44);
+dimensionless force F_bar = F / (k_es b_d), so that x_bar'' = (M_d / M_i) F_bar.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .dynamics_params import OperatingPoint, ReducerDynamics, StiffnessSeries
+from .params import ParameterError
+
+__all__ = [
+    "Scales",
+    "scales",
+    "mesh_damping",
+    "symmetric_parameters",
+    "general_parameters",
+    "stiffness_ratio",
+    "omega_m_from_motor_speed",
+    "motor_speed_from_omega_m",
+    "N_PARAMS",
+    "PARAM_NAMES",
+]
+
+#: Layout of the dimensionless parameter vector p of sim_core.model (float64).
+PARAM_NAMES = (
+    "mu_m", "mu_s", "mu_p", "mu_c", "mu_w",  # M_d / M_i
+    "k_ms", "c_ms", "k_cw", "c_cw",  # shafts: K / k_es, C w_d / k_es
+    "c_sp", "c_rp",  # mesh damping C w_d / k_es (symmetric model)
+    "b_sp", "b_rp",  # backlash b / b_d (symmetric model)
+    "T_m", "T_w",  # T_m / (R_s k_es b_d), T_w / (R_c k_es b_d)
+    "n_planets", "omega_m",
+)
+N_PARAMS = len(PARAM_NAMES)
+
+
+@dataclass(frozen=True)
+class Scales:
+    """Scales of one configuration (SI).
+
+    R_s, R_p, R_c [m]; masses M_* [kg]; M_d [kg]; k_ref [N/m]; omega_d [rad/s];
+    b_d [m].  Methods convert between SI and dimensionless quantities.
+    """
+
+    R_s: float
+    R_p: float
+    R_c: float
+    r_c: float
+    M_m: float
+    M_s: float
+    M_p: float
+    M_c: float
+    M_w: float
+    M_d: float
+    k_ref: float
+    omega_d: float
+    b_d: float
+    z_ring: int
+    ratio: float
+
+    # -- time and frequency ---------------------------------------------
+    def time_s(self, tau):
+        """Dimensionless time tau -> seconds."""
+        return np.asarray(tau) / self.omega_d
+
+    def tau(self, t_s):
+        return np.asarray(t_s) * self.omega_d
+
+    def mesh_frequency_rad_s(self, omega_m: float) -> float:
+        """w_m = Omega_m w_d [rad/s]."""
+        return omega_m * self.omega_d
+
+    def carrier_speed_rad_s(self, omega_m: float) -> float:
+        """w_c = w_m / Z_r (ring fixed, Eq. 41) [rad/s]."""
+        return omega_m * self.omega_d / self.z_ring
+
+    def sun_speed_rad_s(self, omega_m: float) -> float:
+        """w_s = (1 + Z_r/Z_s) w_c [rad/s] (motor speed)."""
+        return self.ratio * self.carrier_speed_rad_s(omega_m)
+
+    def period_s(self, omega_m: float) -> float:
+        """T_ex = 2 pi / w_m [s]."""
+        return 2.0 * math.pi / (omega_m * self.omega_d)
+
+    # -- displacement, velocity, force -----------------------------------
+    def displacement_m(self, x_bar):
+        return np.asarray(x_bar) * self.b_d
+
+    def velocity_m_s(self, v_bar):
+        return np.asarray(v_bar) * self.b_d * self.omega_d
+
+    def displacement_bar(self, x_m):
+        return np.asarray(x_m) / self.b_d
+
+    def velocity_bar(self, v_m_s):
+        return np.asarray(v_m_s) / (self.b_d * self.omega_d)
+
+    def force_n(self, f_bar):
+        """F = k_es b_d F_bar [N]."""
+        return np.asarray(f_bar) * self.k_ref * self.b_d
+
+    def state_si(self, y):
+        """State with even entries displacements, odd velocities -> (m, m/s)."""
+        y = np.array(y, dtype=float)
+        y[..., 0::2] *= self.b_d
+        y[..., 1::2] *= self.b_d * self.omega_d
+        return y
+
+    def state_bar(self, y_si):
+        y = np.array(y_si, dtype=float)
+        y[..., 0::2] /= self.b_d
+        y[..., 1::2] /= self.b_d * self.omega_d
+        return y
+
+
+def scales(dyn: ReducerDynamics) -> Scales:
+    """Radii, equivalent masses and the time scale of `dyn` (Eqs. 42-44)."""
+    ps = dyn.pset
+    inn = dyn.inertias.resolved(ps)
+    R_s, R_p = ps.sun.base_radius, ps.planet.base_radius
+    R_c = R_s + R_p
+    r_c = ps.carrier_radius
+    n = ps.n_planets
+    M_m = inn["motor_kg_m2"] / R_s**2
+    M_s = inn["sun_kg_m2"] / R_s**2
+    M_p = inn["planet_kg_m2"] / R_p**2
+    M_c = (inn["carrier_kg_m2"] + n * inn["planet_mass_kg"] * r_c**2) / R_c**2
+    M_w = inn["wheel_kg_m2"] / R_c**2
+    M_d = 1.0 / (1.0 / M_s + 1.0 / M_p + 1.0 / M_c)
+    k = dyn.k_ref
+    return Scales(R_s, R_p, R_c, r_c, M_m, M_s, M_p, M_c, M_w, M_d, k, math.sqrt(k / M_d),
+                  dyn.displacement_scale_m, ps.ring.teeth, ps.ratio)
+
+
+def mesh_damping(dyn: ReducerDynamics, s: Scales, k_sp_mean: float, k_rp_mean: float):
+    """Mesh damping [N s/m] (Sec. 2): c = 2 xi sqrt(k_mean / (1/M_1 + 1/M_2)), ring fixed (1/M_r = 0)."""
+    xi = dyn.damping_ratio
+    c_sp = 2.0 * xi * math.sqrt(k_sp_mean / (1.0 / s.M_s + 1.0 / s.M_p))
+    c_rp = 2.0 * xi * math.sqrt(k_rp_mean / (1.0 / s.M_p))
+    return c_sp, c_rp
+
+
+def stiffness_ratio(series: StiffnessSeries, s: Scales):
+    """(mean, amplitudes, phases) of kappa(tau) = k(tau) / k_es."""
+    return (series.mean_n_per_m / s.k_ref, np.asarray(series.amplitudes_n_per_m) / s.k_ref,
+            np.asarray(series.phases_rad))
+
+
+def _common(dyn: ReducerDynamics, op: OperatingPoint, s: Scales) -> np.ndarray:
+    if not isinstance(op, OperatingPoint):
+        raise ParameterError("op", op, "an OperatingPoint")
+    k, wd = s.k_ref, s.omega_d
+    sh = dyn.shafts
+    p = np.zeros(N_PARAMS)
+    p[0:5] = [s.M_d / s.M_m, s.M_d / s.M_s, s.M_d / s.M_p, s.M_d / s.M_c, s.M_d / s.M_w]
+    p[5] = sh.k_ms_nm_per_rad / s.R_s**2 / k
+    p[6] = sh.c_ms_nms_per_rad / s.R_s**2 * wd / k
+    p[7] = sh.k_cw_nm_per_rad / s.R_c**2 / k
+    p[8] = sh.c_cw_nms_per_rad / s.R_c**2 * wd / k
+    p[13] = op.motor_torque_nm / (s.R_s * k * s.b_d)
+    p[14] = op.wheel_torque_nm / (s.R_c * k * s.b_d)
+    p[15] = dyn.pset.n_planets
+    p[16] = op.omega_m
+    return p
+
+
+def symmetric_parameters(dyn: ReducerDynamics, op: OperatingPoint) -> np.ndarray:
+    """Dimensionless parameter vector (layout PARAM_NAMES) of the 8-state model.
+
+    Raises ParameterError when the planets are not identical and in phase."""
+    if not dyn.is_symmetric():
+        raise ParameterError("dyn.planets", "non-identical or out-of-phase planets",
+                             "identical in-phase planets for the symmetric model (use model='general')")
+    s = scales(dyn)
+    p = _common(dyn, op, s)
+    c_sp, c_rp = mesh_damping(dyn, s, dyn.sun_planet.mean_n_per_m, dyn.planet_ring.mean_n_per_m)
+    p[9] = c_sp * s.omega_d / s.k_ref
+    p[10] = c_rp * s.omega_d / s.k_ref
+    p[11] = dyn.backlash.sun_planet
+    p[12] = dyn.backlash.planet_ring
+    return p
+
+
+def general_parameters(dyn: ReducerDynamics, op: OperatingPoint):
+    """(p, q) of the general model: p as PARAM_NAMES (c_sp..b_rp unused),
+    q[4, N] = per-planet (c_sp, c_rp, b_sp, b_rp), dimensionless."""
+    s = scales(dyn)
+    p = _common(dyn, op, s)
+    pm = dyn.planet_meshes()
+    q = np.zeros((4, len(pm)))
+    for j, m in enumerate(pm):
+        c_sp, c_rp = mesh_damping(dyn, s, m["sun_planet"].mean_n_per_m, m["planet_ring"].mean_n_per_m)
+        q[:, j] = [c_sp * s.omega_d / s.k_ref, c_rp * s.omega_d / s.k_ref, m["backlash_sun"], m["backlash_ring"]]
+    return p, q
+
+
+def omega_m_from_motor_speed(dyn: ReducerDynamics, motor_rad_s: float) -> float:
+    """Omega_m of a motor (sun) speed [rad/s]: w_m = Z_r w_s / (1 + Z_r/Z_s), Omega_m = w_m / w_d."""
+    s = scales(dyn)
+    return motor_rad_s / s.ratio * s.z_ring / s.omega_d
+
+
+def motor_speed_from_omega_m(dyn: ReducerDynamics, omega_m: float) -> float:
+    """Motor (sun) speed [rad/s] at Omega_m."""
+    return scales(dyn).sun_speed_rad_s(omega_m)
