@@ -1,0 +1,17 @@
+# Default parameters of recorder_node (ROS 2 parameter file; pass with
+#   recorder_node --ros-args --params-file config/recorder.yaml).
+# Command-line flags (recorder_node --help) set the same parameters.
+recorder:
+  ros__parameters:
+    output: "logs/recording"      # output folder; files <folder>/<name>_<i>.mcap
+    topics: [""]                  # extra topics, "/name" or "/name:pkg/msg/Type"; empty: none
+    twin: true                    # record every topic of the twin (wear_reducer.topics.TWIN_TOPICS)
+    all_topics: false             # also record every other topic that appears
+    max_bytes: 0                  # split when a file reaches this size [B]; 0 = never; else [65536, 1099511627776]
+    max_duration: 0.0             # split after this many seconds of recording [s]; 0 = never; else [1, 1e7]
+    chunk_size: 1048576           # uncompressed chunk size [B], [1024, 67108864]
+    compression: "zstd"           # zstd | lz4 | none
+    flush_interval: 1.0           # finish the open chunk at least this often [s], [0.01, 3600]
+    qos_depth: 1000               # subscription history depth [1, 100000]
+    discovery_period: 0.5         # how often new publishers/topics are looked for [s], [0.05, 60]
+    rosbag2_metadata: true        # write metadata.yaml (rosbag2 layout) beside the .mcap files

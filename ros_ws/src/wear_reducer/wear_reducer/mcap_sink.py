@@ -1,0 +1,329 @@
+"""MCAP files in the ROS 2 profile, split by size or duration (no ROS import: unit-testable).
+
+A :class:`McapSink` owns one output folder and writes ``<folder>/<name>_<i>.mcap``
+(``<name>`` = the folder's name), each file a complete MCAP: header with profile
+``ros2``, compressed chunks with message indexes, then (on close or split) the
+summary: schemas, channels, statistics, chunk indexes and summary offsets.
+
+Crash safety: the file is written unbuffered, so every finished chunk is with the
+OS at once; :meth:`McapSink.flush` finishes the open chunk (the recorder calls it
+every ``flush_interval`` s).  After SIGKILL every finished chunk can be read back
+with a streaming reader (see :func:`recover_mcap`).
+
+``metadata.yaml`` (rosbag2 layout, version 9) is rewritten at every split and on
+close, so the folder opens as a rosbag2 bag too.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+import threading
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from mcap.writer import CompressionType, Writer
+
+__all__ = ["SinkError", "ChannelInfo", "McapSink", "recover_mcap", "COMPRESSIONS", "MIN_SPLIT_BYTES"]
+
+COMPRESSIONS = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4, "none": CompressionType.NONE}
+MIN_SPLIT_BYTES = 64 * 1024
+_MSG_RECORD_OVERHEAD = 31  # opcode + length + channel id + sequence + two timestamps
+
+
+class SinkError(ValueError):
+    """Bad sink settings or output folder; the message names the setting."""
+
+
+class _UnbufferedFile(io.RawIOBase):
+    """An unbuffered binary file that counts its bytes (cheap tell() for the MCAP writer)."""
+
+    def __init__(self, path: Path):
+        self._fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644)
+        self.pos = 0
+
+    def writable(self):
+        return True
+
+    def write(self, b):
+        view = memoryview(b)
+        n = 0
+        while n < len(view):
+            n += os.write(self._fd, view[n:])
+        self.pos += n
+        return n
+
+    def tell(self):
+        return self.pos
+
+    def flush(self):
+        pass
+
+    def fsync(self):
+        os.fsync(self._fd)
+
+    def close(self):
+        if not self.closed:
+            os.close(self._fd)
+        super().close()
+
+
+@dataclass
+class ChannelInfo:
+    """What the MCAP channel of a topic says: type, schema text, QoS YAML, type hash."""
+
+    topic: str
+    type: str  # pkg/msg/Type
+    schema: str  # ros2msg schema text
+    offered_qos_profiles: str = ""  # YAML list, rosbag2 style
+    type_hash: str = ""  # RIHS01_...
+
+
+@dataclass
+class _FileStats:
+    path: Path
+    start_ns: int = 0
+    end_ns: int = 0
+    count: int = 0
+    topic_counts: dict = field(default_factory=dict)
+
+
+class McapSink:
+    """Thread-safe MCAP writer for one recording folder (see the module docstring)."""
+
+    def __init__(self, folder, *, max_bytes: int = 0, max_duration: float = 0.0, chunk_size: int = 1 << 20,
+                 compression: str = "zstd", rosbag2_metadata: bool = True, ros_distro: str = "jazzy"):
+        validate_sink_settings(max_bytes=max_bytes, max_duration=max_duration, chunk_size=chunk_size,
+                               compression=compression)
+        self.folder = Path(folder)
+        if self.folder.exists() and not self.folder.is_dir():
+            raise SinkError(f"output = {str(self.folder)!r} is invalid: allowed a folder (it is a file)")
+        self.folder.mkdir(parents=True, exist_ok=True)
+        if any(self.folder.glob("*.mcap")):
+            raise SinkError(f"output = {str(self.folder)!r} is invalid: allowed a new or empty folder "
+                            "(it already holds .mcap files, which would be mixed with this recording)")
+        self.name = self.folder.resolve().name or "recording"
+        self.max_bytes = int(max_bytes)
+        self.max_duration_ns = int(float(max_duration) * 1e9)
+        self.chunk_size = int(chunk_size)
+        self.compression = compression
+        self.rosbag2_metadata = bool(rosbag2_metadata)
+        self.ros_distro = ros_distro
+        self._lock = threading.Lock()
+        self._channels_known: dict[str, ChannelInfo] = {}
+        self._files: list[_FileStats] = []
+        self._writer = None
+        self._stream = None
+        self._file_channels: dict[str, int] = {}
+        self._file_schemas: dict[str, int] = {}
+        self._seq: dict[str, int] = {}
+        self._pending = 0
+        self._pos_at_pending = 0
+        self.message_count = 0
+        self.dropped_after_close = 0
+        self.closed = False
+
+    # -- public --------------------------------------------------------------------------
+    @property
+    def files(self) -> list[Path]:
+        return [f.path for f in self._files]
+
+    def topic_counts(self) -> dict:
+        out: dict[str, int] = {}
+        for f in self._files:
+            for t, n in f.topic_counts.items():
+                out[t] = out.get(t, 0) + n
+        return out
+
+    def set_channel(self, info: ChannelInfo) -> None:
+        """Declare (or update, for files not yet started) the channel of a topic."""
+        with self._lock:
+            self._channels_known[info.topic] = info
+
+    def has_channel(self, topic: str) -> bool:
+        return topic in self._channels_known
+
+    def write(self, topic: str, log_time_ns: int, data: bytes, publish_time_ns: int = 0) -> bool:
+        """Append one serialized message; False (and counted) if the sink is already closed."""
+        with self._lock:
+            if self.closed:
+                self.dropped_after_close += 1
+                return False
+            if self._writer is None:
+                self._open_next()
+            else:
+                f = self._files[-1]
+                if f.count and self.max_duration_ns and log_time_ns - f.start_ns >= self.max_duration_ns:
+                    self._rotate()
+                elif self.max_bytes and self._size_estimate() + len(data) + _MSG_RECORD_OVERHEAD > self.max_bytes and f.count:
+                    self._rotate()
+            cid = self._file_channels.get(topic)
+            if cid is None:
+                cid = self._register(topic)
+            seq = self._seq.get(topic, 0) + 1
+            self._seq[topic] = seq
+            self._writer.add_message(cid, log_time_ns, data, publish_time_ns or log_time_ns, sequence=seq & 0xFFFFFFFF)
+            f = self._files[-1]
+            if f.count == 0:
+                f.start_ns = f.end_ns = log_time_ns
+            else:
+                f.start_ns = min(f.start_ns, log_time_ns)
+                f.end_ns = max(f.end_ns, log_time_ns)
+            f.count += 1
+            f.topic_counts[topic] = f.topic_counts.get(topic, 0) + 1
+            self.message_count += 1
+            if self._stream.pos != self._pos_at_pending:
+                self._pos_at_pending = self._stream.pos
+                self._pending = 0
+            self._pending += len(data) + _MSG_RECORD_OVERHEAD
+            return True
+
+    def flush(self) -> None:
+        """Finish the open chunk and hand it to the OS (bounds what SIGKILL can lose)."""
+        with self._lock:
+            if self._writer is not None and not self.closed:
+                self._writer.flush()
+
+    def close(self) -> None:
+        """Finish the current file (summary and indexes) and write metadata.yaml. Idempotent."""
+        with self._lock:
+            if self.closed:
+                return
+            self.closed = True
+            self._finish_file()
+            self._write_metadata()
+
+    # -- internals -----------------------------------------------------------------------
+    def _size_estimate(self) -> int:
+        pending = self._pending if self._stream.pos == self._pos_at_pending else 0
+        return self._stream.pos + pending
+
+    def _open_next(self) -> None:
+        path = self.folder / f"{self.name}_{len(self._files)}.mcap"
+        self._stream = _UnbufferedFile(path)
+        self._writer = Writer(self._stream, chunk_size=self.chunk_size, compression=COMPRESSIONS[self.compression])
+        self._writer.start(profile="ros2", library="wear_reducer recorder_node (mcap-python)")
+        self._file_channels, self._file_schemas, self._seq = {}, {}, {}
+        self._pending, self._pos_at_pending = 0, self._stream.pos
+        self._files.append(_FileStats(path))
+        # Every known topic gets its channel in every file, so each file is self-describing.
+        for topic in list(self._channels_known):
+            self._register(topic)
+
+    def _register(self, topic: str) -> int:
+        info = self._channels_known.get(topic)
+        if info is None:
+            raise KeyError(f"topic {topic!r} has no channel: call set_channel first")
+        sid = self._file_schemas.get(info.type)
+        if sid is None:
+            sid = self._writer.register_schema(name=info.type, encoding="ros2msg", data=info.schema.encode("utf-8"))
+            self._file_schemas[info.type] = sid
+        meta = {"offered_qos_profiles": info.offered_qos_profiles}
+        if info.type_hash:
+            meta["topic_type_hash"] = info.type_hash
+        cid = self._writer.register_channel(topic=topic, message_encoding="cdr", schema_id=sid, metadata=meta)
+        self._file_channels[topic] = cid
+        return cid
+
+    def _finish_file(self) -> None:
+        if self._writer is None:
+            return
+        try:
+            self._writer.finish()
+            self._stream.fsync()
+        finally:
+            self._stream.close()
+            self._writer = self._stream = None
+
+    def _rotate(self) -> None:
+        self._finish_file()
+        self._write_metadata()
+        self._open_next()
+
+    def _write_metadata(self) -> None:
+        if not self.rosbag2_metadata or not self._files:
+            return
+        import yaml  # PyYAML comes with the ROS wheels
+
+        start = min((f.start_ns for f in self._files if f.count), default=0)
+        end = max((f.end_ns for f in self._files if f.count), default=0)
+        counts = self.topic_counts()
+        topics = []
+        for t, info in self._channels_known.items():
+            qos = []
+            if info.offered_qos_profiles:
+                qos = yaml.safe_load(info.offered_qos_profiles)
+            topics.append({
+                "topic_metadata": {"name": t, "type": info.type, "serialization_format": "cdr",
+                                   "offered_qos_profiles": qos or [], "type_description_hash": info.type_hash},
+                "message_count": counts.get(t, 0),
+            })
+        meta = {"rosbag2_bagfile_information": {
+            "version": 9,
+            "storage_identifier": "mcap",
+            "duration": {"nanoseconds": max(0, end - start)},
+            "starting_time": {"nanoseconds_since_epoch": start},
+            "message_count": sum(f.count for f in self._files),
+            "topics_with_message_count": topics,
+            "compression_format": "",
+            "compression_mode": "",
+            "relative_file_paths": [f.path.name for f in self._files],
+            "files": [{"path": f.path.name, "starting_time": {"nanoseconds_since_epoch": f.start_ns},
+                       "duration": {"nanoseconds": max(0, f.end_ns - f.start_ns)}, "message_count": f.count}
+                      for f in self._files],
+            "custom_data": {"recorder": "wear_reducer recorder_node",
+                            "note": "the last file may be incomplete if the recorder was killed"},
+            "ros_distro": self.ros_distro,
+        }}
+        tmp = self.folder / "metadata.yaml.tmp"
+        with open(tmp, "w", encoding="utf-8") as fh:
+            yaml.safe_dump(meta, fh, sort_keys=False)
+        os.replace(tmp, self.folder / "metadata.yaml")
+
+
+def validate_sink_settings(*, max_bytes, max_duration, chunk_size, compression) -> None:
+    """Raise SinkError naming the setting and its allowed range."""
+    def is_int(v):
+        return isinstance(v, int) and not isinstance(v, bool)
+
+    if not is_int(max_bytes) or (max_bytes != 0 and not MIN_SPLIT_BYTES <= max_bytes <= 1 << 40):
+        raise SinkError(f"max_bytes = {max_bytes!r} is invalid: allowed 0 (no split by size) or an integer "
+                        f"in [{MIN_SPLIT_BYTES}, {1 << 40}] bytes")
+    try:
+        d = float(max_duration)
+    except (TypeError, ValueError):
+        d = float("nan")
+    if isinstance(max_duration, bool) or not (d == 0.0 or 1.0 <= d <= 1e7):
+        raise SinkError(f"max_duration = {max_duration!r} is invalid: allowed 0 (no split by duration) "
+                        "or a number in [1, 1e7] s")
+    if not is_int(chunk_size) or not 1024 <= chunk_size <= 64 * 1024 * 1024:
+        raise SinkError(f"chunk_size = {chunk_size!r} is invalid: allowed an integer in [1024, 67108864] bytes")
+    if compression not in COMPRESSIONS:
+        raise SinkError(f"compression = {compression!r} is invalid: allowed {', '.join(COMPRESSIONS)}")
+
+
+def recover_mcap(path) -> dict:
+    """Read what a possibly truncated MCAP holds, record by record.
+
+    Returns {"complete": bool (footer and summary present), "schemas": {id: Schema},
+    "channels": {id: Channel}, "messages": [Message, ...] (every message of every fully
+    written chunk, in file order), "error": str or None (why reading stopped early)}.
+    """
+    from mcap.records import Channel, Footer, Message, Schema
+    from mcap.stream_reader import StreamReader
+
+    out = {"complete": False, "schemas": {}, "channels": {}, "messages": [], "error": None}
+    with open(path, "rb") as fh:
+        try:
+            for rec in StreamReader(fh, skip_magic=False, emit_chunks=False, validate_crcs=True):
+                if isinstance(rec, Schema):
+                    out["schemas"][rec.id] = rec
+                elif isinstance(rec, Channel):
+                    out["channels"][rec.id] = rec
+                elif isinstance(rec, Message):
+                    out["messages"].append(rec)
+                elif isinstance(rec, Footer):
+                    out["complete"] = True
+        except Exception as exc:  # noqa: BLE001 - a truncated file ends anywhere: report, never raise
+            out["error"] = f"{type(exc).__name__}: {exc}"
+    return out

@@ -1,0 +1,391 @@
+"""Conversions between the twin's messages and numpy arrays (the only place that knows
+the wire layout of wear_reducer_interfaces).
+
+Layout on the wire (see the .msg files): per-mesh arrays row-major [sample][planet],
+per-shaft arrays row-major [sample][shaft], SI units.  Here the arrays are 2-D numpy
+float64 arrays shaped (num_samples, num_planets) / (num_samples, num_shafts); a single
+sample may be given as a 1-D array of length num_planets.  Float arrays are moved
+through ``array.array('d')`` (the generated setters' fast path) and read back with
+``numpy.frombuffer`` (copied, so the result does not alias the message).
+
+Every ``*_from_msg`` checks the array lengths against the counts in the message and
+raises :class:`MessageLayoutError` naming the field when they disagree.
+"""
+
+from __future__ import annotations
+
+import array
+import math
+from typing import Iterable, Mapping, Sequence
+
+import numpy as np
+
+from builtin_interfaces.msg import Time
+from wear_reducer_interfaces.msg import (
+    LyapunovEstimate,
+    MeshForces,
+    MeshWear,
+    PoincareSample,
+    ReducerState,
+    WearState,
+)
+
+__all__ = [
+    "MessageLayoutError",
+    "stamp_from_seconds",
+    "seconds_from_stamp",
+    "reducer_state_to_msg",
+    "reducer_state_from_msg",
+    "mesh_forces_to_msg",
+    "mesh_forces_from_msg",
+    "mesh_wear_to_msg",
+    "mesh_wear_from_msg",
+    "wear_state_to_msg",
+    "wear_state_from_msg",
+    "lyapunov_to_msg",
+    "lyapunov_from_msg",
+    "poincare_to_msg",
+    "poincare_from_msg",
+    "MOTION_CLASSES",
+]
+
+MOTION_CLASSES = {
+    "unknown": LyapunovEstimate.MOTION_UNKNOWN,
+    "periodic": LyapunovEstimate.MOTION_PERIODIC,
+    "quasi_periodic": LyapunovEstimate.MOTION_QUASI_PERIODIC,
+    "chaotic": LyapunovEstimate.MOTION_CHAOTIC,
+    "diverged": LyapunovEstimate.MOTION_DIVERGED,
+}
+_MOTION_NAMES = {v: k for k, v in MOTION_CLASSES.items()}
+
+_NS = 1_000_000_000
+
+
+class MessageLayoutError(ValueError):
+    """A message's arrays do not match its counts (or given arrays do not match each other)."""
+
+
+# -- time ------------------------------------------------------------------------------
+def stamp_from_seconds(t: float) -> Time:
+    """builtin_interfaces/Time of a simulation time t [s] >= 0 (rounded to the nearest ns)."""
+    t = float(t)
+    if not math.isfinite(t) or t < 0.0:
+        raise ValueError(f"t = {t!r} is invalid: allowed a finite time in [0, inf) s")
+    ns = int(round(t * _NS))
+    return Time(sec=ns // _NS, nanosec=ns % _NS)
+
+
+def seconds_from_stamp(stamp: Time) -> float:
+    """Seconds [s] of a builtin_interfaces/Time."""
+    return stamp.sec + stamp.nanosec * 1e-9
+
+
+# -- helpers ---------------------------------------------------------------------------
+def _f64(values) -> array.array:
+    a = np.ascontiguousarray(values, dtype=np.float64).ravel()
+    out = array.array("d")
+    out.frombytes(a.tobytes())
+    return out
+
+
+def _np(values) -> np.ndarray:
+    return np.frombuffer(values, dtype=np.float64).copy() if len(values) else np.zeros(0)
+
+
+def _as_2d(name: str, values, n_samples: int | None, n_cols: int | None) -> np.ndarray:
+    a = np.asarray(values, dtype=np.float64)
+    if a.ndim == 1:
+        a = a[None, :]
+    if a.ndim != 2:
+        raise MessageLayoutError(f"{name}: expected an array shaped (samples, columns) or (columns,), got shape {np.shape(values)}")
+    if n_samples is not None and a.shape[0] != n_samples:
+        raise MessageLayoutError(f"{name}: {a.shape[0]} samples, expected {n_samples}")
+    if n_cols is not None and a.shape[1] != n_cols:
+        raise MessageLayoutError(f"{name}: {a.shape[1]} columns, expected {n_cols}")
+    return a
+
+
+def _rows(msg, field: str, n_samples: int, n_cols: int, allow_empty: bool = False) -> np.ndarray:
+    v = getattr(msg, field)
+    if allow_empty and len(v) == 0:
+        return np.zeros((0, n_cols))
+    if len(v) != n_samples * n_cols:
+        raise MessageLayoutError(
+            f"{type(msg).__name__}.{field}: {len(v)} values, expected num_samples * columns = {n_samples} * {n_cols}"
+        )
+    return _np(v).reshape(n_samples, n_cols)
+
+
+def _times(name: str, time, n_samples: int) -> np.ndarray:
+    t = np.atleast_1d(np.asarray(time, dtype=np.float64))
+    if t.ndim != 1 or t.size != n_samples:
+        raise MessageLayoutError(f"{name}: {t.size} times, expected one per sample ({n_samples})")
+    return t
+
+
+# -- ReducerState ----------------------------------------------------------------------
+def reducer_state_to_msg(
+    time,
+    sun_planet_displacement,
+    sun_planet_velocity,
+    planet_ring_displacement,
+    planet_ring_velocity,
+    shaft_displacement=None,
+    shaft_velocity=None,
+    shaft_names: Sequence[str] = (),
+    motor_speed: float = 0.0,
+    mesh_frequency: float = 0.0,
+    frame_id: str = "",
+) -> ReducerState:
+    """ReducerState from arrays [m, m/s, rad, rad/s] shaped (samples, planets) / (samples, shafts).
+
+    The header is stamped with the simulation time of the last sample.
+    """
+    sp = _as_2d("sun_planet_displacement", sun_planet_displacement, None, None)
+    n_s, n_p = sp.shape
+    spv = _as_2d("sun_planet_velocity", sun_planet_velocity, n_s, n_p)
+    pr = _as_2d("planet_ring_displacement", planet_ring_displacement, n_s, n_p)
+    prv = _as_2d("planet_ring_velocity", planet_ring_velocity, n_s, n_p)
+    t = _times("time", time, n_s)
+    names = list(shaft_names)
+    n_sh = len(names)
+    if n_sh:
+        sd = _as_2d("shaft_displacement", shaft_displacement, n_s, n_sh)
+        sv = _as_2d("shaft_velocity", shaft_velocity, n_s, n_sh)
+    elif shaft_displacement is not None or shaft_velocity is not None:
+        raise MessageLayoutError("shaft_names: required when shaft_displacement/shaft_velocity are given")
+    else:
+        sd = sv = np.zeros((n_s, 0))
+    m = ReducerState()
+    m.header.stamp = stamp_from_seconds(t[-1])
+    m.header.frame_id = frame_id
+    m.num_planets, m.num_samples = n_p, n_s
+    m.time = _f64(t)
+    m.sun_planet_displacement = _f64(sp)
+    m.sun_planet_velocity = _f64(spv)
+    m.planet_ring_displacement = _f64(pr)
+    m.planet_ring_velocity = _f64(prv)
+    m.shaft_names = names
+    m.shaft_displacement = _f64(sd)
+    m.shaft_velocity = _f64(sv)
+    m.motor_speed = float(motor_speed)
+    m.mesh_frequency = float(mesh_frequency)
+    return m
+
+
+def reducer_state_from_msg(msg: ReducerState) -> dict:
+    """Arrays of a ReducerState: time (S,), mesh arrays (S, N), shaft arrays (S, n_shafts)."""
+    n_s, n_p, n_sh = int(msg.num_samples), int(msg.num_planets), len(msg.shaft_names)
+    return {
+        "time": _times("ReducerState.time", _np(msg.time), n_s),
+        "sun_planet_displacement": _rows(msg, "sun_planet_displacement", n_s, n_p),
+        "sun_planet_velocity": _rows(msg, "sun_planet_velocity", n_s, n_p),
+        "planet_ring_displacement": _rows(msg, "planet_ring_displacement", n_s, n_p),
+        "planet_ring_velocity": _rows(msg, "planet_ring_velocity", n_s, n_p),
+        "shaft_names": list(msg.shaft_names),
+        "shaft_displacement": _rows(msg, "shaft_displacement", n_s, n_sh),
+        "shaft_velocity": _rows(msg, "shaft_velocity", n_s, n_sh),
+        "motor_speed": float(msg.motor_speed),
+        "mesh_frequency": float(msg.mesh_frequency),
+        "stamp": seconds_from_stamp(msg.header.stamp),
+    }
+
+
+# -- MeshForces ------------------------------------------------------------------------
+def mesh_forces_to_msg(time, sun_planet_force, planet_ring_force, sun_planet_stiffness=None,
+                       planet_ring_stiffness=None, frame_id: str = "") -> MeshForces:
+    """MeshForces from forces [N] (and optionally stiffness [N/m]) shaped (samples, planets)."""
+    sp = _as_2d("sun_planet_force", sun_planet_force, None, None)
+    n_s, n_p = sp.shape
+    pr = _as_2d("planet_ring_force", planet_ring_force, n_s, n_p)
+    t = _times("time", time, n_s)
+    m = MeshForces()
+    m.header.stamp = stamp_from_seconds(t[-1])
+    m.header.frame_id = frame_id
+    m.num_planets, m.num_samples = n_p, n_s
+    m.time = _f64(t)
+    m.sun_planet_force = _f64(sp)
+    m.planet_ring_force = _f64(pr)
+    if (sun_planet_stiffness is None) != (planet_ring_stiffness is None):
+        raise MessageLayoutError("sun_planet_stiffness, planet_ring_stiffness: give both or neither")
+    if sun_planet_stiffness is not None:
+        m.sun_planet_stiffness = _f64(_as_2d("sun_planet_stiffness", sun_planet_stiffness, n_s, n_p))
+        m.planet_ring_stiffness = _f64(_as_2d("planet_ring_stiffness", planet_ring_stiffness, n_s, n_p))
+    return m
+
+
+def mesh_forces_from_msg(msg: MeshForces) -> dict:
+    """Arrays of a MeshForces: time (S,), forces (S, N); stiffness (S, N) or (0, N) when absent."""
+    n_s, n_p = int(msg.num_samples), int(msg.num_planets)
+    return {
+        "time": _times("MeshForces.time", _np(msg.time), n_s),
+        "sun_planet_force": _rows(msg, "sun_planet_force", n_s, n_p),
+        "planet_ring_force": _rows(msg, "planet_ring_force", n_s, n_p),
+        "sun_planet_stiffness": _rows(msg, "sun_planet_stiffness", n_s, n_p, allow_empty=True),
+        "planet_ring_stiffness": _rows(msg, "planet_ring_stiffness", n_s, n_p, allow_empty=True),
+        "stamp": seconds_from_stamp(msg.header.stamp),
+    }
+
+
+# -- WearState -------------------------------------------------------------------------
+_MESH_WEAR_FLOATS = ("driver_wear_mean", "driver_wear_max", "driven_wear_mean", "driven_wear_max",
+                     "gap_mean", "mean_stiffness", "backlash")
+_MESHES = (MeshWear.MESH_SUN_PLANET, MeshWear.MESH_PLANET_RING)
+
+
+def mesh_wear_to_msg(mesh: str, *, planet_index: int = -1, harmonic_amplitude=(), harmonic_phase=(),
+                     **values: float) -> MeshWear:
+    """MeshWear of one mesh ("sun_planet" or "planet_ring"); ``values`` are the float fields
+    (driver_wear_mean, ... [m], mean_stiffness [N/m], backlash [m]); missing ones are NaN."""
+    if mesh not in _MESHES:
+        raise ValueError(f"mesh = {mesh!r} is invalid: allowed {' or '.join(map(repr, _MESHES))}")
+    unknown = set(values) - set(_MESH_WEAR_FLOATS)
+    if unknown:
+        raise ValueError(f"unknown MeshWear field(s) {sorted(unknown)}: allowed {list(_MESH_WEAR_FLOATS)}")
+    amp = np.atleast_1d(np.asarray(harmonic_amplitude, dtype=np.float64))
+    ph = np.atleast_1d(np.asarray(harmonic_phase, dtype=np.float64))
+    if amp.shape != ph.shape:
+        raise MessageLayoutError(f"harmonic_amplitude ({amp.size}) and harmonic_phase ({ph.size}) differ in length")
+    w = MeshWear()
+    w.mesh = mesh
+    w.planet_index = int(planet_index)
+    for k in _MESH_WEAR_FLOATS:
+        setattr(w, k, float(values.get(k, math.nan)))
+    w.stiffness_harmonic_amplitude = _f64(amp)
+    w.stiffness_harmonic_phase = _f64(ph)
+    return w
+
+
+def mesh_wear_from_msg(w: MeshWear) -> dict:
+    if len(w.stiffness_harmonic_amplitude) != len(w.stiffness_harmonic_phase):
+        raise MessageLayoutError("MeshWear.stiffness_harmonic_amplitude and stiffness_harmonic_phase differ in length")
+    out = {k: float(getattr(w, k)) for k in _MESH_WEAR_FLOATS}
+    out.update(mesh=w.mesh, planet_index=int(w.planet_index),
+               harmonic_amplitude=_np(w.stiffness_harmonic_amplitude),
+               harmonic_phase=_np(w.stiffness_harmonic_phase))
+    return out
+
+
+def wear_state_to_msg(sim_time: float, mesh_cycles: float, meshes: Iterable[MeshWear | Mapping],
+                      wear_acceleration: float = 1.0, contacts: Mapping[str, float] | None = None,
+                      frame_id: str = "") -> WearState:
+    """WearState at simulation time ``sim_time`` [s].
+
+    meshes: MeshWear messages or dicts of :func:`mesh_wear_to_msg` keyword arguments
+    (with "mesh").  contacts: contacts per tooth of each gear, keys as
+    ``sim_core.params.PlanetarySet.contacts_per_mesh_cycle`` ("sun", "planet_sun_flank",
+    "planet_ring_flank", "ring") times the mesh cycles; missing ones are NaN.
+    """
+    m = WearState()
+    m.header.stamp = stamp_from_seconds(sim_time)
+    m.header.frame_id = frame_id
+    m.mesh_cycles = float(mesh_cycles)
+    m.wear_acceleration = float(wear_acceleration)
+    c = dict(contacts or {})
+    unknown = set(c) - {"sun", "planet_sun_flank", "planet_ring_flank", "ring"}
+    if unknown:
+        raise ValueError(f"contacts: unknown gear(s) {sorted(unknown)}: allowed sun, planet_sun_flank, planet_ring_flank, ring")
+    m.sun_contacts = float(c.get("sun", math.nan))
+    m.planet_sun_flank_contacts = float(c.get("planet_sun_flank", math.nan))
+    m.planet_ring_flank_contacts = float(c.get("planet_ring_flank", math.nan))
+    m.ring_contacts = float(c.get("ring", math.nan))
+    out = []
+    for x in meshes:
+        if isinstance(x, MeshWear):
+            out.append(x)
+        else:
+            d = dict(x)
+            out.append(mesh_wear_to_msg(d.pop("mesh"), **d))
+    m.meshes = out
+    return m
+
+
+def wear_state_from_msg(msg: WearState) -> dict:
+    """Dict of a WearState; "meshes" maps (mesh, planet_index) to :func:`mesh_wear_from_msg` dicts."""
+    meshes = {}
+    for w in msg.meshes:
+        d = mesh_wear_from_msg(w)
+        meshes[(d["mesh"], d["planet_index"])] = d
+    return {
+        "stamp": seconds_from_stamp(msg.header.stamp),
+        "mesh_cycles": float(msg.mesh_cycles),
+        "wear_acceleration": float(msg.wear_acceleration),
+        "contacts": {"sun": msg.sun_contacts, "planet_sun_flank": msg.planet_sun_flank_contacts,
+                     "planet_ring_flank": msg.planet_ring_flank_contacts, "ring": msg.ring_contacts},
+        "meshes": meshes,
+    }
+
+
+# -- LyapunovEstimate ------------------------------------------------------------------
+def lyapunov_to_msg(sim_time: float, value: float, *, motion_class: str = "unknown", method: str = "rosenstein",
+                    units: str = "1/s", window_duration: float = 0.0, window_samples: int = 0,
+                    signal: str = "", embedding_dimension: int = 0, embedding_delay: float = 0.0,
+                    fit_quality: float = math.nan, period: int = 0, frame_id: str = "") -> LyapunovEstimate:
+    """LyapunovEstimate; value in ``units`` ("1/s" or "1/T_ex"), window in s."""
+    if motion_class not in MOTION_CLASSES:
+        raise ValueError(f"motion_class = {motion_class!r} is invalid: allowed {sorted(MOTION_CLASSES)}")
+    methods = (LyapunovEstimate.METHOD_ROSENSTEIN, LyapunovEstimate.METHOD_TANGENT_SPACE)
+    if method not in methods:
+        raise ValueError(f"method = {method!r} is invalid: allowed {methods}")
+    unit_set = (LyapunovEstimate.UNITS_PER_SECOND, LyapunovEstimate.UNITS_PER_PERIOD)
+    if units not in unit_set:
+        raise ValueError(f"units = {units!r} is invalid: allowed {unit_set}")
+    m = LyapunovEstimate()
+    m.header.stamp = stamp_from_seconds(sim_time)
+    m.header.frame_id = frame_id
+    m.value = float(value)
+    m.units = units
+    m.window_duration = float(window_duration)
+    m.window_samples = int(window_samples)
+    m.method = method
+    m.signal = signal
+    m.embedding_dimension = int(embedding_dimension)
+    m.embedding_delay = float(embedding_delay)
+    m.fit_quality = float(fit_quality)
+    m.motion_class = MOTION_CLASSES[motion_class]
+    m.period = int(period)
+    return m
+
+
+def lyapunov_from_msg(msg: LyapunovEstimate) -> dict:
+    return {
+        "stamp": seconds_from_stamp(msg.header.stamp),
+        "value": float(msg.value),
+        "units": msg.units,
+        "window_duration": float(msg.window_duration),
+        "window_samples": int(msg.window_samples),
+        "method": msg.method,
+        "signal": msg.signal,
+        "embedding_dimension": int(msg.embedding_dimension),
+        "embedding_delay": float(msg.embedding_delay),
+        "fit_quality": float(msg.fit_quality),
+        "motion_class": _MOTION_NAMES.get(int(msg.motion_class), "unknown"),
+        "period": int(msg.period),
+    }
+
+
+# -- PoincareSample --------------------------------------------------------------------
+def poincare_to_msg(sim_time: float, period_index: int, excitation_period: float, section_phase: float,
+                    sun_planet_displacement, sun_planet_velocity, planet_ring_displacement, planet_ring_velocity,
+                    shaft_displacement=None, shaft_velocity=None, shaft_names: Sequence[str] = (),
+                    motor_speed: float = 0.0, mesh_frequency: float = 0.0, frame_id: str = "") -> PoincareSample:
+    """PoincareSample at the crossing time ``sim_time`` [s]; arrays are one sample (planets,)."""
+    m = PoincareSample()
+    m.header.stamp = stamp_from_seconds(sim_time)
+    m.header.frame_id = frame_id
+    m.period_index = int(period_index)
+    m.excitation_period = float(excitation_period)
+    m.section_phase = float(section_phase)
+    m.state = reducer_state_to_msg(
+        [sim_time], sun_planet_displacement, sun_planet_velocity, planet_ring_displacement, planet_ring_velocity,
+        shaft_displacement, shaft_velocity, shaft_names, motor_speed, mesh_frequency, frame_id)
+    if m.state.num_samples != 1:
+        raise MessageLayoutError("PoincareSample.state: one sample expected")
+    return m
+
+
+def poincare_from_msg(msg: PoincareSample) -> dict:
+    d = reducer_state_from_msg(msg.state)
+    d.update(stamp=seconds_from_stamp(msg.header.stamp), period_index=int(msg.period_index),
+             excitation_period=float(msg.excitation_period), section_phase=float(msg.section_phase))
+    return d

@@ -1,0 +1,463 @@
+"""recorder_node: record ROS 2 topics to MCAP (ROS 2 profile), as ``ros2 bag record`` would.
+
+    recorder_node [-o FOLDER] [--twin/--no-twin] [--all] [TOPIC[:pkg/msg/Type] ...]
+                  [--max-bytes B] [--max-duration S] [--chunk-size B] [--compression zstd|lz4|none]
+                  [--flush-interval S] [--qos-depth N] [--no-metadata] [--ros-args ...]
+    python -m wear_reducer.recorder_node ...
+
+* Subscribes with ``raw=True`` (the bytes on the wire, exactly) to every topic of the
+  twin (``wear_reducer.topics``) unless ``--no-twin``, to the topics named on the command
+  line (with an optional type; untyped topics are subscribed once a publisher shows
+  their type), and with ``--all`` to every topic that appears.
+* QoS follows the publishers (all reliable -> reliable, else best effort; all
+  transient-local -> transient-local, else volatile) and is re-chosen when a new
+  publisher offers an incompatible QoS; a publisher that restarts is picked up again by
+  the same subscription.  Each channel carries ``offered_qos_profiles`` (rosbag2 YAML)
+  and ``topic_type_hash`` in its metadata.
+* Files: ``FOLDER/<name>_<i>.mcap`` (see ``mcap_sink``), split by size and/or duration,
+  plus ``metadata.yaml``.  log_time = receive time, publish_time = source time (system
+  clock, ns).
+* SIGINT / SIGTERM: stop subscribing, drain what has arrived, write summary and
+  indexes, exit 0.  SIGKILL: every chunk finished (at least every --flush-interval s) is
+  in the file.
+
+Every option is also a ROS parameter (read-only once running) of the node ``recorder``:
+``--ros-args -p max_bytes:=1048576`` or ``--params-file config/recorder.yaml`` override
+the flags.  Bad values exit with status 2 and a message naming the parameter and its
+allowed range.
+"""
+
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+import threading
+import time
+from dataclasses import dataclass, field
+
+from wear_reducer.mcap_sink import COMPRESSIONS, ChannelInfo, McapSink, SinkError, validate_sink_settings
+from wear_reducer.ros2msg import TypeNameError, import_message, normalize_type, schema_text
+from wear_reducer.topics import TWIN_QOS, TWIN_TOPICS
+
+__all__ = ["RecorderConfig", "RecorderConfigError", "RecorderNode", "parse_topic_specs", "main"]
+
+NODE_NAME = "recorder"
+
+
+class RecorderConfigError(ValueError):
+    """A recorder setting is invalid; the message names it and its allowed range."""
+
+
+@dataclass
+class RecorderConfig:
+    output: str = "logs/recording"
+    topics: list = field(default_factory=list)  # [(name, type or None)]
+    twin: bool = True
+    all_topics: bool = False
+    max_bytes: int = 0
+    max_duration: float = 0.0
+    chunk_size: int = 1 << 20
+    compression: str = "zstd"
+    flush_interval: float = 1.0
+    qos_depth: int = 1000
+    discovery_period: float = 0.5
+    rosbag2_metadata: bool = True
+
+    def validate(self) -> "RecorderConfig":
+        if not isinstance(self.output, str) or not self.output.strip():
+            raise RecorderConfigError(f"output = {self.output!r} is invalid: allowed a non-empty folder path")
+        try:
+            validate_sink_settings(max_bytes=self.max_bytes, max_duration=self.max_duration,
+                                   chunk_size=self.chunk_size, compression=self.compression)
+        except SinkError as exc:
+            raise RecorderConfigError(str(exc)) from None
+        _check_float("flush_interval", self.flush_interval, 0.01, 3600.0)
+        _check_float("discovery_period", self.discovery_period, 0.05, 60.0)
+        if isinstance(self.qos_depth, bool) or not isinstance(self.qos_depth, int) or not 1 <= self.qos_depth <= 100000:
+            raise RecorderConfigError(f"qos_depth = {self.qos_depth!r} is invalid: allowed an integer in [1, 100000]")
+        if not (self.twin or self.all_topics or self.topics):
+            raise RecorderConfigError("topics = [] is invalid with twin = false and all_topics = false: "
+                                      "allowed at least one topic, --twin or --all")
+        return self
+
+
+def _check_float(name, value, lo, hi):
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        v = float("nan")
+    if isinstance(value, bool) or not lo <= v <= hi:
+        raise RecorderConfigError(f"{name} = {value!r} is invalid: allowed a number in [{lo:g}, {hi:g}] s")
+
+
+def parse_topic_specs(specs) -> list:
+    """'/name' or '/name:pkg/msg/Type' (also comma-separated) -> [(full name, type or None)].
+
+    Names without a leading '/' are taken from the root namespace.  Raises
+    RecorderConfigError naming the bad entry.
+    """
+    from rclpy.exceptions import InvalidTopicNameException
+    from rclpy.validate_full_topic_name import validate_full_topic_name
+
+    items = []
+    for spec in specs:
+        items.extend(s.strip() for s in str(spec).split(",") if s.strip())
+    out, seen = [], set()
+    for item in items:
+        name, _, typ = item.partition(":")
+        name = name.strip()
+        if not name.startswith("/"):
+            name = "/" + name
+        try:
+            validate_full_topic_name(name)
+        except InvalidTopicNameException as exc:
+            reason = str(exc).splitlines()[0]
+            raise RecorderConfigError(
+                f"topics: {item!r} is invalid ({reason}): allowed a ROS 2 topic name such as /reducer/state, "
+                "optionally followed by :pkg/msg/Type") from None
+        t = None
+        if typ.strip():
+            try:
+                t = normalize_type(typ)
+            except TypeNameError as exc:
+                raise RecorderConfigError(f"topics: {item!r}: {exc}") from None
+        if name not in seen:
+            seen.add(name)
+            out.append((name, t))
+    return out
+
+
+def _qos_yaml(profiles) -> str:
+    """rosbag2 (version 9) YAML of a list of rclpy QoSProfiles."""
+    def dur(d):
+        ns = int(d.nanoseconds)
+        return {"sec": ns // 1_000_000_000, "nsec": ns % 1_000_000_000}
+
+    import yaml
+
+    items = [{
+        "history": q.history.name.lower(),
+        "depth": int(q.depth),
+        "reliability": q.reliability.name.lower(),
+        "durability": q.durability.name.lower(),
+        "deadline": dur(q.deadline),
+        "lifespan": dur(q.lifespan),
+        "liveliness": q.liveliness.name.lower(),
+        "liveliness_lease_duration": dur(q.liveliness_lease_duration),
+        "avoid_ros_namespace_conventions": bool(q.avoid_ros_namespace_conventions),
+    } for q in profiles]
+    return yaml.safe_dump(items, sort_keys=False).strip() if items else ""
+
+
+class RecorderNode:
+    """The recorder: an rclpy Node plus its McapSink.  Usable in-process (call close())."""
+
+    def __init__(self, config: RecorderConfig, node=None, log=print):
+        from rclpy.node import Node
+
+        self.config = config.validate()
+        self.log = log
+        self.node = node if node is not None else Node(NODE_NAME)
+        self.sink = McapSink(config.output, max_bytes=config.max_bytes, max_duration=config.max_duration,
+                             chunk_size=config.chunk_size, compression=config.compression,
+                             rosbag2_metadata=config.rosbag2_metadata)
+        self._lock = threading.Lock()
+        self._wanted: dict[str, str | None] = {}
+        if config.twin:
+            self._wanted.update(TWIN_TOPICS)
+        for name, typ in config.topics:
+            if typ is not None or name not in self._wanted:
+                self._wanted[name] = typ
+        self._subs: dict[str, object] = {}
+        self._sub_types: dict[str, str] = {}
+        self._sub_qos: dict[str, tuple] = {}
+        self._resubscribe: set[str] = set()
+        self._closed = False
+        self.counts: dict[str, int] = {}
+        for name, typ in list(self._wanted.items()):
+            if typ is not None:
+                self._subscribe(name, typ)
+        self._discover()
+        self._discovery_timer = self.node.create_timer(config.discovery_period, self._discover)
+        self._flush_timer = self.node.create_timer(config.flush_interval, self.sink.flush)
+
+    # -- subscriptions -------------------------------------------------------------------
+    def _publisher_qos(self, topic):
+        try:
+            infos = self.node.get_publishers_info_by_topic(topic)
+            return [i.qos_profile for i in infos], [i.topic_type_hash for i in infos]
+        except Exception:  # noqa: BLE001 - graph queries can fail during shutdown
+            return [], []
+
+    def _choose_qos(self, topic):
+        from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+        pubs, _ = self._publisher_qos(topic)
+        if pubs:
+            reliable = all(q.reliability == ReliabilityPolicy.RELIABLE for q in pubs)
+            latched = all(q.durability == DurabilityPolicy.TRANSIENT_LOCAL for q in pubs)
+        else:
+            kind = TWIN_QOS.get(topic, "reliable")
+            reliable, latched = kind != "sensor", kind == "latched"
+        return QoSProfile(
+            history=HistoryPolicy.KEEP_LAST, depth=self.config.qos_depth,
+            reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+            durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
+        )
+
+    def _subscribe(self, topic: str, typ: str) -> None:
+        from rclpy.event_handler import SubscriptionEventCallbacks
+
+        try:
+            cls = import_message(typ)
+            schema = schema_text(typ)
+        except TypeNameError as exc:
+            self.log(f"recorder: cannot record {topic}: {exc}")
+            return
+        qos = self._choose_qos(topic)
+        callbacks = SubscriptionEventCallbacks(incompatible_qos=lambda ev, t=topic: self._on_incompatible(t, ev))
+        sub = self.node.create_subscription(cls, topic, self._make_callback(topic), qos, raw=True,
+                                            event_callbacks=callbacks)
+        self._subs[topic] = sub
+        self._sub_types[topic] = typ
+        self._sub_qos[topic] = (qos.reliability, qos.durability)
+        if not self.sink.has_channel(topic):
+            self.sink.set_channel(ChannelInfo(topic=topic, type=typ, schema=schema))
+        self.counts.setdefault(topic, 0)
+        self.log(f"recorder: subscribed {topic} {typ} {qos.reliability.name.lower()}/{qos.durability.name.lower()}")
+
+    def _on_incompatible(self, topic, _event):
+        # Handled in the discovery timer (not inside the subscription's own event).
+        self._resubscribe.add(topic)
+
+    def _make_callback(self, topic: str):
+        sink, counts = self.sink, self.counts
+        channel_ready = [False]
+
+        def callback(data, info):
+            if not channel_ready[0]:
+                self._fill_channel_metadata(topic)
+                channel_ready[0] = True
+            log_ns = info.get("received_timestamp") or time.time_ns()
+            if sink.write(topic, log_ns, data, info.get("source_timestamp") or log_ns):
+                counts[topic] += 1
+
+        return callback
+
+    def _fill_channel_metadata(self, topic):
+        """Channel QoS and type hash from the publishers seen when the first message arrives."""
+        pubs, hashes = self._publisher_qos(topic)
+        typ = self._sub_types[topic]
+        h = next((str(x) for x in hashes if x is not None and str(x).startswith("RIHS")), "")
+        self.sink.set_channel(ChannelInfo(topic=topic, type=typ, schema=schema_text(typ),
+                                          offered_qos_profiles=_qos_yaml(pubs), type_hash=h))
+
+    def _discover(self) -> None:
+        if self._closed:
+            return
+        try:
+            graph = dict(self.node.get_topic_names_and_types())
+        except Exception:  # noqa: BLE001
+            return
+        for topic in list(self._resubscribe):
+            self._resubscribe.discard(topic)
+            sub = self._subs.pop(topic, None)
+            new_qos = self._choose_qos(topic)
+            if sub is not None and self._sub_qos.get(topic) == (new_qos.reliability, new_qos.durability):
+                self._subs[topic] = sub  # nothing better to offer
+                continue
+            if sub is not None:
+                self.node.destroy_subscription(sub)
+                self.log(f"recorder: {topic}: a publisher offers an incompatible QoS, resubscribing")
+            self._subscribe(topic, self._sub_types[topic])
+        for topic, types in graph.items():
+            if topic in self._subs or not types:
+                continue
+            if topic in self._wanted or (self.config.all_topics and not _hidden(topic)):
+                typ = self._wanted.get(topic) or types[0]
+                try:
+                    typ = normalize_type(typ)
+                except TypeNameError:
+                    continue
+                self._subscribe(topic, typ)
+
+    # -- shutdown ------------------------------------------------------------------------
+    def stop_subscriptions(self) -> None:
+        for t in (self._discovery_timer,):
+            t.cancel()
+
+    def close(self) -> dict:
+        """Destroy subscriptions, finish the files; returns {topic: messages recorded}."""
+        if self._closed:
+            return dict(self.counts)
+        self._closed = True
+        for t in (self._discovery_timer, self._flush_timer):
+            try:
+                self.node.destroy_timer(t)
+            except Exception:  # noqa: BLE001
+                pass
+        for sub in list(self._subs.values()):
+            try:
+                self.node.destroy_subscription(sub)
+            except Exception:  # noqa: BLE001
+                pass
+        self._subs.clear()
+        self.sink.close()
+        return dict(self.counts)
+
+
+def _hidden(topic: str) -> bool:
+    return any(part.startswith("_") for part in topic.split("/") if part)
+
+
+# -- command line ------------------------------------------------------------------------
+def _arg_parser() -> argparse.ArgumentParser:
+    d = RecorderConfig()
+    ap = argparse.ArgumentParser(prog="recorder_node", description=__doc__.split("\n\n")[0])
+    ap.add_argument("topics", nargs="*", help="extra topics: /name or /name:pkg/msg/Type")
+    ap.add_argument("-o", "--output", default=d.output, help="output folder (new or without .mcap files)")
+    ap.add_argument("--twin", dest="twin", action="store_true", default=None, help="record the twin's topics (default)")
+    ap.add_argument("--no-twin", dest="twin", action="store_false", help="do not add the twin's topics")
+    ap.add_argument("-a", "--all", dest="all_topics", action="store_true", help="record every topic that appears")
+    ap.add_argument("--max-bytes", type=int, default=d.max_bytes, help="split by size [B]: 0 or [65536, 2^40]")
+    ap.add_argument("--max-duration", type=float, default=d.max_duration, help="split by duration [s]: 0 or [1, 1e7]")
+    ap.add_argument("--chunk-size", type=int, default=d.chunk_size, help="chunk size [B], [1024, 67108864]")
+    ap.add_argument("--compression", default=d.compression, help=f"chunk compression: {', '.join(COMPRESSIONS)}")
+    ap.add_argument("--flush-interval", type=float, default=d.flush_interval,
+                    help="finish the open chunk at least this often [s], [0.01, 3600]")
+    ap.add_argument("--qos-depth", type=int, default=d.qos_depth, help="subscription depth, [1, 100000]")
+    ap.add_argument("--discovery-period", type=float, default=d.discovery_period,
+                    help="period of the topic/publisher look-up [s], [0.05, 60]")
+    ap.add_argument("--no-metadata", dest="rosbag2_metadata", action="store_false",
+                    help="do not write metadata.yaml")
+    return ap
+
+
+def _declare_parameters(node, cfg: RecorderConfig) -> RecorderConfig:
+    """Declare every setting as a read-only ROS parameter (flags are the defaults) and read back."""
+    from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
+
+    docs = {
+        "output": "output folder; files <folder>/<name>_<i>.mcap",
+        "topics": "extra topics, comma-separated, /name or /name:pkg/msg/Type",
+        "twin": "record every topic of the twin",
+        "all_topics": "record every topic that appears",
+        "max_bytes": "split when a file reaches this size [B]; 0 = never, else [65536, 1099511627776]",
+        "max_duration": "split after this many seconds [s]; 0 = never, else [1, 1e7]",
+        "chunk_size": "uncompressed chunk size [B], [1024, 67108864]",
+        "compression": "chunk compression: zstd, lz4 or none",
+        "flush_interval": "finish the open chunk at least this often [s], [0.01, 3600]",
+        "qos_depth": "subscription history depth, [1, 100000]",
+        "discovery_period": "period of the topic and publisher look-up [s], [0.05, 60]",
+        "rosbag2_metadata": "write metadata.yaml beside the .mcap files",
+    }
+    values = {
+        "output": cfg.output,
+        "topics": ",".join(n + (":" + t if t else "") for n, t in cfg.topics),
+        "twin": cfg.twin, "all_topics": cfg.all_topics, "max_bytes": cfg.max_bytes,
+        "max_duration": float(cfg.max_duration), "chunk_size": cfg.chunk_size, "compression": cfg.compression,
+        "flush_interval": float(cfg.flush_interval), "qos_depth": cfg.qos_depth,
+        "discovery_period": float(cfg.discovery_period), "rosbag2_metadata": cfg.rosbag2_metadata,
+    }
+    from rclpy.exceptions import InvalidParameterTypeException
+
+    for name, value in values.items():
+        try:
+            node.declare_parameter(name, value, ParameterDescriptor(description=docs[name], read_only=True))
+        except InvalidParameterTypeException as exc:
+            raise RecorderConfigError(f"{name}: {exc}") from None
+    node.add_on_set_parameters_callback(
+        lambda params: SetParametersResult(successful=False, reason="recorder parameters are read-only while recording; "
+                                           "restart the recorder to change them"))
+    got = {n: node.get_parameter(n).value for n in values}
+    return RecorderConfig(
+        output=got["output"], topics=parse_topic_specs([got["topics"]]), twin=got["twin"],
+        all_topics=got["all_topics"], max_bytes=got["max_bytes"], max_duration=got["max_duration"],
+        chunk_size=got["chunk_size"], compression=got["compression"], flush_interval=got["flush_interval"],
+        qos_depth=got["qos_depth"], discovery_period=got["discovery_period"],
+        rosbag2_metadata=got["rosbag2_metadata"],
+    ).validate()
+
+
+def main(argv=None) -> int:
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.signals import SignalHandlerOptions
+    from rclpy.utilities import remove_ros_args
+
+    argv = list(sys.argv if argv is None else argv)
+    ap = _arg_parser()
+    args = ap.parse_args(remove_ros_args(argv)[1:])
+
+    def fail(msg):
+        print(f"recorder_node: error: {msg}", file=sys.stderr, flush=True)
+        return 2
+
+    try:
+        cfg = RecorderConfig(
+            output=args.output, topics=parse_topic_specs(args.topics),
+            twin=(not args.topics and not args.all_topics) if args.twin is None else args.twin,
+            all_topics=args.all_topics, max_bytes=args.max_bytes, max_duration=args.max_duration,
+            chunk_size=args.chunk_size, compression=args.compression, flush_interval=args.flush_interval,
+            qos_depth=args.qos_depth, discovery_period=args.discovery_period,
+            rosbag2_metadata=args.rosbag2_metadata,
+        ).validate()
+    except RecorderConfigError as exc:
+        return fail(exc)
+
+    stop = threading.Event()
+    signals = {}
+
+    def on_signal(signum, _frame):
+        signals.setdefault("first", signal.Signals(signum).name)
+        stop.set()
+
+    rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
+    old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+    node = rec = None
+    rc = 0
+    try:
+        node = rclpy.create_node(NODE_NAME)
+        try:
+            cfg = _declare_parameters(node, cfg)
+            rec = RecorderNode(cfg, node=node, log=lambda m: print(m, flush=True))
+        except (RecorderConfigError, SinkError) as exc:
+            return fail(exc)
+        print(f"recorder: recording to {rec.sink.folder} (pid {__import__('os').getpid()})", flush=True)
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        while not stop.is_set():
+            executor.spin_once(timeout_sec=0.1)
+        # Drain: keep taking what has already arrived until nothing comes for 0.3 s (at most 10 s).
+        rec.stop_subscriptions()
+        t_end = time.monotonic() + 10.0
+        quiet_since, last = time.monotonic(), rec.sink.message_count
+        while time.monotonic() < t_end and time.monotonic() - quiet_since < 0.3:
+            executor.spin_once(timeout_sec=0.05)
+            if rec.sink.message_count != last:
+                last, quiet_since = rec.sink.message_count, time.monotonic()
+    except Exception as exc:  # noqa: BLE001 - close the file whatever happened
+        print(f"recorder_node: error: {type(exc).__name__}: {exc}", file=sys.stderr, flush=True)
+        rc = 1
+    finally:
+        if rec is not None:
+            counts = rec.close()
+            total = sum(counts.values())
+            detail = ", ".join(f"{t}: {n}" for t, n in sorted(counts.items()) if n)
+            why = f" on {signals['first']}" if "first" in signals else ""
+            print(f"recorder: closed{why}: {total} messages in {len(rec.sink.files)} file(s) in {rec.sink.folder}"
+                  f" ({detail or 'no messages'})", flush=True)
+            for f in rec.sink.files:
+                print(f"recorder: file {f}", flush=True)
+        if node is not None:
+            node.destroy_node()
+        for s, h in old.items():
+            signal.signal(s, h)
+        if rclpy.ok():
+            rclpy.shutdown()
+    return rc
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,55 @@
+"""Topic names, types and QoS of the twin: the contract between its nodes and the recorder.
+
+Every node publishes on these names; ``recorder_node`` records all of them by default.
+QoS: "reliable" (reliable, volatile, keep-last), "latched" (reliable, transient-local:
+late joiners get the last message), "sensor" (best effort, keep-last).
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+
+class TopicSpec(NamedTuple):
+    name: str
+    type: str  # pkg/msg/Type
+    qos: str  # "reliable" | "latched" | "sensor"
+    description: str
+
+
+TWIN_TOPIC_SPECS = (
+    TopicSpec("/clock", "rosgraph_msgs/msg/Clock", "sensor", "simulation time, published by sim_node"),
+    TopicSpec("/reducer/state", "wear_reducer_interfaces/msg/ReducerState", "reliable",
+              "mesh and shaft relative displacements/velocities, batched samples"),
+    TopicSpec("/reducer/mesh_forces", "wear_reducer_interfaces/msg/MeshForces", "reliable",
+              "dynamic mesh forces per mesh and planet"),
+    TopicSpec("/reducer/poincare", "wear_reducer_interfaces/msg/PoincareSample", "reliable",
+              "one Poincare-section point per excitation period"),
+    TopicSpec("/reducer/wear_state", "wear_reducer_interfaces/msg/WearState", "latched",
+              "meshing cycles, wear depth, stiffness harmonics and backlash per mesh"),
+    TopicSpec("/reducer/lyapunov", "wear_reducer_interfaces/msg/LyapunovEstimate", "reliable",
+              "live model-free MLE estimate (analysis_node)"),
+    TopicSpec("/reducer/lyapunov_ground_truth", "wear_reducer_interfaces/msg/LyapunovEstimate", "reliable",
+              "tangent-space MLE (sim_node, optional)"),
+    TopicSpec("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", "reliable",
+              "real-time factor and health of the nodes"),
+)
+
+TWIN_TOPICS = {t.name: t.type for t in TWIN_TOPIC_SPECS}
+TWIN_QOS = {t.name: t.qos for t in TWIN_TOPIC_SPECS}
+
+
+def qos_profile(kind: str, depth: int = 10):
+    """The rclpy QoSProfile of a QoS kind of this module ("reliable", "latched", "sensor")."""
+    from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+    if kind == "reliable":
+        return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
+                          reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
+    if kind == "latched":
+        return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=max(1, depth),
+                          reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    if kind == "sensor":
+        return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
+                          reliability=ReliabilityPolicy.BEST_EFFORT, durability=DurabilityPolicy.VOLATILE)
+    raise ValueError(f"qos kind = {kind!r} is invalid: allowed 'reliable', 'latched' or 'sensor'")

@@ -1,0 +1,24 @@
+# Source me (bash): runtime environment of the ROS 2 workspace built by scripts/build-ros.sh.
+#   VENV=.venv source scripts/ros-env.sh
+# Sets AMENT_PREFIX_PATH, LD_LIBRARY_PATH (venv lib + workspace libs, needed for the custom
+# interfaces' type support), PYTHONPATH (via install/setup.bash), PATH and
+# RMW_IMPLEMENTATION=rmw_fastrtps_cpp. Does not enable `set -e`/`set -u` in the caller.
+__ros_env_root=$(cd "$(dirname "${BASH_SOURCE[0]:-$0}")/.." && pwd)
+__ros_env_venv=${VENV:-.venv}
+case "$__ros_env_venv" in /*) ;; *) __ros_env_venv="$__ros_env_root/$__ros_env_venv" ;; esac
+if [ ! -f "$__ros_env_root/ros_ws/install/setup.bash" ]; then
+  echo "ros-env: $__ros_env_root/ros_ws/install/setup.bash missing: run scripts/build-ros.sh first" >&2
+  unset __ros_env_root __ros_env_venv
+  return 1 2>/dev/null || exit 1
+fi
+export AMENT_PREFIX_PATH="$__ros_env_venv${AMENT_PREFIX_PATH:+:$AMENT_PREFIX_PATH}"
+export LD_LIBRARY_PATH="$__ros_env_venv/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
+export PATH="$__ros_env_venv/bin:$PATH"
+# colcon's setup scripts read unset variables: relax nounset while sourcing.
+case $- in *u*) __ros_env_u=1; set +u ;; *) __ros_env_u=0 ;; esac
+# shellcheck disable=SC1091
+COLCON_TRACE= . "$__ros_env_root/ros_ws/install/setup.bash"
+[ "$__ros_env_u" = 1 ] && set -u
+export RMW_IMPLEMENTATION=rmw_fastrtps_cpp
+export ROS_VENV="$__ros_env_venv"
+unset __ros_env_root __ros_env_venv __ros_env_u
