@@ -1,0 +1,1 @@
+"""Nonlinear analysis: Lyapunov exponents, spectra, Poincare sections, classification."""

@@ -1,0 +1,273 @@
+"""Largest Lyapunov exponent of a scalar time series by Rosenstein's method.
+
+Rosenstein, Collins & De Luca (1993), "A practical method for calculating largest
+Lyapunov exponents from small data sets", Physica D 65, 117-134:
+
+1. delay embedding Y_i = (x_i, x_{i+tau}, ..., x_{i+(m-1)tau}), i = 0..M-1,
+   M = N - (m - 1) tau;
+2. for every Y_i its nearest neighbour Y_j with |i - j| > w (Theiler window),
+   found with a KD-tree (scipy.spatial.cKDTree), not an O(M^2) scan;
+3. the mean log divergence y(k) = < ln ||Y_{i+k} - Y_{j+k}|| > over all pairs, for
+   k = 0..K (the divergence horizon);
+4. lambda = slope of a least-squares line through y(k) over the fit range
+   [k_1, k_2], divided by the sampling interval.
+
+Units: the exponent is returned per unit of the time in which ``dt`` is given
+(``per_time``) and per sample (``per_sample``); for a stroboscopic or mesh-period
+sampling use :func:`to_per_period` to convert.  Model-free: it works on any
+series, so it validates its input and raises ``SeriesError`` (a ValueError)
+with the reason rather than returning a number for a series it cannot handle.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+from scipy.spatial import cKDTree
+
+__all__ = [
+    "SeriesError",
+    "RosensteinResult",
+    "rosenstein",
+    "embed",
+    "nearest_neighbours",
+    "nearest_neighbours_bruteforce",
+    "divergence_curve",
+    "autocorrelation_delay",
+    "mean_period",
+    "to_per_period",
+]
+
+
+class SeriesError(ValueError):
+    """A time series that Rosenstein's method cannot be applied to, with the reason."""
+
+
+@dataclass(frozen=True)
+class RosensteinResult:
+    """Largest Lyapunov exponent and the divergence curve it was fitted on.
+
+    per_sample: slope of y(k) [1/sample]; per_time: per_sample / dt [1/unit of dt];
+    k, divergence: the curve y(k) = <ln d(k)>; fit: (k_1, k_2) used; r2: coefficient of
+    determination of the fit; pairs: number of neighbour pairs averaged.
+    """
+
+    per_sample: float
+    per_time: float
+    dt: float
+    dimension: int
+    delay: int
+    theiler: int
+    horizon: int
+    fit: tuple[int, int]
+    k: np.ndarray
+    divergence: np.ndarray
+    r2: float
+    pairs: int
+
+    def as_dict(self) -> dict:
+        return {
+            "lyapunov_per_time": self.per_time, "lyapunov_per_sample": self.per_sample, "dt": self.dt,
+            "dimension": self.dimension, "delay": self.delay, "theiler": self.theiler,
+            "horizon": self.horizon, "fit": list(self.fit), "r2": self.r2, "pairs": self.pairs,
+        }
+
+
+def _check_series(x) -> np.ndarray:
+    x = np.asarray(x, dtype=float)
+    if x.ndim != 1:
+        raise SeriesError(f"series must be one-dimensional, got shape {x.shape}")
+    if x.size == 0:
+        raise SeriesError("series is empty")
+    bad = ~np.isfinite(x)
+    if bad.any():
+        raise SeriesError(f"series holds {int(bad.sum())} NaN or infinite values (first at index {int(np.argmax(bad))})")
+    if np.ptp(x) == 0.0 or np.std(x) <= 1e-14 * max(1.0, float(np.max(np.abs(x)))):
+        raise SeriesError("series is constant: a Lyapunov exponent is undefined")
+    return x
+
+
+def embed(x, dimension: int, delay: int) -> np.ndarray:
+    """Delay embedding, shape (N - (m - 1) tau, m)."""
+    x = np.asarray(x, dtype=float)
+    m_pts = x.size - (dimension - 1) * delay
+    if m_pts <= 0:
+        raise SeriesError(
+            f"series of {x.size} samples is too short for dimension = {dimension} and delay = {delay}"
+        )
+    idx = np.arange(m_pts)[:, None] + delay * np.arange(dimension)[None, :]
+    return x[idx]
+
+
+def nearest_neighbours(Y: np.ndarray, theiler: int, usable: int) -> np.ndarray:
+    """Index of the nearest neighbour of each of the first ``usable`` points among the
+    first ``usable`` points, excluding |i - j| <= theiler (KD-tree, growing k)."""
+    pts = Y[:usable]
+    tree = cKDTree(pts)
+    nn = np.full(usable, -1, dtype=np.int64)
+    todo = np.arange(usable)
+    k = 8
+    kmax = 2 * theiler + 2  # the window holds at most 2w + 1 points
+    while todo.size:
+        kk = min(k, usable)
+        _, j = tree.query(pts[todo], k=kk)
+        j = np.atleast_2d(j)
+        ok = np.abs(j - todo[:, None]) > theiler
+        found = ok.any(axis=1)
+        first = np.argmax(ok, axis=1)
+        nn[todo[found]] = j[found, first[found]]
+        todo = todo[~found]
+        if kk >= min(kmax, usable):
+            break
+        k *= 4
+    if todo.size:
+        raise SeriesError(f"no neighbour outside the Theiler window = {theiler} for {todo.size} points: series too short")
+    return nn
+
+
+@njit(cache=True)
+def nearest_neighbours_bruteforce(Y, theiler, usable):  # pragma: no cover - numba
+    """O(M^2) reference of :func:`nearest_neighbours` (for tests and the benchmark)."""
+    m = Y.shape[1]
+    nn = np.full(usable, -1, dtype=np.int64)
+    for i in range(usable):
+        best = np.inf
+        for j in range(usable):
+            if abs(i - j) <= theiler:
+                continue
+            d = 0.0
+            for c in range(m):
+                t = Y[i, c] - Y[j, c]
+                d += t * t
+            if d < best:
+                best = d
+                nn[i] = j
+    return nn
+
+
+@njit(cache=True)
+def _divergence(Y, nn, horizon):  # pragma: no cover - numba
+    n = nn.size
+    m = Y.shape[1]
+    out = np.empty(horizon + 1)
+    count = np.zeros(horizon + 1, dtype=np.int64)
+    for k in range(horizon + 1):
+        s = 0.0
+        c = 0
+        for i in range(n):
+            j = nn[i]
+            d = 0.0
+            for q in range(m):
+                t = Y[i + k, q] - Y[j + k, q]
+                d += t * t
+            if d > 0.0:
+                s += 0.5 * math.log(d)
+                c += 1
+        out[k] = s / c if c > 0 else np.nan
+        count[k] = c
+    return out, count
+
+
+def divergence_curve(Y: np.ndarray, nn: np.ndarray, horizon: int) -> np.ndarray:
+    """y(k) = < ln ||Y_{i+k} - Y_{nn(i)+k}|| > for k = 0..horizon."""
+    y, _ = _divergence(np.ascontiguousarray(Y), np.ascontiguousarray(nn, dtype=np.int64), int(horizon))
+    return y
+
+
+def autocorrelation_delay(x, threshold: float = 1.0 / math.e, max_lag: int | None = None) -> int:
+    """First lag where the autocorrelation falls below ``threshold`` (a default delay)."""
+    x = _check_series(x)
+    x = x - x.mean()
+    n = x.size
+    f = np.fft.rfft(x, 2 * n)
+    ac = np.fft.irfft(f * np.conj(f))[:n]
+    ac /= ac[0]
+    lim = n // 4 if max_lag is None else max_lag
+    below = np.where(ac[1:lim] < threshold)[0]
+    return int(below[0] + 1) if below.size else max(1, lim // 10)
+
+
+def mean_period(x) -> float:
+    """Mean period in samples, 1 / (power-weighted mean frequency) (Rosenstein's Theiler choice)."""
+    x = _check_series(x)
+    p = np.abs(np.fft.rfft(x - x.mean())) ** 2
+    f = np.fft.rfftfreq(x.size)
+    fm = np.sum(f[1:] * p[1:]) / np.sum(p[1:])
+    return float(1.0 / fm) if fm > 0 else float(x.size)
+
+
+def rosenstein(
+    x,
+    dt: float = 1.0,
+    dimension: int = 5,
+    delay: int | None = None,
+    theiler: int | None = None,
+    horizon: int | None = None,
+    fit: tuple[int, int] | None = None,
+) -> RosensteinResult:
+    """Largest Lyapunov exponent of the scalar series ``x`` sampled every ``dt``.
+
+    dimension: embedding dimension m >= 1; delay: tau in samples (default: first
+    1/e crossing of the autocorrelation); theiler: window w in samples (default: one
+    mean period, as Rosenstein et al. suggest); horizon: K, steps followed (default
+    min(M/10, 5 mean periods)); fit: (k_1, k_2) range of k for the slope (default
+    (0, K/2)).  Each is validated against the series length.
+    """
+    x = _check_series(x)
+    if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
+        raise SeriesError(f"dt = {dt!r} is invalid: allowed a finite value > 0")
+    if int(dimension) != dimension or dimension < 1:
+        raise SeriesError(f"dimension = {dimension!r} is invalid: allowed an integer >= 1")
+    dimension = int(dimension)
+    if delay is None:
+        delay = autocorrelation_delay(x)
+    if int(delay) != delay or delay < 1:
+        raise SeriesError(f"delay = {delay!r} is invalid: allowed an integer >= 1 (samples)")
+    delay = int(delay)
+    Y = embed(x, dimension, delay)
+    M = Y.shape[0]
+    T = mean_period(x)
+    if theiler is None:
+        theiler = int(math.ceil(T))
+    if int(theiler) != theiler or theiler < 0:
+        raise SeriesError(f"theiler = {theiler!r} is invalid: allowed an integer >= 0 (samples)")
+    theiler = int(theiler)
+    if horizon is None:
+        horizon = int(max(4, min(M // 10, 5 * T)))
+    if int(horizon) != horizon or horizon < 2:
+        raise SeriesError(f"horizon = {horizon!r} is invalid: allowed an integer >= 2 (samples)")
+    horizon = int(horizon)
+    usable = M - horizon
+    if usable < 2 * theiler + 10:
+        raise SeriesError(
+            f"series of {x.size} samples is too short: the embedding (dimension = {dimension}, delay = {delay}) "
+            f"leaves {M} points, and horizon = {horizon} with theiler = {theiler} needs at least "
+            f"{2 * theiler + 10 + horizon}"
+        )
+    if fit is None:
+        fit = (0, max(1, horizon // 2))
+    k1, k2 = int(fit[0]), int(fit[1])
+    if not (0 <= k1 < k2 <= horizon):
+        raise SeriesError(f"fit = {fit!r} is invalid: allowed 0 <= k_1 < k_2 <= horizon = {horizon}")
+    nn = nearest_neighbours(Y, theiler, usable)
+    y = divergence_curve(Y, nn, horizon)
+    k = np.arange(horizon + 1)
+    sel = slice(k1, k2 + 1)
+    kk, yy = k[sel].astype(float), y[sel]
+    good = np.isfinite(yy)
+    if good.sum() < 2:
+        raise SeriesError("neighbour distances vanish over the fit range (a periodic series sampled exactly in phase?)")
+    slope, icpt = np.polyfit(kk[good], yy[good], 1)
+    resid = yy[good] - (slope * kk[good] + icpt)
+    ss = np.sum((yy[good] - yy[good].mean()) ** 2)
+    r2 = float(1 - np.sum(resid**2) / ss) if ss > 0 else 1.0
+    return RosensteinResult(float(slope), float(slope / dt), float(dt), dimension, delay, theiler,
+                            horizon, (k1, k2), k, y, r2, int(nn.size))
+
+
+def to_per_period(per_time: float, period: float) -> float:
+    """Convert an exponent per unit time into one per period of length ``period``."""
+    return per_time * period
