@@ -15,7 +15,7 @@ import sys
 from .params import ParameterError
 
 # Subcommand modules, in the order they appear in --help.
-COMMANDS = ["mesh", "wear", "figures"]
+COMMANDS = ["mesh", "wear", "figures", "lyapunov"]
 
 
 def build_parser() -> argparse.ArgumentParser:

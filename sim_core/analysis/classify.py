@@ -1,0 +1,68 @@
+"""Classification of an operating point: period-n, quasi-periodic or chaotic.
+
+From the stroboscopic (Poincare) points of the steady state and the largest
+Lyapunov exponent (per excitation period):
+
+* period-n: the smallest n <= n_max with ||P_{i+n} - P_i|| <= tol for every i, tol
+  relative to the attractor's extent (the Poincare section holds n points);
+* chaotic: not periodic and the exponent exceeds ``chaos_threshold`` (> 0);
+* quasi-periodic: not periodic and the exponent is not positive (the points fill a
+  closed curve; the spectrum shows incommensurate lines);
+* diverged: non-finite points.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["Classification", "detect_period", "classify"]
+
+
+@dataclass(frozen=True)
+class Classification:
+    """label: "period-n", "quasi-periodic", "chaotic" or "diverged"; period: n or 0;
+    lyapunov_per_period: the exponent used (nan when not given); spread: the largest
+    ||P_{i+n} - P_i|| relative to the extent for the detected n."""
+
+    label: str
+    period: int
+    lyapunov_per_period: float
+    spread: float
+
+
+def detect_period(points, n_max: int = 16, rtol: float = 1e-3, atol: float = 1e-9) -> tuple[int, float]:
+    """(n, relative spread) of the smallest period n <= n_max of the points, or (0, best)."""
+    P = np.asarray(points, dtype=float)
+    if P.ndim == 1:
+        P = P[:, None]
+    if not np.all(np.isfinite(P)):
+        raise ValueError("points hold NaN or infinite values")
+    if P.shape[0] < 2 * n_max + 2:
+        raise ValueError(f"{P.shape[0]} Poincare points are too few for n_max = {n_max}: allowed >= {2 * n_max + 2}")
+    extent = float(np.max(np.ptp(P, axis=0)))
+    scale = max(extent, atol / max(rtol, 1e-300))
+    best = np.inf
+    for n in range(1, n_max + 1):
+        d = np.max(np.linalg.norm(P[n:] - P[:-n], axis=1))
+        rel = d / scale if scale > 0 else 0.0
+        best = min(best, rel)
+        if d <= rtol * extent + atol:
+            return n, rel
+    return 0, best
+
+
+def classify(points, lyapunov_per_period: float | None = None, n_max: int = 16,
+             rtol: float = 1e-3, chaos_threshold: float = 0.01) -> Classification:
+    """Classify the motion from its Poincare points and largest Lyapunov exponent."""
+    P = np.asarray(points, dtype=float)
+    lam = float("nan") if lyapunov_per_period is None else float(lyapunov_per_period)
+    if not np.all(np.isfinite(P)):
+        return Classification("diverged", 0, lam, float("nan"))
+    n, spread = detect_period(P, n_max, rtol)
+    if n:
+        return Classification(f"period-{n}", n, lam, spread)
+    if np.isfinite(lam) and lam > chaos_threshold:
+        return Classification("chaotic", 0, lam, spread)
+    return Classification("quasi-periodic", 0, lam, spread)
