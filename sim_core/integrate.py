@@ -133,13 +133,13 @@ def gen_tables(dyn: ReducerDynamics, n_steps: int) -> np.ndarray:
 # ---------------------------------------------------------------------------
 # numba kernels
 # ---------------------------------------------------------------------------
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _lin8(y, a, k):
     return (y[0] + a * k[0], y[1] + a * k[1], y[2] + a * k[2], y[3] + a * k[3],
             y[4] + a * k[4], y[5] + a * k[5], y[6] + a * k[6], y[7] + a * k[7])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _comb8(y, h6, k1, k2, k3, k4):
     return (y[0] + h6 * (k1[0] + 2.0 * (k2[0] + k3[0]) + k4[0]),
             y[1] + h6 * (k1[1] + 2.0 * (k2[1] + k3[1]) + k4[1]),
@@ -151,7 +151,7 @@ def _comb8(y, h6, k1, k2, k3, k4):
             y[7] + h6 * (k1[7] + 2.0 * (k2[7] + k3[7]) + k4[7]))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _sym_step(y, h, a0, b0, c0, d0, a1, b1, c1, d1, a2, b2, c2, d2, pt):
     """One RK4 step; (a, b, c, d) = (kappa_sp, kappa_rp, s_sp, s_rp) at t, t+h/2, t+h."""
     k1 = sym_rhs(y, a0, b0, c0, d0, pt)
@@ -161,7 +161,7 @@ def _sym_step(y, h, a0, b0, c0, d0, a1, b1, c1, d1, a2, b2, c2, d2, pt):
     return _comb8(y, h / 6.0, k1, k2, k3, k4)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _tab_step(y, h, tab, k, pt):
     i = 2 * k
     return _sym_step(y, h, tab[i, 0], tab[i, 1], tab[i, 2], tab[i, 3],
@@ -276,72 +276,94 @@ def gen_run(y, tab, p, q, n_per, k0, nsteps, dec, bound, out):
     return status, done, k
 
 
+BLOCK = 64  #: lanes per block of the sweep kernel (a compile-time constant, so the lane loop vectorises)
+
+
+@njit(cache=True)
+def _block_steps(ys, ps, tab, n_per, k0, nsteps):
+    """Advance BLOCK lanes nsteps from phase index k0.  ys (8 BLOCK,) and ps
+    (18 BLOCK,) hold row c of lane b at c BLOCK + b (row 17 of ps: the step h).
+    The lane loop is straight-line code (branch-free dead zone, everything
+    inlined), which LLVM vectorises across lanes."""
+    k = k0
+    L = BLOCK
+    for it in range(nsteps):
+        i = 2 * k
+        a0, b0, c0, d0 = tab[i, 0], tab[i, 1], tab[i, 2], tab[i, 3]
+        a1, b1, c1, d1 = tab[i + 1, 0], tab[i + 1, 1], tab[i + 1, 2], tab[i + 1, 3]
+        a2, b2, c2, d2 = tab[i + 2, 0], tab[i + 2, 1], tab[i + 2, 2], tab[i + 2, 3]
+        for b in range(L):
+            pt = (ps[b], ps[L + b], ps[2 * L + b], ps[3 * L + b], ps[4 * L + b], ps[5 * L + b], ps[6 * L + b],
+                  ps[7 * L + b], ps[8 * L + b], ps[9 * L + b], ps[10 * L + b], ps[11 * L + b], ps[12 * L + b],
+                  ps[13 * L + b], ps[14 * L + b], ps[15 * L + b], ps[16 * L + b])
+            y = (ys[b], ys[L + b], ys[2 * L + b], ys[3 * L + b], ys[4 * L + b], ys[5 * L + b], ys[6 * L + b],
+                 ys[7 * L + b])
+            y = _sym_step(y, ps[17 * L + b], a0, b0, c0, d0, a1, b1, c1, d1, a2, b2, c2, d2, pt)
+            ys[b] = y[0]
+            ys[L + b] = y[1]
+            ys[2 * L + b] = y[2]
+            ys[3 * L + b] = y[3]
+            ys[4 * L + b] = y[4]
+            ys[5 * L + b] = y[5]
+            ys[6 * L + b] = y[6]
+            ys[7 * L + b] = y[7]
+        k += 1
+        if k == n_per:
+            k = 0
+    return k
+
+
 @njit(cache=True, parallel=True)
-def sym_sweep_kernel(Y, P, tab, n_per, n_trans, n_rec, bound, block, out, status):
+def sym_sweep_kernel(Y, P, tab, n_per, n_trans, n_rec, bound, out, status):
     """Batch of B symmetric trajectories, structure of arrays.
 
     Y (8, B) initial states (overwritten with the final ones), P (17, B)
     per-lane parameter vectors, tab the shared (2n+1, 4) table.  After
     n_trans periods, the state at the start of each of n_rec periods goes to
     out (B, n_rec, 8).  status[b] = 0 ok, else 1 + the period of divergence
-    (the lane is then frozen at zero).  Lanes are processed in blocks of
-    `block` in parallel; inside a block the lane loop is branch-free.
+    (the lane is then frozen at zero).  Blocks of BLOCK lanes run in
+    parallel (prange); the last block is padded with copies of its first lane.
     """
     B = Y.shape[1]
-    nblk = (B + block - 1) // block
+    L = BLOCK
+    nblk = (B + L - 1) // L
     for ib in prange(nblk):
-        b0 = ib * block
-        nb = min(block, B - b0)
-        ys = np.empty((8, block))
-        pb = np.empty((17, block))
-        hs = np.empty(block)
-        alive = np.ones(block)
-        for b in range(nb):
+        b0 = ib * L
+        nb = min(L, B - b0)
+        ys = np.empty(8 * L)
+        ps = np.empty(18 * L)
+        alive = np.ones(L)
+        for b in range(L):
+            src = b0 + (b if b < nb else 0)
             for c in range(8):
-                ys[c, b] = Y[c, b0 + b]
+                ys[c * L + b] = Y[c, src]
             for c in range(17):
-                pb[c, b] = P[c, b0 + b]
-            hs[b] = 2.0 * math.pi / (P[16, b0 + b] * n_per)
+                ps[c * L + b] = P[c, src]
+            ps[17 * L + b] = 2.0 * math.pi / (P[16, src] * n_per)
+        for b in range(nb):
             status[b0 + b] = 0
         for per in range(n_trans + n_rec):
             if per >= n_trans:
                 r = per - n_trans
                 for b in range(nb):
                     for c in range(8):
-                        out[b0 + b, r, c] = ys[c, b]
-            for k in range(n_per):
-                i = 2 * k
-                a0, b0_, c0, d0 = tab[i, 0], tab[i, 1], tab[i, 2], tab[i, 3]
-                a1, b1, c1, d1 = tab[i + 1, 0], tab[i + 1, 1], tab[i + 1, 2], tab[i + 1, 3]
-                a2, b2, c2, d2 = tab[i + 2, 0], tab[i + 2, 1], tab[i + 2, 2], tab[i + 2, 3]
-                for b in range(nb):
-                    y = (ys[0, b], ys[1, b], ys[2, b], ys[3, b], ys[4, b], ys[5, b], ys[6, b], ys[7, b])
-                    pt = (pb[0, b], pb[1, b], pb[2, b], pb[3, b], pb[4, b], pb[5, b], pb[6, b], pb[7, b],
-                          pb[8, b], pb[9, b], pb[10, b], pb[11, b], pb[12, b], pb[13, b], pb[14, b],
-                          pb[15, b], pb[16, b])
-                    y = _sym_step(y, hs[b], a0, b0_, c0, d0, a1, b1, c1, d1, a2, b2, c2, d2, pt)
-                    ys[0, b] = y[0]
-                    ys[1, b] = y[1]
-                    ys[2, b] = y[2]
-                    ys[3, b] = y[3]
-                    ys[4, b] = y[4]
-                    ys[5, b] = y[5]
-                    ys[6, b] = y[6]
-                    ys[7, b] = y[7]
-            for b in range(nb):
+                        out[b0 + b, r, c] = ys[c * L + b]
+            _block_steps(ys, ps, tab, n_per, 0, n_per)
+            for b in range(L):
                 ok = True
                 for c in range(8):
-                    if not (abs(ys[c, b]) < bound * (1.0 if c % 2 == 0 else 1e3)):
+                    if not (abs(ys[c * L + b]) < bound * (1.0 if c % 2 == 0 else 1e3)):
                         ok = False
                 if not ok and alive[b] > 0:
                     alive[b] = 0.0
-                    status[b0 + b] = 1 + per
+                    if b < nb:
+                        status[b0 + b] = 1 + per
                 if alive[b] == 0.0:
                     for c in range(8):
-                        ys[c, b] = 0.0
+                        ys[c * L + b] = 0.0
         for b in range(nb):
             for c in range(8):
-                Y[c, b0 + b] = ys[c, b]
+                Y[c, b0 + b] = ys[c * L + b]
 
 
 # ---------------------------------------------------------------------------
@@ -756,7 +778,7 @@ class SweepResult:
 
 def sweep(dyn: ReducerDynamics | None = None, omega_m=None, settings: IntegrationSettings | None = None, *,
           motor_torque_nm=None, wheel_torque_nm=None, backlash_sun=None, backlash_ring=None,
-          y0=None, on_divergence: str = "raise", block: int = 64) -> SweepResult:
+          y0=None, on_divergence: str = "raise") -> SweepResult:
     """Symmetric-model trajectories over a grid, in parallel (numba prange).
 
     omega_m, the torques [N m] and the backlashes (dimensionless) are
@@ -769,8 +791,6 @@ def sweep(dyn: ReducerDynamics | None = None, omega_m=None, settings: Integratio
     st = settings or IntegrationSettings()
     if on_divergence not in ("raise", "nan"):
         raise ParameterError("on_divergence", on_divergence, "'raise' or 'nan'")
-    if int(block) != block or block < 1:
-        raise ParameterError("block", block, "an integer >= 1")
     op0 = OperatingPoint()
     arrs = np.broadcast_arrays(
         np.atleast_1d(np.asarray(op0.omega_m if omega_m is None else omega_m, dtype=float)),
@@ -803,7 +823,7 @@ def sweep(dyn: ReducerDynamics | None = None, omega_m=None, settings: Integratio
     tab = sym_tables(dyn, n)
     out = np.empty((B, st.record_periods, 8))
     status = np.zeros(B, dtype=np.int64)
-    sym_sweep_kernel(Y, P, tab, n, st.transient_periods, st.record_periods, st.divergence_bound, int(block), out, status)
+    sym_sweep_kernel(Y, P, tab, n, st.transient_periods, st.record_periods, st.divergence_bound, out, status)
     bad = np.nonzero(status)[0]
     grid = {"omega_m": om, "motor_torque_nm": tm, "wheel_torque_nm": tw, "backlash_sun": bs, "backlash_ring": br}
     if bad.size:

@@ -71,7 +71,7 @@ def sym_ptuple(p):
 # ---------------------------------------------------------------------------
 # symmetric 8-state model
 # ---------------------------------------------------------------------------
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def sym_forces(y, ks, kr, p):
     """Dimensionless (F_ms, F_sp, F_rp, F_cw) of one planet's meshes."""
     fms = p[5] * y[0] + p[6] * y[1]
@@ -81,7 +81,7 @@ def sym_forces(y, ks, kr, p):
     return fms, fs, fr, fcw
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def sym_rhs(y, ks, kr, ss, sr, p):
     """dy/dtau of the symmetric model; y and p tuples (or arrays), returns an 8-tuple."""
     fms, fs, fr, fcw = sym_forces(y, ks, kr, p)
