@@ -1,0 +1,200 @@
+"""Periodic orbits of the stroboscopic map, monodromy matrices and Floquet multipliers.
+
+The stroboscopic (Poincare) map P advances the symmetric model by one excitation
+period T_ex = 2 pi / Omega_m from phase 0.  A period-m orbit is a fixed point of
+P^m: G(y) = P^m(y) - y = 0.
+
+* **Starting points** by the paper's pseudo-fixed-point tracing (Sec. 4.3.1): from the
+  static equilibrium (the zero of F(0, X)), follow the trajectory and record where the
+  distance d_m(k) = ||y_{k+m} - y_k|| between stroboscopic samples m periods apart has
+  local minima; those samples are pseudo-fixed points of P^m.
+* **Newton shooting** on G with the exact derivative of the RK4 map,
+  dG/dy = M_m - I, M_m the monodromy matrix from the variational equations
+  (:func:`sim_core.integrate.sym_monodromy`, dead-zone slope 0 or 1).
+* **Floquet multipliers**: the eigenvalues of M_m; the orbit is stable when all lie
+  inside the unit circle.
+
+For a smooth flow, Liouville's formula gives det M = exp(int_0^{mT} tr J dt); in this
+model tr J is the constant sum of the damping terms, so det M = exp(tr J m T_ex) up
+to the RK4 error (checked in the tests, together with finite differences).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..dynamics_params import IntegrationSettings, OperatingPoint, ReducerDynamics
+from ..integrate import DivergenceError, static_equilibrium, sym_monodromy, sym_run, sym_tables
+from ..model import sym_jacobian
+from ..scaling import symmetric_parameters
+
+__all__ = [
+    "PeriodicOrbit",
+    "StroboscopicMap",
+    "pseudo_fixed_points",
+    "find_periodic_orbit",
+    "find_periodic_orbits",
+    "liouville_determinant",
+]
+
+
+class StroboscopicMap:
+    """P^m and its monodromy matrix for one configuration and operating point."""
+
+    def __init__(self, dyn: ReducerDynamics | None = None, op: OperatingPoint | None = None,
+                 settings: IntegrationSettings | None = None):
+        self.dyn = dyn or ReducerDynamics()
+        self.op = op or OperatingPoint()
+        self.settings = settings or IntegrationSettings()
+        self.n = self.settings.steps_per_period
+        self.p = symmetric_parameters(self.dyn, self.op)
+        self.tab = sym_tables(self.dyn, self.n)
+
+    @property
+    def period(self) -> float:
+        """T_ex in dimensionless time."""
+        return 2.0 * math.pi / self.op.omega_m
+
+    def __call__(self, y, periods: int = 1):
+        """(P^periods(y), monodromy matrix of the RK4 map over those periods)."""
+        return sym_monodromy(np.asarray(y, dtype=float), self.tab, self.p, self.n, int(periods))
+
+    def orbit(self, y, periods: int):
+        """Stroboscopic samples y, P(y), ..., P^periods(y), shape (periods + 1, 8)
+        (plain RK4 steps, no tangent; NaN rows after a divergence)."""
+        out = np.full((periods + 1, 8), np.nan)
+        out[0] = y
+        yy = np.array(y, dtype=float)
+        status, _, _ = sym_run(yy, self.tab, self.p, self.n, 0, periods * self.n, self.n,
+                               self.settings.divergence_bound, out[1:])
+        if status:
+            raise DivergenceError(f"stroboscopic map diverged at Omega_m = {self.op.omega_m}",
+                                  {"omega_m": self.op.omega_m})
+        return out
+
+
+@dataclass(frozen=True)
+class PeriodicOrbit:
+    """A period-m fixed point of the stroboscopic map.
+
+    state: the fixed point (dimensionless, phase 0); period: m (excitation periods);
+    multipliers: Floquet multipliers (eigenvalues of M_m), sorted by modulus, largest first;
+    residual: ||P^m(y) - y||; iterations: Newton steps; converged.
+    """
+
+    state: np.ndarray
+    period: int
+    multipliers: np.ndarray
+    monodromy: np.ndarray
+    residual: float
+    iterations: int
+    converged: bool
+
+    @property
+    def max_multiplier(self) -> float:
+        return float(np.abs(self.multipliers[0]))
+
+    @property
+    def stable(self) -> bool:
+        return self.max_multiplier < 1.0
+
+    def as_dict(self) -> dict:
+        return {
+            "period": self.period, "state": self.state.tolist(), "stable": self.stable,
+            "max_multiplier": self.max_multiplier,
+            "multipliers": [[float(z.real), float(z.imag)] for z in self.multipliers],
+            "residual": self.residual, "iterations": self.iterations, "converged": self.converged,
+        }
+
+
+def pseudo_fixed_points(smap: StroboscopicMap, y0=None, period: int = 1, periods: int = 400,
+                        transient: int = 0, count: int = 5) -> np.ndarray:
+    """Pseudo-fixed points of P^period along the trajectory from ``y0`` (default: the
+    static equilibrium): the ``count`` samples with the smallest local minima of
+    d(k) = ||y_{k+period} - y_k||, after ``transient`` periods."""
+    y = static_equilibrium(smap.dyn, smap.op) if y0 is None else np.asarray(y0, float)
+    if transient:
+        y = smap.orbit(y, transient)[-1]
+    traj = smap.orbit(y, periods + period)
+    d = np.linalg.norm(traj[period:] - traj[:-period], axis=1)
+    k = np.arange(1, d.size - 1)
+    minima = k[(d[k] <= d[k - 1]) & (d[k] <= d[k + 1])]
+    if minima.size == 0:
+        minima = np.array([int(np.argmin(d))])
+    best = minima[np.argsort(d[minima])][:count]
+    return traj[best]
+
+
+def find_periodic_orbit(smap: StroboscopicMap, y_start, period: int = 1, tol: float = 1e-10,
+                        max_iter: int = 40) -> PeriodicOrbit:
+    """Newton shooting on P^m(y) - y = 0 from ``y_start``, with backtracking."""
+    y = np.asarray(y_start, dtype=float).copy()
+    I = np.eye(y.size)
+    yp, M = smap(y, period)
+    G = yp - y
+    res = float(np.linalg.norm(G))
+    it = 0
+    while res > tol * max(1.0, float(np.linalg.norm(y))) and it < max_iter:
+        it += 1
+        try:
+            dy = np.linalg.solve(M - I, -G)
+        except np.linalg.LinAlgError:
+            break
+        lam = 1.0
+        while lam > 1e-4:
+            yt = y + lam * dy
+            ypt, Mt = smap(yt, period)
+            if np.all(np.isfinite(ypt)) and np.linalg.norm(ypt - yt) < (1 - 1e-4 * lam) * res:
+                break
+            lam *= 0.5
+        else:
+            break
+        y, yp, M = yt, ypt, Mt
+        G = yp - y
+        res = float(np.linalg.norm(G))
+    mult = np.linalg.eigvals(M)
+    mult = mult[np.argsort(-np.abs(mult))]
+    conv = res <= tol * max(1.0, float(np.linalg.norm(y)))
+    return PeriodicOrbit(y, int(period), mult, M, res, it, bool(conv))
+
+
+def find_periodic_orbits(smap: StroboscopicMap, periods=(1, 2), seeds=None, tol: float = 1e-10,
+                         trace_periods: int = 400, transient: int = 200) -> list[PeriodicOrbit]:
+    """Coexisting periodic orbits: Newton from pseudo-fixed points of each period m
+    (traced from the static equilibrium and from the given ``seeds``), deduplicated
+    (an orbit of period m is reported once, at its lowest period)."""
+    starts = [static_equilibrium(smap.dyn, smap.op)] + ([] if seeds is None else [np.asarray(s, float) for s in seeds])
+    found: list[PeriodicOrbit] = []
+    for m in periods:
+        for y0 in starts:
+            for cand in pseudo_fixed_points(smap, y0, m, trace_periods, transient):
+                orb = find_periodic_orbit(smap, cand, m, tol)
+                if not orb.converged:
+                    continue
+                pts = smap.orbit(orb.state, m)[:-1]
+                if any(_same_orbit(pts, f, smap) for f in found):
+                    continue
+                # A period-m solution that is really period-d (d | m, d < m) is dropped.
+                if any(m % d == 0 and d < m and np.linalg.norm(pts[d] - pts[0]) < 1e-6 * max(1, np.linalg.norm(pts[0]))
+                       for d in range(1, m)):
+                    continue
+                found.append(orb)
+    return found
+
+
+def _same_orbit(pts, orb: PeriodicOrbit, smap) -> bool:
+    other = smap.orbit(orb.state, orb.period)[:-1]
+    if other.shape[0] != pts.shape[0]:
+        return False
+    scale = max(1.0, float(np.linalg.norm(pts[0])))
+    return bool(np.min(np.linalg.norm(other - pts[0], axis=1)) < 1e-6 * scale)
+
+
+def liouville_determinant(smap: StroboscopicMap, y, periods: int = 1) -> float:
+    """exp(int tr J dt) over ``periods`` periods (tr J is constant in this model)."""
+    J = np.empty((8, 8))
+    sym_jacobian(np.asarray(y, float), 1.0, 1.0, smap.p, J)
+    return math.exp(float(np.trace(J)) * smap.period * periods)
