@@ -16,7 +16,6 @@ close, so the folder opens as a rosbag2 bag too.
 
 from __future__ import annotations
 
-import io
 import os
 import threading
 from dataclasses import dataclass, field
@@ -35,15 +34,16 @@ class SinkError(ValueError):
     """Bad sink settings or output folder; the message names the setting."""
 
 
-class _UnbufferedFile(io.RawIOBase):
-    """An unbuffered binary file that counts its bytes (cheap tell() for the MCAP writer)."""
+class _UnbufferedFile:
+    """An unbuffered binary file that counts its bytes (cheap tell() for the MCAP writer).
+
+    Deliberately not an io.RawIOBase: mcap's Writer would wrap that in a BufferedWriter.
+    """
 
     def __init__(self, path: Path):
         self._fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644)
         self.pos = 0
-
-    def writable(self):
-        return True
+        self.closed = False
 
     def write(self, b):
         view = memoryview(b)
@@ -64,8 +64,8 @@ class _UnbufferedFile(io.RawIOBase):
 
     def close(self):
         if not self.closed:
+            self.closed = True
             os.close(self._fd)
-        super().close()
 
 
 @dataclass
@@ -206,9 +206,8 @@ class McapSink:
         self._file_channels, self._file_schemas, self._seq = {}, {}, {}
         self._pending, self._pos_at_pending = 0, self._stream.pos
         self._files.append(_FileStats(path))
-        # Every known topic gets its channel in every file, so each file is self-describing.
-        for topic in list(self._channels_known):
-            self._register(topic)
+        # Channels are registered in each file at the topic's first message there (so each
+        # carries the QoS of the publishers seen by then, and every file describes itself).
 
     def _register(self, topic: str) -> int:
         info = self._channels_known.get(topic)
@@ -315,7 +314,7 @@ def recover_mcap(path) -> dict:
     out = {"complete": False, "schemas": {}, "channels": {}, "messages": [], "error": None}
     with open(path, "rb") as fh:
         try:
-            for rec in StreamReader(fh, skip_magic=False, emit_chunks=False, validate_crcs=True):
+            for rec in StreamReader(fh, skip_magic=False, emit_chunks=False, validate_crcs=True).records:
                 if isinstance(rec, Schema):
                     out["schemas"][rec.id] = rec
                 elif isinstance(rec, Channel):

@@ -1,9 +1,9 @@
 # Estimate of the largest Lyapunov exponent (MLE) of the reducer's motion.
 
-string UNITS_PER_SECOND=1/s
-string UNITS_PER_PERIOD=1/T_ex
-string METHOD_ROSENSTEIN=rosenstein
-string METHOD_TANGENT_SPACE=tangent_space
+string UNITS_PER_SECOND="1/s"
+string UNITS_PER_PERIOD="1/T_ex"
+string METHOD_ROSENSTEIN="rosenstein"
+string METHOD_TANGENT_SPACE="tangent_space"
 uint8 MOTION_UNKNOWN=0
 uint8 MOTION_PERIODIC=1
 uint8 MOTION_QUASI_PERIODIC=2

@@ -1,8 +1,8 @@
 # Wear summary, stiffness and backlash of one mesh (used inside WearState).
 # SI units (REP 103).
 
-string MESH_SUN_PLANET=sun_planet
-string MESH_PLANET_RING=planet_ring
+string MESH_SUN_PLANET="sun_planet"
+string MESH_PLANET_RING="planet_ring"
 
 string mesh                      # no unit; MESH_SUN_PLANET or MESH_PLANET_RING
 int32 planet_index               # [1] planet 0..N-1, or -1 when all planets wear alike
