@@ -15,7 +15,7 @@ import sys
 from .params import ParameterError
 
 # Subcommand modules, in the order they appear in --help.
-COMMANDS = ["mesh", "wear", "figures", "lyapunov"]
+COMMANDS = ["mesh", "wear", "figures", "lyapunov", "simulate"]
 
 
 def build_parser() -> argparse.ArgumentParser:
