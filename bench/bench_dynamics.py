@@ -34,6 +34,8 @@ from sim_core.integrate import (BLOCK, _block_steps, gen_run, gen_tables, static
 from sim_core.model import sym_rhs_array  # noqa: E402
 from sim_core.scaling import general_parameters, symmetric_parameters  # noqa: E402
 
+t_import = time.perf_counter() - t_import
+
 HERE = Path(__file__).resolve().parent
 DP = ctypes.POINTER(ctypes.c_double)
 L = ctypes.c_long
@@ -156,7 +158,7 @@ def main(argv=None):
         t0 = time.perf_counter()
         sweep(dyn, om_grid[:2], IntegrationSettings(transient_periods=1, record_periods=1), on_divergence="nan")
         t_first = time.perf_counter() - t0
-        print(f"[sweep] first call (load cached / compile): {t_first:.2f} s, process import {t0 - t_import:.2f} s")
+        print(f"[sweep] first call (cached kernels load, or compile): {t_first:.2f} s; imports {t_import:.2f} s")
         for threads in (1, min(2, numba.config.NUMBA_NUM_THREADS)):
             numba.set_num_threads(threads)
             t = best(lambda: sweep(dyn, om_grid, st, on_divergence="nan"), 1)
