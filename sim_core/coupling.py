@@ -1,0 +1,49 @@
+"""How a wear state enters the dynamic model: worn stiffness series and backlash.
+
+The dynamic model's stiffness series are calibrated to given means (the paper's
+Table 3 values by default).  A wear state changes them by the *relative* change
+the potential energy method computes for the worn teeth: the worn TVMS shape is
+scaled so that its mean is k_model x (k_worn / k_healthy).  The dimensionless
+backlash grows by the mean gap h_1 + h_2 of each mesh over b_d (Eq. 40, 44).
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+from .backlash import worn_backlash
+from .dynamics_params import Backlash, ReducerDynamics, StiffnessSeries
+from .excitation import planetary_excitation
+
+__all__ = ["dynamics_at_wear", "dynamics_with_means"]
+
+
+def dynamics_at_wear(dyn: ReducerDynamics, state, n_harmonics: int | None = None,
+                     statistic: str = "mean") -> ReducerDynamics:
+    """``dyn`` with stiffness and backlash of the planetary set after wear ``state``."""
+    pset = dyn.pset
+    nh = n_harmonics or max(dyn.sun_planet.n_harmonics, 1)
+    healthy = planetary_excitation(pset, None, nh)
+    worn = planetary_excitation(pset, state, nh)
+    series = {}
+    for key, cur in (("sun_planet", dyn.sun_planet), ("planet_ring", dyn.planet_ring)):
+        ratio = worn[key].mean_n_per_m / healthy[key].mean_n_per_m
+        series[key] = StiffnessSeries.from_excitation(worn[key], mean_n_per_m=cur.mean_n_per_m * ratio)
+    b_d = dyn.displacement_scale_m
+    gap = worn_backlash(0.0, state, statistic)
+    bl = Backlash(dyn.backlash.sun_planet + gap["sun_planet"] / b_d, dyn.backlash.planet_ring + gap["planet_ring"] / b_d)
+    return replace(dyn, sun_planet=series["sun_planet"], planet_ring=series["planet_ring"], backlash=bl)
+
+
+def dynamics_with_means(dyn: ReducerDynamics, k_sun_planet_n_per_m: float | None = None,
+                        k_planet_ring_n_per_m: float | None = None, backlash: float | None = None) -> ReducerDynamics:
+    """``dyn`` with its stiffness shapes rescaled to given means [N/m] and, optionally, one
+    dimensionless backlash for both meshes (the paper's Table 4 and 5 cases)."""
+    out = dyn
+    if k_sun_planet_n_per_m is not None:
+        out = replace(out, sun_planet=out.sun_planet.scaled(k_sun_planet_n_per_m))
+    if k_planet_ring_n_per_m is not None:
+        out = replace(out, planet_ring=out.planet_ring.scaled(k_planet_ring_n_per_m))
+    if backlash is not None:
+        out = replace(out, backlash=Backlash(backlash, backlash))
+    return out
