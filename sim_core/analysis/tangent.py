@@ -13,17 +13,17 @@ model-free counterpart is :func:`sim_core.analysis.lyapunov.rosenstein`.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from ..dynamics_params import IntegrationSettings, OperatingPoint, ReducerDynamics
 from ..integrate import static_equilibrium, sym_step_tangent
 from ..scaling import scales
 from .floquet import StroboscopicMap
 
-__all__ = ["TangentLyapunov", "benettin"]
+__all__ = ["TangentLyapunov", "benettin", "benettin_sweep"]
 
 
 @njit(cache=True)
@@ -80,3 +80,49 @@ def benettin(dyn: ReducerDynamics | None = None, op: OperatingPoint | None = Non
     lam_per = float(running[-1])
     lam_t = lam_per / smap.period
     return TangentLyapunov(lam_per, lam_t, lam_t * scales(smap.dyn).omega_d, int(periods), running)
+
+
+@njit(cache=True, parallel=True)
+def _benettin_lanes(Y, P, v0, tab, n_per, periods):  # pragma: no cover - numba
+    B = Y.shape[1]
+    out = np.empty(B)
+    for b in prange(B):
+        y = Y[:, b].copy()
+        ok = True
+        for c in range(8):
+            if not np.isfinite(y[c]):
+                ok = False
+        if not ok:
+            out[b] = np.nan
+            continue
+        _, logs = _benettin_kernel(y, v0.copy(), tab, P[:, b].copy(), n_per, periods)
+        out[b] = np.mean(logs)
+    return out
+
+
+def benettin_sweep(dyn: ReducerDynamics | None = None, omega_m=None, settings: IntegrationSettings | None = None,
+                   periods: int = 300, op: OperatingPoint | None = None, seed: int = 0) -> np.ndarray:
+    """Largest exponent per excitation period at each Omega_m of a grid, in parallel.
+
+    Each lane runs ``settings.transient_periods`` periods from its static equilibrium
+    (through :func:`sim_core.integrate.sweep`), then ``periods`` tangent periods.
+    Divergent lanes give NaN.
+    """
+    from ..integrate import sweep
+    from ..scaling import symmetric_parameters
+
+    dyn = dyn or ReducerDynamics()
+    st = settings or IntegrationSettings()
+    op = op or OperatingPoint()
+    om = np.atleast_1d(np.asarray(omega_m, dtype=float))
+    pre = sweep(dyn, om, replace(st, record_periods=1), motor_torque_nm=op.motor_torque_nm,
+                wheel_torque_nm=op.wheel_torque_nm, on_divergence="nan")
+    Y = pre.final_state.copy()
+    Y[:, pre.status != 0] = np.nan
+    base = symmetric_parameters(dyn, op)
+    P = np.repeat(base[:, None], om.size, axis=1)
+    P[16] = om
+    smap = StroboscopicMap(dyn, op, st)
+    v = np.random.default_rng(seed).standard_normal(8)
+    return _benettin_lanes(np.ascontiguousarray(Y), np.ascontiguousarray(P), v / np.linalg.norm(v),
+                           smap.tab, st.steps_per_period, int(periods))

@@ -84,3 +84,13 @@ def test_benettin_equals_log_of_the_largest_multiplier(orbit_09):
 def test_bad_periods():
     with pytest.raises(ValueError, match="periods"):
         benettin(periods=0)
+
+
+def test_batched_tangent_exponent_matches_the_single_lane():
+    from sim_core.analysis.tangent import benettin_sweep
+
+    st = IntegrationSettings(transient_periods=300)
+    lam = benettin_sweep(None, [0.9, 0.9], st, periods=400)
+    one = benettin(op=OperatingPoint(omega_m=0.9), settings=st, periods=400, transient_periods=301)
+    assert lam[0] == lam[1]
+    assert lam[0] == pytest.approx(one.per_period, rel=0.05)
