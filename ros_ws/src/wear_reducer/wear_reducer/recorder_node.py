@@ -43,6 +43,7 @@ from wear_reducer.topics import TWIN_QOS, TWIN_TOPICS
 __all__ = ["RecorderConfig", "RecorderConfigError", "RecorderNode", "parse_topic_specs", "main"]
 
 NODE_NAME = "recorder"
+TAKE_BATCH = 256  # messages taken per executor wake-up at most
 
 
 class RecorderConfigError(ValueError):
@@ -217,8 +218,10 @@ class RecorderNode:
             return
         qos = self._choose_qos(topic)
         callbacks = SubscriptionEventCallbacks(incompatible_qos=lambda ev, t=topic: self._on_incompatible(t, ev))
-        sub = self.node.create_subscription(cls, topic, self._make_callback(topic), qos, raw=True,
+        holder = []
+        sub = self.node.create_subscription(cls, topic, self._make_callback(topic, holder), qos, raw=True,
                                             event_callbacks=callbacks)
+        holder.append(sub)
         self._subs[topic] = sub
         self._sub_types[topic] = typ
         self._sub_qos[topic] = (qos.reliability, qos.durability)
@@ -231,17 +234,35 @@ class RecorderNode:
         # Handled in the discovery timer (not inside the subscription's own event).
         self._resubscribe.add(topic)
 
-    def _make_callback(self, topic: str):
+    def _make_callback(self, topic: str, holder: list):
+        """Callback that writes the message, then takes (up to TAKE_BATCH) more that are
+        already waiting: one executor wake-up per batch instead of per message, which is
+        what limits a Python executor (several times the throughput for small messages)."""
         sink, counts = self.sink, self.counts
         channel_ready = [False]
+
+        def write(data, info):
+            log_ns = info.get("received_timestamp") or time.time_ns()
+            if sink.write(topic, log_ns, data, info.get("source_timestamp") or log_ns):
+                counts[topic] += 1
 
         def callback(data, info):
             if not channel_ready[0]:
                 self._fill_channel_metadata(topic)
                 channel_ready[0] = True
-            log_ns = info.get("received_timestamp") or time.time_ns()
-            if sink.write(topic, log_ns, data, info.get("source_timestamp") or log_ns):
-                counts[topic] += 1
+            write(data, info)
+            sub = holder[0] if holder else None
+            if sub is None:
+                return
+            try:
+                with sub.handle:
+                    for _ in range(TAKE_BATCH):
+                        got = sub.handle.take_message(sub.msg_type, True)
+                        if got is None:
+                            break
+                        write(got[0], got[1])
+            except Exception:  # noqa: BLE001 - subscription destroyed meanwhile (shutdown)
+                return
 
         return callback
 
