@@ -7,9 +7,10 @@ For each message size: a recorder_node process subscribes to /reducer/state, the
 publisher process sends N ReducerState messages (pre-serialized, reliable QoS with a
 history deep enough that nothing is dropped: the recorder's pace sets the rate) as fast
 as it can, waits until all are acknowledged, and the recorder is stopped with SIGINT.
-The figures come from the recording itself: messages and payload bytes in the MCAP
-over the span of their receive timestamps, and the count is checked against what was
-published (loss = published - recorded).  Needs the workspace built
+The figures: messages and serialized payload bytes read back from the MCAP, over the
+recorder's own first-to-last write time (which it prints on close), and the count is
+checked against what was published (loss = published - recorded); "recv s" is the span
+of the DDS receive timestamps, for comparison.  Needs the workspace built
 (scripts/build-ros.sh); the ROS environment is taken from scripts/ros-env.sh.
 """
 
@@ -19,6 +20,7 @@ import argparse
 import json
 import os
 import random
+import re
 import signal
 import subprocess
 import sys
@@ -117,10 +119,15 @@ def run_case(count: int, samples: int, compression: str, env: dict, rate: float 
                     payload += len(m.data)
                     t_first = m.log_time if t_first is None else min(t_first, m.log_time)
                     t_last = m.log_time if t_last is None else max(t_last, m.log_time)
-        span = max((t_last - t_first) * 1e-9, 1e-9) if n > 1 else float("nan")
+        closed = [x for x in rest.splitlines() if x.startswith("recorder: closed")]
+        m = re.search(r"first to last write ([0-9.]+) s", closed[-1] if closed else "")
+        if not m:
+            raise RuntimeError("recorder did not report its close:\n" + rest)
+        span = max(float(m.group(1)), 1e-9)  # the recorder's own first-to-last write time
+        recv_span = max((t_last - t_first) * 1e-9, 1e-9) if n > 1 else float("nan")
         disk = sum(f.stat().st_size for f in files)
         return {"samples": samples, "msg_bytes": p["bytes"], "published": p["published"], "recorded": n,
-                "lost": p["published"] - n, "span_s": span, "msgs_per_s": (n - 1) / span,
+                "lost": p["published"] - n, "span_s": span, "recv_span_s": recv_span, "msgs_per_s": (n - 1) / span,
                 "MB_per_s": payload / span / 1e6, "disk_MB": disk / 1e6, "ratio": payload / max(disk, 1),
                 "publish_s": p["publish_s"], "acked_s": p["acked_s"]}
 
@@ -139,7 +146,7 @@ def main(argv=None) -> int:
     print(f"recorder_node throughput (reliable QoS, one publisher process, compression {args.compression}, "
           f"{os.cpu_count()} CPUs)")
     print(f"{'samples':>7} {'msg B':>8} {'published':>9} {'recorded':>8} {'lost':>4} {'msg/s':>9} {'MB/s':>7} "
-          f"{'disk MB':>8} {'ratio':>5} {'span s':>6}")
+          f"{'disk MB':>8} {'ratio':>5} {'write s':>7} {'recv s':>6}")
     worst_loss = 0
     for s in [int(x) for x in args.samples.split(",") if x]:
         count = args.count or (20000 if s <= 10 else 5000 if s <= 200 else 1000)
@@ -147,8 +154,8 @@ def main(argv=None) -> int:
         worst_loss = max(worst_loss, r["lost"])
         print(f"{r['samples']:>7} {r['msg_bytes']:>8} {r['published']:>9} {r['recorded']:>8} {r['lost']:>4} "
               f"{r['msgs_per_s']:>9.0f} {r['MB_per_s']:>7.1f} {r['disk_MB']:>8.2f} {r['ratio']:>5.2f} "
-              f"{r['span_s']:>6.2f}", flush=True)
-    print("msg/s and MB/s: messages and serialized payload recorded per second of receive time; "
+              f"{r['span_s']:>7.2f} {r['recv_span_s']:>6.2f}", flush=True)
+    print("msg/s, MB/s: messages and serialized payload written per second (recorder's first to last write); "
           "ratio: payload / bytes on disk")
     return 1 if worst_loss else 0
 

@@ -52,8 +52,16 @@ export LD_LIBRARY_PATH="$VENV/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
 export PATH="$VENV/bin:$PATH"
 export PYTHONNOUSERSITE=1
 
-echo "build-ros: colcon build --symlink-install (ros_ws)"
 cd "$ROOT/ros_ws"
+# A build made against another venv has that venv's paths in its CMake caches and
+# RUNPATHs: start over rather than mix them.
+STAMP=build/.built-with-venv
+if [ -d build ] && [ "$(cat "$STAMP" 2>/dev/null)" != "$VENV" ]; then
+  echo "build-ros: ros_ws/build was made with another venv ($(cat "$STAMP" 2>/dev/null || echo unknown)): cleaning build/ and install/"
+  rm -rf build install
+fi
+mkdir -p build && echo "$VENV" > "$STAMP"
+echo "build-ros: colcon build --symlink-install (ros_ws)"
 # shellcheck disable=SC2086
 "$VENV/bin/colcon" --log-base log build --symlink-install \
   --event-handlers console_cohesion- status- summary+ \

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import os
 import threading
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -120,6 +121,7 @@ class McapSink:
         self._pending = 0
         self._pos_at_pending = 0
         self.message_count = 0
+        self.first_write_s = self.last_write_s = None  # time.monotonic() of the first/last write
         self.dropped_after_close = 0
         self.closed = False
 
@@ -172,6 +174,10 @@ class McapSink:
             f.count += 1
             f.topic_counts[topic] = f.topic_counts.get(topic, 0) + 1
             self.message_count += 1
+            now = time.monotonic()
+            if self.first_write_s is None:
+                self.first_write_s = now
+            self.last_write_s = now
             if self._stream.pos != self._pos_at_pending:
                 self._pos_at_pending = self._stream.pos
                 self._pending = 0

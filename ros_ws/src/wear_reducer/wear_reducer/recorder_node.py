@@ -467,8 +467,10 @@ def main(argv=None) -> int:
             total = sum(counts.values())
             detail = ", ".join(f"{t}: {n}" for t, n in sorted(counts.items()) if n)
             why = f" on {signals['first']}" if "first" in signals else ""
-            print(f"recorder: closed{why}: {total} messages in {len(rec.sink.files)} file(s) in {rec.sink.folder}"
-                  f" ({detail or 'no messages'})", flush=True)
+            sk = rec.sink
+            span = (sk.last_write_s - sk.first_write_s) if sk.first_write_s is not None else 0.0
+            print(f"recorder: closed{why}: {total} messages in {len(sk.files)} file(s) in {sk.folder}"
+                  f" ({detail or 'no messages'}); first to last write {span:.3f} s", flush=True)
             for f in rec.sink.files:
                 print(f"recorder: file {f}", flush=True)
         if node is not None:
