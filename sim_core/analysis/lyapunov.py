@@ -102,25 +102,32 @@ def embed(x, dimension: int, delay: int) -> np.ndarray:
     return x[idx]
 
 
-def nearest_neighbours(Y: np.ndarray, theiler: int, usable: int) -> np.ndarray:
+def nearest_neighbours(Y: np.ndarray, theiler: int, usable: int, min_distance: float = 0.0) -> np.ndarray:
     """Index of the nearest neighbour of each of the first ``usable`` points among the
-    first ``usable`` points, excluding |i - j| <= theiler (KD-tree, growing k)."""
+    first ``usable`` points, excluding |i - j| <= theiler and neighbours closer than
+    ``min_distance`` (repeats of the same state, e.g. a periodic orbit sampled in
+    phase, whose separation is round-off rather than dynamics).  KD-tree queries with
+    a growing number of candidates, in chunks to bound memory."""
     pts = Y[:usable]
     tree = cKDTree(pts)
     nn = np.full(usable, -1, dtype=np.int64)
     todo = np.arange(usable)
     k = 8
-    kmax = 2 * theiler + 2  # the window holds at most 2w + 1 points
     while todo.size:
         kk = min(k, usable)
-        _, j = tree.query(pts[todo], k=kk)
-        j = np.atleast_2d(j)
-        ok = np.abs(j - todo[:, None]) > theiler
-        found = ok.any(axis=1)
-        first = np.argmax(ok, axis=1)
-        nn[todo[found]] = j[found, first[found]]
-        todo = todo[~found]
-        if kk >= min(kmax, usable):
+        chunk = max(1, 4_000_000 // kk)
+        still = []
+        for c0 in range(0, todo.size, chunk):
+            idx = todo[c0:c0 + chunk]
+            dist, j = tree.query(pts[idx], k=kk)
+            dist, j = np.atleast_2d(dist), np.atleast_2d(j)
+            ok = (np.abs(j - idx[:, None]) > theiler) & (dist > min_distance) & (j < usable)
+            found = ok.any(axis=1)
+            first = np.argmax(ok, axis=1)
+            nn[idx[found]] = j[found, first[found]]
+            still.append(idx[~found])
+        todo = np.concatenate(still) if still else todo[:0]
+        if kk >= usable:
             break
         k *= 4
     if todo.size:
@@ -129,8 +136,9 @@ def nearest_neighbours(Y: np.ndarray, theiler: int, usable: int) -> np.ndarray:
 
 
 @njit(cache=True)
-def nearest_neighbours_bruteforce(Y, theiler, usable):  # pragma: no cover - numba
+def nearest_neighbours_bruteforce(Y, theiler, usable, min_distance=0.0):  # pragma: no cover - numba
     """O(M^2) reference of :func:`nearest_neighbours` (for tests and the benchmark)."""
+    floor = min_distance * min_distance
     m = Y.shape[1]
     nn = np.full(usable, -1, dtype=np.int64)
     for i in range(usable):
@@ -142,6 +150,8 @@ def nearest_neighbours_bruteforce(Y, theiler, usable):  # pragma: no cover - num
             for c in range(m):
                 t = Y[i, c] - Y[j, c]
                 d += t * t
+            if d <= floor:
+                continue
             if d < best:
                 best = d
                 nn[i] = j
@@ -207,6 +217,7 @@ def rosenstein(
     theiler: int | None = None,
     horizon: int | None = None,
     fit: tuple[int, int] | None = None,
+    noise_floor: float = 1e-9,
 ) -> RosensteinResult:
     """Largest Lyapunov exponent of the scalar series ``x`` sampled every ``dt``.
 
@@ -214,7 +225,9 @@ def rosenstein(
     1/e crossing of the autocorrelation); theiler: window w in samples (default: one
     mean period, as Rosenstein et al. suggest); horizon: K, steps followed (default
     min(M/10, 5 mean periods)); fit: (k_1, k_2) range of k for the slope (default
-    (0, K/2)).  Each is validated against the series length.
+    (0, K/2)); noise_floor: neighbours closer than noise_floor x the attractor's RMS
+    radius are treated as the same state and skipped (default 1e-9; 0 disables).  Each
+    is validated against the series length.
     """
     x = _check_series(x)
     if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
@@ -252,7 +265,10 @@ def rosenstein(
     k1, k2 = int(fit[0]), int(fit[1])
     if not (0 <= k1 < k2 <= horizon):
         raise SeriesError(f"fit = {fit!r} is invalid: allowed 0 <= k_1 < k_2 <= horizon = {horizon}")
-    nn = nearest_neighbours(Y, theiler, usable)
+    if not (noise_floor >= 0 and math.isfinite(noise_floor)):
+        raise SeriesError(f"noise_floor = {noise_floor!r} is invalid: allowed a finite value >= 0")
+    radius = float(np.sqrt(np.mean(np.sum((Y - Y.mean(axis=0)) ** 2, axis=1))))
+    nn = nearest_neighbours(Y, theiler, usable, noise_floor * radius)
     y = divergence_curve(Y, nn, horizon)
     k = np.arange(horizon + 1)
     sel = slice(k1, k2 + 1)

@@ -91,3 +91,71 @@ def _row(table, *cells) -> None:
     from rich.markup import escape
 
     table.add_row(*(escape(str(c)) for c in cells))
+
+
+def add_dynamics_arguments(p) -> None:
+    """The torsional model's parameters, paper defaults (Table 3)."""
+    g = p.add_argument_group("dynamic model (defaults: the paper's Table 3)")
+    g.add_argument("--motor-torque", type=float, default=1000.0 / 3.0, help="sun torque Tm [N m] (default 1000/3)")
+    g.add_argument("--wheel-torque", type=float, default=1000.0, help="wheel load Tw [N m] (default 1000)")
+    g.add_argument("--k-sp", type=float, default=3.824e8, help="mean sun-planet stiffness [N/m] (TVMS shape scaled)")
+    g.add_argument("--k-rp", type=float, default=7.922e8, help="mean planet-ring stiffness [N/m]")
+    g.add_argument("--constant-stiffness", action="store_true", help="time-invariant mesh stiffness")
+    g.add_argument("--backlash", type=float, default=1.0, help="dimensionless backlash b/b_d of both meshes (default 1)")
+    g.add_argument("--te", type=float, default=1.5, help="transmission error E/b_d (default 1.5)")
+    g.add_argument("--damping-ratio", type=float, default=0.05, help="mesh damping ratio (default 0.05)")
+    g.add_argument("--k-ms", type=float, default=2e7, help="motor-sun shaft [N m/rad] (default 2e7)")
+    g.add_argument("--k-cw", type=float, default=8e7, help="carrier-wheel shaft [N m/rad] (default 8e7)")
+
+
+def dynamics_from_args(a):
+    from ..dynamics_params import (Backlash, ReducerDynamics, Shafts, StiffnessSeries, TransmissionError,
+                                   paper_stiffness)
+
+    if a.constant_stiffness:
+        sp, rp = StiffnessSeries.constant(a.k_sp), StiffnessSeries.constant(a.k_rp)
+    else:
+        sp0, rp0 = paper_stiffness()
+        sp, rp = sp0.scaled(a.k_sp), rp0.scaled(a.k_rp)
+    return ReducerDynamics(sun_planet=sp, planet_ring=rp, damping_ratio=a.damping_ratio,
+                           transmission_error=TransmissionError(a.te), backlash=Backlash(a.backlash, a.backlash),
+                           shafts=replace(Shafts(), k_ms_nm_per_rad=a.k_ms, k_cw_nm_per_rad=a.k_cw))
+
+
+def add_integration_arguments(p, transient=800, record=200) -> None:
+    g = p.add_argument_group("integration")
+    g.add_argument("--transient-periods", type=int, default=transient, help=f"dropped periods (default {transient})")
+    g.add_argument("--periods", type=int, default=record, help=f"recorded periods (default {record})")
+    g.add_argument("--steps-per-period", type=int, default=200, help="RK4 steps per excitation period (default 200)")
+
+
+def settings_from_args(a):
+    from ..dynamics_params import IntegrationSettings
+
+    return IntegrationSettings(steps_per_period=a.steps_per_period, transient_periods=a.transient_periods,
+                               record_periods=a.periods)
+
+
+class Progress:
+    """A rich progress bar as a callable(done, total), shown only on a terminal-ish stderr."""
+
+    def __init__(self, description: str, enabled: bool = True):
+        from rich.console import Console
+        from rich.progress import BarColumn, MofNCompleteColumn, Progress as _P, TimeRemainingColumn
+
+        self._p = _P("[progress.description]{task.description}", BarColumn(), MofNCompleteColumn(),
+                     TimeRemainingColumn(), console=Console(stderr=True), disable=not enabled, transient=False)
+        self._desc = description
+        self._task = None
+
+    def __enter__(self):
+        self._p.__enter__()
+        return self
+
+    def __exit__(self, *exc):
+        return self._p.__exit__(*exc)
+
+    def __call__(self, done, total):
+        if self._task is None:
+            self._task = self._p.add_task(self._desc, total=total)
+        self._p.update(self._task, completed=done, total=total)

@@ -7,20 +7,25 @@ from pathlib import Path
 import numpy as np
 
 from ..analysis.lyapunov import SeriesError, rosenstein
-from ._common import _row, emit_json
+from ._common import (_row, add_dynamics_arguments, add_integration_arguments, dynamics_from_args, emit_json,
+                      settings_from_args)
 
 
 def register(sub) -> None:
     p = sub.add_parser(
         "lyapunov",
-        help="largest Lyapunov exponent (Rosenstein) of a time series",
-        description="Rosenstein's largest Lyapunov exponent of one column of a CSV or .npy file "
-        "sampled every --dt seconds.  Embedding parameters are in samples; unset ones take the "
-        "documented defaults (delay: 1/e autocorrelation; Theiler window: one mean period; "
-        "horizon: min(M/10, 5 mean periods); fit: first half of the horizon).",
+        help="largest Lyapunov exponent: model (tangent space + Rosenstein) or any time series",
+        description="Model mode (no --series): at --omega-m, the tangent-space (Benettin) exponent of the "
+        "symmetric model and Rosenstein's estimate from its simulated X_sp series, side by side, per "
+        "excitation period and per second.  Series mode: Rosenstein's largest Lyapunov exponent of one "
+        "column of a CSV or .npy file sampled every --dt seconds.  Embedding parameters are in samples; "
+        "unset ones take the documented defaults (delay: 1/e autocorrelation; Theiler window: one mean "
+        "period; horizon: min(M/10, 5 mean periods); fit: first half of the horizon).",
     )
-    p.add_argument("--series", required=True, metavar="FILE", help="time series: .csv/.txt (columns) or .npy")
-    p.add_argument("--dt", type=float, required=True, help="sampling interval [s] (the exponent is per second)")
+    p.add_argument("--series", default=None, metavar="FILE", help="time series: .csv/.txt (columns) or .npy")
+    p.add_argument("--dt", type=float, default=None, help="sampling interval [s] of --series (exponent per second)")
+    p.add_argument("--omega-m", type=float, default=0.251, help="model mode: dimensionless mesh frequency")
+    p.add_argument("--samples-per-period", type=int, default=20, help="model mode: X_sp samples per period (default 20)")
     p.add_argument("--column", type=int, default=0, help="column of a 2-D file (default 0)")
     p.add_argument("--skip-header", type=int, default=None, help="header lines of a CSV (default: auto)")
     p.add_argument("--dimension", type=int, default=5, help="embedding dimension m (default 5)")
@@ -28,6 +33,8 @@ def register(sub) -> None:
     p.add_argument("--theiler", type=int, default=None, help="Theiler window [samples]")
     p.add_argument("--horizon", type=int, default=None, help="divergence horizon [samples]")
     p.add_argument("--fit", type=int, nargs=2, metavar=("K1", "K2"), default=None, help="fit range of k [samples]")
+    add_dynamics_arguments(p)
+    add_integration_arguments(p, transient=800, record=1000)
     p.add_argument("--json", action="store_true", help="machine-readable output")
     p.add_argument("--plot", metavar="FILE.png", default=None, help="plot the divergence curve and the fit")
     p.set_defaults(func=run)
@@ -67,11 +74,42 @@ def load_series(path: str, column: int = 0, skip_header: int | None = None) -> n
     return a
 
 
+def _model(a):
+    """Benettin and Rosenstein at one operating point; returns (x, dt [s], extra output)."""
+    from ..analysis.tangent import benettin
+    from ..dynamics_params import OperatingPoint
+    from ..integrate import simulate
+
+    n = a.steps_per_period
+    if a.samples_per_period < 1 or n % a.samples_per_period:
+        raise ValueError(f"--samples-per-period = {a.samples_per_period} is invalid: allowed a divisor of "
+                         f"--steps-per-period = {n}")
+    dyn = dynamics_from_args(a)
+    op = OperatingPoint(a.omega_m, a.motor_torque, a.wheel_torque)
+    st = settings_from_args(a)
+    tan = benettin(dyn, op, st, periods=a.periods)
+    r = simulate(dyn, op, st, decimation=n // a.samples_per_period)
+    x = r.X["sp"][:, 0]
+    dt = float(r.t_s[1] - r.t_s[0])
+    return x, dt, {"benettin": tan.as_dict(), "omega_m": a.omega_m, "periods": a.periods,
+                   "samples_per_period": a.samples_per_period}
+
+
 def run(a) -> int:
-    x = load_series(a.series, a.column, a.skip_header)
+    extra = {}
+    if a.series is None:
+        x, dt, extra = _model(a)
+        src = f"model X_sp at Omega_m = {a.omega_m}"
+    else:
+        if a.dt is None:
+            raise ValueError("--dt is required with --series: allowed the sampling interval in seconds (> 0)")
+        x, dt, src = load_series(a.series, a.column, a.skip_header), a.dt, a.series
+    a.dt = dt
     fit = tuple(a.fit) if a.fit else None
     r = rosenstein(x, a.dt, a.dimension, a.delay, a.theiler, a.horizon, fit)
-    out = {"source": a.series, "samples": int(x.size), "method": "rosenstein", "units": "1/s", **r.as_dict()}
+    out = {"source": src, "samples": int(x.size), "method": "rosenstein", "units": "1/s", **r.as_dict(), **extra}
+    if extra:
+        out["rosenstein_per_period"] = r.per_sample * a.samples_per_period
     if a.plot:
         import matplotlib
         matplotlib.use("Agg")
@@ -96,7 +134,7 @@ def run(a) -> int:
     from rich.console import Console
     from rich.table import Table
 
-    t = Table(title=f"largest Lyapunov exponent of {a.series}")
+    t = Table(title=f"largest Lyapunov exponent of {src}")
     t.add_column("quantity")
     t.add_column("value", justify="right")
     _row(t, "lambda [1/s]", f"{r.per_time:.6g}")
@@ -104,5 +142,10 @@ def run(a) -> int:
     _row(t, "dimension / delay / Theiler", f"{r.dimension} / {r.delay} / {r.theiler}")
     _row(t, "horizon / fit [samples]", f"{r.horizon} / {r.fit[0]}..{r.fit[1]}")
     _row(t, "fit r^2 / pairs", f"{r.r2:.4f} / {r.pairs}")
+    if extra:
+        b = extra["benettin"]
+        _row(t, "Rosenstein [1/excitation period]", f"{out['rosenstein_per_period']:.6g}")
+        _row(t, "tangent space (Benettin) [1/excitation period]", f"{b['lyapunov_per_period']:.6g}")
+        _row(t, "tangent space (Benettin) [1/s]", f"{b['lyapunov_per_second']:.6g}")
     Console().print(t)
     return 0

@@ -2,13 +2,10 @@
 
 from __future__ import annotations
 
-from dataclasses import replace
-
 import numpy as np
 
-from ..dynamics_params import (Backlash, IntegrationSettings, OperatingPoint, ReducerDynamics, Shafts,
-                               StiffnessSeries, TransmissionError, paper_stiffness)
-from ._common import _row, add_output_arguments, emit_json
+from ..dynamics_params import IntegrationSettings, OperatingPoint
+from ._common import _row, add_dynamics_arguments, add_output_arguments, dynamics_from_args, emit_json
 
 
 def register(sub) -> None:
@@ -26,35 +23,15 @@ def register(sub) -> None:
     p.add_argument("--steps-per-period", type=int, default=200, help="RK4 steps per period (default 200)")
     p.add_argument("--decimation", type=int, default=1, help="keep every n-th step (default 1)")
     p.add_argument("--model", choices=("symmetric", "general"), default="symmetric")
-    p.add_argument("--motor-torque", type=float, default=1000.0 / 3.0, help="sun torque Tm [N m]")
-    p.add_argument("--wheel-torque", type=float, default=1000.0, help="wheel load Tw [N m]")
-    p.add_argument("--k-sp", type=float, default=3.824e8, help="mean sun-planet stiffness [N/m] (TVMS shape scaled)")
-    p.add_argument("--k-rp", type=float, default=7.922e8, help="mean planet-ring stiffness [N/m]")
-    p.add_argument("--constant-stiffness", action="store_true", help="time-invariant mesh stiffness")
-    p.add_argument("--backlash", type=float, default=1.0, help="dimensionless backlash of both meshes (default 1)")
-    p.add_argument("--te", type=float, default=1.5, help="transmission error E/b_d (default 1.5)")
-    p.add_argument("--damping-ratio", type=float, default=0.05, help="mesh damping ratio (default 0.05)")
-    p.add_argument("--k-ms", type=float, default=2e7, help="motor-sun shaft [N m/rad]")
-    p.add_argument("--k-cw", type=float, default=8e7, help="carrier-wheel shaft [N m/rad]")
+    add_dynamics_arguments(p)
     add_output_arguments(p)
     p.set_defaults(func=run)
-
-
-def _dynamics(a) -> ReducerDynamics:
-    if a.constant_stiffness:
-        sp, rp = StiffnessSeries.constant(a.k_sp), StiffnessSeries.constant(a.k_rp)
-    else:
-        sp0, rp0 = paper_stiffness()
-        sp, rp = sp0.scaled(a.k_sp), rp0.scaled(a.k_rp)
-    return ReducerDynamics(sun_planet=sp, planet_ring=rp, damping_ratio=a.damping_ratio,
-                           transmission_error=TransmissionError(a.te), backlash=Backlash(a.backlash, a.backlash),
-                           shafts=replace(Shafts(), k_ms_nm_per_rad=a.k_ms, k_cw_nm_per_rad=a.k_cw))
 
 
 def run(a) -> int:
     from ..integrate import simulate
 
-    dyn = _dynamics(a)
+    dyn = dynamics_from_args(a)
     op = OperatingPoint(a.omega_m, a.motor_torque, a.wheel_torque)
     st = IntegrationSettings(steps_per_period=a.steps_per_period, transient_periods=a.transient_periods,
                              record_periods=a.periods, decimation=a.decimation)
