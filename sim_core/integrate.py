@@ -216,7 +216,7 @@ def sym_run(y0, tab, p, n_per, k0, nsteps, dec, bound, out):
     return status, done, k
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _gen_step(y, h, tab, k, p, q, k1, k2, k3, k4, yt):
     i = 2 * k
     m = y.shape[0]

@@ -145,7 +145,7 @@ def sym_jacobian(y, ks, kr, p, J):
 # ---------------------------------------------------------------------------
 # general N-planet model
 # ---------------------------------------------------------------------------
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def gen_mesh(y, ex, p, q, j):
     """Planet j: (F_sp, F_rp, X_rp, X_rp') dimensionless."""
     om = p[16]
@@ -158,7 +158,7 @@ def gen_mesh(y, ex, p, q, j):
     return fs, fr, xr, vr
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def gen_rhs(y, ex, p, q, dy):
     """dy/dtau of the general model into dy (2 (3 + N),)."""
     n = q.shape[1]
