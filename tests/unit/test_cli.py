@@ -97,3 +97,20 @@ def test_figures_command_writes_everything(tmp_path, capsys):
     assert last["mesh_cycles"] == 2e12
     assert last["backlash_bbar"]["sun_planet"] == pytest.approx(2.0, abs=0.02)
     assert last["stiffness_change"]["sun_planet"] < 0
+
+
+def test_paper_figures_small_grid(tmp_path, capsys):
+    """The reproduction command end to end on a coarse grid (the full one is in docs/reproduction.md)."""
+    assert main(["figures", "--group", "paper", "--out", str(tmp_path), "--points", "12",
+                 "--transient-periods", "100", "--record-periods", "40", "--mle-periods", "50"]) == 0
+    names = {p.name for p in tmp_path.iterdir()}
+    for n in ("fig10_periodic_orbits.png", "fig11_response_0251.png", "fig12_bifurcation.png", "fig13_mle.png",
+              "fig14_response_0251.png", "fig15_response_0534.png", "fig16_response_0628.png",
+              "fig17_wear_bifurcation.png", "fig18_wear_mle.png", "fig19_stiffness_cases.png",
+              "fig20_wear_0251.png", "fig21_backlash_cases.png", "reproduction_summary.json"):
+        assert n in names, n
+    s = json.loads((tmp_path / "reproduction_summary.json").read_text())
+    assert set(s["backlash_cases"]) == {"1.0", "1.1", "1.2", "2.0"}
+    # Larger backlash, larger free travel: the amplitude at 0.251 does not shrink.
+    amps = [s["backlash_cases"][b]["amplitude_0251"] for b in ("1.0", "2.0")]
+    assert amps[1] >= amps[0]
