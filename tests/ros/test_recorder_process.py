@@ -19,7 +19,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 
 from twin_samples import KINDS, state_arrays
 
@@ -145,6 +144,8 @@ def test_bad_arguments_exit_2_naming_the_parameter(ros_env, tmp_path):
 
 
 def test_twin_topics_recorded_across_publisher_restart_and_read_by_two_readers(ros_env, tmp_path):
+    import yaml
+
     out = tmp_path / "run"
     rec = start_recorder(ros_env, out)  # default: every twin topic
     try:
@@ -255,3 +256,21 @@ def test_sigkill_leaves_every_finished_chunk_recoverable(ros_env, tmp_path):
     a = state_arrays(199, 10)
     np.testing.assert_array_equal(np.reshape(msgs[-1].planet_ring_force, (10, 3)), 2e3 + a["planet_ring_displacement"] * 1e9)
     assert path.read_bytes()[-8:] != MCAP0_MAGIC  # no footer: not closed, yet nothing finished is lost
+
+
+def test_all_topics_discovers_untyped_topics_from_the_graph(ros_env, tmp_path):
+    out = tmp_path / "all"
+    rec = start_recorder(ros_env, out, "--no-twin", "--all", "--discovery-period", "0.1")
+    try:
+        rec.wait_for(lambda ls: any(line.startswith("recorder: recording to") for line in ls), 60, "recorder start")
+        # The types are learned from the publishers; the publisher waits until it is matched.
+        published = publish(ros_env, 20, kinds=("wear", "lyapunov"))
+        stop(rec, signal.SIGINT)
+    finally:
+        rec.kill()
+    by_topic, (summary,) = read_mcap_ros2(mcap_files(out))
+    assert {t: len(by_topic.get(t, [])) for t in published} == published
+    assert frame_ids(by_topic["/reducer/wear_state"]) == list(range(20))
+    subscribed = [line for line in rec.lines if line.startswith("recorder: subscribed /reducer/wear_state ")]
+    # QoS chosen from the publisher: reliable and transient local (latched).
+    assert subscribed and subscribed[0].endswith("reliable/transient_local")
