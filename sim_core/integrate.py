@@ -807,6 +807,10 @@ def sweep(dyn: ReducerDynamics | None = None, omega_m=None, settings: Integratio
     Y = np.empty((8, B))
     base = symmetric_parameters(dyn, op0)
     s = scales(dyn)
+    # The static equilibrium does not depend on Omega_m (zero velocities, no
+    # transmission error: Omega_m enters the RHS only as Omega_m^2 * 0), so it is
+    # solved once per distinct (torques, backlash) and shared, bit for bit.
+    equilibria = {}
     for b in range(B):  # validates every lane's values through the dataclasses
         op = OperatingPoint(om[b], tm[b], tw[b])
         Backlash(bs[b], br[b])
@@ -816,7 +820,10 @@ def sweep(dyn: ReducerDynamics | None = None, omega_m=None, settings: Integratio
         P[14, b] = op.wheel_torque_nm / (s.R_c * s.k_ref * s.b_d)
         P[11, b], P[12, b] = bs[b], br[b]
         if y0 is None:
-            Y[:, b] = static_equilibrium(replace(dyn, backlash=Backlash(bs[b], br[b])), op)
+            key = (tm[b], tw[b], bs[b], br[b])
+            if key not in equilibria:
+                equilibria[key] = static_equilibrium(replace(dyn, backlash=Backlash(bs[b], br[b])), op)
+            Y[:, b] = equilibria[key]
         else:
             Y[:, b] = np.asarray(y0, dtype=float)
     n = st.steps_per_period
