@@ -15,7 +15,21 @@ import sys
 from .params import ParameterError
 
 # Subcommand modules, in the order they appear in --help.
-COMMANDS = ["mesh", "wear", "figures", "lyapunov", "simulate"]
+COMMANDS = ["mesh", "wear", "figures", "simulate", "sweep", "lyapunov", "floquet"]
+
+
+# Other packages add subcommands through this entry-point group (the ROS package adds
+# "twin" and "replay"); sim_core itself never imports ROS.
+PLUGIN_GROUP = "wear_reducer.commands"
+
+
+def _plugins():
+    from importlib.metadata import entry_points
+
+    try:
+        return sorted(entry_points(group=PLUGIN_GROUP), key=lambda e: e.name)
+    except Exception:  # pragma: no cover - broken metadata must not break the core CLI
+        return []
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -26,7 +40,20 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for name in COMMANDS:
         importlib.import_module(f"sim_core.commands.{name}").register(sub)
+    for ep in _plugins():
+        try:
+            ep.load()(sub)
+        except ImportError as exc:  # e.g. ROS not built: say so instead of failing
+            msg = f"unavailable: {exc}"
+            p = sub.add_parser(ep.name, help=f"({msg})")
+            p.set_defaults(func=lambda a, m=msg, n=ep.name: _unavailable(n, m))
     return parser
+
+
+def _unavailable(name: str, msg: str) -> int:
+    print(f"wear-reducer {name}: {msg} (build the ROS workspace: scripts/setup.sh, then source scripts/ros-env.sh)",
+          file=sys.stderr)
+    return 2
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -5,6 +5,16 @@ Table 3 values by default).  A wear state changes them by the *relative* change
 the potential energy method computes for the worn teeth: the worn TVMS shape is
 scaled so that its mean is k_model x (k_worn / k_healthy).  The dimensionless
 backlash grows by the mean gap h_1 + h_2 of each mesh over b_d (Eq. 40, 44).
+
+Both functions pin the reference stiffness k_es of the time scale w_d = sqrt(k_es/M_d)
+to the unworn configuration's, so that worn and healthy cases share one Omega_m axis
+(one physical speed per Omega_m) and the stiffness loss shows in the dimensionless
+stiffness; otherwise k_es would follow the worn mean and hide it.
+
+Not carried into the model (docs/reproduction.md, "Wear in the dynamics"): the
+within-cycle variation of the gap h_1 + h_2, which acts as a static transmission error
+(6 um peak to peak on the sun-planet mesh at 2e12 cycles), and the asymmetry of the
+worn clearance (only drive flanks wear; Eq. 40's symmetric dead zone is kept).
 """
 
 from __future__ import annotations
@@ -32,14 +42,15 @@ def dynamics_at_wear(dyn: ReducerDynamics, state, n_harmonics: int | None = None
     b_d = dyn.displacement_scale_m
     gap = worn_backlash(0.0, state, statistic)
     bl = Backlash(dyn.backlash.sun_planet + gap["sun_planet"] / b_d, dyn.backlash.planet_ring + gap["planet_ring"] / b_d)
-    return replace(dyn, sun_planet=series["sun_planet"], planet_ring=series["planet_ring"], backlash=bl)
+    return replace(dyn, sun_planet=series["sun_planet"], planet_ring=series["planet_ring"], backlash=bl,
+                   reference_stiffness_n_per_m=dyn.k_ref)
 
 
 def dynamics_with_means(dyn: ReducerDynamics, k_sun_planet_n_per_m: float | None = None,
                         k_planet_ring_n_per_m: float | None = None, backlash: float | None = None) -> ReducerDynamics:
     """``dyn`` with its stiffness shapes rescaled to given means [N/m] and, optionally, one
     dimensionless backlash for both meshes (the paper's Table 4 and 5 cases)."""
-    out = dyn
+    out = replace(dyn, reference_stiffness_n_per_m=dyn.k_ref)
     if k_sun_planet_n_per_m is not None:
         out = replace(out, sun_planet=out.sun_planet.scaled(k_sun_planet_n_per_m))
     if k_planet_ring_n_per_m is not None:

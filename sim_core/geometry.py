@@ -237,8 +237,8 @@ def planet_mesh_phases(pset) -> dict:
 
     Planet j sits at psi_j = 2 pi j / N.  Its sun-planet mesh lags planet 0's
     by gamma_s,j = Z_s psi_j / (2 pi) mod 1 and its planet-ring mesh by
-    gamma_r,j = Z_r psi_j / (2 pi) mod 1; with (Z_s + Z_r)/N integer both are
-    equal, and with Z_s/N integer all planets mesh in phase.
+    gamma_r,j = -Z_r psi_j / (2 pi) mod 1 (Parker & Lin 2004); with (Z_s + Z_r)/N
+    integer both are equal, and with Z_s/N integer all planets mesh in phase.
 
     gamma_rs is the phase of the planet-ring mesh relative to the sun-planet
     mesh of the same planet, each counted from a tooth pair passing its pitch
@@ -251,5 +251,5 @@ def planet_mesh_phases(pset) -> dict:
     n = pset.n_planets
     zs, zp, zr = pset.sun.teeth, pset.planet.teeth, pset.ring.teeth
     gs = [(zs * j / n) % 1.0 for j in range(n)]
-    gr = [(zr * j / n) % 1.0 for j in range(n)]
+    gr = [(-zr * j / n) % 1.0 for j in range(n)]
     return {"gamma_s": gs, "gamma_r": gr, "gamma_rs": 0.5 * (zp % 2 == 0), "in_phase": all(g == 0 for g in gs)}

@@ -5,10 +5,16 @@ Lyapunov exponent (per excitation period):
 
 * period-n: the smallest n <= n_max with ||P_{i+n} - P_i|| <= tol for every i, tol
   relative to the attractor's extent (the Poincare section holds n points);
-* chaotic: not periodic and the exponent exceeds ``chaos_threshold`` (> 0);
-* quasi-periodic: not periodic and the exponent is not positive (the points fill a
-  closed curve; the spectrum shows incommensurate lines);
+* chaotic: not periodic and the exponent exceeds ``tol`` (> 0);
+* quasi-periodic: not periodic and |exponent| <= ``tol`` (a torus: the points fill a
+  closed curve, the spectrum shows incommensurate lines);
+* periodic-unresolved: not periodic within n_max, but the exponent is below -tol: a
+  stable orbit of longer period, or one the run has not converged to yet;
+* aperiodic: not periodic and no exponent given (cannot tell chaos from a torus);
 * diverged: non-finite points.
+
+``tol`` should shrink with the length of the exponent's run (its error is of order a
+few / number of periods); the default 0.01 per period suits a few hundred periods.
 """
 
 from __future__ import annotations
@@ -22,7 +28,8 @@ __all__ = ["Classification", "detect_period", "classify"]
 
 @dataclass(frozen=True)
 class Classification:
-    """label: "period-n", "quasi-periodic", "chaotic" or "diverged"; period: n or 0;
+    """label: "period-n", "quasi-periodic", "chaotic", "periodic-unresolved", "aperiodic" or
+    "diverged"; period: n or 0;
     lyapunov_per_period: the exponent used (nan when not given); spread: the largest
     ||P_{i+n} - P_i|| relative to the extent for the detected n."""
 
@@ -54,8 +61,9 @@ def detect_period(points, n_max: int = 16, rtol: float = 1e-3, atol: float = 1e-
 
 
 def classify(points, lyapunov_per_period: float | None = None, n_max: int = 16,
-             rtol: float = 1e-3, chaos_threshold: float = 0.01) -> Classification:
-    """Classify the motion from its Poincare points and largest Lyapunov exponent."""
+             rtol: float = 1e-3, tol: float = 0.01) -> Classification:
+    """Classify the motion from its Poincare points and largest Lyapunov exponent
+    (per excitation period)."""
     P = np.asarray(points, dtype=float)
     lam = float("nan") if lyapunov_per_period is None else float(lyapunov_per_period)
     if not np.all(np.isfinite(P)):
@@ -63,6 +71,10 @@ def classify(points, lyapunov_per_period: float | None = None, n_max: int = 16,
     n, spread = detect_period(P, n_max, rtol)
     if n:
         return Classification(f"period-{n}", n, lam, spread)
-    if np.isfinite(lam) and lam > chaos_threshold:
+    if not np.isfinite(lam):
+        return Classification("aperiodic", 0, lam, spread)
+    if lam > tol:
         return Classification("chaotic", 0, lam, spread)
+    if lam < -tol:
+        return Classification("periodic-unresolved", 0, lam, spread)
     return Classification("quasi-periodic", 0, lam, spread)

@@ -165,8 +165,20 @@ def find_periodic_orbits(smap: StroboscopicMap, periods=(1, 2), seeds=None, tol:
                          trace_periods: int = 400, transient: int = 200) -> list[PeriodicOrbit]:
     """Coexisting periodic orbits: Newton from pseudo-fixed points of each period m
     (traced from the static equilibrium and from the given ``seeds``), deduplicated
-    (an orbit of period m is reported once, at its lowest period)."""
-    starts = [static_equilibrium(smap.dyn, smap.op)] + ([] if seeds is None else [np.asarray(s, float) for s in seeds])
+    (an orbit of period m is reported once, at its lowest period).  The period of the
+    attractor reached from the equilibrium after ``transient`` + ``trace_periods``
+    periods (detect_period, up to 16) is searched too, seeded from that attractor."""
+    from .classify import detect_period
+
+    y_eq = static_equilibrium(smap.dyn, smap.op)
+    starts = [y_eq] + ([] if seeds is None else [np.asarray(s, float) for s in seeds])
+    periods = list(periods)
+    settled = smap.orbit(y_eq, transient + trace_periods)[-min(trace_periods, 200):]
+    if settled.shape[0] >= 34:
+        m_att, _ = detect_period(settled, n_max=16, rtol=1e-6)
+        if m_att and m_att not in periods:
+            periods.append(m_att)
+            starts.append(settled[-1])
     found: list[PeriodicOrbit] = []
     for m in periods:
         for y0 in starts:

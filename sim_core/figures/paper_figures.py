@@ -16,7 +16,7 @@ import numpy as np
 from ..analysis.bifurcation import bifurcation
 from ..analysis.classify import classify
 from ..analysis.floquet import StroboscopicMap, find_periodic_orbits
-from ..analysis.tangent import benettin_sweep
+from ..analysis.tangent import benettin, benettin_sweep
 from ..coupling import dynamics_at_wear, dynamics_with_means
 from ..dynamics_params import IntegrationSettings, OperatingPoint, ReducerDynamics
 from ..integrate import simulate
@@ -97,7 +97,7 @@ def write_paper_figures(out_dir, points: int = 500, transient: int = 800, record
 
     # --- Fig. 10: coexisting periodic orbits at 0.251 --------------------------------
     smap = StroboscopicMap(base, OperatingPoint(omega_m=0.251), st)
-    orbits = find_periodic_orbits(smap, (1, 2), trace_periods=400, transient=400)
+    orbits = find_periodic_orbits(smap, (1, 2), trace_periods=400, transient=max(transient, 2600))
     fig, ax = plt.subplots(1, max(1, len(orbits)), figsize=(5 * max(1, len(orbits)), 4), squeeze=False)
     for axi, o in zip(ax[0], orbits):
         r = simulate(base, smap.op, st, y0=o.state, transient_periods=0, periods=o.period)
@@ -114,10 +114,11 @@ def write_paper_figures(out_dir, points: int = 500, transient: int = 800, record
     tick()
 
     # --- Fig. 11, 14-16: responses at the points of interest ---------------------------
-    resp = {}
+    resp, lam_poi = {}, {}
     for w in POINTS_OF_INTEREST:
         r = simulate(base, OperatingPoint(omega_m=w), st, decimation=4)
         resp[w] = r
+        lam_poi[w] = benettin(base, OperatingPoint(omega_m=w), st, periods=max(mle_periods, 1000)).per_period
     for w, name in zip(POINTS_OF_INTEREST, ("fig14_response_0251.png", "fig15_response_0534.png", "fig16_response_0628.png")):
         r = resp[w]
         fig, ax = plt.subplots(1, 3, figsize=(14, 3.8))
@@ -128,8 +129,8 @@ def write_paper_figures(out_dir, points: int = 500, transient: int = 800, record
         ax[1].set(xlabel="X_sp", ylabel="dX_sp/dtau", title="(b) phase trajectory")
         ax[2].plot(r.poincare[:, 2], r.poincare[:, 3], ".", ms=3)
         ax[2].set(xlabel="X_sp", ylabel="dX_sp/dtau", title="(c) Poincare map")
-        lab = classify(r.poincare).label
-        fig.suptitle(f"Omega_m = {w}: {lab} (no wear, xi = 0.05, E = 1.5, b = 1)")
+        lab = classify(r.poincare, lam_poi[w]).label
+        fig.suptitle(f"Omega_m = {w}: {lab}, MLE {lam_poi[w]:+.4f}/period (no wear, xi = 0.05, E = 1.5, b = 1)")
         fig.tight_layout()
         fig.savefig(out / name, dpi=110)
         plt.close(fig)
@@ -148,7 +149,8 @@ def write_paper_figures(out_dir, points: int = 500, transient: int = 800, record
     fig.tight_layout()
     fig.savefig(out / "fig11_response_0251.png", dpi=110)
     plt.close(fig)
-    summary["points_of_interest"] = {str(w): {"class": classify(resp[w].poincare).label} for w in POINTS_OF_INTEREST}
+    summary["points_of_interest"] = {str(w): {"class": classify(resp[w].poincare, lam_poi[w]).label,
+                                              "mle_1000_periods": lam_poi[w]} for w in POINTS_OF_INTEREST}
     tick()
 
     # --- Fig. 12-13: global bifurcation and MLE, healthy ----------------------------
@@ -237,7 +239,8 @@ def write_paper_figures(out_dir, points: int = 500, transient: int = 800, record
         ax[0].plot(r.tau[-n:], r.X["sp"][-n:, 0], lw=0.6, label=f"N = {cyc:.0e}")
         ax[1].plot(r.X["sp"][:, 0], r.V["sp"][:, 0], lw=0.2)
         ax[2].plot(r.poincare[:, 2], r.poincare[:, 3], ".", ms=3, label=f"N = {cyc:.0e}")
-        summary["wear_0251"][f"{cyc:.0e}"] = {"class": classify(r.poincare).label,
+        lam = benettin(c["both"][2], OperatingPoint(omega_m=0.251), st, periods=mle_periods).per_period
+        summary["wear_0251"][f"{cyc:.0e}"] = {"class": classify(r.poincare, lam).label, "mle_per_period": lam,
                                              "amplitude": float(0.5 * np.ptp(r.X["sp"][:, 0]))}
     ax[0].set(xlabel="tau", ylabel="X_sp", title="(a) time history")
     ax[1].set(xlabel="X_sp", ylabel="dX_sp/dtau", title="(b) phase trajectories")

@@ -61,12 +61,16 @@ def test_wear_cycles_parameter(pset):
     b = bifurcation("wear_cycles", [0.0, 2e12], op=OperatingPoint(omega_m=0.9), settings=ST, wear_dynamics=wear_dyn)
     assert b.points.shape[0] == 2
     worn = wear_dyn(2e12)
+    assert worn.k_ref == dyn.k_ref
     assert worn.backlash.sun_planet == pytest.approx(2.0, abs=0.02)
     assert worn.sun_planet.mean_n_per_m < dyn.sun_planet.mean_n_per_m
 
 
 def test_table_cases_rescale_the_means():
-    d = dynamics_with_means(ReducerDynamics(), 3.612e8, 7.691e8, 2.0)
+    base = ReducerDynamics()
+    d = dynamics_with_means(base, 3.612e8, 7.691e8, 2.0)
+    # One Omega_m axis: the time scale stays the healthy one.
+    assert d.k_ref == base.k_ref == pytest.approx(3.824e8)
     assert d.sun_planet.mean_n_per_m == pytest.approx(3.612e8)
     assert d.planet_ring.mean_n_per_m == pytest.approx(7.691e8)
     assert d.backlash.sun_planet == 2.0 and d.backlash.planet_ring == 2.0

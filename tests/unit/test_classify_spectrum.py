@@ -47,6 +47,8 @@ def test_chaos_and_quasi_periodicity():
     k = np.arange(600)
     pts = np.c_[np.cos(2 * np.pi * k * (math.sqrt(5) - 1) / 2), np.sin(2 * np.pi * k * (math.sqrt(5) - 1) / 2)]
     assert classify(pts, 0.0).label == "quasi-periodic"
+    assert classify(pts).label == "aperiodic"  # no exponent: chaos or torus cannot be told apart
+    assert classify(pts, -0.05).label == "periodic-unresolved"
     assert classify(np.full((600, 2), np.nan)).label == "diverged"
 
 

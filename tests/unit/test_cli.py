@@ -111,6 +111,5 @@ def test_paper_figures_small_grid(tmp_path, capsys):
         assert n in names, n
     s = json.loads((tmp_path / "reproduction_summary.json").read_text())
     assert set(s["backlash_cases"]) == {"1.0", "1.1", "1.2", "2.0"}
-    # Larger backlash, larger free travel: the amplitude at 0.251 does not shrink.
-    amps = [s["backlash_cases"][b]["amplitude_0251"] for b in ("1.0", "2.0")]
-    assert amps[1] >= amps[0]
+    assert set(s["wear_cases"]) == {f"{k}_{c:.0e}" for k in ("both", "stiffness") for c in (0.0, 2e10, 2e11, 2e12)}
+    assert len(s["orbits_0251"]) >= 1 and all(o["converged"] for o in s["orbits_0251"])

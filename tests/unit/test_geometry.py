@@ -95,3 +95,7 @@ def test_mesh_phasing():
     odd = planet_mesh_phases(PlanetarySet(sun=Gear(45), planet=Gear(25), ring=Gear(95, internal=True), n_planets=4))
     assert odd["gamma_rs"] == 0.0
     assert odd["gamma_s"] == pytest.approx([0.0, 0.25, 0.5, 0.75])
+    # Assembly condition (Z_s + Z_r)/N integer: ring and sun phases of each planet coincide.
+    uneven = planet_mesh_phases(PlanetarySet(sun=Gear(20), planet=Gear(25), ring=Gear(70, internal=True)))
+    assert uneven["gamma_s"] == pytest.approx([0.0, 2 / 3, 1 / 3])
+    assert uneven["gamma_r"] == pytest.approx(uneven["gamma_s"])
