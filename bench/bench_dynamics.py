@@ -8,8 +8,11 @@
 3. time per excitation period vs scipy solve_ivp (RK45, tolerances tuned so
    its error matches RK4 at T_ex/200 against a fine RK4 reference);
 4. the Figure-12 sweep (1000 Omega_m, 800 + 200 periods, T_ex/200) on 1 and 2
-   threads, numba compilation (first call) reported separately.
-Timings are the best of a few repetitions (the machine may be shared).
+   threads (numba.set_num_threads), numba compilation reported separately: a cold
+   compile into an empty cache directory and a cached start, each in a fresh process.
+Numba and C timings are interleaved and the best of several repetitions is kept
+(the machine may be shared: the load average is printed at the start and the end).
+A summary table at the end repeats every figure and ratio side by side.
 """
 
 from __future__ import annotations
@@ -29,8 +32,8 @@ t_import = time.perf_counter()
 import numba  # noqa: E402
 
 from sim_core.dynamics_params import IntegrationSettings, OperatingPoint, ReducerDynamics  # noqa: E402
-from sim_core.integrate import (BLOCK, _block_steps, gen_run, gen_tables, static_equilibrium, sweep,  # noqa: E402
-                                sym_excitation_at, sym_run, sym_tables)
+from sim_core.integrate import (BLOCK, PS_ROWS, _block_steps, _lane_steps, gen_run, gen_tables,  # noqa: E402
+                                static_equilibrium, sweep, sym_excitation_at, sym_run, sym_tables)
 from sim_core.model import sym_rhs_array  # noqa: E402
 from sim_core.scaling import general_parameters, symmetric_parameters  # noqa: E402
 
@@ -46,21 +49,40 @@ def ptr(a):
 
 
 def build_c(tmp):
+    """cc -O3 -march=native builds of bench/c (the references), and the symmetric one
+    again with -mprefer-vector-width=256 (GCC's znver1 tuning otherwise vectorises
+    128 bits wide) and with -ffp-contract=off (GCC fuses a*b+c into FMAs by default;
+    numba without fastmath does not, so this build computes numba's exact arithmetic)."""
     libs = {}
-    for name in ("rk4_sym", "rk4_gen"):
+    for name, src, extra in (("rk4_sym", "rk4_sym", []), ("rk4_gen", "rk4_gen", []),
+                             ("rk4_sym256", "rk4_sym", ["-mprefer-vector-width=256"]),
+                             ("rk4_sym_nofma", "rk4_sym", ["-ffp-contract=off"])):
         so = Path(tmp) / f"{name}.so"
-        subprocess.run(["cc", "-O3", "-march=native", "-shared", "-fPIC", str(HERE / "c" / f"{name}.c"), "-o", str(so), "-lm"],
-                       check=True)
+        subprocess.run(["cc", "-O3", "-march=native", *extra, "-shared", "-fPIC", str(HERE / "c" / f"{src}.c"),
+                        "-o", str(so), "-lm"], check=True)
         libs[name] = ctypes.CDLL(str(so))
-    s = libs["rk4_sym"]
-    s.sym_run_c.restype = L
-    s.sym_run_c.argtypes = [DP, DP, DP, L, L, L]
-    s.sym_block_c.restype = L
-    s.sym_block_c.argtypes = [DP, DP, DP, L, L, L]
+    for s in (libs["rk4_sym"], libs["rk4_sym256"], libs["rk4_sym_nofma"]):
+        s.sym_run_c.restype = L
+        s.sym_run_c.argtypes = [DP, DP, DP, L, L, L]
+        s.sym_block_c.restype = L
+        s.sym_block_c.argtypes = [DP, DP, DP, L, L, L]
     g = libs["rk4_gen"]
     g.gen_run_c.restype = L
     g.gen_run_c.argtypes = [DP, DP, DP, DP, L, L, L, L]
-    return s, g
+    return libs["rk4_sym"], g, libs["rk4_sym256"], libs["rk4_sym_nofma"]
+
+
+def best_pair(fa, fb, reps):
+    """Best-of-reps wall times of fa and fb, run alternately (shared machine)."""
+    ta, tb = [], []
+    for _ in range(reps):
+        t = time.perf_counter()
+        fa()
+        ta.append(time.perf_counter() - t)
+        t = time.perf_counter()
+        fb()
+        tb.append(time.perf_counter() - t)
+    return min(ta), min(tb)
 
 
 def best(f, reps=3):
@@ -72,16 +94,76 @@ def best(f, reps=3):
     return min(ts)
 
 
+def load():
+    return " ".join(f"{x:.2f}" for x in os.getloadavg())
+
+
+def clock_ghz():
+    """Core clock estimated from a dependent chain of double adds (latency 3 cycles
+    on AMD Zen / recent Intel cores); an estimate, printed as such."""
+    @numba.njit(cache=False)
+    def chain(n, s):
+        x = 0.0
+        for _ in range(n):
+            x += s
+        return x
+
+    chain(10, 1e-9)
+    n = 10_000_000
+    t = best(lambda: chain(n, 1e-9), 20)
+    return 3.0 / (t / n * 1e9)
+
+
+def vector_mix():
+    """Instruction mix of the batched lane loop (_block_steps compiled afresh, since
+    cached code cannot be inspected): packed AVX (ymm) vs scalar arithmetic."""
+    import re
+
+    f = numba.njit(cache=False)(_block_steps.py_func)
+    ys = np.zeros(8 * BLOCK)
+    ps = np.ones(PS_ROWS * BLOCK)
+    f(ys, ps, np.zeros((3, 4)), 1, 0, 1)
+    asm = f.inspect_asm(f.signatures[0])
+    mix = {}
+    for op in ("vaddpd", "vsubpd", "vmulpd", "vmaxpd", "vminpd", "vfmadd", "vaddsd", "vmulsd"):
+        mix[op] = len(re.findall(rf"\b{op}\w*\s+[^\n]*ymm", asm)) if op.endswith("pd") or op == "vfmadd" else \
+            len(re.findall(rf"\b{op}\b", asm))
+    return mix
+
+
+def compile_times(tmpdir):
+    """Sweep path in a fresh process with an empty numba cache directory, then again
+    with the cache it left: [(imports, first sweep call)] for the cold and the cached run."""
+    code = ("import time; t0 = time.perf_counter(); import numpy as np; "
+            "from sim_core.integrate import sweep; from sim_core.dynamics_params import IntegrationSettings; "
+            "t1 = time.perf_counter(); "
+            "sweep(None, np.array([0.3, 0.4]), IntegrationSettings(transient_periods=1, record_periods=1)); "
+            "print(t1 - t0, time.perf_counter() - t1)")
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(Path(tmpdir) / "numba_cache"))
+    env["PYTHONPATH"] = str(HERE.parent) + os.pathsep + env.get("PYTHONPATH", "")
+    out = []
+    for _ in range(2):
+        r = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+        out.append(tuple(float(x) for x in r.stdout.strip().splitlines()[-1].split()))
+    return out
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser()
-    ap.add_argument("--quick", action="store_true", help="fewer steps (a smoke run)")
+    ap.add_argument("--quick", action="store_true", help="fewer steps and a smaller sweep (a smoke run)")
+    ap.add_argument("--reps", type=int, default=None, help="repetitions per timing (best kept)")
     a = ap.parse_args(argv)
-    nsteps = 200_000 if a.quick else 2_000_000
+    nsteps = 50_000 if a.quick else 200_000
+    reps = a.reps or (3 if a.quick else 15)
     dyn = ReducerDynamics()
     op = OperatingPoint(0.251)
     n = 200
+    rows = []  # (benchmark, numba, reference, ratio, goal, met)
+    print(f"load average at start: {load()}   (cores: {os.cpu_count()}, numba threads: {numba.config.NUMBA_NUM_THREADS})")
+    ghz = clock_ghz()
+    print(f"estimated core clock: {ghz:.2f} GHz (dependent-add chain, 3-cycle latency assumed)")
     with tempfile.TemporaryDirectory() as tmp:
-        csym, cgen = build_c(tmp)
+        csym, cgen, csym256, csym_nofma = build_c(tmp)
         numba.set_num_threads(1)
         # -- 1. scalar ---------------------------------------------------------
         p = symmetric_parameters(dyn, op)
@@ -90,36 +172,64 @@ def main(argv=None):
         empty = np.empty((0, 8))
         sym_run(y0.copy(), tab, p, n, 0, 10, 1, 1e4, empty)
         yn, yc = y0.copy(), y0.copy()
-        tn = best(lambda: sym_run(yn, tab, p, n, 0, nsteps, 1, 1e4, empty))
-        tc = best(lambda: csym.sym_run_c(ptr(yc), ptr(tab), ptr(p), n, 0, nsteps))
+        tn, tc = best_pair(lambda: sym_run(yn, tab, p, n, 0, nsteps, 1, 1e4, empty),
+                           lambda: csym.sym_run_c(ptr(yc), ptr(tab), ptr(p), n, 0, nsteps), reps)
         print(f"[scalar symmetric] numba {tn / nsteps * 1e9:6.1f} ns/step   C {tc / nsteps * 1e9:6.1f} ns/step   "
               f"numba/C = {tn / tc:.2f}  (goal <= 1.2)")
+        rows.append(("scalar RK4 step, symmetric", f"{tn / nsteps * 1e9:.1f} ns", f"{tc / nsteps * 1e9:.1f} ns",
+                     tn / tc, "<= 1.2x C", tn / tc <= 1.2))
         pg, q = general_parameters(dyn, op)
         tg = gen_tables(dyn, n)
+        qc = np.ascontiguousarray(q)
         yg0 = static_equilibrium(dyn, op, "general")
         eg = np.empty((0, yg0.size))
         gen_run(yg0.copy(), tg, pg, q, n, 0, 10, 1, 1e4, eg)
         ygn, ygc = yg0.copy(), yg0.copy()
-        tn = best(lambda: gen_run(ygn, tg, pg, q, n, 0, nsteps, 1, 1e4, eg))
-        tc = best(lambda: cgen.gen_run_c(ptr(ygc), ptr(tg), ptr(pg), ptr(np.ascontiguousarray(q)), q.shape[1], n, 0, nsteps))
-        print(f"[scalar general N=3] numba {tn / nsteps * 1e9:6.1f} ns/step   C {tc / nsteps * 1e9:6.1f} ns/step   "
+        ngen = nsteps // 4
+        tn, tc = best_pair(lambda: gen_run(ygn, tg, pg, q, n, 0, ngen, 1, 1e4, eg),
+                           lambda: cgen.gen_run_c(ptr(ygc), ptr(tg), ptr(pg), ptr(qc), q.shape[1], n, 0, ngen), reps)
+        print(f"[scalar general N=3] numba {tn / ngen * 1e9:6.1f} ns/step   C {tc / ngen * 1e9:6.1f} ns/step   "
               f"numba/C = {tn / tc:.2f}  (goal <= 1.2)")
+        rows.append(("scalar RK4 step, general N=3", f"{tn / ngen * 1e9:.1f} ns", f"{tc / ngen * 1e9:.1f} ns",
+                     tn / tc, "<= 1.2x C", tn / tc <= 1.2))
         # -- 2. batched ---------------------------------------------------------
         om = np.linspace(0.1, 0.8, BLOCK)
-        ps = np.empty(18 * BLOCK)
+        ps = np.empty(PS_ROWS * BLOCK)
         for c in range(17):
             ps[c * BLOCK:(c + 1) * BLOCK] = p[c]
         ps[16 * BLOCK:17 * BLOCK] = om
-        ps[17 * BLOCK:] = 2 * np.pi / (om * n)
+        for b in range(BLOCK):
+            _lane_steps(ps, BLOCK, b, 2 * np.pi / (om[b] * n))
         ys0 = np.repeat(y0, BLOCK)
-        nb = nsteps // 16
+        nb = nsteps // 40
         _block_steps(ys0.copy(), ps, tab, n, 0, 10)
-        yb, ybc = ys0.copy(), ys0.copy()
-        tn = best(lambda: _block_steps(yb, ps, tab, n, 0, nb))
-        tc = best(lambda: csym.sym_block_c(ptr(ybc), ptr(ps), ptr(tab), n, 0, nb))
+        yb, ybc, yb2 = ys0.copy(), ys0.copy(), ys0.copy()
+        tn, tc = best_pair(lambda: _block_steps(yb, ps, tab, n, 0, nb),
+                           lambda: csym.sym_block_c(ptr(ybc), ptr(ps), ptr(tab), n, 0, nb), reps)
+        yb3 = ys0.copy()
+        tc256 = best(lambda: csym256.sym_block_c(ptr(yb2), ptr(ps), ptr(tab), n, 0, nb), reps)
+        tcnf = best(lambda: csym_nofma.sym_block_c(ptr(yb3), ptr(ps), ptr(tab), n, 0, nb), reps)
+        same_n, same_c = ys0.copy(), ys0.copy()
+        _block_steps(same_n, ps, tab, n, 0, 400)
+        csym_nofma.sym_block_c(ptr(same_c), ptr(ps), ptr(tab), n, 0, 400)
         lane_steps = nb * BLOCK
-        print(f"[batched, {BLOCK} lanes, 1 core] numba {tn / lane_steps * 1e9:6.2f} ns/traj-step   "
+        bn = tn / lane_steps * 1e9
+        print(f"[batched, {BLOCK} lanes, 1 core] numba {bn:6.2f} ns/traj-step   "
               f"C {tc / lane_steps * 1e9:6.2f} ns/traj-step   numba/C = {tn / tc:.2f}  (goal <= 2)")
+        print(f"[batched, C variants] -mprefer-vector-width=256: {tc256 / lane_steps * 1e9:.2f} ns;  "
+              f"-ffp-contract=off: {tcnf / lane_steps * 1e9:.2f} ns (numba/C = {tn / tcnf:.2f}; "
+              f"bit-identical to numba after 400 steps: {np.array_equal(same_n, same_c)})")
+        rows.append((f"batched step, {BLOCK} lanes, 1 core", f"{bn:.2f} ns/traj-step", f"{tc / lane_steps * 1e9:.2f} ns",
+                     tn / tc, "<= 2x C", tn / tc <= 2.0))
+        rows.append(("batched step, absolute", f"{bn:.2f} ns/traj-step", "-", None, "single-digit ns", bn < 10.0))
+        mix = vector_mix()
+        fadd = mix["vaddpd"] + mix["vsubpd"] + mix["vmaxpd"] + mix["vminpd"]
+        print("[batched] lane loop instruction mix (ymm = 4 lanes): " + ", ".join(f"{k} {v}" for k, v in mix.items()))
+        # 2 FADD pipes of 128 bits on Zen 1 (family 17h, what this host reports): a ymm
+        # add is 2 uops, so fadd ymm ops / 4 lanes * 2 uops / 2 pipes = fadd / 4 cycles per lane.
+        print(f"[batched] add-pipe bound (Zen 1: two 128-bit FADD pipes, no FMA contraction without fastmath): "
+              f"{fadd} packed add/sub/max/min per 4 lanes -> {fadd / 4:.0f} cycles/traj-step = "
+              f"{fadd / 4 / ghz:.1f} ns at {ghz:.2f} GHz")
         # -- 3. solve_ivp ---------------------------------------------------------
         from scipy.integrate import solve_ivp
 
@@ -148,25 +258,40 @@ def main(argv=None):
                 break
             tol /= 4
         t_ivp = best(lambda: solve_ivp(f, (0, periods * T), y0, method="RK45", rtol=tol, atol=tol * 1e-2), 1)
-        t_rk = best(lambda: rk4(n))
+        t_rk = best(lambda: rk4(n), 5)
         print(f"[solve_ivp RK45 rtol={tol:.1e}] error {err:.2e} (RK4 T_ex/200: {err_rk4:.2e}) "
               f"{t_ivp / periods * 1e3:8.3f} ms/period  RK4 {t_rk / periods * 1e6:8.2f} us/period   "
               f"speed-up = {t_ivp / t_rk:.0f}x  (goal >= 500)")
+        rows.append(("time per period vs solve_ivp", f"{t_rk / periods * 1e6:.1f} us", f"{t_ivp / periods * 1e3:.1f} ms",
+                     t_rk / t_ivp, ">= 500x faster", t_ivp / t_rk >= 500))
         # -- 4. Figure-12 sweep -----------------------------------------------------
+        (imp_cold, t_cold), (imp_cached, t_cached) = compile_times(tmp)
+        print(f"[compile] sweep path in a fresh process: cold (empty cache) compile + first call {t_cold:.2f} s "
+              f"(imports {imp_cold:.2f} s); cached: first call {t_cached:.3f} s (imports {imp_cached:.2f} s)")
+        rows.append(("numba compile: cold / cached first call", f"{t_cold:.2f} s / {t_cached:.3f} s",
+                     f"imports {imp_cached:.2f} s", None, "cached << 1 s", t_cached + imp_cached < 1.0))
         om_grid = np.linspace(0.1, 0.8, 100 if a.quick else 1000)
         st = IntegrationSettings(transient_periods=80 if a.quick else 800, record_periods=20 if a.quick else 200)
-        t0 = time.perf_counter()
         sweep(dyn, om_grid[:2], IntegrationSettings(transient_periods=1, record_periods=1), on_divergence="nan")
-        t_first = time.perf_counter() - t0
-        print(f"[sweep] first call (cached kernels load, or compile): {t_first:.2f} s; imports {t_import:.2f} s")
+        lanes = om_grid.size * (st.transient_periods + st.record_periods) * n
+        res = {}
         for threads in (1, min(2, numba.config.NUMBA_NUM_THREADS)):
             numba.set_num_threads(threads)
-            t = best(lambda: sweep(dyn, om_grid, st, on_divergence="nan"), 1)
-            r = sweep(dyn, om_grid[:1], IntegrationSettings(transient_periods=1, record_periods=1), on_divergence="nan")
-            del r
-            lanes = om_grid.size * (st.transient_periods + st.record_periods) * n
+            t = best(lambda: sweep(dyn, om_grid, st, on_divergence="nan"), 2 if not a.quick else 1)
+            res[threads] = t
             print(f"[sweep Fig. 12: {om_grid.size} Omega_m x {st.transient_periods}+{st.record_periods} periods x {n}] "
-                  f"{threads} thread(s): {t:.2f} s ({t / lanes * 1e9:.2f} ns/traj-step)  (goal < 2 s on 2 cores)")
+                  f"{threads} thread(s): {t:.2f} s ({t / lanes * 1e9:.2f} ns/traj-step wall)  (goal < 2 s on 2 cores)"
+                  f"   load {load()}")
+        t1, t2 = res[1], res[max(res)]
+        rows.append(("Fig.-12 sweep, 1 thread", f"{t1:.2f} s", "-", None, "-", None))
+        rows.append((f"Fig.-12 sweep, {max(res)} threads", f"{t2:.2f} s", f"x{t1 / t2:.2f} vs 1 thread", None,
+                     "< 2 s", t2 < 2.0))
+    print(f"\nload average at end: {load()}")
+    print(f"{'benchmark':40s} {'numba':>22s} {'reference':>18s} {'ratio':>7s}  {'goal':16s} met")
+    for name, a_, b_, r, goal, met in rows:
+        rs = "" if r is None else f"{r:.2f}"
+        ms = "-" if met is None else ("yes" if met else "NO")
+        print(f"{name:40s} {a_:>22s} {b_:>18s} {rs:>7s}  {goal:16s} {ms}")
 
 
 if __name__ == "__main__":

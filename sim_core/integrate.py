@@ -140,31 +140,37 @@ def _lin8(y, a, k):
 
 
 @njit(cache=True, inline="always")
-def _comb8(y, h6, k1, k2, k3, k4):
-    return (y[0] + h6 * (k1[0] + 2.0 * (k2[0] + k3[0]) + k4[0]),
-            y[1] + h6 * (k1[1] + 2.0 * (k2[1] + k3[1]) + k4[1]),
-            y[2] + h6 * (k1[2] + 2.0 * (k2[2] + k3[2]) + k4[2]),
-            y[3] + h6 * (k1[3] + 2.0 * (k2[3] + k3[3]) + k4[3]),
-            y[4] + h6 * (k1[4] + 2.0 * (k2[4] + k3[4]) + k4[4]),
-            y[5] + h6 * (k1[5] + 2.0 * (k2[5] + k3[5]) + k4[5]),
-            y[6] + h6 * (k1[6] + 2.0 * (k2[6] + k3[6]) + k4[6]),
-            y[7] + h6 * (k1[7] + 2.0 * (k2[7] + k3[7]) + k4[7]))
+def _comb8(y, h6, two, k1, k2, k3, k4):
+    return (y[0] + h6 * (k1[0] + two * (k2[0] + k3[0]) + k4[0]),
+            y[1] + h6 * (k1[1] + two * (k2[1] + k3[1]) + k4[1]),
+            y[2] + h6 * (k1[2] + two * (k2[2] + k3[2]) + k4[2]),
+            y[3] + h6 * (k1[3] + two * (k2[3] + k3[3]) + k4[3]),
+            y[4] + h6 * (k1[4] + two * (k2[4] + k3[4]) + k4[4]),
+            y[5] + h6 * (k1[5] + two * (k2[5] + k3[5]) + k4[5]),
+            y[6] + h6 * (k1[6] + two * (k2[6] + k3[6]) + k4[6]),
+            y[7] + h6 * (k1[7] + two * (k2[7] + k3[7]) + k4[7]))
 
 
 @njit(cache=True, inline="always")
-def _sym_step(y, h, a0, b0, c0, d0, a1, b1, c1, d1, a2, b2, c2, d2, pt):
-    """One RK4 step; (a, b, c, d) = (kappa_sp, kappa_rp, s_sp, s_rp) at t, t+h/2, t+h."""
+def _sym_step(y, hh, h, h6, two, a0, b0, c0, d0, a1, b1, c1, d1, a2, b2, c2, d2, pt):
+    """One RK4 step; (a, b, c, d) = (kappa_sp, kappa_rp, s_sp, s_rp) at t, t+h/2, t+h.
+
+    hh = 0.5 h, h6 = h / 6 and two = 2.0 come in precomputed (the same values the
+    textbook formula computes, so every caller gets the same bits): the batched
+    kernel reads them from its lane arrays, which keeps the division out of the
+    lane loop and keeps 2 (k2 + k3) a multiplication (LLVM rewrites a literal
+    2.0 * x as x + x, and additions are what the batched loop is bound by)."""
     k1 = sym_rhs(y, a0, b0, c0, d0, pt)
-    k2 = sym_rhs(_lin8(y, 0.5 * h, k1), a1, b1, c1, d1, pt)
-    k3 = sym_rhs(_lin8(y, 0.5 * h, k2), a1, b1, c1, d1, pt)
+    k2 = sym_rhs(_lin8(y, hh, k1), a1, b1, c1, d1, pt)
+    k3 = sym_rhs(_lin8(y, hh, k2), a1, b1, c1, d1, pt)
     k4 = sym_rhs(_lin8(y, h, k3), a2, b2, c2, d2, pt)
-    return _comb8(y, h / 6.0, k1, k2, k3, k4)
+    return _comb8(y, h6, two, k1, k2, k3, k4)
 
 
 @njit(cache=True, inline="always")
 def _tab_step(y, h, tab, k, pt):
     i = 2 * k
-    return _sym_step(y, h, tab[i, 0], tab[i, 1], tab[i, 2], tab[i, 3],
+    return _sym_step(y, 0.5 * h, h, h / 6.0, 2.0, tab[i, 0], tab[i, 1], tab[i, 2], tab[i, 3],
                      tab[i + 1, 0], tab[i + 1, 1], tab[i + 1, 2], tab[i + 1, 3],
                      tab[i + 2, 0], tab[i + 2, 1], tab[i + 2, 2], tab[i + 2, 3], pt)
 
@@ -277,12 +283,23 @@ def gen_run(y, tab, p, q, n_per, k0, nsteps, dec, bound, out):
 
 
 BLOCK = 64  #: lanes per block of the sweep kernel (a compile-time constant, so the lane loop vectorises)
+PS_ROWS = 21  #: rows of a block's lane-parameter array: 17 parameters, h, h/2, h/6, 2.0
+
+
+@njit(cache=True, inline="always")
+def _lane_steps(ps, L, b, h):
+    """Rows 17-20 of lane b of a block's parameter array: h, h/2, h/6 and 2.0."""
+    ps[17 * L + b] = h
+    ps[18 * L + b] = 0.5 * h
+    ps[19 * L + b] = h / 6.0
+    ps[20 * L + b] = 2.0
 
 
 @njit(cache=True)
 def _block_steps(ys, ps, tab, n_per, k0, nsteps):
     """Advance BLOCK lanes nsteps from phase index k0.  ys (8 BLOCK,) and ps
-    (18 BLOCK,) hold row c of lane b at c BLOCK + b (row 17 of ps: the step h).
+    (PS_ROWS BLOCK,) hold row c of lane b at c BLOCK + b (rows 0-16 of ps: the
+    parameters, 17: the step h, 18: h/2, 19: h/6, 20: 2.0; see :func:`_lane_steps`).
     The lane loop is straight-line code (branch-free dead zone, everything
     inlined), which LLVM vectorises across lanes."""
     k = k0
@@ -298,7 +315,8 @@ def _block_steps(ys, ps, tab, n_per, k0, nsteps):
                   ps[13 * L + b], ps[14 * L + b], ps[15 * L + b], ps[16 * L + b])
             y = (ys[b], ys[L + b], ys[2 * L + b], ys[3 * L + b], ys[4 * L + b], ys[5 * L + b], ys[6 * L + b],
                  ys[7 * L + b])
-            y = _sym_step(y, ps[17 * L + b], a0, b0, c0, d0, a1, b1, c1, d1, a2, b2, c2, d2, pt)
+            y = _sym_step(y, ps[18 * L + b], ps[17 * L + b], ps[19 * L + b], ps[20 * L + b],
+                          a0, b0, c0, d0, a1, b1, c1, d1, a2, b2, c2, d2, pt)
             ys[b] = y[0]
             ys[L + b] = y[1]
             ys[2 * L + b] = y[2]
@@ -331,7 +349,7 @@ def sym_sweep_kernel(Y, P, tab, n_per, n_trans, n_rec, bound, out, status):
         b0 = ib * L
         nb = min(L, B - b0)
         ys = np.empty(8 * L)
-        ps = np.empty(18 * L)
+        ps = np.empty(PS_ROWS * L)
         alive = np.ones(L)
         for b in range(L):
             src = b0 + (b if b < nb else 0)
@@ -339,7 +357,7 @@ def sym_sweep_kernel(Y, P, tab, n_per, n_trans, n_rec, bound, out, status):
                 ys[c * L + b] = Y[c, src]
             for c in range(17):
                 ps[c * L + b] = P[c, src]
-            ps[17 * L + b] = 2.0 * math.pi / (P[16, src] * n_per)
+            _lane_steps(ps, L, b, 2.0 * math.pi / (P[16, src] * n_per))
         for b in range(nb):
             status[b0 + b] = 0
         for per in range(n_trans + n_rec):

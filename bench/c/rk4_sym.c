@@ -48,9 +48,11 @@ long sym_run_c(double *restrict y, const double *restrict tab, const double *res
 }
 
 /* Batched, the loop of sim_core.integrate._block_steps: L = 64 lanes, ys
- * (8 L) and ps (18 L) with row c of lane b at c L + b (row 17 of ps: h).
+ * (8 L) and ps (PS_ROWS L) with row c of lane b at c L + b (rows 17-19 of ps:
+ * h, h/2, h/6, precomputed per lane as in sim_core.integrate._lane_steps).
  * Written with scalars only so that GCC vectorises the lane loop. */
 #define L 64
+#define PS_ROWS 21
 #define RHS(Y0, Y1, Y2, Y3, Y4, Y5, Y6, Y7, KS, KR, SS, SR, D1, D3, D5, D7) do { \
     double fms_ = p5 * (Y0) + p6 * (Y1), fs_ = (KS) * dz((Y2), p11) + p9 * (Y3); \
     double fr_ = (KR) * dz((Y4), p12) + p10 * (Y5), fcw_ = p7 * (Y6) + p8 * (Y7); \
@@ -70,7 +72,7 @@ long sym_block_c(double *restrict ys, const double *restrict ps, const double *r
             const double p5 = ps[5 * L + b], p6 = ps[6 * L + b], p7 = ps[7 * L + b], p8 = ps[8 * L + b];
             const double p9 = ps[9 * L + b], p10 = ps[10 * L + b], p11 = ps[11 * L + b], p12 = ps[12 * L + b];
             const double p13 = ps[13 * L + b], p14 = ps[14 * L + b], n = ps[15 * L + b], om = ps[16 * L + b];
-            const double om2 = om * om, h = ps[17 * L + b], hh = 0.5 * h;
+            const double om2 = om * om, h = ps[17 * L + b], hh = ps[18 * L + b], h6 = ps[19 * L + b];
             const double y0 = ys[b], y1 = ys[L + b], y2 = ys[2 * L + b], y3 = ys[3 * L + b];
             const double y4 = ys[4 * L + b], y5 = ys[5 * L + b], y6 = ys[6 * L + b], y7 = ys[7 * L + b];
             double q1, q3, q5, q7, r1, r3, r5, r7, s1, s3, s5, s7, t1, t3, t5, t7;
@@ -84,7 +86,6 @@ long sym_block_c(double *restrict ys, const double *restrict ps, const double *r
                 y4 + h * (y5 + hh * r5), y5 + h * s5, y6 + h * (y7 + hh * r7), y7 + h * s7,
                 a2, b2, c2, d2, t1, t3, t5, t7);
             /* position rates of the stages are the stage velocities */
-            double h6 = h / 6.0;
             ys[b] = y0 + h6 * (y1 + 2.0 * ((y1 + hh * q1) + (y1 + hh * r1)) + (y1 + h * s1));
             ys[L + b] = y1 + h6 * (q1 + 2.0 * (r1 + s1) + t1);
             ys[2 * L + b] = y2 + h6 * (y3 + 2.0 * ((y3 + hh * q3) + (y3 + hh * r3)) + (y3 + h * s3));
@@ -102,5 +103,5 @@ long sym_block_c(double *restrict ys, const double *restrict ps, const double *r
 /* Many blocks one after the other (one core): blocks of ys/ps contiguous. */
 void sym_blocks_c(double *restrict ys, const double *restrict ps, const double *restrict tab,
                   long n_per, long nblocks, long nsteps) {
-    for (long i = 0; i < nblocks; ++i) sym_block_c(ys + 8 * L * i, ps + 18 * L * i, tab, n_per, 0, nsteps);
+    for (long i = 0; i < nblocks; ++i) sym_block_c(ys + 8 * L * i, ps + PS_ROWS * L * i, tab, n_per, 0, nsteps);
 }
