@@ -1,0 +1,476 @@
+"""Rerun sink of the twin: live from the topics (a node) or from a finished MCAP recording.
+
+    rerun_sink --rrd logs/run1/twin.rrd                          # live, to a file
+    rerun_sink --connect rerun+http://127.0.0.1:9876/proxy       # live, to a loopback Rerun server
+    rerun_sink --from-mcap logs/run1/run1_0.mcap --rrd logs/run1/twin.rrd   # a finished run
+    python -m wear_reducer.rerun_sink --help
+
+Everything is logged on the timeline ``sim_time`` (a duration: simulation seconds) with
+batched ``send_columns`` (one call per entity and flush, not one ``log`` per sample).
+Entity paths (the same live and from MCAP, see :data:`ENTITIES`):
+
+=====================================  =============================================================
+``twin/displacement/{mesh}``           Scalars, one series per planet [m] (mesh: sun_planet, planet_ring)
+``twin/mesh_force/{mesh}``             Scalars, one series per planet [N]
+``twin/mesh_stiffness/{mesh}``         Scalars, instantaneous stiffness per planet [N/m] (when published)
+``twin/stiffness/{mesh}``              Scalars, mean mesh stiffness of the wear state [N/m]
+``twin/backlash/{mesh}``               Scalars, backlash of the wear state [m]
+``twin/wear/{mesh}``                   Scalars, driver and driven maximum wear depth [m]
+``twin/mesh_cycles``                   Scalars, meshing cycles [1]
+``twin/mle/live``, ``twin/mle/ground_truth``   Scalars, largest Lyapunov exponent [1/s]
+``twin/phase_portrait/sun_planet``     Points2D (x_sp [um], v_sp [mm/s]) of planet 0, every sample
+``twin/poincare/sun_planet``           Points2D (x_sp [um], v_sp [mm/s]) of planet 0, one per period
+``twin/tvms/{mesh}``                   LineStrips2D: stiffness [N/um] over one mesh cycle [% from the
+                                       pitch point] of the current wear state
+=====================================  =============================================================
+
+A mesh whose wear state is per planet (planet_index >= 0) gets ``{mesh}_p{i}``.  Series
+names are set once (static ``SeriesLines``).  To look at it, see docs/viewing.md.
+
+SIGINT / SIGTERM: the node stops taking messages, sends what it has buffered, flushes the
+recording and closes the .rrd (a complete file), prints ``rerun_sink: closed ...`` and exits 0.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import signal
+import sys
+import threading
+import time
+from pathlib import Path
+from urllib.parse import urlparse
+
+import numpy as np
+
+from .replay import (
+    T_FORCES,
+    T_LYAP,
+    T_POINCARE,
+    T_STATE,
+    T_WEAR,
+    TWIN_TYPES,
+    ReplayError,
+    decode_twin,  # noqa: F401 - re-exported for users of this module
+    forces_fields,
+    lyapunov_fields,
+    poincare_fields,
+    read_recording,
+    state_fields,
+    tvms_curve,
+    wear_fields,
+)
+
+__all__ = ["TIMELINE", "ENTITIES", "TwinRerunLogger", "RerunSinkNode", "mcap_to_rrd", "check_grpc_url", "main"]
+
+TIMELINE = "sim_time"
+APPLICATION_ID = "wear_reducer_twin"
+MESHES = ("sun_planet", "planet_ring")
+ENTITIES = tuple(
+    [f"twin/displacement/{m}" for m in MESHES] + [f"twin/mesh_force/{m}" for m in MESHES]
+    + [f"twin/mesh_stiffness/{m}" for m in MESHES] + [f"twin/stiffness/{m}" for m in MESHES]
+    + [f"twin/backlash/{m}" for m in MESHES] + [f"twin/wear/{m}" for m in MESHES]
+    + ["twin/mesh_cycles", "twin/mle/live", "twin/mle/ground_truth", "twin/phase_portrait/sun_planet",
+       "twin/poincare/sun_planet"] + [f"twin/tvms/{m}" for m in MESHES])
+MLE_ENTITY = {"/reducer/lyapunov": "twin/mle/live", "/reducer/lyapunov_ground_truth": "twin/mle/ground_truth"}
+TWIN_SUBSCRIPTIONS = {  # topic -> type (the twin topics this sink draws)
+    "/reducer/state": T_STATE, "/reducer/mesh_forces": T_FORCES, "/reducer/poincare": T_POINCARE,
+    "/reducer/wear_state": T_WEAR, "/reducer/lyapunov": T_LYAP, "/reducer/lyapunov_ground_truth": T_LYAP,
+}
+
+
+def _mesh_key(mesh: str, planet_index: int) -> str:
+    return mesh if planet_index < 0 else f"{mesh}_p{planet_index}"
+
+
+class TwinRerunLogger:
+    """Buffers twin messages as columns and sends them to a Rerun recording in batches.
+
+    ``add(topic, type_name, msg)`` takes a decoded message (rclpy or mcap_ros2); ``flush()``
+    sends every buffered column with ``send_columns``.  ``rows`` counts the rows sent per
+    entity.  Not thread-safe by itself (the node holds a lock).
+    """
+
+    def __init__(self, recording, max_portrait_points: int = 0):
+        import rerun as rr
+
+        self.rr = rr
+        self.rec = recording
+        self.max_portrait_points = int(max_portrait_points)  # 0: every sample
+        self._scalars: dict[str, tuple[list, list]] = {}
+        self._points: dict[str, tuple[list, list]] = {}
+        self._names_sent: set[str] = set()
+        self.rows: dict[str, int] = {}
+        self.messages: dict[str, int] = {}
+        self.errors: dict[str, str] = {}
+        self.mesh_frequency = float("nan")
+
+    # -- buffering -----------------------------------------------------------------------
+    def _scalar(self, entity: str, t, values, names) -> None:
+        t = np.atleast_1d(np.asarray(t, float))
+        v = np.asarray(values, float).reshape(t.size, -1)
+        if t.size == 0:
+            return
+        if entity not in self._names_sent:
+            self.rec.log(entity, self.rr.SeriesLines(names=list(names)), static=True)
+            self._names_sent.add(entity)
+        buf = self._scalars.setdefault(entity, ([], []))
+        buf[0].append(t)
+        buf[1].append(v)
+
+    def _point(self, entity: str, t: float, xy) -> None:
+        buf = self._points.setdefault(entity, ([], []))
+        buf[0].append(float(t))
+        buf[1].append(np.asarray(xy, float).reshape(-1, 2))
+
+    def add(self, topic: str, type_name: str, msg) -> None:
+        try:
+            self._add(topic, type_name, msg)
+            self.messages[topic] = self.messages.get(topic, 0) + 1
+        except Exception as exc:  # noqa: BLE001 - a malformed message is counted, never fatal
+            self.errors.setdefault(topic, f"{type(exc).__name__}: {exc}")
+
+    def _add(self, topic, type_name, msg) -> None:
+        if type_name == T_STATE:
+            d = state_fields(msg)
+            n_p = d["sun_planet_displacement"].shape[1]
+            names = [f"planet {p}" for p in range(n_p)]
+            self._scalar("twin/displacement/sun_planet", d["time"], d["sun_planet_displacement"], names)
+            self._scalar("twin/displacement/planet_ring", d["time"], d["planet_ring_displacement"], names)
+            if d["mesh_frequency"] > 0:
+                self.mesh_frequency = d["mesh_frequency"]
+            if n_p and d["time"].size:
+                xy = np.column_stack([d["sun_planet_displacement"][:, 0] * 1e6, d["sun_planet_velocity"][:, 0] * 1e3])
+                if self.max_portrait_points and xy.shape[0] > self.max_portrait_points:
+                    xy = xy[:: int(math.ceil(xy.shape[0] / self.max_portrait_points))]
+                # One row per message: the batch's samples, at the time of its last sample.
+                self._point("twin/phase_portrait/sun_planet", d["time"][-1], xy)
+        elif type_name == T_FORCES:
+            d = forces_fields(msg)
+            names = [f"planet {p}" for p in range(d["sun_planet_force"].shape[1])]
+            self._scalar("twin/mesh_force/sun_planet", d["time"], d["sun_planet_force"], names)
+            self._scalar("twin/mesh_force/planet_ring", d["time"], d["planet_ring_force"], names)
+            if d["sun_planet_stiffness"].shape[0]:
+                self._scalar("twin/mesh_stiffness/sun_planet", d["time"], d["sun_planet_stiffness"], names)
+                self._scalar("twin/mesh_stiffness/planet_ring", d["time"], d["planet_ring_stiffness"], names)
+        elif type_name == T_POINCARE:
+            d = poincare_fields(msg)
+            if d["sun_planet_displacement"].size:
+                self._point("twin/poincare/sun_planet", d["stamp"],
+                            [d["sun_planet_displacement"][0, 0] * 1e6, d["sun_planet_velocity"][0, 0] * 1e3])
+        elif type_name == T_WEAR:
+            d = wear_fields(msg)
+            t = d["stamp"]
+            self._scalar("twin/mesh_cycles", [t], [d["mesh_cycles"]], ["mesh cycles"])
+            for (mesh, pi), m in d["meshes"].items():
+                key = _mesh_key(mesh, pi)
+                self._scalar(f"twin/stiffness/{key}", [t], [m["mean_stiffness"]], ["mean stiffness"])
+                self._scalar(f"twin/backlash/{key}", [t], [m["backlash"]], ["backlash"])
+                self._scalar(f"twin/wear/{key}", [t], [[m["driver_wear_max"], m["driven_wear_max"]]],
+                             ["driver max", "driven max"])
+                tau, k = tvms_curve(m["mean_stiffness"], m["harmonic_amplitude"], m["harmonic_phase"], n=200)
+                # The current TVMS curve: logged at once (one strip per wear state, a few per run).
+                self.rec.set_time(TIMELINE, duration=t)
+                self.rec.log(f"twin/tvms/{key}", self.rr.LineStrips2D([np.column_stack([tau * 100.0, k * 1e-6])]))
+                self.rows[f"twin/tvms/{key}"] = self.rows.get(f"twin/tvms/{key}", 0) + 1
+        elif type_name == T_LYAP:
+            d = lyapunov_fields(msg)
+            ent = MLE_ENTITY.get(topic, "twin/mle/" + topic.strip("/").split("/")[-1])
+            v = d["value"]
+            if d["units"] == "1/T_ex":
+                if not self.mesh_frequency > 0:
+                    raise ValueError("an MLE per excitation period before any mesh frequency is known")
+                v = v * self.mesh_frequency
+            self._scalar(ent, [d["stamp"]], [v], [f"MLE {d['method']} [1/s]"])
+
+    # -- sending -------------------------------------------------------------------------
+    def flush(self) -> int:
+        """Send every buffered column (one send_columns per entity); returns the rows sent."""
+        rr = self.rr
+        sent = 0
+        for ent, (ts, vs) in self._scalars.items():
+            if not ts:
+                continue
+            t = np.concatenate(ts)
+            width = max(v.shape[1] for v in vs)
+            v = np.concatenate([v if v.shape[1] == width else np.pad(v, ((0, 0), (0, width - v.shape[1])),
+                                                                     constant_values=np.nan) for v in vs])
+            col = rr.Scalars.columns(scalars=v if width > 1 else v[:, 0])
+            rr.send_columns(ent, indexes=[rr.TimeColumn(TIMELINE, duration=t)], columns=col, recording=self.rec)
+            self.rows[ent] = self.rows.get(ent, 0) + t.size
+            sent += t.size
+            ts.clear()
+            vs.clear()
+        for ent, (ts, ps) in self._points.items():
+            if not ts:
+                continue
+            pos = np.concatenate(ps)
+            col = rr.Points2D.columns(positions=pos).partition([p.shape[0] for p in ps])
+            rr.send_columns(ent, indexes=[rr.TimeColumn(TIMELINE, duration=np.asarray(ts))], columns=col,
+                            recording=self.rec)
+            self.rows[ent] = self.rows.get(ent, 0) + len(ts)
+            sent += len(ts)
+            ts.clear()
+            ps.clear()
+        return sent
+
+
+def check_grpc_url(url: str) -> str:
+    """A Rerun gRPC URL on loopback (rerun+http://127.0.0.1:PORT/proxy); ValueError otherwise."""
+    u = urlparse(url)
+    if u.scheme not in ("rerun+http", "rerun", "rerun+https") or not u.hostname:
+        raise ValueError(f"grpc_url = {url!r} is invalid: allowed rerun+http://127.0.0.1:PORT/proxy")
+    if u.hostname not in ("127.0.0.1", "localhost", "::1"):
+        raise ValueError(f"grpc_url = {url!r} is invalid: allowed a loopback host (127.0.0.1, localhost or ::1); "
+                         "the twin never streams off the machine")
+    return url
+
+
+def _recording(rrd_path, grpc_url, application_id=APPLICATION_ID, recording_id=None):
+    import rerun as rr
+
+    if rrd_path is None and grpc_url is None:
+        raise ValueError("rrd_path, grpc_url: give at least one (an .rrd file to write or a loopback Rerun server)")
+    sinks = []
+    if rrd_path is not None:
+        p = Path(rrd_path)
+        if p.is_dir():
+            raise ValueError(f"rrd_path = {str(p)!r} is invalid: it is a folder, allowed a file path ending in .rrd")
+        p.parent.mkdir(parents=True, exist_ok=True)
+        sinks.append(rr.FileSink(str(p)))
+    if grpc_url is not None:
+        sinks.append(rr.GrpcSink(check_grpc_url(grpc_url)))
+    rec = rr.RecordingStream(application_id, recording_id=recording_id)
+    rec.set_sinks(*sinks)
+    return rec
+
+
+def _close_recording(rec) -> None:
+    try:
+        rec.flush(timeout_sec=30.0)
+    except TypeError:  # older signature
+        rec.flush()
+    rec.disconnect()
+
+
+def mcap_to_rrd(mcap_path, rrd_path, topics=None) -> dict:
+    """Convert a finished (or recovered) twin recording to an .rrd with the live sink's entity paths.
+
+    Returns {"rrd": path, "messages": {topic: n}, "rows": {entity: rows}, "entities": [...],
+    "notes": [...], "complete": bool}.  Raises ReplayError when the MCAP cannot be read at all.
+    """
+    from mcap_ros2.decoder import DecoderFactory
+
+    rec_in = read_recording(mcap_path)
+    usable = {t: ch.type for t, ch in rec_in.channels.items()
+              if ch.type in TWIN_TYPES and ch.message_encoding == "cdr" and ch.schema_encoding == "ros2msg"
+              and (not topics or t in topics)}
+    if not usable:
+        found = ", ".join(f"{t} ({c.type or '?'}, {c.message_encoding})" for t, c in rec_in.channels.items()) or "none"
+        raise ReplayError(f"{mcap_path}: no twin topics (wear_reducer_interfaces/msg/*, cdr) to convert; "
+                          f"channels found: {found}")
+    rec = _recording(rrd_path, None, recording_id=f"mcap:{Path(mcap_path).resolve()}")
+    log = TwinRerunLogger(rec)
+    factory = DecoderFactory()
+    decoders = {}
+    notes = list(rec_in.notes)
+    try:
+        n = 0
+        for ch, schema, m in rec_in.iter_raw(list(usable)):
+            try:
+                dec = decoders.get(schema.id)
+                if dec is None:
+                    dec = decoders[schema.id] = factory.decoder_for("cdr", schema)
+                msg = dec(m.data)
+            except Exception as exc:  # noqa: BLE001
+                log.errors.setdefault(ch.topic, f"{type(exc).__name__}: {exc}")
+                continue
+            log.add(ch.topic, usable[ch.topic], msg)
+            n += 1
+            if n % 2000 == 0:
+                log.flush()
+        log.flush()
+    finally:
+        _close_recording(rec)
+    for t, e in log.errors.items():
+        notes.append(f"{t}: some messages could not be converted ({e})")
+    return {"rrd": Path(rrd_path), "messages": dict(log.messages), "rows": dict(log.rows),
+            "entities": sorted(log.rows), "notes": notes, "complete": rec_in.complete and not log.errors}
+
+
+try:  # the live node needs rclpy; mcap_to_rrd and TwinRerunLogger do not
+    from rclpy.node import Node as _Node
+except ImportError as _exc:  # pragma: no cover - exercised only without ROS
+    _RCLPY_ERROR = str(_exc)
+
+    class _Node:  # type: ignore[no-redef]
+        def __init__(self, *args, **kwargs):
+            raise ImportError(f"RerunSinkNode needs rclpy ({_RCLPY_ERROR}); build the ROS workspace "
+                              "(scripts/build-ros.sh) and source scripts/ros-env.sh")
+
+
+class RerunSinkNode(_Node):
+    """rclpy node: subscribes to the twin topics and logs them to Rerun (see the module docstring).
+
+    rrd_path: .rrd file to write; grpc_url: a loopback Rerun gRPC server
+    (``rerun+http://127.0.0.1:PORT/proxy``); at least one.  flush_period [s]: how often the
+    buffered columns are sent.  Call :meth:`close` (idempotent) to send the rest and close.
+    """
+
+    def __init__(self, rrd_path: str | None = None, grpc_url: str | None = None, *, flush_period: float = 0.25,
+                 qos_depth: int = 1000, node_name: str = "rerun_sink", log=None):
+        from .ros2msg import import_message
+        from .topics import TWIN_QOS, qos_profile
+
+        if not (isinstance(flush_period, (int, float)) and 0.01 <= flush_period <= 60):
+            raise ValueError(f"flush_period = {flush_period!r} is invalid: allowed a number in [0.01, 60] s")
+        if grpc_url is not None:
+            check_grpc_url(grpc_url)
+        super().__init__(node_name)
+        self._log = log or (lambda m: print(m, flush=True))
+        self.rrd_path, self.grpc_url = rrd_path, grpc_url
+        self.recording = _recording(rrd_path, grpc_url)
+        self.logger = TwinRerunLogger(self.recording)
+        self._lock = threading.Lock()
+        self.closed = False
+        self._subs = []
+        for topic, type_name in TWIN_SUBSCRIPTIONS.items():
+            cls = import_message(type_name)
+            self._subs.append(self.create_subscription(
+                cls, topic, lambda msg, t=topic, ty=type_name: self._on_message(t, ty, msg),
+                qos_profile(TWIN_QOS.get(topic, "reliable"), depth=qos_depth)))
+            self._log(f"rerun_sink: subscribed {topic} {type_name}")
+        self._timer = self.create_timer(float(flush_period), self.flush)
+
+    def _on_message(self, topic, type_name, msg) -> None:
+        with self._lock:
+            if not self.closed:
+                self.logger.add(topic, type_name, msg)
+
+    @property
+    def message_count(self) -> int:
+        return sum(self.logger.messages.values())
+
+    def flush(self) -> None:
+        with self._lock:
+            if not self.closed:
+                self.logger.flush()
+
+    def stop_subscriptions(self) -> None:
+        for s in self._subs:
+            self.destroy_subscription(s)
+        self._subs = []
+
+    def close(self) -> dict:
+        """Send what is buffered, flush and close the recording; returns messages per topic."""
+        with self._lock:
+            if self.closed:
+                return dict(self.logger.messages)
+            self.closed = True
+            self.logger.flush()
+            _close_recording(self.recording)
+        return dict(self.logger.messages)
+
+
+def _arg_parser():
+    ap = argparse.ArgumentParser(prog="rerun_sink", description=__doc__.split("\n\n")[0])
+    ap.add_argument("--rrd", metavar="FILE", default=None, help="write the recording to this .rrd file")
+    ap.add_argument("--connect", metavar="URL", default=None,
+                    help="stream to a loopback Rerun gRPC server, e.g. rerun+http://127.0.0.1:9876/proxy "
+                         "(start it with: rerun --serve-grpc --bind 127.0.0.1 --port 9876)")
+    ap.add_argument("--from-mcap", metavar="RUN.mcap", default=None,
+                    help="convert a finished recording (an .mcap file or folder) to --rrd instead of subscribing")
+    ap.add_argument("--flush-period", type=float, default=0.25, help="seconds between batched sends (default 0.25)")
+    return ap
+
+
+def main(argv=None) -> int:
+    argv = list(sys.argv if argv is None else argv)
+    try:
+        from rclpy.utilities import remove_ros_args
+
+        args_in = remove_ros_args(argv)[1:]
+    except ImportError:
+        args_in = [a for a in argv[1:]]
+    ap = _arg_parser()
+    args = ap.parse_args(args_in)
+
+    def fail(msg, rc=2):
+        print(f"rerun_sink: error: {msg}", file=sys.stderr, flush=True)
+        return rc
+
+    if args.from_mcap is not None:
+        if args.rrd is None:
+            return fail("--from-mcap needs --rrd FILE (the .rrd to write)")
+        try:
+            res = mcap_to_rrd(args.from_mcap, args.rrd)
+        except (ReplayError, ValueError, OSError) as exc:
+            return fail(exc)
+        for n in res["notes"]:
+            print(f"rerun_sink: note: {n}", file=sys.stderr, flush=True)
+        print(f"rerun_sink: wrote {res['rrd']}: {sum(res['messages'].values())} messages, "
+              f"{sum(res['rows'].values())} rows in {len(res['entities'])} entities", flush=True)
+        return 0 if res["complete"] else 1
+    if args.rrd is None and args.connect is None:
+        return fail("give --rrd FILE and/or --connect URL (or --from-mcap RUN.mcap --rrd FILE)")
+    try:
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
+        from rclpy.signals import SignalHandlerOptions
+    except ImportError as exc:
+        return fail(f"the live sink needs rclpy ({exc}); build the ROS workspace and source scripts/ros-env.sh")
+
+    stop = threading.Event()
+    signals = {}
+
+    def on_signal(signum, _frame):
+        signals.setdefault("first", signal.Signals(signum).name)
+        stop.set()
+
+    rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
+    old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+    node = None
+    rc = 0
+    try:
+        try:
+            node = RerunSinkNode(args.rrd, args.connect, flush_period=args.flush_period)
+        except ValueError as exc:
+            return fail(exc)
+        target = " and ".join(x for x in (args.rrd, args.connect) if x)
+        print(f"rerun_sink: logging to {target} (pid {__import__('os').getpid()})", flush=True)
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        while not stop.is_set():
+            executor.spin_once(timeout_sec=0.1)
+        # Take what has already arrived (until 0.3 s without a message, at most 10 s).
+        node.stop_subscriptions()
+        t_end = time.monotonic() + 10.0
+        quiet, last = time.monotonic(), node.message_count
+        while time.monotonic() < t_end and time.monotonic() - quiet < 0.3:
+            executor.spin_once(timeout_sec=0.05)
+            if node.message_count != last:
+                last, quiet = node.message_count, time.monotonic()
+    except Exception as exc:  # noqa: BLE001 - close the recording whatever happened
+        print(f"rerun_sink: error: {type(exc).__name__}: {exc}", file=sys.stderr, flush=True)
+        rc = 1
+    finally:
+        if node is not None:
+            counts = node.close()
+            why = f" on {signals['first']}" if "first" in signals else ""
+            detail = ", ".join(f"{t}: {n}" for t, n in sorted(counts.items()))
+            rows = sum(node.logger.rows.values())
+            print(f"rerun_sink: closed{why}: {sum(counts.values())} messages ({detail or 'none'}), {rows} rows"
+                  + (f", file {node.rrd_path}" if node.rrd_path else ""), flush=True)
+            for t, e in node.logger.errors.items():
+                print(f"rerun_sink: warning: {t}: messages not logged ({e})", file=sys.stderr, flush=True)
+            node.destroy_node()
+        for s, h in old.items():
+            signal.signal(s, h)
+        if rclpy.ok():
+            rclpy.shutdown()
+    return rc
+
+
+if __name__ == "__main__":
+    sys.exit(main())
