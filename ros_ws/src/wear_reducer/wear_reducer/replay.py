@@ -561,18 +561,20 @@ def _uniform(t: np.ndarray, x: np.ndarray):
     return dt, x, t
 
 
-def _decimate(t, y, nmax=3000):
+def _decimate(t, y, nmax=2000):
     """(t, y) with at most ~2*nmax points: per bin its min and max (an envelope that keeps peaks)."""
     n = t.size
     if n <= 2 * nmax:
         return t, y
-    edges = np.linspace(0, n, nmax + 1).astype(int)
-    idx = []
-    for a, b in zip(edges[:-1], edges[1:]):
-        seg = y[a:b]
-        i, j = a + int(np.nanargmin(seg)), a + int(np.nanargmax(seg))
-        idx.extend(sorted((i, j)))
-    idx = np.asarray(idx)
+    b = n // nmax
+    m = b * nmax
+    yb = y[:m].reshape(nmax, b)
+    yb = np.where(np.isfinite(yb), yb, np.nan)
+    ok = ~np.all(np.isnan(yb), axis=1)
+    yb, base = yb[ok], (np.arange(nmax) * b)[ok]
+    i = base + np.nanargmin(yb, axis=1)
+    j = base + np.nanargmax(yb, axis=1)
+    idx = np.sort(np.concatenate([i, j, np.arange(m, n)]))
     return t[idx], y[idx]
 
 
