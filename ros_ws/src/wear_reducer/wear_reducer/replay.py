@@ -316,12 +316,19 @@ def _describe_loss(path: Path, rec: dict, n: int, expected: int | None) -> str:
         if length is not None:
             s += f", {length + 9 - lost} byte(s) missing"
         s += ")"
+        msgs = rec.get("messages") or []
+        t0 = min((m.log_time for m in msgs), default=None)
+        if msgs:
+            t1 = max(m.log_time for m in msgs)
+            s += f"; the recovered messages span {(t1 - t0) * 1e-9:.3f} s of log time"
         if tail["chunk_times"]:
             a, b = tail["chunk_times"]
-            s += f"; that chunk held messages logged {(b - a) * 1e-9:.3f} s from log time {a * 1e-9:.3f} s"
+            ref = t0 if t0 is not None else a
+            s += (f"; the cut chunk held the messages logged {(a - ref) * 1e-9:.3f} s to {(b - ref) * 1e-9:.3f} s "
+                  "after the first recovered one")
         parts.append(s)
     if rec.get("error"):
-        parts.append(f"reader stopped with {rec['error']}")
+        parts.append(f"reader stopped with {rec['error'].rstrip(': ')}")
     return "; ".join(parts)
 
 
