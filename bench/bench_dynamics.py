@@ -32,7 +32,8 @@ t_import = time.perf_counter()
 import numba  # noqa: E402
 
 from sim_core.dynamics_params import IntegrationSettings, OperatingPoint, ReducerDynamics  # noqa: E402
-from sim_core.integrate import (BLOCK, PS_ROWS, _block_steps, _lane_steps, gen_run, gen_tables,  # noqa: E402
+from sim_core.integrate import (BLOCK, PS_ROWS, _block_steps, _block_steps_shared, _lane_steps, gen_run,  # noqa: E402
+                                gen_tables,
                                 static_equilibrium, sweep, sym_excitation_at, sym_run, sym_tables)
 from sim_core.model import sym_rhs_array  # noqa: E402
 from sim_core.scaling import general_parameters, symmetric_parameters  # noqa: E402
@@ -64,8 +65,9 @@ def build_c(tmp):
     for s in (libs["rk4_sym"], libs["rk4_sym256"], libs["rk4_sym_nofma"]):
         s.sym_run_c.restype = L
         s.sym_run_c.argtypes = [DP, DP, DP, L, L, L]
-        s.sym_block_c.restype = L
-        s.sym_block_c.argtypes = [DP, DP, DP, L, L, L]
+        for fn in (s.sym_block_c, s.sym_block_shared_c):
+            fn.restype = L
+            fn.argtypes = [DP, DP, DP, L, L, L]
     g = libs["rk4_gen"]
     g.gen_run_c.restype = L
     g.gen_run_c.argtypes = [DP, DP, DP, DP, L, L, L, L]
@@ -114,12 +116,12 @@ def clock_ghz():
     return 3.0 / (t / n * 1e9)
 
 
-def vector_mix():
-    """Instruction mix of the batched lane loop (_block_steps compiled afresh, since
-    cached code cannot be inspected): packed AVX (ymm) vs scalar arithmetic."""
+def vector_mix(kernel):
+    """Instruction mix of a batched lane loop (compiled afresh, since cached code
+    cannot be inspected): packed AVX (ymm) vs scalar arithmetic, and ymm spills."""
     import re
 
-    f = numba.njit(cache=False)(_block_steps.py_func)
+    f = numba.njit(cache=False)(kernel.py_func)
     ys = np.zeros(8 * BLOCK)
     ps = np.ones(PS_ROWS * BLOCK)
     f(ys, ps, np.zeros((3, 4)), 1, 0, 1)
@@ -128,6 +130,8 @@ def vector_mix():
     for op in ("vaddpd", "vsubpd", "vmulpd", "vmaxpd", "vminpd", "vfmadd", "vaddsd", "vmulsd"):
         mix[op] = len(re.findall(rf"\b{op}\w*\s+[^\n]*ymm", asm)) if op.endswith("pd") or op == "vfmadd" else \
             len(re.findall(rf"\b{op}\b", asm))
+    mix["ymm memory operands"] = len(re.findall(r"ymm[^\n]*\(%|\(%[^\n]*ymm", asm))
+    mix["ymm stack stores (spills)"] = len(re.findall(r"vmov\w+\s+%ymm\d+, -?\d*\(%rsp\)", asm))
     return mix
 
 
@@ -202,34 +206,44 @@ def main(argv=None):
             _lane_steps(ps, BLOCK, b, 2 * np.pi / (om[b] * n))
         ys0 = np.repeat(y0, BLOCK)
         nb = nsteps // 40
-        _block_steps(ys0.copy(), ps, tab, n, 0, 10)
-        yb, ybc, yb2 = ys0.copy(), ys0.copy(), ys0.copy()
-        tn, tc = best_pair(lambda: _block_steps(yb, ps, tab, n, 0, nb),
-                           lambda: csym.sym_block_c(ptr(ybc), ptr(ps), ptr(tab), n, 0, nb), reps)
-        yb3 = ys0.copy()
-        tc256 = best(lambda: csym256.sym_block_c(ptr(yb2), ptr(ps), ptr(tab), n, 0, nb), reps)
-        tcnf = best(lambda: csym_nofma.sym_block_c(ptr(yb3), ptr(ps), ptr(tab), n, 0, nb), reps)
-        same_n, same_c = ys0.copy(), ys0.copy()
-        _block_steps(same_n, ps, tab, n, 0, 400)
-        csym_nofma.sym_block_c(ptr(same_c), ptr(ps), ptr(tab), n, 0, 400)
         lane_steps = nb * BLOCK
-        bn = tn / lane_steps * 1e9
-        print(f"[batched, {BLOCK} lanes, 1 core] numba {bn:6.2f} ns/traj-step   "
-              f"C {tc / lane_steps * 1e9:6.2f} ns/traj-step   numba/C = {tn / tc:.2f}  (goal <= 2)")
-        print(f"[batched, C variants] -mprefer-vector-width=256: {tc256 / lane_steps * 1e9:.2f} ns;  "
-              f"-ffp-contract=off: {tcnf / lane_steps * 1e9:.2f} ns (numba/C = {tn / tcnf:.2f}; "
-              f"bit-identical to numba after 400 steps: {np.array_equal(same_n, same_c)})")
-        rows.append((f"batched step, {BLOCK} lanes, 1 core", f"{bn:.2f} ns/traj-step", f"{tc / lane_steps * 1e9:.2f} ns",
-                     tn / tc, "<= 2x C", tn / tc <= 2.0))
-        rows.append(("batched step, absolute", f"{bn:.2f} ns/traj-step", "-", None, "single-digit ns", bn < 10.0))
-        mix = vector_mix()
+        _block_steps(ys0.copy(), ps, tab, n, 0, 10)
+        _block_steps_shared(ys0.copy(), ps, tab, n, 0, 10)
+        bn = None
+        for label, fnum, cname in (("all parameters per lane", _block_steps, "sym_block_c"),
+                                   ("shared rows as scalars, the sweep's path", _block_steps_shared,
+                                    "sym_block_shared_c")):
+            yb, ybc, yb2, yb3 = ys0.copy(), ys0.copy(), ys0.copy(), ys0.copy()
+            cf, cf256, cfnf = getattr(csym, cname), getattr(csym256, cname), getattr(csym_nofma, cname)
+            tn, tc = best_pair(lambda: fnum(yb, ps, tab, n, 0, nb), lambda: cf(ptr(ybc), ptr(ps), ptr(tab), n, 0, nb),
+                               reps)
+            tc256 = best(lambda: cf256(ptr(yb2), ptr(ps), ptr(tab), n, 0, nb), reps)
+            tcnf = best(lambda: cfnf(ptr(yb3), ptr(ps), ptr(tab), n, 0, nb), reps)
+            same_n, same_c = ys0.copy(), ys0.copy()
+            fnum(same_n, ps, tab, n, 0, 400)
+            cfnf(ptr(same_c), ptr(ps), ptr(tab), n, 0, 400)
+            ns = tn / lane_steps * 1e9
+            bn = ns if bn is None else min(bn, ns)
+            print(f"[batched, {BLOCK} lanes, 1 core, {label}] numba {ns:6.2f} ns/traj-step   "
+                  f"C {tc / lane_steps * 1e9:6.2f} ns/traj-step   numba/C = {tn / tc:.2f}  (goal <= 2)")
+            print(f"    C variants: -mprefer-vector-width=256 {tc256 / lane_steps * 1e9:.2f} ns (numba/C = {tn / tc256:.2f}); "
+                  f"-ffp-contract=off {tcnf / lane_steps * 1e9:.2f} ns (numba/C = {tn / tcnf:.2f}; "
+                  f"bit-identical to numba after 400 steps: {np.array_equal(same_n, same_c)})")
+            rows.append((f"batched, {label[:22]}", f"{ns:.2f} ns/traj-step", f"{tc / lane_steps * 1e9:.2f} ns",
+                         tn / tc, "<= 2x C", tn / tc <= 2.0))
+        rows.append(("batched step, absolute (best)", f"{bn:.2f} ns/traj-step", "-", None, "single-digit ns",
+                     bn < 10.0))
+        mix = vector_mix(_block_steps_shared)
         fadd = mix["vaddpd"] + mix["vsubpd"] + mix["vmaxpd"] + mix["vminpd"]
-        print("[batched] lane loop instruction mix (ymm = 4 lanes): " + ", ".join(f"{k} {v}" for k, v in mix.items()))
-        # 2 FADD pipes of 128 bits on Zen 1 (family 17h, what this host reports): a ymm
-        # add is 2 uops, so fadd ymm ops / 4 lanes * 2 uops / 2 pipes = fadd / 4 cycles per lane.
-        print(f"[batched] add-pipe bound (Zen 1: two 128-bit FADD pipes, no FMA contraction without fastmath): "
-              f"{fadd} packed add/sub/max/min per 4 lanes -> {fadd / 4:.0f} cycles/traj-step = "
-              f"{fadd / 4 / ghz:.1f} ns at {ghz:.2f} GHz")
+        print("[batched] _block_steps_shared instruction mix (ymm = 4 lanes): " + ", ".join(f"{k} {v}" for k, v in mix.items()))
+        # Zen 1 (family 17h, what this host reports): two 128-bit FADD pipes, so a ymm
+        # add/sub/max/min is 2 uops and costs 1 cycle of the pair -> fadd / 4 cycles per lane;
+        # loads/stores: a ymm memory access is 2 uops on 2 AGUs -> mem / 4 cycles per lane.
+        mem = mix["ymm memory operands"]
+        print(f"[batched] per trajectory-step on Zen 1 (no FMA contraction without fastmath): add pipes "
+              f"{fadd / 4:.0f} cycles ({fadd} packed add/sub/max/min per 4 lanes), memory {mem / 4:.0f} cycles "
+              f"({mem} ymm memory operands, spills included) -> >= {max(fadd, mem) / 4 / ghz:.1f} ns "
+              f"at {ghz:.2f} GHz")
         # -- 3. solve_ivp ---------------------------------------------------------
         from scipy.integrate import solve_ivp
 
@@ -277,11 +291,17 @@ def main(argv=None):
         res = {}
         for threads in (1, min(2, numba.config.NUMBA_NUM_THREADS)):
             numba.set_num_threads(threads)
-            t = best(lambda: sweep(dyn, om_grid, st, on_divergence="nan"), 2 if not a.quick else 1)
+            walls, cpus = [], []
+            for _ in range(1 if a.quick else 2):
+                c0, w0 = time.process_time(), time.perf_counter()
+                sweep(dyn, om_grid, st, on_divergence="nan")
+                walls.append(time.perf_counter() - w0)
+                cpus.append(time.process_time() - c0)
+            t = min(walls)
             res[threads] = t
             print(f"[sweep Fig. 12: {om_grid.size} Omega_m x {st.transient_periods}+{st.record_periods} periods x {n}] "
-                  f"{threads} thread(s): {t:.2f} s ({t / lanes * 1e9:.2f} ns/traj-step wall)  (goal < 2 s on 2 cores)"
-                  f"   load {load()}")
+                  f"{threads} thread(s): {t:.2f} s wall ({t / lanes * 1e9:.2f} ns/traj-step), {min(cpus):.2f} CPU-s  "
+                  f"(goal < 2 s on 2 cores)   load {load()}")
         t1, t2 = res[1], res[max(res)]
         rows.append(("Fig.-12 sweep, 1 thread", f"{t1:.2f} s", "-", None, "-", None))
         rows.append((f"Fig.-12 sweep, {max(res)} threads", f"{t2:.2f} s", f"x{t1 / t2:.2f} vs 1 thread", None,

@@ -301,7 +301,10 @@ def _block_steps(ys, ps, tab, n_per, k0, nsteps):
     (PS_ROWS BLOCK,) hold row c of lane b at c BLOCK + b (rows 0-16 of ps: the
     parameters, 17: the step h, 18: h/2, 19: h/6, 20: 2.0; see :func:`_lane_steps`).
     The lane loop is straight-line code (branch-free dead zone, everything
-    inlined), which LLVM vectorises across lanes."""
+    inlined), which LLVM vectorises across lanes (4 per AVX2 register).  The
+    lane body is written out here and in :func:`_block_steps_shared`: moved into
+    an inline='always' helper it no longer vectorised (numba 0.68.1, checked with
+    inspect_asm; bench/bench_dynamics.py prints the instruction mix)."""
     k = k0
     L = BLOCK
     for it in range(nsteps):
@@ -329,6 +332,57 @@ def _block_steps(ys, ps, tab, n_per, k0, nsteps):
         if k == n_per:
             k = 0
     return k
+
+
+#: parameter rows a sweep shares between its lanes (mu_*, shaft and damping
+#: coefficients, N); the others (backlash, torques, Omega_m) vary per lane.
+_SHARED_ROWS = (0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 15)
+
+
+@njit(cache=True)
+def _block_steps_shared(ys, ps, tab, n_per, k0, nsteps):
+    """:func:`_block_steps` for a block whose lanes share the rows _SHARED_ROWS of
+    ps (what :func:`sweep` builds): those enter as loop-invariant scalars, which
+    frees vector registers (fewer spills in the lane loop).  Same arithmetic, so
+    the same bits as :func:`_block_steps`."""
+    k = k0
+    L = BLOCK
+    u0, u1, u2, u3, u4, u5, u6, u7 = ps[0], ps[L], ps[2 * L], ps[3 * L], ps[4 * L], ps[5 * L], ps[6 * L], ps[7 * L]
+    u8, u9, u10, u15 = ps[8 * L], ps[9 * L], ps[10 * L], ps[15 * L]
+    for it in range(nsteps):
+        i = 2 * k
+        a0, b0, c0, d0 = tab[i, 0], tab[i, 1], tab[i, 2], tab[i, 3]
+        a1, b1, c1, d1 = tab[i + 1, 0], tab[i + 1, 1], tab[i + 1, 2], tab[i + 1, 3]
+        a2, b2, c2, d2 = tab[i + 2, 0], tab[i + 2, 1], tab[i + 2, 2], tab[i + 2, 3]
+        for b in range(L):
+            pt = (u0, u1, u2, u3, u4, u5, u6, u7, u8, u9, u10, ps[11 * L + b], ps[12 * L + b],
+                  ps[13 * L + b], ps[14 * L + b], u15, ps[16 * L + b])
+            y = (ys[b], ys[L + b], ys[2 * L + b], ys[3 * L + b], ys[4 * L + b], ys[5 * L + b], ys[6 * L + b],
+                 ys[7 * L + b])
+            y = _sym_step(y, ps[18 * L + b], ps[17 * L + b], ps[19 * L + b], ps[20 * L + b],
+                          a0, b0, c0, d0, a1, b1, c1, d1, a2, b2, c2, d2, pt)
+            ys[b] = y[0]
+            ys[L + b] = y[1]
+            ys[2 * L + b] = y[2]
+            ys[3 * L + b] = y[3]
+            ys[4 * L + b] = y[4]
+            ys[5 * L + b] = y[5]
+            ys[6 * L + b] = y[6]
+            ys[7 * L + b] = y[7]
+        k += 1
+        if k == n_per:
+            k = 0
+    return k
+
+
+@njit(cache=True)
+def _rows_shared(ps, L):
+    """True when every lane of the block holds lane 0's value in the rows _SHARED_ROWS."""
+    for c in _SHARED_ROWS:
+        for b in range(1, L):
+            if ps[c * L + b] != ps[c * L]:
+                return False
+    return True
 
 
 @njit(cache=True, parallel=True)
@@ -360,13 +414,17 @@ def sym_sweep_kernel(Y, P, tab, n_per, n_trans, n_rec, bound, out, status):
             _lane_steps(ps, L, b, 2.0 * math.pi / (P[16, src] * n_per))
         for b in range(nb):
             status[b0 + b] = 0
+        shared = _rows_shared(ps, L)
         for per in range(n_trans + n_rec):
             if per >= n_trans:
                 r = per - n_trans
                 for b in range(nb):
                     for c in range(8):
                         out[b0 + b, r, c] = ys[c * L + b]
-            _block_steps(ys, ps, tab, n_per, 0, n_per)
+            if shared:
+                _block_steps_shared(ys, ps, tab, n_per, 0, n_per)
+            else:
+                _block_steps(ys, ps, tab, n_per, 0, n_per)
             for b in range(L):
                 ok = True
                 for c in range(8):

@@ -59,42 +59,68 @@ long sym_run_c(double *restrict y, const double *restrict tab, const double *res
     double am_ = p0 * (p13 - fms_), as_ = p1 * (fms_ - n * fs_), ap_ = p2 * (fs_ - fr_); \
     double ac_ = p3 * (n * (fs_ + fr_) - fcw_), aw_ = p4 * (fcw_ - p14); \
     D1 = am_ - as_; D3 = as_ - ap_ - ac_ + om2 * (SS); D5 = ap_ - ac_ + om2 * (SR); D7 = ac_ - aw_; } while (0)
+static inline __attribute__((always_inline)) void lane(double *restrict ys, long b, double p0, double p1, double p2, double p3, double p4,
+                        double p5, double p6, double p7, double p8, double p9, double p10, double p11, double p12,
+                        double p13, double p14, double n, double om, double h, double hh, double h6,
+                        double a0, double b0, double c0, double d0, double a1, double b1, double c1, double d1,
+                        double a2, double b2, double c2, double d2) {
+    const double om2 = om * om;
+    const double y0 = ys[b], y1 = ys[L + b], y2 = ys[2 * L + b], y3 = ys[3 * L + b];
+    const double y4 = ys[4 * L + b], y5 = ys[5 * L + b], y6 = ys[6 * L + b], y7 = ys[7 * L + b];
+    double q1, q3, q5, q7, r1, r3, r5, r7, s1, s3, s5, s7, t1, t3, t5, t7;
+    RHS(y0, y1, y2, y3, y4, y5, y6, y7, a0, b0, c0, d0, q1, q3, q5, q7);
+    RHS(y0 + hh * y1, y1 + hh * q1, y2 + hh * y3, y3 + hh * q3, y4 + hh * y5, y5 + hh * q5, y6 + hh * y7,
+        y7 + hh * q7, a1, b1, c1, d1, r1, r3, r5, r7);
+    RHS(y0 + hh * (y1 + hh * q1), y1 + hh * r1, y2 + hh * (y3 + hh * q3), y3 + hh * r3,
+        y4 + hh * (y5 + hh * q5), y5 + hh * r5, y6 + hh * (y7 + hh * q7), y7 + hh * r7,
+        a1, b1, c1, d1, s1, s3, s5, s7);
+    RHS(y0 + h * (y1 + hh * r1), y1 + h * s1, y2 + h * (y3 + hh * r3), y3 + h * s3,
+        y4 + h * (y5 + hh * r5), y5 + h * s5, y6 + h * (y7 + hh * r7), y7 + h * s7,
+        a2, b2, c2, d2, t1, t3, t5, t7);
+    /* position rates of the stages are the stage velocities */
+    ys[b] = y0 + h6 * (y1 + 2.0 * ((y1 + hh * q1) + (y1 + hh * r1)) + (y1 + h * s1));
+    ys[L + b] = y1 + h6 * (q1 + 2.0 * (r1 + s1) + t1);
+    ys[2 * L + b] = y2 + h6 * (y3 + 2.0 * ((y3 + hh * q3) + (y3 + hh * r3)) + (y3 + h * s3));
+    ys[3 * L + b] = y3 + h6 * (q3 + 2.0 * (r3 + s3) + t3);
+    ys[4 * L + b] = y4 + h6 * (y5 + 2.0 * ((y5 + hh * q5) + (y5 + hh * r5)) + (y5 + h * s5));
+    ys[5 * L + b] = y5 + h6 * (q5 + 2.0 * (r5 + s5) + t5);
+    ys[6 * L + b] = y6 + h6 * (y7 + 2.0 * ((y7 + hh * q7) + (y7 + hh * r7)) + (y7 + h * s7));
+    ys[7 * L + b] = y7 + h6 * (q7 + 2.0 * (r7 + s7) + t7);
+}
+
+#define TABLE_ROWS \
+        const double *e0 = tab + 8 * k, *e1 = e0 + 4, *e2 = e0 + 8; \
+        const double a0 = e0[0], b0 = e0[1], c0 = e0[2], d0 = e0[3]; \
+        const double a1 = e1[0], b1 = e1[1], c1 = e1[2], d1 = e1[3]; \
+        const double a2 = e2[0], b2 = e2[1], c2 = e2[2], d2 = e2[3];
+#define LANE_STEPS ps[17 * L + b], ps[18 * L + b], ps[19 * L + b], a0, b0, c0, d0, a1, b1, c1, d1, a2, b2, c2, d2
+
+/* every parameter per lane (sim_core.integrate._block_steps) */
 long sym_block_c(double *restrict ys, const double *restrict ps, const double *restrict tab,
                  long n_per, long k0, long nsteps) {
     long k = k0;
     for (long it = 0; it < nsteps; ++it) {
-        const double *e0 = tab + 8 * k, *e1 = e0 + 4, *e2 = e0 + 8;
-        const double a0 = e0[0], b0 = e0[1], c0 = e0[2], d0 = e0[3];
-        const double a1 = e1[0], b1 = e1[1], c1 = e1[2], d1 = e1[3];
-        const double a2 = e2[0], b2 = e2[1], c2 = e2[2], d2 = e2[3];
-        for (long b = 0; b < L; ++b) {
-            const double p0 = ps[b], p1 = ps[L + b], p2 = ps[2 * L + b], p3 = ps[3 * L + b], p4 = ps[4 * L + b];
-            const double p5 = ps[5 * L + b], p6 = ps[6 * L + b], p7 = ps[7 * L + b], p8 = ps[8 * L + b];
-            const double p9 = ps[9 * L + b], p10 = ps[10 * L + b], p11 = ps[11 * L + b], p12 = ps[12 * L + b];
-            const double p13 = ps[13 * L + b], p14 = ps[14 * L + b], n = ps[15 * L + b], om = ps[16 * L + b];
-            const double om2 = om * om, h = ps[17 * L + b], hh = ps[18 * L + b], h6 = ps[19 * L + b];
-            const double y0 = ys[b], y1 = ys[L + b], y2 = ys[2 * L + b], y3 = ys[3 * L + b];
-            const double y4 = ys[4 * L + b], y5 = ys[5 * L + b], y6 = ys[6 * L + b], y7 = ys[7 * L + b];
-            double q1, q3, q5, q7, r1, r3, r5, r7, s1, s3, s5, s7, t1, t3, t5, t7;
-            RHS(y0, y1, y2, y3, y4, y5, y6, y7, a0, b0, c0, d0, q1, q3, q5, q7);
-            RHS(y0 + hh * y1, y1 + hh * q1, y2 + hh * y3, y3 + hh * q3, y4 + hh * y5, y5 + hh * q5, y6 + hh * y7,
-                y7 + hh * q7, a1, b1, c1, d1, r1, r3, r5, r7);
-            RHS(y0 + hh * (y1 + hh * q1), y1 + hh * r1, y2 + hh * (y3 + hh * q3), y3 + hh * r3,
-                y4 + hh * (y5 + hh * q5), y5 + hh * r5, y6 + hh * (y7 + hh * q7), y7 + hh * r7,
-                a1, b1, c1, d1, s1, s3, s5, s7);
-            RHS(y0 + h * (y1 + hh * r1), y1 + h * s1, y2 + h * (y3 + hh * r3), y3 + h * s3,
-                y4 + h * (y5 + hh * r5), y5 + h * s5, y6 + h * (y7 + hh * r7), y7 + h * s7,
-                a2, b2, c2, d2, t1, t3, t5, t7);
-            /* position rates of the stages are the stage velocities */
-            ys[b] = y0 + h6 * (y1 + 2.0 * ((y1 + hh * q1) + (y1 + hh * r1)) + (y1 + h * s1));
-            ys[L + b] = y1 + h6 * (q1 + 2.0 * (r1 + s1) + t1);
-            ys[2 * L + b] = y2 + h6 * (y3 + 2.0 * ((y3 + hh * q3) + (y3 + hh * r3)) + (y3 + h * s3));
-            ys[3 * L + b] = y3 + h6 * (q3 + 2.0 * (r3 + s3) + t3);
-            ys[4 * L + b] = y4 + h6 * (y5 + 2.0 * ((y5 + hh * q5) + (y5 + hh * r5)) + (y5 + h * s5));
-            ys[5 * L + b] = y5 + h6 * (q5 + 2.0 * (r5 + s5) + t5);
-            ys[6 * L + b] = y6 + h6 * (y7 + 2.0 * ((y7 + hh * q7) + (y7 + hh * r7)) + (y7 + h * s7));
-            ys[7 * L + b] = y7 + h6 * (q7 + 2.0 * (r7 + s7) + t7);
-        }
+        TABLE_ROWS
+        for (long b = 0; b < L; ++b)
+            lane(ys, b, ps[b], ps[L + b], ps[2 * L + b], ps[3 * L + b], ps[4 * L + b], ps[5 * L + b], ps[6 * L + b],
+                 ps[7 * L + b], ps[8 * L + b], ps[9 * L + b], ps[10 * L + b], ps[11 * L + b], ps[12 * L + b],
+                 ps[13 * L + b], ps[14 * L + b], ps[15 * L + b], ps[16 * L + b], LANE_STEPS);
+        if (++k == n_per) k = 0;
+    }
+    return k;
+}
+
+/* rows 0-10 and 15 shared by the lanes (sim_core.integrate._block_steps_shared) */
+long sym_block_shared_c(double *restrict ys, const double *restrict ps, const double *restrict tab,
+                        long n_per, long k0, long nsteps) {
+    const double u0 = ps[0], u1 = ps[L], u2 = ps[2 * L], u3 = ps[3 * L], u4 = ps[4 * L], u5 = ps[5 * L];
+    const double u6 = ps[6 * L], u7 = ps[7 * L], u8 = ps[8 * L], u9 = ps[9 * L], u10 = ps[10 * L], u15 = ps[15 * L];
+    long k = k0;
+    for (long it = 0; it < nsteps; ++it) {
+        TABLE_ROWS
+        for (long b = 0; b < L; ++b)
+            lane(ys, b, u0, u1, u2, u3, u4, u5, u6, u7, u8, u9, u10, ps[11 * L + b], ps[12 * L + b],
+                 ps[13 * L + b], ps[14 * L + b], u15, ps[16 * L + b], LANE_STEPS);
         if (++k == n_per) k = 0;
     }
     return k;
