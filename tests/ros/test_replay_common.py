@@ -148,9 +148,18 @@ def rrd_rows(path) -> dict:
 
 
 def rerun_cli() -> str:
+    """The rerun executable itself (not the Python wrapper script, which does not pass signals on)."""
     import shutil
     import sys
 
+    try:
+        import rerun_cli as _cli
+
+        exe = Path(_cli.__file__).resolve().parent / "rerun"
+        if exe.is_file():
+            return str(exe)
+    except ImportError:
+        pass
     exe = Path(sys.executable).with_name("rerun")
     return str(exe) if exe.exists() else (shutil.which("rerun") or "rerun")
 

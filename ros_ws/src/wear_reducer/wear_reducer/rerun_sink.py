@@ -80,6 +80,11 @@ TWIN_SUBSCRIPTIONS = {  # topic -> type (the twin topics this sink draws)
 }
 
 
+def _ns(t) -> np.ndarray:
+    """Seconds -> timedelta64[ns], rounded to the nearest ns (rerun would truncate float seconds)."""
+    return np.round(np.asarray(t, dtype=np.float64) * 1e9).astype(np.int64).astype("timedelta64[ns]")
+
+
 def _mesh_key(mesh: str, planet_index: int) -> str:
     return mesh if planet_index < 0 else f"{mesh}_p{planet_index}"
 
@@ -171,7 +176,7 @@ class TwinRerunLogger:
                              ["driver max", "driven max"])
                 tau, k = tvms_curve(m["mean_stiffness"], m["harmonic_amplitude"], m["harmonic_phase"], n=200)
                 # The current TVMS curve: logged at once (one strip per wear state, a few per run).
-                self.rec.set_time(TIMELINE, duration=t)
+                self.rec.set_time(TIMELINE, duration=_ns(t))
                 self.rec.log(f"twin/tvms/{key}", self.rr.LineStrips2D([np.column_stack([tau * 100.0, k * 1e-6])]))
                 self.rows[f"twin/tvms/{key}"] = self.rows.get(f"twin/tvms/{key}", 0) + 1
         elif type_name == T_LYAP:
@@ -197,7 +202,7 @@ class TwinRerunLogger:
             v = np.concatenate([v if v.shape[1] == width else np.pad(v, ((0, 0), (0, width - v.shape[1])),
                                                                      constant_values=np.nan) for v in vs])
             col = rr.Scalars.columns(scalars=v if width > 1 else v[:, 0])
-            rr.send_columns(ent, indexes=[rr.TimeColumn(TIMELINE, duration=t)], columns=col, recording=self.rec)
+            rr.send_columns(ent, indexes=[rr.TimeColumn(TIMELINE, duration=_ns(t))], columns=col, recording=self.rec)
             self.rows[ent] = self.rows.get(ent, 0) + t.size
             sent += t.size
             ts.clear()
@@ -207,7 +212,7 @@ class TwinRerunLogger:
                 continue
             pos = np.concatenate(ps)
             col = rr.Points2D.columns(positions=pos).partition([p.shape[0] for p in ps])
-            rr.send_columns(ent, indexes=[rr.TimeColumn(TIMELINE, duration=np.asarray(ts))], columns=col,
+            rr.send_columns(ent, indexes=[rr.TimeColumn(TIMELINE, duration=_ns(ts))], columns=col,
                             recording=self.rec)
             self.rows[ent] = self.rows.get(ent, 0) + len(ts)
             sent += len(ts)
@@ -325,8 +330,12 @@ class RerunSinkNode(_Node):
 
         if not (isinstance(flush_period, (int, float)) and 0.01 <= flush_period <= 60):
             raise ValueError(f"flush_period = {flush_period!r} is invalid: allowed a number in [0.01, 60] s")
+        if rrd_path is None and grpc_url is None:
+            raise ValueError("rrd_path, grpc_url: give at least one (an .rrd file to write or a loopback Rerun server)")
         if grpc_url is not None:
             check_grpc_url(grpc_url)
+        if rrd_path is not None and Path(rrd_path).is_dir():
+            raise ValueError(f"rrd_path = {str(rrd_path)!r} is invalid: it is a folder, allowed a file path ending in .rrd")
         super().__init__(node_name)
         self._log = log or (lambda m: print(m, flush=True))
         self.rrd_path, self.grpc_url = rrd_path, grpc_url
