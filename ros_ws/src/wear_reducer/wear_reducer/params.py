@@ -1,0 +1,219 @@
+"""Parameter descriptors and validation shared by the twin's nodes (no physics here).
+
+Each node lists its parameters as :class:`Param` specs.  :func:`declare` declares them
+with a ``ParameterDescriptor`` (description with unit and allowed range, a
+``FloatingPointRange``/``IntegerRange`` where the range is one interval, ``read_only``
+for those that cannot change while running) and returns their values, checked.
+:func:`on_set` installs an ``add_on_set_parameters_callback`` that rejects a bad value
+with a reason naming the parameter and its allowed range (the node keeps its old
+value), then hands the accepted changes to the node's ``apply`` function, which may
+still reject them (e.g. a combination sim_core refuses) by returning a reason.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable, Iterable, Sequence
+
+__all__ = ["Param", "ParamError", "declare", "on_set", "check", "param_table", "run_standalone"]
+
+
+class ParamError(ValueError):
+    """A parameter value is invalid; the message names it and its allowed range."""
+
+
+@dataclass(frozen=True)
+class Param:
+    """One ROS parameter of a node.
+
+    kind: "float", "int", "bool", "str"; lo/hi: closed range (None: unbounded);
+    zero_ok: 0 is allowed besides [lo, hi] ("0 = off"); choices: allowed strings;
+    read_only: fixed once the node runs; unit: shown in the description and docs.
+    """
+
+    name: str
+    kind: str
+    default: object
+    description: str
+    lo: float | None = None
+    hi: float | None = None
+    unit: str = ""
+    zero_ok: bool = False
+    choices: tuple = ()
+    read_only: bool = False
+
+    def allowed(self) -> str:
+        if self.kind == "bool":
+            return "true or false"
+        if self.kind == "str":
+            return " or ".join(repr(c) for c in self.choices) if self.choices else "a string"
+        what = "an integer" if self.kind == "int" else "a finite number"
+        unit = f" {self.unit}" if self.unit and self.unit != "1" else ""
+        lo = "-inf" if self.lo is None else _fmt(self.lo)
+        hi = "inf" if self.hi is None else _fmt(self.hi)
+        rng = f"{what} in [{lo}, {hi}]{unit}"
+        return f"0 (off) or {rng}" if self.zero_ok else rng
+
+
+def _fmt(v) -> str:
+    return f"{v:g}" if isinstance(v, float) else str(v)
+
+
+def check(spec: Param, value):
+    """The value converted to the spec's kind, or ParamError with the reason."""
+    bad = ParamError(f"{spec.name} = {value!r} is invalid: allowed {spec.allowed()}")
+    if spec.kind == "bool":
+        if not isinstance(value, bool):
+            raise bad
+        return value
+    if spec.kind == "str":
+        if not isinstance(value, str) or (spec.choices and value not in spec.choices):
+            raise bad
+        return value
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise bad
+    if spec.kind == "int":
+        if isinstance(value, float):
+            if not value.is_integer():
+                raise bad
+            value = int(value)
+    else:
+        value = float(value)
+        if not math.isfinite(value):
+            raise bad
+    if spec.zero_ok and value == 0:
+        return value
+    if (spec.lo is not None and value < spec.lo) or (spec.hi is not None and value > spec.hi):
+        raise bad
+    return value
+
+
+def _descriptor(spec: Param):
+    from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType
+
+    types = {"float": ParameterType.PARAMETER_DOUBLE, "int": ParameterType.PARAMETER_INTEGER,
+             "bool": ParameterType.PARAMETER_BOOL, "str": ParameterType.PARAMETER_STRING}
+    unit = f" [{spec.unit}]" if spec.unit else ""
+    d = ParameterDescriptor(name=spec.name, type=types[spec.kind], description=spec.description + unit,
+                            additional_constraints=f"allowed {spec.allowed()}", read_only=spec.read_only)
+    # A one-interval range goes into the descriptor too (tools show it); "0 or [lo, hi]"
+    # cannot be expressed there and is checked by the callback only.
+    if not spec.zero_ok and spec.lo is not None and spec.hi is not None:
+        if spec.kind == "float":
+            d.floating_point_range = [FloatingPointRange(from_value=float(spec.lo), to_value=float(spec.hi), step=0.0)]
+        elif spec.kind == "int":
+            d.integer_range = [IntegerRange(from_value=int(spec.lo), to_value=int(spec.hi), step=1)]
+    return d
+
+
+def declare(node, specs: Sequence[Param], overrides: dict | None = None) -> dict:
+    """Declare every spec on ``node`` (values from --ros-args / params files win over
+    ``overrides``, which win over the defaults); returns {name: checked value}.
+    Raises ParamError naming the first invalid value."""
+    overrides = dict(overrides or {})
+    unknown = set(overrides) - {s.name for s in specs}
+    if unknown:
+        raise ParamError(f"unknown parameter(s) {sorted(unknown)} of node {node.get_name()}: allowed "
+                         f"{sorted(s.name for s in specs)}")
+    out = {}
+    for s in specs:
+        default = overrides.get(s.name, s.default)
+        if s.kind == "float" and isinstance(default, int) and not isinstance(default, bool):
+            default = float(default)
+        try:
+            p = node.declare_parameter(s.name, default, _descriptor(s))
+        except Exception as exc:  # wrong type from a params file / command line
+            raise ParamError(f"{s.name}: {exc}; allowed {s.allowed()}") from None
+        out[s.name] = check(s, p.value)
+    return out
+
+
+def on_set(node, specs: Iterable[Param], apply: Callable[[dict], str | None]) -> None:
+    """Install the set-parameters callback: per-value checks, then ``apply(changes)``,
+    which returns None (accepted) or the reason for rejecting them."""
+    from rcl_interfaces.msg import SetParametersResult
+
+    by_name = {s.name: s for s in specs}
+
+    def callback(params):
+        changes = {}
+        for p in params:
+            spec = by_name.get(p.name)
+            if spec is None:  # use_sim_time and other parameters rclpy owns
+                continue
+            if spec.read_only:
+                return SetParametersResult(successful=False, reason=f"{p.name} is read-only while the node runs")
+            try:
+                changes[p.name] = check(spec, p.value)
+            except ParamError as exc:
+                return SetParametersResult(successful=False, reason=str(exc))
+        if changes:
+            try:
+                why = apply(changes)
+            except Exception as exc:  # noqa: BLE001 - any refusal becomes a reason
+                why = f"{type(exc).__name__}: {exc}"
+            if why:
+                return SetParametersResult(successful=False, reason=str(why))
+        return SetParametersResult(successful=True)
+
+    node.add_on_set_parameters_callback(callback)
+
+
+def run_standalone(make_node, argv=None, prog: str = "node") -> int:
+    """Console-script body: rclpy.init, build the node, spin it until SIGINT/SIGTERM (or
+    until the node's ``finished`` event is set), shut down cleanly.  A ParamError at
+    start-up exits 2 with the message."""
+    import signal
+    import sys
+    import threading
+
+    import rclpy
+    from rclpy.executors import MultiThreadedExecutor
+    from rclpy.signals import SignalHandlerOptions
+
+    argv = list(sys.argv if argv is None else argv)
+    stop = threading.Event()
+
+    def on_signal(signum, _frame):
+        stop.set()
+
+    rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
+    old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+    node = None
+    rc = 0
+    try:
+        try:
+            node = make_node()
+        except ParamError as exc:
+            print(f"{prog}: error: {exc}", file=sys.stderr, flush=True)
+            return 2
+        print(f"{prog}: running (pid {__import__('os').getpid()})", flush=True)
+        ex = MultiThreadedExecutor(num_threads=2)
+        ex.add_node(node)
+        finished = getattr(node, "finished", None)
+        while not stop.is_set() and not (finished is not None and finished.is_set()):
+            ex.spin_once(timeout_sec=0.1)
+    except Exception as exc:  # noqa: BLE001
+        print(f"{prog}: error: {type(exc).__name__}: {exc}", file=sys.stderr, flush=True)
+        rc = 1
+    finally:
+        if node is not None:
+            close = getattr(node, "close", None)
+            if close is not None:
+                close()
+            node.destroy_node()
+        for s, h in old.items():
+            signal.signal(s, h)
+        if rclpy.ok():
+            rclpy.shutdown()
+        print(f"{prog}: stopped", flush=True)
+    return rc
+
+
+def param_table(specs: Sequence[Param]) -> str:
+    """Markdown table of the specs (docs/twin.md)."""
+    rows = ["| parameter | default | allowed | runtime | description |", "| --- | --- | --- | --- | --- |"]
+    for s in specs:
+        rows.append(f"| `{s.name}` | {s.default!r} | {s.allowed()} | {'no' if s.read_only else 'yes'} | {s.description} |")
+    return "\n".join(rows)
