@@ -254,11 +254,15 @@ def gen_run(y, tab, p, q, n_per, k0, nsteps, dec, bound, out):
     """General-model analogue of :func:`sym_run` (y advanced in place)."""
     m = y.shape[0]
     h = 2.0 * math.pi / (p[16] * n_per)
-    k1 = np.empty(m)
-    k2 = np.empty(m)
-    k3 = np.empty(m)
-    k4 = np.empty(m)
-    yt = np.empty(m)
+    # one scratch buffer for the stages, so their relative layout is fixed: with
+    # five separate small allocations (call-dependent addresses, probably 4 KiB
+    # aliasing) the step time varied by up to 1.5x from call to call (measured)
+    w = np.empty(5 * m)
+    k1 = w[0:m]
+    k2 = w[m:2 * m]
+    k3 = w[2 * m:3 * m]
+    k4 = w[3 * m:4 * m]
+    yt = w[4 * m:5 * m]
     k = k0
     rec = out.shape[0]
     r = 0
