@@ -16,7 +16,7 @@ import math
 from dataclasses import dataclass
 from typing import Callable, Iterable, Sequence
 
-__all__ = ["Param", "ParamError", "declare", "on_set", "check", "param_table", "run_standalone"]
+__all__ = ["Param", "ParamError", "declare", "on_set", "check", "param_table", "run_standalone", "make_executor"]
 
 
 class ParamError(ValueError):
@@ -160,6 +160,19 @@ def on_set(node, specs: Iterable[Param], apply: Callable[[dict], str | None]) ->
     node.add_on_set_parameters_callback(callback)
 
 
+def make_executor():
+    """The executor of the twin's nodes: rclpy's EventsExecutor (C++ event queue, several
+    times the message rate of the Python executors) where available."""
+    try:
+        from rclpy.experimental import EventsExecutor
+
+        return EventsExecutor()
+    except ImportError:  # pragma: no cover - older rclpy
+        from rclpy.executors import MultiThreadedExecutor
+
+        return MultiThreadedExecutor(num_threads=2)
+
+
 def run_standalone(make_node, argv=None, prog: str = "node") -> int:
     """Console-script body: rclpy.init, build the node, spin it until SIGINT/SIGTERM (or
     until the node's ``finished`` event is set), shut down cleanly.  A ParamError at
@@ -169,7 +182,6 @@ def run_standalone(make_node, argv=None, prog: str = "node") -> int:
     import threading
 
     import rclpy
-    from rclpy.executors import MultiThreadedExecutor
     from rclpy.signals import SignalHandlerOptions
 
     argv = list(sys.argv if argv is None else argv)
@@ -189,11 +201,14 @@ def run_standalone(make_node, argv=None, prog: str = "node") -> int:
             print(f"{prog}: error: {exc}", file=sys.stderr, flush=True)
             return 2
         print(f"{prog}: running (pid {__import__('os').getpid()})", flush=True)
-        ex = MultiThreadedExecutor(num_threads=2)
+        ex = make_executor()
         ex.add_node(node)
+        spinner = threading.Thread(target=ex.spin, daemon=True)
+        spinner.start()
         finished = getattr(node, "finished", None)
-        while not stop.is_set() and not (finished is not None and finished.is_set()):
-            ex.spin_once(timeout_sec=0.1)
+        while not stop.wait(0.1) and not (finished is not None and finished.is_set()):
+            pass
+        ex.shutdown(timeout_sec=2)
     except Exception as exc:  # noqa: BLE001
         print(f"{prog}: error: {type(exc).__name__}: {exc}", file=sys.stderr, flush=True)
         rc = 1

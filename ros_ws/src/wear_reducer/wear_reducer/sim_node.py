@@ -174,9 +174,9 @@ class SimNode(Node):
         self._refresh_tables()
 
         self.pub_clock = self.create_publisher(Clock, "/clock", qos_profile("sensor", 10))
-        self.pub_state = self.create_publisher(ReducerState, "/reducer/state", qos_profile("reliable", 100))
-        self.pub_forces = self.create_publisher(MeshForces, "/reducer/mesh_forces", qos_profile("reliable", 100))
-        self.pub_poincare = self.create_publisher(PoincareSample, "/reducer/poincare", qos_profile("reliable", 1000))
+        self.pub_state = self.create_publisher(ReducerState, "/reducer/state", qos_profile("reliable", 1000))
+        self.pub_forces = self.create_publisher(MeshForces, "/reducer/mesh_forces", qos_profile("reliable", 1000))
+        self.pub_poincare = self.create_publisher(PoincareSample, "/reducer/poincare", qos_profile("reliable", 5000))
         self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", qos_profile("reliable", 10))
         self.pub_truth = self.create_publisher(LyapunovEstimate, "/reducer/lyapunov_ground_truth",
                                                qos_profile("reliable", 10))
