@@ -107,3 +107,37 @@ def test_cli_main_register_and_process(run, tmp_path, ros_env):
     assert out["status"] == "complete" and out["messages"] == {"/reducer/wear_state": 20}
     assert out["report"] == str(rec["path"].parent / "report" / "report.md")
     assert no_traceback(r.stderr)
+
+
+def test_fast_decoder_equals_mcap_ros2(run):
+    """ReducerState / MeshForces are read with numpy; the values equal mcap_ros2's, field by field."""
+    from mcap.reader import make_reader
+    from mcap.records import Schema
+    from mcap_ros2.decoder import DecoderFactory
+
+    from wear_reducer.replay import T_FORCES, T_STATE, fast_decoder, forces_fields, state_fields
+
+    rec, _, _ = run
+    factory = DecoderFactory()
+    seen = {T_STATE: 0, T_FORCES: 0}
+    with open(rec["path"], "rb") as fh:
+        for schema, ch, m in make_reader(fh).iter_messages():
+            if schema.name not in seen:
+                continue
+            fast = fast_decoder(schema)
+            assert fast is not None, schema.name
+            fields = state_fields if schema.name == T_STATE else forces_fields
+            a, b = fields(fast(m.data)), fields(factory.decoder_for("cdr", schema)(m.data))
+            assert a.keys() == b.keys()
+            for k in a:
+                if isinstance(a[k], np.ndarray):
+                    np.testing.assert_array_equal(a[k], b[k], err_msg=k)
+                else:
+                    assert a[k] == b[k], k
+            seen[schema.name] += 1
+            if seen[schema.name] >= 20 and all(seen.values()):
+                break
+    assert min(seen.values()) >= 1
+    # A schema with other fields (another version of the message) is left to mcap_ros2.
+    other = Schema(id=99, name=T_STATE, encoding="ros2msg", data=b"std_msgs/Header header\nfloat64[] time\n")
+    assert fast_decoder(other) is None

@@ -512,6 +512,132 @@ def _concat(parts: list, keys) -> dict | None:
     return out
 
 
+# -- fast decoding of the two bulk types (numpy views of the CDR arrays) --------------
+# mcap_ros2 decodes float64[] element by element (~2 us per value); ReducerState and
+# MeshForces are nearly all float64[], so they are read here with numpy, but only when the
+# schema in the file declares exactly these fields (otherwise mcap_ros2 decodes them).
+_FAST_FIELDS = {
+    T_STATE: (("std_msgs/Header", "header"), ("uint32", "num_planets"), ("uint32", "num_samples"),
+              ("float64[]", "time"), ("float64[]", "sun_planet_displacement"), ("float64[]", "sun_planet_velocity"),
+              ("float64[]", "planet_ring_displacement"), ("float64[]", "planet_ring_velocity"),
+              ("string[]", "shaft_names"), ("float64[]", "shaft_displacement"), ("float64[]", "shaft_velocity"),
+              ("float64", "motor_speed"), ("float64", "mesh_frequency")),
+    T_FORCES: (("std_msgs/Header", "header"), ("uint32", "num_planets"), ("uint32", "num_samples"),
+               ("float64[]", "time"), ("float64[]", "sun_planet_force"), ("float64[]", "planet_ring_force"),
+               ("float64[]", "sun_planet_stiffness"), ("float64[]", "planet_ring_stiffness")),
+}
+
+
+def _schema_fields(text: str) -> tuple:
+    """(type, name) of the top-level fields of a ros2msg schema text (constants skipped)."""
+    out = []
+    for raw in text.split("\n" + "=" * 80, 1)[0].splitlines():
+        line = raw.split("#", 1)[0].strip()
+        parts = line.split()
+        if len(parts) >= 2 and "=" not in line:
+            t = parts[0]
+            out.append(("std_msgs/Header" if t in ("Header", "std_msgs/msg/Header") else t, parts[1]))
+    return tuple(out)
+
+
+class _Obj:
+    def __init__(self, **kw):
+        self.__dict__.update(kw)
+
+
+class _FastCdr:
+    """Little-endian CDR reader of the fields in _FAST_FIELDS (alignment from after the 4-byte header)."""
+
+    def __init__(self, fields):
+        self.fields = fields
+
+    def __call__(self, data):
+        b = memoryview(data)
+        if len(b) < 4 or b[1] != 1:  # encapsulation CDR_LE (0x0001) only
+            raise ValueError("not little-endian CDR")
+        pos = 4
+        out = {}
+
+        def align(n):
+            nonlocal pos
+            pos += (-(pos - 4)) % n
+
+        def u32():
+            nonlocal pos
+            align(4)
+            v = int.from_bytes(b[pos:pos + 4], "little")
+            pos += 4
+            return v
+
+        def string():
+            nonlocal pos
+            n = u32()
+            v = bytes(b[pos:pos + n]).rstrip(b"\0").decode("utf-8", "replace")
+            pos += n
+            return v
+
+        for ftype, name in self.fields:
+            if ftype == "std_msgs/Header":
+                sec = int.from_bytes(b[pos:pos + 4], "little", signed=True)
+                pos += 4
+                nsec = u32()
+                out[name] = _Obj(stamp=_Obj(sec=sec, nanosec=nsec), frame_id=string())
+            elif ftype == "uint32":
+                out[name] = u32()
+            elif ftype == "float64[]":
+                n = u32()
+                if n:
+                    align(8)
+                if pos + 8 * n > len(b):
+                    raise ValueError(f"{name}: {n} values past the end of the message")
+                out[name] = np.frombuffer(b, dtype="<f8", count=n, offset=pos)
+                pos += 8 * n
+            elif ftype == "string[]":
+                out[name] = [string() for _ in range(u32())]
+            elif ftype == "float64":
+                align(8)
+                out[name] = float(np.frombuffer(b, dtype="<f8", count=1, offset=pos)[0])
+                pos += 8
+            else:  # pragma: no cover - _FAST_FIELDS holds only the types above
+                raise ValueError(ftype)
+        return _Obj(**out)
+
+
+def fast_decoder(schema):
+    """A numpy decoder for a ReducerState / MeshForces schema that matches, else None."""
+    if schema is None or schema.name not in _FAST_FIELDS:
+        return None
+    try:
+        fields = _schema_fields(bytes(schema.data).decode("utf-8"))
+    except UnicodeDecodeError:
+        return None
+    return _FastCdr(fields) if fields == _FAST_FIELDS[schema.name] else None
+
+
+def make_decoder(schema, factory=None):
+    """A cdr decoder for a schema: numpy for matching ReducerState / MeshForces, mcap_ros2 otherwise
+    (and for any message the fast path cannot read)."""
+    if factory is None:
+        from mcap_ros2.decoder import DecoderFactory
+
+        factory = DecoderFactory()
+    slow = factory.decoder_for("cdr", schema)
+    fast = fast_decoder(schema)
+    if fast is None:
+        return slow
+    check = {T_STATE: state_fields, T_FORCES: forces_fields}[schema.name]
+
+    def decode(data):
+        try:
+            msg = fast(data)
+            check(msg)  # lengths against counts: a mismatch goes to mcap_ros2 (and its error)
+            return msg
+        except Exception:  # noqa: BLE001
+            return slow(data)
+
+    return decode
+
+
 def decode_twin(rec: Recording, topics=None) -> TwinData:
     """Decode the twin topics of a recording with mcap_ros2 (schemas from the file)."""
     from mcap_ros2.decoder import DecoderFactory
@@ -538,11 +664,12 @@ def decode_twin(rec: Recording, topics=None) -> TwinData:
                 data.counts[t] = data.counts.get(t, 0) + 1
             continue
         try:
-            dec = decoders.get(schema.id if schema is not None else None)
+            key = schema.id if schema is not None else None
+            dec = decoders.get(key)
             if dec is None:
                 if schema is None:
                     raise ValueError("the channel has no schema")
-                dec = decoders[schema.id] = factory.decoder_for("cdr", schema)
+                dec = decoders[key] = make_decoder(schema, factory)
             data.add(t, usable[t], dec(m.data))
         except Exception as exc:  # noqa: BLE001 - one bad message must not end the report
             data.failed[t] = data.failed.get(t, 0) + 1
@@ -596,9 +723,14 @@ def sliding_mle(data: TwinData, max_windows: int = 30) -> dict | None:
         return None
     dt, x, tg = _uniform(s["time"], s["sun_planet_displacement"][:, 0])
     _, v, _ = _uniform(s["time"], s["sun_planet_velocity"][:, 0])
-    n = x.size
     fm = data.mesh_frequency
     per_period = 1.0 / (fm * dt) if fm > 0 else None
+    stride = 1
+    if per_period and per_period > 40:  # finely sampled: keep >= 20 samples per mesh period
+        stride = int(per_period // 20)
+        x, v, tg, dt = x[::stride], v[::stride], tg[::stride], dt * stride
+        per_period /= stride
+    n = x.size
     w = int(min(max(1000, 60 * per_period if per_period else 2000), 6000, n))
     if w > n // 2 and n >= 800:
         w = n // 2
@@ -629,7 +761,8 @@ def sliding_mle(data: TwinData, max_windows: int = 30) -> dict | None:
             except ValueError:
                 pass
         rows.append(row)
-    return {"signal": "sun_planet_displacement[0]", "dt": dt, "window_samples": w, "step_samples": step,
+    return {"signal": "sun_planet_displacement[0]", "dt": dt, "stride": stride, "window_samples": w,
+            "step_samples": step,
             "window_duration": w * dt, "windows": rows, "errors": errors}
 
 

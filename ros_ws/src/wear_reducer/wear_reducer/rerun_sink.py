@@ -55,6 +55,7 @@ from .replay import (
     decode_twin,  # noqa: F401 - re-exported for users of this module
     forces_fields,
     lyapunov_fields,
+    make_decoder,
     poincare_fields,
     read_recording,
     state_fields,
@@ -286,7 +287,7 @@ def mcap_to_rrd(mcap_path, rrd_path, topics=None) -> dict:
             try:
                 dec = decoders.get(schema.id)
                 if dec is None:
-                    dec = decoders[schema.id] = factory.decoder_for("cdr", schema)
+                    dec = decoders[schema.id] = make_decoder(schema, factory)
                 msg = dec(m.data)
             except Exception as exc:  # noqa: BLE001
                 log.errors.setdefault(ch.topic, f"{type(exc).__name__}: {exc}")
