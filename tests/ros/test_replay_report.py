@@ -141,3 +141,31 @@ def test_fast_decoder_equals_mcap_ros2(run):
     # A schema with other fields (another version of the message) is left to mcap_ros2.
     other = Schema(id=99, name=T_STATE, encoding="ros2msg", data=b"std_msgs/Header header\nfloat64[] time\n")
     assert fast_decoder(other) is None
+
+
+def test_wear_reducer_cli_runs_replay_as_a_plugin(run, tmp_path, monkeypatch):
+    """`wear-reducer replay ...` through sim_core.cli: the entry point (group wear_reducer.commands)
+    loads replay.register; until the ROS package declares it, a stand-in entry point is used."""
+    from importlib.metadata import entry_points
+
+    import sim_core.cli as cli
+    from wear_reducer import replay
+
+    declared = [e for e in entry_points(group=cli.PLUGIN_GROUP) if e.name == "replay"]
+    if declared:
+        assert declared[0].load() is replay.register
+    else:
+        class EP:
+            name = "replay"
+
+            @staticmethod
+            def load():
+                return replay.register
+
+        monkeypatch.setattr(cli, "_plugins", lambda: [EP()])
+    rec, _, _ = run
+    assert cli.main(["replay", str(rec["path"]), "--out", str(tmp_path / "r"), "--topics", "/reducer/lyapunov"]) == 0
+    assert "| `/reducer/lyapunov` |" in (tmp_path / "r" / "report.md").read_text()
+    empty = tmp_path / "empty.mcap"
+    empty.write_bytes(b"")
+    assert cli.main(["replay", str(empty)]) == 2
