@@ -71,6 +71,12 @@ def test_mcap_to_rrd_verifies_and_holds_every_entity(converted):
     expected.update({"/twin/mle/live": 20, "/twin/poincare/sun_planet": 1000, "/twin/phase_portrait/sun_planet": 200})
     assert rows == expected
     assert res["rows"] == {k.lstrip("/"): v for k, v in expected.items()}
+    # The default layout travels in the file as a blueprint store beside the recording.
+    from rerun.chunk import RrdReader
+
+    reader = RrdReader(str(rrd))
+    assert [r.application_id for r in reader.recordings()] == ["wear_reducer_twin"]
+    assert len(reader.blueprints()) == 1
     # Series names are logged once, static.
     for e in SERIES:
         assert got["static"][f"/twin/{e}"] == 1

@@ -222,6 +222,42 @@ class TwinRerunLogger:
         return sent
 
 
+def blueprint():
+    """The default layout: time series of the twin, the phase portrait (last 20 ms) and the
+    Poincare map (all points so far) in 2D, the current TVMS curves."""
+    import rerun.blueprint as rrb
+
+    so_far = rrb.VisibleTimeRange(TIMELINE, start=rrb.TimeRangeBoundary.infinite(),
+                                  end=rrb.TimeRangeBoundary.cursor_relative())
+    recent = rrb.VisibleTimeRange(TIMELINE, start=rrb.TimeRangeBoundary.cursor_relative(seconds=-0.02),
+                                  end=rrb.TimeRangeBoundary.cursor_relative())
+    return rrb.Blueprint(
+        rrb.Horizontal(
+            rrb.Vertical(
+                rrb.TimeSeriesView(origin="twin/displacement", name="mesh displacement [m]"),
+                rrb.TimeSeriesView(origin="twin/mesh_force", name="mesh force [N]"),
+                rrb.TimeSeriesView(origin="twin/mesh_stiffness", name="mesh stiffness [N/m]"),
+                rrb.TimeSeriesView(origin="twin/mle", name="MLE [1/s]"),
+            ),
+            rrb.Vertical(
+                rrb.Horizontal(
+                    rrb.Spatial2DView(origin="twin/phase_portrait", name="phase portrait (x_sp um, v_sp mm/s)",
+                                      time_ranges=[recent]),
+                    rrb.Spatial2DView(origin="twin/poincare", name="Poincare map (x_sp um, v_sp mm/s)",
+                                      time_ranges=[so_far]),
+                ),
+                rrb.Horizontal(
+                    rrb.TimeSeriesView(origin="twin/stiffness", name="mean stiffness [N/m]"),
+                    rrb.TimeSeriesView(origin="twin/backlash", name="backlash [m]"),
+                    rrb.TimeSeriesView(origin="twin/wear", name="wear depth [m]"),
+                ),
+                rrb.Spatial2DView(origin="twin/tvms", name="TVMS [N/um] over a mesh cycle [%]"),
+            ),
+        ),
+        collapse_panels=True,
+    )
+
+
 def check_grpc_url(url: str) -> str:
     """A Rerun gRPC URL on loopback (rerun+http://127.0.0.1:PORT/proxy); ValueError otherwise."""
     u = urlparse(url)
@@ -249,6 +285,10 @@ def _recording(rrd_path, grpc_url, application_id=APPLICATION_ID, recording_id=N
         sinks.append(rr.GrpcSink(check_grpc_url(grpc_url)))
     rec = rr.RecordingStream(application_id, recording_id=recording_id)
     rec.set_sinks(*sinks)
+    try:
+        rec.send_blueprint(blueprint())
+    except Exception as exc:  # noqa: BLE001 - a layout problem must not stop the data
+        print(f"rerun_sink: warning: default layout not sent ({type(exc).__name__}: {exc})", file=sys.stderr)
     return rec
 
 
