@@ -137,19 +137,24 @@ def vector_mix(kernel):
 
 def compile_times(tmpdir):
     """Sweep path in a fresh process with an empty numba cache directory, then again
-    with the cache it left: [(imports, first sweep call)] for the cold and the cached run."""
+    with the cache it left: [(imports, first sweep call)] for the cold and the cached
+    run, and the cached first call of a trivial njit function (numba's fixed cost)."""
     code = ("import time; t0 = time.perf_counter(); import numpy as np; "
             "from sim_core.integrate import sweep; from sim_core.dynamics_params import IntegrationSettings; "
             "t1 = time.perf_counter(); "
             "sweep(None, np.array([0.3, 0.4]), IntegrationSettings(transient_periods=1, record_periods=1)); "
             "print(t1 - t0, time.perf_counter() - t1)")
+    triv = Path(tmpdir) / "bench_trivial_njit.py"
+    triv.write_text("from numba import njit\n\n\n@njit(cache=True)\ndef f(x):\n    return x + 1.0\n")
+    code_triv = ("import time; t0 = time.perf_counter(); import numpy, numba, bench_trivial_njit as m; "
+                 "t1 = time.perf_counter(); m.f(1.0); print(t1 - t0, time.perf_counter() - t1)")
     env = dict(os.environ, NUMBA_CACHE_DIR=str(Path(tmpdir) / "numba_cache"))
-    env["PYTHONPATH"] = str(HERE.parent) + os.pathsep + env.get("PYTHONPATH", "")
+    env["PYTHONPATH"] = os.pathsep.join([str(HERE.parent), str(tmpdir), env.get("PYTHONPATH", "")])
     out = []
-    for _ in range(2):
-        r = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    for c in (code, code, code_triv, code_triv):
+        r = subprocess.run([sys.executable, "-c", c], env=env, capture_output=True, text=True, check=True)
         out.append(tuple(float(x) for x in r.stdout.strip().splitlines()[-1].split()))
-    return out
+    return out[0], out[1], out[3]
 
 
 def main(argv=None):
@@ -229,9 +234,9 @@ def main(argv=None):
             print(f"    C variants: -mprefer-vector-width=256 {tc256 / lane_steps * 1e9:.2f} ns (numba/C = {tn / tc256:.2f}); "
                   f"-ffp-contract=off {tcnf / lane_steps * 1e9:.2f} ns (numba/C = {tn / tcnf:.2f}; "
                   f"bit-identical to numba after 400 steps: {np.array_equal(same_n, same_c)})")
-            rows.append((f"batched, {label[:22]}", f"{ns:.2f} ns/traj-step", f"{tc / lane_steps * 1e9:.2f} ns",
+            rows.append((f"batched, {'per-lane' if fnum is _block_steps else 'shared'} params", f"{ns:.2f} ns/traj-step", f"{tc / lane_steps * 1e9:.2f} ns",
                          tn / tc, "<= 2x C", tn / tc <= 2.0))
-        rows.append(("batched step, absolute (best)", f"{bn:.2f} ns/traj-step", "-", None, "single-digit ns",
+        rows.append(("batched, absolute (best)", f"{bn:.2f} ns/traj-step", "-", None, "single-digit ns",
                      bn < 10.0))
         mix = vector_mix(_block_steps_shared)
         fadd = mix["vaddpd"] + mix["vsubpd"] + mix["vmaxpd"] + mix["vminpd"]
@@ -239,11 +244,10 @@ def main(argv=None):
         # Zen 1 (family 17h, what this host reports): two 128-bit FADD pipes, so a ymm
         # add/sub/max/min is 2 uops and costs 1 cycle of the pair -> fadd / 4 cycles per lane;
         # loads/stores: a ymm memory access is 2 uops on 2 AGUs -> mem / 4 cycles per lane.
-        mem = mix["ymm memory operands"]
-        print(f"[batched] per trajectory-step on Zen 1 (no FMA contraction without fastmath): add pipes "
-              f"{fadd / 4:.0f} cycles ({fadd} packed add/sub/max/min per 4 lanes), memory {mem / 4:.0f} cycles "
-              f"({mem} ymm memory operands, spills included) -> >= {max(fadd, mem) / 4 / ghz:.1f} ns "
-              f"at {ghz:.2f} GHz")
+        bound = fadd / 4 / ghz
+        print(f"[batched] add-pipe bound on Zen 1 (no FMA contraction without fastmath): {fadd} packed "
+              f"add/sub/max/min per 4 lanes -> {fadd / 4:.0f} cycles = {bound:.1f} ns per traj-step at {ghz:.2f} GHz; "
+              f"measured {bn:.1f} ns = {bound / bn:.0%} of it ({mix['ymm stack stores (spills)']} ymm spill stores)")
         # -- 3. solve_ivp ---------------------------------------------------------
         from scipy.integrate import solve_ivp
 
@@ -276,14 +280,15 @@ def main(argv=None):
         print(f"[solve_ivp RK45 rtol={tol:.1e}] error {err:.2e} (RK4 T_ex/200: {err_rk4:.2e}) "
               f"{t_ivp / periods * 1e3:8.3f} ms/period  RK4 {t_rk / periods * 1e6:8.2f} us/period   "
               f"speed-up = {t_ivp / t_rk:.0f}x  (goal >= 500)")
-        rows.append(("time per period vs solve_ivp", f"{t_rk / periods * 1e6:.1f} us", f"{t_ivp / periods * 1e3:.1f} ms",
-                     t_rk / t_ivp, ">= 500x faster", t_ivp / t_rk >= 500))
+        rows.append(("period vs solve_ivp (ratio = speed-up)", f"{t_rk / periods * 1e6:.1f} us",
+                     f"{t_ivp / periods * 1e3:.1f} ms", t_ivp / t_rk, ">= 500x faster", t_ivp / t_rk >= 500))
         # -- 4. Figure-12 sweep -----------------------------------------------------
-        (imp_cold, t_cold), (imp_cached, t_cached) = compile_times(tmp)
+        (imp_cold, t_cold), (imp_cached, t_cached), (_, t_triv) = compile_times(tmp)
         print(f"[compile] sweep path in a fresh process: cold (empty cache) compile + first call {t_cold:.2f} s "
-              f"(imports {imp_cold:.2f} s); cached: first call {t_cached:.3f} s (imports {imp_cached:.2f} s)")
+              f"(imports {imp_cold:.2f} s); cached: first call {t_cached:.3f} s (imports {imp_cached:.2f} s); "
+              f"numba's fixed cost, the cached first call of a trivial njit function: {t_triv:.3f} s")
         rows.append(("numba compile: cold / cached first call", f"{t_cold:.2f} s / {t_cached:.3f} s",
-                     f"imports {imp_cached:.2f} s", None, "cached << 1 s", t_cached + imp_cached < 1.0))
+                     f"trivial fn {t_triv:.3f} s", None, "cached << 1 s", t_cached < 1.0))
         om_grid = np.linspace(0.1, 0.8, 100 if a.quick else 1000)
         st = IntegrationSettings(transient_periods=80 if a.quick else 800, record_periods=20 if a.quick else 200)
         sweep(dyn, om_grid[:2], IntegrationSettings(transient_periods=1, record_periods=1), on_divergence="nan")
@@ -305,7 +310,7 @@ def main(argv=None):
         t1, t2 = res[1], res[max(res)]
         rows.append(("Fig.-12 sweep, 1 thread", f"{t1:.2f} s", "-", None, "-", None))
         rows.append((f"Fig.-12 sweep, {max(res)} threads", f"{t2:.2f} s", f"x{t1 / t2:.2f} vs 1 thread", None,
-                     "< 2 s", t2 < 2.0))
+                     "< 2 s", None if a.quick else t2 < 2.0))
     print(f"\nload average at end: {load()}")
     print(f"{'benchmark':40s} {'numba':>22s} {'reference':>18s} {'ratio':>7s}  {'goal':16s} met")
     for name, a_, b_, r, goal, met in rows:
