@@ -26,6 +26,12 @@ setup(
     entry_points={
         "console_scripts": [
             "recorder_node = wear_reducer.recorder_node:main",
+            "sim_node = wear_reducer.sim_node:main",
+            "wear_node = wear_reducer.wear_node:main",
+            "analysis_node = wear_reducer.analysis_node:main",
+            "twin = wear_reducer.twin:main",
+            "rerun_sink = wear_reducer.rerun_sink:main",
+            "replay = wear_reducer.replay:main",
         ],
     },
 )

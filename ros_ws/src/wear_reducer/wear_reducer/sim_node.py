@@ -59,7 +59,7 @@ PARAMS = (
           read_only=True),
     Param("divergence_bound", "float", 1e4, "|dimensionless displacement| beyond which the motion counts as "
           "diverged", 1.0001, 1e12, "1", read_only=True),
-    Param("publish_rate_hz", "float", 10000.0, "sample rate of /reducer/state and /reducer/mesh_forces in "
+    Param("publish_rate_hz", "float", 25000.0, "sample rate of /reducer/state and /reducer/mesh_forces in "
           "simulation time (decimated from the RK4 steps; at most the step rate)", 1.0, 1e7, "Hz"),
     Param("samples_per_message", "int", 200, "most samples batched into one state/force message", 1, 100000, "1"),
     Param("publish_forces", "bool", True, "publish /reducer/mesh_forces"),

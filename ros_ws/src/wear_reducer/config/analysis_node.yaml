@@ -1,0 +1,14 @@
+# Default parameters of analysis_node (ranges: docs/twin.md).
+#   analysis_node --ros-args --params-file ros_ws/src/wear_reducer/config/analysis_node.yaml
+analysis_node:
+  ros__parameters:
+    signal: "sun_planet_displacement"  # 'sun_planet_displacement' or 'planet_ring_displacement' or 'sun_planet_velocity' or 'planet_ring_velocity'
+    window_periods: 300  # an integer in [20, 100000]
+    estimate_period_s: 1.0  # a finite number in [0.05, 3600] s
+    dimension: 5  # an integer in [1, 50]
+    delay: 0  # 0 (off) or an integer in [1, 100000]
+    theiler: 0  # 0 (off) or an integer in [1, 1000000]
+    horizon: 0  # 0 (off) or an integer in [2, 1000000]
+    min_samples_per_period: 6.0  # a finite number in [1, 1000]
+    units: "1/s"  # '1/s' or '1/T_ex'
+    chaos_threshold: 0.01  # a finite number in [0, 10] 1/T_ex
