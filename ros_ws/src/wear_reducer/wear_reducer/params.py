@@ -160,17 +160,13 @@ def on_set(node, specs: Iterable[Param], apply: Callable[[dict], str | None]) ->
     node.add_on_set_parameters_callback(callback)
 
 
-def make_executor():
-    """The executor of the twin's nodes: rclpy's EventsExecutor (C++ event queue, several
-    times the message rate of the Python executors) where available."""
-    try:
-        from rclpy.experimental import EventsExecutor
+def make_executor(num_threads: int = 3):
+    """The executor of the twin's nodes: rclpy's MultiThreadedExecutor.  (rclpy's
+    experimental EventsExecutor takes the GIL in DDS listener threads; with sim_node
+    publishing from its integration thread to a slow reliable reader this deadlocked.)"""
+    from rclpy.executors import MultiThreadedExecutor
 
-        return EventsExecutor()
-    except ImportError:  # pragma: no cover - older rclpy
-        from rclpy.executors import MultiThreadedExecutor
-
-        return MultiThreadedExecutor(num_threads=2)
+    return MultiThreadedExecutor(num_threads=num_threads)
 
 
 def run_standalone(make_node, argv=None, prog: str = "node") -> int:

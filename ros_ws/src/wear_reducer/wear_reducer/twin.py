@@ -517,8 +517,10 @@ def _postprocess(a, mcap_dir: Path, rrd_path: Path, run_dir: Path) -> dict:
     if write_report is not None:
         try:
             rep = write_report(str(mcap), str(run_dir / "report"))
-            md = rep.get("markdown") or rep.get("summary") or rep.get("report") if isinstance(rep, dict) else None
-            out["report"] = str(md or (run_dir / "report"))
+            md = sorted((run_dir / "report").glob("*.md"))
+            out["report"] = str(md[0] if md else run_dir / "report")
+            if isinstance(rep, dict) and rep.get("messages"):
+                out["report_messages"] = str(rep["messages"])
         except Exception as exc:  # noqa: BLE001
             print(f"twin: the replay report could not be written: {type(exc).__name__}: {exc}", file=sys.stderr)
     return out

@@ -1,0 +1,208 @@
+"""sim_node, wear_node and analysis_node in this process, on one executor (own domain).
+
+Nothing here waits on wall-clock timing for its verdict: each test runs the nodes until
+a condition on the data holds (with a generous deadline only to fail instead of hang).
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+
+import numpy as np
+import pytest
+
+
+@pytest.fixture
+def ros(ros_domain):
+    import rclpy
+
+    from wear_reducer.params import make_executor
+
+    ctx = rclpy.context.Context()
+    rclpy.init(context=ctx)
+    ex = make_executor() if False else rclpy.executors.MultiThreadedExecutor(num_threads=3, context=ctx)
+    nodes = []
+
+    def add(node):
+        nodes.append(node)
+        ex.add_node(node)
+        return node
+
+    t = threading.Thread(target=ex.spin, daemon=True)
+    t.start()
+    yield ctx, add
+    for n in nodes:
+        if hasattr(n, "close"):
+            n.close()
+    ex.shutdown(timeout_sec=2)
+    for n in nodes:
+        n.destroy_node()
+    rclpy.shutdown(context=ctx)
+
+
+def until(pred, timeout, what):
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout:
+        v = pred()
+        if v:
+            return v
+        time.sleep(0.05)
+    raise AssertionError(f"timed out after {timeout} s waiting for {what}")
+
+
+def test_dynamics_from_wear_equals_sim_core_coupling():
+    """The wear message path of sim_node gives the same model as sim_core.coupling.dynamics_at_wear."""
+    from sim_core.coupling import dynamics_at_wear
+    from sim_core.dynamics_params import ReducerDynamics
+    from sim_core.excitation import planetary_excitation
+    from sim_core.wear import advance_wear, initial_wear_state
+
+    from wear_reducer.msg_convert import wear_state_from_msg, wear_state_to_msg
+    from wear_reducer.sim_node import dynamics_from_wear
+
+    dyn = ReducerDynamics()
+    ws = advance_wear(dyn.pset, initial_wear_state(dyn.pset), 1e12, n_blocks=4)
+    ex = planetary_excitation(dyn.pset, ws, 10)
+    summ = ws.summary()
+    meshes = [dict(mesh=k, harmonic_amplitude=ex[k].amplitudes_n_per_m, harmonic_phase=ex[k].phases_rad,
+                   mean_stiffness=ex[k].mean_n_per_m, gap_mean=summ[k]["gap_mean_m"]) for k in ("sun_planet", "planet_ring")]
+    d = wear_state_from_msg(wear_state_to_msg(1.0, ws.mesh_cycles, meshes))
+    got = dynamics_from_wear(dyn, d, planetary_excitation(dyn.pset, None, 10))
+    want = dynamics_at_wear(dyn, ws)
+    assert got.backlash.sun_planet == pytest.approx(want.backlash.sun_planet, rel=1e-12)
+    assert got.backlash.planet_ring == pytest.approx(want.backlash.planet_ring, rel=1e-12)
+    for k in ("sun_planet", "planet_ring"):
+        a, b = getattr(got, k), getattr(want, k)
+        assert a.mean_n_per_m == pytest.approx(b.mean_n_per_m, rel=1e-12)
+        assert np.allclose(a.amplitudes_n_per_m, b.amplitudes_n_per_m, rtol=1e-12)
+    assert got.k_ref == want.k_ref
+
+
+def test_mean_mesh_force_equals_static_load_share(ros):
+    """At a stable period-1 point (Omega_m = 0.9) the mean dynamic sun-planet force over whole
+    periods equals sim_core's static load share T_m / (N R_s) within 0.5 %."""
+    from sim_core.dynamics_params import ReducerDynamics
+    from sim_core.wear import nominal_mesh_load
+    from wear_reducer_interfaces.msg import MeshForces
+
+    from wear_reducer.msg_convert import mesh_forces_from_msg
+    from wear_reducer.topics import qos_profile
+
+    ctx, add = ros
+    import rclpy
+
+    got = []
+    sub_node = add(rclpy.create_node("probe", context=ctx))
+    sub_node.create_subscription(MeshForces, "/reducer/mesh_forces", lambda m: got.append(mesh_forces_from_msg(m)),
+                                 qos_profile("reliable", 1000))
+    # exactly 20 samples per period (decimation 10 at 200 steps/period) so that a whole number of periods is averaged
+    from sim_node_helpers import rate_for
+    sim = add(__import__("wear_reducer.sim_node", fromlist=["SimNode"]).SimNode(
+        {"omega_m": 0.9, "publish_rate_hz": rate_for(0.9, 20), "poincare_every": 0, "duration_s": 0.2},
+        context=ctx))
+    until(lambda: sim.finished.is_set(), 60, "sim_node to finish 0.2 s")
+    until(lambda: sum(len(g["time"]) for g in got) >= sim.samples_published, 20, "all force samples")
+    t = np.concatenate([g["time"] for g in got])
+    F = np.concatenate([g["sun_planet_force"] for g in got])
+    assert np.all(np.diff(t) > 0)
+    T = 1.0 / sim.mesh_frequency_hz
+    last = F[t >= 0.1][: int((0.1 // T) * 20)]  # whole periods after the transient
+    static = nominal_mesh_load(ReducerDynamics().pset, 1000.0 / 3.0)
+    assert static == pytest.approx(1970.7, rel=1e-3)
+    assert last.mean() == pytest.approx(static, rel=5e-3)
+
+
+def test_wear_grows_stiffness_falls_backlash_grows_and_reaches_sim(ros):
+    import rclpy
+    from wear_reducer_interfaces.msg import WearState
+
+    from wear_reducer.msg_convert import wear_state_from_msg
+    from wear_reducer.sim_node import SimNode
+    from wear_reducer.topics import qos_profile
+    from wear_reducer.wear_node import WearNode
+
+    ctx, add = ros
+    states = []
+    add(WearNode({"wear_acceleration": 1e9, "update_period_s": 0.3, "max_cycles": 2e12}, context=ctx))
+    sim = add(SimNode({"omega_m": 0.251, "publish_rate_hz": 5000.0, "poincare_every": 0, "real_time_factor": 1.0},
+                      context=ctx))
+    probe = add(rclpy.create_node("probe_wear", context=ctx))
+    probe.create_subscription(WearState, "/reducer/wear_state", lambda m: states.append(wear_state_from_msg(m)),
+                              qos_profile("latched", 10))
+    until(lambda: len(states) >= 5 and states[-1]["mesh_cycles"] > 0, 60, "five wear states")
+    cyc = [s["mesh_cycles"] for s in states]
+    assert all(b >= a for a, b in zip(cyc, cyc[1:]))
+    sp = [s["meshes"][("sun_planet", -1)] for s in states]
+    assert all(b["driver_wear_max"] >= a["driver_wear_max"] for a, b in zip(sp, sp[1:]))
+    assert all(b["backlash"] >= a["backlash"] for a, b in zip(sp, sp[1:]))
+    assert all(b["mean_stiffness"] <= a["mean_stiffness"] for a, b in zip(sp, sp[1:]))
+    assert sp[-1]["backlash"] > sp[0]["backlash"] and sp[-1]["mean_stiffness"] < sp[0]["mean_stiffness"]
+    assert states[0]["mesh_cycles"] == 0.0 and sp[0]["backlash"] == pytest.approx(5e-6)
+    # sim_node applied the worn backlash at a period boundary
+    until(lambda: sim.stepper.dyn.backlash.sun_planet > 1.0, 30, "sim_node to apply the wear")
+    assert sim.wear_applied >= 1
+
+
+@pytest.mark.parametrize("omega, chaotic", [(0.3731, True), (0.9, False)])
+def test_live_mle_sign(ros, omega, chaotic):
+    """Rosenstein on the live X_sp stream: > 0.1 per period at the chaotic point (tangent space ~0.29),
+    below 0.01 per period (stated tolerance) at the period-1 point."""
+    from wear_reducer.analysis_node import AnalysisNode
+    from wear_reducer.sim_node import SimNode
+
+    ctx, add = ros
+    an = add(AnalysisNode({"window_periods": 300, "estimate_period_s": 0.3, "units": "1/T_ex"}, context=ctx))
+    add(SimNode({"omega_m": omega, "publish_rate_hz": 25000.0, "poincare_every": 1}, context=ctx))
+    est = until(lambda: an.latest if an.latest and an.latest["time"] > 0.5 else None, 120,
+                "an estimate after 0.5 s of simulated transient")
+    if chaotic:
+        assert est["per_period"] > 0.1
+        assert est["motion"] == "chaotic"
+    else:
+        assert est["per_period"] < 0.01
+        assert est["motion"] == "periodic" and est["period"] == 1
+
+
+def test_bad_parameter_rejected_with_reason_old_value_kept(ros):
+    from rclpy.parameter import Parameter
+
+    from wear_reducer.sim_node import SimNode
+
+    ctx, add = ros
+    sim = add(SimNode({"poincare_every": 0}, context=ctx))
+    for name, bad, word in (("omega_m", 25.0, "omega_m"), ("damping_ratio", -0.1, "damping_ratio"),
+                            ("publish_rate_hz", 1e7, "publish_rate_hz"), ("steps_per_period", 100, "read-only")):
+        r = sim.set_parameters([Parameter(name, value=bad)])[0]
+        assert not r.successful and word in r.reason, r.reason
+    assert sim.get_parameter("omega_m").value == 0.251
+    assert sim.get_parameter("damping_ratio").value == 0.05
+    r = sim.set_parameters([Parameter("omega_m", value=0.3)])[0]
+    assert r.successful
+    until(lambda: sim.stepper.op.omega_m == 0.3, 20, "the new operating point at a period boundary")
+    assert sim.status == "running" and sim.error is None
+
+
+def test_divergence_reports_error_and_stops(ros):
+    import rclpy
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+    from wear_reducer_interfaces.msg import ReducerState
+
+    from wear_reducer.sim_node import SimNode
+    from wear_reducer.topics import qos_profile
+
+    ctx, add = ros
+    diags, states = [], []
+    probe = add(rclpy.create_node("probe_div", context=ctx))
+    probe.create_subscription(DiagnosticArray, "/diagnostics", diags.append, qos_profile("reliable", 100))
+    probe.create_subscription(ReducerState, "/reducer/state", states.append, qos_profile("reliable", 100))
+    time.sleep(0.5)
+    # a bound below the static mesh deflection (x_sp = 2.03): the first period check fails
+    sim = add(SimNode({"divergence_bound": 1.5, "diagnostics_period_s": 0.2}, context=ctx))
+    until(lambda: any(s.level == DiagnosticStatus.ERROR for d in diags for s in d.status), 30, "an ERROR diagnostic")
+    assert sim.status == "diverged" and "diverged" in sim.error
+    assert states == [] and sim.samples_published == 0
+    t = sim.stepper.time_s
+    time.sleep(0.3)
+    assert sim.stepper.time_s == t
