@@ -18,11 +18,12 @@ import pytest
 def ros(ros_domain):
     import rclpy
 
-    from wear_reducer.params import make_executor
 
     ctx = rclpy.context.Context()
     rclpy.init(context=ctx)
-    ex = make_executor() if False else rclpy.executors.MultiThreadedExecutor(num_threads=3, context=ctx)
+    from rclpy.executors import MultiThreadedExecutor
+
+    ex = MultiThreadedExecutor(num_threads=3, context=ctx)
     nodes = []
 
     def add(node):
