@@ -110,23 +110,25 @@ def test_cli_main_register_and_process(run, tmp_path, ros_env):
 
 
 def test_fast_decoder_equals_mcap_ros2(run):
-    """ReducerState / MeshForces are read with numpy; the values equal mcap_ros2's, field by field."""
+    """ReducerState / MeshForces / PoincareSample are read with numpy; the values equal mcap_ros2's."""
     from mcap.reader import make_reader
     from mcap.records import Schema
     from mcap_ros2.decoder import DecoderFactory
 
-    from wear_reducer.replay import T_FORCES, T_STATE, fast_decoder, forces_fields, state_fields
+    from wear_reducer.replay import (T_FORCES, T_POINCARE, T_STATE, fast_decoder, forces_fields, poincare_fields,
+                                     state_fields)
 
     rec, _, _ = run
     factory = DecoderFactory()
-    seen = {T_STATE: 0, T_FORCES: 0}
+    seen = {T_STATE: 0, T_FORCES: 0, T_POINCARE: 0}
+    fields_of = {T_STATE: state_fields, T_FORCES: forces_fields, T_POINCARE: poincare_fields}
     with open(rec["path"], "rb") as fh:
         for schema, ch, m in make_reader(fh).iter_messages():
             if schema.name not in seen:
                 continue
             fast = fast_decoder(schema)
             assert fast is not None, schema.name
-            fields = state_fields if schema.name == T_STATE else forces_fields
+            fields = fields_of[schema.name]
             a, b = fields(fast(m.data)), fields(factory.decoder_for("cdr", schema)(m.data))
             assert a.keys() == b.keys()
             for k in a:

@@ -512,32 +512,50 @@ def _concat(parts: list, keys) -> dict | None:
     return out
 
 
-# -- fast decoding of the two bulk types (numpy views of the CDR arrays) --------------
+# -- fast decoding of the bulk types (numpy views of the CDR arrays) ------------------
 # mcap_ros2 decodes float64[] element by element (~2 us per value); ReducerState and
-# MeshForces are nearly all float64[], so they are read here with numpy, but only when the
-# schema in the file declares exactly these fields (otherwise mcap_ros2 decodes them).
+# MeshForces are nearly all float64[] and PoincareSample is the most frequent message, so
+# they are read here with numpy, but only when the schema in the file declares exactly
+# these fields (otherwise mcap_ros2 decodes them).
+_STATE_FIELDS = (("std_msgs/Header", "header"), ("uint32", "num_planets"), ("uint32", "num_samples"),
+                 ("float64[]", "time"), ("float64[]", "sun_planet_displacement"),
+                 ("float64[]", "sun_planet_velocity"), ("float64[]", "planet_ring_displacement"),
+                 ("float64[]", "planet_ring_velocity"), ("string[]", "shaft_names"),
+                 ("float64[]", "shaft_displacement"), ("float64[]", "shaft_velocity"),
+                 ("float64", "motor_speed"), ("float64", "mesh_frequency"))
 _FAST_FIELDS = {
-    T_STATE: (("std_msgs/Header", "header"), ("uint32", "num_planets"), ("uint32", "num_samples"),
-              ("float64[]", "time"), ("float64[]", "sun_planet_displacement"), ("float64[]", "sun_planet_velocity"),
-              ("float64[]", "planet_ring_displacement"), ("float64[]", "planet_ring_velocity"),
-              ("string[]", "shaft_names"), ("float64[]", "shaft_displacement"), ("float64[]", "shaft_velocity"),
-              ("float64", "motor_speed"), ("float64", "mesh_frequency")),
+    T_STATE: _STATE_FIELDS,
     T_FORCES: (("std_msgs/Header", "header"), ("uint32", "num_planets"), ("uint32", "num_samples"),
                ("float64[]", "time"), ("float64[]", "sun_planet_force"), ("float64[]", "planet_ring_force"),
                ("float64[]", "sun_planet_stiffness"), ("float64[]", "planet_ring_stiffness")),
+    T_POINCARE: (("std_msgs/Header", "header"), ("uint64", "period_index"), ("float64", "excitation_period"),
+                 ("float64", "section_phase"), (T_STATE, "state")),
 }
+_ALIASES = {"Header": "std_msgs/Header", "std_msgs/msg/Header": "std_msgs/Header",
+            "ReducerState": T_STATE, "wear_reducer_interfaces/ReducerState": T_STATE}
 
 
-def _schema_fields(text: str) -> tuple:
-    """(type, name) of the top-level fields of a ros2msg schema text (constants skipped)."""
+def _fields_of(section: str) -> tuple:
     out = []
-    for raw in text.split("\n" + "=" * 80, 1)[0].splitlines():
+    for raw in section.splitlines():
         line = raw.split("#", 1)[0].strip()
         parts = line.split()
         if len(parts) >= 2 and "=" not in line:
-            t = parts[0]
-            out.append(("std_msgs/Header" if t in ("Header", "std_msgs/msg/Header") else t, parts[1]))
+            out.append((_ALIASES.get(parts[0], parts[0]), parts[1]))
     return tuple(out)
+
+
+def _schema_sections(text: str) -> dict:
+    """{"": top-level fields, "pkg/msg/Type": fields, ...} of a ros2msg schema text."""
+    parts = text.split("=" * 80)
+    out = {"": _fields_of(parts[0])}
+    for part in parts[1:]:
+        lines = part.strip("\n").splitlines()
+        if lines and lines[0].startswith("MSG: "):
+            name = lines[0][5:].strip()
+            pkg, _, typ = name.rpartition("/")
+            out[f"{pkg.split('/')[0]}/msg/{typ}"] = _fields_of("\n".join(lines[1:]))
+    return out
 
 
 class _Obj:
@@ -546,72 +564,88 @@ class _Obj:
 
 
 class _FastCdr:
-    """Little-endian CDR reader of the fields in _FAST_FIELDS (alignment from after the 4-byte header)."""
+    """Little-endian CDR reader of the messages in _FAST_FIELDS (alignment counted from
+    after the 4-byte encapsulation header, nested structs inline)."""
 
-    def __init__(self, fields):
-        self.fields = fields
+    def __init__(self, type_name: str):
+        self.type_name = type_name
 
     def __call__(self, data):
         b = memoryview(data)
         if len(b) < 4 or b[1] != 1:  # encapsulation CDR_LE (0x0001) only
             raise ValueError("not little-endian CDR")
-        pos = 4
+        pos = [4]
+        return self._read(b, pos, _FAST_FIELDS[self.type_name])
+
+    @staticmethod
+    def _align(pos, n):
+        pos[0] += (-(pos[0] - 4)) % n
+
+    def _u32(self, b, pos):
+        self._align(pos, 4)
+        v = int.from_bytes(b[pos[0]:pos[0] + 4], "little")
+        pos[0] += 4
+        return v
+
+    def _string(self, b, pos):
+        n = self._u32(b, pos)
+        v = bytes(b[pos[0]:pos[0] + n]).rstrip(b"\0").decode("utf-8", "replace")
+        pos[0] += n
+        return v
+
+    def _read(self, b, pos, fields):
         out = {}
-
-        def align(n):
-            nonlocal pos
-            pos += (-(pos - 4)) % n
-
-        def u32():
-            nonlocal pos
-            align(4)
-            v = int.from_bytes(b[pos:pos + 4], "little")
-            pos += 4
-            return v
-
-        def string():
-            nonlocal pos
-            n = u32()
-            v = bytes(b[pos:pos + n]).rstrip(b"\0").decode("utf-8", "replace")
-            pos += n
-            return v
-
-        for ftype, name in self.fields:
+        for ftype, name in fields:
             if ftype == "std_msgs/Header":
-                sec = int.from_bytes(b[pos:pos + 4], "little", signed=True)
-                pos += 4
-                nsec = u32()
-                out[name] = _Obj(stamp=_Obj(sec=sec, nanosec=nsec), frame_id=string())
+                self._align(pos, 4)
+                sec = int.from_bytes(b[pos[0]:pos[0] + 4], "little", signed=True)
+                pos[0] += 4
+                nsec = self._u32(b, pos)
+                out[name] = _Obj(stamp=_Obj(sec=sec, nanosec=nsec), frame_id=self._string(b, pos))
             elif ftype == "uint32":
-                out[name] = u32()
+                out[name] = self._u32(b, pos)
+            elif ftype == "uint64":
+                self._align(pos, 8)
+                out[name] = int.from_bytes(b[pos[0]:pos[0] + 8], "little")
+                pos[0] += 8
             elif ftype == "float64[]":
-                n = u32()
+                n = self._u32(b, pos)
                 if n:
-                    align(8)
-                if pos + 8 * n > len(b):
+                    self._align(pos, 8)
+                if pos[0] + 8 * n > len(b):
                     raise ValueError(f"{name}: {n} values past the end of the message")
-                out[name] = np.frombuffer(b, dtype="<f8", count=n, offset=pos)
-                pos += 8 * n
+                out[name] = np.frombuffer(b, dtype="<f8", count=n, offset=pos[0])
+                pos[0] += 8 * n
             elif ftype == "string[]":
-                out[name] = [string() for _ in range(u32())]
+                out[name] = [self._string(b, pos) for _ in range(self._u32(b, pos))]
             elif ftype == "float64":
-                align(8)
-                out[name] = float(np.frombuffer(b, dtype="<f8", count=1, offset=pos)[0])
-                pos += 8
+                self._align(pos, 8)
+                if pos[0] + 8 > len(b):
+                    raise ValueError(f"{name}: past the end of the message")
+                out[name] = float(np.frombuffer(b, dtype="<f8", count=1, offset=pos[0])[0])
+                pos[0] += 8
+            elif ftype in _FAST_FIELDS:
+                out[name] = self._read(b, pos, _FAST_FIELDS[ftype])
             else:  # pragma: no cover - _FAST_FIELDS holds only the types above
                 raise ValueError(ftype)
         return _Obj(**out)
 
 
 def fast_decoder(schema):
-    """A numpy decoder for a ReducerState / MeshForces schema that matches, else None."""
+    """A numpy decoder for a ReducerState / MeshForces / PoincareSample schema (an object
+    with name and data) whose fields match, else None."""
     if schema is None or schema.name not in _FAST_FIELDS:
         return None
     try:
-        fields = _schema_fields(bytes(schema.data).decode("utf-8"))
+        sections = _schema_sections(bytes(schema.data).decode("utf-8"))
     except UnicodeDecodeError:
         return None
-    return _FastCdr(fields) if fields == _FAST_FIELDS[schema.name] else None
+    if sections[""] != _FAST_FIELDS[schema.name]:
+        return None
+    for ftype, _ in _FAST_FIELDS[schema.name]:
+        if ftype in _FAST_FIELDS and sections.get(ftype) != _FAST_FIELDS[ftype]:
+            return None
+    return _FastCdr(schema.name)
 
 
 def make_decoder(schema, factory=None):
@@ -625,7 +659,7 @@ def make_decoder(schema, factory=None):
     fast = fast_decoder(schema)
     if fast is None:
         return slow
-    check = {T_STATE: state_fields, T_FORCES: forces_fields}[schema.name]
+    check = {T_STATE: state_fields, T_FORCES: forces_fields, T_POINCARE: poincare_fields}[schema.name]
 
     def decode(data):
         try:

@@ -345,6 +345,41 @@ def mcap_to_rrd(mcap_path, rrd_path, topics=None) -> dict:
             "entities": sorted(log.rows), "notes": notes, "complete": rec_in.complete and not log.errors}
 
 
+TAKE_BATCH = 256  # messages taken per executor wake-up at most
+
+
+class _SchemaText:
+    def __init__(self, name, data):
+        self.name, self.data = name, data
+
+
+def _live_decoder(type_name: str, cls):
+    """Decoder of raw cdr bytes of a live subscription: the numpy reader of replay for the
+    bulk types (when the installed .msg matches it), rclpy's deserializer otherwise."""
+    from rclpy.serialization import deserialize_message
+
+    from .replay import fast_decoder
+    from .ros2msg import schema_text
+
+    try:
+        fast = fast_decoder(_SchemaText(type_name, schema_text(type_name).encode("utf-8")))
+    except Exception:  # noqa: BLE001 - no .msg text found: rclpy decodes everything
+        fast = None
+    check = {T_STATE: state_fields, T_FORCES: forces_fields, T_POINCARE: poincare_fields}.get(type_name)
+
+    def decode(data):
+        if fast is not None:
+            try:
+                msg = fast(data)
+                check(msg)
+                return msg
+            except Exception:  # noqa: BLE001
+                pass
+        return deserialize_message(data, cls)
+
+    return decode
+
+
 try:  # the live node needs rclpy; mcap_to_rrd and TwinRerunLogger do not
     from rclpy.node import Node as _Node
 except ImportError as _exc:  # pragma: no cover - exercised only without ROS
@@ -387,16 +422,47 @@ class RerunSinkNode(_Node):
         self._subs = []
         for topic, type_name in TWIN_SUBSCRIPTIONS.items():
             cls = import_message(type_name)
-            self._subs.append(self.create_subscription(
-                cls, topic, lambda msg, t=topic, ty=type_name: self._on_message(t, ty, msg),
-                qos_profile(TWIN_QOS.get(topic, "reliable"), depth=qos_depth)))
+            holder: list = []
+            sub = self.create_subscription(
+                cls, topic, self._make_callback(topic, type_name, _live_decoder(type_name, cls), holder),
+                qos_profile(TWIN_QOS.get(topic, "reliable"), depth=qos_depth), raw=True)
+            holder.append(sub)
+            self._subs.append(sub)
             self._log(f"rerun_sink: subscribed {topic} {type_name}")
         self._timer = self.create_timer(float(flush_period), self.flush)
 
-    def _on_message(self, topic, type_name, msg) -> None:
-        with self._lock:
-            if not self.closed:
-                self.logger.add(topic, type_name, msg)
+    def _make_callback(self, topic, type_name, decode, holder):
+        """Raw subscription callback: decodes (numpy for the bulk types), then takes up to
+        TAKE_BATCH more waiting messages itself: one executor wake-up per batch, as the
+        recorder does, so the sink keeps up with sim_node's Poincare and state rates."""
+
+        def add(data):
+            try:
+                msg = decode(data)
+            except Exception as exc:  # noqa: BLE001 - counted, never fatal
+                self.logger.errors.setdefault(topic, f"{type(exc).__name__}: {exc}")
+                return
+            self.logger.add(topic, type_name, msg)
+
+        def callback(data):
+            with self._lock:
+                if self.closed:
+                    return
+                add(data)
+                sub = holder[0] if holder else None
+                if sub is None:
+                    return
+                try:
+                    with sub.handle:
+                        for _ in range(TAKE_BATCH):
+                            got = sub.handle.take_message(sub.msg_type, True)
+                            if got is None:
+                                break
+                            add(got[0])
+                except Exception:  # noqa: BLE001 - subscription destroyed meanwhile (shutdown)
+                    return
+
+        return callback
 
     @property
     def message_count(self) -> int:
