@@ -63,16 +63,39 @@ def _transitions(values, labels):
     return out
 
 
+def _finite_max(y) -> float | None:
+    f = np.abs(np.asarray(y, float))
+    f = f[np.isfinite(f)]
+    return float(f.max()) if f.size else None
+
+
 def _chaos_summary(values, mle, threshold=0.01):
     chaotic = values[np.nan_to_num(mle, nan=-1) > threshold]
     return {"points": int(chaotic.size), "first": float(chaotic[0]) if chaotic.size else None,
-            "last": float(chaotic[-1]) if chaotic.size else None, "max_mle": float(np.nanmax(mle))}
+            "last": float(chaotic[-1]) if chaotic.size else None, "max_mle": float(np.max(mle[np.isfinite(mle)])) if np.isfinite(mle).any() else None,
+            "diverged": int(np.count_nonzero(~np.isfinite(mle)))}
 
 
 def _bif_axes(ax, bif, coord, **kw):
+    """Poincare samples against the parameter, with robust y-limits: near-resonant points
+    whose samples lie far outside the bulk would flatten the diagram, so the axis spans the
+    0.5-99.5 % range and the points beyond it are counted in the corner."""
     y = bif.coordinate(coord)
     x = np.repeat(bif.values[:, None], y.shape[1], axis=1)
     ax.plot(x.ravel(), y.ravel(), ",", alpha=0.7, **kw)
+    fin = y[np.isfinite(y)]
+    if fin.size:
+        lo, hi = np.percentile(fin, [0.5, 99.5])
+        pad = 0.1 * max(hi - lo, 1e-9)
+        lo, hi = lo - pad, hi + pad
+        cur = ax.get_ylim() if ax.get_label() == "robust" else (lo, hi)
+        lo, hi = min(lo, cur[0]), max(hi, cur[1])
+        ax.set_ylim(lo, hi)
+        ax.set_label("robust")
+        out = bif.values[np.any((y < lo) | (y > hi), axis=1)]
+        if out.size:
+            ax.text(0.99, 0.02, f"{out.size} points off scale (Omega_m {out.min():.3f}-{out.max():.3f})",
+                    transform=ax.transAxes, ha="right", va="bottom", fontsize=7, color="grey")
 
 
 def write_paper_figures(out_dir, points: int = 500, transient: int = 800, record: int = 200,
@@ -181,6 +204,9 @@ def write_paper_figures(out_dir, points: int = 500, transient: int = 800, record
         i = int(np.argmin(np.abs(om - w)))
         summary["points_of_interest"][str(w)].update({"sweep_class": labels[i], "mle_per_period": float(mle[i]),
                                                       "grid_omega": float(om[i])})
+    ax_sp = np.abs(bif.coordinate("X_sp"))
+    amp = np.where(np.isfinite(ax_sp).any(axis=1), np.max(np.where(np.isfinite(ax_sp), ax_sp, -np.inf), axis=1), np.nan)
+    summary["healthy_max_abs_X_sp"] = {"values": om.tolist(), "max_abs": amp.tolist()}
     summary["healthy"] = {"intervals": _intervals(om, labels), "transitions": _transitions(om, labels),
                           "chaos": _chaos_summary(om, mle),
                           "counts": {lab: labels.count(lab) for lab in sorted(set(labels))}}
@@ -257,7 +283,7 @@ def write_paper_figures(out_dir, points: int = 500, transient: int = 800, record
             lab = _labels(b_, l_)
             summary["wear_cases"][f"{kind}_{cyc:.0e}"] = {
                 "chaos": _chaos_summary(om, l_), "transitions": _transitions(om, lab),
-                "max_amplitude_X_sp": float(np.nanmax(np.abs(b_.coordinate("X_sp")))),
+                "max_amplitude_X_sp": _finite_max(b_.coordinate("X_sp")),
             }
 
     # --- Fig. 21: backlash cases (Table 5, healthy stiffness) ---------------------------
@@ -277,7 +303,7 @@ def write_paper_figures(out_dir, points: int = 500, transient: int = 800, record
         ax[2].plot(om, ll, lw=0.8, color=col, label=f"b = {b}")
         lab = _labels(bb, ll)
         summary["backlash_cases"][str(b)] = {"chaos": _chaos_summary(om, ll), "transitions": _transitions(om, lab),
-                                             "max_amplitude_X_sp": float(np.nanmax(np.abs(bb.coordinate("X_sp")))),
+                                             "max_amplitude_X_sp": _finite_max(bb.coordinate("X_sp")),
                                              "amplitude_0251": float(0.5 * np.ptp(r.X["sp"][:, 0]))}
     ax[0].set(xlabel="Omega_m", ylabel="X_sp", title="(a) bifurcation diagrams")
     ax[0].legend(fontsize=8)
