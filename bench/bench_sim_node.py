@@ -66,7 +66,7 @@ def rtf_in_process(rate, poincare, sim_s):
     return sim / wall, msgs
 
 
-def delivery_and_latency(env, rate, sim_s, per_msg):
+def delivery_and_latency(env, rate, sim_s, per_msg, rtf):
     import numpy as np
     import rclpy
     from rclpy.executors import MultiThreadedExecutor
@@ -91,6 +91,7 @@ def delivery_and_latency(env, rate, sim_s, per_msg):
     time.sleep(1.0)
     p = subprocess.Popen([sys.executable, "-m", "wear_reducer.sim_node", "--ros-args", "-p", f"publish_rate_hz:={rate!r}",
                           "-p", f"samples_per_message:={per_msg}", "-p", "poincare_every:=0",
+                          "-p", f"real_time_factor:={rtf!r}",
                           "-p", f"duration_s:={sim_s!r}"], env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                          text=True)
     # the node exits when duration_s of simulated time is done
@@ -129,12 +130,12 @@ def main():
             print(f"  real-time factor, state+forces at {rate:7.0f} Hz, Poincare {'on ' if pc else 'off'}: "
                   f"{rtf:6.2f}x  ({msgs} state messages)")
     env = dict(os.environ)
-    for rate, per_msg in ((1000.0, 1), (10000.0, 1)):
-        t0 = time.perf_counter()
-        r = delivery_and_latency(env, rate, 2.0, per_msg)
-        wall = time.perf_counter() - t0
-        print(f"  other process, {rate:.0f} Hz, 1 sample/message: {r['messages']} messages delivered "
-              f"({r['messages'] / max(wall - 2.0, 1e-9):.0f} msg/s over the run incl. start-up), gaps {r['gaps']}, "
+    for rate, per_msg, rtf in ((1000.0, 1, 1.0), (1000.0, 1, 2.0), (1000.0, 1, 5.0), (10000.0, 100, 10.0)):
+        sim_s = 2.0 * rtf
+        r = delivery_and_latency(env, rate, sim_s, per_msg, rtf)
+        print(f"  other process, {rate:.0f} Hz x RTF {rtf:g}, {per_msg} sample(s)/message: {r['messages']} messages "
+              f"({rate * rtf / per_msg:.0f} msg/s offered), samples {r['samples']} of {int(rate * sim_s)}, "
+              f"gaps {r['gaps']}, "
               f"latency sim_node -> analysis_node median {r['lat_median_ms']:.3f} ms, p99 {r['lat_p99_ms']:.3f} ms")
     rclpy.shutdown()
 
