@@ -204,6 +204,8 @@ def run_standalone(make_node, argv=None, prog: str = "node") -> int:
         finished = getattr(node, "finished", None)
         while not stop.wait(0.1) and not (finished is not None and finished.is_set()):
             pass
+        if not stop.is_set():
+            stop.wait(1.0)  # finished by itself: let reliable readers acknowledge the last messages
         ex.shutdown(timeout_sec=2)
     except Exception as exc:  # noqa: BLE001
         print(f"{prog}: error: {type(exc).__name__}: {exc}", file=sys.stderr, flush=True)
