@@ -57,10 +57,36 @@ def test_truncated_file_gives_a_partial_report_that_says_what_was_lost(small_run
     assert "**Status: partial**" in text and "`cut_0.mcap`: no summary/footer" in text
     assert "time_histories.png" in text  # what was recovered is still analysed
     # The command line: exit status 1, the loss on stderr, the partial report's path on stdout.
-    r = replay_cli(ros_env, cut, "--out", tmp_path / "rep2")
+    r = replay_cli(ros_env, cut, "--out", tmp_path / "rep2", "--topics", "/reducer/wear_state", "/reducer/lyapunov")
     assert r.returncode == 1, r.stderr
     assert "no summary/footer" in r.stderr and "the recording is incomplete" in r.stderr
     assert "partial report" in r.stdout and (tmp_path / "rep2" / "report.md").is_file()
+
+
+def test_a_damaged_chunk_is_skipped_and_reported(small_run, tmp_path, ros_env):
+    """A complete, indexed file whose chunk data was overwritten: the other chunks are read."""
+    from mcap.reader import make_reader
+
+    with open(small_run["path"], "rb") as fh:
+        chunks = sorted(make_reader(fh).get_summary().chunk_indexes, key=lambda c: c.chunk_start_offset)
+    assert len(chunks) >= 4
+    victim = chunks[len(chunks) // 2]
+    b = bytearray(small_run["path"].read_bytes())
+    mid = victim.chunk_start_offset + victim.chunk_length // 2
+    b[mid:mid + 32] = bytes(32)
+    f = tmp_path / "damaged.mcap"
+    f.write_bytes(bytes(b))
+    # Only two small topics analysed (quicker), yet every chunk is read, so the loss is found.
+    r = replay_cli(ros_env, f, "--out", tmp_path / "rep", "--json", "--topics", "/reducer/wear_state",
+                   "/reducer/lyapunov")
+    assert r.returncode == 1, r.stderr
+    res = json.loads(r.stdout.strip().splitlines()[-1])
+    (fr,) = res["files"]
+    total = sum(small_run["counts"].values())
+    assert res["status"] == "partial" and 0 < fr["messages"] < total
+    assert fr["lost"].startswith(f"the chunk at byte {victim.chunk_start_offset} ({victim.chunk_length} bytes")
+    assert fr["lost"].endswith(f"{total - fr['messages']} of {total} message(s) lost")
+    assert "the chunk at byte" in (tmp_path / "rep" / "report.md").read_text()
 
 
 def test_cut_inside_the_header_or_after_the_magic(small_run, tmp_path, ros_env):

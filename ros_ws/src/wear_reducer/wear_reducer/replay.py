@@ -33,6 +33,7 @@ import json
 import math
 import os
 import signal
+import struct
 import sys
 import time
 import traceback
@@ -224,25 +225,67 @@ class Recording:
     def complete(self) -> bool:
         return all(f.complete and not f.lost for f in self.files)
 
-    def iter_raw(self, topics=None):
-        """(ChannelDesc, schema record, message record) of every message, per file in log-time order."""
+    def iter_raw(self, topics=None, log_time_order: bool = True):
+        """(ChannelDesc, schema record, message record) of every message, per file in log-time
+        order (or in file order, which is cheaper, with ``log_time_order=False``)."""
         from mcap.reader import make_reader
 
         want = set(topics) if topics else None
         for src in self._sources:
             if src[0] == "complete":
-                with open(src[1], "rb") as fh:
-                    reader = make_reader(fh)
-                    for schema, channel, message in reader.iter_messages(log_time_order=True):
-                        if want is None or channel.topic in want:
-                            yield self.channels[channel.topic], schema, message
+                yield from self._iter_complete(src[1], src[2], src[3], want, log_time_order)
             else:
                 _, schemas, channels, messages = src
-                for m in sorted(messages, key=lambda r: r.log_time):
+                for m in (sorted(messages, key=lambda r: r.log_time) if log_time_order else messages):
                     ch = channels.get(m.channel_id)
                     if ch is None or (want is not None and ch.topic not in want):
                         continue
                     yield self.channels[ch.topic], schemas.get(ch.schema_id), m
+
+
+    def _iter_complete(self, path, fr, summary, want, log_time_order):
+        """Messages of an indexed file, chunk by chunk in file order (messages of a chunk in
+        log-time order when asked); a chunk that cannot be read is skipped and reported."""
+        from mcap.data_stream import ReadDataStream
+        from mcap.reader import make_reader
+        from mcap.records import Chunk, Message
+        from mcap.stream_reader import breakup_chunk
+
+        n, bad = 0, []
+        chunks = sorted(summary.chunk_indexes, key=lambda c: c.chunk_start_offset)
+        with open(path, "rb") as fh:
+            if not chunks:  # an unchunked file: mcap's reader
+                try:
+                    for schema, channel, message in make_reader(fh).iter_messages(log_time_order=log_time_order):
+                        n += 1
+                        if want is None or channel.topic in want:
+                            yield self.channels[channel.topic], schema, message
+                except Exception as exc:  # noqa: BLE001
+                    bad.append(f"reading stopped after {n} message(s) ({type(exc).__name__}: {exc})")
+            for ci in chunks:
+                try:
+                    fh.seek(ci.chunk_start_offset + 1 + 8)
+                    records = breakup_chunk(Chunk.read(ReadDataStream(fh)), validate_crc=True)
+                except Exception as exc:  # noqa: BLE001 - a damaged chunk: skip it, say so
+                    bad.append(f"the chunk at byte {ci.chunk_start_offset} ({ci.chunk_length} bytes, messages "
+                               f"logged over {(ci.message_end_time - ci.message_start_time) * 1e-9:.3f} s) could "
+                               f"not be read ({type(exc).__name__}: {str(exc) or 'no detail'})")
+                    continue
+                msgs = [r for r in records if isinstance(r, Message)]
+                if log_time_order:
+                    msgs.sort(key=lambda r: r.log_time)
+                for m in msgs:
+                    ch = summary.channels.get(m.channel_id)
+                    if ch is None:
+                        continue
+                    n += 1
+                    if want is None or ch.topic in want:
+                        yield self.channels[ch.topic], summary.schemas.get(ch.schema_id), m
+        if bad and not fr.lost:
+            lost = (fr.expected - n) if fr.expected is not None else None
+            fr.lost = "; ".join(bad) + (f"; {lost} of {fr.expected} message(s) lost" if lost is not None else "")
+            fr.messages = n
+            self.notes.append(f"{fr.path.name}: {fr.lost}")
 
 
 def _recording_files(path: Path) -> list[Path]:
@@ -382,25 +425,16 @@ def read_recording(path) -> Recording:
                     summary = reader.get_summary()
         except Exception:  # noqa: BLE001 - malformed files: fall back to record-by-record reading
             summary = None
-        if summary is not None:
-            # A summary is present: check that the data section reads through.
-            try:
-                n = 0
-                with open(f, "rb") as fh:
-                    for _ in make_reader(fh).iter_messages(log_time_order=False):
-                        n += 1
-                fr.complete, fr.messages = True, n
-                if summary.statistics is not None:
-                    fr.expected = summary.statistics.message_count
-                for ch in summary.channels.values():
-                    sc = summary.schemas.get(ch.schema_id)
-                    _add_channel(rec, ch, sc)
-                rec._sources.append(("complete", f))
-                rec.files.append(fr)
-                continue
-            except Exception as exc:  # noqa: BLE001
-                rec.notes.append(f"{f.name}: the indexed reader failed ({type(exc).__name__}: {exc}); "
-                                 "read record by record instead")
+        if summary is not None and summary.statistics is not None:
+            # A summary is present: trust it (a chunk that fails to read later is reported
+            # by iter_raw, which then marks the file as not fully read).
+            fr.complete = True
+            fr.expected = fr.messages = summary.statistics.message_count
+            for ch in summary.channels.values():
+                _add_channel(rec, ch, summary.schemas.get(ch.schema_id))
+            rec._sources.append(("complete", f, fr, summary))
+            rec.files.append(fr)
+            continue
         got = recover_mcap(f)
         fr.messages = len(got["messages"])
         if got["complete"] and not got["error"]:
@@ -563,6 +597,12 @@ class _Obj:
         self.__dict__.update(kw)
 
 
+_U32 = struct.Struct("<I")
+_I32U32 = struct.Struct("<iI")
+_U64 = struct.Struct("<Q")
+_F64 = struct.Struct("<d")
+
+
 class _FastCdr:
     """Little-endian CDR reader of the messages in _FAST_FIELDS (alignment counted from
     after the 4-byte encapsulation header, nested structs inline)."""
@@ -571,64 +611,63 @@ class _FastCdr:
         self.type_name = type_name
 
     def __call__(self, data):
-        b = memoryview(data)
+        b = bytes(data) if not isinstance(data, bytes) else data
         if len(b) < 4 or b[1] != 1:  # encapsulation CDR_LE (0x0001) only
             raise ValueError("not little-endian CDR")
-        pos = [4]
-        return self._read(b, pos, _FAST_FIELDS[self.type_name])
-
-    @staticmethod
-    def _align(pos, n):
-        pos[0] += (-(pos[0] - 4)) % n
-
-    def _u32(self, b, pos):
-        self._align(pos, 4)
-        v = int.from_bytes(b[pos[0]:pos[0] + 4], "little")
-        pos[0] += 4
-        return v
-
-    def _string(self, b, pos):
-        n = self._u32(b, pos)
-        v = bytes(b[pos[0]:pos[0] + n]).rstrip(b"\0").decode("utf-8", "replace")
-        pos[0] += n
-        return v
+        obj, _ = self._read(b, 4, _FAST_FIELDS[self.type_name])
+        return obj
 
     def _read(self, b, pos, fields):
         out = {}
+        size = len(b)
         for ftype, name in fields:
-            if ftype == "std_msgs/Header":
-                self._align(pos, 4)
-                sec = int.from_bytes(b[pos[0]:pos[0] + 4], "little", signed=True)
-                pos[0] += 4
-                nsec = self._u32(b, pos)
-                out[name] = _Obj(stamp=_Obj(sec=sec, nanosec=nsec), frame_id=self._string(b, pos))
-            elif ftype == "uint32":
-                out[name] = self._u32(b, pos)
-            elif ftype == "uint64":
-                self._align(pos, 8)
-                out[name] = int.from_bytes(b[pos[0]:pos[0] + 8], "little")
-                pos[0] += 8
-            elif ftype == "float64[]":
-                n = self._u32(b, pos)
+            if ftype == "float64[]":
+                pos += (-(pos - 4)) % 4
+                (n,) = _U32.unpack_from(b, pos)
+                pos += 4
                 if n:
-                    self._align(pos, 8)
-                if pos[0] + 8 * n > len(b):
-                    raise ValueError(f"{name}: {n} values past the end of the message")
-                out[name] = np.frombuffer(b, dtype="<f8", count=n, offset=pos[0])
-                pos[0] += 8 * n
-            elif ftype == "string[]":
-                out[name] = [self._string(b, pos) for _ in range(self._u32(b, pos))]
+                    pos += (-(pos - 4)) % 8
+                    if pos + 8 * n > size:
+                        raise ValueError(f"{name}: {n} values past the end of the message")
+                    out[name] = np.frombuffer(b, dtype="<f8", count=n, offset=pos)
+                    pos += 8 * n
+                else:
+                    out[name] = ()
+            elif ftype == "uint32":
+                pos += (-(pos - 4)) % 4
+                (out[name],) = _U32.unpack_from(b, pos)
+                pos += 4
             elif ftype == "float64":
-                self._align(pos, 8)
-                if pos[0] + 8 > len(b):
-                    raise ValueError(f"{name}: past the end of the message")
-                out[name] = float(np.frombuffer(b, dtype="<f8", count=1, offset=pos[0])[0])
-                pos[0] += 8
+                pos += (-(pos - 4)) % 8
+                (out[name],) = _F64.unpack_from(b, pos)
+                pos += 8
+            elif ftype == "std_msgs/Header":
+                pos += (-(pos - 4)) % 4
+                sec, nsec = _I32U32.unpack_from(b, pos)
+                (n,) = _U32.unpack_from(b, pos + 8)
+                frame = b[pos + 12:pos + 12 + n].rstrip(b"\0").decode("utf-8", "replace")
+                pos += 12 + n
+                out[name] = _Obj(stamp=_Obj(sec=sec, nanosec=nsec), frame_id=frame)
+            elif ftype == "uint64":
+                pos += (-(pos - 4)) % 8
+                (out[name],) = _U64.unpack_from(b, pos)
+                pos += 8
+            elif ftype == "string[]":
+                pos += (-(pos - 4)) % 4
+                (count,) = _U32.unpack_from(b, pos)
+                pos += 4
+                names = []
+                for _ in range(count):
+                    pos += (-(pos - 4)) % 4
+                    (n,) = _U32.unpack_from(b, pos)
+                    names.append(b[pos + 4:pos + 4 + n].rstrip(b"\0").decode("utf-8", "replace"))
+                    pos += 4 + n
+                out[name] = names
             elif ftype in _FAST_FIELDS:
-                out[name] = self._read(b, pos, _FAST_FIELDS[ftype])
+                out[name], pos = self._read(b, pos, _FAST_FIELDS[ftype])
             else:  # pragma: no cover - _FAST_FIELDS holds only the types above
                 raise ValueError(ftype)
-        return _Obj(**out)
+        return _Obj(**out), pos
 
 
 def fast_decoder(schema):
@@ -659,14 +698,11 @@ def make_decoder(schema, factory=None):
     fast = fast_decoder(schema)
     if fast is None:
         return slow
-    check = {T_STATE: state_fields, T_FORCES: forces_fields, T_POINCARE: poincare_fields}[schema.name]
-
     def decode(data):
+        # Lengths are checked against the counts where the fields are read (state_fields ...).
         try:
-            msg = fast(data)
-            check(msg)  # lengths against counts: a mismatch goes to mcap_ros2 (and its error)
-            return msg
-        except Exception:  # noqa: BLE001
+            return fast(data)
+        except Exception:  # noqa: BLE001 - let mcap_ros2 read it (and raise its own error)
             return slow(data)
 
     return decode
@@ -691,7 +727,7 @@ def decode_twin(rec: Recording, topics=None) -> TwinData:
             usable[topic] = ch.type
         elif not ch.type.startswith(("rosgraph_msgs/", "diagnostic_msgs/")):
             rec.notes.append(f"{topic}: type {ch.type!r} is not a twin message type, counted but not analysed")
-    for ch, schema, m in rec.iter_raw(topics):
+    for ch, schema, m in rec.iter_raw(topics, log_time_order=False):  # sorted by sim time later
         t = ch.topic
         if t not in usable:
             if ch.message_encoding == "cdr":

@@ -323,7 +323,7 @@ def mcap_to_rrd(mcap_path, rrd_path, topics=None) -> dict:
     notes = list(rec_in.notes)
     try:
         n = 0
-        for ch, schema, m in rec_in.iter_raw(list(usable)):
+        for ch, schema, m in rec_in.iter_raw(list(usable), log_time_order=False):
             try:
                 dec = decoders.get(schema.id)
                 if dec is None:
@@ -365,15 +365,11 @@ def _live_decoder(type_name: str, cls):
         fast = fast_decoder(_SchemaText(type_name, schema_text(type_name).encode("utf-8")))
     except Exception:  # noqa: BLE001 - no .msg text found: rclpy decodes everything
         fast = None
-    check = {T_STATE: state_fields, T_FORCES: forces_fields, T_POINCARE: poincare_fields}.get(type_name)
-
     def decode(data):
         if fast is not None:
             try:
-                msg = fast(data)
-                check(msg)
-                return msg
-            except Exception:  # noqa: BLE001
+                return fast(data)
+            except Exception:  # noqa: BLE001 - rclpy reads it (or raises its own error)
                 pass
         return deserialize_message(data, cls)
 
