@@ -20,10 +20,14 @@ from pathlib import Path
 
 import numpy as np
 
-F_M = 500.0  # mesh frequency [Hz]
-F_C = 20.0  # carrier (output shaft) rotation frequency [Hz]
+__all__ = ["F_M", "F_C", "DT", "N_PLANETS", "MOTOR_SPEED", "write_twin_recording", "twin_messages"]
+
+Z_S, Z_R = 48, 96  # sim_core.params.PlanetarySet's sun and ring teeth
+F_M = 480.0  # mesh frequency [Hz]
+F_C = F_M / Z_R  # carrier rotation frequency: 5 Hz
+MOTOR_SPEED = 2 * np.pi * F_M * (Z_S + Z_R) / (Z_S * Z_R)  # sun speed [rad/s] of that mesh frequency
 MOD = 0.3
-DT = 1e-4
+DT = 2e-4
 N_PLANETS = 3
 QOS_YAML = ("- history: keep_last\n  depth: 1000\n  reliability: reliable\n  durability: {dur}\n"
             "  deadline: {{sec: 0, nsec: 0}}\n  lifespan: {{sec: 0, nsec: 0}}\n  liveliness: automatic\n"
@@ -66,17 +70,17 @@ def twin_messages(batches: int = 200, samples: int = 100, wear_every: int = 10):
         vs = np.column_stack([amplitude(t) * 2 * np.pi * F_M * np.cos(2 * np.pi * F_M * t + q) for q in p])
         xr, vr = -0.8 * xs, -0.8 * vs
         k = 5e8 * (1 - 1e-3 * b / batches)
-        shafts = np.column_stack([np.full(samples, 100.0), np.full(samples, 2 * np.pi * F_C)])
+        shafts = np.column_stack([np.full(samples, 1e-3), np.full(samples, -2e-3)])  # twist rates [rad/s]
         log = int(round(t[-1] * ns)) + 1
         out.append(("/reducer/state", log, mc.reducer_state_to_msg(
             t, xs, vs, xr, vr, np.cumsum(shafts, axis=0) * DT, shafts, ["input", "output"],
-            motor_speed=100.0, mesh_frequency=F_M)))
+            motor_speed=MOTOR_SPEED, mesh_frequency=F_M)))
         out.append(("/reducer/mesh_forces", log + 1, mc.mesh_forces_to_msg(
             t, 1e3 + k * xs, 2e3 + k * 1.1 * (-xr), np.full_like(xs, k), np.full_like(xs, 1.1 * k))))
         while next_poincare * period <= t[-1]:
             tp = next_poincare * period
             out.append(("/reducer/poincare", int(round(tp * ns)) + 2, mc.poincare_to_msg(
-                tp, next_poincare, period, 0.0, [x_sp(tp, q) for q in p],
+                tp, next_poincare, period, 0.0, [float(x_sp(tp, q)) for q in p],
                 [amplitude(tp) * 2 * np.pi * F_M * np.cos(q) for q in p], [-0.8 * x_sp(tp, q) for q in p],
                 [0.0] * N_PLANETS, mesh_frequency=F_M)))
             next_poincare += 1
@@ -94,7 +98,7 @@ def twin_messages(batches: int = 200, samples: int = 100, wear_every: int = 10):
             out.append(("/reducer/wear_state", log + 3, mc.wear_state_to_msg(t[-1], cyc, meshes, wear_acceleration=1e8)))
             out.append(("/reducer/lyapunov", log + 4, mc.lyapunov_to_msg(
                 t[-1], -0.5 + 0.01 * i, motion_class="periodic", window_duration=0.1, window_samples=1000,
-                signal="sun_planet_displacement[0]", embedding_dimension=5, embedding_delay=1e-4, period=1)))
+                signal="sun_planet_displacement[0]", embedding_dimension=5, embedding_delay=DT, period=1)))
     return out
 
 

@@ -71,7 +71,7 @@ def _recorded_bytes(path):
 @pytest.mark.parametrize("rate", ["2", "0"])
 def test_play_republishes_every_message_to_a_subscriber(recording, ros_env, ros_domain, rate):
     expected = recording["counts"]
-    assert expected["/reducer/poincare"] == 150 and expected["/reducer/wear_state"] == 3
+    assert expected["/reducer/poincare"] == 288 and expected["/reducer/wear_state"] == 3
     counter = RawCounter(ros_domain, TOPIC_TYPES)
     try:
         r = subprocess.run([sys.executable, "-m", "wear_reducer.replay", str(recording["path"]), "--play",

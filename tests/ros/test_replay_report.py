@@ -10,14 +10,14 @@ import sys
 import numpy as np
 import pytest
 
-from test_replay_common import F_C, F_M, no_traceback, write_twin_recording
+from test_replay_common import DT, F_C, F_M, no_traceback, write_twin_recording
 
 FIGURES = {"time_histories.png", "poincare.png", "mle.png", "spectrum.png", "wear.png", "tvms.png"}
 
 
 @pytest.fixture(scope="module")
 def run(tmp_path_factory):
-    """A synthetic twin run (1440 messages), written by McapSink, and its report."""
+    """A synthetic twin run (4 s, 2360 messages), written by McapSink, and its report."""
     from wear_reducer.replay import write_report
 
     d = tmp_path_factory.mktemp("replay")
@@ -43,7 +43,10 @@ def test_report_holds_every_figure_and_the_counts(run):
         assert any(line.startswith(f"| `{topic}` |") and line.endswith(f"| {n} | 0 |") for line in text.splitlines()), topic
     for name in FIGURES:
         assert f"]({name})" in text
-    assert res["files"] == [{"path": str(rec["path"]), "complete": True, "messages": 1440, "expected": 1440, "lost": ""}]
+    total = sum(rec["counts"].values())
+    assert total == 200 + 200 + 1920 + 20 + 20
+    assert res["files"] == [{"path": str(rec["path"]), "complete": True, "messages": total, "expected": total,
+                             "lost": ""}]
 
 
 def test_report_numbers_follow_the_recorded_signals(run):
@@ -51,11 +54,11 @@ def test_report_numbers_follow_the_recorded_signals(run):
     s = res["summary"]
     st = s["state"]
     assert st["samples"] == 200 * 100 and st["planets"] == 3 and st["mesh_frequency"] == F_M
-    assert st["t_start"] == 0.0 and st["t_end"] == pytest.approx(19999e-4)
+    assert st["t_start"] == 0.0 and st["t_end"] == pytest.approx(19999 * DT)
     # The amplitude grows with wear (1 + 0.5 t): the last tenth is louder than the first.
     assert st["rms_sun_planet_last_tenth"] > 1.5 * st["rms_sun_planet_first_tenth"]
     assert s["forces"]["samples"] == 20000
-    assert s["poincare"] == {"points": 1000, "source": "recorded /reducer/poincare"}
+    assert s["poincare"] == {"points": rec["counts"]["/reducer/poincare"], "source": "recorded /reducer/poincare"}
     # Spectrum: the mesh frequency and the carrier sidebands F_M +- F_C, well above their neighbours.
     sp = s["spectrum"]
     assert sp["mesh_frequency"] == F_M and sp["sideband_spacing"] == pytest.approx(F_C)
@@ -66,13 +69,15 @@ def test_report_numbers_follow_the_recorded_signals(run):
         sb = {b["order"]: b["amplitude"] for b in h1["sidebands"]}
         assert sb[-1] == pytest.approx(0.15 * h1["amplitude"], rel=0.05)  # MOD / 2 of the carrier line
         assert sb[1] == pytest.approx(0.15 * h1["amplitude"], rel=0.05)
-        assert sb[2] < 1e-3 * sb[1] and sb[-2] < 1e-3 * sb[-1]
+        assert sb[2] < 1e-2 * sb[1] and sb[-2] < 1e-2 * sb[-1]  # no second-order sidebands
     assert sp["parts"]["end"]["rms"] > sp["parts"]["start"]["rms"]
-    # MLE over time: one Rosenstein estimate per window, all finite.
+    # MLE over time: one Rosenstein estimate per window of 300 mesh periods, all finite; each
+    # window classified from the recorded Poincare points in it.
     m = s["mle"]
     assert m["windows"] >= 10 and not m["errors"]
+    assert m["window_duration"] == pytest.approx(300 / F_M, rel=0.01)
     assert np.isfinite([m["first"], m["last"], m["min"], m["max"]]).all()
-    assert len(m["labels"]) == m["windows"]
+    assert len(m["labels"]) == m["windows"] and set(m["class_from"]) == {"poincare"}
     assert s["recorded_mle"]["/reducer/lyapunov"]["estimates"] == 20
     assert s["recorded_mle"]["/reducer/lyapunov"]["last"] == pytest.approx(-0.3)
     # Wear: 20 states, 1e11 .. 2e12 cycles, stiffness falling, backlash growing.

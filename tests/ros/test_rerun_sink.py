@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from test_replay_common import N_PLANETS, no_traceback, rerun_cli, rrd_rows, write_twin_recording, x_sp
+from test_replay_common import DT, N_PLANETS, no_traceback, rerun_cli, rrd_rows, write_twin_recording, x_sp
 
 HERE = Path(__file__).resolve().parent
 SERIES = ["displacement/sun_planet", "displacement/planet_ring", "mesh_force/sun_planet", "mesh_force/planet_ring"]
@@ -68,7 +68,8 @@ def test_mcap_to_rrd_verifies_and_holds_every_entity(converted):
     n = 200 * 100
     expected = {f"/twin/{e}": n for e in SERIES + ["mesh_stiffness/sun_planet", "mesh_stiffness/planet_ring"]}
     expected.update({f"/twin/{e}": 20 for e in WEAR})
-    expected.update({"/twin/mle/live": 20, "/twin/poincare/sun_planet": 1000, "/twin/phase_portrait/sun_planet": 200})
+    expected.update({"/twin/mle/live": 20, "/twin/poincare/sun_planet": rec["counts"]["/reducer/poincare"],
+                     "/twin/phase_portrait/sun_planet": 200})
     assert rows == expected
     assert res["rows"] == {k.lstrip("/"): v for k, v in expected.items()}
     # The default layout travels in the file as a blueprint store beside the recording.
@@ -83,7 +84,7 @@ def test_mcap_to_rrd_verifies_and_holds_every_entity(converted):
     # Values and the simulation-time timeline: the displacement of each planet, sample by sample.
     t, v = scalar_column(rrd, "/twin/displacement/sun_planet")
     assert t.size == n and v.shape == (n, N_PLANETS)
-    ts = np.arange(n) * 1e-4
+    ts = np.arange(n) * DT
     np.testing.assert_array_equal(t, np.round(ts * 1e9).astype(np.int64))
     for p in range(N_PLANETS):
         np.testing.assert_allclose(v[:, p], x_sp(ts, p), rtol=1e-12, atol=1e-18)
@@ -97,7 +98,7 @@ def test_from_mcap_command_line(converted, tmp_path, ros_env):
     r = subprocess.run([sys.executable, "-m", "wear_reducer.rerun_sink", "--from-mcap", str(rec["path"]), "--rrd",
                         str(out)], env=ros_env, capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stdout + r.stderr
-    assert f"rerun_sink: wrote {out}: 1440 messages" in r.stdout
+    assert f"rerun_sink: wrote {out}: {sum(rec['counts'].values())} messages" in r.stdout
     verify(out)
     r = subprocess.run([sys.executable, "-m", "wear_reducer.rerun_sink"], env=ros_env, capture_output=True,
                        text=True, timeout=60)

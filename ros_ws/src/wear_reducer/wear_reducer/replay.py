@@ -782,9 +782,26 @@ def _decimate(t, y, nmax=2000):
     return t[idx], y[idx]
 
 
-def sliding_mle(data: TwinData, max_windows: int = 30) -> dict | None:
-    """Rosenstein's MLE of the sun-planet displacement (planet 0) on sliding windows."""
-    from sim_core.analysis.bifurcation import poincare_section
+def _poincare_matrix(data: TwinData):
+    """(times, points) of the recorded Poincare samples: every mesh coordinate of every planet."""
+    if not data.poincare:
+        return None
+    rows, ts = [], []
+    for d in data.poincare:
+        v = np.concatenate([d["sun_planet_displacement"].ravel(), d["sun_planet_velocity"].ravel(),
+                            d["planet_ring_displacement"].ravel(), d["planet_ring_velocity"].ravel()])
+        if rows and v.size != rows[0].size:
+            continue
+        rows.append(v)
+        ts.append(d["stamp"])
+    return (np.asarray(ts), np.vstack(rows)) if rows else None
+
+
+def sliding_mle(data: TwinData, max_windows: int = 30, window_periods: int = 300, tol: float = 0.01) -> dict | None:
+    """Rosenstein's MLE of the sun-planet displacement (planet 0) on sliding windows, with the
+    settings of analysis_node (windows of ``window_periods`` excitation periods, m = 5, default
+    delay, Theiler window and horizon), and the motion class of each window from the recorded
+    Poincare points (``classify``, tol per period) or, without them, from the exponent alone."""
     from sim_core.analysis.classify import classify
     from sim_core.analysis.lyapunov import SeriesError, rosenstein
 
@@ -792,24 +809,25 @@ def sliding_mle(data: TwinData, max_windows: int = 30) -> dict | None:
     if s is None or s["time"].size < 400:
         return None
     dt, x, tg = _uniform(s["time"], s["sun_planet_displacement"][:, 0])
-    _, v, _ = _uniform(s["time"], s["sun_planet_velocity"][:, 0])
     fm = data.mesh_frequency
     per_period = 1.0 / (fm * dt) if fm > 0 else None
     stride = 1
     if per_period and per_period > 40:  # finely sampled: keep >= 20 samples per mesh period
         stride = int(per_period // 20)
-        x, v, tg, dt = x[::stride], v[::stride], tg[::stride], dt * stride
+        x, tg, dt = x[::stride], tg[::stride], dt * stride
         per_period /= stride
     n = x.size
-    w = int(min(max(1000, 60 * per_period if per_period else 2000), 6000, n))
-    if w > n // 2 and n >= 800:
-        w = n // 2
+    w = int(min(max(400, window_periods * per_period if per_period else 2000), 12000))
+    if w > n:
+        w = n if n < 800 else n // 2
     step = max(w // 2, (n - w) // max(1, max_windows - 1)) if n > w else w
+    pm = _poincare_matrix(data)
     rows, errors = [], {}
     for a in range(0, n - w + 1, step):
         seg = x[a:a + w]
         row = {"t_start": float(tg[a]), "t_end": float(tg[a + w - 1]), "t_mid": float(tg[a + w // 2]),
-               "per_s": float("nan"), "per_period": float("nan"), "r2": float("nan"), "label": "unknown"}
+               "per_s": float("nan"), "per_period": float("nan"), "r2": float("nan"), "label": "unknown",
+               "class_from": ""}
         try:
             if not np.all(np.isfinite(seg)):
                 raise SeriesError("non-finite values (the motion diverged)")
@@ -820,20 +838,42 @@ def sliding_mle(data: TwinData, max_windows: int = 30) -> dict | None:
         except (SeriesError, ValueError, FloatingPointError) as exc:
             key = str(exc).split(":")[0][:80]
             errors[key] = errors.get(key, 0) + 1
-        if fm > 0:
-            try:
-                pts = poincare_section(tg[a:a + w], np.column_stack([seg, v[a:a + w]]), 1.0 / fm)
-                k = pts.shape[0]
-                if k >= 6:
-                    n_max = int(min(16, (k - 2) // 2))
-                    lam = row["per_period"] if math.isfinite(row["per_period"]) else None
-                    row["label"] = classify(pts, lam, n_max=n_max).label
-            except ValueError:
-                pass
+        lam = row["per_period"] if math.isfinite(row["per_period"]) else None
+        pts = None
+        if pm is not None:
+            sel = (pm[0] >= row["t_start"]) & (pm[0] <= row["t_end"] + 0.5 * dt)
+            pts = pm[1][sel]
+        try:
+            if pts is not None and pts.shape[0] >= 34:
+                row["label"], row["class_from"] = classify(pts, lam, tol=tol).label, "poincare"
+            elif lam is not None:
+                row["label"] = "chaotic" if lam > tol else ("periodic" if lam < -tol else "quasi-periodic")
+                row["class_from"] = "exponent"
+        except ValueError:
+            pass
         rows.append(row)
     return {"signal": "sun_planet_displacement[0]", "dt": dt, "stride": stride, "window_samples": w,
-            "step_samples": step,
-            "window_duration": w * dt, "windows": rows, "errors": errors}
+            "step_samples": step, "window_duration": w * dt, "window_periods": (w / per_period) if per_period
+            else float("nan"), "windows": rows, "errors": errors}
+
+
+def carrier_frequency(mesh_frequency: float, motor_speed: float):
+    """(f_c [Hz], how) of the carrier rotation, f_m / Z_r, with the teeth of sim_core's planetary set
+    when they agree with the recorded motor speed (f_m / f_sun = Z_s Z_r / (Z_s + Z_r) within 1 %);
+    (nan, reason) otherwise."""
+    from sim_core.params import PlanetarySet
+
+    ps = PlanetarySet()
+    zs, zr = ps.sun.teeth, ps.ring.teeth
+    f_sun = motor_speed / (2 * np.pi) if motor_speed and math.isfinite(motor_speed) else float("nan")
+    if not (mesh_frequency > 0 and f_sun > 0):
+        return float("nan"), "no motor speed and mesh frequency in the messages"
+    ratio = mesh_frequency / f_sun
+    want = zs * zr / (zs + zr)
+    if abs(ratio / want - 1) > 0.01:
+        return float("nan"), (f"f_m / f_sun = {ratio:.4g} does not match the gear set's Z_s Z_r / (Z_s + Z_r) = "
+                              f"{want:.4g}")
+    return mesh_frequency / zr, f"carrier rotation frequency f_m / Z_r (Z_s = {zs}, Z_r = {zr})"
 
 
 def _amp_near(sp, f, df):
@@ -862,15 +902,8 @@ def spectra(data: TwinData) -> dict | None:
     else:
         out["mesh_frequency_source"] = "ReducerState.mesh_frequency"
     out["mesh_frequency"] = fm
-    # Sideband spacing: the carrier (output shaft) rotation frequency, when recorded.
-    fmod, src = float("nan"), ""
-    names = [n_.lower() for n_ in data.shaft_names]
-    for cand in ("carrier", "output"):
-        if cand in names and s["shaft_velocity"].shape[1] > names.index(cand):
-            w_ = np.nanmean(np.abs(s["shaft_velocity"][:, names.index(cand)]))
-            if w_ > 0:
-                fmod, src = float(w_ / (2 * np.pi)), f"{cand} shaft rotation frequency"
-            break
+    # Sideband spacing: the carrier rotation frequency (ReducerState's shafts are twists, not speeds).
+    fmod, src = carrier_frequency(fm, data.motor_speed)
     out["sideband_spacing"], out["sideband_source"] = fmod, src
     for name, seg_x in parts.items():
         sp = first if name == "start" else spectrum(seg_x, dt)
@@ -882,18 +915,20 @@ def spectra(data: TwinData) -> dict | None:
                 if fh > sp.frequency[-1]:
                     break
                 entry = {"harmonic": h, "frequency": fh, "amplitude": _amp_near(sp, fh, df), "sidebands": []}
-                if fmod > 0 and fmod > 2 * df:
+                if fmod > 0 and fmod > df:  # resolvable: more than 2.5 bins from the line
+                    dsb = min(df, 0.4 * fmod)
                     for k in (-3, -2, -1, 1, 2, 3):
                         f = fh + k * fmod
                         if 0 < f < sp.frequency[-1]:
-                            entry["sidebands"].append({"order": k, "frequency": f, "amplitude": _amp_near(sp, f, df)})
-                else:  # no spacing known: the largest peaks within half a mesh frequency
-                    m = (np.abs(sp.frequency - fh) > 2 * df) & (np.abs(sp.frequency - fh) < 0.5 * fm)
-                    if m.any():
-                        idx = np.argsort(sp.amplitude[m])[::-1][:4]
-                        fs, am = sp.frequency[m][idx], sp.amplitude[m][idx]
-                        entry["sidebands"] = [{"order": None, "frequency": float(f), "amplitude": float(a)}
-                                              for f, a in sorted(zip(fs, am))]
+                            entry["sidebands"].append({"order": k, "frequency": f, "amplitude": _amp_near(sp, f, dsb)})
+                else:  # no spacing known: the largest local maxima within half a mesh frequency
+                    from scipy.signal import find_peaks
+
+                    pk, _ = find_peaks(sp.amplitude)
+                    pk = pk[(np.abs(sp.frequency[pk] - fh) > 2 * df) & (np.abs(sp.frequency[pk] - fh) < 0.5 * fm)]
+                    pk = pk[np.argsort(sp.amplitude[pk])[::-1][:4]]
+                    entry["sidebands"] = [{"order": None, "frequency": float(sp.frequency[i]),
+                                           "amplitude": float(sp.amplitude[i])} for i in sorted(pk)]
                 harm.append(entry)
         out["parts"][name] = {"spectrum": sp, "peaks": sp.peaks(6), "harmonics": harm,
                               "rms": float(np.sqrt(np.mean((seg_x - seg_x.mean()) ** 2)))}
@@ -1007,8 +1042,8 @@ def _fig_mle(mle, data: TwinData, path: Path) -> bool:
     a.set_ylabel("MLE [1/s]")
     a.legend(fontsize=7)
     a.set_title("Largest Lyapunov exponent over time")
-    classes = ["period-1", "period-2", "period-3", "period-4", "periodic-unresolved", "quasi-periodic", "aperiodic",
-               "chaotic", "diverged", "unknown"]
+    classes = ["period-1", "period-2", "period-3", "period-4", "periodic", "periodic-unresolved", "quasi-periodic",
+               "aperiodic", "chaotic", "diverged", "unknown"]
     if mle is not None:
         labels = [r["label"] for r in mle["windows"]]
         seen = [c for c in classes if c in labels] + sorted({l_ for l_ in labels if l_ not in classes})
@@ -1201,7 +1236,8 @@ def write_report(mcap_path, out_dir=None, topics=None) -> dict:
                           "last": float(vals[-1]) if vals.size else float("nan"),
                           "min": float(np.nanmin(vals)) if np.isfinite(vals).any() else float("nan"),
                           "max": float(np.nanmax(vals)) if np.isfinite(vals).any() else float("nan"),
-                          "labels": [r["label"] for r in mle["windows"]], "errors": mle["errors"]}
+                          "labels": [r["label"] for r in mle["windows"]],
+                          "class_from": [r["class_from"] for r in mle["windows"]], "errors": mle["errors"]}
     for topic, est in data.lyapunov.items():
         summary.setdefault("recorded_mle", {})[topic] = {
             "estimates": len(est), "first": est[0]["value"], "last": est[-1]["value"], "units": est[-1]["units"],
@@ -1277,12 +1313,16 @@ def _markdown(src, rec, data, figures, summary, mle, spec, notes, complete) -> s
         L.append(f"- Poincare points: {po['points']} ({po['source']}).")
     if mle:
         m = summary["mle"]
-        L.append(f"- MLE (Rosenstein, {m['windows']} windows of {_g(m['window_duration'])} s, signal "
-                 f"{mle['signal']}): first {_g(m['first'])} 1/s, last {_g(m['last'])} 1/s, range "
-                 f"[{_g(m['min'])}, {_g(m['max'])}] 1/s.")
+        L.append(f"- MLE (Rosenstein, m = 5, {m['windows']} windows of {_g(m['window_duration'])} s = "
+                 f"{_g(mle['window_periods'], '.3g')} excitation periods, signal {mle['signal']}): first "
+                 f"{_g(m['first'])} 1/s, last {_g(m['last'])} 1/s, range [{_g(m['min'])}, {_g(m['max'])}] 1/s.")
         if m["labels"]:
-            L.append(f"- Motion class of the windows: first `{m['labels'][0]}`, last `{m['labels'][-1]}` "
-                     f"(all: {', '.join(sorted(set(m['labels'])))}).")
+            src = {r["class_from"] for r in mle["windows"]} - {""}
+            how = ("recorded Poincare points and the exponent" if src == {"poincare"} else
+                   "the exponent alone (no recorded Poincare points)" if src == {"exponent"} else
+                   "Poincare points where recorded, else the exponent")
+            L.append(f"- Motion class of the windows (from {how}): first `{m['labels'][0]}`, last "
+                     f"`{m['labels'][-1]}` (all: {', '.join(sorted(set(m['labels'])))}).")
         if m["errors"]:
             L.append("- Windows without an exponent: " + "; ".join(f"{n} x {k}" for k, n in m["errors"].items()) + ".")
     for topic, r in summary.get("recorded_mle", {}).items():
@@ -1292,7 +1332,7 @@ def _markdown(src, rec, data, figures, summary, mle, spec, notes, complete) -> s
         L.append(f"- Spectrum: mesh frequency {_g(spec['mesh_frequency'])} Hz ({spec['mesh_frequency_source']}); "
                  f"segments of {_g(spec['segment_duration'])} s; sideband spacing "
                  + (f"{_g(spec['sideband_spacing'])} Hz ({spec['sideband_source']})." if spec["sideband_spacing"] > 0
-                    else "unknown (no carrier/output shaft speed): the largest peaks near each mesh harmonic are listed."))
+                    else f"unknown ({spec['sideband_source']}): the largest peaks near each mesh harmonic are listed."))
         L += ["", "| segment | harmonic | f [Hz] | amplitude [um] | sidebands: f [Hz] (amplitude [um]) |",
               "| --- | --- | --- | --- | --- |"]
         for name, part in spec["parts"].items():
