@@ -67,4 +67,13 @@ echo "build-ros: colcon build --symlink-install (ros_ws)"
   --event-handlers console_cohesion- status- summary+ \
   --cmake-args -DPython3_EXECUTABLE="$VPY" -DPYTHON_EXECUTABLE="$VPY" -DBUILD_TESTING=OFF \
   ${COLCON_ARGS:-}
+# Make the workspace's Python packages importable from the venv without sourcing, so that
+# `wear-reducer twin|replay` (entry points of the root package) can load them; twin then
+# re-executes itself with the full runtime environment of scripts/ros-env.sh.
+SITE=$("$VPY" -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')
+PYVER=$("$VPY" -c 'import sys; print(f"python{sys.version_info[0]}.{sys.version_info[1]}")')
+{
+  echo "$ROOT/ros_ws/build/wear_reducer"
+  echo "$ROOT/ros_ws/install/wear_reducer_interfaces/lib/$PYVER/site-packages"
+} > "$SITE/wear_reducer_ws.pth"
 echo "build-ros: done in $(( $(date +%s) - t0 )) s; runtime environment: source scripts/ros-env.sh (VENV=$VENV)"
