@@ -52,6 +52,7 @@ __all__ = [
     "sym_sweep_kernel",
     "sym_step_tangent",
     "sym_monodromy",
+    "sym_forces_series",
 ]
 
 _MODELS = ("symmetric", "general")
@@ -507,6 +508,15 @@ def _sym_forces_series(Y, kidx, tab, p):
         for c in range(4):
             F[r, c] = f[c]
     return F
+
+
+def sym_forces_series(Y, kidx, tab, p) -> np.ndarray:
+    """Dimensionless (F_ms, F_sp, F_rp, F_cw) of the symmetric model at states Y (n, 8) and
+    step phase indices kidx (n,), with the excitation table and parameter vector of the
+    run: the batch counterpart of :meth:`Stepper.mesh_forces_n` (multiply by
+    ``Scales.force_n`` for newtons)."""
+    return _sym_forces_series(np.ascontiguousarray(Y, dtype=float), np.ascontiguousarray(kidx, dtype=np.int64),
+                              tab, p)
 
 
 @njit(cache=True)

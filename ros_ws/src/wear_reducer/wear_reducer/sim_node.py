@@ -429,7 +429,7 @@ class SimNode(Node):
         }
 
     def _publish(self, out: dict) -> None:
-        from sim_core.integrate import _sym_forces_series  # batch forces of sim_core (no public batch API yet)
+        from sim_core.integrate import sym_forces_series
 
         from wear_reducer.msg_convert import (mesh_forces_to_msg, poincare_fast_to_msg, reducer_state_to_msg,
                                               stamp_from_seconds)
@@ -442,7 +442,7 @@ class SimNode(Node):
             N = st.dyn.pset.n_planets
             forces = stiff = None
             if cfg["publish_forces"]:
-                F = st.scales.force_n(_sym_forces_series(Y, K, self._tab, self._p))
+                F = st.scales.force_n(sym_forces_series(Y, K, self._tab, self._p))
                 forces = (np.repeat(F[:, 1:2], N, 1), np.repeat(F[:, 2:3], N, 1))
                 if cfg["publish_stiffness"]:
                     kr = st.scales.k_ref
