@@ -1107,13 +1107,14 @@ def _fig_wear(data: TwinData, path: Path) -> bool:
     use_cycles = cyc.size > 1 and np.all(np.diff(cyc) >= 0) and cyc[-1] > cyc[0]
     x = cyc if use_cycles else t
     fig, axes = plt.subplots(2, 2, figsize=(11, 6.5), sharex=True)
-    for (mesh, pi), s in series.items():
+    for i, ((mesh, pi), s) in enumerate(series.items()):
         lab = mesh + ("" if pi < 0 else f" planet {pi}")
-        axes[0, 0].plot(x, s["driver_wear_max"] * 1e6, "-", label=f"{lab} driver max")
-        axes[0, 0].plot(x, s["driven_wear_max"] * 1e6, "--", label=f"{lab} driven max")
-        axes[0, 1].plot(x, s["mean_stiffness"] * 1e-6, "-", label=lab)
-        axes[1, 0].plot(x, s["backlash"] * 1e6, "-", label=lab)
-        axes[1, 1].plot(x, s["harmonic_1"] * 1e-6, "-", label=lab)
+        c = f"C{i % 10}"  # one colour per mesh in every panel
+        axes[0, 0].plot(x, s["driver_wear_max"] * 1e6, "-", color=c, label=f"{lab} driver max")
+        axes[0, 0].plot(x, s["driven_wear_max"] * 1e6, "--", color=c, label=f"{lab} driven max")
+        axes[0, 1].plot(x, s["mean_stiffness"] * 1e-6, "-", color=c, label=lab)
+        axes[1, 0].plot(x, s["backlash"] * 1e6, "-", color=c, label=lab)
+        axes[1, 1].plot(x, s["harmonic_1"] * 1e-6, "-", color=c, label=lab)
     axes[0, 0].set_ylabel("wear depth [um]")
     axes[0, 1].set_ylabel("mean mesh stiffness [N/um]")
     axes[1, 0].set_ylabel("backlash [um]")
