@@ -126,7 +126,9 @@ def test_wear_grows_stiffness_falls_backlash_grows_and_reaches_sim(ros):
 
     ctx, add = ros
     states = []
-    add(WearNode({"wear_acceleration": 1e9, "update_period_s": 0.3, "max_cycles": 2e12}, context=ctx))
+    # 1e8 worn cycles per simulated cycle: at f_m ~ 1.6 kHz the 2e12 cap is ~12 s of simulated time
+    # away, so the five updates (0.3 s apart) all carry new cycles (1e9 hit the cap after ~4).
+    add(WearNode({"wear_acceleration": 1e8, "update_period_s": 0.3, "max_cycles": 2e12}, context=ctx))
     sim = add(SimNode({"omega_m": 0.251, "publish_rate_hz": 5000.0, "poincare_every": 0, "real_time_factor": 1.0},
                       context=ctx))
     probe = add(rclpy.create_node("probe_wear", context=ctx))
