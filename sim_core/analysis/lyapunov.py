@@ -102,13 +102,12 @@ def embed(x, dimension: int, delay: int) -> np.ndarray:
     return x[idx]
 
 
-def nearest_neighbours(Y: np.ndarray, theiler: int, usable: int, min_distance: float = 0.0) -> np.ndarray:
+def _nearest_direct(pts, theiler, usable, min_distance, k_cap=None):
     """Index of the nearest neighbour of each of the first ``usable`` points among the
     first ``usable`` points, excluding |i - j| <= theiler and neighbours closer than
     ``min_distance`` (repeats of the same state, e.g. a periodic orbit sampled in
     phase, whose separation is round-off rather than dynamics).  KD-tree queries with
     a growing number of candidates, in chunks to bound memory."""
-    pts = Y[:usable]
     tree = cKDTree(pts)
     nn = np.full(usable, -1, dtype=np.int64)
     todo = np.arange(usable)
@@ -129,10 +128,70 @@ def nearest_neighbours(Y: np.ndarray, theiler: int, usable: int, min_distance: f
         todo = np.concatenate(still) if still else todo[:0]
         if kk >= usable:
             break
+        if k_cap is not None and todo.size and k * 4 > k_cap:
+            return None  # many exact repeats: let the clustered search take over
         k *= 4
     if todo.size:
         raise SeriesError(f"no neighbour outside the Theiler window = {theiler} for {todo.size} points: series too short")
     return nn
+
+
+def _nearest_clustered(pts, theiler, usable, min_distance, cluster):
+    """Nearest neighbours when many states repeat (a periodic orbit sampled in phase):
+    search among one representative per cluster of identical states, then pick a member
+    of the nearest admissible cluster outside the Theiler window."""
+    n_cl = int(cluster.max()) + 1
+    order = np.argsort(cluster, kind="stable")
+    starts = np.searchsorted(cluster[order], np.arange(n_cl + 1))
+    members = [order[starts[c]:starts[c + 1]] for c in range(n_cl)]  # sorted time indices
+    reps = pts[np.array([m[0] for m in members])]
+    tree = cKDTree(reps)
+    nn = np.full(usable, -1, dtype=np.int64)
+    k = min(8, n_cl)
+    todo = np.arange(usable)
+    while todo.size:
+        dist, idx = tree.query(pts[todo], k=k)
+        dist, idx = np.atleast_2d(dist), np.atleast_2d(idx)
+        left = []
+        for row, i in enumerate(todo):
+            for d, c in zip(dist[row], idx[row]):
+                if d <= min_distance or c == cluster[i] or c >= n_cl:
+                    continue
+                m = members[c]
+                lo, hi = np.searchsorted(m, i - theiler), np.searchsorted(m, i + theiler, side="right")
+                if lo > 0:
+                    nn[i] = m[lo - 1]
+                    break
+                if hi < m.size:
+                    nn[i] = m[hi]
+                    break
+            else:
+                left.append(i)
+        todo = np.array(left, dtype=np.int64)
+        if k >= n_cl:
+            break
+        k = min(4 * k, n_cl)
+    if todo.size:
+        raise SeriesError(f"no neighbour outside the Theiler window = {theiler} for {todo.size} points: series too short")
+    return nn
+
+
+def nearest_neighbours(Y: np.ndarray, theiler: int, usable: int, min_distance: float = 0.0) -> np.ndarray:
+    """Index of the nearest neighbour of each of the first ``usable`` points among the
+    first ``usable`` points, excluding |i - j| <= theiler and neighbours closer than
+    ``min_distance`` (repeats of the same state, e.g. a periodic orbit sampled in
+    phase, whose separation is round-off rather than dynamics).  KD-tree queries; when
+    states repeat, the search runs over one representative per cluster of repeats, so
+    an in-phase periodic series costs no more than a chaotic one."""
+    pts = Y[:usable]
+    if min_distance > 0:
+        nn = _nearest_direct(pts, theiler, usable, min_distance, k_cap=128)
+        if nn is not None:
+            return nn
+        cells = np.floor(pts / min_distance).astype(np.int64)
+        _, cluster = np.unique(cells, axis=0, return_inverse=True)
+        return _nearest_clustered(pts, theiler, usable, min_distance, cluster.ravel())
+    return _nearest_direct(pts, theiler, usable, min_distance)
 
 
 @njit(cache=True)

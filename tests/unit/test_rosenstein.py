@@ -108,3 +108,23 @@ def test_unit_conversion():
 def test_bad_series_are_refused_with_a_reason(x, kw, match):
     with pytest.raises(SeriesError, match=match):
         rosenstein(x, **kw)
+
+
+def test_in_phase_periodic_series_uses_the_clustered_search():
+    """A period-20 signal sampled exactly in phase: every state repeats 500 times. The
+    clustered search returns neighbours as near as the direct one, outside the window."""
+    from sim_core.analysis.lyapunov import _nearest_direct
+
+    k = np.arange(10000)
+    x = np.sin(2 * np.pi * k / 20) + 0.3 * np.sin(6 * np.pi * k / 20)
+    Y = embed(x, 3, 2)
+    usable = Y.shape[0] - 40
+    floor = 1e-9
+    a = nearest_neighbours(Y, 25, usable, floor)
+    b = _nearest_direct(Y[:usable], 25, usable, floor)
+    assert np.all(np.abs(a - np.arange(usable)) > 25)
+    da = np.linalg.norm(Y[:usable] - Y[a], axis=1)
+    db = np.linalg.norm(Y[:usable] - Y[b], axis=1)
+    assert np.all(da > floor) and np.allclose(da, db, rtol=1e-9, atol=1e-12)
+    r = rosenstein(x, 1.0, dimension=3, delay=2, theiler=25)
+    assert r.per_time < 0.02
