@@ -63,9 +63,9 @@ def run(a) -> int:
 
 
 def _plot(smap, orbits, path) -> None:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from ..figures import pyplot
+
+    plt = pyplot()
 
     from ..integrate import simulate
 

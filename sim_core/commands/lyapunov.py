@@ -111,9 +111,9 @@ def run(a) -> int:
     if extra:
         out["rosenstein_per_period"] = r.per_sample * a.samples_per_period
     if a.plot:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        from ..figures import pyplot
+
+        plt = pyplot()
 
         fig, ax = plt.subplots(figsize=(6.5, 4))
         ax.plot(r.k * a.dt, r.divergence, lw=1.2, label="<ln d(k)>")

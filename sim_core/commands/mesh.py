@@ -141,9 +141,9 @@ def _print_table(out, results) -> None:
 
 
 def _plot(results, path) -> None:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from ..figures import pyplot
+
+    plt = pyplot()
 
     fig, axes = plt.subplots(len(results), 1, figsize=(7, 3.2 * len(results)), squeeze=False)
     for ax, (name, (geom, ms, healthy)) in zip(axes[:, 0], results.items()):

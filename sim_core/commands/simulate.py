@@ -63,9 +63,9 @@ def run(a) -> int:
 
 
 def _plot(r, path) -> None:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from ..figures import pyplot
+
+    plt = pyplot()
 
     fig, ax = plt.subplots(2, 2, figsize=(10, 6))
     n = min(len(r.tau), 2000)

@@ -92,9 +92,9 @@ def run(a) -> int:
 
 
 def plot_bifurcation(bif, coords, mle, path) -> None:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from ..figures import pyplot
+
+    plt = pyplot()
 
     rows = len(coords) + (mle is not None)
     fig, axes = plt.subplots(rows, 1, figsize=(8, 2.6 * rows), sharex=True, squeeze=False)

@@ -94,9 +94,9 @@ def run(a) -> int:
 
 
 def plot_profiles(pset, states, path) -> None:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from ..figures import pyplot
+
+    plt = pyplot()
 
     fig, axes = plt.subplots(2, 2, figsize=(10, 7))
     for ax, (flank, mesh, _) in zip(axes.flat, FLANKS):

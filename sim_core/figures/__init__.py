@@ -1,1 +1,11 @@
 """Figures equivalent to the paper's, one module per group, each a function from results to files."""
+
+
+def pyplot():
+    """matplotlib.pyplot on the headless Agg backend (every figure of sim_core is written to a file)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt

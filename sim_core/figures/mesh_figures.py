@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from . import pyplot
 from ..backlash import dead_zone_array, worn_backlash
 from ..geometry import mesh_geometry
 from ..params import PlanetarySet, WearParams
@@ -24,17 +25,11 @@ PAPER = {"k_sp": 3.824e8, "k_rp": 7.922e8,
          "table5_bbar": {2e10: 1.1, 2e11: 1.2, 2e12: 2.0}}
 
 
-def _plt():
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    return plt
-
 
 def write_mesh_figures(out_dir, pset: PlanetarySet | None = None, params: WearParams | None = None,
                        b_d_m: float = 5e-6) -> dict:
     """Write fig04..fig09 PNGs and mesh_summary.json into ``out_dir``; return the summary."""
-    plt = _plt()
+    plt = pyplot()
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     pset = pset or PlanetarySet()

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from . import pyplot
 from ..analysis.bifurcation import bifurcation
 from ..analysis.classify import classify
 from ..analysis.floquet import StroboscopicMap, find_periodic_orbits
@@ -27,12 +28,6 @@ TABLE5 = {0.0: 1.0, 2e10: 1.1, 2e11: 1.2, 2e12: 2.0}
 POINTS_OF_INTEREST = (0.251, 0.534, 0.628)
 COORDS = ("X_ms", "X_sp", "X_rp", "X_cw")
 
-
-def _plt():
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    return plt
 
 
 def _labels(bif, mle):
@@ -102,7 +97,7 @@ def write_paper_figures(out_dir, points: int = 500, transient: int = 800, record
                         omega_range=(0.1, 1.0), mle_periods: int = 200, progress=None,
                         wear_state=None, pset=None) -> dict:
     """Figures 10-21 and reproduction_summary.json into ``out_dir``; returns the summary."""
-    plt = _plt()
+    plt = pyplot()
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     st = IntegrationSettings(transient_periods=transient, record_periods=record)
