@@ -121,7 +121,7 @@ def hertz_compliance(g1: Gear, g2: Gear) -> float:
 def _root_geometry(gear: Gear):
     """Root section: radius where the beam starts, its centreline coordinate
     X0 and the half angle theta_f of the tooth on the root circle."""
-    rf, rb = gear.root_radius, gear.base_radius
+    rf = gear.root_radius
     theta_f = float(tooth_half_angle(gear, rf))
     return rf, rf * math.cos(theta_f), theta_f
 
@@ -186,7 +186,6 @@ def tooth_compliance(
 
     xi, wi = _gauss(n_gauss)
     segments = []  # (x nodes, weights dx, loaded y, other y) per segment
-    r_lo = max(rf, rb) if not gear.internal else None
     if not gear.internal and rf < rb:
         # Straight part between root circle and base circle: constant thickness.
         yb = float(rb * math.sin(tooth_half_angle(gear, rb)))
@@ -197,7 +196,7 @@ def tooth_compliance(
         segments.append((xk, np.broadcast_to(0.5 * xb * wi, xk.shape), yk, yk))
     # Involute part, Gauss nodes in radius between the root end and r_contact.
     ra = rc[:, None]
-    rs = r_lo if r_lo is not None else rf
+    rs = rf if gear.internal else max(rf, rb)  # external: the involute starts at the base circle at the lowest
     half = 0.5 * (ra - rs)
     rk = rs + half * (xi[None, :] + 1.0)
     Xk, ylk, yok = worn_half_thicknesses(rk)
