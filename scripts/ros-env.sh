@@ -20,5 +20,9 @@ case $- in *u*) __ros_env_u=1; set +u ;; *) __ros_env_u=0 ;; esac
 COLCON_TRACE= . "$__ros_env_root/ros_ws/install/setup.bash"
 [ "$__ros_env_u" = 1 ] && set -u
 export RMW_IMPLEMENTATION=rmw_fastrtps_cpp
+# Fast DDS profile of the twin (64 MB shared-memory segment, 50 ms heartbeat; see the file):
+# kept when the caller has chosen a profile of its own.
+: "${FASTRTPS_DEFAULT_PROFILES_FILE:=$__ros_env_root/ros_ws/src/wear_reducer/config/fastdds.xml}"
+export FASTRTPS_DEFAULT_PROFILES_FILE
 export ROS_VENV="$__ros_env_venv"
 unset __ros_env_root __ros_env_venv __ros_env_u

@@ -19,13 +19,17 @@ worn clearance (only drive flanks wear; Eq. 40's symmetric dead zone is kept).
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
+from typing import Mapping
 
 from .backlash import worn_backlash
 from .dynamics_params import Backlash, ReducerDynamics, StiffnessSeries
 from .excitation import planetary_excitation
 
-__all__ = ["dynamics_at_wear", "dynamics_with_means"]
+__all__ = ["MESHES", "dynamics_at_wear", "apply_mesh_wear", "dynamics_with_means"]
+
+MESHES = ("sun_planet", "planet_ring")
 
 
 def dynamics_at_wear(dyn: ReducerDynamics, state, n_harmonics: int | None = None,
@@ -35,13 +39,38 @@ def dynamics_at_wear(dyn: ReducerDynamics, state, n_harmonics: int | None = None
     nh = n_harmonics or max(dyn.sun_planet.n_harmonics, 1)
     healthy = planetary_excitation(pset, None, nh)
     worn = planetary_excitation(pset, state, nh)
-    series = {}
-    for key, cur in (("sun_planet", dyn.sun_planet), ("planet_ring", dyn.planet_ring)):
-        ratio = worn[key].mean_n_per_m / healthy[key].mean_n_per_m
-        series[key] = StiffnessSeries.from_excitation(worn[key], mean_n_per_m=cur.mean_n_per_m * ratio)
-    b_d = dyn.displacement_scale_m
     gap = worn_backlash(0.0, state, statistic)
-    bl = Backlash(dyn.backlash.sun_planet + gap["sun_planet"] / b_d, dyn.backlash.planet_ring + gap["planet_ring"] / b_d)
+    return apply_mesh_wear(dyn, worn, gap, {k: healthy[k].mean_n_per_m for k in MESHES})
+
+
+def apply_mesh_wear(dyn: ReducerDynamics, worn: Mapping[str, object], gap_m: Mapping[str, float],
+                    healthy_mean_n_per_m: Mapping[str, float]) -> ReducerDynamics:
+    """The one coupling of wear into the model, shared by :func:`dynamics_at_wear` and the
+    twin (which receives the same numbers in a WearState message).
+
+    worn[mesh]: the worn TVMS series of the potential energy method (an object with
+    ``mean_n_per_m``, ``amplitudes_n_per_m``, ``phases_rad``, as
+    :func:`sim_core.excitation.planetary_excitation` returns); gap_m[mesh]: the mesh's
+    wear gap h_1 + h_2 [m] (Eq. 40, 44); healthy_mean_n_per_m[mesh]: the unworn mean of
+    the same method.  A mesh missing from ``worn`` (or with a non-finite mean) keeps its
+    series and backlash.  The worn shape is scaled to k_model x k_worn / k_healthy and the
+    reference stiffness is pinned to ``dyn``'s (module docstring)."""
+    series = {}
+    gaps = {}
+    for key in MESHES:
+        cur = getattr(dyn, key)
+        w = worn.get(key)
+        mean = getattr(w, "mean_n_per_m", float("nan")) if w is not None else float("nan")
+        if not math.isfinite(mean):
+            series[key], gaps[key] = cur, 0.0
+            continue
+        ratio = mean / healthy_mean_n_per_m[key]
+        series[key] = StiffnessSeries.from_excitation(w, mean_n_per_m=cur.mean_n_per_m * ratio)
+        g = float(gap_m.get(key, 0.0))
+        gaps[key] = g if math.isfinite(g) else 0.0
+    b_d = dyn.displacement_scale_m
+    bl = Backlash(dyn.backlash.sun_planet + gaps["sun_planet"] / b_d,
+                  dyn.backlash.planet_ring + gaps["planet_ring"] / b_d)
     return replace(dyn, sun_planet=series["sun_planet"], planet_ring=series["planet_ring"], backlash=bl,
                    reference_stiffness_n_per_m=dyn.k_ref)
 

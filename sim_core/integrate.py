@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numba import njit, prange
@@ -34,6 +35,9 @@ from .model import (GEN_STATE_NAMES, SYM_STATE, gen_forces, gen_jacobian, gen_me
                     sym_forces, sym_jacobian, sym_ptuple, sym_rhs)
 from .params import ParameterError
 from .scaling import Scales, general_parameters, scales, stiffness_ratio, symmetric_parameters
+
+if TYPE_CHECKING:
+    from .stream import Chunk
 
 __all__ = [
     "DivergenceError",
@@ -762,7 +766,12 @@ class Stepper:
         self._bd = dyn.displacement_scale_m
         self.op = op or OperatingPoint()
         self.k = 0  # phase index within the period
-        self.tau = 0.0
+        # Time from integer step counts: tau = tau at the segment start + steps in it x h
+        # (a segment ends where the operating point, hence h, changes).
+        self._seg_tau0 = 0.0
+        self._seg_steps = 0
+        self.steps_total = 0  # RK4 steps since the start (decimation is counted on it)
+        self.periods_total = 0  # excitation periods completed since the start
         self._set(dyn)
         self.y = static_equilibrium(self.dyn, self.op, model) if y0 is None else np.array(y0, dtype=float)
         if self.y.shape != (self._m,):
@@ -790,6 +799,9 @@ class Stepper:
 
     # -- parameter changes -------------------------------------------------
     def set_operating_point(self, op: OperatingPoint) -> None:
+        if op.omega_m != self.op.omega_m:  # new step size: a new time segment
+            self._seg_tau0 = self.tau
+            self._seg_steps = 0
         self.op = op
         self._set(self.dyn)
 
@@ -816,6 +828,11 @@ class Stepper:
         return 2 * np.pi / (self.op.omega_m * self.settings.steps_per_period)
 
     @property
+    def tau(self) -> float:
+        """Dimensionless time (from integer step counts, see the class docstring)."""
+        return self._seg_tau0 + self._seg_steps * self.h
+
+    @property
     def time_s(self) -> float:
         return self.tau / self.scales.omega_d
 
@@ -831,12 +848,79 @@ class Stepper:
         else:
             status, done, kf = gen_run(self.y, self._tab, self._p, self._q, n, self.k, k, 1,
                                        self.settings.divergence_bound, out)
-        self.tau += done * self.h
-        self.k = kf
+        self._count(done, kf)
         if status:
             raise DivergenceError(f"streamed {self.model} model diverged at t = {self.time_s:.6g} s",
                                   _divergence_params(self.dyn, self.op, n))
         return out if record else self.y.copy()
+
+    def _count(self, done: int, kf: int) -> None:
+        n = self.settings.steps_per_period
+        self.periods_total += (self.k + done) // n
+        self._seg_steps += done
+        self.steps_total += done
+        self.k = kf
+
+    def advance_periods(self, periods: int, decimation: int = 1) -> "Chunk":
+        """Integrate to the end of the ``periods``-th excitation period from now (from the
+        current phase, so a Stepper off phase 0 first completes its period) and return the
+        :class:`sim_core.stream.Chunk`: samples every ``decimation``-th RK4 step of the run
+        (counted from its start), forces and stiffness at them, a Poincare point per
+        period, the chunk's mean loads over every step.  Raises DivergenceError (the
+        Stepper then holds the offending state) like :meth:`advance`."""
+        from .stream import Chunk, state_samples_si
+
+        if int(periods) != periods or periods < 1:
+            raise ParameterError("periods", periods, "an integer >= 1")
+        if int(decimation) != decimation or decimation < 1:
+            raise ParameterError("decimation", decimation, "an integer >= 1")
+        n = self.settings.steps_per_period
+        k0, g0, s0 = self.k, self.steps_total, self._seg_steps
+        tau0, h, sc = self._seg_tau0, self.h, self.scales
+        p0, t_start = self.periods_total, self.time_s
+        steps = int(periods) * n - k0
+        A = self.advance(steps, record=True)
+        i = np.arange(1, steps + 1, dtype=np.int64)
+        kk = (k0 + i) % n
+        t = (tau0 + (s0 + i) * h) / sc.omega_d
+        N = self.dyn.pset.n_planets
+        if self.model == "symmetric":
+            F = _sym_forces_series(A, kk, self._tab, self._p)
+            f_sp, f_rp = F[:, 1:2], F[:, 2:3]
+            x_sp, v_sp, x_rp, v_rp = A[:, 2:3], A[:, 3:4], A[:, 4:5], A[:, 5:6]
+            x_ms, v_ms, x_cw, v_cw = A[:, 0], A[:, 1], A[:, 6], A[:, 7]
+            k_sp, k_rp = self._tab[2 * kk, 0][:, None], self._tab[2 * kk, 1][:, None]
+        else:
+            F, x_rp, v_rp = _gen_forces_series(A, kk, self._tab, self._p, self._q)
+            f_sp, f_rp = F[:, 2:2 + N], F[:, 2 + N:]
+            x_sp, v_sp = A[:, 6::2][:, :N], A[:, 7::2][:, :N]
+            x_ms, v_ms, x_cw, v_cw = A[:, 0], A[:, 1], A[:, 4], A[:, 5]
+            k_sp, k_rp = self._tab[2 * kk, 0, :], self._tab[2 * kk, 1, :]
+
+        def pick(rows):
+            def full(a):  # the symmetric model's planets move alike
+                a = a[rows]
+                return np.repeat(a, N, axis=1) if a.shape[1] == 1 and N > 1 else np.ascontiguousarray(a)
+            return full
+
+        sel = np.nonzero((g0 + i) % decimation == 0)[0]
+        per = np.nonzero(kk == 0)[0]
+        fs, fp = pick(sel), pick(per)
+        samples = state_samples_si(t[sel], fs(x_sp), fs(v_sp), fs(x_rp), fs(v_rp), x_ms[sel], v_ms[sel],
+                                   x_cw[sel], v_cw[sel], sc)
+        poincare = state_samples_si(t[per], fp(x_sp), fp(v_sp), fp(x_rp), fp(v_rp), x_ms[per], v_ms[per],
+                                    x_cw[per], v_cw[per], sc)
+        kr = sc.k_ref
+        return Chunk(
+            samples=samples, step_index=g0 + i[sel],
+            sun_planet_force_n=sc.force_n(fs(f_sp)), planet_ring_force_n=sc.force_n(fs(f_rp)),
+            sun_planet_stiffness_n_per_m=fs(k_sp) * kr, planet_ring_stiffness_n_per_m=fs(k_rp) * kr,
+            poincare=poincare, poincare_period_index=p0 + 1 + np.arange(per.size, dtype=np.int64),
+            mean_sun_planet_force_n=float(sc.force_n(f_sp.mean())),
+            mean_planet_ring_force_n=float(sc.force_n(f_rp.mean())),
+            start_s=t_start, end_s=float(t[-1]), periods=int(periods),
+            mesh_frequency_hz=sc.mesh_frequency_rad_s(self.op.omega_m) / (2 * math.pi),
+            motor_speed_rad_s=sc.sun_speed_rad_s(self.op.omega_m))
 
     def mesh_forces_n(self) -> dict:
         """Current forces [N] along the lines of action: 'ms', 'cw', 'sp' (N,), 'rp' (N,)."""

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Classification", "detect_period", "classify"]
+__all__ = ["Classification", "detect_period", "classify", "motion_of"]
 
 
 @dataclass(frozen=True)
@@ -78,3 +78,22 @@ def classify(points, lyapunov_per_period: float | None = None, n_max: int = 16,
     if lam < -tol:
         return Classification("periodic-unresolved", 0, lam, spread)
     return Classification("quasi-periodic", 0, lam, spread)
+
+
+def motion_of(cls: Classification | None, lyapunov_per_period: float = float("nan"),
+              tol: float = 0.01) -> tuple[str, int]:
+    """(motion, period) in the twin's coarse classes ("periodic", "quasi_periodic",
+    "chaotic", "diverged", "unknown"; LyapunovEstimate.MOTION_*) of a Classification, or,
+    without one (too few Poincare points), of the exponent alone with the same ``tol``.
+    The one place where a label becomes a published motion class."""
+    if cls is None:
+        lam = float(lyapunov_per_period)
+        if not np.isfinite(lam):
+            return "unknown", 0
+        return ("chaotic", 0) if lam > tol else (("periodic", 0) if lam < -tol else ("quasi_periodic", 0))
+    if cls.label.startswith("period-"):
+        return "periodic", int(cls.period)
+    if cls.label == "periodic-unresolved":
+        return "periodic", 0
+    return {"chaotic": ("chaotic", 0), "quasi-periodic": ("quasi_periodic", 0),
+            "diverged": ("diverged", 0)}.get(cls.label, ("unknown", 0))

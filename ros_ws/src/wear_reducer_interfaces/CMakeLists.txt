@@ -13,6 +13,9 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/WearState.msg"
   "msg/LyapunovEstimate.msg"
   "msg/PoincareSample.msg"
+  "msg/PoincareBatch.msg"
+  "msg/WearLoad.msg"
+  "msg/ReaderProgress.msg"
   DEPENDENCIES std_msgs builtin_interfaces
 )
 

@@ -1,18 +1,26 @@
 """analysis_node: live, model-free largest Lyapunov exponent of the published motion.
 
-    analysis_node [--ros-args -p window_periods:=300 ...]
+    analysis_node [--ros-args -p window_periods:=500 -p estimate_every_periods:=1000 ...]
 
-Keeps a sliding window of ``signal`` (default the sun-planet relative displacement
-X_sp of planet 0) from ``/reducer/state`` and, every ``estimate_period_s`` (wall
-clock), runs Rosenstein's method (:func:`sim_core.analysis.lyapunov.rosenstein`) on
-the last ``window_periods`` excitation periods of it, classifies the motion
-(:func:`sim_core.analysis.classify.classify`, from the Poincare points of the same
-window on ``/reducer/poincare`` and the exponent), and publishes a LyapunovEstimate on
-``/reducer/lyapunov`` (value in 1/s or 1/T_ex, window, method, motion class).
+Windows are defined in simulation time by the run's own period count: estimate j is taken
+at the end of excitation period e = j x ``estimate_every_periods`` on the last
+``window_periods`` periods, i.e. on the ``signal`` samples of ``/reducer/state`` (planet
+0) with crossing time of period e - W < t <= crossing time of period e, both crossing
+times read from ``/reducer/poincare``.  So the windows, and the estimates, are the same
+whatever the machine's speed.  A window is used only when it is complete: uniform sample
+spacing, no missing sample, one operating point (mesh frequency); otherwise it is skipped
+and counted (``windows_skipped_gap``).
 
-The window restarts when the stream is not one uniform series any more: a gap or
-backwards jump in time, a changed sample interval or a changed operating point (mesh
-frequency), so that one estimate never mixes two motions.  Runs on simulation time.
+Rosenstein's method (:func:`sim_core.analysis.lyapunov.rosenstein`) gives the exponent;
+:func:`sim_core.analysis.classify.classify` the motion, from the window's Poincare points
+and the exponent.  A LyapunovEstimate goes to ``/reducer/lyapunov``, stamped with the
+window's end.
+
+Estimates run in a worker thread; when more than ``max_pending_windows`` wait, the newest
+window is skipped and counted (``windows_skipped_behind``): the analysis may fall behind,
+the twin never waits for it.  ``max_pending_windows = 0`` estimates inside the message
+callback instead, so the node takes no more messages until it is done and, as a gated
+reader of sim_node (its ``wait_for``), holds the twin back instead of skipping.
 """
 
 from __future__ import annotations
@@ -25,18 +33,21 @@ from collections import deque
 import numpy as np
 from rclpy.node import Node
 
-from wear_reducer.params import Param, declare, on_set, run_standalone
+from wear_reducer.params import Param, declare, on_set
+from wear_reducer.runtime import Worker, run_node
 
 __all__ = ["AnalysisNode", "PARAMS", "SIGNALS", "main"]
 
 NODE_NAME = "analysis_node"
 SIGNALS = ("sun_planet_displacement", "planet_ring_displacement", "sun_planet_velocity", "planet_ring_velocity")
+T_STATE, T_POINCARE = "/reducer/state", "/reducer/poincare"
 
 PARAMS = (
     Param("signal", "str", "sun_planet_displacement", "analysed stream of /reducer/state (planet 0)",
           choices=SIGNALS),
-    Param("window_periods", "int", 300, "excitation periods in the sliding window", 20, 100000, "1"),
-    Param("estimate_period_s", "float", 1.0, "wall-clock period of the estimates", 0.05, 3600.0, "s"),
+    Param("window_periods", "int", 500, "excitation periods in each window", 20, 100000, "1"),
+    Param("estimate_every_periods", "int", 1000, "excitation periods between estimates (simulation time)",
+          1, 10**9, "1"),
     Param("dimension", "int", 5, "delay-embedding dimension m", 1, 50, "1"),
     Param("delay", "int", 0, "embedding delay in samples; 0 = first 1/e autocorrelation crossing", 1, 100000, "1",
           zero_ok=True),
@@ -48,156 +59,177 @@ PARAMS = (
     Param("units", "str", "1/s", "units of the published value", choices=("1/s", "1/T_ex")),
     Param("chaos_threshold", "float", 0.01, "classification tolerance on the exponent per excitation period",
           0.0, 10.0, "1/T_ex"),
+    Param("max_pending_windows", "int", 4, "windows that may wait for the estimator before new ones are "
+          "skipped; 0 = estimate in the callback and hold the twin back instead", 0, 1000, "1", zero_ok=True),
+    Param("ready_subscribers", "int", 0, "subscribers /reducer/lyapunov must have before the node reports "
+          "ready (the twin sets 1 when it records)", 0, 100, "1", zero_ok=True),
 )
-
-
-def _motion_of(cls) -> tuple[str, int]:
-    label = cls.label
-    if label.startswith("period-"):
-        return "periodic", int(cls.period)
-    if label == "periodic-unresolved":
-        return "periodic", 0
-    return {"chaotic": ("chaotic", 0), "quasi-periodic": ("quasi_periodic", 0),
-            "diverged": ("diverged", 0)}.get(label, ("unknown", 0))
 
 
 class AnalysisNode(Node):
     """The analysis node; ``overrides`` as SimNode's.  ``latest`` holds the last estimate (dict)."""
 
     def __init__(self, overrides: dict | None = None, node_name: str = NODE_NAME, **kw):
-        from rclpy.parameter import Parameter
-
-        kw.setdefault("parameter_overrides", [Parameter("use_sim_time", Parameter.Type.BOOL, True)])
         super().__init__(node_name, **kw)
-        from wear_reducer_interfaces.msg import LyapunovEstimate, PoincareSample, ReducerState
+        from wear_reducer_interfaces.msg import LyapunovEstimate, PoincareBatch, ReducerState
 
+        from wear_reducer.flow import ProgressReporter, subscriptions_matched
         from wear_reducer.topics import qos_profile
 
         self._cfg = declare(self, PARAMS, overrides)
         self._lock = threading.Lock()
-        self._chunks: deque = deque()  # (times, values) arrays of the current uniform series
-        self._n = 0
-        self._dt = None
-        self._t_last = None
-        self._freq = None
-        self._poincare: deque = deque(maxlen=4096)  # (t, point)
+        self._samples: deque = deque()  # (t, x, mesh frequency) arrays per state message
+        self._crossings: dict[int, float] = {0: 0.0}  # period index -> crossing time [s] (0: the start)
+        self._points: dict[int, np.ndarray] = {}  # period index -> Poincare point (planet 0)
+        self._t_last = -math.inf  # time of the last state sample received
+        self._due: deque = deque()  # period indices of windows waiting for their samples
         self.latest: dict | None = None
         self.estimates = 0
-        self.resets = 0
+        self.windows_skipped_behind = 0
+        self.windows_skipped_gap = 0
         self.last_error: str | None = None
         self.on_state_hook = None  # called with (msg) after each state message (benchmarks)
-        self.pub = self.create_publisher(LyapunovEstimate, "/reducer/lyapunov", qos_profile("reliable", 10))
-        self.create_subscription(ReducerState, "/reducer/state", self._on_state, qos_profile("reliable", 1000))
-        self.create_subscription(PoincareSample, "/reducer/poincare", self._on_poincare, qos_profile("reliable", 5000))
+        self.counts = {T_STATE: 0, T_POINCARE: 0}
+        self.pub = self.create_publisher(LyapunovEstimate, "/reducer/lyapunov", qos_profile("reliable", 100))
+        subs = [self.create_subscription(ReducerState, T_STATE, self._on_state, qos_profile("reliable", 1000)),
+                self.create_subscription(PoincareBatch, T_POINCARE, self._on_poincare, qos_profile("reliable", 1000))]
+        self.progress = ProgressReporter(
+            self, self.counts,
+            lambda: subscriptions_matched(subs) and self.pub.get_subscription_count() >= self._cfg["ready_subscribers"])
         on_set(self, PARAMS, self._apply)
-        # Estimates run in a worker thread (wall clock): the executor keeps taking messages meanwhile.
-        self._stop = threading.Event()
-        self._worker = threading.Thread(target=self._work, name="analysis_node-estimator", daemon=True)
-        self._worker.start()
+        self._worker = Worker("analysis_node-estimator", self._estimate_window, self._warn)
 
-    def _work(self) -> None:
-        while not self._stop.wait(self._cfg["estimate_period_s"]):
-            try:
-                self.estimate()
-            except Exception as exc:  # noqa: BLE001 - keep estimating; say why this one failed
-                self.last_error = f"{type(exc).__name__}: {exc}"
-                try:
-                    self.get_logger().warning(f"estimate failed: {self.last_error}")
-                except Exception:  # noqa: BLE001 - context gone while closing
-                    return
+    def _warn(self, text: str) -> None:
+        self.last_error = text
+        self.get_logger().warning(text)
 
     def close(self) -> None:
-        self._stop.set()
-        if self._worker.is_alive() and threading.current_thread() is not self._worker:
-            self._worker.join(timeout=10)
+        self.progress.close()
+        self._worker.stop()
 
     def _apply(self, changes: dict) -> str | None:
         with self._lock:
             self._cfg = {**self._cfg, **changes}
         return None
 
-    def _reset(self) -> None:
-        self._chunks.clear()
-        self._n = 0
-        self._dt = None
-        self._poincare.clear()
-        self.resets += 1
-
+    # -- inputs --------------------------------------------------------------------------
     def _on_state(self, msg) -> None:
-        n = int(msg.num_samples)
-        N = int(msg.num_planets)
-        sig = self._cfg["signal"]
-        vals = getattr(msg, sig)
+        n, N = int(msg.num_samples), int(msg.num_planets)
+        vals = getattr(msg, self._cfg["signal"])
+        self.counts[T_STATE] += 1
         if n == 0 or N == 0 or len(msg.time) != n or len(vals) != n * N:
             return
         t = np.frombuffer(msg.time, dtype=np.float64).copy()
         x = np.frombuffer(vals, dtype=np.float64)[0::N].copy()
-        f = float(msg.mesh_frequency)
         with self._lock:
-            ok = self._t_last is not None and self._freq == f
-            if ok and n > 1:
-                d = np.diff(t)
-                dt = float(np.median(d))
-                ok = self._dt is None or abs(dt - self._dt) <= 1e-6 * self._dt
-            if ok:
-                dt = self._dt if self._dt is not None else (t[0] - self._t_last)
-                gap = t[0] - self._t_last
-                ok = dt > 0 and abs(gap - dt) <= 1e-6 * dt + 1e-12
-            if not ok and self._t_last is not None:
-                self._reset()
-            if self._dt is None and n > 1:
-                self._dt = float(np.median(np.diff(t)))
-            elif self._dt is None and self._t_last is not None and t[0] > self._t_last:
-                self._dt = float(t[0] - self._t_last)
-            self._freq = f
+            if t[0] <= self._t_last:  # a new run (time went back): forget the old one
+                self._samples.clear()
+                self._crossings = {0: 0.0}
+                self._points.clear()
+                self._due.clear()
+            self._samples.append((t, x, float(msg.mesh_frequency)))
             self._t_last = float(t[-1])
-            self._chunks.append((t, x))
-            self._n += n
-            # keep a bit more than the window
-            need = self._window_samples()
-            while need and self._chunks and self._n - len(self._chunks[0][0]) >= need:
-                self._n -= len(self._chunks.popleft()[0])
+        self._dispatch()
         hook = self.on_state_hook
         if hook is not None:
             hook(msg)
 
-    def _window_samples(self) -> int:
-        if not self._dt or not self._freq:
-            return 0
-        return int(round(self._cfg["window_periods"] / (self._freq * self._dt)))
-
     def _on_poincare(self, msg) -> None:
-        s = msg.state
-        N = int(s.num_planets)
-        if N == 0 or len(s.sun_planet_displacement) < N:
+        from wear_reducer.msg_convert import poincare_batch_from_msg
+
+        self.counts[T_POINCARE] += 1
+        try:
+            d = poincare_batch_from_msg(msg)
+        except ValueError:
             return
-        p = (s.sun_planet_displacement[0], s.sun_planet_velocity[0], s.planet_ring_displacement[0],
-             s.planet_ring_velocity[0], *s.shaft_displacement, *s.shaft_velocity)
+        if d["time"].size == 0:
+            return
+        E = self._cfg["estimate_every_periods"]
         with self._lock:
-            self._poincare.append((float(msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9), np.array(p)))
+            for i, (p, t) in enumerate(zip(d["period_index"].tolist(), d["time"].tolist())):
+                self._crossings[p] = t
+                self._points[p] = np.array([d["sun_planet_displacement"][i, 0], d["sun_planet_velocity"][i, 0],
+                                            d["planet_ring_displacement"][i, 0], d["planet_ring_velocity"][i, 0],
+                                            *d["shaft_displacement"][i], *d["shaft_velocity"][i]])
+                if p % E == 0:
+                    self._due.append(p)
+        self._dispatch()
 
-    def window(self):
-        """(times, values, dt, mesh frequency, Poincare points) of the current window, or None."""
-        with self._lock:
-            need = self._window_samples()
-            if not need or self._n < need:
-                return None
-            t = np.concatenate([c[0] for c in self._chunks])[-need:]
-            x = np.concatenate([c[1] for c in self._chunks])[-need:]
-            pts = [p for (tp, p) in self._poincare if t[0] <= tp <= t[-1] + 0.5 * self._dt]
-            return t, x, self._dt, self._freq, np.array(pts)
+    # -- windows -------------------------------------------------------------------------
+    def _dispatch(self) -> None:
+        """Hand every due window whose samples have all arrived to the estimator."""
+        while True:
+            with self._lock:
+                if not self._due:
+                    return
+                e = self._due[0]
+                W = self._cfg["window_periods"]
+                t_b = self._crossings.get(e)
+                if t_b is None or self._t_last < t_b:
+                    return  # its last samples are still on the way
+                self._due.popleft()
+                t_a = self._crossings.get(e - W)
+                win = None if t_a is None else self._cut(t_a, t_b, e, W)
+                self._trim(e)
+            if win is None:
+                if e - W >= 0:  # the window reaches before the run's start: not a gap
+                    self.windows_skipped_gap += 1
+                continue
+            if self._cfg["max_pending_windows"] == 0:
+                self._estimate_window(win)
+            elif self._worker.pending() >= self._cfg["max_pending_windows"]:
+                self.windows_skipped_behind += 1
+                self.get_logger().warning(f"estimator behind: window at period {e} skipped "
+                                          f"({self.windows_skipped_behind} so far)", throttle_duration_sec=5.0)
+            else:
+                self._worker.put(win)
 
-    def estimate(self) -> dict | None:
-        """One estimate from the current window (published); None when the window is not full."""
-        from sim_core.analysis.classify import classify
+    def _cut(self, t_a: float, t_b: float, e: int, W: int):
+        """Samples with t_a < t <= t_b (complete, uniform, one operating point) or None."""
+        ts, xs, fs = [], [], set()
+        for t, x, f in self._samples:
+            if t[-1] <= t_a or t[0] > t_b:
+                continue
+            m = (t > t_a) & (t <= t_b)
+            ts.append(t[m])
+            xs.append(x[m])
+            fs.add(f)
+        if not ts or len(fs) != 1:
+            return None
+        t, x = np.concatenate(ts), np.concatenate(xs)
+        if t.size < 3:
+            return None
+        d = np.diff(t)
+        dt = float(np.median(d))
+        # no missing sample: uniform spacing inside, and the ends within one step of the crossings
+        if dt <= 0 or np.max(np.abs(d - dt)) > 1e-6 * dt or t[0] - t_a > dt * (1 + 1e-6) or \
+                t_b - t[-1] > dt * (1 + 1e-6):
+            return None
+        pts = [self._points[p] for p in range(e - W + 1, e + 1) if p in self._points]
+        return {"t": t, "x": x, "dt": dt, "freq": fs.pop(), "points": np.array(pts), "end_period": e,
+                "t_end": t_b}
+
+    def _trim(self, e: int) -> None:
+        """After the window ending at period e: drop what no later window can use (the
+        next starts at e + E - W; called with the lock held)."""
+        ref = min(e + self._cfg["estimate_every_periods"] - self._cfg["window_periods"], e)
+        t_ref = self._crossings.get(ref)
+        if t_ref is not None:
+            while self._samples and self._samples[0][0][-1] <= t_ref:
+                self._samples.popleft()
+        for d in (self._crossings, self._points):
+            for p in [p for p in d if p < ref]:
+                del d[p]
+
+    # -- estimate ------------------------------------------------------------------------
+    def _estimate_window(self, w: dict) -> dict | None:
+        """One estimate from a complete window (published)."""
+        from sim_core.analysis.classify import classify, motion_of
         from sim_core.analysis.lyapunov import SeriesError, rosenstein
 
         from wear_reducer.msg_convert import lyapunov_to_msg
 
-        w = self.window()
-        if w is None:
-            return None
-        t, x, dt, freq, pts = w
+        t, x, dt, freq, pts = w["t"], w["x"], w["dt"], w["freq"], w["points"]
         cfg = self._cfg
         T = 1.0 / freq
         spp = T / dt
@@ -216,34 +248,28 @@ class AnalysisNode(Node):
             self.last_error = str(exc)
             lam_s, r2, delay, dim = float("nan"), float("nan"), 0, cfg["dimension"]
         lam_T = lam_s * T
+        thr = cfg["chaos_threshold"]
         cls = None
         if len(pts) >= 34:
-            cls = classify(pts, lam_T if math.isfinite(lam_T) else None, tol=cfg["chaos_threshold"])
-        if cls is not None:
-            motion, period = _motion_of(cls)
-        elif not math.isfinite(lam_T):
-            motion, period = "unknown", 0
-        else:
-            thr = cfg["chaos_threshold"]
-            motion, period = ("chaotic", 0) if lam_T > thr else (("periodic", 0) if lam_T < -thr else
-                                                                  ("quasi_periodic", 0))
+            cls = classify(pts, lam_T if math.isfinite(lam_T) else None, tol=thr)
+        motion, period = motion_of(cls, lam_T, thr)
         per_s = cfg["units"] == "1/s"
         value = lam_s if per_s else lam_T
-        msg = lyapunov_to_msg(float(t[-1]), value, motion_class=motion, method="rosenstein",
+        msg = lyapunov_to_msg(w["t_end"], value, motion_class=motion, method="rosenstein",
                               units="1/s" if per_s else "1/T_ex", window_duration=float(t[-1] - t[0] + dt),
                               window_samples=int(x.size), signal=f"{cfg['signal']}[0]", embedding_dimension=dim,
                               embedding_delay=delay * dt, fit_quality=r2 if math.isfinite(r2) else math.nan,
                               period=period)
         self.pub.publish(msg)
         self.estimates += 1
-        self.latest = {"time": float(t[-1]), "per_second": lam_s, "per_period": lam_T, "motion": motion,
-                       "period": period, "label": cls.label if cls is not None else motion,
+        self.latest = {"time": w["t_end"], "end_period": w["end_period"], "per_second": lam_s, "per_period": lam_T,
+                       "motion": motion, "period": period, "label": cls.label if cls is not None else motion,
                        "samples": int(x.size), "samples_per_period": spp, "r2": r2, "wall": time.time()}
         return self.latest
 
 
 def main(argv=None) -> int:
-    return run_standalone(lambda: AnalysisNode(), argv, NODE_NAME)
+    return run_node(lambda: AnalysisNode(), argv, NODE_NAME)
 
 
 if __name__ == "__main__":

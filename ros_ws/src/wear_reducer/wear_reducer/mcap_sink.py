@@ -93,14 +93,18 @@ class McapSink:
     """Thread-safe MCAP writer for one recording folder (see the module docstring)."""
 
     def __init__(self, folder, *, max_bytes: int = 0, max_duration: float = 0.0, chunk_size: int = 1 << 20,
-                 compression: str = "zstd", rosbag2_metadata: bool = True, ros_distro: str = "jazzy"):
+                 compression: str = "zstd", rosbag2_metadata: bool = True, ros_distro: str = "jazzy",
+                 first_index: int = 0):
         validate_sink_settings(max_bytes=max_bytes, max_duration=max_duration, chunk_size=chunk_size,
                                compression=compression)
         self.folder = Path(folder)
         if self.folder.exists() and not self.folder.is_dir():
             raise SinkError(f"output = {str(self.folder)!r} is invalid: allowed a folder (it is a file)")
         self.folder.mkdir(parents=True, exist_ok=True)
-        if any(self.folder.glob("*.mcap")):
+        self.first_index = int(first_index)
+        if self.first_index < 0:
+            raise SinkError(f"first_index = {first_index!r} is invalid: allowed an integer >= 0")
+        if self.first_index == 0 and any(self.folder.glob("*.mcap")):
             raise SinkError(f"output = {str(self.folder)!r} is invalid: allowed a new or empty folder "
                             "(it already holds .mcap files, which would be mixed with this recording)")
         self.name = self.folder.resolve().name or "recording"
@@ -205,7 +209,9 @@ class McapSink:
         return self._stream.pos + pending
 
     def _open_next(self) -> None:
-        path = self.folder / f"{self.name}_{len(self._files)}.mcap"
+        path = self.folder / f"{self.name}_{self.first_index + len(self._files)}.mcap"
+        if path.exists():
+            raise SinkError(f"split file {path} exists already (first_index = {self.first_index})")
         self._stream = _UnbufferedFile(path)
         self._writer = Writer(self._stream, chunk_size=self.chunk_size, compression=COMPRESSIONS[self.compression])
         self._writer.start(profile="ros2", library="wear_reducer recorder_node (mcap-python)")

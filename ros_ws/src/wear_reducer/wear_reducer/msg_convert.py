@@ -25,8 +25,11 @@ from wear_reducer_interfaces.msg import (
     LyapunovEstimate,
     MeshForces,
     MeshWear,
+    PoincareBatch,
     PoincareSample,
+    ReaderProgress,
     ReducerState,
+    WearLoad,
     WearState,
 )
 
@@ -47,6 +50,12 @@ __all__ = [
     "poincare_to_msg",
     "poincare_from_msg",
     "poincare_fast_to_msg",
+    "poincare_batch_to_msg",
+    "poincare_batch_from_msg",
+    "wear_load_to_msg",
+    "wear_load_from_msg",
+    "reader_progress_to_msg",
+    "reader_progress_from_msg",
     "MOTION_CLASSES",
 ]
 
@@ -269,7 +278,7 @@ def mesh_wear_from_msg(w: MeshWear) -> dict:
 
 def wear_state_to_msg(sim_time: float, mesh_cycles: float, meshes: Iterable[MeshWear | Mapping],
                       wear_acceleration: float = 1.0, contacts: Mapping[str, float] | None = None,
-                      frame_id: str = "") -> WearState:
+                      frame_id: str = "", block_index: int = -1) -> WearState:
     """WearState at simulation time ``sim_time`` [s].
 
     meshes: MeshWear messages or dicts of :func:`mesh_wear_to_msg` keyword arguments
@@ -280,6 +289,7 @@ def wear_state_to_msg(sim_time: float, mesh_cycles: float, meshes: Iterable[Mesh
     m = WearState()
     m.header.stamp = stamp_from_seconds(sim_time)
     m.header.frame_id = frame_id
+    m.block_index = int(block_index)
     m.mesh_cycles = float(mesh_cycles)
     m.wear_acceleration = float(wear_acceleration)
     c = dict(contacts or {})
@@ -309,6 +319,7 @@ def wear_state_from_msg(msg: WearState) -> dict:
         meshes[(d["mesh"], d["planet_index"])] = d
     return {
         "stamp": seconds_from_stamp(msg.header.stamp),
+        "block_index": int(getattr(msg, "block_index", -1)),
         "mesh_cycles": float(msg.mesh_cycles),
         "wear_acceleration": float(msg.wear_acceleration),
         "contacts": {"sun": msg.sun_contacts, "planet_sun_flank": msg.planet_sun_flank_contacts,
@@ -429,3 +440,73 @@ def poincare_fast_to_msg(sim_time: float, period_index: int, excitation_period: 
     s.motor_speed = float(motor_speed)
     s.mesh_frequency = float(mesh_frequency)
     return m
+
+
+# -- PoincareBatch (one message per integration chunk) ---------------------------------
+def poincare_batch_to_msg(samples, first_period_index: int, period_stride: int, excitation_period: float,
+                          section_phase: float, shaft_names: Sequence[str], motor_speed: float,
+                          mesh_frequency: float, frame_id: str = "") -> PoincareBatch:
+    """PoincareBatch of the crossings in ``samples`` (a ``sim_core.stream.StateSamples``
+    with at least one point): the header is stamped with the last crossing's time."""
+    m = PoincareBatch()
+    m.states = reducer_state_to_msg(samples.t_s, samples.sun_planet_m, samples.sun_planet_m_s,
+                                    samples.planet_ring_m, samples.planet_ring_m_s, samples.shaft_rad,
+                                    samples.shaft_rad_s, shaft_names, motor_speed, mesh_frequency, frame_id)
+    m.header = m.states.header
+    m.first_period_index = int(first_period_index)
+    m.period_stride = int(period_stride)
+    m.excitation_period = float(excitation_period)
+    m.section_phase = float(section_phase)
+    return m
+
+
+def poincare_batch_from_msg(msg: PoincareBatch) -> dict:
+    """reducer_state_from_msg of the points plus "period_index" (S,) and the section data."""
+    d = reducer_state_from_msg(msg.states)
+    n = d["time"].size
+    d["period_index"] = int(msg.first_period_index) + int(msg.period_stride) * np.arange(n, dtype=np.int64)
+    d.update(excitation_period=float(msg.excitation_period), section_phase=float(msg.section_phase),
+             stamp=seconds_from_stamp(msg.header.stamp))
+    return d
+
+
+# -- WearLoad --------------------------------------------------------------------------
+def wear_load_to_msg(block_index: int, start_time: float, end_time: float, mesh_cycles: float,
+                     mean_sun_planet_force: float, mean_planet_ring_force: float, frame_id: str = "") -> WearLoad:
+    """WearLoad of block ``block_index`` spanning [start_time, end_time] s; forces in N."""
+    m = WearLoad()
+    m.header.stamp = stamp_from_seconds(end_time)
+    m.header.frame_id = frame_id
+    m.block_index = int(block_index)
+    m.start_time, m.end_time = float(start_time), float(end_time)
+    m.mesh_cycles = float(mesh_cycles)
+    m.mean_sun_planet_force = float(mean_sun_planet_force)
+    m.mean_planet_ring_force = float(mean_planet_ring_force)
+    return m
+
+
+def wear_load_from_msg(msg: WearLoad) -> dict:
+    return {"block_index": int(msg.block_index), "start_time": float(msg.start_time),
+            "end_time": float(msg.end_time), "mesh_cycles": float(msg.mesh_cycles),
+            "mean_sun_planet_force": float(msg.mean_sun_planet_force),
+            "mean_planet_ring_force": float(msg.mean_planet_ring_force)}
+
+
+# -- ReaderProgress --------------------------------------------------------------------
+def reader_progress_to_msg(node: str, instance: int, ready: bool, received: Mapping[str, int],
+                           wall_time_ns: int) -> ReaderProgress:
+    m = ReaderProgress()
+    m.header.stamp = Time(sec=wall_time_ns // _NS, nanosec=wall_time_ns % _NS)
+    m.node = str(node)
+    m.instance = int(instance)
+    m.ready = bool(ready)
+    m.topics = list(received)
+    m.received = [int(v) for v in received.values()]
+    return m
+
+
+def reader_progress_from_msg(msg: ReaderProgress) -> dict:
+    if len(msg.topics) != len(msg.received):
+        raise MessageLayoutError(f"ReaderProgress.received: {len(msg.received)} counts for {len(msg.topics)} topics")
+    return {"node": str(msg.node), "instance": int(msg.instance), "ready": bool(msg.ready),
+            "received": dict(zip(list(msg.topics), (int(v) for v in msg.received)))}

@@ -16,7 +16,7 @@ import math
 from dataclasses import dataclass
 from typing import Callable, Iterable, Sequence
 
-__all__ = ["Param", "ParamError", "declare", "on_set", "check", "param_table", "run_standalone", "make_executor"]
+__all__ = ["Param", "ParamError", "declare", "on_set", "check", "param_table"]
 
 
 class ParamError(ValueError):
@@ -158,70 +158,6 @@ def on_set(node, specs: Iterable[Param], apply: Callable[[dict], str | None]) ->
         return SetParametersResult(successful=True)
 
     node.add_on_set_parameters_callback(callback)
-
-
-def make_executor(num_threads: int = 3):
-    """The executor of the twin's nodes: rclpy's MultiThreadedExecutor.  (rclpy's
-    experimental EventsExecutor takes the GIL in DDS listener threads; with sim_node
-    publishing from its integration thread to a slow reliable reader this deadlocked.)"""
-    from rclpy.executors import MultiThreadedExecutor
-
-    return MultiThreadedExecutor(num_threads=num_threads)
-
-
-def run_standalone(make_node, argv=None, prog: str = "node") -> int:
-    """Console-script body: rclpy.init, build the node, spin it until SIGINT/SIGTERM (or
-    until the node's ``finished`` event is set), shut down cleanly.  A ParamError at
-    start-up exits 2 with the message."""
-    import signal
-    import sys
-    import threading
-
-    import rclpy
-    from rclpy.signals import SignalHandlerOptions
-
-    argv = list(sys.argv if argv is None else argv)
-    stop = threading.Event()
-
-    def on_signal(signum, _frame):
-        stop.set()
-
-    rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
-    old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
-    node = None
-    rc = 0
-    try:
-        try:
-            node = make_node()
-        except ParamError as exc:
-            print(f"{prog}: error: {exc}", file=sys.stderr, flush=True)
-            return 2
-        print(f"{prog}: running (pid {__import__('os').getpid()})", flush=True)
-        ex = make_executor()
-        ex.add_node(node)
-        spinner = threading.Thread(target=ex.spin, daemon=True)
-        spinner.start()
-        finished = getattr(node, "finished", None)
-        while not stop.wait(0.1) and not (finished is not None and finished.is_set()):
-            pass
-        if not stop.is_set():
-            stop.wait(1.0)  # finished by itself: let reliable readers acknowledge the last messages
-        ex.shutdown(timeout_sec=2)
-    except Exception as exc:  # noqa: BLE001
-        print(f"{prog}: error: {type(exc).__name__}: {exc}", file=sys.stderr, flush=True)
-        rc = 1
-    finally:
-        if node is not None:
-            close = getattr(node, "close", None)
-            if close is not None:
-                close()
-            node.destroy_node()
-        for s, h in old.items():
-            signal.signal(s, h)
-        if rclpy.ok():
-            rclpy.shutdown()
-        print(f"{prog}: stopped", flush=True)
-    return rc
 
 
 def param_table(specs: Sequence[Param]) -> str:

@@ -64,6 +64,9 @@ class RecorderConfig:
     qos_depth: int = 1000
     discovery_period: float = 0.5
     rosbag2_metadata: bool = True
+    progress: bool = False  # publish ReaderProgress (the twin's back-pressure, wear_reducer.flow)
+    ready_topics: list = field(default_factory=list)  # topics that must have a matched publisher to be ready
+    split_start: int = 0  # index of the first split file (a recorder restarted within a run)
 
     def validate(self) -> "RecorderConfig":
         if not isinstance(self.output, str) or not self.output.strip():
@@ -162,7 +165,7 @@ class RecorderNode:
         self.node = node if node is not None else Node(NODE_NAME)
         self.sink = McapSink(config.output, max_bytes=config.max_bytes, max_duration=config.max_duration,
                              chunk_size=config.chunk_size, compression=config.compression,
-                             rosbag2_metadata=config.rosbag2_metadata)
+                             rosbag2_metadata=config.rosbag2_metadata, first_index=config.split_start)
         self._lock = threading.Lock()
         self._wanted: dict[str, str | None] = {}
         if config.twin:
@@ -181,7 +184,20 @@ class RecorderNode:
                 self._subscribe(name, typ)
         self._discover()
         self._discovery_timer = self.node.create_timer(config.discovery_period, self._discover)
+        self.progress = None
+        if config.progress:
+            from wear_reducer.flow import ProgressReporter
+
+            self.progress = ProgressReporter(self.node, self.counts, self._ready)
         self._flush_timer = self.node.create_timer(config.flush_interval, self.sink.flush)
+
+    def _ready(self) -> bool:
+        """Every topic of ready_topics is subscribed and matched to a publisher."""
+        for t in self.config.ready_topics:
+            sub = self._subs.get(t)
+            if sub is None or sub.get_publisher_count() < 1:
+                return False
+        return True
 
     # -- subscriptions -------------------------------------------------------------------
     def _publisher_qos(self, topic):
@@ -313,6 +329,8 @@ class RecorderNode:
         if self._closed:
             return dict(self.counts)
         self._closed = True
+        if self.progress is not None:
+            self.progress.close()
         for t in (self._discovery_timer, self._flush_timer):
             try:
                 self.node.destroy_timer(t)
@@ -352,6 +370,12 @@ def _arg_parser() -> argparse.ArgumentParser:
                     help="period of the topic/publisher look-up [s], [0.05, 60]")
     ap.add_argument("--no-metadata", dest="rosbag2_metadata", action="store_false",
                     help="do not write metadata.yaml")
+    ap.add_argument("--progress", action="store_true",
+                    help="publish ReaderProgress on /twin/reader_progress (sim_node's back-pressure)")
+    ap.add_argument("--ready-topics", default="",
+                    help="comma-separated topics that must have a matched publisher before the recorder reports ready")
+    ap.add_argument("--split-start", type=int, default=0,
+                    help="index of the first split file (a recorder restarted in the folder of a run), >= 0")
     return ap
 
 
@@ -397,7 +421,8 @@ def _declare_parameters(node, cfg: RecorderConfig) -> RecorderConfig:
         all_topics=got["all_topics"], max_bytes=got["max_bytes"], max_duration=got["max_duration"],
         chunk_size=got["chunk_size"], compression=got["compression"], flush_interval=got["flush_interval"],
         qos_depth=got["qos_depth"], discovery_period=got["discovery_period"],
-        rosbag2_metadata=got["rosbag2_metadata"],
+        rosbag2_metadata=got["rosbag2_metadata"], progress=cfg.progress, ready_topics=cfg.ready_topics,
+        split_start=cfg.split_start,
     ).validate()
 
 
@@ -422,7 +447,9 @@ def main(argv=None) -> int:
             all_topics=args.all_topics, max_bytes=args.max_bytes, max_duration=args.max_duration,
             chunk_size=args.chunk_size, compression=args.compression, flush_interval=args.flush_interval,
             qos_depth=args.qos_depth, discovery_period=args.discovery_period,
-            rosbag2_metadata=args.rosbag2_metadata,
+            rosbag2_metadata=args.rosbag2_metadata, progress=args.progress,
+            ready_topics=[t.strip() for t in args.ready_topics.split(",") if t.strip()],
+            split_start=args.split_start,
         ).validate()
     except RecorderConfigError as exc:
         return fail(exc)

@@ -69,8 +69,10 @@ T_STATE = "wear_reducer_interfaces/msg/ReducerState"
 T_FORCES = "wear_reducer_interfaces/msg/MeshForces"
 T_WEAR = "wear_reducer_interfaces/msg/WearState"
 T_LYAP = "wear_reducer_interfaces/msg/LyapunovEstimate"
-T_POINCARE = "wear_reducer_interfaces/msg/PoincareSample"
-TWIN_TYPES = (T_STATE, T_FORCES, T_WEAR, T_LYAP, T_POINCARE)
+T_POINCARE = "wear_reducer_interfaces/msg/PoincareSample"  # format 1: one message per period
+T_POINCARE_BATCH = "wear_reducer_interfaces/msg/PoincareBatch"  # format 2: one message per chunk
+T_LOAD = "wear_reducer_interfaces/msg/WearLoad"
+TWIN_TYPES = (T_STATE, T_FORCES, T_WEAR, T_LYAP, T_POINCARE, T_POINCARE_BATCH, T_LOAD)
 MESHES = ("sun_planet", "planet_ring")
 MOTION_NAMES = {0: "unknown", 1: "periodic", 2: "quasi_periodic", 3: "chaotic", 4: "diverged"}
 
@@ -173,6 +175,27 @@ def poincare_fields(msg) -> dict:
     d.update(stamp=stamp_seconds(msg.header.stamp), period_index=int(msg.period_index),
              excitation_period=float(msg.excitation_period), section_phase=float(msg.section_phase))
     return d
+
+
+def poincare_batch_fields(msg) -> list[dict]:
+    """The points of a PoincareBatch as poincare_fields dicts (one per point, one sample each)."""
+    d = state_fields(msg.states)
+    n = d["time"].size
+    first, stride = int(msg.first_period_index), int(msg.period_stride)
+    out = []
+    for i in range(n):
+        p = {k: (v[i:i + 1] if hasattr(v, "shape") and v.shape[:1] == (n,) else v) for k, v in d.items()}
+        p.update(stamp=float(d["time"][i]), period_index=first + stride * i,
+                 excitation_period=float(msg.excitation_period), section_phase=float(msg.section_phase))
+        out.append(p)
+    return out
+
+
+def wear_load_fields(msg) -> dict:
+    return {"stamp": stamp_seconds(msg.header.stamp), "block_index": int(msg.block_index),
+            "start_time": float(msg.start_time), "end_time": float(msg.end_time),
+            "mesh_cycles": float(msg.mesh_cycles), "mean_sun_planet_force": float(msg.mean_sun_planet_force),
+            "mean_planet_ring_force": float(msg.mean_planet_ring_force)}
 
 
 def tvms_curve(mean: float, amplitude, phase, n: int = 200) -> tuple[np.ndarray, np.ndarray]:
@@ -488,6 +511,7 @@ class TwinData:
         self._forces: list = []
         self.poincare: list = []
         self.wear: list = []
+        self.wear_load: list = []
         self.lyapunov: dict[str, list] = {}
         self.shaft_names: list = []
         self.mesh_frequency = float("nan")
@@ -503,6 +527,10 @@ class TwinData:
             self._forces.append(forces_fields(msg))
         elif type_name == T_POINCARE:
             self.poincare.append(poincare_fields(msg))
+        elif type_name == T_POINCARE_BATCH:
+            self.poincare.extend(poincare_batch_fields(msg))
+        elif type_name == T_LOAD:
+            self.wear_load.append(wear_load_fields(msg))
         elif type_name == T_WEAR:
             self.wear.append(wear_fields(msg))
         elif type_name == T_LYAP:
@@ -564,6 +592,8 @@ _FAST_FIELDS = {
                ("float64[]", "sun_planet_stiffness"), ("float64[]", "planet_ring_stiffness")),
     T_POINCARE: (("std_msgs/Header", "header"), ("uint64", "period_index"), ("float64", "excitation_period"),
                  ("float64", "section_phase"), (T_STATE, "state")),
+    T_POINCARE_BATCH: (("std_msgs/Header", "header"), ("uint64", "first_period_index"), ("uint32", "period_stride"),
+                       ("float64", "excitation_period"), ("float64", "section_phase"), (T_STATE, "states")),
 }
 _ALIASES = {"Header": "std_msgs/Header", "std_msgs/msg/Header": "std_msgs/Header",
             "ReducerState": T_STATE, "wear_reducer_interfaces/ReducerState": T_STATE}

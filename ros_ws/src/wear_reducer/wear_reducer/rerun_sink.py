@@ -48,6 +48,7 @@ from .replay import (
     T_FORCES,
     T_LYAP,
     T_POINCARE,
+    T_POINCARE_BATCH,
     T_STATE,
     T_WEAR,
     TWIN_TYPES,
@@ -56,6 +57,7 @@ from .replay import (
     forces_fields,
     lyapunov_fields,
     make_decoder,
+    poincare_batch_fields,
     poincare_fields,
     read_recording,
     state_fields,
@@ -76,7 +78,7 @@ ENTITIES = tuple(
        "twin/poincare/sun_planet"] + [f"twin/tvms/{m}" for m in MESHES])
 MLE_ENTITY = {"/reducer/lyapunov": "twin/mle/live", "/reducer/lyapunov_ground_truth": "twin/mle/ground_truth"}
 TWIN_SUBSCRIPTIONS = {  # topic -> type (the twin topics this sink draws)
-    "/reducer/state": T_STATE, "/reducer/mesh_forces": T_FORCES, "/reducer/poincare": T_POINCARE,
+    "/reducer/state": T_STATE, "/reducer/mesh_forces": T_FORCES, "/reducer/poincare": T_POINCARE_BATCH,
     "/reducer/wear_state": T_WEAR, "/reducer/lyapunov": T_LYAP, "/reducer/lyapunov_ground_truth": T_LYAP,
 }
 
@@ -165,6 +167,11 @@ class TwinRerunLogger:
             if d["sun_planet_displacement"].size:
                 self._point("twin/poincare/sun_planet", d["stamp"],
                             [d["sun_planet_displacement"][0, 0] * 1e6, d["sun_planet_velocity"][0, 0] * 1e3])
+        elif type_name == T_POINCARE_BATCH:
+            for d in poincare_batch_fields(msg):
+                if d["sun_planet_displacement"].size:
+                    self._point("twin/poincare/sun_planet", d["stamp"],
+                                [d["sun_planet_displacement"][0, 0] * 1e6, d["sun_planet_velocity"][0, 0] * 1e3])
         elif type_name == T_WEAR:
             d = wear_fields(msg)
             t = d["stamp"]

@@ -2,25 +2,33 @@
 
     sim_node [--ros-args -p omega_m:=0.3731 -p publish_rate_hz:=20000.0 ...]
 
-An integration thread advances :class:`sim_core.integrate.Stepper` in chunks of whole
-excitation periods and publishes
+Simulation time is the only clock of what it computes.  An integration thread advances
+:meth:`sim_core.integrate.Stepper.advance_periods` in chunks of ``chunk_periods`` whole
+excitation periods (cut at wear-block boundaries and at ``duration_s``) and publishes per
+chunk:
 
-* ``/clock`` (simulation time; the other nodes run with ``use_sim_time``), once per chunk;
 * ``/reducer/state`` (ReducerState) and ``/reducer/mesh_forces`` (MeshForces): samples
-  every ``decimation`` RK4 steps, decimation = round(step rate / ``publish_rate_hz``),
-  batched up to ``samples_per_message`` samples per message (and at least one message
-  per chunk);
-* ``/reducer/poincare`` (PoincareSample): the state at the start of every excitation
-  period (phase 0), every ``poincare_every``-th period;
-* ``/diagnostics``: real-time factor and health, every ``diagnostics_period_s`` (wall);
+  every ``decimation`` RK4 steps of the run, decimation = round(step rate /
+  ``publish_rate_hz``), at most ``samples_per_message`` per message;
+* ``/reducer/poincare`` (PoincareBatch): the state at phase 0 of every
+  ``poincare_every``-th period of the chunk, one message;
+* ``/clock`` (simulation time, reliable), after the chunk's data;
+* at the end of each wear block (``wear_block_periods`` periods) ``/reducer/wear_load``
+  (WearLoad): the block's mean mesh loads over every RK4 step.  wear_node answers with the
+  WearState of that block, which is applied at the start of block b + 1 +
+  ``wear_lag_blocks``; the node does not integrate past that point until it has it (a
+  handshake, so the wear history is the same at any speed).
 * optionally ``/reducer/lyapunov_ground_truth``: the tangent-space (Benettin) MLE of
-  sim_core at the current state and parameters, every ``ground_truth_interval_s``.
+  sim_core from the state at every ``ground_truth_every_periods``-th period;
+* ``/diagnostics`` every ``diagnostics_period_s`` of wall time (for people).
 
-Parameter changes (operating point as ``omega_m`` or ``motor_speed_rpm``, torques,
-damping ratio, transmission error, backlash, publish rate, real-time factor ...) and
-new wear states from ``/reducer/wear_state`` are applied at the next excitation-period
-boundary (chunks end there).  A wear state enters the model as
-:func:`sim_core.coupling.dynamics_at_wear` does (see :func:`dynamics_from_wear`).  On
+Start-up and back-pressure (:mod:`wear_reducer.flow`): nothing is integrated before every
+node named in ``wait_for`` reports ready and this node's publishers are matched to it; the
+node never runs more than ``max_in_flight`` messages per topic ahead of any of them.  At
+``duration_s`` it waits (at most ``finish_timeout_s``) until they have taken everything,
+then sets ``finished``.
+
+Parameter changes are applied at the next chunk boundary.  On
 :class:`sim_core.integrate.DivergenceError` the node publishes an ERROR diagnostic,
 publishes nothing of the diverging chunk and stops integrating (it keeps answering).
 """
@@ -30,17 +38,17 @@ from __future__ import annotations
 import math
 import threading
 import time
-from dataclasses import replace
 from types import SimpleNamespace
+from typing import Any
 
 import numpy as np
 
-from wear_reducer.params import Param, ParamError, declare, on_set, run_standalone
+from wear_reducer.params import Param, ParamError, declare, on_set
+from wear_reducer.runtime import run_node
 
-__all__ = ["SimNode", "PARAMS", "dynamics_from_wear", "main"]
+__all__ = ["SimNode", "PARAMS", "main", "base_dynamics", "dynamics_from_wear_message"]
 
 NODE_NAME = "sim_node"
-SHAFTS = ("input", "output")
 
 PARAMS = (
     Param("omega_m", "float", 0.251, "operating point: dimensionless mesh frequency Omega_m = w_mesh / w_d "
@@ -61,61 +69,47 @@ PARAMS = (
           "diverged", 1.0001, 1e12, "1", read_only=True),
     Param("publish_rate_hz", "float", 25000.0, "sample rate of /reducer/state and /reducer/mesh_forces in "
           "simulation time (decimated from the RK4 steps; at most the step rate)", 1.0, 1e7, "Hz"),
-    Param("samples_per_message", "int", 200, "most samples batched into one state/force message", 1, 100000, "1"),
+    Param("samples_per_message", "int", 4000, "most samples batched into one state/force message", 1, 100000, "1"),
+    Param("chunk_periods", "int", 32, "excitation periods integrated per chunk (one message per topic per chunk "
+          "and one /clock; sets the granularity of parameter changes)", 1, 100000, "1"),
     Param("publish_forces", "bool", True, "publish /reducer/mesh_forces"),
     Param("publish_stiffness", "bool", True, "include the instantaneous mesh stiffness in MeshForces"),
-    Param("poincare_every", "int", 1, "publish the Poincare sample of every n-th excitation period; 0 = off",
+    Param("poincare_every", "int", 1, "publish the Poincare point of every n-th excitation period; 0 = off",
           1, 1000000, "1", zero_ok=True),
+    Param("wear_block_periods", "int", 0, "excitation periods per wear block (one WearLoad per block, the "
+          "answering WearState applied wear_lag_blocks later); 0 = no wear coupling", 1, 10**9, "1",
+          zero_ok=True, read_only=True),
+    Param("wear_lag_blocks", "int", 1, "blocks between the end of a wear block and the start of the block "
+          "that runs on its wear (0: wait for every update; 1: wear_node computes during the next block)",
+          0, 100, "1", read_only=True),
+    Param("wait_for", "str", "", "comma-separated reader nodes (e.g. 'recorder,wear_node') that must be ready "
+          "before integration starts and that the node never runs more than max_in_flight messages ahead of; "
+          "empty: none"),
+    Param("max_in_flight", "int", 64, "messages per topic the node may be ahead of the slowest gated reader",
+          1, 10000, "1", read_only=True),
+    Param("start_timeout_s", "float", 60.0, "wall-clock time to wait for the readers of wait_for; then the node "
+          "reports which did not come up and does not start", 0.1, 3600.0, "s"),
+    Param("finish_timeout_s", "float", 30.0, "wall-clock time to wait at duration_s for the gated readers to "
+          "take the last messages", 0.0, 3600.0, "s"),
     Param("real_time_factor", "float", 0.0, "target simulated seconds per wall second; 0 = as fast as possible",
           1e-4, 1e4, "1", zero_ok=True),
     Param("duration_s", "float", 0.0, "stop integrating after this much simulation time; 0 = run until stopped",
           1e-6, 1e9, "s", zero_ok=True),
     Param("paused", "bool", False, "hold the integration (the state is kept)"),
     Param("diagnostics_period_s", "float", 1.0, "wall-clock period of /diagnostics", 0.05, 60.0, "s"),
-    Param("ground_truth_interval_s", "float", 0.0, "wall-clock interval of the tangent-space MLE on "
-          "/reducer/lyapunov_ground_truth; 0 = off", 0.1, 3600.0, "s", zero_ok=True),
+    Param("ground_truth_every_periods", "int", 0, "excitation periods between tangent-space MLE estimates on "
+          "/reducer/lyapunov_ground_truth (simulation time); 0 = off", 10, 10**9, "1", zero_ok=True),
     Param("ground_truth_periods", "int", 300, "excitation periods of each tangent-space estimate", 10, 100000, "1"),
     Param("lyapunov_units", "str", "1/s", "units of the ground-truth estimate", choices=("1/s", "1/T_ex")),
-    Param("chunk_wall_s", "float", 0.01, "target wall time of one integration chunk (whole excitation periods; "
-          "sets the /clock granularity)", 1e-4, 1.0, "s"),
 )
 _BY_NAME = {p.name: p for p in PARAMS}
 
-
-def dynamics_from_wear(base, wear: dict, healthy: dict):
-    """``base`` ReducerDynamics with the stiffness and backlash of a wear state received as
-    a WearState message (``msg_convert.wear_state_from_msg`` dict).
-
-    Same as :func:`sim_core.coupling.dynamics_at_wear` on the WearState it came from:
-    the worn TVMS shape (the message's mean and harmonics, which wear_node takes from
-    ``sim_core.excitation.planetary_excitation``) scaled to base mean x worn/healthy
-    mean (``healthy``: planetary_excitation of the unworn set), backlash base +
-    gap_mean / b_d, reference stiffness pinned to the base's.
-    """
-    from sim_core.dynamics_params import Backlash, StiffnessSeries
-
-    meshes = wear["meshes"]
-    series, gaps = {}, {}
-    for key in ("sun_planet", "planet_ring"):
-        w = meshes.get((key, -1))
-        cur = getattr(base, key)
-        if w is None or not math.isfinite(w["mean_stiffness"]):
-            series[key], gaps[key] = cur, 0.0
-            continue
-        nh = max(cur.n_harmonics, 1)
-        exc = SimpleNamespace(mean_n_per_m=w["mean_stiffness"], amplitudes_n_per_m=w["harmonic_amplitude"],
-                              phases_rad=w["harmonic_phase"])
-        ratio = w["mean_stiffness"] / healthy[key].mean_n_per_m
-        series[key] = StiffnessSeries.from_excitation(exc, mean_n_per_m=cur.mean_n_per_m * ratio, n_harmonics=nh)
-        gaps[key] = w["gap_mean"] if math.isfinite(w["gap_mean"]) else 0.0
-    b_d = base.displacement_scale_m
-    bl = Backlash(base.backlash.sun_planet + gaps["sun_planet"] / b_d,
-                  base.backlash.planet_ring + gaps["planet_ring"] / b_d)
-    return replace(base, sun_planet=series["sun_planet"], planet_ring=series["planet_ring"], backlash=bl,
-                   reference_stiffness_n_per_m=base.k_ref)
+T_STATE, T_FORCES, T_POINCARE = "/reducer/state", "/reducer/mesh_forces", "/reducer/poincare"
+T_CLOCK, T_LOAD, T_TRUTH = "/clock", "/reducer/wear_load", "/reducer/lyapunov_ground_truth"
 
 
-def _base_dynamics(cfg: dict):
+def base_dynamics(cfg: dict):
+    """The healthy ReducerDynamics of a parameter set of this node."""
     from sim_core.dynamics_params import Backlash, ReducerDynamics, TransmissionError
 
     return ReducerDynamics(damping_ratio=cfg["damping_ratio"],
@@ -134,6 +128,22 @@ def _operating_point(cfg: dict, dyn, speed_from: str):
     return OperatingPoint(om, cfg["motor_torque_nm"], cfg["wheel_torque_nm"])
 
 
+def dynamics_from_wear_message(base, wear: dict, healthy_means: dict):
+    """``base`` with the wear of a WearState (``msg_convert.wear_state_from_msg`` dict):
+    :func:`sim_core.coupling.apply_mesh_wear`, the coupling ``dynamics_at_wear`` uses."""
+    from sim_core.coupling import MESHES, apply_mesh_wear
+
+    worn, gaps = {}, {}
+    for key in MESHES:
+        w = wear["meshes"].get((key, -1))
+        if w is None:
+            continue
+        worn[key] = SimpleNamespace(mean_n_per_m=w["mean_stiffness"], amplitudes_n_per_m=w["harmonic_amplitude"],
+                                    phases_rad=w["harmonic_phase"])
+        gaps[key] = w["gap_mean"]
+    return apply_mesh_wear(base, worn, gaps, healthy_means)
+
+
 from rclpy.node import Node  # noqa: E402  (the module docstring and pure helpers above need no ROS)
 
 
@@ -148,8 +158,10 @@ class SimNode(Node):
         from sim_core.dynamics_params import IntegrationSettings
         from sim_core.excitation import planetary_excitation
         from sim_core.integrate import Stepper
-        from wear_reducer_interfaces.msg import LyapunovEstimate, MeshForces, PoincareSample, ReducerState, WearState
+        from wear_reducer_interfaces.msg import (LyapunovEstimate, MeshForces, PoincareBatch, ReducerState, WearLoad,
+                                                 WearState)
 
+        from wear_reducer.flow import FlowGate
         from wear_reducer.topics import qos_profile
 
         cfg = declare(self, PARAMS, overrides)
@@ -157,57 +169,65 @@ class SimNode(Node):
         self._cfg = cfg
         self._lock = threading.Lock()
         self._pending_cfg: dict | None = None
-        self._pending_wear: dict | None = None
-        self._wear: dict | None = None
+        self._wear_in: dict[int, dict] = {}  # WearState by block index, until applied
+        self._wear_live: dict | None = None  # wear_block_periods = 0: the latest WearState
+        self._wear: dict | None = None  # the wear state in the model
         try:
-            base = _base_dynamics(cfg)
+            base = base_dynamics(cfg)
             op = _operating_point(cfg, base, self._speed_from)
             self.settings = IntegrationSettings(steps_per_period=cfg["steps_per_period"],
                                                 divergence_bound=cfg["divergence_bound"])
         except ValueError as exc:
             raise ParamError(str(exc)) from None
-        self._healthy = planetary_excitation(base.pset, None, max(base.sun_planet.n_harmonics, 1))
+        nh = max(base.sun_planet.n_harmonics, 1)
+        healthy = planetary_excitation(base.pset, None, nh)
+        self._healthy_means = {k: healthy[k].mean_n_per_m for k in ("sun_planet", "planet_ring")}
         self.stepper = Stepper(base, op, self.settings)
         why = self._check_rate(cfg, self.stepper)
         if why:
             raise ParamError(why)
-        self._refresh_tables()
+        self._set_rates()
 
-        self.pub_clock = self.create_publisher(Clock, "/clock", qos_profile("sensor", 10))
-        self.pub_state = self.create_publisher(ReducerState, "/reducer/state", qos_profile("reliable", 1000))
-        self.pub_forces = self.create_publisher(MeshForces, "/reducer/mesh_forces", qos_profile("reliable", 1000))
-        self.pub_poincare = self.create_publisher(PoincareSample, "/reducer/poincare", qos_profile("reliable", 5000))
+        depth = max(1000, 4 * cfg["max_in_flight"])
+        rel = qos_profile("reliable", depth)
+        self.pub_clock = self.create_publisher(Clock, T_CLOCK, rel)
+        self.pub_state = self.create_publisher(ReducerState, T_STATE, rel)
+        self.pub_forces = self.create_publisher(MeshForces, T_FORCES, rel)
+        self.pub_poincare = self.create_publisher(PoincareBatch, T_POINCARE, rel)
+        self.pub_load = self.create_publisher(WearLoad, T_LOAD, rel)
         self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", qos_profile("reliable", 10))
-        self.pub_truth = self.create_publisher(LyapunovEstimate, "/reducer/lyapunov_ground_truth",
-                                               qos_profile("reliable", 10))
-        self.create_subscription(WearState, "/reducer/wear_state", self._on_wear, qos_profile("latched", 1))
+        self.pub_truth = self.create_publisher(LyapunovEstimate, T_TRUTH, qos_profile("reliable", 100))
+        self.create_subscription(WearState, "/reducer/wear_state", self._on_wear, qos_profile("latched", 100))
+        self.published = {T_STATE: 0, T_FORCES: 0, T_POINCARE: 0, T_LOAD: 0, T_CLOCK: 0, T_TRUTH: 0}
+        readers = [r.strip() for r in cfg["wait_for"].split(",") if r.strip()]
+        pubs = {T_STATE: self.pub_state, T_FORCES: self.pub_forces, T_POINCARE: self.pub_poincare,
+                T_LOAD: self.pub_load, T_CLOCK: self.pub_clock, T_TRUTH: self.pub_truth}
+        self.gate = FlowGate(self, readers, pubs, self.published, cfg["max_in_flight"])
         on_set(self, PARAMS, self._apply)
 
         self._Clock = Clock
         self.finished = threading.Event()
         self._stop = threading.Event()
         self.status = "starting"
+        self.waiting = ""  # why the integration waits, if it does
         self.error: str | None = None
-        self.period_index = 0  # excitation periods since the start
-        self._steps = 0  # RK4 steps since the start (decimation phase)
         self.samples_published = 0
-        self.messages_published = 0
-        self.poincare_published = 0
         self.wear_applied = 0
-        self._chunk_periods = 1
-        self._rtf_window = [time.perf_counter(), 0.0]  # wall, sim at the window start
+        self.wear_blocks = 0
+        self._block_force = [0.0, 0.0, 0]  # sums of chunk means x periods, periods
+        self._block_start_s = 0.0
+        self.wait_wall_s = {"start": 0.0, "readers": 0.0, "wear": 0.0}
+        self._rtf_window = [time.perf_counter(), 0.0]
         self.real_time_factor = 0.0
-        self._throttle_ref = None
-        self._poincare_pts: list = []
-        self._truth_busy = False
-        self._last_truth = time.monotonic()
+        self._throttle_ref: tuple[float, float] | None = None
         self._diag_timer = self.create_timer(cfg["diagnostics_period_s"], self.publish_diagnostics)
         self._thread = threading.Thread(target=self._run, name="sim_node-integrator", daemon=True)
         if autostart:
             self.start()
 
     # -- parameters ----------------------------------------------------------------------
-    def _check_rate(self, cfg, st) -> str | None:
+    @staticmethod
+    def _check_rate(cfg: dict, st: Any) -> str | None:
         step_rate = 1.0 / (st.h / st.scales.omega_d)
         if cfg["publish_rate_hz"] > step_rate * 1.0000001:
             return (f"publish_rate_hz = {cfg['publish_rate_hz']:g} is invalid: allowed at most the RK4 step rate "
@@ -215,9 +235,7 @@ class SimNode(Node):
         return None
 
     def _apply(self, changes: dict) -> str | None:
-        """Validate a set of changes against sim_core and queue them for the next period boundary."""
-        from sim_core.integrate import Stepper
-
+        """Validate a set of changes against sim_core and queue them for the next chunk boundary."""
         cand = {**self._cfg, **changes}
         speed_from = self._speed_from
         if "motor_speed_rpm" in changes:
@@ -225,7 +243,7 @@ class SimNode(Node):
         elif "omega_m" in changes:
             speed_from = "omega_m"
         try:
-            base = _base_dynamics(cand)
+            base = base_dynamics(cand)
             op = _operating_point(cand, base, speed_from)
         except ValueError as exc:  # sim_core's ParameterError names the parameter and range
             return str(exc)
@@ -234,7 +252,6 @@ class SimNode(Node):
         why = self._check_rate(cand, probe)
         if why:
             return why
-        del Stepper
         with self._lock:
             self._cfg = cand
             self._speed_from = speed_from
@@ -252,40 +269,21 @@ class SimNode(Node):
 
         d = wear_state_from_msg(msg)
         with self._lock:
-            self._pending_wear = d
+            if d["block_index"] >= 0:
+                self._wear_in[d["block_index"]] = d
+            if self._cfg["wear_block_periods"] == 0:
+                self._wear_live = d
 
-    def _dynamics(self, cfg):
-        base = _base_dynamics(cfg)
-        if self._wear is not None:
-            return dynamics_from_wear(base, self._wear, self._healthy)
-        return base
-
-    def _apply_pending(self) -> None:
-        """At an excitation-period boundary: new parameters and/or wear into the Stepper."""
-        with self._lock:
-            cfg, wear = self._pending_cfg, self._pending_wear
-            self._pending_cfg = self._pending_wear = None
-            speed_from = self._speed_from
-        if cfg is None and wear is None:
-            return
-        if wear is not None:
-            self._wear = wear
-            self.wear_applied += 1
-        cfg = cfg or self._cfg
-        dyn = self._dynamics(cfg)
-        op = _operating_point(cfg, _base_dynamics(cfg), speed_from)
+    def _rebuild(self, cfg: dict, speed_from: str) -> None:
+        base = base_dynamics(cfg)
+        dyn = base if self._wear is None else dynamics_from_wear_message(base, self._wear, self._healthy_means)
         st = self.stepper
-        st.set_operating_point(op)
+        st.set_operating_point(_operating_point(cfg, base, speed_from))
         st.set_dynamics(dyn)
-        self._refresh_tables()
+        self._set_rates()
 
-    def _refresh_tables(self) -> None:
-        from sim_core.integrate import sym_tables
-        from sim_core.scaling import symmetric_parameters
-
+    def _set_rates(self) -> None:
         st = self.stepper
-        self._tab = sym_tables(st.dyn, st.settings.steps_per_period)
-        self._p = symmetric_parameters(st.dyn, st.op)
         s = st.scales
         step_rate = 1.0 / (st.h / s.omega_d)
         self.decimation = max(1, int(round(step_rate / self._cfg["publish_rate_hz"])))
@@ -298,64 +296,149 @@ class SimNode(Node):
             self._thread.start()
 
     def close(self) -> None:
-        """Stop the integration thread (idempotent)."""
+        """Stop the integration thread (idempotent); returns within about one chunk."""
         self._stop.set()
         if self._thread.is_alive() and threading.current_thread() is not self._thread:
             self._thread.join(timeout=10)
 
+    def _wait(self, what: str, blocked, timeout: float | None = None) -> bool:
+        """Wait while ``blocked()`` returns a non-empty reason; False on stop or timeout."""
+        t0 = time.monotonic()
+        try:
+            while True:
+                why = blocked()
+                if not why:
+                    return True
+                self.waiting = f"{what}: {why}"
+                if self._stop.is_set():
+                    return False
+                if timeout is not None and time.monotonic() - t0 > timeout:
+                    return False
+                self.gate.changed.wait(0.005)
+                self.gate.changed.clear()
+        finally:
+            self.wait_wall_s[what] = self.wait_wall_s.get(what, 0.0) + time.monotonic() - t0
+            self.waiting = ""
+
     def _run(self) -> None:
         from sim_core.integrate import DivergenceError
 
-        self.status = "running"
+        self.status = "waiting for readers"
+        if not self._wait("start", lambda: ", ".join(self.gate.not_ready()), self._cfg["start_timeout_s"]):
+            if not self._stop.is_set():
+                self.error = f"readers not ready after {self._cfg['start_timeout_s']:g} s: " + \
+                    ", ".join(self.gate.not_ready())
+                self.status = "failed"
+                self.get_logger().error(self.error)
+                self.publish_diagnostics()
+            return
         self._rtf_window = [time.perf_counter(), self.stepper.time_s]
         while not self._stop.is_set():
             cfg = self._cfg
             if self.error is not None or cfg["paused"] or self.finished.is_set():
                 self.status = "diverged" if self.error else ("finished" if self.finished.is_set() else "paused")
                 self._throttle_ref = None
-                time.sleep(0.02)
+                self._stop.wait(0.02)
                 continue
             self.status = "running"
             try:
-                self._apply_pending()
-                t0 = time.perf_counter()
-                out = self._integrate(self._chunk_periods)
+                periods = self._next_chunk_periods()
+                if periods == 0:
+                    self._finish()
+                    continue
+                if not self._before_chunk():
+                    continue
+                chunk = self.stepper.advance_periods(periods, self.decimation)
             except DivergenceError as exc:
-                self.error = str(exc)
-                self.status = "diverged"
-                self.get_logger().error(f"divergence: {exc}; integration stopped")
-                self.publish_diagnostics()
+                self._fail(f"divergence: {exc}")
                 continue
             except Exception as exc:  # noqa: BLE001 - report, do not publish garbage
-                self.error = f"{type(exc).__name__}: {exc}"
-                self.status = "diverged"
-                self.get_logger().error(f"integration failed: {self.error}")
-                self.publish_diagnostics()
+                self._fail(f"integration failed: {type(exc).__name__}: {exc}")
                 continue
-            self._publish(out)
-            wall = time.perf_counter() - t0
-            self._adapt_chunk(wall)
+            self._publish(chunk)
+            self._after_chunk(chunk)
             self._throttle()
-            self._maybe_ground_truth()
-            dur = cfg["duration_s"]
-            if dur > 0 and self.stepper.time_s >= dur - 1e-12:
-                self.finished.set()
-                self.status = "finished"
-                self.publish_diagnostics()
 
-    def _adapt_chunk(self, wall: float) -> None:
-        target = self._cfg["chunk_wall_s"]
-        rtf = self._cfg["real_time_factor"]
-        T = 1.0 / self.mesh_frequency_hz
-        per_wall = self._chunk_periods / max(wall, 1e-6)
-        want = target * per_wall
-        if rtf > 0:  # with a target speed, a chunk spans at most target_wall of wall time
-            want = min(want, max(1.0, target * rtf / T))
-        dur = self._cfg["duration_s"]
+    def _fail(self, why: str) -> None:
+        self.error = why
+        self.status = "diverged"
+        self.get_logger().error(f"{why}; integration stopped")
+        self.publish_diagnostics()
+
+    def _next_chunk_periods(self) -> int:
+        """Periods of the next chunk: chunk_periods, cut at the next wear-block boundary and at
+        duration_s (0 when the duration is reached)."""
+        cfg = self._cfg
+        st = self.stepper
+        n = cfg["chunk_periods"]
+        B = cfg["wear_block_periods"]
+        if B:
+            n = min(n, B - st.periods_total % B)
+        dur = cfg["duration_s"]
         if dur > 0:
-            left = (dur - self.stepper.time_s) / T
-            want = min(want, max(1.0, math.ceil(left - 1e-9)))
-        self._chunk_periods = int(min(max(1, round(0.5 * self._chunk_periods + 0.5 * want)), 100000))
+            T = 1.0 / self.mesh_frequency_hz
+            left = math.ceil((dur - st.time_s) / T - 1e-9)
+            n = min(n, max(0, left))
+        return n
+
+    def _before_chunk(self) -> bool:
+        """At a chunk boundary: back-pressure, parameter changes, the wear due now."""
+        if not self._wait("readers", lambda: ", ".join(self.gate.behind())):
+            return False
+        with self._lock:
+            cfg, self._pending_cfg = self._pending_cfg, None
+            speed_from = self._speed_from
+            live, self._wear_live = self._wear_live, None
+        changed = cfg is not None
+        B, lag = self._cfg["wear_block_periods"], self._cfg["wear_lag_blocks"]
+        p = self.stepper.periods_total
+        if B and p % B == 0 and p // B >= 1 + lag:
+            due = p // B - 1 - lag
+            if not self._wait("wear", lambda: "" if due in self._wear_in else f"WearState of block {due}"):
+                return False
+            with self._lock:
+                self._wear = self._wear_in.pop(due)
+                for k in [k for k in self._wear_in if k < due]:
+                    del self._wear_in[k]
+            self.wear_applied += 1
+            changed = True
+        elif not B and live is not None:
+            self._wear = live
+            self.wear_applied += 1
+            changed = True
+        if changed:
+            self._rebuild(cfg or self._cfg, speed_from)
+        return True
+
+    def _after_chunk(self, chunk) -> None:
+        cfg = self._cfg
+        st = self.stepper
+        B = cfg["wear_block_periods"]
+        if B:
+            acc = self._block_force
+            acc[0] += chunk.mean_sun_planet_force_n * chunk.periods
+            acc[1] += chunk.mean_planet_ring_force_n * chunk.periods
+            acc[2] += chunk.periods
+            if st.periods_total % B == 0:
+                from wear_reducer.msg_convert import wear_load_to_msg
+
+                b = st.periods_total // B - 1
+                self.pub_load.publish(wear_load_to_msg(b, self._block_start_s, chunk.end_s, float(acc[2]),
+                                                       acc[0] / acc[2], acc[1] / acc[2]))
+                self.published[T_LOAD] += 1
+                self.wear_blocks += 1
+                self._block_force = [0.0, 0.0, 0]
+                self._block_start_s = chunk.end_s
+        g = cfg["ground_truth_every_periods"]
+        if g and st.periods_total // g != (st.periods_total - chunk.periods) // g:
+            self._ground_truth(chunk)
+
+    def _finish(self) -> None:
+        """duration_s reached: wait until the gated readers have everything, then finished."""
+        self._wait("readers", lambda: ", ".join(self.gate.caught_up()), self._cfg["finish_timeout_s"])
+        self.finished.set()
+        self.status = "finished"
+        self.publish_diagnostics()
 
     def _throttle(self) -> None:
         rtf = self._cfg["real_time_factor"]
@@ -377,141 +460,74 @@ class SimNode(Node):
         elif lag < -1.0:  # far behind (slower than the target): do not try to catch up
             self._throttle_ref = (now, t)
 
-    def _integrate(self, periods: int) -> dict:
-        """Advance ``periods`` whole excitation periods from phase 0; returns the samples
-        (dimensionless states, phase indices, times [s]) and the Poincare states."""
-        st = self.stepper
-        n = st.settings.steps_per_period
-        dec = self.decimation
-        total = periods * n - st.k
-        tau0, h, wd = st.tau, st.h, st.scales.omega_d
-        k0 = st.k
-        if dec >= 64:  # few samples: step from event to event, no recording of every step
-            ys, ks, ts, pc = [], [], [], []
-            done = 0
-            while done < total:
-                adv = min(dec - self._steps % dec, n - st.k, total - done)
-                y = st.advance(adv)
-                done += adv
-                self._steps += adv
-                if self._steps % dec == 0:
-                    ys.append(y)
-                    ks.append(st.k)
-                    ts.append(st.time_s)
-                if st.k == 0:
-                    pc.append((st.time_s, y))
-            Y = np.array(ys).reshape(-1, 8)
-            K = np.array(ks, dtype=np.int64)
-            T = np.array(ts)
-        else:
-            A = st.advance(total, record=True)
-            i = np.arange(1, total + 1)
-            sel = (self._steps + i) % dec == 0
-            kk = (k0 + i) % n
-            self._steps += total
-            Y = np.ascontiguousarray(A[sel])
-            K = kk[sel].astype(np.int64)
-            T = (tau0 + i[sel] * h) / wd
-            b = np.nonzero(kk == 0)[0]
-            pc = [((tau0 + (j + 1) * h) / wd, A[j]) for j in b]
-        return {"Y": Y, "K": K, "T": T, "poincare": pc}
-
     # -- publishing ----------------------------------------------------------------------
-    def _si(self, Y):
-        s = self.stepper.scales
-        N = self.stepper.dyn.pset.n_planets
-        xd, vd = s.b_d, s.b_d * s.omega_d
-        rep = lambda col: np.repeat(col[:, None], N, axis=1)  # noqa: E731 - symmetric model: planets alike
-        return {
-            "sp": rep(Y[:, 2] * xd), "spv": rep(Y[:, 3] * vd), "rp": rep(Y[:, 4] * xd), "rpv": rep(Y[:, 5] * vd),
-            "sd": np.column_stack([Y[:, 0] * xd / s.R_s, Y[:, 6] * xd / s.R_c]),
-            "sv": np.column_stack([Y[:, 1] * vd / s.R_s, Y[:, 7] * vd / s.R_c]),
-        }
+    def _publish(self, c) -> None:
+        from sim_core.stream import SHAFT_NAMES
 
-    def _publish(self, out: dict) -> None:
-        from sim_core.integrate import sym_forces_series
-
-        from wear_reducer.msg_convert import (mesh_forces_to_msg, poincare_fast_to_msg, reducer_state_to_msg,
+        from wear_reducer.msg_convert import (mesh_forces_to_msg, poincare_batch_to_msg, reducer_state_to_msg,
                                               stamp_from_seconds)
 
         cfg = self._cfg
-        st = self.stepper
-        Y, K, T = out["Y"], out["K"], out["T"]
-        if len(T):
-            si = self._si(Y)
-            N = st.dyn.pset.n_planets
-            forces = stiff = None
-            if cfg["publish_forces"]:
-                F = st.scales.force_n(sym_forces_series(Y, K, self._tab, self._p))
-                forces = (np.repeat(F[:, 1:2], N, 1), np.repeat(F[:, 2:3], N, 1))
-                if cfg["publish_stiffness"]:
-                    kr = st.scales.k_ref
-                    stiff = (np.repeat(self._tab[2 * K, 0][:, None] * kr, N, 1),
-                             np.repeat(self._tab[2 * K, 1][:, None] * kr, N, 1))
+        s = c.samples
+        n = len(s)
+        if n:
             B = cfg["samples_per_message"]
-            for a in range(0, len(T), B):
-                sl = slice(a, a + B)
+            parts = max(1, math.ceil(n / B))
+            edges = [round(i * n / parts) for i in range(parts + 1)]  # equal parts, fixed by n alone
+            stiff = cfg["publish_stiffness"]
+            for a, b in zip(edges[:-1], edges[1:]):
+                sl = slice(a, b)
                 self.pub_state.publish(reducer_state_to_msg(
-                    T[sl], si["sp"][sl], si["spv"][sl], si["rp"][sl], si["rpv"][sl], si["sd"][sl], si["sv"][sl],
-                    SHAFTS, self.motor_speed_rad_s, self.mesh_frequency_hz))
-                if forces is not None:
+                    s.t_s[sl], s.sun_planet_m[sl], s.sun_planet_m_s[sl], s.planet_ring_m[sl],
+                    s.planet_ring_m_s[sl], s.shaft_rad[sl], s.shaft_rad_s[sl], SHAFT_NAMES,
+                    c.motor_speed_rad_s, c.mesh_frequency_hz))
+                self.published[T_STATE] += 1
+                if cfg["publish_forces"]:
                     self.pub_forces.publish(mesh_forces_to_msg(
-                        T[sl], forces[0][sl], forces[1][sl],
-                        None if stiff is None else stiff[0][sl], None if stiff is None else stiff[1][sl]))
-                self.messages_published += 1
-            self.samples_published += len(T)
+                        s.t_s[sl], c.sun_planet_force_n[sl], c.planet_ring_force_n[sl],
+                        c.sun_planet_stiffness_n_per_m[sl] if stiff else None,
+                        c.planet_ring_stiffness_n_per_m[sl] if stiff else None))
+                    self.published[T_FORCES] += 1
+            self.samples_published += n
         every = cfg["poincare_every"]
-        if out["poincare"]:
-            sc = st.scales
-            N = st.dyn.pset.n_planets
-            xd, vd = sc.b_d, sc.b_d * sc.omega_d
-            T_ex = 1.0 / self.mesh_frequency_hz
-            for t, y in out["poincare"]:
-                self.period_index += 1
-                if len(self._poincare_pts) >= 64:
-                    self._poincare_pts.pop(0)
-                y = [float(v) for v in y]
-                self._poincare_pts.append(y)
-                if every and self.period_index % every == 0:
-                    self.pub_poincare.publish(poincare_fast_to_msg(
-                        t, self.period_index, T_ex, 0.0, N, y[2] * xd, y[3] * vd, y[4] * xd, y[5] * vd,
-                        (y[0] * xd / sc.R_s, y[6] * xd / sc.R_c), (y[1] * vd / sc.R_s, y[7] * vd / sc.R_c),
-                        SHAFTS, self.motor_speed_rad_s, self.mesh_frequency_hz))
-                    self.poincare_published += 1
-        self.pub_clock.publish(self._Clock(clock=stamp_from_seconds(st.time_s)))
+        if every and len(c.poincare):
+            keep = np.nonzero(c.poincare_period_index % every == 0)[0]
+            if keep.size:
+                from sim_core.stream import StateSamples
 
-    def _maybe_ground_truth(self) -> None:
-        iv = self._cfg["ground_truth_interval_s"]
-        if iv <= 0 or self._truth_busy or time.monotonic() - self._last_truth < iv:
-            return
-        st = self.stepper
-        if st.k != 0:
-            return
-        self._truth_busy = True
-        self._last_truth = time.monotonic()
-        args = (st.dyn, st.op, np.array(st.y), st.time_s, list(self._poincare_pts), self._cfg["ground_truth_periods"])
-        threading.Thread(target=self._ground_truth, args=args, daemon=True).start()
+                p = c.poincare
+                pts = StateSamples(*(getattr(p, f)[keep] for f in StateSamples.__dataclass_fields__))
+                self.pub_poincare.publish(poincare_batch_to_msg(
+                    pts, int(c.poincare_period_index[keep[0]]), every, 1.0 / c.mesh_frequency_hz, 0.0,
+                    SHAFT_NAMES, c.motor_speed_rad_s, c.mesh_frequency_hz))
+                self.published[T_POINCARE] += 1
+        self.pub_clock.publish(self._Clock(clock=stamp_from_seconds(c.end_s)))
+        self.published[T_CLOCK] += 1
 
-    def _ground_truth(self, dyn, op, y, t, pts, periods) -> None:
+    def _ground_truth(self, chunk) -> None:
+        """Tangent-space MLE from the current state (a copy: the run goes on unchanged)."""
         from sim_core.analysis.classify import classify
         from sim_core.analysis.tangent import benettin
 
         from wear_reducer.msg_convert import lyapunov_to_msg
 
+        st = self.stepper
+        cfg = self._cfg
+        periods = cfg["ground_truth_periods"]
         try:
-            r = benettin(dyn, op, self.settings, periods=periods, transient_periods=0, y0=y)
-            cls = classify(np.array(pts), r.per_period) if len(pts) >= 32 else None
+            r = benettin(st.dyn, st.op, self.settings, periods=periods, transient_periods=0, y0=np.array(st.y))
+            pts = np.column_stack([chunk.poincare.sun_planet_m[:, 0], chunk.poincare.sun_planet_m_s[:, 0]])
+            cls = classify(pts / st.scales.b_d, r.per_period) if len(pts) >= 32 else None
             motion, period = _motion(cls, r.per_period)
             T = 1.0 / self.mesh_frequency_hz
-            per_s = self._cfg["lyapunov_units"] == "1/s"
+            per_s = cfg["lyapunov_units"] == "1/s"
             self.pub_truth.publish(lyapunov_to_msg(
-                t, r.per_second if per_s else r.per_period, motion_class=motion, method="tangent_space",
+                st.time_s, r.per_second if per_s else r.per_period, motion_class=motion, method="tangent_space",
                 units="1/s" if per_s else "1/T_ex", window_duration=periods * T, window_samples=periods,
                 signal="tangent vector of the model state (Benettin)", period=period))
+            self.published[T_TRUTH] += 1
         except Exception as exc:  # noqa: BLE001 - e.g. divergence of the tangent run: report it
             self.get_logger().warning(f"ground truth failed: {exc}")
-        finally:
-            self._truth_busy = False
 
     def publish_diagnostics(self) -> None:
         from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -521,21 +537,26 @@ class SimNode(Node):
         st = self.stepper
         cfg = self._cfg
         level = DiagnosticStatus.OK
-        msg = self.status
+        msg = self.status if not self.waiting else f"{self.status} ({self.waiting})"
         if self.error is not None:
-            level, msg = DiagnosticStatus.ERROR, f"diverged, integration stopped: {self.error}"
-        elif cfg["real_time_factor"] > 0 and self.status == "running" and 0 < self.real_time_factor < 0.8 * cfg["real_time_factor"]:
+            level, msg = DiagnosticStatus.ERROR, f"{self.status}, integration stopped: {self.error}"
+        elif cfg["real_time_factor"] > 0 and self.status == "running" and \
+                0 < self.real_time_factor < 0.8 * cfg["real_time_factor"]:
             level, msg = DiagnosticStatus.WARN, (f"running below the target real-time factor "
                                                  f"({self.real_time_factor:.3g} < {cfg['real_time_factor']:g})")
         vals = {
-            "status": self.status, "real_time_factor": f"{self.real_time_factor:.6g}",
+            "status": self.status, "waiting": self.waiting, "real_time_factor": f"{self.real_time_factor:.6g}",
             "target_real_time_factor": f"{cfg['real_time_factor']:g}", "sim_time_s": f"{st.time_s:.9g}",
+            "duration_s": f"{cfg['duration_s']:g}",
             "omega_m": f"{st.op.omega_m:.9g}", "motor_speed_rpm": f"{self.motor_speed_rad_s * 30 / math.pi:.6g}",
             "mesh_frequency_hz": f"{self.mesh_frequency_hz:.9g}", "decimation": str(self.decimation),
             "sample_rate_hz": f"{self.mesh_frequency_hz * st.settings.steps_per_period / self.decimation:.9g}",
-            "steps_per_period": str(st.settings.steps_per_period), "period_index": str(self.period_index),
-            "samples_published": str(self.samples_published), "messages_published": str(self.messages_published),
-            "poincare_published": str(self.poincare_published), "wear_states_applied": str(self.wear_applied),
+            "steps_per_period": str(st.settings.steps_per_period), "period_index": str(st.periods_total),
+            "samples_published": str(self.samples_published),
+            "messages_published": str(self.published[T_STATE]),
+            "poincare_published": str(self.published[T_POINCARE]), "wear_blocks": str(self.wear_blocks),
+            "wear_states_applied": str(self.wear_applied), "reader_restarts": str(self.gate.restarts()),
+            "wait_wall_s": ", ".join(f"{k} {v:.3f}" for k, v in self.wait_wall_s.items()),
             "backlash_sun_planet": f"{st.dyn.backlash.sun_planet:.9g}",
             "backlash_planet_ring": f"{st.dyn.backlash.planet_ring:.9g}",
             "k_sun_planet_mean_n_per_m": f"{st.dyn.sun_planet.mean_n_per_m:.9g}",
@@ -543,7 +564,7 @@ class SimNode(Node):
             "wear_mesh_cycles": f"{self._wear['mesh_cycles']:.6g}" if self._wear else "0",
         }
         s = DiagnosticStatus(level=level, name=f"{self.get_name()}: integrator", message=msg,
-                             hardware_id="wear_reducer_twin",
+                             hardware_id=self.get_fully_qualified_name(),
                              values=[KeyValue(key=k, value=v) for k, v in vals.items()])
         a = DiagnosticArray(status=[s])
         a.header.stamp = stamp_from_seconds(st.time_s)
@@ -553,23 +574,15 @@ class SimNode(Node):
             pass
 
 
-def _motion(cls, lam_per_period: float):
+def _motion(cls, lam_per_period: float) -> tuple[str, int]:
     """(motion class name of msg_convert.MOTION_CLASSES, period) of a sim_core Classification."""
-    if cls is None:
-        if not math.isfinite(lam_per_period):
-            return "unknown", 0
-        return ("chaotic", 0) if lam_per_period > 0.01 else (("periodic", 0) if lam_per_period < -0.01
-                                                              else ("quasi_periodic", 0))
-    label = cls.label if hasattr(cls, "label") else str(cls[0])
-    n = int(getattr(cls, "period", 0) or 0)
-    if label.startswith("period"):
-        return "periodic", n
-    return {"chaotic": ("chaotic", 0), "quasi-periodic": ("quasi_periodic", 0),
-            "diverged": ("diverged", 0)}.get(label, ("unknown", 0))
+    from sim_core.analysis.classify import motion_of
+
+    return motion_of(cls, lam_per_period)
 
 
 def main(argv=None) -> int:
-    return run_standalone(lambda: SimNode(), argv, NODE_NAME)
+    return run_node(lambda: SimNode(), argv, NODE_NAME)
 
 
 if __name__ == "__main__":

@@ -18,13 +18,15 @@ class TopicSpec(NamedTuple):
 
 
 TWIN_TOPIC_SPECS = (
-    TopicSpec("/clock", "rosgraph_msgs/msg/Clock", "sensor", "simulation time, published by sim_node"),
+    TopicSpec("/clock", "rosgraph_msgs/msg/Clock", "reliable", "simulation time, published by sim_node after each chunk"),
     TopicSpec("/reducer/state", "wear_reducer_interfaces/msg/ReducerState", "reliable",
               "mesh and shaft relative displacements/velocities, batched samples"),
     TopicSpec("/reducer/mesh_forces", "wear_reducer_interfaces/msg/MeshForces", "reliable",
               "dynamic mesh forces per mesh and planet"),
-    TopicSpec("/reducer/poincare", "wear_reducer_interfaces/msg/PoincareSample", "reliable",
-              "one Poincare-section point per excitation period"),
+    TopicSpec("/reducer/poincare", "wear_reducer_interfaces/msg/PoincareBatch", "reliable",
+              "Poincare-section points, one per excitation period, batched per integration chunk"),
+    TopicSpec("/reducer/wear_load", "wear_reducer_interfaces/msg/WearLoad", "reliable",
+              "mean mesh loads of each wear block (sim_node -> wear_node)"),
     TopicSpec("/reducer/wear_state", "wear_reducer_interfaces/msg/WearState", "latched",
               "meshing cycles, wear depth, stiffness harmonics and backlash per mesh"),
     TopicSpec("/reducer/lyapunov", "wear_reducer_interfaces/msg/LyapunovEstimate", "reliable",
@@ -33,6 +35,12 @@ TWIN_TOPIC_SPECS = (
               "tangent-space MLE (sim_node, optional)"),
     TopicSpec("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", "reliable",
               "real-time factor and health of the nodes"),
+)
+
+# Control traffic of the twin (flow control, wall-clock stamps): not recorded.
+CONTROL_TOPIC_SPECS = (
+    TopicSpec("/twin/reader_progress", "wear_reducer_interfaces/msg/ReaderProgress", "reliable",
+              "readiness and messages taken by each gated reader (sim_node's back-pressure)"),
 )
 
 TWIN_TOPICS = {t.name: t.type for t in TWIN_TOPIC_SPECS}

@@ -1,23 +1,33 @@
 """``wear-reducer twin``: the whole ROS 2 twin without launch files.
 
     wear-reducer twin                              # the default scenario: wear-story
-    wear-reducer twin --scenario steady --duration 30 --omega-m 0.3731
-    wear-reducer twin --separate-processes --set sim_node.publish_rate_hz=20000.0
+    wear-reducer twin --scenario steady --sim-duration 30 --omega-m 0.3731
+    wear-reducer twin --layout single --set sim_node.publish_rate_hz=20000.0
     python -m wear_reducer.twin ...                # the same (also the `twin` console script)
 
-Starts sim_node, wear_node and analysis_node (in this process on one executor, or each
-as its own process with ``--separate-processes``), the recorder (a child process,
-writing ``logs/<run>/mcap/``; ``--no-record`` to skip) and with ``--rerun`` the Rerun
-sink (``logs/<run>/twin.rrd``).  SIGINT / SIGTERM stop everything cleanly (the recorder
-closes its file).  From an unsourced shell the command re-executes itself with the
-environment of ``scripts/ros-env.sh``.
+Starts the recorder (``logs/<run>/mcap/``; ``--no-record`` to skip), wear_node,
+analysis_node and sim_node, each in its own process (``--layout processes``, the default)
+or the three nodes in this process (``--layout single``), and with ``--rerun`` the Rerun
+sink (``logs/<run>/twin.rrd``).  Simulation time is the only clock of the physics: wear
+blocks, analysis windows and the end of the run are counted in excitation periods, and
+sim_node integrates nothing before every reader is up and matched, and never runs more
+than a bounded number of messages ahead of the recorder, wear_node and analysis_node
+(:mod:`wear_reducer.flow`).  So the recording is the same at any speed and in either
+layout.  The console shows a progress bar in simulated time.  Ctrl-C (SIGINT) or
+SIGTERM stops the integration within about a second, closes the recording, then writes
+the report of what was recorded; a second Ctrl-C skips the report.  If the recorder
+dies, the twin starts a new one on the next split file of the same run and goes on.
+From an unsourced shell the command re-executes itself with the environment of
+``scripts/ros-env.sh``.
 
 Scenario ``wear-story`` (the README's main job): Omega_m = 0.215, where the healthy
 reducer runs on a stable period-1 orbit and the worn one (sun-planet backlash 1 -> 2
 b_d at 2e12 mesh cycles) is chaotic (tangent-space MLE about +0.3 per period from about
-1.4e12 cycles on).  The wear node's acceleration takes the reducer from healthy to 2e12
-cycles in the first 80 % of the simulated time; the rest runs fully worn.  At the end
-the replay report and the .rrd are written next to the MCAP and their paths printed.
+1.4e12 cycles on).  One wear update per simulated second (a wear block of whole
+excitation periods); wear_node's acceleration takes the reducer from healthy to 2e12
+cycles in the first 80 % of the 20 s of simulated time; the rest runs fully worn.  One
+live estimate at the end of each wear block, on its last 500 periods.  At the end the
+replay report and the .rrd are written next to the MCAP and their paths printed.
 """
 
 from __future__ import annotations
@@ -40,15 +50,15 @@ ENV_MARK = "WEAR_REDUCER_TWIN_ENV"
 SCENARIOS = {
     "wear-story": {
         "description": "healthy -> 2e12 mesh cycles at Omega_m = 0.215: period-1 orbit -> chaos",
-        "sim_duration_s": 20.0, "wear_fraction": 0.8, "target_cycles": 2e12,
-        "sim_node": {"omega_m": 0.215, "publish_rate_hz": 25000.0, "real_time_factor": 0.25,
-                     "samples_per_message": 500},
-        "wear_node": {"update_period_s": 1.0},
-        "analysis_node": {"window_periods": 300, "estimate_period_s": 1.0},
+        "sim_duration_s": 20.0, "wear_fraction": 0.8, "target_cycles": 2e12, "wear_update_s": 1.0,
+        "sim_node": {"omega_m": 0.215, "publish_rate_hz": 25000.0},
+        "wear_node": {},
+        "analysis_node": {"window_periods": 500},
     },
     "steady": {
-        "description": "a steady operating point (no wear limit), until --duration or SIGINT",
-        "sim_duration_s": 0.0, "wear_fraction": 0.0, "target_cycles": 0.0,
+        "description": "a steady operating point (wear at the node's default acceleration), until "
+                       "--sim-duration, --duration or SIGINT",
+        "sim_duration_s": 0.0, "wear_fraction": 0.0, "target_cycles": 0.0, "wear_update_s": 1.0,
         "sim_node": {}, "wear_node": {}, "analysis_node": {},
     },
 }
@@ -98,10 +108,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scenario", choices=sorted(SCENARIOS), default="wear-story",
                    help="wear-story (default): healthy to 2e12 cycles, periodic to chaotic; steady: one operating point")
     p.add_argument("--duration", type=float, default=None,
-                   help="wall-clock limit [s] (default: the scenario's end; steady: until SIGINT)")
+                   help="wall-clock limit [s] for people in a hurry (the recording then ends wherever the "
+                        "simulation was; default: the scenario's end; steady: until SIGINT)")
     p.add_argument("--sim-duration", type=float, default=None,
                    help="simulated time [s] after which sim_node stops (wear-story default 20)")
-    p.add_argument("--separate-processes", action="store_true", help="each node in its own process")
+    p.add_argument("--layout", choices=("processes", "single"), default="processes",
+                   help="processes (default): one process per node; single: the three nodes in this process")
+    p.add_argument("--separate-processes", action="store_const", const="processes", dest="layout",
+                   help=argparse.SUPPRESS)
     p.add_argument("--no-record", action="store_true", help="do not record (default: MCAP in logs/<run>/mcap)")
     p.add_argument("--rerun", action="store_true", help="also log to logs/<run>/twin.rrd live (Rerun sink)")
     p.add_argument("--no-report", action="store_true", help="skip the replay report and .rrd at the end")
@@ -167,42 +181,62 @@ def build_config(a) -> dict:
         raise ValueError(f"--duration = {a.duration!r} is invalid: allowed a time > 0 s")
     if sim_dur > 0:
         params["sim_node"]["duration_s"] = float(sim_dur)
+    from sim_core.dynamics_params import ReducerDynamics
+    from sim_core.scaling import omega_m_from_motor_speed, scales
+
+    sim = {**{s.name: s.default for s in specs["sim_node"].values()}, **params["sim_node"]}
+    dyn = ReducerDynamics()
+    om = (omega_m_from_motor_speed(dyn, sim["motor_speed_rpm"] * math.pi / 30)
+          if sim["motor_speed_rpm"] > 0 else sim["omega_m"])
+    f_mesh = scales(dyn).mesh_frequency_rad_s(om) / (2 * math.pi)
+    # Wear blocks and analysis windows in whole excitation periods (simulation time).
+    block = params["sim_node"].setdefault("wear_block_periods", max(1, round(sc["wear_update_s"] * f_mesh)))
+    if block:
+        params["analysis_node"].setdefault("estimate_every_periods", block)
     if sc["target_cycles"] > 0 and sim_dur > 0:
         # accelerate so that target_cycles are reached after wear_fraction of the simulated time
-        from sim_core.dynamics_params import ReducerDynamics
-        from sim_core.scaling import omega_m_from_motor_speed, scales
-
-        sim = {**{s.name: s.default for s in specs["sim_node"].values()}, **params["sim_node"]}
-        dyn = ReducerDynamics()
-        om = (omega_m_from_motor_speed(dyn, sim["motor_speed_rpm"] * math.pi / 30)
-              if sim["motor_speed_rpm"] > 0 else sim["omega_m"])
-        f_mesh = scales(dyn).mesh_frequency_rad_s(om) / (2 * math.pi)
         params["wear_node"].setdefault("wear_acceleration",
                                        sc["target_cycles"] / (sc["wear_fraction"] * sim_dur * f_mesh))
         params["wear_node"].setdefault("max_cycles", sc["target_cycles"])
-    return {"params": params, "sim_duration_s": sim_dur, "target_cycles": sc["target_cycles"]}
+    for node, vals in params.items():
+        for name, v in vals.items():
+            vals[name] = check(specs[node][name], v)
+    return {"params": params, "sim_duration_s": sim_dur, "target_cycles": sc["target_cycles"],
+            "mesh_frequency_hz": f_mesh}
 
 
 # -- running ---------------------------------------------------------------------------
 class Child:
-    """A child process with its output collected to a log file."""
+    """A child process (its own session: a Ctrl-C in the terminal reaches only the twin,
+    which stops the children in order) with its output collected to a log file."""
 
     def __init__(self, name: str, args: list, env: dict, log_dir: Path):
         self.name = name
+        self.args = args
         self.log_path = log_dir / f"{name}.log"
-        self._log = open(self.log_path, "w")
-        self.p = subprocess.Popen(args, env=env, stdout=self._log, stderr=subprocess.STDOUT)
+        self._log = open(self.log_path, "a")
+        self.p = subprocess.Popen(args, env=env, stdout=self._log, stderr=subprocess.STDOUT,
+                                  start_new_session=True)
 
-    def stop(self, timeout: float = 20.0) -> int:
-        if self.p.poll() is None:
+    def alive(self) -> bool:
+        return self.p.poll() is None
+
+    def signal(self) -> None:
+        if self.alive():
             self.p.send_signal(signal.SIGINT)
-            try:
-                self.p.wait(timeout=timeout)
-            except subprocess.TimeoutExpired:
-                self.p.kill()
-                self.p.wait()
+
+    def wait(self, timeout: float) -> int:
+        try:
+            self.p.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            self.p.kill()
+            self.p.wait()
         self._log.close()
         return self.p.returncode
+
+    def stop(self, timeout: float = 20.0) -> int:
+        self.signal()
+        return self.wait(timeout)
 
 
 def _ros_args(params: dict) -> list:
@@ -212,12 +246,14 @@ def _ros_args(params: dict) -> list:
             v = "true" if v else "false"
         elif isinstance(v, float):
             v = repr(v)
+        elif isinstance(v, str):
+            v = v if v else '""'
         out += ["-p", f"{k}:={v}"]
     return ["--ros-args", *out] if out else []
 
 
 class Monitor:
-    """Subscribes to what the progress display shows (any process mode)."""
+    """Subscribes to what the progress display shows (any layout); not a gated reader."""
 
     def __init__(self, node):
         from diagnostic_msgs.msg import DiagnosticArray
@@ -229,13 +265,14 @@ class Monitor:
         self.wear: dict | None = None
         self.lyap: dict | None = None
         self.history: list = []
+        self.sim_node = "sim_node"
         node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diag, qos_profile("reliable", 10))
-        node.create_subscription(WearState, "/reducer/wear_state", self._on_wear, qos_profile("latched", 1))
-        node.create_subscription(LyapunovEstimate, "/reducer/lyapunov", self._on_lyap, qos_profile("reliable", 10))
+        node.create_subscription(WearState, "/reducer/wear_state", self._on_wear, qos_profile("latched", 16))
+        node.create_subscription(LyapunovEstimate, "/reducer/lyapunov", self._on_lyap, qos_profile("reliable", 100))
 
     def _on_diag(self, msg):
         for s in msg.status:
-            if s.name.startswith("sim_node"):
+            if s.name.split(":", 1)[0] == self.sim_node:
                 self.diag = {kv.key: kv.value for kv in s.values}
                 self.diag["level"] = int.from_bytes(s.level, "little") if isinstance(s.level, bytes) else int(s.level)
                 self.diag["message"] = s.message
@@ -243,7 +280,9 @@ class Monitor:
     def _on_wear(self, msg):
         from wear_reducer.msg_convert import wear_state_from_msg
 
-        self.wear = wear_state_from_msg(msg)
+        w = wear_state_from_msg(msg)
+        if self.wear is None or w["block_index"] >= self.wear["block_index"]:
+            self.wear = w
 
     def _on_lyap(self, msg):
         from wear_reducer.msg_convert import lyapunov_from_msg
@@ -280,11 +319,49 @@ def run(a) -> int:
     return _run(a)
 
 
+RUN_TOPICS = ("/reducer/state", "/reducer/mesh_forces", "/reducer/poincare", "/reducer/wear_load",
+              "/reducer/wear_state", "/reducer/lyapunov", "/clock", "/diagnostics")
+
+
+def _wire(params: dict, record: bool) -> None:
+    """The handshake and back-pressure settings of a run (docs/twin.md, "Flow of time")."""
+    readers = ["wear_node", "analysis_node"] + (["recorder"] if record else [])
+    params["sim_node"].setdefault("wait_for", ",".join(readers))
+    # wear_state goes to sim_node, the twin's monitor (and the recorder); lyapunov to the monitor (and recorder)
+    params["wear_node"].setdefault("ready_subscribers", 2 + int(record))
+    params["analysis_node"].setdefault("ready_subscribers", 1 + int(record))
+
+
+class Recorders:
+    """The recorder child; a new one on the next split file if it dies."""
+
+    def __init__(self, py: str, env: dict, run_dir: Path, mcap_dir: Path, ready_topics):
+        self.py, self.env, self.run_dir, self.mcap_dir = py, env, run_dir, mcap_dir
+        self.ready_topics = list(ready_topics)
+        self.restarts = 0
+        self.child = self._start()
+
+    def _start(self) -> Child:
+        start = len(list(self.mcap_dir.glob("*.mcap"))) if self.mcap_dir.exists() else 0
+        args = [self.py, "-m", "wear_reducer.recorder_node", "-o", str(self.mcap_dir), "--progress",
+                "--ready-topics", ",".join(self.ready_topics), "--split-start", str(start)]
+        return Child("recorder", args, self.env, self.run_dir)
+
+    def check(self) -> str | None:
+        """Restart a dead recorder; returns what happened, if anything."""
+        if self.child.alive():
+            return None
+        rc = self.child.wait(1.0)
+        self.restarts += 1
+        self.child = self._start()
+        return f"the recorder exited with {rc}; recorder {self.restarts + 1} records on the next split file"
+
+
 def _run(a) -> int:
     import rclpy
-    from rclpy.signals import SignalHandlerOptions
 
-    from wear_reducer.params import ParamError, make_executor
+    from wear_reducer.params import ParamError
+    from wear_reducer.runtime import StopFlag, close_nodes, install_signal_handlers, make_executor
 
     try:
         cfg = build_config(a)
@@ -292,7 +369,8 @@ def _run(a) -> int:
         print(f"wear-reducer twin: error: {exc}", file=sys.stderr)
         return 2
     params = cfg["params"]
-    root = _root()
+    record = not a.no_record
+    _wire(params, record)
     logs = Path(a.logs)
     if not logs.is_absolute():
         logs = Path.cwd() / logs
@@ -302,92 +380,85 @@ def _run(a) -> int:
         print(f"wear-reducer twin: error: --run-name {run_name!r}: {run_dir} exists and is not empty "
               f"(allowed a new run folder)", file=sys.stderr)
         return 2
-    run_dir.mkdir(parents=True, exist_ok=True)
-    (run_dir / "config.json").write_text(json.dumps({"scenario": a.scenario, **cfg}, indent=2))
-    env = dict(os.environ)
-    env.pop("_ROS_WHEELS_BOOTSTRAP_COMPLETE", None)
-    py = sys.executable
-    children: list[Child] = []
-    stop = threading.Event()
-    why = {}
-
-    def on_signal(signum, _frame):
-        why.setdefault("signal", signal.Signals(signum).name)
-        stop.set()
-
-    old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
-    rerun_sink = None
     if a.rerun:
         try:
-            from wear_reducer import rerun_sink as rerun_sink  # noqa: F811
+            from wear_reducer import rerun_sink  # noqa: F401
         except ImportError as exc:
             print(f"wear-reducer twin: error: --rerun needs wear_reducer.rerun_sink, which is not available ({exc})",
                   file=sys.stderr)
             return 2
+    run_dir.mkdir(parents=True, exist_ok=True)
+    (run_dir / "config.json").write_text(json.dumps({"scenario": a.scenario, "layout": a.layout, **cfg}, indent=2))
+    env = dict(os.environ)
+    env.pop("_ROS_WHEELS_BOOTSTRAP_COMPLETE", None)
+    py = sys.executable
+    stop = StopFlag()
+    old = install_signal_handlers(stop)
     mcap_dir = run_dir / "mcap"
     rrd_path = run_dir / "twin.rrd"
-    # Recorder and Rerun sink first: they must see every message from the start.
-    if not a.no_record:
-        children.append(Child("recorder", [py, "-m", "wear_reducer.recorder_node", "-o", str(mcap_dir)], env, run_dir))
-    if a.rerun:
-        children.append(Child("rerun_sink", [py, "-m", "wear_reducer.rerun_sink", "--rrd", str(rrd_path)], env, run_dir))
-    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
-    nodes = []
+    children: list[Child] = []
+    recorders = None
+    ready_topics = list(RUN_TOPICS) + (["/reducer/lyapunov_ground_truth"]
+                                       if params["sim_node"].get("ground_truth_every_periods") else [])
+    rclpy.init(signal_handler_options=_no_handlers())
+    nodes: list = []
     ex = make_executor()
     rc = 0
     t_start = time.monotonic()
-    summary = {"run_dir": str(run_dir), "scenario": a.scenario}
+    summary: dict = {"run_dir": str(run_dir), "scenario": a.scenario, "layout": a.layout}
+    sim_child = None
     try:
-        _wait_for_recorder(children, stop)
         monitor_node = rclpy.create_node("twin_monitor")
         monitor = Monitor(monitor_node)
         nodes.append(monitor_node)
-        if a.separate_processes:
+        ex.add_node(monitor_node)
+        if record:
+            recorders = Recorders(py, env, run_dir, mcap_dir, ready_topics)
+        if a.rerun:
+            children.append(Child("rerun_sink", [py, "-m", "wear_reducer.rerun_sink", "--rrd", str(rrd_path)],
+                                  env, run_dir))
+        if a.layout == "processes":
             for name in ("wear_node", "analysis_node", "sim_node"):
                 children.append(Child(name, [py, "-m", f"wear_reducer.{name}", *_ros_args(params[name])], env, run_dir))
+            sim_child = children[-1]
         else:
             from wear_reducer.analysis_node import AnalysisNode
             from wear_reducer.sim_node import SimNode
             from wear_reducer.wear_node import WearNode
 
             try:
-                nodes.append(WearNode(params["wear_node"]))
-                nodes.append(AnalysisNode(params["analysis_node"]))
-                nodes.append(SimNode(params["sim_node"]))
+                built = [WearNode(params["wear_node"]), AnalysisNode(params["analysis_node"]),
+                         SimNode(params["sim_node"])]
             except ParamError as exc:
                 print(f"wear-reducer twin: error: {exc}", file=sys.stderr)
                 return 2
-        for n in nodes:
-            ex.add_node(n)
-        spinner = threading.Thread(target=ex.spin, daemon=True)
-        spinner.start()
-        rc = _watch(a, cfg, monitor, children, stop, t_start, why)
+            for n in built:
+                nodes.insert(0, n)  # closed before the monitor, sim_node first
+                ex.add_node(n)
+        rc = _watch(a, cfg, monitor, ex, nodes, children, sim_child, recorders, stop, t_start, summary)
         summary.update(_final(monitor))
     finally:
-        for n in nodes:
-            close = getattr(n, "close", None)
-            if close:
-                close()
-        for c in reversed(children):  # nodes first, the recorder last (it drains what is in flight)
-            if c.name != "recorder":
-                c.stop()
-        ex.shutdown(timeout_sec=2)
-        for n in nodes:
-            n.destroy_node()
+        _shutdown(a, ex, nodes, children, sim_child, recorders, stop)
         if rclpy.ok():
             rclpy.shutdown()
-        for c in children:
-            if c.name == "recorder":
-                c.stop(timeout=60)
-        for s, h in old.items():
-            signal.signal(s, h)
     wall = time.monotonic() - t_start
     summary["wall_s"] = round(wall, 1)
-    if "signal" in why:
-        summary["stopped_by"] = why["signal"]
-    outputs = _postprocess(a, mcap_dir, rrd_path, run_dir)
+    if stop.first:
+        summary["stopped_by"] = stop.first
+    if recorders is not None:
+        summary["recorder_restarts"] = recorders.restarts
+    outputs: dict = {}
+    if stop.count >= 2:
+        print("twin: second interrupt: report skipped", file=sys.stderr)
+        a.no_report = True
+    try:
+        outputs = _postprocess(a, mcap_dir, rrd_path, run_dir, stop)
+    except KeyboardInterrupt:
+        pass
     summary["outputs"] = outputs
     (run_dir / "summary.json").write_text(json.dumps(summary, indent=2, default=str))
+    for s, h in old.items():
+        signal.signal(s, h)
     print(f"twin: run folder {run_dir}")
     for k, v in outputs.items():
         print(f"twin: {k}: {v}")
@@ -396,65 +467,90 @@ def _run(a) -> int:
     return rc
 
 
-def _wait_for_recorder(children, stop, timeout=30.0):
-    rec = [c for c in children if c.name == "recorder"]
-    if not rec:
-        return
-    t0 = time.monotonic()
-    while time.monotonic() - t0 < timeout and not stop.is_set():
-        if "recording to" in rec[0].log_path.read_text():
-            time.sleep(0.5)  # its subscriptions are created right after that line
-            return
-        if rec[0].p.poll() is not None:
-            raise RuntimeError(f"recorder exited early; see {rec[0].log_path}")
-        time.sleep(0.1)
+def _no_handlers():
+    from rclpy.signals import SignalHandlerOptions
+
+    return SignalHandlerOptions.NO
 
 
-def _watch(a, cfg, monitor, children, stop, t_start, why) -> int:
-    """Wait for the end (scenario done, --duration, a signal), showing progress."""
-    target = cfg["target_cycles"]
+def _shutdown(a, ex, nodes, children, sim_child, recorders, stop) -> None:
+    """Stop in order: sim_node (integration ends within a chunk), then the other nodes
+    (they finish what they hold: the last wear state, pending estimates), then the
+    recorder (it drains what is in flight and closes its file)."""
+    from wear_reducer.runtime import close_nodes
+
+    if sim_child is not None:
+        sim_child.stop(timeout=10)
+    others = [c for c in children if c is not sim_child]
+    for c in others:
+        c.signal()
+    close_nodes(ex, nodes)
+    for c in others:
+        c.wait(timeout=20)
+    if recorders is not None:
+        recorders.child.stop(timeout=60)
+
+
+def _progress_info(d: dict, monitor) -> str:
+    cyc = monitor.wear["mesh_cycles"] if monitor.wear else 0.0
+    bl = ""
+    if monitor.wear and ("sun_planet", -1) in monitor.wear["meshes"]:
+        bl = f"b_sp {float(d.get('backlash_sun_planet', 'nan')):.3f} b_d"
+    ly = monitor.lyap
+    mle = f"{ly['motion_class']} (MLE {ly['value']:+.3g} {ly['units']})" if ly else "motion -"
+    return f"RTF {float(d.get('real_time_factor', 0) or 0):5.1f}  cycles {cyc:.3g}  {bl}  {mle}"
+
+
+def _watch(a, cfg, monitor, ex, nodes, children, sim_child, recorders, stop, t_start, summary) -> int:
+    """Spin the twin's own nodes and show progress until the end (the scenario's simulated
+    duration, --duration, a signal, or a failure)."""
     sim_dur = cfg["sim_duration_s"]
-    progress = None
+    progress = task = None
     if not a.no_progress:
         from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
-        progress = Progress(TextColumn("[bold]{task.description}"), BarColumn(), TextColumn("{task.percentage:>5.1f}%"),
-                            TimeElapsedColumn(), TextColumn("{task.fields[info]}"), refresh_per_second=4)
+        progress = Progress(TextColumn("[bold]twin[/] {task.fields[t]}"), BarColumn(),
+                            TextColumn("{task.percentage:>5.1f}%"), TimeElapsedColumn(),
+                            TextColumn("{task.fields[info]}"), refresh_per_second=4)
         progress.start()
-        task = progress.add_task("twin", total=100.0, info="starting")
+        task = progress.add_task("twin", total=100.0, t="starting", info="")
+    sim_node = next((n for n in nodes if n.get_name() == "sim_node"), None)
     rc = 0
+    last_ui = 0.0
     try:
-        while not stop.wait(0.25):
-            el = time.monotonic() - t_start
+        while not stop.is_set():
+            ex.spin_once(timeout_sec=0.05)
+            now = time.monotonic()
+            el = now - t_start
             d = monitor.diag
-            sim_t = float(d.get("sim_time_s", 0.0) or 0.0)
-            status = d.get("status", "starting")
-            if progress is not None:
-                cyc = monitor.wear["mesh_cycles"] if monitor.wear else 0.0
-                bl = ""
-                if monitor.wear and ("sun_planet", -1) in monitor.wear["meshes"]:
-                    bl = f"b_sp {d.get('backlash_sun_planet', '?')} b_d"
-                ly = monitor.lyap
-                mle = (f"MLE {ly['value']:+.3g} {ly['units']} ({ly['motion_class']})" if ly else "MLE -")
-                info = (f"t_sim {sim_t:.2f} s  RTF {float(d.get('real_time_factor', 0) or 0):.2f}  "
-                        f"cycles {cyc:.3g}  {bl}  {mle}")
-                if sim_dur > 0:
-                    frac = min(1.0, sim_t / sim_dur)
-                elif a.duration:
-                    frac = min(1.0, el / a.duration)
-                else:
-                    frac = 0.0
-                progress.update(task, completed=100 * frac, info=info)
-            if d.get("level") == 2:
-                print(f"twin: sim_node reports an error: {d.get('message')}", file=sys.stderr)
+            if progress is not None and now - last_ui > 0.25:
+                last_ui = now
+                sim_t = float(d.get("sim_time_s", 0.0) or 0.0)
+                status = d.get("status", "starting")
+                frac = min(1.0, sim_t / sim_dur) if sim_dur > 0 else (min(1.0, el / a.duration) if a.duration else 0)
+                t = f"t_sim {sim_t:6.2f}/{sim_dur:g} s" if sim_dur > 0 else f"t_sim {sim_t:.2f} s"
+                info = _progress_info(d, monitor) if status not in ("starting", "waiting for readers") else status
+                progress.update(task, completed=100 * frac, t=t, info=info)
+            if d.get("level") == 2 or (sim_node is not None and sim_node.error):
+                msg = d.get("message") or sim_node.error
+                print(f"twin: sim_node reports an error: {msg}", file=sys.stderr)
                 rc = 1
                 break
-            if status == "finished":
-                time.sleep(1.5)  # let the last estimates and wear state arrive
+            if sim_node is not None and sim_node.finished.is_set():
+                break
+            if sim_child is not None and not sim_child.alive():
+                if sim_child.p.returncode != 0:
+                    print(f"twin: sim_node exited with {sim_child.p.returncode}; see {sim_child.log_path}",
+                          file=sys.stderr)
+                    rc = 1
                 break
             if a.duration and el >= a.duration:
                 break
-            dead = [c for c in children if c.p.poll() is not None]
+            if recorders is not None:
+                what = recorders.check()
+                if what:
+                    print(f"twin: {what}", file=sys.stderr)
+            dead = [c for c in children if c is not sim_child and not c.alive()]
             if dead:
                 print(f"twin: {dead[0].name} exited with {dead[0].p.returncode}; see {dead[0].log_path}",
                       file=sys.stderr)
@@ -463,7 +559,6 @@ def _watch(a, cfg, monitor, children, stop, t_start, why) -> int:
     finally:
         if progress is not None:
             progress.stop()
-    del target
     return rc
 
 
@@ -482,47 +577,66 @@ def _final(monitor) -> dict:
     return out
 
 
-def _postprocess(a, mcap_dir: Path, rrd_path: Path, run_dir: Path) -> dict:
-    out = {}
+def _postprocess(a, mcap_dir: Path, rrd_path: Path, run_dir: Path, stop=None) -> dict:
+    """The replay report and the .rrd of the recording (all its split files), with progress."""
+    out: dict = {}
     if a.no_record:
         return out
     files = sorted(mcap_dir.glob("*.mcap"))
     if not files:
         print("twin: no MCAP file was written", file=sys.stderr)
         return out
-    mcap = files[0]
-    out["mcap"] = str(mcap) if len(files) == 1 else ", ".join(map(str, files))
+    out["mcap"] = str(files[0]) if len(files) == 1 else ", ".join(map(str, files))
     if a.no_report:
         return out
-    try:
-        from wear_reducer import rerun_sink as _rs
-        mcap_to_rrd = getattr(_rs, "mcap_to_rrd")
-    except (ImportError, AttributeError) as exc:
-        print(f"twin: skipping the .rrd: wear_reducer.rerun_sink.mcap_to_rrd is not available ({exc})")
-        mcap_to_rrd = None
-    if mcap_to_rrd is not None and not a.rerun:
-        try:
-            mcap_to_rrd(str(mcap), str(rrd_path))
-            out["rrd"] = str(rrd_path)
-        except Exception as exc:  # noqa: BLE001 - the recording is kept whatever happens here
-            print(f"twin: the .rrd could not be written: {type(exc).__name__}: {exc}", file=sys.stderr)
-    elif a.rerun and rrd_path.exists():
+    src = str(mcap_dir) if len(files) > 1 else str(files[0])
+    steps = []
+    if not a.rerun:
+        steps.append(("rrd", "Rerun .rrd", lambda: _rrd(src, rrd_path)))
+    steps.append(("report", "replay report", lambda: _report(src, run_dir)))
+    if a.rerun and rrd_path.exists():
         out["rrd"] = str(rrd_path)
+    progress = None
+    if not a.no_progress:
+        from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
+
+        progress = Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn())
+        progress.start()
     try:
-        from wear_reducer import replay as _rp
-        write_report = getattr(_rp, "write_report")
-    except (ImportError, AttributeError) as exc:
-        print(f"twin: skipping the replay report: wear_reducer.replay.write_report is not available ({exc})")
-        write_report = None
-    if write_report is not None:
-        try:
-            rep = write_report(str(mcap), str(run_dir / "report"))
-            md = sorted((run_dir / "report").glob("*.md"))
-            out["report"] = str(md[0] if md else run_dir / "report")
-            if isinstance(rep, dict) and rep.get("messages"):
-                out["report_messages"] = str(rep["messages"])
-        except Exception as exc:  # noqa: BLE001
-            print(f"twin: the replay report could not be written: {type(exc).__name__}: {exc}", file=sys.stderr)
+        for key, label, fn in steps:
+            if stop is not None and stop.count >= 2:
+                print("twin: second interrupt: the rest of the report skipped", file=sys.stderr)
+                break
+            task = progress.add_task(f"writing the {label} (Ctrl-C again to skip)", total=None) if progress else None
+            try:
+                res = fn()
+                if res:
+                    out.update(res)
+            except Exception as exc:  # noqa: BLE001 - the recording is kept whatever happens here
+                print(f"twin: the {label} could not be written: {type(exc).__name__}: {exc}", file=sys.stderr)
+            if progress is not None and task is not None:
+                progress.update(task, description=f"wrote the {label}", completed=1, total=1)
+    finally:
+        if progress is not None:
+            progress.stop()
+    return out
+
+
+def _rrd(src: str, rrd_path: Path) -> dict:
+    from wear_reducer.rerun_sink import mcap_to_rrd
+
+    mcap_to_rrd(src, str(rrd_path))
+    return {"rrd": str(rrd_path)}
+
+
+def _report(src: str, run_dir: Path) -> dict:
+    from wear_reducer.replay import write_report
+
+    rep = write_report(src, str(run_dir / "report"))
+    md = sorted((run_dir / "report").glob("*.md"))
+    out = {"report": str(md[0] if md else run_dir / "report")}
+    if isinstance(rep, dict) and rep.get("messages"):
+        out["report_messages"] = str(rep["messages"])
     return out
 
 

@@ -1,0 +1,190 @@
+"""Start-up handshake and back-pressure between sim_node and the readers that must not
+miss a message (the recorder, wear_node, analysis_node).
+
+Reliable KEEP_LAST queues never block a writer: when a reader falls behind by more than
+the history depth, DDS overwrites what it has not acknowledged.  So the twin does flow
+control itself:
+
+* every gated reader publishes a ReaderProgress on ``/twin/reader_progress``
+  (:class:`ProgressReporter`, every ``period_s`` of wall time: this is about how fast
+  messages move, not about physics): whether all its endpoints of the run are matched
+  (``ready``) and how many messages it has taken per topic since its process started;
+* sim_node (:class:`FlowGate`) integrates nothing until every reader it waits for is
+  ready and its own publishers are matched to them, and never publishes more than
+  ``max_in_flight`` messages per topic ahead of what the slowest of them has taken.  The
+  history depth of its publishers is larger than that window, so no message is ever
+  overwritten: a slow reader slows the twin down instead of losing data.
+* A reader that restarts (a new ``instance``) is counted from the point where it reports
+  ready again; what was in flight to the old instance (at most ``max_in_flight`` messages
+  per topic) is what a crash can cost.
+"""
+
+from __future__ import annotations
+
+import random
+import threading
+import time
+from dataclasses import dataclass, field
+from typing import Callable, Mapping
+
+__all__ = ["PROGRESS_TOPIC", "ProgressReporter", "FlowGate", "ReaderView"]
+
+PROGRESS_TOPIC = "/twin/reader_progress"
+
+
+def _qos():
+    from wear_reducer.topics import qos_profile
+
+    return qos_profile("reliable", 50)
+
+
+class ProgressReporter:
+    """Reader side.  ``counts``: a dict {topic: messages taken} the reader updates (only
+    integer increments, so no lock is needed for a reader in one thread); ``ready``: a
+    predicate evaluated at each report until it first returns True."""
+
+    def __init__(self, node, counts: Mapping[str, int], ready: Callable[[], bool], period_s: float = 0.02):
+        from wear_reducer_interfaces.msg import ReaderProgress
+
+        self.node = node
+        self.counts = counts
+        self._ready_fn = ready
+        self.ready = False
+        self.instance = random.getrandbits(63)
+        self._pub = node.create_publisher(ReaderProgress, PROGRESS_TOPIC, _qos())
+        self._timer = node.create_timer(period_s, self.report)
+
+    def report(self) -> None:
+        from wear_reducer.msg_convert import reader_progress_to_msg
+
+        if not self.ready:
+            try:
+                self.ready = bool(self._ready_fn())
+            except Exception:  # noqa: BLE001 - graph queries fail while closing
+                return
+        msg = reader_progress_to_msg(self.node.get_fully_qualified_name(), self.instance, self.ready,
+                                     dict(self.counts), time.time_ns())
+        try:
+            self._pub.publish(msg)
+        except Exception:  # noqa: BLE001 - context shut down while closing
+            pass
+
+    def close(self) -> None:
+        try:
+            self._timer.cancel()
+            self.node.destroy_timer(self._timer)
+        except Exception:  # noqa: BLE001
+            pass
+
+
+def subscriptions_matched(subs) -> bool:
+    """Every subscription in ``subs`` has at least one matched publisher."""
+    return all(s.get_publisher_count() >= 1 for s in subs)
+
+
+@dataclass
+class ReaderView:
+    """What sim_node knows of one gated reader."""
+
+    name: str
+    instance: int | None = None
+    ready: bool = False
+    received: dict = field(default_factory=dict)
+    base: dict = field(default_factory=dict)  # own published counts when this instance became ready
+    restarts: int = 0
+    last_wall: float = 0.0
+
+
+class FlowGate:
+    """sim_node side: the handshake and the in-flight window (module docstring).
+
+    ``readers``: node names to wait for (matched against the fully qualified name or its
+    last component); ``publishers``: {topic: rclpy Publisher} of sim_node; ``published``:
+    {topic: messages published}, updated by sim_node."""
+
+    def __init__(self, node, readers, publishers: Mapping[str, object], published: Mapping[str, int],
+                 max_in_flight: int):
+        from wear_reducer_interfaces.msg import ReaderProgress
+
+        self.node = node
+        self.views = {r: ReaderView(r) for r in readers}
+        self.publishers = publishers
+        self.published = published
+        self.max_in_flight = int(max_in_flight)
+        self._lock = threading.Lock()
+        self.changed = threading.Event()
+        self._sub = node.create_subscription(ReaderProgress, PROGRESS_TOPIC, self._on_progress, _qos())
+
+    def _view(self, fqn: str) -> ReaderView | None:
+        v = self.views.get(fqn)
+        if v is None:
+            v = self.views.get(fqn.rsplit("/", 1)[-1])
+        return v
+
+    def _on_progress(self, msg) -> None:
+        from wear_reducer.msg_convert import reader_progress_from_msg
+
+        d = reader_progress_from_msg(msg)
+        with self._lock:
+            v = self._view(d["node"])
+            if v is None:
+                return
+            if v.instance != d["instance"]:
+                if v.instance is not None:
+                    v.restarts += 1
+                v.instance, v.ready, v.base = d["instance"], False, {}
+            if d["ready"] and not v.ready:
+                v.ready = True
+                v.base = {t: int(self.published.get(t, 0)) for t in d["received"]}
+            v.received = d["received"]
+            v.last_wall = time.monotonic()
+        self.changed.set()
+
+    # -- queries -----------------------------------------------------------------------
+    def not_ready(self) -> list[str]:
+        """Readers (or 'name: topic not matched') that hold the start back; empty when ready."""
+        out = []
+        with self._lock:
+            views = list(self.views.values())
+        need: dict[str, int] = {}
+        for v in views:
+            if not v.ready:
+                out.append(v.name if v.instance is None else f"{v.name} (not matched yet)")
+                continue
+            for t in v.received:
+                if t in self.publishers:
+                    need[t] = need.get(t, 0) + 1
+        for t, n in need.items():
+            if self.publishers[t].get_subscription_count() < n:
+                out.append(f"{t} (publisher matched to {self.publishers[t].get_subscription_count()} of {n} readers)")
+        return out
+
+    def behind(self) -> list[str]:
+        """Readers more than max_in_flight messages behind on a topic (empty: go on)."""
+        out = []
+        with self._lock:
+            for v in self.views.values():
+                if not v.ready:
+                    out.append(f"{v.name} (restarting)")
+                    continue
+                for t, got in v.received.items():
+                    if t not in self.publishers:
+                        continue
+                    lag = int(self.published.get(t, 0)) - v.base.get(t, 0) - int(got)
+                    if lag > self.max_in_flight:
+                        out.append(f"{v.name} {t} ({lag} in flight)")
+        return out
+
+    def caught_up(self) -> list[str]:
+        """Readers that have not yet taken everything published (empty: all delivered)."""
+        out = []
+        with self._lock:
+            for v in self.views.values():
+                for t, got in v.received.items():
+                    if t in self.publishers and int(self.published.get(t, 0)) - v.base.get(t, 0) - int(got) > 0:
+                        out.append(f"{v.name} {t}")
+        return out
+
+    def restarts(self) -> int:
+        with self._lock:
+            return sum(v.restarts for v in self.views.values())

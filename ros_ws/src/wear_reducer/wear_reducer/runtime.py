@@ -1,0 +1,222 @@
+"""The one node runtime of the twin: start, signals, spin, graceful close, worker threads.
+
+Every console script of the package (sim_node, wear_node, analysis_node, recorder_node,
+rerun_sink, the twin's in-process layout) runs through :func:`run_nodes`:
+
+1. ``rclpy.init`` without rclpy's own signal handlers (SIGINT/SIGTERM set a
+   :class:`StopFlag` instead, so nothing raises KeyboardInterrupt inside a callback);
+2. the nodes are built by a factory; a :class:`~wear_reducer.params.ParamError` (or any
+   ``ValueError``) there exits 2 with the message, which names the parameter and range;
+3. the executor spins in the main thread, ``spin_once`` at a time, so that it stops
+   between callbacks, never inside one: a SingleThreadedExecutor (one process per node:
+   the wait loop of every rclpy executor is Python, and its cost grows with the number
+   of callbacks; a thread pool only adds contention for the GIL);
+4. it returns when a stop is requested (signal, or ``request_stop``) or when every node
+   that has a ``finished`` event has set it (then it lingers ``linger_s`` so that
+   reliable readers acknowledge the last messages);
+5. close in order: each node's ``close()`` (its worker threads stop and join), the
+   executor is shut down, the nodes are destroyed, ``rclpy.shutdown``.  No future is left
+   pending, so rclpy has no "exception was never retrieved" to print.
+
+:class:`Worker` is the worker-thread loop the nodes share: it runs a function on each item
+put into its queue (or on a period), logs and survives exceptions, and stops promptly.
+The lifecycle (configure/activate) of the ROS-conventions issue hooks in here: a node that
+offers ``on_activate`` would be activated where the factory's nodes are built.
+"""
+
+from __future__ import annotations
+
+import os
+import queue
+import signal
+import sys
+import threading
+import time
+from typing import Any, Callable, Iterable, Sequence
+
+__all__ = ["StopFlag", "Worker", "run_nodes", "run_node", "make_executor", "install_signal_handlers"]
+
+
+class StopFlag:
+    """Set by the first SIGINT/SIGTERM (``first``: its name); ``count``: signals seen."""
+
+    def __init__(self) -> None:
+        self.event = threading.Event()
+        self.first: str | None = None
+        self.count = 0
+        self.callbacks: list[Callable[[int], None]] = []
+
+    def set(self, why: str = "request") -> None:
+        if self.first is None:
+            self.first = why
+        self.event.set()
+
+    def is_set(self) -> bool:
+        return self.event.is_set()
+
+    def wait(self, timeout: float | None = None) -> bool:
+        return self.event.wait(timeout)
+
+    def _on_signal(self, signum: int, _frame: Any) -> None:
+        self.count += 1
+        self.set(signal.Signals(signum).name)
+        for cb in list(self.callbacks):
+            cb(self.count)
+
+
+def install_signal_handlers(flag: StopFlag) -> dict:
+    """SIGINT/SIGTERM -> ``flag``; returns the previous handlers (restore with signal.signal)."""
+    return {s: signal.signal(s, flag._on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+
+
+def make_executor():
+    """The executor of a node process (see the module docstring)."""
+    from rclpy.executors import SingleThreadedExecutor
+
+    return SingleThreadedExecutor()
+
+
+class Worker:
+    """A daemon thread that calls ``fn(item)`` for every item put into it (``period_s``:
+    also ``fn(None)`` that often).  Exceptions are reported through ``log`` and the
+    loop goes on; :meth:`stop` ends it after the item in hand."""
+
+    def __init__(self, name: str, fn: Callable[[Any], None], log: Callable[[str], None],
+                 period_s: float | None = None) -> None:
+        self._fn, self._log, self._period = fn, log, period_s
+        self._q: queue.Queue = queue.Queue()
+        self._stop = threading.Event()
+        self.busy = False
+        self.thread = threading.Thread(target=self._loop, name=name, daemon=True)
+        self.thread.start()
+
+    def put(self, item: Any) -> None:
+        self._q.put(item)
+
+    def pending(self) -> int:
+        return self._q.qsize() + (1 if self.busy else 0)
+
+    def _loop(self) -> None:
+        while not self._stop.is_set():
+            try:
+                item = self._q.get(timeout=self._period if self._period else 0.1)
+            except queue.Empty:
+                if not self._period:
+                    continue
+                item = None
+            if self._stop.is_set():
+                return
+            self.busy = True
+            try:
+                self._fn(item)
+            except Exception as exc:  # noqa: BLE001 - keep the node alive, say why
+                try:
+                    self._log(f"{self.thread.name}: {type(exc).__name__}: {exc}")
+                except Exception:  # noqa: BLE001 - the logger is gone while closing
+                    return
+            finally:
+                self.busy = False
+
+    def stop(self, timeout: float = 5.0) -> None:
+        self._stop.set()
+        if self.thread.is_alive() and threading.current_thread() is not self.thread:
+            self.thread.join(timeout=timeout)
+
+
+def _all_finished(nodes: Sequence[Any]) -> bool:
+    events = [getattr(n, "finished", None) for n in nodes]
+    events = [e for e in events if e is not None]
+    return bool(events) and all(e.is_set() for e in events)
+
+
+def spin_until(executor, nodes: Sequence[Any], stop: StopFlag, linger_s: float = 1.0,
+               idle: Callable[[], None] | None = None) -> None:
+    """Spin ``executor`` in this thread until ``stop`` or until every node with a
+    ``finished`` event is finished (then ``linger_s`` more)."""
+    end: float | None = None
+    while not stop.is_set():
+        executor.spin_once(timeout_sec=0.05)
+        if idle is not None:
+            idle()
+        if end is None and _all_finished(nodes):
+            end = time.monotonic() + linger_s
+        if end is not None and time.monotonic() >= end:
+            return
+
+
+def close_nodes(executor, nodes: Iterable[Any]) -> None:
+    """Close (worker threads first), shut the executor down, destroy the nodes."""
+    nodes = list(nodes)
+    for n in nodes:
+        close = getattr(n, "close", None)
+        if close is not None:
+            try:
+                close()
+            except Exception as exc:  # noqa: BLE001 - go on closing the others
+                print(f"close {n.get_name()}: {type(exc).__name__}: {exc}", file=sys.stderr, flush=True)
+    if executor is not None:
+        for n in nodes:
+            try:
+                executor.remove_node(n)
+            except Exception:  # noqa: BLE001
+                pass
+        executor.shutdown(timeout_sec=1.0)
+    for n in nodes:
+        try:
+            n.destroy_node()
+        except Exception:  # noqa: BLE001
+            pass
+
+
+def run_nodes(make_nodes: Callable[[], Sequence[Any]], argv: Sequence[str] | None = None, prog: str = "node",
+              linger_s: float = 1.0, stop: StopFlag | None = None) -> int:
+    """Console-script body (module docstring); returns the exit status: 0 after a clean
+    stop, 2 for invalid parameters, 1 for any other failure."""
+    import rclpy
+
+    from wear_reducer.params import ParamError
+
+    argv = list(sys.argv if argv is None else argv)
+    stop = stop or StopFlag()
+    rclpy.init(args=argv, signal_handler_options=_no_signal_handlers())
+    old = install_signal_handlers(stop)
+    nodes: list = []
+    executor = None
+    rc = 0
+    try:
+        try:
+            nodes = list(make_nodes())
+        except (ParamError, ValueError) as exc:
+            print(f"{prog}: error: {exc}", file=sys.stderr, flush=True)
+            return 2
+        print(f"{prog}: running (pid {os.getpid()})", flush=True)
+        executor = make_executor()
+        for n in nodes:
+            executor.add_node(n)
+            start = getattr(n, "start", None)
+            if start is not None and getattr(n, "autostart_in_runtime", False):
+                start()
+        spin_until(executor, nodes, stop, linger_s)
+    except Exception as exc:  # noqa: BLE001 - report, then close cleanly
+        print(f"{prog}: error: {type(exc).__name__}: {exc}", file=sys.stderr, flush=True)
+        rc = 1
+    finally:
+        close_nodes(executor, nodes)
+        for s, h in old.items():
+            signal.signal(s, h)
+        if rclpy.ok():
+            rclpy.shutdown()
+        why = f" on {stop.first}" if stop.first else ""
+        print(f"{prog}: stopped{why}", flush=True)
+    return rc
+
+
+def run_node(make_node: Callable[[], Any], argv: Sequence[str] | None = None, prog: str = "node") -> int:
+    """:func:`run_nodes` for one node."""
+    return run_nodes(lambda: [make_node()], argv, prog)
+
+
+def _no_signal_handlers():
+    from rclpy.signals import SignalHandlerOptions
+
+    return SignalHandlerOptions.NO

@@ -1,0 +1,92 @@
+"""The streaming chunk: what a digital twin publishes for each stretch of simulated time.
+
+:meth:`sim_core.integrate.Stepper.advance_periods` integrates whole excitation periods and
+returns a :class:`Chunk`: decimated samples of every mesh and shaft in SI units, the mesh
+forces and stiffnesses at those samples, the Poincare points (phase 0 of every period) and
+the mean mesh loads over *every* RK4 step of the chunk (the load a wear model needs).
+
+Time is counted in integer RK4 steps: within one operating-point segment the time of step
+``j`` is ``(tau_0 + j h) / w_d``, never an accumulated ``tau += h``; so a chunk's samples do
+not depend on how the run was cut into chunks, and a twin that integrates the same
+periods in chunks of another size publishes bit-equal arrays.  Decimation is counted from
+the start of the run (sample when the global step index is a multiple of ``decimation``).
+
+Units (REP 103): displacements along the lines of action [m], their rates [m/s], shaft
+twists [rad] (motor-sun: X_ms / R_s, carrier-wheel: X_cw / R_c, the dimensionless shaft
+coordinates being displacements at those radii), twist rates [rad/s], forces [N] (elastic
+plus damping, sim_core.model), stiffness [N/m].
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["StateSamples", "Chunk", "SHAFT_NAMES", "state_samples_si"]
+
+SHAFT_NAMES = ("input", "output")  # motor-to-sun shaft, carrier-to-wheel shaft
+
+
+@dataclass(frozen=True)
+class StateSamples:
+    """Samples of the reducer state in SI units; per-mesh arrays are (samples, planets),
+    per-shaft arrays (samples, 2) in the order of :data:`SHAFT_NAMES`."""
+
+    t_s: np.ndarray
+    sun_planet_m: np.ndarray
+    sun_planet_m_s: np.ndarray
+    planet_ring_m: np.ndarray
+    planet_ring_m_s: np.ndarray
+    shaft_rad: np.ndarray
+    shaft_rad_s: np.ndarray
+
+    def __len__(self) -> int:
+        return int(self.t_s.size)
+
+
+@dataclass(frozen=True)
+class Chunk:
+    """Output of one :meth:`Stepper.advance_periods` call.
+
+    samples: decimated states; step_index (n,): global RK4 step index of each sample
+    (steps since the start of the run); sun_planet_force_n / planet_ring_force_n and
+    sun_planet_stiffness_n_per_m / planet_ring_stiffness_n_per_m: (n, planets) at the
+    samples; poincare: the states at phase 0 of each period that ended in the chunk;
+    poincare_period_index: the index of each (periods since the start, 1-based: the
+    point that closes period p has index p); mean_*_force_n: mean over every RK4 step of
+    the chunk and every planet; start_s / end_s: chunk span; periods: its length.
+    """
+
+    samples: StateSamples
+    step_index: np.ndarray
+    sun_planet_force_n: np.ndarray
+    planet_ring_force_n: np.ndarray
+    sun_planet_stiffness_n_per_m: np.ndarray
+    planet_ring_stiffness_n_per_m: np.ndarray
+    poincare: StateSamples
+    poincare_period_index: np.ndarray
+    mean_sun_planet_force_n: float
+    mean_planet_ring_force_n: float
+    start_s: float
+    end_s: float
+    periods: int
+    mesh_frequency_hz: float
+    motor_speed_rad_s: float
+
+
+def state_samples_si(t_s: np.ndarray, x_sp: np.ndarray, v_sp: np.ndarray, x_rp: np.ndarray, v_rp: np.ndarray,
+                     x_ms: np.ndarray, v_ms: np.ndarray, x_cw: np.ndarray, v_cw: np.ndarray, sc) -> StateSamples:
+    """Dimensionless model coordinates -> :class:`StateSamples` on the run's ``Scales``.
+
+    x_sp ... v_rp (n, planets) mesh coordinates; x_ms, v_ms, x_cw, v_cw (n,) shaft
+    coordinates (displacements at R_s and R_c).  Displacements scale by b_d, velocities
+    by b_d w_d; a shaft's twist is its displacement over its radius."""
+    xd, vd = sc.b_d, sc.b_d * sc.omega_d
+    return StateSamples(
+        t_s=np.ascontiguousarray(t_s, dtype=float),
+        sun_planet_m=np.ascontiguousarray(x_sp * xd), sun_planet_m_s=np.ascontiguousarray(v_sp * vd),
+        planet_ring_m=np.ascontiguousarray(x_rp * xd), planet_ring_m_s=np.ascontiguousarray(v_rp * vd),
+        shaft_rad=np.column_stack([x_ms * (xd / sc.R_s), x_cw * (xd / sc.R_c)]),
+        shaft_rad_s=np.column_stack([v_ms * (vd / sc.R_s), v_cw * (vd / sc.R_c)]),
+    )
