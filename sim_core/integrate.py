@@ -882,7 +882,6 @@ class Stepper:
         A = self.advance(steps, record=True)
         i = np.arange(1, steps + 1, dtype=np.int64)
         kk = (k0 + i) % n
-        t = (tau0 + (s0 + i) * h) / sc.omega_d
         N = self.dyn.pset.n_planets
         if self.model == "symmetric":
             F = _sym_forces_series(A, kk, self._tab, self._p)
@@ -903,12 +902,15 @@ class Stepper:
                 return np.repeat(a, N, axis=1) if a.shape[1] == 1 and N > 1 else np.ascontiguousarray(a)
             return full
 
-        sel = np.nonzero((g0 + i) % decimation == 0)[0]
-        per = np.nonzero(kk == 0)[0]
+        # Rows (0-based) of the decimated samples and of the period ends, from integer counts.
+        sel = np.arange((-g0 - 1) % decimation, steps, decimation, dtype=np.int64)
+        per = np.arange(n - k0 - 1, steps, n, dtype=np.int64)
+        t_sel = (tau0 + (s0 + 1 + sel) * h) / sc.omega_d
+        t_per = (tau0 + (s0 + 1 + per) * h) / sc.omega_d
         fs, fp = pick(sel), pick(per)
-        samples = state_samples_si(t[sel], fs(x_sp), fs(v_sp), fs(x_rp), fs(v_rp), x_ms[sel], v_ms[sel],
+        samples = state_samples_si(t_sel, fs(x_sp), fs(v_sp), fs(x_rp), fs(v_rp), x_ms[sel], v_ms[sel],
                                    x_cw[sel], v_cw[sel], sc)
-        poincare = state_samples_si(t[per], fp(x_sp), fp(v_sp), fp(x_rp), fp(v_rp), x_ms[per], v_ms[per],
+        poincare = state_samples_si(t_per, fp(x_sp), fp(v_sp), fp(x_rp), fp(v_rp), x_ms[per], v_ms[per],
                                     x_cw[per], v_cw[per], sc)
         kr = sc.k_ref
         return Chunk(
@@ -918,7 +920,7 @@ class Stepper:
             poincare=poincare, poincare_period_index=p0 + 1 + np.arange(per.size, dtype=np.int64),
             mean_sun_planet_force_n=float(sc.force_n(f_sp.mean())),
             mean_planet_ring_force_n=float(sc.force_n(f_rp.mean())),
-            start_s=t_start, end_s=float(t[-1]), periods=int(periods),
+            start_s=t_start, end_s=float((tau0 + (s0 + steps) * h) / sc.omega_d), periods=int(periods),
             mesh_frequency_hz=sc.mesh_frequency_rad_s(self.op.omega_m) / (2 * math.pi),
             motor_speed_rad_s=sc.sun_speed_rad_s(self.op.omega_m))
 

@@ -121,6 +121,9 @@ def _nearest_direct(pts, theiler, usable, min_distance, k_cap=None):
             dist, j = tree.query(pts[idx], k=kk)
             dist, j = np.atleast_2d(dist), np.atleast_2d(j)
             ok = (np.abs(j - idx[:, None]) > theiler) & (dist > min_distance) & (j < usable)
+            if k_cap is not None and min_distance > 0 and kk < usable and \
+                    np.mean(np.all(dist <= min_distance, axis=1)) > 0.5:
+                return None  # most states repeat exactly (in-phase periodic): the clustered search is faster
             found = ok.any(axis=1)
             first = np.argmax(ok, axis=1)
             nn[idx[found]] = j[found, first[found]]
@@ -136,38 +139,56 @@ def _nearest_direct(pts, theiler, usable, min_distance, k_cap=None):
     return nn
 
 
+@njit(cache=True)
+def _pick_clustered(todo, dist, idx, cluster, order, starts, theiler, min_distance, n_cl, nn):  # pragma: no cover
+    """For each point of ``todo``: the time-nearest member outside the Theiler window of the
+    nearest admissible cluster among its candidates (dist, idx: KD-tree rows); returns the
+    points left without one.  Members of cluster c are order[starts[c]:starts[c + 1]],
+    sorted by time index."""
+    left = np.empty(todo.size, dtype=np.int64)
+    n_left = 0
+    for row in range(todo.size):
+        i = todo[row]
+        done = False
+        for q in range(idx.shape[1]):
+            c = idx[row, q]
+            if dist[row, q] <= min_distance or c >= n_cl or c == cluster[i]:
+                continue
+            m = order[starts[c]:starts[c + 1]]
+            lo = np.searchsorted(m, i - theiler)
+            hi = np.searchsorted(m, i + theiler, side="right")
+            if lo > 0:
+                nn[i] = m[lo - 1]
+                done = True
+                break
+            if hi < m.size:
+                nn[i] = m[hi]
+                done = True
+                break
+        if not done:
+            left[n_left] = i
+            n_left += 1
+    return left[:n_left]
+
+
 def _nearest_clustered(pts, theiler, usable, min_distance, cluster):
     """Nearest neighbours when many states repeat (a periodic orbit sampled in phase):
     search among one representative per cluster of identical states, then pick a member
-    of the nearest admissible cluster outside the Theiler window."""
+    of the nearest admissible cluster outside the Theiler window (:func:`_pick_clustered`)."""
+    cluster = np.ascontiguousarray(cluster, dtype=np.int64)
     n_cl = int(cluster.max()) + 1
-    order = np.argsort(cluster, kind="stable")
-    starts = np.searchsorted(cluster[order], np.arange(n_cl + 1))
-    members = [order[starts[c]:starts[c + 1]] for c in range(n_cl)]  # sorted time indices
-    reps = pts[np.array([m[0] for m in members])]
+    order = np.argsort(cluster, kind="stable").astype(np.int64)
+    starts = np.searchsorted(cluster[order], np.arange(n_cl + 1)).astype(np.int64)
+    reps = pts[order[starts[:-1]]]
     tree = cKDTree(reps)
     nn = np.full(usable, -1, dtype=np.int64)
     k = min(8, n_cl)
-    todo = np.arange(usable)
+    todo = np.arange(usable, dtype=np.int64)
     while todo.size:
         dist, idx = tree.query(pts[todo], k=k)
-        dist, idx = np.atleast_2d(dist), np.atleast_2d(idx)
-        left = []
-        for row, i in enumerate(todo):
-            for d, c in zip(dist[row], idx[row]):
-                if d <= min_distance or c == cluster[i] or c >= n_cl:
-                    continue
-                m = members[c]
-                lo, hi = np.searchsorted(m, i - theiler), np.searchsorted(m, i + theiler, side="right")
-                if lo > 0:
-                    nn[i] = m[lo - 1]
-                    break
-                if hi < m.size:
-                    nn[i] = m[hi]
-                    break
-            else:
-                left.append(i)
-        todo = np.array(left, dtype=np.int64)
+        dist = np.ascontiguousarray(np.atleast_2d(dist).reshape(todo.size, -1), dtype=float)
+        idx = np.ascontiguousarray(np.atleast_2d(idx).reshape(todo.size, -1), dtype=np.int64)
+        todo = _pick_clustered(todo, dist, idx, cluster, order, starts, int(theiler), float(min_distance), n_cl, nn)
         if k >= n_cl:
             break
         k = min(4 * k, n_cl)

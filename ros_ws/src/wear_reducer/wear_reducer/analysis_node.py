@@ -91,12 +91,20 @@ class AnalysisNode(Node):
         self.on_state_hook = None  # called with (msg) after each state message (benchmarks)
         self.counts = {T_STATE: 0, T_POINCARE: 0}
         self.pub = self.create_publisher(LyapunovEstimate, "/reducer/lyapunov", qos_profile("reliable", 100))
-        subs = [self.create_subscription(ReducerState, T_STATE, self._on_state, qos_profile("reliable", 1000)),
-                self.create_subscription(PoincareBatch, T_POINCARE, self._on_poincare, qos_profile("reliable", 1000))]
+        # Raw subscriptions read with numpy (wear_reducer.replay.fast_decoder): rclpy's
+        # deserialisation of every float64[] element of ~80 kB messages was most of this
+        # node's time.
+        self._dec_state = _decoder("wear_reducer_interfaces/msg/ReducerState", ReducerState)
+        self._dec_poincare = _decoder("wear_reducer_interfaces/msg/PoincareBatch", PoincareBatch)
+        subs = [self.create_subscription(ReducerState, T_STATE, self._on_state_raw, qos_profile("reliable", 1000),
+                                         raw=True),
+                self.create_subscription(PoincareBatch, T_POINCARE, self._on_poincare_raw,
+                                         qos_profile("reliable", 1000), raw=True)]
         self.progress = ProgressReporter(
             self, self.counts,
             lambda: subscriptions_matched(subs) and self.pub.get_subscription_count() >= self._cfg["ready_subscribers"])
         on_set(self, PARAMS, self._apply)
+        _warm_up()
         self._worker = Worker("analysis_node-estimator", self._estimate_window, self._warn)
 
     def _warn(self, text: str) -> None:
@@ -113,14 +121,20 @@ class AnalysisNode(Node):
         return None
 
     # -- inputs --------------------------------------------------------------------------
+    def _on_state_raw(self, data: bytes) -> None:
+        self._on_state(self._dec_state(data))
+
+    def _on_poincare_raw(self, data: bytes) -> None:
+        self._on_poincare(self._dec_poincare(data))
+
     def _on_state(self, msg) -> None:
         n, N = int(msg.num_samples), int(msg.num_planets)
         vals = getattr(msg, self._cfg["signal"])
         self.counts[T_STATE] += 1
         if n == 0 or N == 0 or len(msg.time) != n or len(vals) != n * N:
             return
-        t = np.frombuffer(msg.time, dtype=np.float64).copy()
-        x = np.frombuffer(vals, dtype=np.float64)[0::N].copy()
+        t = np.array(msg.time, dtype=np.float64)
+        x = np.array(vals, dtype=np.float64)[0::N]
         with self._lock:
             if t[0] <= self._t_last:  # a new run (time went back): forget the old one
                 self._samples.clear()
@@ -266,6 +280,39 @@ class AnalysisNode(Node):
                        "motion": motion, "period": period, "label": cls.label if cls is not None else motion,
                        "samples": int(x.size), "samples_per_period": spp, "r2": r2, "wall": time.time()}
         return self.latest
+
+
+def _decoder(type_name: str, cls):
+    """Raw CDR bytes -> message-like object: numpy views where the installed .msg matches
+    the fast reader, rclpy's deserializer otherwise."""
+    from rclpy.serialization import deserialize_message
+
+    from wear_reducer.replay import fast_decoder
+    from wear_reducer.ros2msg import schema_text
+
+    class _Schema:
+        name, data = type_name, schema_text(type_name).encode("utf-8")
+
+    fast = fast_decoder(_Schema)
+
+    def decode(data):
+        if fast is not None:
+            try:
+                return fast(data)
+            except Exception:  # noqa: BLE001 - rclpy reads it, or raises its own error
+                pass
+        return deserialize_message(data, cls)
+
+    return decode
+
+
+def _warm_up() -> None:
+    """Load the numba-compiled estimator before the run starts (its first call costs about
+    0.5 s of cache loading, which would otherwise hold the first window up)."""
+    from sim_core.analysis.lyapunov import rosenstein
+
+    x = np.sin(0.3 * np.arange(400)) + 0.01 * np.cos(0.037 * np.arange(400) ** 1.5)
+    rosenstein(x, 1.0, 3)
 
 
 def main(argv=None) -> int:

@@ -43,7 +43,7 @@ class ProgressReporter:
     integer increments, so no lock is needed for a reader in one thread); ``ready``: a
     predicate evaluated at each report until it first returns True."""
 
-    def __init__(self, node, counts: Mapping[str, int], ready: Callable[[], bool], period_s: float = 0.02):
+    def __init__(self, node, counts: Mapping[str, int], ready: Callable[[], bool], period_s: float = 0.05):
         from wear_reducer_interfaces.msg import ReaderProgress
 
         self.node = node

@@ -70,7 +70,7 @@ PARAMS = (
     Param("publish_rate_hz", "float", 25000.0, "sample rate of /reducer/state and /reducer/mesh_forces in "
           "simulation time (decimated from the RK4 steps; at most the step rate)", 1.0, 1e7, "Hz"),
     Param("samples_per_message", "int", 4000, "most samples batched into one state/force message", 1, 100000, "1"),
-    Param("chunk_periods", "int", 32, "excitation periods integrated per chunk (one message per topic per chunk "
+    Param("chunk_periods", "int", 128, "excitation periods integrated per chunk (one message per topic per chunk "
           "and one /clock; sets the granularity of parameter changes)", 1, 100000, "1"),
     Param("publish_forces", "bool", True, "publish /reducer/mesh_forces"),
     Param("publish_stiffness", "bool", True, "include the instantaneous mesh stiffness in MeshForces"),
@@ -85,7 +85,7 @@ PARAMS = (
     Param("wait_for", "str", "", "comma-separated reader nodes (e.g. 'recorder,wear_node') that must be ready "
           "before integration starts and that the node never runs more than max_in_flight messages ahead of; "
           "empty: none"),
-    Param("max_in_flight", "int", 64, "messages per topic the node may be ahead of the slowest gated reader",
+    Param("max_in_flight", "int", 32, "messages per topic the node may be ahead of the slowest gated reader",
           1, 10000, "1", read_only=True),
     Param("start_timeout_s", "float", 60.0, "wall-clock time to wait for the readers of wait_for; then the node "
           "reports which did not come up and does not start", 0.1, 3600.0, "s"),
