@@ -29,7 +29,8 @@ def _roundtrip(mods, m):
 
 def test_every_message_type_imports_and_round_trips(mods):
     msg = mods[0]
-    for name in ("ReducerState", "MeshForces", "WearState", "MeshWear", "LyapunovEstimate", "PoincareSample"):
+    for name in ("ReducerState", "MeshForces", "WearState", "MeshWear", "LyapunovEstimate", "PoincareSample",
+                 "PoincareBatch", "WearLoad", "ReaderProgress"):
         cls = getattr(msg, name)
         back = _roundtrip(mods, cls())
         assert back == cls()
@@ -73,9 +74,24 @@ def test_mesh_forces_wear_lyapunov_poincare_round_trip(mods):
     assert ly["value"] == pytest.approx(-0.17) and ly["motion_class"] == "chaotic"
     assert ly["units"] == "1/s" and ly["method"] == "rosenstein" and ly["window_samples"] == 4000
 
-    p = mc.poincare_from_msg(_roundtrip(mods, make_message("poincare", 9, 1)))
-    assert p["period_index"] == 9 and p["excitation_period"] == 2e-3
+    p = mc.poincare_batch_from_msg(_roundtrip(mods, make_message("poincare", 9, 1)))
+    assert list(p["period_index"]) == [9] and p["excitation_period"] == 2e-3
     np.testing.assert_array_equal(p["sun_planet_displacement"], state_arrays(9, 1)["sun_planet_displacement"])
+    # format 1 (one PoincareSample per period) still converts: old recordings replay
+    a = state_arrays(9, 1)
+    old = mc.poincare_from_msg(_roundtrip(mods, mc.poincare_to_msg(
+        0.018, 9, 2e-3, 0.0, a["sun_planet_displacement"][0], a["sun_planet_velocity"][0],
+        a["planet_ring_displacement"][0], a["planet_ring_velocity"][0])))
+    assert old["period_index"] == 9
+    np.testing.assert_array_equal(old["sun_planet_displacement"], a["sun_planet_displacement"])
+
+    load = mc.wear_load_from_msg(_roundtrip(mods, mc.wear_load_to_msg(3, 1.0, 1.5, 700.0, 1971.5, 1970.25)))
+    assert load == {"block_index": 3, "start_time": 1.0, "end_time": 1.5, "mesh_cycles": 700.0,
+                    "mean_sun_planet_force": 1971.5, "mean_planet_ring_force": 1970.25}
+    pr = mc.reader_progress_from_msg(_roundtrip(mods, mc.reader_progress_to_msg(
+        "/recorder", 12345, True, {"/reducer/state": 7, "/clock": 9}, 1_700_000_000_123_456_789)))
+    assert pr == {"node": "/recorder", "instance": 12345, "ready": True,
+                  "received": {"/reducer/state": 7, "/clock": 9}}
 
 
 def test_layout_errors_name_the_field(mods):
@@ -120,7 +136,7 @@ def test_every_field_comment_states_a_unit():
 
     msg_dir = Path(__file__).resolve().parents[2] / "ros_ws/src/wear_reducer_interfaces/msg"
     files = sorted(msg_dir.glob("*.msg"))
-    assert len(files) == 6
+    assert len(files) == 9
     units = ("m", "m/s", "N", "N/m", "s", "rad", "rad/s", "Hz", "[1]", "no unit", "stamp", "unit given")
     for f in files:
         for line in f.read_text().splitlines():

@@ -53,15 +53,17 @@ def until(pred, timeout, what):
     raise AssertionError(f"timed out after {timeout} s waiting for {what}")
 
 
-def test_dynamics_from_wear_equals_sim_core_coupling():
-    """The wear message path of sim_node gives the same model as sim_core.coupling.dynamics_at_wear."""
+def test_wear_message_carries_what_the_coupling_needs():
+    """A WearState message, through sim_node's reading of it, gives the model that
+    sim_core.coupling.dynamics_at_wear gives from the wear state itself (one coupling,
+    apply_mesh_wear, serves both; this checks that the message loses nothing)."""
     from sim_core.coupling import dynamics_at_wear
     from sim_core.dynamics_params import ReducerDynamics
     from sim_core.excitation import planetary_excitation
     from sim_core.wear import advance_wear, initial_wear_state
 
     from wear_reducer.msg_convert import wear_state_from_msg, wear_state_to_msg
-    from wear_reducer.sim_node import dynamics_from_wear
+    from wear_reducer.sim_node import dynamics_from_wear_message
 
     dyn = ReducerDynamics()
     ws = advance_wear(dyn.pset, initial_wear_state(dyn.pset), 1e12, n_blocks=4)
@@ -70,7 +72,8 @@ def test_dynamics_from_wear_equals_sim_core_coupling():
     meshes = [dict(mesh=k, harmonic_amplitude=ex[k].amplitudes_n_per_m, harmonic_phase=ex[k].phases_rad,
                    mean_stiffness=ex[k].mean_n_per_m, gap_mean=summ[k]["gap_mean_m"]) for k in ("sun_planet", "planet_ring")]
     d = wear_state_from_msg(wear_state_to_msg(1.0, ws.mesh_cycles, meshes))
-    got = dynamics_from_wear(dyn, d, planetary_excitation(dyn.pset, None, 10))
+    healthy = planetary_excitation(dyn.pset, None, 10)
+    got = dynamics_from_wear_message(dyn, d, {k: healthy[k].mean_n_per_m for k in ("sun_planet", "planet_ring")})
     want = dynamics_at_wear(dyn, ws)
     assert got.backlash.sun_planet == pytest.approx(want.backlash.sun_planet, rel=1e-12)
     assert got.backlash.planet_ring == pytest.approx(want.backlash.planet_ring, rel=1e-12)
@@ -79,6 +82,7 @@ def test_dynamics_from_wear_equals_sim_core_coupling():
         assert a.mean_n_per_m == pytest.approx(b.mean_n_per_m, rel=1e-12)
         assert np.allclose(a.amplitudes_n_per_m, b.amplitudes_n_per_m, rtol=1e-12)
     assert got.k_ref == want.k_ref
+    assert got == want  # the same frozen dataclass, field by field
 
 
 def test_mean_mesh_force_equals_static_load_share(ros):
@@ -115,7 +119,9 @@ def test_mean_mesh_force_equals_static_load_share(ros):
     assert last.mean() == pytest.approx(static, rel=5e-3)
 
 
-def test_wear_grows_stiffness_falls_backlash_grows_and_reaches_sim(ros):
+def test_wear_grows_stiffness_falls_backlash_grows_and_reaches_sim_when_due(ros):
+    """Wear blocks of P periods: wear_node answers each WearLoad with the state of that
+    block; sim_node applies the state of block b at period (b + 2) P exactly (lag 1)."""
     import rclpy
     from wear_reducer_interfaces.msg import WearState
 
@@ -126,26 +132,30 @@ def test_wear_grows_stiffness_falls_backlash_grows_and_reaches_sim(ros):
 
     ctx, add = ros
     states = []
-    # 1e8 worn cycles per simulated cycle: at f_m ~ 1.6 kHz the 2e12 cap is ~12 s of simulated time
-    # away, so the five updates (0.3 s apart) all carry new cycles (1e9 hit the cap after ~4).
-    add(WearNode({"wear_acceleration": 1e8, "update_period_s": 0.3, "max_cycles": 2e12}, context=ctx))
-    sim = add(SimNode({"omega_m": 0.251, "publish_rate_hz": 5000.0, "poincare_every": 0, "real_time_factor": 1.0},
-                      context=ctx))
+    P = 200
+    add(WearNode({"wear_acceleration": 1e8, "max_cycles": 2e12, "ready_subscribers": 1}, context=ctx))
+    sim = add(SimNode({"omega_m": 0.251, "publish_rate_hz": 5000.0, "poincare_every": 0, "wear_block_periods": P,
+                       "wait_for": "wear_node", "duration_s": 7 * P / 1630.0}, context=ctx))
     probe = add(rclpy.create_node("probe_wear", context=ctx))
     probe.create_subscription(WearState, "/reducer/wear_state", lambda m: states.append(wear_state_from_msg(m)),
-                              qos_profile("latched", 10))
-    until(lambda: len(states) >= 5 and states[-1]["mesh_cycles"] > 0, 60, "five wear states")
+                              qos_profile("latched", 16))
+    until(lambda: sim.finished.is_set(), 120, "sim_node to finish")
+    until(lambda: len(states) >= 1 + sim.wear_blocks, 30, "a wear state per block")
+    blocks = [s["block_index"] for s in states]
+    assert blocks == list(range(-1, len(blocks) - 1))
     cyc = [s["mesh_cycles"] for s in states]
-    assert all(b >= a for a, b in zip(cyc, cyc[1:]))
+    assert cyc == [pytest.approx(b * P * 1e8) for b in range(len(cyc))]
     sp = [s["meshes"][("sun_planet", -1)] for s in states]
     assert all(b["driver_wear_max"] >= a["driver_wear_max"] for a, b in zip(sp, sp[1:]))
     assert all(b["backlash"] >= a["backlash"] for a, b in zip(sp, sp[1:]))
     assert all(b["mean_stiffness"] <= a["mean_stiffness"] for a, b in zip(sp, sp[1:]))
     assert sp[-1]["backlash"] > sp[0]["backlash"] and sp[-1]["mean_stiffness"] < sp[0]["mean_stiffness"]
     assert states[0]["mesh_cycles"] == 0.0 and sp[0]["backlash"] == pytest.approx(5e-6)
-    # sim_node applied the worn backlash at a period boundary
-    until(lambda: sim.stepper.dyn.backlash.sun_planet > 1.0, 30, "sim_node to apply the wear")
-    assert sim.wear_applied >= 1
+    # applied at the simulated time it is due, not when it arrived
+    assert sim.wear_log == [((b + 2) * P, b) for b in range(len(sim.wear_log))]
+    assert len(sim.wear_log) >= 4
+    assert sim.stepper.dyn.backlash.sun_planet == pytest.approx(
+        1.0 + states[1 + sim.wear_log[-1][1]]["meshes"][("sun_planet", -1)]["gap_mean"] / 5e-6, rel=1e-12)
 
 
 @pytest.mark.parametrize("omega, chaotic", [(0.3731, True), (0.9, False)])
@@ -158,7 +168,7 @@ def test_live_mle_sign(ros, omega, chaotic):
     ctx, add = ros
     from sim_node_helpers import rate_for
 
-    an = add(AnalysisNode({"window_periods": 300, "estimate_period_s": 0.3, "units": "1/T_ex"}, context=ctx))
+    an = add(AnalysisNode({"window_periods": 300, "estimate_every_periods": 400, "units": "1/T_ex"}, context=ctx))
     # decimation 13 of 200 steps: ~15 samples per period, not commensurate with the period
     add(SimNode({"omega_m": omega, "publish_rate_hz": rate_for(omega, 200 / 13), "poincare_every": 1}, context=ctx))
     est = until(lambda: an.latest if an.latest and an.latest["time"] > 0.5 else None, 120,

@@ -184,7 +184,7 @@ def test_twin_topics_recorded_across_publisher_restart_and_read_by_two_readers(r
     assert w.mesh_cycles == 64e10 and w.meshes[0].mesh == "sun_planet"
     assert list(w.meshes[0].stiffness_harmonic_phase) == pytest.approx([0.1, 0.2, 64.3])
     p = by_topic["/reducer/poincare"][10]
-    assert p.period_index == 10 and list(p.state.sun_planet_displacement) == pytest.approx([1e-5, 1.01e-5, 1.02e-5])
+    assert p.first_period_index == 10 and list(p.states.sun_planet_displacement) == pytest.approx([1e-5, 1.01e-5, 1.02e-5])
 
     # rosbags, on the bare file and on the folder (metadata.yaml): same counts, same values.
     for source in (files, [out]):

@@ -71,15 +71,19 @@ def make_message(kind: str, i: int, samples: int):
         m = mc.lyapunov_to_msg(i * 0.5, 0.01 * i - 0.2, motion_class="chaotic" if i % 2 else "periodic",
                                window_duration=2.0, window_samples=4000, signal="sun_planet_displacement[0]",
                                embedding_dimension=6, embedding_delay=1e-3, fit_quality=0.9, period=i % 2)
-    elif kind == "poincare":
+    elif kind == "poincare":  # format 2: PoincareBatch (here one point per message)
+        from types import SimpleNamespace
+
         a = state_arrays(i, 1)
-        m = mc.poincare_to_msg(i * 2e-3, i, 2e-3, 0.0, a["sun_planet_displacement"][0],
-                               a["sun_planet_velocity"][0], a["planet_ring_displacement"][0],
-                               a["planet_ring_velocity"][0])
+        pts = SimpleNamespace(t_s=np.array([i * 2e-3]), sun_planet_m=a["sun_planet_displacement"],
+                              sun_planet_m_s=a["sun_planet_velocity"], planet_ring_m=a["planet_ring_displacement"],
+                              planet_ring_m_s=a["planet_ring_velocity"], shaft_rad=a["shaft_displacement"],
+                              shaft_rad_s=a["shaft_velocity"])
+        m = mc.poincare_batch_to_msg(pts, i, 1, 2e-3, 0.0, ["input", "output"], 100.0 + i, 500.0)
     else:
         raise ValueError(kind)
     if kind == "poincare":
-        m.state.header.frame_id = f"{kind}:{i}"
+        m.states.header.frame_id = f"{kind}:{i}"
     m.header.frame_id = f"{kind}:{i}"
     return m
 

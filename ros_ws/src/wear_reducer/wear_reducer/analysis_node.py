@@ -112,8 +112,9 @@ class AnalysisNode(Node):
         self.get_logger().warning(text)
 
     def close(self) -> None:
+        """Stop; the windows already accepted are estimated and published first."""
         self.progress.close()
-        self._worker.stop()
+        self._worker.stop(timeout=10.0, drain=True)
 
     def _apply(self, changes: dict) -> str | None:
         with self._lock:

@@ -117,7 +117,13 @@ class Worker:
             finally:
                 self.busy = False
 
-    def stop(self, timeout: float = 5.0) -> None:
+    def stop(self, timeout: float = 5.0, drain: bool = False) -> None:
+        """End the loop; with ``drain``, first finish the items already queued (at most
+        ``timeout`` s), so that what a node has accepted is not dropped on a clean stop."""
+        if drain:
+            t_end = time.monotonic() + timeout
+            while self.pending() and time.monotonic() < t_end and self.thread.is_alive():
+                time.sleep(0.01)
         self._stop.set()
         if self.thread.is_alive() and threading.current_thread() is not self.thread:
             self.thread.join(timeout=timeout)

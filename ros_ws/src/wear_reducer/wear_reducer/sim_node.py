@@ -213,6 +213,7 @@ class SimNode(Node):
         self.error: str | None = None
         self.samples_published = 0
         self.wear_applied = 0
+        self.wear_log: list[tuple[int, int]] = []  # (period index, wear block) of each applied state
         self.wear_blocks = 0
         self._block_force = [0.0, 0.0, 0]  # sums of chunk means x periods, periods
         self._block_start_s = 0.0
@@ -401,6 +402,7 @@ class SimNode(Node):
                 for k in [k for k in self._wear_in if k < due]:
                     del self._wear_in[k]
             self.wear_applied += 1
+            self.wear_log.append((p, due))
             changed = True
         elif not B and live is not None:
             self._wear = live
