@@ -73,7 +73,7 @@ def _setup():
         _SKIP_REASON = why
         return
     for key in ("LD_LIBRARY_PATH", "AMENT_PREFIX_PATH", "PYTHONPATH", "PATH", "RMW_IMPLEMENTATION",
-                "COLCON_PREFIX_PATH", "CMAKE_PREFIX_PATH"):
+                "COLCON_PREFIX_PATH", "CMAKE_PREFIX_PATH", "FASTRTPS_DEFAULT_PROFILES_FILE"):
         if key in env:
             os.environ[key] = env[key]
     for p in reversed(env.get("PYTHONPATH", "").split(os.pathsep)):

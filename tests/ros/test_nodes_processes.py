@@ -72,13 +72,13 @@ def test_processes_topics_types_rates_and_restart(ros_env):
     rate = rate_for(omega, 200 / 13)
     procs = {}
     try:
-        procs["wear"] = start("wear_node", {"wear_acceleration": 1e6, "update_period_s": 0.5}, ros_env)
-        procs["analysis"] = start("analysis_node", {"window_periods": 200, "estimate_period_s": 0.5}, ros_env)
-        time.sleep(1.0)
-        procs["sim"] = start("sim_node", {"omega_m": omega, "publish_rate_hz": repr(rate), "real_time_factor": 0.5},
+        procs["wear"] = start("wear_node", {"wear_acceleration": 1e6}, ros_env)
+        procs["analysis"] = start("analysis_node", {"window_periods": 200, "estimate_every_periods": 500}, ros_env)
+        procs["sim"] = start("sim_node", {"omega_m": omega, "publish_rate_hz": repr(rate), "real_time_factor": 0.5,
+                                          "wear_block_periods": 400, "wait_for": "wear_node,analysis_node"},
                              ros_env)
         allp = list(procs.values())
-        until(lambda: len(got["state"]) > 20 and got["forces"] > 20 and got["wear"] and got["lyap"], 90,
+        until(lambda: len(got["state"]) > 20 and got["forces"] > 20 and len(got["wear"]) > 2 and got["lyap"], 90,
               "state, forces, wear and Lyapunov messages", allp)
         types = dict(node.get_topic_names_and_types())
         for topic in ("/reducer/state", "/reducer/mesh_forces", "/reducer/wear_state", "/reducer/lyapunov",
@@ -95,11 +95,11 @@ def test_processes_topics_types_rates_and_restart(ros_env):
         n_state, n_lyap = len(got["state"]), len(got["lyap"])
         until(lambda: len(got["state"]) > n_state + 20, 30, "state after the kill", allp)
         assert procs["sim"].poll() is None and procs["wear"].poll() is None
-        procs["analysis"] = start("analysis_node", {"window_periods": 200, "estimate_period_s": 0.5}, ros_env)
+        procs["analysis"] = start("analysis_node", {"window_periods": 200, "estimate_every_periods": 500}, ros_env)
         until(lambda: len(got["lyap"]) > n_lyap + 1, 60, "Lyapunov estimates from the restarted analysis_node",
               list(procs.values()))
         cyc = list(got["wear"])
-        assert all(b >= a for a, b in zip(cyc, cyc[1:]))
+        assert all(b >= a for a, b in zip(cyc, cyc[1:])) and cyc[-1] > 0
     finally:
         for p in procs.values():
             stop(p)

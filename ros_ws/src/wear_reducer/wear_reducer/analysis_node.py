@@ -16,11 +16,12 @@ Rosenstein's method (:func:`sim_core.analysis.lyapunov.rosenstein`) gives the ex
 and the exponent.  A LyapunovEstimate goes to ``/reducer/lyapunov``, stamped with the
 window's end.
 
-Estimates run in a worker thread; when more than ``max_pending_windows`` wait, the newest
-window is skipped and counted (``windows_skipped_behind``): the analysis may fall behind,
-the twin never waits for it.  ``max_pending_windows = 0`` estimates inside the message
-callback instead, so the node takes no more messages until it is done and, as a gated
-reader of sim_node (its ``wait_for``), holds the twin back instead of skipping.
+Estimates run in a worker thread, pipelined with the intake of messages.  When
+``max_pending_windows`` already wait, ``when_behind`` decides: "wait" (the default) takes
+no more messages until the estimator has caught up, so that, as a gated reader of sim_node
+(its ``wait_for``), the node holds the twin back and every window is estimated whatever
+the machine's speed; "skip" drops the new window and counts it
+(``windows_skipped_behind``), for live use where the twin must never wait for it.
 """
 
 from __future__ import annotations
@@ -59,8 +60,12 @@ PARAMS = (
     Param("units", "str", "1/s", "units of the published value", choices=("1/s", "1/T_ex")),
     Param("chaos_threshold", "float", 0.01, "classification tolerance on the exponent per excitation period",
           0.0, 10.0, "1/T_ex"),
-    Param("max_pending_windows", "int", 4, "windows that may wait for the estimator before new ones are "
-          "skipped; 0 = estimate in the callback and hold the twin back instead", 0, 1000, "1", zero_ok=True),
+    Param("max_pending_windows", "int", 2, "windows that may wait for the estimator thread; 0 = estimate in the "
+          "message callback", 0, 1000, "1", zero_ok=True),
+    Param("when_behind", "str", "wait", "with max_pending_windows waiting: 'wait' takes no more messages until "
+          "one is done (a gated reader then holds the twin back: every window is estimated, the recording is "
+          "the same at any speed); 'skip' drops the new window and counts it (live use, nothing recorded)",
+          choices=("wait", "skip")),
     Param("ready_subscribers", "int", 0, "subscribers /reducer/lyapunov must have before the node reports "
           "ready (the twin sets 1 when it records)", 0, 100, "1", zero_ok=True),
 )
@@ -86,6 +91,7 @@ class AnalysisNode(Node):
         self.latest: dict | None = None
         self.estimates = 0
         self.windows_skipped_behind = 0
+        self.waited_behind = 0  # windows for which the node held its input back
         self.windows_skipped_gap = 0
         self.last_error: str | None = None
         self.on_state_hook = None  # called with (msg) after each state message (benchmarks)
@@ -190,14 +196,20 @@ class AnalysisNode(Node):
                 if e - W >= 0:  # the window reaches before the run's start: not a gap
                     self.windows_skipped_gap += 1
                 continue
-            if self._cfg["max_pending_windows"] == 0:
+            cap = self._cfg["max_pending_windows"]
+            if cap == 0:
                 self._estimate_window(win)
-            elif self._worker.pending() >= self._cfg["max_pending_windows"]:
-                self.windows_skipped_behind += 1
-                self.get_logger().warning(f"estimator behind: window at period {e} skipped "
-                                          f"({self.windows_skipped_behind} so far)", throttle_duration_sec=5.0)
-            else:
-                self._worker.put(win)
+                continue
+            if self._worker.pending() >= cap:
+                if self._cfg["when_behind"] == "skip":
+                    self.windows_skipped_behind += 1
+                    self.get_logger().warning(f"estimator behind: window at period {e} skipped "
+                                              f"({self.windows_skipped_behind} so far)", throttle_duration_sec=5.0)
+                    continue
+                self.waited_behind += 1
+                while self._worker.pending() >= cap and self._worker.thread.is_alive():
+                    time.sleep(0.002)  # back-pressure: no message is taken meanwhile
+            self._worker.put(win)
 
     def _cut(self, t_a: float, t_b: float, e: int, W: int):
         """Samples with t_a < t <= t_b (complete, uniform, one operating point) or None."""

@@ -14,9 +14,11 @@ control itself:
   ``max_in_flight`` messages per topic ahead of what the slowest of them has taken.  The
   history depth of its publishers is larger than that window, so no message is ever
   overwritten: a slow reader slows the twin down instead of losing data.
-* A reader that restarts (a new ``instance``) is counted from the point where it reports
-  ready again; what was in flight to the old instance (at most ``max_in_flight`` messages
-  per topic) is what a crash can cost.
+* A reader that reports the publication sequence number of the last message it took per
+  topic (the recorder does) is exact: sim_node's writers number their messages 1, 2, ...
+  A reader that restarts (a new ``instance``) is counted from the point where it reports
+  ready again; what was in flight to the old instance (at most ``max_in_flight`` + 1
+  messages per topic) and what it had not yet written is what a crash can cost.
 """
 
 from __future__ import annotations
@@ -30,6 +32,7 @@ from typing import Callable, Mapping
 __all__ = ["PROGRESS_TOPIC", "ProgressReporter", "FlowGate", "ReaderView"]
 
 PROGRESS_TOPIC = "/twin/reader_progress"
+RESTART_MATCH_TIMEOUT_S = 5.0  # most wall time to wait for our writers to match a restarted reader
 
 
 def _qos():
@@ -43,11 +46,13 @@ class ProgressReporter:
     integer increments, so no lock is needed for a reader in one thread); ``ready``: a
     predicate evaluated at each report until it first returns True."""
 
-    def __init__(self, node, counts: Mapping[str, int], ready: Callable[[], bool], period_s: float = 0.05):
+    def __init__(self, node, counts: Mapping[str, int], ready: Callable[[], bool], period_s: float = 0.05,
+                 last_sequence: Mapping[str, int] | None = None):
         from wear_reducer_interfaces.msg import ReaderProgress
 
         self.node = node
         self.counts = counts
+        self.last_sequence = last_sequence
         self._ready_fn = ready
         self.ready = False
         self.instance = random.getrandbits(63)
@@ -63,7 +68,8 @@ class ProgressReporter:
             except Exception:  # noqa: BLE001 - graph queries fail while closing
                 return
         msg = reader_progress_to_msg(self.node.get_fully_qualified_name(), self.instance, self.ready,
-                                     dict(self.counts), time.time_ns())
+                                     dict(self.counts), time.time_ns(),
+                                     dict(self.last_sequence) if self.last_sequence is not None else None)
         try:
             self._pub.publish(msg)
         except Exception:  # noqa: BLE001 - context shut down while closing
@@ -90,9 +96,19 @@ class ReaderView:
     instance: int | None = None
     ready: bool = False
     received: dict = field(default_factory=dict)
+    last_sequence: dict = field(default_factory=dict)  # publication sequence numbers taken, when reported
     base: dict = field(default_factory=dict)  # own published counts when this instance became ready
     restarts: int = 0
     last_wall: float = 0.0
+    ready_wall: float = 0.0
+    matched: bool = True  # after a restart: our writers have matched the new instance
+    min_subs: dict = field(default_factory=dict)
+
+    def taken(self, topic: str) -> int:
+        """How many of sim_node's messages on ``topic`` this reader is past: the sequence
+        number of the last one it took (exact, also after a restart and a loss), else its
+        count since it became ready."""
+        return max(int(self.last_sequence.get(topic, 0)), self.base.get(topic, 0) + int(self.received.get(topic, 0)))
 
 
 class FlowGate:
@@ -132,11 +148,17 @@ class FlowGate:
             if v.instance != d["instance"]:
                 if v.instance is not None:
                     v.restarts += 1
+                    # our writers' matched readers now: the new instance shows as one more
+                    # (the dead one stays matched until its lease runs out)
+                    v.min_subs = {t: p.get_subscription_count() for t, p in self.publishers.items()}
+                    v.matched = False
                 v.instance, v.ready, v.base = d["instance"], False, {}
             if d["ready"] and not v.ready:
                 v.ready = True
+                v.ready_wall = time.monotonic()
                 v.base = {t: int(self.published.get(t, 0)) for t in d["received"]}
             v.received = d["received"]
+            v.last_sequence = d["last_sequence"]
             v.last_wall = time.monotonic()
         self.changed.set()
 
@@ -167,10 +189,26 @@ class FlowGate:
                 if not v.ready:
                     out.append(f"{v.name} (restarting)")
                     continue
-                for t, got in v.received.items():
+                if v.restarts and not v.matched:
+                    # A restarted reader reports ready once it sees our publishers; ours must
+                    # see it too, or what we publish meanwhile is lost to it: wait until each
+                    # of our writers it reads has one matched reader more than its fewest since
+                    # the restart (at most RESTART_MATCH_TIMEOUT_S).
+                    late = []
+                    for t in v.received:
+                        if t in self.publishers:
+                            n = self.publishers[t].get_subscription_count()
+                            v.min_subs[t] = min(v.min_subs.get(t, n), n)
+                            if n <= v.min_subs[t]:
+                                late.append(t)
+                    if late and time.monotonic() - v.ready_wall < RESTART_MATCH_TIMEOUT_S:
+                        out.append(f"{v.name} (matching {', '.join(late)} after a restart)")
+                        continue
+                    v.matched = True
+                for t in v.received:
                     if t not in self.publishers:
                         continue
-                    lag = int(self.published.get(t, 0)) - v.base.get(t, 0) - int(got)
+                    lag = int(self.published.get(t, 0)) - v.taken(t)
                     if lag > self.max_in_flight:
                         out.append(f"{v.name} {t} ({lag} in flight)")
         return out
@@ -180,8 +218,8 @@ class FlowGate:
         out = []
         with self._lock:
             for v in self.views.values():
-                for t, got in v.received.items():
-                    if t in self.publishers and int(self.published.get(t, 0)) - v.base.get(t, 0) - int(got) > 0:
+                for t in v.received:
+                    if t in self.publishers and int(self.published.get(t, 0)) - v.taken(t) > 0:
                         out.append(f"{v.name} {t}")
         return out
 

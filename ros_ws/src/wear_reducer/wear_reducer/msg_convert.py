@@ -494,7 +494,7 @@ def wear_load_from_msg(msg: WearLoad) -> dict:
 
 # -- ReaderProgress --------------------------------------------------------------------
 def reader_progress_to_msg(node: str, instance: int, ready: bool, received: Mapping[str, int],
-                           wall_time_ns: int) -> ReaderProgress:
+                           wall_time_ns: int, last_sequence: Mapping[str, int] | None = None) -> ReaderProgress:
     m = ReaderProgress()
     m.header.stamp = Time(sec=wall_time_ns // _NS, nanosec=wall_time_ns % _NS)
     m.node = str(node)
@@ -502,11 +502,17 @@ def reader_progress_to_msg(node: str, instance: int, ready: bool, received: Mapp
     m.ready = bool(ready)
     m.topics = list(received)
     m.received = [int(v) for v in received.values()]
+    seq = last_sequence or {}
+    m.last_sequence = [int(seq.get(t, 0)) for t in received]
     return m
 
 
 def reader_progress_from_msg(msg: ReaderProgress) -> dict:
     if len(msg.topics) != len(msg.received):
         raise MessageLayoutError(f"ReaderProgress.received: {len(msg.received)} counts for {len(msg.topics)} topics")
+    seq = list(msg.last_sequence) or [0] * len(msg.topics)
+    if len(seq) != len(msg.topics):
+        raise MessageLayoutError(f"ReaderProgress.last_sequence: {len(seq)} values for {len(msg.topics)} topics")
     return {"node": str(msg.node), "instance": int(msg.instance), "ready": bool(msg.ready),
-            "received": dict(zip(list(msg.topics), (int(v) for v in msg.received)))}
+            "received": dict(zip(list(msg.topics), (int(v) for v in msg.received))),
+            "last_sequence": dict(zip(list(msg.topics), (int(v) for v in seq)))}

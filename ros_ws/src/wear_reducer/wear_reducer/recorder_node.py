@@ -179,6 +179,7 @@ class RecorderNode:
         self._resubscribe: set[str] = set()
         self._closed = False
         self.counts: dict[str, int] = {}
+        self.last_sequence: dict[str, int] = {}  # publication sequence number of the last message written
         for name, typ in list(self._wanted.items()):
             if typ is not None:
                 self._subscribe(name, typ)
@@ -188,7 +189,7 @@ class RecorderNode:
         if config.progress:
             from wear_reducer.flow import ProgressReporter
 
-            self.progress = ProgressReporter(self.node, self.counts, self._ready)
+            self.progress = ProgressReporter(self.node, self.counts, self._ready, last_sequence=self.last_sequence)
         self._flush_timer = self.node.create_timer(config.flush_interval, self.sink.flush)
 
     def _ready(self) -> bool:
@@ -254,13 +255,14 @@ class RecorderNode:
         """Callback that writes the message, then takes (up to TAKE_BATCH) more that are
         already waiting: one executor wake-up per batch instead of per message, which is
         what limits a Python executor (several times the throughput for small messages)."""
-        sink, counts = self.sink, self.counts
+        sink, counts, seqs = self.sink, self.counts, self.last_sequence
         channel_ready = [False]
 
         def write(data, info):
             log_ns = info.get("received_timestamp") or time.time_ns()
             if sink.write(topic, log_ns, data, info.get("source_timestamp") or log_ns):
                 counts[topic] += 1
+                seqs[topic] = info.get("publication_sequence_number") or 0
 
         def callback(data, info):
             if not channel_ready[0]:

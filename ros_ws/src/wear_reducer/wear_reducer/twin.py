@@ -389,6 +389,9 @@ def _run(a) -> int:
             return 2
     run_dir.mkdir(parents=True, exist_ok=True)
     (run_dir / "config.json").write_text(json.dumps({"scenario": a.scenario, "layout": a.layout, **cfg}, indent=2))
+    profile = _root() / "ros_ws" / "src" / "wear_reducer" / "config" / "fastdds.xml"
+    if profile.is_file():  # the transport settings the flow control is sized for (config/fastdds.xml)
+        os.environ.setdefault("FASTRTPS_DEFAULT_PROFILES_FILE", str(profile))
     env = dict(os.environ)
     env.pop("_ROS_WHEELS_BOOTSTRAP_COMPLETE", None)
     py = sys.executable

@@ -9,3 +9,4 @@ uint64 instance                  # [1] random id of this reader process (a resta
 bool ready                       # no unit; all its subscriptions and publishers of the run are matched
 string[] topics                  # no unit; the topics counted in `received`
 uint64[] received                # [1] messages taken per topic since this instance started
+uint64[] last_sequence           # [1] publication sequence number of the last message taken per topic (0: unknown)
