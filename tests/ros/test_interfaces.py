@@ -89,9 +89,11 @@ def test_mesh_forces_wear_lyapunov_poincare_round_trip(mods):
     assert load == {"block_index": 3, "start_time": 1.0, "end_time": 1.5, "mesh_cycles": 700.0,
                     "mean_sun_planet_force": 1971.5, "mean_planet_ring_force": 1970.25}
     pr = mc.reader_progress_from_msg(_roundtrip(mods, mc.reader_progress_to_msg(
-        "/recorder", 12345, True, {"/reducer/state": 7, "/clock": 9}, 1_700_000_000_123_456_789)))
+        "/recorder", 12345, True, {"/reducer/state": 7, "/clock": 9}, 1_700_000_000_123_456_789,
+        {"/reducer/state": 8})))
     assert pr == {"node": "/recorder", "instance": 12345, "ready": True,
-                  "received": {"/reducer/state": 7, "/clock": 9}}
+                  "received": {"/reducer/state": 7, "/clock": 9},
+                  "last_sequence": {"/reducer/state": 8, "/clock": 0}}
 
 
 def test_layout_errors_name_the_field(mods):
