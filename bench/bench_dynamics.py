@@ -32,9 +32,20 @@ t_import = time.perf_counter()
 import numba  # noqa: E402
 
 from sim_core.dynamics_params import IntegrationSettings, OperatingPoint, ReducerDynamics  # noqa: E402
-from sim_core.integrate import (BLOCK, PS_ROWS, _block_steps, _block_steps_shared, _lane_steps, gen_run,  # noqa: E402
-                                gen_tables,
-                                static_equilibrium, sweep, sym_excitation_at, sym_run, sym_tables)
+from sim_core.integrate import (  # noqa: E402
+    BLOCK,
+    PS_ROWS,
+    _block_steps,
+    _block_steps_shared,
+    _lane_steps,
+    gen_run,
+    gen_tables,
+    static_equilibrium,
+    sweep,
+    sym_excitation_at,
+    sym_run,
+    sym_tables,
+)
 from sim_core.model import sym_rhs_array  # noqa: E402
 from sim_core.scaling import general_parameters, symmetric_parameters  # noqa: E402
 
@@ -220,10 +231,10 @@ def main(argv=None):
                                     "sym_block_shared_c")):
             yb, ybc, yb2, yb3 = ys0.copy(), ys0.copy(), ys0.copy(), ys0.copy()
             cf, cf256, cfnf = getattr(csym, cname), getattr(csym256, cname), getattr(csym_nofma, cname)
-            tn, tc = best_pair(lambda: fnum(yb, ps, tab, n, 0, nb), lambda: cf(ptr(ybc), ptr(ps), ptr(tab), n, 0, nb),
-                               reps)
-            tc256 = best(lambda: cf256(ptr(yb2), ptr(ps), ptr(tab), n, 0, nb), reps)
-            tcnf = best(lambda: cfnf(ptr(yb3), ptr(ps), ptr(tab), n, 0, nb), reps)
+            tn, tc = best_pair(lambda fnum=fnum, yb=yb: fnum(yb, ps, tab, n, 0, nb),
+                               lambda cf=cf, ybc=ybc: cf(ptr(ybc), ptr(ps), ptr(tab), n, 0, nb), reps)
+            tc256 = best(lambda cf256=cf256, yb2=yb2: cf256(ptr(yb2), ptr(ps), ptr(tab), n, 0, nb), reps)
+            tcnf = best(lambda cfnf=cfnf, yb3=yb3: cfnf(ptr(yb3), ptr(ps), ptr(tab), n, 0, nb), reps)
             same_n, same_c = ys0.copy(), ys0.copy()
             fnum(same_n, ps, tab, n, 0, 400)
             cfnf(ptr(same_c), ptr(ps), ptr(tab), n, 0, 400)
@@ -234,7 +245,8 @@ def main(argv=None):
             print(f"    C variants: -mprefer-vector-width=256 {tc256 / lane_steps * 1e9:.2f} ns (numba/C = {tn / tc256:.2f}); "
                   f"-ffp-contract=off {tcnf / lane_steps * 1e9:.2f} ns (numba/C = {tn / tcnf:.2f}; "
                   f"bit-identical to numba after 400 steps: {np.array_equal(same_n, same_c)})")
-            rows.append((f"batched, {'per-lane' if fnum is _block_steps else 'shared'} params", f"{ns:.2f} ns/traj-step", f"{tc / lane_steps * 1e9:.2f} ns",
+            kind = "per-lane" if fnum is _block_steps else "shared"
+            rows.append((f"batched, {kind} params", f"{ns:.2f} ns/traj-step", f"{tc / lane_steps * 1e9:.2f} ns",
                          tn / tc, "<= 2x C", tn / tc <= 2.0))
         rows.append(("batched, absolute (best)", f"{bn:.2f} ns/traj-step", "-", None, "single-digit ns",
                      bn < 10.0))

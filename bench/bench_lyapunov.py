@@ -11,8 +11,7 @@ import time
 
 import numpy as np
 
-from sim_core.analysis.lyapunov import (divergence_curve, embed, nearest_neighbours, nearest_neighbours_bruteforce,
-                                        rosenstein)
+from sim_core.analysis.lyapunov import divergence_curve, embed, nearest_neighbours, nearest_neighbours_bruteforce, rosenstein
 
 
 def lorenz_x(n, dt=0.01):

@@ -102,7 +102,8 @@ def run_case(count: int, samples: int, compression: str, env: dict, rate: float 
         else:
             raise RuntimeError("recorder did not start:\n" + "".join(lines))
         pub = subprocess.run([sys.executable, __file__, "--role", "publisher", "--count", str(count),
-                              "--samples", str(samples), "--rate", str(rate)], env=env, capture_output=True, text=True, timeout=600)
+                              "--samples", str(samples), "--rate", str(rate)],
+                             env=env, capture_output=True, text=True, timeout=600)
         if pub.returncode != 0:
             rec.kill()
             raise RuntimeError(pub.stdout + pub.stderr)

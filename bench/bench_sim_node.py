@@ -70,10 +70,10 @@ def delivery_and_latency(env, rate, sim_s, per_msg, rtf):
     import numpy as np
     import rclpy
     from rclpy.executors import MultiThreadedExecutor
-    from wear_reducer_interfaces.msg import ReducerState
 
     from wear_reducer.analysis_node import AnalysisNode
     from wear_reducer.topics import qos_profile
+    from wear_reducer_interfaces.msg import ReducerState
 
     probe = rclpy.create_node("bench_probe")
     times, lat = [], []

@@ -45,14 +45,16 @@ def fix_text(text: str, py_include: str, np_include: str) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--prefix", default=sys.prefix, help="install prefix of the ROS wheels (default: this interpreter's sys.prefix)")
+    ap.add_argument("--prefix", default=sys.prefix,
+                    help="install prefix of the ROS wheels (default: this interpreter's sys.prefix)")
     ap.add_argument("--check", action="store_true", help="report files that need fixing, change nothing")
     ap.add_argument("-q", "--quiet", action="store_true")
     args = ap.parse_args(argv)
 
     share = Path(args.prefix) / "share"
     if not share.is_dir():
-        print(f"fix_ros_cmake_paths: --prefix {args.prefix!r} has no share/ folder (are the ROS wheels installed there?)", file=sys.stderr)
+        print(f"fix_ros_cmake_paths: --prefix {args.prefix!r} has no share/ folder (are the ROS wheels installed there?)",
+              file=sys.stderr)
         return 2
     py_include, np_include = target_paths()
     if not Path(py_include, "Python.h").is_file():

@@ -6,7 +6,6 @@ import math
 
 import numpy as np
 import pytest
-
 from twin_samples import make_message, state_arrays
 
 

@@ -5,7 +5,6 @@ from __future__ import annotations
 import shutil
 
 import pytest
-
 from twin_samples import make_message
 
 STATE_TYPE = "wear_reducer_interfaces/msg/ReducerState"
@@ -45,7 +44,6 @@ def _decode_all(path):
 
 def test_split_by_size_gives_complete_indexed_files(tmp_path, ser):
     import yaml
-
     from mcap.well_known import SchemaEncoding
 
     sink = _sink(tmp_path, max_bytes=64 * 1024, chunk_size=16 * 1024)

@@ -6,7 +6,6 @@ a condition on the data holds (with a generous deadline only to fail instead of 
 
 from __future__ import annotations
 
-import math
 import threading
 import time
 
@@ -61,7 +60,6 @@ def test_wear_message_carries_what_the_coupling_needs():
     from sim_core.dynamics_params import ReducerDynamics
     from sim_core.excitation import planetary_excitation
     from sim_core.wear import advance_wear, initial_wear_state
-
     from wear_reducer.msg_convert import wear_state_from_msg, wear_state_to_msg
     from wear_reducer.sim_node import dynamics_from_wear_message
 
@@ -90,10 +88,9 @@ def test_mean_mesh_force_equals_static_load_share(ros):
     periods equals sim_core's static load share T_m / (N R_s) within 0.5 %."""
     from sim_core.dynamics_params import ReducerDynamics
     from sim_core.wear import nominal_mesh_load
-    from wear_reducer_interfaces.msg import MeshForces
-
     from wear_reducer.msg_convert import mesh_forces_from_msg
     from wear_reducer.topics import qos_profile
+    from wear_reducer_interfaces.msg import MeshForces
 
     ctx, add = ros
     import rclpy
@@ -123,12 +120,12 @@ def test_wear_grows_stiffness_falls_backlash_grows_and_reaches_sim_when_due(ros)
     """Wear blocks of P periods: wear_node answers each WearLoad with the state of that
     block; sim_node applies the state of block b at period (b + 2) P exactly (lag 1)."""
     import rclpy
-    from wear_reducer_interfaces.msg import WearState
 
     from wear_reducer.msg_convert import wear_state_from_msg
     from wear_reducer.sim_node import SimNode
     from wear_reducer.topics import qos_profile
     from wear_reducer.wear_node import WearNode
+    from wear_reducer_interfaces.msg import WearState
 
     ctx, add = ros
     states = []
@@ -205,10 +202,10 @@ def test_bad_parameter_rejected_with_reason_old_value_kept(ros):
 def test_divergence_reports_error_and_stops(ros):
     import rclpy
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-    from wear_reducer_interfaces.msg import ReducerState
 
     from wear_reducer.sim_node import SimNode
     from wear_reducer.topics import qos_profile
+    from wear_reducer_interfaces.msg import ReducerState
 
     ctx, add = ros
     diags, states = [], []

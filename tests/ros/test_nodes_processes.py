@@ -11,7 +11,6 @@ import time
 
 import numpy as np
 import pytest
-
 from sim_node_helpers import rate_for
 
 
@@ -48,10 +47,10 @@ def stop(p):
 def test_processes_topics_types_rates_and_restart(ros_env):
     import rclpy
     from rclpy.executors import MultiThreadedExecutor
-    from wear_reducer_interfaces.msg import LyapunovEstimate, MeshForces, ReducerState, WearState
 
     from wear_reducer.msg_convert import reducer_state_from_msg
     from wear_reducer.topics import TWIN_TOPICS, qos_profile
+    from wear_reducer_interfaces.msg import LyapunovEstimate, MeshForces, ReducerState, WearState
 
     ctx = rclpy.context.Context()
     rclpy.init(context=ctx)

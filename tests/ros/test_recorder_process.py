@@ -19,7 +19,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from twin_samples import KINDS, state_arrays
 
 HERE = Path(__file__).resolve().parent

@@ -18,7 +18,6 @@ import time
 from pathlib import Path
 
 import pytest
-
 from test_replay_common import no_traceback, write_foreign_mcap, write_twin_recording
 
 HERE = Path(__file__).resolve().parent

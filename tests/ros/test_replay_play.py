@@ -9,7 +9,6 @@ import threading
 import time
 
 import pytest
-
 from test_replay_common import TOPIC_TYPES, no_traceback, write_twin_recording
 
 

@@ -9,7 +9,6 @@ import sys
 
 import numpy as np
 import pytest
-
 from test_replay_common import DT, F_C, F_M, no_traceback, write_twin_recording
 
 FIGURES = {"time_histories.png", "poincare.png", "mle.png", "spectrum.png", "wear.png", "tvms.png"}
@@ -120,15 +119,14 @@ def test_fast_decoder_equals_mcap_ros2(run):
     from mcap.records import Schema
     from mcap_ros2.decoder import DecoderFactory
 
-    from wear_reducer.replay import (T_FORCES, T_POINCARE, T_STATE, fast_decoder, forces_fields, poincare_fields,
-                                     state_fields)
+    from wear_reducer.replay import T_FORCES, T_POINCARE, T_STATE, fast_decoder, forces_fields, poincare_fields, state_fields
 
     rec, _, _ = run
     factory = DecoderFactory()
     seen = {T_STATE: 0, T_FORCES: 0, T_POINCARE: 0}
     fields_of = {T_STATE: state_fields, T_FORCES: forces_fields, T_POINCARE: poincare_fields}
     with open(rec["path"], "rb") as fh:
-        for schema, ch, m in make_reader(fh).iter_messages():
+        for schema, _ch, m in make_reader(fh).iter_messages():
             if schema.name not in seen:
                 continue
             fast = fast_decoder(schema)

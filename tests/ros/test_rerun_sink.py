@@ -16,7 +16,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from test_replay_common import DT, N_PLANETS, no_traceback, rerun_cli, rrd_rows, write_twin_recording, x_sp
 
 HERE = Path(__file__).resolve().parent

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from sim_core.analysis.bifurcation import Bifurcation, bifurcation, coordinate_index, poincare_section
+from sim_core.analysis.bifurcation import bifurcation, coordinate_index, poincare_section
 from sim_core.coupling import dynamics_at_wear, dynamics_with_means
 from sim_core.dynamics_params import IntegrationSettings, OperatingPoint, ReducerDynamics
 from sim_core.integrate import simulate, sweep

@@ -1,7 +1,6 @@
 """``wear-reducer lyapunov --series``: model-free exponent from files, clear errors."""
 
 import json
-import math
 
 import numpy as np
 import pytest

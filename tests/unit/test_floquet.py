@@ -5,8 +5,12 @@ import math
 import numpy as np
 import pytest
 
-from sim_core.analysis.floquet import (StroboscopicMap, find_periodic_orbit, find_periodic_orbits,
-                                       liouville_determinant, pseudo_fixed_points)
+from sim_core.analysis.floquet import (
+    StroboscopicMap,
+    find_periodic_orbits,
+    liouville_determinant,
+    pseudo_fixed_points,
+)
 from sim_core.analysis.tangent import benettin
 from sim_core.dynamics_params import IntegrationSettings, OperatingPoint
 

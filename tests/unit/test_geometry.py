@@ -29,7 +29,8 @@ def contact_ratio_textbook(z1, z2, m, alpha_deg, internal=False):
 def test_external_contact_ratio(z1, z2, alpha):
     m = 2.5e-3
     try:
-        geom = mesh_geometry(MeshPair(Gear(z1, module_m=m, pressure_angle_deg=alpha), Gear(z2, module_m=m, pressure_angle_deg=alpha)))
+        geom = mesh_geometry(MeshPair(Gear(z1, module_m=m, pressure_angle_deg=alpha),
+                                      Gear(z2, module_m=m, pressure_angle_deg=alpha)))
     except ParameterError:
         pytest.skip("interference for this pair")
     assert geom.contact_ratio == pytest.approx(contact_ratio_textbook(z1, z2, m, alpha), rel=1e-12)

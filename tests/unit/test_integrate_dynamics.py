@@ -5,8 +5,15 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from sim_core.dynamics_params import (Backlash, IntegrationSettings, OperatingPoint, ReducerDynamics, Shafts,
-                                      StiffnessSeries, TransmissionError)
+from sim_core.dynamics_params import (
+    Backlash,
+    IntegrationSettings,
+    OperatingPoint,
+    ReducerDynamics,
+    Shafts,
+    StiffnessSeries,
+    TransmissionError,
+)
 from sim_core.integrate import DivergenceError, Stepper, simulate, static_equilibrium, sweep
 from sim_core.model import sym_to_general
 from sim_core.params import ParameterError
@@ -61,8 +68,10 @@ def test_energy_conserved_with_h4_error():
 def test_rk4_fourth_order_on_smooth_case():
     """TVMS, transmission error, damping and load; no backlash (smooth)."""
     d = replace(ReducerDynamics(), backlash=Backlash(0.0, 0.0))
-    d = replace(d, sun_planet=StiffnessSeries.from_excitation(type("E", (), {"mean_n_per_m": d.sun_planet.mean_n_per_m,
-                "amplitudes_n_per_m": np.array(d.sun_planet.amplitudes_n_per_m[:3]), "phases_rad": np.array(d.sun_planet.phases_rad[:3])})))
+    exc = type("E", (), {"mean_n_per_m": d.sun_planet.mean_n_per_m,
+                         "amplitudes_n_per_m": np.array(d.sun_planet.amplitudes_n_per_m[:3]),
+                         "phases_rad": np.array(d.sun_planet.phases_rad[:3])})
+    d = replace(d, sun_planet=StiffnessSeries.from_excitation(exc))
     op = OperatingPoint(0.35)
     y0 = static_equilibrium(d, op)
     y0[2] += 5.0  # static offset keeps the mesh force positive: dead zone b = 0 has a kink at 0 only

@@ -5,8 +5,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from sim_core.dynamics_params import (Backlash, OperatingPoint, ReducerDynamics, Shafts, StiffnessSeries,
-                                      TransmissionError)
+from sim_core.dynamics_params import Backlash, OperatingPoint, ReducerDynamics, Shafts, StiffnessSeries, TransmissionError
 from sim_core.integrate import gen_excitation_at, static_equilibrium, sym_excitation_at
 from sim_core.model import gen_jacobian, gen_rhs, sym_jacobian, sym_rhs, sym_to_general
 from sim_core.scaling import general_parameters, scales, symmetric_parameters

@@ -6,8 +6,14 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from sim_core.analysis.lyapunov import (SeriesError, embed, nearest_neighbours, nearest_neighbours_bruteforce,
-                                        rosenstein, to_per_period)
+from sim_core.analysis.lyapunov import (
+    SeriesError,
+    embed,
+    nearest_neighbours,
+    nearest_neighbours_bruteforce,
+    rosenstein,
+    to_per_period,
+)
 
 
 @pytest.fixture(scope="module")

@@ -5,8 +5,16 @@ import math
 import numpy as np
 import pytest
 
-from sim_core.dynamics_params import (Backlash, Inertias, IntegrationSettings, OperatingPoint, ReducerDynamics,
-                                      Shafts, StiffnessSeries, TransmissionError)
+from sim_core.dynamics_params import (
+    Backlash,
+    Inertias,
+    IntegrationSettings,
+    OperatingPoint,
+    ReducerDynamics,
+    Shafts,
+    StiffnessSeries,
+    TransmissionError,
+)
 from sim_core.params import ParameterError, PlanetarySet
 from sim_core.scaling import scales, symmetric_parameters
 

@@ -8,9 +8,16 @@ from scipy.integrate import quad
 
 from sim_core.excitation import planetary_excitation
 from sim_core.geometry import involute, mesh_geometry
-from sim_core.params import Gear, Material, MeshPair, PlanetarySet
-from sim_core.stiffness import (FlankWear, fillet_coefficients, fourier_coefficients, hertz_compliance,
-                                mesh_stiffness, pair_stiffness, tooth_compliance)
+from sim_core.params import Gear, Material
+from sim_core.stiffness import (
+    FlankWear,
+    fillet_coefficients,
+    fourier_coefficients,
+    hertz_compliance,
+    mesh_stiffness,
+    pair_stiffness,
+    tooth_compliance,
+)
 
 
 def test_hertz_closed_form():

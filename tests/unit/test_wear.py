@@ -8,9 +8,19 @@ import pytest
 
 from sim_core.backlash import dead_zone, dead_zone_array, dead_zone_slope, worn_backlash
 from sim_core.geometry import mesh_geometry
-from sim_core.params import PlanetarySet, WearParams
-from sim_core.wear import (MeshWear, advance_wear, calibrate_wear_coefficient, contact_state, initial_wear_state, load_sharing,
-                           nominal_mesh_load, simulate_wear, wear_rates, worn_mesh_stiffness)
+from sim_core.params import WearParams
+from sim_core.wear import (
+    MeshWear,
+    advance_wear,
+    calibrate_wear_coefficient,
+    contact_state,
+    initial_wear_state,
+    load_sharing,
+    nominal_mesh_load,
+    simulate_wear,
+    wear_rates,
+    worn_mesh_stiffness,
+)
 
 
 def test_no_sliding_and_no_wear_at_the_pitch_point(pset, wear_params):

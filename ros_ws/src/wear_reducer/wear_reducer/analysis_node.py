@@ -76,10 +76,9 @@ class AnalysisNode(Node):
 
     def __init__(self, overrides: dict | None = None, node_name: str = NODE_NAME, **kw):
         super().__init__(node_name, **kw)
-        from wear_reducer_interfaces.msg import LyapunovEstimate, PoincareBatch, ReducerState
-
         from wear_reducer.flow import ProgressReporter, subscriptions_matched
         from wear_reducer.topics import qos_profile
+        from wear_reducer_interfaces.msg import LyapunovEstimate, PoincareBatch, ReducerState
 
         self._cfg = declare(self, PARAMS, overrides)
         self._lock = threading.Lock()
@@ -253,7 +252,6 @@ class AnalysisNode(Node):
         """One estimate from a complete window (published)."""
         from sim_core.analysis.classify import classify, motion_of
         from sim_core.analysis.lyapunov import SeriesError, rosenstein
-
         from wear_reducer.msg_convert import lyapunov_to_msg
 
         t, x, dt, freq, pts = w["t"], w["x"], w["dt"], w["freq"], w["points"]

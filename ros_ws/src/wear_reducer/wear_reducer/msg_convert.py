@@ -19,8 +19,8 @@ import math
 from typing import Iterable, Mapping, Sequence
 
 import numpy as np
-
 from builtin_interfaces.msg import Time
+
 from wear_reducer_interfaces.msg import (
     LyapunovEstimate,
     MeshForces,
@@ -107,7 +107,8 @@ def _as_2d(name: str, values, n_samples: int | None, n_cols: int | None) -> np.n
     if a.ndim == 1:
         a = a[None, :]
     if a.ndim != 2:
-        raise MessageLayoutError(f"{name}: expected an array shaped (samples, columns) or (columns,), got shape {np.shape(values)}")
+        raise MessageLayoutError(f"{name}: expected an array shaped (samples, columns) or (columns,), "
+                                 f"got shape {np.shape(values)}")
     if n_samples is not None and a.shape[0] != n_samples:
         raise MessageLayoutError(f"{name}: {a.shape[0]} samples, expected {n_samples}")
     if n_cols is not None and a.shape[1] != n_cols:

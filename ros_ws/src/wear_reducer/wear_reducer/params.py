@@ -123,7 +123,7 @@ def declare(node, specs: Sequence[Param], overrides: dict | None = None) -> dict
             default = float(default)
         try:
             p = node.declare_parameter(s.name, default, _descriptor(s))
-        except Exception as exc:  # wrong type from a params file / command line
+        except Exception as exc:  # noqa: BLE001 - wrong type from a params file / command line
             raise ParamError(f"{s.name}: {exc}; allowed {s.allowed()}") from None
         out[s.name] = check(s, p.value)
     return out

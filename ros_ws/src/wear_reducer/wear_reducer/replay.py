@@ -251,7 +251,6 @@ class Recording:
     def iter_raw(self, topics=None, log_time_order: bool = True):
         """(ChannelDesc, schema record, message record) of every message, per file in log-time
         order (or in file order, which is cheaper, with ``log_time_order=False``)."""
-        from mcap.reader import make_reader
 
         want = set(topics) if topics else None
         for src in self._sources:
@@ -1309,7 +1308,8 @@ def _markdown(src, rec, data, figures, summary, mle, spec, notes, complete) -> s
     L.append("**Status: complete** — every file was closed cleanly and every message decoded." if complete else
              "**Status: partial** — some data could not be read; the figures show what was recovered "
              "(see *What was lost*).")
-    L += ["", "## Files", "", "| file | bytes | complete | messages read | messages expected |", "| --- | --- | --- | --- | --- |"]
+    L += ["", "## Files", "", "| file | bytes | complete | messages read | messages expected |",
+          "| --- | --- | --- | --- | --- |"]
     for fr in rec.files:
         L.append(f"| `{fr.path.name}` | {fr.size} | {'yes' if fr.complete and not fr.lost else 'no'} | {fr.messages} | "
                  f"{fr.expected if fr.expected is not None else 'unknown'} |")

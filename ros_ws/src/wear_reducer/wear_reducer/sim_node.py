@@ -155,14 +155,13 @@ class SimNode(Node):
         super().__init__(node_name, **kw)
         from diagnostic_msgs.msg import DiagnosticArray
         from rosgraph_msgs.msg import Clock
+
         from sim_core.dynamics_params import IntegrationSettings
         from sim_core.excitation import planetary_excitation
         from sim_core.integrate import Stepper
-        from wear_reducer_interfaces.msg import (LyapunovEstimate, MeshForces, PoincareBatch, ReducerState, WearLoad,
-                                                 WearState)
-
         from wear_reducer.flow import FlowGate
         from wear_reducer.topics import qos_profile
+        from wear_reducer_interfaces.msg import LyapunovEstimate, MeshForces, PoincareBatch, ReducerState, WearLoad, WearState
 
         cfg = declare(self, PARAMS, overrides)
         self._speed_from = "rpm" if cfg["motor_speed_rpm"] > 0 else "omega_m"
@@ -465,9 +464,7 @@ class SimNode(Node):
     # -- publishing ----------------------------------------------------------------------
     def _publish(self, c) -> None:
         from sim_core.stream import SHAFT_NAMES
-
-        from wear_reducer.msg_convert import (mesh_forces_to_msg, poincare_batch_to_msg, reducer_state_to_msg,
-                                              stamp_from_seconds)
+        from wear_reducer.msg_convert import mesh_forces_to_msg, poincare_batch_to_msg, reducer_state_to_msg, stamp_from_seconds
 
         cfg = self._cfg
         s = c.samples
@@ -510,7 +507,6 @@ class SimNode(Node):
         """Tangent-space MLE from the current state (a copy: the run goes on unchanged)."""
         from sim_core.analysis.classify import classify
         from sim_core.analysis.tangent import benettin
-
         from wear_reducer.msg_convert import lyapunov_to_msg
 
         st = self.stepper

@@ -39,7 +39,6 @@ import os
 import signal
 import subprocess
 import sys
-import threading
 import time
 from pathlib import Path
 
@@ -257,9 +256,9 @@ class Monitor:
 
     def __init__(self, node):
         from diagnostic_msgs.msg import DiagnosticArray
-        from wear_reducer_interfaces.msg import LyapunovEstimate, WearState
 
         from wear_reducer.topics import qos_profile
+        from wear_reducer_interfaces.msg import LyapunovEstimate, WearState
 
         self.diag: dict = {}
         self.wear: dict | None = None
@@ -361,7 +360,7 @@ def _run(a) -> int:
     import rclpy
 
     from wear_reducer.params import ParamError
-    from wear_reducer.runtime import StopFlag, close_nodes, install_signal_handlers, make_executor
+    from wear_reducer.runtime import StopFlag, install_signal_handlers, make_executor
 
     try:
         cfg = build_config(a)
@@ -606,7 +605,7 @@ def _postprocess(a, mcap_dir: Path, rrd_path: Path, run_dir: Path, stop=None) ->
         progress = Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn())
         progress.start()
     try:
-        for key, label, fn in steps:
+        for _key, label, fn in steps:
             if stop is not None and stop.count >= 2:
                 print("twin: second interrupt: the rest of the report skipped", file=sys.stderr)
                 break

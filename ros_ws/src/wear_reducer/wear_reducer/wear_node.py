@@ -63,10 +63,9 @@ class WearNode(Node):
         super().__init__(node_name, **kw)
         from sim_core.params import PlanetarySet
         from sim_core.wear import advance_wear, initial_wear_state
-        from wear_reducer_interfaces.msg import WearLoad, WearState
-
         from wear_reducer.flow import ProgressReporter, subscriptions_matched
         from wear_reducer.topics import qos_profile
+        from wear_reducer_interfaces.msg import WearLoad, WearState
 
         cfg = declare(self, PARAMS, overrides)
         self._cfg = cfg
@@ -159,7 +158,6 @@ class WearNode(Node):
     def wear_message(self):
         from sim_core.backlash import worn_backlash
         from sim_core.excitation import planetary_excitation
-
         from wear_reducer.msg_convert import wear_state_to_msg
 
         st = self.state
