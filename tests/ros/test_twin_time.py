@@ -255,3 +255,17 @@ def test_a_killed_recorder_is_replaced_on_the_next_split_file(twin_env, tmp_path
     assert summary["recorder_restarts"] == 1
     t = d.state["time"]
     assert t[-1] == pytest.approx(6.0, abs=1e-3)  # recorded to the end
+
+
+def test_a_node_that_never_comes_up_is_named_and_the_twin_stops(twin_env, tmp_path):
+    run, p = None, None
+    e = dict(twin_env)
+    e["WEAR_REDUCER_TWIN_ENV"] = "1"
+    p = subprocess.run([sys.executable, "-m", "wear_reducer.twin", "--logs", str(tmp_path), "--run-name", "ghost",
+                        *SHORT, "--set", "sim_node.wait_for=recorder,wear_node,analysis_node,ghost_node",
+                        "--set", "sim_node.start_timeout_s=3"], env=e, capture_output=True, text=True, timeout=120)
+    assert p.returncode == 1
+    assert "readers not ready after 3 s: ghost_node" in p.stderr
+    _quiet(p.stderr, "twin stderr")
+    d, _ = load(tmp_path / "ghost")
+    assert d.counts.get("/reducer/state", 0) == 0  # nothing was integrated
