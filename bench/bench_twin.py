@@ -154,6 +154,19 @@ def clock_rtf(mcap_dir: Path) -> dict:
             "rtf_min_1s": float(min(wins)) if wins else float("nan")}
 
 
+def output_rate(mcap_dir: Path, wall_span: float) -> dict:
+    """Messages and payload bytes per wall second the recorder took during the run."""
+    from mcap.reader import make_reader
+
+    n = b = 0
+    for f in sorted(mcap_dir.glob("*.mcap")):
+        with open(f, "rb") as fh:
+            for _s, _c, m in make_reader(fh).iter_messages():
+                n += 1
+                b += len(m.data)
+    return {"msg_per_s": n / wall_span, "mb_per_s": b / wall_span / 1e6, "messages": n, "bytes": b}
+
+
 def kernel_rtf(omega_m: float, seconds: float = 2.0) -> float:
     from sim_core.dynamics_params import OperatingPoint, ReducerDynamics
     from sim_core.integrate import Stepper
@@ -211,11 +224,12 @@ def main() -> int:
     cfg = json.loads((run / "config.json").read_text())
     summ = json.loads((run / "summary.json").read_text())
     rtf = clock_rtf(run / "mcap")
+    out_rate = output_rate(run / "mcap", rtf["wall_span_s"])
     om = float(cfg["params"]["sim_node"].get("omega_m", 0.251))
     k = kernel_rtf(om)
     sim = rtf["sim_span_s"]
     res = {"layout": args.layout, "scenario": args.scenario, "twin_wall_s": round(wall, 2), **rtf,
-           "kernel_rtf": k, "ratio_twin_to_kernel": rtf["rtf"] / k,
+           "kernel_rtf": k, "ratio_twin_to_kernel": rtf["rtf"] / k, "recorded_output": out_rate,
            "cpu_s_per_sim_s": {n: round(c / sim, 4) for n, c in sorted(cpu["total"].items())},
            "cpu_s_per_sim_s_during_run": {n: round(c / sim, 4) for n, c in
                                           sorted(cpu_in_window(cpu, rtf["wall_0"], rtf["wall_1"]).items())},
@@ -230,6 +244,9 @@ def main() -> int:
               f"recorded /clock: RTF {rtf['rtf']:.2f} (1-s windows: p5 {rtf['rtf_p5_1s']:.2f}, "
               f"min {rtf['rtf_min_1s']:.2f}); whole command {wall:.1f} s")
         print(f"bare kernel at Omega_m {om}: RTF {k:.1f}; twin / kernel = {res['ratio_twin_to_kernel']:.3f}")
+        print(f"recorded output at this speed: {out_rate['msg_per_s']:.0f} msg/s, {out_rate['mb_per_s']:.1f} MB/s "
+              f"({out_rate['messages']} messages, {out_rate['bytes'] / 1e6:.0f} MB; the recorder's limits: "
+              f"bench/bench_recorder.py)")
         print("CPU s per simulated s, whole command: " +
               ", ".join(f"{n} {v:.3f}" for n, v in res["cpu_s_per_sim_s"].items()))
         print("CPU s per simulated s, during the recorded run: " +

@@ -558,6 +558,11 @@ def _watch(a, cfg, monitor, ex, nodes, children, sim_child, recorders, stop, t_s
                       file=sys.stderr)
                 rc = 1
                 break
+        # sim_node's last diagnostics (status finished, the published counts) for the summary
+        t_end = time.monotonic() + 2.0
+        while rc == 0 and monitor.diag.get("status") not in ("finished", "diverged", "failed") and \
+                time.monotonic() < t_end and not stop.is_set():
+            ex.spin_once(timeout_sec=0.05)
     finally:
         if progress is not None:
             progress.stop()
