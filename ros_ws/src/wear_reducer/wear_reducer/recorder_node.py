@@ -209,7 +209,9 @@ class RecorderNode:
             return [], []
 
     def _choose_qos(self, topic):
-        from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+        from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
+
+        from wear_reducer.topics import keep_last
 
         pubs, _ = self._publisher_qos(topic)
         if pubs:
@@ -218,11 +220,7 @@ class RecorderNode:
         else:
             kind = TWIN_QOS.get(topic, "reliable")
             reliable, latched = kind != "sensor", kind == "latched"
-        return QoSProfile(
-            history=HistoryPolicy.KEEP_LAST, depth=self.config.qos_depth,
-            reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
-            durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
-        )
+        return keep_last(self.config.qos_depth, reliable, latched)
 
     def _subscribe(self, topic: str, typ: str) -> None:
         from rclpy.event_handler import SubscriptionEventCallbacks

@@ -1410,9 +1410,7 @@ def _markdown(src, rec, data, figures, summary, mle, spec, notes, complete) -> s
 # Play
 # ======================================================================================
 def _qos_from_yaml(text: str, fallback: str, depth: int):
-    from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-
-    from .topics import qos_profile
+    from .topics import keep_last, qos_profile
 
     try:
         import yaml
@@ -1422,9 +1420,8 @@ def _qos_from_yaml(text: str, fallback: str, depth: int):
         q = None
     if not isinstance(q, dict):
         return qos_profile(fallback, depth=depth)
-    rel = ReliabilityPolicy.BEST_EFFORT if str(q.get("reliability")) == "best_effort" else ReliabilityPolicy.RELIABLE
-    dur = DurabilityPolicy.TRANSIENT_LOCAL if str(q.get("durability")) == "transient_local" else DurabilityPolicy.VOLATILE
-    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth, reliability=rel, durability=dur)
+    return keep_last(depth, reliable=str(q.get("reliability")) != "best_effort",
+                     transient_local=str(q.get("durability")) == "transient_local")
 
 
 def play(mcap_path, rate: float = 1.0, topics=None, wait_subscribers: float = 1.0, log=print) -> dict:

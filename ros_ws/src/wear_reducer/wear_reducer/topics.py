@@ -47,17 +47,22 @@ TWIN_TOPICS = {t.name: t.type for t in TWIN_TOPIC_SPECS}
 TWIN_QOS = {t.name: t.qos for t in TWIN_TOPIC_SPECS}
 
 
-def qos_profile(kind: str, depth: int = 10):
-    """The rclpy QoSProfile of a QoS kind of this module ("reliable", "latched", "sensor")."""
+def keep_last(depth: int, reliable: bool = True, transient_local: bool = False):
+    """The one QoS builder of the package: keep-last ``depth``, reliable or best effort,
+    transient-local or volatile (what the twin, the recorder and the player all use)."""
     from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=max(1, int(depth)),
+                      reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+                      durability=DurabilityPolicy.TRANSIENT_LOCAL if transient_local else DurabilityPolicy.VOLATILE)
+
+
+def qos_profile(kind: str, depth: int = 10):
+    """The rclpy QoSProfile of a QoS kind of this module ("reliable", "latched", "sensor")."""
     if kind == "reliable":
-        return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
-                          reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
+        return keep_last(depth)
     if kind == "latched":
-        return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=max(1, depth),
-                          reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        return keep_last(depth, transient_local=True)
     if kind == "sensor":
-        return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
-                          reliability=ReliabilityPolicy.BEST_EFFORT, durability=DurabilityPolicy.VOLATILE)
+        return keep_last(depth, reliable=False)
     raise ValueError(f"qos kind = {kind!r} is invalid: allowed 'reliable', 'latched' or 'sensor'")
