@@ -30,7 +30,7 @@ allowed range.
 from __future__ import annotations
 
 import argparse
-import signal
+import os
 import sys
 import threading
 import time
@@ -428,9 +428,9 @@ def _declare_parameters(node, cfg: RecorderConfig) -> RecorderConfig:
 
 def main(argv=None) -> int:
     import rclpy
-    from rclpy.executors import SingleThreadedExecutor
-    from rclpy.signals import SignalHandlerOptions
     from rclpy.utilities import remove_ros_args
+
+    from wear_reducer.runtime import drain, make_executor, ros_session
 
     argv = list(sys.argv if argv is None else argv)
     ap = _arg_parser()
@@ -454,58 +454,40 @@ def main(argv=None) -> int:
     except RecorderConfigError as exc:
         return fail(exc)
 
-    stop = threading.Event()
-    signals = {}
-
-    def on_signal(signum, _frame):
-        signals.setdefault("first", signal.Signals(signum).name)
-        stop.set()
-
-    rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
-    old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
-    node = rec = None
     rc = 0
-    try:
-        node = rclpy.create_node(NODE_NAME)
+    with ros_session(argv) as stop:
+        node = rec = None
         try:
-            cfg = _declare_parameters(node, cfg)
-            rec = RecorderNode(cfg, node=node, log=lambda m: print(m, flush=True))
-        except (RecorderConfigError, SinkError) as exc:
-            return fail(exc)
-        print(f"recorder: recording to {rec.sink.folder} (pid {__import__('os').getpid()})", flush=True)
-        executor = SingleThreadedExecutor()
-        executor.add_node(node)
-        while not stop.is_set():
-            executor.spin_once(timeout_sec=0.1)
-        # Drain: keep taking what has already arrived until nothing comes for 0.3 s (at most 10 s).
-        rec.stop_subscriptions()
-        t_end = time.monotonic() + 10.0
-        quiet_since, last = time.monotonic(), rec.sink.message_count
-        while time.monotonic() < t_end and time.monotonic() - quiet_since < 0.3:
-            executor.spin_once(timeout_sec=0.05)
-            if rec.sink.message_count != last:
-                last, quiet_since = rec.sink.message_count, time.monotonic()
-    except Exception as exc:  # noqa: BLE001 - close the file whatever happened
-        print(f"recorder_node: error: {type(exc).__name__}: {exc}", file=sys.stderr, flush=True)
-        rc = 1
-    finally:
-        if rec is not None:
-            counts = rec.close()
-            total = sum(counts.values())
-            detail = ", ".join(f"{t}: {n}" for t, n in sorted(counts.items()) if n)
-            why = f" on {signals['first']}" if "first" in signals else ""
-            sk = rec.sink
-            span = (sk.last_write_s - sk.first_write_s) if sk.first_write_s is not None else 0.0
-            print(f"recorder: closed{why}: {total} messages in {len(sk.files)} file(s) in {sk.folder}"
-                  f" ({detail or 'no messages'}); first to last write {span:.3f} s", flush=True)
-            for f in rec.sink.files:
-                print(f"recorder: file {f}", flush=True)
-        if node is not None:
-            node.destroy_node()
-        for s, h in old.items():
-            signal.signal(s, h)
-        if rclpy.ok():
-            rclpy.shutdown()
+            node = rclpy.create_node(NODE_NAME)
+            try:
+                cfg = _declare_parameters(node, cfg)
+                rec = RecorderNode(cfg, node=node, log=lambda m: print(m, flush=True))
+            except (RecorderConfigError, SinkError) as exc:
+                return fail(exc)
+            print(f"recorder: recording to {rec.sink.folder} (pid {os.getpid()})", flush=True)
+            executor = make_executor()
+            executor.add_node(node)
+            while not stop.is_set():
+                executor.spin_once(timeout_sec=0.1)
+            rec.stop_subscriptions()
+            drain(executor, lambda: rec.sink.message_count)
+        except Exception as exc:  # noqa: BLE001 - close the file whatever happened
+            print(f"recorder_node: error: {type(exc).__name__}: {exc}", file=sys.stderr, flush=True)
+            rc = 1
+        finally:
+            if rec is not None:
+                counts = rec.close()
+                total = sum(counts.values())
+                detail = ", ".join(f"{t}: {n}" for t, n in sorted(counts.items()) if n)
+                why = f" on {stop.first}" if stop.first else ""
+                sk = rec.sink
+                span = (sk.last_write_s - sk.first_write_s) if sk.first_write_s is not None else 0.0
+                print(f"recorder: closed{why}: {total} messages in {len(sk.files)} file(s) in {sk.folder}"
+                      f" ({detail or 'no messages'}); first to last write {span:.3f} s", flush=True)
+                for f in rec.sink.files:
+                    print(f"recorder: file {f}", flush=True)
+            if node is not None:
+                node.destroy_node()
     return rc
 
 

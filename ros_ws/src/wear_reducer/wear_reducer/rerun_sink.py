@@ -35,10 +35,9 @@ from __future__ import annotations
 
 import argparse
 import math
-import signal
+import os
 import sys
 import threading
-import time
 from pathlib import Path
 from urllib.parse import urlparse
 
@@ -534,60 +533,40 @@ def main(argv=None) -> int:
     if args.rrd is None and args.connect is None:
         return fail("give --rrd FILE and/or --connect URL (or --from-mcap RUN.mcap --rrd FILE)")
     try:
-        import rclpy
-        from rclpy.executors import SingleThreadedExecutor
-        from rclpy.signals import SignalHandlerOptions
+        from .runtime import drain, make_executor, ros_session
     except ImportError as exc:
         return fail(f"the live sink needs rclpy ({exc}); build the ROS workspace and source scripts/ros-env.sh")
 
-    stop = threading.Event()
-    signals = {}
-
-    def on_signal(signum, _frame):
-        signals.setdefault("first", signal.Signals(signum).name)
-        stop.set()
-
-    rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
-    old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
-    node = None
     rc = 0
-    try:
+    with ros_session(argv) as stop:
+        node = None
         try:
-            node = RerunSinkNode(args.rrd, args.connect, flush_period=args.flush_period)
-        except ValueError as exc:
-            return fail(exc)
-        target = " and ".join(x for x in (args.rrd, args.connect) if x)
-        print(f"rerun_sink: logging to {target} (pid {__import__('os').getpid()})", flush=True)
-        executor = SingleThreadedExecutor()
-        executor.add_node(node)
-        while not stop.is_set():
-            executor.spin_once(timeout_sec=0.1)
-        # Take what has already arrived (until 0.3 s without a message, at most 10 s).
-        node.stop_subscriptions()
-        t_end = time.monotonic() + 10.0
-        quiet, last = time.monotonic(), node.message_count
-        while time.monotonic() < t_end and time.monotonic() - quiet < 0.3:
-            executor.spin_once(timeout_sec=0.05)
-            if node.message_count != last:
-                last, quiet = node.message_count, time.monotonic()
-    except Exception as exc:  # noqa: BLE001 - close the recording whatever happened
-        print(f"rerun_sink: error: {type(exc).__name__}: {exc}", file=sys.stderr, flush=True)
-        rc = 1
-    finally:
-        if node is not None:
-            counts = node.close()
-            why = f" on {signals['first']}" if "first" in signals else ""
-            detail = ", ".join(f"{t}: {n}" for t, n in sorted(counts.items()))
-            rows = sum(node.logger.rows.values())
-            print(f"rerun_sink: closed{why}: {sum(counts.values())} messages ({detail or 'none'}), {rows} rows"
-                  + (f", file {node.rrd_path}" if node.rrd_path else ""), flush=True)
-            for t, e in node.logger.errors.items():
-                print(f"rerun_sink: warning: {t}: messages not logged ({e})", file=sys.stderr, flush=True)
-            node.destroy_node()
-        for s, h in old.items():
-            signal.signal(s, h)
-        if rclpy.ok():
-            rclpy.shutdown()
+            try:
+                node = RerunSinkNode(args.rrd, args.connect, flush_period=args.flush_period)
+            except ValueError as exc:
+                return fail(exc)
+            target = " and ".join(x for x in (args.rrd, args.connect) if x)
+            print(f"rerun_sink: logging to {target} (pid {os.getpid()})", flush=True)
+            executor = make_executor()
+            executor.add_node(node)
+            while not stop.is_set():
+                executor.spin_once(timeout_sec=0.1)
+            node.stop_subscriptions()
+            drain(executor, lambda: node.message_count)
+        except Exception as exc:  # noqa: BLE001 - close the recording whatever happened
+            print(f"rerun_sink: error: {type(exc).__name__}: {exc}", file=sys.stderr, flush=True)
+            rc = 1
+        finally:
+            if node is not None:
+                counts = node.close()
+                why = f" on {stop.first}" if stop.first else ""
+                detail = ", ".join(f"{t}: {n}" for t, n in sorted(counts.items()))
+                rows = sum(node.logger.rows.values())
+                print(f"rerun_sink: closed{why}: {sum(counts.values())} messages ({detail or 'none'}), {rows} rows"
+                      + (f", file {node.rrd_path}" if node.rrd_path else ""), flush=True)
+                for t, e in node.logger.errors.items():
+                    print(f"rerun_sink: warning: {t}: messages not logged ({e})", file=sys.stderr, flush=True)
+                node.destroy_node()
     return rc
 
 

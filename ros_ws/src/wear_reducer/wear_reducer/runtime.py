@@ -32,9 +32,11 @@ import signal
 import sys
 import threading
 import time
-from typing import Any, Callable, Iterable, Sequence
+from contextlib import contextmanager
+from typing import Any, Callable, Iterable, Iterator, Sequence
 
-__all__ = ["StopFlag", "Worker", "run_nodes", "run_node", "make_executor", "install_signal_handlers"]
+__all__ = ["StopFlag", "Worker", "run_nodes", "run_node", "make_executor", "install_signal_handlers", "ros_session",
+           "spin_until", "drain", "close_nodes"]
 
 
 class StopFlag:
@@ -174,46 +176,66 @@ def close_nodes(executor, nodes: Iterable[Any]) -> None:
             pass
 
 
-def run_nodes(make_nodes: Callable[[], Sequence[Any]], argv: Sequence[str] | None = None, prog: str = "node",
-              linger_s: float = 1.0, stop: StopFlag | None = None) -> int:
-    """Console-script body (module docstring); returns the exit status: 0 after a clean
-    stop, 2 for invalid parameters, 1 for any other failure."""
+@contextmanager
+def ros_session(argv: Sequence[str] | None = None) -> Iterator[StopFlag]:
+    """rclpy initialised without its signal handlers, SIGINT/SIGTERM -> the yielded
+    StopFlag; on exit the handlers are restored and rclpy is shut down."""
     import rclpy
 
-    from wear_reducer.params import ParamError
-
-    argv = list(sys.argv if argv is None else argv)
-    stop = stop or StopFlag()
-    rclpy.init(args=argv, signal_handler_options=_no_signal_handlers())
+    stop = StopFlag()
+    rclpy.init(args=list(sys.argv if argv is None else argv), signal_handler_options=_no_signal_handlers())
     old = install_signal_handlers(stop)
-    nodes: list = []
-    executor = None
-    rc = 0
     try:
-        try:
-            nodes = list(make_nodes())
-        except (ParamError, ValueError) as exc:
-            print(f"{prog}: error: {exc}", file=sys.stderr, flush=True)
-            return 2
-        print(f"{prog}: running (pid {os.getpid()})", flush=True)
-        executor = make_executor()
-        for n in nodes:
-            executor.add_node(n)
-            start = getattr(n, "start", None)
-            if start is not None and getattr(n, "autostart_in_runtime", False):
-                start()
-        spin_until(executor, nodes, stop, linger_s)
-    except Exception as exc:  # noqa: BLE001 - report, then close cleanly
-        print(f"{prog}: error: {type(exc).__name__}: {exc}", file=sys.stderr, flush=True)
-        rc = 1
+        yield stop
     finally:
-        close_nodes(executor, nodes)
         for s, h in old.items():
             signal.signal(s, h)
         if rclpy.ok():
             rclpy.shutdown()
-        why = f" on {stop.first}" if stop.first else ""
-        print(f"{prog}: stopped{why}", flush=True)
+
+
+def drain(executor, count: Callable[[], int], quiet_s: float = 0.3, max_s: float = 10.0) -> None:
+    """After a stop: keep taking what has already arrived until nothing came for
+    ``quiet_s`` (at most ``max_s``); ``count()`` is the number of messages taken so far."""
+    t_end = time.monotonic() + max_s
+    quiet, last = time.monotonic(), count()
+    while time.monotonic() < t_end and time.monotonic() - quiet < quiet_s:
+        executor.spin_once(timeout_sec=0.05)
+        if count() != last:
+            last, quiet = count(), time.monotonic()
+
+
+def run_nodes(make_nodes: Callable[[], Sequence[Any]], argv: Sequence[str] | None = None, prog: str = "node",
+              linger_s: float = 1.0, stop: StopFlag | None = None) -> int:
+    """Console-script body (module docstring); returns the exit status: 0 after a clean
+    stop, 2 for invalid parameters, 1 for any other failure."""
+    from wear_reducer.params import ParamError
+
+    rc = 0
+    with ros_session(argv) as session:
+        stop = stop or session
+        if stop is not session:
+            session.callbacks.append(lambda _n: stop.set(session.first or "signal"))
+        nodes: list = []
+        executor = None
+        try:
+            try:
+                nodes = list(make_nodes())
+            except (ParamError, ValueError) as exc:
+                print(f"{prog}: error: {exc}", file=sys.stderr, flush=True)
+                return 2
+            print(f"{prog}: running (pid {os.getpid()})", flush=True)
+            executor = make_executor()
+            for n in nodes:
+                executor.add_node(n)
+            spin_until(executor, nodes, stop, linger_s)
+        except Exception as exc:  # noqa: BLE001 - report, then close cleanly
+            print(f"{prog}: error: {type(exc).__name__}: {exc}", file=sys.stderr, flush=True)
+            rc = 1
+        finally:
+            close_nodes(executor, nodes)
+            why = f" on {stop.first}" if stop.first else ""
+            print(f"{prog}: stopped{why}", flush=True)
     return rc
 
 
