@@ -12,7 +12,10 @@ The dimensionless form (Eq. 44) divides x and b by the displacement scale b_d.
 
 from __future__ import annotations
 
+from typing import Any, Callable, cast
+
 import numpy as np
+import numpy.typing as npt
 from numba import njit
 
 from .wear import WearState
@@ -33,13 +36,13 @@ def dead_zone_slope(x: float, b: float) -> float:
     return 1.0 if abs(x) > b else 0.0
 
 
-def dead_zone_array(x, b):
+def dead_zone_array(x: npt.ArrayLike, b: npt.ArrayLike) -> np.ndarray:
     """Vectorised f(x, b) for numpy arrays (same formula as :func:`dead_zone`)."""
     x = np.asarray(x, dtype=float)
     return np.maximum(x - b, 0.0) + np.minimum(x + b, 0.0)
 
 
-def worn_backlash(b_m: float, state: WearState, statistic: str = "mean") -> dict:
+def worn_backlash(b_m: float, state: WearState, statistic: str = "mean") -> dict[str, float]:
     """Half-clearance [m] of both meshes after wear: b + h_1 + h_2 (Eq. 40).
 
     h_1 + h_2 is the sum of the wear depths of the two flanks that meet at
@@ -49,7 +52,7 @@ def worn_backlash(b_m: float, state: WearState, statistic: str = "mean") -> dict
     """
     if b_m < 0:
         raise ValueError(f"b_m = {b_m!r} is invalid: allowed [0, inf)")
-    red = {"mean": np.mean, "max": np.max}.get(statistic)
+    red = cast("Callable[..., Any] | None", {"mean": np.mean, "max": np.max}.get(statistic))
     if red is None:
         raise ValueError(f"statistic = {statistic!r} is invalid: allowed 'mean' or 'max'")
     return {

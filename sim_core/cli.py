@@ -11,8 +11,12 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
+from typing import TYPE_CHECKING
 
 from .params import ParameterError
+
+if TYPE_CHECKING:
+    from importlib.metadata import EntryPoint
 
 # Subcommand modules, in the order they appear in --help.
 COMMANDS = ["mesh", "wear", "figures", "simulate", "sweep", "lyapunov", "floquet"]
@@ -23,12 +27,12 @@ COMMANDS = ["mesh", "wear", "figures", "simulate", "sweep", "lyapunov", "floquet
 PLUGIN_GROUP = "wear_reducer.commands"
 
 
-def _plugins():
+def _plugins() -> list[EntryPoint]:
     from importlib.metadata import entry_points
 
     try:
         return sorted(entry_points(group=PLUGIN_GROUP), key=lambda e: e.name)
-    except Exception:  # pragma: no cover - broken metadata must not break the core CLI
+    except Exception:  # noqa: BLE001  # pragma: no cover - broken metadata must not break the core CLI
         return []
 
 

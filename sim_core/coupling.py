@@ -21,18 +21,21 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
-from typing import Mapping
+from typing import TYPE_CHECKING, Mapping
 
 from .backlash import worn_backlash
 from .dynamics_params import Backlash, ReducerDynamics, StiffnessSeries
 from .excitation import planetary_excitation
+
+if TYPE_CHECKING:
+    from .wear import WearState
 
 __all__ = ["MESHES", "dynamics_at_wear", "apply_mesh_wear", "dynamics_with_means"]
 
 MESHES = ("sun_planet", "planet_ring")
 
 
-def dynamics_at_wear(dyn: ReducerDynamics, state, n_harmonics: int | None = None,
+def dynamics_at_wear(dyn: ReducerDynamics, state: WearState, n_harmonics: int | None = None,
                      statistic: str = "mean") -> ReducerDynamics:
     """``dyn`` with stiffness and backlash of the planetary set after wear ``state``."""
     pset = dyn.pset

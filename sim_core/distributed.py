@@ -9,25 +9,33 @@ uses no fast-math, so the result is identical to the local one, bit for bit.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any, cast
+
 import numpy as np
+import numpy.typing as npt
 
 from .dynamics_params import IntegrationSettings, OperatingPoint, ReducerDynamics
 from .integrate import SweepResult, sweep
+
+if TYPE_CHECKING:
+    from distributed import Client
 
 __all__ = ["distributed_sweep", "GRID_KEYS"]
 
 GRID_KEYS = ("omega_m", "motor_torque_nm", "wheel_torque_nm", "backlash_sun", "backlash_ring")
 
 
-def _chunk(dyn, settings, on_divergence, y0, grid):
+def _chunk(dyn: ReducerDynamics, settings: IntegrationSettings, on_divergence: str, y0: npt.ArrayLike | None,
+           grid: dict[str, np.ndarray]) -> SweepResult:
     return sweep(dyn, grid["omega_m"], settings, motor_torque_nm=grid["motor_torque_nm"],
                  wheel_torque_nm=grid["wheel_torque_nm"], backlash_sun=grid["backlash_sun"],
                  backlash_ring=grid["backlash_ring"], y0=y0, on_divergence=on_divergence)
 
 
-def distributed_sweep(dyn: ReducerDynamics | None = None, omega_m=None, settings: IntegrationSettings | None = None,
-                      *, scheduler=None, chunk_size: int = 64, on_divergence: str = "nan", y0=None,
-                      **grid) -> SweepResult:
+def distributed_sweep(dyn: ReducerDynamics | None = None, omega_m: npt.ArrayLike | None = None,
+                      settings: IntegrationSettings | None = None,
+                      *, scheduler: str | Client | None = None, chunk_size: int = 64, on_divergence: str = "nan",
+                      y0: npt.ArrayLike | None = None, **grid: Any) -> SweepResult:
     """:func:`sim_core.integrate.sweep` over a grid, on Dask when ``scheduler`` is given.
 
     scheduler: None (local numba prange), a scheduler address "tcp://host:port", or a
@@ -58,7 +66,7 @@ def distributed_sweep(dyn: ReducerDynamics | None = None, omega_m=None, settings
     from distributed import Client
 
     own = not isinstance(scheduler, Client)
-    client = Client(scheduler) if own else scheduler
+    client = Client(scheduler) if own else cast(Client, scheduler)
     try:
         futures = client.map(_chunk, [dyn] * len(pieces), [settings] * len(pieces),
                              [on_divergence] * len(pieces), [y0] * len(pieces), pieces, pure=False)

@@ -23,8 +23,10 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass, field
+from typing import Any, cast
 
 import numpy as np
+import numpy.typing as npt
 
 from .params import ParameterError, PlanetarySet, _check_int, _check_range
 
@@ -46,7 +48,7 @@ PAPER_K_SUN_PLANET = 3.824e8  #: Table 3, mean sun-planet stiffness [N/m]
 PAPER_K_PLANET_RING = 7.922e8  #: Table 3, mean planet-ring stiffness [N/m]
 
 
-def _opt_range(name, value, lo, hi, lo_open=True):
+def _opt_range(name: str, value: float | None, lo: float | None, hi: float | None, lo_open: bool = True) -> None:
     if value is not None:
         _check_range(name, value, lo, hi, lo_open=lo_open)
 
@@ -73,7 +75,7 @@ class Inertias:
     planet_kg_m2: float | None = None
     planet_mass_kg: float | None = None
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         _check_range("motor_kg_m2", self.motor_kg_m2, 0.0, 100.0, hi_open=False)
         _check_range("carrier_kg_m2", self.carrier_kg_m2, 0.0, 100.0, hi_open=False)
         _check_range("wheel_kg_m2", self.wheel_kg_m2, 0.0, 1000.0, hi_open=False)
@@ -81,7 +83,7 @@ class Inertias:
         _opt_range("planet_kg_m2", self.planet_kg_m2, 0.0, 100.0)
         _opt_range("planet_mass_kg", self.planet_mass_kg, 0.0, 1000.0)
 
-    def resolved(self, pset: PlanetarySet) -> dict:
+    def resolved(self, pset: PlanetarySet) -> dict[str, float]:
         """All inertias [kg m^2] and the planet mass [kg], gear ones from geometry.
 
         Planet mass of the blank annulus (r_in, r_out): I = m (r_in^2 + r_out^2)/2,
@@ -90,7 +92,8 @@ class Inertias:
         p = pset.planet
         i_p = p.inertia_kg_m2 if self.planet_kg_m2 is None else self.planet_kg_m2
         if self.planet_mass_kg is None:
-            m_p = 2.0 * p.inertia_kg_m2 / (p.pitch_radius**2 + p.bore_radius_m**2)
+            # bore_radius_m is set by Gear.__post_init__ (never None afterwards).
+            m_p = 2.0 * p.inertia_kg_m2 / (p.pitch_radius**2 + cast(float, p.bore_radius_m)**2)
         else:
             m_p = self.planet_mass_kg
         return {
@@ -116,7 +119,7 @@ class Shafts:
     k_cw_nm_per_rad: float = 8e7
     c_cw_nms_per_rad: float = 210.0
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         _check_range("k_ms_nm_per_rad", self.k_ms_nm_per_rad, 0.0, 1e12)
         _check_range("k_cw_nm_per_rad", self.k_cw_nm_per_rad, 0.0, 1e12)
         _check_range("c_ms_nms_per_rad", self.c_ms_nms_per_rad, 0.0, 1e9, lo_open=False)
@@ -139,7 +142,7 @@ class OperatingPoint:
     motor_torque_nm: float = 1000.0 / 3.0
     wheel_torque_nm: float = 1000.0
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         _check_range("omega_m", self.omega_m, 0.0, 20.0, hi_open=False)
         _check_range("motor_torque_nm", self.motor_torque_nm, -1e6, 1e6, False, False)
         _check_range("wheel_torque_nm", self.wheel_torque_nm, -1e6, 1e6, False, False)
@@ -158,7 +161,7 @@ class TransmissionError:
     phase_sun_rad: float = 0.0
     phase_ring_rad: float = 0.0
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         _check_range("amplitude", self.amplitude, 0.0, 100.0, lo_open=False, hi_open=False)
         _check_range("phase_sun_rad", self.phase_sun_rad)
         _check_range("phase_ring_rad", self.phase_ring_rad)
@@ -174,7 +177,7 @@ class Backlash:
     sun_planet: float = 1.0
     planet_ring: float = 1.0
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         _check_range("sun_planet", self.sun_planet, 0.0, 1000.0, lo_open=False, hi_open=False)
         _check_range("planet_ring", self.planet_ring, 0.0, 1000.0, lo_open=False, hi_open=False)
 
@@ -196,7 +199,7 @@ class StiffnessSeries:
     amplitudes_n_per_m: tuple = ()
     phases_rad: tuple = ()
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         _check_range("mean_n_per_m", self.mean_n_per_m, 0.0, 1e11)
         a = np.atleast_1d(np.asarray(self.amplitudes_n_per_m, dtype=float))
         p = np.atleast_1d(np.asarray(self.phases_rad, dtype=float))
@@ -214,18 +217,18 @@ class StiffnessSeries:
             raise ParameterError("amplitudes_n_per_m", a.tolist(),
                                  f"small enough that k(tau) > 0 (min is {kmin:.3e} N/m)")
 
-    def __eq__(self, other):
+    def __eq__(self, other: object) -> bool:
         return (isinstance(other, StiffnessSeries) and self.mean_n_per_m == other.mean_n_per_m
                 and self.amplitudes_n_per_m == other.amplitudes_n_per_m and self.phases_rad == other.phases_rad)
 
-    def __hash__(self):
+    def __hash__(self) -> int:
         return hash((self.mean_n_per_m, self.amplitudes_n_per_m, self.phases_rad))
 
     @property
     def n_harmonics(self) -> int:
         return len(self.amplitudes_n_per_m)
 
-    def evaluate(self, tau):
+    def evaluate(self, tau: npt.ArrayLike) -> np.ndarray:
         """k(tau) [N/m]; tau in mesh cycles (any shape)."""
         tau = np.asarray(tau, dtype=float)
         a = np.asarray(self.amplitudes_n_per_m)
@@ -267,7 +270,8 @@ class StiffnessSeries:
         return cls(mean_n_per_m, tuple(amp), tuple(np.angle(np.exp(1j * ph))))
 
     @classmethod
-    def from_excitation(cls, exc, mean_n_per_m: float | None = None, n_harmonics: int | None = None) -> "StiffnessSeries":
+    def from_excitation(cls, exc: Any, mean_n_per_m: float | None = None,
+                        n_harmonics: int | None = None) -> "StiffnessSeries":
         """From a :class:`sim_core.excitation.MeshExcitation`; with mean_n_per_m,
         the whole series is scaled so that its mean is that value (the TVMS
         shape kept, as the paper's Tables 3/4 give the means)."""
@@ -291,7 +295,7 @@ class StiffnessSeries:
 
 
 @functools.lru_cache(maxsize=4)
-def _paper_tvms(pset: PlanetarySet, n_harmonics: int = 10):
+def _paper_tvms(pset: PlanetarySet, n_harmonics: int = 10) -> tuple[StiffnessSeries, StiffnessSeries]:
     from .excitation import planetary_excitation
 
     ex = planetary_excitation(pset, None, n_harmonics)
@@ -299,7 +303,7 @@ def _paper_tvms(pset: PlanetarySet, n_harmonics: int = 10):
             StiffnessSeries.from_excitation(ex["planet_ring"], PAPER_K_PLANET_RING))
 
 
-def paper_stiffness(pset: PlanetarySet | None = None, n_harmonics: int = 10):
+def paper_stiffness(pset: PlanetarySet | None = None, n_harmonics: int = 10) -> tuple[StiffnessSeries, StiffnessSeries]:
     """(sun-planet, planet-ring) StiffnessSeries: the potential-energy TVMS
     shapes of `pset` (ring phase folded in) scaled to Table 3's means."""
     return _paper_tvms(pset if pset is not None else PlanetarySet(), n_harmonics)
@@ -322,7 +326,7 @@ class PlanetMesh:
     backlash_ring: float | None = None
     phase_cycles: float | None = None
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         for n in ("sun_planet", "planet_ring"):
             v = getattr(self, n)
             if v is not None and not isinstance(v, StiffnessSeries):
@@ -353,7 +357,7 @@ class IntegrationSettings:
     decimation: int = 1
     divergence_bound: float = 1e4
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         _check_int("steps_per_period", self.steps_per_period, 8)
         if self.steps_per_period > 100000:
             raise ParameterError("steps_per_period", self.steps_per_period, "an integer in [8, 100000]")
@@ -365,11 +369,11 @@ class IntegrationSettings:
         _check_range("divergence_bound", self.divergence_bound, 1.0, 1e12)
 
 
-def _default_sp():
+def _default_sp() -> StiffnessSeries:
     return paper_stiffness()[0]
 
 
-def _default_rp():
+def _default_rp() -> StiffnessSeries:
     return paper_stiffness()[1]
 
 
@@ -404,7 +408,7 @@ class ReducerDynamics:
     reference_stiffness_n_per_m: float | None = None
     planets: tuple = ()
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         for name, typ in (("pset", PlanetarySet), ("inertias", Inertias), ("shafts", Shafts),
                           ("sun_planet", StiffnessSeries), ("planet_ring", StiffnessSeries),
                           ("transmission_error", TransmissionError), ("backlash", Backlash)):
@@ -425,7 +429,7 @@ class ReducerDynamics:
         r = self.reference_stiffness_n_per_m
         return self.sun_planet.mean_n_per_m if r is None else float(r)
 
-    def planet_meshes(self) -> list:
+    def planet_meshes(self) -> list[dict[str, Any]]:
         """Per planet j: dict(sun_planet, planet_ring, backlash_sun, backlash_ring, phase_cycles), resolved."""
         from .geometry import planet_mesh_phases
 

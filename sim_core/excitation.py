@@ -11,12 +11,17 @@ phasing for the symmetric set.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import numpy.typing as npt
 
 from .geometry import planet_mesh_phases
 from .params import PlanetarySet
 from .stiffness import MeshStiffness, mesh_stiffness
+
+if TYPE_CHECKING:
+    from .wear import WearState
 
 __all__ = ["MeshExcitation", "planetary_excitation"]
 
@@ -34,7 +39,7 @@ class MeshExcitation:
     phases_rad: np.ndarray
     stiffness: MeshStiffness
 
-    def evaluate(self, tau):
+    def evaluate(self, tau: npt.ArrayLike) -> np.ndarray:
         """k(tau) [N/m] from the truncated series."""
         tau = np.asarray(tau, dtype=float)
         u = np.arange(1, self.amplitudes_n_per_m.size + 1)
@@ -43,7 +48,8 @@ class MeshExcitation:
         )
 
 
-def planetary_excitation(pset: PlanetarySet, wear_state=None, n_harmonics: int = 10, n_points: int = 400) -> dict:
+def planetary_excitation(pset: PlanetarySet, wear_state: WearState | None = None, n_harmonics: int = 10,
+                         n_points: int = 400) -> dict[str, Any]:
     """Sun-planet and planet-ring MeshExcitation, healthy or at a WearState."""
     if wear_state is None:
         sp = mesh_stiffness(pset.sun_planet, n_points)

@@ -21,10 +21,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any, cast
 
 import numpy as np
+import numpy.typing as npt
 
-from .params import Gear, MeshPair, ParameterError
+from .params import Gear, MeshPair, ParameterError, PlanetarySet
 
 __all__ = [
     "involute",
@@ -36,12 +38,12 @@ __all__ = [
 ]
 
 
-def involute(alpha):
+def involute(alpha: npt.ArrayLike) -> Any:
     """inv(alpha) = tan(alpha) - alpha."""
     return np.tan(alpha) - alpha
 
 
-def _line_circle(t0: np.ndarray, u: np.ndarray, centre: np.ndarray, radius: float):
+def _line_circle(t0: np.ndarray, u: np.ndarray, centre: np.ndarray, radius: float) -> tuple[float, float] | None:
     """Parameters s where the line t0 + s u meets the circle, or None."""
     d = t0 - centre
     b = float(d @ u)
@@ -79,30 +81,30 @@ class MeshGeometry:
     def path_length(self) -> float:
         return self.s_end - self.s_start
 
-    def rho_driver(self, s):
+    def rho_driver(self, s: npt.ArrayLike) -> np.ndarray:
         """Radius of curvature of the driver's involute at contact position s [m]."""
         return np.asarray(s, dtype=float)
 
-    def rho_driven(self, s):
+    def rho_driven(self, s: npt.ArrayLike) -> np.ndarray:
         """Radius of curvature of the driven involute at s [m]."""
         s = np.asarray(s, dtype=float)
         return s + self.t1t2 if self.mesh.internal else self.t1t2 - s
 
-    def radius_driver(self, s):
+    def radius_driver(self, s: npt.ArrayLike) -> np.ndarray:
         """Radius on the driver of the point that contacts at s [m]."""
         return np.hypot(self.mesh.driver.base_radius, self.rho_driver(s))
 
-    def radius_driven(self, s):
+    def radius_driven(self, s: npt.ArrayLike) -> np.ndarray:
         return np.hypot(self.mesh.driven.base_radius, self.rho_driven(s))
 
-    def pressure_angle_driver(self, s):
+    def pressure_angle_driver(self, s: npt.ArrayLike) -> np.ndarray:
         """Pressure angle [rad] of the driver's profile point contacting at s."""
         return np.arctan2(self.rho_driver(s), self.mesh.driver.base_radius)
 
-    def pressure_angle_driven(self, s):
+    def pressure_angle_driven(self, s: npt.ArrayLike) -> np.ndarray:
         return np.arctan2(self.rho_driven(s), self.mesh.driven.base_radius)
 
-    def pairs_in_contact(self, s):
+    def pairs_in_contact(self, s: npt.ArrayLike) -> np.ndarray:
         """Number of tooth pairs in contact while one pair is at position s."""
         s = np.asarray(s, dtype=float)
         pb = self.base_pitch
@@ -110,7 +112,7 @@ class MeshGeometry:
         n_behind = np.floor((s - self.s_start) / pb + 1e-12)
         return (1 + n_ahead + n_behind).astype(int)
 
-    def zone_boundaries(self) -> dict:
+    def zone_boundaries(self) -> dict[str, dict[str, float]]:
         """Single/double contact boundaries on the path (for 1 < eps < 2).
 
         Returns the path ends and the single-contact interval
@@ -157,7 +159,8 @@ def mesh_geometry(mesh: MeshPair) -> MeshGeometry:
     s_t2 = float((o2 - t1) @ u)  # position of T2
     s_pitch = r1 * math.sin(alpha)
 
-    hit1 = _line_circle(t1, u, o1, g1.tip_radius)
+    # The line of action passes through the pitch point, inside the driver's tip circle: it always crosses it.
+    hit1 = cast("tuple[float, float]", _line_circle(t1, u, o1, g1.tip_radius))
     hit2 = _line_circle(t1, u, o2, g2.tip_radius)
     s_end = hit1[1]
     if mesh.internal:
@@ -166,7 +169,7 @@ def mesh_geometry(mesh: MeshPair) -> MeshGeometry:
             raise ParameterError("driven.teeth", g2.teeth, "an internal tip circle that leaves the pitch point outside it")
         s_start = hit2[1]
     else:
-        s_start = hit2[0]
+        s_start = cast("tuple[float, float]", hit2)[0]  # external: the pitch point lies inside the driven tip circle
     if s_start <= 0.0:
         raise ParameterError(
             "driven.teeth", g2.teeth,
@@ -194,7 +197,7 @@ def mesh_geometry(mesh: MeshPair) -> MeshGeometry:
 
 # -- tooth profile in the tooth's own frame ----------------------------------
 
-def tooth_half_angle(gear: Gear, r):
+def tooth_half_angle(gear: Gear, r: npt.ArrayLike) -> np.ndarray:
     """Half angular tooth thickness psi(r) [rad] at radius r.
 
     External: psi = pi/(2z) + inv(alpha_0) - inv(alpha_r); below the base
@@ -215,7 +218,7 @@ def tooth_half_angle(gear: Gear, r):
     return np.where(r >= rb, psi, np.arcsin(np.clip(yb / r, -1.0, 1.0)))
 
 
-def force_angle(gear: Gear, r):
+def force_angle(gear: Gear, r: npt.ArrayLike) -> np.ndarray:
     """Angle alpha_m [rad] between the contact force at radius r and the
     perpendicular to the tooth centreline: alpha_r - psi (external),
     alpha_r + psi (internal)."""
@@ -232,7 +235,7 @@ def profile_radius_range(geom: MeshGeometry, which: str) -> tuple[float, float]:
     return float(r.min()), float(r.max())
 
 
-def planet_mesh_phases(pset) -> dict:
+def planet_mesh_phases(pset: PlanetarySet) -> dict[str, Any]:
     """Mesh phasing of a planetary set, in fractions of a mesh cycle.
 
     Planet j sits at psi_j = 2 pi j / N.  Its sun-planet mesh lags planet 0's

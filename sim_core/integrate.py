@@ -25,18 +25,31 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any, Callable, cast
 
 import numpy as np
+import numpy.typing as npt
 from numba import njit, prange
 
 from .dynamics_params import IntegrationSettings, OperatingPoint, ReducerDynamics
-from .model import (GEN_STATE_NAMES, SYM_STATE, gen_forces, gen_jacobian, gen_mesh, gen_rhs, gen_state_size,
-                    sym_forces, sym_jacobian, sym_ptuple, sym_rhs)
+from .model import (
+    GEN_STATE_NAMES,
+    SYM_STATE,
+    gen_forces,
+    gen_jacobian,
+    gen_mesh,
+    gen_rhs,
+    gen_state_size,
+    sym_forces,
+    sym_jacobian,
+    sym_ptuple,
+    sym_rhs,
+)
 from .params import ParameterError
 from .scaling import Scales, general_parameters, scales, stiffness_ratio, symmetric_parameters
 
 if TYPE_CHECKING:
+    from .dynamics_params import StiffnessSeries
     from .stream import Chunk
 
 __all__ = [
@@ -65,7 +78,7 @@ _MODELS = ("symmetric", "general")
 class DivergenceError(ValueError):
     """The trajectory left the sane region; ``params`` names what it ran with."""
 
-    def __init__(self, message: str, params: dict):
+    def __init__(self, message: str, params: dict[str, Any]) -> None:
         self.params = params
         detail = ", ".join(f"{k} = {v:.6g}" if isinstance(v, float) else f"{k} = {v}" for k, v in params.items())
         super().__init__(f"{message}; parameters: {detail}. Omega_m may lie in a parametric "
@@ -73,7 +86,7 @@ class DivergenceError(ValueError):
                          "or the step may be too coarse (raise steps_per_period)")
 
 
-def _check_model(model):
+def _check_model(model: str) -> None:
     if model not in _MODELS:
         raise ParameterError("model", model, "'symmetric' or 'general'")
 
@@ -81,7 +94,7 @@ def _check_model(model):
 # ---------------------------------------------------------------------------
 # excitation tables
 # ---------------------------------------------------------------------------
-def _kappa(series, s: Scales, phase):
+def _kappa(series: StiffnessSeries, s: Scales, phase: npt.ArrayLike) -> np.ndarray:
     m, a, ph = stiffness_ratio(series, s)
     phase = np.asarray(phase, dtype=float)
     if a.size == 0:
@@ -90,7 +103,7 @@ def _kappa(series, s: Scales, phase):
     return m + np.sum(a * np.cos(2 * np.pi * u * phase[..., None] + ph), axis=-1)
 
 
-def sym_excitation_at(dyn: ReducerDynamics, phase) -> np.ndarray:
+def sym_excitation_at(dyn: ReducerDynamics, phase: npt.ArrayLike) -> np.ndarray:
     """Rows (..., 4) = (kappa_sp, kappa_rp, E sin_sp, E sin_rp) at mesh-cycle phases."""
     s = scales(dyn)
     phase = np.asarray(phase, dtype=float)
@@ -103,7 +116,7 @@ def sym_excitation_at(dyn: ReducerDynamics, phase) -> np.ndarray:
     return out
 
 
-def gen_excitation_at(dyn: ReducerDynamics, phase) -> np.ndarray:
+def gen_excitation_at(dyn: ReducerDynamics, phase: npt.ArrayLike) -> np.ndarray:
     """Blocks (..., 6, N) of the general model at mesh-cycle phases of planet 0."""
     s = scales(dyn)
     phase = np.asarray(phase, dtype=float)
@@ -121,7 +134,7 @@ def gen_excitation_at(dyn: ReducerDynamics, phase) -> np.ndarray:
     return out
 
 
-def _phases(n_steps):
+def _phases(n_steps: int) -> np.ndarray:
     return np.arange(2 * n_steps + 1) / (2.0 * n_steps)
 
 
@@ -139,13 +152,14 @@ def gen_tables(dyn: ReducerDynamics, n_steps: int) -> np.ndarray:
 # numba kernels
 # ---------------------------------------------------------------------------
 @njit(cache=True, inline="always")
-def _lin8(y, a, k):
+def _lin8(y: tuple[float, ...], a: float, k: tuple[float, ...]) -> tuple[float, float, float, float, float, float, float, float]:
     return (y[0] + a * k[0], y[1] + a * k[1], y[2] + a * k[2], y[3] + a * k[3],
             y[4] + a * k[4], y[5] + a * k[5], y[6] + a * k[6], y[7] + a * k[7])
 
 
 @njit(cache=True, inline="always")
-def _comb8(y, h6, two, k1, k2, k3, k4):
+def _comb8(y: tuple[float, ...], h6: float, two: float, k1: tuple[float, ...], k2: tuple[float, ...],
+           k3: tuple[float, ...], k4: tuple[float, ...]) -> tuple[float, float, float, float, float, float, float, float]:
     return (y[0] + h6 * (k1[0] + two * (k2[0] + k3[0]) + k4[0]),
             y[1] + h6 * (k1[1] + two * (k2[1] + k3[1]) + k4[1]),
             y[2] + h6 * (k1[2] + two * (k2[2] + k3[2]) + k4[2]),
@@ -157,7 +171,10 @@ def _comb8(y, h6, two, k1, k2, k3, k4):
 
 
 @njit(cache=True, inline="always")
-def _sym_step(y, hh, h, h6, two, a0, b0, c0, d0, a1, b1, c1, d1, a2, b2, c2, d2, pt):
+def _sym_step(y: tuple[float, ...], hh: float, h: float, h6: float, two: float,
+              a0: float, b0: float, c0: float, d0: float, a1: float, b1: float, c1: float, d1: float,
+              a2: float, b2: float, c2: float, d2: float,
+              pt: tuple[float, ...]) -> tuple[float, float, float, float, float, float, float, float]:
     """One RK4 step; (a, b, c, d) = (kappa_sp, kappa_rp, s_sp, s_rp) at t, t+h/2, t+h.
 
     hh = 0.5 h, h6 = h / 6 and two = 2.0 come in precomputed (the same values the
@@ -173,7 +190,8 @@ def _sym_step(y, hh, h, h6, two, a0, b0, c0, d0, a1, b1, c1, d1, a2, b2, c2, d2,
 
 
 @njit(cache=True, inline="always")
-def _tab_step(y, h, tab, k, pt):
+def _tab_step(y: tuple[float, ...], h: float, tab: np.ndarray, k: int,
+              pt: tuple[float, ...]) -> tuple[float, float, float, float, float, float, float, float]:
     i = 2 * k
     return _sym_step(y, 0.5 * h, h, h / 6.0, 2.0, tab[i, 0], tab[i, 1], tab[i, 2], tab[i, 3],
                      tab[i + 1, 0], tab[i + 1, 1], tab[i + 1, 2], tab[i + 1, 3],
@@ -181,7 +199,7 @@ def _tab_step(y, h, tab, k, pt):
 
 
 @njit(cache=True)
-def _sane8(y, bound):
+def _sane8(y: tuple[float, ...], bound: float) -> bool:
     ok = True
     for i in range(8):
         v = y[i]
@@ -191,7 +209,8 @@ def _sane8(y, bound):
 
 
 @njit(cache=True)
-def sym_run(y0, tab, p, n_per, k0, nsteps, dec, bound, out):
+def sym_run(y0: np.ndarray, tab: np.ndarray, p: np.ndarray, n_per: int, k0: int, nsteps: int, dec: int,
+            bound: float, out: np.ndarray) -> tuple[int, int, int]:
     """Advance the symmetric model nsteps RK4 steps from phase index k0.
 
     y0 (8,) is overwritten with the final state; every dec-th state goes to
@@ -228,7 +247,8 @@ def sym_run(y0, tab, p, n_per, k0, nsteps, dec, bound, out):
 
 
 @njit(cache=True, inline="always")
-def _gen_step(y, h, tab, k, p, q, k1, k2, k3, k4, yt):
+def _gen_step(y: np.ndarray, h: float, tab: np.ndarray, k: int, p: np.ndarray, q: np.ndarray, k1: np.ndarray,
+              k2: np.ndarray, k3: np.ndarray, k4: np.ndarray, yt: np.ndarray) -> None:
     i = 2 * k
     m = y.shape[0]
     gen_rhs(y, tab[i], p, q, k1)
@@ -247,7 +267,7 @@ def _gen_step(y, h, tab, k, p, q, k1, k2, k3, k4, yt):
 
 
 @njit(cache=True)
-def _sane(y, bound):
+def _sane(y: np.ndarray, bound: float) -> bool:
     for i in range(y.shape[0]):
         if not (abs(y[i]) < bound * (1.0 if i % 2 == 0 else 1e3)):
             return False
@@ -255,7 +275,8 @@ def _sane(y, bound):
 
 
 @njit(cache=True)
-def gen_run(y, tab, p, q, n_per, k0, nsteps, dec, bound, out):
+def gen_run(y: np.ndarray, tab: np.ndarray, p: np.ndarray, q: np.ndarray, n_per: int, k0: int, nsteps: int,
+            dec: int, bound: float, out: np.ndarray) -> tuple[int, int, int]:
     """General-model analogue of :func:`sym_run` (y advanced in place)."""
     m = y.shape[0]
     h = 2.0 * math.pi / (p[16] * n_per)
@@ -296,7 +317,7 @@ PS_ROWS = 21  #: rows of a block's lane-parameter array: 17 parameters, h, h/2, 
 
 
 @njit(cache=True, inline="always")
-def _lane_steps(ps, L, b, h):
+def _lane_steps(ps: np.ndarray, L: int, b: int, h: float) -> None:
     """Rows 17-20 of lane b of a block's parameter array: h, h/2, h/6 and 2.0."""
     ps[17 * L + b] = h
     ps[18 * L + b] = 0.5 * h
@@ -305,7 +326,7 @@ def _lane_steps(ps, L, b, h):
 
 
 @njit(cache=True)
-def _block_steps(ys, ps, tab, n_per, k0, nsteps):
+def _block_steps(ys: np.ndarray, ps: np.ndarray, tab: np.ndarray, n_per: int, k0: int, nsteps: int) -> int:
     """Advance BLOCK lanes nsteps from phase index k0.  ys (8 BLOCK,) and ps
     (PS_ROWS BLOCK,) hold row c of lane b at c BLOCK + b (rows 0-16 of ps: the
     parameters, 17: the step h, 18: h/2, 19: h/6, 20: 2.0; see :func:`_lane_steps`).
@@ -316,7 +337,7 @@ def _block_steps(ys, ps, tab, n_per, k0, nsteps):
     inspect_asm; bench/bench_dynamics.py prints the instruction mix)."""
     k = k0
     L = BLOCK
-    for it in range(nsteps):
+    for _it in range(nsteps):
         i = 2 * k
         a0, b0, c0, d0 = tab[i, 0], tab[i, 1], tab[i, 2], tab[i, 3]
         a1, b1, c1, d1 = tab[i + 1, 0], tab[i + 1, 1], tab[i + 1, 2], tab[i + 1, 3]
@@ -349,7 +370,7 @@ _SHARED_ROWS = (0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 15)
 
 
 @njit(cache=True)
-def _block_steps_shared(ys, ps, tab, n_per, k0, nsteps):
+def _block_steps_shared(ys: np.ndarray, ps: np.ndarray, tab: np.ndarray, n_per: int, k0: int, nsteps: int) -> int:
     """:func:`_block_steps` for a block whose lanes share the rows _SHARED_ROWS of
     ps (what :func:`sweep` builds): those enter as loop-invariant scalars, which
     frees vector registers (fewer spills in the lane loop).  Same arithmetic, so
@@ -358,7 +379,7 @@ def _block_steps_shared(ys, ps, tab, n_per, k0, nsteps):
     L = BLOCK
     u0, u1, u2, u3, u4, u5, u6, u7 = ps[0], ps[L], ps[2 * L], ps[3 * L], ps[4 * L], ps[5 * L], ps[6 * L], ps[7 * L]
     u8, u9, u10, u15 = ps[8 * L], ps[9 * L], ps[10 * L], ps[15 * L]
-    for it in range(nsteps):
+    for _it in range(nsteps):
         i = 2 * k
         a0, b0, c0, d0 = tab[i, 0], tab[i, 1], tab[i, 2], tab[i, 3]
         a1, b1, c1, d1 = tab[i + 1, 0], tab[i + 1, 1], tab[i + 1, 2], tab[i + 1, 3]
@@ -385,7 +406,7 @@ def _block_steps_shared(ys, ps, tab, n_per, k0, nsteps):
 
 
 @njit(cache=True)
-def _rows_shared(ps, L):
+def _rows_shared(ps: np.ndarray, L: int) -> bool:
     """True when every lane of the block holds lane 0's value in the rows _SHARED_ROWS."""
     for c in _SHARED_ROWS:
         for b in range(1, L):
@@ -395,7 +416,8 @@ def _rows_shared(ps, L):
 
 
 @njit(cache=True, parallel=True)
-def sym_sweep_kernel(Y, P, tab, n_per, n_trans, n_rec, bound, out, status):
+def sym_sweep_kernel(Y: np.ndarray, P: np.ndarray, tab: np.ndarray, n_per: int, n_trans: int, n_rec: int,
+                     bound: float, out: np.ndarray, status: np.ndarray) -> None:
     """Batch of B symmetric trajectories, structure of arrays.
 
     Y (8, B) initial states (overwritten with the final ones), P (17, B)
@@ -455,7 +477,8 @@ def sym_sweep_kernel(Y, P, tab, n_per, n_trans, n_rec, bound, out, status):
 # tangent (variational) RK4 map: exact derivative of the discrete step
 # ---------------------------------------------------------------------------
 @njit(cache=True)
-def sym_step_tangent(y, V, h, tab, k, p):
+def sym_step_tangent(y: np.ndarray, V: np.ndarray, h: float, tab: np.ndarray, k: int,
+                     p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """One RK4 step of the symmetric model and of its tangent matrix V (8, m).
 
     Returns the new state (8,) and the new V = dPhi_h/dy V, the derivative of
@@ -490,20 +513,21 @@ def sym_step_tangent(y, V, h, tab, k, p):
 
 
 @njit(cache=True)
-def sym_monodromy(y0, tab, p, n_per, periods):
+def sym_monodromy(y0: np.ndarray, tab: np.ndarray, p: np.ndarray, n_per: int,
+                  periods: int) -> tuple[np.ndarray, np.ndarray]:
     """State after `periods` excitation periods from phase 0 and the monodromy
     matrix of the RK4 map over them (8x8)."""
     h = 2.0 * math.pi / (p[16] * n_per)
     y = y0.copy()
     V = np.eye(8)
-    for per in range(periods):
+    for _per in range(periods):
         for k in range(n_per):
             y, V = sym_step_tangent(y, V, h, tab, k, p)
     return y, V
 
 
 @njit(cache=True)
-def _sym_forces_series(Y, kidx, tab, p):
+def _sym_forces_series(Y: np.ndarray, kidx: np.ndarray, tab: np.ndarray, p: np.ndarray) -> np.ndarray:
     n = Y.shape[0]
     F = np.empty((n, 4))
     for r in range(n):
@@ -514,7 +538,7 @@ def _sym_forces_series(Y, kidx, tab, p):
     return F
 
 
-def sym_forces_series(Y, kidx, tab, p) -> np.ndarray:
+def sym_forces_series(Y: npt.ArrayLike, kidx: npt.ArrayLike, tab: np.ndarray, p: np.ndarray) -> np.ndarray:
     """Dimensionless (F_ms, F_sp, F_rp, F_cw) of the symmetric model at states Y (n, 8) and
     step phase indices kidx (n,), with the excitation table and parameter vector of the
     run: the batch counterpart of :meth:`Stepper.mesh_forces_n` (multiply by
@@ -524,7 +548,8 @@ def sym_forces_series(Y, kidx, tab, p) -> np.ndarray:
 
 
 @njit(cache=True)
-def _gen_forces_series(Y, kidx, tab, p, q):
+def _gen_forces_series(Y: np.ndarray, kidx: np.ndarray, tab: np.ndarray, p: np.ndarray,
+                       q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     n = Y.shape[0]
     N = q.shape[1]
     F = np.empty((n, 2 + 2 * N))
@@ -560,10 +585,10 @@ def static_equilibrium(dyn: ReducerDynamics | None = None, op: OperatingPoint | 
         y[2], y[4] = p[11] + 1.0, p[12] + 1.0
         J = np.empty((m, m))
 
-        def F(y):
+        def F(y: np.ndarray) -> np.ndarray:
             return np.array(sym_rhs(y, ks, kr, 0.0, 0.0, p))
 
-        def jac(y):
+        def jac(y: np.ndarray) -> np.ndarray:
             sym_jacobian(y, ks, kr, p, J)
             return J
     else:
@@ -579,11 +604,11 @@ def static_equilibrium(dyn: ReducerDynamics | None = None, op: OperatingPoint | 
         J = np.empty((m, m))
         dy = np.empty(m)
 
-        def F(y):
+        def F(y: np.ndarray) -> np.ndarray:
             gen_rhs(y, ex, p, q, dy)
             return dy.copy()
 
-        def jac(y):
+        def jac(y: np.ndarray) -> np.ndarray:
             gen_jacobian(y, ex, p, q, J)
             return J
     pos = np.arange(0, m, 2)
@@ -600,7 +625,7 @@ def static_equilibrium(dyn: ReducerDynamics | None = None, op: OperatingPoint | 
 # ---------------------------------------------------------------------------
 # Python-level API
 # ---------------------------------------------------------------------------
-def _divergence_params(dyn: ReducerDynamics, op: OperatingPoint, n_per: int) -> dict:
+def _divergence_params(dyn: ReducerDynamics, op: OperatingPoint, n_per: int) -> dict[str, Any]:
     return {
         "omega_m": float(op.omega_m),
         "steps_per_period": n_per,
@@ -638,12 +663,12 @@ class SimulationResult:
     poincare: np.ndarray
     scales: Scales
     params: dict
-    final_state: np.ndarray = field(repr=False, default=None)
+    final_state: np.ndarray | None = field(repr=False, default=None)
 
-    def summary(self) -> dict:
+    def summary(self) -> dict[str, Any]:
         """Mean and amplitude (half peak-to-peak) of every force [N] and
         displacement [-], plus the operating point in SI."""
-        out = {"forces_n": {}, "displacements": {}}
+        out: dict[str, Any] = {"forces_n": {}, "displacements": {}}
         for name, F in self.forces_n.items():
             F2 = F.reshape(F.shape[0], -1)
             for j in range(F2.shape[1]):
@@ -661,7 +686,8 @@ class SimulationResult:
         return out
 
 
-def _settings(settings, periods, transient_periods, steps_per_period, decimation):
+def _settings(settings: IntegrationSettings | None, periods: int | None, transient_periods: int | None,
+              steps_per_period: int | None, decimation: int | None) -> IntegrationSettings:
     st = settings or IntegrationSettings()
     kw = {}
     if periods is not None:
@@ -677,7 +703,7 @@ def _settings(settings, periods, transient_periods, steps_per_period, decimation
 
 def simulate(dyn: ReducerDynamics | None = None, op: OperatingPoint | None = None,
              settings: IntegrationSettings | None = None, *, model: str = "symmetric",
-             y0=None, periods: int | None = None, transient_periods: int | None = None,
+             y0: npt.ArrayLike | None = None, periods: int | None = None, transient_periods: int | None = None,
              steps_per_period: int | None = None, decimation: int | None = None) -> SimulationResult:
     """Integrate one operating point with fixed-step RK4 (h = T_ex / steps_per_period).
 
@@ -730,7 +756,7 @@ def simulate(dyn: ReducerDynamics | None = None, op: OperatingPoint | None = Non
         V = {"ms": out[:, 1], "sp": np.repeat(out[:, 3:4], N, 1), "rp": np.repeat(out[:, 5:6], N, 1), "cw": out[:, 7]}
         forces = {"ms": s.force_n(F[:, 0]), "sp": s.force_n(np.repeat(F[:, 1:2], N, 1)),
                   "rp": s.force_n(np.repeat(F[:, 2:3], N, 1)), "cw": s.force_n(F[:, 3])}
-        names = SYM_STATE
+        names: tuple[str, ...] = SYM_STATE
     else:
         F, XR, VR = _gen_forces_series(out, kidx, tab, p, q)
         X = {"ms": out[:, 0], "sp": out[:, 6::2], "rp": XR, "cw": out[:, 4]}
@@ -739,7 +765,8 @@ def simulate(dyn: ReducerDynamics | None = None, op: OperatingPoint | None = Non
                   "cw": s.force_n(F[:, 1])}
         names = GEN_STATE_NAMES(N)
     params = dict(divp)
-    params.update({"model": model, "omega_d_rad_s": s.omega_d, "mesh_frequency_hz": s.mesh_frequency_rad_s(op.omega_m) / (2 * np.pi),
+    params.update({"model": model, "omega_d_rad_s": s.omega_d,
+                   "mesh_frequency_hz": s.mesh_frequency_rad_s(op.omega_m) / (2 * np.pi),
                    "motor_speed_rpm": s.sun_speed_rad_s(op.omega_m) * 30 / np.pi,
                    "transient_periods": st.transient_periods, "record_periods": st.record_periods})
     return SimulationResult(model, tau, s.time_s(tau), out, names, X, V, forces, poinc, s, params, y.copy())
@@ -757,7 +784,8 @@ class Stepper:
     """
 
     def __init__(self, dyn: ReducerDynamics | None = None, op: OperatingPoint | None = None,
-                 settings: IntegrationSettings | None = None, *, model: str = "symmetric", y0=None):
+                 settings: IntegrationSettings | None = None, *, model: str = "symmetric",
+                 y0: npt.ArrayLike | None = None) -> None:
         _check_model(model)
         dyn = dyn or ReducerDynamics()
         self.model = model
@@ -777,7 +805,7 @@ class Stepper:
         if self.y.shape != (self._m,):
             raise ParameterError("y0", self.y.shape, f"shape ({self._m},)")
 
-    def _set(self, dyn):
+    def _set(self, dyn: ReducerDynamics) -> None:
         if dyn.reference_stiffness_n_per_m is None:
             dyn = replace(dyn, reference_stiffness_n_per_m=self._kref)
         if dyn.k_ref != self._kref or dyn.displacement_scale_m != self._bd:
@@ -789,7 +817,7 @@ class Stepper:
         self.scales = scales(dyn)
         if self.model == "symmetric":
             self._p = symmetric_parameters(dyn, self.op)
-            self._q = None
+            self._q: np.ndarray | None = None
             self._tab = sym_tables(dyn, n)
             self._m = 8
         else:
@@ -813,8 +841,8 @@ class Stepper:
 
         self._set(replace(self.dyn, backlash=Backlash(sun_planet, planet_ring)))
 
-    def set_stiffness(self, sun_planet=None, planet_ring=None) -> None:
-        kw = {}
+    def set_stiffness(self, sun_planet: StiffnessSeries | None = None, planet_ring: StiffnessSeries | None = None) -> None:
+        kw: dict[str, Any] = {}
         if sun_planet is not None:
             kw["sun_planet"] = sun_planet
         if planet_ring is not None:
@@ -836,7 +864,7 @@ class Stepper:
     def time_s(self) -> float:
         return self.tau / self.scales.omega_d
 
-    def advance(self, k: int, record: bool = False):
+    def advance(self, k: int, record: bool = False) -> np.ndarray:
         """Advance k steps; returns the final state, or (k, m) states if record."""
         if int(k) != k or k < 0:
             raise ParameterError("k", k, "an integer >= 0")
@@ -846,7 +874,7 @@ class Stepper:
         if self.model == "symmetric":
             status, done, kf = sym_run(self.y, self._tab, self._p, n, self.k, k, 1, self.settings.divergence_bound, out)
         else:
-            status, done, kf = gen_run(self.y, self._tab, self._p, self._q, n, self.k, k, 1,
+            status, done, kf = gen_run(self.y, self._tab, self._p, cast(np.ndarray, self._q), n, self.k, k, 1,
                                        self.settings.divergence_bound, out)
         self._count(done, kf)
         if status:
@@ -890,14 +918,14 @@ class Stepper:
             x_ms, v_ms, x_cw, v_cw = A[:, 0], A[:, 1], A[:, 6], A[:, 7]
             k_sp, k_rp = self._tab[2 * kk, 0][:, None], self._tab[2 * kk, 1][:, None]
         else:
-            F, x_rp, v_rp = _gen_forces_series(A, kk, self._tab, self._p, self._q)
+            F, x_rp, v_rp = _gen_forces_series(A, kk, self._tab, self._p, cast(np.ndarray, self._q))
             f_sp, f_rp = F[:, 2:2 + N], F[:, 2 + N:]
             x_sp, v_sp = A[:, 6::2][:, :N], A[:, 7::2][:, :N]
             x_ms, v_ms, x_cw, v_cw = A[:, 0], A[:, 1], A[:, 4], A[:, 5]
             k_sp, k_rp = self._tab[2 * kk, 0, :], self._tab[2 * kk, 1, :]
 
-        def pick(rows):
-            def full(a):  # the symmetric model's planets move alike
+        def pick(rows: np.ndarray) -> Callable[[np.ndarray], np.ndarray]:
+            def full(a: np.ndarray) -> np.ndarray:  # the symmetric model's planets move alike
                 a = a[rows]
                 return np.repeat(a, N, axis=1) if a.shape[1] == 1 and N > 1 else np.ascontiguousarray(a)
             return full
@@ -924,7 +952,7 @@ class Stepper:
             mesh_frequency_hz=sc.mesh_frequency_rad_s(self.op.omega_m) / (2 * math.pi),
             motor_speed_rad_s=sc.sun_speed_rad_s(self.op.omega_m))
 
-    def mesh_forces_n(self) -> dict:
+    def mesh_forces_n(self) -> dict[str, Any]:
         """Current forces [N] along the lines of action: 'ms', 'cw', 'sp' (N,), 'rp' (N,)."""
         s = self.scales
         kidx = np.array([self.k], dtype=np.int64)
@@ -933,7 +961,7 @@ class Stepper:
             F = _sym_forces_series(self.y[None, :], kidx, self._tab, self._p)[0]
             return {"ms": float(s.force_n(F[0])), "sp": s.force_n(np.full(N, F[1])),
                     "rp": s.force_n(np.full(N, F[2])), "cw": float(s.force_n(F[3]))}
-        F, _, _ = _gen_forces_series(self.y[None, :], kidx, self._tab, self._p, self._q)
+        F, _, _ = _gen_forces_series(self.y[None, :], kidx, self._tab, self._p, cast(np.ndarray, self._q))
         F = F[0]
         return {"ms": float(s.force_n(F[0])), "sp": s.force_n(F[2:2 + N]), "rp": s.force_n(F[2 + N:]),
                 "cw": float(s.force_n(F[1]))}
@@ -952,9 +980,11 @@ class SweepResult:
     final_state: np.ndarray
 
 
-def sweep(dyn: ReducerDynamics | None = None, omega_m=None, settings: IntegrationSettings | None = None, *,
-          motor_torque_nm=None, wheel_torque_nm=None, backlash_sun=None, backlash_ring=None,
-          y0=None, on_divergence: str = "raise") -> SweepResult:
+def sweep(dyn: ReducerDynamics | None = None, omega_m: npt.ArrayLike | None = None,
+          settings: IntegrationSettings | None = None, *,
+          motor_torque_nm: npt.ArrayLike | None = None, wheel_torque_nm: npt.ArrayLike | None = None,
+          backlash_sun: npt.ArrayLike | None = None, backlash_ring: npt.ArrayLike | None = None,
+          y0: npt.ArrayLike | None = None, on_divergence: str = "raise") -> SweepResult:
     """Symmetric-model trajectories over a grid, in parallel (numba prange).
 
     omega_m, the torques [N m] and the backlashes (dimensionless) are

@@ -35,6 +35,7 @@ s_rp (so e'' = -Omega^2 s); for the general model a (6, N) array ex of
 from __future__ import annotations
 
 import numpy as np
+import numpy.typing as npt
 from numba import njit
 
 from .backlash import dead_zone, dead_zone_slope
@@ -49,7 +50,7 @@ __all__ = [
 SYM_STATE = ("X_ms", "V_ms", "X_sp", "V_sp", "X_rp", "V_rp", "X_cw", "V_cw")
 
 
-def GEN_STATE_NAMES(n: int):
+def GEN_STATE_NAMES(n: int) -> tuple[str, ...]:
     """State names of the general model with n planets."""
     names = ["X_ms", "V_ms", "S", "V_S", "X_cw", "V_cw"]
     for j in range(n):
@@ -62,7 +63,7 @@ def gen_state_size(n: int) -> int:
 
 
 @njit(cache=True)
-def sym_ptuple(p):
+def sym_ptuple(p: np.ndarray) -> tuple[float, ...]:
     """The parameter vector as a 17-tuple (kept in registers by the kernels)."""
     return (p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11],
             p[12], p[13], p[14], p[15], p[16])
@@ -72,7 +73,8 @@ def sym_ptuple(p):
 # symmetric 8-state model
 # ---------------------------------------------------------------------------
 @njit(cache=True, inline="always")
-def sym_forces(y, ks, kr, p):
+def sym_forces(y: tuple[float, ...] | np.ndarray, ks: float, kr: float,
+               p: tuple[float, ...] | np.ndarray) -> tuple[float, float, float, float]:
     """Dimensionless (F_ms, F_sp, F_rp, F_cw) of one planet's meshes."""
     fms = p[5] * y[0] + p[6] * y[1]
     fs = ks * dead_zone(y[2], p[11]) + p[9] * y[3]
@@ -82,7 +84,8 @@ def sym_forces(y, ks, kr, p):
 
 
 @njit(cache=True, inline="always")
-def sym_rhs(y, ks, kr, ss, sr, p):
+def sym_rhs(y: tuple[float, ...] | np.ndarray, ks: float, kr: float, ss: float, sr: float,
+            p: tuple[float, ...] | np.ndarray) -> tuple[float, float, float, float, float, float, float, float]:
     """dy/dtau of the symmetric model; y and p tuples (or arrays), returns an 8-tuple."""
     fms, fs, fr, fcw = sym_forces(y, ks, kr, p)
     n = p[15]
@@ -96,7 +99,7 @@ def sym_rhs(y, ks, kr, ss, sr, p):
 
 
 @njit(cache=True)
-def sym_rhs_array(y, ks, kr, ss, sr, p, dy):
+def sym_rhs_array(y: np.ndarray, ks: float, kr: float, ss: float, sr: float, p: np.ndarray, dy: np.ndarray) -> None:
     """Array form of :func:`sym_rhs`: writes dy (8,)."""
     r = sym_rhs(y, ks, kr, ss, sr, p)
     for i in range(8):
@@ -104,7 +107,7 @@ def sym_rhs_array(y, ks, kr, ss, sr, p, dy):
 
 
 @njit(cache=True)
-def sym_jacobian(y, ks, kr, p, J):
+def sym_jacobian(y: tuple[float, ...] | np.ndarray, ks: float, kr: float, p: np.ndarray, J: np.ndarray) -> None:
     """d(dy/dtau)/dy (8x8) into J, with the dead-zone slope (0 inside the clearance)."""
     n = p[15]
     mu_m, mu_s, mu_p, mu_c, mu_w = p[0], p[1], p[2], p[3], p[4]
@@ -146,7 +149,7 @@ def sym_jacobian(y, ks, kr, p, J):
 # general N-planet model
 # ---------------------------------------------------------------------------
 @njit(cache=True, inline="always")
-def gen_mesh(y, ex, p, q, j):
+def gen_mesh(y: np.ndarray, ex: np.ndarray, p: np.ndarray, q: np.ndarray, j: int) -> tuple[float, float, float, float]:
     """Planet j: (F_sp, F_rp, X_rp, X_rp') dimensionless."""
     om = p[16]
     xs = y[6 + 2 * j]
@@ -159,7 +162,7 @@ def gen_mesh(y, ex, p, q, j):
 
 
 @njit(cache=True, inline="always")
-def gen_rhs(y, ex, p, q, dy):
+def gen_rhs(y: np.ndarray, ex: np.ndarray, p: np.ndarray, q: np.ndarray, dy: np.ndarray) -> None:
     """dy/dtau of the general model into dy (2 (3 + N),)."""
     n = q.shape[1]
     om2 = p[16] * p[16]
@@ -188,7 +191,7 @@ def gen_rhs(y, ex, p, q, dy):
 
 
 @njit(cache=True)
-def gen_forces(y, ex, p, q, out):
+def gen_forces(y: np.ndarray, ex: np.ndarray, p: np.ndarray, q: np.ndarray, out: np.ndarray) -> None:
     """Dimensionless forces into out (2 + 2N,): F_ms, F_cw, F_sp1..N, F_rp1..N."""
     n = q.shape[1]
     out[0] = p[5] * y[0] + p[6] * y[1]
@@ -200,7 +203,7 @@ def gen_forces(y, ex, p, q, out):
 
 
 @njit(cache=True)
-def gen_jacobian(y, ex, p, q, J):
+def gen_jacobian(y: np.ndarray, ex: np.ndarray, p: np.ndarray, q: np.ndarray, J: np.ndarray) -> None:
     """d(dy/dtau)/dy of the general model into J (m x m, m = 2 (3 + N))."""
     n = q.shape[1]
     m = 2 * (3 + n)
@@ -246,7 +249,8 @@ def gen_jacobian(y, ex, p, q, J):
 # ---------------------------------------------------------------------------
 # coordinate maps between the two models
 # ---------------------------------------------------------------------------
-def sym_to_general(y_sym, n: int, es=0.0, des=0.0, er=0.0, der=0.0):
+def sym_to_general(y_sym: npt.ArrayLike, n: int, es: float | np.ndarray = 0.0, des: float | np.ndarray = 0.0,
+                   er: float | np.ndarray = 0.0, der: float | np.ndarray = 0.0) -> np.ndarray:
     """General-model state of the symmetric state y_sym (all planets alike);
     es, er, des, der: transmission errors and their tau-derivatives now."""
     y = np.asarray(y_sym, dtype=float)
@@ -261,7 +265,8 @@ def sym_to_general(y_sym, n: int, es=0.0, des=0.0, er=0.0, der=0.0):
     return out
 
 
-def general_relative(y_gen, n: int, es, des, er, der):
+def general_relative(y_gen: npt.ArrayLike, n: int, es: float | np.ndarray, des: float | np.ndarray,
+                     er: float | np.ndarray, der: float | np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(X_sp, V_sp, X_rp, V_rp) arrays (..., n) of general states; es..der (..., n)."""
     y = np.asarray(y_gen, dtype=float)
     xs = y[..., 6::2][..., :n]

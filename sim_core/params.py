@@ -16,6 +16,7 @@ from __future__ import annotations
 import math
 import numbers
 from dataclasses import dataclass, field
+from typing import Any, cast
 
 __all__ = [
     "ParameterError",
@@ -31,12 +32,13 @@ __all__ = [
 class ParameterError(ValueError):
     """A parameter is outside its allowed range; the message names it."""
 
-    def __init__(self, name: str, value, allowed: str):
+    def __init__(self, name: str, value: Any, allowed: str) -> None:
         self.name, self.value, self.allowed = name, value, allowed
         super().__init__(f"{name} = {value!r} is invalid: allowed {allowed}")
 
 
-def _check_range(name, value, lo=None, hi=None, lo_open=True, hi_open=True):
+def _check_range(name: str, value: Any, lo: float | None = None, hi: float | None = None,
+                 lo_open: bool = True, hi_open: bool = True) -> None:
     """Raise ParameterError unless lo < value < hi (or <= where closed)."""
     try:
         v = float(value)
@@ -53,7 +55,7 @@ def _check_range(name, value, lo=None, hi=None, lo_open=True, hi_open=True):
         raise ParameterError(name, value, rng)
 
 
-def _check_int(name, value, minimum):
+def _check_int(name: str, value: Any, minimum: int) -> None:
     """Raise ParameterError unless value is an integer >= minimum."""
     ok = (
         isinstance(value, numbers.Real)
@@ -76,7 +78,7 @@ class Material:
     youngs_modulus_pa: float = 2.06e11
     poisson_ratio: float = 0.3
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         _check_range("youngs_modulus_pa", self.youngs_modulus_pa, 0.0, None)
         _check_range("poisson_ratio", self.poisson_ratio, 0.0, 0.5)
 
@@ -117,7 +119,7 @@ class Gear:
     dedendum_coef: float = 1.25
     material: Material = field(default_factory=Material)
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         _check_range("module_m", self.module_m, 0.0, 0.1)
         _check_range("face_width_m", self.face_width_m, 0.0, 2.0)
         _check_range("pressure_angle_deg", self.pressure_angle_deg, 10.0, 35.0, False, False)
@@ -137,7 +139,8 @@ class Gear:
         if self.internal:
             _check_range("bore_radius_m (ring rim outer radius)", self.bore_radius_m, rf, 10 * rf)
             if self.tip_radius <= self.base_radius:
-                raise ParameterError("teeth", self.teeth, "enough teeth that the internal tip circle lies outside the base circle")
+                raise ParameterError("teeth", self.teeth,
+                                     "enough teeth that the internal tip circle lies outside the base circle")
         else:
             _check_range("bore_radius_m", self.bore_radius_m, 0.0, rf)
 
@@ -194,7 +197,8 @@ class Gear:
         geometry-derived value for the dynamic model, which the paper omits.
         """
         rho = 7850.0
-        r_in, r_out = sorted((self.pitch_radius, self.bore_radius_m))
+        # bore_radius_m is never None after __post_init__ (it takes default_bore_radius()).
+        r_in, r_out = sorted((self.pitch_radius, cast(float, self.bore_radius_m)))
         return 0.5 * rho * math.pi * self.face_width_m * (r_out**4 - r_in**4)
 
 
@@ -210,7 +214,7 @@ class MeshPair:
     driven: Gear
     name: str = "mesh"
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if self.driver.internal:
             raise ParameterError("driver.internal", True, "False (the driver must be an external gear)")
         if not math.isclose(self.driver.module_m, self.driven.module_m, rel_tol=1e-12):
@@ -221,7 +225,8 @@ class MeshPair:
                 f"equal to driver.pressure_angle_deg = {self.driver.pressure_angle_deg}",
             )
         if self.driven.internal and self.driven.teeth - self.driver.teeth < 10:
-            raise ParameterError("driven.teeth", self.driven.teeth, f">= driver.teeth + 10 = {self.driver.teeth + 10} for an internal mesh")
+            raise ParameterError("driven.teeth", self.driven.teeth,
+                                 f">= driver.teeth + 10 = {self.driver.teeth + 10} for an internal mesh")
 
     @property
     def internal(self) -> bool:
@@ -252,7 +257,7 @@ class PlanetarySet:
     ring: Gear = field(default_factory=lambda: Gear(96, internal=True))
     n_planets: int = 3
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if self.sun.internal:
             raise ParameterError("sun.internal", True, "False")
         if self.planet.internal:
@@ -294,7 +299,7 @@ class PlanetarySet:
         """Speed ratio sun/carrier with the ring fixed: 1 + Z_r / Z_s."""
         return 1.0 + self.ring.teeth / self.sun.teeth
 
-    def contacts_per_mesh_cycle(self) -> dict:
+    def contacts_per_mesh_cycle(self) -> dict[str, float]:
         """Contacts seen by one tooth of each gear per mesh cycle of one planet mesh.
 
         A mesh cycle is one tooth-pair engagement of one sun-planet (equally
@@ -334,7 +339,7 @@ class WearParams:
     n_profile_points: int = 201
     n_blocks: int = 20
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         _check_range("coefficient_m2_per_n", self.coefficient_m2_per_n, 0.0, 1e-12, lo_open=False)
         _check_range("sun_torque_nm", self.sun_torque_nm, 0.0, 1e6)
         _check_int("n_profile_points", self.n_profile_points, 21)

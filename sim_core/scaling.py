@@ -18,6 +18,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
 from .dynamics_params import OperatingPoint, ReducerDynamics, StiffnessSeries
 from .params import ParameterError
@@ -72,11 +73,11 @@ class Scales:
     ratio: float
 
     # -- time and frequency ---------------------------------------------
-    def time_s(self, tau):
+    def time_s(self, tau: npt.ArrayLike) -> np.ndarray:
         """Dimensionless time tau -> seconds."""
         return np.asarray(tau) / self.omega_d
 
-    def tau(self, t_s):
+    def tau(self, t_s: npt.ArrayLike) -> np.ndarray:
         return np.asarray(t_s) * self.omega_d
 
     def mesh_frequency_rad_s(self, omega_m: float) -> float:
@@ -96,30 +97,30 @@ class Scales:
         return 2.0 * math.pi / (omega_m * self.omega_d)
 
     # -- displacement, velocity, force -----------------------------------
-    def displacement_m(self, x_bar):
+    def displacement_m(self, x_bar: npt.ArrayLike) -> np.ndarray:
         return np.asarray(x_bar) * self.b_d
 
-    def velocity_m_s(self, v_bar):
+    def velocity_m_s(self, v_bar: npt.ArrayLike) -> np.ndarray:
         return np.asarray(v_bar) * self.b_d * self.omega_d
 
-    def displacement_bar(self, x_m):
+    def displacement_bar(self, x_m: npt.ArrayLike) -> np.ndarray:
         return np.asarray(x_m) / self.b_d
 
-    def velocity_bar(self, v_m_s):
+    def velocity_bar(self, v_m_s: npt.ArrayLike) -> np.ndarray:
         return np.asarray(v_m_s) / (self.b_d * self.omega_d)
 
-    def force_n(self, f_bar):
+    def force_n(self, f_bar: npt.ArrayLike) -> np.ndarray:
         """F = k_es b_d F_bar [N]."""
         return np.asarray(f_bar) * self.k_ref * self.b_d
 
-    def state_si(self, y):
+    def state_si(self, y: npt.ArrayLike) -> np.ndarray:
         """State with even entries displacements, odd velocities -> (m, m/s)."""
         y = np.array(y, dtype=float)
         y[..., 0::2] *= self.b_d
         y[..., 1::2] *= self.b_d * self.omega_d
         return y
 
-    def state_bar(self, y_si):
+    def state_bar(self, y_si: npt.ArrayLike) -> np.ndarray:
         y = np.array(y_si, dtype=float)
         y[..., 0::2] /= self.b_d
         y[..., 1::2] /= self.b_d * self.omega_d
@@ -145,7 +146,7 @@ def scales(dyn: ReducerDynamics) -> Scales:
                   dyn.displacement_scale_m, ps.ring.teeth, ps.ratio)
 
 
-def mesh_damping(dyn: ReducerDynamics, s: Scales, k_sp_mean: float, k_rp_mean: float):
+def mesh_damping(dyn: ReducerDynamics, s: Scales, k_sp_mean: float, k_rp_mean: float) -> tuple[float, float]:
     """Mesh damping [N s/m] (Sec. 2): c = 2 xi sqrt(k_mean / (1/M_1 + 1/M_2)), ring fixed (1/M_r = 0)."""
     xi = dyn.damping_ratio
     c_sp = 2.0 * xi * math.sqrt(k_sp_mean / (1.0 / s.M_s + 1.0 / s.M_p))
@@ -153,7 +154,7 @@ def mesh_damping(dyn: ReducerDynamics, s: Scales, k_sp_mean: float, k_rp_mean: f
     return c_sp, c_rp
 
 
-def stiffness_ratio(series: StiffnessSeries, s: Scales):
+def stiffness_ratio(series: StiffnessSeries, s: Scales) -> tuple[float, np.ndarray, np.ndarray]:
     """(mean, amplitudes, phases) of kappa(tau) = k(tau) / k_es."""
     return (series.mean_n_per_m / s.k_ref, np.asarray(series.amplitudes_n_per_m) / s.k_ref,
             np.asarray(series.phases_rad))
@@ -194,7 +195,7 @@ def symmetric_parameters(dyn: ReducerDynamics, op: OperatingPoint) -> np.ndarray
     return p
 
 
-def general_parameters(dyn: ReducerDynamics, op: OperatingPoint):
+def general_parameters(dyn: ReducerDynamics, op: OperatingPoint) -> tuple[np.ndarray, np.ndarray]:
     """(p, q) of the general model: p as PARAM_NAMES (c_sp..b_rp unused),
     q[4, N] = per-planet (c_sp, c_rp, b_sp, b_rp), dimensionless."""
     s = scales(dyn)

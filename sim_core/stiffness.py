@@ -34,8 +34,10 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass
+from typing import Any, cast
 
 import numpy as np
+import numpy.typing as npt
 
 from .geometry import MeshGeometry, force_angle, mesh_geometry, tooth_half_angle
 from .params import Gear, MeshPair
@@ -70,7 +72,7 @@ SAINSOT_THETA_RANGE = (0.01, 0.13)
 _GL_CACHE: dict[int, tuple[np.ndarray, np.ndarray]] = {}
 
 
-def _gauss(n: int):
+def _gauss(n: int) -> tuple[np.ndarray, np.ndarray]:
     if n not in _GL_CACHE:
         _GL_CACHE[n] = np.polynomial.legendre.leggauss(n)
     return _GL_CACHE[n]
@@ -87,11 +89,11 @@ class FlankWear:
     radius: np.ndarray
     depth: np.ndarray
 
-    def at(self, r):
+    def at(self, r: np.ndarray) -> np.ndarray:
         return np.interp(r, self.radius, self.depth, left=0.0, right=0.0)
 
     @staticmethod
-    def from_path(r, h) -> "FlankWear":
+    def from_path(r: npt.ArrayLike, h: npt.ArrayLike) -> "FlankWear":
         r, h = np.asarray(r, float), np.asarray(h, float)
         order = np.argsort(r)
         return FlankWear(r[order], h[order])
@@ -118,7 +120,7 @@ def hertz_compliance(g1: Gear, g2: Gear) -> float:
     return 2.0 * c / (math.pi * L)
 
 
-def _root_geometry(gear: Gear):
+def _root_geometry(gear: Gear) -> tuple[float, float, float]:
     """Root section: radius where the beam starts, its centreline coordinate
     X0 and the half angle theta_f of the tooth on the root circle."""
     rf = gear.root_radius
@@ -126,7 +128,7 @@ def _root_geometry(gear: Gear):
     return rf, rf * math.cos(theta_f), theta_f
 
 
-def fillet_coefficients(gear: Gear, warn: bool = True):
+def fillet_coefficients(gear: Gear, warn: bool = True) -> tuple[float, float, float, float, float, float]:
     """(L*, M*, P*, Q*, h, theta_f) of Sainsot's formula for this gear.
 
     External gear: h = r_f / r_bore.  Internal gear: Sainsot fitted external
@@ -134,7 +136,8 @@ def fillet_coefficients(gear: Gear, warn: bool = True):
     h = r_rim / r_f (documented extrapolation).
     """
     rf, _, theta_f = _root_geometry(gear)
-    h = gear.bore_radius_m / rf if gear.internal else rf / gear.bore_radius_m
+    # bore_radius_m is never None after Gear.__post_init__.
+    h = cast(float, gear.bore_radius_m) / rf if gear.internal else rf / cast(float, gear.bore_radius_m)
     if warn and not (SAINSOT_H_RANGE[0] <= h <= SAINSOT_H_RANGE[1]
                      and SAINSOT_THETA_RANGE[0] <= theta_f <= SAINSOT_THETA_RANGE[1]):
         warnings.warn(
@@ -149,7 +152,7 @@ def fillet_coefficients(gear: Gear, warn: bool = True):
 
 def tooth_compliance(
     gear: Gear,
-    r_contact,
+    r_contact: npt.ArrayLike,
     loaded_wear: FlankWear | None = None,
     other_wear: FlankWear | None = None,
     n_gauss: int = 32,
@@ -170,7 +173,7 @@ def tooth_compliance(
     rf, X0, theta_f = _root_geometry(gear)
     sign = -1.0 if gear.internal else 1.0  # x = sign (X - X0): root -> tip
 
-    def worn_half_thicknesses(r):
+    def worn_half_thicknesses(r: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         psi = tooth_half_angle(gear, r)
         y = r * np.sin(psi)
         cos_n = np.cos(force_angle(gear, np.maximum(r, rb)))
@@ -233,12 +236,12 @@ def tooth_compliance(
 
 def pair_stiffness(
     geom: MeshGeometry,
-    s,
+    s: npt.ArrayLike,
     driver_wear: tuple[FlankWear | None, FlankWear | None] = (None, None),
     driven_wear: tuple[FlankWear | None, FlankWear | None] = (None, None),
     n_gauss: int = 32,
     detail: bool = False,
-):
+) -> Any:
     """Stiffness [N/m] of one tooth pair in contact at line-of-action position s.
 
     ``driver_wear`` / ``driven_wear`` are (loaded flank, opposite flank) wear.
@@ -278,7 +281,7 @@ class MeshStiffness:
         g = self.geometry
         return ((g.s_pitch - g.s_start) / g.base_pitch) % 1.0
 
-    def harmonics(self, n: int = 10, reference: str = "pitch"):
+    def harmonics(self, n: int = 10, reference: str = "pitch") -> tuple[float, np.ndarray, np.ndarray]:
         """(mean, amplitudes k_u, phases phi_u) of Eq. 47,
         k(tau) = k_mean + sum_u k_u cos(2 pi u tau + phi_u), where tau is the
         mesh-cycle fraction counted from the pitch-point passage (``reference
@@ -287,7 +290,7 @@ class MeshStiffness:
         return fourier_coefficients(self.k, n, shift)
 
 
-def fourier_coefficients(samples, n_harmonics: int, shift: float = 0.0):
+def fourier_coefficients(samples: npt.ArrayLike, n_harmonics: int, shift: float = 0.0) -> tuple[float, np.ndarray, np.ndarray]:
     """Mean, amplitudes and phases of a periodic signal sampled uniformly on
     [0, 1) so that x(tau) = mean + sum_u a_u cos(2 pi u (tau + ... )):
 

@@ -20,8 +20,12 @@ plus damping, sim_core.model), stiffness [N/m].
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from .scaling import Scales
 
 __all__ = ["StateSamples", "Chunk", "SHAFT_NAMES", "state_samples_si"]
 
@@ -76,7 +80,7 @@ class Chunk:
 
 
 def state_samples_si(t_s: np.ndarray, x_sp: np.ndarray, v_sp: np.ndarray, x_rp: np.ndarray, v_rp: np.ndarray,
-                     x_ms: np.ndarray, v_ms: np.ndarray, x_cw: np.ndarray, v_cw: np.ndarray, sc) -> StateSamples:
+                     x_ms: np.ndarray, v_ms: np.ndarray, x_cw: np.ndarray, v_cw: np.ndarray, sc: Scales) -> StateSamples:
     """Dimensionless model coordinates -> :class:`StateSamples` on the run's ``Scales``.
 
     x_sp ... v_rp (n, planets) mesh coordinates; x_ms, v_ms, x_cw, v_cw (n,) shaft

@@ -24,12 +24,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from typing import Any, Iterable
 
 import numpy as np
+import numpy.typing as npt
 
 from .geometry import MeshGeometry, mesh_geometry
 from .params import MeshPair, PlanetarySet, WearParams
-from .stiffness import FlankWear, mesh_stiffness, pair_stiffness
+from .stiffness import FlankWear, MeshStiffness, mesh_stiffness, pair_stiffness
 
 __all__ = [
     "MeshWear",
@@ -98,11 +100,13 @@ class WearState:
     sun_planet: MeshWear
     planet_ring: MeshWear
 
-    def contacts(self, pset: PlanetarySet) -> dict:
+    def contacts(self, pset: PlanetarySet) -> dict[str, float]:
         """Number of contacts one tooth of each gear (flank) has seen."""
         return {k: v * self.mesh_cycles for k, v in pset.contacts_per_mesh_cycle().items()}
 
-    def stiffness_wear(self, pset: PlanetarySet):
+    def stiffness_wear(
+        self, pset: PlanetarySet,
+    ) -> dict[str, tuple[tuple[FlankWear | None, FlankWear | None], tuple[FlankWear | None, FlankWear | None]]]:
         """(driver_wear, driven_wear) tuples for both meshes' stiffness.
 
         The planet's loaded flank in one mesh is the opposite flank in the
@@ -118,9 +122,9 @@ class WearState:
             "planet_ring": ((planet_b, planet_a), (ring, None)),
         }
 
-    def summary(self) -> dict:
+    def summary(self) -> dict[str, Any]:
         """Mean and max of each flank's wear depth [m] and the mean gap h_1 + h_2."""
-        out = {"mesh_cycles": self.mesh_cycles}
+        out: dict[str, Any] = {"mesh_cycles": self.mesh_cycles}
         for name, mw in (("sun_planet", self.sun_planet), ("planet_ring", self.planet_ring)):
             out[name] = {
                 "driver_mean_m": float(np.mean(mw.driver)),
@@ -138,7 +142,7 @@ def nominal_mesh_load(pset: PlanetarySet, sun_torque_nm: float) -> float:
     return sun_torque_nm / (pset.n_planets * pset.sun.base_radius)
 
 
-def load_sharing(geom: MeshGeometry, s, k_pair, gap, load_n: float):
+def load_sharing(geom: MeshGeometry, s: npt.ArrayLike, k_pair: np.ndarray, gap: np.ndarray, load_n: float) -> np.ndarray:
     """Load fraction carried by the pair at each s (pairs at s + n p_b share).
 
     Solves sum_i k_i max(delta - e_i, 0) = W for the common approach delta,
@@ -175,7 +179,8 @@ def contact_state(
     wear: MeshWear,
     load_n: float,
     k_w: float,
-    stiffness_wear=((None, None), (None, None)),
+    stiffness_wear: tuple[tuple[FlankWear | None, FlankWear | None],
+                          tuple[FlankWear | None, FlankWear | None]] = ((None, None), (None, None)),
 ) -> ContactState:
     """Load sharing, Hertz contact, sliding and wear per contact along a mesh."""
     m = geom.mesh
@@ -210,7 +215,8 @@ def initial_wear_state(pset: PlanetarySet, n_points: int = 201) -> WearState:
     return WearState(0.0, zero(pset.sun_planet), zero(pset.planet_ring))
 
 
-def wear_rates(pset: PlanetarySet, state: WearState, params: WearParams, load_n: float | None = None):
+def wear_rates(pset: PlanetarySet, state: WearState, params: WearParams,
+               load_n: float | None = None) -> tuple[dict[str, np.ndarray], dict[str, ContactState]]:
     """Wear depth growth per mesh cycle [m/cycle] of each flank, and the
     ContactState of both meshes, at the current worn state.
 
@@ -220,7 +226,8 @@ def wear_rates(pset: PlanetarySet, state: WearState, params: WearParams, load_n:
     cpm = pset.contacts_per_mesh_cycle()
     sw = state.stiffness_wear(pset)
     cs_sp = contact_state(mesh_geometry(pset.sun_planet), state.sun_planet, load, params.coefficient_m2_per_n, sw["sun_planet"])
-    cs_rp = contact_state(mesh_geometry(pset.planet_ring), state.planet_ring, load, params.coefficient_m2_per_n, sw["planet_ring"])
+    cs_rp = contact_state(mesh_geometry(pset.planet_ring), state.planet_ring, load, params.coefficient_m2_per_n,
+                          sw["planet_ring"])
     rates = {
         "sun": cs_sp.dh_driver * cpm["sun"],
         "planet_sun_flank": cs_sp.dh_driven * cpm["planet_sun_flank"],
@@ -264,7 +271,7 @@ def advance_wear(
 
 def simulate_wear(
     pset: PlanetarySet,
-    checkpoints,
+    checkpoints: Iterable[float],
     params: WearParams = WearParams(),
     load_n: float | None = None,
 ) -> list[WearState]:
@@ -309,7 +316,7 @@ def calibrate_wear_coefficient(
         raise ValueError(f"metric = {metric!r} is invalid: allowed 'gap' or 'stiffness_loss'")
     k0 = mesh_stiffness(pset.sun_planet, 200).mean
 
-    def value(kw):
+    def value(kw: float) -> float:
         p = replace(params, coefficient_m2_per_n=kw)
         st = advance_wear(pset, initial_wear_state(pset, p.n_profile_points), cycles, p)
         if metric == "gap":
@@ -326,7 +333,7 @@ def calibrate_wear_coefficient(
     return math.sqrt(lo * hi)
 
 
-def worn_mesh_stiffness(pset: PlanetarySet, state: WearState, n_points: int = 400):
+def worn_mesh_stiffness(pset: PlanetarySet, state: WearState, n_points: int = 400) -> tuple[MeshStiffness, MeshStiffness]:
     """TVMS of both meshes (MeshStiffness) at a wear state."""
     sw = state.stiffness_wear(pset)
     return (

@@ -15,12 +15,17 @@ attractors and hysteresis.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING, Any, Callable, cast
 
 import numpy as np
+import numpy.typing as npt
 
-from ..dynamics_params import IntegrationSettings, OperatingPoint, ReducerDynamics, TransmissionError
+from ..dynamics_params import IntegrationSettings, OperatingPoint, ReducerDynamics
 from ..integrate import sweep
 from ..model import SYM_STATE
+
+if TYPE_CHECKING:
+    from distributed import Client
 
 __all__ = ["PARAMETERS", "Bifurcation", "bifurcation", "poincare_section", "coordinate_index"]
 
@@ -35,7 +40,8 @@ def coordinate_index(name: str) -> int:
         raise ValueError(f"coordinate = {name!r} is invalid: allowed {SYM_STATE}") from None
 
 
-def poincare_section(t, states, period: float, phase: float = 0.0, t0: float | None = None) -> np.ndarray:
+def poincare_section(t: npt.ArrayLike, states: npt.ArrayLike, period: float, phase: float = 0.0,
+                     t0: float | None = None) -> np.ndarray:
     """Stroboscopic samples of a uniformly sampled series at t = t0 + (k + phase) period,
     by linear interpolation between the two nearest samples; shape (K, n_coords)."""
     t = np.asarray(t, float)
@@ -70,19 +76,23 @@ class Bifurcation:
         return self.points[:, :, coordinate_index(name)]
 
 
-def _configure(dyn, parameter, value, wear_dyn):
+def _configure(dyn: ReducerDynamics, parameter: str, value: float,
+               wear_dyn: Callable[[float], ReducerDynamics] | None) -> ReducerDynamics:
     if parameter == "damping_ratio":
         return replace(dyn, damping_ratio=float(value))
     if parameter == "transmission_error":
         return replace(dyn, transmission_error=replace(dyn.transmission_error, amplitude=float(value)))
     if parameter == "wear_cycles":
-        return wear_dyn(float(value))
+        # bifurcation() checks that wear_dynamics is given for "wear_cycles".
+        return cast("Callable[[float], ReducerDynamics]", wear_dyn)(float(value))
     return dyn
 
 
-def bifurcation(parameter: str = "omega_m", values=None, dyn: ReducerDynamics | None = None,
+def bifurcation(parameter: str = "omega_m", values: npt.ArrayLike | None = None, dyn: ReducerDynamics | None = None,
                 op: OperatingPoint | None = None, settings: IntegrationSettings | None = None,
-                continuation: str | None = None, scheduler=None, progress=None, wear_dynamics=None) -> Bifurcation:
+                continuation: str | None = None, scheduler: str | Client | None = None,
+                progress: Callable[[int, int], object] | None = None,
+                wear_dynamics: Callable[[float], ReducerDynamics] | None = None) -> Bifurcation:
     """Poincare samples over a grid of one parameter (see module docstring).
 
     parameter: one of PARAMETERS; values: the grid; op: the operating point for the
@@ -105,8 +115,9 @@ def bifurcation(parameter: str = "omega_m", values=None, dyn: ReducerDynamics | 
     if vals.size == 0:
         raise ValueError("values is empty: allowed at least one parameter value")
 
-    def lane_kwargs(v):
-        kw = {"omega_m": op.omega_m, "motor_torque_nm": op.motor_torque_nm, "wheel_torque_nm": op.wheel_torque_nm}
+    def lane_kwargs(v: float | np.ndarray) -> dict[str, Any]:
+        kw: dict[str, Any] = {"omega_m": op.omega_m, "motor_torque_nm": op.motor_torque_nm,
+                              "wheel_torque_nm": op.wheel_torque_nm}
         if parameter == "omega_m":
             kw["omega_m"] = v
         elif parameter == "backlash":

@@ -22,6 +22,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
 __all__ = ["Classification", "detect_period", "classify", "motion_of"]
 
@@ -39,7 +40,7 @@ class Classification:
     spread: float
 
 
-def detect_period(points, n_max: int = 16, rtol: float = 1e-3, atol: float = 1e-9) -> tuple[int, float]:
+def detect_period(points: npt.ArrayLike, n_max: int = 16, rtol: float = 1e-3, atol: float = 1e-9) -> tuple[int, float]:
     """(n, relative spread) of the smallest period n <= n_max of the points, or (0, best)."""
     P = np.asarray(points, dtype=float)
     if P.ndim == 1:
@@ -60,7 +61,7 @@ def detect_period(points, n_max: int = 16, rtol: float = 1e-3, atol: float = 1e-
     return 0, best
 
 
-def classify(points, lyapunov_per_period: float | None = None, n_max: int = 16,
+def classify(points: npt.ArrayLike, lyapunov_per_period: float | None = None, n_max: int = 16,
              rtol: float = 1e-3, tol: float = 0.01) -> Classification:
     """Classify the motion from its Poincare points and largest Lyapunov exponent
     (per excitation period)."""

@@ -23,8 +23,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any, Iterable, cast
 
 import numpy as np
+import numpy.typing as npt
 
 from ..dynamics_params import IntegrationSettings, OperatingPoint, ReducerDynamics
 from ..integrate import DivergenceError, static_equilibrium, sym_monodromy, sym_run, sym_tables
@@ -58,11 +60,11 @@ class StroboscopicMap:
         """T_ex in dimensionless time."""
         return 2.0 * math.pi / self.op.omega_m
 
-    def __call__(self, y, periods: int = 1):
+    def __call__(self, y: npt.ArrayLike, periods: int = 1) -> tuple[np.ndarray, np.ndarray]:
         """(P^periods(y), monodromy matrix of the RK4 map over those periods)."""
         return sym_monodromy(np.asarray(y, dtype=float), self.tab, self.p, self.n, int(periods))
 
-    def orbit(self, y, periods: int):
+    def orbit(self, y: npt.ArrayLike, periods: int) -> np.ndarray:
         """Stroboscopic samples y, P(y), ..., P^periods(y), shape (periods + 1, 8)
         (plain RK4 steps, no tangent; NaN rows after a divergence)."""
         out = np.full((periods + 1, 8), np.nan)
@@ -101,7 +103,7 @@ class PeriodicOrbit:
     def stable(self) -> bool:
         return self.max_multiplier < 1.0
 
-    def as_dict(self) -> dict:
+    def as_dict(self) -> dict[str, Any]:
         return {
             "period": self.period, "state": self.state.tolist(), "stable": self.stable,
             "max_multiplier": self.max_multiplier,
@@ -110,7 +112,7 @@ class PeriodicOrbit:
         }
 
 
-def pseudo_fixed_points(smap: StroboscopicMap, y0=None, period: int = 1, periods: int = 400,
+def pseudo_fixed_points(smap: StroboscopicMap, y0: npt.ArrayLike | None = None, period: int = 1, periods: int = 400,
                         transient: int = 0, count: int = 5) -> np.ndarray:
     """Pseudo-fixed points of P^period along the trajectory from ``y0`` (default: the
     static equilibrium): the ``count`` samples with the smallest local minima of
@@ -128,11 +130,11 @@ def pseudo_fixed_points(smap: StroboscopicMap, y0=None, period: int = 1, periods
     return traj[best]
 
 
-def find_periodic_orbit(smap: StroboscopicMap, y_start, period: int = 1, tol: float = 1e-10,
+def find_periodic_orbit(smap: StroboscopicMap, y_start: npt.ArrayLike, period: int = 1, tol: float = 1e-10,
                         max_iter: int = 40) -> PeriodicOrbit:
     """Newton shooting on P^m(y) - y = 0 from ``y_start``, with backtracking."""
     y = np.asarray(y_start, dtype=float).copy()
-    I = np.eye(y.size)
+    eye = np.eye(y.size)
     yp, M = smap(y, period)
     G = yp - y
     res = float(np.linalg.norm(G))
@@ -140,7 +142,7 @@ def find_periodic_orbit(smap: StroboscopicMap, y_start, period: int = 1, tol: fl
     while res > tol * max(1.0, float(np.linalg.norm(y))) and it < max_iter:
         it += 1
         try:
-            dy = np.linalg.solve(M - I, -G)
+            dy = np.linalg.solve(M - eye, -G)
         except np.linalg.LinAlgError:
             break
         lam = 1.0
@@ -161,7 +163,8 @@ def find_periodic_orbit(smap: StroboscopicMap, y_start, period: int = 1, tol: fl
     return PeriodicOrbit(y, int(period), mult, M, res, it, bool(conv))
 
 
-def find_periodic_orbits(smap: StroboscopicMap, periods=(1, 2), seeds=None, tol: float = 1e-10,
+def find_periodic_orbits(smap: StroboscopicMap, periods: Iterable[int] = (1, 2),
+                         seeds: Iterable[npt.ArrayLike] | None = None, tol: float = 1e-10,
                          trace_periods: int = 400, transient: int = 200) -> list[PeriodicOrbit]:
     """Coexisting periodic orbits: Newton from pseudo-fixed points of each period m
     (traced from the static equilibrium and from the given ``seeds``), deduplicated
@@ -190,14 +193,15 @@ def find_periodic_orbits(smap: StroboscopicMap, periods=(1, 2), seeds=None, tol:
                 if any(_same_orbit(pts, f, smap) for f in found):
                     continue
                 # A period-m solution that is really period-d (d | m, d < m) is dropped.
-                if any(m % d == 0 and d < m and np.linalg.norm(pts[d] - pts[0]) < 1e-6 * max(1, np.linalg.norm(pts[0]))
+                if any(m % d == 0 and d < m
+                       and np.linalg.norm(pts[d] - pts[0]) < 1e-6 * max(1, cast(float, np.linalg.norm(pts[0])))
                        for d in range(1, m)):
                     continue
                 found.append(orb)
     return found
 
 
-def _same_orbit(pts, orb: PeriodicOrbit, smap) -> bool:
+def _same_orbit(pts: np.ndarray, orb: PeriodicOrbit, smap: StroboscopicMap) -> bool:
     other = smap.orbit(orb.state, orb.period)[:-1]
     if other.shape[0] != pts.shape[0]:
         return False
@@ -205,7 +209,7 @@ def _same_orbit(pts, orb: PeriodicOrbit, smap) -> bool:
     return bool(np.min(np.linalg.norm(other - pts[0], axis=1)) < 1e-6 * scale)
 
 
-def liouville_determinant(smap: StroboscopicMap, y, periods: int = 1) -> float:
+def liouville_determinant(smap: StroboscopicMap, y: npt.ArrayLike, periods: int = 1) -> float:
     """exp(int tr J dt) over ``periods`` periods (tr J is constant in this model)."""
     J = np.empty((8, 8))
     sym_jacobian(np.asarray(y, float), 1.0, 1.0, smap.p, J)

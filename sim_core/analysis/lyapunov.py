@@ -23,8 +23,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any, cast
 
 import numpy as np
+import numpy.typing as npt
 from numba import njit
 from scipy.spatial import cKDTree
 
@@ -68,7 +70,7 @@ class RosensteinResult:
     r2: float
     pairs: int
 
-    def as_dict(self) -> dict:
+    def as_dict(self) -> dict[str, Any]:
         return {
             "lyapunov_per_time": self.per_time, "lyapunov_per_sample": self.per_sample, "dt": self.dt,
             "dimension": self.dimension, "delay": self.delay, "theiler": self.theiler,
@@ -76,7 +78,7 @@ class RosensteinResult:
         }
 
 
-def _check_series(x) -> np.ndarray:
+def _check_series(x: npt.ArrayLike) -> np.ndarray:
     x = np.asarray(x, dtype=float)
     if x.ndim != 1:
         raise SeriesError(f"series must be one-dimensional, got shape {x.shape}")
@@ -90,7 +92,7 @@ def _check_series(x) -> np.ndarray:
     return x
 
 
-def embed(x, dimension: int, delay: int) -> np.ndarray:
+def embed(x: npt.ArrayLike, dimension: int, delay: int) -> np.ndarray:
     """Delay embedding, shape (N - (m - 1) tau, m)."""
     x = np.asarray(x, dtype=float)
     m_pts = x.size - (dimension - 1) * delay
@@ -102,7 +104,8 @@ def embed(x, dimension: int, delay: int) -> np.ndarray:
     return x[idx]
 
 
-def _nearest_direct(pts, theiler, usable, min_distance, k_cap=None):
+def _nearest_direct(pts: np.ndarray, theiler: int, usable: int, min_distance: float,
+                    k_cap: int | None = None) -> np.ndarray | None:
     """Index of the nearest neighbour of each of the first ``usable`` points among the
     first ``usable`` points, excluding |i - j| <= theiler and neighbours closer than
     ``min_distance`` (repeats of the same state, e.g. a periodic orbit sampled in
@@ -140,7 +143,9 @@ def _nearest_direct(pts, theiler, usable, min_distance, k_cap=None):
 
 
 @njit(cache=True)
-def _pick_clustered(todo, dist, idx, cluster, order, starts, theiler, min_distance, n_cl, nn):  # pragma: no cover
+def _pick_clustered(todo: np.ndarray, dist: np.ndarray, idx: np.ndarray, cluster: np.ndarray, order: np.ndarray,
+                    starts: np.ndarray, theiler: int, min_distance: float, n_cl: int,
+                    nn: np.ndarray) -> np.ndarray:  # pragma: no cover
     """For each point of ``todo``: the time-nearest member outside the Theiler window of the
     nearest admissible cluster among its candidates (dist, idx: KD-tree rows); returns the
     points left without one.  Members of cluster c are order[starts[c]:starts[c + 1]],
@@ -171,7 +176,7 @@ def _pick_clustered(todo, dist, idx, cluster, order, starts, theiler, min_distan
     return left[:n_left]
 
 
-def _nearest_clustered(pts, theiler, usable, min_distance, cluster):
+def _nearest_clustered(pts: np.ndarray, theiler: int, usable: int, min_distance: float, cluster: np.ndarray) -> np.ndarray:
     """Nearest neighbours when many states repeat (a periodic orbit sampled in phase):
     search among one representative per cluster of identical states, then pick a member
     of the nearest admissible cluster outside the Theiler window (:func:`_pick_clustered`)."""
@@ -212,11 +217,13 @@ def nearest_neighbours(Y: np.ndarray, theiler: int, usable: int, min_distance: f
         cells = np.floor(pts / min_distance).astype(np.int64)
         _, cluster = np.unique(cells, axis=0, return_inverse=True)
         return _nearest_clustered(pts, theiler, usable, min_distance, cluster.ravel())
-    return _nearest_direct(pts, theiler, usable, min_distance)
+    # Without k_cap, _nearest_direct never returns None (it raises SeriesError instead).
+    return cast(np.ndarray, _nearest_direct(pts, theiler, usable, min_distance))
 
 
 @njit(cache=True)
-def nearest_neighbours_bruteforce(Y, theiler, usable, min_distance=0.0):  # pragma: no cover - numba
+def nearest_neighbours_bruteforce(Y: np.ndarray, theiler: int, usable: int,
+                                  min_distance: float = 0.0) -> np.ndarray:  # pragma: no cover - numba
     """O(M^2) reference of :func:`nearest_neighbours` (for tests and the benchmark)."""
     floor = min_distance * min_distance
     m = Y.shape[1]
@@ -239,7 +246,7 @@ def nearest_neighbours_bruteforce(Y, theiler, usable, min_distance=0.0):  # prag
 
 
 @njit(cache=True)
-def _divergence(Y, nn, horizon):  # pragma: no cover - numba
+def _divergence(Y: np.ndarray, nn: np.ndarray, horizon: int) -> tuple[np.ndarray, np.ndarray]:  # pragma: no cover - numba
     n = nn.size
     m = Y.shape[1]
     out = np.empty(horizon + 1)
@@ -267,10 +274,10 @@ def divergence_curve(Y: np.ndarray, nn: np.ndarray, horizon: int) -> np.ndarray:
     return y
 
 
-def autocorrelation_delay(x, threshold: float = 1.0 / math.e, max_lag: int | None = None) -> int:
+def autocorrelation_delay(x: npt.ArrayLike, threshold: float = 1.0 / math.e, max_lag: int | None = None) -> int:
     """First lag where the autocorrelation falls below ``threshold`` (a default delay)."""
     x = _check_series(x)
-    x = x - x.mean()
+    x = cast(np.ndarray, x - x.mean())
     n = x.size
     f = np.fft.rfft(x, 2 * n)
     ac = np.fft.irfft(f * np.conj(f))[:n]
@@ -280,7 +287,7 @@ def autocorrelation_delay(x, threshold: float = 1.0 / math.e, max_lag: int | Non
     return int(below[0] + 1) if below.size else max(1, lim // 10)
 
 
-def mean_period(x) -> float:
+def mean_period(x: npt.ArrayLike) -> float:
     """Mean period in samples, 1 / (power-weighted mean frequency) (Rosenstein's Theiler choice)."""
     x = _check_series(x)
     p = np.abs(np.fft.rfft(x - x.mean())) ** 2
@@ -290,7 +297,7 @@ def mean_period(x) -> float:
 
 
 def rosenstein(
-    x,
+    x: npt.ArrayLike,
     dt: float = 1.0,
     dimension: int = 5,
     delay: int | None = None,

@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
+import numpy.typing as npt
 from scipy.signal import find_peaks, get_window
 
 from .lyapunov import SeriesError, _check_series
@@ -36,7 +38,7 @@ class Spectrum:
         return [(float(self.frequency[i]), float(self.amplitude[i])) for i in idx]
 
 
-def spectrum(x, dt: float, window: str = "hann", detrend: bool = True) -> Spectrum:
+def spectrum(x: npt.ArrayLike, dt: float, window: str = "hann", detrend: bool = True) -> Spectrum:
     """Windowed FFT amplitude spectrum of ``x`` sampled every ``dt``.
 
     The mean is removed when ``detrend``; the window's coherent gain is divided out so a
@@ -48,7 +50,7 @@ def spectrum(x, dt: float, window: str = "hann", detrend: bool = True) -> Spectr
     if x.size < 8:
         raise SeriesError(f"series of {x.size} samples is too short for a spectrum: allowed >= 8")
     if detrend:
-        x = x - x.mean()
+        x = cast(np.ndarray, x - x.mean())
     w = get_window(window, x.size, fftbins=True)
     X = np.fft.rfft(x * w)
     amp = 2.0 * np.abs(X) / np.sum(w)

@@ -14,8 +14,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 from numba import njit, prange
 
 from ..dynamics_params import IntegrationSettings, OperatingPoint, ReducerDynamics
@@ -27,7 +29,8 @@ __all__ = ["TangentLyapunov", "benettin", "benettin_sweep"]
 
 
 @njit(cache=True)
-def _benettin_kernel(y, v, tab, p, n_per, periods):  # pragma: no cover - numba
+def _benettin_kernel(y: np.ndarray, v: np.ndarray, tab: np.ndarray, p: np.ndarray, n_per: int,
+                     periods: int) -> tuple[np.ndarray, np.ndarray]:  # pragma: no cover - numba
     h = 2.0 * math.pi / (p[16] * n_per)
     V = np.empty((8, 1))
     for c in range(8):
@@ -57,14 +60,14 @@ class TangentLyapunov:
     periods: int
     running: np.ndarray
 
-    def as_dict(self) -> dict:
+    def as_dict(self) -> dict[str, Any]:
         return {"lyapunov_per_period": self.per_period, "lyapunov_per_time": self.per_time,
                 "lyapunov_per_second": self.per_second, "periods": self.periods, "method": "benettin"}
 
 
 def benettin(dyn: ReducerDynamics | None = None, op: OperatingPoint | None = None,
              settings: IntegrationSettings | None = None, periods: int = 500,
-             transient_periods: int | None = None, y0=None, seed: int = 0) -> TangentLyapunov:
+             transient_periods: int | None = None, y0: npt.ArrayLike | None = None, seed: int = 0) -> TangentLyapunov:
     """Largest Lyapunov exponent of the symmetric model at one operating point."""
     smap = StroboscopicMap(dyn, op, settings)
     if int(periods) != periods or periods < 1:
@@ -83,7 +86,8 @@ def benettin(dyn: ReducerDynamics | None = None, op: OperatingPoint | None = Non
 
 
 @njit(cache=True, parallel=True)
-def _benettin_lanes(Y, P, v0, tab, n_per, periods):  # pragma: no cover - numba
+def _benettin_lanes(Y: np.ndarray, P: np.ndarray, v0: np.ndarray, tab: np.ndarray, n_per: int,
+                    periods: int) -> np.ndarray:  # pragma: no cover - numba
     B = Y.shape[1]
     out = np.empty(B)
     for b in prange(B):
@@ -100,7 +104,8 @@ def _benettin_lanes(Y, P, v0, tab, n_per, periods):  # pragma: no cover - numba
     return out
 
 
-def benettin_sweep(dyn: ReducerDynamics | None = None, omega_m=None, settings: IntegrationSettings | None = None,
+def benettin_sweep(dyn: ReducerDynamics | None = None, omega_m: npt.ArrayLike | None = None,
+                   settings: IntegrationSettings | None = None,
                    periods: int = 300, op: OperatingPoint | None = None, seed: int = 0) -> np.ndarray:
     """Largest exponent per excitation period at each Omega_m of a grid, in parallel.
 

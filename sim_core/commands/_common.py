@@ -6,13 +6,22 @@ import json
 import math
 import sys
 from dataclasses import replace
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..params import Gear, Material, PlanetarySet, WearParams
 
+if TYPE_CHECKING:
+    import argparse
 
-def add_gearset_arguments(p) -> None:
+    from rich.progress import TaskID
+    from rich.table import Table
+
+    from ..dynamics_params import IntegrationSettings, ReducerDynamics
+
+
+def add_gearset_arguments(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("gear set (defaults: the paper's Table 2)")
     g.add_argument("--zs", type=int, default=48, help="sun teeth (default 48)")
     g.add_argument("--zp", type=int, default=24, help="planet teeth (default 24)")
@@ -31,7 +40,7 @@ def add_gearset_arguments(p) -> None:
                    help="ring rim outer DIAMETER [mm] (default: root diameter + 7 modules)")
 
 
-def add_wear_arguments(p) -> None:
+def add_wear_arguments(p: argparse.ArgumentParser) -> None:
     w = p.add_argument_group("wear")
     w.add_argument("--wear-coefficient", type=float, default=WearParams().coefficient_m2_per_n,
                    help="Archard coefficient k = K/H [m^2/N] (default %(default).3g, calibrated on Table 5)")
@@ -41,17 +50,17 @@ def add_wear_arguments(p) -> None:
                    help="blocks of Eq. 11 between wear checkpoints (default %(default)s)")
 
 
-def add_output_arguments(p) -> None:
+def add_output_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print machine-readable JSON instead of a table")
     p.add_argument("--plot", metavar="FILE.png", default=None, help="write a figure to FILE.png")
 
 
-def gearset_from_args(a) -> PlanetarySet:
+def gearset_from_args(a: argparse.Namespace) -> PlanetarySet:
     mat = Material(a.youngs_pa, a.poisson)
     common = dict(module_m=a.module_mm * 1e-3, face_width_m=a.face_width_mm * 1e-3,
                   pressure_angle_deg=a.pressure_angle_deg, material=mat)
 
-    def bore(d_mm):
+    def bore(d_mm: float | None) -> float | None:
         return None if d_mm is None else 0.5 * d_mm * 1e-3
 
     return PlanetarySet(
@@ -62,12 +71,12 @@ def gearset_from_args(a) -> PlanetarySet:
     )
 
 
-def wear_params_from_args(a) -> WearParams:
+def wear_params_from_args(a: argparse.Namespace) -> WearParams:
     return replace(WearParams(), coefficient_m2_per_n=a.wear_coefficient,
                    sun_torque_nm=a.sun_torque, n_blocks=a.blocks)
 
 
-def _jsonable(x):
+def _jsonable(x: Any) -> Any:
     if isinstance(x, dict):
         return {k: _jsonable(v) for k, v in x.items()}
     if isinstance(x, (list, tuple)):
@@ -81,19 +90,19 @@ def _jsonable(x):
     return x
 
 
-def emit_json(obj) -> None:
+def emit_json(obj: Any) -> None:
     json.dump(_jsonable(obj), sys.stdout, indent=2)
     sys.stdout.write("\n")
 
 
-def _row(table, *cells) -> None:
+def _row(table: Table, *cells: object) -> None:
     """Add a rich table row with the cells' brackets shown literally (units like [N/m])."""
     from rich.markup import escape
 
     table.add_row(*(escape(str(c)) for c in cells))
 
 
-def add_dynamics_arguments(p) -> None:
+def add_dynamics_arguments(p: argparse.ArgumentParser) -> None:
     """The torsional model's parameters, paper defaults (Table 3)."""
     g = p.add_argument_group("dynamic model (defaults: the paper's Table 3)")
     g.add_argument("--motor-torque", type=float, default=1000.0 / 3.0, help="sun torque Tm [N m] (default 1000/3)")
@@ -108,9 +117,8 @@ def add_dynamics_arguments(p) -> None:
     g.add_argument("--k-cw", type=float, default=8e7, help="carrier-wheel shaft [N m/rad] (default 8e7)")
 
 
-def dynamics_from_args(a):
-    from ..dynamics_params import (Backlash, ReducerDynamics, Shafts, StiffnessSeries, TransmissionError,
-                                   paper_stiffness)
+def dynamics_from_args(a: argparse.Namespace) -> ReducerDynamics:
+    from ..dynamics_params import Backlash, ReducerDynamics, Shafts, StiffnessSeries, TransmissionError, paper_stiffness
 
     if a.constant_stiffness:
         sp, rp = StiffnessSeries.constant(a.k_sp), StiffnessSeries.constant(a.k_rp)
@@ -122,14 +130,14 @@ def dynamics_from_args(a):
                            shafts=replace(Shafts(), k_ms_nm_per_rad=a.k_ms, k_cw_nm_per_rad=a.k_cw))
 
 
-def add_integration_arguments(p, transient=800, record=200) -> None:
+def add_integration_arguments(p: argparse.ArgumentParser, transient: int = 800, record: int = 200) -> None:
     g = p.add_argument_group("integration")
     g.add_argument("--transient-periods", type=int, default=transient, help=f"dropped periods (default {transient})")
     g.add_argument("--periods", type=int, default=record, help=f"recorded periods (default {record})")
     g.add_argument("--steps-per-period", type=int, default=200, help="RK4 steps per excitation period (default 200)")
 
 
-def settings_from_args(a):
+def settings_from_args(a: argparse.Namespace) -> IntegrationSettings:
     from ..dynamics_params import IntegrationSettings
 
     return IntegrationSettings(steps_per_period=a.steps_per_period, transient_periods=a.transient_periods,
@@ -139,23 +147,24 @@ def settings_from_args(a):
 class Progress:
     """A rich progress bar as a callable(done, total), shown only on a terminal-ish stderr."""
 
-    def __init__(self, description: str, enabled: bool = True):
+    def __init__(self, description: str, enabled: bool = True) -> None:
         from rich.console import Console
-        from rich.progress import BarColumn, MofNCompleteColumn, Progress as _P, TimeRemainingColumn
+        from rich.progress import BarColumn, MofNCompleteColumn, TimeRemainingColumn
+        from rich.progress import Progress as _P
 
         self._p = _P("[progress.description]{task.description}", BarColumn(), MofNCompleteColumn(),
                      TimeRemainingColumn(), console=Console(stderr=True), disable=not enabled, transient=False)
         self._desc = description
-        self._task = None
+        self._task: TaskID | None = None
 
-    def __enter__(self):
+    def __enter__(self) -> Progress:
         self._p.__enter__()
         return self
 
-    def __exit__(self, *exc):
+    def __exit__(self, *exc: Any) -> None:
         return self._p.__exit__(*exc)
 
-    def __call__(self, done, total):
+    def __call__(self, done: int, total: int) -> None:
         if self._task is None:
             self._task = self._p.add_task(self._desc, total=total)
         self._p.update(self._task, completed=done, total=total)

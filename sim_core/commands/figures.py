@@ -4,11 +4,15 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ._common import Progress, add_gearset_arguments, add_wear_arguments, gearset_from_args, wear_params_from_args
 
+if TYPE_CHECKING:
+    import argparse
 
-def register(sub) -> None:
+
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
         "figures",
         help="write the paper-equivalent figures (PNG) and JSON summaries",
@@ -28,7 +32,7 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def run(a) -> int:
+def run(a: argparse.Namespace) -> int:
     from rich.console import Console
 
     con = Console()

@@ -2,16 +2,30 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from ..analysis.floquet import StroboscopicMap, find_periodic_orbits, liouville_determinant
 from ..dynamics_params import OperatingPoint
 from ..model import SYM_STATE
-from ._common import (_row, add_dynamics_arguments, add_integration_arguments, add_output_arguments,
-                      dynamics_from_args, emit_json, settings_from_args)
+from ._common import (
+    _row,
+    add_dynamics_arguments,
+    add_integration_arguments,
+    add_output_arguments,
+    dynamics_from_args,
+    emit_json,
+    settings_from_args,
+)
+
+if TYPE_CHECKING:
+    import argparse
+
+    from ..analysis.floquet import PeriodicOrbit
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
         "floquet",
         help="periodic orbits (pseudo-fixed points + Newton shooting) and Floquet multipliers",
@@ -29,7 +43,7 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def run(a) -> int:
+def run(a: argparse.Namespace) -> int:
     if any(m < 1 for m in a.orbit_periods):
         raise ValueError(f"--orbit-periods = {a.orbit_periods} is invalid: allowed integers >= 1")
     smap = StroboscopicMap(dynamics_from_args(a), OperatingPoint(a.omega_m, a.motor_torque, a.wheel_torque),
@@ -62,7 +76,7 @@ def run(a) -> int:
     return 0
 
 
-def _plot(smap, orbits, path) -> None:
+def _plot(smap: StroboscopicMap, orbits: list[PeriodicOrbit], path: str) -> None:
     from ..figures import pyplot
 
     plt = pyplot()

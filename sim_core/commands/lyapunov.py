@@ -3,15 +3,18 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..analysis.lyapunov import SeriesError, rosenstein
-from ._common import (_row, add_dynamics_arguments, add_integration_arguments, dynamics_from_args, emit_json,
-                      settings_from_args)
+from ._common import _row, add_dynamics_arguments, add_integration_arguments, dynamics_from_args, emit_json, settings_from_args
+
+if TYPE_CHECKING:
+    import argparse
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
         "lyapunov",
         help="largest Lyapunov exponent: model (tangent space + Rosenstein) or any time series",
@@ -74,7 +77,7 @@ def load_series(path: str, column: int = 0, skip_header: int | None = None) -> n
     return a
 
 
-def _model(a):
+def _model(a: argparse.Namespace) -> tuple[np.ndarray, float, dict[str, Any]]:
     """Benettin and Rosenstein at one operating point; returns (x, dt [s], extra output)."""
     from ..analysis.tangent import benettin
     from ..dynamics_params import OperatingPoint
@@ -95,8 +98,8 @@ def _model(a):
                    "samples_per_period": a.samples_per_period}
 
 
-def run(a) -> int:
-    extra = {}
+def run(a: argparse.Namespace) -> int:
+    extra: dict[str, Any] = {}
     if a.series is None:
         x, dt, extra = _model(a)
         src = f"model X_sp at Omega_m = {a.omega_m}"

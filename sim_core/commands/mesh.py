@@ -2,19 +2,27 @@
 
 from __future__ import annotations
 
-import math
+from typing import TYPE_CHECKING, Any
 
-import numpy as np
-
-from ..geometry import mesh_geometry, planet_mesh_phases
+from ..geometry import MeshGeometry, mesh_geometry, planet_mesh_phases
 from ..params import Gear, Material, MeshPair, WearParams
-from ..stiffness import mesh_stiffness
+from ..stiffness import MeshStiffness, mesh_stiffness
 from ..wear import advance_wear, initial_wear_state
-from ._common import (_row, add_gearset_arguments, add_output_arguments, add_wear_arguments, emit_json,
-                      gearset_from_args, wear_params_from_args)
+from ._common import (
+    _row,
+    add_gearset_arguments,
+    add_output_arguments,
+    add_wear_arguments,
+    emit_json,
+    gearset_from_args,
+    wear_params_from_args,
+)
+
+if TYPE_CHECKING:
+    import argparse
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
         "mesh",
         help="geometry and time-varying mesh stiffness (healthy or worn)",
@@ -37,7 +45,7 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def _geometry_dict(geom) -> dict:
+def _geometry_dict(geom: MeshGeometry) -> dict[str, Any]:
     m = geom.mesh
     gears = {}
     for role, g in (("driver", m.driver), ("driven", m.driven)):
@@ -58,7 +66,7 @@ def _geometry_dict(geom) -> dict:
     }
 
 
-def _stiffness_dict(ms, n_harm) -> dict:
+def _stiffness_dict(ms: MeshStiffness, n_harm: int) -> dict[str, Any]:
     mean, amp, ph = ms.harmonics(n_harm)
     return {
         "mean_n_per_m": mean, "min_n_per_m": float(ms.k.min()), "max_n_per_m": float(ms.k.max()),
@@ -67,7 +75,7 @@ def _stiffness_dict(ms, n_harm) -> dict:
     }
 
 
-def run(a) -> int:
+def run(a: argparse.Namespace) -> int:
     if not a.cycles >= 0:
         raise ValueError(f"--cycles = {a.cycles} is invalid: allowed >= 0 mesh cycles")
     if a.points < 16:
@@ -77,8 +85,9 @@ def run(a) -> int:
         kw = dict(module_m=a.module_mm * 1e-3, face_width_m=a.face_width_mm * 1e-3,
                   pressure_angle_deg=a.pressure_angle_deg, material=mat)
         mesh = MeshPair(Gear(a.pair[0], **kw), Gear(a.pair[1], internal=a.internal, **kw), "pair")
-        results = {"pair": (mesh_geometry(mesh), mesh_stiffness(mesh, a.points), None)}
-        extra = {}
+        results: dict[str, tuple[MeshGeometry, MeshStiffness, MeshStiffness | None]] = {
+            "pair": (mesh_geometry(mesh), mesh_stiffness(mesh, a.points), None)}
+        extra: dict[str, Any] = {}
     else:
         pset = gearset_from_args(a)
         wp: WearParams = wear_params_from_args(a)
@@ -108,12 +117,12 @@ def run(a) -> int:
     return 0
 
 
-def _print_table(out, results) -> None:
+def _print_table(out: dict[str, Any], results: dict[str, tuple[MeshGeometry, MeshStiffness, MeshStiffness | None]]) -> None:
     from rich.console import Console
     from rich.table import Table
 
     con = Console()
-    for name, (geom, ms, healthy) in results.items():
+    for name, (_geom, _ms, healthy) in results.items():
         t = Table(title=f"{name.replace('_', '-')} mesh", show_header=True)
         t.add_column("quantity")
         t.add_column("value", justify="right")
@@ -133,14 +142,15 @@ def _print_table(out, results) -> None:
             _row(t, f"harmonic {u}: amplitude [N/m], phase [rad]", f"{am:.3e}, {ph:+.3f}")
         con.print(t)
     if "phases" in out:
-        con.print(f"mesh phase ring vs sun mesh gamma_rs = {out['phases']['gamma_rs']}, planets in phase: {out['phases']['in_phase']}")
+        ph = out["phases"]
+        con.print(f"mesh phase ring vs sun mesh gamma_rs = {ph['gamma_rs']}, planets in phase: {ph['in_phase']}")
     if "wear" in out:
         w = out["wear"]
         con.print(f"after {out['mesh_cycles']:.3g} mesh cycles: mean gap sun-planet "
                   f"{w['sun_planet']['gap_mean_m'] * 1e6:.3f} um, planet-ring {w['planet_ring']['gap_mean_m'] * 1e6:.3f} um")
 
 
-def _plot(results, path) -> None:
+def _plot(results: dict[str, tuple[MeshGeometry, MeshStiffness, MeshStiffness | None]], path: str) -> None:
     from ..figures import pyplot
 
     plt = pyplot()

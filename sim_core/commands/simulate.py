@@ -2,13 +2,20 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from ..dynamics_params import IntegrationSettings, OperatingPoint
 from ._common import _row, add_dynamics_arguments, add_output_arguments, dynamics_from_args, emit_json
 
+if TYPE_CHECKING:
+    import argparse
 
-def register(sub) -> None:
+    from ..integrate import SimulationResult
+
+
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
         "simulate",
         help="integrate the reducer dynamics at one operating point (RK4, T_ex/200)",
@@ -28,7 +35,7 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def run(a) -> int:
+def run(a: argparse.Namespace) -> int:
     from ..integrate import simulate
 
     dyn = dynamics_from_args(a)
@@ -62,7 +69,7 @@ def run(a) -> int:
     return 0
 
 
-def _plot(r, path) -> None:
+def _plot(r: SimulationResult, path: str) -> None:
     from ..figures import pyplot
 
     plt = pyplot()

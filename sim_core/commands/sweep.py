@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import sys
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -10,11 +11,23 @@ from ..analysis.bifurcation import PARAMETERS, bifurcation, coordinate_index
 from ..analysis.classify import classify
 from ..dynamics_params import OperatingPoint
 from ..model import SYM_STATE
-from ._common import (Progress, add_dynamics_arguments, add_integration_arguments, add_output_arguments,
-                      dynamics_from_args, emit_json, settings_from_args)
+from ._common import (
+    Progress,
+    add_dynamics_arguments,
+    add_integration_arguments,
+    add_output_arguments,
+    dynamics_from_args,
+    emit_json,
+    settings_from_args,
+)
+
+if TYPE_CHECKING:
+    import argparse
+
+    from ..analysis.bifurcation import Bifurcation
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
         "sweep",
         help="bifurcation diagram of any coordinate over a parameter, with the MLE",
@@ -40,7 +53,7 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def run(a) -> int:
+def run(a: argparse.Namespace) -> int:
     if a.points < 1:
         raise ValueError(f"--points = {a.points} is invalid: allowed >= 1")
     if not a.stop > a.start:
@@ -91,7 +104,7 @@ def run(a) -> int:
     return 0
 
 
-def plot_bifurcation(bif, coords, mle, path) -> None:
+def plot_bifurcation(bif: Bifurcation, coords: list[str], mle: np.ndarray | None, path: str) -> None:
     from ..figures import pyplot
 
     plt = pyplot()

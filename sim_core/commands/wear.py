@@ -2,16 +2,31 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
 
 from ..backlash import worn_backlash
 from ..geometry import mesh_geometry
 from ..wear import simulate_wear
-from ._common import (_row, add_gearset_arguments, add_output_arguments, add_wear_arguments, emit_json,
-                      gearset_from_args, wear_params_from_args)
+from ._common import (
+    _row,
+    add_gearset_arguments,
+    add_output_arguments,
+    add_wear_arguments,
+    emit_json,
+    gearset_from_args,
+    wear_params_from_args,
+)
+
+if TYPE_CHECKING:
+    import argparse
+
+    from ..params import PlanetarySet
+    from ..wear import WearState
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
         "wear",
         help="wear depth profiles after N mesh cycles",
@@ -39,7 +54,7 @@ FLANKS = [
 ]
 
 
-def flank_profiles(pset, state) -> dict:
+def flank_profiles(pset: PlanetarySet, state: WearState) -> dict[str, dict[str, np.ndarray]]:
     """Pressure angle [deg] and wear depth [m] of each flank's active profile."""
     geo = {"sun_planet": mesh_geometry(pset.sun_planet), "planet_ring": mesh_geometry(pset.planet_ring)}
     out = {}
@@ -51,14 +66,14 @@ def flank_profiles(pset, state) -> dict:
     return out
 
 
-def run(a) -> int:
+def run(a: argparse.Namespace) -> int:
     pset = gearset_from_args(a)
     wp = wear_params_from_args(a)
     states = simulate_wear(pset, sorted(a.cycles), wp)
     b = a.backlash_um * 1e-6
     rows = []
     for st in states:
-        row = {
+        row: dict[str, Any] = {
             "mesh_cycles": st.mesh_cycles,
             "contacts_per_tooth": st.contacts(pset),
             "summary": st.summary(),
@@ -93,7 +108,7 @@ def run(a) -> int:
     return 0
 
 
-def plot_profiles(pset, states, path) -> None:
+def plot_profiles(pset: PlanetarySet, states: list[WearState], path: str) -> None:
     from ..figures import pyplot
 
     plt = pyplot()

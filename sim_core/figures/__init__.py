@@ -1,7 +1,12 @@
 """Figures equivalent to the paper's, one module per group, each a function from results to files."""
 
+from typing import TYPE_CHECKING
 
-def pyplot():
+if TYPE_CHECKING:
+    from types import ModuleType
+
+
+def pyplot() -> "ModuleType":
     """matplotlib.pyplot on the headless Agg backend (every figure of sim_core is written to a file)."""
     import matplotlib
 

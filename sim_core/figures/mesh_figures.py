@@ -9,25 +9,28 @@ from __future__ import annotations
 import json
 from dataclasses import replace
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from . import pyplot
 from ..backlash import dead_zone_array, worn_backlash
 from ..geometry import mesh_geometry
 from ..params import PlanetarySet, WearParams
-from ..wear import (TABLE4_COEFFICIENT_M2_PER_N, advance_wear, initial_wear_state, simulate_wear, wear_rates,
-                    worn_mesh_stiffness)
+from ..wear import TABLE4_COEFFICIENT_M2_PER_N, advance_wear, initial_wear_state, simulate_wear, wear_rates, worn_mesh_stiffness
+from . import pyplot
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
 
 CHECKPOINTS = (2e10, 2e11, 2e12)
-PAPER = {"k_sp": 3.824e8, "k_rp": 7.922e8,
+PAPER: dict[str, Any] = {"k_sp": 3.824e8, "k_rp": 7.922e8,
          "table4": {2e10: (3.809e8, 7.901e8), 2e11: (3.796e8, 7.880e8), 2e12: (3.612e8, 7.691e8)},
          "table5_bbar": {2e10: 1.1, 2e11: 1.2, 2e12: 2.0}}
 
 
 
-def write_mesh_figures(out_dir, pset: PlanetarySet | None = None, params: WearParams | None = None,
-                       b_d_m: float = 5e-6) -> dict:
+def write_mesh_figures(out_dir: str | Path, pset: PlanetarySet | None = None, params: WearParams | None = None,
+                       b_d_m: float = 5e-6) -> dict[str, Any]:
     """Write fig04..fig09 PNGs and mesh_summary.json into ``out_dir``; return the summary."""
     plt = pyplot()
     out = Path(out_dir)
@@ -43,7 +46,7 @@ def write_mesh_figures(out_dir, pset: PlanetarySet | None = None, params: WearPa
     ang_pl = np.degrees(g_sp.pressure_angle_driven(c.s))
     zones = g_sp.zone_boundaries()
 
-    def zone_lines(ax, key):
+    def zone_lines(ax: Axes, key: str) -> None:
         for z in ("single_start", "single_end"):
             if z in zones:
                 ax.axvline(zones[z][key], color="grey", ls=":", lw=1)
@@ -53,7 +56,8 @@ def write_mesh_figures(out_dir, pset: PlanetarySet | None = None, params: WearPa
     for st in states:
         ax[0].plot(ang_sun, st.sun_planet.driver * 1e6, label=f"N = {st.mesh_cycles:.0e}")
         ax[1].plot(ang_pl, st.sun_planet.driven * 1e6, label=f"N = {st.mesh_cycles:.0e}")
-    for a_, t, key in ((ax[0], "(a) sun gear", "driver_pressure_angle_deg"), (ax[1], "(b) planet gear", "driven_pressure_angle_deg")):
+    for a_, t, key in ((ax[0], "(a) sun gear", "driver_pressure_angle_deg"),
+                       (ax[1], "(b) planet gear", "driven_pressure_angle_deg")):
         zone_lines(a_, key)
         a_.set(title=t, xlabel="pressure angle at contact [deg]", ylabel="wear depth [um]")
         a_.legend()
@@ -105,7 +109,7 @@ def write_mesh_figures(out_dir, pset: PlanetarySet | None = None, params: WearPa
                 ax[1, col].plot(pair[col].phase, 100 * (pair[col].k / tv[0.0][col].k - 1), label=lab)
     for col in (0, 1):
         ax[0, col].plot(tv_t4[col].phase, tv_t4[col].k / 1e8, "k--", lw=1,
-                        label=f"N = 2e+12, k_w calibrated on Table 4")
+                        label="N = 2e+12, k_w calibrated on Table 4")
         ax[1, col].plot(tv_t4[col].phase, 100 * (tv_t4[col].k / tv[0.0][col].k - 1), "k--", lw=1,
                         label="Table-4 k_w (wear ~0.7 mm deep)")
     for col, t in ((0, "(a) sun-planet"), (1, "(b) planet-ring")):
@@ -138,7 +142,7 @@ def write_mesh_figures(out_dir, pset: PlanetarySet | None = None, params: WearPa
     fig.savefig(out / "fig09_backlash.png", dpi=120)
     plt.close(fig)
 
-    summary = {
+    summary: dict[str, Any] = {
         "wear_coefficient_m2_per_n": params.coefficient_m2_per_n,
         "sun_torque_nm": params.sun_torque_nm,
         "zones_sun_planet": zones,

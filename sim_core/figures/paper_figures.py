@@ -10,17 +10,25 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, Callable, Iterable
 
 import numpy as np
+import numpy.typing as npt
 
-from . import pyplot
-from ..analysis.bifurcation import bifurcation
+from ..analysis.bifurcation import Bifurcation, bifurcation
 from ..analysis.classify import classify
 from ..analysis.floquet import StroboscopicMap, find_periodic_orbits
 from ..analysis.tangent import benettin, benettin_sweep
 from ..coupling import dynamics_at_wear, dynamics_with_means
 from ..dynamics_params import IntegrationSettings, OperatingPoint, ReducerDynamics
 from ..integrate import simulate
+from . import pyplot
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+
+    from ..params import PlanetarySet
+    from ..wear import WearState
 
 # Table 4 (mean stiffness, N/m) and Table 5 (dimensionless backlash) by meshing cycles.
 TABLE4 = {0.0: (3.824e8, 7.922e8), 2e10: (3.809e8, 7.901e8), 2e11: (3.796e8, 7.880e8), 2e12: (3.612e8, 7.691e8)}
@@ -30,13 +38,13 @@ COORDS = ("X_ms", "X_sp", "X_rp", "X_cw")
 
 
 
-def _labels(bif, mle):
+def _labels(bif: Bifurcation, mle: np.ndarray | None) -> list[str]:
     return [classify(bif.points[i], None if mle is None else mle[i]).label for i in range(bif.values.size)]
 
 
-def _intervals(values, labels):
+def _intervals(values: Iterable[float], labels: Iterable[str]) -> list[tuple[Any, ...]]:
     """Contiguous runs of equal labels: [(label, first value, last value)]."""
-    runs = []
+    runs: list[list[Any]] = []
     for v, lab in zip(values, labels):
         if runs and runs[-1][0] == lab:
             runs[-1][2] = float(v)
@@ -45,11 +53,11 @@ def _intervals(values, labels):
     return [tuple(r) for r in runs]
 
 
-def _periodic(label):
+def _periodic(label: str) -> bool:
     return label.startswith("period-")
 
 
-def _transitions(values, labels):
+def _transitions(values: np.ndarray, labels: list[str]) -> list[float]:
     """Omega_m where the motion changes between periodic and non-periodic."""
     out = []
     for i in range(1, len(labels)):
@@ -58,20 +66,21 @@ def _transitions(values, labels):
     return out
 
 
-def _finite_max(y) -> float | None:
+def _finite_max(y: npt.ArrayLike) -> float | None:
     f = np.abs(np.asarray(y, float))
     f = f[np.isfinite(f)]
     return float(f.max()) if f.size else None
 
 
-def _chaos_summary(values, mle, threshold=0.01):
+def _chaos_summary(values: np.ndarray, mle: np.ndarray, threshold: float = 0.01) -> dict[str, Any]:
     chaotic = values[np.nan_to_num(mle, nan=-1) > threshold]
     return {"points": int(chaotic.size), "first": float(chaotic[0]) if chaotic.size else None,
-            "last": float(chaotic[-1]) if chaotic.size else None, "max_mle": float(np.max(mle[np.isfinite(mle)])) if np.isfinite(mle).any() else None,
+            "last": float(chaotic[-1]) if chaotic.size else None,
+            "max_mle": float(np.max(mle[np.isfinite(mle)])) if np.isfinite(mle).any() else None,
             "diverged": int(np.count_nonzero(~np.isfinite(mle)))}
 
 
-def _bif_axes(ax, bif, coord, **kw):
+def _bif_axes(ax: Axes, bif: Bifurcation, coord: str, **kw: Any) -> None:
     """Poincare samples against the parameter, with robust y-limits: near-resonant points
     whose samples lie far outside the bulk would flatten the diagram, so the axis spans the
     0.5-99.5 % range and the points beyond it are counted in the corner."""
@@ -93,9 +102,10 @@ def _bif_axes(ax, bif, coord, **kw):
                     transform=ax.transAxes, ha="right", va="bottom", fontsize=7, color="grey")
 
 
-def write_paper_figures(out_dir, points: int = 500, transient: int = 800, record: int = 200,
-                        omega_range=(0.1, 1.0), mle_periods: int = 200, progress=None,
-                        wear_state=None, pset=None) -> dict:
+def write_paper_figures(out_dir: str | Path, points: int = 500, transient: int = 800, record: int = 200,
+                        omega_range: tuple[float, float] = (0.1, 1.0), mle_periods: int = 200,
+                        progress: Callable[[int, int], object] | None = None,
+                        wear_state: WearState | None = None, pset: PlanetarySet | None = None) -> dict[str, Any]:
     """Figures 10-21 and reproduction_summary.json into ``out_dir``; returns the summary."""
     plt = pyplot()
     out = Path(out_dir)
@@ -108,7 +118,7 @@ def write_paper_figures(out_dir, points: int = 500, transient: int = 800, record
     step = [0]
     total_steps = 4 + 2 * len(TABLE4) + len(TABLE5)
 
-    def tick():
+    def tick() -> None:
         step[0] += 1
         if progress:
             progress(step[0], total_steps)
@@ -137,6 +147,7 @@ def write_paper_figures(out_dir, points: int = 500, transient: int = 800, record
         r = simulate(base, OperatingPoint(omega_m=w), st, decimation=4)
         resp[w] = r
         lam_poi[w] = benettin(base, OperatingPoint(omega_m=w), st, periods=max(mle_periods, 1000)).per_period
+    lab: Any  # a motion label here, the list of a sweep's labels in the wear and backlash cases
     for w, name in zip(POINTS_OF_INTEREST, ("fig14_response_0251.png", "fig15_response_0534.png", "fig16_response_0628.png")):
         r = resp[w]
         fig, ax = plt.subplots(1, 3, figsize=(14, 3.8))
@@ -155,6 +166,7 @@ def write_paper_figures(out_dir, points: int = 500, transient: int = 800, record
     r = resp[0.251]
     fig, ax = plt.subplots(1, 2, figsize=(10, 3.8))
     n = 20 * (200 // 4)
+    c: Any  # a coordinate name here, a wear case's dict of results below
     for c in COORDS:
         key = c.split("_")[1]
         x = r.X[key][:, 0] if r.X[key].ndim == 2 else r.X[key]
@@ -283,7 +295,7 @@ def write_paper_figures(out_dir, points: int = 500, transient: int = 800, record
 
     # --- Fig. 21: backlash cases (Table 5, healthy stiffness) ---------------------------
     bl = {}
-    for cyc, b in TABLE5.items():
+    for _cyc, b in TABLE5.items():
         d = dynamics_with_means(base, backlash=b)
         bl[b] = (bifurcation("omega_m", om, d, settings=st), benettin_sweep(d, om, st, periods=mle_periods), d)
         tick()

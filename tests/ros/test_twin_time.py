@@ -251,14 +251,17 @@ def test_a_killed_recorder_is_replaced_on_the_next_split_file(twin_env, tmp_path
     lost = int(diag["messages_published"]) - d.counts["/reducer/state"]
     # in flight: at most max_in_flight + 1 (32 + 1); plus the recorder's open MCAP chunk
     # (1 MiB uncompressed: one or two of these 316 kB state messages with their forces)
-    assert 0 <= lost <= 32 + 1 + 3
+    t = d.state["time"]
+    dt = np.median(np.diff(t))
+    gaps = [(float(t[i]), float(t[i + 1])) for i in np.nonzero(np.diff(t) > 1.5 * dt)[0]]
+    logs = "\n".join(f.read_text()[-1500:] for f in sorted(run.glob("*.log")))
+    assert 0 <= lost <= 32 + 1 + 3, (lost, gaps, summary.get("recorder_restarts"), diag, err[-1500:], logs)
     assert summary["recorder_restarts"] == 1
     t = d.state["time"]
     assert t[-1] == pytest.approx(6.0, abs=1e-3)  # recorded to the end
 
 
 def test_a_node_that_never_comes_up_is_named_and_the_twin_stops(twin_env, tmp_path):
-    run, p = None, None
     e = dict(twin_env)
     e["WEAR_REDUCER_TWIN_ENV"] = "1"
     p = subprocess.run([sys.executable, "-m", "wear_reducer.twin", "--logs", str(tmp_path), "--run-name", "ghost",

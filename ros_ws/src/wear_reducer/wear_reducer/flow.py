@@ -32,7 +32,7 @@ from typing import Callable, Mapping
 __all__ = ["PROGRESS_TOPIC", "ProgressReporter", "FlowGate", "ReaderView"]
 
 PROGRESS_TOPIC = "/twin/reader_progress"
-RESTART_MATCH_TIMEOUT_S = 5.0  # most wall time to wait for our writers to match a restarted reader
+RESTART_MATCH_TIMEOUT_S = 20.0  # most wall time to wait for our writers to match a restarted reader (discovery under load)
 
 
 def _qos():
