@@ -28,6 +28,7 @@ from typing import Any, cast
 import numpy as np
 import numpy.typing as npt
 
+from .paper import K_PLANET_RING_N_PER_M, K_SUN_PLANET_N_PER_M
 from .params import ParameterError, PlanetarySet, _check_int, _check_range
 
 __all__ = [
@@ -44,8 +45,8 @@ __all__ = [
     "PAPER_K_PLANET_RING",
 ]
 
-PAPER_K_SUN_PLANET = 3.824e8  #: Table 3, mean sun-planet stiffness [N/m]
-PAPER_K_PLANET_RING = 7.922e8  #: Table 3, mean planet-ring stiffness [N/m]
+PAPER_K_SUN_PLANET = K_SUN_PLANET_N_PER_M  #: Table 3, mean sun-planet stiffness [N/m] (sim_core.paper)
+PAPER_K_PLANET_RING = K_PLANET_RING_N_PER_M  #: Table 3, mean planet-ring stiffness [N/m] (sim_core.paper)
 
 
 def _opt_range(name: str, value: float | None, lo: float | None, hi: float | None, lo_open: bool = True) -> None:

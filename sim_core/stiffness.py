@@ -113,11 +113,16 @@ class ToothCompliance:
         return self.bending + self.shear + self.axial + self.fillet
 
 
+def contact_compliance_per_pa(g1: Gear, g2: Gear) -> float:
+    """1/E* [1/Pa] of two gears' materials: sum (1 - nu_i^2) / E_i, Hertz's contact modulus
+    E* inverted (used by the Hertz stiffness, Eq. 35, and the wear model's Hertz width)."""
+    return sum((1 - g.material.poisson_ratio**2) / g.material.youngs_modulus_pa for g in (g1, g2))
+
+
 def hertz_compliance(g1: Gear, g2: Gear) -> float:
-    """1/k_h [m/N] of a line contact of face width min(L1, L2) (Eq. 35)."""
+    """1/k_h [m/N] of a line contact of face width min(L1, L2) (Eq. 35): 2 / (pi L E*)."""
     L = min(g1.face_width_m, g2.face_width_m)
-    c = sum((1 - g.material.poisson_ratio**2) / g.material.youngs_modulus_pa for g in (g1, g2))
-    return 2.0 * c / (math.pi * L)
+    return 2.0 * contact_compliance_per_pa(g1, g2) / (math.pi * L)
 
 
 def _root_geometry(gear: Gear) -> tuple[float, float, float]:

@@ -31,7 +31,7 @@ import numpy.typing as npt
 
 from .geometry import MeshGeometry, mesh_geometry
 from .params import MeshPair, PlanetarySet, WearParams
-from .stiffness import FlankWear, MeshStiffness, mesh_stiffness, pair_stiffness
+from .stiffness import FlankWear, MeshStiffness, contact_compliance_per_pa, mesh_stiffness, pair_stiffness
 
 __all__ = [
     "MeshWear",
@@ -191,7 +191,7 @@ def contact_state(
     rho1, rho2 = geom.rho_driver(s), geom.rho_driven(s)
     # Internal mesh: concave ring profile, 1/R' = 1/rho_1 - 1/rho_2.
     inv_r = 1.0 / rho1 - 1.0 / rho2 if m.internal else 1.0 / rho1 + 1.0 / rho2
-    e_star = 1.0 / sum((1 - g.material.poisson_ratio**2) / g.material.youngs_modulus_pa for g in (m.driver, m.driven))
+    e_star = 1.0 / contact_compliance_per_pa(m.driver, m.driven)
     f_line = share * load_n / L
     a_h = np.sqrt(4.0 * f_line / (inv_r * math.pi * e_star))
     with np.errstate(divide="ignore", invalid="ignore"):

@@ -103,18 +103,30 @@ def _row(table: Table, *cells: object) -> None:
 
 
 def add_dynamics_arguments(p: argparse.ArgumentParser) -> None:
-    """The torsional model's parameters, paper defaults (Table 3)."""
+    """The torsional model's parameters; defaults read from the dataclasses (the paper's Table 3)."""
+    from ..dynamics_params import OperatingPoint, ReducerDynamics
+    from ..paper import K_PLANET_RING_N_PER_M, K_SUN_PLANET_N_PER_M
+
+    d, op = ReducerDynamics(), OperatingPoint()
     g = p.add_argument_group("dynamic model (defaults: the paper's Table 3)")
-    g.add_argument("--motor-torque", type=float, default=1000.0 / 3.0, help="sun torque Tm [N m] (default 1000/3)")
-    g.add_argument("--wheel-torque", type=float, default=1000.0, help="wheel load Tw [N m] (default 1000)")
-    g.add_argument("--k-sp", type=float, default=3.824e8, help="mean sun-planet stiffness [N/m] (TVMS shape scaled)")
-    g.add_argument("--k-rp", type=float, default=7.922e8, help="mean planet-ring stiffness [N/m]")
+    g.add_argument("--motor-torque", type=float, default=op.motor_torque_nm,
+                   help=f"sun torque Tm [N m] (default {op.motor_torque_nm:g})")
+    g.add_argument("--wheel-torque", type=float, default=op.wheel_torque_nm,
+                   help=f"wheel load Tw [N m] (default {op.wheel_torque_nm:g})")
+    g.add_argument("--k-sp", type=float, default=K_SUN_PLANET_N_PER_M,
+                   help="mean sun-planet stiffness [N/m] (TVMS shape scaled)")
+    g.add_argument("--k-rp", type=float, default=K_PLANET_RING_N_PER_M, help="mean planet-ring stiffness [N/m]")
     g.add_argument("--constant-stiffness", action="store_true", help="time-invariant mesh stiffness")
-    g.add_argument("--backlash", type=float, default=1.0, help="dimensionless backlash b/b_d of both meshes (default 1)")
-    g.add_argument("--te", type=float, default=1.5, help="transmission error E/b_d (default 1.5)")
-    g.add_argument("--damping-ratio", type=float, default=0.05, help="mesh damping ratio (default 0.05)")
-    g.add_argument("--k-ms", type=float, default=2e7, help="motor-sun shaft [N m/rad] (default 2e7)")
-    g.add_argument("--k-cw", type=float, default=8e7, help="carrier-wheel shaft [N m/rad] (default 8e7)")
+    g.add_argument("--backlash", type=float, default=d.backlash.sun_planet,
+                   help=f"dimensionless backlash b/b_d of both meshes (default {d.backlash.sun_planet:g})")
+    g.add_argument("--te", type=float, default=d.transmission_error.amplitude,
+                   help=f"transmission error E/b_d (default {d.transmission_error.amplitude:g})")
+    g.add_argument("--damping-ratio", type=float, default=d.damping_ratio,
+                   help=f"mesh damping ratio (default {d.damping_ratio:g})")
+    g.add_argument("--k-ms", type=float, default=d.shafts.k_ms_nm_per_rad,
+                   help=f"motor-sun shaft [N m/rad] (default {d.shafts.k_ms_nm_per_rad:g})")
+    g.add_argument("--k-cw", type=float, default=d.shafts.k_cw_nm_per_rad,
+                   help=f"carrier-wheel shaft [N m/rad] (default {d.shafts.k_cw_nm_per_rad:g})")
 
 
 def dynamics_from_args(a: argparse.Namespace) -> ReducerDynamics:

@@ -15,6 +15,7 @@ import numpy as np
 
 from ..backlash import dead_zone_array, worn_backlash
 from ..geometry import mesh_geometry
+from ..paper import K_PLANET_RING_N_PER_M, K_SUN_PLANET_N_PER_M, TABLE4_MEAN_STIFFNESS_N_PER_M, TABLE5_BACKLASH, WEAR_CHECKPOINTS
 from ..params import PlanetarySet, WearParams
 from ..wear import TABLE4_COEFFICIENT_M2_PER_N, advance_wear, initial_wear_state, simulate_wear, wear_rates, worn_mesh_stiffness
 from . import pyplot
@@ -22,10 +23,9 @@ from . import pyplot
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
-CHECKPOINTS = (2e10, 2e11, 2e12)
-PAPER: dict[str, Any] = {"k_sp": 3.824e8, "k_rp": 7.922e8,
-         "table4": {2e10: (3.809e8, 7.901e8), 2e11: (3.796e8, 7.880e8), 2e12: (3.612e8, 7.691e8)},
-         "table5_bbar": {2e10: 1.1, 2e11: 1.2, 2e12: 2.0}}
+CHECKPOINTS = WEAR_CHECKPOINTS
+PAPER: dict[str, Any] = {"k_sp": K_SUN_PLANET_N_PER_M, "k_rp": K_PLANET_RING_N_PER_M,
+                         "table4": TABLE4_MEAN_STIFFNESS_N_PER_M, "table5_bbar": TABLE5_BACKLASH}
 
 
 

@@ -22,6 +22,7 @@ from ..analysis.tangent import benettin, benettin_sweep
 from ..coupling import dynamics_at_wear, dynamics_with_means
 from ..dynamics_params import IntegrationSettings, OperatingPoint, ReducerDynamics
 from ..integrate import simulate
+from ..paper import TABLE4_MEAN_STIFFNESS_N_PER_M, TABLE5_BACKLASH
 from . import pyplot
 
 if TYPE_CHECKING:
@@ -31,8 +32,8 @@ if TYPE_CHECKING:
     from ..wear import WearState
 
 # Table 4 (mean stiffness, N/m) and Table 5 (dimensionless backlash) by meshing cycles.
-TABLE4 = {0.0: (3.824e8, 7.922e8), 2e10: (3.809e8, 7.901e8), 2e11: (3.796e8, 7.880e8), 2e12: (3.612e8, 7.691e8)}
-TABLE5 = {0.0: 1.0, 2e10: 1.1, 2e11: 1.2, 2e12: 2.0}
+TABLE4 = TABLE4_MEAN_STIFFNESS_N_PER_M
+TABLE5 = TABLE5_BACKLASH
 POINTS_OF_INTEREST = (0.251, 0.534, 0.628)
 COORDS = ("X_ms", "X_sp", "X_rp", "X_cw")
 

@@ -85,7 +85,9 @@ def runs(tmp_path_factory, twin_env):
 @pytest.fixture(scope="module")
 def twin_env():
     """conftest's ros_env for a module: one domain of its own for these runs."""
-    domain = 20 + (os.getpid() * 7 + 3) % 200
+    # conftest hands out [20, 219] to the other tests; FastDDS allows ids up to 232: a
+    # domain no other test of the session uses (a lingering node there would cross-talk).
+    domain = 220 + os.getpid() % 13
     env = dict(os.environ)
     env["ROS_DOMAIN_ID"] = str(domain)
     env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
@@ -120,12 +122,14 @@ def test_recorded_from_time_zero_without_gaps_and_nothing_lost(runs):
         # a Poincare point for every period, 1..N
         idx = np.array([p["period_index"] for p in d.poincare])
         assert np.array_equal(idx, np.arange(1, idx.size + 1)), name
-        assert idx.size == int(diag["period_index"])
+        assert idx.size == int(diag["period_index"]), (name, idx.size, diag.get("period_index"), diag.get("status"))
         # per-topic counts equal to what sim_node published
-        assert d.counts["/reducer/state"] == int(diag["messages_published"]), name
-        assert d.counts["/reducer/mesh_forces"] == int(diag["messages_published"]), name
-        assert d.counts["/reducer/poincare"] == int(diag["poincare_published"]), name
-        assert d.counts["/reducer/wear_load"] == int(diag["wear_blocks"]), name
+        why = (name, d.counts, {k: diag.get(k) for k in ("messages_published", "poincare_published", "wear_blocks",
+                                                         "status")})
+        assert d.counts["/reducer/state"] == int(diag["messages_published"]), why
+        assert d.counts["/reducer/mesh_forces"] == int(diag["messages_published"]), why
+        assert d.counts["/reducer/poincare"] == int(diag["poincare_published"]), why
+        assert d.counts["/reducer/wear_load"] == int(diag["wear_blocks"]), why
 
 
 def test_wear_states_belong_to_their_blocks(runs):
@@ -257,6 +261,8 @@ def test_a_killed_recorder_is_replaced_on_the_next_split_file(twin_env, tmp_path
     logs = "\n".join(f.read_text()[-1500:] for f in sorted(run.glob("*.log")))
     assert 0 <= lost <= 32 + 1 + 3, (lost, gaps, summary.get("recorder_restarts"), diag, err[-1500:], logs)
     assert summary["recorder_restarts"] == 1
+    stamps = [w["stamp"] for w in d.wear]  # the latched states the new recorder got again: read once
+    assert len(set(stamps)) == len(stamps)
     t = d.state["time"]
     assert t[-1] == pytest.approx(6.0, abs=1e-3)  # recorded to the end
 

@@ -548,6 +548,11 @@ class TwinData:
         self.motor_speed = float(np.median(ms)) if ms else float("nan")
         self.poincare.sort(key=lambda d: d["stamp"])
         self.wear.sort(key=lambda d: d["stamp"])
+        # A recorder restarted within a run receives the latched recent wear states again
+        # (transient local): keep one of each.
+        seen: set = set()
+        self.wear = [w for w in self.wear if not ((w["stamp"], w["mesh_cycles"]) in seen
+                                                  or seen.add((w["stamp"], w["mesh_cycles"])))]
         for v in self.lyapunov.values():
             v.sort(key=lambda d: d["stamp"])
         self._state = self._forces = []

@@ -34,7 +34,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import signal
 import subprocess
@@ -42,27 +41,11 @@ import sys
 import time
 from pathlib import Path
 
+from wear_reducer.scenarios import RUN_TOPICS, SCENARIOS, build_config, wire
+
 __all__ = ["register", "run", "main", "SCENARIOS", "ros_environment"]
 
 ENV_MARK = "WEAR_REDUCER_TWIN_ENV"
-
-SCENARIOS = {
-    "wear-story": {
-        "description": "healthy -> 2e12 mesh cycles at Omega_m = 0.215: period-1 orbit -> chaos",
-        "sim_duration_s": 20.0, "wear_fraction": 0.8, "target_cycles": 2e12, "wear_update_s": 1.0,
-        "sim_node": {"omega_m": 0.215, "publish_rate_hz": 25000.0},
-        "wear_node": {},
-        "analysis_node": {"window_periods": 500},
-    },
-    "steady": {
-        "description": "a steady operating point (wear at the node's default acceleration), until "
-                       "--sim-duration, --duration or SIGINT",
-        "sim_duration_s": 0.0, "wear_fraction": 0.0, "target_cycles": 0.0, "wear_update_s": 1.0,
-        "sim_node": {}, "wear_node": {}, "analysis_node": {},
-    },
-}
-NODES = ("sim_node", "wear_node", "analysis_node")
-
 
 def _root() -> Path:
     env = os.environ.get("WEAR_REDUCER_ROOT")
@@ -87,20 +70,6 @@ def ros_environment(root: Path | None = None) -> dict:
     env.setdefault("PYTHONUNBUFFERED", "1")
     env[ENV_MARK] = "1"
     return env
-
-
-def _parse_value(text: str):
-    low = text.lower()
-    if low in ("true", "false"):
-        return low == "true"
-    try:
-        return int(text)
-    except ValueError:
-        pass
-    try:
-        return float(text)
-    except ValueError:
-        return text
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -136,72 +105,6 @@ def register(subparsers) -> None:
                               description=__doc__.split("\n\n")[0] + " See docs/twin.md.")
     add_arguments(p)
     p.set_defaults(func=run)
-
-
-def _specs():
-    import importlib
-
-    return {n: {s.name: s for s in importlib.import_module(f"wear_reducer.{n}").PARAMS} for n in NODES}
-
-
-def build_config(a) -> dict:
-    """The run's node parameters and scenario numbers, checked against the nodes' specs."""
-    from wear_reducer.params import ParamError, check
-
-    sc = SCENARIOS[a.scenario]
-    params = {n: dict(sc[n]) for n in NODES}
-    shortcuts = {"omega_m": ("sim_node", a.omega_m), "motor_speed_rpm": ("sim_node", a.motor_speed_rpm),
-                 "real_time_factor": ("sim_node", a.real_time_factor),
-                 "publish_rate_hz": ("sim_node", a.publish_rate),
-                 "wear_acceleration": ("wear_node", a.wear_acceleration)}
-    for name, (node, v) in shortcuts.items():
-        if v is not None:
-            params[node][name] = v
-    specs = _specs()
-    for item in a.set:
-        if "=" not in item or "." not in item.split("=", 1)[0]:
-            raise ValueError(f"--set {item!r} is invalid: allowed NODE.PARAM=VALUE with NODE in {NODES}")
-        key, val = item.split("=", 1)
-        node, name = key.split(".", 1)
-        if node not in specs or name not in specs[node]:
-            raise ValueError(f"--set {item!r}: unknown parameter; allowed NODE in {NODES} and one of its "
-                             f"parameters (docs/twin.md)")
-        params[node][name] = _parse_value(val)
-    for node, vals in params.items():
-        for name, v in vals.items():
-            try:
-                vals[name] = check(specs[node][name], v)
-            except ParamError as exc:
-                raise ValueError(f"{node}.{exc}") from None
-    sim_dur = sc["sim_duration_s"] if a.sim_duration is None else a.sim_duration
-    if not (sim_dur >= 0 and math.isfinite(sim_dur)):
-        raise ValueError(f"--sim-duration = {sim_dur!r} is invalid: allowed a time >= 0 s")
-    if a.duration is not None and not (a.duration > 0 and math.isfinite(a.duration)):
-        raise ValueError(f"--duration = {a.duration!r} is invalid: allowed a time > 0 s")
-    if sim_dur > 0:
-        params["sim_node"]["duration_s"] = float(sim_dur)
-    from sim_core.dynamics_params import ReducerDynamics
-    from sim_core.scaling import omega_m_from_motor_speed, scales
-
-    sim = {**{s.name: s.default for s in specs["sim_node"].values()}, **params["sim_node"]}
-    dyn = ReducerDynamics()
-    om = (omega_m_from_motor_speed(dyn, sim["motor_speed_rpm"] * math.pi / 30)
-          if sim["motor_speed_rpm"] > 0 else sim["omega_m"])
-    f_mesh = scales(dyn).mesh_frequency_rad_s(om) / (2 * math.pi)
-    # Wear blocks and analysis windows in whole excitation periods (simulation time).
-    block = params["sim_node"].setdefault("wear_block_periods", max(1, round(sc["wear_update_s"] * f_mesh)))
-    if block:
-        params["analysis_node"].setdefault("estimate_every_periods", block)
-    if sc["target_cycles"] > 0 and sim_dur > 0:
-        # accelerate so that target_cycles are reached after wear_fraction of the simulated time
-        params["wear_node"].setdefault("wear_acceleration",
-                                       sc["target_cycles"] / (sc["wear_fraction"] * sim_dur * f_mesh))
-        params["wear_node"].setdefault("max_cycles", sc["target_cycles"])
-    for node, vals in params.items():
-        for name, v in vals.items():
-            vals[name] = check(specs[node][name], v)
-    return {"params": params, "sim_duration_s": sim_dur, "target_cycles": sc["target_cycles"],
-            "mesh_frequency_hz": f_mesh}
 
 
 # -- running ---------------------------------------------------------------------------
@@ -254,7 +157,7 @@ def _ros_args(params: dict) -> list:
 class Monitor:
     """Subscribes to what the progress display shows (any layout); not a gated reader."""
 
-    def __init__(self, node):
+    def __init__(self, node, lag_s: float = 0.0):
         from diagnostic_msgs.msg import DiagnosticArray
 
         from wear_reducer.topics import qos_profile
@@ -264,6 +167,8 @@ class Monitor:
         self.wear: dict | None = None
         self.lyap: dict | None = None
         self.history: list = []
+        self.states: list = []  # every wear state received, by stamp
+        self.lag_s = lag_s  # a wear state stamped t is in the model from t + lag_s on
         self.sim_node = "sim_node"
         node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diag, qos_profile("reliable", 10))
         node.create_subscription(WearState, "/reducer/wear_state", self._on_wear, qos_profile("latched", 16))
@@ -280,21 +185,24 @@ class Monitor:
         from wear_reducer.msg_convert import wear_state_from_msg
 
         w = wear_state_from_msg(msg)
+        self.states.append(w)
         if self.wear is None or w["block_index"] >= self.wear["block_index"]:
             self.wear = w
+
+    def wear_at(self, t: float) -> dict | None:
+        """The wear state the model ran on at simulated time t."""
+        before = [w for w in self.states if w["stamp"] + self.lag_s <= t + 1e-9]
+        return max(before, key=lambda w: w["stamp"]) if before else None
 
     def _on_lyap(self, msg):
         from wear_reducer.msg_convert import lyapunov_from_msg
 
         self.lyap = lyapunov_from_msg(msg)
-        bl = None
-        if self.wear:
-            m = self.wear["meshes"].get(("sun_planet", -1))
-            bl = m["backlash"] if m else None
+        w = self.wear_at(self.lyap["stamp"] - self.lyap["window_duration"])  # at the window's start
+        m = w["meshes"].get(("sun_planet", -1)) if w else None
         self.history.append({"sim_time_s": self.lyap["stamp"], "mle": self.lyap["value"], "units": self.lyap["units"],
-                             "motion": self.lyap["motion_class"],
-                             "mesh_cycles": self.wear["mesh_cycles"] if self.wear else 0.0,
-                             "backlash_sun_planet_m": bl})
+                             "motion": self.lyap["motion_class"], "mesh_cycles": w["mesh_cycles"] if w else 0.0,
+                             "backlash_sun_planet_m": m["backlash"] if m else None})
 
 
 def _in_twin_env() -> bool:
@@ -316,19 +224,6 @@ def run(a) -> int:
         sys.stderr.flush()
         os.execve(sys.executable, [sys.executable, "-m", "wear_reducer.twin", *argv], env)
     return _run(a)
-
-
-RUN_TOPICS = ("/reducer/state", "/reducer/mesh_forces", "/reducer/poincare", "/reducer/wear_load",
-              "/reducer/wear_state", "/reducer/lyapunov", "/clock", "/diagnostics")
-
-
-def _wire(params: dict, record: bool) -> None:
-    """The handshake and back-pressure settings of a run (docs/twin.md, "Flow of time")."""
-    readers = ["wear_node", "analysis_node"] + (["recorder"] if record else [])
-    params["sim_node"].setdefault("wait_for", ",".join(readers))
-    # wear_state goes to sim_node, the twin's monitor (and the recorder); lyapunov to the monitor (and recorder)
-    params["wear_node"].setdefault("ready_subscribers", 2 + int(record))
-    params["analysis_node"].setdefault("ready_subscribers", 1 + int(record))
 
 
 class Recorders:
@@ -369,7 +264,7 @@ def _run(a) -> int:
         return 2
     params = cfg["params"]
     record = not a.no_record
-    _wire(params, record)
+    wire(params, record)
     logs = Path(a.logs)
     if not logs.is_absolute():
         logs = Path.cwd() / logs
@@ -411,7 +306,9 @@ def _run(a) -> int:
     sim_child = None
     try:
         monitor_node = rclpy.create_node("twin_monitor")
-        monitor = Monitor(monitor_node)
+        sp = params["sim_node"]
+        block_s = sp.get("wear_block_periods", 0) / cfg["mesh_frequency_hz"]
+        monitor = Monitor(monitor_node, lag_s=sp.get("wear_lag_blocks", 1) * block_s)  # applied lag blocks later
         nodes.append(monitor_node)
         ex.add_node(monitor_node)
         if record:

@@ -1,0 +1,126 @@
+"""The twin's scenarios and the node parameters of a run (checked before anything starts).
+
+:func:`build_config` turns the command line of ``wear-reducer twin`` into every node's
+parameters: the scenario's, the shortcuts and ``--set NODE.PARAM=VALUE``, each checked
+against the node's own specs, and the cadences in simulated time (wear blocks and analysis
+windows in whole excitation periods).  :func:`wire` adds the handshake and back-pressure
+settings of a layout (docs/twin.md, "Flow of time").
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from typing import Any
+
+__all__ = ["SCENARIOS", "NODES", "RUN_TOPICS", "build_config", "wire", "parse_value"]
+
+SCENARIOS = {
+    "wear-story": {
+        "description": "healthy -> 2e12 mesh cycles at Omega_m = 0.215: period-1 orbit -> chaos",
+        "sim_duration_s": 20.0, "wear_fraction": 0.8, "target_cycles": 2e12, "wear_update_s": 1.0,
+        "sim_node": {"omega_m": 0.215, "publish_rate_hz": 25000.0},
+        "wear_node": {},
+        "analysis_node": {"window_periods": 500},
+    },
+    "steady": {
+        "description": "a steady operating point (wear at the node's default acceleration), until "
+                       "--sim-duration, --duration or SIGINT",
+        "sim_duration_s": 0.0, "wear_fraction": 0.0, "target_cycles": 0.0, "wear_update_s": 1.0,
+        "sim_node": {}, "wear_node": {}, "analysis_node": {},
+    },
+}
+NODES = ("sim_node", "wear_node", "analysis_node")
+
+
+def parse_value(text: str):
+    low = text.lower()
+    if low in ("true", "false"):
+        return low == "true"
+    try:
+        return int(text)
+    except ValueError:
+        pass
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
+def _specs():
+    import importlib
+
+    return {n: {s.name: s for s in importlib.import_module(f"wear_reducer.{n}").PARAMS} for n in NODES}
+
+
+def build_config(a: argparse.Namespace) -> dict[str, Any]:
+    """The run's node parameters and scenario numbers, checked against the nodes' specs."""
+    from wear_reducer.params import ParamError, check
+
+    sc = SCENARIOS[a.scenario]
+    params = {n: dict(sc[n]) for n in NODES}
+    shortcuts = {"omega_m": ("sim_node", a.omega_m), "motor_speed_rpm": ("sim_node", a.motor_speed_rpm),
+                 "real_time_factor": ("sim_node", a.real_time_factor),
+                 "publish_rate_hz": ("sim_node", a.publish_rate),
+                 "wear_acceleration": ("wear_node", a.wear_acceleration)}
+    for name, (node, v) in shortcuts.items():
+        if v is not None:
+            params[node][name] = v
+    specs = _specs()
+    for item in a.set:
+        if "=" not in item or "." not in item.split("=", 1)[0]:
+            raise ValueError(f"--set {item!r} is invalid: allowed NODE.PARAM=VALUE with NODE in {NODES}")
+        key, val = item.split("=", 1)
+        node, name = key.split(".", 1)
+        if node not in specs or name not in specs[node]:
+            raise ValueError(f"--set {item!r}: unknown parameter; allowed NODE in {NODES} and one of its "
+                             f"parameters (docs/twin.md)")
+        params[node][name] = parse_value(val)
+    for node, vals in params.items():
+        for name, v in vals.items():
+            try:
+                vals[name] = check(specs[node][name], v)
+            except ParamError as exc:
+                raise ValueError(f"{node}.{exc}") from None
+    sim_dur = sc["sim_duration_s"] if a.sim_duration is None else a.sim_duration
+    if not (sim_dur >= 0 and math.isfinite(sim_dur)):
+        raise ValueError(f"--sim-duration = {sim_dur!r} is invalid: allowed a time >= 0 s")
+    if a.duration is not None and not (a.duration > 0 and math.isfinite(a.duration)):
+        raise ValueError(f"--duration = {a.duration!r} is invalid: allowed a time > 0 s")
+    if sim_dur > 0:
+        params["sim_node"]["duration_s"] = float(sim_dur)
+    from sim_core.dynamics_params import ReducerDynamics
+    from sim_core.scaling import omega_m_from_motor_speed, scales
+
+    sim = {**{s.name: s.default for s in specs["sim_node"].values()}, **params["sim_node"]}
+    dyn = ReducerDynamics()
+    om = (omega_m_from_motor_speed(dyn, sim["motor_speed_rpm"] * math.pi / 30)
+          if sim["motor_speed_rpm"] > 0 else sim["omega_m"])
+    f_mesh = scales(dyn).mesh_frequency_rad_s(om) / (2 * math.pi)
+    # Wear blocks and analysis windows in whole excitation periods (simulation time).
+    block = params["sim_node"].setdefault("wear_block_periods", max(1, round(sc["wear_update_s"] * f_mesh)))
+    if block:
+        params["analysis_node"].setdefault("estimate_every_periods", block)
+    if sc["target_cycles"] > 0 and sim_dur > 0:
+        # accelerate so that target_cycles are reached after wear_fraction of the simulated time
+        params["wear_node"].setdefault("wear_acceleration",
+                                       sc["target_cycles"] / (sc["wear_fraction"] * sim_dur * f_mesh))
+        params["wear_node"].setdefault("max_cycles", sc["target_cycles"])
+    for node, vals in params.items():
+        for name, v in vals.items():
+            vals[name] = check(specs[node][name], v)
+    return {"params": params, "sim_duration_s": sim_dur, "target_cycles": sc["target_cycles"],
+            "mesh_frequency_hz": f_mesh}
+
+
+RUN_TOPICS = ("/reducer/state", "/reducer/mesh_forces", "/reducer/poincare", "/reducer/wear_load",
+              "/reducer/wear_state", "/reducer/lyapunov", "/clock", "/diagnostics")
+
+
+def wire(params: dict, record: bool) -> None:
+    """The handshake and back-pressure settings of a run (docs/twin.md, "Flow of time")."""
+    readers = ["wear_node", "analysis_node"] + (["recorder"] if record else [])
+    params["sim_node"].setdefault("wait_for", ",".join(readers))
+    # wear_state goes to sim_node, the twin's monitor (and the recorder); lyapunov to the monitor (and recorder)
+    params["wear_node"].setdefault("ready_subscribers", 2 + int(record))
+    params["analysis_node"].setdefault("ready_subscribers", 1 + int(record))
