@@ -1,0 +1,90 @@
+"""Recordings of earlier formats replay forever: small MCAP fixtures recorded by the twin.
+
+* ``format1``: the landed twin before the simulation-time rewrite (one PoincareSample per
+  excitation period, WearState without ``block_index``): 0.1 s at Omega_m 0.251.
+* ``format2``: this twin (PoincareBatch per chunk, WearLoad per block, WearState with
+  ``block_index``): 0.15 s of the wear story at Omega_m 0.215, wear blocks of 60 periods.
+
+The decoded values are pinned: a change of the readers that alters one of them is a break
+of old recordings (docs/ros.md, "Message versions and old recordings").
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+FIXTURES = Path(__file__).resolve().parents[1] / "fixtures" / "recordings"
+
+EXPECTED = {
+    "format1": {
+        "counts": {"/clock": 6, "/reducer/state": 18, "/reducer/mesh_forces": 18, "/reducer/poincare": 190,
+                   "/diagnostics": 2, "/reducer/wear_state": 1},
+        "poincare_type": "wear_reducer_interfaces/msg/PoincareSample",
+        "samples": 2923, "points": 190,
+        "pinned": (0.004038862903095301, 1.469333836854909e-05, 4397.121138868044, 1.5371010736463004e-05),
+    },
+    "format2": {
+        "counts": {"/reducer/wear_state": 4, "/diagnostics": 4, "/reducer/state": 4, "/reducer/mesh_forces": 4,
+                   "/clock": 4, "/reducer/poincare": 4, "/reducer/wear_load": 3, "/reducer/lyapunov": 3},
+        "poincare_type": "wear_reducer_interfaces/msg/PoincareBatch",
+        "samples": 3800, "points": 209,
+        "pinned": (0.003989731833791101, 6.373222906656097e-07, 217.57391067863387, 6.5352987869133425e-06),
+    },
+}
+
+
+@pytest.mark.parametrize("name", sorted(EXPECTED))
+def test_old_and_current_recordings_decode_to_the_pinned_values(name):
+    from wear_reducer.replay import decode_twin, read_recording
+
+    exp = EXPECTED[name]
+    rec = read_recording(FIXTURES / name)
+    assert all(f.complete for f in rec.files)
+    assert rec.channels["/reducer/poincare"].type == exp["poincare_type"]
+    d = decode_twin(rec)
+    assert d.counts == exp["counts"]
+    s = d.state
+    assert s["time"].size == exp["samples"] and len(d.poincare) == exp["points"]
+    assert np.all(np.diff(s["time"]) > 0)
+    got = (float(s["time"][100]), float(s["sun_planet_displacement"][100, 0]),
+           float(d.forces["sun_planet_force"][100, 0]), float(d.poincare[10]["sun_planet_displacement"][0, 0]))
+    assert got == exp["pinned"]  # bit for bit
+    assert [p["period_index"] for p in d.poincare] == list(range(1, exp["points"] + 1))
+    cyc = [w["mesh_cycles"] for w in d.wear]
+    assert cyc == sorted(cyc) and cyc[-1] > 0
+
+
+@pytest.mark.parametrize("name", sorted(EXPECTED))
+def test_fast_reader_and_mcap_ros2_agree_on_every_bulk_message(name):
+    """The numpy CDR reader is used only for schemas it matches; on those it must give
+    what the generic decoder gives."""
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    from wear_reducer.replay import fast_decoder
+
+    factory = DecoderFactory()
+    n = 0
+    with open(FIXTURES / name / "mcap_0.mcap", "rb") as fh:
+        for schema, ch, m in make_reader(fh).iter_messages(topics=["/reducer/state", "/reducer/poincare"]):
+            fast = fast_decoder(schema)
+            assert fast is not None, schema.name
+            a, b = fast(m.data), factory.decoder_for("cdr", schema)(m.data)
+            inner_a, inner_b = (a, b) if ch.topic == "/reducer/state" else (
+                (a.state, b.state) if hasattr(b, "state") else (a.states, b.states))
+            for f in ("time", "sun_planet_displacement", "shaft_velocity"):
+                assert np.array_equal(np.asarray(getattr(inner_a, f)), np.asarray(getattr(inner_b, f))), (name, f)
+            n += 1
+    assert n > 0
+
+
+def test_current_recording_makes_a_complete_report(tmp_path):
+    from wear_reducer.replay import write_report
+
+    for name in EXPECTED:
+        res = write_report(FIXTURES / name, tmp_path / name)
+        assert res["status"] == "complete", (name, res.get("notes"))
+        assert res["messages"] == EXPECTED[name]["counts"]
