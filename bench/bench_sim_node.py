@@ -29,10 +29,9 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def _env():
-    cmd = f'VENV="{sys.prefix}" source "{ROOT}/scripts/ros-env.sh" >/dev/null 2>&1 && env -0'
-    out = subprocess.run(["bash", "-c", cmd], capture_output=True, check=True).stdout
-    env = dict(i.split("=", 1) for i in out.decode().split("\0") if "=" in i)
-    env.pop("_ROS_WHEELS_BOOTSTRAP_COMPLETE", None)
+    from wear_reducer.twin import ros_environment  # the environment of scripts/ros-env.sh
+
+    env = ros_environment(ROOT)
     env["ROS_DOMAIN_ID"] = str(150 + os.getpid() % 50)
     env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     env["BENCH_SIM_NODE_CHILD"] = "1"
@@ -59,7 +58,7 @@ def rtf_in_process(rate, poincare, sim_s):
         time.sleep(0.005)
     wall = time.perf_counter() - t0
     sim = n.stepper.time_s - s0
-    msgs = n.messages_published
+    msgs = n.published["/reducer/state"]
     n.close()
     ex.shutdown()
     n.destroy_node()
@@ -83,7 +82,7 @@ def delivery_and_latency(env, rate, sim_s, per_msg, rtf):
         lat.append((info["received_timestamp"] - info["source_timestamp"]) * 1e-9)
 
     probe.create_subscription(ReducerState, "/reducer/state", cb, qos_profile("reliable", 1000))
-    an = AnalysisNode({"window_periods": 100, "estimate_period_s": 0.5})
+    an = AnalysisNode({"window_periods": 100, "estimate_every_periods": 500})
     ex = MultiThreadedExecutor(2)
     ex.add_node(probe)
     ex.add_node(an)

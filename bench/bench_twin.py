@@ -40,12 +40,10 @@ CLK_TCK = os.sysconf("SC_CLK_TCK")
 
 
 def _env() -> dict:
-    cmd = f'VENV="{sys.prefix}" source "{ROOT}/scripts/ros-env.sh" >/dev/null 2>&1 && env -0'
-    out = subprocess.run(["bash", "-c", cmd], capture_output=True, check=True).stdout
-    env = dict(i.split("=", 1) for i in out.decode().split("\0") if "=" in i)
-    env.pop("_ROS_WHEELS_BOOTSTRAP_COMPLETE", None)
+    from wear_reducer.twin import ros_environment  # the environment of scripts/ros-env.sh
+
+    env = ros_environment(ROOT)
     env["ROS_DOMAIN_ID"] = str(100 + os.getpid() % 50)
-    env["WEAR_REDUCER_TWIN_ENV"] = "1"
     return env
 
 
