@@ -96,7 +96,7 @@ class AnalysisNode(Node):
         self.on_state_hook = None  # called with (msg) after each state message (benchmarks)
         self.counts = {T_STATE: 0, T_POINCARE: 0}
         self.pub = self.create_publisher(LyapunovEstimate, "/reducer/lyapunov", qos_profile("reliable", 100))
-        # Raw subscriptions read with numpy (wear_reducer.replay.fast_decoder): rclpy's
+        # Raw subscriptions read with numpy (wear_reducer.recording.decode.fast_decoder): rclpy's
         # deserialisation of every float64[] element of ~80 kB messages was most of this
         # node's time.
         self._dec_state = _decoder("wear_reducer_interfaces/msg/ReducerState", ReducerState)
@@ -298,7 +298,7 @@ def _decoder(type_name: str, cls):
     the fast reader, rclpy's deserializer otherwise."""
     from rclpy.serialization import deserialize_message
 
-    from wear_reducer.replay import fast_decoder
+    from wear_reducer.recording.decode import fast_decoder
     from wear_reducer.ros2msg import schema_text
 
     class _Schema:

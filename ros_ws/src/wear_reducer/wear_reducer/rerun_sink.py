@@ -43,7 +43,8 @@ from urllib.parse import urlparse
 
 import numpy as np
 
-from .replay import (
+from .recording.decode import make_decoder
+from .recording.fields import (
     T_FORCES,
     T_LYAP,
     T_POINCARE,
@@ -51,17 +52,18 @@ from .replay import (
     T_STATE,
     T_WEAR,
     TWIN_TYPES,
-    ReplayError,
-    decode_twin,  # noqa: F401 - re-exported for users of this module
     forces_fields,
     lyapunov_fields,
-    make_decoder,
     poincare_batch_fields,
     poincare_fields,
-    read_recording,
     state_fields,
     tvms_curve,
     wear_fields,
+)
+from .recording.read import (
+    ReplayError,
+    decode_twin,  # noqa: F401 - re-exported for users of this module
+    read_recording,
 )
 
 __all__ = ["TIMELINE", "ENTITIES", "TwinRerunLogger", "RerunSinkNode", "mcap_to_rrd", "check_grpc_url", "main"]
@@ -360,11 +362,11 @@ class _SchemaText:
 
 
 def _live_decoder(type_name: str, cls):
-    """Decoder of raw cdr bytes of a live subscription: the numpy reader of replay for the
+    """Decoder of raw cdr bytes of a live subscription: the numpy reader of recording.decode for the
     bulk types (when the installed .msg matches it), rclpy's deserializer otherwise."""
     from rclpy.serialization import deserialize_message
 
-    from .replay import fast_decoder
+    from .recording.decode import fast_decoder
     from .ros2msg import schema_text
 
     try:

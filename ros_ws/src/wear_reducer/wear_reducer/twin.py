@@ -534,7 +534,7 @@ def _rrd(src: str, rrd_path: Path) -> dict:
 
 
 def _report(src: str, run_dir: Path) -> dict:
-    from wear_reducer.replay import write_report
+    from wear_reducer.recording.report import write_report
 
     rep = write_report(src, str(run_dir / "report"))
     md = sorted((run_dir / "report").glob("*.md"))

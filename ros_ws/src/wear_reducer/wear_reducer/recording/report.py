@@ -1,0 +1,298 @@
+"""The offline report of a recording: the analyses, the figures and report.md.
+
+Report (``write_report``): ``time_histories.png`` (mesh displacements and mesh forces per
+planet), ``poincare.png`` (Poincare points, and their displacement over time),
+``mle.png`` (largest Lyapunov exponent over time by Rosenstein's method on sliding
+windows, with the live and ground-truth estimates of the recording and the motion class
+of each window), ``spectrum.png`` (amplitude spectrum of the sun-planet displacement at
+the start and the end of the run, mesh harmonics and their sidebands marked),
+``wear.png`` (wear depth, mean mesh stiffness and backlash against meshing cycles),
+``tvms.png`` (the time-varying mesh stiffness over one mesh cycle, first and last wear
+state), and ``report.md`` (what was read, what was lost, and the numbers behind the
+figures).
+
+The analyses themselves are plain numpy functions of sim_core
+(:func:`sim_core.analysis.windows.sliding_window_mle`,
+:func:`sim_core.analysis.spectrum.sideband_spectra`); :func:`sliding_mle` and
+:func:`spectra` apply them to the sun-planet displacement of planet 0 of a
+:class:`~wear_reducer.recording.read.TwinData`.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from .fields import TWIN_TYPES
+from .figures import fig_mle, fig_poincare, fig_spectrum, fig_time, fig_tvms, fig_wear, poincare_points
+from .read import ReplayError, TwinData, decode_twin, read_recording
+
+__all__ = ["write_report", "sliding_mle", "spectra"]
+
+
+def _poincare_matrix(data: TwinData):
+    """(times, points) of the recorded Poincare samples: every mesh coordinate of every planet."""
+    if not data.poincare:
+        return None
+    rows, ts = [], []
+    for d in data.poincare:
+        v = np.concatenate([d["sun_planet_displacement"].ravel(), d["sun_planet_velocity"].ravel(),
+                            d["planet_ring_displacement"].ravel(), d["planet_ring_velocity"].ravel()])
+        if rows and v.size != rows[0].size:
+            continue
+        rows.append(v)
+        ts.append(d["stamp"])
+    return (np.asarray(ts), np.vstack(rows)) if rows else None
+
+
+def sliding_mle(data: TwinData, max_windows: int = 30, window_periods: int = 300, tol: float = 0.01) -> dict | None:
+    """Rosenstein's MLE of the sun-planet displacement (planet 0) on sliding windows, with the
+    settings of analysis_node (windows of ``window_periods`` excitation periods, m = 5, default
+    delay, Theiler window and horizon), and the motion class of each window from the recorded
+    Poincare points (``classify``, tol per period) or, without them, from the exponent alone
+    (:func:`sim_core.analysis.windows.sliding_window_mle`)."""
+    from sim_core.analysis.windows import sliding_window_mle
+
+    s = data.state
+    if s is None:
+        return None
+    return sliding_window_mle(s["time"], s["sun_planet_displacement"][:, 0], data.mesh_frequency,
+                              _poincare_matrix(data), max_windows=max_windows, window_periods=window_periods, tol=tol,
+                              signal="sun_planet_displacement[0]")
+
+
+def spectra(data: TwinData) -> dict | None:
+    """Spectra of the start and the end of the run with mesh harmonics and sidebands
+    (:func:`sim_core.analysis.spectrum.sideband_spectra` of the sun-planet displacement, planet 0)."""
+    from sim_core.analysis.spectrum import sideband_spectra
+
+    s = data.state
+    if s is None:
+        return None
+    return sideband_spectra(s["time"], s["sun_planet_displacement"][:, 0], data.mesh_frequency, data.motor_speed)
+
+
+def _g(x, fmt=".4g"):
+    return "n/a" if x is None or (isinstance(x, float) and not math.isfinite(x)) else format(x, fmt)
+
+
+def write_report(mcap_path, out_dir=None, topics=None) -> dict:
+    """Analyse a recording offline into ``out_dir`` (PNG figures and report.md).
+
+    mcap_path: an .mcap file or a recording folder; out_dir: default ``<folder>/report``.
+    Returns {"report": path of report.md, "figures": [paths], "complete": bool, "status":
+    "complete" | "partial", "messages": {topic: decoded count}, "files": [...], "notes": [...],
+    "summary": {...}}.  Raises :class:`ReplayError` when nothing can be read (empty file, not
+    MCAP, no readable twin data).
+    """
+    src = Path(mcap_path)
+    rec = read_recording(src)
+    data = decode_twin(rec, topics)
+    twin_topics = [t for t, ch in rec.channels.items() if ch.type in TWIN_TYPES and ch.message_encoding == "cdr"]
+    if not twin_topics or not any(data.counts.get(t) for t in twin_topics):
+        found = ", ".join(f"{t} ({c.type or '?'}, {c.message_encoding})" for t, c in rec.channels.items()) or "none"
+        lib = rec.files[0].library if rec.files else ""
+        prof = rec.files[0].profile if rec.files else ""
+        why = "no messages of the twin's types (wear_reducer_interfaces/msg/*, cdr) could be read"
+        extra = "; ".join(rec.notes[:4])
+        raise ReplayError(f"{src}: {why}; profile {prof!r}, written by {lib!r}; channels found: {found}"
+                          + (f"; {extra}" if extra else ""))
+    out = Path(out_dir) if out_dir is not None else (src if src.is_dir() else src.parent) / "report"
+    out.mkdir(parents=True, exist_ok=True)
+    figures, summary = [], {}
+    analysis_notes = []
+
+    def step(name, fn):
+        try:
+            return fn()
+        except Exception as exc:  # noqa: BLE001 - a figure that cannot be made is reported, not raised
+            analysis_notes.append(f"{name}: not made ({type(exc).__name__}: {exc})")
+            return None
+
+    if step("time histories", lambda: fig_time(data, out / "time_histories.png")):
+        figures.append(out / "time_histories.png")
+    pp = step("Poincare points", lambda: poincare_points(data))
+    if step("Poincare figure", lambda: fig_poincare(pp, out / "poincare.png")):
+        figures.append(out / "poincare.png")
+    mle = step("sliding-window MLE", lambda: sliding_mle(data))
+    if step("MLE figure", lambda: fig_mle(mle, data, out / "mle.png")):
+        figures.append(out / "mle.png")
+    spec = step("spectrum", lambda: spectra(data))
+    if step("spectrum figure", lambda: fig_spectrum(spec, out / "spectrum.png")):
+        figures.append(out / "spectrum.png")
+    if step("wear figure", lambda: fig_wear(data, out / "wear.png")):
+        figures.append(out / "wear.png")
+    if step("TVMS figure", lambda: fig_tvms(data, out / "tvms.png")):
+        figures.append(out / "tvms.png")
+
+    # -- numbers ------------------------------------------------------------------------
+    s, f = data.state, data.forces
+    if s is not None:
+        n = s["time"].size
+        q = max(1, n // 10)
+        summary["state"] = {
+            "samples": int(n), "t_start": float(s["time"][0]), "t_end": float(s["time"][-1]),
+            "planets": int(s["sun_planet_displacement"].shape[1]),
+            "mesh_frequency": data.mesh_frequency, "motor_speed": data.motor_speed,
+            "rms_sun_planet_first_tenth": float(np.sqrt(np.nanmean(s["sun_planet_displacement"][:q] ** 2))),
+            "rms_sun_planet_last_tenth": float(np.sqrt(np.nanmean(s["sun_planet_displacement"][-q:] ** 2))),
+            "max_abs_sun_planet": float(np.nanmax(np.abs(s["sun_planet_displacement"]))),
+            "max_abs_planet_ring": float(np.nanmax(np.abs(s["planet_ring_displacement"]))),
+        }
+    if f is not None:
+        summary["forces"] = {"samples": int(f["time"].size),
+                             "max_sun_planet": float(np.nanmax(f["sun_planet_force"])),
+                             "min_sun_planet": float(np.nanmin(f["sun_planet_force"])),
+                             "max_planet_ring": float(np.nanmax(f["planet_ring_force"])),
+                             "min_planet_ring": float(np.nanmin(f["planet_ring_force"])),
+                             "contact_loss_fraction_sun_planet": float(np.mean(f["sun_planet_force"] <= 0))}
+    if pp is not None:
+        summary["poincare"] = {"points": int(pp[0].size), "source": pp[3]}
+    if mle is not None:
+        vals = np.array([r["per_s"] for r in mle["windows"]])
+        summary["mle"] = {"windows": len(mle["windows"]), "window_duration": mle["window_duration"],
+                          "first": float(vals[0]) if vals.size else float("nan"),
+                          "last": float(vals[-1]) if vals.size else float("nan"),
+                          "min": float(np.nanmin(vals)) if np.isfinite(vals).any() else float("nan"),
+                          "max": float(np.nanmax(vals)) if np.isfinite(vals).any() else float("nan"),
+                          "labels": [r["label"] for r in mle["windows"]],
+                          "class_from": [r["class_from"] for r in mle["windows"]], "errors": mle["errors"]}
+    for topic, est in data.lyapunov.items():
+        summary.setdefault("recorded_mle", {})[topic] = {
+            "estimates": len(est), "first": est[0]["value"], "last": est[-1]["value"], "units": est[-1]["units"],
+            "last_class": est[-1]["motion_class"]}
+    if spec is not None:
+        summary["spectrum"] = {
+            "mesh_frequency": spec["mesh_frequency"], "sideband_spacing": spec["sideband_spacing"],
+            "parts": {k: {"peaks": v["peaks"], "rms": v["rms"],
+                          "harmonics": [{kk: vv for kk, vv in h.items()} for h in v["harmonics"]]}
+                      for k, v in spec["parts"].items()}}
+    if data.wear:
+        a, b = data.wear[0], data.wear[-1]
+        ws = {"states": len(data.wear), "mesh_cycles_first": a["mesh_cycles"], "mesh_cycles_last": b["mesh_cycles"],
+              "meshes": {}}
+        for k in sorted(set(a["meshes"]) & set(b["meshes"])):
+            ma, mb = a["meshes"][k], b["meshes"][k]
+            ws["meshes"][f"{k[0]}[{k[1]}]"] = {
+                "driver_wear_max": (ma["driver_wear_max"], mb["driver_wear_max"]),
+                "driven_wear_max": (ma["driven_wear_max"], mb["driven_wear_max"]),
+                "mean_stiffness": (ma["mean_stiffness"], mb["mean_stiffness"]),
+                "backlash": (ma["backlash"], mb["backlash"])}
+        summary["wear"] = ws
+
+    notes = list(rec.notes) + analysis_notes
+    complete = rec.complete and not data.failed
+    report = out / "report.md"
+    report.write_text(_markdown(src, rec, data, figures, summary, mle, spec, notes, complete), encoding="utf-8")
+    return {"report": report, "figures": figures, "complete": complete,
+            "status": "complete" if complete else "partial", "messages": dict(data.counts),
+            "failed": dict(data.failed),
+            "files": [{"path": str(fr.path), "complete": fr.complete, "messages": fr.messages,
+                       "expected": fr.expected, "lost": fr.lost} for fr in rec.files],
+            "notes": notes, "summary": summary}
+
+
+def _markdown(src, rec, data, figures, summary, mle, spec, notes, complete) -> str:
+    L = [f"# Replay report: `{src}`", ""]
+    L.append("**Status: complete** — every file was closed cleanly and every message decoded." if complete else
+             "**Status: partial** — some data could not be read; the figures show what was recovered "
+             "(see *What was lost*).")
+    L += ["", "## Files", "", "| file | bytes | complete | messages read | messages expected |",
+          "| --- | --- | --- | --- | --- |"]
+    for fr in rec.files:
+        L.append(f"| `{fr.path.name}` | {fr.size} | {'yes' if fr.complete and not fr.lost else 'no'} | {fr.messages} | "
+                 f"{fr.expected if fr.expected is not None else 'unknown'} |")
+    L += ["", "## Topics", "", "| topic | type | messages decoded | failed |", "| --- | --- | --- | --- |"]
+    for t, ch in rec.channels.items():
+        L.append(f"| `{t}` | `{ch.type}` | {data.counts.get(t, 0)} | {data.failed.get(t, 0)} |")
+    lost = [fr for fr in rec.files if fr.lost]
+    L += ["", "## What was lost", ""]
+    if lost:
+        L += [f"- `{fr.path.name}`: {fr.lost}" for fr in lost]
+    else:
+        L.append("Nothing: every file has its summary and indexes.")
+    if notes:
+        L += ["", "## Notes", ""] + [f"- {n}" for n in notes]
+    L += ["", "## Summary", ""]
+    st = summary.get("state")
+    if st:
+        L += [f"- State: {st['samples']} samples of {st['planets']} planet(s), simulation time "
+              f"{st['t_start']:.6g} to {st['t_end']:.6g} s; mesh frequency {_g(st['mesh_frequency'])} Hz, motor "
+              f"speed {_g(st['motor_speed'])} rad/s.",
+              f"- Sun-planet displacement: RMS {_g(st['rms_sun_planet_first_tenth'] * 1e6)} um in the first tenth of "
+              f"the run, {_g(st['rms_sun_planet_last_tenth'] * 1e6)} um in the last; largest |x_sp| "
+              f"{_g(st['max_abs_sun_planet'] * 1e6)} um, |x_rp| {_g(st['max_abs_planet_ring'] * 1e6)} um."]
+    fo = summary.get("forces")
+    if fo:
+        L.append(f"- Mesh forces ({fo['samples']} samples): sun-planet {_g(fo['min_sun_planet'])} to "
+                 f"{_g(fo['max_sun_planet'])} N, planet-ring {_g(fo['min_planet_ring'])} to {_g(fo['max_planet_ring'])} N; "
+                 f"sun-planet contact lost (force <= 0) in {_g(100 * fo['contact_loss_fraction_sun_planet'], '.3g')} % "
+                 "of the samples.")
+    po = summary.get("poincare")
+    if po:
+        L.append(f"- Poincare points: {po['points']} ({po['source']}).")
+    if mle:
+        m = summary["mle"]
+        L.append(f"- MLE (Rosenstein, m = 5, {m['windows']} windows of {_g(m['window_duration'])} s = "
+                 f"{_g(mle['window_periods'], '.3g')} excitation periods, signal {mle['signal']}): first "
+                 f"{_g(m['first'])} 1/s, last {_g(m['last'])} 1/s, range [{_g(m['min'])}, {_g(m['max'])}] 1/s.")
+        if m["labels"]:
+            src = {r["class_from"] for r in mle["windows"]} - {""}
+            how = ("recorded Poincare points and the exponent" if src == {"poincare"} else
+                   "the exponent alone (no recorded Poincare points)" if src == {"exponent"} else
+                   "Poincare points where recorded, else the exponent")
+            L.append(f"- Motion class of the windows (from {how}): first `{m['labels'][0]}`, last "
+                     f"`{m['labels'][-1]}` (all: {', '.join(sorted(set(m['labels'])))}).")
+        if m["errors"]:
+            L.append("- Windows without an exponent: " + "; ".join(f"{n} x {k}" for k, n in m["errors"].items()) + ".")
+    for topic, r in summary.get("recorded_mle", {}).items():
+        L.append(f"- Recorded `{topic}`: {r['estimates']} estimates, first {_g(r['first'])}, last {_g(r['last'])} "
+                 f"{r['units']}, last class `{r['last_class']}`.")
+    if spec:
+        L.append(f"- Spectrum: mesh frequency {_g(spec['mesh_frequency'])} Hz ({spec['mesh_frequency_source']}); "
+                 f"segments of {_g(spec['segment_duration'])} s; sideband spacing "
+                 + (f"{_g(spec['sideband_spacing'])} Hz ({spec['sideband_source']})." if spec["sideband_spacing"] > 0
+                    else f"unknown ({spec['sideband_source']}): the largest peaks near each mesh harmonic are listed."))
+        L += ["", "| segment | harmonic | f [Hz] | amplitude [um] | sidebands: f [Hz] (amplitude [um]) |",
+              "| --- | --- | --- | --- | --- |"]
+        for name, part in spec["parts"].items():
+            for h in part["harmonics"]:
+                sbs = ", ".join(f"{_g(sb['frequency'])} ({_g(sb['amplitude'] * 1e6, '.3g')})" for sb in h["sidebands"])
+                L.append(f"| {name} | {h['harmonic']} | {_g(h['frequency'])} | {_g(h['amplitude'] * 1e6, '.3g')} | "
+                         f"{sbs or '-'} |")
+        L.append("")
+        for name, part in spec["parts"].items():
+            L.append(f"- Largest peaks ({name}): " + ", ".join(f"{_g(f_)} Hz ({_g(a * 1e6, '.3g')} um)"
+                                                               for f_, a in part["peaks"]) + ".")
+    ws = summary.get("wear")
+    if ws:
+        L.append(f"- Wear: {ws['states']} wear states, {_g(ws['mesh_cycles_first'])} to "
+                 f"{_g(ws['mesh_cycles_last'])} meshing cycles.")
+        L += ["", "| mesh | driver wear max [um] | driven wear max [um] | mean stiffness [N/um] | change | "
+              "backlash [um] |", "| --- | --- | --- | --- | --- | --- |"]
+        for k, m in ws["meshes"].items():
+            k0, k1 = m["mean_stiffness"]
+            ch = f"{100 * (k1 - k0) / k0:+.3g} %" if k0 and math.isfinite(k0) and math.isfinite(k1) else "n/a"
+            L.append(f"| {k} | {_g(m['driver_wear_max'][0] * 1e6)} -> {_g(m['driver_wear_max'][1] * 1e6)} | "
+                     f"{_g(m['driven_wear_max'][0] * 1e6)} -> {_g(m['driven_wear_max'][1] * 1e6)} | "
+                     f"{_g(k0 * 1e-6)} -> {_g(k1 * 1e-6)} | {ch} | "
+                     f"{_g(m['backlash'][0] * 1e6)} -> {_g(m['backlash'][1] * 1e6)} |")
+    L += ["", "## Figures", ""]
+    captions = {
+        "time_histories.png": "Mesh displacements and mesh forces per planet over time (min/max envelope when long).",
+        "poincare.png": "Poincare map of planet 0 coloured by time, and the section's displacement over time.",
+        "mle.png": "Largest Lyapunov exponent over time (sliding Rosenstein windows; recorded estimates as dots) "
+                   "and the motion class of each window.",
+        "spectrum.png": "Amplitude spectrum of x_sp at the start and the end of the run; mesh harmonics red, "
+                        "sidebands orange.",
+        "wear.png": "Wear depth, mean mesh stiffness, backlash and the first stiffness harmonic against meshing cycles.",
+        "tvms.png": "Time-varying mesh stiffness over one mesh cycle, first and last wear state.",
+    }
+    for fig in figures:
+        L += [f"### {fig.stem.replace('_', ' ')}", "", captions.get(fig.name, ""), "", f"![{fig.stem}]({fig.name})", ""]
+    if not figures:
+        L.append("No figure could be made from the data that was read.")
+    return "\n".join(L) + "\n"
+

@@ -1,0 +1,111 @@
+"""Analyses of a recorded time series on windows: uniform resampling and a sliding-window MLE.
+
+A recorded coordinate (a twin recording's sun-planet displacement, say) is sampled at
+the times its messages carry, which need not be uniform; :func:`uniform_series` puts it
+on a uniform grid, and :func:`sliding_window_mle` follows the largest Lyapunov exponent
+(Rosenstein's method) and the motion class over the run on sliding windows.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from .classify import classify
+from .lyapunov import SeriesError, rosenstein
+
+__all__ = ["uniform_series", "sliding_window_mle"]
+
+
+def uniform_series(t: np.ndarray, x: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+    """(dt, x, t) on a uniform grid (x interpolated when the sampling is not uniform).
+
+    dt is the median step of ``t``; the grid is ``t`` itself when every step is within
+    1e-3 dt of it, else ``arange(t[0], t[-1], dt)``.  Raises ValueError when time does not
+    increase.
+    """
+    d = np.diff(t)
+    dt = float(np.median(d))
+    if dt <= 0:
+        raise ValueError("time does not increase")
+    if np.max(np.abs(d - dt)) > 1e-3 * dt:
+        tg = np.arange(t[0], t[-1], dt)
+        return dt, np.interp(tg, t, x), tg
+    return dt, x, t
+
+
+def sliding_window_mle(t: npt.ArrayLike, x: npt.ArrayLike, mesh_frequency: float,
+                       poincare: tuple[np.ndarray, np.ndarray] | None = None, max_windows: int = 30,
+                       window_periods: int = 300, tol: float = 0.01, signal: str = "x") -> dict[str, Any] | None:
+    """Rosenstein's MLE of a recorded series on sliding windows, and the motion class of each window.
+
+    t, x: sample times [s] and values of the series (``x`` resampled on a uniform grid by
+    :func:`uniform_series`, and thinned to about 20 samples per mesh period when finer);
+    mesh_frequency: [Hz] (the excitation period is 1 / mesh_frequency; <= 0 or nan when
+    unknown); poincare: (times, points) of recorded Poincare points, one row per point, or
+    None.  The windows span ``window_periods`` excitation periods (400 to 12000 samples),
+    at most ``max_windows`` of them; the exponent is Rosenstein's with m = 5 and the default
+    delay, Theiler window and horizon (the settings of the twin's analysis node).  The
+    motion class is ``classify`` of the Poincare points within the window (>= 34 of them;
+    ``tol`` per period) or, without them, from the exponent alone.  signal: the series'
+    name, as given back in the result.
+
+    Returns None for fewer than 400 samples, else {"signal", "dt", "stride", "window_samples",
+    "step_samples", "window_duration", "window_periods", "windows": [{"t_start", "t_end",
+    "t_mid", "per_s", "per_period", "r2", "label", "class_from"}], "errors": {reason: count}}
+    (a window without an exponent has nan values and its reason counted in errors).
+    """
+    t, x = np.asarray(t, dtype=float), np.asarray(x, dtype=float)
+    if t.size < 400:
+        return None
+    dt, x, tg = uniform_series(t, x)
+    fm = mesh_frequency
+    per_period = 1.0 / (fm * dt) if fm > 0 else None
+    stride = 1
+    if per_period and per_period > 40:  # finely sampled: keep >= 20 samples per mesh period
+        stride = int(per_period // 20)
+        x, tg, dt = x[::stride], tg[::stride], dt * stride
+        per_period /= stride
+    n = x.size
+    w = int(min(max(400, window_periods * per_period if per_period else 2000), 12000))
+    if w > n:
+        w = n if n < 800 else n // 2
+    step = max(w // 2, (n - w) // max(1, max_windows - 1)) if n > w else w
+    pm = poincare
+    rows: list[dict[str, Any]] = []
+    errors: dict[str, int] = {}
+    for a in range(0, n - w + 1, step):
+        seg = x[a:a + w]
+        row: dict[str, Any] = {"t_start": float(tg[a]), "t_end": float(tg[a + w - 1]), "t_mid": float(tg[a + w // 2]),
+                               "per_s": float("nan"), "per_period": float("nan"), "r2": float("nan"),
+                               "label": "unknown", "class_from": ""}
+        try:
+            if not np.all(np.isfinite(seg)):
+                raise SeriesError("non-finite values (the motion diverged)")
+            r = rosenstein(seg, dt=dt, dimension=5)
+            row["per_s"], row["r2"] = r.per_time, r.r2
+            if fm > 0:
+                row["per_period"] = r.per_time / fm
+        except (SeriesError, ValueError, FloatingPointError) as exc:
+            key = str(exc).split(":")[0][:80]
+            errors[key] = errors.get(key, 0) + 1
+        lam = row["per_period"] if math.isfinite(row["per_period"]) else None
+        pts: np.ndarray | None = None
+        if pm is not None:
+            sel = (pm[0] >= row["t_start"]) & (pm[0] <= row["t_end"] + 0.5 * dt)
+            pts = pm[1][sel]
+        try:
+            if pts is not None and pts.shape[0] >= 34:
+                row["label"], row["class_from"] = classify(pts, lam, tol=tol).label, "poincare"
+            elif lam is not None:
+                row["label"] = "chaotic" if lam > tol else ("periodic" if lam < -tol else "quasi-periodic")
+                row["class_from"] = "exponent"
+        except ValueError:
+            pass
+        rows.append(row)
+    return {"signal": signal, "dt": dt, "stride": stride, "window_samples": w,
+            "step_samples": step, "window_duration": w * dt, "window_periods": (w / per_period) if per_period
+            else float("nan"), "windows": rows, "errors": errors}
