@@ -38,6 +38,7 @@ from dataclasses import dataclass, field
 
 from wear_reducer.mcap_sink import COMPRESSIONS, ChannelInfo, McapSink, SinkError, validate_sink_settings
 from wear_reducer.ros2msg import TypeNameError, import_message, normalize_type, schema_text
+from wear_reducer.runtime import take_waiting
 from wear_reducer.topics import TWIN_QOS, TWIN_TOPICS
 
 __all__ = ["RecorderConfig", "RecorderConfigError", "RecorderNode", "parse_topic_specs", "main"]
@@ -267,18 +268,7 @@ class RecorderNode:
                 self._fill_channel_metadata(topic)
                 channel_ready[0] = True
             write(data, info)
-            sub = holder[0] if holder else None
-            if sub is None:
-                return
-            try:
-                with sub.handle:
-                    for _ in range(TAKE_BATCH):
-                        got = sub.handle.take_message(sub.msg_type, True)
-                        if got is None:
-                            break
-                        write(got[0], got[1])
-            except Exception:  # noqa: BLE001 - subscription destroyed meanwhile (shutdown)
-                return
+            take_waiting(holder, write, TAKE_BATCH)
 
         return callback
 

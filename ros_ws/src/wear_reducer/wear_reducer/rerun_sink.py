@@ -65,6 +65,7 @@ from .recording.read import (
     decode_twin,  # noqa: F401 - re-exported for users of this module
     read_recording,
 )
+from .runtime import take_waiting
 
 __all__ = ["TIMELINE", "ENTITIES", "TwinRerunLogger", "RerunSinkNode", "mcap_to_rrd", "check_grpc_url", "main"]
 
@@ -453,18 +454,7 @@ class RerunSinkNode(_Node):
                 if self.closed:
                     return
                 add(data)
-                sub = holder[0] if holder else None
-                if sub is None:
-                    return
-                try:
-                    with sub.handle:
-                        for _ in range(TAKE_BATCH):
-                            got = sub.handle.take_message(sub.msg_type, True)
-                            if got is None:
-                                break
-                            add(got[0])
-                except Exception:  # noqa: BLE001 - subscription destroyed meanwhile (shutdown)
-                    return
+                take_waiting(holder, lambda d, _info: add(d), TAKE_BATCH)
 
         return callback
 

@@ -36,7 +36,7 @@ from contextlib import contextmanager
 from typing import Any, Callable, Iterable, Iterator, Sequence
 
 __all__ = ["StopFlag", "Worker", "run_nodes", "run_node", "make_executor", "install_signal_handlers", "ros_session",
-           "spin_until", "drain", "close_nodes"]
+           "spin_until", "drain", "close_nodes", "take_waiting"]
 
 
 class StopFlag:
@@ -129,6 +129,26 @@ class Worker:
         self._stop.set()
         if self.thread.is_alive() and threading.current_thread() is not self.thread:
             self.thread.join(timeout=timeout)
+
+
+def take_waiting(holder: list, handle_message: Callable[[Any, dict], None], limit: int) -> None:
+    """From inside a raw subscription's callback: take up to ``limit`` more messages that
+    are already waiting and hand each (bytes, message info) to ``handle_message``.  One
+    executor wake-up per batch instead of per message is what lets a Python reader keep up
+    (several times the throughput for small messages; the recorder and the Rerun sink).
+    ``holder``: a list holding the subscription once it exists."""
+    sub = holder[0] if holder else None
+    if sub is None:
+        return
+    try:
+        with sub.handle:
+            for _ in range(limit):
+                got = sub.handle.take_message(sub.msg_type, True)
+                if got is None:
+                    break
+                handle_message(got[0], got[1])
+    except Exception:  # noqa: BLE001 - the subscription was destroyed meanwhile (shutdown)
+        return
 
 
 def _all_finished(nodes: Sequence[Any]) -> bool:
