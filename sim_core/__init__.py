@@ -11,7 +11,10 @@ A plain Python package (no ROS).  Modules, in the order of the data flow:
 * :mod:`sim_core.dynamics_params` frozen parameters of the torsional model
 * :mod:`sim_core.scaling`         every dimensional <-> dimensionless conversion
 * :mod:`sim_core.model`           the right-hand sides and Jacobians (numba), written once
-* :mod:`sim_core.integrate`       RK4: simulate, streaming Stepper, parallel sweep
+* :mod:`sim_core.models`          the models as objects (symmetric, general): what the integrator asks of a model
+* :mod:`sim_core.integrate`       RK4: simulate, streaming Stepper, parallel sweep (re-exports of
+                                  tables, kernels, simulate, stepper, sweep, equilibrium, divergence)
+* :mod:`sim_core.stroboscopic`    the stroboscopic map and its monodromy matrix
 * :mod:`sim_core.coupling`        wear state -> stiffness and backlash of the model
 * :mod:`sim_core.analysis`        Poincare/bifurcation, Lyapunov (Rosenstein, tangent space),
                                   periodic orbits and Floquet, classification, spectrum

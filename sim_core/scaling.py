@@ -34,6 +34,8 @@ __all__ = [
     "motor_speed_from_omega_m",
     "N_PARAMS",
     "PARAM_NAMES",
+    "PARAM_INDEX",
+    "common_parameters",
 ]
 
 #: Layout of the dimensionless parameter vector p of sim_core.model (float64).
@@ -46,6 +48,10 @@ PARAM_NAMES = (
     "n_planets", "omega_m",
 )
 N_PARAMS = len(PARAM_NAMES)
+#: Index of each parameter in p, derived from :data:`PARAM_NAMES` (Python-level code
+#: indexes p by name, ``p[PARAM_INDEX["omega_m"]]``; the numba kernels keep literal indices).
+PARAM_INDEX: dict[str, int] = {name: i for i, name in enumerate(PARAM_NAMES)}
+_I = PARAM_INDEX
 
 
 @dataclass(frozen=True)
@@ -160,52 +166,62 @@ def stiffness_ratio(series: StiffnessSeries, s: Scales) -> tuple[float, np.ndarr
             np.asarray(series.phases_rad))
 
 
-def _common(dyn: ReducerDynamics, op: OperatingPoint, s: Scales) -> np.ndarray:
+#: Rows of p that :func:`common_parameters` fills, by name.
+_MU_NAMES = ("mu_m", "mu_s", "mu_p", "mu_c", "mu_w")
+_MU_ROWS = slice(_I[_MU_NAMES[0]], _I[_MU_NAMES[-1]] + 1)
+assert PARAM_NAMES[_MU_ROWS] == _MU_NAMES  # contiguous, so one slice
+_K_MS, _C_MS, _K_CW, _C_CW = (_I[n] for n in ("k_ms", "c_ms", "k_cw", "c_cw"))
+_T_M, _T_W, _N_PLANETS, _OMEGA_M = (_I[n] for n in ("T_m", "T_w", "n_planets", "omega_m"))
+
+
+def common_parameters(dyn: ReducerDynamics, op: OperatingPoint, s: Scales) -> np.ndarray:
+    """The parameter vector (layout PARAM_NAMES) with the entries every model shares:
+    mu_*, shaft coefficients, torques, N and Omega_m; the mesh rows (c_sp .. b_rp) are
+    left 0 for the model's own builder (sim_core.models) to fill."""
     if not isinstance(op, OperatingPoint):
         raise ParameterError("op", op, "an OperatingPoint")
     k, wd = s.k_ref, s.omega_d
     sh = dyn.shafts
     p = np.zeros(N_PARAMS)
-    p[0:5] = [s.M_d / s.M_m, s.M_d / s.M_s, s.M_d / s.M_p, s.M_d / s.M_c, s.M_d / s.M_w]
-    p[5] = sh.k_ms_nm_per_rad / s.R_s**2 / k
-    p[6] = sh.c_ms_nms_per_rad / s.R_s**2 * wd / k
-    p[7] = sh.k_cw_nm_per_rad / s.R_c**2 / k
-    p[8] = sh.c_cw_nms_per_rad / s.R_c**2 * wd / k
-    p[13] = op.motor_torque_nm / (s.R_s * k * s.b_d)
-    p[14] = op.wheel_torque_nm / (s.R_c * k * s.b_d)
-    p[15] = dyn.pset.n_planets
-    p[16] = op.omega_m
+    p[_MU_ROWS] = [s.M_d / s.M_m, s.M_d / s.M_s, s.M_d / s.M_p, s.M_d / s.M_c, s.M_d / s.M_w]
+    p[_K_MS] = sh.k_ms_nm_per_rad / s.R_s**2 / k
+    p[_C_MS] = sh.c_ms_nms_per_rad / s.R_s**2 * wd / k
+    p[_K_CW] = sh.k_cw_nm_per_rad / s.R_c**2 / k
+    p[_C_CW] = sh.c_cw_nms_per_rad / s.R_c**2 * wd / k
+    p[_T_M] = motor_torque_bar(op.motor_torque_nm, s)
+    p[_T_W] = wheel_torque_bar(op.wheel_torque_nm, s)
+    p[_N_PLANETS] = dyn.pset.n_planets
+    p[_OMEGA_M] = op.omega_m
     return p
+
+
+def motor_torque_bar(t_nm: float, s: Scales) -> float:
+    """T_m,bar = T_m / (R_s k_es b_d)."""
+    return t_nm / (s.R_s * s.k_ref * s.b_d)
+
+
+def wheel_torque_bar(t_nm: float, s: Scales) -> float:
+    """T_w,bar = T_w / (R_c k_es b_d)."""
+    return t_nm / (s.R_c * s.k_ref * s.b_d)
 
 
 def symmetric_parameters(dyn: ReducerDynamics, op: OperatingPoint) -> np.ndarray:
-    """Dimensionless parameter vector (layout PARAM_NAMES) of the 8-state model.
+    """Dimensionless parameter vector (layout PARAM_NAMES) of the 8-state model
+    (:func:`sim_core.models.symmetric.symmetric_parameters`, kept here under its old name).
 
     Raises ParameterError when the planets are not identical and in phase."""
-    if not dyn.is_symmetric():
-        raise ParameterError("dyn.planets", "non-identical or out-of-phase planets",
-                             "identical in-phase planets for the symmetric model (use model='general')")
-    s = scales(dyn)
-    p = _common(dyn, op, s)
-    c_sp, c_rp = mesh_damping(dyn, s, dyn.sun_planet.mean_n_per_m, dyn.planet_ring.mean_n_per_m)
-    p[9] = c_sp * s.omega_d / s.k_ref
-    p[10] = c_rp * s.omega_d / s.k_ref
-    p[11] = dyn.backlash.sun_planet
-    p[12] = dyn.backlash.planet_ring
-    return p
+    from .models.symmetric import symmetric_parameters as build
+
+    return build(dyn, op)
 
 
 def general_parameters(dyn: ReducerDynamics, op: OperatingPoint) -> tuple[np.ndarray, np.ndarray]:
-    """(p, q) of the general model: p as PARAM_NAMES (c_sp..b_rp unused),
+    """(p, q) of the general model (:func:`sim_core.models.general.general_parameters`,
+    kept here under its old name): p as PARAM_NAMES (c_sp..b_rp unused),
     q[4, N] = per-planet (c_sp, c_rp, b_sp, b_rp), dimensionless."""
-    s = scales(dyn)
-    p = _common(dyn, op, s)
-    pm = dyn.planet_meshes()
-    q = np.zeros((4, len(pm)))
-    for j, m in enumerate(pm):
-        c_sp, c_rp = mesh_damping(dyn, s, m["sun_planet"].mean_n_per_m, m["planet_ring"].mean_n_per_m)
-        q[:, j] = [c_sp * s.omega_d / s.k_ref, c_rp * s.omega_d / s.k_ref, m["backlash_sun"], m["backlash_ring"]]
-    return p, q
+    from .models.general import general_parameters as build
+
+    return build(dyn, op)
 
 
 def omega_m_from_motor_speed(dyn: ReducerDynamics, motor_rad_s: float) -> float:

@@ -10,7 +10,8 @@ P^m: G(y) = P^m(y) - y = 0.
   local minima; those samples are pseudo-fixed points of P^m.
 * **Newton shooting** on G with the exact derivative of the RK4 map,
   dG/dy = M_m - I, M_m the monodromy matrix from the variational equations
-  (:func:`sim_core.integrate.sym_monodromy`, dead-zone slope 0 or 1).
+  (:func:`sim_core.kernels.sym_monodromy`, dead-zone slope 0 or 1), through
+  :class:`sim_core.stroboscopic.StroboscopicMap` (re-exported here).
 * **Floquet multipliers**: the eigenvalues of M_m; the orbit is stable when all lie
   inside the unit circle.
 
@@ -28,10 +29,9 @@ from typing import Any, Iterable, cast
 import numpy as np
 import numpy.typing as npt
 
-from ..dynamics_params import IntegrationSettings, OperatingPoint, ReducerDynamics
-from ..integrate import DivergenceError, static_equilibrium, sym_monodromy, sym_run, sym_tables
+from ..equilibrium import static_equilibrium
 from ..model import sym_jacobian
-from ..scaling import symmetric_parameters
+from ..stroboscopic import StroboscopicMap  # beside the integrator; re-exported here
 
 __all__ = [
     "PeriodicOrbit",
@@ -41,41 +41,6 @@ __all__ = [
     "find_periodic_orbits",
     "liouville_determinant",
 ]
-
-
-class StroboscopicMap:
-    """P^m and its monodromy matrix for one configuration and operating point."""
-
-    def __init__(self, dyn: ReducerDynamics | None = None, op: OperatingPoint | None = None,
-                 settings: IntegrationSettings | None = None):
-        self.dyn = dyn or ReducerDynamics()
-        self.op = op or OperatingPoint()
-        self.settings = settings or IntegrationSettings()
-        self.n = self.settings.steps_per_period
-        self.p = symmetric_parameters(self.dyn, self.op)
-        self.tab = sym_tables(self.dyn, self.n)
-
-    @property
-    def period(self) -> float:
-        """T_ex in dimensionless time."""
-        return 2.0 * math.pi / self.op.omega_m
-
-    def __call__(self, y: npt.ArrayLike, periods: int = 1) -> tuple[np.ndarray, np.ndarray]:
-        """(P^periods(y), monodromy matrix of the RK4 map over those periods)."""
-        return sym_monodromy(np.asarray(y, dtype=float), self.tab, self.p, self.n, int(periods))
-
-    def orbit(self, y: npt.ArrayLike, periods: int) -> np.ndarray:
-        """Stroboscopic samples y, P(y), ..., P^periods(y), shape (periods + 1, 8)
-        (plain RK4 steps, no tangent; NaN rows after a divergence)."""
-        out = np.full((periods + 1, 8), np.nan)
-        out[0] = y
-        yy = np.array(y, dtype=float)
-        status, _, _ = sym_run(yy, self.tab, self.p, self.n, 0, periods * self.n, self.n,
-                               self.settings.divergence_bound, out[1:])
-        if status:
-            raise DivergenceError(f"stroboscopic map diverged at Omega_m = {self.op.omega_m}",
-                                  {"omega_m": self.op.omega_m})
-        return out
 
 
 @dataclass(frozen=True)

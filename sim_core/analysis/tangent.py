@@ -23,7 +23,7 @@ from numba import njit, prange
 from ..dynamics_params import IntegrationSettings, OperatingPoint, ReducerDynamics
 from ..integrate import static_equilibrium, sym_step_tangent
 from ..scaling import scales
-from .floquet import StroboscopicMap
+from ..stroboscopic import StroboscopicMap
 
 __all__ = ["TangentLyapunov", "benettin", "benettin_sweep"]
 
@@ -114,7 +114,7 @@ def benettin_sweep(dyn: ReducerDynamics | None = None, omega_m: npt.ArrayLike | 
     Divergent lanes give NaN.
     """
     from ..integrate import sweep
-    from ..scaling import symmetric_parameters
+    from ..scaling import PARAM_INDEX, symmetric_parameters
 
     dyn = dyn or ReducerDynamics()
     st = settings or IntegrationSettings()
@@ -126,7 +126,7 @@ def benettin_sweep(dyn: ReducerDynamics | None = None, omega_m: npt.ArrayLike | 
     Y[:, pre.status != 0] = np.nan
     base = symmetric_parameters(dyn, op)
     P = np.repeat(base[:, None], om.size, axis=1)
-    P[16] = om
+    P[PARAM_INDEX["omega_m"]] = om
     smap = StroboscopicMap(dyn, op, st)
     v = np.random.default_rng(seed).standard_normal(8)
     return _benettin_lanes(np.ascontiguousarray(Y), np.ascontiguousarray(P), v / np.linalg.norm(v),

@@ -1,0 +1,39 @@
+"""The reducer models as objects: what the integrator asks of a model
+(:class:`~sim_core.models.base.ReducerModel`) and the two models,
+:data:`SYMMETRIC` (:class:`SymmetricModel`) and :data:`GENERAL` (:class:`GeneralModel`).
+
+The public API keeps accepting the strings ``model="symmetric"`` / ``model="general"``
+(:func:`resolve_model` maps them to these objects); a model object is accepted too.
+A third model is one new module beside these two that registers itself with
+:func:`register_model` (for its name; an instance works without), imported below.
+"""
+
+from __future__ import annotations
+
+from .base import (
+    EquilibriumProblem,
+    ModelParams,
+    ModelSeries,
+    ReducerModel,
+    model_names,
+    register_model,
+    resolve_model,
+)
+from .symmetric import SYMMETRIC, SymmetricModel  # registered first: the default, named first in messages
+
+# isort: split
+from .general import GENERAL, GeneralModel
+
+__all__ = [
+    "ReducerModel",
+    "ModelParams",
+    "ModelSeries",
+    "EquilibriumProblem",
+    "SymmetricModel",
+    "GeneralModel",
+    "SYMMETRIC",
+    "GENERAL",
+    "register_model",
+    "resolve_model",
+    "model_names",
+]

@@ -1,0 +1,194 @@
+"""What a reducer model is to the integrator: the interface the symmetric and the general
+model implement (:mod:`sim_core.models.symmetric`, :mod:`sim_core.models.general`).
+
+The integrator (:mod:`sim_core.simulate`, :mod:`sim_core.stepper`,
+:mod:`sim_core.equilibrium`) knows no model by name; everything that differs between
+the models comes from a :class:`ReducerModel`:
+
+* :meth:`~ReducerModel.parameters`: the parameter arrays its kernels take (the model's
+  own layout: ``(p,)`` for the symmetric model, ``(p, q)`` for the general one, p in the
+  layout of :data:`sim_core.scaling.PARAM_NAMES`);
+* :meth:`~ReducerModel.tables` / :meth:`~ReducerModel.excitation_at`: the per-period
+  excitation table (:mod:`sim_core.tables`);
+* :meth:`~ReducerModel.state_size` / :meth:`~ReducerModel.state_names`;
+* :meth:`~ReducerModel.run`: the numba RK4 run kernel (:mod:`sim_core.kernels`);
+* :meth:`~ReducerModel.series` / :meth:`~ReducerModel.stiffness`: mesh and shaft
+  coordinates and forces at a series of states (its forces-series kernel), the mesh
+  stiffness at their phases, from which the SI samples of a
+  :class:`sim_core.stream.Chunk` and the fields of a
+  :class:`sim_core.simulate.SimulationResult` are assembled without knowing the layout;
+* :meth:`~ReducerModel.equilibrium_problem`: the static-equilibrium residual and its
+  Jacobian, solved by :func:`sim_core.equilibrium.static_equilibrium`;
+* :meth:`~ReducerModel.step_size`: the RK4 step of an operating point;
+* optional capabilities, :meth:`~ReducerModel.monodromy` (the tangent map of the RK4
+  step, for Floquet and Benettin): a model without them raises ParameterError.
+
+A third model is one new module: a subclass of :class:`ReducerModel` with its kernels,
+registered with :func:`register_model` (for the ``model="name"`` strings; an instance
+can be passed wherever a name is accepted) and imported in ``sim_core.models``.
+
+How the interface is meant to grow (the open issues; none of this is implemented):
+
+* **Speed that changes in time**, the excitation phase carried as a state: the model
+  adds the phase (and, if wanted, the speed) to its state (``state_size``,
+  ``state_names``) and its kernel evaluates the excitations at that phase (a table
+  interpolated at the phase, or the Fourier series) instead of at the integer phase
+  index ``k``; ``run`` keeps its signature (``k0`` and the returned ``k`` become the
+  step count within the check interval) and ``parameters`` carries the speed profile
+  as another array of the model's own tuple.
+* **A step size that follows the speed**: :meth:`~ReducerModel.step_size` is the one
+  place the step comes from (the Stepper starts a new time segment whenever it
+  changes); a kernel whose step changes within a run reports the time it reached
+  (another entry of the state), and the Stepper takes its time from there.
+* **Standstill** (Omega_m = 0): there is no excitation period; ``step_size`` then comes
+  from a time step in the settings, and the once-per-period divergence check of the
+  kernels becomes a check every ``n_per`` steps (which is what the kernels count).
+* **Per-flank clearances and per-planet stiffness / transmission error**: the
+  parameter tuple and the table are the model's own layout, so drive- and
+  coast-flank clearances are more rows of the general model's per-planet array q, and
+  per-planet stiffness or transmission-error series more entries of its (6, N) table
+  block (per-planet stiffness series and phases already are); :class:`ModelSeries`
+  has a planet axis, so the chunk and the result need no change.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+from typing import Callable, ClassVar
+
+import numpy as np
+import numpy.typing as npt
+
+from ..dynamics_params import OperatingPoint, ReducerDynamics
+from ..params import ParameterError
+
+__all__ = ["ModelParams", "ModelSeries", "EquilibriumProblem", "ReducerModel", "register_model", "resolve_model",
+           "model_names"]
+
+#: The parameter arrays a model's kernels take after the table, in the model's own layout.
+ModelParams = tuple[np.ndarray, ...]
+
+
+@dataclass(slots=True)
+class ModelSeries:
+    """Dimensionless coordinates and forces at a series of n states.
+
+    Shaft arrays x_ms, v_ms, x_cw, v_cw, f_ms, f_cw are (n,); mesh arrays x_sp, v_sp,
+    x_rp, v_rp and f_sp, f_rp (forces, elastic plus damping) are (n, P), P the planets
+    the model resolves: 1 for the symmetric model (all planets alike; callers widen to N
+    where they need N columns), N for the general one.  (Not frozen: it is built for
+    every chunk, and a frozen dataclass costs five times as much to build.)
+    """
+
+    x_ms: np.ndarray
+    v_ms: np.ndarray
+    x_cw: np.ndarray
+    v_cw: np.ndarray
+    x_sp: np.ndarray
+    v_sp: np.ndarray
+    x_rp: np.ndarray
+    v_rp: np.ndarray
+    f_ms: np.ndarray
+    f_cw: np.ndarray
+    f_sp: np.ndarray
+    f_rp: np.ndarray
+
+
+@dataclass(frozen=True)
+class EquilibriumProblem:
+    """Static equilibrium of a model: Newton from ``y`` on the accelerations of ``rhs``
+    (the odd entries of dy/dtau) against the displacements (the even entries), with the
+    Jacobian ``jacobian`` (sim_core.equilibrium)."""
+
+    y: np.ndarray
+    rhs: Callable[[np.ndarray], np.ndarray]
+    jacobian: Callable[[np.ndarray], np.ndarray]
+
+
+class ReducerModel(ABC):
+    """One formulation of the torsional model (module docstring: what it provides and how
+    the interface is meant to grow)."""
+
+    name: ClassVar[str]
+
+    # -- parameters and excitations ------------------------------------------
+    @abstractmethod
+    def parameters(self, dyn: ReducerDynamics, op: OperatingPoint) -> ModelParams:
+        """The parameter arrays of :meth:`run` and :meth:`series` (ParameterError when
+        ``dyn`` does not fit the model)."""
+
+    @abstractmethod
+    def excitation_at(self, dyn: ReducerDynamics, phase: npt.ArrayLike) -> np.ndarray:
+        """The excitation rows of the table at mesh-cycle phases (of planet 0)."""
+
+    @abstractmethod
+    def tables(self, dyn: ReducerDynamics, n_steps: int) -> np.ndarray:
+        """The table at the 2n + 1 half-step phases k / (2n) of one period."""
+
+    # -- state -----------------------------------------------------------------
+    @abstractmethod
+    def state_size(self, dyn: ReducerDynamics) -> int:
+        """Length m of the state vector (displacements even, velocities odd entries)."""
+
+    @abstractmethod
+    def state_names(self, dyn: ReducerDynamics) -> tuple[str, ...]:
+        """Names of the m state entries."""
+
+    # -- kernels -----------------------------------------------------------------
+    @abstractmethod
+    def run(self, y: np.ndarray, tab: np.ndarray, prm: ModelParams, n_per: int, k0: int, nsteps: int, dec: int,
+            bound: float, out: np.ndarray) -> tuple[int, int, int]:
+        """Advance y in place nsteps RK4 steps from phase index k0 (sim_core.kernels.sym_run):
+        every dec-th state to out (which may have 0 rows), the state checked against
+        ``bound`` once per period and at the end; returns (status, steps done, phase index)."""
+
+    @abstractmethod
+    def series(self, Y: np.ndarray, kidx: np.ndarray, tab: np.ndarray, prm: ModelParams) -> ModelSeries:
+        """Coordinates and forces at the states Y (n, m) and phase indices kidx (n,)."""
+
+    @abstractmethod
+    def stiffness(self, kidx: np.ndarray, tab: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(kappa_sp, kappa_rp), each (n, P) like the mesh arrays of :class:`ModelSeries`:
+        the mesh stiffness / k_es at the phase indices kidx (n,)."""
+
+    @abstractmethod
+    def equilibrium_problem(self, dyn: ReducerDynamics, op: OperatingPoint) -> EquilibriumProblem:
+        """Start, residual and Jacobian of the static equilibrium (mean stiffness, no TE)."""
+
+    def step_size(self, op: OperatingPoint, steps_per_period: int) -> float:
+        """The dimensionless RK4 step: h = T_ex / n = 2 pi / (Omega_m n) (the kernels
+        compute the same expression from p)."""
+        return 2 * np.pi / (op.omega_m * steps_per_period)
+
+    # -- optional capabilities ---------------------------------------------------
+    def monodromy(self, y0: np.ndarray, tab: np.ndarray, prm: ModelParams, n_per: int,
+                  periods: int) -> tuple[np.ndarray, np.ndarray]:
+        """State after ``periods`` periods from phase 0 and the derivative of the RK4 map
+        over them (the tangent map); not every model has one."""
+        raise ParameterError("model", self.name, "a model with a tangent map (the symmetric model)")
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}()"
+
+
+_REGISTRY: dict[str, ReducerModel] = {}
+
+
+def register_model(model: ReducerModel) -> ReducerModel:
+    """Make ``model`` available under ``model.name`` (the strings the API accepts)."""
+    _REGISTRY[model.name] = model
+    return model
+
+
+def model_names() -> tuple[str, ...]:
+    return tuple(_REGISTRY)
+
+
+def resolve_model(model: str | ReducerModel) -> ReducerModel:
+    """The model object of a name ('symmetric', 'general') or the object itself."""
+    if isinstance(model, ReducerModel):
+        return model
+    if isinstance(model, str) and model in _REGISTRY:
+        return _REGISTRY[model]
+    raise ParameterError("model", model, " or ".join(repr(n) for n in _REGISTRY))

@@ -1,0 +1,118 @@
+"""The general model: N independent planets, each with its own stiffness series,
+backlash and mesh phase (sim_core.dynamics_params.PlanetMesh); state
+(X_ms, X_ms', S, S', X_cw, X_cw', X_sp1, X_sp1', ..., X_spN, X_spN') (docs/model.md).
+
+Its parameters are ``(p, q)``: p as :data:`sim_core.scaling.PARAM_NAMES` (the mesh rows
+c_sp .. b_rp unused) and q (4, N), the per-planet rows :data:`GEN_PLANET_PARAMS`; its
+table the (2n + 1, 6, N) blocks of :func:`sim_core.tables.gen_tables`, rows
+:data:`GEN_TABLE_ROWS`; its kernel :func:`sim_core.kernels.gen_run`.  Per-flank
+clearances or per-planet transmission errors would be further rows of q and of the
+table block (docs/model.md, "The model objects").
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import numpy.typing as npt
+
+from ..dynamics_params import OperatingPoint, ReducerDynamics
+from ..kernels import _gen_forces_series, gen_run
+from ..model import GEN_STATE_NAMES, gen_jacobian, gen_rhs, gen_state_size
+from ..scaling import common_parameters, mesh_damping, scales
+from ..tables import gen_excitation_at, gen_tables
+from .base import EquilibriumProblem, ModelParams, ModelSeries, ReducerModel, register_model
+
+__all__ = ["GeneralModel", "GENERAL", "general_parameters", "GEN_PLANET_PARAMS", "GEN_TABLE_ROWS"]
+
+#: Rows of the per-planet parameter array q (4, N) (dimensionless, as p).
+GEN_PLANET_PARAMS = ("c_sp", "c_rp", "b_sp", "b_rp")
+_Q = {name: i for i, name in enumerate(GEN_PLANET_PARAMS)}
+#: Rows of a (6, N) block of the general table (sim_core.tables.gen_tables).
+GEN_TABLE_ROWS = ("kappa_sp", "kappa_rp", "E_sin_sp", "E_cos_sp", "E_sin_rp", "E_cos_rp")
+_T = {name: i for i, name in enumerate(GEN_TABLE_ROWS)}
+_S = {name: i for i, name in enumerate(GEN_STATE_NAMES(0))}  # the entries before the planets
+_PLANETS = len(_S)  # index of X_sp1; planet j's (X_spj, V_spj) at _PLANETS + 2 j, + 1
+
+
+def general_parameters(dyn: ReducerDynamics, op: OperatingPoint) -> tuple[np.ndarray, np.ndarray]:
+    """(p, q) of the general model: p as PARAM_NAMES (c_sp..b_rp unused),
+    q[4, N] = per-planet (c_sp, c_rp, b_sp, b_rp), dimensionless."""
+    s = scales(dyn)
+    p = common_parameters(dyn, op, s)
+    pm = dyn.planet_meshes()
+    q = np.zeros((len(GEN_PLANET_PARAMS), len(pm)))
+    for j, m in enumerate(pm):
+        c_sp, c_rp = mesh_damping(dyn, s, m["sun_planet"].mean_n_per_m, m["planet_ring"].mean_n_per_m)
+        q[_Q["c_sp"], j] = c_sp * s.omega_d / s.k_ref
+        q[_Q["c_rp"], j] = c_rp * s.omega_d / s.k_ref
+        q[_Q["b_sp"], j] = m["backlash_sun"]
+        q[_Q["b_rp"], j] = m["backlash_ring"]
+    return p, q
+
+
+class GeneralModel(ReducerModel):
+    """N independent planets, 2 (3 + N) states; parameters ``(p, q)``."""
+
+    name = "general"
+
+    def parameters(self, dyn: ReducerDynamics, op: OperatingPoint) -> ModelParams:
+        return general_parameters(dyn, op)
+
+    def excitation_at(self, dyn: ReducerDynamics, phase: npt.ArrayLike) -> np.ndarray:
+        return gen_excitation_at(dyn, phase)
+
+    def tables(self, dyn: ReducerDynamics, n_steps: int) -> np.ndarray:
+        return gen_tables(dyn, n_steps)
+
+    def state_size(self, dyn: ReducerDynamics) -> int:
+        return gen_state_size(dyn.pset.n_planets)
+
+    def state_names(self, dyn: ReducerDynamics) -> tuple[str, ...]:
+        return GEN_STATE_NAMES(dyn.pset.n_planets)
+
+    def run(self, y: np.ndarray, tab: np.ndarray, prm: ModelParams, n_per: int, k0: int, nsteps: int, dec: int,
+            bound: float, out: np.ndarray) -> tuple[int, int, int]:
+        p, q = prm
+        status, done, k = gen_run(y, tab, p, q, n_per, k0, nsteps, dec, bound, out)
+        return status, done, k
+
+    def series(self, Y: np.ndarray, kidx: np.ndarray, tab: np.ndarray, prm: ModelParams) -> ModelSeries:
+        p, q = prm
+        N = q.shape[1]
+        F, XR, VR = _gen_forces_series(Y, kidx, tab, p, q)
+        return ModelSeries(
+            x_ms=Y[:, _S["X_ms"]], v_ms=Y[:, _S["V_ms"]], x_cw=Y[:, _S["X_cw"]], v_cw=Y[:, _S["V_cw"]],
+            x_sp=Y[:, _PLANETS::2][:, :N], v_sp=Y[:, _PLANETS + 1::2][:, :N], x_rp=XR, v_rp=VR,
+            # forces: F_ms, F_cw, F_sp1..N, F_rp1..N (sim_core.model.gen_forces)
+            f_ms=F[:, 0], f_cw=F[:, 1], f_sp=F[:, 2:2 + N], f_rp=F[:, 2 + N:])
+
+    def stiffness(self, kidx: np.ndarray, tab: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        i = 2 * kidx
+        return tab[i, _T["kappa_sp"], :], tab[i, _T["kappa_rp"], :]
+
+    def equilibrium_problem(self, dyn: ReducerDynamics, op: OperatingPoint) -> EquilibriumProblem:
+        s = scales(dyn)
+        p, q = general_parameters(dyn, op)
+        pm = dyn.planet_meshes()
+        ex = np.zeros((len(GEN_TABLE_ROWS), len(pm)))
+        ex[_T["kappa_sp"]] = [x["sun_planet"].mean_n_per_m / s.k_ref for x in pm]
+        ex[_T["kappa_rp"]] = [x["planet_ring"].mean_n_per_m / s.k_ref for x in pm]
+        m = gen_state_size(len(pm))
+        y = np.zeros(m)
+        y[_PLANETS::2] = q[_Q["b_sp"]] + 1.0
+        y[_S["S"]] = np.mean(q[_Q["b_sp"]] + q[_Q["b_rp"]]) + 2.0
+        J = np.empty((m, m))
+        dy = np.empty(m)
+
+        def F(y: np.ndarray) -> np.ndarray:
+            gen_rhs(y, ex, p, q, dy)
+            return dy.copy()
+
+        def jac(y: np.ndarray) -> np.ndarray:
+            gen_jacobian(y, ex, p, q, J)
+            return J
+
+        return EquilibriumProblem(y, F, jac)
+
+
+GENERAL = register_model(GeneralModel())

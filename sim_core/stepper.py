@@ -1,0 +1,222 @@
+"""The streaming integrator: :class:`Stepper` holds a state and advances k RK4 steps per call.
+
+Same kernels as :func:`sim_core.simulate.simulate`, through the model object
+(sim_core.models); :meth:`Stepper.advance_periods` returns the
+:class:`sim_core.stream.Chunk` a digital twin publishes, assembled from the model's
+:class:`~sim_core.models.base.ModelSeries` without knowing its state layout.
+
+Time is counted in integer RK4 steps within segments of constant step size (a segment
+starts where the step changes, i.e. where the operating point's Omega_m does), so the
+samples do not depend on how a run is cut into chunks (sim_core.stream).  Growth
+(docs/model.md, "The model objects"): a step that follows a speed changing in time
+makes every step its own segment, so the time would come from the kernel (a model
+that carries the excitation phase as a state can carry the time too); the phase index
+``k`` then counts the steps between divergence checks.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from typing import TYPE_CHECKING, Any, Callable
+
+import numpy as np
+import numpy.typing as npt
+
+from .divergence import DivergenceError, divergence_params
+from .dynamics_params import IntegrationSettings, OperatingPoint, ReducerDynamics
+from .equilibrium import static_equilibrium
+from .models import ModelSeries, ReducerModel, resolve_model
+from .params import ParameterError
+from .scaling import Scales, scales
+
+if TYPE_CHECKING:
+    from .dynamics_params import StiffnessSeries
+    from .stream import Chunk
+
+__all__ = ["Stepper"]
+
+
+class Stepper:
+    """A streaming integrator: holds the state, advances k RK4 steps per call.
+
+    The time scale (k_es, hence w_d) and b_d are fixed at construction so that
+    changing the stiffness (wear) does not rescale the state; the operating
+    point, stiffness series and backlash may change between calls
+    (:meth:`set_operating_point`, :meth:`set_dynamics`, :meth:`set_backlash`,
+    :meth:`set_stiffness`); the mesh phase carries over, so a speed change
+    keeps the excitations continuous.  Same kernels as :func:`simulate`.
+
+    ``model``: 'symmetric', 'general' or a sim_core.models object; ``self.model`` is
+    its name, ``self.reducer_model`` the object.
+    """
+
+    def __init__(self, dyn: ReducerDynamics | None = None, op: OperatingPoint | None = None,
+                 settings: IntegrationSettings | None = None, *, model: str | ReducerModel = "symmetric",
+                 y0: npt.ArrayLike | None = None) -> None:
+        mdl = resolve_model(model)
+        dyn = dyn or ReducerDynamics()
+        self.reducer_model = mdl
+        self.model = mdl.name
+        self.settings = settings or IntegrationSettings()
+        self._kref = dyn.k_ref
+        self._bd = dyn.displacement_scale_m
+        self.op = op or OperatingPoint()
+        self.k = 0  # phase index within the period
+        # Time from integer step counts: tau = tau at the segment start + steps in it x h
+        # (a segment ends where the operating point, hence h, changes).
+        self._seg_tau0 = 0.0
+        self._seg_steps = 0
+        self.steps_total = 0  # RK4 steps since the start (decimation is counted on it)
+        self.periods_total = 0  # excitation periods completed since the start
+        self._set(dyn)
+        self.y = static_equilibrium(self.dyn, self.op, mdl) if y0 is None else np.array(y0, dtype=float)
+        if self.y.shape != (self._m,):
+            raise ParameterError("y0", self.y.shape, f"shape ({self._m},)")
+
+    def _set(self, dyn: ReducerDynamics) -> None:
+        if dyn.reference_stiffness_n_per_m is None:
+            dyn = replace(dyn, reference_stiffness_n_per_m=self._kref)
+        if dyn.k_ref != self._kref or dyn.displacement_scale_m != self._bd:
+            raise ParameterError("reference_stiffness_n_per_m/displacement_scale_m",
+                                 (dyn.k_ref, dyn.displacement_scale_m),
+                                 f"unchanged during streaming ({self._kref}, {self._bd})")
+        n = self.settings.steps_per_period
+        mdl = self.reducer_model
+        self.dyn = dyn
+        self.scales: Scales = scales(dyn)
+        self._prm = mdl.parameters(dyn, self.op)
+        self._tab = mdl.tables(dyn, n)
+        self._m = mdl.state_size(dyn)
+
+    # -- parameter changes -------------------------------------------------
+    def set_operating_point(self, op: OperatingPoint) -> None:
+        if op.omega_m != self.op.omega_m:  # new step size: a new time segment
+            self._seg_tau0 = self.tau
+            self._seg_steps = 0
+        self.op = op
+        self._set(self.dyn)
+
+    def set_dynamics(self, dyn: ReducerDynamics) -> None:
+        self._set(dyn)
+
+    def set_backlash(self, sun_planet: float, planet_ring: float) -> None:
+        from .dynamics_params import Backlash
+
+        self._set(replace(self.dyn, backlash=Backlash(sun_planet, planet_ring)))
+
+    def set_stiffness(self, sun_planet: StiffnessSeries | None = None, planet_ring: StiffnessSeries | None = None) -> None:
+        kw: dict[str, Any] = {}
+        if sun_planet is not None:
+            kw["sun_planet"] = sun_planet
+        if planet_ring is not None:
+            kw["planet_ring"] = planet_ring
+        self._set(replace(self.dyn, **kw))
+
+    # -- stepping ------------------------------------------------------------
+    @property
+    def h(self) -> float:
+        """Dimensionless step."""
+        return self.reducer_model.step_size(self.op, self.settings.steps_per_period)
+
+    @property
+    def tau(self) -> float:
+        """Dimensionless time (from integer step counts, see the class docstring)."""
+        return self._seg_tau0 + self._seg_steps * self.h
+
+    @property
+    def time_s(self) -> float:
+        return self.tau / self.scales.omega_d
+
+    def advance(self, k: int, record: bool = False) -> np.ndarray:
+        """Advance k steps; returns the final state, or (k, m) states if record."""
+        if int(k) != k or k < 0:
+            raise ParameterError("k", k, "an integer >= 0")
+        k = int(k)
+        n = self.settings.steps_per_period
+        out = np.empty((k if record else 0, self._m))
+        status, done, kf = self.reducer_model.run(self.y, self._tab, self._prm, n, self.k, k, 1,
+                                                  self.settings.divergence_bound, out)
+        self._count(done, kf)
+        if status:
+            raise DivergenceError(f"streamed {self.model} model diverged at t = {self.time_s:.6g} s",
+                                  divergence_params(self.dyn, self.op, n))
+        return out if record else self.y.copy()
+
+    def _count(self, done: int, kf: int) -> None:
+        n = self.settings.steps_per_period
+        self.periods_total += (self.k + done) // n
+        self._seg_steps += done
+        self.steps_total += done
+        self.k = kf
+
+    def series(self, A: np.ndarray, kidx: np.ndarray) -> ModelSeries:
+        """The model's coordinates, forces and stiffness at states A (n, m) and phase indices kidx."""
+        return self.reducer_model.series(A, kidx, self._tab, self._prm)
+
+    def advance_periods(self, periods: int, decimation: int = 1) -> "Chunk":
+        """Integrate to the end of the ``periods``-th excitation period from now (from the
+        current phase, so a Stepper off phase 0 first completes its period) and return the
+        :class:`sim_core.stream.Chunk`: samples every ``decimation``-th RK4 step of the run
+        (counted from its start), forces and stiffness at them, a Poincare point per
+        period, the chunk's mean loads over every step.  Raises DivergenceError (the
+        Stepper then holds the offending state) like :meth:`advance`."""
+        from .stream import Chunk, state_samples_si
+
+        if int(periods) != periods or periods < 1:
+            raise ParameterError("periods", periods, "an integer >= 1")
+        if int(decimation) != decimation or decimation < 1:
+            raise ParameterError("decimation", decimation, "an integer >= 1")
+        n = self.settings.steps_per_period
+        k0, g0, s0 = self.k, self.steps_total, self._seg_steps
+        tau0, h, sc = self._seg_tau0, self.h, self.scales
+        p0, t_start = self.periods_total, self.time_s
+        steps = int(periods) * n - k0
+        A = self.advance(steps, record=True)
+        i = np.arange(1, steps + 1, dtype=np.int64)
+        kk = (k0 + i) % n
+        N = self.dyn.pset.n_planets
+        S = self.series(A, kk)
+        k_sp, k_rp = self.reducer_model.stiffness(kk, self._tab)
+        f_sp, f_rp = S.f_sp, S.f_rp  # (steps, P): P = 1 for the symmetric model, N for the general one
+
+        def pick(rows: np.ndarray) -> Callable[[np.ndarray], np.ndarray]:
+            def full(a: np.ndarray) -> np.ndarray:  # the symmetric model's planets move alike
+                a = a[rows]
+                return np.repeat(a, N, axis=1) if a.shape[1] == 1 and N > 1 else np.ascontiguousarray(a)
+            return full
+
+        # Rows (0-based) of the decimated samples and of the period ends, from integer counts.
+        sel = np.arange((-g0 - 1) % decimation, steps, decimation, dtype=np.int64)
+        per = np.arange(n - k0 - 1, steps, n, dtype=np.int64)
+        t_sel = (tau0 + (s0 + 1 + sel) * h) / sc.omega_d
+        t_per = (tau0 + (s0 + 1 + per) * h) / sc.omega_d
+        fs, fp = pick(sel), pick(per)
+        samples = state_samples_si(t_sel, fs(S.x_sp), fs(S.v_sp), fs(S.x_rp), fs(S.v_rp), S.x_ms[sel], S.v_ms[sel],
+                                   S.x_cw[sel], S.v_cw[sel], sc)
+        poincare = state_samples_si(t_per, fp(S.x_sp), fp(S.v_sp), fp(S.x_rp), fp(S.v_rp), S.x_ms[per], S.v_ms[per],
+                                    S.x_cw[per], S.v_cw[per], sc)
+        kr = sc.k_ref
+        return Chunk(
+            samples=samples, step_index=g0 + i[sel],
+            sun_planet_force_n=sc.force_n(fs(f_sp)), planet_ring_force_n=sc.force_n(fs(f_rp)),
+            sun_planet_stiffness_n_per_m=fs(k_sp) * kr, planet_ring_stiffness_n_per_m=fs(k_rp) * kr,
+            poincare=poincare, poincare_period_index=p0 + 1 + np.arange(per.size, dtype=np.int64),
+            mean_sun_planet_force_n=float(sc.force_n(f_sp.mean())),
+            mean_planet_ring_force_n=float(sc.force_n(f_rp.mean())),
+            start_s=t_start, end_s=float((tau0 + (s0 + steps) * h) / sc.omega_d), periods=int(periods),
+            mesh_frequency_hz=sc.mesh_frequency_rad_s(self.op.omega_m) / (2 * math.pi),
+            motor_speed_rad_s=sc.sun_speed_rad_s(self.op.omega_m))
+
+    def mesh_forces_n(self) -> dict[str, Any]:
+        """Current forces [N] along the lines of action: 'ms', 'cw', 'sp' (N,), 'rp' (N,)."""
+        s = self.scales
+        kidx = np.array([self.k], dtype=np.int64)
+        N = self.dyn.pset.n_planets
+        S = self.series(self.y[None, :], kidx)
+
+        def row(a: np.ndarray) -> np.ndarray:  # (P,) -> (N,)
+            return np.full(N, a[0, 0]) if a.shape[1] == 1 else a[0]
+
+        return {"ms": float(s.force_n(S.f_ms[0])), "sp": s.force_n(row(S.f_sp)),
+                "rp": s.force_n(row(S.f_rp)), "cw": float(s.force_n(S.f_cw[0]))}

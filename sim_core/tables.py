@@ -1,0 +1,83 @@
+"""Per-period excitation tables of the reducer models (sim_core.model).
+
+The RK4 step divides the excitation period exactly (h = T_ex / n, T_ex = 2 pi /
+Omega_m in tau), so every excitation (TVMS, transmission error) is read from a
+per-period table at the 2n half-step phases k / (2n) of the period instead of being
+recomputed by trigonometry.  One table row is (kappa_sp, kappa_rp, E sin_sp,
+E sin_rp) for the symmetric model, a (6, N) block of (kappa_sp, kappa_rp, E sin_sp,
+E cos_sp, E sin_rp, E cos_rp) per planet for the general model.  The model objects
+(sim_core.models) choose between them.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+import numpy.typing as npt
+
+from .dynamics_params import ReducerDynamics
+from .scaling import Scales, scales, stiffness_ratio
+
+if TYPE_CHECKING:
+    from .dynamics_params import StiffnessSeries
+
+__all__ = ["sym_excitation_at", "gen_excitation_at", "sym_tables", "gen_tables", "table_phases"]
+
+
+def _kappa(series: StiffnessSeries, s: Scales, phase: npt.ArrayLike) -> np.ndarray:
+    m, a, ph = stiffness_ratio(series, s)
+    phase = np.asarray(phase, dtype=float)
+    if a.size == 0:
+        return np.full(phase.shape, m)
+    u = np.arange(1, a.size + 1)
+    return m + np.sum(a * np.cos(2 * np.pi * u * phase[..., None] + ph), axis=-1)
+
+
+def sym_excitation_at(dyn: ReducerDynamics, phase: npt.ArrayLike) -> np.ndarray:
+    """Rows (..., 4) = (kappa_sp, kappa_rp, E sin_sp, E sin_rp) at mesh-cycle phases."""
+    s = scales(dyn)
+    phase = np.asarray(phase, dtype=float)
+    te = dyn.transmission_error
+    out = np.empty(phase.shape + (4,))
+    out[..., 0] = _kappa(dyn.sun_planet, s, phase)
+    out[..., 1] = _kappa(dyn.planet_ring, s, phase)
+    out[..., 2] = te.amplitude * np.sin(2 * np.pi * phase + te.phase_sun_rad)
+    out[..., 3] = te.amplitude * np.sin(2 * np.pi * phase + te.phase_ring_rad)
+    return out
+
+
+def gen_excitation_at(dyn: ReducerDynamics, phase: npt.ArrayLike) -> np.ndarray:
+    """Blocks (..., 6, N) of the general model at mesh-cycle phases of planet 0."""
+    s = scales(dyn)
+    phase = np.asarray(phase, dtype=float)
+    te = dyn.transmission_error
+    pm = dyn.planet_meshes()
+    out = np.empty(phase.shape + (6, len(pm)))
+    for j, m in enumerate(pm):
+        ph = phase - m["phase_cycles"]
+        out[..., 0, j] = _kappa(m["sun_planet"], s, ph)
+        out[..., 1, j] = _kappa(m["planet_ring"], s, ph)
+        out[..., 2, j] = te.amplitude * np.sin(2 * np.pi * ph + te.phase_sun_rad)
+        out[..., 3, j] = te.amplitude * np.cos(2 * np.pi * ph + te.phase_sun_rad)
+        out[..., 4, j] = te.amplitude * np.sin(2 * np.pi * ph + te.phase_ring_rad)
+        out[..., 5, j] = te.amplitude * np.cos(2 * np.pi * ph + te.phase_ring_rad)
+    return out
+
+
+def table_phases(n_steps: int) -> np.ndarray:
+    """The 2n + 1 half-step phases k / (2n), k = 0..2n, of one period."""
+    return np.arange(2 * n_steps + 1) / (2.0 * n_steps)
+
+
+def sym_tables(dyn: ReducerDynamics, n_steps: int) -> np.ndarray:
+    """(2n+1, 4) table at phases k/(2n), k = 0..2n (the last row repeats the first)."""
+    return np.ascontiguousarray(sym_excitation_at(dyn, table_phases(n_steps)))
+
+
+def gen_tables(dyn: ReducerDynamics, n_steps: int) -> np.ndarray:
+    """(2n+1, 6, N) table of the general model."""
+    return np.ascontiguousarray(gen_excitation_at(dyn, table_phases(n_steps)))
+
+
+_phases = table_phases
