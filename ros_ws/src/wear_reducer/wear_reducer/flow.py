@@ -32,7 +32,7 @@ from typing import Callable, Mapping
 __all__ = ["PROGRESS_TOPIC", "ProgressReporter", "FlowGate", "ReaderView"]
 
 PROGRESS_TOPIC = "/twin/reader_progress"
-RESTART_MATCH_TIMEOUT_S = 20.0  # most wall time to wait for our writers to match a restarted reader (discovery under load)
+RESTART_SETTLE_S = 0.5  # wall time between a restarted reader's ready and the next message to it
 
 
 def _qos():
@@ -101,8 +101,7 @@ class ReaderView:
     restarts: int = 0
     last_wall: float = 0.0
     ready_wall: float = 0.0
-    matched: bool = True  # after a restart: our writers have matched the new instance
-    min_subs: dict = field(default_factory=dict)
+    matched: bool = True  # after a restart: the settling time has passed
 
     def taken(self, topic: str) -> int:
         """How many of sim_node's messages on ``topic`` this reader is past: the sequence
@@ -148,9 +147,6 @@ class FlowGate:
             if v.instance != d["instance"]:
                 if v.instance is not None:
                     v.restarts += 1
-                    # our writers' matched readers now: the new instance shows as one more
-                    # (the dead one stays matched until its lease runs out)
-                    v.min_subs = {t: p.get_subscription_count() for t, p in self.publishers.items()}
                     v.matched = False
                 v.instance, v.ready, v.base = d["instance"], False, {}
             if d["ready"] and not v.ready:
@@ -190,19 +186,10 @@ class FlowGate:
                     out.append(f"{v.name} (restarting)")
                     continue
                 if v.restarts and not v.matched:
-                    # A restarted reader reports ready once it sees our publishers; ours must
-                    # see it too, or what we publish meanwhile is lost to it: wait until each
-                    # of our writers it reads has one matched reader more than its fewest since
-                    # the restart (at most RESTART_MATCH_TIMEOUT_S).
-                    late = []
-                    for t in v.received:
-                        if t in self.publishers:
-                            n = self.publishers[t].get_subscription_count()
-                            v.min_subs[t] = min(v.min_subs.get(t, n), n)
-                            if n <= v.min_subs[t]:
-                                late.append(t)
-                    if late and time.monotonic() - v.ready_wall < RESTART_MATCH_TIMEOUT_S:
-                        out.append(f"{v.name} (matching {', '.join(late)} after a restart)")
+                    # A restarted reader reports ready once it sees our publishers; give our
+                    # side of the discovery a moment too before publishing to it.
+                    if time.monotonic() - v.ready_wall < RESTART_SETTLE_S:
+                        out.append(f"{v.name} (matching after a restart)")
                         continue
                     v.matched = True
                 for t in v.received:

@@ -474,6 +474,9 @@ def main(argv=None) -> int:
                 span = (sk.last_write_s - sk.first_write_s) if sk.first_write_s is not None else 0.0
                 print(f"recorder: closed{why}: {total} messages in {len(sk.files)} file(s) in {sk.folder}"
                       f" ({detail or 'no messages'}); first to last write {span:.3f} s", flush=True)
+                seqs = ", ".join(f"{t}: {n}" for t, n in sorted(rec.last_sequence.items()) if n)
+                if seqs:
+                    print(f"recorder: last publication sequence numbers: {seqs}", flush=True)
                 for f in rec.sink.files:
                     print(f"recorder: file {f}", flush=True)
             if node is not None:

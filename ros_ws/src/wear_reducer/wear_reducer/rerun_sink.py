@@ -334,9 +334,10 @@ def mcap_to_rrd(mcap_path, rrd_path, topics=None) -> dict:
         n = 0
         for ch, schema, m in rec_in.iter_raw(list(usable), log_time_order=False):
             try:
-                dec = decoders.get(schema.id)
+                key = (schema.name, bytes(schema.data))  # ids are per file (split files differ)
+                dec = decoders.get(key)
                 if dec is None:
-                    dec = decoders[schema.id] = make_decoder(schema, factory)
+                    dec = decoders[key] = make_decoder(schema, factory)
                 msg = dec(m.data)
             except Exception as exc:  # noqa: BLE001
                 log.errors.setdefault(ch.topic, f"{type(exc).__name__}: {exc}")

@@ -439,7 +439,9 @@ def decode_twin(rec: Recording, topics=None) -> TwinData:
                 data.counts[t] = data.counts.get(t, 0) + 1
             continue
         try:
-            key = schema.id if schema is not None else None
+            # by content: schema ids are per file, and split files (a restarted recorder
+            # above all) number their schemas in another order
+            key = (schema.name, bytes(schema.data)) if schema is not None else None
             dec = decoders.get(key)
             if dec is None:
                 if schema is None:
