@@ -63,8 +63,30 @@ def _add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print the result as one JSON line")
 
 
+def _reexec_with_ros_environment() -> None:
+    """--play from an unsourced shell: run again with the environment of scripts/ros-env.sh
+    (the message libraries must be on LD_LIBRARY_PATH before the process starts), as the
+    twin does."""
+    import os
+
+    from ..twin import ENV_MARK, ros_environment
+
+    if os.environ.get(ENV_MARK) == "1":
+        return
+    try:
+        env = ros_environment()
+    except Exception:  # noqa: BLE001 - not built: play() reports the missing pieces itself
+        return
+    argv = sys.argv[2:] if len(sys.argv) > 1 and sys.argv[1] == "replay" else sys.argv[1:]
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os.execve(sys.executable, [sys.executable, "-m", "wear_reducer.replay", *argv], env)
+
+
 def run(args) -> int:
     """Run the parsed command; returns the exit status (0 complete, 1 partial, 2 nothing read / error)."""
+    if args.play:
+        _reexec_with_ros_environment()
     try:
         rc = 0
         if args.play:

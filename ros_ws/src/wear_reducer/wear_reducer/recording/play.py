@@ -10,6 +10,7 @@ import math
 import signal
 import time
 
+from ..runtime import StopFlag, install_signal_handlers
 from . import PROG
 from .read import ReplayError, read_recording
 
@@ -76,12 +77,8 @@ def play(mcap_path, rate: float = 1.0, topics=None, wait_subscribers: float = 1.
         rclpy.init()
     node = rclpy.create_node("replay_player")
     pubs = {}
-    stop = {"sig": None}
-
-    def on_signal(sig, _frame):
-        stop["sig"] = signal.Signals(sig).name
-
-    old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+    stop = StopFlag()  # the runtime's: SIGINT/SIGTERM end the play between two messages
+    old = install_signal_handlers(stop)
     published = {}
     t_start = time.monotonic()
     try:
@@ -107,7 +104,7 @@ def play(mcap_path, rate: float = 1.0, topics=None, wait_subscribers: float = 1.
                               "; ".join(f"{t}: {w}" for t, w in skipped.items()) + ")")
         deadline = time.monotonic() + wait_subscribers
         while time.monotonic() < deadline and any(p.get_subscription_count() < 1 for p in pubs.values()):
-            if stop["sig"]:
+            if stop.is_set():
                 break
             rclpy.spin_once(node, timeout_sec=0.05)
         if wait_subscribers > 0 and all(p.get_subscription_count() >= 1 for p in pubs.values()):
@@ -115,7 +112,7 @@ def play(mcap_path, rate: float = 1.0, topics=None, wait_subscribers: float = 1.
         t0_log = None
         w0 = time.monotonic()
         for ch, _, m in rec.iter_raw(list(pubs)):
-            if stop["sig"]:
+            if stop.is_set():
                 break
             if t0_log is None:
                 t0_log = m.log_time
@@ -123,10 +120,10 @@ def play(mcap_path, rate: float = 1.0, topics=None, wait_subscribers: float = 1.
                 target = w0 + (m.log_time - t0_log) * 1e-9 / rate
                 while True:
                     d = target - time.monotonic()
-                    if d <= 0 or stop["sig"]:
+                    if d <= 0 or stop.is_set():
                         break
                     time.sleep(min(d, 0.1))
-                if stop["sig"]:
+                if stop.is_set():
                     break
             pubs[ch.topic].publish(bytes(m.data))
             published[ch.topic] = published.get(ch.topic, 0) + 1
@@ -138,6 +135,6 @@ def play(mcap_path, rate: float = 1.0, topics=None, wait_subscribers: float = 1.
         node.destroy_node()
         if own_context:
             rclpy.try_shutdown()
-    return {"published": published, "skipped": skipped, "interrupted": stop["sig"],
+    return {"published": published, "skipped": skipped, "interrupted": stop.first,
             "wall_s": time.monotonic() - t_start}
 
