@@ -177,18 +177,18 @@ class Stepper:
         kk = (k0 + i) % n
         N = self.dyn.pset.n_planets
         S = self.series(A, kk)
-        k_sp, k_rp = self.reducer_model.stiffness(kk, self._tab)
         f_sp, f_rp = S.f_sp, S.f_rp  # (steps, P): P = 1 for the symmetric model, N for the general one
 
+        def planets(a: np.ndarray) -> np.ndarray:  # the symmetric model's planets move alike
+            return np.repeat(a, N, axis=1) if a.shape[1] == 1 and N > 1 else np.ascontiguousarray(a)
+
         def pick(rows: np.ndarray) -> Callable[[np.ndarray], np.ndarray]:
-            def full(a: np.ndarray) -> np.ndarray:  # the symmetric model's planets move alike
-                a = a[rows]
-                return np.repeat(a, N, axis=1) if a.shape[1] == 1 and N > 1 else np.ascontiguousarray(a)
-            return full
+            return lambda a: planets(a[rows])
 
         # Rows (0-based) of the decimated samples and of the period ends, from integer counts.
         sel = np.arange((-g0 - 1) % decimation, steps, decimation, dtype=np.int64)
         per = np.arange(n - k0 - 1, steps, n, dtype=np.int64)
+        k_sp, k_rp = self.reducer_model.stiffness(kk[sel], self._tab)  # only at the samples
         t_sel = (tau0 + (s0 + 1 + sel) * h) / sc.omega_d
         t_per = (tau0 + (s0 + 1 + per) * h) / sc.omega_d
         fs, fp = pick(sel), pick(per)
@@ -200,7 +200,7 @@ class Stepper:
         return Chunk(
             samples=samples, step_index=g0 + i[sel],
             sun_planet_force_n=sc.force_n(fs(f_sp)), planet_ring_force_n=sc.force_n(fs(f_rp)),
-            sun_planet_stiffness_n_per_m=fs(k_sp) * kr, planet_ring_stiffness_n_per_m=fs(k_rp) * kr,
+            sun_planet_stiffness_n_per_m=planets(k_sp) * kr, planet_ring_stiffness_n_per_m=planets(k_rp) * kr,
             poincare=poincare, poincare_period_index=p0 + 1 + np.arange(per.size, dtype=np.int64),
             mean_sun_planet_force_n=float(sc.force_n(f_sp.mean())),
             mean_planet_ring_force_n=float(sc.force_n(f_rp.mean())),

@@ -77,6 +77,7 @@ class AnalysisNode(Node):
     def __init__(self, overrides: dict | None = None, node_name: str = NODE_NAME, **kw):
         super().__init__(node_name, **kw)
         from wear_reducer.flow import ProgressReporter, subscriptions_matched
+        from wear_reducer.recording.decode import live_decoder
         from wear_reducer.topics import qos_profile
         from wear_reducer_interfaces.msg import LyapunovEstimate, PoincareBatch, ReducerState
 
@@ -99,8 +100,8 @@ class AnalysisNode(Node):
         # Raw subscriptions read with numpy (wear_reducer.recording.decode.fast_decoder): rclpy's
         # deserialisation of every float64[] element of ~80 kB messages was most of this
         # node's time.
-        self._dec_state = _decoder("wear_reducer_interfaces/msg/ReducerState", ReducerState)
-        self._dec_poincare = _decoder("wear_reducer_interfaces/msg/PoincareBatch", PoincareBatch)
+        self._dec_state = live_decoder("wear_reducer_interfaces/msg/ReducerState", ReducerState)
+        self._dec_poincare = live_decoder("wear_reducer_interfaces/msg/PoincareBatch", PoincareBatch)
         subs = [self.create_subscription(ReducerState, T_STATE, self._on_state_raw, qos_profile("reliable", 1000),
                                          raw=True),
                 self.create_subscription(PoincareBatch, T_POINCARE, self._on_poincare_raw,
@@ -291,30 +292,6 @@ class AnalysisNode(Node):
                        "motion": motion, "period": period, "label": cls.label if cls is not None else motion,
                        "samples": int(x.size), "samples_per_period": spp, "r2": r2, "wall": time.time()}
         return self.latest
-
-
-def _decoder(type_name: str, cls):
-    """Raw CDR bytes -> message-like object: numpy views where the installed .msg matches
-    the fast reader, rclpy's deserializer otherwise."""
-    from rclpy.serialization import deserialize_message
-
-    from wear_reducer.recording.decode import fast_decoder
-    from wear_reducer.ros2msg import schema_text
-
-    class _Schema:
-        name, data = type_name, schema_text(type_name).encode("utf-8")
-
-    fast = fast_decoder(_Schema)
-
-    def decode(data):
-        if fast is not None:
-            try:
-                return fast(data)
-            except Exception:  # noqa: BLE001 - rclpy reads it, or raises its own error
-                pass
-        return deserialize_message(data, cls)
-
-    return decode
 
 
 def _warm_up() -> None:

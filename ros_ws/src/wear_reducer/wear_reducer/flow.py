@@ -99,9 +99,7 @@ class ReaderView:
     last_sequence: dict = field(default_factory=dict)  # publication sequence numbers taken, when reported
     base: dict = field(default_factory=dict)  # own published counts when this instance became ready
     restarts: int = 0
-    last_wall: float = 0.0
-    ready_wall: float = 0.0
-    matched: bool = True  # after a restart: the settling time has passed
+    ready_wall: float = 0.0  # monotonic time at which this instance reported ready
 
     def taken(self, topic: str) -> int:
         """How many of sim_node's messages on ``topic`` this reader is past: the sequence
@@ -147,7 +145,6 @@ class FlowGate:
             if v.instance != d["instance"]:
                 if v.instance is not None:
                     v.restarts += 1
-                    v.matched = False
                 v.instance, v.ready, v.base = d["instance"], False, {}
             if d["ready"] and not v.ready:
                 v.ready = True
@@ -155,7 +152,6 @@ class FlowGate:
                 v.base = {t: int(self.published.get(t, 0)) for t in d["received"]}
             v.received = d["received"]
             v.last_sequence = d["last_sequence"]
-            v.last_wall = time.monotonic()
         self.changed.set()
 
     # -- queries -----------------------------------------------------------------------
@@ -185,29 +181,24 @@ class FlowGate:
                 if not v.ready:
                     out.append(f"{v.name} (restarting)")
                     continue
-                if v.restarts and not v.matched:
+                if v.restarts and time.monotonic() - v.ready_wall < RESTART_SETTLE_S:
                     # A restarted reader reports ready once it sees our publishers; give our
                     # side of the discovery a moment too before publishing to it.
-                    if time.monotonic() - v.ready_wall < RESTART_SETTLE_S:
-                        out.append(f"{v.name} (matching after a restart)")
-                        continue
-                    v.matched = True
-                for t in v.received:
-                    if t not in self.publishers:
-                        continue
-                    lag = int(self.published.get(t, 0)) - v.taken(t)
-                    if lag > self.max_in_flight:
-                        out.append(f"{v.name} {t} ({lag} in flight)")
+                    out.append(f"{v.name} (matching after a restart)")
+                    continue
+                out += [f"{v.name} {t} ({lag} in flight)" for t, lag in self._lags(v) if lag > self.max_in_flight]
         return out
+
+    def _lags(self, v: ReaderView) -> list[tuple[str, int]]:
+        """(topic, messages published that ``v`` has not taken) for our topics it reads."""
+        return [(t, int(self.published.get(t, 0)) - v.taken(t)) for t in v.received if t in self.publishers]
 
     def caught_up(self) -> list[str]:
         """Readers that have not yet taken everything published (empty: all delivered)."""
         out = []
         with self._lock:
             for v in self.views.values():
-                for t in v.received:
-                    if t in self.publishers and int(self.published.get(t, 0)) - v.taken(t) > 0:
-                        out.append(f"{v.name} {t}")
+                out += [f"{v.name} {t}" for t, lag in self._lags(v) if lag > 0]
         return out
 
     def restarts(self) -> int:

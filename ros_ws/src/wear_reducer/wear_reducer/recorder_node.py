@@ -420,7 +420,7 @@ def main(argv=None) -> int:
     import rclpy
     from rclpy.utilities import remove_ros_args
 
-    from wear_reducer.runtime import drain, make_executor, ros_session
+    from wear_reducer.runtime import drain, make_executor, ros_session, spin_until
 
     argv = list(sys.argv if argv is None else argv)
     ap = _arg_parser()
@@ -457,8 +457,7 @@ def main(argv=None) -> int:
             print(f"recorder: recording to {rec.sink.folder} (pid {os.getpid()})", flush=True)
             executor = make_executor()
             executor.add_node(node)
-            while not stop.is_set():
-                executor.spin_once(timeout_sec=0.1)
+            spin_until(executor, [], stop)
             rec.stop_subscriptions()
             drain(executor, lambda: rec.sink.message_count)
         except Exception as exc:  # noqa: BLE001 - close the file whatever happened

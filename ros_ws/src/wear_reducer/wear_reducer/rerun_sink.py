@@ -43,7 +43,7 @@ from urllib.parse import urlparse
 
 import numpy as np
 
-from .recording.decode import make_decoder
+from .recording.decode import live_decoder, make_decoder
 from .recording.fields import (
     T_FORCES,
     T_LYAP,
@@ -358,34 +358,6 @@ def mcap_to_rrd(mcap_path, rrd_path, topics=None) -> dict:
 TAKE_BATCH = 256  # messages taken per executor wake-up at most
 
 
-class _SchemaText:
-    def __init__(self, name, data):
-        self.name, self.data = name, data
-
-
-def _live_decoder(type_name: str, cls):
-    """Decoder of raw cdr bytes of a live subscription: the numpy reader of recording.decode for the
-    bulk types (when the installed .msg matches it), rclpy's deserializer otherwise."""
-    from rclpy.serialization import deserialize_message
-
-    from .recording.decode import fast_decoder
-    from .ros2msg import schema_text
-
-    try:
-        fast = fast_decoder(_SchemaText(type_name, schema_text(type_name).encode("utf-8")))
-    except Exception:  # noqa: BLE001 - no .msg text found: rclpy decodes everything
-        fast = None
-    def decode(data):
-        if fast is not None:
-            try:
-                return fast(data)
-            except Exception:  # noqa: BLE001 - rclpy reads it (or raises its own error)
-                pass
-        return deserialize_message(data, cls)
-
-    return decode
-
-
 try:  # the live node needs rclpy; mcap_to_rrd and TwinRerunLogger do not
     from rclpy.node import Node as _Node
 except ImportError as _exc:  # pragma: no cover - exercised only without ROS
@@ -430,7 +402,7 @@ class RerunSinkNode(_Node):
             cls = import_message(type_name)
             holder: list = []
             sub = self.create_subscription(
-                cls, topic, self._make_callback(topic, type_name, _live_decoder(type_name, cls), holder),
+                cls, topic, self._make_callback(topic, type_name, live_decoder(type_name, cls), holder),
                 qos_profile(TWIN_QOS.get(topic, "reliable"), depth=qos_depth), raw=True)
             holder.append(sub)
             self._subs.append(sub)
@@ -526,7 +498,7 @@ def main(argv=None) -> int:
     if args.rrd is None and args.connect is None:
         return fail("give --rrd FILE and/or --connect URL (or --from-mcap RUN.mcap --rrd FILE)")
     try:
-        from .runtime import drain, make_executor, ros_session
+        from .runtime import drain, make_executor, ros_session, spin_until
     except ImportError as exc:
         return fail(f"the live sink needs rclpy ({exc}); build the ROS workspace and source scripts/ros-env.sh")
 
@@ -542,8 +514,7 @@ def main(argv=None) -> int:
             print(f"rerun_sink: logging to {target} (pid {os.getpid()})", flush=True)
             executor = make_executor()
             executor.add_node(node)
-            while not stop.is_set():
-                executor.spin_once(timeout_sec=0.1)
+            spin_until(executor, [], stop)
             node.stop_subscriptions()
             drain(executor, lambda: node.message_count)
         except Exception as exc:  # noqa: BLE001 - close the recording whatever happened

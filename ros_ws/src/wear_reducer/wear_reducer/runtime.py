@@ -36,7 +36,7 @@ from contextlib import contextmanager
 from typing import Any, Callable, Iterable, Iterator, Sequence
 
 __all__ = ["StopFlag", "Worker", "run_nodes", "run_node", "make_executor", "install_signal_handlers", "ros_session",
-           "spin_until", "drain", "close_nodes", "take_waiting"]
+           "spin_until", "drain", "close_nodes", "take_waiting", "no_signal_handlers"]
 
 
 class StopFlag:
@@ -203,7 +203,7 @@ def ros_session(argv: Sequence[str] | None = None) -> Iterator[StopFlag]:
     import rclpy
 
     stop = StopFlag()
-    rclpy.init(args=list(sys.argv if argv is None else argv), signal_handler_options=_no_signal_handlers())
+    rclpy.init(args=list(sys.argv if argv is None else argv), signal_handler_options=no_signal_handlers())
     old = install_signal_handlers(stop)
     try:
         yield stop
@@ -264,7 +264,7 @@ def run_node(make_node: Callable[[], Any], argv: Sequence[str] | None = None, pr
     return run_nodes(lambda: [make_node()], argv, prog)
 
 
-def _no_signal_handlers():
+def no_signal_handlers():
     from rclpy.signals import SignalHandlerOptions
 
     return SignalHandlerOptions.NO

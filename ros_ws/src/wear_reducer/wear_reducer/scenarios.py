@@ -13,7 +13,7 @@ import argparse
 import math
 from typing import Any
 
-__all__ = ["SCENARIOS", "NODES", "RUN_TOPICS", "build_config", "wire", "parse_value"]
+__all__ = ["SCENARIOS", "NODES", "build_config", "wire", "parse_value"]
 
 SCENARIOS = {
     "wear-story": {
@@ -111,10 +111,6 @@ def build_config(a: argparse.Namespace) -> dict[str, Any]:
             vals[name] = check(specs[node][name], v)
     return {"params": params, "sim_duration_s": sim_dur, "target_cycles": sc["target_cycles"],
             "mesh_frequency_hz": f_mesh}
-
-
-RUN_TOPICS = ("/reducer/state", "/reducer/mesh_forces", "/reducer/poincare", "/reducer/wear_load",
-              "/reducer/wear_state", "/reducer/lyapunov", "/clock", "/diagnostics")
 
 
 def wire(params: dict, record: bool) -> None:

@@ -102,7 +102,6 @@ PARAMS = (
     Param("ground_truth_periods", "int", 300, "excitation periods of each tangent-space estimate", 10, 100000, "1"),
     Param("lyapunov_units", "str", "1/s", "units of the ground-truth estimate", choices=("1/s", "1/T_ex")),
 )
-_BY_NAME = {p.name: p for p in PARAMS}
 
 T_STATE, T_FORCES, T_POINCARE = "/reducer/state", "/reducer/mesh_forces", "/reducer/poincare"
 T_CLOCK, T_LOAD, T_TRUTH = "/clock", "/reducer/wear_load", "/reducer/lyapunov_ground_truth"
@@ -505,7 +504,7 @@ class SimNode(Node):
 
     def _ground_truth(self, chunk) -> None:
         """Tangent-space MLE from the current state (a copy: the run goes on unchanged)."""
-        from sim_core.analysis.classify import classify
+        from sim_core.analysis.classify import classify, motion_of
         from sim_core.analysis.tangent import benettin
         from wear_reducer.msg_convert import lyapunov_to_msg
 
@@ -516,7 +515,7 @@ class SimNode(Node):
             r = benettin(st.dyn, st.op, self.settings, periods=periods, transient_periods=0, y0=np.array(st.y))
             pts = np.column_stack([chunk.poincare.sun_planet_m[:, 0], chunk.poincare.sun_planet_m_s[:, 0]])
             cls = classify(pts / st.scales.b_d, r.per_period) if len(pts) >= 32 else None
-            motion, period = _motion(cls, r.per_period)
+            motion, period = motion_of(cls, r.per_period)
             T = 1.0 / self.mesh_frequency_hz
             per_s = cfg["lyapunov_units"] == "1/s"
             self.pub_truth.publish(lyapunov_to_msg(
@@ -570,13 +569,6 @@ class SimNode(Node):
             self.pub_diag.publish(a)
         except Exception:  # noqa: BLE001 - context shut down while closing
             pass
-
-
-def _motion(cls, lam_per_period: float) -> tuple[str, int]:
-    """(motion class name of msg_convert.MOTION_CLASSES, period) of a sim_core Classification."""
-    from sim_core.analysis.classify import motion_of
-
-    return motion_of(cls, lam_per_period)
 
 
 def main(argv=None) -> int:

@@ -41,7 +41,8 @@ import sys
 import time
 from pathlib import Path
 
-from wear_reducer.scenarios import RUN_TOPICS, SCENARIOS, build_config, wire
+from wear_reducer.scenarios import SCENARIOS, build_config, wire
+from wear_reducer.topics import TWIN_TOPICS
 
 __all__ = ["register", "run", "main", "SCENARIOS", "ros_environment"]
 
@@ -255,7 +256,7 @@ def _run(a) -> int:
     import rclpy
 
     from wear_reducer.params import ParamError
-    from wear_reducer.runtime import StopFlag, install_signal_handlers, make_executor
+    from wear_reducer.runtime import StopFlag, install_signal_handlers, make_executor, no_signal_handlers
 
     try:
         cfg = build_config(a)
@@ -295,9 +296,9 @@ def _run(a) -> int:
     rrd_path = run_dir / "twin.rrd"
     children: list[Child] = []
     recorders = None
-    ready_topics = list(RUN_TOPICS) + (["/reducer/lyapunov_ground_truth"]
-                                       if params["sim_node"].get("ground_truth_every_periods") else [])
-    rclpy.init(signal_handler_options=_no_handlers())
+    truth = bool(params["sim_node"].get("ground_truth_every_periods"))
+    ready_topics = [t for t in TWIN_TOPICS if truth or t != "/reducer/lyapunov_ground_truth"]
+    rclpy.init(signal_handler_options=no_signal_handlers())
     nodes: list = []
     ex = make_executor()
     rc = 0
@@ -337,7 +338,7 @@ def _run(a) -> int:
         rc = _watch(a, cfg, monitor, ex, nodes, children, sim_child, recorders, stop, t_start, summary)
         summary.update(_final(monitor))
     finally:
-        _shutdown(a, ex, nodes, children, sim_child, recorders, stop)
+        _shutdown(ex, nodes, children, sim_child, recorders)
         if rclpy.ok():
             rclpy.shutdown()
     wall = time.monotonic() - t_start
@@ -366,13 +367,7 @@ def _run(a) -> int:
     return rc
 
 
-def _no_handlers():
-    from rclpy.signals import SignalHandlerOptions
-
-    return SignalHandlerOptions.NO
-
-
-def _shutdown(a, ex, nodes, children, sim_child, recorders, stop) -> None:
+def _shutdown(ex, nodes, children, sim_child, recorders) -> None:
     """Stop in order: sim_node (integration ends within a chunk), then the other nodes
     (they finish what they hold: the last wear state, pending estimates), then the
     recorder (it drains what is in flight and closes its file)."""

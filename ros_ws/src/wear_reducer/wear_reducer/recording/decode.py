@@ -181,3 +181,32 @@ def make_decoder(schema, factory=None):
 
     return decode
 
+
+
+class _SchemaText:
+    def __init__(self, name: str, data: bytes):
+        self.name, self.data = name, data
+
+
+def live_decoder(type_name: str, cls):
+    """Decoder of the raw CDR bytes of a live subscription: the numpy reader above for the
+    bulk types (when the installed .msg matches it), rclpy's deserializer otherwise (the
+    Rerun sink and analysis_node).  Needs rclpy; the rest of this module does not."""
+    from rclpy.serialization import deserialize_message
+
+    from ..ros2msg import schema_text
+
+    try:
+        fast = fast_decoder(_SchemaText(type_name, schema_text(type_name).encode("utf-8")))
+    except Exception:  # noqa: BLE001 - no .msg text found: rclpy decodes everything
+        fast = None
+
+    def decode(data):
+        if fast is not None:
+            try:
+                return fast(data)
+            except Exception:  # noqa: BLE001 - rclpy reads it (or raises its own error)
+                pass
+        return deserialize_message(data, cls)
+
+    return decode
