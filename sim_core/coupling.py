@@ -43,7 +43,8 @@ def dynamics_at_wear(dyn: ReducerDynamics, state: WearState, n_harmonics: int | 
     healthy = planetary_excitation(pset, None, nh)
     worn = planetary_excitation(pset, state, nh)
     gap = worn_backlash(0.0, state, statistic)
-    return apply_mesh_wear(dyn, worn, gap, {k: healthy[k].mean_n_per_m for k in MESHES})
+    return apply_mesh_wear(dyn, worn, gap, {"sun_planet": healthy["sun_planet"].mean_n_per_m,
+                                               "planet_ring": healthy["planet_ring"].mean_n_per_m})
 
 
 def apply_mesh_wear(dyn: ReducerDynamics, worn: Mapping[str, object], gap_m: Mapping[str, float],

@@ -8,7 +8,7 @@ from :func:`sim_core.simulate.simulate`, :class:`sim_core.stepper.Stepper`,
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Mapping, TypedDict
 
 from .dynamics_params import OperatingPoint, ReducerDynamics
 
@@ -18,7 +18,7 @@ __all__ = ["DivergenceError", "divergence_params"]
 class DivergenceError(ValueError):
     """The trajectory left the sane region; ``params`` names what it ran with."""
 
-    def __init__(self, message: str, params: dict[str, Any]) -> None:
+    def __init__(self, message: str, params: Mapping[str, Any]) -> None:
         self.params = params
         detail = ", ".join(f"{k} = {v:.6g}" if isinstance(v, float) else f"{k} = {v}" for k, v in params.items())
         super().__init__(f"{message}; parameters: {detail}. Omega_m may lie in a parametric "
@@ -26,7 +26,22 @@ class DivergenceError(ValueError):
                          "or the step may be too coarse (raise steps_per_period)")
 
 
-def divergence_params(dyn: ReducerDynamics, op: OperatingPoint, n_per: int) -> dict[str, Any]:
+class DivergenceParams(TypedDict):
+    """What a DivergenceError names (SI, as the dataclasses hold them)."""
+
+    omega_m: float
+    steps_per_period: int
+    backlash_sun: float
+    backlash_ring: float
+    k_sun_planet_mean_n_per_m: float
+    k_planet_ring_mean_n_per_m: float
+    te_amplitude: float
+    damping_ratio: float
+    motor_torque_nm: float
+    wheel_torque_nm: float
+
+
+def divergence_params(dyn: ReducerDynamics, op: OperatingPoint, n_per: int) -> DivergenceParams:
     """The parameters a DivergenceError names (SI, as the dataclasses hold them)."""
     return {
         "omega_m": float(op.omega_m),

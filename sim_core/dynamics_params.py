@@ -28,6 +28,7 @@ from typing import Any, cast
 import numpy as np
 import numpy.typing as npt
 
+from .fourier import cosine_series
 from .paper import K_PLANET_RING_N_PER_M, K_SUN_PLANET_N_PER_M
 from .params import ParameterError, PlanetarySet, _check_int, _check_range
 
@@ -231,12 +232,7 @@ class StiffnessSeries:
 
     def evaluate(self, tau: npt.ArrayLike) -> np.ndarray:
         """k(tau) [N/m]; tau in mesh cycles (any shape)."""
-        tau = np.asarray(tau, dtype=float)
-        a = np.asarray(self.amplitudes_n_per_m)
-        if a.size == 0:
-            return np.full(tau.shape, float(self.mean_n_per_m))
-        u = np.arange(1, a.size + 1)
-        return self.mean_n_per_m + np.sum(a * np.cos(2 * np.pi * u * tau[..., None] + np.asarray(self.phases_rad)), axis=-1)
+        return cosine_series(self.mean_n_per_m, self.amplitudes_n_per_m, self.phases_rad, tau)
 
     @classmethod
     def constant(cls, mean_n_per_m: float) -> "StiffnessSeries":

@@ -11,11 +11,12 @@ phasing for the symmetric set.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, TypedDict
 
 import numpy as np
 import numpy.typing as npt
 
+from .fourier import cosine_series
 from .geometry import planet_mesh_phases
 from .params import PlanetarySet
 from .stiffness import MeshStiffness, mesh_stiffness
@@ -23,7 +24,7 @@ from .stiffness import MeshStiffness, mesh_stiffness
 if TYPE_CHECKING:
     from .wear import WearState
 
-__all__ = ["MeshExcitation", "planetary_excitation"]
+__all__ = ["MeshExcitation", "PlanetaryExcitation", "planetary_excitation"]
 
 
 @dataclass(frozen=True)
@@ -41,15 +42,19 @@ class MeshExcitation:
 
     def evaluate(self, tau: npt.ArrayLike) -> np.ndarray:
         """k(tau) [N/m] from the truncated series."""
-        tau = np.asarray(tau, dtype=float)
-        u = np.arange(1, self.amplitudes_n_per_m.size + 1)
-        return self.mean_n_per_m + np.sum(
-            self.amplitudes_n_per_m * np.cos(2 * np.pi * u * tau[..., None] + self.phases_rad), axis=-1
-        )
+        return cosine_series(self.mean_n_per_m, self.amplitudes_n_per_m, self.phases_rad, tau)
+
+
+class PlanetaryExcitation(TypedDict):
+    """The two meshes' excitations of a planetary set (:func:`planetary_excitation`)."""
+
+    sun_planet: MeshExcitation
+    planet_ring: MeshExcitation  # counted from the sun-planet mesh's pitch passage
+    gamma_rs: float  # planet-ring phase behind the sun-planet mesh [mesh cycles]
 
 
 def planetary_excitation(pset: PlanetarySet, wear_state: WearState | None = None, n_harmonics: int = 10,
-                         n_points: int = 400) -> dict[str, Any]:
+                         n_points: int = 400) -> PlanetaryExcitation:
     """Sun-planet and planet-ring MeshExcitation, healthy or at a WearState."""
     if wear_state is None:
         sp = mesh_stiffness(pset.sun_planet, n_points)

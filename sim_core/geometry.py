@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any, cast
+from typing import Any, TypedDict, cast
 
 import numpy as np
 import numpy.typing as npt
@@ -235,7 +235,16 @@ def profile_radius_range(geom: MeshGeometry, which: str) -> tuple[float, float]:
     return float(r.min()), float(r.max())
 
 
-def planet_mesh_phases(pset: PlanetarySet) -> dict[str, Any]:
+class MeshPhases(TypedDict):
+    """Mesh phasing of a planetary set (:func:`planet_mesh_phases`), in mesh cycles."""
+
+    gamma_s: list[float]  # sun-planet mesh of planet j behind planet 0's
+    gamma_r: list[float]  # planet-ring mesh of planet j behind planet 0's
+    gamma_rs: float  # planet-ring mesh behind the same planet's sun-planet mesh
+    in_phase: bool  # all planets mesh in phase
+
+
+def planet_mesh_phases(pset: PlanetarySet) -> MeshPhases:
     """Mesh phasing of a planetary set, in fractions of a mesh cycle.
 
     Planet j sits at psi_j = 2 pi j / N.  Its sun-planet mesh lags planet 0's
@@ -255,4 +264,4 @@ def planet_mesh_phases(pset: PlanetarySet) -> dict[str, Any]:
     zs, zp, zr = pset.sun.teeth, pset.planet.teeth, pset.ring.teeth
     gs = [(zs * j / n) % 1.0 for j in range(n)]
     gr = [(-zr * j / n) % 1.0 for j in range(n)]
-    return {"gamma_s": gs, "gamma_r": gr, "gamma_rs": 0.5 * (zp % 2 == 0), "in_phase": all(g == 0 for g in gs)}
+    return {"gamma_s": gs, "gamma_r": gr, "gamma_rs": 0.5 * float(zp % 2 == 0), "in_phase": all(g == 0 for g in gs)}

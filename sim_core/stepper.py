@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
-from typing import TYPE_CHECKING, Any, Callable
+from typing import TYPE_CHECKING, Any, Callable, TypedDict
 
 import numpy as np
 import numpy.typing as npt
@@ -35,6 +35,15 @@ if TYPE_CHECKING:
     from .stream import Chunk
 
 __all__ = ["Stepper"]
+
+
+class MeshForcesN(TypedDict):
+    """Forces [N] along the lines of action at one instant (:meth:`Stepper.mesh_forces_n`)."""
+
+    ms: float  # motor-sun shaft
+    sp: np.ndarray  # sun-planet mesh of each planet, (N,)
+    rp: np.ndarray  # planet-ring mesh of each planet, (N,)
+    cw: float  # carrier-wheel shaft
 
 
 class Stepper:
@@ -208,7 +217,7 @@ class Stepper:
             mesh_frequency_hz=sc.mesh_frequency_rad_s(self.op.omega_m) / (2 * math.pi),
             motor_speed_rad_s=sc.sun_speed_rad_s(self.op.omega_m))
 
-    def mesh_forces_n(self) -> dict[str, Any]:
+    def mesh_forces_n(self) -> MeshForcesN:
         """Current forces [N] along the lines of action: 'ms', 'cw', 'sp' (N,), 'rp' (N,)."""
         s = self.scales
         kidx = np.array([self.k], dtype=np.int64)

@@ -39,6 +39,7 @@ from typing import Any, cast
 import numpy as np
 import numpy.typing as npt
 
+from .fourier import fourier_coefficients
 from .geometry import MeshGeometry, force_angle, mesh_geometry, tooth_half_angle
 from .params import Gear, MeshPair
 
@@ -293,23 +294,6 @@ class MeshStiffness:
         = "pitch"``) or from the start of contact (``"start"``)."""
         shift = self.pitch_phase if reference == "pitch" else 0.0
         return fourier_coefficients(self.k, n, shift)
-
-
-def fourier_coefficients(samples: npt.ArrayLike, n_harmonics: int, shift: float = 0.0) -> tuple[float, np.ndarray, np.ndarray]:
-    """Mean, amplitudes and phases of a periodic signal sampled uniformly on
-    [0, 1) so that x(tau) = mean + sum_u a_u cos(2 pi u (tau + ... )):
-
-    returns (mean, a[1..n], phi[1..n]) with
-    x(tau) = mean + sum_u a_u cos(2 pi u tau + phi_u), tau counted from
-    ``shift`` (a fraction of the period)."""
-    x = np.asarray(samples, dtype=float)
-    N = x.size
-    if n_harmonics >= N // 2:
-        raise ValueError(f"n_harmonics = {n_harmonics} must be < samples/2 = {N // 2}")
-    X = np.fft.rfft(x) / N
-    u = np.arange(1, n_harmonics + 1)
-    c = X[1 : n_harmonics + 1] * np.exp(2j * np.pi * u * shift)
-    return float(X[0].real), 2.0 * np.abs(c), np.angle(c)
 
 
 def mesh_stiffness(

@@ -106,8 +106,7 @@ def sweep(dyn: ReducerDynamics | None = None, omega_m: npt.ArrayLike | None = No
         if on_divergence == "raise":
             b = int(bad[0])
             d = replace(dyn, backlash=Backlash(bs[b], br[b]))
-            prm = divergence_params(d, OperatingPoint(om[b], tm[b], tw[b]), n)
-            prm["divergent_lanes"] = int(bad.size)
+            prm = {**divergence_params(d, OperatingPoint(om[b], tm[b], tw[b]), n), "divergent_lanes": int(bad.size)}
             raise DivergenceError(f"sweep lane {b} diverged in excitation period {int(status[b]) - 1}", prm)
         out[bad] = np.nan
     return SweepResult(out, status, grid, Y)

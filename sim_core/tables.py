@@ -17,6 +17,7 @@ import numpy as np
 import numpy.typing as npt
 
 from .dynamics_params import ReducerDynamics
+from .fourier import cosine_series
 from .scaling import Scales, scales, stiffness_ratio
 
 if TYPE_CHECKING:
@@ -27,11 +28,7 @@ __all__ = ["sym_excitation_at", "gen_excitation_at", "sym_tables", "gen_tables",
 
 def _kappa(series: StiffnessSeries, s: Scales, phase: npt.ArrayLike) -> np.ndarray:
     m, a, ph = stiffness_ratio(series, s)
-    phase = np.asarray(phase, dtype=float)
-    if a.size == 0:
-        return np.full(phase.shape, m)
-    u = np.arange(1, a.size + 1)
-    return m + np.sum(a * np.cos(2 * np.pi * u * phase[..., None] + ph), axis=-1)
+    return cosine_series(m, a, ph, phase)
 
 
 def sym_excitation_at(dyn: ReducerDynamics, phase: npt.ArrayLike) -> np.ndarray:

@@ -89,11 +89,11 @@ def build_config(a: argparse.Namespace) -> dict[str, Any]:
         raise ValueError(f"--duration = {a.duration!r} is invalid: allowed a time > 0 s")
     if sim_dur > 0:
         params["sim_node"]["duration_s"] = float(sim_dur)
-    from sim_core.dynamics_params import ReducerDynamics
     from sim_core.scaling import omega_m_from_motor_speed, scales
+    from wear_reducer.gear_set import base_dynamics
 
     sim = {**{s.name: s.default for s in specs["sim_node"].values()}, **params["sim_node"]}
-    dyn = ReducerDynamics()
+    dyn = base_dynamics(sim)
     om = (omega_m_from_motor_speed(dyn, sim["motor_speed_rpm"] * math.pi / 30)
           if sim["motor_speed_rpm"] > 0 else sim["omega_m"])
     f_mesh = scales(dyn).mesh_frequency_rad_s(om) / (2 * math.pi)

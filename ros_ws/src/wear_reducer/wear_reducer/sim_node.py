@@ -43,6 +43,7 @@ from typing import Any
 
 import numpy as np
 
+from wear_reducer.gear_set import base_dynamics
 from wear_reducer.params import Param, ParamError, declare, on_set
 from wear_reducer.runtime import run_node
 
@@ -105,15 +106,6 @@ PARAMS = (
 
 T_STATE, T_FORCES, T_POINCARE = "/reducer/state", "/reducer/mesh_forces", "/reducer/poincare"
 T_CLOCK, T_LOAD, T_TRUTH = "/clock", "/reducer/wear_load", "/reducer/lyapunov_ground_truth"
-
-
-def base_dynamics(cfg: dict):
-    """The healthy ReducerDynamics of a parameter set of this node."""
-    from sim_core.dynamics_params import Backlash, ReducerDynamics, TransmissionError
-
-    return ReducerDynamics(damping_ratio=cfg["damping_ratio"],
-                           transmission_error=TransmissionError(amplitude=cfg["te_amplitude"]),
-                           backlash=Backlash(cfg["backlash_sun_planet"], cfg["backlash_planet_ring"]))
 
 
 def _operating_point(cfg: dict, dyn, speed_from: str):

@@ -28,6 +28,7 @@ import threading
 import numpy as np
 from rclpy.node import Node
 
+from wear_reducer.gear_set import gear_set
 from wear_reducer.params import Param, ParamError, declare, on_set
 from wear_reducer.runtime import run_node
 
@@ -61,7 +62,6 @@ class WearNode(Node):
 
     def __init__(self, overrides: dict | None = None, node_name: str = NODE_NAME, **kw):
         super().__init__(node_name, **kw)
-        from sim_core.params import PlanetarySet
         from sim_core.wear import advance_wear, initial_wear_state
         from wear_reducer.flow import ProgressReporter, subscriptions_matched
         from wear_reducer.topics import qos_profile
@@ -73,7 +73,7 @@ class WearNode(Node):
             self._wp = self._wear_params(cfg)
         except ValueError as exc:
             raise ParamError(str(exc)) from None
-        self.pset = PlanetarySet()
+        self.pset = gear_set()
         self._lock = threading.Lock()
         self.state = initial_wear_state(self.pset, self._wp.n_profile_points)
         if cfg["initial_cycles"] > 0:

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from sim_core.fourier import cosine_series
+
 __all__ = [
     "T_STATE",
     "T_FORCES",
@@ -167,9 +169,5 @@ def tvms_curve(mean: float, amplitude, phase, n: int = 200) -> tuple[np.ndarray,
     """(tau, k) of k(tau) = mean + sum_u a_u cos(2 pi u tau + phi_u), tau in [0, 1) of a mesh
     cycle from the pitch-point passage (``sim_core.stiffness.MeshStiffness.harmonics``)."""
     tau = np.arange(n) / n
-    a, ph = np.asarray(amplitude, float), np.asarray(phase, float)
-    u = np.arange(1, a.size + 1)
-    k = mean + (a[None, :] * np.cos(2 * np.pi * u[None, :] * tau[:, None] + ph[None, :])).sum(axis=1) if a.size \
-        else np.full(n, float(mean))
-    return tau, k
+    return tau, cosine_series(mean, amplitude, phase, tau)
 
