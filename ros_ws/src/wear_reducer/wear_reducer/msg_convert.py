@@ -21,6 +21,7 @@ from typing import Iterable, Mapping, Sequence
 import numpy as np
 from builtin_interfaces.msg import Time
 
+from wear_reducer.recording.fields import MOTION_NAMES, verdict_fields
 from wear_reducer_interfaces.msg import (
     LyapunovEstimate,
     MeshForces,
@@ -65,8 +66,10 @@ MOTION_CLASSES = {
     "quasi_periodic": LyapunovEstimate.MOTION_QUASI_PERIODIC,
     "chaotic": LyapunovEstimate.MOTION_CHAOTIC,
     "diverged": LyapunovEstimate.MOTION_DIVERGED,
+    "transient": LyapunovEstimate.MOTION_TRANSIENT,
 }
 _MOTION_NAMES = {v: k for k, v in MOTION_CLASSES.items()}
+assert _MOTION_NAMES == MOTION_NAMES, "recording.fields.MOTION_NAMES must list LyapunovEstimate.MOTION_*"
 
 _NS = 1_000_000_000
 
@@ -333,11 +336,18 @@ def wear_state_from_msg(msg: WearState) -> dict:
 def lyapunov_to_msg(sim_time: float, value: float, *, motion_class: str = "unknown", method: str = "rosenstein",
                     units: str = "1/s", window_duration: float = 0.0, window_samples: int = 0,
                     signal: str = "", embedding_dimension: int = 0, embedding_delay: float = 0.0,
-                    fit_quality: float = math.nan, period: int = 0, frame_id: str = "") -> LyapunovEstimate:
-    """LyapunovEstimate; value in ``units`` ("1/s" or "1/T_ex"), window in s."""
+                    fit_quality: float = math.nan, period: int = 0, frame_id: str = "",
+                    value_low: float = math.nan, value_high: float = math.nan, second_value: float = math.nan,
+                    estimators_agree: bool = False, window_motion_class: str | None = None, verdict: str = "",
+                    reason: str = "", zero_one_k: float = math.nan, poincare_spread: float = math.nan,
+                    contraction_per_period: float = math.nan, poincare_points: int = 0) -> LyapunovEstimate:
+    """LyapunovEstimate; value, value_low, value_high and second_value in ``units`` ("1/s" or
+    "1/T_ex"), window in s; ``window_motion_class`` defaults to ``motion_class``; the rest is
+    the evidence of sim_core.analysis.verdict.MotionVerdict."""
     if motion_class not in MOTION_CLASSES:
         raise ValueError(f"motion_class = {motion_class!r} is invalid: allowed {sorted(MOTION_CLASSES)}")
-    methods = (LyapunovEstimate.METHOD_ROSENSTEIN, LyapunovEstimate.METHOD_TANGENT_SPACE)
+    methods = (LyapunovEstimate.METHOD_ROSENSTEIN, LyapunovEstimate.METHOD_TANGENT_SPACE,
+               LyapunovEstimate.METHOD_ROSENSTEIN_KANTZ)
     if method not in methods:
         raise ValueError(f"method = {method!r} is invalid: allowed {methods}")
     unit_set = (LyapunovEstimate.UNITS_PER_SECOND, LyapunovEstimate.UNITS_PER_PERIOD)
@@ -357,6 +367,16 @@ def lyapunov_to_msg(sim_time: float, value: float, *, motion_class: str = "unkno
     m.fit_quality = float(fit_quality)
     m.motion_class = MOTION_CLASSES[motion_class]
     m.period = int(period)
+    wmc = motion_class if window_motion_class is None else window_motion_class
+    if wmc not in MOTION_CLASSES:
+        raise ValueError(f"window_motion_class = {wmc!r} is invalid: allowed {sorted(MOTION_CLASSES)}")
+    m.window_motion_class = MOTION_CLASSES[wmc]
+    m.value_low, m.value_high, m.second_value = float(value_low), float(value_high), float(second_value)
+    m.estimators_agree = bool(estimators_agree)
+    m.verdict, m.reason = str(verdict), str(reason)
+    m.zero_one_k, m.poincare_spread = float(zero_one_k), float(poincare_spread)
+    m.contraction_per_period = float(contraction_per_period)
+    m.poincare_points = int(poincare_points)
     return m
 
 
@@ -374,6 +394,7 @@ def lyapunov_from_msg(msg: LyapunovEstimate) -> dict:
         "fit_quality": float(msg.fit_quality),
         "motion_class": _MOTION_NAMES.get(int(msg.motion_class), "unknown"),
         "period": int(msg.period),
+        **verdict_fields(msg),
     }
 
 
@@ -446,9 +467,11 @@ def poincare_fast_to_msg(sim_time: float, period_index: int, excitation_period: 
 # -- PoincareBatch (one message per integration chunk) ---------------------------------
 def poincare_batch_to_msg(samples, first_period_index: int, period_stride: int, excitation_period: float,
                           section_phase: float, shaft_names: Sequence[str], motor_speed: float,
-                          mesh_frequency: float, frame_id: str = "") -> PoincareBatch:
+                          mesh_frequency: float, frame_id: str = "", model_revision: int = 0,
+                          model_since_period: int = 0) -> PoincareBatch:
     """PoincareBatch of the crossings in ``samples`` (a ``sim_core.stream.StateSamples``
-    with at least one point): the header is stamped with the last crossing's time."""
+    with at least one point): the header is stamped with the last crossing's time;
+    ``model_revision`` holds since period ``model_since_period``."""
     m = PoincareBatch()
     m.states = reducer_state_to_msg(samples.t_s, samples.sun_planet_m, samples.sun_planet_m_s,
                                     samples.planet_ring_m, samples.planet_ring_m_s, samples.shaft_rad,
@@ -458,6 +481,8 @@ def poincare_batch_to_msg(samples, first_period_index: int, period_stride: int, 
     m.period_stride = int(period_stride)
     m.excitation_period = float(excitation_period)
     m.section_phase = float(section_phase)
+    m.model_revision = int(model_revision)
+    m.model_since_period = int(model_since_period)
     return m
 
 
@@ -467,7 +492,9 @@ def poincare_batch_from_msg(msg: PoincareBatch) -> dict:
     n = d["time"].size
     d["period_index"] = int(msg.first_period_index) + int(msg.period_stride) * np.arange(n, dtype=np.int64)
     d.update(excitation_period=float(msg.excitation_period), section_phase=float(msg.section_phase),
-             stamp=seconds_from_stamp(msg.header.stamp))
+             stamp=seconds_from_stamp(msg.header.stamp),
+             model_revision=int(getattr(msg, "model_revision", 0)),  # format 2 lacks them
+             model_since_period=int(getattr(msg, "model_since_period", 0)))
     return d
 
 

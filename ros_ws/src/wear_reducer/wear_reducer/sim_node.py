@@ -162,6 +162,8 @@ class SimNode(Node):
         self._wear_in: dict[int, dict] = {}  # WearState by block index, until applied
         self._wear_live: dict | None = None  # wear_block_periods = 0: the latest WearState
         self._wear: dict | None = None  # the wear state in the model
+        self.model_revision = 0  # +1 at every change of the model's parameters (PoincareBatch)
+        self.model_since_period = 0  # period index at which the current revision took effect
         try:
             base = base_dynamics(cfg)
             op = _operating_point(cfg, base, self._speed_from)
@@ -272,6 +274,8 @@ class SimNode(Node):
         st.set_operating_point(_operating_point(cfg, base, speed_from))
         st.set_dynamics(dyn)
         self._set_rates()
+        self.model_revision += 1
+        self.model_since_period = int(st.periods_total)
 
     def _set_rates(self) -> None:
         st = self.stepper
@@ -489,7 +493,8 @@ class SimNode(Node):
                 pts = StateSamples(*(getattr(p, f)[keep] for f in StateSamples.__dataclass_fields__))
                 self.pub_poincare.publish(poincare_batch_to_msg(
                     pts, int(c.poincare_period_index[keep[0]]), every, 1.0 / c.mesh_frequency_hz, 0.0,
-                    SHAFT_NAMES, c.motor_speed_rad_s, c.mesh_frequency_hz))
+                    SHAFT_NAMES, c.motor_speed_rad_s, c.mesh_frequency_hz, model_revision=self.model_revision,
+                    model_since_period=self.model_since_period))
                 self.published[T_POINCARE] += 1
         self.pub_clock.publish(self._Clock(clock=stamp_from_seconds(c.end_s)))
         self.published[T_CLOCK] += 1

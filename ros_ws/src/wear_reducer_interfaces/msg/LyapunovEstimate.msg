@@ -22,3 +22,17 @@ float64 embedding_delay          # s, delay-embedding lag (0 for tangent space)
 float64 fit_quality              # [1] R^2 of the divergence-curve fit in [0, 1] (NaN when not applicable)
 uint8 motion_class               # no unit; one of MOTION_*
 uint32 period                    # [1] period-n of a periodic motion in excitation periods (0 if not periodic)
+# Appended in format 3 (the verdict from all the evidence, sim_core.analysis.verdict):
+uint8 MOTION_TRANSIENT=5
+string METHOD_ROSENSTEIN_KANTZ="rosenstein+kantz"
+float64 value_low                # unit of `units`; lower end of the exponent's confidence interval (NaN if none)
+float64 value_high               # unit of `units`; upper end of the interval (NaN if none)
+float64 second_value             # unit of `units`; the second model-free estimator's value (Kantz; NaN if not run)
+bool estimators_agree            # no unit; the two estimators agree (within 25 %), required for MOTION_CHAOTIC
+uint8 window_motion_class        # no unit; MOTION_* of this window alone; motion_class is it after hysteresis
+string verdict                   # no unit; the window's label: "period-n", "converging", "quasi-periodic", "chaotic", "transient", "unknown", "diverged"
+string reason                    # no unit; the evidence behind the verdict, in words
+float64 zero_one_k               # [1] K of the 0-1 test on the Poincare sequence (NaN if not computed)
+float64 poincare_spread          # [1] largest return distance of the detected (or best) period relative to the attractor's size
+float64 contraction_per_period   # [1] d ln(return distance) / d period (negative: converging; NaN if not computed)
+uint32 poincare_points           # [1] Poincare points the verdict used (after a model change: those since it, settled)

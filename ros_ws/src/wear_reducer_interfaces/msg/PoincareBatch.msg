@@ -8,3 +8,5 @@ uint32 period_stride             # [1] periods between consecutive points (sim_n
 float64 excitation_period        # s, excitation (mesh) period T_ex
 float64 section_phase            # rad, excitation phase at which the section is taken
 ReducerState states              # no unit; the states at the crossings (states.time: crossing times, s)
+uint32 model_revision            # [1] revision of the model's parameters the points were computed with: 0 at the start, +1 at every change (a wear update, a parameter set)
+uint64 model_since_period        # [1] period index from which that revision holds (the points before it belong to an older model)

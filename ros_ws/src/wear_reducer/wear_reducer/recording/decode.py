@@ -37,7 +37,13 @@ _FAST_FIELDS = {
     T_POINCARE: (("std_msgs/Header", "header"), ("uint64", "period_index"), ("float64", "excitation_period"),
                  ("float64", "section_phase"), (T_STATE, "state")),
     T_POINCARE_BATCH: (("std_msgs/Header", "header"), ("uint64", "first_period_index"), ("uint32", "period_stride"),
-                       ("float64", "excitation_period"), ("float64", "section_phase"), (T_STATE, "states")),
+                       ("float64", "excitation_period"), ("float64", "section_phase"), (T_STATE, "states"),
+                       ("uint32", "model_revision"), ("uint64", "model_since_period")),
+}
+# Older layouts the numpy reader still takes (fields are only appended, docs/ros.md): the
+# fields they lack are filled in by the readers' defaults (recording.fields).
+_OLDER_FIELDS = {
+    T_POINCARE_BATCH: (_FAST_FIELDS[T_POINCARE_BATCH][:6],),  # format 2: no model revision
 }
 _ALIASES = {"Header": "std_msgs/Header", "std_msgs/msg/Header": "std_msgs/Header",
             "ReducerState": T_STATE, "wear_reducer_interfaces/ReducerState": T_STATE}
@@ -81,14 +87,15 @@ class _FastCdr:
     """Little-endian CDR reader of the messages in _FAST_FIELDS (alignment counted from
     after the 4-byte encapsulation header, nested structs inline)."""
 
-    def __init__(self, type_name: str):
+    def __init__(self, type_name: str, fields: tuple | None = None):
         self.type_name = type_name
+        self.fields = _FAST_FIELDS[type_name] if fields is None else fields
 
     def __call__(self, data):
         b = bytes(data) if not isinstance(data, bytes) else data
         if len(b) < 4 or b[1] != 1:  # encapsulation CDR_LE (0x0001) only
             raise ValueError("not little-endian CDR")
-        obj, _ = self._read(b, 4, _FAST_FIELDS[self.type_name])
+        obj, _ = self._read(b, 4, self.fields)
         return obj
 
     def _read(self, b, pos, fields):
@@ -153,12 +160,13 @@ def fast_decoder(schema):
         sections = _schema_sections(bytes(schema.data).decode("utf-8"))
     except UnicodeDecodeError:
         return None
-    if sections[""] != _FAST_FIELDS[schema.name]:
+    top = sections[""]
+    if top != _FAST_FIELDS[schema.name] and top not in _OLDER_FIELDS.get(schema.name, ()):
         return None
-    for ftype, _ in _FAST_FIELDS[schema.name]:
+    for ftype, _ in top:
         if ftype in _FAST_FIELDS and sections.get(ftype) != _FAST_FIELDS[ftype]:
             return None
-    return _FastCdr(schema.name)
+    return _FastCdr(schema.name, top)
 
 
 def make_decoder(schema, factory=None):

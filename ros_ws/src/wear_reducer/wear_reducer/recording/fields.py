@@ -22,6 +22,7 @@ __all__ = [
     "TWIN_TYPES",
     "MESHES",
     "MOTION_NAMES",
+    "verdict_fields",
     "WEAR_FLOATS",
     "stamp_seconds",
     "state_fields",
@@ -45,7 +46,8 @@ T_POINCARE_BATCH = "wear_reducer_interfaces/msg/PoincareBatch"  # format 2: one 
 T_LOAD = "wear_reducer_interfaces/msg/WearLoad"
 TWIN_TYPES = (T_STATE, T_FORCES, T_WEAR, T_LYAP, T_POINCARE, T_POINCARE_BATCH, T_LOAD)
 MESHES = ("sun_planet", "planet_ring")
-MOTION_NAMES = {0: "unknown", 1: "periodic", 2: "quasi_periodic", 3: "chaotic", 4: "diverged"}
+MOTION_NAMES = {0: "unknown", 1: "periodic", 2: "quasi_periodic", 3: "chaotic", 4: "diverged", 5: "transient"}
+_NAN = float("nan")
 
 
 # ======================================================================================
@@ -134,7 +136,23 @@ def lyapunov_fields(msg) -> dict:
     return {"stamp": stamp_seconds(msg.header.stamp), "value": float(msg.value), "units": str(msg.units),
             "method": str(msg.method), "signal": str(msg.signal), "fit_quality": float(msg.fit_quality),
             "window_duration": float(msg.window_duration),
-            "motion_class": MOTION_NAMES.get(int(msg.motion_class), "unknown"), "period": int(msg.period)}
+            "motion_class": MOTION_NAMES.get(int(msg.motion_class), "unknown"), "period": int(msg.period),
+            **verdict_fields(msg)}
+
+
+def verdict_fields(msg) -> dict:
+    """The verdict's evidence of a LyapunovEstimate (format 3); the defaults for an older
+    recording, whose estimates carry the class alone."""
+    g = getattr
+    return {"value_low": float(g(msg, "value_low", _NAN)), "value_high": float(g(msg, "value_high", _NAN)),
+            "second_value": float(g(msg, "second_value", _NAN)),
+            "estimators_agree": bool(g(msg, "estimators_agree", False)),
+            "window_motion_class": MOTION_NAMES.get(int(g(msg, "window_motion_class", g(msg, "motion_class", 0))),
+                                                    "unknown"),
+            "verdict": str(g(msg, "verdict", "")), "reason": str(g(msg, "reason", "")),
+            "zero_one_k": float(g(msg, "zero_one_k", _NAN)), "poincare_spread": float(g(msg, "poincare_spread", _NAN)),
+            "contraction_per_period": float(g(msg, "contraction_per_period", _NAN)),
+            "poincare_points": int(g(msg, "poincare_points", 0))}
 
 
 def poincare_fields(msg) -> dict:
