@@ -12,6 +12,20 @@ Lyapunov exponents from small data sets", Physica D 65, 117-134:
 4. lambda = slope of a least-squares line through y(k) over the fit range
    [k_1, k_2], divided by the sampling interval.
 
+The fit range, unless given, is the linear region of y(k) found by
+:func:`linear_region`: a fixed fraction of the horizon mixes in the initial
+alignment and the bend into saturation and biases the exponent low (18 % on
+Roessler).  Rosenstein et al. (1993, sec. 3) and Kantz & Schreiber, "Nonlinear
+Time Series Analysis", 2nd ed. (2004), sec. 5.3, both ask for the slope of the
+region of linear growth between the two, to be read off the curve; the rule
+here makes that reading automatic (see :func:`linear_region`).
+
+Embedding choices (Kantz & Schreiber ch. 3, Rosenstein sec. 3): dimension m a
+little above the attractor's (5 by default: enough for the flows here, the
+reducer's attractor included); delay tau = first lag where the autocorrelation
+falls below 1/e; Theiler window w = one mean period (1 / power-weighted mean
+frequency), so that neighbours are not successive points of one orbit strand.
+
 Units: the exponent is returned per unit of the time in which ``dt`` is given
 (``per_time``) and per sample (``per_sample``); for a stroboscopic or mesh-period
 sampling use :func:`to_per_period` to convert.  Model-free: it works on any
@@ -22,7 +36,7 @@ with the reason rather than returning a number for a series it cannot handle.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, cast
 
 import numpy as np
@@ -41,6 +55,8 @@ __all__ = [
     "autocorrelation_delay",
     "mean_period",
     "to_per_period",
+    "LinearRegion",
+    "linear_region",
 ]
 
 
@@ -54,7 +70,11 @@ class RosensteinResult:
 
     per_sample: slope of y(k) [1/sample]; per_time: per_sample / dt [1/unit of dt];
     k, divergence: the curve y(k) = <ln d(k)>; fit: (k_1, k_2) used; r2: coefficient of
-    determination of the fit; pairs: number of neighbour pairs averaged.
+    determination of the fit; pairs: number of neighbour pairs averaged; region: the
+    linear region the fit range came from (None when ``fit`` was given); block_slopes:
+    the slope [1/sample] over the same fit range of the curves of ``blocks`` disjoint
+    blocks of reference points (empty unless asked for), whose spread gives the
+    exponent's uncertainty (:attr:`stderr`).
     """
 
     per_sample: float
@@ -69,13 +89,125 @@ class RosensteinResult:
     divergence: np.ndarray
     r2: float
     pairs: int
+    region: LinearRegion | None = None
+    block_slopes: np.ndarray = field(default_factory=lambda: np.empty(0))
+
+    @property
+    def stderr(self) -> float:
+        """Standard error of ``per_time`` from the block slopes (nan with fewer than 2 blocks)."""
+        return _block_stderr(self.block_slopes) / self.dt
 
     def as_dict(self) -> dict[str, Any]:
-        return {
+        d = {
             "lyapunov_per_time": self.per_time, "lyapunov_per_sample": self.per_sample, "dt": self.dt,
             "dimension": self.dimension, "delay": self.delay, "theiler": self.theiler,
             "horizon": self.horizon, "fit": list(self.fit), "r2": self.r2, "pairs": self.pairs,
         }
+        if self.region is not None:
+            d["fit_from"] = "linear_region" if self.region.exponential else "no_linear_region"
+        return d
+
+
+@dataclass(frozen=True)
+class LinearRegion:
+    """The region of linear growth of a divergence curve and the line fitted over it.
+
+    k1, k2: fit range (inclusive, in samples); slope [1/sample], intercept; r2: coefficient
+    of determination; rise: y(k2) - y(k1) of the fitted line; exponential: whether a
+    region of sustained growth was found (False: the fit spans the whole curve after the
+    initial transient, and the slope measures the absence of divergence).
+    """
+
+    k1: int
+    k2: int
+    slope: float
+    intercept: float
+    r2: float
+    rise: float
+    exponential: bool
+
+
+def _block_stderr(slopes: np.ndarray) -> float:
+    if slopes.size < 2:
+        return float("nan")
+    return float(np.std(slopes, ddof=1) / math.sqrt(slopes.size))
+
+
+def _line(k: np.ndarray, y: np.ndarray) -> tuple[float, float, float]:
+    """Least-squares line through the finite points: (slope, intercept, r2)."""
+    good = np.isfinite(y)
+    kk, yy = k[good], y[good]
+    if kk.size < 2:
+        return float("nan"), float("nan"), float("nan")
+    slope, icpt = np.polyfit(kk, yy, 1)
+    ss = float(np.sum((yy - yy.mean()) ** 2))
+    r2 = float(1 - np.sum((yy - (slope * kk + icpt)) ** 2) / ss) if ss > 0 else 1.0
+    return float(slope), float(icpt), r2
+
+
+def linear_region(y: npt.ArrayLike, start: int = 0, window: int = 3, plateau: float = 0.8,
+                  min_rise: float = 0.5) -> LinearRegion:
+    """The linear region of a divergence curve y(k), k = 0..K, and its slope.
+
+    Rosenstein et al. (1993) and Kantz & Schreiber (2004, sec. 5.3) read the exponent off
+    the region where ln(divergence) grows linearly: after the initial transient (the
+    separation vector aligning with the most unstable direction, and the noise that
+    chose the neighbours decorrelating) and before the separations reach the size of
+    the attractor and y(k) saturates.  The rule:
+
+    1. local slope s(k): least-squares slope of y over [k, k + window] (window: about a
+       mean period for a flow, so that the modulation of the divergence along the orbit
+       averages out), for k >= ``start`` (the end of the initial transient);
+    2. the steepest window k* and s* = s(k*); the region is the run of windows around k*
+       whose slope stays above ``plateau`` x s* (a plateau of s(k), ended on the right by
+       the bend into saturation and on the left by the transient), and the exponent is
+       the least-squares slope of y over the union of those windows;
+    3. the region counts as exponential growth only when s* > 0 and the fitted line rises
+       by at least ``min_rise`` (in ln units) across it; otherwise there is no region of
+       sustained divergence (a periodic or quasi-periodic series, whose y(k) only wobbles
+       about a constant) and the fit spans the whole curve from ``start``, so that the
+       slope measures the absence of growth instead of the steepest wobble.
+    """
+    y = np.asarray(y, dtype=float)
+    K = y.size - 1
+    start = int(min(max(0, start), max(0, K - 2)))
+    window = int(max(1, min(window, K - start)))
+    k = np.arange(K + 1, dtype=float)
+    n_w = K - start - window + 1
+    slopes = np.full(n_w, np.nan)
+    # Local slopes by cumulative sums (one pass, not a polyfit per window).
+    kk, yy = k[start:], y[start:]
+    ok = np.isfinite(yy)
+    if n_w >= 1 and ok.all():
+        c1 = np.concatenate(([0.0], np.cumsum(kk)))
+        cy = np.concatenate(([0.0], np.cumsum(yy)))
+        ckk = np.concatenate(([0.0], np.cumsum(kk * kk)))
+        cky = np.concatenate(([0.0], np.cumsum(kk * yy)))
+        n = window + 1
+        a, b = np.arange(n_w), np.arange(n_w) + n
+        sk, sy, skk, sky = c1[b] - c1[a], cy[b] - cy[a], ckk[b] - ckk[a], cky[b] - cky[a]
+        slopes = (n * sky - sk * sy) / (n * skk - sk * sk)
+    elif n_w >= 1:
+        for q in range(n_w):
+            slopes[q] = _line(kk[q:q + window + 1], yy[q:q + window + 1])[0]
+    if n_w >= 1 and np.isfinite(slopes).any():
+        q_best = int(np.nanargmax(slopes))
+        s_best = float(slopes[q_best])
+        q1 = q2 = q_best
+        if s_best > 0:
+            lim = plateau * s_best
+            while q1 > 0 and slopes[q1 - 1] >= lim:
+                q1 -= 1
+            while q2 < n_w - 1 and slopes[q2 + 1] >= lim:
+                q2 += 1
+        k1, k2 = start + q1, start + q2 + window
+        slope, icpt, r2 = _line(k[k1:k2 + 1], y[k1:k2 + 1])
+        rise = slope * (k2 - k1)
+        if s_best > 0 and rise >= min_rise:
+            return LinearRegion(k1, k2, slope, icpt, r2, float(rise), True)
+    k1, k2 = start, K
+    slope, icpt, r2 = _line(k[k1:], y[k1:])
+    return LinearRegion(k1, k2, slope, icpt, r2, float(slope * (k2 - k1)), False)
 
 
 def _check_series(x: npt.ArrayLike) -> np.ndarray:
@@ -268,6 +400,38 @@ def _divergence(Y: np.ndarray, nn: np.ndarray, horizon: int) -> tuple[np.ndarray
     return out, count
 
 
+@njit(cache=True)
+def _divergence_blocks(Y: np.ndarray, nn: np.ndarray, horizon: int, blocks: int) -> np.ndarray:  # pragma: no cover - numba
+    """y(k) of each of ``blocks`` contiguous blocks of reference points, shape (blocks, K + 1)."""
+    n = nn.size
+    m = Y.shape[1]
+    s = np.zeros((blocks, horizon + 1))
+    c = np.zeros((blocks, horizon + 1))
+    for i in range(n):
+        b = min(blocks - 1, i * blocks // n)
+        j = nn[i]
+        for k in range(horizon + 1):
+            d = 0.0
+            for q in range(m):
+                t = Y[i + k, q] - Y[j + k, q]
+                d += t * t
+            if d > 0.0:
+                s[b, k] += 0.5 * math.log(d)
+                c[b, k] += 1.0
+    out = np.full((blocks, horizon + 1), np.nan)
+    for b in range(blocks):
+        for k in range(horizon + 1):
+            if c[b, k] > 0:
+                out[b, k] = s[b, k] / c[b, k]
+    return out
+
+
+def block_slopes(curves: np.ndarray, fit: tuple[int, int]) -> np.ndarray:
+    """Least-squares slope of each row of ``curves`` over k = fit[0]..fit[1]."""
+    k = np.arange(fit[0], fit[1] + 1, dtype=float)
+    return np.array([_line(k, row[fit[0]:fit[1] + 1])[0] for row in curves])
+
+
 def divergence_curve(Y: np.ndarray, nn: np.ndarray, horizon: int) -> np.ndarray:
     """y(k) = < ln ||Y_{i+k} - Y_{nn(i)+k}|| > for k = 0..horizon."""
     y, _ = _divergence(np.ascontiguousarray(Y), np.ascontiguousarray(nn, dtype=np.int64), int(horizon))
@@ -305,16 +469,22 @@ def rosenstein(
     horizon: int | None = None,
     fit: tuple[int, int] | None = None,
     noise_floor: float = 1e-9,
+    blocks: int = 0,
 ) -> RosensteinResult:
     """Largest Lyapunov exponent of the scalar series ``x`` sampled every ``dt``.
 
     dimension: embedding dimension m >= 1; delay: tau in samples (default: first
     1/e crossing of the autocorrelation); theiler: window w in samples (default: one
     mean period, as Rosenstein et al. suggest); horizon: K, steps followed (default
-    min(M/10, 5 mean periods)); fit: (k_1, k_2) range of k for the slope (default
-    (0, K/2)); noise_floor: neighbours closer than noise_floor x the attractor's RMS
-    radius are treated as the same state and skipped (default 1e-9; 0 disables).  Each
-    is validated against the series length.
+    min(M/10, 5 mean periods)); fit: (k_1, k_2) range of k for the slope (default: the
+    linear region of y(k), :func:`linear_region`, searched from k = (m - 1) tau + 1 --
+    up to there the pair still shares the samples whose noise made them nearest
+    neighbours -- with local-slope windows of one Theiler window, at most K / 4);
+    noise_floor: neighbours closer than noise_floor x the attractor's RMS radius are
+    treated as the same state and skipped (default 1e-9; 0 disables); blocks: when >= 2,
+    the slope over the same fit range is also taken on the curves of that many disjoint
+    blocks of reference points (``block_slopes``, ``stderr``).  Each is validated
+    against the series length.
     """
     x = _check_series(x)
     if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
@@ -347,16 +517,21 @@ def rosenstein(
             f"leaves {M} points, and horizon = {horizon} with theiler = {theiler} needs at least "
             f"{2 * theiler + 10 + horizon}"
         )
-    if fit is None:
-        fit = (0, max(1, horizon // 2))
-    k1, k2 = int(fit[0]), int(fit[1])
-    if not (0 <= k1 < k2 <= horizon):
-        raise SeriesError(f"fit = {fit!r} is invalid: allowed 0 <= k_1 < k_2 <= horizon = {horizon}")
+    if fit is not None:
+        k1, k2 = int(fit[0]), int(fit[1])
+        if not (0 <= k1 < k2 <= horizon):
+            raise SeriesError(f"fit = {fit!r} is invalid: allowed 0 <= k_1 < k_2 <= horizon = {horizon}")
     if not (noise_floor >= 0 and math.isfinite(noise_floor)):
         raise SeriesError(f"noise_floor = {noise_floor!r} is invalid: allowed a finite value >= 0")
+    if int(blocks) != blocks or blocks < 0 or blocks == 1:
+        raise SeriesError(f"blocks = {blocks!r} is invalid: allowed 0 (none) or an integer >= 2")
     radius = float(np.sqrt(np.mean(np.sum((Y - Y.mean(axis=0)) ** 2, axis=1))))
     nn = nearest_neighbours(Y, theiler, usable, noise_floor * radius)
     y = divergence_curve(Y, nn, horizon)
+    region: LinearRegion | None = None
+    if fit is None:
+        region = linear_region(y, start=(dimension - 1) * delay + 1, window=max(2, min(theiler, horizon // 4)))
+        k1, k2 = region.k1, region.k2
     k = np.arange(horizon + 1)
     sel = slice(k1, k2 + 1)
     kk, yy = k[sel].astype(float), y[sel]
@@ -367,8 +542,13 @@ def rosenstein(
     resid = yy[good] - (slope * kk[good] + icpt)
     ss = np.sum((yy[good] - yy[good].mean()) ** 2)
     r2 = float(1 - np.sum(resid**2) / ss) if ss > 0 else 1.0
+    bs = np.empty(0)
+    if blocks:
+        curves = _divergence_blocks(np.ascontiguousarray(Y), np.ascontiguousarray(nn, dtype=np.int64), horizon,
+                                    int(blocks))
+        bs = block_slopes(curves, (k1, k2))
     return RosensteinResult(float(slope), float(slope / dt), float(dt), dimension, delay, theiler,
-                            horizon, (k1, k2), k, y, r2, int(nn.size))
+                            horizon, (k1, k2), k, y, r2, int(nn.size), region, bs)
 
 
 def to_per_period(per_time: float, period: float) -> float:
