@@ -401,8 +401,10 @@ def _divergence(Y: np.ndarray, nn: np.ndarray, horizon: int) -> tuple[np.ndarray
 
 
 @njit(cache=True)
-def _divergence_blocks(Y: np.ndarray, nn: np.ndarray, horizon: int, blocks: int) -> np.ndarray:  # pragma: no cover - numba
-    """y(k) of each of ``blocks`` contiguous blocks of reference points, shape (blocks, K + 1)."""
+def _divergence_blocks(Y: np.ndarray, nn: np.ndarray, horizon: int,
+                       blocks: int) -> tuple[np.ndarray, np.ndarray]:  # pragma: no cover - numba
+    """y(k) of each of ``blocks`` contiguous blocks of reference points, shape (blocks, K + 1),
+    and of all of them (one pass for both)."""
     n = nn.size
     m = Y.shape[1]
     s = np.zeros((blocks, horizon + 1))
@@ -419,11 +421,18 @@ def _divergence_blocks(Y: np.ndarray, nn: np.ndarray, horizon: int, blocks: int)
                 s[b, k] += 0.5 * math.log(d)
                 c[b, k] += 1.0
     out = np.full((blocks, horizon + 1), np.nan)
-    for b in range(blocks):
-        for k in range(horizon + 1):
+    total = np.full(horizon + 1, np.nan)
+    for k in range(horizon + 1):
+        st = 0.0
+        ct = 0.0
+        for b in range(blocks):
+            st += s[b, k]
+            ct += c[b, k]
             if c[b, k] > 0:
                 out[b, k] = s[b, k] / c[b, k]
-    return out
+        if ct > 0:
+            total[k] = st / ct
+    return out, total
 
 
 def block_slopes(curves: np.ndarray, fit: tuple[int, int]) -> np.ndarray:
@@ -527,7 +536,14 @@ def rosenstein(
         raise SeriesError(f"blocks = {blocks!r} is invalid: allowed 0 (none) or an integer >= 2")
     radius = float(np.sqrt(np.mean(np.sum((Y - Y.mean(axis=0)) ** 2, axis=1))))
     nn = nearest_neighbours(Y, theiler, usable, noise_floor * radius)
-    y = divergence_curve(Y, nn, horizon)
+    curves = np.empty((0, horizon + 1))
+    if blocks:
+        # One pass for the blocks and the whole (the sums differ from _divergence's in
+        # rounding only; without blocks the curve is exactly the one of before).
+        curves, y = _divergence_blocks(np.ascontiguousarray(Y), np.ascontiguousarray(nn, dtype=np.int64), horizon,
+                                       int(blocks))
+    else:
+        y = divergence_curve(Y, nn, horizon)
     region: LinearRegion | None = None
     if fit is None:
         region = linear_region(y, start=(dimension - 1) * delay + 1, window=max(2, min(theiler, horizon // 4)))
@@ -542,11 +558,7 @@ def rosenstein(
     resid = yy[good] - (slope * kk[good] + icpt)
     ss = np.sum((yy[good] - yy[good].mean()) ** 2)
     r2 = float(1 - np.sum(resid**2) / ss) if ss > 0 else 1.0
-    bs = np.empty(0)
-    if blocks:
-        curves = _divergence_blocks(np.ascontiguousarray(Y), np.ascontiguousarray(nn, dtype=np.int64), horizon,
-                                    int(blocks))
-        bs = block_slopes(curves, (k1, k2))
+    bs = block_slopes(curves, (k1, k2)) if blocks else np.empty(0)
     return RosensteinResult(float(slope), float(slope / dt), float(dt), dimension, delay, theiler,
                             horizon, (k1, k2), k, y, r2, int(nn.size), region, bs)
 
