@@ -42,6 +42,8 @@ __all__ = ["AnalysisNode", "PARAMS", "SIGNALS", "main"]
 NODE_NAME = "analysis_node"
 SIGNALS = ("sun_planet_displacement", "planet_ring_displacement", "sun_planet_velocity", "planet_ring_velocity")
 T_STATE, T_POINCARE = "/reducer/state", "/reducer/poincare"
+# the coordinates of a Poincare point, in order (then the shafts' twists and twist rates)
+_POINT_FIELDS = ("sun_planet_displacement", "sun_planet_velocity", "planet_ring_displacement", "planet_ring_velocity")
 
 PARAMS = (
     Param("signal", "str", "sun_planet_displacement", "analysed stream of /reducer/state (planet 0)",
@@ -58,8 +60,14 @@ PARAMS = (
     Param("min_samples_per_period", "float", 6.0, "fewer samples per excitation period than this are refused "
           "(the exponent would be meaningless)", 1.0, 1000.0, "1"),
     Param("units", "str", "1/s", "units of the published value", choices=("1/s", "1/T_ex")),
-    Param("chaos_threshold", "float", 0.01, "classification tolerance on the exponent per excitation period",
-          0.0, 10.0, "1/T_ex"),
+    Param("chaos_threshold", "float", 0.01, "an exponent whose whole confidence interval lies above this is "
+          "positive (chaos needs it and the 0-1 test)", 0.0, 10.0, "1/T_ex"),
+    Param("period_rtol", "float", 1e-3, "Poincare points that repeat to this fraction of the attractor's size are "
+          "periodic", 1e-9, 0.5, "1"),
+    Param("confirm_windows", "int", 2, "consecutive windows that must agree before the published class changes "
+          "(hysteresis)", 1, 100, "1"),
+    Param("analysis_samples_per_period", "float", 8.0, "the exponent's series is decimated to about this many "
+          "samples per excitation period (cost; 0 = as published)", 4.0, 1000.0, "1", zero_ok=True),
     Param("max_pending_windows", "int", 2, "windows that may wait for the estimator thread; 0 = estimate in the "
           "message callback", 0, 1000, "1", zero_ok=True),
     Param("when_behind", "str", "wait", "with max_pending_windows waiting: 'wait' takes no more messages until "
@@ -86,6 +94,7 @@ class AnalysisNode(Node):
         self._samples: deque = deque()  # (t, x, mesh frequency) arrays per state message
         self._crossings: dict[int, float] = {0: 0.0}  # period index -> crossing time [s] (0: the start)
         self._points: dict[int, np.ndarray] = {}  # period index -> Poincare point (planet 0)
+        self._changes: list[int] = []  # period indices at which the model's parameters changed (ascending)
         self._t_last = -math.inf  # time of the last state sample received
         self._due: deque = deque()  # period indices of windows waiting for their samples
         self.latest: dict | None = None
@@ -96,6 +105,9 @@ class AnalysisNode(Node):
         self.last_error: str | None = None
         self.on_state_hook = None  # called with (msg) after each state message (benchmarks)
         self.counts = {T_STATE: 0, T_POINCARE: 0}
+        from sim_core.analysis.verdict import VerdictFilter
+
+        self.verdicts = VerdictFilter(self._cfg["confirm_windows"])
         self.pub = self.create_publisher(LyapunovEstimate, "/reducer/lyapunov", qos_profile("reliable", 100))
         # Raw subscriptions read with numpy (wear_reducer.recording.decode.fast_decoder): rclpy's
         # deserialisation of every float64[] element of ~80 kB messages was most of this
@@ -142,13 +154,21 @@ class AnalysisNode(Node):
             return
         t = np.array(msg.time, dtype=np.float64)
         x = np.array(vals, dtype=np.float64)[0::N]
+        S = len(msg.shaft_names)
+        cols = [np.asarray(getattr(msg, f), dtype=np.float64)[0::N] for f in _POINT_FIELDS]
+        cols += [np.asarray(f, dtype=np.float64)[j::S] for f in (msg.shaft_displacement, msg.shaft_velocity)
+                 for j in range(S) if len(f) == n * S]
+        # the attractor's extent per Poincare coordinate, for the verdict's relative tolerance
+        box = np.array([[c.min(), c.max()] for c in cols])
         with self._lock:
             if t[0] <= self._t_last:  # a new run (time went back): forget the old one
                 self._samples.clear()
                 self._crossings = {0: 0.0}
                 self._points.clear()
+                self._changes.clear()
                 self._due.clear()
-            self._samples.append((t, x, float(msg.mesh_frequency)))
+                self.verdicts.reset()
+            self._samples.append((t, x, float(msg.mesh_frequency), box))
             self._t_last = float(t[-1])
         self._dispatch()
         hook = self.on_state_hook
@@ -167,6 +187,9 @@ class AnalysisNode(Node):
             return
         E = self._cfg["estimate_every_periods"]
         with self._lock:
+            since = int(d["model_since_period"])
+            if since > 0 and (not self._changes or since > self._changes[-1]):
+                self._changes.append(since)
             for i, (p, t) in enumerate(zip(d["period_index"].tolist(), d["time"].tolist())):
                 self._crossings[p] = t
                 self._points[p] = np.array([d["sun_planet_displacement"][i, 0], d["sun_planet_velocity"][i, 0],
@@ -213,14 +236,15 @@ class AnalysisNode(Node):
 
     def _cut(self, t_a: float, t_b: float, e: int, W: int):
         """Samples with t_a < t <= t_b (complete, uniform, one operating point) or None."""
-        ts, xs, fs = [], [], set()
-        for t, x, f in self._samples:
+        ts, xs, fs, boxes = [], [], set(), []
+        for t, x, f, box in self._samples:
             if t[-1] <= t_a or t[0] > t_b:
                 continue
             m = (t > t_a) & (t <= t_b)
             ts.append(t[m])
             xs.append(x[m])
             fs.add(f)
+            boxes.append(box)
         if not ts or len(fs) != 1:
             return None
         t, x = np.concatenate(ts), np.concatenate(xs)
@@ -232,9 +256,16 @@ class AnalysisNode(Node):
         if dt <= 0 or np.max(np.abs(d - dt)) > 1e-6 * dt or t[0] - t_a > dt * (1 + 1e-6) or \
                 t_b - t[-1] > dt * (1 + 1e-6):
             return None
-        pts = [self._points[p] for p in range(e - W + 1, e + 1) if p in self._points]
-        return {"t": t, "x": x, "dt": dt, "freq": fs.pop(), "points": np.array(pts), "end_period": e,
-                "t_end": t_b}
+        # a model change inside the window: only what follows it belongs to the current attractor
+        change = max((c for c in self._changes if e - W < c < e), default=None)
+        first = e - W + 1 if change is None else change
+        idx = [p for p in range(first, e + 1) if p in self._points]
+        pts = np.array([self._points[p] for p in idx])
+        times = np.array([self._crossings.get(p, np.nan) for p in idx])
+        b = np.stack(boxes)
+        scale = 0.5 * (b[:, :, 1].max(axis=0) - b[:, :, 0].min(axis=0))
+        return {"t": t, "x": x, "dt": dt, "freq": fs.pop(), "points": pts, "point_times": times, "end_period": e,
+                "t_end": t_b, "scale": scale[:pts.shape[1]] if pts.ndim == 2 else scale, "change": change}
 
     def _trim(self, e: int) -> None:
         """After the window ending at period e: drop what no later window can use (the
@@ -247,12 +278,17 @@ class AnalysisNode(Node):
         for d in (self._crossings, self._points):
             for p in [p for p in d if p < ref]:
                 del d[p]
+        self._changes = [c for c in self._changes if c >= ref - self._cfg["window_periods"]]
 
     # -- estimate ------------------------------------------------------------------------
     def _estimate_window(self, w: dict) -> dict | None:
-        """One estimate from a complete window (published)."""
-        from sim_core.analysis.classify import classify, motion_of
-        from sim_core.analysis.lyapunov import SeriesError, rosenstein
+        """One verdict from a complete window (published): the exponent by both model-free
+        estimators with its interval, and sim_core.analysis.verdict.assess_motion on the
+        window's Poincare points (those since a model change inside the window, from where
+        they have settled), with hysteresis over windows."""
+        from sim_core.analysis.lyapunov import SeriesError
+        from sim_core.analysis.lyapunov_estimate import estimate_mle
+        from sim_core.analysis.verdict import ExponentEvidence, assess_motion, settled_from
         from wear_reducer.msg_convert import lyapunov_to_msg
 
         t, x, dt, freq, pts = w["t"], w["x"], w["dt"], w["freq"], w["points"]
@@ -265,42 +301,87 @@ class AnalysisNode(Node):
                                f"publish_rate_hz)")
             self.get_logger().warning(self.last_error, throttle_duration_sec=10.0)
             return None
-        try:
-            r = rosenstein(x, dt, cfg["dimension"], cfg["delay"] or None, cfg["theiler"] or None,
-                           cfg["horizon"] or None)
-            lam_s, r2, delay, dim = r.per_time, r.r2, r.delay, r.dimension
-        except SeriesError as exc:
-            # e.g. a constant series (a static equilibrium): no divergence to measure
-            self.last_error = str(exc)
-            lam_s, r2, delay, dim = float("nan"), float("nan"), 0, cfg["dimension"]
-        lam_T = lam_s * T
+        rtol = cfg["period_rtol"]
+        # after a model change (a wear update) the transient is dropped: the points from where
+        # the sequence repeats, when it does
+        start = 0
+        if w["change"] is not None and len(pts) > 2:
+            k = settled_from(pts, w["scale"], rtol=rtol)
+            start = k if k > 0 else 0
+        if start:
+            pts = pts[start:]
+        if w["change"] is not None and len(pts):
+            keep = t > w["point_times"][start] - 0.5 * dt
+            t, x = t[keep], x[keep]
+        # the exponent's series at about analysis_samples_per_period (its cost grows with the length)
+        step = max(1, int(spp // cfg["analysis_samples_per_period"])) if cfg["analysis_samples_per_period"] else 1
+        xs, dts = x[::step], dt * step
         thr = cfg["chaos_threshold"]
-        cls = None
-        if len(pts) >= 34:
-            cls = classify(pts, lam_T if math.isfinite(lam_T) else None, tol=thr)
-        motion, period = motion_of(cls, lam_T, thr)
+        est, ev = None, None
+        try:
+            est = estimate_mle(xs, dts, cfg["dimension"], cfg["delay"] or None, cfg["theiler"] or None,
+                               cfg["horizon"] or None, period=T, threshold_per_period=thr)
+            ev = ExponentEvidence(est.value * T, min(est.ci[0], est.value) * T, max(est.ci[1], est.value) * T,
+                                  bool(est.agree and est.exponential))
+        except SeriesError as exc:
+            # e.g. a constant series (a static equilibrium) or too short since a model change
+            self.last_error = str(exc)
+        if len(pts) >= 2:
+            v = assess_motion(pts, ev, scale=w["scale"], rtol=rtol, chaos_threshold=thr)
+        else:
+            v = None
+        if v is None:
+            label, window_motion, reason = "unknown", "unknown", "no Poincare points in the window"
+            if w["change"] is not None:
+                label, window_motion = "transient", "transient"
+                reason = f"the model changed at period {w['change']}: no settled Poincare points since"
+        else:
+            label, window_motion, reason = v.label, v.motion, v.reason
+            if w["change"] is not None and v.label == "unknown" and v.points < 40:
+                label, window_motion = "transient", "transient"
+                reason = f"the model changed at period {w['change']}: {v.points} Poincare points since, " + reason
+        if v is not None and w["change"] is not None:
+            from dataclasses import replace
+
+            v = replace(v, label=label, motion=window_motion, reason=reason)
+        motion, period_pub = self.verdicts.update(v) if v is not None else (window_motion, 0)
         per_s = cfg["units"] == "1/s"
-        value = lam_s if per_s else lam_T
-        msg = lyapunov_to_msg(w["t_end"], value, motion_class=motion, method="rosenstein",
-                              units="1/s" if per_s else "1/T_ex", window_duration=float(t[-1] - t[0] + dt),
-                              window_samples=int(x.size), signal=f"{cfg['signal']}[0]", embedding_dimension=dim,
-                              embedding_delay=delay * dt, fit_quality=r2 if math.isfinite(r2) else math.nan,
-                              period=period)
+        f = 1.0 if per_s else T
+        lam_s = est.value if est is not None else math.nan
+        nan = math.nan
+        msg = lyapunov_to_msg(
+            w["t_end"], lam_s * f, motion_class=motion, method="rosenstein+kantz",
+            units="1/s" if per_s else "1/T_ex", window_duration=float(w["t"][-1] - w["t"][0] + dt),
+            window_samples=int(xs.size), signal=f"{cfg['signal']}[0]",
+            embedding_dimension=est.rosenstein_result.dimension if est is not None else cfg["dimension"],
+            embedding_delay=(est.rosenstein_result.delay * dts) if est is not None else 0.0,
+            fit_quality=float(est.r2[0]) if est is not None and math.isfinite(est.r2[0]) else nan,
+            period=period_pub,
+            value_low=(est.ci[0] * f) if est is not None else nan, value_high=(est.ci[1] * f) if est is not None else nan,
+            second_value=(est.kantz * f) if est is not None else nan,
+            estimators_agree=bool(est is not None and est.agree), window_motion_class=window_motion, verdict=label,
+            reason=reason, zero_one_k=v.zero_one_k if v is not None else nan,
+            poincare_spread=v.spread if v is not None else nan,
+            contraction_per_period=v.contraction_per_period if v is not None else nan,
+            poincare_points=v.points if v is not None else 0)
         self.pub.publish(msg)
         self.estimates += 1
-        self.latest = {"time": w["t_end"], "end_period": w["end_period"], "per_second": lam_s, "per_period": lam_T,
-                       "motion": motion, "period": period, "label": cls.label if cls is not None else motion,
-                       "samples": int(x.size), "samples_per_period": spp, "r2": r2, "wall": time.time()}
+        self.latest = {"time": w["t_end"], "end_period": w["end_period"], "per_second": lam_s, "per_period": lam_s * T,
+                       "motion": motion, "period": period_pub, "label": label, "window_motion": window_motion,
+                       "reason": reason, "samples": int(xs.size), "samples_per_period": spp / step,
+                       "r2": est.r2[0] if est is not None else nan, "wall": time.time()}
         return self.latest
 
 
 def _warm_up() -> None:
     """Load the numba-compiled estimator before the run starts (its first call costs about
     0.5 s of cache loading, which would otherwise hold the first window up)."""
-    from sim_core.analysis.lyapunov import rosenstein
+    from sim_core.analysis.lyapunov_estimate import estimate_mle
+    from sim_core.analysis.zero_one import zero_one_k
 
-    x = np.sin(0.3 * np.arange(400)) + 0.01 * np.cos(0.037 * np.arange(400) ** 1.5)
-    rosenstein(x, 1.0, 3)
+    x = np.sin(0.3 * np.arange(2000)) + 0.01 * np.cos(0.037 * np.arange(2000) ** 1.5)
+    estimate_mle(x, 1.0, 3)
+    zero_one_k(x[:100])
 
 
 def main(argv=None) -> int:
