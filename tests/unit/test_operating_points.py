@@ -1,0 +1,91 @@
+"""The reference operating points of tests/fixtures/operating_points.json (bench/find_operating_points.py):
+re-check the cheap facts with a reduced run (transient + 300 periods, 300 tangent periods)."""
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sim_core.analysis.classify import classify, motion_of
+from sim_core.analysis.tangent import benettin
+from sim_core.coupling import dynamics_with_means
+from sim_core.dynamics_params import IntegrationSettings, OperatingPoint, ReducerDynamics
+from sim_core.equilibrium import static_equilibrium
+from sim_core.stroboscopic import StroboscopicMap
+
+FIXTURE = json.loads((Path(__file__).parents[1] / "fixtures" / "operating_points.json").read_text())
+POINTS = {p["name"]: p for p in FIXTURE["points"]}
+
+
+def _dynamics(point):
+    w = point["wear"]
+    if w is None:
+        return ReducerDynamics()
+    return dynamics_with_means(ReducerDynamics(), w["k_sun_planet_n_per_m"], w["k_planet_ring_n_per_m"], w["backlash"])
+
+
+@pytest.fixture(scope="module", params=sorted(POINTS))
+def run(request):
+    point = POINTS[request.param]
+    dyn = _dynamics(point)
+    op = OperatingPoint(omega_m=point["omega_m"], **point["parameters"])
+    smap = StroboscopicMap(dyn, op, IntegrationSettings(steps_per_period=FIXTURE["settings"]["steps_per_period"]))
+    P = smap.orbit(static_equilibrium(dyn, op), point["transient_periods"] + 300)
+    lam = benettin(dyn, op, smap.settings, periods=300, transient_periods=0, y0=P[-1]).per_period
+    return point, P[-200:], lam
+
+
+def test_the_five_classes_are_there():
+    assert {p["motion"] for p in POINTS.values()} == {"periodic", "quasi_periodic", "chaotic"}
+    assert {p["period"] for p in POINTS.values()} >= {0, 1, 2}
+    assert any(p["wear"] is not None for p in POINTS.values())
+    assert all(p["robust"] and p["ok"] for p in POINTS.values())
+    assert all(p["transient_periods"] < 3000 for p in POINTS.values())
+
+
+def test_class_and_period(run):
+    point, P, lam = run
+    c = classify(P, lam, n_max=16, rtol=FIXTURE["settings"]["period_rtol"])
+    assert c.label == point["class"]
+    assert motion_of(c, lam) == (point["motion"], point["period"])
+
+
+def test_exponent(run):
+    point, _, lam = run
+    ref = point["lyapunov_per_period"]
+    if point["motion"] == "periodic":
+        # a stable orbit: the exponent is ln|mu| / n of its largest Floquet multiplier
+        assert point["floquet_exponent_per_period"] == pytest.approx(ref, abs=3e-3)
+        assert lam == pytest.approx(ref, abs=0.01) and lam < -0.01
+    elif point["motion"] == "quasi_periodic":
+        assert abs(lam) < 0.01 and abs(ref) < 0.005
+    else:
+        assert lam > 0.1 and ref > 0.1
+        assert lam == pytest.approx(ref, rel=0.5)
+
+
+def test_poincare_extent(run):
+    point, P, _ = run
+    ext = float(np.max(np.ptp(P, axis=0)))
+    if point["motion"] == "periodic" and point["period"] == 1:
+        assert ext < 1e-6 and point["poincare_extent"] < 1e-6
+    elif point["motion"] == "chaotic":
+        assert ext == pytest.approx(point["poincare_extent"], rel=0.5)
+    else:
+        assert ext == pytest.approx(point["poincare_extent"], rel=0.02)
+
+
+def test_quasi_periodic_evidence():
+    qp = [p for p in POINTS.values() if p["motion"] == "quasi_periodic"]
+    assert qp
+    for p in qp:
+        ev = p["quasi_periodic_evidence"]
+        assert ev["extent_second_half"] == pytest.approx(ev["extent_first_half"], rel=1e-3)
+        assert ev["no_period_up_to_16_in_10000"]
+        assert ev["curve_xsp_vsp"]["r_min"] > 0.1 and ev["curve_xsp_vsp"]["max_angular_gap_turns"] < 0.01
+        pair = [m["pair_modulus"] for m in ev["period1_orbit_multipliers"] if m["omega_m"] < p["omega_m"]]
+        assert min(pair) < 1 and ev["period1_orbit_multipliers"][-1]["pair_modulus"] > 1  # Neimark-Sacker before it
+        assert math.isclose(ev["curve_xsp_vsp"]["rotation_per_period"],
+                            abs(ev["period1_orbit_multipliers"][-1]["arg_over_2pi"]), abs_tol=0.01)
