@@ -19,7 +19,8 @@ reads, in this order:
    "transient" (growing: a parametric instability, or a jump to another attractor).
 4. **Torus or chaos** for a stationary aperiodic sequence:
    * the 0-1 test K (:func:`sim_core.analysis.zero_one.zero_one_k`) on the sequence's
-     first principal component: K near 0 regular, near 1 chaotic;
+     first principal component, the largest of the sequence and its every 2nd, 3rd
+     and 4th point (banded chaos): K near 0 regular, near 1 chaotic;
    * the size of the cloud in the two halves of the window (a torus keeps its size);
    * the largest Lyapunov exponent per excitation period with its confidence interval,
      and whether two model-free estimators agree (:class:`ExponentEvidence`).
@@ -38,6 +39,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -201,11 +203,15 @@ def assess_motion(points: npt.ArrayLike, exponent: ExponentEvidence | float | No
     # 4. stationary and aperiodic: torus or chaos
     c = Q - Q.mean(axis=0)
     u = np.linalg.svd(c, full_matrices=False)[2][0] if c.shape[1] > 1 else np.ones(1)
-    k = zero_one_k(c @ u, n_c=50)
+    phi = c @ u
+    # a chaotic attractor of m bands visits them in turn: that periodic part hides the
+    # diffusion from the test unless the sequence is taken every m-th period
+    # (Gottwald & Melbourne 2009, Sec. 5); the subsequences keep >= 100 points
+    k = max(zero_one_k(phi[::m], n_c=50) for m in range(1, 5) if m == 1 or N // m >= 100)
     size = [float(np.sqrt(np.mean(np.sum((h - h.mean(axis=0)) ** 2, axis=1)))) for h in (Q[:half], Q[half:])]
     size_ratio = size[1] / size[0] if size[0] > 0 else nan
     stable_size = abs(math.log(size_ratio)) <= math.log1p(size_tolerance) if size_ratio > 0 else False
-    kw = dict(spread=float(spreads[n_best - 1]), slope=slope, k=k, size=size_ratio)
+    kw: dict[str, Any] = dict(spread=float(spreads[n_best - 1]), slope=slope, k=k, size=size_ratio)
     ev_txt = "no exponent" if ev is None else (f"exponent {ev.value:+.3g} [{ev.low:+.3g}, {ev.high:+.3g}] per period"
                                                + ("" if ev.agree is None else
                                                   (", estimators agree" if ev.agree else ", estimators disagree")))

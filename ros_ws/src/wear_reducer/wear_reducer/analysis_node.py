@@ -98,6 +98,7 @@ class AnalysisNode(Node):
         self._t_last = -math.inf  # time of the last state sample received
         self._due: deque = deque()  # period indices of windows waiting for their samples
         self.latest: dict | None = None
+        self.history: deque = deque(maxlen=10000)  # the latest dicts, oldest first (tests, benchmarks)
         self.estimates = 0
         self.windows_skipped_behind = 0
         self.waited_behind = 0  # windows for which the node held its input back
@@ -281,19 +282,22 @@ class AnalysisNode(Node):
         self._changes = [c for c in self._changes if c >= ref - self._cfg["window_periods"]]
 
     # -- estimate ------------------------------------------------------------------------
+    def _settings(self):
+        from sim_core.analysis.live import WindowSettings
+
+        c = self._cfg
+        return WindowSettings(c["dimension"], c["delay"] or None, c["theiler"] or None, c["horizon"] or None,
+                              c["analysis_samples_per_period"], c["chaos_threshold"], c["period_rtol"])
+
     def _estimate_window(self, w: dict) -> dict | None:
-        """One verdict from a complete window (published): the exponent by both model-free
-        estimators with its interval, and sim_core.analysis.verdict.assess_motion on the
-        window's Poincare points (those since a model change inside the window, from where
-        they have settled), with hysteresis over windows."""
-        from sim_core.analysis.lyapunov import SeriesError
-        from sim_core.analysis.lyapunov_estimate import estimate_mle
-        from sim_core.analysis.verdict import ExponentEvidence, assess_motion, settled_from
+        """One verdict from a complete window (published): sim_core.analysis.live.window_verdict
+        (both model-free exponents with their interval, the verdict on the window's Poincare
+        points) and the hysteresis of sim_core.analysis.verdict.VerdictFilter."""
+        from sim_core.analysis.live import window_verdict
         from wear_reducer.msg_convert import lyapunov_to_msg
 
-        t, x, dt, freq, pts = w["t"], w["x"], w["dt"], w["freq"], w["points"]
+        t, dt, T = w["t"], w["dt"], 1.0 / w["freq"]
         cfg = self._cfg
-        T = 1.0 / freq
         spp = T / dt
         if spp < cfg["min_samples_per_period"]:
             self.last_error = (f"{spp:.3g} samples per excitation period on /reducer/state: allowed at least "
@@ -301,75 +305,36 @@ class AnalysisNode(Node):
                                f"publish_rate_hz)")
             self.get_logger().warning(self.last_error, throttle_duration_sec=10.0)
             return None
-        rtol = cfg["period_rtol"]
-        # after a model change (a wear update) the transient is dropped: the points from where
-        # the sequence repeats, when it does
-        start = 0
-        if w["change"] is not None and len(pts) > 2:
-            k = settled_from(pts, w["scale"], rtol=rtol)
-            start = k if k > 0 else 0
-        if start:
-            pts = pts[start:]
-        if w["change"] is not None and len(pts):
-            keep = t > w["point_times"][start] - 0.5 * dt
-            t, x = t[keep], x[keep]
-        # the exponent's series at about analysis_samples_per_period (its cost grows with the length)
-        step = max(1, int(spp // cfg["analysis_samples_per_period"])) if cfg["analysis_samples_per_period"] else 1
-        xs, dts = x[::step], dt * step
-        thr = cfg["chaos_threshold"]
-        est, ev = None, None
-        try:
-            est = estimate_mle(xs, dts, cfg["dimension"], cfg["delay"] or None, cfg["theiler"] or None,
-                               cfg["horizon"] or None, period=T, threshold_per_period=thr)
-            ev = ExponentEvidence(est.value * T, min(est.ci[0], est.value) * T, max(est.ci[1], est.value) * T,
-                                  bool(est.agree and est.exponential))
-        except SeriesError as exc:
-            # e.g. a constant series (a static equilibrium) or too short since a model change
-            self.last_error = str(exc)
-        if len(pts) >= 2:
-            v = assess_motion(pts, ev, scale=w["scale"], rtol=rtol, chaos_threshold=thr)
-        else:
-            v = None
-        if v is None:
-            label, window_motion, reason = "unknown", "unknown", "no Poincare points in the window"
-            if w["change"] is not None:
-                label, window_motion = "transient", "transient"
-                reason = f"the model changed at period {w['change']}: no settled Poincare points since"
-        else:
-            label, window_motion, reason = v.label, v.motion, v.reason
-            if w["change"] is not None and v.label == "unknown" and v.points < 40:
-                label, window_motion = "transient", "transient"
-                reason = f"the model changed at period {w['change']}: {v.points} Poincare points since, " + reason
-        if v is not None and w["change"] is not None:
-            from dataclasses import replace
-
-            v = replace(v, label=label, motion=window_motion, reason=reason)
-        motion, period_pub = self.verdicts.update(v) if v is not None else (window_motion, 0)
+        pts = w["points"] if len(w["points"]) else np.zeros((0, len(w["scale"])))
+        r = window_verdict(t, w["x"], T, pts, w["point_times"], w["scale"], w["change"] is not None,
+                           self._settings())
+        if r.error:
+            self.last_error = r.error
+        v, est = r.verdict, r.mle
+        motion, period = self.verdicts.update(v)
         per_s = cfg["units"] == "1/s"
         f = 1.0 if per_s else T
-        lam_s = est.value if est is not None else math.nan
         nan = math.nan
+        lam_s = est.value if est is not None else nan
         msg = lyapunov_to_msg(
             w["t_end"], lam_s * f, motion_class=motion, method="rosenstein+kantz",
-            units="1/s" if per_s else "1/T_ex", window_duration=float(w["t"][-1] - w["t"][0] + dt),
-            window_samples=int(xs.size), signal=f"{cfg['signal']}[0]",
+            units="1/s" if per_s else "1/T_ex", window_duration=float(t[-1] - t[0] + dt),
+            window_samples=r.samples, signal=f"{cfg['signal']}[0]",
             embedding_dimension=est.rosenstein_result.dimension if est is not None else cfg["dimension"],
-            embedding_delay=(est.rosenstein_result.delay * dts) if est is not None else 0.0,
-            fit_quality=float(est.r2[0]) if est is not None and math.isfinite(est.r2[0]) else nan,
-            period=period_pub,
-            value_low=(est.ci[0] * f) if est is not None else nan, value_high=(est.ci[1] * f) if est is not None else nan,
-            second_value=(est.kantz * f) if est is not None else nan,
-            estimators_agree=bool(est is not None and est.agree), window_motion_class=window_motion, verdict=label,
-            reason=reason, zero_one_k=v.zero_one_k if v is not None else nan,
-            poincare_spread=v.spread if v is not None else nan,
-            contraction_per_period=v.contraction_per_period if v is not None else nan,
-            poincare_points=v.points if v is not None else 0)
+            embedding_delay=est.rosenstein_result.delay * r.dt_s if est is not None else 0.0,
+            fit_quality=float(est.r2[0]) if est is not None and math.isfinite(est.r2[0]) else nan, period=period,
+            value_low=est.ci[0] * f if est is not None else nan, value_high=est.ci[1] * f if est is not None else nan,
+            second_value=est.kantz * f if est is not None else nan, estimators_agree=bool(est is not None and est.agree),
+            window_motion_class=v.motion, verdict=v.label, reason=v.reason, zero_one_k=v.zero_one_k,
+            poincare_spread=v.spread, contraction_per_period=v.contraction_per_period, poincare_points=v.points)
         self.pub.publish(msg)
         self.estimates += 1
         self.latest = {"time": w["t_end"], "end_period": w["end_period"], "per_second": lam_s, "per_period": lam_s * T,
-                       "motion": motion, "period": period_pub, "label": label, "window_motion": window_motion,
-                       "reason": reason, "samples": int(xs.size), "samples_per_period": spp / step,
-                       "r2": est.r2[0] if est is not None else nan, "wall": time.time()}
+                       "motion": motion, "period": period, "label": v.label, "window_motion": v.motion,
+                       "window_period": v.period, "reason": v.reason, "samples": r.samples,
+                       "samples_per_period": T / r.dt_s, "r2": est.r2[0] if est is not None else nan,
+                       "wall": time.time()}
+        self.history.append(self.latest)
         return self.latest
 
 

@@ -1,0 +1,149 @@
+"""The verdict of one analysis window, as the live analysis node takes it.
+
+A window is the last W excitation periods of a run: a scalar signal sampled uniformly
+(the exponent's series) and the Poincare points of those periods (the verdict's
+sequence), with the attractor's extent per coordinate.  :func:`window_verdict` is the
+whole estimate of a window: both model-free exponents with their interval
+(:func:`sim_core.analysis.lyapunov_estimate.estimate_mle`) and the verdict
+(:func:`sim_core.analysis.verdict.assess_motion`).  If the model's parameters changed
+inside the window (a wear update), only what follows the change is used, from where the
+Poincare sequence has settled (:func:`sim_core.analysis.verdict.settled_from`); with too
+little left the answer is "transient".  The node adds the hysteresis
+(:class:`sim_core.analysis.verdict.VerdictFilter`) and ROS; the tests run this same
+function on the model integrated without ROS.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+import numpy.typing as npt
+from scipy.interpolate import CubicSpline
+
+from .lyapunov import SeriesError
+from .lyapunov_estimate import MLEEstimate, estimate_mle
+from .verdict import ExponentEvidence, MotionVerdict, assess_motion, settled_from
+
+__all__ = ["WindowSettings", "WindowVerdict", "window_verdict"]
+
+
+@dataclass(frozen=True)
+class WindowSettings:
+    """How a window is estimated.
+
+    dimension: delay-embedding dimension; delay, theiler, horizon: in samples of the
+    decimated series (None: the estimators' defaults); samples_per_period: the exponent's
+    series is resampled to this many samples per excitation period, at the same phases in
+    every period (0: as given; the estimators' cost grows with the length); chaos_threshold: per excitation period;
+    period_rtol: repetition tolerance relative to the attractor's size; min_points: fewer
+    Poincare points than this (after a model change) give "transient"."""
+
+    dimension: int = 5
+    delay: int | None = None
+    theiler: int | None = None
+    horizon: int | None = None
+    samples_per_period: float = 8.0
+    chaos_threshold: float = 0.01
+    period_rtol: float = 1e-3
+    min_points: int = 40
+
+    def __post_init__(self) -> None:
+        if int(self.dimension) != self.dimension or not 1 <= self.dimension <= 50:
+            raise ValueError(f"dimension = {self.dimension!r} is invalid: allowed an integer in [1, 50]")
+        if not (self.samples_per_period == 0 or 2.0 <= self.samples_per_period <= 1000.0):
+            raise ValueError(f"samples_per_period = {self.samples_per_period!r} is invalid: allowed 0 or [2, 1000]")
+        if not (0.0 < self.chaos_threshold < 10.0):
+            raise ValueError(f"chaos_threshold = {self.chaos_threshold!r} is invalid: allowed (0, 10) per period")
+        if not (0.0 < self.period_rtol < 0.5):
+            raise ValueError(f"period_rtol = {self.period_rtol!r} is invalid: allowed (0, 0.5)")
+        if int(self.min_points) != self.min_points or self.min_points < 34:
+            raise ValueError(f"min_points = {self.min_points!r} is invalid: allowed an integer >= 34")
+
+
+@dataclass(frozen=True)
+class WindowVerdict:
+    """verdict: the window's MotionVerdict (label, motion, evidence); mle: the exponent
+    estimate [1/s] (None when the series could not be estimated, with ``error``);
+    samples: samples the exponent used and their spacing dt_s [s]; points: Poincare
+    points used; first_point: index in the window's points of the first one used."""
+
+    verdict: MotionVerdict
+    mle: MLEEstimate | None
+    samples: int
+    dt_s: float
+    points: int
+    first_point: int
+    error: str | None
+
+
+def _phase_locked(t: np.ndarray, x: np.ndarray, T: float, t_phase0: float,
+                  samples_per_period: float) -> tuple[np.ndarray, float]:
+    """``x`` resampled (cubic spline) at exactly ``samples_per_period`` instants per
+    excitation period, at the same excitation phases in every period (one on the
+    section's phase, ``t_phase0``), and its spacing [s].
+
+    Why: the reducer is periodically forced, so its state space includes the excitation
+    phase.  With samples at the same phases in every period, delay vectors that are
+    neighbours are at the same phase, as true neighbours of the extended state space
+    are; with a publish rate incommensurate with the mesh period (25 kHz against
+    1392 Hz) the estimators pair states at different phases and read a chaotic
+    exponent at a fraction of its value (0.05-0.2 instead of 0.25 per period at
+    Omega_m = 0.371, docs/analysis.md)."""
+    if not samples_per_period:
+        return x, float(np.median(np.diff(t)))
+    n = int(round(samples_per_period))
+    h = T / n
+    k0 = math.ceil((t[0] - t_phase0) / h - 1e-9)
+    k1 = math.floor((t[-1] - t_phase0) / h + 1e-9)
+    grid = t_phase0 + np.arange(k0, k1 + 1) * h
+    grid = grid[(grid >= t[0]) & (grid <= t[-1])]
+    return CubicSpline(t, x)(grid), h
+
+
+def window_verdict(t_s: npt.ArrayLike, x: npt.ArrayLike, excitation_period_s: float, points: npt.ArrayLike,
+                   point_times_s: npt.ArrayLike, scale: npt.ArrayLike | None = None, changed: bool = False,
+                   settings: WindowSettings | None = None) -> WindowVerdict:
+    """The verdict of a window: samples ``x`` at uniform times ``t_s`` [s], Poincare
+    ``points`` (rows, oldest first) at ``point_times_s`` [s], the attractor's extent
+    ``scale`` per coordinate; ``changed``: the model changed at the first point (the
+    points before it are already left out by the caller)."""
+    cfg = settings or WindowSettings()
+    t = np.asarray(t_s, dtype=float)
+    xv = np.asarray(x, dtype=float)
+    P = np.asarray(points, dtype=float)
+    pt = np.asarray(point_times_s, dtype=float)
+    T = float(excitation_period_s)
+    if t.size != xv.size or t.size < 2:
+        raise ValueError(f"t_s and x must be of one length >= 2: got {t.size} and {xv.size}")
+    if P.ndim != 2 or P.shape[0] != pt.size:
+        raise ValueError(f"points must be (n, coordinates) with one time each: got {P.shape} and {pt.size} times")
+    if not (T > 0 and math.isfinite(T)):
+        raise ValueError(f"excitation_period_s = {T!r} is invalid: allowed a finite value > 0")
+    dt = float(np.median(np.diff(t)))
+    first = 0
+    if changed and P.shape[0] > 2:
+        k = settled_from(P, scale, rtol=cfg.period_rtol)
+        first = max(k, 0)
+        P, pt = P[first:], pt[first:]
+        if pt.size:
+            keep = t > pt[0] - 0.5 * dt
+            t, xv = t[keep], xv[keep]
+    xs, dts = _phase_locked(t, xv, T, pt[0] if pt.size else t[0], cfg.samples_per_period)
+    mle, ev, error = None, None, None
+    try:
+        mle = estimate_mle(xs, dts, cfg.dimension, cfg.delay, cfg.theiler, cfg.horizon, period=T,
+                           threshold_per_period=cfg.chaos_threshold)
+        ev = ExponentEvidence(mle.value * T, min(mle.ci[0], mle.value) * T, max(mle.ci[1], mle.value) * T,
+                              bool(mle.agree))
+    except SeriesError as exc:  # e.g. a constant series (a static equilibrium), or too short
+        error = str(exc)
+    v = assess_motion(P, ev, scale=scale, rtol=cfg.period_rtol, chaos_threshold=cfg.chaos_threshold,
+                      min_points=cfg.min_points) if P.shape[0] else None
+    if v is None or (changed and v.label == "unknown" and v.points < cfg.min_points):
+        n = 0 if v is None else v.points
+        why = f"the model changed {n} Poincare point(s) before the window's end: too few since"
+        v = v if v is not None else assess_motion(np.zeros((0, max(1, P.shape[1]))), ev)
+        v = replace(v, label="transient", motion="transient", reason=why)
+    return WindowVerdict(v, mle, int(xs.size), dts, int(v.points), first, error)
