@@ -9,12 +9,12 @@ reads, in this order:
    over the window where the caller has it, else the RMS of the points about zero):
    the smallest n <= n_max with max_i ||(P_{i+n} - P_i) / s||_inf <= rtol over the
    settled part of the sequence is the period ("period-n").
-3. **Trend** of the return distances r_i = ||(P_{i+n} - P_i) / s||_inf of the best n:
-   split into four quarters, q_k = max r over quarter k.  If they fall steadily (q_4 <
-   q_1 / 4, each quarter below the one before but one) the orbit is a stable period-n
-   orbit that the run has not reached yet: "converging", with the contraction per
-   period (ln q_4 - ln q_1) / (3 quarter lengths) and an estimate of the periods still
-   needed.  This is what a slowly contracting orbit (0.534: extent 3e-6 after 3000
+3. **Trend** of the return distances r_i = ||(P_{i+n} - P_i) / s||_inf: split into
+   four quarters, q_k = max r over quarter k.  If they fall steadily (q_4 < q_1 / 4,
+   each quarter below the one before but one) for some n, the smallest such n is a
+   stable period-n orbit that the run has not reached yet: "converging", with the
+   contraction per period (ln q_4 - ln q_1) / (3 quarter lengths) and an estimate of
+   the periods still needed.  This is what a slowly contracting orbit (0.534: extent 3e-6 after 3000
    periods) is, not a torus.  If they grow steadily (q_4 > 4 q_1) the motion is
    "transient" (growing: a parametric instability, or a jump to another attractor).
 4. **Torus or chaos** for a stationary aperiodic sequence:
@@ -182,21 +182,25 @@ def assess_motion(points: npt.ArrayLike, exponent: ExponentEvidence | float | No
                            f"to {tail:.2g} of the attractor's size (rtol {rtol:g})", n, tail, to_settle=0.0)
     n_best = int(np.argmin(spreads)) + 1
 
-    # 3. trend of the best period's return distances
-    r = _returns(Q, n_best)
-    quarter = r.size // 4
-    q = np.array([np.max(r[i * quarter:(i + 1) * quarter]) for i in range(4)])
-    q = np.maximum(q, 1e-300)
-    slope = float((math.log(q[3]) - math.log(q[0])) / (3 * quarter)) if quarter > 0 else 0.0
-    falling = q[3] < q[0] / 4 and int(np.sum(np.diff(q) < 0)) >= 2
-    rising = q[3] > 4 * q[0] and int(np.sum(np.diff(q) > 0)) >= 2
-    if falling:
-        to_settle = max(0.0, math.log(rtol / q[3]) / slope) if slope < 0 else nan
-        return verdict("converging", "periodic",
-                       f"return distances of period {n_best} fall by {q[0] / q[3]:.3g}x over the window "
-                       f"({slope:+.3g} per period): a stable orbit not reached yet", n_best, float(q[3]), slope,
-                       to_settle)
-    if rising:
+    # 3. trend of the return distances: the smallest period whose distances fall steadily
+    #    is the stable orbit being approached (every multiple of it falls too)
+    def trend(n: int) -> tuple[np.ndarray, float, int]:
+        r = _returns(Q, n)
+        quarter = r.size // 4
+        q = np.maximum(np.array([np.max(r[i * quarter:(i + 1) * quarter]) for i in range(4)]), 1e-300)
+        slope = float((math.log(q[3]) - math.log(q[0])) / (3 * quarter)) if quarter > 0 else 0.0
+        return q, slope, quarter
+
+    for n in range(1, n_max + 1):
+        q, slope, _ = trend(n)
+        if q[3] < q[0] / 4 and int(np.sum(np.diff(q) < 0)) >= 2:
+            to_settle = max(0.0, math.log(rtol / q[3]) / slope) if slope < 0 else nan
+            return verdict("converging", "periodic",
+                           f"return distances of period {n} fall by {q[0] / q[3]:.3g}x over the window "
+                           f"({slope:+.3g} per period): a stable orbit not reached yet", n, float(q[3]), slope,
+                           to_settle)
+    q, slope, _ = trend(n_best)
+    if q[3] > 4 * q[0] and int(np.sum(np.diff(q) > 0)) >= 2:
         return verdict("transient", "transient", f"return distances grow {q[3] / q[0]:.3g}x over the window "
                        f"({slope:+.3g} per period)", 0, float(q[3]), slope)
 
