@@ -16,9 +16,10 @@ from __future__ import annotations
 
 import array
 import math
-from typing import Iterable, Mapping, Sequence
+from typing import Any, Iterable, Mapping, Sequence, TypedDict, cast
 
 import numpy as np
+import numpy.typing as npt
 from builtin_interfaces.msg import Time
 
 from wear_reducer_interfaces.msg import (
@@ -31,6 +32,17 @@ from wear_reducer_interfaces.msg import (
     ReducerState,
     WearLoad,
     WearState,
+)
+
+from .recording.fields import (
+    ForcesFields,
+    LyapunovFields,
+    MeshKey,
+    MeshWearFields,
+    PoincareFields,
+    StateFields,
+    WearLoadValues,
+    WearTotals,
 )
 
 __all__ = [
@@ -57,6 +69,12 @@ __all__ = [
     "reader_progress_to_msg",
     "reader_progress_from_msg",
     "MOTION_CLASSES",
+    "MeshWearMsgFields",
+    "GearContacts",
+    "WearStateFields",
+    "LyapunovEstimateFields",
+    "PoincareBatchFields",
+    "ReaderProgressFields",
 ]
 
 MOTION_CLASSES = {
@@ -75,6 +93,58 @@ class MessageLayoutError(ValueError):
     """A message's arrays do not match its counts (or given arrays do not match each other)."""
 
 
+# -- the dicts of the *_from_msg (those shared with the recordings' reader are defined in
+# recording.fields: StateFields, ForcesFields, PoincareFields, WearLoadValues) --------------
+class MeshWearMsgFields(MeshWearFields):
+    """Fields of a MeshWear (:func:`mesh_wear_from_msg`): recording.fields' plus its key."""
+
+    mesh: str  # "sun_planet" or "planet_ring"
+    planet_index: int  # [1] planet 0..N-1, or -1 when all planets wear alike
+
+
+class GearContacts(TypedDict):
+    """Contacts seen by one tooth of each gear (WearState.*_contacts)."""
+
+    sun: float  # [1]
+    planet_sun_flank: float  # [1]
+    planet_ring_flank: float  # [1]
+    ring: float  # [1]
+
+
+class WearStateFields(WearTotals):
+    """Fields of a WearState (:func:`wear_state_from_msg`)."""
+
+    block_index: int  # [1] wear block of this state; -1: the initial state
+    contacts: GearContacts
+    meshes: dict[MeshKey, MeshWearMsgFields]
+
+
+class LyapunovEstimateFields(LyapunovFields):
+    """Fields of a LyapunovEstimate (:func:`lyapunov_from_msg`): recording.fields' plus the window."""
+
+    window_samples: int  # [1] samples in the window
+    embedding_dimension: int  # [1] (0 for tangent space)
+    embedding_delay: float  # [s] (0 for tangent space)
+
+
+class PoincareBatchFields(StateFields):
+    """Fields of a PoincareBatch (:func:`poincare_batch_from_msg`): the S points' states plus the section."""
+
+    period_index: np.ndarray  # [1] int64 index of each point, (S,)
+    excitation_period: float  # [s] T_ex
+    section_phase: float  # [rad]
+
+
+class ReaderProgressFields(TypedDict):
+    """Fields of a ReaderProgress (:func:`reader_progress_from_msg`)."""
+
+    node: str  # the reader's fully qualified node name
+    instance: int  # [1] random id of the reader process
+    ready: bool
+    received: dict[str, int]  # [1] messages taken per topic
+    last_sequence: dict[str, int]  # [1] publication sequence number of the last one per topic (0: unknown)
+
+
 # -- time ------------------------------------------------------------------------------
 def stamp_from_seconds(t: float) -> Time:
     """builtin_interfaces/Time of a simulation time t [s] >= 0 (rounded to the nearest ns)."""
@@ -91,18 +161,18 @@ def seconds_from_stamp(stamp: Time) -> float:
 
 
 # -- helpers ---------------------------------------------------------------------------
-def _f64(values) -> array.array:
+def _f64(values: npt.ArrayLike) -> array.array:
     a = np.ascontiguousarray(values, dtype=np.float64).ravel()
     out = array.array("d")
     out.frombytes(a.tobytes())
     return out
 
 
-def _np(values) -> np.ndarray:
+def _np(values: Any) -> np.ndarray:
     return np.frombuffer(values, dtype=np.float64).copy() if len(values) else np.zeros(0)
 
 
-def _as_2d(name: str, values, n_samples: int | None, n_cols: int | None) -> np.ndarray:
+def _as_2d(name: str, values: Any, n_samples: int | None, n_cols: int | None) -> np.ndarray:
     a = np.asarray(values, dtype=np.float64)
     if a.ndim == 1:
         a = a[None, :]
@@ -116,7 +186,7 @@ def _as_2d(name: str, values, n_samples: int | None, n_cols: int | None) -> np.n
     return a
 
 
-def _rows(msg, field: str, n_samples: int, n_cols: int, allow_empty: bool = False) -> np.ndarray:
+def _rows(msg: Any, field: str, n_samples: int, n_cols: int, allow_empty: bool = False) -> np.ndarray:
     v = getattr(msg, field)
     if allow_empty and len(v) == 0:
         return np.zeros((0, n_cols))
@@ -127,7 +197,7 @@ def _rows(msg, field: str, n_samples: int, n_cols: int, allow_empty: bool = Fals
     return _np(v).reshape(n_samples, n_cols)
 
 
-def _times(name: str, time, n_samples: int) -> np.ndarray:
+def _times(name: str, time: npt.ArrayLike, n_samples: int) -> np.ndarray:
     t = np.atleast_1d(np.asarray(time, dtype=np.float64))
     if t.ndim != 1 or t.size != n_samples:
         raise MessageLayoutError(f"{name}: {t.size} times, expected one per sample ({n_samples})")
@@ -136,13 +206,13 @@ def _times(name: str, time, n_samples: int) -> np.ndarray:
 
 # -- ReducerState ----------------------------------------------------------------------
 def reducer_state_to_msg(
-    time,
-    sun_planet_displacement,
-    sun_planet_velocity,
-    planet_ring_displacement,
-    planet_ring_velocity,
-    shaft_displacement=None,
-    shaft_velocity=None,
+    time: npt.ArrayLike,
+    sun_planet_displacement: npt.ArrayLike,
+    sun_planet_velocity: npt.ArrayLike,
+    planet_ring_displacement: npt.ArrayLike,
+    planet_ring_velocity: npt.ArrayLike,
+    shaft_displacement: npt.ArrayLike | None = None,
+    shaft_velocity: npt.ArrayLike | None = None,
     shaft_names: Sequence[str] = (),
     motor_speed: float = 0.0,
     mesh_frequency: float = 0.0,
@@ -184,7 +254,7 @@ def reducer_state_to_msg(
     return m
 
 
-def reducer_state_from_msg(msg: ReducerState) -> dict:
+def reducer_state_from_msg(msg: ReducerState) -> StateFields:
     """Arrays of a ReducerState: time (S,), mesh arrays (S, N), shaft arrays (S, n_shafts)."""
     n_s, n_p, n_sh = int(msg.num_samples), int(msg.num_planets), len(msg.shaft_names)
     return {
@@ -203,8 +273,9 @@ def reducer_state_from_msg(msg: ReducerState) -> dict:
 
 
 # -- MeshForces ------------------------------------------------------------------------
-def mesh_forces_to_msg(time, sun_planet_force, planet_ring_force, sun_planet_stiffness=None,
-                       planet_ring_stiffness=None, frame_id: str = "") -> MeshForces:
+def mesh_forces_to_msg(time: npt.ArrayLike, sun_planet_force: npt.ArrayLike, planet_ring_force: npt.ArrayLike,
+                       sun_planet_stiffness: npt.ArrayLike | None = None,
+                       planet_ring_stiffness: npt.ArrayLike | None = None, frame_id: str = "") -> MeshForces:
     """MeshForces from forces [N] (and optionally stiffness [N/m]) shaped (samples, planets)."""
     sp = _as_2d("sun_planet_force", sun_planet_force, None, None)
     n_s, n_p = sp.shape
@@ -225,7 +296,7 @@ def mesh_forces_to_msg(time, sun_planet_force, planet_ring_force, sun_planet_sti
     return m
 
 
-def mesh_forces_from_msg(msg: MeshForces) -> dict:
+def mesh_forces_from_msg(msg: MeshForces) -> ForcesFields:
     """Arrays of a MeshForces: time (S,), forces (S, N); stiffness (S, N) or (0, N) when absent."""
     n_s, n_p = int(msg.num_samples), int(msg.num_planets)
     return {
@@ -244,8 +315,8 @@ _MESH_WEAR_FLOATS = ("driver_wear_mean", "driver_wear_max", "driven_wear_mean", 
 _MESHES = (MeshWear.MESH_SUN_PLANET, MeshWear.MESH_PLANET_RING)
 
 
-def mesh_wear_to_msg(mesh: str, *, planet_index: int = -1, harmonic_amplitude=(), harmonic_phase=(),
-                     **values: float) -> MeshWear:
+def mesh_wear_to_msg(mesh: str, *, planet_index: int = -1, harmonic_amplitude: npt.ArrayLike = (),
+                     harmonic_phase: npt.ArrayLike = (), **values: float) -> MeshWear:
     """MeshWear of one mesh ("sun_planet" or "planet_ring"); ``values`` are the float fields
     (driver_wear_mean, ... [m], mean_stiffness [N/m], backlash [m]); missing ones are NaN."""
     if mesh not in _MESHES:
@@ -267,17 +338,18 @@ def mesh_wear_to_msg(mesh: str, *, planet_index: int = -1, harmonic_amplitude=()
     return w
 
 
-def mesh_wear_from_msg(w: MeshWear) -> dict:
+def mesh_wear_from_msg(w: MeshWear) -> MeshWearMsgFields:
     if len(w.stiffness_harmonic_amplitude) != len(w.stiffness_harmonic_phase):
         raise MessageLayoutError("MeshWear.stiffness_harmonic_amplitude and stiffness_harmonic_phase differ in length")
-    out = {k: float(getattr(w, k)) for k in _MESH_WEAR_FLOATS}
-    out.update(mesh=w.mesh, planet_index=int(w.planet_index),
-               harmonic_amplitude=_np(w.stiffness_harmonic_amplitude),
-               harmonic_phase=_np(w.stiffness_harmonic_phase))
+    out = cast(MeshWearMsgFields, {k: float(getattr(w, k)) for k in _MESH_WEAR_FLOATS})
+    out["mesh"] = w.mesh
+    out["planet_index"] = int(w.planet_index)
+    out["harmonic_amplitude"] = _np(w.stiffness_harmonic_amplitude)
+    out["harmonic_phase"] = _np(w.stiffness_harmonic_phase)
     return out
 
 
-def wear_state_to_msg(sim_time: float, mesh_cycles: float, meshes: Iterable[MeshWear | Mapping],
+def wear_state_to_msg(sim_time: float, mesh_cycles: float, meshes: Iterable[MeshWear | Mapping[str, Any]],
                       wear_acceleration: float = 1.0, contacts: Mapping[str, float] | None = None,
                       frame_id: str = "", block_index: int = -1) -> WearState:
     """WearState at simulation time ``sim_time`` [s].
@@ -312,9 +384,9 @@ def wear_state_to_msg(sim_time: float, mesh_cycles: float, meshes: Iterable[Mesh
     return m
 
 
-def wear_state_from_msg(msg: WearState) -> dict:
+def wear_state_from_msg(msg: WearState) -> WearStateFields:
     """Dict of a WearState; "meshes" maps (mesh, planet_index) to :func:`mesh_wear_from_msg` dicts."""
-    meshes = {}
+    meshes: dict[MeshKey, MeshWearMsgFields] = {}
     for w in msg.meshes:
         d = mesh_wear_from_msg(w)
         meshes[(d["mesh"], d["planet_index"])] = d
@@ -360,7 +432,7 @@ def lyapunov_to_msg(sim_time: float, value: float, *, motion_class: str = "unkno
     return m
 
 
-def lyapunov_from_msg(msg: LyapunovEstimate) -> dict:
+def lyapunov_from_msg(msg: LyapunovEstimate) -> LyapunovEstimateFields:
     return {
         "stamp": seconds_from_stamp(msg.header.stamp),
         "value": float(msg.value),
@@ -379,8 +451,10 @@ def lyapunov_from_msg(msg: LyapunovEstimate) -> dict:
 
 # -- PoincareSample --------------------------------------------------------------------
 def poincare_to_msg(sim_time: float, period_index: int, excitation_period: float, section_phase: float,
-                    sun_planet_displacement, sun_planet_velocity, planet_ring_displacement, planet_ring_velocity,
-                    shaft_displacement=None, shaft_velocity=None, shaft_names: Sequence[str] = (),
+                    sun_planet_displacement: npt.ArrayLike, sun_planet_velocity: npt.ArrayLike,
+                    planet_ring_displacement: npt.ArrayLike, planet_ring_velocity: npt.ArrayLike,
+                    shaft_displacement: npt.ArrayLike | None = None, shaft_velocity: npt.ArrayLike | None = None,
+                    shaft_names: Sequence[str] = (),
                     motor_speed: float = 0.0, mesh_frequency: float = 0.0, frame_id: str = "") -> PoincareSample:
     """PoincareSample at the crossing time ``sim_time`` [s]; arrays are one sample (planets,)."""
     m = PoincareSample()
@@ -397,11 +471,10 @@ def poincare_to_msg(sim_time: float, period_index: int, excitation_period: float
     return m
 
 
-def poincare_from_msg(msg: PoincareSample) -> dict:
+def poincare_from_msg(msg: PoincareSample) -> PoincareFields:
     d = reducer_state_from_msg(msg.state)
-    d.update(stamp=seconds_from_stamp(msg.header.stamp), period_index=int(msg.period_index),
-             excitation_period=float(msg.excitation_period), section_phase=float(msg.section_phase))
-    return d
+    return {**d, "stamp": seconds_from_stamp(msg.header.stamp), "period_index": int(msg.period_index),
+            "excitation_period": float(msg.excitation_period), "section_phase": float(msg.section_phase)}
 
 
 # -- fast paths (sim_node publishes one PoincareSample per excitation period) ------------
@@ -444,7 +517,7 @@ def poincare_fast_to_msg(sim_time: float, period_index: int, excitation_period: 
 
 
 # -- PoincareBatch (one message per integration chunk) ---------------------------------
-def poincare_batch_to_msg(samples, first_period_index: int, period_stride: int, excitation_period: float,
+def poincare_batch_to_msg(samples: Any, first_period_index: int, period_stride: int, excitation_period: float,
                           section_phase: float, shaft_names: Sequence[str], motor_speed: float,
                           mesh_frequency: float, frame_id: str = "") -> PoincareBatch:
     """PoincareBatch of the crossings in ``samples`` (a ``sim_core.stream.StateSamples``
@@ -461,14 +534,13 @@ def poincare_batch_to_msg(samples, first_period_index: int, period_stride: int, 
     return m
 
 
-def poincare_batch_from_msg(msg: PoincareBatch) -> dict:
+def poincare_batch_from_msg(msg: PoincareBatch) -> PoincareBatchFields:
     """reducer_state_from_msg of the points plus "period_index" (S,) and the section data."""
     d = reducer_state_from_msg(msg.states)
     n = d["time"].size
-    d["period_index"] = int(msg.first_period_index) + int(msg.period_stride) * np.arange(n, dtype=np.int64)
-    d.update(excitation_period=float(msg.excitation_period), section_phase=float(msg.section_phase),
-             stamp=seconds_from_stamp(msg.header.stamp))
-    return d
+    return {**d, "period_index": int(msg.first_period_index) + int(msg.period_stride) * np.arange(n, dtype=np.int64),
+            "excitation_period": float(msg.excitation_period), "section_phase": float(msg.section_phase),
+            "stamp": seconds_from_stamp(msg.header.stamp)}
 
 
 # -- WearLoad --------------------------------------------------------------------------
@@ -486,7 +558,7 @@ def wear_load_to_msg(block_index: int, start_time: float, end_time: float, mesh_
     return m
 
 
-def wear_load_from_msg(msg: WearLoad) -> dict:
+def wear_load_from_msg(msg: WearLoad) -> WearLoadValues:
     return {"block_index": int(msg.block_index), "start_time": float(msg.start_time),
             "end_time": float(msg.end_time), "mesh_cycles": float(msg.mesh_cycles),
             "mean_sun_planet_force": float(msg.mean_sun_planet_force),
@@ -508,7 +580,7 @@ def reader_progress_to_msg(node: str, instance: int, ready: bool, received: Mapp
     return m
 
 
-def reader_progress_from_msg(msg: ReaderProgress) -> dict:
+def reader_progress_from_msg(msg: ReaderProgress) -> ReaderProgressFields:
     if len(msg.topics) != len(msg.received):
         raise MessageLayoutError(f"ReaderProgress.received: {len(msg.received)} counts for {len(msg.topics)} topics")
     seq = list(msg.last_sequence) or [0] * len(msg.topics)

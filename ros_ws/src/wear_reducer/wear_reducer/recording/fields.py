@@ -7,7 +7,10 @@ mcap_ros2 decoded messages, on rclpy messages and on the numpy views of
 
 from __future__ import annotations
 
+from typing import Any, TypedDict, cast
+
 import numpy as np
+import numpy.typing as npt
 
 from sim_core.fourier import cosine_series
 
@@ -23,6 +26,16 @@ __all__ = [
     "MESHES",
     "MOTION_NAMES",
     "WEAR_FLOATS",
+    "StateFields",
+    "ForcesFields",
+    "PoincareFields",
+    "MeshWearFields",
+    "MeshKey",
+    "WearTotals",
+    "WearFields",
+    "LyapunovFields",
+    "WearLoadValues",
+    "WearLoadFields",
     "stamp_seconds",
     "state_fields",
     "forces_fields",
@@ -49,9 +62,109 @@ MOTION_NAMES = {0: "unknown", 1: "periodic", 2: "quasi_periodic", 3: "chaotic", 
 
 
 # ======================================================================================
+# The dicts returned (one definition each; msg_convert's *_from_msg return the same ones)
+# ======================================================================================
+class StateFields(TypedDict):
+    """Fields of a ReducerState: S samples, N planets, n_shafts shafts."""
+
+    time: np.ndarray  # [s] simulation time of each sample, (S,)
+    sun_planet_displacement: np.ndarray  # [m] (S, N)
+    sun_planet_velocity: np.ndarray  # [m/s] (S, N)
+    planet_ring_displacement: np.ndarray  # [m] (S, N)
+    planet_ring_velocity: np.ndarray  # [m/s] (S, N)
+    shaft_names: list[str]  # one per shaft column
+    shaft_displacement: np.ndarray  # [rad] relative twist, (S, n_shafts)
+    shaft_velocity: np.ndarray  # [rad/s] (S, n_shafts)
+    motor_speed: float  # [rad/s] input speed of the operating point
+    mesh_frequency: float  # [Hz] mesh frequency of the operating point
+    stamp: float  # [s] header stamp (simulation time of the last sample)
+
+
+class ForcesFields(TypedDict):
+    """Fields of a MeshForces: S samples, N planets."""
+
+    time: np.ndarray  # [s] (S,)
+    sun_planet_force: np.ndarray  # [N] (S, N)
+    planet_ring_force: np.ndarray  # [N] (S, N)
+    sun_planet_stiffness: np.ndarray  # [N/m] (S, N), or (0, N) when not published
+    planet_ring_stiffness: np.ndarray  # [N/m] (S, N), or (0, N) when not published
+    stamp: float  # [s] header stamp (simulation time of the last sample)
+
+
+class PoincareFields(StateFields):
+    """One Poincare point: the state at the crossing (one sample) plus the section data."""
+
+    period_index: int  # [1] excitation periods since the start of the run
+    excitation_period: float  # [s] T_ex
+    section_phase: float  # [rad] excitation phase of the section
+
+
+class MeshWearFields(TypedDict):
+    """Fields of one MeshWear (in :func:`wear_fields`)."""
+
+    driver_wear_mean: float  # [m]
+    driver_wear_max: float  # [m]
+    driven_wear_mean: float  # [m]
+    driven_wear_max: float  # [m]
+    gap_mean: float  # [m] mean of h_driver + h_driven over the contact path
+    mean_stiffness: float  # [N/m]
+    backlash: float  # [m]
+    harmonic_amplitude: np.ndarray  # [N/m] stiffness harmonics u = 1..n, (n,)
+    harmonic_phase: np.ndarray  # [rad] (n,)
+
+
+MeshKey = tuple[str, int]  # (mesh, planet_index): "sun_planet"/"planet_ring", -1 for all planets alike
+
+
+class WearTotals(TypedDict):
+    """The scalar fields of a WearState (the stamp, its mesh cycles and acceleration)."""
+
+    stamp: float  # [s] simulation time of the state
+    mesh_cycles: float  # [1] mesh cycles since the healthy state
+    wear_acceleration: float  # [1] mesh cycles per simulated mesh cycle
+
+
+class WearFields(WearTotals):
+    """Fields of a WearState."""
+
+    meshes: dict[MeshKey, MeshWearFields]
+
+
+class LyapunovFields(TypedDict):
+    """Fields of a LyapunovEstimate."""
+
+    stamp: float  # [s] simulation time at the end of the window
+    value: float  # [1/s] or [1/T_ex], as ``units`` says
+    units: str  # "1/s" or "1/T_ex"
+    method: str  # "rosenstein" or "tangent_space"
+    signal: str  # the stream analysed
+    fit_quality: float  # [1] R^2 of the fit (NaN when not applicable)
+    window_duration: float  # [s]
+    motion_class: str  # a name of MOTION_NAMES
+    period: int  # [1] period-n of a periodic motion (0 if not periodic)
+
+
+class WearLoadValues(TypedDict):
+    """Fields of a WearLoad besides its stamp."""
+
+    block_index: int  # [1]
+    start_time: float  # [s]
+    end_time: float  # [s]
+    mesh_cycles: float  # [1] simulated mesh cycles in the block
+    mean_sun_planet_force: float  # [N]
+    mean_planet_ring_force: float  # [N]
+
+
+class WearLoadFields(WearLoadValues):
+    """Fields of a WearLoad."""
+
+    stamp: float  # [s] simulation time at the end of the block
+
+
+# ======================================================================================
 # Field extraction (duck-typed: works on mcap_ros2 decoded messages and rclpy messages)
 # ======================================================================================
-def _arr(values) -> np.ndarray:
+def _arr(values: Any) -> np.ndarray:
     if values is None:
         return np.zeros(0)
     try:
@@ -60,12 +173,12 @@ def _arr(values) -> np.ndarray:
         return np.asarray(list(values), dtype=np.float64).ravel()
 
 
-def stamp_seconds(stamp) -> float:
+def stamp_seconds(stamp: Any) -> float:
     """Seconds of a builtin_interfaces/Time (any object with sec and nanosec)."""
     return float(stamp.sec) + float(stamp.nanosec) * 1e-9
 
 
-def _rows(msg, name: str, n_s: int, n_c: int, allow_empty: bool = False) -> np.ndarray:
+def _rows(msg: Any, name: str, n_s: int, n_c: int, allow_empty: bool = False) -> np.ndarray:
     a = _arr(getattr(msg, name))
     if allow_empty and a.size == 0:
         return np.zeros((0, n_c))
@@ -74,7 +187,7 @@ def _rows(msg, name: str, n_s: int, n_c: int, allow_empty: bool = False) -> np.n
     return a.reshape(n_s, n_c)
 
 
-def state_fields(msg) -> dict:
+def state_fields(msg: Any) -> StateFields:
     """Arrays of a ReducerState: time (S,), mesh arrays (S, planets), shaft arrays (S, shafts)."""
     n_s, n_p = int(msg.num_samples), int(msg.num_planets)
     names = [str(s) for s in msg.shaft_names]
@@ -96,7 +209,7 @@ def state_fields(msg) -> dict:
     }
 
 
-def forces_fields(msg) -> dict:
+def forces_fields(msg: Any) -> ForcesFields:
     """Arrays of a MeshForces: time (S,), forces (S, planets), stiffness (S, planets) or (0, planets)."""
     n_s, n_p = int(msg.num_samples), int(msg.num_planets)
     t = _arr(msg.time)
@@ -116,11 +229,11 @@ WEAR_FLOATS = ("driver_wear_mean", "driver_wear_max", "driven_wear_mean", "drive
                 "gap_mean", "mean_stiffness", "backlash")
 
 
-def wear_fields(msg) -> dict:
+def wear_fields(msg: Any) -> WearFields:
     """A WearState: stamp, mesh_cycles, wear_acceleration, meshes {(mesh, planet_index): {...}}."""
-    meshes = {}
+    meshes: dict[MeshKey, MeshWearFields] = {}
     for w in msg.meshes:
-        d = {k: float(getattr(w, k)) for k in WEAR_FLOATS}
+        d = cast(MeshWearFields, {k: float(getattr(w, k)) for k in WEAR_FLOATS})
         d["harmonic_amplitude"] = _arr(w.stiffness_harmonic_amplitude)
         d["harmonic_phase"] = _arr(w.stiffness_harmonic_phase)
         if d["harmonic_amplitude"].size != d["harmonic_phase"].size:
@@ -130,42 +243,45 @@ def wear_fields(msg) -> dict:
             "wear_acceleration": float(msg.wear_acceleration), "meshes": meshes}
 
 
-def lyapunov_fields(msg) -> dict:
+def lyapunov_fields(msg: Any) -> LyapunovFields:
     return {"stamp": stamp_seconds(msg.header.stamp), "value": float(msg.value), "units": str(msg.units),
             "method": str(msg.method), "signal": str(msg.signal), "fit_quality": float(msg.fit_quality),
             "window_duration": float(msg.window_duration),
             "motion_class": MOTION_NAMES.get(int(msg.motion_class), "unknown"), "period": int(msg.period)}
 
 
-def poincare_fields(msg) -> dict:
+def poincare_fields(msg: Any) -> PoincareFields:
     d = state_fields(msg.state)
-    d.update(stamp=stamp_seconds(msg.header.stamp), period_index=int(msg.period_index),
-             excitation_period=float(msg.excitation_period), section_phase=float(msg.section_phase))
-    return d
+    return {**d, "stamp": stamp_seconds(msg.header.stamp), "period_index": int(msg.period_index),
+            "excitation_period": float(msg.excitation_period), "section_phase": float(msg.section_phase)}
 
 
-def poincare_batch_fields(msg) -> list[dict]:
+def poincare_batch_fields(msg: Any) -> list[PoincareFields]:
     """The points of a PoincareBatch as poincare_fields dicts (one per point, one sample each)."""
     d = state_fields(msg.states)
     n = d["time"].size
     first, stride = int(msg.first_period_index), int(msg.period_stride)
-    out = []
+    items: dict[str, Any] = cast("dict[str, Any]", d)  # the same dict, its values by key
+    out: list[PoincareFields] = []
     for i in range(n):
-        p = {k: (v[i:i + 1] if hasattr(v, "shape") and v.shape[:1] == (n,) else v) for k, v in d.items()}
-        p.update(stamp=float(d["time"][i]), period_index=first + stride * i,
-                 excitation_period=float(msg.excitation_period), section_phase=float(msg.section_phase))
+        p = cast(PoincareFields,
+                 {k: (v[i:i + 1] if hasattr(v, "shape") and v.shape[:1] == (n,) else v) for k, v in items.items()})
+        p["stamp"] = float(d["time"][i])
+        p["period_index"] = first + stride * i
+        p["excitation_period"] = float(msg.excitation_period)
+        p["section_phase"] = float(msg.section_phase)
         out.append(p)
     return out
 
 
-def wear_load_fields(msg) -> dict:
+def wear_load_fields(msg: Any) -> WearLoadFields:
     return {"stamp": stamp_seconds(msg.header.stamp), "block_index": int(msg.block_index),
             "start_time": float(msg.start_time), "end_time": float(msg.end_time),
             "mesh_cycles": float(msg.mesh_cycles), "mean_sun_planet_force": float(msg.mean_sun_planet_force),
             "mean_planet_ring_force": float(msg.mean_planet_ring_force)}
 
 
-def tvms_curve(mean: float, amplitude, phase, n: int = 200) -> tuple[np.ndarray, np.ndarray]:
+def tvms_curve(mean: float, amplitude: npt.ArrayLike, phase: npt.ArrayLike, n: int = 200) -> tuple[np.ndarray, np.ndarray]:
     """(tau, k) of k(tau) = mean + sum_u a_u cos(2 pi u tau + phi_u), tau in [0, 1) of a mesh
     cycle from the pitch-point passage (``sim_core.stiffness.MeshStiffness.harmonics``)."""
     tau = np.arange(n) / n
