@@ -21,10 +21,15 @@ import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import IO, TYPE_CHECKING, Any, TypedDict, cast
 
 from mcap.writer import CompressionType, Writer
 
-__all__ = ["SinkError", "ChannelInfo", "McapSink", "recover_mcap", "COMPRESSIONS", "MIN_SPLIT_BYTES"]
+if TYPE_CHECKING:
+    from mcap.records import Channel, Message, Schema
+
+__all__ = ["SinkError", "ChannelInfo", "McapSink", "RecoveredMcap", "recover_mcap", "COMPRESSIONS",
+           "MIN_SPLIT_BYTES"]
 
 COMPRESSIONS = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4, "none": CompressionType.NONE}
 MIN_SPLIT_BYTES = 64 * 1024
@@ -41,12 +46,12 @@ class _UnbufferedFile:
     Deliberately not an io.RawIOBase: mcap's Writer would wrap that in a BufferedWriter.
     """
 
-    def __init__(self, path: Path):
+    def __init__(self, path: Path) -> None:
         self._fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644)
         self.pos = 0
         self.closed = False
 
-    def write(self, b):
+    def write(self, b: bytes | bytearray | memoryview) -> int:
         view = memoryview(b)
         n = 0
         while n < len(view):
@@ -54,16 +59,16 @@ class _UnbufferedFile:
         self.pos += n
         return n
 
-    def tell(self):
+    def tell(self) -> int:
         return self.pos
 
-    def flush(self):
+    def flush(self) -> None:
         pass
 
-    def fsync(self):
+    def fsync(self) -> None:
         os.fsync(self._fd)
 
-    def close(self):
+    def close(self) -> None:
         if not self.closed:
             self.closed = True
             os.close(self._fd)
@@ -86,15 +91,15 @@ class _FileStats:
     start_ns: int = 0
     end_ns: int = 0
     count: int = 0
-    topic_counts: dict = field(default_factory=dict)
+    topic_counts: dict[str, int] = field(default_factory=dict)
 
 
 class McapSink:
     """Thread-safe MCAP writer for one recording folder (see the module docstring)."""
 
-    def __init__(self, folder, *, max_bytes: int = 0, max_duration: float = 0.0, chunk_size: int = 1 << 20,
-                 compression: str = "zstd", rosbag2_metadata: bool = True, ros_distro: str = "jazzy",
-                 first_index: int = 0):
+    def __init__(self, folder: str | os.PathLike[str], *, max_bytes: int = 0, max_duration: float = 0.0,
+                 chunk_size: int = 1 << 20, compression: str = "zstd", rosbag2_metadata: bool = True,
+                 ros_distro: str = "jazzy", first_index: int = 0) -> None:
         validate_sink_settings(max_bytes=max_bytes, max_duration=max_duration, chunk_size=chunk_size,
                                compression=compression)
         self.folder = Path(folder)
@@ -117,15 +122,16 @@ class McapSink:
         self._lock = threading.Lock()
         self._channels_known: dict[str, ChannelInfo] = {}
         self._files: list[_FileStats] = []
-        self._writer = None
-        self._stream = None
+        self._writer: Writer | None = None
+        self._stream: _UnbufferedFile | None = None
         self._file_channels: dict[str, int] = {}
         self._file_schemas: dict[str, int] = {}
         self._seq: dict[str, int] = {}
         self._pending = 0
         self._pos_at_pending = 0
         self.message_count = 0
-        self.first_write_s = self.last_write_s = None  # time.monotonic() of the first/last write
+        self.first_write_s: float | None = None  # time.monotonic() of the first write
+        self.last_write_s: float | None = None  # time.monotonic() of the last write
         self.dropped_after_close = 0
         self.closed = False
 
@@ -134,7 +140,7 @@ class McapSink:
     def files(self) -> list[Path]:
         return [f.path for f in self._files]
 
-    def topic_counts(self) -> dict:
+    def topic_counts(self) -> dict[str, int]:
         out: dict[str, int] = {}
         for f in self._files:
             for t, n in f.topic_counts.items():
@@ -163,12 +169,14 @@ class McapSink:
                     self._rotate()
                 elif self.max_bytes and self._size_estimate() + len(data) + _MSG_RECORD_OVERHEAD > self.max_bytes and f.count:
                     self._rotate()
+            writer, stream = self._writer, self._stream
+            assert writer is not None and stream is not None  # opened above
             cid = self._file_channels.get(topic)
             if cid is None:
                 cid = self._register(topic)
             seq = self._seq.get(topic, 0) + 1
             self._seq[topic] = seq
-            self._writer.add_message(cid, log_time_ns, data, publish_time_ns or log_time_ns, sequence=seq & 0xFFFFFFFF)
+            writer.add_message(cid, log_time_ns, data, publish_time_ns or log_time_ns, sequence=seq & 0xFFFFFFFF)
             f = self._files[-1]
             if f.count == 0:
                 f.start_ns = f.end_ns = log_time_ns
@@ -182,8 +190,8 @@ class McapSink:
             if self.first_write_s is None:
                 self.first_write_s = now
             self.last_write_s = now
-            if self._stream.pos != self._pos_at_pending:
-                self._pos_at_pending = self._stream.pos
+            if stream.pos != self._pos_at_pending:
+                self._pos_at_pending = stream.pos
                 self._pending = 0
             self._pending += len(data) + _MSG_RECORD_OVERHEAD
             return True
@@ -205,18 +213,22 @@ class McapSink:
 
     # -- internals -----------------------------------------------------------------------
     def _size_estimate(self) -> int:
-        pending = self._pending if self._stream.pos == self._pos_at_pending else 0
-        return self._stream.pos + pending
+        stream = self._stream
+        assert stream is not None  # a file is open
+        pending = self._pending if stream.pos == self._pos_at_pending else 0
+        return stream.pos + pending
 
     def _open_next(self) -> None:
         path = self.folder / f"{self.name}_{self.first_index + len(self._files)}.mcap"
         if path.exists():
             raise SinkError(f"split file {path} exists already (first_index = {self.first_index})")
-        self._stream = _UnbufferedFile(path)
-        self._writer = Writer(self._stream, chunk_size=self.chunk_size, compression=COMPRESSIONS[self.compression])
-        self._writer.start(profile="ros2", library="wear_reducer recorder_node (mcap-python)")
+        self._stream = stream = _UnbufferedFile(path)
+        # An IO to mcap's Writer by duck typing (a real IO it would wrap in a BufferedWriter).
+        self._writer = writer = Writer(cast("IO[bytes]", stream), chunk_size=self.chunk_size,
+                                       compression=COMPRESSIONS[self.compression])
+        writer.start(profile="ros2", library="wear_reducer recorder_node (mcap-python)")
         self._file_channels, self._file_schemas, self._seq = {}, {}, {}
-        self._pending, self._pos_at_pending = 0, self._stream.pos
+        self._pending, self._pos_at_pending = 0, stream.pos
         self._files.append(_FileStats(path))
         # Channels are registered in each file at the topic's first message there (so each
         # carries the QoS of the publishers seen by then, and every file describes itself).
@@ -225,25 +237,29 @@ class McapSink:
         info = self._channels_known.get(topic)
         if info is None:
             raise KeyError(f"topic {topic!r} has no channel: call set_channel first")
+        writer = self._writer
+        assert writer is not None  # a file is open
         sid = self._file_schemas.get(info.type)
         if sid is None:
-            sid = self._writer.register_schema(name=info.type, encoding="ros2msg", data=info.schema.encode("utf-8"))
+            sid = writer.register_schema(name=info.type, encoding="ros2msg", data=info.schema.encode("utf-8"))
             self._file_schemas[info.type] = sid
         meta = {"offered_qos_profiles": info.offered_qos_profiles}
         if info.type_hash:
             meta["topic_type_hash"] = info.type_hash
-        cid = self._writer.register_channel(topic=topic, message_encoding="cdr", schema_id=sid, metadata=meta)
+        cid = writer.register_channel(topic=topic, message_encoding="cdr", schema_id=sid, metadata=meta)
         self._file_channels[topic] = cid
         return cid
 
     def _finish_file(self) -> None:
-        if self._writer is None:
+        writer, stream = self._writer, self._stream
+        if writer is None:
             return
+        assert stream is not None  # opened with the writer
         try:
-            self._writer.finish()
-            self._stream.fsync()
+            writer.finish()
+            stream.fsync()
         finally:
-            self._stream.close()
+            stream.close()
             self._writer = self._stream = None
 
     def _rotate(self) -> None:
@@ -292,9 +308,9 @@ class McapSink:
         os.replace(tmp, self.folder / "metadata.yaml")
 
 
-def validate_sink_settings(*, max_bytes, max_duration, chunk_size, compression) -> None:
+def validate_sink_settings(*, max_bytes: Any, max_duration: Any, chunk_size: Any, compression: Any) -> None:
     """Raise SinkError naming the setting and its allowed range."""
-    def is_int(v):
+    def is_int(v: Any) -> bool:
         return isinstance(v, int) and not isinstance(v, bool)
 
     if not is_int(max_bytes) or (max_bytes != 0 and not MIN_SPLIT_BYTES <= max_bytes <= 1 << 40):
@@ -313,7 +329,17 @@ def validate_sink_settings(*, max_bytes, max_duration, chunk_size, compression) 
         raise SinkError(f"compression = {compression!r} is invalid: allowed {', '.join(COMPRESSIONS)}")
 
 
-def recover_mcap(path) -> dict:
+class RecoveredMcap(TypedDict):
+    """What :func:`recover_mcap` could read of an MCAP file."""
+
+    complete: bool  # footer and summary present
+    schemas: dict[int, Schema]  # by schema id
+    channels: dict[int, Channel]  # by channel id
+    messages: list[Message]  # every message of every fully written chunk, in file order
+    error: str | None  # why reading stopped early (None: it did not)
+
+
+def recover_mcap(path: str | os.PathLike[str]) -> RecoveredMcap:
     """Read what a possibly truncated MCAP holds, record by record.
 
     Returns {"complete": bool (footer and summary present), "schemas": {id: Schema},
@@ -323,7 +349,7 @@ def recover_mcap(path) -> dict:
     from mcap.records import Channel, Footer, Message, Schema
     from mcap.stream_reader import StreamReader
 
-    out = {"complete": False, "schemas": {}, "channels": {}, "messages": [], "error": None}
+    out: RecoveredMcap = {"complete": False, "schemas": {}, "channels": {}, "messages": [], "error": None}
     with open(path, "rb") as fh:
         try:
             for rec in StreamReader(fh, skip_magic=False, emit_chunks=False, validate_crcs=True).records:
