@@ -10,12 +10,16 @@ their raw subscriptions.
 from __future__ import annotations
 
 import struct
+from typing import Any, Callable
 
 import numpy as np
 
 from .fields import T_FORCES, T_POINCARE, T_POINCARE_BATCH, T_STATE
 
-__all__ = ["fast_decoder", "make_decoder"]
+__all__ = ["Decoder", "fast_decoder", "make_decoder"]
+
+Decoder = Callable[[bytes], Any]  # CDR bytes -> a message (any object with the message's attributes)
+_Fields = tuple[tuple[str, str], ...]  # ((type, name), ...) of a message's fields, in order
 
 
 # -- fast decoding of the bulk types (numpy views of the CDR arrays) ------------------
@@ -29,7 +33,7 @@ _STATE_FIELDS = (("std_msgs/Header", "header"), ("uint32", "num_planets"), ("uin
                  ("float64[]", "planet_ring_velocity"), ("string[]", "shaft_names"),
                  ("float64[]", "shaft_displacement"), ("float64[]", "shaft_velocity"),
                  ("float64", "motor_speed"), ("float64", "mesh_frequency"))
-_FAST_FIELDS = {
+_FAST_FIELDS: dict[str, _Fields] = {
     T_STATE: _STATE_FIELDS,
     T_FORCES: (("std_msgs/Header", "header"), ("uint32", "num_planets"), ("uint32", "num_samples"),
                ("float64[]", "time"), ("float64[]", "sun_planet_force"), ("float64[]", "planet_ring_force"),
@@ -43,7 +47,7 @@ _ALIASES = {"Header": "std_msgs/Header", "std_msgs/msg/Header": "std_msgs/Header
             "ReducerState": T_STATE, "wear_reducer_interfaces/ReducerState": T_STATE}
 
 
-def _fields_of(section: str) -> tuple:
+def _fields_of(section: str) -> _Fields:
     out = []
     for raw in section.splitlines():
         line = raw.split("#", 1)[0].strip()
@@ -53,7 +57,7 @@ def _fields_of(section: str) -> tuple:
     return tuple(out)
 
 
-def _schema_sections(text: str) -> dict:
+def _schema_sections(text: str) -> dict[str, _Fields]:
     """{"": top-level fields, "pkg/msg/Type": fields, ...} of a ros2msg schema text."""
     parts = text.split("=" * 80)
     out = {"": _fields_of(parts[0])}
@@ -67,7 +71,7 @@ def _schema_sections(text: str) -> dict:
 
 
 class _Obj:
-    def __init__(self, **kw):
+    def __init__(self, **kw: Any) -> None:
         self.__dict__.update(kw)
 
 
@@ -81,18 +85,18 @@ class _FastCdr:
     """Little-endian CDR reader of the messages in _FAST_FIELDS (alignment counted from
     after the 4-byte encapsulation header, nested structs inline)."""
 
-    def __init__(self, type_name: str):
+    def __init__(self, type_name: str) -> None:
         self.type_name = type_name
 
-    def __call__(self, data):
+    def __call__(self, data: bytes | bytearray | memoryview) -> _Obj:
         b = bytes(data) if not isinstance(data, bytes) else data
         if len(b) < 4 or b[1] != 1:  # encapsulation CDR_LE (0x0001) only
             raise ValueError("not little-endian CDR")
         obj, _ = self._read(b, 4, _FAST_FIELDS[self.type_name])
         return obj
 
-    def _read(self, b, pos, fields):
-        out = {}
+    def _read(self, b: bytes, pos: int, fields: _Fields) -> tuple[_Obj, int]:
+        out: dict[str, Any] = {}
         size = len(b)
         for ftype, name in fields:
             if ftype == "float64[]":
@@ -144,7 +148,7 @@ class _FastCdr:
         return _Obj(**out), pos
 
 
-def fast_decoder(schema):
+def fast_decoder(schema: Any) -> _FastCdr | None:
     """A numpy decoder for a ReducerState / MeshForces / PoincareSample schema (an object
     with name and data) whose fields match, else None."""
     if schema is None or schema.name not in _FAST_FIELDS:
@@ -161,7 +165,7 @@ def fast_decoder(schema):
     return _FastCdr(schema.name)
 
 
-def make_decoder(schema, factory=None):
+def make_decoder(schema: Any, factory: Any = None) -> Decoder:
     """A cdr decoder for a schema: numpy for matching ReducerState / MeshForces, mcap_ros2 otherwise
     (and for any message the fast path cannot read)."""
     if factory is None:
@@ -172,7 +176,7 @@ def make_decoder(schema, factory=None):
     fast = fast_decoder(schema)
     if fast is None:
         return slow
-    def decode(data):
+    def decode(data: bytes) -> Any:
         # Lengths are checked against the counts where the fields are read (state_fields ...).
         try:
             return fast(data)
@@ -184,11 +188,11 @@ def make_decoder(schema, factory=None):
 
 
 class _SchemaText:
-    def __init__(self, name: str, data: bytes):
+    def __init__(self, name: str, data: bytes) -> None:
         self.name, self.data = name, data
 
 
-def live_decoder(type_name: str, cls):
+def live_decoder(type_name: str, cls: type) -> Decoder:
     """Decoder of the raw CDR bytes of a live subscription: the numpy reader above for the
     bulk types (when the installed .msg matches it), rclpy's deserializer otherwise (the
     Rerun sink and analysis_node).  Needs rclpy; the rest of this module does not."""
@@ -201,7 +205,7 @@ def live_decoder(type_name: str, cls):
     except Exception:  # noqa: BLE001 - no .msg text found: rclpy decodes everything
         fast = None
 
-    def decode(data):
+    def decode(data: bytes) -> Any:
         if fast is not None:
             try:
                 return fast(data)

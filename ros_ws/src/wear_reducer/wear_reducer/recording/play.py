@@ -7,17 +7,31 @@ rest of :mod:`wear_reducer.recording` works without them).
 from __future__ import annotations
 
 import math
+import os
 import signal
 import time
+from typing import TYPE_CHECKING, Any, Callable, Iterable, TypedDict
 
 from ..runtime import StopFlag, install_signal_handlers
 from . import PROG
 from .read import ReplayError, read_recording
 
-__all__ = ["play"]
+if TYPE_CHECKING:
+    from rclpy.qos import QoSProfile
+
+__all__ = ["PlayResult", "play"]
 
 
-def _qos_from_yaml(text: str, fallback: str, depth: int):
+class PlayResult(TypedDict):
+    """What :func:`play` published."""
+
+    published: dict[str, int]  # [1] messages published per topic
+    skipped: dict[str, str]  # topic -> why it was not played
+    interrupted: str | None  # what stopped the play early (a signal's name), None when it ran to the end
+    wall_s: float  # [s] wall-clock time of the play
+
+
+def _qos_from_yaml(text: str, fallback: str, depth: int) -> QoSProfile:
     from ..topics import keep_last, qos_profile
 
     try:
@@ -32,15 +46,16 @@ def _qos_from_yaml(text: str, fallback: str, depth: int):
                      transient_local=str(q.get("durability")) == "transient_local")
 
 
-def play(mcap_path, rate: float = 1.0, topics=None, wait_subscribers: float = 1.0, log=print) -> dict:
+def play(mcap_path: str | os.PathLike[str], rate: float = 1.0, topics: Iterable[str] | None = None,
+         wait_subscribers: float = 1.0, log: Callable[[str], Any] = print) -> PlayResult:
     """Publish a recording back onto its topics, at ``rate`` x the recorded rate (0: as fast as possible).
 
     The messages go out as recorded (raw cdr bytes, in log-time order, paced by their log
     times); every topic gets a publisher of its recorded type and QoS (reliability and
     durability from ``offered_qos_profiles``).  Waits up to ``wait_subscribers`` s for a
     subscriber on every topic, and at the end until reliable subscribers acknowledged every
-    message.  Returns {"published": {topic: n}, "skipped": {topic: reason}, "interrupted": bool,
-    "wall_s": s}.
+    message.  Returns {"published": {topic: n}, "skipped": {topic: reason}, "interrupted": the
+    signal's name or None, "wall_s": s}.
     """
     if not (isinstance(rate, (int, float)) and math.isfinite(rate) and rate >= 0):
         raise ReplayError(f"rate = {rate!r} is invalid: allowed a finite number > 0 (x the recorded rate) or 0 "
@@ -71,15 +86,15 @@ def play(mcap_path, rate: float = 1.0, topics=None, wait_subscribers: float = 1.
     for ch, _, m in rec.iter_raw(want):
         counts[ch.topic] = counts.get(ch.topic, 0) + 1
         sizes[ch.topic] = sizes.get(ch.topic, 0) + len(m.data)
-    skipped = {}
+    skipped: dict[str, str] = {}
     own_context = not rclpy.ok()
     if own_context:
         rclpy.init()
     node = rclpy.create_node("replay_player")
-    pubs = {}
+    pubs: dict[str, Any] = {}  # topic -> rclpy Publisher
     stop = StopFlag()  # the runtime's: SIGINT/SIGTERM end the play between two messages
     old = install_signal_handlers(stop)
-    published = {}
+    published: dict[str, int] = {}
     t_start = time.monotonic()
     try:
         for topic, ch in rec.channels.items():

@@ -12,10 +12,11 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, Collection, Iterable, Iterator, Mapping, Sequence, TypedDict
 
 import numpy as np
 
-from .decode import make_decoder
+from .decode import Decoder, make_decoder
 from .fields import (
     T_FORCES,
     T_LOAD,
@@ -25,6 +26,12 @@ from .fields import (
     T_STATE,
     T_WEAR,
     TWIN_TYPES,
+    ForcesFields,
+    LyapunovFields,
+    PoincareFields,
+    StateFields,
+    WearFields,
+    WearLoadFields,
     forces_fields,
     lyapunov_fields,
     poincare_batch_fields,
@@ -33,6 +40,11 @@ from .fields import (
     wear_fields,
     wear_load_fields,
 )
+
+if TYPE_CHECKING:
+    from mcap.records import Message, Schema
+
+    from ..mcap_sink import RecoveredMcap
 
 __all__ = ["MCAP_MAGIC", "ReplayError", "FileReport", "ChannelDesc", "Recording", "read_recording", "TwinData",
            "decode_twin"]
@@ -73,17 +85,18 @@ class Recording:
     """What could be read: files, channels by topic, notes, and a message iterator factory."""
 
     source: Path
-    files: list = field(default_factory=list)  # FileReport
-    channels: dict = field(default_factory=dict)  # topic -> ChannelDesc
-    notes: list = field(default_factory=list)  # human-readable remarks (skips, losses)
-    # per file: ("complete", path) or ("recovered", schemas, channels, messages)
-    _sources: list = field(default_factory=list)
+    files: list[FileReport] = field(default_factory=list)
+    channels: dict[str, ChannelDesc] = field(default_factory=dict)  # topic -> ChannelDesc
+    notes: list[str] = field(default_factory=list)  # human-readable remarks (skips, losses)
+    # per file: ("complete", path, FileReport, summary) or ("recovered", schemas, channels, messages)
+    _sources: list[tuple[Any, ...]] = field(default_factory=list)
 
     @property
     def complete(self) -> bool:
         return all(f.complete and not f.lost for f in self.files)
 
-    def iter_raw(self, topics=None, log_time_order: bool = True):
+    def iter_raw(self, topics: Iterable[str] | None = None,
+                 log_time_order: bool = True) -> Iterator[tuple[ChannelDesc, Schema | None, Message]]:
         """(ChannelDesc, schema record, message record) of every message, per file in log-time
         order (or in file order, which is cheaper, with ``log_time_order=False``)."""
 
@@ -100,7 +113,8 @@ class Recording:
                     yield self.channels[ch.topic], schemas.get(ch.schema_id), m
 
 
-    def _iter_complete(self, path, fr, summary, want, log_time_order):
+    def _iter_complete(self, path: Path, fr: FileReport, summary: Any, want: set[str] | None,
+                       log_time_order: bool) -> Iterator[tuple[ChannelDesc, Schema | None, Message]]:
         """Messages of an indexed file, chunk by chunk in file order (messages of a chunk in
         log-time order when asked); a chunk that cannot be read is skipped and reported."""
         from mcap.data_stream import ReadDataStream
@@ -108,7 +122,8 @@ class Recording:
         from mcap.records import Chunk, Message
         from mcap.stream_reader import breakup_chunk
 
-        n, bad = 0, []
+        n = 0
+        bad: list[str] = []
         chunks = sorted(summary.chunk_indexes, key=lambda c: c.chunk_start_offset)
         with open(path, "rb") as fh:
             if not chunks:  # an unchunked file: mcap's reader
@@ -156,12 +171,12 @@ def _recording_files(path: Path) -> list[Path]:
     return [path]
 
 
-def _split_index(p: Path):
+def _split_index(p: Path) -> tuple[int, str]:
     stem = p.stem.rsplit("_", 1)
     return (int(stem[1]) if len(stem) == 2 and stem[1].isdigit() else -1, p.name)
 
 
-def _metadata_counts(folder: Path) -> dict:
+def _metadata_counts(folder: Path) -> dict[str, int]:
     """Message counts per file name from a rosbag2 metadata.yaml beside the files ({} if none)."""
     meta = folder / "metadata.yaml"
     if not meta.is_file():
@@ -175,11 +190,19 @@ def _metadata_counts(folder: Path) -> dict:
         return {}
 
 
-def _tail(path: Path) -> dict:
+class _Tail(TypedDict):
+    """Where the top-level records of an MCAP stop (:func:`_tail`)."""
+
+    end: int  # [B] offset of the last whole record's end
+    partial: tuple[int | None, int, int | None] | None  # (opcode, offset [B], declared length [B]) of a cut record
+    chunk_times: tuple[int, int] | None  # [ns] (start, end) log times of a cut chunk
+
+
+def _tail(path: Path) -> _Tail:
     """Where the top-level records of an MCAP stop: {"end": last whole record's end, "partial":
     (opcode, offset, declared length) of a cut record or None, "chunk_times": (start, end) ns of a
     cut chunk}."""
-    out = {"end": 8, "partial": None, "chunk_times": None}
+    out: _Tail = {"end": 8, "partial": None, "chunk_times": None}
     size = path.stat().st_size
     with open(path, "rb") as fh:
         pos = 8
@@ -201,7 +224,7 @@ def _tail(path: Path) -> dict:
     return out
 
 
-def _describe_loss(path: Path, rec: dict, n: int, expected: int | None) -> str:
+def _describe_loss(path: Path, rec: RecoveredMcap, n: int, expected: int | None) -> str:
     size = path.stat().st_size
     tail = _tail(path)
     parts = [f"no summary/footer (the file was cut or its writer was killed); {n} message(s) recovered from "
@@ -219,6 +242,7 @@ def _describe_loss(path: Path, rec: dict, n: int, expected: int | None) -> str:
         msgs = rec.get("messages") or []
         t0 = min((m.log_time for m in msgs), default=None)
         if msgs:
+            assert t0 is not None  # the minimum of the messages' times
             t1 = max(m.log_time for m in msgs)
             s += f"; the recovered messages span {(t1 - t0) * 1e-9:.3f} s of log time"
         if tail["chunk_times"]:
@@ -227,12 +251,13 @@ def _describe_loss(path: Path, rec: dict, n: int, expected: int | None) -> str:
             s += (f"; the cut chunk held the messages logged {(a - ref) * 1e-9:.3f} s to {(b - ref) * 1e-9:.3f} s "
                   "after the first recovered one")
         parts.append(s)
-    if rec.get("error"):
-        parts.append(f"reader stopped with {rec['error'].rstrip(': ')}")
+    error = rec.get("error")
+    if error:
+        parts.append(f"reader stopped with {error.rstrip(': ')}")
     return "; ".join(parts)
 
 
-def read_recording(path) -> Recording:
+def read_recording(path: str | os.PathLike[str]) -> Recording:
     """Open a recording (an .mcap file or a folder of them) for analysis or play.
 
     Raises :class:`ReplayError` (with the file and the reason) when nothing can be read.
@@ -322,7 +347,7 @@ def _has_footer(f: Path) -> bool:
         return fh.read(8) == MCAP_MAGIC
 
 
-def _add_channel(rec: Recording, ch, schema) -> None:
+def _add_channel(rec: Recording, ch: Any, schema: Schema | None) -> None:
     if ch.topic in rec.channels:
         return
     rec.channels[ch.topic] = ChannelDesc(
@@ -337,21 +362,25 @@ def _add_channel(rec: Recording, ch, schema) -> None:
 class TwinData:
     """The twin's streams of a recording as arrays (sorted by simulation time)."""
 
-    def __init__(self):
+    # Set by finish(): arrays by field name ("time" [s] (S,) and the 2-D fields), None without messages.
+    state: dict[str, np.ndarray] | None
+    forces: dict[str, np.ndarray] | None
+
+    def __init__(self) -> None:
         self.counts: dict[str, int] = {}  # messages decoded per topic
         self.failed: dict[str, int] = {}  # messages that failed to decode per topic
         self.fail_reason: dict[str, str] = {}
-        self._state: list = []
-        self._forces: list = []
-        self.poincare: list = []
-        self.wear: list = []
-        self.wear_load: list = []
-        self.lyapunov: dict[str, list] = {}
-        self.shaft_names: list = []
+        self._state: list[StateFields] = []
+        self._forces: list[ForcesFields] = []
+        self.poincare: list[PoincareFields] = []
+        self.wear: list[WearFields] = []
+        self.wear_load: list[WearLoadFields] = []
+        self.lyapunov: dict[str, list[LyapunovFields]] = {}  # by topic
+        self.shaft_names: list[str] = []
         self.mesh_frequency = float("nan")
         self.motor_speed = float("nan")
 
-    def add(self, topic: str, type_name: str, msg) -> None:
+    def add(self, topic: str, type_name: str, msg: Any) -> None:
         if type_name == T_STATE:
             d = state_fields(msg)
             self._state.append(d)
@@ -385,15 +414,16 @@ class TwinData:
         self.wear.sort(key=lambda d: d["stamp"])
         # A recorder restarted within a run receives the latched recent wear states again
         # (transient local): keep one of each.
-        seen: set = set()
+        seen: set[tuple[float, float]] = set()
         self.wear = [w for w in self.wear if not ((w["stamp"], w["mesh_cycles"]) in seen
                                                   or seen.add((w["stamp"], w["mesh_cycles"])))]
         for v in self.lyapunov.values():
             v.sort(key=lambda d: d["stamp"])
-        self._state = self._forces = []
+        self._state = []
+        self._forces = []
 
 
-def _concat(parts: list, keys) -> dict | None:
+def _concat(parts: Sequence[Mapping[str, Any]], keys: Sequence[str]) -> dict[str, np.ndarray] | None:
     if not parts:
         return None
     widths = {k: max(p[k].shape[1] for p in parts) for k in keys}
@@ -413,14 +443,14 @@ def _concat(parts: list, keys) -> dict | None:
     return out
 
 
-def decode_twin(rec: Recording, topics=None) -> TwinData:
+def decode_twin(rec: Recording, topics: Collection[str] | None = None) -> TwinData:
     """Decode the twin topics of a recording with mcap_ros2 (schemas from the file)."""
     from mcap_ros2.decoder import DecoderFactory
 
     data = TwinData()
     factory = DecoderFactory()
-    decoders: dict = {}
-    usable = {}
+    decoders: dict[tuple[str, bytes] | None, Decoder] = {}
+    usable: dict[str, str] = {}  # topic -> type
     for topic, ch in rec.channels.items():
         if topics and topic not in topics:
             continue
