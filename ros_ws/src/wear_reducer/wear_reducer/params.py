@@ -14,7 +14,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Callable, Iterable, Sequence
+from typing import TYPE_CHECKING, Any, Callable, Iterable, Mapping, Sequence
+
+if TYPE_CHECKING:
+    from rcl_interfaces.msg import ParameterDescriptor
+    from rclpy.node import Node
 
 __all__ = ["Param", "ParamError", "declare", "on_set", "check", "param_table"]
 
@@ -56,11 +60,11 @@ class Param:
         return f"0 (off) or {rng}" if self.zero_ok else rng
 
 
-def _fmt(v) -> str:
+def _fmt(v: float) -> str:
     return f"{v:g}" if isinstance(v, float) else str(v)
 
 
-def check(spec: Param, value):
+def check(spec: Param, value: Any) -> Any:
     """The value converted to the spec's kind, or ParamError with the reason."""
     bad = ParamError(f"{spec.name} = {value!r} is invalid: allowed {spec.allowed()}")
     if spec.kind == "bool":
@@ -89,7 +93,7 @@ def check(spec: Param, value):
     return value
 
 
-def _descriptor(spec: Param):
+def _descriptor(spec: Param) -> ParameterDescriptor:
     from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType
 
     types = {"float": ParameterType.PARAMETER_DOUBLE, "int": ParameterType.PARAMETER_INTEGER,
@@ -107,7 +111,7 @@ def _descriptor(spec: Param):
     return d
 
 
-def declare(node, specs: Sequence[Param], overrides: dict | None = None) -> dict:
+def declare(node: Node, specs: Sequence[Param], overrides: Mapping[str, Any] | None = None) -> dict[str, Any]:
     """Declare every spec on ``node`` (values from --ros-args / params files win over
     ``overrides``, which win over the defaults); returns {name: checked value}.
     Raises ParamError naming the first invalid value."""
@@ -116,7 +120,7 @@ def declare(node, specs: Sequence[Param], overrides: dict | None = None) -> dict
     if unknown:
         raise ParamError(f"unknown parameter(s) {sorted(unknown)} of node {node.get_name()}: allowed "
                          f"{sorted(s.name for s in specs)}")
-    out = {}
+    out: dict[str, Any] = {}  # by parameter name
     for s in specs:
         default = overrides.get(s.name, s.default)
         if s.kind == "float" and isinstance(default, int) and not isinstance(default, bool):
@@ -129,15 +133,15 @@ def declare(node, specs: Sequence[Param], overrides: dict | None = None) -> dict
     return out
 
 
-def on_set(node, specs: Iterable[Param], apply: Callable[[dict], str | None]) -> None:
+def on_set(node: Node, specs: Iterable[Param], apply: Callable[[dict[str, Any]], str | None]) -> None:
     """Install the set-parameters callback: per-value checks, then ``apply(changes)``,
     which returns None (accepted) or the reason for rejecting them."""
     from rcl_interfaces.msg import SetParametersResult
 
     by_name = {s.name: s for s in specs}
 
-    def callback(params):
-        changes = {}
+    def callback(params: list[Any]) -> SetParametersResult:
+        changes: dict[str, Any] = {}  # by parameter name
         for p in params:
             spec = by_name.get(p.name)
             if spec is None:  # use_sim_time and other parameters rclpy owns

@@ -33,10 +33,19 @@ import sys
 import threading
 import time
 from contextlib import contextmanager
-from typing import Any, Callable, Iterable, Iterator, Sequence
+from types import FrameType
+from typing import TYPE_CHECKING, Any, Callable, Iterable, Iterator, Sequence, Union
+
+if TYPE_CHECKING:
+    from rclpy.executors import Executor, SingleThreadedExecutor
+    from rclpy.signals import SignalHandlerOptions
 
 __all__ = ["StopFlag", "Worker", "run_nodes", "run_node", "make_executor", "install_signal_handlers", "ros_session",
            "spin_until", "drain", "close_nodes", "take_waiting", "no_signal_handlers"]
+
+
+# What signal.signal returns: the previous handler (a function, SIG_DFL/SIG_IGN, or None).
+SignalHandler = Union[Callable[[int, Union[FrameType, None]], Any], int, None]
 
 
 class StopFlag:
@@ -66,12 +75,12 @@ class StopFlag:
             cb(self.count)
 
 
-def install_signal_handlers(flag: StopFlag) -> dict:
+def install_signal_handlers(flag: StopFlag) -> dict[signal.Signals, SignalHandler]:
     """SIGINT/SIGTERM -> ``flag``; returns the previous handlers (restore with signal.signal)."""
     return {s: signal.signal(s, flag._on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
 
 
-def make_executor():
+def make_executor() -> SingleThreadedExecutor:
     """The executor of a node process (see the module docstring)."""
     from rclpy.executors import SingleThreadedExecutor
 
@@ -152,12 +161,12 @@ def take_waiting(holder: list, handle_message: Callable[[Any, dict], None], limi
 
 
 def _all_finished(nodes: Sequence[Any]) -> bool:
-    events = [getattr(n, "finished", None) for n in nodes]
+    events: list[Any] = [getattr(n, "finished", None) for n in nodes]
     events = [e for e in events if e is not None]
     return bool(events) and all(e.is_set() for e in events)
 
 
-def spin_until(executor, nodes: Sequence[Any], stop: StopFlag, linger_s: float = 1.0,
+def spin_until(executor: Executor, nodes: Sequence[Any], stop: StopFlag, linger_s: float = 1.0,
                idle: Callable[[], None] | None = None) -> None:
     """Spin ``executor`` in this thread until ``stop`` or until every node with a
     ``finished`` event is finished (then ``linger_s`` more)."""
@@ -172,7 +181,7 @@ def spin_until(executor, nodes: Sequence[Any], stop: StopFlag, linger_s: float =
             return
 
 
-def close_nodes(executor, nodes: Iterable[Any]) -> None:
+def close_nodes(executor: Executor | None, nodes: Iterable[Any]) -> None:
     """Close (worker threads first), shut the executor down, destroy the nodes."""
     nodes = list(nodes)
     for n in nodes:
@@ -214,7 +223,7 @@ def ros_session(argv: Sequence[str] | None = None) -> Iterator[StopFlag]:
             rclpy.shutdown()
 
 
-def drain(executor, count: Callable[[], int], quiet_s: float = 0.3, max_s: float = 10.0) -> None:
+def drain(executor: Executor, count: Callable[[], int], quiet_s: float = 0.3, max_s: float = 10.0) -> None:
     """After a stop: keep taking what has already arrived until nothing came for
     ``quiet_s`` (at most ``max_s``); ``count()`` is the number of messages taken so far."""
     t_end = time.monotonic() + max_s
@@ -264,7 +273,7 @@ def run_node(make_node: Callable[[], Any], argv: Sequence[str] | None = None, pr
     return run_nodes(lambda: [make_node()], argv, prog)
 
 
-def no_signal_handlers():
+def no_signal_handlers() -> SignalHandlerOptions:
     from rclpy.signals import SignalHandlerOptions
 
     return SignalHandlerOptions.NO
