@@ -39,11 +39,13 @@ import os
 import sys
 import threading
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, Callable, Collection, Sequence, TypedDict
 from urllib.parse import urlparse
 
 import numpy as np
+import numpy.typing as npt
 
-from .recording.decode import live_decoder, make_decoder
+from .recording.decode import Decoder, live_decoder, make_decoder
 from .recording.fields import (
     T_FORCES,
     T_LYAP,
@@ -67,7 +69,12 @@ from .recording.read import (
 )
 from .runtime import take_waiting
 
-__all__ = ["TIMELINE", "ENTITIES", "TwinRerunLogger", "RerunSinkNode", "mcap_to_rrd", "check_grpc_url", "main"]
+if TYPE_CHECKING:
+    import rerun as rr
+    import rerun.blueprint as rrb
+
+__all__ = ["TIMELINE", "ENTITIES", "TwinRerunLogger", "RerunSinkNode", "RrdConversion", "mcap_to_rrd",
+           "check_grpc_url", "main"]
 
 TIMELINE = "sim_time"
 APPLICATION_ID = "wear_reducer_twin"
@@ -85,7 +92,7 @@ TWIN_SUBSCRIPTIONS = {  # topic -> type (the twin topics this sink draws)
 }
 
 
-def _ns(t) -> np.ndarray:
+def _ns(t: npt.ArrayLike) -> np.ndarray:
     """Seconds -> timedelta64[ns], rounded to the nearest ns (rerun would truncate float seconds)."""
     return np.round(np.asarray(t, dtype=np.float64) * 1e9).astype(np.int64).astype("timedelta64[ns]")
 
@@ -102,7 +109,7 @@ class TwinRerunLogger:
     entity.  Not thread-safe by itself (the node holds a lock).
     """
 
-    def __init__(self, recording, max_portrait_points: int = 0):
+    def __init__(self, recording: rr.RecordingStream, max_portrait_points: int = 0) -> None:
         import rerun as rr
 
         self.rr = rr
@@ -117,7 +124,7 @@ class TwinRerunLogger:
         self.mesh_frequency = float("nan")
 
     # -- buffering -----------------------------------------------------------------------
-    def _scalar(self, entity: str, t, values, names) -> None:
+    def _scalar(self, entity: str, t: npt.ArrayLike, values: npt.ArrayLike, names: Sequence[str]) -> None:
         t = np.atleast_1d(np.asarray(t, float))
         v = np.asarray(values, float).reshape(t.size, -1)
         if t.size == 0:
@@ -129,19 +136,19 @@ class TwinRerunLogger:
         buf[0].append(t)
         buf[1].append(v)
 
-    def _point(self, entity: str, t: float, xy) -> None:
+    def _point(self, entity: str, t: float, xy: npt.ArrayLike) -> None:
         buf = self._points.setdefault(entity, ([], []))
         buf[0].append(float(t))
         buf[1].append(np.asarray(xy, float).reshape(-1, 2))
 
-    def add(self, topic: str, type_name: str, msg) -> None:
+    def add(self, topic: str, type_name: str, msg: Any) -> None:
         try:
             self._add(topic, type_name, msg)
             self.messages[topic] = self.messages.get(topic, 0) + 1
         except Exception as exc:  # noqa: BLE001 - a malformed message is counted, never fatal
             self.errors.setdefault(topic, f"{type(exc).__name__}: {exc}")
 
-    def _add(self, topic, type_name, msg) -> None:
+    def _add(self, topic: str, type_name: str, msg: Any) -> None:
         if type_name == T_STATE:
             d = state_fields(msg)
             n_p = d["sun_planet_displacement"].shape[1]
@@ -157,28 +164,28 @@ class TwinRerunLogger:
                 # One row per message: the batch's samples, at the time of its last sample.
                 self._point("twin/phase_portrait/sun_planet", d["time"][-1], xy)
         elif type_name == T_FORCES:
-            d = forces_fields(msg)
-            names = [f"planet {p}" for p in range(d["sun_planet_force"].shape[1])]
-            self._scalar("twin/mesh_force/sun_planet", d["time"], d["sun_planet_force"], names)
-            self._scalar("twin/mesh_force/planet_ring", d["time"], d["planet_ring_force"], names)
-            if d["sun_planet_stiffness"].shape[0]:
-                self._scalar("twin/mesh_stiffness/sun_planet", d["time"], d["sun_planet_stiffness"], names)
-                self._scalar("twin/mesh_stiffness/planet_ring", d["time"], d["planet_ring_stiffness"], names)
+            f = forces_fields(msg)
+            names = [f"planet {p}" for p in range(f["sun_planet_force"].shape[1])]
+            self._scalar("twin/mesh_force/sun_planet", f["time"], f["sun_planet_force"], names)
+            self._scalar("twin/mesh_force/planet_ring", f["time"], f["planet_ring_force"], names)
+            if f["sun_planet_stiffness"].shape[0]:
+                self._scalar("twin/mesh_stiffness/sun_planet", f["time"], f["sun_planet_stiffness"], names)
+                self._scalar("twin/mesh_stiffness/planet_ring", f["time"], f["planet_ring_stiffness"], names)
         elif type_name == T_POINCARE:
-            d = poincare_fields(msg)
-            if d["sun_planet_displacement"].size:
-                self._point("twin/poincare/sun_planet", d["stamp"],
-                            [d["sun_planet_displacement"][0, 0] * 1e6, d["sun_planet_velocity"][0, 0] * 1e3])
+            pf = poincare_fields(msg)
+            if pf["sun_planet_displacement"].size:
+                self._point("twin/poincare/sun_planet", pf["stamp"],
+                            [pf["sun_planet_displacement"][0, 0] * 1e6, pf["sun_planet_velocity"][0, 0] * 1e3])
         elif type_name == T_POINCARE_BATCH:
-            for d in poincare_batch_fields(msg):
-                if d["sun_planet_displacement"].size:
-                    self._point("twin/poincare/sun_planet", d["stamp"],
-                                [d["sun_planet_displacement"][0, 0] * 1e6, d["sun_planet_velocity"][0, 0] * 1e3])
+            for pf in poincare_batch_fields(msg):
+                if pf["sun_planet_displacement"].size:
+                    self._point("twin/poincare/sun_planet", pf["stamp"],
+                                [pf["sun_planet_displacement"][0, 0] * 1e6, pf["sun_planet_velocity"][0, 0] * 1e3])
         elif type_name == T_WEAR:
-            d = wear_fields(msg)
-            t = d["stamp"]
-            self._scalar("twin/mesh_cycles", [t], [d["mesh_cycles"]], ["mesh cycles"])
-            for (mesh, pi), m in d["meshes"].items():
+            w = wear_fields(msg)
+            t = w["stamp"]
+            self._scalar("twin/mesh_cycles", [t], [w["mesh_cycles"]], ["mesh cycles"])
+            for (mesh, pi), m in w["meshes"].items():
                 key = _mesh_key(mesh, pi)
                 self._scalar(f"twin/stiffness/{key}", [t], [m["mean_stiffness"]], ["mean stiffness"])
                 self._scalar(f"twin/backlash/{key}", [t], [m["backlash"]], ["backlash"])
@@ -186,18 +193,19 @@ class TwinRerunLogger:
                              ["driver max", "driven max"])
                 tau, k = tvms_curve(m["mean_stiffness"], m["harmonic_amplitude"], m["harmonic_phase"], n=200)
                 # The current TVMS curve: logged at once (one strip per wear state, a few per run).
-                self.rec.set_time(TIMELINE, duration=_ns(t))
+                # (a 0-d timedelta64[ns] array, which rerun takes though its stubs name scalars only)
+                self.rec.set_time(TIMELINE, duration=_ns(t))  # type: ignore[call-overload]
                 self.rec.log(f"twin/tvms/{key}", self.rr.LineStrips2D([np.column_stack([tau * 100.0, k * 1e-6])]))
                 self.rows[f"twin/tvms/{key}"] = self.rows.get(f"twin/tvms/{key}", 0) + 1
         elif type_name == T_LYAP:
-            d = lyapunov_fields(msg)
+            ly = lyapunov_fields(msg)
             ent = MLE_ENTITY.get(topic, "twin/mle/" + topic.strip("/").split("/")[-1])
-            v = d["value"]
-            if d["units"] == "1/T_ex":
+            v = ly["value"]
+            if ly["units"] == "1/T_ex":
                 if not self.mesh_frequency > 0:
                     raise ValueError("an MLE per excitation period before any mesh frequency is known")
                 v = v * self.mesh_frequency
-            self._scalar(ent, [d["stamp"]], [v], [f"MLE {d['method']} [1/s]"])
+            self._scalar(ent, [ly["stamp"]], [v], [f"MLE {ly['method']} [1/s]"])
 
     # -- sending -------------------------------------------------------------------------
     def flush(self) -> int:
@@ -231,7 +239,7 @@ class TwinRerunLogger:
         return sent
 
 
-def blueprint():
+def blueprint() -> rrb.Blueprint:
     """The default layout: time series of the twin, the phase portrait (last 20 ms) and the
     Poincare map (all points so far) in 2D, the current TVMS curves."""
     import rerun.blueprint as rrb
@@ -278,12 +286,13 @@ def check_grpc_url(url: str) -> str:
     return url
 
 
-def _recording(rrd_path, grpc_url, application_id=APPLICATION_ID, recording_id=None):
+def _recording(rrd_path: str | os.PathLike[str] | None, grpc_url: str | None, application_id: str = APPLICATION_ID,
+               recording_id: str | None = None) -> rr.RecordingStream:
     import rerun as rr
 
     if rrd_path is None and grpc_url is None:
         raise ValueError("rrd_path, grpc_url: give at least one (an .rrd file to write or a loopback Rerun server)")
-    sinks = []
+    sinks: list[Any] = []
     if rrd_path is not None:
         p = Path(rrd_path)
         if p.is_dir():
@@ -301,7 +310,7 @@ def _recording(rrd_path, grpc_url, application_id=APPLICATION_ID, recording_id=N
     return rec
 
 
-def _close_recording(rec) -> None:
+def _close_recording(rec: rr.RecordingStream) -> None:
     try:
         rec.flush(timeout_sec=30.0)
     except TypeError:  # older signature
@@ -309,7 +318,19 @@ def _close_recording(rec) -> None:
     rec.disconnect()
 
 
-def mcap_to_rrd(mcap_path, rrd_path, topics=None) -> dict:
+class RrdConversion(TypedDict):
+    """What :func:`mcap_to_rrd` wrote."""
+
+    rrd: Path  # the .rrd file
+    messages: dict[str, int]  # [1] messages logged per topic
+    rows: dict[str, int]  # [1] rows sent per entity path
+    entities: list[str]  # the entity paths logged, sorted
+    notes: list[str]  # what could not be read or converted
+    complete: bool  # the recording was read whole and every message converted
+
+
+def mcap_to_rrd(mcap_path: str | os.PathLike[str], rrd_path: str | os.PathLike[str],
+                topics: Collection[str] | None = None) -> RrdConversion:
     """Convert a finished (or recovered) twin recording to an .rrd with the live sink's entity paths.
 
     Returns {"rrd": path, "messages": {topic: n}, "rows": {entity: rows}, "entities": [...],
@@ -328,13 +349,14 @@ def mcap_to_rrd(mcap_path, rrd_path, topics=None) -> dict:
     rec = _recording(rrd_path, None, recording_id=f"mcap:{Path(mcap_path).resolve()}")
     log = TwinRerunLogger(rec)
     factory = DecoderFactory()
-    decoders = {}
+    decoders: dict[tuple[str, bytes], Decoder] = {}
     notes = list(rec_in.notes)
     try:
         n = 0
         for ch, schema, m in rec_in.iter_raw(list(usable), log_time_order=False):
             try:
-                key = (schema.name, bytes(schema.data))  # ids are per file (split files differ)
+                # ids are per file (split files differ); no schema: raises, counted in log.errors
+                key = (schema.name, bytes(schema.data))  # type: ignore[union-attr]
                 dec = decoders.get(key)
                 if dec is None:
                     dec = decoders[key] = make_decoder(schema, factory)
@@ -364,7 +386,7 @@ except ImportError as _exc:  # pragma: no cover - exercised only without ROS
     _RCLPY_ERROR = str(_exc)
 
     class _Node:  # type: ignore[no-redef]
-        def __init__(self, *args, **kwargs):
+        def __init__(self, *args: Any, **kwargs: Any) -> None:
             raise ImportError(f"RerunSinkNode needs rclpy ({_RCLPY_ERROR}); build the ROS workspace "
                               "(scripts/build-ros.sh) and source scripts/ros-env.sh")
 
@@ -378,7 +400,8 @@ class RerunSinkNode(_Node):
     """
 
     def __init__(self, rrd_path: str | None = None, grpc_url: str | None = None, *, flush_period: float = 0.25,
-                 qos_depth: int = 1000, node_name: str = "rerun_sink", log=None):
+                 qos_depth: int = 1000, node_name: str = "rerun_sink",
+                 log: Callable[[str], Any] | None = None) -> None:
         from .ros2msg import import_message
         from .topics import TWIN_QOS, qos_profile
 
@@ -397,7 +420,7 @@ class RerunSinkNode(_Node):
         self.logger = TwinRerunLogger(self.recording)
         self._lock = threading.Lock()
         self.closed = False
-        self._subs = []
+        self._subs: list[Any] = []  # rclpy Subscriptions
         for topic, type_name in TWIN_SUBSCRIPTIONS.items():
             cls = import_message(type_name)
             holder: list = []
@@ -409,12 +432,13 @@ class RerunSinkNode(_Node):
             self._log(f"rerun_sink: subscribed {topic} {type_name}")
         self._timer = self.create_timer(float(flush_period), self.flush)
 
-    def _make_callback(self, topic, type_name, decode, holder):
+    def _make_callback(self, topic: str, type_name: str, decode: Decoder,
+                       holder: list[Any]) -> Callable[[bytes], None]:
         """Raw subscription callback: decodes (numpy for the bulk types), then takes up to
         TAKE_BATCH more waiting messages itself: one executor wake-up per batch, as the
         recorder does, so the sink keeps up with sim_node's Poincare and state rates."""
 
-        def add(data):
+        def add(data: bytes) -> None:
             try:
                 msg = decode(data)
             except Exception as exc:  # noqa: BLE001 - counted, never fatal
@@ -422,7 +446,7 @@ class RerunSinkNode(_Node):
                 return
             self.logger.add(topic, type_name, msg)
 
-        def callback(data):
+        def callback(data: bytes) -> None:
             with self._lock:
                 if self.closed:
                     return
@@ -445,7 +469,7 @@ class RerunSinkNode(_Node):
             self.destroy_subscription(s)
         self._subs = []
 
-    def close(self) -> dict:
+    def close(self) -> dict[str, int]:
         """Send what is buffered, flush and close the recording; returns messages per topic."""
         with self._lock:
             if self.closed:
@@ -456,7 +480,7 @@ class RerunSinkNode(_Node):
         return dict(self.logger.messages)
 
 
-def _arg_parser():
+def _arg_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="rerun_sink", description=__doc__.split("\n\n")[0])
     ap.add_argument("--rrd", metavar="FILE", default=None, help="write the recording to this .rrd file")
     ap.add_argument("--connect", metavar="URL", default=None,
@@ -468,7 +492,7 @@ def _arg_parser():
     return ap
 
 
-def main(argv=None) -> int:
+def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv if argv is None else argv)
     try:
         from rclpy.utilities import remove_ros_args
@@ -479,7 +503,7 @@ def main(argv=None) -> int:
     ap = _arg_parser()
     args = ap.parse_args(args_in)
 
-    def fail(msg, rc=2):
+    def fail(msg: object, rc: int = 2) -> int:
         print(f"rerun_sink: error: {msg}", file=sys.stderr, flush=True)
         return rc
 
