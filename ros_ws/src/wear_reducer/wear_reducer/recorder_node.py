@@ -35,11 +35,18 @@ import sys
 import threading
 import time
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, Callable, Iterable, Sequence
 
 from wear_reducer.mcap_sink import COMPRESSIONS, ChannelInfo, McapSink, SinkError, validate_sink_settings
 from wear_reducer.ros2msg import TypeNameError, import_message, normalize_type, schema_text
 from wear_reducer.runtime import take_waiting
 from wear_reducer.topics import TWIN_QOS, TWIN_TOPICS
+
+if TYPE_CHECKING:
+    from rclpy.duration import Duration
+    from rclpy.node import Node
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    from rclpy.subscription import Subscription
 
 __all__ = ["RecorderConfig", "RecorderConfigError", "RecorderNode", "parse_topic_specs", "main"]
 
@@ -54,7 +61,7 @@ class RecorderConfigError(ValueError):
 @dataclass
 class RecorderConfig:
     output: str = "logs/recording"
-    topics: list = field(default_factory=list)  # [(name, type or None)]
+    topics: list[tuple[str, str | None]] = field(default_factory=list)  # [(name, type or None)]
     twin: bool = True
     all_topics: bool = False
     max_bytes: int = 0
@@ -66,7 +73,7 @@ class RecorderConfig:
     discovery_period: float = 0.5
     rosbag2_metadata: bool = True
     progress: bool = False  # publish ReaderProgress (the twin's back-pressure, wear_reducer.flow)
-    ready_topics: list = field(default_factory=list)  # topics that must have a matched publisher to be ready
+    ready_topics: list[str] = field(default_factory=list)  # topics that must have a matched publisher to be ready
     split_start: int = 0  # index of the first split file (a recorder restarted within a run)
 
     def validate(self) -> "RecorderConfig":
@@ -87,7 +94,7 @@ class RecorderConfig:
         return self
 
 
-def _check_float(name, value, lo, hi):
+def _check_float(name: str, value: Any, lo: float, hi: float) -> None:
     try:
         v = float(value)
     except (TypeError, ValueError):
@@ -96,7 +103,7 @@ def _check_float(name, value, lo, hi):
         raise RecorderConfigError(f"{name} = {value!r} is invalid: allowed a number in [{lo:g}, {hi:g}] s")
 
 
-def parse_topic_specs(specs) -> list:
+def parse_topic_specs(specs: Iterable[object]) -> list[tuple[str, str | None]]:
     """'/name' or '/name:pkg/msg/Type' (also comma-separated) -> [(full name, type or None)].
 
     Names without a leading '/' are taken from the root namespace.  Raises
@@ -105,10 +112,11 @@ def parse_topic_specs(specs) -> list:
     from rclpy.exceptions import InvalidTopicNameException
     from rclpy.validate_full_topic_name import validate_full_topic_name
 
-    items = []
+    items: list[str] = []
     for spec in specs:
         items.extend(s.strip() for s in str(spec).split(",") if s.strip())
-    out, seen = [], set()
+    out: list[tuple[str, str | None]] = []
+    seen: set[str] = set()
     for item in items:
         name, _, typ = item.partition(":")
         name = name.strip()
@@ -133,9 +141,9 @@ def parse_topic_specs(specs) -> list:
     return out
 
 
-def _qos_yaml(profiles) -> str:
+def _qos_yaml(profiles: Iterable[QoSProfile]) -> str:
     """rosbag2 (version 9) YAML of a list of rclpy QoSProfiles."""
-    def dur(d):
+    def dur(d: Duration) -> dict[str, int]:
         ns = int(d.nanoseconds)
         return {"sec": ns // 1_000_000_000, "nsec": ns % 1_000_000_000}
 
@@ -158,7 +166,7 @@ def _qos_yaml(profiles) -> str:
 class RecorderNode:
     """The recorder: an rclpy Node plus its McapSink.  Usable in-process (call close())."""
 
-    def __init__(self, config: RecorderConfig, node=None, log=print):
+    def __init__(self, config: RecorderConfig, node: Node | None = None, log: Callable[[str], Any] = print) -> None:
         from rclpy.node import Node
 
         self.config = config.validate()
@@ -174,9 +182,9 @@ class RecorderNode:
         for name, typ in config.topics:
             if typ is not None or name not in self._wanted:
                 self._wanted[name] = typ
-        self._subs: dict[str, object] = {}
+        self._subs: dict[str, Subscription] = {}
         self._sub_types: dict[str, str] = {}
-        self._sub_qos: dict[str, tuple] = {}
+        self._sub_qos: dict[str, tuple[ReliabilityPolicy, DurabilityPolicy]] = {}
         self._resubscribe: set[str] = set()
         self._closed = False
         self.counts: dict[str, int] = {}
@@ -202,14 +210,14 @@ class RecorderNode:
         return True
 
     # -- subscriptions -------------------------------------------------------------------
-    def _publisher_qos(self, topic):
+    def _publisher_qos(self, topic: str) -> tuple[list[QoSProfile], list[Any]]:
         try:
             infos = self.node.get_publishers_info_by_topic(topic)
             return [i.qos_profile for i in infos], [i.topic_type_hash for i in infos]
         except Exception:  # noqa: BLE001 - graph queries can fail during shutdown
             return [], []
 
-    def _choose_qos(self, topic):
+    def _choose_qos(self, topic: str) -> QoSProfile:
         from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
 
         from wear_reducer.topics import keep_last
@@ -234,7 +242,7 @@ class RecorderNode:
             return
         qos = self._choose_qos(topic)
         callbacks = SubscriptionEventCallbacks(incompatible_qos=lambda ev, t=topic: self._on_incompatible(t, ev))
-        holder = []
+        holder: list[Subscription] = []
         sub = self.node.create_subscription(cls, topic, self._make_callback(topic, holder), qos, raw=True,
                                             event_callbacks=callbacks)
         holder.append(sub)
@@ -246,24 +254,26 @@ class RecorderNode:
         self.counts.setdefault(topic, 0)
         self.log(f"recorder: subscribed {topic} {typ} {qos.reliability.name.lower()}/{qos.durability.name.lower()}")
 
-    def _on_incompatible(self, topic, _event):
+    def _on_incompatible(self, topic: str, _event: Any) -> None:
         # Handled in the discovery timer (not inside the subscription's own event).
         self._resubscribe.add(topic)
 
-    def _make_callback(self, topic: str, holder: list):
+    def _make_callback(self, topic: str, holder: list[Subscription]) -> Callable[..., None]:
         """Callback that writes the message, then takes (up to TAKE_BATCH) more that are
         already waiting: one executor wake-up per batch instead of per message, which is
-        what limits a Python executor (several times the throughput for small messages)."""
+        what limits a Python executor (several times the throughput for small messages).
+        It takes (bytes, message info): rclpy passes the info to a two-argument callback,
+        though its annotation names the one-argument form only."""
         sink, counts, seqs = self.sink, self.counts, self.last_sequence
         channel_ready = [False]
 
-        def write(data, info):
+        def write(data: bytes, info: dict[str, Any]) -> None:
             log_ns = info.get("received_timestamp") or time.time_ns()
             if sink.write(topic, log_ns, data, info.get("source_timestamp") or log_ns):
                 counts[topic] += 1
                 seqs[topic] = info.get("publication_sequence_number") or 0
 
-        def callback(data, info):
+        def callback(data: bytes, info: dict[str, Any]) -> None:
             if not channel_ready[0]:
                 self._fill_channel_metadata(topic)
                 channel_ready[0] = True
@@ -272,7 +282,7 @@ class RecorderNode:
 
         return callback
 
-    def _fill_channel_metadata(self, topic):
+    def _fill_channel_metadata(self, topic: str) -> None:
         """Channel QoS and type hash from the publishers seen when the first message arrives."""
         pubs, hashes = self._publisher_qos(topic)
         typ = self._sub_types[topic]
@@ -314,7 +324,7 @@ class RecorderNode:
         for t in (self._discovery_timer,):
             t.cancel()
 
-    def close(self) -> dict:
+    def close(self) -> dict[str, int]:
         """Destroy subscriptions, finish the files; returns {topic: messages recorded}."""
         if self._closed:
             return dict(self.counts)
@@ -369,7 +379,7 @@ def _arg_parser() -> argparse.ArgumentParser:
     return ap
 
 
-def _declare_parameters(node, cfg: RecorderConfig) -> RecorderConfig:
+def _declare_parameters(node: Node, cfg: RecorderConfig) -> RecorderConfig:
     """Declare every setting as a read-only ROS parameter (flags are the defaults) and read back."""
     from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 
@@ -416,7 +426,7 @@ def _declare_parameters(node, cfg: RecorderConfig) -> RecorderConfig:
     ).validate()
 
 
-def main(argv=None) -> int:
+def main(argv: Sequence[str] | None = None) -> int:
     import rclpy
     from rclpy.utilities import remove_ros_args
 
@@ -426,7 +436,7 @@ def main(argv=None) -> int:
     ap = _arg_parser()
     args = ap.parse_args(remove_ros_args(argv)[1:])
 
-    def fail(msg):
+    def fail(msg: object) -> int:
         print(f"recorder_node: error: {msg}", file=sys.stderr, flush=True)
         return 2
 
@@ -470,7 +480,8 @@ def main(argv=None) -> int:
                 detail = ", ".join(f"{t}: {n}" for t, n in sorted(counts.items()) if n)
                 why = f" on {stop.first}" if stop.first else ""
                 sk = rec.sink
-                span = (sk.last_write_s - sk.first_write_s) if sk.first_write_s is not None else 0.0
+                span = ((sk.last_write_s - sk.first_write_s)  # set together, at the first write
+                        if sk.first_write_s is not None and sk.last_write_s is not None else 0.0)
                 print(f"recorder: closed{why}: {total} messages in {len(sk.files)} file(s) in {sk.folder}"
                       f" ({detail or 'no messages'}); first to last write {span:.3f} s", flush=True)
                 seqs = ", ".join(f"{t}: {n}" for t, n in sorted(rec.last_sequence.items()) if n)
