@@ -25,9 +25,9 @@ uint32 period                    # [1] period-n of a periodic motion in excitati
 # Appended in format 3 (the verdict from all the evidence, sim_core.analysis.verdict):
 uint8 MOTION_TRANSIENT=5
 string METHOD_ROSENSTEIN_KANTZ="rosenstein+kantz"
-float64 value_low                # unit of `units`; lower end of the exponent's confidence interval (NaN if none)
-float64 value_high               # unit of `units`; upper end of the interval (NaN if none)
-float64 second_value             # unit of `units`; the second model-free estimator's value (Kantz; NaN if not run)
+float64 value_low                # unit given by `units`; lower end of the exponent's confidence interval (NaN if none)
+float64 value_high               # unit given by `units`; upper end of the interval (NaN if none)
+float64 second_value             # unit given by `units`; the second model-free estimator's value (Kantz; NaN if not run)
 bool estimators_agree            # no unit; the two estimators agree (within 25 %), required for MOTION_CHAOTIC
 uint8 window_motion_class        # no unit; MOTION_* of this window alone; motion_class is it after hysteresis
 string verdict                   # no unit; the window's label: "period-n", "converging", "quasi-periodic", "chaotic", "transient", "unknown", "diverged"
