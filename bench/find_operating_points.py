@@ -45,7 +45,7 @@ import numpy as np
 from sim_core.analysis.classify import classify
 from sim_core.analysis.floquet import find_periodic_orbit
 from sim_core.analysis.tangent import benettin
-from sim_core.coupling import dynamics_with_means
+from sim_core.coupling import dynamics_at_wear, dynamics_with_means
 from sim_core.dynamics_params import IntegrationSettings, OperatingPoint, ReducerDynamics
 from sim_core.equilibrium import static_equilibrium
 from sim_core.paper import TABLE4_MEAN_STIFFNESS_N_PER_M, TABLE5_BACKLASH
@@ -59,6 +59,41 @@ def worn_2e12() -> ReducerDynamics:
     """The paper's wear state at 2e12 mesh cycles: Table 4 stiffness and Table 5 backlash."""
     ksp, krp = TABLE4_MEAN_STIFFNESS_N_PER_M[2e12]
     return dynamics_with_means(ReducerDynamics(), ksp, krp, TABLE5_BACKLASH[2e12])
+
+
+ARCHARD_CYCLES = 2e12
+# wear_node's WearParams from its defaults (ros_ws/src/wear_reducer/wear_reducer/wear_node.py, _wear_params);
+# base_backlash_m (5e-6 m) only sets the backlash field of its message, not the dynamics
+ARCHARD_PARAMS = {"coefficient_m2_per_n": 1.3e-21, "sun_torque_nm": 1000.0 / 3.0, "n_blocks": 1}
+
+
+def worn_archard(cycles: float = ARCHARD_CYCLES) -> ReducerDynamics:
+    """The twin's own wear state after ``cycles`` mesh cycles: wear_node's start state (Archard,
+    sim_core.wear.advance_wear on the PlanetarySet() with its WearParams) applied as sim_node does,
+    sim_core.coupling.dynamics_at_wear on ReducerDynamics()."""
+    from sim_core.params import PlanetarySet, WearParams
+    from sim_core.wear import advance_wear, initial_wear_state
+
+    pset = PlanetarySet()
+    wp = WearParams(**ARCHARD_PARAMS)
+    state = advance_wear(pset, initial_wear_state(pset, wp.n_profile_points), cycles, wp)
+    return dynamics_at_wear(ReducerDynamics(), state)
+
+
+def _archard_wear(cycles: float) -> dict[str, Any]:
+    d = worn_archard(cycles)
+    return {"source": "twin's own Archard wear: wear_node's initial state, sim_core.wear.advance_wear(PlanetarySet(), "
+                      "initial_wear_state(PlanetarySet(), WearParams(**wear_params).n_profile_points), archard_cycles, "
+                      "WearParams(**wear_params)), applied as sim_node does: "
+                      "sim_core.coupling.dynamics_at_wear(ReducerDynamics(), state)",
+            "archard_cycles": cycles, "wear_params": dict(ARCHARD_PARAMS),
+            "note": "wear_params are wear_node's defaults (_wear_params; n_profile_points the WearParams default); "
+                    "its base_backlash_m 5e-6 m only sets the backlash field of the WearState message, sim_node adds "
+                    "the mean gap to ReducerDynamics()'s backlash 1 as dynamics_at_wear does",
+            "resulting_k_sun_planet_n_per_m": d.sun_planet.mean_n_per_m,
+            "resulting_k_planet_ring_n_per_m": d.planet_ring.mean_n_per_m,
+            "resulting_backlash_sun_planet": d.backlash.sun_planet,
+            "resulting_backlash_planet_ring": d.backlash.planet_ring}
 
 
 WEAR = {None: None, "table4+5@2e12": {"source": "paper Tables 4 and 5 at 2e12 mesh cycles, "
@@ -79,7 +114,23 @@ class Case:
     extra: dict = field(default_factory=dict)
 
     def dynamics(self) -> ReducerDynamics:
-        return worn_2e12() if self.wear else ReducerDynamics()
+        return wear_dynamics(self.wear)
+
+
+def wear_dynamics(wear: str | None) -> ReducerDynamics:
+    if wear is None:
+        return ReducerDynamics()
+    if wear == "table4+5@2e12":
+        return worn_2e12()
+    if wear.startswith("archard@"):
+        return worn_archard(float(wear.split("@")[1]))
+    raise ValueError(f"unknown wear {wear!r}")
+
+
+def wear_record(wear: str | None) -> dict[str, Any] | None:
+    if wear is not None and wear.startswith("archard@"):
+        return _archard_wear(float(wear.split("@")[1]))
+    return WEAR[wear]
 
 
 CASES = [
@@ -88,6 +139,10 @@ CASES = [
     Case("quasi-periodic", 0.56, "quasi_periodic", record=14000, ns_omegas=(0.540, 0.542, 0.543, 0.544, 0.550, 0.56)),
     Case("chaotic", 0.371, "chaotic", record=6000),
     Case("worn", 0.336, "chaotic", wear="table4+5@2e12", record=6000),
+    # the twin's own Archard state at 2e12 cycles (survey: --survey 0.10 0.70 0.01 --wear archard@2e12): chaotic
+    # 0.196-0.226 on a 0.002 grid where the healthy gear is period-1; period-3 0.44-0.49 where it is period-1
+    Case("worn-archard-chaotic", 0.21, "chaotic", wear="archard@2e12", record=6000),
+    Case("worn-archard-periodic", 0.48, "periodic", wear="archard@2e12"),
 ]
 
 
@@ -179,7 +234,7 @@ def establish(case: Case, lyap_periods: int = 2000) -> dict[str, Any]:
     b = benettin(dyn, op, SETTINGS, periods=lyap_periods, transient_periods=0, y0=P[-1])
     label, period, motion = label_of(P[-400:], b.per_period)
     out: dict[str, Any] = {
-        "name": case.name, "omega_m": case.omega_m, "parameters": {}, "wear": WEAR[case.wear],
+        "name": case.name, "omega_m": case.omega_m, "parameters": {}, "wear": wear_record(case.wear),
         "class": label, "motion": motion, "period": period,
         "lyapunov_per_period": b.per_period, "lyapunov_periods": lyap_periods,
         "lyapunov_running": running_checkpoints(b.running),
@@ -251,6 +306,10 @@ def establish(case: Case, lyap_periods: int = 2000) -> dict[str, Any]:
                    f"transient all span {ext.min():.3g}-{ext.max():.3g}")
     nb = [classify_at(dyn, round(case.omega_m + d, 6), max(3000, 2 * tr)) for d in (-0.002, 0.002)]
     out["neighbours"] = nb
+    if case.wear is not None:
+        h = classify_at(ReducerDynamics(), case.omega_m, 3000)
+        out["healthy_at_omega_m"] = h
+        how.append(f"the healthy gear at {case.omega_m}: {h['class']} ({h['lyapunov_per_period']:+.4f})")
     out["robust"] = all(n["motion"] == motion and n["period"] == period for n in nb)
     how.append("neighbours +-0.002: " + ", ".join(f"{n['omega_m']}: {n['class']} ({n['lyapunov_per_period']:+.4f})"
                                                   for n in nb))
@@ -260,7 +319,7 @@ def establish(case: Case, lyap_periods: int = 2000) -> dict[str, Any]:
     return out
 
 
-def survey(lo: float, hi: float, step: float, worn: bool) -> None:
+def survey(lo: float, hi: float, step: float, wear: str | None) -> None:
     from dataclasses import replace
 
     from sim_core.analysis.tangent import _benettin_lanes
@@ -268,7 +327,7 @@ def survey(lo: float, hi: float, step: float, worn: bool) -> None:
     from sim_core.scaling import PARAM_INDEX
     from sim_core.sweep import sweep
 
-    dyn = worn_2e12() if worn else ReducerDynamics()
+    dyn = wear_dynamics(wear)
     om = np.round(np.arange(lo, hi + step / 2, step), 6)
     st = replace(SETTINGS, transient_periods=0, record_periods=4000)
     r = sweep(dyn, om, st, on_divergence="nan")
@@ -294,17 +353,28 @@ def main() -> None:
     ap.add_argument("--out", default="tests/fixtures/operating_points.json")
     ap.add_argument("--survey", nargs=3, type=float, metavar=("LO", "HI", "STEP"))
     ap.add_argument("--worn", action="store_true", help="survey the Table 4+5 state at 2e12 cycles")
-    ap.add_argument("--only", nargs="*", help="establish only these case names")
+    ap.add_argument("--wear", help="survey this wear state: table4+5@2e12 or archard@CYCLES (the twin's own)")
+    ap.add_argument("--only", nargs="*", help="establish only these case names (the other points of --out are kept)")
     a = ap.parse_args()
     if a.survey:
-        survey(*a.survey, worn=a.worn)
+        survey(*a.survey, wear=a.wear or ("table4+5@2e12" if a.worn else None))
         return
-    points = []
+    points: list[dict[str, Any]] = []
+    if a.only:  # re-derive only these points; keep the others of the existing file
+        try:
+            with open(a.out) as f:
+                points = [p for p in json.load(f)["points"]]
+        except FileNotFoundError:
+            pass
     for case in CASES:
         if a.only and case.name not in a.only:
             continue
         r = establish(case)
-        points.append(r)
+        names = [p["name"] for p in points]
+        if r["name"] in names:
+            points[names.index(r["name"])] = r
+        else:
+            points.append(r)
         print(f"{r['name']:15s} Omega_m {r['omega_m']:.4f}: {r['class']:15s} MLE {r['lyapunov_per_period']:+.5f} "
               f"transient {r['transient_periods']} extent {r['poincare_extent']:.3g} robust {r['robust']} ok {r['ok']} "
               f"({r['seconds']:.0f} s)\n    {r['established_by']}", flush=True)
