@@ -10,19 +10,31 @@ import pytest
 
 from sim_core.analysis.classify import classify, motion_of
 from sim_core.analysis.tangent import benettin
-from sim_core.coupling import dynamics_with_means
+from sim_core.coupling import dynamics_at_wear, dynamics_with_means
 from sim_core.dynamics_params import IntegrationSettings, OperatingPoint, ReducerDynamics
 from sim_core.equilibrium import static_equilibrium
+from sim_core.params import PlanetarySet, WearParams
 from sim_core.stroboscopic import StroboscopicMap
+from sim_core.wear import advance_wear, initial_wear_state
 
 FIXTURE = json.loads((Path(__file__).parents[1] / "fixtures" / "operating_points.json").read_text())
 POINTS = {p["name"]: p for p in FIXTURE["points"]}
+
+
+def _archard(w):
+    """The twin's own wear state (wear_node's start state, applied as sim_node does)."""
+    pset = PlanetarySet()
+    wp = WearParams(**w["wear_params"])
+    state = advance_wear(pset, initial_wear_state(pset, wp.n_profile_points), w["archard_cycles"], wp)
+    return dynamics_at_wear(ReducerDynamics(), state)
 
 
 def _dynamics(point):
     w = point["wear"]
     if w is None:
         return ReducerDynamics()
+    if "archard_cycles" in w:
+        return _archard(w)
     return dynamics_with_means(ReducerDynamics(), w["k_sun_planet_n_per_m"], w["k_planet_ring_n_per_m"], w["backlash"])
 
 
@@ -89,3 +101,43 @@ def test_quasi_periodic_evidence():
         assert min(pair) < 1 and ev["period1_orbit_multipliers"][-1]["pair_modulus"] > 1  # Neimark-Sacker before it
         assert math.isclose(ev["curve_xsp_vsp"]["rotation_per_period"],
                             abs(ev["period1_orbit_multipliers"][-1]["arg_over_2pi"]), abs_tol=0.01)
+
+
+ARCHARD = sorted(n for n, p in POINTS.items() if p["wear"] is not None and "archard_cycles" in p["wear"])
+
+
+def test_archard_points_are_there():
+    # the twin's own worn state: one chaotic and one periodic point, both unlike the healthy gear there
+    assert {POINTS[n]["motion"] for n in ARCHARD} == {"chaotic", "periodic"}
+    for n in ARCHARD:
+        p = POINTS[n]
+        assert p["wear"]["wear_params"] == {"coefficient_m2_per_n": 1.3e-21, "sun_torque_nm": 1000.0 / 3.0,
+                                            "n_blocks": 1}  # wear_node's defaults
+        assert all(nb["motion"] == p["motion"] and nb["period"] == p["period"] for nb in p["neighbours"])
+        assert p["healthy_at_omega_m"]["class"] != p["class"]
+
+
+@pytest.mark.parametrize("name", ARCHARD)
+def test_archard_rebuild(name):
+    w = POINTS[name]["wear"]
+    d = _archard(w)
+    assert d.sun_planet.mean_n_per_m == pytest.approx(w["resulting_k_sun_planet_n_per_m"], rel=1e-9)
+    assert d.planet_ring.mean_n_per_m == pytest.approx(w["resulting_k_planet_ring_n_per_m"], rel=1e-9)
+    assert d.backlash.sun_planet == pytest.approx(w["resulting_backlash_sun_planet"], rel=1e-9)
+    assert d.backlash.planet_ring == pytest.approx(w["resulting_backlash_planet_ring"], rel=1e-9)
+    assert d.k_ref == ReducerDynamics().k_ref  # one Omega_m axis for worn and healthy
+
+
+@pytest.mark.parametrize("name", ARCHARD)
+def test_archard_healthy_differs(name):
+    """The healthy gear at the same Omega_m (1000 + 300 periods, 300 tangent periods) is of the recorded,
+    different class: wear changes the motion."""
+    point = POINTS[name]
+    dyn = ReducerDynamics()
+    op = OperatingPoint(omega_m=point["omega_m"])
+    smap = StroboscopicMap(dyn, op, IntegrationSettings(steps_per_period=FIXTURE["settings"]["steps_per_period"]))
+    P = smap.orbit(static_equilibrium(dyn, op), 1300)
+    lam = benettin(dyn, op, smap.settings, periods=300, transient_periods=0, y0=P[-1]).per_period
+    c = classify(P[-200:], lam, n_max=16, rtol=FIXTURE["settings"]["period_rtol"])
+    h = point["healthy_at_omega_m"]
+    assert c.label == h["class"] != point["class"]
