@@ -1,6 +1,7 @@
 """Reference operating points with tangent-space ground truth: tests/fixtures/operating_points.json.
 
-Run:  python bench/find_operating_points.py [--out tests/fixtures/operating_points.json] [--survey LO HI STEP]
+Run:  python bench/find_operating_points.py [--out FILE] [--only NAME ...]
+      python bench/find_operating_points.py --survey LO HI STEP [--worn | --wear archard@CYCLES]
 
 For each case of CASES (symmetric model, T_ex/200, from the static equilibrium) it
 integrates the stroboscopic map for ``record`` periods and establishes:
@@ -26,7 +27,7 @@ integrates the stroboscopic map for ``record`` periods and establishes:
 * robustness: the class at Omega_m +- 0.002 (transient + 400 recorded periods, 1000
   tangent periods).
 
-About 2-3 minutes on 2 cores.  ``--survey`` instead prints the class over a grid of
+About 15 s on 2 cores (numba cached).  ``--survey`` instead prints the class over a grid of
 Omega_m (batched: sim_core.sweep, 4000 periods, then 800 tangent periods), which is how
 the cases were chosen.
 """
