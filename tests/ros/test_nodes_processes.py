@@ -87,7 +87,7 @@ def test_processes_topics_types_rates_and_restart(ros_env):
         t = np.concatenate([s["time"] for s in got["state"]])
         assert np.median(np.diff(t)) == pytest.approx(1.0 / rate, rel=1e-6)
         assert np.all(np.diff(t) > 0)
-        assert got["lyap"][-1].method == "rosenstein" and got["lyap"][-1].units == "1/s"
+        assert got["lyap"][-1].method == "rosenstein+kantz" and got["lyap"][-1].units == "1/s"
         # kill the analysis node: the others keep running; a new one rejoins and publishes
         procs["analysis"].kill()
         procs["analysis"].wait()

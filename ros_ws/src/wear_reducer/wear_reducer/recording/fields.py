@@ -155,7 +155,7 @@ class LyapunovFields(VerdictFields):
     stamp: float  # [s] simulation time at the end of the window
     value: float  # [1/s] or [1/T_ex], as ``units`` says
     units: str  # "1/s" or "1/T_ex"
-    method: str  # "rosenstein" or "tangent_space"
+    method: str  # "rosenstein+kantz" (format 3), "rosenstein" (older) or "tangent_space"
     signal: str  # the stream analysed
     fit_quality: float  # [1] R^2 of the fit (NaN when not applicable)
     window_duration: float  # [s]
