@@ -1,41 +1,18 @@
 """The reference operating points of tests/fixtures/operating_points.json (bench/find_operating_points.py):
 re-check the cheap facts with a reduced run (transient + 300 periods, 300 tangent periods)."""
 
-import json
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
+from operating_points import FIXTURE, POINTS, _archard
+from operating_points import dynamics_of as _dynamics
 
 from sim_core.analysis.classify import classify, motion_of
 from sim_core.analysis.tangent import benettin
-from sim_core.coupling import dynamics_at_wear, dynamics_with_means
 from sim_core.dynamics_params import IntegrationSettings, OperatingPoint, ReducerDynamics
 from sim_core.equilibrium import static_equilibrium
-from sim_core.params import PlanetarySet, WearParams
 from sim_core.stroboscopic import StroboscopicMap
-from sim_core.wear import advance_wear, initial_wear_state
-
-FIXTURE = json.loads((Path(__file__).parents[1] / "fixtures" / "operating_points.json").read_text())
-POINTS = {p["name"]: p for p in FIXTURE["points"]}
-
-
-def _archard(w):
-    """The twin's own wear state (wear_node's start state, applied as sim_node does)."""
-    pset = PlanetarySet()
-    wp = WearParams(**w["wear_params"])
-    state = advance_wear(pset, initial_wear_state(pset, wp.n_profile_points), w["archard_cycles"], wp)
-    return dynamics_at_wear(ReducerDynamics(), state)
-
-
-def _dynamics(point):
-    w = point["wear"]
-    if w is None:
-        return ReducerDynamics()
-    if "archard_cycles" in w:
-        return _archard(w)
-    return dynamics_with_means(ReducerDynamics(), w["k_sun_planet_n_per_m"], w["k_planet_ring_n_per_m"], w["backlash"])
 
 
 @pytest.fixture(scope="module", params=sorted(POINTS))

@@ -1,0 +1,108 @@
+"""The live verdict (sim_core.analysis.live.window_verdict + VerdictFilter, the analysis node's
+whole estimate) against ground truth at the reference operating points.
+
+Ground truth is independent of the live path: the class, period and tangent-space exponent of
+tests/fixtures/operating_points.json, established by bench/find_operating_points.py on the model
+integrated separately with a long transient (docs/operating-points.md).  Here the model is
+streamed as sim_node streams it (Stepper.advance_periods, samples every 11th RK4 step: ~18 per
+period, incommensurate with the period like the twin's 25 kHz) and cut into the node's windows.
+After the transient (stated per point), 20 windows per point: the published class agrees with
+the truth on at least 95 % of them, and so does the class of the windows alone (before
+hysteresis) on at least 90 %.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from operating_points import POINTS, dynamics_of
+
+from sim_core.analysis.live import WindowSettings, window_verdict
+from sim_core.analysis.verdict import VerdictFilter
+from sim_core.dynamics_params import IntegrationSettings, OperatingPoint
+from sim_core.stepper import Stepper
+
+WINDOW_PERIODS = 500
+WINDOWS = 20
+DECIMATION = 11
+
+
+def _coords(s):
+    """The Poincare coordinates of planet 0 (the node's order) of StateSamples."""
+    return np.c_[s.sun_planet_m[:, 0], s.sun_planet_m_s[:, 0], s.planet_ring_m[:, 0], s.planet_ring_m_s[:, 0],
+                 s.shaft_rad, s.shaft_rad_s]
+
+
+def live_windows(point, windows=WINDOWS, transient=None, settings=None):
+    dyn = dynamics_of(point)
+    st = Stepper(dyn, OperatingPoint(point["omega_m"]), IntegrationSettings())
+    T = 2 * math.pi / st.scales.mesh_frequency_rad_s(point["omega_m"])
+    st.advance_periods(transient if transient is not None else max(1000, 2 * point["transient_periods"]),
+                       DECIMATION)
+    f = VerdictFilter(2)
+    out = []
+    for _ in range(windows):
+        c = st.advance_periods(WINDOW_PERIODS, DECIMATION)
+        s = c.samples
+        r = window_verdict(s.t_s, s.sun_planet_m[:, 0], T, _coords(c.poincare), c.poincare.t_s,
+                           0.5 * np.ptp(_coords(s), axis=0), settings=settings)
+        out.append((r, f.update(r.verdict)))
+    return out
+
+
+@pytest.mark.parametrize("name", ["period-1", "period-2", "quasi-periodic", "chaotic", "worn",
+                                  "worn-archard-chaotic", "worn-archard-periodic"])
+def test_live_class_agrees_with_ground_truth(name):
+    p = POINTS[name]
+    truth = (p["motion"], p["period"] if p["motion"] == "periodic" else 0)
+    res = live_windows(p)
+    published = [pub for _, pub in res]
+    alone = [(r.verdict.motion, r.verdict.period if r.verdict.motion == "periodic" else 0) for r, _ in res]
+    detail = [(r.verdict.label, r.verdict.reason[:80]) for r, _ in res]
+    assert sum(c == truth for c in published) >= 0.95 * len(res), (truth, published, detail)
+    assert sum(c == truth for c in alone) >= 0.90 * len(res), (truth, alone, detail)
+    assert all(r.mle is not None for r, _ in res), [r.error for r, _ in res]
+    per_period = [r.verdict.exponent.value for r, _ in res if r.verdict.exponent is not None]
+    if p["motion"] == "chaotic":
+        # the model-free exponent is biased low (docs/analysis.md: -10 to -30 % here) but clearly positive
+        assert 0.5 * p["lyapunov_per_period"] < np.median(per_period) < 1.15 * p["lyapunov_per_period"]
+    else:
+        # regular motion: below half the chaos threshold per period (a settled orbit reads ~0, not its
+        # negative Floquet exponent: nothing diverges or converges in the data)
+        assert np.median(per_period) < 0.005 + 0.01 * (p["motion"] == "periodic")
+
+
+def test_window_spanning_a_model_change_reads_the_new_orbit():
+    """A parameter change (here the backlash, as a wear update changes it) inside a window: the node
+    drops the points before it and the transient after it; the window then reads the new period-1
+    orbit, whereas all of its points together do not repeat."""
+    p = POINTS["period-1"]
+    st = Stepper(dynamics_of(p), OperatingPoint(p["omega_m"]), IntegrationSettings())
+    T = 2 * math.pi / st.scales.mesh_frequency_rad_s(p["omega_m"])
+    st.advance_periods(1000, DECIMATION)
+    a = st.advance_periods(200, DECIMATION)
+    st.set_backlash(1.2, 1.2)
+    b = st.advance_periods(300, DECIMATION)
+    P = np.r_[_coords(a.poincare), _coords(b.poincare)]
+    tp = np.r_[a.poincare.t_s, b.poincare.t_s]
+    t = np.r_[a.samples.t_s, b.samples.t_s]
+    x = np.r_[a.samples.sun_planet_m[:, 0], b.samples.sun_planet_m[:, 0]]
+    scale = 0.5 * np.ptp(np.r_[_coords(a.samples), _coords(b.samples)], axis=0)
+    whole = window_verdict(t, x, T, P, tp, scale)
+    assert whole.verdict.label != "period-1"
+    since = window_verdict(t[t > a.end_s - 1e-12], x[t > a.end_s - 1e-12], T, P[199:], tp[199:], scale,
+                           changed=True)
+    assert since.verdict.label == "period-1", since.verdict.reason
+    assert since.first_point > 0  # the transient after the change was dropped
+    # too little left after a change: an honest "transient"
+    short = window_verdict(t[-200:], x[-200:], T, P[-10:], tp[-10:], scale, changed=True)
+    assert short.verdict.motion == "transient"
+
+
+def test_settings_are_validated():
+    for kw, name in (({"dimension": 0}, "dimension"), ({"samples_per_period": 1.0}, "samples_per_period"),
+                     ({"chaos_threshold": 0.0}, "chaos_threshold"), ({"min_points": 3}, "min_points")):
+        with pytest.raises(ValueError, match=name):
+            WindowSettings(**kw)
