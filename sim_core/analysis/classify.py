@@ -1,17 +1,14 @@
-"""Classification of an operating point: period-n, quasi-periodic or chaotic.
+"""Classification of an operating point (sweeps, figures, the reproduction).
 
-From the stroboscopic (Poincare) points of the steady state and the largest
-Lyapunov exponent (per excitation period):
-
-* period-n: the smallest n <= n_max with ||P_{i+n} - P_i|| <= tol for every i, tol
-  relative to the attractor's extent (the Poincare section holds n points);
-* chaotic: not periodic and the exponent exceeds ``tol`` (> 0);
-* quasi-periodic: not periodic and |exponent| <= ``tol`` (a torus: the points fill a
-  closed curve, the spectrum shows incommensurate lines);
-* periodic-unresolved: not periodic within n_max, but the exponent is below -tol: a
-  stable orbit of longer period, or one the run has not converged to yet;
-* aperiodic: not periodic and no exponent given (cannot tell chaos from a torus);
-* diverged: non-finite points.
+:func:`classify` is the sweep's entry to the one classifier,
+:func:`sim_core.analysis.verdict.assess_motion` (which the live analysis node uses too),
+with the sweep's exponent as evidence: labels "period-n", "converging" (a stable orbit
+not reached within the record, or of period > n_max: the former "periodic-unresolved";
+also a slowly contracting orbit that an exponent rule alone would call quasi-periodic),
+"quasi-periodic", "chaotic", "transient", "unknown" and "diverged".  With a
+tangent-space exponent (``exact``, the sweep's) chaos is lambda > tol; with a model-free
+one the 0-1 test must agree.  :func:`detect_period` is the plain period test the Floquet
+search seeds from; :func:`motion_of` maps a label to the twin's published classes.
 
 ``tol`` should shrink with the length of the exponent's run (its error is of order a
 few / number of periods); the default 0.01 per period suits a few hundred periods.
@@ -29,8 +26,7 @@ __all__ = ["Classification", "detect_period", "classify", "motion_of"]
 
 @dataclass(frozen=True)
 class Classification:
-    """label: "period-n", "quasi-periodic", "chaotic", "periodic-unresolved", "aperiodic" or
-    "diverged"; period: n or 0;
+    """label: a :class:`sim_core.analysis.verdict.MotionVerdict` label; period: n or 0;
     lyapunov_per_period: the exponent used (nan when not given); spread: the largest
     ||P_{i+n} - P_i|| relative to the extent for the detected n."""
 
@@ -62,23 +58,18 @@ def detect_period(points: npt.ArrayLike, n_max: int = 16, rtol: float = 1e-3, at
 
 
 def classify(points: npt.ArrayLike, lyapunov_per_period: float | None = None, n_max: int = 16,
-             rtol: float = 1e-3, tol: float = 0.01) -> Classification:
-    """Classify the motion from its Poincare points and largest Lyapunov exponent
-    (per excitation period)."""
-    P = np.asarray(points, dtype=float)
+             rtol: float = 1e-3, tol: float = 0.01, exact: bool = True,
+             scale: npt.ArrayLike | None = None) -> Classification:
+    """Classify the motion from its Poincare points and largest Lyapunov exponent (per
+    excitation period): :func:`sim_core.analysis.verdict.assess_motion`, the one
+    classifier, with the exponent as evidence (``exact``: a tangent-space value, which
+    decides chaos by itself; else a model-free one, which must agree with the 0-1 test)."""
+    from .verdict import ExponentEvidence, assess_motion
+
     lam = float("nan") if lyapunov_per_period is None else float(lyapunov_per_period)
-    if not np.all(np.isfinite(P)):
-        return Classification("diverged", 0, lam, float("nan"))
-    n, spread = detect_period(P, n_max, rtol)
-    if n:
-        return Classification(f"period-{n}", n, lam, spread)
-    if not np.isfinite(lam):
-        return Classification("aperiodic", 0, lam, spread)
-    if lam > tol:
-        return Classification("chaotic", 0, lam, spread)
-    if lam < -tol:
-        return Classification("periodic-unresolved", 0, lam, spread)
-    return Classification("quasi-periodic", 0, lam, spread)
+    ev = ExponentEvidence.point(lam, exact) if np.isfinite(lam) else None
+    v = assess_motion(points, ev, scale=scale, n_max=n_max, rtol=rtol, chaos_threshold=tol, min_points=2 * n_max + 2)
+    return Classification(v.label, v.period, lam, v.spread)
 
 
 def motion_of(cls: Classification | None, lyapunov_per_period: float = float("nan"),
@@ -94,7 +85,7 @@ def motion_of(cls: Classification | None, lyapunov_per_period: float = float("na
         return ("chaotic", 0) if lam > tol else (("periodic", 0) if lam < -tol else ("quasi_periodic", 0))
     if cls.label.startswith("period-"):
         return "periodic", int(cls.period)
-    if cls.label == "periodic-unresolved":
-        return "periodic", 0
-    return {"chaotic": ("chaotic", 0), "quasi-periodic": ("quasi_periodic", 0),
+    if cls.label in ("periodic-unresolved", "converging"):
+        return "periodic", int(cls.period)
+    return {"chaotic": ("chaotic", 0), "quasi-periodic": ("quasi_periodic", 0), "transient": ("transient", 0),
             "diverged": ("diverged", 0)}.get(cls.label, ("unknown", 0))

@@ -57,21 +57,23 @@ class ExponentEvidence:
     """The largest Lyapunov exponent of a window, per excitation period.
 
     value: the estimate; low, high: its confidence interval; agree: whether two
-    independent estimators agree (None: only one was run)."""
+    independent estimators agree (None: only one was run); exact: computed on the
+    generating equations (tangent space), so it decides chaos without the 0-1 test."""
 
     value: float
     low: float
     high: float
     agree: bool | None = None
+    exact: bool = False
 
     def __post_init__(self) -> None:
         if not (self.low <= self.value <= self.high) and all(map(math.isfinite, (self.low, self.value, self.high))):
             raise ValueError(f"exponent interval [{self.low}, {self.high}] does not hold the value {self.value}")
 
     @classmethod
-    def point(cls, value: float) -> "ExponentEvidence":
-        """An exponent without an interval (a tangent-space value, or a legacy caller)."""
-        return cls(float(value), float(value), float(value), None)
+    def point(cls, value: float, exact: bool = False) -> "ExponentEvidence":
+        """An exponent without an interval; ``exact`` for a tangent-space value."""
+        return cls(float(value), float(value), float(value), None, exact)
 
 
 @dataclass(frozen=True)
@@ -219,6 +221,19 @@ def assess_motion(points: npt.ArrayLike, exponent: ExponentEvidence | float | No
     ev_txt = "no exponent" if ev is None else (f"exponent {ev.value:+.3g} [{ev.low:+.3g}, {ev.high:+.3g}] per period"
                                                + ("" if ev.agree is None else
                                                   (", estimators agree" if ev.agree else ", estimators disagree")))
+    if ev is not None and ev.exact:
+        # the tangent-space exponent of the generating equations: the 0-1 test only informs
+        if ev.value > chaos_threshold:
+            return verdict("chaotic", "chaotic", f"tangent-space exponent {ev.value:+.3g} per period > "
+                           f"{chaos_threshold:g} (0-1 test K = {k:.2f})", **kw)
+        if ev.value < -chaos_threshold:
+            return verdict("converging", "periodic", f"tangent-space exponent {ev.value:+.3g} per period: a "
+                           f"stable orbit of period > {n_max}, or not reached yet", **kw)
+        if stable_size:
+            return verdict("quasi-periodic", "quasi_periodic", f"aperiodic, tangent-space exponent "
+                           f"{ev.value:+.3g} per period, stable size ({size_ratio:.3g}), K = {k:.2f}", **kw)
+        return verdict("transient", "transient", f"tangent-space exponent {ev.value:+.3g} per period but the "
+                       f"cloud's size changes {size_ratio:.3g}x between the window's halves", **kw)
     if k >= k_chaotic:
         if ev is None:
             return verdict("chaotic", "chaotic", f"0-1 test K = {k:.2f} >= {k_chaotic:g}; {ev_txt}", **kw)

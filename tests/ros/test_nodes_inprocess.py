@@ -155,29 +155,45 @@ def test_wear_grows_stiffness_falls_backlash_grows_and_reaches_sim_when_due(ros)
         1.0 + states[1 + sim.wear_log[-1][1]]["meshes"][("sun_planet", -1)]["gap_mean"] / 5e-6, rel=1e-12)
 
 
-@pytest.mark.parametrize("omega, chaotic", [(0.3731, True), (0.9, False)])
-def test_live_mle_sign(ros, omega, chaotic):
-    """Rosenstein on the live X_sp stream: > 0.1 per period at the chaotic point (tangent space ~0.29),
-    below 0.01 per period (stated tolerance) at the period-1 point."""
+@pytest.mark.parametrize("name", ["period-1", "chaotic"])
+def test_live_verdict_against_ground_truth(ros, name):
+    """The node's published class at reference points (tests/fixtures/operating_points.json, ground
+    truth from the model integrated separately): every estimate after the transient agrees, and
+    each carries its evidence (interval, both estimators, the 0-1 test, the Poincare points used).
+    The full agreement statistics run without ROS in tests/unit/test_live_verdict.py."""
+    import json
+    from pathlib import Path
+
     from wear_reducer.analysis_node import AnalysisNode
     from wear_reducer.sim_node import SimNode
 
+    point = {p["name"]: p for p in json.loads(
+        (Path(__file__).parents[1] / "fixtures" / "operating_points.json").read_text())["points"]}[name]
     ctx, add = ros
     from sim_node_helpers import rate_for
 
-    an = add(AnalysisNode({"window_periods": 300, "estimate_every_periods": 400, "units": "1/T_ex"}, context=ctx))
+    omega = point["omega_m"]
+    an = add(AnalysisNode({"window_periods": 500, "estimate_every_periods": 500, "units": "1/T_ex"}, context=ctx))
+    sub_msgs = []
+    from wear_reducer.topics import qos_profile
+    from wear_reducer_interfaces.msg import LyapunovEstimate
+
+    an.create_subscription(LyapunovEstimate, "/reducer/lyapunov", sub_msgs.append, qos_profile("reliable", 100))
     # decimation 13 of 200 steps: ~15 samples per period, not commensurate with the period
     add(SimNode({"omega_m": omega, "publish_rate_hz": rate_for(omega, 200 / 13), "poincare_every": 1}, context=ctx))
-    est = until(lambda: an.latest if an.latest and an.latest["time"] > 0.5 else None, 120,
-                "an estimate after 0.5 s of simulated transient")
-    if chaotic:
-        assert est["per_period"] > 0.1
-        assert est["motion"] == "chaotic"
+    until(lambda: an.estimates >= 8, 180, "8 estimates")
+    got = list(an.history)[2:8]  # after 1000 periods (the points' transients are 121 and 250 periods)
+    truth = (point["motion"], point["period"] if point["motion"] == "periodic" else 0)
+    assert all((g["motion"], g["period"]) == truth for g in got), [(g["motion"], g["label"], g["reason"]) for g in got]
+    until(lambda: len(sub_msgs) >= 8, 10, "the published estimates")
+    m = sub_msgs[5]
+    assert m.method == "rosenstein+kantz" and m.poincare_points == 500 and m.value_low <= m.value <= m.value_high
+    if point["motion"] == "chaotic":
+        assert m.verdict == "chaotic" and m.zero_one_k > 0.5 and m.estimators_agree and m.value_low > 0.01
+        assert m.motion_class == LyapunovEstimate.MOTION_CHAOTIC
     else:
-        assert est["per_period"] < 0.01
-        # period-1 when the window's Poincare points have arrived (at 5.8 kHz mesh frequency they can lag
-        # the state stream in this one process); never chaotic
-        assert est["motion"] in ("periodic", "quasi_periodic")
+        assert m.verdict == "period-1" and m.period == 1 and m.motion_class == LyapunovEstimate.MOTION_PERIODIC
+        assert m.poincare_spread < 1e-3 and m.value < 0.01
 
 
 def test_bad_parameter_rejected_with_reason_old_value_kept(ros):

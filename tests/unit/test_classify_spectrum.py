@@ -47,8 +47,12 @@ def test_chaos_and_quasi_periodicity():
     k = np.arange(600)
     pts = np.c_[np.cos(2 * np.pi * k * (math.sqrt(5) - 1) / 2), np.sin(2 * np.pi * k * (math.sqrt(5) - 1) / 2)]
     assert classify(pts, 0.0).label == "quasi-periodic"
-    assert classify(pts).label == "aperiodic"  # no exponent: chaos or torus cannot be told apart
-    assert classify(pts, -0.05).label == "periodic-unresolved"
+    assert classify(pts).label == "quasi-periodic"  # no exponent: the 0-1 test tells the torus (K ~ 0)
+    assert classify(x[:600]).label == "chaotic"  # ... and chaos (K ~ 1)
+    # a negative tangent-space exponent without a period: a stable orbit not reached (or of period > 16)
+    assert classify(pts, -0.05).label == "converging"
+    # a model-free positive exponent alone does not make a torus chaotic
+    assert classify(pts, 0.2, exact=False).label == "unknown"
     assert classify(np.full((600, 2), np.nan)).label == "diverged"
 
 
