@@ -8,13 +8,12 @@ on a uniform grid, and :func:`sliding_window_mle` follows the largest Lyapunov e
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
-from .classify import classify
+from .live import WindowSettings, window_verdict
 from .lyapunov import SeriesError, rosenstein
 
 __all__ = ["uniform_series", "sliding_window_mle"]
@@ -39,23 +38,26 @@ def uniform_series(t: np.ndarray, x: np.ndarray) -> tuple[float, np.ndarray, np.
 
 def sliding_window_mle(t: npt.ArrayLike, x: npt.ArrayLike, mesh_frequency: float,
                        poincare: tuple[np.ndarray, np.ndarray] | None = None, max_windows: int = 30,
-                       window_periods: int = 300, tol: float = 0.01, signal: str = "x") -> dict[str, Any] | None:
-    """Rosenstein's MLE of a recorded series on sliding windows, and the motion class of each window.
+                       window_periods: int = 300, tol: float = 0.01, signal: str = "x",
+                       scale: npt.ArrayLike | None = None) -> dict[str, Any] | None:
+    """The analysis node's estimate (:func:`sim_core.analysis.live.window_verdict`: both
+    model-free exponents and the verdict) of a recorded series on sliding windows.
 
     t, x: sample times [s] and values of the series (``x`` resampled on a uniform grid by
     :func:`uniform_series`, and thinned to about 20 samples per mesh period when finer);
     mesh_frequency: [Hz] (the excitation period is 1 / mesh_frequency; <= 0 or nan when
     unknown); poincare: (times, points) of recorded Poincare points, one row per point, or
     None.  The windows span ``window_periods`` excitation periods (400 to 12000 samples),
-    at most ``max_windows`` of them; the exponent is Rosenstein's with m = 5 and the default
-    delay, Theiler window and horizon (the settings of the twin's analysis node).  The
-    motion class is ``classify`` of the Poincare points within the window (>= 34 of them;
-    ``tol`` per period) or, without them, from the exponent alone.  signal: the series'
-    name, as given back in the result.
+    at most ``max_windows`` of them, with the analysis node's default settings
+    (:class:`sim_core.analysis.live.WindowSettings`, ``tol`` its chaos threshold per period)
+    and the attractor's extent ``scale`` per Poincare coordinate (None: the points' RMS).
+    Without Poincare points (or mesh frequency) the class is from the exponent alone.
+    signal: the series' name, as given back in the result.
 
     Returns None for fewer than 400 samples, else {"signal", "dt", "stride", "window_samples",
     "step_samples", "window_duration", "window_periods", "windows": [{"t_start", "t_end",
-    "t_mid", "per_s", "per_period", "r2", "label", "class_from"}], "errors": {reason: count}}
+    "t_mid", "per_s", "per_period", "low_per_period", "high_per_period", "kantz_per_period", "agree",
+    "r2", "label", "motion", "reason", "class_from"}], "errors": {reason: count}}
     (a window without an exponent has nan values and its reason counted in errors).
     """
     t, x = np.asarray(t, dtype=float), np.asarray(x, dtype=float)
@@ -79,32 +81,41 @@ def sliding_window_mle(t: npt.ArrayLike, x: npt.ArrayLike, mesh_frequency: float
     errors: dict[str, int] = {}
     for a in range(0, n - w + 1, step):
         seg = x[a:a + w]
+        nan = float("nan")
         row: dict[str, Any] = {"t_start": float(tg[a]), "t_end": float(tg[a + w - 1]), "t_mid": float(tg[a + w // 2]),
-                               "per_s": float("nan"), "per_period": float("nan"), "r2": float("nan"),
-                               "label": "unknown", "class_from": ""}
+                               "per_s": nan, "per_period": nan, "low_per_period": nan, "high_per_period": nan,
+                               "kantz_per_period": nan, "agree": False, "r2": nan, "label": "unknown",
+                               "motion": "unknown", "reason": "", "class_from": ""}
+        pts, pt = np.zeros((0, 1)), np.zeros(0)
+        if pm is not None:
+            sel = (pm[0] >= row["t_start"]) & (pm[0] <= row["t_end"] + 0.5 * dt)
+            pts, pt = pm[1][sel], pm[0][sel]
         try:
             if not np.all(np.isfinite(seg)):
                 raise SeriesError("non-finite values (the motion diverged)")
-            r = rosenstein(seg, dt=dt, dimension=5)
-            row["per_s"], row["r2"] = r.per_time, r.r2
-            if fm > 0:
-                row["per_period"] = r.per_time / fm
+            if fm > 0 and pts.shape[0] >= 34:
+                r = window_verdict(tg[a:a + w], seg, 1.0 / fm, pts, pt, scale, settings=WindowSettings(
+                    chaos_threshold=tol))
+                v = r.verdict
+                row.update(label=v.label, motion=v.motion, reason=v.reason, class_from="poincare")
+                if r.mle is None:
+                    raise SeriesError(r.error or "no exponent")
+                m, T = r.mle, 1.0 / fm
+                row.update(per_s=m.value, per_period=m.value * T, low_per_period=m.ci[0] * T,
+                           high_per_period=m.ci[1] * T, kantz_per_period=m.kantz * T, agree=m.agree, r2=m.r2[0])
+            else:
+                rr = rosenstein(seg, dt=dt, dimension=5)
+                row["per_s"], row["r2"] = rr.per_time, rr.r2
+                if fm > 0:
+                    lam = rr.per_time / fm
+                    row["per_period"] = lam
+                    row["label"] = "chaotic" if lam > tol else ("converging" if lam < -tol else "quasi-periodic")
+                    row["motion"] = {"converging": "periodic", "quasi-periodic": "quasi_periodic"}.get(
+                        row["label"], row["label"])
+                    row["class_from"] = "exponent"
         except (SeriesError, ValueError, FloatingPointError) as exc:
             key = str(exc).split(":")[0][:80]
             errors[key] = errors.get(key, 0) + 1
-        lam = row["per_period"] if math.isfinite(row["per_period"]) else None
-        pts: np.ndarray | None = None
-        if pm is not None:
-            sel = (pm[0] >= row["t_start"]) & (pm[0] <= row["t_end"] + 0.5 * dt)
-            pts = pm[1][sel]
-        try:
-            if pts is not None and pts.shape[0] >= 34:
-                row["label"], row["class_from"] = classify(pts, lam, tol=tol).label, "poincare"
-            elif lam is not None:
-                row["label"] = "chaotic" if lam > tol else ("periodic" if lam < -tol else "quasi-periodic")
-                row["class_from"] = "exponent"
-        except ValueError:
-            pass
         rows.append(row)
     return {"signal": signal, "dt": dt, "stride": stride, "window_samples": w,
             "step_samples": step, "window_duration": w * dt, "window_periods": (w / per_period) if per_period

@@ -100,7 +100,11 @@ PARAMS = (
     Param("diagnostics_period_s", "float", 1.0, "wall-clock period of /diagnostics", 0.05, 60.0, "s"),
     Param("ground_truth_every_periods", "int", 0, "excitation periods between tangent-space MLE estimates on "
           "/reducer/lyapunov_ground_truth (simulation time); 0 = off", 10, 10**9, "1", zero_ok=True),
-    Param("ground_truth_periods", "int", 300, "excitation periods of each tangent-space estimate", 10, 100000, "1"),
+    Param("ground_truth_periods", "int", 500, "excitation periods of each tangent-space estimate and of the "
+          "Poincare points it is classified on", 40, 100000, "1"),
+    Param("ground_truth_transient_periods", "int", 1000, "excitation periods integrated before each ground "
+          "truth (from a copy of the current state), so that it tells the attractor, not the transient", 0, 10**6,
+          "1", zero_ok=True),
     Param("lyapunov_units", "str", "1/s", "units of the ground-truth estimate", choices=("1/s", "1/T_ex")),
 )
 
@@ -500,18 +504,26 @@ class SimNode(Node):
         self.published[T_CLOCK] += 1
 
     def _ground_truth(self, chunk) -> None:
-        """Tangent-space MLE from the current state (a copy: the run goes on unchanged)."""
+        """Ground truth independent of the live path: the model integrated separately from a copy
+        of the current state (the run goes on unchanged), ``ground_truth_transient_periods`` to
+        let a transient die, then the tangent-space (Benettin) exponent and the period of its
+        own Poincare points over ``ground_truth_periods`` (sim_core's classify, as the sweep)."""
         from sim_core.analysis.classify import classify, motion_of
         from sim_core.analysis.tangent import benettin
+        from sim_core.stroboscopic import StroboscopicMap
         from wear_reducer.msg_convert import lyapunov_to_msg
 
         st = self.stepper
         cfg = self._cfg
         periods = cfg["ground_truth_periods"]
         try:
-            r = benettin(st.dyn, st.op, self.settings, periods=periods, transient_periods=0, y0=np.array(st.y))
-            pts = np.column_stack([chunk.poincare.sun_planet_m[:, 0], chunk.poincare.sun_planet_m_s[:, 0]])
-            cls = classify(pts / st.scales.b_d, r.per_period) if len(pts) >= 32 else None
+            smap = StroboscopicMap(st.dyn, st.op, self.settings)
+            y = np.array(st.y)
+            if cfg["ground_truth_transient_periods"]:
+                y = smap.orbit(y, cfg["ground_truth_transient_periods"])[-1]
+            pts = smap.orbit(y, periods)
+            r = benettin(st.dyn, st.op, self.settings, periods=periods, transient_periods=0, y0=y)
+            cls = classify(pts, r.per_period) if len(pts) >= 34 else None
             motion, period = motion_of(cls, r.per_period)
             T = 1.0 / self.mesh_frequency_hz
             per_s = cfg["lyapunov_units"] == "1/s"

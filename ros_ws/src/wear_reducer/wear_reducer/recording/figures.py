@@ -132,14 +132,27 @@ def fig_mle(mle, data: TwinData, path: Path) -> bool:
     a.set_ylabel("MLE [1/s]")
     a.legend(fontsize=7)
     a.set_title("Largest Lyapunov exponent over time")
-    classes = ["period-1", "period-2", "period-3", "period-4", "periodic", "periodic-unresolved", "quasi-periodic",
-               "aperiodic", "chaotic", "diverged", "unknown"]
+    # motion classes: the report's windows, and the recorded live verdicts and ground truth
+    order = ["period-1", "period-2", "period-3", "period-4", "converging", "periodic", "quasi-periodic",
+             "quasi_periodic", "chaotic", "transient", "unknown", "diverged"]
+    series = []
     if mle is not None:
-        labels = [r["label"] for r in mle["windows"]]
-        seen = [c for c in classes if c in labels] + sorted({l_ for l_ in labels if l_ not in classes})
-        b.plot([r["t_mid"] for r in mle["windows"]], [seen.index(l_) for l_ in labels], "s", ms=4)
+        series.append(("this report's windows", [r["t_mid"] for r in mle["windows"]],
+                       [r["label"] for r in mle["windows"]], "s"))
+    for topic, mark in (("/reducer/lyapunov", "o"), ("/reducer/lyapunov_ground_truth", "x")):
+        est = data.lyapunov.get(topic)
+        if est:
+            series.append((f"{topic} (recorded)", [e["stamp"] for e in est],
+                           [f"period-{e['period']}" if e["motion_class"] == "periodic" and e["period"]
+                            else e["motion_class"] for e in est], mark))
+    labels = {l_ for _, _, ls, _ in series for l_ in ls}
+    seen = [c for c in order if c in labels] + sorted(labels - set(order))
+    for name, ts, ls, mark in series:
+        b.plot(ts, [seen.index(l_) for l_ in ls], mark, ms=4, mfc="none" if mark == "o" else None, label=name)
+    if series:
         b.set_yticks(range(len(seen)))
         b.set_yticklabels(seen, fontsize=7)
+        b.legend(fontsize=6, loc="upper right")
     b.set_xlabel("simulation time [s]")
     b.set_ylabel("motion")
     fig.tight_layout()

@@ -48,19 +48,40 @@ def _poincare_matrix(data: TwinData):
 
 
 def sliding_mle(data: TwinData, max_windows: int = 30, window_periods: int = 300, tol: float = 0.01) -> dict | None:
-    """Rosenstein's MLE of the sun-planet displacement (planet 0) on sliding windows, with the
-    settings of analysis_node (windows of ``window_periods`` excitation periods, m = 5, default
-    delay, Theiler window and horizon), and the motion class of each window from the recorded
-    Poincare points (``classify``, tol per period) or, without them, from the exponent alone
+    """The analysis node's estimate of the sun-planet displacement (planet 0) on sliding windows
+    of ``window_periods`` excitation periods: both model-free exponents with their interval and
+    the verdict on the recorded Poincare points (or, without them, the exponent alone)
     (:func:`sim_core.analysis.windows.sliding_window_mle`)."""
     from sim_core.analysis.windows import sliding_window_mle
 
     s = data.state
     if s is None:
         return None
+    # the attractor's extent per Poincare coordinate (the order of _poincare_matrix)
+    scale = np.concatenate([0.5 * np.ptp(np.asarray(s[k]).reshape(len(s["time"]), -1), axis=0)
+                            for k in ("sun_planet_displacement", "sun_planet_velocity", "planet_ring_displacement",
+                                      "planet_ring_velocity")])
     return sliding_window_mle(s["time"], s["sun_planet_displacement"][:, 0], data.mesh_frequency,
                               _poincare_matrix(data), max_windows=max_windows, window_periods=window_periods, tol=tol,
-                              signal="sun_planet_displacement[0]")
+                              signal="sun_planet_displacement[0]", scale=scale)
+
+
+def _class_name(e: dict) -> str:
+    """A recorded estimate's class, with the period of a periodic one ("period-2")."""
+    return f"period-{e['period']}" if e["motion_class"] == "periodic" and e["period"] else e["motion_class"]
+
+
+def live_vs_truth(data: TwinData):
+    """Confusion matrix, agreement and latency of the recorded live classes (/reducer/lyapunov)
+    against the recorded ground truth (/reducer/lyapunov_ground_truth), or None without both
+    (:func:`sim_core.analysis.agreement.class_agreement`)."""
+    from sim_core.analysis.agreement import class_agreement
+
+    live, truth = data.lyapunov.get("/reducer/lyapunov"), data.lyapunov.get("/reducer/lyapunov_ground_truth")
+    if not live or not truth or not data.mesh_frequency > 0:
+        return None
+    return class_agreement([e["stamp"] for e in live], [_class_name(e) for e in live],
+                           [e["stamp"] for e in truth], [_class_name(e) for e in truth], 1.0 / data.mesh_frequency)
 
 
 def spectra(data: TwinData) -> dict | None:
@@ -163,6 +184,9 @@ def write_report(mcap_path, out_dir=None, topics=None) -> dict:
         summary.setdefault("recorded_mle", {})[topic] = {
             "estimates": len(est), "first": est[0]["value"], "last": est[-1]["value"], "units": est[-1]["units"],
             "last_class": est[-1]["motion_class"]}
+    ag = live_vs_truth(data)
+    if ag is not None:
+        summary["live_vs_truth"] = ag.as_dict()
     if spec is not None:
         summary["spectrum"] = {
             "mesh_frequency": spec["mesh_frequency"], "sideband_spacing": spec["sideband_spacing"],
@@ -250,6 +274,17 @@ def _markdown(src, rec, data, figures, summary, mle, spec, notes, complete) -> s
     for topic, r in summary.get("recorded_mle", {}).items():
         L.append(f"- Recorded `{topic}`: {r['estimates']} estimates, first {_g(r['first'])}, last {_g(r['last'])} "
                  f"{r['units']}, last class `{r['last_class']}`.")
+    ag = summary.get("live_vs_truth")
+    if ag:
+        lat = [f"{_g(x, '.3g')}" for x in ag["latency_periods"]]
+        L.append(f"- Live class against the ground truth: {ag['pairs']} estimates paired, "
+                 f"{_g(100 * ag['agreement'], '.3g')} % agree; {len(ag['changes'])} change(s) of the true class"
+                 + (f", followed after {', '.join(lat)} excitation periods" if lat else "") + ".")
+        L += ["", "| truth \\ live | " + " | ".join(ag["classes"]) + " |",
+              "| --- |" + " --- |" * len(ag["classes"])]
+        for c, row in zip(ag["classes"], ag["matrix"]):
+            L.append(f"| {c} | " + " | ".join(str(v) for v in row) + " |")
+        L.append("")
     if spec:
         L.append(f"- Spectrum: mesh frequency {_g(spec['mesh_frequency'])} Hz ({spec['mesh_frequency_source']}); "
                  f"segments of {_g(spec['segment_duration'])} s; sideband spacing "
