@@ -38,7 +38,9 @@ class WindowSettings:
     series is resampled to this many samples per excitation period, at the same phases in
     every period (0: as given; the estimators' cost grows with the length); chaos_threshold: per excitation period;
     period_rtol: repetition tolerance relative to the attractor's size; min_points: fewer
-    Poincare points than this (after a model change) give "transient"."""
+    Poincare points than this (after a model change) give "transient"; kantz_references:
+    reference points of Kantz's estimator (1000: its value moves by < 0.01 per period
+    from 2000 on the reference points, at 60 % of the cost, docs/analysis.md)."""
 
     dimension: int = 5
     delay: int | None = None
@@ -48,6 +50,7 @@ class WindowSettings:
     chaos_threshold: float = 0.01
     period_rtol: float = 1e-3
     min_points: int = 40
+    kantz_references: int = 1000
 
     def __post_init__(self) -> None:
         if int(self.dimension) != self.dimension or not 1 <= self.dimension <= 50:
@@ -60,6 +63,8 @@ class WindowSettings:
             raise ValueError(f"period_rtol = {self.period_rtol!r} is invalid: allowed (0, 0.5)")
         if int(self.min_points) != self.min_points or self.min_points < 34:
             raise ValueError(f"min_points = {self.min_points!r} is invalid: allowed an integer >= 34")
+        if int(self.kantz_references) != self.kantz_references or self.kantz_references < 100:
+            raise ValueError(f"kantz_references = {self.kantz_references!r} is invalid: allowed an integer >= 100")
 
 
 @dataclass(frozen=True)
@@ -134,7 +139,7 @@ def window_verdict(t_s: npt.ArrayLike, x: npt.ArrayLike, excitation_period_s: fl
     mle, ev, error = None, None, None
     try:
         mle = estimate_mle(xs, dts, cfg.dimension, cfg.delay, cfg.theiler, cfg.horizon, period=T,
-                           threshold_per_period=cfg.chaos_threshold)
+                           threshold_per_period=cfg.chaos_threshold, references=cfg.kantz_references)
         ev = ExponentEvidence(mle.value * T, min(mle.ci[0], mle.value) * T, max(mle.ci[1], mle.value) * T,
                               bool(mle.agree))
     except SeriesError as exc:  # e.g. a constant series (a static equilibrium), or too short
