@@ -106,3 +106,49 @@ def test_settings_are_validated():
                      ({"chaos_threshold": 0.0}, "chaos_threshold"), ({"min_points": 3}, "min_points")):
         with pytest.raises(ValueError, match=name):
             WindowSettings(**kw)
+
+
+def test_latency_after_a_regime_change_and_the_confusion_matrix():
+    """The operating point jumps from the chaotic point to the period-1 one (as a speed change would
+    move it): the published class follows within two windows (hysteresis: confirm = 2) and never
+    chatters; class_agreement measures it as the replay report does.  (The other way round the run
+    lands on the period-2 orbit that coexists with the chaotic attractor at 0.371, and the verdict
+    says so: the chaotic point's truth holds from the static equilibrium.)"""
+    from sim_core.analysis.agreement import class_agreement
+
+    a, b = POINTS["chaotic"], POINTS["period-1"]
+    st = Stepper(dynamics_of(a), OperatingPoint(a["omega_m"]), IntegrationSettings())
+    st.advance_periods(1000, DECIMATION)
+    f = VerdictFilter(2)
+    live_t, live, truth_t, truth = [], [], [0.0], ["chaotic"]
+    for k in range(16):
+        if k == 6:
+            st.set_operating_point(OperatingPoint(b["omega_m"]))
+            truth_t.append(st.time_s)
+            truth.append("periodic-1")
+        T = 2 * math.pi / st.scales.mesh_frequency_rad_s(st.op.omega_m)
+        c = st.advance_periods(WINDOW_PERIODS, DECIMATION)
+        s = c.samples
+        r = window_verdict(s.t_s, s.sun_planet_m[:, 0], T, _coords(c.poincare), c.poincare.t_s,
+                           0.5 * np.ptp(_coords(s), axis=0))
+        m, n = f.update(r.verdict)
+        live_t.append(c.end_s)
+        live.append(f"periodic-{n}" if m == "periodic" else m)
+    ag = class_agreement(live_t, live, truth_t, truth, T)
+    assert ag.changes == ((truth_t[1], "chaotic", "periodic-1"),)
+    # the new orbit is reached within a window (transient 121 periods < 500), then confirmed
+    assert ag.latency_periods[0] <= 2 * WINDOW_PERIODS + 1e-6
+    assert ag.pairs == 16 and ag.agreement >= 14 / 16
+    ix = {c: i for i, c in enumerate(ag.classes)}
+    assert ag.matrix[ix["chaotic"], ix["chaotic"]] >= 5
+    changes = sum(1 for u, v in zip(live, live[1:]) if u != v)
+    assert changes == 1, live
+
+
+def test_class_agreement_checks_its_input():
+    from sim_core.analysis.agreement import class_agreement
+
+    with pytest.raises(ValueError, match="length"):
+        class_agreement([0.0], [], [0.0], ["chaotic"], 1e-3)
+    with pytest.raises(ValueError, match="excitation_period_s"):
+        class_agreement([0.0], ["chaotic"], [0.0], ["chaotic"], 0.0)
