@@ -50,6 +50,25 @@ def cpu(fn, repeat):
     return best
 
 
+def measure(name: str, p: dict, cfg: WindowSettings, repeat: int, window_periods: int = 500) -> dict:
+    """CPU time of one window's estimate and of its parts at reference point ``p``."""
+    st = Stepper(dynamics_of(p), OperatingPoint(p["omega_m"]), IntegrationSettings())
+    T = 2 * math.pi / st.scales.mesh_frequency_rad_s(p["omega_m"])
+    st.advance_periods(max(1000, 2 * p["transient_periods"]), 11)
+    c = st.advance_periods(window_periods, 11)
+    s = c.samples
+    t, x, P, pt = s.t_s, s.sun_planet_m[:, 0], coords(c.poincare), c.poincare.t_s
+    scale = 0.5 * np.ptp(coords(s), axis=0)
+    xs, dts = _phase_locked(t, x, T, pt[0], cfg.samples_per_period)
+    r = window_verdict(t, x, T, P, pt, scale)
+    return {"point": name, "class": r.verdict.label, "samples": r.samples,
+            "resample_s": cpu(lambda: _phase_locked(t, x, T, pt[0], cfg.samples_per_period), repeat),
+            "exponents_s": cpu(lambda: estimate_mle(xs, dts, cfg.dimension, period=T,
+                                                    references=cfg.kantz_references), repeat),
+            "verdict_s": cpu(lambda: assess_motion(P, r.verdict.exponent, scale=scale), repeat),
+            "window_s": cpu(lambda: window_verdict(t, x, T, P, pt, scale), repeat)}
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeat", type=int, default=5)
@@ -66,26 +85,13 @@ def main() -> None:
     print(f"{'point':22s} {'class':14s} {'samples':>7s} {'resample':>9s} {'exponents':>9s} {'verdict':>8s} "
           f"{'window':>8s} {'CPU/sim-s':>9s} {'x RTF':>6s}  met")
     for name, p in POINTS.items():
-        st = Stepper(dynamics_of(p), OperatingPoint(p["omega_m"]), IntegrationSettings())
-        T = 2 * math.pi / st.scales.mesh_frequency_rad_s(p["omega_m"])
-        st.advance_periods(max(1000, 2 * p["transient_periods"]), 11)
-        c = st.advance_periods(a.window_periods, 11)
-        s = c.samples
-        t, x, P, pt = s.t_s, s.sun_planet_m[:, 0], coords(c.poincare), c.poincare.t_s
-        scale = 0.5 * np.ptp(coords(s), axis=0)
-        xs, dts = _phase_locked(t, x, T, pt[0], cfg.samples_per_period)
-        t_res = cpu(lambda: _phase_locked(t, x, T, pt[0], cfg.samples_per_period), a.repeat)
-        t_mle = cpu(lambda: estimate_mle(xs, dts, cfg.dimension, period=T, references=cfg.kantz_references), a.repeat)
-        r = window_verdict(t, x, T, P, pt, scale)
-        t_ver = cpu(lambda: assess_motion(P, r.verdict.exponent, scale=scale), a.repeat)
-        t_all = cpu(lambda: window_verdict(t, x, T, P, pt, scale), a.repeat)
-        load = t_all / a.every_s
-        rows.append({"point": name, "class": r.verdict.label, "samples": r.samples, "resample_s": t_res,
-                     "exponents_s": t_mle, "verdict_s": t_ver, "window_s": t_all, "cpu_per_sim_s": load,
-                     "cores_at_rtf": load * a.rtf})
-        print(f"{name:22s} {r.verdict.label:14s} {r.samples:7d} {t_res * 1e3:7.1f}ms {t_mle * 1e3:7.1f}ms "
-              f"{t_ver * 1e3:6.1f}ms {t_all * 1e3:6.1f}ms {load:9.4f} {load * a.rtf:6.3f}  "
-              f"{'yes' if load * a.rtf <= 0.5 else 'NO'}")
+        row = measure(name, p, cfg, a.repeat, a.window_periods)
+        load = row["window_s"] / a.every_s
+        row.update(cpu_per_sim_s=load, cores_at_rtf=load * a.rtf)
+        rows.append(row)
+        print(f"{name:22s} {row['class']:14s} {row['samples']:7d} {row['resample_s'] * 1e3:7.1f}ms "
+              f"{row['exponents_s'] * 1e3:7.1f}ms {row['verdict_s'] * 1e3:6.1f}ms {row['window_s'] * 1e3:6.1f}ms "
+              f"{load:9.4f} {load * a.rtf:6.3f}  {'yes' if load * a.rtf <= 0.5 else 'NO'}")
     worst = max(rows, key=lambda r: r["cores_at_rtf"])
     print(f"worst case: {worst['point']} {worst['window_s'] * 1e3:.1f} ms per window = {worst['cores_at_rtf']:.3f} "
           f"cores at RTF {a.rtf:g} (budget 0.5)")
