@@ -4,6 +4,9 @@
   excitation period, WearState without ``block_index``): 0.1 s at Omega_m 0.251.
 * ``format2``: this twin (PoincareBatch per chunk, WearLoad per block, WearState with
   ``block_index``): 0.15 s of the wear story at Omega_m 0.215, wear blocks of 60 periods.
+* ``format3``: LyapunovEstimate with the verdict's evidence (interval, Kantz's value, the 0-1
+  test, the window's own class), PoincareBatch with the model revision, and the ground truth:
+  0.3 s of the wear story, wear blocks and analysis windows of 100 periods.
 
 The decoded values are pinned: a change of the readers that alters one of them is a break
 of old recordings (docs/ros.md, "Message versions and old recordings").
@@ -32,6 +35,14 @@ EXPECTED = {
         "poincare_type": "wear_reducer_interfaces/msg/PoincareBatch",
         "samples": 3800, "points": 209,
         "pinned": (0.003989731833791101, 6.373222906656097e-07, 217.57391067863387, 6.5352987869133425e-06),
+    },
+    "format3": {
+        "counts": {"/reducer/wear_state": 5, "/diagnostics": 4, "/reducer/state": 5, "/reducer/mesh_forces": 5,
+                   "/clock": 5, "/reducer/poincare": 5, "/reducer/wear_load": 4,
+                   "/reducer/lyapunov_ground_truth": 4, "/reducer/lyapunov": 4},
+        "poincare_type": "wear_reducer_interfaces/msg/PoincareBatch",
+        "samples": 3634, "points": 418,
+        "pinned": (0.00834216656156321, 2.3635247424946454e-05, 8682.360469232966, 6.5352987869133425e-06),
     },
 }
 
@@ -88,3 +99,28 @@ def test_current_recording_makes_a_complete_report(tmp_path):
         res = write_report(FIXTURES / name, tmp_path / name)
         assert res["status"] == "complete", (name, res.get("notes"))
         assert res["messages"] == EXPECTED[name]["counts"]
+    # format 3 records the ground truth: the report pairs the live classes with it
+    ag = write_report(FIXTURES / "format3", tmp_path / "f3")["summary"]["live_vs_truth"]
+    # the live class follows only after two windows agree (hysteresis): the last two disagree
+    assert ag["pairs"] == 4 and ag["agreement"] == 0.5 and len(ag["changes"]) == 2
+    assert "truth \\ live" in (tmp_path / "f3" / "report.md").read_text()
+
+
+def test_verdict_fields_of_format3_and_their_defaults_in_older_recordings():
+    """Format 3 carries the evidence of each verdict; older estimates decode with the defaults
+    (NaN interval, the class alone) instead of failing."""
+    import math
+
+    from wear_reducer.replay import decode_twin, read_recording
+
+    d = decode_twin(read_recording(FIXTURES / "format3"))
+    live = d.lyapunov["/reducer/lyapunov"]
+    assert [e["verdict"] for e in live] == ["converging", "period-1", "converging", "unknown"]
+    assert all(e["value_low"] <= e["value"] <= e["value_high"] and e["poincare_points"] == 100 for e in live)
+    assert live[-1]["zero_one_k"] > 0.5 and live[-1]["motion_class"] == "periodic"  # hysteresis held it
+    truth = d.lyapunov["/reducer/lyapunov_ground_truth"]
+    assert [(e["motion_class"], e["period"]) for e in truth] == [("periodic", 1), ("periodic", 1),
+                                                                 ("periodic", 4), ("chaotic", 0)]
+    old = decode_twin(read_recording(FIXTURES / "format2")).lyapunov["/reducer/lyapunov"]
+    assert all(math.isnan(e["value_low"]) and e["verdict"] == "" and e["window_motion_class"] == e["motion_class"]
+               for e in old)
