@@ -103,7 +103,11 @@ class MotionVerdict:
 
 def _normalised(P: np.ndarray, scale: npt.ArrayLike | None) -> np.ndarray:
     if scale is None:
-        s = np.sqrt(np.mean(P**2))  # one scale for all coordinates (the sweep's dimensionless units)
+        # one scale for all coordinates (the sweep's dimensionless units): the cloud's own size,
+        # but at least 1e-3 of its distance from the origin, so that a settled orbit's round-off
+        # is not measured against itself
+        size = float(np.sqrt(np.mean(np.sum((P - P.mean(axis=0)) ** 2, axis=1)) / P.shape[1]))
+        s = max(size, 1e-3 * float(np.sqrt(np.mean(P**2))))
         s_arr = np.full(P.shape[1], s if s > 0 else 1.0)
     else:
         s_arr = np.broadcast_to(np.asarray(scale, dtype=float), (P.shape[1],)).copy()
@@ -172,7 +176,30 @@ def assess_motion(points: npt.ArrayLike, exponent: ExponentEvidence | float | No
         return verdict("unknown", "unknown", f"{N} Poincare points: too few (need {max(min_points, 2 * n_max + 2)})")
     Q = _normalised(P, scale)
 
-    # 2. period over the settled part (the last half must repeat; the settled point may lie earlier)
+    def trend(n: int) -> tuple[np.ndarray, float]:
+        """Maxima of the period-n return distances over the window's four quarters, and the
+        log-slope per period between the first and the last."""
+        r = _returns(Q, n)
+        quarter = r.size // 4
+        q = np.maximum(np.array([np.max(r[i * quarter:(i + 1) * quarter]) for i in range(4)]), 1e-300)
+        return q, float((math.log(q[3]) - math.log(q[0])) / (3 * quarter)) if quarter > 0 else 0.0
+
+    def converging(n_top: int) -> MotionVerdict | None:
+        """The smallest period m <= n_top whose return distances fall steadily: the stable orbit
+        being approached (every multiple of m falls too)."""
+        for m in range(1, n_top + 1):
+            q, slope = trend(m)
+            if q[3] < q[0] / 4 and int(np.sum(np.diff(q) < 0)) >= 2 and q[3] > rtol * 1e-6:
+                to_settle = max(0.0, math.log(rtol / q[3]) / slope) if slope < 0 else nan
+                return verdict("converging", "periodic",
+                               f"return distances of period {m} fall by {q[0] / q[3]:.3g}x over the window "
+                               f"({slope:+.3g} per period): a stable orbit not reached yet", m, float(q[3]), slope,
+                               to_settle)
+        return None
+
+    # 2. period over the settled part (the last half must repeat; the settled point may lie
+    #    earlier), unless a shorter period is still being approached (a slow spiral into a
+    #    period-1 orbit repeats to the tolerance every few periods before it repeats every one)
     half = N // 2
     spreads = []
     for n in range(1, n_max + 1):
@@ -180,28 +207,28 @@ def assess_motion(points: npt.ArrayLike, exponent: ExponentEvidence | float | No
         tail = float(np.max(r[half - n:])) if r.size > half - n else float(np.max(r))
         spreads.append(tail)
         if tail <= rtol:
+            shorter = converging(n - 1) if n > 1 else None
+            if shorter is not None:
+                return shorter
+            # a genuine period-n orbit has n points far apart compared with its repetition
+            # error; points within 10x of it are a spiral into a shorter orbit
+            close = [m for m in range(1, n) if spreads[m - 1] < 10 * tail]
+            if close:
+                m = close[0]
+                q, slope = trend(m)
+                return verdict("converging", "periodic",
+                               f"period {n} repeats to {tail:.2g} but its points lie within {spreads[m - 1]:.2g} "
+                               f"of each other: a slow spiral into a period-{m} orbit not reached yet", m,
+                               spreads[m - 1], slope, nan)
             return verdict(f"period-{n}", "periodic", f"the last {N - half} points repeat every {n} period(s) "
                            f"to {tail:.2g} of the attractor's size (rtol {rtol:g})", n, tail, to_settle=0.0)
     n_best = int(np.argmin(spreads)) + 1
 
-    # 3. trend of the return distances: the smallest period whose distances fall steadily
-    #    is the stable orbit being approached (every multiple of it falls too)
-    def trend(n: int) -> tuple[np.ndarray, float, int]:
-        r = _returns(Q, n)
-        quarter = r.size // 4
-        q = np.maximum(np.array([np.max(r[i * quarter:(i + 1) * quarter]) for i in range(4)]), 1e-300)
-        slope = float((math.log(q[3]) - math.log(q[0])) / (3 * quarter)) if quarter > 0 else 0.0
-        return q, slope, quarter
-
-    for n in range(1, n_max + 1):
-        q, slope, _ = trend(n)
-        if q[3] < q[0] / 4 and int(np.sum(np.diff(q) < 0)) >= 2:
-            to_settle = max(0.0, math.log(rtol / q[3]) / slope) if slope < 0 else nan
-            return verdict("converging", "periodic",
-                           f"return distances of period {n} fall by {q[0] / q[3]:.3g}x over the window "
-                           f"({slope:+.3g} per period): a stable orbit not reached yet", n, float(q[3]), slope,
-                           to_settle)
-    q, slope, _ = trend(n_best)
+    # 3. trend of the return distances: converging to a period-n orbit, or growing
+    v_conv = converging(n_max)
+    if v_conv is not None:
+        return v_conv
+    q, slope = trend(n_best)
     if q[3] > 4 * q[0] and int(np.sum(np.diff(q) > 0)) >= 2:
         return verdict("transient", "transient", f"return distances grow {q[3] / q[0]:.3g}x over the window "
                        f"({slope:+.3g} per period)", 0, float(q[3]), slope)
@@ -221,6 +248,11 @@ def assess_motion(points: npt.ArrayLike, exponent: ExponentEvidence | float | No
     ev_txt = "no exponent" if ev is None else (f"exponent {ev.value:+.3g} [{ev.low:+.3g}, {ev.high:+.3g}] per period"
                                                + ("" if ev.agree is None else
                                                   (", estimators agree" if ev.agree else ", estimators disagree")))
+    if size_ratio > 0 and not stable_size and size_ratio < 1 and (ev is None or ev.high <= chaos_threshold) \
+            and (k <= k_chaotic or (ev is not None and ev.exact)):
+        # a regular cloud that shrinks: contracting onto an orbit the window cannot resolve yet
+        return verdict("converging", "periodic", f"the aperiodic cloud shrinks {1 / size_ratio:.3g}x between the "
+                       f"window's halves (0-1 test K = {k:.2f}, {ev_txt}): contracting, not a torus", **kw)
     if ev is not None and ev.exact:
         # the tangent-space exponent of the generating equations: the 0-1 test only informs
         if ev.value > chaos_threshold:

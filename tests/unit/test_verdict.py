@@ -134,3 +134,24 @@ def test_verdict_filter_does_not_chatter_and_follows_a_change():
     assert f.update(cha) == ("chaotic", 0)
     with pytest.raises(ValueError, match="confirm"):
         VerdictFilter(0)
+
+
+def test_the_slow_transient_at_0534_reads_converging_then_period_1():
+    """Omega_m = 0.534 (docs/reproduction.md, row 3): a period-1 orbit whose multipliers are a
+    complex pair of modulus 0.9964.  After the paper's 800 transient periods (and after 3000) the
+    sweep's classifier says "converging", not quasi-periodic; after 9000 periods, period-1."""
+    from sim_core.analysis.classify import classify
+    from sim_core.analysis.tangent import benettin
+    from sim_core.dynamics_params import IntegrationSettings, OperatingPoint, ReducerDynamics
+    from sim_core.equilibrium import static_equilibrium
+    from sim_core.stroboscopic import StroboscopicMap
+
+    sm = StroboscopicMap(ReducerDynamics(), OperatingPoint(0.534), IntegrationSettings())
+    y = static_equilibrium(sm.dyn, sm.op)
+    done = 0
+    for until, label, period in ((800, "converging", None), (3000, "converging", 1), (9000, "period-1", 1)):
+        y = sm.orbit(y, until - done)[-1]
+        done = until
+        lam = benettin(sm.dyn, sm.op, IntegrationSettings(), periods=300, transient_periods=0, y0=y).per_period
+        c = classify(sm.orbit(y, 200), lam)
+        assert c.label == label and (period is None or c.period == period), (until, c)
