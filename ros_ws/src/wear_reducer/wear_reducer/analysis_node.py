@@ -1,4 +1,4 @@
-"""analysis_node: live, model-free largest Lyapunov exponent of the published motion.
+"""analysis_node: the live motion verdict and model-free largest Lyapunov exponent.
 
     analysis_node [--ros-args -p window_periods:=500 -p estimate_every_periods:=1000 ...]
 
@@ -11,10 +11,17 @@ whatever the machine's speed.  A window is used only when it is complete: unifor
 spacing, no missing sample, one operating point (mesh frequency); otherwise it is skipped
 and counted (``windows_skipped_gap``).
 
-Rosenstein's method (:func:`sim_core.analysis.lyapunov.rosenstein`) gives the exponent;
-:func:`sim_core.analysis.classify.classify` the motion, from the window's Poincare points
-and the exponent.  A LyapunovEstimate goes to ``/reducer/lyapunov``, stamped with the
-window's end.
+The whole estimate of a window is :func:`sim_core.analysis.live.window_verdict`: the
+exponent by Rosenstein's and Kantz's methods with its interval, on the signal resampled at
+the same phases in every period, and the verdict of
+:func:`sim_core.analysis.verdict.assess_motion` on the window's Poincare points (period,
+trend, 0-1 test, exponent), relative to the attractor's extent per coordinate (the state's
+half range over the window).  A window that spans a change of the model's parameters (the
+``model_revision`` of ``/reducer/poincare``: a wear update) uses only what follows the
+change, from where its Poincare points have settled.  The published class changes only when
+``confirm_windows`` windows agree (:class:`sim_core.analysis.verdict.VerdictFilter`).  A
+LyapunovEstimate with the evidence goes to ``/reducer/lyapunov``, stamped with the window's
+end.  docs/analysis.md: what it is worth and what it costs.
 
 Estimates run in a worker thread, pipelined with the intake of messages.  When
 ``max_pending_windows`` already wait, ``when_behind`` decides: "wait" (the default) takes
