@@ -19,13 +19,13 @@ import argparse
 import json
 import math
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "unit"))
 
+from bench_mle import cpu  # noqa: E402  (process CPU time, best of repeat after a warm-up)
 from operating_points import POINTS, dynamics_of  # noqa: E402
 
 from sim_core.analysis.live import WindowSettings, _phase_locked, window_verdict  # noqa: E402
@@ -38,16 +38,6 @@ from sim_core.stepper import Stepper  # noqa: E402
 def coords(s):
     return np.c_[s.sun_planet_m[:, 0], s.sun_planet_m_s[:, 0], s.planet_ring_m[:, 0], s.planet_ring_m_s[:, 0],
                  s.shaft_rad, s.shaft_rad_s]
-
-
-def cpu(fn, repeat):
-    fn()
-    best = math.inf
-    for _ in range(repeat):
-        t = time.process_time()
-        fn()
-        best = min(best, time.process_time() - t)
-    return best
 
 
 def measure(name: str, p: dict, cfg: WindowSettings, repeat: int, window_periods: int = 500) -> dict:

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import array
 import math
-from typing import Any, Iterable, Mapping, Sequence, TypedDict, cast
+from typing import Any, Iterable, Mapping, Sequence, cast
 
 import numpy as np
 import numpy.typing as npt
@@ -37,13 +37,15 @@ from wear_reducer_interfaces.msg import (
 
 from .recording.fields import (
     ForcesFields,
-    LyapunovFields,
+    LyapunovEstimateFields,
     MeshKey,
-    MeshWearFields,
+    MeshWearMsgFields,
+    PoincareBatchFields,
     PoincareFields,
+    ReaderProgressFields,
     StateFields,
     WearLoadValues,
-    WearTotals,
+    WearStateFields,
 )
 
 __all__ = [
@@ -70,12 +72,6 @@ __all__ = [
     "reader_progress_to_msg",
     "reader_progress_from_msg",
     "MOTION_CLASSES",
-    "MeshWearMsgFields",
-    "GearContacts",
-    "WearStateFields",
-    "LyapunovEstimateFields",
-    "PoincareBatchFields",
-    "ReaderProgressFields",
 ]
 
 MOTION_CLASSES = {
@@ -94,60 +90,6 @@ _NS = 1_000_000_000
 
 class MessageLayoutError(ValueError):
     """A message's arrays do not match its counts (or given arrays do not match each other)."""
-
-
-# -- the dicts of the *_from_msg (those shared with the recordings' reader are defined in
-# recording.fields: StateFields, ForcesFields, PoincareFields, WearLoadValues) --------------
-class MeshWearMsgFields(MeshWearFields):
-    """Fields of a MeshWear (:func:`mesh_wear_from_msg`): recording.fields' plus its key."""
-
-    mesh: str  # "sun_planet" or "planet_ring"
-    planet_index: int  # [1] planet 0..N-1, or -1 when all planets wear alike
-
-
-class GearContacts(TypedDict):
-    """Contacts seen by one tooth of each gear (WearState.*_contacts)."""
-
-    sun: float  # [1]
-    planet_sun_flank: float  # [1]
-    planet_ring_flank: float  # [1]
-    ring: float  # [1]
-
-
-class WearStateFields(WearTotals):
-    """Fields of a WearState (:func:`wear_state_from_msg`)."""
-
-    block_index: int  # [1] wear block of this state; -1: the initial state
-    contacts: GearContacts
-    meshes: dict[MeshKey, MeshWearMsgFields]
-
-
-class LyapunovEstimateFields(LyapunovFields):
-    """Fields of a LyapunovEstimate (:func:`lyapunov_from_msg`): recording.fields' plus the window."""
-
-    window_samples: int  # [1] samples in the window
-    embedding_dimension: int  # [1] (0 for tangent space)
-    embedding_delay: float  # [s] (0 for tangent space)
-
-
-class PoincareBatchFields(StateFields):
-    """Fields of a PoincareBatch (:func:`poincare_batch_from_msg`): the S points' states plus the section."""
-
-    period_index: np.ndarray  # [1] int64 index of each point, (S,)
-    excitation_period: float  # [s] T_ex
-    section_phase: float  # [rad]
-    model_revision: int  # [1] revision of the model's parameters (0 in format 2)
-    model_since_period: int  # [1] period index from which it holds
-
-
-class ReaderProgressFields(TypedDict):
-    """Fields of a ReaderProgress (:func:`reader_progress_from_msg`)."""
-
-    node: str  # the reader's fully qualified node name
-    instance: int  # [1] random id of the reader process
-    ready: bool
-    received: dict[str, int]  # [1] messages taken per topic
-    last_sequence: dict[str, int]  # [1] publication sequence number of the last one per topic (0: unknown)
 
 
 # -- time ------------------------------------------------------------------------------

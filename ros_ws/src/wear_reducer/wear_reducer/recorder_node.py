@@ -430,7 +430,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     import rclpy
     from rclpy.utilities import remove_ros_args
 
-    from wear_reducer.runtime import drain, make_executor, ros_session, spin_until
+    from wear_reducer.runtime import ros_session, serve_until_stopped
 
     argv = list(sys.argv if argv is None else argv)
     ap = _arg_parser()
@@ -465,11 +465,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             except (RecorderConfigError, SinkError) as exc:
                 return fail(exc)
             print(f"recorder: recording to {rec.sink.folder} (pid {os.getpid()})", flush=True)
-            executor = make_executor()
-            executor.add_node(node)
-            spin_until(executor, [], stop)
-            rec.stop_subscriptions()
-            drain(executor, lambda: rec.sink.message_count)
+            serve_until_stopped(node, stop, rec.stop_subscriptions, lambda: rec.sink.message_count)
         except Exception as exc:  # noqa: BLE001 - close the file whatever happened
             print(f"recorder_node: error: {type(exc).__name__}: {exc}", file=sys.stderr, flush=True)
             rc = 1

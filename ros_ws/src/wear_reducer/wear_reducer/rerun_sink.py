@@ -522,7 +522,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.rrd is None and args.connect is None:
         return fail("give --rrd FILE and/or --connect URL (or --from-mcap RUN.mcap --rrd FILE)")
     try:
-        from .runtime import drain, make_executor, ros_session, spin_until
+        from .runtime import ros_session, serve_until_stopped
     except ImportError as exc:
         return fail(f"the live sink needs rclpy ({exc}); build the ROS workspace and source scripts/ros-env.sh")
 
@@ -536,11 +536,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 return fail(exc)
             target = " and ".join(x for x in (args.rrd, args.connect) if x)
             print(f"rerun_sink: logging to {target} (pid {os.getpid()})", flush=True)
-            executor = make_executor()
-            executor.add_node(node)
-            spin_until(executor, [], stop)
-            node.stop_subscriptions()
-            drain(executor, lambda: node.message_count)
+            serve_until_stopped(node, stop, node.stop_subscriptions, lambda: node.message_count)
         except Exception as exc:  # noqa: BLE001 - close the recording whatever happened
             print(f"rerun_sink: error: {type(exc).__name__}: {exc}", file=sys.stderr, flush=True)
             rc = 1

@@ -41,7 +41,7 @@ if TYPE_CHECKING:
     from rclpy.signals import SignalHandlerOptions
 
 __all__ = ["StopFlag", "Worker", "run_nodes", "run_node", "make_executor", "install_signal_handlers", "ros_session",
-           "spin_until", "drain", "close_nodes", "take_waiting", "no_signal_handlers"]
+           "spin_until", "drain", "serve_until_stopped", "close_nodes", "take_waiting", "no_signal_handlers"]
 
 
 # What signal.signal returns: the previous handler (a function, SIG_DFL/SIG_IGN, or None).
@@ -232,6 +232,17 @@ def drain(executor: Executor, count: Callable[[], int], quiet_s: float = 0.3, ma
         executor.spin_once(timeout_sec=0.05)
         if count() != last:
             last, quiet = count(), time.monotonic()
+
+
+def serve_until_stopped(node: Any, stop: StopFlag, stop_taking: Callable[[], None], taken: Callable[[], int]) -> None:
+    """A recording tool's life (recorder, Rerun sink): spin ``node`` on its own executor until
+    ``stop``, then stop taking new messages (``stop_taking``) and :func:`drain` what has
+    already arrived (``taken()`` counts it), so that nothing received is lost."""
+    executor = make_executor()
+    executor.add_node(node)
+    spin_until(executor, [], stop)
+    stop_taking()
+    drain(executor, taken)
 
 
 def run_nodes(make_nodes: Callable[[], Sequence[Any]], argv: Sequence[str] | None = None, prog: str = "node",

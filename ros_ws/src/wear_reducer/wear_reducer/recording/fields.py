@@ -15,6 +15,12 @@ import numpy.typing as npt
 from sim_core.fourier import cosine_series
 
 __all__ = [
+    "MeshWearMsgFields",
+    "GearContacts",
+    "WearStateFields",
+    "LyapunovEstimateFields",
+    "PoincareBatchFields",
+    "ReaderProgressFields",
     "T_STATE",
     "T_FORCES",
     "T_WEAR",
@@ -183,6 +189,61 @@ class WearLoadFields(WearLoadValues):
 # ======================================================================================
 # Field extraction (duck-typed: works on mcap_ros2 decoded messages and rclpy messages)
 # ======================================================================================
+
+# -- the dicts of msg_convert's *_from_msg that the recordings' reader does not share -------
+class MeshWearMsgFields(MeshWearFields):
+    """Fields of a MeshWear (:func:`wear_reducer.msg_convert.mesh_wear_from_msg`): the recordings' plus its key."""
+
+    mesh: str  # "sun_planet" or "planet_ring"
+    planet_index: int  # [1] planet 0..N-1, or -1 when all planets wear alike
+
+
+class GearContacts(TypedDict):
+    """Contacts seen by one tooth of each gear (WearState.*_contacts)."""
+
+    sun: float  # [1]
+    planet_sun_flank: float  # [1]
+    planet_ring_flank: float  # [1]
+    ring: float  # [1]
+
+
+class WearStateFields(WearTotals):
+    """Fields of a WearState (:func:`wear_reducer.msg_convert.wear_state_from_msg`)."""
+
+    block_index: int  # [1] wear block of this state; -1: the initial state
+    contacts: GearContacts
+    meshes: dict[MeshKey, MeshWearMsgFields]
+
+
+class LyapunovEstimateFields(LyapunovFields):
+    """Fields of a LyapunovEstimate (:func:`wear_reducer.msg_convert.lyapunov_from_msg`): the recordings' plus the window."""
+
+    window_samples: int  # [1] samples in the window
+    embedding_dimension: int  # [1] (0 for tangent space)
+    embedding_delay: float  # [s] (0 for tangent space)
+
+
+class PoincareBatchFields(StateFields):
+    """Fields of a PoincareBatch (:func:`wear_reducer.msg_convert.poincare_batch_from_msg`): the S
+    points' states plus the section."""
+
+    period_index: np.ndarray  # [1] int64 index of each point, (S,)
+    excitation_period: float  # [s] T_ex
+    section_phase: float  # [rad]
+    model_revision: int  # [1] revision of the model's parameters (0 in format 2)
+    model_since_period: int  # [1] period index from which it holds
+
+
+class ReaderProgressFields(TypedDict):
+    """Fields of a ReaderProgress (:func:`wear_reducer.msg_convert.reader_progress_from_msg`)."""
+
+    node: str  # the reader's fully qualified node name
+    instance: int  # [1] random id of the reader process
+    ready: bool
+    received: dict[str, int]  # [1] messages taken per topic
+    last_sequence: dict[str, int]  # [1] publication sequence number of the last one per topic (0: unknown)
+
+
 def _arr(values: Any) -> np.ndarray:
     if values is None:
         return np.zeros(0)
