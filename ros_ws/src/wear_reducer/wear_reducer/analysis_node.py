@@ -43,6 +43,7 @@ from rclpy.node import Node
 
 from wear_reducer.params import Param, declare, on_set
 from wear_reducer.runtime import Worker, run_node
+from wear_reducer.topics import rel as topic_name
 
 __all__ = ["AnalysisNode", "PARAMS", "SIGNALS", "main"]
 
@@ -116,15 +117,15 @@ class AnalysisNode(Node):
         from sim_core.analysis.verdict import VerdictFilter
 
         self.verdicts = VerdictFilter(self._cfg["confirm_windows"])
-        self.pub = self.create_publisher(LyapunovEstimate, "/reducer/lyapunov", qos_profile("reliable", 100))
+        self.pub = self.create_publisher(LyapunovEstimate, topic_name("/reducer/lyapunov"), qos_profile("reliable", 100))
         # Raw subscriptions read with numpy (wear_reducer.recording.decode.fast_decoder): rclpy's
         # deserialisation of every float64[] element of ~80 kB messages was most of this
         # node's time.
         self._dec_state = live_decoder("wear_reducer_interfaces/msg/ReducerState", ReducerState)
         self._dec_poincare = live_decoder("wear_reducer_interfaces/msg/PoincareBatch", PoincareBatch)
-        subs = [self.create_subscription(ReducerState, T_STATE, self._on_state_raw, qos_profile("reliable", 1000),
+        subs = [self.create_subscription(ReducerState, topic_name(T_STATE), self._on_state_raw, qos_profile("reliable", 1000),
                                          raw=True),
-                self.create_subscription(PoincareBatch, T_POINCARE, self._on_poincare_raw,
+                self.create_subscription(PoincareBatch, topic_name(T_POINCARE), self._on_poincare_raw,
                                          qos_profile("reliable", 1000), raw=True)]
         self.progress = ProgressReporter(
             self, self.counts,
@@ -132,6 +133,18 @@ class AnalysisNode(Node):
         on_set(self, PARAMS, self._apply)
         _warm_up()
         self._worker = Worker("analysis_node-estimator", self._estimate_window, self._warn)
+        from wear_reducer.diagnostics import WARN, NodeDiagnostics
+
+        self.diagnostics = NodeDiagnostics(self, "analysis", self._diagnostic_values,
+                                           lambda: (WARN, self.last_error) if self.last_error else (0, "ok"))
+
+    def _diagnostic_values(self) -> dict:
+        la = self.latest or {}
+        return {"estimates": self.estimates, "windows_skipped_gap": self.windows_skipped_gap,
+                "windows_skipped_behind": self.windows_skipped_behind, "waited_behind": self.waited_behind,
+                "pending": self._worker.pending(), "last_window_end_s": la.get("time", ""),
+                "motion": la.get("motion", ""), "verdict": la.get("label", ""),
+                "mle_per_period": la.get("per_period", "")}
 
     def _warn(self, text: str) -> None:
         self.last_error = text
@@ -140,6 +153,7 @@ class AnalysisNode(Node):
     def close(self) -> None:
         """Stop; the windows already accepted are estimated and published first."""
         self.progress.close()
+        self.diagnostics.close()
         self._worker.stop(timeout=10.0, drain=True)
 
     def _apply(self, changes: dict) -> str | None:

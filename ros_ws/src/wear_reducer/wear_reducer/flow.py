@@ -29,9 +29,11 @@ import time
 from dataclasses import dataclass, field
 from typing import Callable, Mapping
 
+from wear_reducer.topics import canonical, rel
+
 __all__ = ["PROGRESS_TOPIC", "ProgressReporter", "FlowGate", "ReaderView"]
 
-PROGRESS_TOPIC = "/twin/reader_progress"
+PROGRESS_TOPIC = "/twin/reader_progress"  # canonical; relative on the wire (topics.rel)
 RESTART_SETTLE_S = 0.5  # wall time between a restarted reader's ready and the next message to it
 
 
@@ -48,6 +50,7 @@ class ProgressReporter:
 
     def __init__(self, node, counts: Mapping[str, int], ready: Callable[[], bool], period_s: float = 0.05,
                  last_sequence: Mapping[str, int] | None = None):
+        from wear_reducer.runtime import wall_timer
         from wear_reducer_interfaces.msg import ReaderProgress
 
         self.node = node
@@ -56,8 +59,8 @@ class ProgressReporter:
         self._ready_fn = ready
         self.ready = False
         self.instance = random.getrandbits(63)
-        self._pub = node.create_publisher(ReaderProgress, PROGRESS_TOPIC, _qos())
-        self._timer = node.create_timer(period_s, self.report)
+        self._pub = node.create_publisher(ReaderProgress, rel(PROGRESS_TOPIC), _qos())
+        self._timer = wall_timer(node, period_s, self.report)
 
     def report(self) -> None:
         from wear_reducer.msg_convert import reader_progress_to_msg
@@ -67,9 +70,12 @@ class ProgressReporter:
                 self.ready = bool(self._ready_fn())
             except Exception:  # noqa: BLE001 - graph queries fail while closing
                 return
+        # canonical topic names: a reader keyed by resolved names (the recorder) and sim_node
+        # keyed by its own constants compare under any namespace
         msg = reader_progress_to_msg(self.node.get_fully_qualified_name(), self.instance, self.ready,
-                                     dict(self.counts), time.time_ns(),
-                                     dict(self.last_sequence) if self.last_sequence is not None else None)
+                                     {canonical(t): n for t, n in self.counts.items()}, time.time_ns(),
+                                     {canonical(t): n for t, n in self.last_sequence.items()}
+                                     if self.last_sequence is not None else None)
         try:
             self._pub.publish(msg)
         except Exception:  # noqa: BLE001 - context shut down while closing
@@ -126,7 +132,7 @@ class FlowGate:
         self.max_in_flight = int(max_in_flight)
         self._lock = threading.Lock()
         self.changed = threading.Event()
-        self._sub = node.create_subscription(ReaderProgress, PROGRESS_TOPIC, self._on_progress, _qos())
+        self._sub = node.create_subscription(ReaderProgress, rel(PROGRESS_TOPIC), self._on_progress, _qos())
 
     def _view(self, fqn: str) -> ReaderView | None:
         v = self.views.get(fqn)

@@ -39,8 +39,8 @@ from typing import TYPE_CHECKING, Any, Callable, Iterable, Sequence
 
 from wear_reducer.mcap_sink import COMPRESSIONS, ChannelInfo, McapSink, SinkError, validate_sink_settings
 from wear_reducer.ros2msg import TypeNameError, import_message, normalize_type, schema_text
-from wear_reducer.runtime import take_waiting
-from wear_reducer.topics import TWIN_QOS, TWIN_TOPICS
+from wear_reducer.runtime import take_waiting, wall_timer
+from wear_reducer.topics import TWIN_QOS, TWIN_TOPICS, canonical, rel
 
 if TYPE_CHECKING:
     from rclpy.duration import Duration
@@ -178,7 +178,8 @@ class RecorderNode:
         self._lock = threading.Lock()
         self._wanted: dict[str, str | None] = {}
         if config.twin:
-            self._wanted.update(TWIN_TOPICS)
+            # the twin's topics resolved under this node's namespace and remappings (topics.rel)
+            self._wanted.update({self._resolve(t): typ for t, typ in TWIN_TOPICS.items()})
         for name, typ in config.topics:
             if typ is not None or name not in self._wanted:
                 self._wanted[name] = typ
@@ -193,18 +194,26 @@ class RecorderNode:
             if typ is not None:
                 self._subscribe(name, typ)
         self._discover()
-        self._discovery_timer = self.node.create_timer(config.discovery_period, self._discover)
+        self._discovery_timer = wall_timer(self.node, config.discovery_period, self._discover)
         self.progress = None
         if config.progress:
             from wear_reducer.flow import ProgressReporter
 
             self.progress = ProgressReporter(self.node, self.counts, self._ready, last_sequence=self.last_sequence)
-        self._flush_timer = self.node.create_timer(config.flush_interval, self.sink.flush)
+        self._flush_timer = wall_timer(self.node, config.flush_interval, self.sink.flush)
+
+    def _resolve(self, topic: str) -> str:
+        """A topic as this node sees it: a twin topic's relative name under the node's namespace
+        and remappings, any other name as ROS resolves it."""
+        try:
+            return self.node.resolve_topic_name(rel(topic))
+        except Exception:  # noqa: BLE001 - an invalid name is reported when subscribing
+            return topic
 
     def _ready(self) -> bool:
         """Every topic of ready_topics is subscribed and matched to a publisher."""
         for t in self.config.ready_topics:
-            sub = self._subs.get(t)
+            sub = self._subs.get(self._resolve(t))
             if sub is None or sub.get_publisher_count() < 1:
                 return False
         return True
@@ -227,7 +236,7 @@ class RecorderNode:
             reliable = all(q.reliability == ReliabilityPolicy.RELIABLE for q in pubs)
             latched = all(q.durability == DurabilityPolicy.TRANSIENT_LOCAL for q in pubs)
         else:
-            kind = TWIN_QOS.get(topic, "reliable")
+            kind = TWIN_QOS.get(canonical(topic), "reliable")
             reliable, latched = kind != "sensor", kind == "latched"
         return keep_last(self.config.qos_depth, reliable, latched)
 

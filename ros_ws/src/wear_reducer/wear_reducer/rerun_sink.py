@@ -67,7 +67,8 @@ from .recording.read import (
     decode_twin,  # noqa: F401 - re-exported for users of this module
     read_recording,
 )
-from .runtime import take_waiting
+from .runtime import take_waiting, wall_timer
+from .topics import canonical
 
 if TYPE_CHECKING:
     import rerun as rr
@@ -199,7 +200,7 @@ class TwinRerunLogger:
                 self.rows[f"twin/tvms/{key}"] = self.rows.get(f"twin/tvms/{key}", 0) + 1
         elif type_name == T_LYAP:
             ly = lyapunov_fields(msg)
-            ent = MLE_ENTITY.get(topic, "twin/mle/" + topic.strip("/").split("/")[-1])
+            ent = MLE_ENTITY.get(canonical(topic), "twin/mle/" + topic.strip("/").split("/")[-1])
             v = ly["value"]
             if ly["units"] == "1/T_ex":
                 if not self.mesh_frequency > 0:
@@ -403,7 +404,7 @@ class RerunSinkNode(_Node):
                  qos_depth: int = 1000, node_name: str = "rerun_sink",
                  log: Callable[[str], Any] | None = None) -> None:
         from .ros2msg import import_message
-        from .topics import TWIN_QOS, qos_profile
+        from .topics import TWIN_QOS, qos_profile, rel
 
         if not (isinstance(flush_period, (int, float)) and 0.01 <= flush_period <= 60):
             raise ValueError(f"flush_period = {flush_period!r} is invalid: allowed a number in [0.01, 60] s")
@@ -425,12 +426,12 @@ class RerunSinkNode(_Node):
             cls = import_message(type_name)
             holder: list = []
             sub = self.create_subscription(
-                cls, topic, self._make_callback(topic, type_name, live_decoder(type_name, cls), holder),
+                cls, rel(topic), self._make_callback(topic, type_name, live_decoder(type_name, cls), holder),
                 qos_profile(TWIN_QOS.get(topic, "reliable"), depth=qos_depth), raw=True)
             holder.append(sub)
             self._subs.append(sub)
             self._log(f"rerun_sink: subscribed {topic} {type_name}")
-        self._timer = self.create_timer(float(flush_period), self.flush)
+        self._timer = wall_timer(self, float(flush_period), self.flush)
 
     def _make_callback(self, topic: str, type_name: str, decode: Decoder,
                        holder: list[Any]) -> Callable[[bytes], None]:

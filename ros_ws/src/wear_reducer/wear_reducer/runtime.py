@@ -41,7 +41,7 @@ if TYPE_CHECKING:
     from rclpy.signals import SignalHandlerOptions
 
 __all__ = ["StopFlag", "Worker", "run_nodes", "run_node", "make_executor", "install_signal_handlers", "ros_session",
-           "spin_until", "drain", "serve_until_stopped", "close_nodes", "take_waiting", "no_signal_handlers"]
+           "spin_until", "drain", "serve_until_stopped", "wall_timer", "close_nodes", "take_waiting", "no_signal_handlers"]
 
 
 # What signal.signal returns: the previous handler (a function, SIG_DFL/SIG_IGN, or None).
@@ -78,6 +78,16 @@ class StopFlag:
 def install_signal_handlers(flag: StopFlag) -> dict[signal.Signals, SignalHandler]:
     """SIGINT/SIGTERM -> ``flag``; returns the previous handlers (restore with signal.signal)."""
     return {s: signal.signal(s, flag._on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+
+
+def wall_timer(node: Any, period_s: float, callback: Callable[[], Any]) -> Any:
+    """A timer on the steady (wall) clock, whatever ``use_sim_time`` says: the timers of this
+    package are for people and for flow control (progress, diagnostics, flushing, discovery),
+    never for the physics, and must run before the first /clock message (the start-up
+    handshake) and while the simulation is paused."""
+    from rclpy.clock import Clock, ClockType
+
+    return node.create_timer(period_s, callback, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
 
 def make_executor() -> SingleThreadedExecutor:

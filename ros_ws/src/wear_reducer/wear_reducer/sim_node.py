@@ -45,7 +45,8 @@ import numpy as np
 
 from wear_reducer.gear_set import base_dynamics
 from wear_reducer.params import Param, ParamError, declare, on_set
-from wear_reducer.runtime import run_node
+from wear_reducer.runtime import run_node, wall_timer
+from wear_reducer.topics import rel as topic_name
 
 __all__ = ["SimNode", "PARAMS", "main", "base_dynamics", "dynamics_from_wear_message"]
 
@@ -187,13 +188,13 @@ class SimNode(Node):
         depth = max(1000, 4 * cfg["max_in_flight"])
         rel = qos_profile("reliable", depth)
         self.pub_clock = self.create_publisher(Clock, T_CLOCK, rel)
-        self.pub_state = self.create_publisher(ReducerState, T_STATE, rel)
-        self.pub_forces = self.create_publisher(MeshForces, T_FORCES, rel)
-        self.pub_poincare = self.create_publisher(PoincareBatch, T_POINCARE, rel)
-        self.pub_load = self.create_publisher(WearLoad, T_LOAD, rel)
+        self.pub_state = self.create_publisher(ReducerState, topic_name(T_STATE), rel)
+        self.pub_forces = self.create_publisher(MeshForces, topic_name(T_FORCES), rel)
+        self.pub_poincare = self.create_publisher(PoincareBatch, topic_name(T_POINCARE), rel)
+        self.pub_load = self.create_publisher(WearLoad, topic_name(T_LOAD), rel)
         self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", qos_profile("reliable", 10))
-        self.pub_truth = self.create_publisher(LyapunovEstimate, T_TRUTH, qos_profile("reliable", 100))
-        self.create_subscription(WearState, "/reducer/wear_state", self._on_wear, qos_profile("latched", 100))
+        self.pub_truth = self.create_publisher(LyapunovEstimate, topic_name(T_TRUTH), qos_profile("reliable", 100))
+        self.create_subscription(WearState, topic_name("/reducer/wear_state"), self._on_wear, qos_profile("latched", 100))
         self.published = {T_STATE: 0, T_FORCES: 0, T_POINCARE: 0, T_LOAD: 0, T_CLOCK: 0, T_TRUTH: 0}
         readers = [r.strip() for r in cfg["wait_for"].split(",") if r.strip()]
         pubs = {T_STATE: self.pub_state, T_FORCES: self.pub_forces, T_POINCARE: self.pub_poincare,
@@ -217,7 +218,7 @@ class SimNode(Node):
         self._rtf_window = [time.perf_counter(), 0.0]
         self.real_time_factor = 0.0
         self._throttle_ref: tuple[float, float] | None = None
-        self._diag_timer = self.create_timer(cfg["diagnostics_period_s"], self.publish_diagnostics)
+        self._diag_timer = wall_timer(self, cfg["diagnostics_period_s"], self.publish_diagnostics)
         self._thread = threading.Thread(target=self._run, name="sim_node-integrator", daemon=True)
         if autostart:
             self.start()
@@ -256,7 +257,7 @@ class SimNode(Node):
         if "diagnostics_period_s" in changes:
             self._diag_timer.cancel()
             self.destroy_timer(self._diag_timer)
-            self._diag_timer = self.create_timer(changes["diagnostics_period_s"], self.publish_diagnostics)
+            self._diag_timer = wall_timer(self, changes["diagnostics_period_s"], self.publish_diagnostics)
         if "real_time_factor" in changes:
             self._throttle_ref = None
         return None

@@ -3,6 +3,16 @@
 Every node publishes on these names; ``recorder_node`` records all of them by default.
 QoS: "reliable" (reliable, volatile, keep-last), "latched" (reliable, transient-local:
 late joiners get the last message), "sensor" (best effort, keep-last).
+
+Names.  The specs hold *canonical* names ("/reducer/state"): the keys of counts, QoS and
+the recordings' readers.  Nodes create their publishers and subscriptions on the
+*relative* name (:func:`rel`: "reducer/state"), which ROS resolves under the node's
+namespace, so ``-r __ns:=/twin_a`` moves a whole twin to /twin_a/reducer/...; a recording
+made under a namespace holds "/twin_a/reducer/state", which :func:`canonical` maps back.
+``/clock`` and ``/diagnostics`` stay absolute, as ROS tools expect them (REP 2003 for the
+clock): right for a twin alone on its ROS domain.  Twins that share a domain remap them
+into their namespace (``-r /clock:=/twin_a/clock -r /diagnostics:=/twin_a/diagnostics``,
+what ``wear-reducer twin --namespace twin_a`` does), so that their clocks do not mix.
 """
 
 from __future__ import annotations
@@ -45,6 +55,39 @@ CONTROL_TOPIC_SPECS = (
 
 TWIN_TOPICS = {t.name: t.type for t in TWIN_TOPIC_SPECS}
 TWIN_QOS = {t.name: t.qos for t in TWIN_TOPIC_SPECS}
+ABSOLUTE = ("/clock", "/diagnostics")  # kept absolute (remapped into a namespace when twins share a domain)
+_CANONICAL = [t.name for t in (*TWIN_TOPIC_SPECS, *CONTROL_TOPIC_SPECS)]
+
+
+def rel(name: str) -> str:
+    """The name a node creates its endpoint on: relative for the twin's own topics (resolved
+    under the node's namespace), absolute for /clock and /diagnostics and for anything else."""
+    if name in ABSOLUTE or name not in _CANONICAL:
+        return name
+    return name.lstrip("/")
+
+
+def canonical(name: str) -> str:
+    """The canonical twin topic of a resolved name ("/twin_a/reducer/state" -> "/reducer/state",
+    "/twin_a/clock" -> "/clock"), or the name itself when it is none of the twin's."""
+    for c in _CANONICAL:
+        if name == c or name == c.lstrip("/") or name.endswith(c):
+            return c
+    return name
+
+
+def namespace_args(namespace: str, shared_domain: bool = True) -> list[str]:
+    """ROS arguments (after --ros-args) that move a node into ``namespace``: its relative
+    topics follow the namespace; with ``shared_domain``, /clock and /diagnostics are remapped
+    into it too.  Empty for the root namespace."""
+    ns = "/" + namespace.strip("/") if namespace.strip("/") else ""
+    if not ns:
+        return []
+    out = ["-r", f"__ns:={ns}"]
+    if shared_domain:
+        for t in ABSOLUTE:
+            out += ["-r", f"{t}:={ns}{t}"]
+    return out
 
 
 def keep_last(depth: int, reliable: bool = True, transient_local: bool = False):

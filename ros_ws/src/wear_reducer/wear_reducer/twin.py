@@ -42,7 +42,7 @@ import time
 from pathlib import Path
 
 from wear_reducer.scenarios import SCENARIOS, build_config, wire
-from wear_reducer.topics import TWIN_TOPICS
+from wear_reducer.topics import TWIN_TOPICS, namespace_args
 
 __all__ = ["register", "run", "main", "SCENARIOS", "ros_environment"]
 
@@ -99,6 +99,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="any node parameter, e.g. --set analysis_node.window_periods=500 (repeatable)")
     p.add_argument("--no-progress", action="store_true", help="no live progress display")
     p.add_argument("--json", action="store_true", help="print a JSON summary at the end")
+    p.add_argument("--namespace", default="", metavar="NS",
+                   help="run the twin under the ROS namespace NS: its topics become /NS/reducer/..., and /clock "
+                        "and /diagnostics are remapped to /NS/clock and /NS/diagnostics, so that twins can share "
+                        "a ROS domain (default: the root namespace, /clock and /diagnostics absolute)")
+    p.add_argument("--ros-args", dest="ros_args", nargs=argparse.REMAINDER, default=[],
+                   help="ROS arguments for every node of the twin (remappings -r, parameters -p, --log-level, ...), "
+                        "after this flag until the end of the command line")
 
 
 def register(subparsers) -> None:
@@ -142,6 +149,14 @@ class Child:
         return self.wait(timeout)
 
 
+def _with_ros_args(ros_args: list, extra: list) -> list:
+    """``ros_args`` (a node's own "--ros-args -p ..." or nothing) with the twin's common ROS
+    arguments (namespace, remappings, the user's pass-through) appended."""
+    if not extra:
+        return ros_args
+    return [*(ros_args or ["--ros-args"]), *extra]
+
+
 def _ros_args(params: dict) -> list:
     out = []
     for k, v in params.items():
@@ -161,7 +176,7 @@ class Monitor:
     def __init__(self, node, lag_s: float = 0.0):
         from diagnostic_msgs.msg import DiagnosticArray
 
-        from wear_reducer.topics import qos_profile
+        from wear_reducer.topics import qos_profile, rel
         from wear_reducer_interfaces.msg import LyapunovEstimate, WearState
 
         self.diag: dict = {}
@@ -170,14 +185,14 @@ class Monitor:
         self.history: list = []
         self.states: list = []  # every wear state received, by stamp
         self.lag_s = lag_s  # a wear state stamped t is in the model from t + lag_s on
-        self.sim_node = "sim_node"
+        self.role = ": integrator"  # sim_node's status, whatever the node is named
         node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diag, qos_profile("reliable", 10))
-        node.create_subscription(WearState, "/reducer/wear_state", self._on_wear, qos_profile("latched", 16))
-        node.create_subscription(LyapunovEstimate, "/reducer/lyapunov", self._on_lyap, qos_profile("reliable", 100))
+        node.create_subscription(WearState, rel("/reducer/wear_state"), self._on_wear, qos_profile("latched", 16))
+        node.create_subscription(LyapunovEstimate, rel("/reducer/lyapunov"), self._on_lyap, qos_profile("reliable", 100))
 
     def _on_diag(self, msg):
         for s in msg.status:
-            if s.name.split(":", 1)[0] == self.sim_node:
+            if s.name.endswith(self.role):
                 self.diag = {kv.key: kv.value for kv in s.values}
                 self.diag["level"] = int.from_bytes(s.level, "little") if isinstance(s.level, bytes) else int(s.level)
                 self.diag["message"] = s.message
@@ -230,16 +245,18 @@ def run(a) -> int:
 class Recorders:
     """The recorder child; a new one on the next split file if it dies."""
 
-    def __init__(self, py: str, env: dict, run_dir: Path, mcap_dir: Path, ready_topics):
+    def __init__(self, py: str, env: dict, run_dir: Path, mcap_dir: Path, ready_topics, node_args=()):
         self.py, self.env, self.run_dir, self.mcap_dir = py, env, run_dir, mcap_dir
         self.ready_topics = list(ready_topics)
+        self.node_args = list(node_args)
         self.restarts = 0
         self.child = self._start()
 
     def _start(self) -> Child:
         start = len(list(self.mcap_dir.glob("*.mcap"))) if self.mcap_dir.exists() else 0
         args = [self.py, "-m", "wear_reducer.recorder_node", "-o", str(self.mcap_dir), "--progress",
-                "--ready-topics", ",".join(self.ready_topics), "--split-start", str(start)]
+                "--ready-topics", ",".join(self.ready_topics), "--split-start", str(start),
+                *_with_ros_args([], self.node_args)]
         return Child("recorder", args, self.env, self.run_dir)
 
     def check(self) -> str | None:
@@ -264,6 +281,17 @@ def _run(a) -> int:
         print(f"wear-reducer twin: error: {exc}", file=sys.stderr)
         return 2
     params = cfg["params"]
+    ns = a.namespace.strip("/")
+    if ns and not all(part and (part[0].isalpha() or part[0] == "_") and all(c.isalnum() or c == "_" for c in part)
+                      for part in ns.split("/")):
+        print(f"wear-reducer twin: error: --namespace = {a.namespace!r} is invalid: allowed ROS names "
+              f"(letters, digits and _, not starting with a digit, parts separated by /)", file=sys.stderr)
+        return 2
+    extra = [x for x in (a.ros_args or []) if x != "--ros-args"]
+    # for every node of the twin; the twin's nodes log on simulated time (their timers are
+    # wall timers: runtime.wall_timer), which the user's own -p use_sim_time:=false overrides
+    node_args = [*namespace_args(ns), "-p", "use_sim_time:=true", *extra]
+    tool_args = [*namespace_args(ns), *extra]  # the recorder and the Rerun sink (--use-sim-time is theirs)
     record = not a.no_record
     wire(params, record)
     logs = Path(a.logs)
@@ -283,7 +311,8 @@ def _run(a) -> int:
                   file=sys.stderr)
             return 2
     run_dir.mkdir(parents=True, exist_ok=True)
-    (run_dir / "config.json").write_text(json.dumps({"scenario": a.scenario, "layout": a.layout, **cfg}, indent=2))
+    (run_dir / "config.json").write_text(json.dumps({"scenario": a.scenario, "layout": a.layout,
+                                                     "namespace": "/" + ns, "ros_args": extra, **cfg}, indent=2))
     profile = _root() / "ros_ws" / "src" / "wear_reducer" / "config" / "fastdds.xml"
     if profile.is_file():  # the transport settings the flow control is sized for (config/fastdds.xml)
         os.environ.setdefault("FASTRTPS_DEFAULT_PROFILES_FILE", str(profile))
@@ -298,7 +327,7 @@ def _run(a) -> int:
     recorders = None
     truth = bool(params["sim_node"].get("ground_truth_every_periods"))
     ready_topics = [t for t in TWIN_TOPICS if truth or t != "/reducer/lyapunov_ground_truth"]
-    rclpy.init(signal_handler_options=no_signal_handlers())
+    rclpy.init(args=["--ros-args", *node_args] if node_args else None, signal_handler_options=no_signal_handlers())
     nodes: list = []
     ex = make_executor()
     rc = 0
@@ -313,13 +342,14 @@ def _run(a) -> int:
         nodes.append(monitor_node)
         ex.add_node(monitor_node)
         if record:
-            recorders = Recorders(py, env, run_dir, mcap_dir, ready_topics)
+            recorders = Recorders(py, env, run_dir, mcap_dir, ready_topics, tool_args)
         if a.rerun:
-            children.append(Child("rerun_sink", [py, "-m", "wear_reducer.rerun_sink", "--rrd", str(rrd_path)],
-                                  env, run_dir))
+            children.append(Child("rerun_sink", [py, "-m", "wear_reducer.rerun_sink", "--rrd", str(rrd_path),
+                                                 *_with_ros_args([], tool_args)], env, run_dir))
         if a.layout == "processes":
             for name in ("wear_node", "analysis_node", "sim_node"):
-                children.append(Child(name, [py, "-m", f"wear_reducer.{name}", *_ros_args(params[name])], env, run_dir))
+                children.append(Child(name, [py, "-m", f"wear_reducer.{name}",
+                                             *_with_ros_args(_ros_args(params[name]), node_args)], env, run_dir))
             sim_child = children[-1]
         else:
             from wear_reducer.analysis_node import AnalysisNode

@@ -31,6 +31,7 @@ from rclpy.node import Node
 from wear_reducer.gear_set import gear_set
 from wear_reducer.params import Param, ParamError, declare, on_set
 from wear_reducer.runtime import run_node
+from wear_reducer.topics import rel as topic_name
 
 __all__ = ["WearNode", "PARAMS", "main"]
 
@@ -84,16 +85,23 @@ class WearNode(Node):
         self.last_load_n = float("nan")
         self.load_source = "nominal"
         self.counts = {T_LOAD: 0}
-        self.pub = self.create_publisher(WearState, "/reducer/wear_state", qos_profile("latched", 16))
-        sub = self.create_subscription(WearLoad, T_LOAD, self._on_load, qos_profile("reliable", 1000))
+        self.pub = self.create_publisher(WearState, topic_name("/reducer/wear_state"), qos_profile("latched", 16))
+        sub = self.create_subscription(WearLoad, topic_name(T_LOAD), self._on_load, qos_profile("reliable", 1000))
         self.progress = ProgressReporter(
             self, self.counts,
             lambda: subscriptions_matched([sub]) and self.pub.get_subscription_count() >= self._cfg["ready_subscribers"])
         on_set(self, PARAMS, self._apply)
+        from wear_reducer.diagnostics import NodeDiagnostics
+
+        self.diagnostics = NodeDiagnostics(self, "wear", lambda: {
+            "sim_time_s": f"{self.sim_time:.9g}", "block_index": self.block_index, "updates": self.updates,
+            "mesh_cycles": f"{self.state.mesh_cycles:.6g}", "load_source": self.load_source,
+            "last_load_n": f"{self.last_load_n:.6g}", "loads_received": self.counts[T_LOAD]})
         self.publish_state()  # the healthy (or initial) state, latched for late joiners
 
     def close(self) -> None:
         self.progress.close()
+        self.diagnostics.close()
 
     @staticmethod
     def _wear_params(cfg):

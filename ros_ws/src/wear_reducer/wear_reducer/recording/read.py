@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Any, Collection, Iterable, Iterator, Mapping, 
 
 import numpy as np
 
+from ..topics import canonical
 from .decode import Decoder, make_decoder
 from .fields import (
     T_FORCES,
@@ -375,7 +376,7 @@ class TwinData:
         self.poincare: list[PoincareFields] = []
         self.wear: list[WearFields] = []
         self.wear_load: list[WearLoadFields] = []
-        self.lyapunov: dict[str, list[LyapunovFields]] = {}  # by topic
+        self.lyapunov: dict[str, list[LyapunovFields]] = {}  # by canonical topic ("/reducer/lyapunov" under any namespace)
         self.shaft_names: list[str] = []
         self.mesh_frequency = float("nan")
         self.motor_speed = float("nan")
@@ -397,7 +398,7 @@ class TwinData:
         elif type_name == T_WEAR:
             self.wear.append(wear_fields(msg))
         elif type_name == T_LYAP:
-            self.lyapunov.setdefault(topic, []).append(lyapunov_fields(msg))
+            self.lyapunov.setdefault(canonical(topic), []).append(lyapunov_fields(msg))
         self.counts[topic] = self.counts.get(topic, 0) + 1
 
     def finish(self) -> None:

@@ -1,0 +1,54 @@
+"""/diagnostics of a node, for people: one DiagnosticStatus about once a second (wall clock).
+
+Every node of the twin reports its health on /diagnostics (REP 107 style:
+diagnostic_msgs/DiagnosticArray): ``name`` "<node name>: <role>", ``hardware_id`` the
+node's fully qualified name (so two twins in two namespaces are told apart), and the
+values the node chooses.  Nothing of the physics reads them; the timer is a wall-clock one
+because diagnostics are for people (sim_node stamps its own with the simulated time).
+"""
+
+from __future__ import annotations
+
+from typing import Any, Callable
+
+__all__ = ["NodeDiagnostics"]
+
+OK, WARN, ERROR = 0, 1, 2
+
+
+class NodeDiagnostics:
+    """Publishes ``values()`` ({key: value}) and ``health()`` ((level, message); level 0 OK,
+    1 WARN, 2 ERROR) of ``node`` under ``role`` every ``period_s`` seconds of wall time."""
+
+    def __init__(self, node: Any, role: str, values: Callable[[], dict[str, Any]],
+                 health: Callable[[], tuple[int, str]] | None = None, period_s: float = 1.0) -> None:
+        from diagnostic_msgs.msg import DiagnosticArray
+
+        from wear_reducer.runtime import wall_timer
+        from wear_reducer.topics import qos_profile
+
+        self.node, self.role, self._values, self._health = node, role, values, health
+        self._pub = node.create_publisher(DiagnosticArray, "/diagnostics", qos_profile("reliable", 10))
+        self._timer = wall_timer(node, period_s, self.publish)
+
+    def publish(self) -> None:
+        from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+
+        try:
+            level, message = self._health() if self._health is not None else (OK, "ok")
+            vals = self._values()
+            s = DiagnosticStatus(level={OK: DiagnosticStatus.OK, WARN: DiagnosticStatus.WARN}.get(
+                                     int(level), DiagnosticStatus.ERROR), name=f"{self.node.get_name()}: {self.role}",
+                                 message=str(message), hardware_id=self.node.get_fully_qualified_name(),
+                                 values=[KeyValue(key=str(k), value=str(v)) for k, v in vals.items()])
+            a = DiagnosticArray(status=[s])
+            a.header.stamp = self.node.get_clock().now().to_msg()
+            self._pub.publish(a)
+        except Exception:  # noqa: BLE001 - diagnostics never take a node down (e.g. while closing)
+            pass
+
+    def close(self) -> None:
+        try:
+            self._timer.cancel()
+        except Exception:  # noqa: BLE001
+            pass
