@@ -61,6 +61,12 @@ if [ -d build ] && [ "$(cat "$STAMP" 2>/dev/null)" != "$VENV" ]; then
   rm -rf build install
 fi
 mkdir -p build && echo "$VENV" > "$STAMP"
+# The console scripts used to go to install/wear_reducer/bin; they are in lib/wear_reducer
+# now (ros2 run's layout): drop the old copies so that only one set is on PATH.
+if [ -d install/wear_reducer/bin ]; then
+  echo "build-ros: removing install/wear_reducer/bin (executables are in install/wear_reducer/lib/wear_reducer)"
+  rm -rf install/wear_reducer/bin
+fi
 echo "build-ros: colcon build --symlink-install (ros_ws)"
 # shellcheck disable=SC2086
 "$VENV/bin/colcon" --log-base log build --symlink-install \

@@ -357,7 +357,7 @@ def _warm_up() -> None:
 
 
 def main(argv=None) -> int:
-    return run_node(lambda: AnalysisNode(), argv, NODE_NAME)
+    return run_node(lambda: AnalysisNode(), argv, NODE_NAME, description=(__doc__ or "").split("\n\n")[0], specs=PARAMS)
 
 
 if __name__ == "__main__":

@@ -41,7 +41,7 @@ if TYPE_CHECKING:
     from rclpy.signals import SignalHandlerOptions
 
 __all__ = ["StopFlag", "Worker", "run_nodes", "run_node", "make_executor", "install_signal_handlers", "ros_session",
-           "spin_until", "drain", "serve_until_stopped", "close_nodes", "take_waiting", "no_signal_handlers"]
+           "spin_until", "drain", "node_command_line", "serve_until_stopped", "close_nodes", "take_waiting", "no_signal_handlers"]
 
 
 # What signal.signal returns: the previous handler (a function, SIG_DFL/SIG_IGN, or None).
@@ -245,12 +245,42 @@ def serve_until_stopped(node: Any, stop: StopFlag, stop_taking: Callable[[], Non
     drain(executor, taken)
 
 
+def node_command_line(argv: Sequence[str] | None, prog: str, description: str = "",
+                      specs: Sequence[Any] = ()) -> int | None:
+    """The arguments of a node's command line besides ``--ros-args ...``: ``-h``/``--help``
+    prints the usage and the node's parameters (``specs``: :class:`wear_reducer.params.Param`)
+    and gives 0; any other argument is an error (usage on stderr, 2); None: none, go on."""
+    import argparse
+
+    from rclpy.utilities import remove_ros_args
+
+    args = remove_ros_args(list(sys.argv if argv is None else argv))[1:]
+    if not args:
+        return None
+    lines = [f"  {s.name} (default {s.default!r}): {s.allowed()}{'' if s.read_only else ', settable at run time'}; "
+             f"{s.description}" for s in specs]
+    ap = argparse.ArgumentParser(prog=prog, usage=f"{prog} [-h] [--ros-args [-p NAME:=VALUE ...] [--params-file FILE]]",
+                                 description=description, formatter_class=argparse.RawDescriptionHelpFormatter,
+                                 epilog="parameters (--ros-args -p NAME:=VALUE):\n" + "\n".join(lines) if lines else None)
+    try:
+        ap.parse_args(args)
+    except SystemExit as exc:  # --help (0) or an unknown argument (2): argparse has printed why
+        return exc.code if isinstance(exc.code, int) else 2
+    return None
+
+
 def run_nodes(make_nodes: Callable[[], Sequence[Any]], argv: Sequence[str] | None = None, prog: str = "node",
-              linger_s: float = 1.0, stop: StopFlag | None = None) -> int:
+              linger_s: float = 1.0, stop: StopFlag | None = None, description: str = "",
+              specs: Sequence[Any] | None = None) -> int:
     """Console-script body (module docstring); returns the exit status: 0 after a clean
-    stop, 2 for invalid parameters, 1 for any other failure."""
+    stop, 2 for invalid parameters, 1 for any other failure.  With ``specs`` (the node's
+    parameters) the command line is checked first (:func:`node_command_line`: ``--help``)."""
     from wear_reducer.params import ParamError
 
+    if specs is not None:
+        early = node_command_line(argv, prog, description, specs)
+        if early is not None:
+            return early
     rc = 0
     with ros_session(argv) as session:
         stop = stop or session
@@ -279,9 +309,10 @@ def run_nodes(make_nodes: Callable[[], Sequence[Any]], argv: Sequence[str] | Non
     return rc
 
 
-def run_node(make_node: Callable[[], Any], argv: Sequence[str] | None = None, prog: str = "node") -> int:
+def run_node(make_node: Callable[[], Any], argv: Sequence[str] | None = None, prog: str = "node",
+             description: str = "", specs: Sequence[Any] | None = None) -> int:
     """:func:`run_nodes` for one node."""
-    return run_nodes(lambda: [make_node()], argv, prog)
+    return run_nodes(lambda: [make_node()], argv, prog, description=description, specs=specs)
 
 
 def no_signal_handlers() -> SignalHandlerOptions:

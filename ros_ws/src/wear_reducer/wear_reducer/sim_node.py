@@ -581,7 +581,7 @@ class SimNode(Node):
 
 
 def main(argv=None) -> int:
-    return run_node(lambda: SimNode(), argv, NODE_NAME)
+    return run_node(lambda: SimNode(), argv, NODE_NAME, description=(__doc__ or "").split("\n\n")[0], specs=PARAMS)
 
 
 if __name__ == "__main__":

@@ -187,7 +187,7 @@ class WearNode(Node):
 
 
 def main(argv=None) -> int:
-    return run_node(lambda: WearNode(), argv, NODE_NAME)
+    return run_node(lambda: WearNode(), argv, NODE_NAME, description=(__doc__ or "").split("\n\n")[0], specs=PARAMS)
 
 
 if __name__ == "__main__":
