@@ -44,9 +44,35 @@ from pathlib import Path
 from wear_reducer.scenarios import SCENARIOS, build_config, wire
 from wear_reducer.topics import TWIN_TOPICS
 
-__all__ = ["register", "run", "main", "SCENARIOS", "ros_environment"]
+__all__ = ["register", "run", "main", "SCENARIOS", "ros_environment", "PROCESS_NODES", "RECORDER", "RERUN_SINK",
+           "ready_topics", "recorder_arguments", "rerun_arguments"]
 
 ENV_MARK = "WEAR_REDUCER_TWIN_ENV"
+# What the twin starts, as (executable = module of wear_reducer, node name): the three nodes of
+# the processes layout in start order, each with its parameters of scenarios.build_config,
+# the recorder and the Rerun sink with the arguments below.  No remapping.
+# launch/twin.launch.py starts the same (tests/ros/test_launch_file.py keeps them equal).
+PROCESS_NODES = (("wear_node", "wear_node"), ("analysis_node", "analysis_node"), ("sim_node", "sim_node"))
+RECORDER = ("recorder_node", "recorder")
+RERUN_SINK = ("rerun_sink", "rerun_sink")
+
+
+def ready_topics(params: dict) -> list:
+    """The topics the recorder must see matched before it reports ready (ground truth only
+    when sim_node publishes it)."""
+    truth = bool(params["sim_node"].get("ground_truth_every_periods"))
+    return [t for t in TWIN_TOPICS if truth or t != "/reducer/lyapunov_ground_truth"]
+
+
+def recorder_arguments(mcap_dir, params: dict, split_start: int = 0) -> list:
+    """recorder_node's command line in a twin run (gated reader: --progress)."""
+    return ["-o", str(mcap_dir), "--progress", "--ready-topics", ",".join(ready_topics(params)),
+            "--split-start", str(split_start)]
+
+
+def rerun_arguments(rrd_path) -> list:
+    """rerun_sink's command line in a twin run (--rerun)."""
+    return ["--rrd", str(rrd_path)]
 
 def _root() -> Path:
     env = os.environ.get("WEAR_REDUCER_ROOT")
@@ -230,17 +256,16 @@ def run(a) -> int:
 class Recorders:
     """The recorder child; a new one on the next split file if it dies."""
 
-    def __init__(self, py: str, env: dict, run_dir: Path, mcap_dir: Path, ready_topics):
+    def __init__(self, py: str, env: dict, run_dir: Path, mcap_dir: Path, params: dict):
         self.py, self.env, self.run_dir, self.mcap_dir = py, env, run_dir, mcap_dir
-        self.ready_topics = list(ready_topics)
+        self.params = params
         self.restarts = 0
         self.child = self._start()
 
     def _start(self) -> Child:
         start = len(list(self.mcap_dir.glob("*.mcap"))) if self.mcap_dir.exists() else 0
-        args = [self.py, "-m", "wear_reducer.recorder_node", "-o", str(self.mcap_dir), "--progress",
-                "--ready-topics", ",".join(self.ready_topics), "--split-start", str(start)]
-        return Child("recorder", args, self.env, self.run_dir)
+        args = [self.py, "-m", f"wear_reducer.{RECORDER[0]}", *recorder_arguments(self.mcap_dir, self.params, start)]
+        return Child(RECORDER[1], args, self.env, self.run_dir)
 
     def check(self) -> str | None:
         """Restart a dead recorder; returns what happened, if anything."""
@@ -296,8 +321,6 @@ def _run(a) -> int:
     rrd_path = run_dir / "twin.rrd"
     children: list[Child] = []
     recorders = None
-    truth = bool(params["sim_node"].get("ground_truth_every_periods"))
-    ready_topics = [t for t in TWIN_TOPICS if truth or t != "/reducer/lyapunov_ground_truth"]
     rclpy.init(signal_handler_options=no_signal_handlers())
     nodes: list = []
     ex = make_executor()
@@ -313,13 +336,13 @@ def _run(a) -> int:
         nodes.append(monitor_node)
         ex.add_node(monitor_node)
         if record:
-            recorders = Recorders(py, env, run_dir, mcap_dir, ready_topics)
+            recorders = Recorders(py, env, run_dir, mcap_dir, params)
         if a.rerun:
-            children.append(Child("rerun_sink", [py, "-m", "wear_reducer.rerun_sink", "--rrd", str(rrd_path)],
+            children.append(Child(RERUN_SINK[1], [py, "-m", f"wear_reducer.{RERUN_SINK[0]}", *rerun_arguments(rrd_path)],
                                   env, run_dir))
         if a.layout == "processes":
-            for name in ("wear_node", "analysis_node", "sim_node"):
-                children.append(Child(name, [py, "-m", f"wear_reducer.{name}", *_ros_args(params[name])], env, run_dir))
+            for exe, name in PROCESS_NODES:
+                children.append(Child(name, [py, "-m", f"wear_reducer.{exe}", *_ros_args(params[name])], env, run_dir))
             sim_child = children[-1]
         else:
             from wear_reducer.analysis_node import AnalysisNode
