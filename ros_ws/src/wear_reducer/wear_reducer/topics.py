@@ -76,6 +76,14 @@ def canonical(name: str) -> str:
     return name
 
 
+def namespace_remappings(namespace: str) -> list[tuple[str, str]]:
+    """(from, to) remappings of the absolute topics into ``namespace`` (twins that share a
+    ROS domain): [("/clock", "/NS/clock"), ("/diagnostics", "/NS/diagnostics")]; none for the
+    root namespace."""
+    ns = "/" + namespace.strip("/") if namespace.strip("/") else ""
+    return [(t, f"{ns}{t}") for t in ABSOLUTE] if ns else []
+
+
 def namespace_args(namespace: str, shared_domain: bool = True) -> list[str]:
     """ROS arguments (after --ros-args) that move a node into ``namespace``: its relative
     topics follow the namespace; with ``shared_domain``, /clock and /diagnostics are remapped
@@ -85,8 +93,8 @@ def namespace_args(namespace: str, shared_domain: bool = True) -> list[str]:
         return []
     out = ["-r", f"__ns:={ns}"]
     if shared_domain:
-        for t in ABSOLUTE:
-            out += ["-r", f"{t}:={ns}{t}"]
+        for a, b in namespace_remappings(ns):
+            out += ["-r", f"{a}:={b}"]
     return out
 
 

@@ -44,9 +44,39 @@ from pathlib import Path
 from wear_reducer.scenarios import SCENARIOS, build_config, wire
 from wear_reducer.topics import TWIN_TOPICS, namespace_args
 
-__all__ = ["register", "run", "main", "SCENARIOS", "ros_environment"]
+__all__ = ["register", "run", "main", "SCENARIOS", "ros_environment", "PROCESS_NODES", "RECORDER", "RERUN_SINK",
+           "NODE_COMMON_PARAMS",
+           "ready_topics", "recorder_arguments", "rerun_arguments"]
 
 ENV_MARK = "WEAR_REDUCER_TWIN_ENV"
+# What the twin starts, as (executable = module of wear_reducer, node name): the three nodes of
+# the processes layout in start order, each with its parameters of scenarios.build_config,
+# the recorder and the Rerun sink with the arguments below.  No remapping.
+# launch/twin.launch.py starts the same (tests/ros/test_launch_file.py keeps them equal).
+PROCESS_NODES = (("wear_node", "wear_node"), ("analysis_node", "analysis_node"), ("sim_node", "sim_node"))
+RECORDER = ("recorder_node", "recorder")
+# Parameters every one of PROCESS_NODES gets besides its own: they log on simulated time (their
+# timers are wall timers, runtime.wall_timer); a user's -p use_sim_time:=false overrides it.
+NODE_COMMON_PARAMS = {"use_sim_time": True}
+RERUN_SINK = ("rerun_sink", "rerun_sink")
+
+
+def ready_topics(params: dict) -> list:
+    """The topics the recorder must see matched before it reports ready (ground truth only
+    when sim_node publishes it)."""
+    truth = bool(params["sim_node"].get("ground_truth_every_periods"))
+    return [t for t in TWIN_TOPICS if truth or t != "/reducer/lyapunov_ground_truth"]
+
+
+def recorder_arguments(mcap_dir, params: dict, split_start: int = 0) -> list:
+    """recorder_node's command line in a twin run (gated reader: --progress)."""
+    return ["-o", str(mcap_dir), "--progress", "--ready-topics", ",".join(ready_topics(params)),
+            "--split-start", str(split_start)]
+
+
+def rerun_arguments(rrd_path) -> list:
+    """rerun_sink's command line in a twin run (--rerun)."""
+    return ["--rrd", str(rrd_path)]
 
 def _root() -> Path:
     env = os.environ.get("WEAR_REDUCER_ROOT")
@@ -245,19 +275,18 @@ def run(a) -> int:
 class Recorders:
     """The recorder child; a new one on the next split file if it dies."""
 
-    def __init__(self, py: str, env: dict, run_dir: Path, mcap_dir: Path, ready_topics, node_args=()):
+    def __init__(self, py: str, env: dict, run_dir: Path, mcap_dir: Path, params: dict, node_args=()):
         self.py, self.env, self.run_dir, self.mcap_dir = py, env, run_dir, mcap_dir
-        self.ready_topics = list(ready_topics)
+        self.params = params
         self.node_args = list(node_args)
         self.restarts = 0
         self.child = self._start()
 
     def _start(self) -> Child:
         start = len(list(self.mcap_dir.glob("*.mcap"))) if self.mcap_dir.exists() else 0
-        args = [self.py, "-m", "wear_reducer.recorder_node", "-o", str(self.mcap_dir), "--progress",
-                "--ready-topics", ",".join(self.ready_topics), "--split-start", str(start),
+        args = [self.py, "-m", f"wear_reducer.{RECORDER[0]}", *recorder_arguments(self.mcap_dir, self.params, start),
                 *_with_ros_args([], self.node_args)]
-        return Child("recorder", args, self.env, self.run_dir)
+        return Child(RECORDER[1], args, self.env, self.run_dir)
 
     def check(self) -> str | None:
         """Restart a dead recorder; returns what happened, if anything."""
@@ -290,7 +319,7 @@ def _run(a) -> int:
     extra = [x for x in (a.ros_args or []) if x != "--ros-args"]
     # for every node of the twin; the twin's nodes log on simulated time (their timers are
     # wall timers: runtime.wall_timer), which the user's own -p use_sim_time:=false overrides
-    node_args = [*namespace_args(ns), "-p", "use_sim_time:=true", *extra]
+    node_args = [*namespace_args(ns), *_ros_args(NODE_COMMON_PARAMS)[1:], *extra]
     tool_args = [*namespace_args(ns), *extra]  # the recorder and the Rerun sink (--use-sim-time is theirs)
     record = not a.no_record
     wire(params, record)
@@ -325,8 +354,6 @@ def _run(a) -> int:
     rrd_path = run_dir / "twin.rrd"
     children: list[Child] = []
     recorders = None
-    truth = bool(params["sim_node"].get("ground_truth_every_periods"))
-    ready_topics = [t for t in TWIN_TOPICS if truth or t != "/reducer/lyapunov_ground_truth"]
     rclpy.init(args=["--ros-args", *node_args] if node_args else None, signal_handler_options=no_signal_handlers())
     nodes: list = []
     ex = make_executor()
@@ -342,13 +369,13 @@ def _run(a) -> int:
         nodes.append(monitor_node)
         ex.add_node(monitor_node)
         if record:
-            recorders = Recorders(py, env, run_dir, mcap_dir, ready_topics, tool_args)
+            recorders = Recorders(py, env, run_dir, mcap_dir, params, tool_args)
         if a.rerun:
-            children.append(Child("rerun_sink", [py, "-m", "wear_reducer.rerun_sink", "--rrd", str(rrd_path),
-                                                 *_with_ros_args([], tool_args)], env, run_dir))
+            children.append(Child(RERUN_SINK[1], [py, "-m", f"wear_reducer.{RERUN_SINK[0]}", *rerun_arguments(rrd_path),
+                                                  *_with_ros_args([], tool_args)], env, run_dir))
         if a.layout == "processes":
-            for name in ("wear_node", "analysis_node", "sim_node"):
-                children.append(Child(name, [py, "-m", f"wear_reducer.{name}",
+            for exe, name in PROCESS_NODES:
+                children.append(Child(name, [py, "-m", f"wear_reducer.{exe}",
                                              *_with_ros_args(_ros_args(params[name]), node_args)], env, run_dir))
             sim_child = children[-1]
         else:
