@@ -10,6 +10,16 @@ OS at once; :meth:`McapSink.flush` finishes the open chunk (the recorder calls i
 every ``flush_interval`` s).  After SIGKILL every finished chunk can be read back
 with a streaming reader (see :func:`recover_mcap`).
 
+Like rosbag2's MCAP storage plugin (Jazzy, ``rosbag2_storage_mcap``), every file holds
+a Metadata record named ``rosbag2`` whose key ``serialized_metadata`` is the bag's
+metadata YAML (``YAML::convert<BagMetadata>::encode``: version 9, no
+``rosbag2_bagfile_information`` wrapper), written when the file is opened and again
+before it is finished (at a split and on close), with the values rosbag2's
+``SequentialWriter`` has at those moments: message counts and the topic list only in
+the record written on close.  A topic's channel is written as soon as the topic is
+created (:meth:`McapSink.add_channel`, rosbag2's ``create_topic``) and again at the start
+of every split file, so a topic without messages is in every file's channels.
+
 ``metadata.yaml`` (rosbag2 layout, version 9) is rewritten at every split and on
 close, so the folder opens as a rosbag2 bag too.
 """
@@ -33,6 +43,8 @@ __all__ = ["SinkError", "ChannelInfo", "McapSink", "RecoveredMcap", "recover_mca
 
 COMPRESSIONS = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4, "none": CompressionType.NONE}
 MIN_SPLIT_BYTES = 64 * 1024
+TIME_MAX_NS = (1 << 63) - 1  # std::chrono::nanoseconds::max(): rosbag2's starting_time before any message
+METADATA_VERSION = 9  # rosbag2_storage::BagMetadata::version of Jazzy
 _MSG_RECORD_OVERHEAD = 31  # opcode + length + channel id + sequence + two timestamps
 
 
@@ -99,7 +111,7 @@ class McapSink:
 
     def __init__(self, folder: str | os.PathLike[str], *, max_bytes: int = 0, max_duration: float = 0.0,
                  chunk_size: int = 1 << 20, compression: str = "zstd", rosbag2_metadata: bool = True,
-                 ros_distro: str = "jazzy", first_index: int = 0) -> None:
+                 ros_distro: str | None = None, first_index: int = 0) -> None:
         validate_sink_settings(max_bytes=max_bytes, max_duration=max_duration, chunk_size=chunk_size,
                                compression=compression)
         self.folder = Path(folder)
@@ -118,9 +130,11 @@ class McapSink:
         self.chunk_size = int(chunk_size)
         self.compression = compression
         self.rosbag2_metadata = bool(rosbag2_metadata)
-        self.ros_distro = ros_distro
+        self.ros_distro = ros_distro or os.environ.get("ROS_DISTRO") or "jazzy"
         self._lock = threading.Lock()
         self._channels_known: dict[str, ChannelInfo] = {}
+        self._bag_topics: dict[str, None] = {}  # topics created in the bag, in order (rosbag2 create_topic)
+        self._closed_bytes = 0  # size of the files already finished
         self._files: list[_FileStats] = []
         self._writer: Writer | None = None
         self._stream: _UnbufferedFile | None = None
@@ -155,6 +169,27 @@ class McapSink:
     def has_channel(self, topic: str) -> bool:
         return topic in self._channels_known
 
+    def add_channel(self, info: ChannelInfo) -> None:
+        """Create the topic in the bag now (rosbag2's ``create_topic``): its channel is
+        written in the open file at once (the first file is opened if none is) and at the
+        start of every later split file, whether or not it ever has a message."""
+        with self._lock:
+            if self.closed:
+                return
+            if info.topic not in self._bag_topics:
+                self._channels_known[info.topic] = info
+            self._create_topic(info.topic)
+
+    def in_bag(self, topic: str) -> bool:
+        """The topic has been created (a channel written or a message recorded)."""
+        return topic in self._bag_topics
+
+    @property
+    def bytes_written(self) -> int:
+        """Bytes handed to the OS so far, every file of this sink together."""
+        stream = self._stream
+        return self._closed_bytes + (stream.pos if stream is not None else 0)
+
     def write(self, topic: str, log_time_ns: int, data: bytes, publish_time_ns: int = 0) -> bool:
         """Append one serialized message; False (and counted) if the sink is already closed."""
         with self._lock:
@@ -173,6 +208,7 @@ class McapSink:
             assert writer is not None and stream is not None  # opened above
             cid = self._file_channels.get(topic)
             if cid is None:
+                self._bag_topics.setdefault(topic, None)
                 cid = self._register(topic)
             seq = self._seq.get(topic, 0) + 1
             self._seq[topic] = seq
@@ -208,6 +244,7 @@ class McapSink:
             if self.closed:
                 return
             self.closed = True
+            self._write_rosbag2_record(final=True)
             self._finish_file()
             self._write_metadata()
 
@@ -228,10 +265,26 @@ class McapSink:
                                        compression=COMPRESSIONS[self.compression])
         writer.start(profile="ros2", library="wear_reducer recorder_node (mcap-python)")
         self._file_channels, self._file_schemas, self._seq = {}, {}, {}
+        # rosbag2: the first file is in the metadata of its open-time record (init_metadata);
+        # a split file's open-time record is written before the file joins the list.
+        if not self._files:
+            self._files.append(_FileStats(path))
+            self._write_rosbag2_record(final=False)
+        else:
+            self._write_rosbag2_record(final=False)
+            self._files.append(_FileStats(path))
+        # Every topic already created gets its channel at once (rosbag2 re-registers all
+        # topics in a split file), whether or not it has messages in this file.
+        for topic in self._bag_topics:
+            self._register(topic)
         self._pending, self._pos_at_pending = 0, stream.pos
-        self._files.append(_FileStats(path))
-        # Channels are registered in each file at the topic's first message there (so each
-        # carries the QoS of the publishers seen by then, and every file describes itself).
+
+    def _create_topic(self, topic: str) -> None:
+        self._bag_topics.setdefault(topic, None)
+        if self._writer is None:
+            self._open_next()  # registers every created topic
+        elif topic not in self._file_channels:
+            self._register(topic)
 
     def _register(self, topic: str) -> int:
         info = self._channels_known.get(topic)
@@ -259,49 +312,73 @@ class McapSink:
             writer.finish()
             stream.fsync()
         finally:
+            self._closed_bytes += stream.pos
             stream.close()
             self._writer = self._stream = None
 
     def _rotate(self) -> None:
+        self._write_rosbag2_record(final=False)
         self._finish_file()
         self._write_metadata()
         self._open_next()
 
-    def _write_metadata(self) -> None:
-        if not self.rosbag2_metadata or not self._files:
-            return
+    def bag_metadata(self, final: bool = True) -> dict[str, Any]:
+        """The bag's metadata as rosbag2's ``YAML::convert<BagMetadata>::encode`` writes it
+        (version 9, keys in its order).  ``final``: as ``SequentialWriter`` has it on close
+        (``finalize_metadata``: the topics with their counts and the total count); before
+        that (the records at open and at a split) ``message_count`` is 0 and
+        ``topics_with_message_count`` empty, as in rosbag2."""
         import yaml  # PyYAML comes with the ROS wheels
 
-        start = min((f.start_ns for f in self._files if f.count), default=0)
-        end = max((f.end_ns for f in self._files if f.count), default=0)
+        written = [f for f in self._files if f.count]
+        start = min((f.start_ns for f in written), default=TIME_MAX_NS)
+        end = max((f.end_ns for f in written), default=start)
         counts = self.topic_counts()
         topics = []
-        for t, info in self._channels_known.items():
-            qos = []
-            if info.offered_qos_profiles:
-                qos = yaml.safe_load(info.offered_qos_profiles)
-            topics.append({
-                "topic_metadata": {"name": t, "type": info.type, "serialization_format": "cdr",
-                                   "offered_qos_profiles": qos or [], "type_description_hash": info.type_hash},
-                "message_count": counts.get(t, 0),
-            })
-        meta = {"rosbag2_bagfile_information": {
-            "version": 9,
+        if final:
+            for t in self._bag_topics:
+                info = self._channels_known[t]
+                qos = yaml.safe_load(info.offered_qos_profiles) if info.offered_qos_profiles else []
+                topics.append({
+                    "topic_metadata": {"name": t, "type": info.type, "serialization_format": "cdr",
+                                       "offered_qos_profiles": qos or [], "type_description_hash": info.type_hash},
+                    "message_count": counts.get(t, 0),
+                })
+        return {
+            "version": METADATA_VERSION,
             "storage_identifier": "mcap",
-            "duration": {"nanoseconds": max(0, end - start)},
+            "duration": {"nanoseconds": end - start if written else 0},
             "starting_time": {"nanoseconds_since_epoch": start},
-            "message_count": sum(f.count for f in self._files),
+            "message_count": sum(f.count for f in self._files) if final else 0,
             "topics_with_message_count": topics,
             "compression_format": "",
             "compression_mode": "",
             "relative_file_paths": [f.path.name for f in self._files],
-            "files": [{"path": f.path.name, "starting_time": {"nanoseconds_since_epoch": f.start_ns},
-                       "duration": {"nanoseconds": max(0, f.end_ns - f.start_ns)}, "message_count": f.count}
+            "files": [{"path": f.path.name,
+                       "starting_time": {"nanoseconds_since_epoch": f.start_ns if f.count else TIME_MAX_NS},
+                       "duration": {"nanoseconds": max(0, f.end_ns - f.start_ns) if f.count else 0},
+                       "message_count": f.count}
                       for f in self._files],
             "custom_data": {"recorder": "wear_reducer recorder_node",
                             "note": "the last file may be incomplete if the recorder was killed"},
             "ros_distro": self.ros_distro,
-        }}
+        }
+
+    def _write_rosbag2_record(self, final: bool) -> None:
+        """rosbag2 MCAP storage's ``update_metadata``: Metadata record ``rosbag2``."""
+        if self._writer is None:
+            return
+        import yaml
+
+        text = yaml.safe_dump(self.bag_metadata(final), sort_keys=False, default_flow_style=False)
+        self._writer.add_metadata("rosbag2", {"serialized_metadata": text})
+
+    def _write_metadata(self) -> None:
+        if not self.rosbag2_metadata or not self._files:
+            return
+        import yaml
+
+        meta = {"rosbag2_bagfile_information": self.bag_metadata(final=True)}
         tmp = self.folder / "metadata.yaml.tmp"
         with open(tmp, "w", encoding="utf-8") as fh:
             yaml.safe_dump(meta, fh, sort_keys=False)
