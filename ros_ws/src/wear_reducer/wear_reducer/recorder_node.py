@@ -2,7 +2,8 @@
 
     recorder_node [-o FOLDER] [--twin/--no-twin] [--all] [TOPIC[:pkg/msg/Type] ...]
                   [--max-bytes B] [--max-duration S] [--chunk-size B] [--compression zstd|lz4|none]
-                  [--flush-interval S] [--qos-depth N] [--no-metadata] [--ros-args ...]
+                  [--flush-interval S] [--qos-depth N] [--no-metadata] [--use-sim-time]
+                  [--diagnostics-period S] [--ros-args ...]
     python -m wear_reducer.recorder_node ...
 
 * Subscribes with ``raw=True`` (the bytes on the wire, exactly) to every topic of the
@@ -13,10 +14,18 @@
   transient-local -> transient-local, else volatile) and is re-chosen when a new
   publisher offers an incompatible QoS; a publisher that restarts is picked up again by
   the same subscription.  Each channel carries ``offered_qos_profiles`` (rosbag2 YAML)
-  and ``topic_type_hash`` in its metadata.
+  and ``topic_type_hash`` in its metadata.  A topic's channel is created when it is
+  subscribed with a publisher known (for a topic subscribed ahead of its publishers, when
+  the first publisher is discovered or the first message arrives, whichever is first):
+  the moment rosbag2 creates it.  A topic without messages is in the file's channels.
 * Files: ``FOLDER/<name>_<i>.mcap`` (see ``mcap_sink``), split by size and/or duration,
-  plus ``metadata.yaml``.  log_time = receive time, publish_time = source time (system
-  clock, ns).
+  plus ``metadata.yaml``; each file has rosbag2's ``rosbag2`` Metadata record.
+  log_time = receive time, publish_time = source time (system clock, ns).
+* ``--use-sim-time`` (or the parameter ``use_sim_time``), as rosbag2's: nothing is
+  subscribed until /clock has started; then log_time = the node's ROS time (the latest
+  /clock) when the message is taken; publish_time stays the source time.
+* ``/diagnostics``: a DiagnosticArray every ``--diagnostics-period`` s (wall clock):
+  bytes, messages written, dropped, lost, files, current file.  Its own are not recorded.
 * SIGINT / SIGTERM: stop subscribing, drain what has arrived, write summary and
   indexes, exit 0.  SIGKILL: every chunk finished (at least every --flush-interval s) is
   in the file.
@@ -41,6 +50,8 @@ from wear_reducer.mcap_sink import COMPRESSIONS, ChannelInfo, McapSink, SinkErro
 from wear_reducer.ros2msg import TypeNameError, import_message, normalize_type, schema_text
 from wear_reducer.runtime import take_waiting
 from wear_reducer.topics import TWIN_QOS, TWIN_TOPICS
+
+DIAGNOSTICS_TOPIC = "/diagnostics"
 
 if TYPE_CHECKING:
     from rclpy.duration import Duration
@@ -75,6 +86,8 @@ class RecorderConfig:
     progress: bool = False  # publish ReaderProgress (the twin's back-pressure, wear_reducer.flow)
     ready_topics: list[str] = field(default_factory=list)  # topics that must have a matched publisher to be ready
     split_start: int = 0  # index of the first split file (a recorder restarted within a run)
+    use_sim_time: bool = False  # log_time from /clock (rosbag2 --use-sim-time)
+    diagnostics_period: float = 1.0  # /diagnostics period [s] (wall clock); 0 = off
 
     def validate(self) -> "RecorderConfig":
         if not isinstance(self.output, str) or not self.output.strip():
@@ -86,6 +99,12 @@ class RecorderConfig:
             raise RecorderConfigError(str(exc)) from None
         _check_float("flush_interval", self.flush_interval, 0.01, 3600.0)
         _check_float("discovery_period", self.discovery_period, 0.05, 60.0)
+        if not (self.diagnostics_period == 0 and not isinstance(self.diagnostics_period, bool)):
+            try:
+                _check_float("diagnostics_period", self.diagnostics_period, 0.05, 60.0)
+            except RecorderConfigError:
+                raise RecorderConfigError(f"diagnostics_period = {self.diagnostics_period!r} is invalid: "
+                                          "allowed 0 (off) or a number in [0.05, 60] s") from None
         if isinstance(self.qos_depth, bool) or not isinstance(self.qos_depth, int) or not 1 <= self.qos_depth <= 100000:
             raise RecorderConfigError(f"qos_depth = {self.qos_depth!r} is invalid: allowed an integer in [1, 100000]")
         if not (self.twin or self.all_topics or self.topics):
@@ -167,11 +186,20 @@ class RecorderNode:
     """The recorder: an rclpy Node plus its McapSink.  Usable in-process (call close())."""
 
     def __init__(self, config: RecorderConfig, node: Node | None = None, log: Callable[[str], Any] = print) -> None:
+        from rclpy.clock import Clock, ClockType
         from rclpy.node import Node
+        from rclpy.parameter import Parameter
 
         self.config = config.validate()
         self.log = log
-        self.node = node if node is not None else Node(NODE_NAME)
+        self.node = node if node is not None else Node(
+            NODE_NAME, parameter_overrides=[Parameter("use_sim_time", value=True)] if config.use_sim_time else [])
+        if config.use_sim_time and not self.node.get_parameter("use_sim_time").value:
+            self.node.set_parameters([Parameter("use_sim_time", value=True)])
+        self.use_sim_time = bool(self.node.get_parameter("use_sim_time").value)
+        self._ros_clock = self.node.get_clock()
+        self._clock_started = not self.use_sim_time
+        wall = Clock(clock_type=ClockType.STEADY_TIME)  # timers on wall time, whatever use_sim_time says
         self.sink = McapSink(config.output, max_bytes=config.max_bytes, max_duration=config.max_duration,
                              chunk_size=config.chunk_size, compression=config.compression,
                              rosbag2_metadata=config.rosbag2_metadata, first_index=config.split_start)
@@ -187,19 +215,73 @@ class RecorderNode:
         self._sub_qos: dict[str, tuple[ReliabilityPolicy, DurabilityPolicy]] = {}
         self._resubscribe: set[str] = set()
         self._closed = False
+        self._pending_channel: set[str] = set()  # subscribed, channel not created yet (no publisher seen)
         self.counts: dict[str, int] = {}
         self.last_sequence: dict[str, int] = {}  # publication sequence number of the last message written
-        for name, typ in list(self._wanted.items()):
-            if typ is not None:
-                self._subscribe(name, typ)
+        self.lost = 0  # messages the middleware reports lost (message_lost events)
+        from collections import deque
+
+        self._own_diagnostics: deque[bytes] = deque(maxlen=32)  # our own /diagnostics, not recorded
+        self._diag_pub = None
+        if config.diagnostics_period > 0:
+            from diagnostic_msgs.msg import DiagnosticArray
+
+            from wear_reducer.topics import keep_last
+
+            self._diag_pub = self.node.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, keep_last(10))
+        if self.use_sim_time:
+            self.log("recorder: use_sim_time set, waiting for /clock before starting recording...")
+        else:
+            self._subscribe_typed()
         self._discover()
-        self._discovery_timer = self.node.create_timer(config.discovery_period, self._discover)
+        self._discovery_timer = self.node.create_timer(config.discovery_period, self._discover, clock=wall)
         self.progress = None
         if config.progress:
             from wear_reducer.flow import ProgressReporter
 
             self.progress = ProgressReporter(self.node, self.counts, self._ready, last_sequence=self.last_sequence)
-        self._flush_timer = self.node.create_timer(config.flush_interval, self.sink.flush)
+        self._flush_timer = self.node.create_timer(config.flush_interval, self.sink.flush, clock=wall)
+        self._diag_timer = None
+        if self._diag_pub is not None:
+            self._diag_timer = self.node.create_timer(config.diagnostics_period, self.publish_diagnostics, clock=wall)
+
+    def _subscribe_typed(self) -> None:
+        for name, typ in list(self._wanted.items()):
+            if typ is not None and name not in self._subs:
+                self._subscribe(name, typ)
+
+    def publish_diagnostics(self) -> None:
+        """One DiagnosticArray on /diagnostics (sim_node's style: one status, hardware_id the
+        node's fully qualified name, string values)."""
+        from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+        from rclpy.serialization import serialize_message
+
+        if self._diag_pub is None or self._closed:
+            return
+        sk = self.sink
+        files = sk.files
+        level, msg = DiagnosticStatus.OK, "recording"
+        if self.use_sim_time and not self._clock_started:
+            msg = "waiting for /clock (use_sim_time)"
+        if self.lost or sk.dropped_after_close:
+            level, msg = DiagnosticStatus.WARN, f"recording; {self.lost} message(s) lost"
+        vals = {
+            "bytes_written": str(sk.bytes_written), "messages_written": str(sk.message_count),
+            "messages_dropped": str(sk.dropped_after_close), "messages_lost": str(self.lost),
+            "files": str(len(files)), "current_file": str(files[-1]) if files else "",
+            "topics_subscribed": str(len(self._subs)), "use_sim_time": str(self.use_sim_time).lower(),
+        }
+        s = DiagnosticStatus(level=level, name=f"{self.node.get_name()}: recorder", message=msg,
+                             hardware_id=self.node.get_fully_qualified_name(),
+                             values=[KeyValue(key=k, value=v) for k, v in vals.items()])
+        a = DiagnosticArray(status=[s])
+        a.header.stamp = self._ros_clock.now().to_msg()
+        data = serialize_message(a)
+        self._own_diagnostics.append(data)
+        try:
+            self._diag_pub.publish(data)
+        except Exception:  # noqa: BLE001 - context shut down while closing
+            pass
 
     def _ready(self) -> bool:
         """Every topic of ready_topics is subscribed and matched to a publisher."""
@@ -241,7 +323,8 @@ class RecorderNode:
             self.log(f"recorder: cannot record {topic}: {exc}")
             return
         qos = self._choose_qos(topic)
-        callbacks = SubscriptionEventCallbacks(incompatible_qos=lambda ev, t=topic: self._on_incompatible(t, ev))
+        callbacks = SubscriptionEventCallbacks(incompatible_qos=lambda ev, t=topic: self._on_incompatible(t, ev),
+                                               message_lost=self._on_message_lost)
         holder: list[Subscription] = []
         sub = self.node.create_subscription(cls, topic, self._make_callback(topic, holder), qos, raw=True,
                                             event_callbacks=callbacks)
@@ -253,6 +336,26 @@ class RecorderNode:
             self.sink.set_channel(ChannelInfo(topic=topic, type=typ, schema=schema))
         self.counts.setdefault(topic, 0)
         self.log(f"recorder: subscribed {topic} {typ} {qos.reliability.name.lower()}/{qos.durability.name.lower()}")
+        if not self.sink.in_bag(topic):
+            self._pending_channel.add(topic)
+            self._create_channel_if_published(topic)
+
+    def _create_channel_if_published(self, topic: str) -> None:
+        """Create the topic's channel once a publisher is known (rosbag2's create_topic, with
+        the offered QoS and type hash of the publishers seen then)."""
+        pubs, hashes = self._publisher_qos(topic)
+        if pubs:
+            self._create_channel(topic, pubs, hashes)
+
+    def _create_channel(self, topic: str, pubs: list[QoSProfile], hashes: list[Any]) -> None:
+        typ = self._sub_types[topic]
+        h = next((str(x) for x in hashes if x is not None and str(x).startswith("RIHS")), "")
+        self._pending_channel.discard(topic)
+        self.sink.add_channel(ChannelInfo(topic=topic, type=typ, schema=schema_text(typ),
+                                          offered_qos_profiles=_qos_yaml(pubs), type_hash=h))
+
+    def _on_message_lost(self, info: Any) -> None:
+        self.lost += int(getattr(info, "total_count_change", 0) or 0)
 
     def _on_incompatible(self, topic: str, _event: Any) -> None:
         # Handled in the discovery timer (not inside the subscription's own event).
@@ -266,16 +369,25 @@ class RecorderNode:
         though its annotation names the one-argument form only."""
         sink, counts, seqs = self.sink, self.counts, self.last_sequence
         channel_ready = [False]
+        own = self._own_diagnostics if topic == DIAGNOSTICS_TOPIC and self._diag_pub is not None else None
+        ros_clock = self._ros_clock if self.use_sim_time else None
 
         def write(data: bytes, info: dict[str, Any]) -> None:
-            log_ns = info.get("received_timestamp") or time.time_ns()
+            if own is not None and data in own:  # the recorder's own diagnostics
+                own.remove(data)
+                return
+            if ros_clock is not None:  # rosbag2 --use-sim-time: the node's ROS time when taken
+                log_ns = ros_clock.now().nanoseconds
+            else:
+                log_ns = info.get("received_timestamp") or time.time_ns()
             if sink.write(topic, log_ns, data, info.get("source_timestamp") or log_ns):
                 counts[topic] += 1
                 seqs[topic] = info.get("publication_sequence_number") or 0
 
         def callback(data: bytes, info: dict[str, Any]) -> None:
             if not channel_ready[0]:
-                self._fill_channel_metadata(topic)
+                if not sink.in_bag(topic):
+                    self._fill_channel_metadata(topic)
                 channel_ready[0] = True
             write(data, info)
             take_waiting(holder, write, TAKE_BATCH)
@@ -285,14 +397,22 @@ class RecorderNode:
     def _fill_channel_metadata(self, topic: str) -> None:
         """Channel QoS and type hash from the publishers seen when the first message arrives."""
         pubs, hashes = self._publisher_qos(topic)
-        typ = self._sub_types[topic]
-        h = next((str(x) for x in hashes if x is not None and str(x).startswith("RIHS")), "")
-        self.sink.set_channel(ChannelInfo(topic=topic, type=typ, schema=schema_text(typ),
-                                          offered_qos_profiles=_qos_yaml(pubs), type_hash=h))
+        self._create_channel(topic, pubs, hashes)
 
     def _discover(self) -> None:
         if self._closed:
             return
+        if not self._clock_started:
+            if self._ros_clock.now().nanoseconds == 0:
+                return
+            self._clock_started = True
+            self.log("recorder: sim time /clock found, starting recording")
+            self._subscribe_typed()
+        for topic in list(self._pending_channel):
+            if topic in self._subs and not self.sink.in_bag(topic):
+                self._create_channel_if_published(topic)
+            else:
+                self._pending_channel.discard(topic)
         try:
             graph = dict(self.node.get_topic_names_and_types())
         except Exception:  # noqa: BLE001
@@ -331,7 +451,9 @@ class RecorderNode:
         self._closed = True
         if self.progress is not None:
             self.progress.close()
-        for t in (self._discovery_timer, self._flush_timer):
+        for t in (self._discovery_timer, self._flush_timer, self._diag_timer):
+            if t is None:
+                continue
             try:
                 self.node.destroy_timer(t)
             except Exception:  # noqa: BLE001
@@ -370,6 +492,11 @@ def _arg_parser() -> argparse.ArgumentParser:
                     help="period of the topic/publisher look-up [s], [0.05, 60]")
     ap.add_argument("--no-metadata", dest="rosbag2_metadata", action="store_false",
                     help="do not write metadata.yaml")
+    ap.add_argument("--use-sim-time", action="store_true",
+                    help="log_time from /clock (the node's ROS time), as rosbag2's --use-sim-time; "
+                         "nothing is recorded before the first /clock")
+    ap.add_argument("--diagnostics-period", type=float, default=d.diagnostics_period,
+                    help="period of the recorder's /diagnostics [s] (wall clock): 0 (off) or [0.05, 60]")
     ap.add_argument("--progress", action="store_true",
                     help="publish ReaderProgress on /twin/reader_progress (sim_node's back-pressure)")
     ap.add_argument("--ready-topics", default="",
@@ -385,7 +512,8 @@ def _declare_parameters(node: Node, cfg: RecorderConfig) -> RecorderConfig:
 
     docs = {
         "output": "output folder; files <folder>/<name>_<i>.mcap",
-        "topics": "extra topics, comma-separated, /name or /name:pkg/msg/Type",
+        "topics": "extra topics: a list of strings (or one comma-separated string), each /name or "
+                  "/name:pkg/msg/Type; empty strings are ignored",
         "twin": "record every topic of the twin",
         "all_topics": "record every topic that appears",
         "max_bytes": "split when a file reaches this size [B]; 0 = never, else [65536, 1099511627776]",
@@ -396,34 +524,58 @@ def _declare_parameters(node: Node, cfg: RecorderConfig) -> RecorderConfig:
         "qos_depth": "subscription history depth, [1, 100000]",
         "discovery_period": "period of the topic and publisher look-up [s], [0.05, 60]",
         "rosbag2_metadata": "write metadata.yaml beside the .mcap files",
+        "diagnostics_period": "period of /diagnostics [s] (wall clock); 0 = off, else [0.05, 60]",
     }
     values = {
         "output": cfg.output,
-        "topics": ",".join(n + (":" + t if t else "") for n, t in cfg.topics),
+        "topics": [n + (":" + t if t else "") for n, t in cfg.topics] or [""],
         "twin": cfg.twin, "all_topics": cfg.all_topics, "max_bytes": cfg.max_bytes,
         "max_duration": float(cfg.max_duration), "chunk_size": cfg.chunk_size, "compression": cfg.compression,
         "flush_interval": float(cfg.flush_interval), "qos_depth": cfg.qos_depth,
         "discovery_period": float(cfg.discovery_period), "rosbag2_metadata": cfg.rosbag2_metadata,
+        "diagnostics_period": float(cfg.diagnostics_period),
     }
     from rclpy.exceptions import InvalidParameterTypeException
 
     for name, value in values.items():
+        # topics: a string array in params files (``topics: [""]`` is the empty list: a YAML
+        # ``[]`` has no element type), one string from ``-p topics:=/a,/b``: either is taken.
+        descriptor = ParameterDescriptor(description=docs[name], read_only=True, dynamic_typing=name == "topics")
         try:
-            node.declare_parameter(name, value, ParameterDescriptor(description=docs[name], read_only=True))
+            node.declare_parameter(name, value, descriptor)
         except InvalidParameterTypeException as exc:
             raise RecorderConfigError(f"{name}: {exc}") from None
     node.add_on_set_parameters_callback(
         lambda params: SetParametersResult(successful=False, reason="recorder parameters are read-only while recording; "
                                            "restart the recorder to change them"))
     got = {n: node.get_parameter(n).value for n in values}
+    topics = got["topics"]
+    if topics is None:  # ``topics: []`` in a params file: an empty list without a type, left unset
+        topics = []
+    if isinstance(topics, str):
+        topics = [topics]
+    if not isinstance(topics, (list, tuple)) or not all(isinstance(t, str) for t in topics):
+        raise RecorderConfigError(f"topics = {topics!r} is invalid: allowed a list of strings or one string, "
+                                  "each /name or /name:pkg/msg/Type (comma-separated)")
     return RecorderConfig(
-        output=got["output"], topics=parse_topic_specs([got["topics"]]), twin=got["twin"],
+        output=got["output"], topics=parse_topic_specs(topics), twin=got["twin"],
         all_topics=got["all_topics"], max_bytes=got["max_bytes"], max_duration=got["max_duration"],
         chunk_size=got["chunk_size"], compression=got["compression"], flush_interval=got["flush_interval"],
         qos_depth=got["qos_depth"], discovery_period=got["discovery_period"],
         rosbag2_metadata=got["rosbag2_metadata"], progress=cfg.progress, ready_topics=cfg.ready_topics,
-        split_start=cfg.split_start,
+        split_start=cfg.split_start, use_sim_time=bool(node.get_parameter("use_sim_time").value),
+        diagnostics_period=got["diagnostics_period"],
     ).validate()
+
+
+def _config_summary(cfg: RecorderConfig) -> dict[str, Any]:
+    """The settings in effect, by parameter name (logged at start)."""
+    return {"output": cfg.output, "topics": [n + (":" + t if t else "") for n, t in cfg.topics], "twin": cfg.twin,
+            "all_topics": cfg.all_topics, "max_bytes": cfg.max_bytes, "max_duration": cfg.max_duration,
+            "chunk_size": cfg.chunk_size, "compression": cfg.compression, "flush_interval": cfg.flush_interval,
+            "qos_depth": cfg.qos_depth, "discovery_period": cfg.discovery_period,
+            "rosbag2_metadata": cfg.rosbag2_metadata, "diagnostics_period": cfg.diagnostics_period,
+            "use_sim_time": cfg.use_sim_time}
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -449,7 +601,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             qos_depth=args.qos_depth, discovery_period=args.discovery_period,
             rosbag2_metadata=args.rosbag2_metadata, progress=args.progress,
             ready_topics=[t.strip() for t in args.ready_topics.split(",") if t.strip()],
-            split_start=args.split_start,
+            split_start=args.split_start, use_sim_time=args.use_sim_time,
+            diagnostics_period=args.diagnostics_period,
         ).validate()
     except RecorderConfigError as exc:
         return fail(exc)
@@ -458,12 +611,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     with ros_session(argv) as stop:
         node = rec = None
         try:
-            node = rclpy.create_node(NODE_NAME)
+            from rclpy.parameter import Parameter
+
+            # --use-sim-time wins over the parameter, as rosbag2's (a parameter override).
+            node = rclpy.create_node(NODE_NAME, parameter_overrides=(
+                [Parameter("use_sim_time", value=True)] if cfg.use_sim_time else []))
             try:
                 cfg = _declare_parameters(node, cfg)
                 rec = RecorderNode(cfg, node=node, log=lambda m: print(m, flush=True))
             except (RecorderConfigError, SinkError) as exc:
                 return fail(exc)
+            print(f"recorder: {rec.node.get_fully_qualified_name()}: " + ", ".join(
+                f"{k}={v!r}" for k, v in _config_summary(cfg).items()), flush=True)
             print(f"recorder: recording to {rec.sink.folder} (pid {os.getpid()})", flush=True)
             serve_until_stopped(node, stop, rec.stop_subscriptions, lambda: rec.sink.message_count)
         except Exception as exc:  # noqa: BLE001 - close the file whatever happened
