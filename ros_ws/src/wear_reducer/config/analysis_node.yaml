@@ -1,6 +1,7 @@
 # Default parameters of analysis_node (ranges: docs/twin.md).
 #   analysis_node --ros-args --params-file ros_ws/src/wear_reducer/config/analysis_node.yaml
-analysis_node:
+# Keyed by /** (any namespace, any node name), so it applies to a renamed or namespaced node too.
+/**:
   ros__parameters:
     signal: "sun_planet_displacement"  # 'sun_planet_displacement' or 'planet_ring_displacement' or 'sun_planet_velocity' or 'planet_ring_velocity'
     window_periods: 300  # an integer in [20, 100000]

@@ -1,10 +1,12 @@
 # Default parameters of recorder_node (ROS 2 parameter file; pass with
 #   recorder_node --ros-args --params-file config/recorder.yaml).
 # Command-line flags (recorder_node --help) set the same parameters.
-recorder:
+# Keyed by /** (any namespace, any node name), so it applies to a renamed or namespaced node too.
+/**:
   ros__parameters:
     output: "logs/recording"      # output folder; files <folder>/<name>_<i>.mcap
-    topics: [""]                  # extra topics, "/name" or "/name:pkg/msg/Type"; empty: none
+    topics: [""]                  # extra topics (string array), "/name" or "/name:pkg/msg/Type"; [""] = none
+                                  # (a params file has no typed empty list: [] is rejected, [""] means empty)
     twin: true                    # record every topic of the twin (wear_reducer.topics.TWIN_TOPICS)
     all_topics: false             # also record every other topic that appears
     max_bytes: 0                  # split when a file reaches this size [B]; 0 = never; else [65536, 1099511627776]
@@ -15,3 +17,5 @@ recorder:
     qos_depth: 1000               # subscription history depth [1, 100000]
     discovery_period: 0.5         # how often new publishers/topics are looked for [s], [0.05, 60]
     rosbag2_metadata: true        # write metadata.yaml (rosbag2 layout) beside the .mcap files
+    diagnostics_period: 1.0       # period of the recorder's /diagnostics [s] (wall clock); 0 = off, else [0.05, 60]
+    use_sim_time: false           # true: log_time from /clock (as rosbag2 --use-sim-time); nothing before the first /clock

@@ -1,6 +1,7 @@
 # Default parameters of sim_node (ranges: docs/twin.md).
 #   sim_node --ros-args --params-file ros_ws/src/wear_reducer/config/sim_node.yaml
-sim_node:
+# Keyed by /** (any namespace, any node name), so it applies to a renamed or namespaced node too.
+/**:
   ros__parameters:
     omega_m: 0.251  # a finite number in [0.001, 20]
     motor_speed_rpm: 0.0  # 0 (off) or a finite number in [1, 100000] rpm

@@ -1,6 +1,7 @@
 # Default parameters of wear_node (ranges: docs/twin.md).
 #   wear_node --ros-args --params-file ros_ws/src/wear_reducer/config/wear_node.yaml
-wear_node:
+# Keyed by /** (any namespace, any node name), so it applies to a renamed or namespaced node too.
+/**:
   ros__parameters:
     wear_acceleration: 1000000.0  # a finite number in [1, 1e+15]
     max_cycles: 0.0  # 0 (off) or a finite number in [1, 1e+16]
