@@ -4,8 +4,8 @@
 /**:
   ros__parameters:
     signal: "sun_planet_displacement"  # 'sun_planet_displacement' or 'planet_ring_displacement' or 'sun_planet_velocity' or 'planet_ring_velocity'
-    window_periods: 300  # an integer in [20, 100000]
-    estimate_period_s: 1.0  # a finite number in [0.05, 3600] s
+    window_periods: 500  # an integer in [20, 100000]
+    estimate_every_periods: 1000  # an integer in [1, 1000000000]
     dimension: 5  # an integer in [1, 50]
     delay: 0  # 0 (off) or an integer in [1, 100000]
     theiler: 0  # 0 (off) or an integer in [1, 1000000]
@@ -13,3 +13,9 @@
     min_samples_per_period: 6.0  # a finite number in [1, 1000]
     units: "1/s"  # '1/s' or '1/T_ex'
     chaos_threshold: 0.01  # a finite number in [0, 10] 1/T_ex
+    period_rtol: 0.001  # a finite number in [1e-09, 0.5]
+    confirm_windows: 2  # an integer in [1, 100]
+    analysis_samples_per_period: 8.0  # 0 (off) or a finite number in [4, 1000]
+    max_pending_windows: 2  # 0 (off) or an integer in [0, 1000]
+    when_behind: "wait"  # 'wait' or 'skip'
+    ready_subscribers: 0  # 0 (off) or an integer in [0, 100]

@@ -14,15 +14,22 @@
     steps_per_period: 200  # an integer in [8, 100000]
     divergence_bound: 10000.0  # a finite number in [1.0001, 1e+12]
     publish_rate_hz: 25000.0  # a finite number in [1, 1e+07] Hz
-    samples_per_message: 200  # an integer in [1, 100000]
+    samples_per_message: 4000  # an integer in [1, 100000]
+    chunk_periods: 128  # an integer in [1, 100000]
     publish_forces: true  # true or false
     publish_stiffness: true  # true or false
     poincare_every: 1  # 0 (off) or an integer in [1, 1000000]
+    wear_block_periods: 0  # 0 (off) or an integer in [1, 1000000000]
+    wear_lag_blocks: 1  # an integer in [0, 100]
+    wait_for: ""  # a string
+    max_in_flight: 32  # an integer in [1, 10000]
+    start_timeout_s: 60.0  # a finite number in [0.1, 3600] s
+    finish_timeout_s: 30.0  # a finite number in [0, 3600] s
     real_time_factor: 0.0  # 0 (off) or a finite number in [0.0001, 10000]
     duration_s: 0.0  # 0 (off) or a finite number in [1e-06, 1e+09] s
     paused: false  # true or false
     diagnostics_period_s: 1.0  # a finite number in [0.05, 60] s
-    ground_truth_interval_s: 0.0  # 0 (off) or a finite number in [0.1, 3600] s
-    ground_truth_periods: 300  # an integer in [10, 100000]
+    ground_truth_every_periods: 0  # 0 (off) or an integer in [10, 1000000000]
+    ground_truth_periods: 500  # an integer in [40, 100000]
+    ground_truth_transient_periods: 1000  # 0 (off) or an integer in [0, 1000000]
     lyapunov_units: "1/s"  # '1/s' or '1/T_ex'
-    chunk_wall_s: 0.01  # a finite number in [0.0001, 1] s
