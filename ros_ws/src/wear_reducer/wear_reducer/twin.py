@@ -179,6 +179,20 @@ class Child:
         return self.wait(timeout)
 
 
+def _without_param(args: list, name: str) -> list:
+    """ROS arguments without the ``-p name:=value`` pairs of parameter ``name``."""
+    out, skip = [], False
+    for i, x in enumerate(args):
+        if skip:
+            skip = False
+            continue
+        if x in ("-p", "--param") and i + 1 < len(args) and args[i + 1].split(":=", 1)[0] == name:
+            skip = True
+            continue
+        out.append(x)
+    return out
+
+
 def _with_ros_args(ros_args: list, extra: list) -> list:
     """``ros_args`` (a node's own "--ros-args -p ..." or nothing) with the twin's common ROS
     arguments (namespace, remappings, the user's pass-through) appended."""
@@ -320,7 +334,9 @@ def _run(a) -> int:
     # for every node of the twin; the twin's nodes log on simulated time (their timers are
     # wall timers: runtime.wall_timer), which the user's own -p use_sim_time:=false overrides
     node_args = [*namespace_args(ns), *_ros_args(NODE_COMMON_PARAMS)[1:], *extra]
-    tool_args = [*namespace_args(ns), *extra]  # the recorder and the Rerun sink (--use-sim-time is theirs)
+    # the recorder and the Rerun sink: the user's arguments but use_sim_time, which would make the
+    # recorder wait for /clock (rosbag2's --use-sim-time) while sim_node waits for the recorder
+    tool_args = [*namespace_args(ns), *_without_param(extra, "use_sim_time")]
     record = not a.no_record
     wire(params, record)
     logs = Path(a.logs)
