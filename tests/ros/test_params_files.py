@@ -114,6 +114,7 @@ def test_shipped_params_file_loads_applies_and_exits_cleanly(ros_env, tmp_path, 
     if module == "recorder_node":
         # output = logs/recording from the file, relative to the working directory; twin topics
         assert (tmp_path / "logs" / "recording" / "metadata.yaml").is_file()
-        assert any(line.startswith("recorder: subscribed /reducer/state ") for line in p.lines)
+        # the twin's topics, resolved under the node's namespace (relative names, topics.rel)
+        assert any(line.startswith("recorder: subscribed /pf/reducer/state ") for line in p.lines)
         assert any(line.startswith("recorder: /pf/recorder_node_pf: ") and "topics=[]" in line and
                    "flush_interval=0.5" in line for line in p.lines)
