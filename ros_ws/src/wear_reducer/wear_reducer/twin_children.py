@@ -1,0 +1,190 @@
+"""What ``wear-reducer twin`` runs besides itself: its child processes (one session each, a
+log file each), the recorder that is restarted on the next split file if it dies, the
+ROS-argument helpers they are started with, and the monitor behind the progress display.
+The twin's orchestration (start order, watching, shutdown, report) is in
+:mod:`wear_reducer.twin`."""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+from pathlib import Path
+
+from wear_reducer.topics import TWIN_TOPICS
+
+__all__ = ["Child", "Recorders", "Monitor", "ros_args_of", "with_ros_args", "without_param", "PROCESS_NODES",
+           "RECORDER", "RERUN_SINK", "NODE_COMMON_PARAMS", "ready_topics", "recorder_arguments", "rerun_arguments"]
+
+
+# What the twin starts, as (executable = module of wear_reducer, node name): the three nodes of
+# the processes layout in start order, each with its parameters of scenarios.build_config,
+# the recorder and the Rerun sink with the arguments below.  No remapping.
+# launch/twin.launch.py starts the same (tests/ros/test_launch_file.py keeps them equal).
+PROCESS_NODES = (("wear_node", "wear_node"), ("analysis_node", "analysis_node"), ("sim_node", "sim_node"))
+RECORDER = ("recorder_node", "recorder")
+# Parameters every one of PROCESS_NODES gets besides its own: they log on simulated time (their
+# timers are wall timers, runtime.wall_timer); a user's -p use_sim_time:=false overrides it.
+NODE_COMMON_PARAMS = {"use_sim_time": True}
+RERUN_SINK = ("rerun_sink", "rerun_sink")
+
+
+def ready_topics(params: dict) -> list:
+    """The topics the recorder must see matched before it reports ready (ground truth only
+    when sim_node publishes it)."""
+    truth = bool(params["sim_node"].get("ground_truth_every_periods"))
+    return [t for t in TWIN_TOPICS if truth or t != "/reducer/lyapunov_ground_truth"]
+
+
+def recorder_arguments(mcap_dir, params: dict, split_start: int = 0) -> list:
+    """recorder_node's command line in a twin run (gated reader: --progress)."""
+    return ["-o", str(mcap_dir), "--progress", "--ready-topics", ",".join(ready_topics(params)),
+            "--split-start", str(split_start)]
+
+
+def rerun_arguments(rrd_path) -> list:
+    """rerun_sink's command line in a twin run (--rerun)."""
+    return ["--rrd", str(rrd_path)]
+
+class Child:
+    """A child process (its own session: a Ctrl-C in the terminal reaches only the twin,
+    which stops the children in order) with its output collected to a log file."""
+
+    def __init__(self, name: str, args: list, env: dict, log_dir: Path):
+        self.name = name
+        self.args = args
+        self.log_path = log_dir / f"{name}.log"
+        self._log = open(self.log_path, "a")
+        self.p = subprocess.Popen(args, env=env, stdout=self._log, stderr=subprocess.STDOUT,
+                                  start_new_session=True)
+
+    def alive(self) -> bool:
+        return self.p.poll() is None
+
+    def signal(self) -> None:
+        if self.alive():
+            self.p.send_signal(signal.SIGINT)
+
+    def wait(self, timeout: float) -> int:
+        try:
+            self.p.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            self.p.kill()
+            self.p.wait()
+        self._log.close()
+        return self.p.returncode
+
+    def stop(self, timeout: float = 20.0) -> int:
+        self.signal()
+        return self.wait(timeout)
+
+
+def without_param(args: list, name: str) -> list:
+    """ROS arguments without the ``-p name:=value`` pairs of parameter ``name``."""
+    out, skip = [], False
+    for i, x in enumerate(args):
+        if skip:
+            skip = False
+            continue
+        if x in ("-p", "--param") and i + 1 < len(args) and args[i + 1].split(":=", 1)[0] == name:
+            skip = True
+            continue
+        out.append(x)
+    return out
+
+
+def with_ros_args(ros_args: list, extra: list) -> list:
+    """``ros_args`` (a node's own "--ros-args -p ..." or nothing) with the twin's common ROS
+    arguments (namespace, remappings, the user's pass-through) appended."""
+    if not extra:
+        return ros_args
+    return [*(ros_args or ["--ros-args"]), *extra]
+
+
+def ros_args_of(params: dict) -> list:
+    out = []
+    for k, v in params.items():
+        if isinstance(v, bool):
+            v = "true" if v else "false"
+        elif isinstance(v, float):
+            v = repr(v)
+        elif isinstance(v, str):
+            v = v if v else '""'
+        out += ["-p", f"{k}:={v}"]
+    return ["--ros-args", *out] if out else []
+
+
+class Monitor:
+    """Subscribes to what the progress display shows (any layout); not a gated reader."""
+
+    def __init__(self, node, lag_s: float = 0.0):
+        from diagnostic_msgs.msg import DiagnosticArray
+
+        from wear_reducer.topics import qos_profile, rel
+        from wear_reducer_interfaces.msg import LyapunovEstimate, WearState
+
+        self.diag: dict = {}
+        self.wear: dict | None = None
+        self.lyap: dict | None = None
+        self.history: list = []
+        self.states: list = []  # every wear state received, by stamp
+        self.lag_s = lag_s  # a wear state stamped t is in the model from t + lag_s on
+        self.role = ": integrator"  # sim_node's status, whatever the node is named
+        node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diag, qos_profile("reliable", 10))
+        node.create_subscription(WearState, rel("/reducer/wear_state"), self._on_wear, qos_profile("latched", 16))
+        node.create_subscription(LyapunovEstimate, rel("/reducer/lyapunov"), self._on_lyap, qos_profile("reliable", 100))
+
+    def _on_diag(self, msg):
+        for s in msg.status:
+            if s.name.endswith(self.role):
+                self.diag = {kv.key: kv.value for kv in s.values}
+                self.diag["level"] = int.from_bytes(s.level, "little") if isinstance(s.level, bytes) else int(s.level)
+                self.diag["message"] = s.message
+
+    def _on_wear(self, msg):
+        from wear_reducer.msg_convert import wear_state_from_msg
+
+        w = wear_state_from_msg(msg)
+        self.states.append(w)
+        if self.wear is None or w["block_index"] >= self.wear["block_index"]:
+            self.wear = w
+
+    def wear_at(self, t: float) -> dict | None:
+        """The wear state the model ran on at simulated time t."""
+        before = [w for w in self.states if w["stamp"] + self.lag_s <= t + 1e-9]
+        return max(before, key=lambda w: w["stamp"]) if before else None
+
+    def _on_lyap(self, msg):
+        from wear_reducer.msg_convert import lyapunov_from_msg
+
+        self.lyap = lyapunov_from_msg(msg)
+        w = self.wear_at(self.lyap["stamp"] - self.lyap["window_duration"])  # at the window's start
+        m = w["meshes"].get(("sun_planet", -1)) if w else None
+        self.history.append({"sim_time_s": self.lyap["stamp"], "mle": self.lyap["value"], "units": self.lyap["units"],
+                             "motion": self.lyap["motion_class"], "mesh_cycles": w["mesh_cycles"] if w else 0.0,
+                             "backlash_sun_planet_m": m["backlash"] if m else None})
+
+
+class Recorders:
+    """The recorder child; a new one on the next split file if it dies."""
+
+    def __init__(self, py: str, env: dict, run_dir: Path, mcap_dir: Path, params: dict, node_args=()):
+        self.py, self.env, self.run_dir, self.mcap_dir = py, env, run_dir, mcap_dir
+        self.params = params
+        self.node_args = list(node_args)
+        self.restarts = 0
+        self.child = self._start()
+
+    def _start(self) -> Child:
+        start = len(list(self.mcap_dir.glob("*.mcap"))) if self.mcap_dir.exists() else 0
+        args = [self.py, "-m", f"wear_reducer.{RECORDER[0]}", *recorder_arguments(self.mcap_dir, self.params, start),
+                *with_ros_args([], self.node_args)]
+        return Child(RECORDER[1], args, self.env, self.run_dir)
+
+    def check(self) -> str | None:
+        """Restart a dead recorder; returns what happened, if anything."""
+        if self.child.alive():
+            return None
+        rc = self.child.wait(1.0)
+        self.restarts += 1
+        self.child = self._start()
+        return f"the recorder exited with {rc}; recorder {self.restarts + 1} records on the next split file"
