@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING, Any
 from ..geometry import MeshGeometry, mesh_geometry, planet_mesh_phases
 from ..params import Gear, Material, MeshPair, WearParams
 from ..stiffness import MeshStiffness, mesh_stiffness
+from ..transmission_error import transmission_error_report
 from ..wear import advance_wear, initial_wear_state
 from ._common import (
     _row,
@@ -28,7 +29,8 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         help="geometry and time-varying mesh stiffness (healthy or worn)",
         description="Geometry (radii, contact path, contact ratio, single/double zones) and the "
         "time-varying mesh stiffness by the potential energy method: mean, range and Fourier "
-        "harmonics (Eq. 47).  By default the planetary set's two meshes; --pair Z1 Z2 for one "
+        "harmonics (Eq. 47), and the worn mesh's transmission error per mesh and flank (unloaded, and "
+        "loaded at the nominal mesh load).  By default the planetary set's two meshes; --pair Z1 Z2 for one "
         "external pair (or --pair Z1 Z2 --internal for a pinion in a ring).  Units: teeth, mm, "
         "deg, Pa; results in SI (m, N/m, rad).",
     )
@@ -101,6 +103,7 @@ def run(a: argparse.Namespace) -> int:
         extra = {"mesh_cycles": a.cycles, "phases": planet_mesh_phases(pset)}
         if state is not None:
             extra["wear"] = state.summary()
+        extra["transmission_error"] = transmission_error_report(pset, state, wp.sun_torque_nm, a.harmonics, a.points)
 
     out = dict(extra)
     for name, (geom, ms, healthy) in results.items():
@@ -148,6 +151,14 @@ def _print_table(out: dict[str, Any], results: dict[str, tuple[MeshGeometry, Mes
         w = out["wear"]
         con.print(f"after {out['mesh_cycles']:.3g} mesh cycles: mean gap sun-planet "
                   f"{w['sun_planet']['gap_mean_m'] * 1e6:.3f} um, planet-ring {w['planet_ring']['gap_mean_m'] * 1e6:.3f} um")
+    if "transmission_error" in out:
+        te = out["transmission_error"]
+        for name in ("sun_planet", "planet_ring"):
+            for fl, d in te[name].items():
+                con.print(f"transmission error {name.replace('_', '-')} {fl}: unloaded mean / peak-to-peak "
+                          f"{d['unloaded']['mean_m'] * 1e6:.3f} / {d['unloaded']['peak_to_peak_m'] * 1e6:.3f} um, "
+                          f"loaded at {te['load_n']:.0f} N {d['loaded']['mean_m'] * 1e6:.3f} / "
+                          f"{d['loaded']['peak_to_peak_m'] * 1e6:.3f} um")
 
 
 def _plot(results: dict[str, tuple[MeshGeometry, MeshStiffness, MeshStiffness | None]], path: str) -> None:

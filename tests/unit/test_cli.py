@@ -31,6 +31,26 @@ def test_mesh_worn_is_softer(capsys):
     assert out["wear"]["sun_planet"]["gap_mean_m"] == pytest.approx(5e-6, rel=0.02)
 
 
+def test_mesh_reports_the_transmission_error(capsys):
+    healthy = run_json(capsys, "mesh", "--json", "--points", "200", "--harmonics", "3")
+    worn = run_json(capsys, "mesh", "--json", "--points", "200", "--harmonics", "3", "--cycles", "2e12")
+    for out in (healthy, worn):
+        te = out["transmission_error"]
+        assert te["load_n"] == pytest.approx(1970.7, rel=1e-4)
+        for m in ("sun_planet", "planet_ring"):
+            for flank in ("drive", "coast"):
+                d = te[m][flank]
+                assert len(d["unloaded"]["amplitude_m"]) == len(d["loaded"]["phase_rad"]) == 3
+                assert d["loaded"]["mean_m"] > 0
+    # Healthy: no unloaded error; worn: about 6 um peak to peak on the sun mesh's drive flank.
+    assert healthy["transmission_error"]["sun_planet"]["drive"]["unloaded"]["peak_to_peak_m"] == 0.0
+    assert 5e-6 < worn["transmission_error"]["sun_planet"]["drive"]["unloaded"]["peak_to_peak_m"] < 7e-6
+    assert "healthy_loaded" in worn["transmission_error"]["planet_ring"]["coast"]
+    # The rest of the output is unchanged by the new key.
+    assert set(worn) == {"mesh_cycles", "phases", "wear", "transmission_error", "sun_planet", "planet_ring"}
+    assert set(worn["sun_planet"]) == {"geometry", "stiffness"}
+
+
 def test_mesh_units_are_converted(capsys):
     a = run_json(capsys, "mesh", "--json", "--pair", "20", "40", "--module-mm", "3", "--face-width-mm", "20")
     g = a["pair"]["geometry"]
