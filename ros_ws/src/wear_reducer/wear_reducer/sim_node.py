@@ -28,6 +28,18 @@ node never runs more than ``max_in_flight`` messages per topic ahead of any of t
 ``duration_s`` it waits (at most ``finish_timeout_s``) until they have taken everything,
 then sets ``finished``.
 
+Services (answered while the integration thread works; in a callback group of their own,
+so that WearState and reader-progress messages keep arriving while an answer waits):
+
+* ``~/pause`` (std_srvs/SetBool): sets the ``paused`` parameter (one state: either shows
+  the other);
+* ``~/reset`` (std_srvs/Trigger): back to the static equilibrium at the next chunk
+  boundary; simulated time and the period count go on forward; ``reset_keeps_wear``
+  says whether the model keeps its wear;
+* ``~/step`` (wear_reducer_interfaces/Step): only while paused, integrates exactly
+  ``periods`` excitation periods (published as in a run, wear handshake included) and
+  answers with the time, the period index and the state at the end.
+
 Parameter changes are applied at the next chunk boundary.  On
 :class:`sim_core.integrate.DivergenceError` the node publishes an ERROR diagnostic,
 publishes nothing of the diverging chunk and stops integrating (it keeps answering).
@@ -48,7 +60,7 @@ from wear_reducer.params import Param, ParamError, declare, on_set
 from wear_reducer.runtime import run_node, wall_timer
 from wear_reducer.topics import rel as topic_name
 
-__all__ = ["SimNode", "PARAMS", "main", "base_dynamics", "dynamics_from_wear_message"]
+__all__ = ["SimNode", "PARAMS", "main", "base_dynamics", "dynamics_from_wear_message", "state_samples_now"]
 
 NODE_NAME = "sim_node"
 
@@ -97,7 +109,9 @@ PARAMS = (
           1e-4, 1e4, "1", zero_ok=True),
     Param("duration_s", "float", 0.0, "stop integrating after this much simulation time; 0 = run until stopped",
           1e-6, 1e9, "s", zero_ok=True),
-    Param("paused", "bool", False, "hold the integration (the state is kept)"),
+    Param("paused", "bool", False, "hold the integration (the state is kept); also set by the ~/pause service"),
+    Param("reset_keeps_wear", "bool", True, "~/reset keeps the model's wear state (false: back to the healthy "
+          "meshes)"),
     Param("diagnostics_period_s", "float", 1.0, "wall-clock period of /diagnostics", 0.05, 60.0, "s"),
     Param("ground_truth_every_periods", "int", 0, "excitation periods between tangent-space MLE estimates on "
           "/reducer/lyapunov_ground_truth (simulation time); 0 = off", 10, 10**9, "1", zero_ok=True),
@@ -122,6 +136,22 @@ def _operating_point(cfg: dict, dyn, speed_from: str):
     else:
         om = cfg["omega_m"]
     return OperatingPoint(om, cfg["motor_torque_nm"], cfg["wheel_torque_nm"])
+
+
+def state_samples_now(st, y=None):
+    """The Stepper's state ``y`` (default its current one) at its current phase and time as
+    one :class:`sim_core.stream.StateSamples` sample, converted as the chunks are."""
+    from sim_core.stream import state_samples_si
+
+    y = st.y if y is None else y
+    S = st.series(np.asarray(y, dtype=float)[None, :], np.array([st.k], dtype=np.int64))
+    N = st.dyn.pset.n_planets
+
+    def planets(a):  # the symmetric model's planets move alike
+        return np.repeat(a, N, axis=1) if a.shape[1] == 1 and N > 1 else np.ascontiguousarray(a)
+
+    return state_samples_si(np.array([st.time_s]), planets(S.x_sp), planets(S.v_sp), planets(S.x_rp),
+                            planets(S.v_rp), S.x_ms, S.v_ms, S.x_cw, S.v_cw, st.scales)
 
 
 def dynamics_from_wear_message(base, wear: dict, healthy_means: dict):
@@ -210,6 +240,7 @@ class SimNode(Node):
         self.error: str | None = None
         self.samples_published = 0
         self.wear_applied = 0
+        self.resets = 0
         self.wear_log: list[tuple[int, int]] = []  # (period index, wear block) of each applied state
         self.wear_blocks = 0
         self._block_force = [0.0, 0.0, 0]  # sums of chunk means x periods, periods
@@ -219,6 +250,9 @@ class SimNode(Node):
         self.real_time_factor = 0.0
         self._throttle_ref: tuple[float, float] | None = None
         self._diag_timer = wall_timer(self, cfg["diagnostics_period_s"], self.publish_diagnostics)
+        self._requests: list[tuple[str, int, Any]] = []  # (kind, periods, future) for the integration thread
+        self._wake = threading.Event()
+        self._make_services()
         self._thread = threading.Thread(target=self._run, name="sim_node-integrator", daemon=True)
         if autostart:
             self.start()
@@ -290,6 +324,144 @@ class SimNode(Node):
         self.mesh_frequency_hz = s.mesh_frequency_rad_s(st.op.omega_m) / (2 * math.pi)
         self.motor_speed_rad_s = s.sun_speed_rad_s(st.op.omega_m)
 
+    # -- services --------------------------------------------------------------------------
+    def _make_services(self) -> None:
+        from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
+        from std_srvs.srv import SetBool, Trigger
+
+        from wear_reducer_interfaces.srv import Step
+
+        # ~/reset and ~/step answer when the integration thread has done the work (coroutines
+        # awaiting a future it completes).  An executor holds a callback's group for as long
+        # as the coroutine runs, so they get a group of their own: the default group (the
+        # WearState and reader-progress subscriptions, the timers) keeps running meanwhile,
+        # and the integration thread may be waiting for exactly those messages (_wait).
+        self._service_group = MutuallyExclusiveCallbackGroup()
+        self.srv_pause = self.create_service(SetBool, "~/pause", self._srv_pause)
+        self.srv_reset = self.create_service(Trigger, "~/reset", self._srv_reset, callback_group=self._service_group)
+        self.srv_step = self.create_service(Step, "~/step", self._srv_step, callback_group=self._service_group)
+
+    def _srv_pause(self, req, resp):
+        from rclpy.parameter import Parameter
+
+        r = self.set_parameters([Parameter("paused", value=bool(req.data))])[0]
+        resp.success = bool(r.successful)
+        resp.message = ("paused" if req.data else "running") if r.successful else r.reason
+        return resp
+
+    def _request(self, kind: str, periods: int = 0):
+        """A future the integration thread completes with (success, message, state or None)
+        at its next chunk boundary."""
+        from rclpy.task import Future
+
+        fut = Future(executor=self.executor)
+        # a done callback makes set_result (from the integration thread) wake the executor
+        fut.add_done_callback(lambda _f: None)
+        with self._lock:
+            alive = self._thread.is_alive() and not self._stop.is_set()
+            if alive:
+                self._requests.append((kind, periods, fut))
+        if not alive:
+            fut.set_result((False, "the integration thread is not running", None))
+        self._wake.set()
+        return fut
+
+    async def _srv_reset(self, req, resp):
+        ok, msg, _ = await self._request("reset")
+        resp.success, resp.message = bool(ok), msg
+        return resp
+
+    def _step_refusal(self, periods: int) -> str | None:
+        if periods < 1:
+            return "periods must be at least 1"
+        if self.error is not None:
+            return f"integration stopped ({self.error}); ~/reset starts it again"
+        if self.finished.is_set():
+            return "the run is finished (duration_s reached)"
+        if not self._cfg["paused"]:
+            return "step is allowed only while paused (call ~/pause or set the parameter paused first)"
+        return None
+
+    async def _srv_step(self, req, resp):
+        n = int(req.periods)
+        why = self._step_refusal(n)
+        if why is None:
+            ok, msg, state = await self._request("step", n)
+        else:
+            ok, msg, state = False, why, None
+        resp.success, resp.message = bool(ok), msg
+        resp.sim_time = float(self.stepper.time_s)
+        resp.period_index = int(self.stepper.periods_total)
+        if state is not None:
+            resp.state = state
+        return resp
+
+    def _serve_requests(self) -> None:
+        """In the integration thread, at a chunk boundary: the queued resets and steps."""
+        with self._lock:
+            reqs, self._requests = self._requests, []
+        for kind, periods, fut in reqs:
+            try:
+                out = self._do_reset() if kind == "reset" else self._do_step(periods)
+            except Exception as exc:  # noqa: BLE001 - the caller gets the reason
+                out = (False, f"{kind} failed: {type(exc).__name__}: {exc}", None)
+            fut.set_result(out)
+
+    def _state_msg(self):
+        from sim_core.stream import SHAFT_NAMES
+        from wear_reducer.msg_convert import reducer_state_to_msg
+
+        s = state_samples_now(self.stepper)
+        return reducer_state_to_msg(s.t_s, s.sun_planet_m, s.sun_planet_m_s, s.planet_ring_m, s.planet_ring_m_s,
+                                    s.shaft_rad, s.shaft_rad_s, SHAFT_NAMES, self.motor_speed_rad_s,
+                                    self.mesh_frequency_hz)
+
+    def _do_reset(self) -> tuple[bool, str, Any]:
+        from sim_core.equilibrium import static_equilibrium
+
+        keep = bool(self._cfg["reset_keeps_wear"])
+        with self._lock:
+            cfg, self._pending_cfg = self._pending_cfg, None
+            speed_from = self._speed_from
+            if not keep:
+                self._wear_live = None
+        rebuild = cfg is not None
+        if not keep and self._wear is not None:
+            self._wear = None
+            rebuild = True
+        if rebuild:
+            self._rebuild(cfg or self._cfg, speed_from)
+        st = self.stepper
+        st.y = static_equilibrium(st.dyn, st.op, st.reducer_model)
+        was = self.error
+        self.error = None
+        self.resets += 1
+        msg = (f"reset to the static equilibrium at t = {st.time_s:.9g} s (period {st.periods_total}); wear "
+               f"{'kept' if keep else 'reset to the healthy meshes'}" + (f"; cleared: {was}" if was else ""))
+        self.get_logger().info(msg)
+        return True, msg, self._state_msg()
+
+    def _do_step(self, periods: int) -> tuple[bool, str, Any]:
+        why = self._step_refusal(periods)
+        if why is not None:
+            return False, why, None
+        self.status = "stepping"
+        p0, done = self.stepper.periods_total, 0
+        note = ""
+        while done < periods and not self._stop.is_set():
+            n = self._chunk(periods - done)
+            if n == 0:
+                note = "; duration_s reached"
+                break
+            if n < 0:
+                note = f"; {self.error}" if self.error else "; stopped"
+                break
+            done += n
+        self.status = "paused"
+        ok = done == periods
+        msg = f"stepped {done} of {periods} periods (period {p0} -> {self.stepper.periods_total}){note}"
+        return ok, msg, self._state_msg()
+
     # -- integration ---------------------------------------------------------------------
     def start(self) -> None:
         if not self._thread.is_alive():
@@ -298,8 +470,14 @@ class SimNode(Node):
     def close(self) -> None:
         """Stop the integration thread (idempotent); returns within about one chunk."""
         self._stop.set()
+        self._wake.set()
         if self._thread.is_alive() and threading.current_thread() is not self._thread:
             self._thread.join(timeout=10)
+        with self._lock:
+            reqs, self._requests = self._requests, []
+        for _kind, _n, fut in reqs:
+            if not fut.done():
+                fut.set_result((False, "the node is closing", None))
 
     def _wait(self, what: str, blocked, timeout: float | None = None) -> bool:
         """Wait while ``blocked()`` returns a non-empty reason; False on stop or timeout."""
@@ -321,8 +499,6 @@ class SimNode(Node):
             self.waiting = ""
 
     def _run(self) -> None:
-        from sim_core.integrate import DivergenceError
-
         self.status = "waiting for readers"
         if not self._wait("start", lambda: ", ".join(self.gate.not_ready()), self._cfg["start_timeout_s"]):
             if not self._stop.is_set():
@@ -334,30 +510,44 @@ class SimNode(Node):
             return
         self._rtf_window = [time.perf_counter(), self.stepper.time_s]
         while not self._stop.is_set():
+            if self._requests:
+                self._serve_requests()
+                continue
             cfg = self._cfg
             if self.error is not None or cfg["paused"] or self.finished.is_set():
                 self.status = "diverged" if self.error else ("finished" if self.finished.is_set() else "paused")
                 self._throttle_ref = None
-                self._stop.wait(0.02)
+                self._wake.wait(0.02)
+                self._wake.clear()
                 continue
             self.status = "running"
-            try:
-                periods = self._next_chunk_periods()
-                if periods == 0:
-                    self._finish()
-                    continue
-                if not self._before_chunk():
-                    continue
-                chunk = self.stepper.advance_periods(periods, self.decimation)
-            except DivergenceError as exc:
-                self._fail(f"divergence: {exc}")
-                continue
-            except Exception as exc:  # noqa: BLE001 - report, do not publish garbage
-                self._fail(f"integration failed: {type(exc).__name__}: {exc}")
-                continue
-            self._publish(chunk)
-            self._after_chunk(chunk)
-            self._throttle()
+            n = self._chunk()
+            if n == 0:
+                self._finish()
+            elif n > 0:
+                self._throttle()
+
+    def _chunk(self, cap: int | None = None) -> int:
+        """Integrate and publish one chunk (at most ``cap`` periods); its periods, 0 when
+        duration_s is reached, -1 when nothing was integrated (stop, divergence)."""
+        from sim_core.integrate import DivergenceError
+
+        try:
+            periods = self._next_chunk_periods(cap)
+            if periods == 0:
+                return 0
+            if not self._before_chunk():
+                return -1
+            chunk = self.stepper.advance_periods(periods, self.decimation)
+        except DivergenceError as exc:
+            self._fail(f"divergence: {exc}")
+            return -1
+        except Exception as exc:  # noqa: BLE001 - report, do not publish garbage
+            self._fail(f"integration failed: {type(exc).__name__}: {exc}")
+            return -1
+        self._publish(chunk)
+        self._after_chunk(chunk)
+        return periods
 
     def _fail(self, why: str) -> None:
         self.error = why
@@ -365,12 +555,12 @@ class SimNode(Node):
         self.get_logger().error(f"{why}; integration stopped")
         self.publish_diagnostics()
 
-    def _next_chunk_periods(self) -> int:
-        """Periods of the next chunk: chunk_periods, cut at the next wear-block boundary and at
-        duration_s (0 when the duration is reached)."""
+    def _next_chunk_periods(self, cap: int | None = None) -> int:
+        """Periods of the next chunk: chunk_periods (at most ``cap``), cut at the next wear-block
+        boundary and at duration_s (0 when the duration is reached)."""
         cfg = self._cfg
         st = self.stepper
-        n = cfg["chunk_periods"]
+        n = cfg["chunk_periods"] if cap is None else min(cfg["chunk_periods"], cap)
         B = cfg["wear_block_periods"]
         if B:
             n = min(n, B - st.periods_total % B)
@@ -562,7 +752,8 @@ class SimNode(Node):
             "samples_published": str(self.samples_published),
             "messages_published": str(self.published[T_STATE]),
             "poincare_published": str(self.published[T_POINCARE]), "wear_blocks": str(self.wear_blocks),
-            "wear_states_applied": str(self.wear_applied), "reader_restarts": str(self.gate.restarts()),
+            "wear_states_applied": str(self.wear_applied), "resets": str(self.resets),
+            "reader_restarts": str(self.gate.restarts()),
             "wait_wall_s": ", ".join(f"{k} {v:.3f}" for k, v in self.wait_wall_s.items()),
             "backlash_sun_planet": f"{st.dyn.backlash.sun_planet:.9g}",
             "backlash_planet_ring": f"{st.dyn.backlash.planet_ring:.9g}",
