@@ -48,6 +48,8 @@ def ros(request, ros_domain):
         if hasattr(n, "close"):
             n.close()
     stop.set()
+    for n in nodes:  # as runtime.close_nodes: off the executor before it shuts down
+        ex.remove_node(n)
     ex.shutdown(timeout_sec=2)
     t.join(timeout=5)
     for n in nodes:
@@ -111,6 +113,13 @@ def _sim(ctx, **over):
     return SimNode(cfg, context=ctx)
 
 
+def _quiesce(probe, sim):
+    """Pause and let what is in flight arrive, so that nothing is delivered during teardown."""
+    assert probe.pause(True).success
+    until(lambda: sim.status == "paused", 10, "the integration to hold")
+    until(lambda: len(probe.clock) == sim.published["/clock"], 10, "the /clock messages in flight")
+
+
 def _param(node, name):
     return node.get_parameter(name).value
 
@@ -141,6 +150,7 @@ def test_pause_service_is_the_paused_parameter(ros):
     p = sim.stepper.periods_total
     until(lambda: sim.stepper.periods_total > p, 20, "the run to go on after ~/pause false")
     assert np.all(np.diff(probe.clock) > 0)
+    _quiesce(probe, sim)
 
 
 def test_step_refused_while_running(ros):
@@ -235,6 +245,7 @@ def test_reset_returns_to_static_equilibrium_time_goes_on(ros):
     n0 = len(probe.clock)
     assert probe.reset().success
     until(lambda: len(probe.clock) > n0 + 3, 20, "the run to go on after the reset")
+    _quiesce(probe, sim)
     assert np.all(np.diff(probe.clock) > 0) and sim.resets == 2
 
 

@@ -252,6 +252,7 @@ class SimNode(Node):
         self._diag_timer = wall_timer(self, cfg["diagnostics_period_s"], self.publish_diagnostics)
         self._requests: list[tuple[str, int, Any]] = []  # (kind, periods, future) for the integration thread
         self._wake = threading.Event()
+        self._ended = False  # the integration thread has ended: no more requests
         self._make_services()
         self._thread = threading.Thread(target=self._run, name="sim_node-integrator", daemon=True)
         if autostart:
@@ -358,7 +359,7 @@ class SimNode(Node):
         # a done callback makes set_result (from the integration thread) wake the executor
         fut.add_done_callback(lambda _f: None)
         with self._lock:
-            alive = self._thread.is_alive() and not self._stop.is_set()
+            alive = self._thread.is_alive() and not self._stop.is_set() and not self._ended
             if alive:
                 self._requests.append((kind, periods, fut))
         if not alive:
@@ -473,11 +474,7 @@ class SimNode(Node):
         self._wake.set()
         if self._thread.is_alive() and threading.current_thread() is not self._thread:
             self._thread.join(timeout=10)
-        with self._lock:
-            reqs, self._requests = self._requests, []
-        for _kind, _n, fut in reqs:
-            if not fut.done():
-                fut.set_result((False, "the node is closing", None))
+        self._answer_pending("the node is closing")
 
     def _wait(self, what: str, blocked, timeout: float | None = None) -> bool:
         """Wait while ``blocked()`` returns a non-empty reason; False on stop or timeout."""
@@ -499,6 +496,20 @@ class SimNode(Node):
             self.waiting = ""
 
     def _run(self) -> None:
+        try:
+            self._run_integration()
+        finally:  # a request that came in as the thread ended (start time-out, stop) gets its answer
+            self._answer_pending("the integration thread has stopped", ended=True)
+
+    def _answer_pending(self, why: str, ended: bool = False) -> None:
+        with self._lock:
+            reqs, self._requests = self._requests, []
+            self._ended = self._ended or ended
+        for _kind, _n, fut in reqs:
+            if not fut.done():
+                fut.set_result((False, why, None))
+
+    def _run_integration(self) -> None:
         self.status = "waiting for readers"
         if not self._wait("start", lambda: ", ".join(self.gate.not_ready()), self._cfg["start_timeout_s"]):
             if not self._stop.is_set():
