@@ -166,7 +166,7 @@ def test_twin_topics_recorded_across_publisher_restart_and_read_by_two_readers(r
     for ch in summary.channels.values():
         qos = yaml.safe_load(ch.metadata["offered_qos_profiles"])
         assert qos and qos[0]["reliability"] == "reliable"
-        want = "transient_local" if ch.topic == "/reducer/wear_state" else "volatile"
+        want = "transient_local" if ch.topic in ("/reducer/wear_state", "/diagnostics") else "volatile"  # topics.py: latched
         assert qos[0]["durability"] == want
         assert ch.metadata["topic_type_hash"].startswith("RIHS01_")
         assert summary.schemas[ch.schema_id].encoding == "ros2msg"

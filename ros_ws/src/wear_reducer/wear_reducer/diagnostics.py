@@ -28,7 +28,7 @@ class NodeDiagnostics:
         from wear_reducer.topics import qos_profile
 
         self.node, self.role, self._values, self._health = node, role, values, health
-        self._pub = node.create_publisher(DiagnosticArray, "/diagnostics", qos_profile("reliable", 10))
+        self._pub = node.create_publisher(DiagnosticArray, "/diagnostics", qos_profile("latched", 1))  # topics.py
         self._timer = wall_timer(node, period_s, self.publish)
 
     def publish(self) -> None:

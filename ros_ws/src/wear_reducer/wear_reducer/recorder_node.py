@@ -132,7 +132,8 @@ class RecorderNode:
 
             from wear_reducer.topics import keep_last
 
-            self._diag_pub = self.node.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, keep_last(10))
+            self._diag_pub = self.node.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC,
+                                                        keep_last(1, transient_local=True))  # topics.py
         if self.use_sim_time:
             self.log("recorder: use_sim_time set, waiting for /clock before starting recording...")
         else:

@@ -58,6 +58,8 @@ import numpy as np
 from wear_reducer.gear_set import base_dynamics
 from wear_reducer.params import Param, ParamError, declare, on_set
 from wear_reducer.runtime import run_node, wall_timer
+from wear_reducer.sim_reports import SimReports
+from wear_reducer.sim_services import SimServices
 from wear_reducer.topics import rel as topic_name
 
 __all__ = ["SimNode", "PARAMS", "main", "base_dynamics", "dynamics_from_wear_message", "state_samples_now"]
@@ -173,7 +175,7 @@ def dynamics_from_wear_message(base, wear: dict, healthy_means: dict):
 from rclpy.node import Node  # noqa: E402  (the module docstring and pure helpers above need no ROS)
 
 
-class SimNode(Node):
+class SimNode(SimServices, SimReports, Node):
     """The simulation node.  ``overrides``: parameter values (over the defaults, under
     --ros-args); ``autostart``: start the integration thread at once."""
 
@@ -222,7 +224,8 @@ class SimNode(Node):
         self.pub_forces = self.create_publisher(MeshForces, topic_name(T_FORCES), rel)
         self.pub_poincare = self.create_publisher(PoincareBatch, topic_name(T_POINCARE), rel)
         self.pub_load = self.create_publisher(WearLoad, topic_name(T_LOAD), rel)
-        self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", qos_profile("reliable", 10))
+        # latched: a reader that joins late (the twin's monitor, after a short run) still gets the last report
+        self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", qos_profile("latched", 1))
         self.pub_truth = self.create_publisher(LyapunovEstimate, topic_name(T_TRUTH), qos_profile("reliable", 100))
         self.create_subscription(WearState, topic_name("/reducer/wear_state"), self._on_wear, qos_profile("latched", 100))
         self.published = {T_STATE: 0, T_FORCES: 0, T_POINCARE: 0, T_LOAD: 0, T_CLOCK: 0, T_TRUTH: 0}
@@ -326,144 +329,6 @@ class SimNode(Node):
         self.motor_speed_rad_s = s.sun_speed_rad_s(st.op.omega_m)
 
     # -- services --------------------------------------------------------------------------
-    def _make_services(self) -> None:
-        from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
-        from std_srvs.srv import SetBool, Trigger
-
-        from wear_reducer_interfaces.srv import Step
-
-        # ~/reset and ~/step answer when the integration thread has done the work (coroutines
-        # awaiting a future it completes).  An executor holds a callback's group for as long
-        # as the coroutine runs, so they get a group of their own: the default group (the
-        # WearState and reader-progress subscriptions, the timers) keeps running meanwhile,
-        # and the integration thread may be waiting for exactly those messages (_wait).
-        self._service_group = MutuallyExclusiveCallbackGroup()
-        self.srv_pause = self.create_service(SetBool, "~/pause", self._srv_pause)
-        self.srv_reset = self.create_service(Trigger, "~/reset", self._srv_reset, callback_group=self._service_group)
-        self.srv_step = self.create_service(Step, "~/step", self._srv_step, callback_group=self._service_group)
-
-    def _srv_pause(self, req, resp):
-        from rclpy.parameter import Parameter
-
-        r = self.set_parameters([Parameter("paused", value=bool(req.data))])[0]
-        resp.success = bool(r.successful)
-        resp.message = ("paused" if req.data else "running") if r.successful else r.reason
-        return resp
-
-    def _request(self, kind: str, periods: int = 0):
-        """A future the integration thread completes with (success, message, state or None)
-        at its next chunk boundary."""
-        from rclpy.task import Future
-
-        fut = Future(executor=self.executor)
-        # a done callback makes set_result (from the integration thread) wake the executor
-        fut.add_done_callback(lambda _f: None)
-        with self._lock:
-            alive = self._thread.is_alive() and not self._stop.is_set() and not self._ended
-            if alive:
-                self._requests.append((kind, periods, fut))
-        if not alive:
-            fut.set_result((False, "the integration thread is not running", None))
-        self._wake.set()
-        return fut
-
-    async def _srv_reset(self, req, resp):
-        ok, msg, _ = await self._request("reset")
-        resp.success, resp.message = bool(ok), msg
-        return resp
-
-    def _step_refusal(self, periods: int) -> str | None:
-        if periods < 1:
-            return "periods must be at least 1"
-        if self.error is not None:
-            return f"integration stopped ({self.error}); ~/reset starts it again"
-        if self.finished.is_set():
-            return "the run is finished (duration_s reached)"
-        if not self._cfg["paused"]:
-            return "step is allowed only while paused (call ~/pause or set the parameter paused first)"
-        return None
-
-    async def _srv_step(self, req, resp):
-        n = int(req.periods)
-        why = self._step_refusal(n)
-        if why is None:
-            ok, msg, state = await self._request("step", n)
-        else:
-            ok, msg, state = False, why, None
-        resp.success, resp.message = bool(ok), msg
-        resp.sim_time = float(self.stepper.time_s)
-        resp.period_index = int(self.stepper.periods_total)
-        if state is not None:
-            resp.state = state
-        return resp
-
-    def _serve_requests(self) -> None:
-        """In the integration thread, at a chunk boundary: the queued resets and steps."""
-        with self._lock:
-            reqs, self._requests = self._requests, []
-        for kind, periods, fut in reqs:
-            try:
-                out = self._do_reset() if kind == "reset" else self._do_step(periods)
-            except Exception as exc:  # noqa: BLE001 - the caller gets the reason
-                out = (False, f"{kind} failed: {type(exc).__name__}: {exc}", None)
-            fut.set_result(out)
-
-    def _state_msg(self):
-        from sim_core.stream import SHAFT_NAMES
-        from wear_reducer.msg_convert import reducer_state_to_msg
-
-        s = state_samples_now(self.stepper)
-        return reducer_state_to_msg(s.t_s, s.sun_planet_m, s.sun_planet_m_s, s.planet_ring_m, s.planet_ring_m_s,
-                                    s.shaft_rad, s.shaft_rad_s, SHAFT_NAMES, self.motor_speed_rad_s,
-                                    self.mesh_frequency_hz)
-
-    def _do_reset(self) -> tuple[bool, str, Any]:
-        from sim_core.equilibrium import static_equilibrium
-
-        keep = bool(self._cfg["reset_keeps_wear"])
-        with self._lock:
-            cfg, self._pending_cfg = self._pending_cfg, None
-            speed_from = self._speed_from
-            if not keep:
-                self._wear_live = None
-        rebuild = cfg is not None
-        if not keep and self._wear is not None:
-            self._wear = None
-            rebuild = True
-        if rebuild:
-            self._rebuild(cfg or self._cfg, speed_from)
-        st = self.stepper
-        st.y = static_equilibrium(st.dyn, st.op, st.reducer_model)
-        was = self.error
-        self.error = None
-        self.resets += 1
-        msg = (f"reset to the static equilibrium at t = {st.time_s:.9g} s (period {st.periods_total}); wear "
-               f"{'kept' if keep else 'reset to the healthy meshes'}" + (f"; cleared: {was}" if was else ""))
-        self.get_logger().info(msg)
-        return True, msg, self._state_msg()
-
-    def _do_step(self, periods: int) -> tuple[bool, str, Any]:
-        why = self._step_refusal(periods)
-        if why is not None:
-            return False, why, None
-        self.status = "stepping"
-        p0, done = self.stepper.periods_total, 0
-        note = ""
-        while done < periods and not self._stop.is_set():
-            n = self._chunk(periods - done)
-            if n == 0:
-                note = "; duration_s reached"
-                break
-            if n < 0:
-                note = f"; {self.error}" if self.error else "; stopped"
-                break
-            done += n
-        self.status = "paused"
-        ok = done == periods
-        msg = f"stepped {done} of {periods} periods (period {p0} -> {self.stepper.periods_total}){note}"
-        return ok, msg, self._state_msg()
-
-    # -- integration ---------------------------------------------------------------------
     def start(self) -> None:
         if not self._thread.is_alive():
             self._thread.start()
@@ -500,14 +365,6 @@ class SimNode(Node):
             self._run_integration()
         finally:  # a request that came in as the thread ended (start time-out, stop) gets its answer
             self._answer_pending("the integration thread has stopped", ended=True)
-
-    def _answer_pending(self, why: str, ended: bool = False) -> None:
-        with self._lock:
-            reqs, self._requests = self._requests, []
-            self._ended = self._ended or ended
-        for _kind, _n, fut in reqs:
-            if not fut.done():
-                fut.set_result((False, why, None))
 
     def _run_integration(self) -> None:
         self.status = "waiting for readers"
@@ -704,83 +561,6 @@ class SimNode(Node):
                 self.published[T_POINCARE] += 1
         self.pub_clock.publish(self._Clock(clock=stamp_from_seconds(c.end_s)))
         self.published[T_CLOCK] += 1
-
-    def _ground_truth(self, chunk) -> None:
-        """Ground truth independent of the live path: the model integrated separately from a copy
-        of the current state (the run goes on unchanged), ``ground_truth_transient_periods`` to
-        let a transient die, then the tangent-space (Benettin) exponent and the period of its
-        own Poincare points over ``ground_truth_periods`` (sim_core's classify, as the sweep)."""
-        from sim_core.analysis.classify import classify, motion_of
-        from sim_core.analysis.tangent import benettin
-        from sim_core.stroboscopic import StroboscopicMap
-        from wear_reducer.msg_convert import lyapunov_to_msg
-
-        st = self.stepper
-        cfg = self._cfg
-        periods = cfg["ground_truth_periods"]
-        try:
-            smap = StroboscopicMap(st.dyn, st.op, self.settings)
-            y = np.array(st.y)
-            if cfg["ground_truth_transient_periods"]:
-                y = smap.orbit(y, cfg["ground_truth_transient_periods"])[-1]
-            pts = smap.orbit(y, periods)
-            r = benettin(st.dyn, st.op, self.settings, periods=periods, transient_periods=0, y0=y)
-            cls = classify(pts, r.per_period) if len(pts) >= 34 else None
-            motion, period = motion_of(cls, r.per_period)
-            T = 1.0 / self.mesh_frequency_hz
-            per_s = cfg["lyapunov_units"] == "1/s"
-            self.pub_truth.publish(lyapunov_to_msg(
-                st.time_s, r.per_second if per_s else r.per_period, motion_class=motion, method="tangent_space",
-                units="1/s" if per_s else "1/T_ex", window_duration=periods * T, window_samples=periods,
-                signal="tangent vector of the model state (Benettin)", period=period))
-            self.published[T_TRUTH] += 1
-        except Exception as exc:  # noqa: BLE001 - e.g. divergence of the tangent run: report it
-            self.get_logger().warning(f"ground truth failed: {exc}")
-
-    def publish_diagnostics(self) -> None:
-        from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-
-        from wear_reducer.msg_convert import stamp_from_seconds
-
-        st = self.stepper
-        cfg = self._cfg
-        level = DiagnosticStatus.OK
-        msg = self.status if not self.waiting else f"{self.status} ({self.waiting})"
-        if self.error is not None:
-            level, msg = DiagnosticStatus.ERROR, f"{self.status}, integration stopped: {self.error}"
-        elif cfg["real_time_factor"] > 0 and self.status == "running" and \
-                0 < self.real_time_factor < 0.8 * cfg["real_time_factor"]:
-            level, msg = DiagnosticStatus.WARN, (f"running below the target real-time factor "
-                                                 f"({self.real_time_factor:.3g} < {cfg['real_time_factor']:g})")
-        vals = {
-            "status": self.status, "waiting": self.waiting, "real_time_factor": f"{self.real_time_factor:.6g}",
-            "target_real_time_factor": f"{cfg['real_time_factor']:g}", "sim_time_s": f"{st.time_s:.9g}",
-            "duration_s": f"{cfg['duration_s']:g}",
-            "omega_m": f"{st.op.omega_m:.9g}", "motor_speed_rpm": f"{self.motor_speed_rad_s * 30 / math.pi:.6g}",
-            "mesh_frequency_hz": f"{self.mesh_frequency_hz:.9g}", "decimation": str(self.decimation),
-            "sample_rate_hz": f"{self.mesh_frequency_hz * st.settings.steps_per_period / self.decimation:.9g}",
-            "steps_per_period": str(st.settings.steps_per_period), "period_index": str(st.periods_total),
-            "samples_published": str(self.samples_published),
-            "messages_published": str(self.published[T_STATE]),
-            "poincare_published": str(self.published[T_POINCARE]), "wear_blocks": str(self.wear_blocks),
-            "wear_states_applied": str(self.wear_applied), "resets": str(self.resets),
-            "reader_restarts": str(self.gate.restarts()),
-            "wait_wall_s": ", ".join(f"{k} {v:.3f}" for k, v in self.wait_wall_s.items()),
-            "backlash_sun_planet": f"{st.dyn.backlash.sun_planet:.9g}",
-            "backlash_planet_ring": f"{st.dyn.backlash.planet_ring:.9g}",
-            "k_sun_planet_mean_n_per_m": f"{st.dyn.sun_planet.mean_n_per_m:.9g}",
-            "k_planet_ring_mean_n_per_m": f"{st.dyn.planet_ring.mean_n_per_m:.9g}",
-            "wear_mesh_cycles": f"{self._wear['mesh_cycles']:.6g}" if self._wear else "0",
-        }
-        s = DiagnosticStatus(level=level, name=f"{self.get_name()}: integrator", message=msg,
-                             hardware_id=self.get_fully_qualified_name(),
-                             values=[KeyValue(key=k, value=v) for k, v in vals.items()])
-        a = DiagnosticArray(status=[s])
-        a.header.stamp = stamp_from_seconds(st.time_s)
-        try:
-            self.pub_diag.publish(a)
-        except Exception:  # noqa: BLE001 - context shut down while closing
-            pass
 
 
 def main(argv=None) -> int:

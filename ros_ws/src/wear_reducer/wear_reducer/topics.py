@@ -43,7 +43,7 @@ TWIN_TOPIC_SPECS = (
               "live model-free MLE estimate (analysis_node)"),
     TopicSpec("/reducer/lyapunov_ground_truth", "wear_reducer_interfaces/msg/LyapunovEstimate", "reliable",
               "tangent-space MLE (sim_node, optional)"),
-    TopicSpec("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", "reliable",
+    TopicSpec("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", "latched",
               "real-time factor and health of the nodes"),
 )
 

@@ -129,7 +129,7 @@ class Monitor:
         self.states: list = []  # every wear state received, by stamp
         self.lag_s = lag_s  # a wear state stamped t is in the model from t + lag_s on
         self.role = ": integrator"  # sim_node's status, whatever the node is named
-        node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diag, qos_profile("reliable", 10))
+        node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diag, qos_profile("latched", 10))
         node.create_subscription(WearState, rel("/reducer/wear_state"), self._on_wear, qos_profile("latched", 16))
         node.create_subscription(LyapunovEstimate, rel("/reducer/lyapunov"), self._on_lyap, qos_profile("reliable", 100))
 

@@ -1,0 +1,95 @@
+"""sim_node's reports (a mixin of :class:`wear_reducer.sim_node.SimNode`): the ground truth
+on ``reducer/lyapunov_ground_truth`` (a separate integration from a copy of the state) and
+the node's ``/diagnostics``."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+__all__ = ["SimReports"]
+
+
+class SimReports:
+    """Ground truth and diagnostics of sim_node; the node's state lives in SimNode."""
+
+    def _ground_truth(self, chunk: Any) -> None:
+        """Ground truth independent of the live path: the model integrated separately from a copy
+        of the current state (the run goes on unchanged), ``ground_truth_transient_periods`` to
+        let a transient die, then the tangent-space (Benettin) exponent and the period of its
+        own Poincare points over ``ground_truth_periods`` (sim_core's classify, as the sweep)."""
+        from sim_core.analysis.classify import classify, motion_of
+        from sim_core.analysis.tangent import benettin
+        from sim_core.stroboscopic import StroboscopicMap
+        from wear_reducer.msg_convert import lyapunov_to_msg
+        from wear_reducer.sim_node import T_TRUTH
+
+        st = self.stepper
+        cfg = self._cfg
+        periods = cfg["ground_truth_periods"]
+        try:
+            smap = StroboscopicMap(st.dyn, st.op, self.settings)
+            y = np.array(st.y)
+            if cfg["ground_truth_transient_periods"]:
+                y = smap.orbit(y, cfg["ground_truth_transient_periods"])[-1]
+            pts = smap.orbit(y, periods)
+            r = benettin(st.dyn, st.op, self.settings, periods=periods, transient_periods=0, y0=y)
+            cls = classify(pts, r.per_period) if len(pts) >= 34 else None
+            motion, period = motion_of(cls, r.per_period)
+            T = 1.0 / self.mesh_frequency_hz
+            per_s = cfg["lyapunov_units"] == "1/s"
+            self.pub_truth.publish(lyapunov_to_msg(
+                st.time_s, r.per_second if per_s else r.per_period, motion_class=motion, method="tangent_space",
+                units="1/s" if per_s else "1/T_ex", window_duration=periods * T, window_samples=periods,
+                signal="tangent vector of the model state (Benettin)", period=period))
+            self.published[T_TRUTH] += 1
+        except Exception as exc:  # noqa: BLE001 - e.g. divergence of the tangent run: report it
+            self.get_logger().warning(f"ground truth failed: {exc}")
+
+    def publish_diagnostics(self) -> None:
+        from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+
+        from wear_reducer.msg_convert import stamp_from_seconds
+        from wear_reducer.sim_node import T_POINCARE, T_STATE
+
+        st = self.stepper
+        cfg = self._cfg
+        level = DiagnosticStatus.OK
+        msg = self.status if not self.waiting else f"{self.status} ({self.waiting})"
+        if self.error is not None:
+            level, msg = DiagnosticStatus.ERROR, f"{self.status}, integration stopped: {self.error}"
+        elif cfg["real_time_factor"] > 0 and self.status == "running" and \
+                0 < self.real_time_factor < 0.8 * cfg["real_time_factor"]:
+            level, msg = DiagnosticStatus.WARN, (f"running below the target real-time factor "
+                                                 f"({self.real_time_factor:.3g} < {cfg['real_time_factor']:g})")
+        vals = {
+            "status": self.status, "waiting": self.waiting, "real_time_factor": f"{self.real_time_factor:.6g}",
+            "target_real_time_factor": f"{cfg['real_time_factor']:g}", "sim_time_s": f"{st.time_s:.9g}",
+            "duration_s": f"{cfg['duration_s']:g}",
+            "omega_m": f"{st.op.omega_m:.9g}", "motor_speed_rpm": f"{self.motor_speed_rad_s * 30 / math.pi:.6g}",
+            "mesh_frequency_hz": f"{self.mesh_frequency_hz:.9g}", "decimation": str(self.decimation),
+            "sample_rate_hz": f"{self.mesh_frequency_hz * st.settings.steps_per_period / self.decimation:.9g}",
+            "steps_per_period": str(st.settings.steps_per_period), "period_index": str(st.periods_total),
+            "samples_published": str(self.samples_published),
+            "messages_published": str(self.published[T_STATE]),
+            "poincare_published": str(self.published[T_POINCARE]), "wear_blocks": str(self.wear_blocks),
+            "wear_states_applied": str(self.wear_applied), "resets": str(self.resets),
+            "reader_restarts": str(self.gate.restarts()),
+            "wait_wall_s": ", ".join(f"{k} {v:.3f}" for k, v in self.wait_wall_s.items()),
+            "backlash_sun_planet": f"{st.dyn.backlash.sun_planet:.9g}",
+            "backlash_planet_ring": f"{st.dyn.backlash.planet_ring:.9g}",
+            "k_sun_planet_mean_n_per_m": f"{st.dyn.sun_planet.mean_n_per_m:.9g}",
+            "k_planet_ring_mean_n_per_m": f"{st.dyn.planet_ring.mean_n_per_m:.9g}",
+            "wear_mesh_cycles": f"{self._wear['mesh_cycles']:.6g}" if self._wear else "0",
+        }
+        s = DiagnosticStatus(level=level, name=f"{self.get_name()}: integrator", message=msg,
+                             hardware_id=self.get_fully_qualified_name(),
+                             values=[KeyValue(key=k, value=v) for k, v in vals.items()])
+        a = DiagnosticArray(status=[s])
+        a.header.stamp = stamp_from_seconds(st.time_s)
+        try:
+            self.pub_diag.publish(a)
+        except Exception:  # noqa: BLE001 - context shut down while closing
+            pass
