@@ -145,10 +145,8 @@ def window_verdict(t_s: npt.ArrayLike, x: npt.ArrayLike, excitation_period_s: fl
     except SeriesError as exc:  # e.g. a constant series (a static equilibrium), or too short
         error = str(exc)
     v = assess_motion(P, ev, scale=scale, rtol=cfg.period_rtol, chaos_threshold=cfg.chaos_threshold,
-                      min_points=cfg.min_points) if P.shape[0] else None
-    if v is None or (changed and v.label == "unknown" and v.points < cfg.min_points):
-        n = 0 if v is None else v.points
-        why = f"the model changed {n} Poincare point(s) before the window's end: too few since"
-        v = v if v is not None else assess_motion(np.zeros((0, max(1, P.shape[1]))), ev)
+                      min_points=cfg.min_points)  # too few points (none included): "unknown"
+    if changed and v.label == "unknown" and v.points < cfg.min_points:
+        why = f"the model changed {v.points} Poincare point(s) before the window's end: too few since"
         v = replace(v, label="transient", motion="transient", reason=why)
     return WindowVerdict(v, mle, int(xs.size), dts, int(v.points), first, error)

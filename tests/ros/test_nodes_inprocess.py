@@ -11,6 +11,7 @@ import time
 
 import numpy as np
 import pytest
+from sim_node_helpers import until
 
 
 @pytest.fixture
@@ -42,14 +43,6 @@ def ros(ros_domain):
     rclpy.shutdown(context=ctx)
 
 
-def until(pred, timeout, what):
-    t0 = time.monotonic()
-    while time.monotonic() - t0 < timeout:
-        v = pred()
-        if v:
-            return v
-        time.sleep(0.05)
-    raise AssertionError(f"timed out after {timeout} s waiting for {what}")
 
 
 def test_wear_message_carries_what_the_coupling_needs():

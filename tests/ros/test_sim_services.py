@@ -14,6 +14,7 @@ import time
 
 import numpy as np
 import pytest
+from sim_node_helpers import until
 
 
 @pytest.fixture(params=["single", "multi"])
@@ -57,14 +58,6 @@ def ros(request, ros_domain):
     rclpy.shutdown(context=ctx)
 
 
-def until(pred, timeout, what):
-    t0 = time.monotonic()
-    while time.monotonic() - t0 < timeout:
-        v = pred()
-        if v:
-            return v
-        time.sleep(0.02)
-    raise AssertionError(f"timed out after {timeout} s waiting for {what}")
 
 
 class Probe:

@@ -32,6 +32,7 @@ __all__ = [
     "MESHES",
     "MOTION_NAMES",
     "verdict_fields",
+    "class_name",
     "VerdictFields",
     "WEAR_FLOATS",
     "StateFields",
@@ -329,6 +330,12 @@ def lyapunov_fields(msg: Any) -> LyapunovFields:
             "window_duration": float(msg.window_duration),
             "motion_class": MOTION_NAMES.get(int(msg.motion_class), "unknown"), "period": int(msg.period),
             **verdict_fields(msg)}
+
+
+def class_name(e: LyapunovFields) -> str:
+    """A decoded estimate's class as the figures and the report name it: "period-n" for a
+    periodic one with a known period, else its motion class."""
+    return f"period-{e['period']}" if e["motion_class"] == "periodic" and e["period"] else e["motion_class"]
 
 
 def verdict_fields(msg: Any) -> VerdictFields:

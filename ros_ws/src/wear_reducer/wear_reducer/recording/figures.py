@@ -13,7 +13,7 @@ import numpy as np
 
 from sim_core.figures import pyplot
 
-from .fields import WEAR_FLOATS, tvms_curve
+from .fields import WEAR_FLOATS, class_name, tvms_curve
 from .read import TwinData
 
 __all__ = ["fig_time", "poincare_points", "fig_poincare", "fig_mle", "fig_spectrum", "wear_series", "fig_wear",
@@ -143,8 +143,7 @@ def fig_mle(mle, data: TwinData, path: Path) -> bool:
         est = data.lyapunov.get(topic)
         if est:
             series.append((f"{topic} (recorded)", [e["stamp"] for e in est],
-                           [f"period-{e['period']}" if e["motion_class"] == "periodic" and e["period"]
-                            else e["motion_class"] for e in est], mark))
+                           [class_name(e) for e in est], mark))
     labels = {l_ for _, _, ls, _ in series for l_ in ls}
     seen = [c for c in order if c in labels] + sorted(labels - set(order))
     for name, ts, ls, mark in series:

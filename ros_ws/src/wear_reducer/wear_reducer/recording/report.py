@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .fields import TWIN_TYPES
+from .fields import TWIN_TYPES, class_name
 from .figures import fig_mle, fig_poincare, fig_spectrum, fig_time, fig_tvms, fig_wear, poincare_points
 from .read import ReplayError, TwinData, decode_twin, read_recording
 
@@ -66,11 +66,6 @@ def sliding_mle(data: TwinData, max_windows: int = 30, window_periods: int = 300
                               signal="sun_planet_displacement[0]", scale=scale)
 
 
-def _class_name(e: dict) -> str:
-    """A recorded estimate's class, with the period of a periodic one ("period-2")."""
-    return f"period-{e['period']}" if e["motion_class"] == "periodic" and e["period"] else e["motion_class"]
-
-
 def live_vs_truth(data: TwinData):
     """Confusion matrix, agreement and latency of the recorded live classes (/reducer/lyapunov)
     against the recorded ground truth (/reducer/lyapunov_ground_truth), or None without both
@@ -80,8 +75,8 @@ def live_vs_truth(data: TwinData):
     live, truth = data.lyapunov.get("/reducer/lyapunov"), data.lyapunov.get("/reducer/lyapunov_ground_truth")
     if not live or not truth or not data.mesh_frequency > 0:
         return None
-    return class_agreement([e["stamp"] for e in live], [_class_name(e) for e in live],
-                           [e["stamp"] for e in truth], [_class_name(e) for e in truth], 1.0 / data.mesh_frequency)
+    return class_agreement([e["stamp"] for e in live], [class_name(e) for e in live],
+                           [e["stamp"] for e in truth], [class_name(e) for e in truth], 1.0 / data.mesh_frequency)
 
 
 def spectra(data: TwinData) -> dict | None:
