@@ -110,6 +110,9 @@ def test_recorded_from_time_zero_without_gaps_and_nothing_lost(runs):
     for name, run in runs.items():
         d, summary = load(run)
         diag = summary["sim_node"]
+        # the summary's end of run is sim_node's report_file, whether or not the twin's monitor matched it
+        assert json.loads((run / "sim_node_report.json").read_text()) == diag, name
+        assert diag["status"] == "finished", (name, diag.get("message"))
         cfg = json.loads((run / "config.json").read_text())
         sim = cfg["params"]["sim_node"]
         t = d.state["time"]

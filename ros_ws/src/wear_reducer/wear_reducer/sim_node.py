@@ -115,6 +115,9 @@ PARAMS = (
     Param("reset_keeps_wear", "bool", True, "~/reset keeps the model's wear state (false: back to the healthy "
           "meshes)"),
     Param("diagnostics_period_s", "float", 1.0, "wall-clock period of /diagnostics", 0.05, 60.0, "s"),
+    Param("report_file", "str", "", "write the last diagnostics as JSON to this file when the run ends (finished, "
+          "diverged, failed or stopped): what a supervisor reads after the process is gone; empty: none",
+          read_only=True),
     Param("ground_truth_every_periods", "int", 0, "excitation periods between tangent-space MLE estimates on "
           "/reducer/lyapunov_ground_truth (simulation time); 0 = off", 10, 10**9, "1", zero_ok=True),
     Param("ground_truth_periods", "int", 500, "excitation periods of each tangent-space estimate and of the "
@@ -365,6 +368,7 @@ class SimNode(SimServices, SimReports, Node):
             self._run_integration()
         finally:  # a request that came in as the thread ended (start time-out, stop) gets its answer
             self._answer_pending("the integration thread has stopped", ended=True)
+            self.write_report()
 
     def _run_integration(self) -> None:
         self.status = "waiting for readers"

@@ -49,9 +49,50 @@ class SimReports:
             self.get_logger().warning(f"ground truth failed: {exc}")
 
     def publish_diagnostics(self) -> None:
+        """``/diagnostics`` now; at the end of a run (finished, diverged, failed) also the
+        ``report_file``."""
         from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 
         from wear_reducer.msg_convert import stamp_from_seconds
+
+        level, msg, vals = self.diagnostics_values()
+        s = DiagnosticStatus(level=level, name=f"{self.get_name()}: integrator", message=msg,
+                             hardware_id=self.get_fully_qualified_name(),
+                             values=[KeyValue(key=k, value=v) for k, v in vals.items()])
+        a = DiagnosticArray(status=[s])
+        a.header.stamp = stamp_from_seconds(self.stepper.time_s)
+        try:
+            self.pub_diag.publish(a)
+        except Exception:  # noqa: BLE001 - context shut down while closing
+            pass
+        if self.status in ("finished", "diverged", "failed"):
+            self.write_report()
+
+    def write_report(self) -> None:
+        """The diagnostics as JSON in ``report_file`` (written whole, then renamed): a
+        latched /diagnostics sample dies with the process when a subscriber had not yet
+        matched it (a short run on a loaded machine); a file does not."""
+        import json
+        import os
+        import threading
+
+        path = self._cfg.get("report_file", "")
+        if not path:
+            return
+        level, msg, vals = self.diagnostics_values()
+        tmp = f"{path}.{os.getpid()}.{threading.get_ident()}.tmp"  # the timer and the integration thread both write
+        try:
+            with open(tmp, "w") as f:
+                lv = int.from_bytes(level, "little") if isinstance(level, bytes) else int(level)
+                json.dump({**vals, "level": lv, "message": msg}, f, indent=1)
+            os.replace(tmp, path)
+        except OSError as exc:
+            self.get_logger().warning(f"report_file {path!r} not written: {exc}")
+
+    def diagnostics_values(self) -> tuple[Any, str, dict[str, str]]:
+        """(level as DiagnosticStatus takes it, message, key-value pairs) of the node's diagnostics."""
+        from diagnostic_msgs.msg import DiagnosticStatus
+
         from wear_reducer.sim_node import T_POINCARE, T_STATE
 
         st = self.stepper
@@ -84,12 +125,4 @@ class SimReports:
             "k_planet_ring_mean_n_per_m": f"{st.dyn.planet_ring.mean_n_per_m:.9g}",
             "wear_mesh_cycles": f"{self._wear['mesh_cycles']:.6g}" if self._wear else "0",
         }
-        s = DiagnosticStatus(level=level, name=f"{self.get_name()}: integrator", message=msg,
-                             hardware_id=self.get_fully_qualified_name(),
-                             values=[KeyValue(key=k, value=v) for k, v in vals.items()])
-        a = DiagnosticArray(status=[s])
-        a.header.stamp = stamp_from_seconds(st.time_s)
-        try:
-            self.pub_diag.publish(a)
-        except Exception:  # noqa: BLE001 - context shut down while closing
-            pass
+        return level, msg, vals

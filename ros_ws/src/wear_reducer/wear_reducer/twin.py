@@ -218,6 +218,9 @@ def _run(a) -> int:
     t_start = time.monotonic()
     summary: dict = {"run_dir": str(run_dir), "scenario": a.scenario, "layout": a.layout}
     sim_child = None
+    # sim_node's last diagnostics, for the summary, also when the monitor never matched it
+    report_path = run_dir / "sim_node_report.json"
+    report = {"report_file": str(report_path)}
     try:
         monitor_node = rclpy.create_node("twin_monitor")
         sp = params["sim_node"]
@@ -232,8 +235,9 @@ def _run(a) -> int:
                                                   *_with_ros_args([], tool_args)], env, run_dir))
         if a.layout == "processes":
             for exe, name in PROCESS_NODES:
+                own = {**params[name], **(report if name == "sim_node" else {})}
                 children.append(Child(name, [py, "-m", f"wear_reducer.{exe}",
-                                             *_with_ros_args(_ros_args(params[name]), node_args)], env, run_dir))
+                                             *_with_ros_args(_ros_args(own), node_args)], env, run_dir))
             sim_child = children[-1]
         else:
             from wear_reducer.analysis_node import AnalysisNode
@@ -242,7 +246,7 @@ def _run(a) -> int:
 
             try:
                 built = [WearNode(params["wear_node"]), AnalysisNode(params["analysis_node"]),
-                         SimNode(params["sim_node"])]
+                         SimNode({**params["sim_node"], **report})]
             except ParamError as exc:
                 print(f"wear-reducer twin: error: {exc}", file=sys.stderr)
                 return 2
@@ -250,11 +254,11 @@ def _run(a) -> int:
                 nodes.insert(0, n)  # closed before the monitor, sim_node first
                 ex.add_node(n)
         rc = _watch(a, cfg, monitor, ex, nodes, children, sim_child, recorders, stop, t_start, summary)
-        summary.update(_final(monitor))
     finally:
         _shutdown(ex, nodes, children, sim_child, recorders)
         if rclpy.ok():
             rclpy.shutdown()
+    summary.update(_final(monitor, report_path))
     wall = time.monotonic() - t_start
     summary["wall_s"] = round(wall, 1)
     if stop.first:
@@ -375,8 +379,15 @@ def _watch(a, cfg, monitor, ex, nodes, children, sim_child, recorders, stop, t_s
     return rc
 
 
-def _final(monitor) -> dict:
-    out = {"sim_node": monitor.diag, "lyapunov_history": monitor.history}
+def _final(monitor, report_path: Path) -> dict:
+    """The summary's end of run: sim_node's report_file (written as the node ended, after the
+    monitor's last /diagnostics sample), else what the monitor received."""
+    diag = monitor.diag
+    try:
+        diag = json.loads(report_path.read_text())
+    except (OSError, ValueError):
+        pass
+    out = {"sim_node": diag, "lyapunov_history": monitor.history}
     if monitor.wear:
         w = monitor.wear
         out["wear"] = {"mesh_cycles": w["mesh_cycles"],
