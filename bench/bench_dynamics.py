@@ -188,18 +188,22 @@ def main(argv=None):
         # -- 1. scalar ---------------------------------------------------------
         p = symmetric_parameters(dyn, op)
         tab = sym_tables(dyn, n)
+        # the C kernels are the paper's model (one stiffness per mesh, symmetric clearance):
+        # its 4 columns of the table; numba runs the flank form on all 10 (errors 0)
+        tab4 = np.ascontiguousarray(tab[:, :4])
         y0 = static_equilibrium(dyn, op)
         empty = np.empty((0, 8))
         sym_run(y0.copy(), tab, p, n, 0, 10, 1, 1e4, empty)
         yn, yc = y0.copy(), y0.copy()
         tn, tc = best_pair(lambda: sym_run(yn, tab, p, n, 0, nsteps, 1, 1e4, empty),
-                           lambda: csym.sym_run_c(ptr(yc), ptr(tab), ptr(p), n, 0, nsteps), reps)
+                           lambda: csym.sym_run_c(ptr(yc), ptr(tab4), ptr(p), n, 0, nsteps), reps)
         print(f"[scalar symmetric] numba {tn / nsteps * 1e9:6.1f} ns/step   C {tc / nsteps * 1e9:6.1f} ns/step   "
               f"numba/C = {tn / tc:.2f}  (goal <= 1.2)")
         rows.append(("scalar RK4 step, symmetric", f"{tn / nsteps * 1e9:.1f} ns", f"{tc / nsteps * 1e9:.1f} ns",
                      tn / tc, "<= 1.2x C", tn / tc <= 1.2))
         pg, q = general_parameters(dyn, op)
         tg = gen_tables(dyn, n)
+        tg6 = np.ascontiguousarray(tg[:, :6, :])  # the paper's rows, as tab4
         qc = np.ascontiguousarray(q)
         yg0 = static_equilibrium(dyn, op, "general")
         eg = np.empty((0, yg0.size))
@@ -207,7 +211,7 @@ def main(argv=None):
         ygn, ygc = yg0.copy(), yg0.copy()
         ngen = nsteps // 4
         tn, tc = best_pair(lambda: gen_run(ygn, tg, pg, q, n, 0, ngen, 1, 1e4, eg),
-                           lambda: cgen.gen_run_c(ptr(ygc), ptr(tg), ptr(pg), ptr(qc), q.shape[1], n, 0, ngen), reps)
+                           lambda: cgen.gen_run_c(ptr(ygc), ptr(tg6), ptr(pg), ptr(qc), q.shape[1], n, 0, ngen), reps)
         print(f"[scalar general N=3] numba {tn / ngen * 1e9:6.1f} ns/step   C {tc / ngen * 1e9:6.1f} ns/step   "
               f"numba/C = {tn / tc:.2f}  (goal <= 1.2)")
         rows.append(("scalar RK4 step, general N=3", f"{tn / ngen * 1e9:.1f} ns", f"{tc / ngen * 1e9:.1f} ns",
@@ -232,12 +236,12 @@ def main(argv=None):
             yb, ybc, yb2, yb3 = ys0.copy(), ys0.copy(), ys0.copy(), ys0.copy()
             cf, cf256, cfnf = getattr(csym, cname), getattr(csym256, cname), getattr(csym_nofma, cname)
             tn, tc = best_pair(lambda fnum=fnum, yb=yb: fnum(yb, ps, tab, n, 0, nb),
-                               lambda cf=cf, ybc=ybc: cf(ptr(ybc), ptr(ps), ptr(tab), n, 0, nb), reps)
-            tc256 = best(lambda cf256=cf256, yb2=yb2: cf256(ptr(yb2), ptr(ps), ptr(tab), n, 0, nb), reps)
-            tcnf = best(lambda cfnf=cfnf, yb3=yb3: cfnf(ptr(yb3), ptr(ps), ptr(tab), n, 0, nb), reps)
+                               lambda cf=cf, ybc=ybc: cf(ptr(ybc), ptr(ps), ptr(tab4), n, 0, nb), reps)
+            tc256 = best(lambda cf256=cf256, yb2=yb2: cf256(ptr(yb2), ptr(ps), ptr(tab4), n, 0, nb), reps)
+            tcnf = best(lambda cfnf=cfnf, yb3=yb3: cfnf(ptr(yb3), ptr(ps), ptr(tab4), n, 0, nb), reps)
             same_n, same_c = ys0.copy(), ys0.copy()
             fnum(same_n, ps, tab, n, 0, 400)
-            cfnf(ptr(same_c), ptr(ps), ptr(tab), n, 0, 400)
+            cfnf(ptr(same_c), ptr(ps), ptr(tab4), n, 0, 400)
             ns = tn / lane_steps * 1e9
             bn = ns if bn is None else min(bn, ns)
             print(f"[batched, {BLOCK} lanes, 1 core, {label}] numba {ns:6.2f} ns/traj-step   "
@@ -277,7 +281,7 @@ def main(argv=None):
 
         def f(t, y):
             e = sym_excitation_at(dyn, (op.omega_m * t / (2 * np.pi)) % 1.0)
-            sym_rhs_array(y, e[0], e[1], e[2], e[3], p, dy)
+            sym_rhs_array(y, e, p, dy)
             return dy.copy()
 
         tol = 1e-3

@@ -20,7 +20,7 @@ from numba import njit
 
 from .wear import WearState
 
-__all__ = ["dead_zone", "dead_zone_slope", "dead_zone_array", "worn_backlash"]
+__all__ = ["dead_zone", "dead_zone_slope", "dead_zone_array", "flank_force", "flank_force_slope", "worn_backlash"]
 
 
 @njit(cache=True, inline="always")
@@ -34,6 +34,22 @@ def dead_zone(x: float, b: float) -> float:
 def dead_zone_slope(x: float, b: float) -> float:
     """df/dx: 1 outside the clearance, 0 inside (the Jacobian of the dead zone)."""
     return 1.0 if abs(x) > b else 0.0
+
+
+@njit(cache=True, inline="always")
+def flank_force(x: float, k_drive: float, k_coast: float, gap_drive: float, gap_coast: float) -> float:
+    """The mesh's elastic force with a clearance and a stiffness per flank (docs/model.md,
+    "Flanks"): k_d (x - g_d) for x > g_d, k_c (x + g_c) for x < -g_c, 0 in between, with
+    g_d = b + e_d(tau) and g_c = b + e_c(tau).  With k_d = k_c = k and g_d = g_c = b it is
+    k f(x, b) of Eq. 40 to the last bit (the same two branch-free terms, one of them 0)."""
+    return k_drive * max(x - gap_drive, 0.0) + k_coast * min(x + gap_coast, 0.0)
+
+
+@njit(cache=True, inline="always")
+def flank_force_slope(x: float, k_drive: float, k_coast: float, gap_drive: float, gap_coast: float) -> float:
+    """d(flank_force)/dx: k_d on the drive flank, k_c on the coast flank, 0 in the clearance
+    (both where wear-free flanks overlap, g_d + g_c < 0: a preloaded mesh)."""
+    return (k_drive if x > gap_drive else 0.0) + (k_coast if x < -gap_coast else 0.0)
 
 
 def dead_zone_array(x: npt.ArrayLike, b: npt.ArrayLike) -> np.ndarray:

@@ -39,6 +39,9 @@ __all__ = [
     "TransmissionError",
     "Backlash",
     "StiffnessSeries",
+    "ProfileErrorSeries",
+    "MeshFlanks",
+    "Flanks",
     "PlanetMesh",
     "IntegrationSettings",
     "ReducerDynamics",
@@ -291,6 +294,91 @@ class StiffnessSeries:
         return StiffnessSeries(self.mean_n_per_m, self.amplitudes_n_per_m, tuple(ph))
 
 
+@dataclass(frozen=True, eq=False)
+class ProfileErrorSeries:
+    """A flank's unloaded profile error (the worn gap along the line of action) as a
+    Fourier series, tau in mesh cycles from the same reference as the mesh's stiffness:
+
+    e(tau) = mean_m + sum_u amplitudes_m[u-1] cos(2 pi u tau + phases_rad[u-1])  [m],
+
+    e > 0 is material removed (the flank meets later).  mean_m in [-1e-3, 1e-3] m,
+    amplitudes in [0, 1e-3] m, at most 200 harmonics (sim_core.transmission_error)."""
+
+    mean_m: float = 0.0
+    amplitudes_m: tuple = ()
+    phases_rad: tuple = ()
+
+    def __post_init__(self) -> None:
+        _check_range("mean_m", self.mean_m, -1e-3, 1e-3, lo_open=False, hi_open=False)
+        a = np.atleast_1d(np.asarray(self.amplitudes_m, dtype=float))
+        p = np.atleast_1d(np.asarray(self.phases_rad, dtype=float))
+        if a.size == 0 and p.size == 0:
+            a = p = np.zeros(0)
+        if a.ndim != 1 or a.shape != p.shape or a.size > 200:
+            raise ParameterError("amplitudes_m/phases_rad", (a.shape, p.shape), "two 1-D sequences of equal length <= 200")
+        if not (np.all(np.isfinite(a)) and np.all(np.isfinite(p))) or np.any(a < 0) or np.any(a > 1e-3):
+            raise ParameterError("amplitudes_m", a.tolist(), "finite values in [0, 1e-3] m (with finite phases)")
+        object.__setattr__(self, "amplitudes_m", tuple(float(v) for v in a))
+        object.__setattr__(self, "phases_rad", tuple(float(v) for v in p))
+
+    def __eq__(self, other: object) -> bool:
+        return (isinstance(other, ProfileErrorSeries) and self.mean_m == other.mean_m
+                and self.amplitudes_m == other.amplitudes_m and self.phases_rad == other.phases_rad)
+
+    def __hash__(self) -> int:
+        return hash((self.mean_m, self.amplitudes_m, self.phases_rad))
+
+    @property
+    def is_zero(self) -> bool:
+        return self.mean_m == 0.0 and not any(self.amplitudes_m)
+
+    def evaluate(self, tau: npt.ArrayLike) -> np.ndarray:
+        """e(tau) [m]; tau in mesh cycles (any shape)."""
+        return cosine_series(self.mean_m, self.amplitudes_m, self.phases_rad, tau)
+
+    def shifted(self, cycles: float) -> "ProfileErrorSeries":
+        """e(tau - cycles)."""
+        u = np.arange(1, len(self.amplitudes_m) + 1)
+        ph = np.angle(np.exp(1j * (np.asarray(self.phases_rad) - 2 * np.pi * u * cycles)))
+        return ProfileErrorSeries(self.mean_m, self.amplitudes_m, tuple(ph))
+
+
+@dataclass(frozen=True)
+class MeshFlanks:
+    """What each flank of one mesh brings to the force law beyond the paper's (issue #13;
+    docs/model.md, "Flanks"): F = k_d (x - b - e_d) beyond the drive clearance b + e_d,
+    F = k_c (x + b + e_c) beyond the coast clearance b + e_c, 0 in between.
+
+    coast_stiffness: k_c(tau) (None: the drive series, the paper's one k(t) for both flanks).
+    drive_error, coast_error: e_d(tau), e_c(tau) (:class:`ProfileErrorSeries`, default 0).
+    All series on the drive series' clock (the coast pitch passage already applied)."""
+
+    coast_stiffness: StiffnessSeries | None = None
+    drive_error: ProfileErrorSeries = field(default_factory=ProfileErrorSeries)
+    coast_error: ProfileErrorSeries = field(default_factory=ProfileErrorSeries)
+
+    def __post_init__(self) -> None:
+        if self.coast_stiffness is not None and not isinstance(self.coast_stiffness, StiffnessSeries):
+            raise ParameterError("coast_stiffness", self.coast_stiffness, "a StiffnessSeries or None")
+        for n in ("drive_error", "coast_error"):
+            if not isinstance(getattr(self, n), ProfileErrorSeries):
+                raise ParameterError(n, getattr(self, n), "a ProfileErrorSeries")
+
+
+@dataclass(frozen=True)
+class Flanks:
+    """Per-flank data of both meshes (:class:`MeshFlanks`); the same for every planet,
+    each on its own mesh phase.  ``ReducerDynamics.flanks = None`` is the paper's model."""
+
+    sun_planet: MeshFlanks = field(default_factory=MeshFlanks)
+    planet_ring: MeshFlanks = field(default_factory=MeshFlanks)
+
+    def __post_init__(self) -> None:
+        for n in ("sun_planet", "planet_ring"):
+            if not isinstance(getattr(self, n), MeshFlanks):
+                raise ParameterError(n, getattr(self, n), "a MeshFlanks")
+
+
 @functools.lru_cache(maxsize=4)
 def _paper_tvms(pset: PlanetarySet, n_harmonics: int = 10) -> tuple[StiffnessSeries, StiffnessSeries]:
     from .excitation import planetary_excitation
@@ -391,6 +479,8 @@ class ReducerDynamics:
         (0, 1e11); None takes the sun-planet mean of this configuration.  Pass
         the healthy value to compare worn cases on one Omega_m axis.
     planets: () or one :class:`PlanetMesh` per planet (general model only).
+    flanks: None (the paper: one stiffness and a symmetric clearance per mesh) or the
+        per-flank stiffness and profile errors of :class:`Flanks` (both models).
     """
 
     pset: PlanetarySet = field(default_factory=PlanetarySet)
@@ -404,6 +494,7 @@ class ReducerDynamics:
     displacement_scale_m: float = 5e-6
     reference_stiffness_n_per_m: float | None = None
     planets: tuple = ()
+    flanks: Flanks | None = None
 
     def __post_init__(self) -> None:
         for name, typ in (("pset", PlanetarySet), ("inertias", Inertias), ("shafts", Shafts),
@@ -419,6 +510,8 @@ class ReducerDynamics:
             raise ParameterError("planets", self.planets,
                                  f"() or {self.pset.n_planets} PlanetMesh (one per planet)")
         object.__setattr__(self, "planets", pl)
+        if self.flanks is not None and not isinstance(self.flanks, Flanks):
+            raise ParameterError("flanks", self.flanks, "None or a Flanks")
 
     @property
     def k_ref(self) -> float:

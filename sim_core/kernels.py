@@ -58,21 +58,27 @@ def _comb8(y: tuple[float, ...], h6: float, two: float, k1: tuple[float, ...], k
 
 
 @njit(cache=True, inline="always")
-def _sym_step(y: tuple[float, ...], hh: float, h: float, h6: float, two: float,
-              a0: float, b0: float, c0: float, d0: float, a1: float, b1: float, c1: float, d1: float,
-              a2: float, b2: float, c2: float, d2: float,
+def _row(tab: np.ndarray, i: int) -> tuple[float, float, float, float, float, float, float, float, float, float]:
+    """Row i of the symmetric table as a SYM_ROW tuple (kept in registers)."""
+    return (tab[i, 0], tab[i, 1], tab[i, 2], tab[i, 3], tab[i, 4], tab[i, 5], tab[i, 6], tab[i, 7], tab[i, 8],
+            tab[i, 9])
+
+
+@njit(cache=True, inline="always")
+def _sym_step(y: tuple[float, ...], hh: float, h: float, h6: float, two: float, r0: tuple[float, ...],
+              r1: tuple[float, ...], r2: tuple[float, ...],
               pt: tuple[float, ...]) -> tuple[float, float, float, float, float, float, float, float]:
-    """One RK4 step; (a, b, c, d) = (kappa_sp, kappa_rp, s_sp, s_rp) at t, t+h/2, t+h.
+    """One RK4 step; r0, r1, r2 the excitation rows (SYM_ROW) at t, t+h/2, t+h.
 
     hh = 0.5 h, h6 = h / 6 and two = 2.0 come in precomputed (the same values the
     textbook formula computes, so every caller gets the same bits): the batched
     kernel reads them from its lane arrays, which keeps the division out of the
     lane loop and keeps 2 (k2 + k3) a multiplication (LLVM rewrites a literal
     2.0 * x as x + x, and additions are what the batched loop is bound by)."""
-    k1 = sym_rhs(y, a0, b0, c0, d0, pt)
-    k2 = sym_rhs(_lin8(y, hh, k1), a1, b1, c1, d1, pt)
-    k3 = sym_rhs(_lin8(y, hh, k2), a1, b1, c1, d1, pt)
-    k4 = sym_rhs(_lin8(y, h, k3), a2, b2, c2, d2, pt)
+    k1 = sym_rhs(y, r0, pt)
+    k2 = sym_rhs(_lin8(y, hh, k1), r1, pt)
+    k3 = sym_rhs(_lin8(y, hh, k2), r1, pt)
+    k4 = sym_rhs(_lin8(y, h, k3), r2, pt)
     return _comb8(y, h6, two, k1, k2, k3, k4)
 
 
@@ -80,9 +86,7 @@ def _sym_step(y: tuple[float, ...], hh: float, h: float, h6: float, two: float,
 def _tab_step(y: tuple[float, ...], h: float, tab: np.ndarray, k: int,
               pt: tuple[float, ...]) -> tuple[float, float, float, float, float, float, float, float]:
     i = 2 * k
-    return _sym_step(y, 0.5 * h, h, h / 6.0, 2.0, tab[i, 0], tab[i, 1], tab[i, 2], tab[i, 3],
-                     tab[i + 1, 0], tab[i + 1, 1], tab[i + 1, 2], tab[i + 1, 3],
-                     tab[i + 2, 0], tab[i + 2, 1], tab[i + 2, 2], tab[i + 2, 3], pt)
+    return _sym_step(y, 0.5 * h, h, h / 6.0, 2.0, _row(tab, i), _row(tab, i + 1), _row(tab, i + 2), pt)
 
 
 @njit(cache=True)
@@ -226,9 +230,7 @@ def _block_steps(ys: np.ndarray, ps: np.ndarray, tab: np.ndarray, n_per: int, k0
     L = BLOCK
     for _it in range(nsteps):
         i = 2 * k
-        a0, b0, c0, d0 = tab[i, 0], tab[i, 1], tab[i, 2], tab[i, 3]
-        a1, b1, c1, d1 = tab[i + 1, 0], tab[i + 1, 1], tab[i + 1, 2], tab[i + 1, 3]
-        a2, b2, c2, d2 = tab[i + 2, 0], tab[i + 2, 1], tab[i + 2, 2], tab[i + 2, 3]
+        r0, r1, r2 = _row(tab, i), _row(tab, i + 1), _row(tab, i + 2)
         for b in range(L):
             pt = (ps[b], ps[L + b], ps[2 * L + b], ps[3 * L + b], ps[4 * L + b], ps[5 * L + b], ps[6 * L + b],
                   ps[7 * L + b], ps[8 * L + b], ps[9 * L + b], ps[10 * L + b], ps[11 * L + b], ps[12 * L + b],
@@ -236,7 +238,7 @@ def _block_steps(ys: np.ndarray, ps: np.ndarray, tab: np.ndarray, n_per: int, k0
             y = (ys[b], ys[L + b], ys[2 * L + b], ys[3 * L + b], ys[4 * L + b], ys[5 * L + b], ys[6 * L + b],
                  ys[7 * L + b])
             y = _sym_step(y, ps[18 * L + b], ps[17 * L + b], ps[19 * L + b], ps[20 * L + b],
-                          a0, b0, c0, d0, a1, b1, c1, d1, a2, b2, c2, d2, pt)
+                          r0, r1, r2, pt)
             ys[b] = y[0]
             ys[L + b] = y[1]
             ys[2 * L + b] = y[2]
@@ -270,16 +272,14 @@ def _block_steps_shared(ys: np.ndarray, ps: np.ndarray, tab: np.ndarray, n_per: 
     u8, u9, u10, u15 = ps[8 * L], ps[9 * L], ps[10 * L], ps[15 * L]
     for _it in range(nsteps):
         i = 2 * k
-        a0, b0, c0, d0 = tab[i, 0], tab[i, 1], tab[i, 2], tab[i, 3]
-        a1, b1, c1, d1 = tab[i + 1, 0], tab[i + 1, 1], tab[i + 1, 2], tab[i + 1, 3]
-        a2, b2, c2, d2 = tab[i + 2, 0], tab[i + 2, 1], tab[i + 2, 2], tab[i + 2, 3]
+        r0, r1, r2 = _row(tab, i), _row(tab, i + 1), _row(tab, i + 2)
         for b in range(L):
             pt = (u0, u1, u2, u3, u4, u5, u6, u7, u8, u9, u10, ps[11 * L + b], ps[12 * L + b],
                   ps[13 * L + b], ps[14 * L + b], u15, ps[16 * L + b])
             y = (ys[b], ys[L + b], ys[2 * L + b], ys[3 * L + b], ys[4 * L + b], ys[5 * L + b], ys[6 * L + b],
                  ys[7 * L + b])
             y = _sym_step(y, ps[18 * L + b], ps[17 * L + b], ps[19 * L + b], ps[20 * L + b],
-                          a0, b0, c0, d0, a1, b1, c1, d1, a2, b2, c2, d2, pt)
+                          r0, r1, r2, pt)
             ys[b] = y[0]
             ys[L + b] = y[1]
             ys[2 * L + b] = y[2]
@@ -310,7 +310,7 @@ def sym_sweep_kernel(Y: np.ndarray, P: np.ndarray, tab: np.ndarray, n_per: int, 
     """Batch of B symmetric trajectories, structure of arrays.
 
     Y (8, B) initial states (overwritten with the final ones), P (17, B)
-    per-lane parameter vectors, tab the shared (2n+1, 4) table.  After
+    per-lane parameter vectors, tab the shared (2n+1, 10) table.  After
     n_trans periods, the state at the start of each of n_rec periods goes to
     out (B, n_rec, 8).  status[b] = 0 ok, else 1 + the period of divergence
     (the lane is then frozen at zero).  Blocks of BLOCK lanes run in
@@ -387,8 +387,9 @@ def sym_step_tangent(y: np.ndarray, V: np.ndarray, h: float, tab: np.ndarray, k:
     Vs = V.copy()
     for st in range(4):
         r = rows[st]
-        kk = sym_rhs(ys, tab[r, 0], tab[r, 1], tab[r, 2], tab[r, 3], pt)
-        sym_jacobian(ys, tab[r, 0], tab[r, 1], p, J)
+        row = _row(tab, r)
+        kk = sym_rhs(ys, row, pt)
+        sym_jacobian(ys, row, p, J)
         for c in range(8):
             K[st, c] = kk[c]
         KV[st] = J @ Vs
@@ -421,7 +422,7 @@ def _sym_forces_series(Y: np.ndarray, kidx: np.ndarray, tab: np.ndarray, p: np.n
     F = np.empty((n, 4))
     for r in range(n):
         i = 2 * kidx[r]
-        f = sym_forces(Y[r], tab[i, 0], tab[i, 1], p)
+        f = sym_forces(Y[r], _row(tab, i), p)
         for c in range(4):
             F[r, c] = f[c]
     return F

@@ -25,11 +25,18 @@ with S = (R_s theta_s - 2 R_c theta_c) / b_d, so X_rpj = S - X_spj - e_spj - e_r
 
     S'' = a_s - 2 a_c,  X_spj'' = a_s - a_pj - a_c - e_spj''.
 
-Excitations at one instant come in as arguments: for the symmetric model
-kappa_sp, kappa_rp (stiffness / k_es) and s_sp = E sin(Omega t + phi_sp),
-s_rp (so e'' = -Omega^2 s); for the general model a (6, N) array ex of
-(kappa_sp, kappa_rp, E sin_sp, E cos_sp, E sin_rp, E cos_rp) per planet
-(e = E sin, e' = Omega E cos, e'' = -Omega^2 E sin).
+Mesh forces (docs/model.md, "Flanks"): F = flank_force(X, kappa_d, kappa_c, b + e_d, b + e_c)
++ c X' (sim_core.backlash.flank_force): the drive flank's stiffness kappa_d beyond the drive
+clearance b + e_d(tau), the coast flank's kappa_c beyond the coast clearance b + e_c(tau);
+e_d, e_c are the worn profiles' unloaded errors (0 and kappa_c = kappa_d in the paper's
+model, where this is kappa f(X, b) of Eq. 40 to the last bit).
+
+Excitations at one instant come in as one row: for the symmetric model the 10-tuple
+:data:`SYM_ROW` (kappa_sp, kappa_rp, s_sp, s_rp, kappa_sp_coast, kappa_rp_coast, e_sp_drive,
+e_sp_coast, e_rp_drive, e_rp_coast), stiffness / k_es, errors / b_d, s = E sin(Omega t + phi)
+the paper's imposed transmission error (so e'' = -Omega^2 s); for the general model a
+(12, N) array ex of rows :data:`GEN_ROWS` per planet (e = E sin, e' = Omega E cos,
+e'' = -Omega^2 E sin).
 """
 
 from __future__ import annotations
@@ -38,16 +45,28 @@ import numpy as np
 import numpy.typing as npt
 from numba import njit
 
-from .backlash import dead_zone, dead_zone_slope
+from .backlash import flank_force, flank_force_slope
 
 __all__ = [
-    "SYM_STATE", "GEN_STATE_NAMES", "gen_state_size",
+    "SYM_STATE", "SYM_ROW", "GEN_ROWS", "GEN_STATE_NAMES", "gen_state_size", "sym_row",
     "sym_ptuple", "sym_forces", "sym_rhs", "sym_rhs_array", "sym_jacobian",
     "gen_mesh", "gen_rhs", "gen_jacobian", "gen_forces",
     "sym_to_general", "general_relative",
 ]
 
 SYM_STATE = ("X_ms", "V_ms", "X_sp", "V_sp", "X_rp", "V_rp", "X_cw", "V_cw")
+#: The symmetric model's excitation row (a row of sim_core.tables.sym_tables).
+SYM_ROW = ("kappa_sp", "kappa_rp", "E_sin_sp", "E_sin_rp", "kappa_sp_coast", "kappa_rp_coast",
+           "e_sp_drive", "e_sp_coast", "e_rp_drive", "e_rp_coast")
+#: Rows of the general model's (12, N) excitation block (sim_core.tables.gen_tables).
+GEN_ROWS = ("kappa_sp", "kappa_rp", "E_sin_sp", "E_cos_sp", "E_sin_rp", "E_cos_rp", "kappa_sp_coast",
+            "kappa_rp_coast", "e_sp_drive", "e_sp_coast", "e_rp_drive", "e_rp_coast")
+
+
+def sym_row(ks: float, kr: float, ss: float = 0.0, sr: float = 0.0) -> tuple[float, ...]:
+    """A :data:`SYM_ROW` of the paper's model: one stiffness per mesh for both flanks, no
+    profile errors (an equilibrium, a linearisation, a test)."""
+    return (ks, kr, ss, sr, ks, kr, 0.0, 0.0, 0.0, 0.0)
 
 
 def GEN_STATE_NAMES(n: int) -> tuple[str, ...]:
@@ -73,21 +92,22 @@ def sym_ptuple(p: np.ndarray) -> tuple[float, ...]:
 # symmetric 8-state model
 # ---------------------------------------------------------------------------
 @njit(cache=True, inline="always")
-def sym_forces(y: tuple[float, ...] | np.ndarray, ks: float, kr: float,
+def sym_forces(y: tuple[float, ...] | np.ndarray, r: tuple[float, ...] | np.ndarray,
                p: tuple[float, ...] | np.ndarray) -> tuple[float, float, float, float]:
-    """Dimensionless (F_ms, F_sp, F_rp, F_cw) of one planet's meshes."""
+    """Dimensionless (F_ms, F_sp, F_rp, F_cw) of one planet's meshes; r a :data:`SYM_ROW`."""
     fms = p[5] * y[0] + p[6] * y[1]
-    fs = ks * dead_zone(y[2], p[11]) + p[9] * y[3]
-    fr = kr * dead_zone(y[4], p[12]) + p[10] * y[5]
+    fs = flank_force(y[2], r[0], r[4], p[11] + r[6], p[11] + r[7]) + p[9] * y[3]
+    fr = flank_force(y[4], r[1], r[5], p[12] + r[8], p[12] + r[9]) + p[10] * y[5]
     fcw = p[7] * y[6] + p[8] * y[7]
     return fms, fs, fr, fcw
 
 
 @njit(cache=True, inline="always")
-def sym_rhs(y: tuple[float, ...] | np.ndarray, ks: float, kr: float, ss: float, sr: float,
+def sym_rhs(y: tuple[float, ...] | np.ndarray, r: tuple[float, ...] | np.ndarray,
             p: tuple[float, ...] | np.ndarray) -> tuple[float, float, float, float, float, float, float, float]:
-    """dy/dtau of the symmetric model; y and p tuples (or arrays), returns an 8-tuple."""
-    fms, fs, fr, fcw = sym_forces(y, ks, kr, p)
+    """dy/dtau of the symmetric model; y, r (:data:`SYM_ROW`) and p tuples (or arrays),
+    returns an 8-tuple."""
+    fms, fs, fr, fcw = sym_forces(y, r, p)
     n = p[15]
     om2 = p[16] * p[16]
     am = p[0] * (p[13] - fms)
@@ -95,29 +115,30 @@ def sym_rhs(y: tuple[float, ...] | np.ndarray, ks: float, kr: float, ss: float, 
     ap = p[2] * (fs - fr)
     ac = p[3] * (n * (fs + fr) - fcw)
     aw = p[4] * (fcw - p[14])
-    return (y[1], am - a_s, y[3], a_s - ap - ac + om2 * ss, y[5], ap - ac + om2 * sr, y[7], ac - aw)
+    return (y[1], am - a_s, y[3], a_s - ap - ac + om2 * r[2], y[5], ap - ac + om2 * r[3], y[7], ac - aw)
 
 
 @njit(cache=True)
-def sym_rhs_array(y: np.ndarray, ks: float, kr: float, ss: float, sr: float, p: np.ndarray, dy: np.ndarray) -> None:
+def sym_rhs_array(y: np.ndarray, r: np.ndarray, p: np.ndarray, dy: np.ndarray) -> None:
     """Array form of :func:`sym_rhs`: writes dy (8,)."""
-    r = sym_rhs(y, ks, kr, ss, sr, p)
+    d = sym_rhs(y, r, p)
     for i in range(8):
-        dy[i] = r[i]
+        dy[i] = d[i]
 
 
 @njit(cache=True)
-def sym_jacobian(y: tuple[float, ...] | np.ndarray, ks: float, kr: float, p: np.ndarray, J: np.ndarray) -> None:
-    """d(dy/dtau)/dy (8x8) into J, with the dead-zone slope (0 inside the clearance)."""
+def sym_jacobian(y: tuple[float, ...] | np.ndarray, r: tuple[float, ...] | np.ndarray, p: np.ndarray,
+                 J: np.ndarray) -> None:
+    """d(dy/dtau)/dy (8x8) into J, with the flank slopes (0 inside the clearance)."""
     n = p[15]
     mu_m, mu_s, mu_p, mu_c, mu_w = p[0], p[1], p[2], p[3], p[4]
     # force gradients: dF/dy, F = (F_ms, F_sp, F_rp, F_cw)
     D = np.zeros((4, 8))
     D[0, 0] = p[5]
     D[0, 1] = p[6]
-    D[1, 2] = ks * dead_zone_slope(y[2], p[11])
+    D[1, 2] = flank_force_slope(y[2], r[0], r[4], p[11] + r[6], p[11] + r[7])
     D[1, 3] = p[9]
-    D[2, 4] = kr * dead_zone_slope(y[4], p[12])
+    D[2, 4] = flank_force_slope(y[4], r[1], r[5], p[12] + r[8], p[12] + r[9])
     D[2, 5] = p[10]
     D[3, 6] = p[7]
     D[3, 7] = p[8]
@@ -136,13 +157,13 @@ def sym_jacobian(y: tuple[float, ...] | np.ndarray, ks: float, kr: float, p: np.
     C[3, 2] = mu_c * n
     C[3, 3] = -mu_c - mu_w
     J[:, :] = 0.0
-    for r in range(4):
-        J[2 * r, 2 * r + 1] = 1.0
+    for i in range(4):
+        J[2 * i, 2 * i + 1] = 1.0
         for c in range(8):
             acc = 0.0
             for f in range(4):
-                acc += C[r, f] * D[f, c]
-            J[2 * r + 1, c] = acc
+                acc += C[i, f] * D[f, c]
+            J[2 * i + 1, c] = acc
 
 
 # ---------------------------------------------------------------------------
@@ -150,14 +171,14 @@ def sym_jacobian(y: tuple[float, ...] | np.ndarray, ks: float, kr: float, p: np.
 # ---------------------------------------------------------------------------
 @njit(cache=True, inline="always")
 def gen_mesh(y: np.ndarray, ex: np.ndarray, p: np.ndarray, q: np.ndarray, j: int) -> tuple[float, float, float, float]:
-    """Planet j: (F_sp, F_rp, X_rp, X_rp') dimensionless."""
+    """Planet j: (F_sp, F_rp, X_rp, X_rp') dimensionless; ex (12, N) rows :data:`GEN_ROWS`."""
     om = p[16]
     xs = y[6 + 2 * j]
     vs = y[7 + 2 * j]
     xr = y[2] - xs - ex[2, j] - ex[4, j]
     vr = y[3] - vs - om * (ex[3, j] + ex[5, j])
-    fs = ex[0, j] * dead_zone(xs, q[2, j]) + q[0, j] * vs
-    fr = ex[1, j] * dead_zone(xr, q[3, j]) + q[1, j] * vr
+    fs = flank_force(xs, ex[0, j], ex[6, j], q[2, j] + ex[8, j], q[2, j] + ex[9, j]) + q[0, j] * vs
+    fr = flank_force(xr, ex[1, j], ex[7, j], q[3, j] + ex[10, j], q[3, j] + ex[11, j]) + q[1, j] * vr
     return fs, fr, xr, vr
 
 
@@ -218,8 +239,8 @@ def gen_jacobian(y: np.ndarray, ex: np.ndarray, p: np.ndarray, q: np.ndarray, J:
     gr = np.zeros((n, m))
     for j in range(n):
         fs, fr, xr, vr = gen_mesh(y, ex, p, q, j)
-        ds = ex[0, j] * dead_zone_slope(y[6 + 2 * j], q[2, j])
-        dr = ex[1, j] * dead_zone_slope(xr, q[3, j])
+        ds = flank_force_slope(y[6 + 2 * j], ex[0, j], ex[6, j], q[2, j] + ex[8, j], q[2, j] + ex[9, j])
+        dr = flank_force_slope(xr, ex[1, j], ex[7, j], q[3, j] + ex[10, j], q[3, j] + ex[11, j])
         gs[j, 6 + 2 * j] = ds
         gs[j, 7 + 2 * j] = q[0, j]
         gr[j, 2] = dr

@@ -30,7 +30,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ..equilibrium import static_equilibrium
-from ..model import sym_jacobian
+from ..model import sym_jacobian, sym_row
 from ..stroboscopic import StroboscopicMap  # beside the integrator; re-exported here
 
 __all__ = [
@@ -177,5 +177,5 @@ def _same_orbit(pts: np.ndarray, orb: PeriodicOrbit, smap: StroboscopicMap) -> b
 def liouville_determinant(smap: StroboscopicMap, y: npt.ArrayLike, periods: int = 1) -> float:
     """exp(int tr J dt) over ``periods`` periods (tr J is constant in this model)."""
     J = np.empty((8, 8))
-    sym_jacobian(np.asarray(y, float), 1.0, 1.0, smap.p, J)
+    sym_jacobian(np.asarray(y, float), np.array(sym_row(1.0, 1.0)), smap.p, J)
     return math.exp(float(np.trace(J)) * smap.period * periods)

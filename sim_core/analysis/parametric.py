@@ -48,7 +48,7 @@ import numpy.typing as npt
 from numba import njit, prange
 
 from ..dynamics_params import Backlash, OperatingPoint, ReducerDynamics
-from ..model import sym_jacobian
+from ..model import sym_jacobian, sym_row
 from ..models.symmetric import symmetric_parameters
 from ..params import ParameterError
 from ..tables import sym_tables
@@ -66,10 +66,11 @@ __all__ = [
 
 
 def linear_system(dyn: ReducerDynamics | None = None) -> ReducerDynamics:
-    """``dyn`` (default: the paper's) without backlash and without transmission error:
-    the linear time-varying system of the module docstring (damping and TVMS kept)."""
+    """``dyn`` (default: the paper's) without backlash, transmission error and flank data:
+    the linear time-varying system of the module docstring (damping and the drive flank's
+    TVMS kept)."""
     d = dyn or ReducerDynamics()
-    return replace(d, backlash=Backlash(0.0, 0.0),
+    return replace(d, backlash=Backlash(0.0, 0.0), flanks=None,
                    transmission_error=replace(d.transmission_error, amplitude=0.0))
 
 
@@ -98,7 +99,7 @@ def jacobian_table(dyn: ReducerDynamics | None = None, steps_per_period: int = 4
     y[2] = y[4] = 1.0  # |x| > b = 0: dead-zone slope 1
     out = np.empty((tab.shape[0], 8, 8))
     for r in range(tab.shape[0]):
-        sym_jacobian(y, tab[r, 0], tab[r, 1], p, out[r])
+        sym_jacobian(y, tab[r], p, out[r])
     return out
 
 
@@ -111,7 +112,7 @@ def mean_frequencies(dyn: ReducerDynamics | None = None) -> np.ndarray:
     y[2] = y[4] = 1.0
     J = np.empty((8, 8))
     s = lin.k_ref
-    sym_jacobian(y, lin.sun_planet.mean_n_per_m / s, lin.planet_ring.mean_n_per_m / s, p, J)
+    sym_jacobian(y, np.array(sym_row(lin.sun_planet.mean_n_per_m / s, lin.planet_ring.mean_n_per_m / s)), p, J)
     ev = np.linalg.eigvals(J)
     return np.sort(ev.imag[ev.imag > 0])
 

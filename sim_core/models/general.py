@@ -4,10 +4,9 @@ backlash and mesh phase (sim_core.dynamics_params.PlanetMesh); state
 
 Its parameters are ``(p, q)``: p as :data:`sim_core.scaling.PARAM_NAMES` (the mesh rows
 c_sp .. b_rp unused) and q (4, N), the per-planet rows :data:`GEN_PLANET_PARAMS`; its
-table the (2n + 1, 6, N) blocks of :func:`sim_core.tables.gen_tables`, rows
-:data:`GEN_TABLE_ROWS`; its kernel :func:`sim_core.kernels.gen_run`.  Per-flank
-clearances or per-planet transmission errors would be further rows of q and of the
-table block (docs/model.md, "The model objects").
+table the (2n + 1, 12, N) blocks of :func:`sim_core.tables.gen_tables`, rows
+:data:`GEN_TABLE_ROWS` (with the per-flank stiffness and profile errors of
+``ReducerDynamics.flanks``); its kernel :func:`sim_core.kernels.gen_run`.
 """
 
 from __future__ import annotations
@@ -17,7 +16,7 @@ import numpy.typing as npt
 
 from ..dynamics_params import OperatingPoint, ReducerDynamics
 from ..kernels import _gen_forces_series, gen_run
-from ..model import GEN_STATE_NAMES, gen_jacobian, gen_rhs, gen_state_size
+from ..model import GEN_ROWS, GEN_STATE_NAMES, gen_jacobian, gen_rhs, gen_state_size
 from ..scaling import common_parameters, mesh_damping, scales
 from ..tables import gen_excitation_at, gen_tables
 from .base import EquilibriumProblem, ModelParams, ModelSeries, ReducerModel, register_model
@@ -27,8 +26,8 @@ __all__ = ["GeneralModel", "GENERAL", "general_parameters", "GEN_PLANET_PARAMS",
 #: Rows of the per-planet parameter array q (4, N) (dimensionless, as p).
 GEN_PLANET_PARAMS = ("c_sp", "c_rp", "b_sp", "b_rp")
 _Q = {name: i for i, name in enumerate(GEN_PLANET_PARAMS)}
-#: Rows of a (6, N) block of the general table (sim_core.tables.gen_tables).
-GEN_TABLE_ROWS = ("kappa_sp", "kappa_rp", "E_sin_sp", "E_cos_sp", "E_sin_rp", "E_cos_rp")
+#: Rows of a (12, N) block of the general table (sim_core.tables.gen_tables).
+GEN_TABLE_ROWS = GEN_ROWS
 _T = {name: i for i, name in enumerate(GEN_TABLE_ROWS)}
 _S = {name: i for i, name in enumerate(GEN_STATE_NAMES(0))}  # the entries before the planets
 _PLANETS = len(_S)  # index of X_sp1; planet j's (X_spj, V_spj) at _PLANETS + 2 j, + 1
@@ -97,10 +96,21 @@ class GeneralModel(ReducerModel):
         ex = np.zeros((len(GEN_TABLE_ROWS), len(pm)))
         ex[_T["kappa_sp"]] = [x["sun_planet"].mean_n_per_m / s.k_ref for x in pm]
         ex[_T["kappa_rp"]] = [x["planet_ring"].mean_n_per_m / s.k_ref for x in pm]
+        ex[_T["kappa_sp_coast"]] = ex[_T["kappa_sp"]]
+        ex[_T["kappa_rp_coast"]] = ex[_T["kappa_rp"]]
+        if dyn.flanks is not None:  # the time-invariant mesh: the means of every series
+            b_d = dyn.displacement_scale_m
+            for mesh, sfx in (("sun_planet", "sp"), ("planet_ring", "rp")):
+                f = getattr(dyn.flanks, mesh)
+                if f.coast_stiffness is not None:
+                    ex[_T[f"kappa_{sfx}_coast"]] = f.coast_stiffness.mean_n_per_m / s.k_ref
+                ex[_T[f"e_{sfx}_drive"]] = f.drive_error.mean_m / b_d
+                ex[_T[f"e_{sfx}_coast"]] = f.coast_error.mean_m / b_d
         m = gen_state_size(len(pm))
         y = np.zeros(m)
-        y[_PLANETS::2] = q[_Q["b_sp"]] + 1.0
-        y[_S["S"]] = np.mean(q[_Q["b_sp"]] + q[_Q["b_rp"]]) + 2.0
+        side, sfx = (1.0, "drive") if op.motor_torque_nm >= 0 else (-1.0, "coast")  # Newton's start: the loaded flank
+        y[_PLANETS::2] = side * (q[_Q["b_sp"]] + ex[_T[f"e_sp_{sfx}"]] + 1.0)
+        y[_S["S"]] = side * (np.mean(q[_Q["b_sp"]] + q[_Q["b_rp"]] + ex[_T[f"e_sp_{sfx}"]] + ex[_T[f"e_rp_{sfx}"]]) + 2.0)
         J = np.empty((m, m))
         dy = np.empty(m)
 

@@ -2,7 +2,7 @@
 (X_ms, X_ms', X_sp, X_sp', X_rp, X_rp', X_cw, X_cw') (docs/model.md, sim_core.model).
 
 Its parameters are the vector p of :data:`sim_core.scaling.PARAM_NAMES` alone (one
-mesh damping and backlash for all planets), its table the (2n + 1, 4) rows of
+mesh damping and backlash for all planets), its table the (2n + 1, 10) rows of
 :func:`sim_core.tables.sym_tables`, its kernels :func:`sim_core.kernels.sym_run` (and
 the batched :func:`sim_core.kernels.sym_sweep_kernel` of :func:`sim_core.sweep.sweep`)
 and the tangent map :func:`sim_core.kernels.sym_monodromy`.  Per-planet quantities
@@ -17,7 +17,7 @@ import numpy.typing as npt
 
 from ..dynamics_params import OperatingPoint, ReducerDynamics
 from ..kernels import _sym_forces_series, sym_monodromy, sym_run
-from ..model import SYM_STATE, sym_jacobian, sym_rhs
+from ..model import SYM_ROW, SYM_STATE, sym_jacobian, sym_rhs, sym_row
 from ..params import ParameterError
 from ..scaling import PARAM_INDEX, common_parameters, mesh_damping, scales
 from ..tables import sym_excitation_at, sym_tables
@@ -32,7 +32,7 @@ _S = {name: i for i, name in enumerate(SYM_STATE)}
 SYM_FORCES = ("F_ms", "F_sp", "F_rp", "F_cw")
 _F = {name: i for i, name in enumerate(SYM_FORCES)}
 #: Columns of a row of the symmetric table (sim_core.tables.sym_tables).
-SYM_TABLE = ("kappa_sp", "kappa_rp", "E_sin_sp", "E_sin_rp")
+SYM_TABLE = SYM_ROW
 _T = {name: i for i, name in enumerate(SYM_TABLE)}
 
 
@@ -51,6 +51,21 @@ def symmetric_parameters(dyn: ReducerDynamics, op: OperatingPoint) -> np.ndarray
     p[_B_SP] = dyn.backlash.sun_planet
     p[_B_RP] = dyn.backlash.planet_ring
     return p
+
+
+def _mean_row(dyn: ReducerDynamics, k_ref: float) -> tuple[float, ...]:
+    """The SYM_ROW of the time-invariant mesh (means of every series): the static
+    equilibrium's excitation."""
+    fl = dyn.flanks
+    ks, kr = dyn.sun_planet.mean_n_per_m / k_ref, dyn.planet_ring.mean_n_per_m / k_ref
+    if fl is None:
+        return sym_row(ks, kr)
+    b_d = dyn.displacement_scale_m
+    kc = [f.coast_stiffness.mean_n_per_m / k_ref if f.coast_stiffness is not None else k
+          for f, k in ((fl.sun_planet, ks), (fl.planet_ring, kr))]
+    return (ks, kr, 0.0, 0.0, kc[0], kc[1], fl.sun_planet.drive_error.mean_m / b_d,
+            fl.sun_planet.coast_error.mean_m / b_d, fl.planet_ring.drive_error.mean_m / b_d,
+            fl.planet_ring.coast_error.mean_m / b_d)
 
 
 def _col(A: np.ndarray, c: int) -> np.ndarray:
@@ -99,18 +114,22 @@ class SymmetricModel(ReducerModel):
     def equilibrium_problem(self, dyn: ReducerDynamics, op: OperatingPoint) -> EquilibriumProblem:
         s = scales(dyn)
         p = symmetric_parameters(dyn, op)
-        ks = dyn.sun_planet.mean_n_per_m / s.k_ref
-        kr = dyn.planet_ring.mean_n_per_m / s.k_ref
+        row = np.asarray(_mean_row(dyn, s.k_ref))
         m = len(SYM_STATE)
         y = np.zeros(m)
-        y[_S["X_sp"]], y[_S["X_rp"]] = p[_B_SP] + 1.0, p[_B_RP] + 1.0
+        if op.motor_torque_nm >= 0:  # Newton's start on the loaded flank (a dead zone has slope 0)
+            y[_S["X_sp"]] = p[_B_SP] + row[_T["e_sp_drive"]] + 1.0
+            y[_S["X_rp"]] = p[_B_RP] + row[_T["e_rp_drive"]] + 1.0
+        else:
+            y[_S["X_sp"]] = -(p[_B_SP] + row[_T["e_sp_coast"]] + 1.0)
+            y[_S["X_rp"]] = -(p[_B_RP] + row[_T["e_rp_coast"]] + 1.0)
         J = np.empty((m, m))
 
         def F(y: np.ndarray) -> np.ndarray:
-            return np.array(sym_rhs(y, ks, kr, 0.0, 0.0, p))
+            return np.array(sym_rhs(y, row, p))
 
         def jac(y: np.ndarray) -> np.ndarray:
-            sym_jacobian(y, ks, kr, p, J)
+            sym_jacobian(y, row, p, J)
             return J
 
         return EquilibriumProblem(y, F, jac)

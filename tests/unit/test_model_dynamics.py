@@ -7,7 +7,7 @@ import pytest
 
 from sim_core.dynamics_params import Backlash, OperatingPoint, ReducerDynamics, Shafts, StiffnessSeries, TransmissionError
 from sim_core.integrate import gen_excitation_at, static_equilibrium, sym_excitation_at
-from sim_core.model import gen_jacobian, gen_rhs, sym_jacobian, sym_rhs, sym_to_general
+from sim_core.model import gen_jacobian, gen_rhs, sym_jacobian, sym_rhs, sym_row, sym_to_general
 from sim_core.scaling import general_parameters, scales, symmetric_parameters
 
 KS, KR = 3.824e8, 7.922e8
@@ -95,7 +95,7 @@ def test_natural_frequencies_symmetric_are_the_in_phase_modes():
     s = scales(d)
     p = symmetric_parameters(d, OperatingPoint(0.25, 0.0, 0.0))
     J = np.empty((8, 8))
-    sym_jacobian(np.array([0, 0, 1.0, 0, 1.0, 0, 0, 0]), KS / s.k_ref, KR / s.k_ref, p, J)
+    sym_jacobian(np.array([0, 0, 1.0, 0, 1.0, 0, 0, 0]), np.array(sym_row(KS / s.k_ref, KR / s.k_ref)), p, J)
     w_sym = _rel_frequencies(J, s.omega_d)
     w_abs = _abs_frequencies(d)
     for w in w_sym:  # every symmetric mode is a mode of the full system
@@ -163,12 +163,12 @@ def test_jacobians_match_finite_differences():
     rng = np.random.default_rng(3)
     y = rng.normal(size=8) * 2 + np.array([0, 0, 2.5, 0, -2.2, 0, 0, 0])  # both meshes outside the clearance
     J = np.empty((8, 8))
-    sym_jacobian(y, e[0], e[1], p, J)
+    sym_jacobian(y, e, p, J)
     Jfd = np.empty((8, 8))
     for c in range(8):
         dp = y.copy(); dp[c] += 1e-6
         dm = y.copy(); dm[c] -= 1e-6
-        Jfd[:, c] = (np.array(sym_rhs(dp, e[0], e[1], e[2], e[3], p)) - np.array(sym_rhs(dm, e[0], e[1], e[2], e[3], p))) / 2e-6
+        Jfd[:, c] = (np.array(sym_rhs(dp, e, p)) - np.array(sym_rhs(dm, e, p))) / 2e-6
     assert np.allclose(J, Jfd, rtol=1e-7, atol=1e-7)
     pg, q = general_parameters(d, op)
     ex = gen_excitation_at(d, 0.37)
@@ -187,7 +187,7 @@ def test_jacobians_match_finite_differences():
     assert np.allclose(Jg, Jgfd, rtol=1e-7, atol=1e-7)
     # inside the clearance the mesh contributes no stiffness
     y2 = y.copy(); y2[2] = 0.3
-    sym_jacobian(y2, e[0], e[1], p, J)
+    sym_jacobian(y2, e, p, J)
     assert J[3, 2] == pytest.approx(0.0)
 
 
@@ -202,7 +202,7 @@ def test_general_rhs_equals_symmetric_rhs_on_in_phase_states():
     om = op.omega_m
     y = np.array([0.2, 0.1, 2.3, -0.4, 1.7, 0.3, 0.2, -0.05])
     yg = sym_to_general(y, 3, ex[2, 0], om * ex[3, 0], ex[4, 0], om * ex[5, 0])
-    r = np.array(sym_rhs(y, e[0], e[1], e[2], e[3], p))
+    r = np.array(sym_rhs(y, e, p))
     rg = np.empty(12)
     gen_rhs(yg, ex, pg, q, rg)
     assert np.allclose(rg[[0, 1, 4, 5]], r[[0, 1, 6, 7]], rtol=1e-13, atol=1e-13)
