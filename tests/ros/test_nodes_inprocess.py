@@ -76,6 +76,40 @@ def test_wear_message_carries_what_the_coupling_needs():
     assert got == want  # the same frozen dataclass, field by field
 
 
+def test_wear_message_carries_the_flank_coupling():
+    """The same for the per-flank coupling (wear_coupling 'flanks'): the message's per-flank
+    series give sim_core's dynamics_at_wear(coupling='flanks') field by field; a message
+    without them is refused with the parameter named."""
+    from sim_core.coupling import dynamics_at_wear, flank_series
+    from sim_core.dynamics_params import ReducerDynamics
+    from sim_core.excitation import planetary_excitation
+    from sim_core.wear import advance_wear, initial_wear_state
+    from wear_reducer.msg_convert import wear_state_from_msg, wear_state_to_msg
+    from wear_reducer.sim_node import dynamics_from_wear_message
+
+    dyn = ReducerDynamics()
+    ws = advance_wear(dyn.pset, initial_wear_state(dyn.pset), 1e12, n_blocks=4)
+    ex = planetary_excitation(dyn.pset, ws, 10)
+    fl = flank_series(dyn.pset, ws, 10)
+    summ = ws.summary()
+    meshes = [dict(mesh=k, harmonic_amplitude=ex[k].amplitudes_n_per_m, harmonic_phase=ex[k].phases_rad,
+                   mean_stiffness=ex[k].mean_n_per_m, gap_mean=summ[k]["gap_mean_m"], flanks=fl[k]._asdict())
+              for k in ("sun_planet", "planet_ring")]
+    d = wear_state_from_msg(wear_state_to_msg(1.0, ws.mesh_cycles, meshes))
+    healthy = planetary_excitation(dyn.pset, None, 10)
+    means = {k: healthy[k].mean_n_per_m for k in ("sun_planet", "planet_ring")}
+    got = dynamics_from_wear_message(dyn, d, means, "flanks")
+    want = dynamics_at_wear(dyn, ws, coupling="flanks")
+    assert got.flanks is not None and got.flanks.sun_planet.drive_error.mean_m > 1e-6
+    assert got == want
+    for m in meshes:
+        m["flanks"] = None
+    bare = wear_state_from_msg(wear_state_to_msg(1.0, ws.mesh_cycles, meshes))
+    assert bare["meshes"][("sun_planet", -1)]["flanks"] is None
+    with pytest.raises(ValueError, match="flank_series"):
+        dynamics_from_wear_message(dyn, bare, means, "flanks")
+
+
 def test_mean_mesh_force_equals_static_load_share(ros):
     """At a stable period-1 point (Omega_m = 0.9) the mean dynamic sun-planet force over whole
     periods equals sim_core's static load share T_m / (N R_s) within 0.5 %."""

@@ -36,6 +36,7 @@ from wear_reducer_interfaces.msg import (
 )
 
 from .recording.fields import (
+    FLANK_SERIES_FIELDS,
     ForcesFields,
     LyapunovEstimateFields,
     MeshKey,
@@ -46,6 +47,7 @@ from .recording.fields import (
     StateFields,
     WearLoadValues,
     WearStateFields,
+    flank_fields,
 )
 
 __all__ = [
@@ -263,9 +265,13 @@ _MESHES = (MeshWear.MESH_SUN_PLANET, MeshWear.MESH_PLANET_RING)
 
 
 def mesh_wear_to_msg(mesh: str, *, planet_index: int = -1, harmonic_amplitude: npt.ArrayLike = (),
-                     harmonic_phase: npt.ArrayLike = (), **values: float) -> MeshWear:
+                     harmonic_phase: npt.ArrayLike = (), flanks: Mapping[str, Any] | None = None,
+                     **values: float) -> MeshWear:
     """MeshWear of one mesh ("sun_planet" or "planet_ring"); ``values`` are the float fields
-    (driver_wear_mean, ... [m], mean_stiffness [N/m], backlash [m]); missing ones are NaN."""
+    (driver_wear_mean, ... [m], mean_stiffness [N/m], backlash [m]); missing ones are NaN.
+    ``flanks``: the per-flank series {name: (mean, amplitudes, phases)} of
+    recording.fields.FLANK_SERIES_FIELDS (sim_core.coupling.FlankSeries._asdict()), or None
+    (NaN means, empty harmonics)."""
     if mesh not in _MESHES:
         raise ValueError(f"mesh = {mesh!r} is invalid: allowed {' or '.join(map(repr, _MESHES))}")
     unknown = set(values) - set(_MESH_WEAR_FLOATS)
@@ -282,6 +288,14 @@ def mesh_wear_to_msg(mesh: str, *, planet_index: int = -1, harmonic_amplitude: n
         setattr(w, k, float(values.get(k, math.nan)))
     w.stiffness_harmonic_amplitude = _f64(amp)
     w.stiffness_harmonic_phase = _f64(ph)
+    for name, (m, a, p) in FLANK_SERIES_FIELDS.items():
+        mean, fa, fp = flanks[name] if flanks is not None else (math.nan, (), ())
+        fa, fp = np.atleast_1d(np.asarray(fa, dtype=np.float64)), np.atleast_1d(np.asarray(fp, dtype=np.float64))
+        if fa.shape != fp.shape:
+            raise MessageLayoutError(f"flanks[{name!r}]: amplitudes ({fa.size}) and phases ({fp.size}) differ in length")
+        setattr(w, m, float(mean))
+        setattr(w, a, _f64(fa))
+        setattr(w, p, _f64(fp))
     return w
 
 
@@ -293,6 +307,10 @@ def mesh_wear_from_msg(w: MeshWear) -> MeshWearMsgFields:
     out["planet_index"] = int(w.planet_index)
     out["harmonic_amplitude"] = _np(w.stiffness_harmonic_amplitude)
     out["harmonic_phase"] = _np(w.stiffness_harmonic_phase)
+    try:
+        out["flanks"] = flank_fields(w)
+    except ValueError as exc:
+        raise MessageLayoutError(f"MeshWear: {exc}") from exc
     return out
 
 

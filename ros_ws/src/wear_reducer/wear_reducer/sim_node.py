@@ -112,6 +112,9 @@ PARAMS = (
     Param("duration_s", "float", 0.0, "stop integrating after this much simulation time; 0 = run until stopped",
           1e-6, 1e9, "s", zero_ok=True),
     Param("paused", "bool", False, "hold the integration (the state is kept); also set by the ~/pause service"),
+    Param("wear_coupling", "str", "symmetric", "how a WearState enters the model: 'symmetric' (the paper's: one "
+          "stiffness, the clearance grows by the mean worn gap) or 'flanks' (per-flank stiffness and profile errors, "
+          "docs/model.md 'Flanks')", choices=("symmetric", "flanks"), read_only=True),
     Param("reset_keeps_wear", "bool", True, "~/reset keeps the model's wear state (false: back to the healthy "
           "meshes)"),
     Param("diagnostics_period_s", "float", 1.0, "wall-clock period of /diagnostics", 0.05, 60.0, "s"),
@@ -159,12 +162,14 @@ def state_samples_now(st, y=None):
                             planets(S.v_rp), S.x_ms, S.v_ms, S.x_cw, S.v_cw, st.scales)
 
 
-def dynamics_from_wear_message(base, wear: dict, healthy_means: dict):
+def dynamics_from_wear_message(base, wear: dict, healthy_means: dict, coupling: str = "symmetric"):
     """``base`` with the wear of a WearState (``msg_convert.wear_state_from_msg`` dict):
-    :func:`sim_core.coupling.apply_mesh_wear`, the coupling ``dynamics_at_wear`` uses."""
-    from sim_core.coupling import MESHES, apply_mesh_wear
+    :func:`sim_core.coupling.apply_mesh_wear`, the coupling ``dynamics_at_wear`` uses, in
+    its ``coupling`` ("symmetric" or "flanks"; the latter needs the message's per-flank
+    series, wear_node's ``flank_series``: ValueError without them)."""
+    from sim_core.coupling import MESHES, FlankSeries, apply_mesh_wear
 
-    worn, gaps = {}, {}
+    worn, gaps, flanks = {}, {}, {}
     for key in MESHES:
         w = wear["meshes"].get((key, -1))
         if w is None:
@@ -172,7 +177,13 @@ def dynamics_from_wear_message(base, wear: dict, healthy_means: dict):
         worn[key] = SimpleNamespace(mean_n_per_m=w["mean_stiffness"], amplitudes_n_per_m=w["harmonic_amplitude"],
                                     phases_rad=w["harmonic_phase"])
         gaps[key] = w["gap_mean"]
-    return apply_mesh_wear(base, worn, gaps, healthy_means)
+        if coupling == "flanks":
+            f = w.get("flanks")
+            if f is None:
+                raise ValueError(f"wear_coupling = 'flanks' needs the per-flank series of the {key} mesh in the "
+                                 "WearState: allowed only with wear_node's flank_series true")
+            flanks[key] = FlankSeries(**f)
+    return apply_mesh_wear(base, worn, gaps, healthy_means, flanks if coupling == "flanks" else None)
 
 
 from rclpy.node import Node  # noqa: E402  (the module docstring and pure helpers above need no ROS)
@@ -315,7 +326,8 @@ class SimNode(SimServices, SimReports, Node):
 
     def _rebuild(self, cfg: dict, speed_from: str) -> None:
         base = base_dynamics(cfg)
-        dyn = base if self._wear is None else dynamics_from_wear_message(base, self._wear, self._healthy_means)
+        dyn = base if self._wear is None else dynamics_from_wear_message(base, self._wear, self._healthy_means,
+                                                                         cfg["wear_coupling"])
         st = self.stepper
         st.set_operating_point(_operating_point(cfg, base, speed_from))
         st.set_dynamics(dyn)

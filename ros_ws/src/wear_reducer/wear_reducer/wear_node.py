@@ -18,7 +18,9 @@ The initial (or healthy) state is published at start with block index -1.
 Per mesh the message carries the wear summary, the TVMS mean and harmonics of
 :func:`sim_core.excitation.planetary_excitation` at the worn state (the series the
 dynamics use; the ring mesh's phases are counted from the sun mesh's pitch passage as
-there) and the backlash of :func:`sim_core.backlash.worn_backlash`.
+there), the backlash of :func:`sim_core.backlash.worn_backlash` and, with ``flank_series``,
+each flank's stiffness and unloaded profile error (:func:`sim_core.coupling.flank_series`:
+what sim_node's ``wear_coupling`` "flanks" applies).
 """
 
 from __future__ import annotations
@@ -45,6 +47,8 @@ PARAMS = (
           zero_ok=True),
     Param("n_blocks", "int", 1, "Archard blocks per update (load sharing recomputed per block)", 1, 1000, "1"),
     Param("n_harmonics", "int", 10, "TVMS harmonics published per mesh", 1, 200, "1", read_only=True),
+    Param("flank_series", "bool", True, "publish each flank's stiffness and unloaded profile error per mesh (what "
+          "sim_node's wear_coupling 'flanks' needs; about 35 ms per update)", read_only=True),
     Param("coefficient_m2_per_n", "float", 1.3e-21, "Archard wear coefficient k = K/H", 0.0, 1e-12, "m^2/N"),
     Param("sun_torque_nm", "float", 1000.0 / 3.0, "sun torque of the nominal load used when the measured load "
           "is not used", 1e-6, 1e6, "N m"),
@@ -165,6 +169,7 @@ class WearNode(Node):
 
     def wear_message(self):
         from sim_core.backlash import worn_backlash
+        from sim_core.coupling import flank_series
         from sim_core.excitation import planetary_excitation
         from wear_reducer.msg_convert import wear_state_to_msg
 
@@ -174,13 +179,16 @@ class WearNode(Node):
         if cached is not None and cached[0] is st:  # the wear did not change (e.g. past max_cycles)
             return wear_state_to_msg(self.sim_time, st.mesh_cycles, cached[1], cfg["wear_acceleration"],
                                      st.contacts(self.pset), block_index=self.block_index)
-        ex = planetary_excitation(self.pset, st if st.mesh_cycles > 0 else None, cfg["n_harmonics"])
+        worn = st if st.mesh_cycles > 0 else None
+        ex = planetary_excitation(self.pset, worn, cfg["n_harmonics"])
+        fl = flank_series(self.pset, worn, cfg["n_harmonics"]) if cfg["flank_series"] else None
         bl = worn_backlash(cfg["base_backlash_m"], st)
         summ = st.summary()
         meshes = []
         for key in ("sun_planet", "planet_ring"):
             s = summ[key]
             meshes.append(dict(mesh=key, planet_index=-1, harmonic_amplitude=np.asarray(ex[key].amplitudes_n_per_m),
+                               flanks=fl[key]._asdict() if fl is not None else None,
                                harmonic_phase=np.asarray(ex[key].phases_rad),
                                driver_wear_mean=s["driver_mean_m"], driver_wear_max=s["driver_max_m"],
                                driven_wear_mean=s["driven_mean_m"], driven_wear_max=s["driven_max_m"],

@@ -15,3 +15,15 @@ float64 mean_stiffness           # N/m, mean time-varying mesh stiffness over on
 float64[] stiffness_harmonic_amplitude  # N/m, amplitudes k_u of harmonics u = 1..n of the mesh stiffness
 float64[] stiffness_harmonic_phase      # rad, phases phi_u of those harmonics (reference: pitch-point passage)
 float64 backlash                 # m, half clearance b + h_driver + h_driven (mean over the contact path)
+# Per flank (the per-flank coupling, docs/model.md "Flanks"; NaN means and empty arrays when
+# not computed).  Harmonics on the clock of the stiffness harmonics above (the drive
+# flank's pitch-point passage; the coast pitch passage, half a mesh cycle later, applied).
+float64 coast_mean_stiffness                 # N/m, the coast flank's mean stiffness (potential energy method, unscaled like mean_stiffness)
+float64[] coast_stiffness_harmonic_amplitude # N/m
+float64[] coast_stiffness_harmonic_phase     # rad
+float64 drive_error_mean                     # m, mean unloaded profile error of the drive flank (stiffness-weighted worn gap)
+float64[] drive_error_harmonic_amplitude     # m
+float64[] drive_error_harmonic_phase         # rad
+float64 coast_error_mean                     # m, the same for the coast flank
+float64[] coast_error_harmonic_amplitude     # m
+float64[] coast_error_harmonic_phase         # rad

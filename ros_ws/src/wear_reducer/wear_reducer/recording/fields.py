@@ -15,6 +15,8 @@ import numpy.typing as npt
 from sim_core.fourier import cosine_series
 
 __all__ = [
+    "FLANK_SERIES_FIELDS",
+    "flank_fields",
     "MeshWearMsgFields",
     "GearContacts",
     "WearStateFields",
@@ -121,6 +123,9 @@ class MeshWearFields(TypedDict):
     backlash: float  # [m]
     harmonic_amplitude: np.ndarray  # [N/m] stiffness harmonics u = 1..n, (n,)
     harmonic_phase: np.ndarray  # [rad] (n,)
+    # per-flank series {"coast_stiffness" [N/m], "drive_error" [m], "coast_error" [m]:
+    # (mean, amplitudes, phases [rad])} (sim_core.coupling.FlankSeries); None: not in the message
+    flanks: dict[str, tuple[float, np.ndarray, np.ndarray]] | None
 
 
 MeshKey = tuple[str, int]  # (mesh, planet_index): "sun_planet"/"planet_ring", -1 for all planets alike
@@ -310,6 +315,29 @@ WEAR_FLOATS = ("driver_wear_mean", "driver_wear_max", "driven_wear_mean", "drive
                 "gap_mean", "mean_stiffness", "backlash")
 
 
+#: MeshWear's per-flank fields: series -> (mean, harmonic amplitudes, harmonic phases)
+FLANK_SERIES_FIELDS = {
+    "coast_stiffness": ("coast_mean_stiffness", "coast_stiffness_harmonic_amplitude", "coast_stiffness_harmonic_phase"),
+    "drive_error": ("drive_error_mean", "drive_error_harmonic_amplitude", "drive_error_harmonic_phase"),
+    "coast_error": ("coast_error_mean", "coast_error_harmonic_amplitude", "coast_error_harmonic_phase"),
+}
+
+
+def flank_fields(w: Any) -> dict[str, tuple[float, np.ndarray, np.ndarray]] | None:
+    """The per-flank series of a MeshWear (an rclpy or a decoded message), None when it has
+    none (a recording older than the fields, or a NaN mean: not computed)."""
+    out = {}
+    for name, (m, a, p) in FLANK_SERIES_FIELDS.items():
+        mean = float(getattr(w, m, float("nan")))
+        if not np.isfinite(mean):
+            return None
+        amp, ph = _arr(getattr(w, a)), _arr(getattr(w, p))
+        if amp.size != ph.size:
+            raise ValueError(f"{a} and {p} differ in length")
+        out[name] = (mean, amp, ph)
+    return out
+
+
 def wear_fields(msg: Any) -> WearFields:
     """A WearState: stamp, mesh_cycles, wear_acceleration, meshes {(mesh, planet_index): {...}}."""
     meshes: dict[MeshKey, MeshWearFields] = {}
@@ -319,6 +347,7 @@ def wear_fields(msg: Any) -> WearFields:
         d["harmonic_phase"] = _arr(w.stiffness_harmonic_phase)
         if d["harmonic_amplitude"].size != d["harmonic_phase"].size:
             raise ValueError("stiffness_harmonic_amplitude and stiffness_harmonic_phase differ in length")
+        d["flanks"] = flank_fields(w)
         meshes[(str(w.mesh), int(w.planet_index))] = d
     return {"stamp": stamp_seconds(msg.header.stamp), "mesh_cycles": float(msg.mesh_cycles),
             "wear_acceleration": float(msg.wear_acceleration), "meshes": meshes}
