@@ -170,6 +170,7 @@ class Stepper:
         (counted from its start), forces and stiffness at them, a Poincare point per
         period, the chunk's mean loads over every step.  Raises DivergenceError (the
         Stepper then holds the offending state) like :meth:`advance`."""
+        from .phase_load import flank_load_sums
         from .stream import Chunk, state_samples_si
 
         if int(periods) != periods or periods < 1:
@@ -206,6 +207,9 @@ class Stepper:
         poincare = state_samples_si(t_per, fp(S.x_sp), fp(S.v_sp), fp(S.x_rp), fp(S.v_rp), S.x_ms[per], S.v_ms[per],
                                     S.x_cw[per], S.v_cw[per], sc)
         kr = sc.k_ref
+        ph = [0.0] if f_sp.shape[1] == 1 else [m["phase_cycles"] for m in self.dyn.planet_meshes()]
+        ls_sp, cnt = flank_load_sums(f_sp, kk, n, ph)
+        ls_rp, _ = flank_load_sums(f_rp, kk, n, ph)
         return Chunk(
             samples=samples, step_index=g0 + i[sel],
             sun_planet_force_n=sc.force_n(fs(f_sp)), planet_ring_force_n=sc.force_n(fs(f_rp)),
@@ -215,7 +219,9 @@ class Stepper:
             mean_planet_ring_force_n=float(sc.force_n(f_rp.mean())),
             start_s=t_start, end_s=float((tau0 + (s0 + steps) * h) / sc.omega_d), periods=int(periods),
             mesh_frequency_hz=sc.mesh_frequency_rad_s(self.op.omega_m) / (2 * math.pi),
-            motor_speed_rad_s=sc.sun_speed_rad_s(self.op.omega_m))
+            motor_speed_rad_s=sc.sun_speed_rad_s(self.op.omega_m),
+            sun_planet_flank_load_sum_n=sc.force_n(ls_sp), planet_ring_flank_load_sum_n=sc.force_n(ls_rp),
+            flank_load_count=cnt)
 
     def mesh_forces_n(self) -> MeshForcesN:
         """Current forces [N] along the lines of action: 'ms', 'cw', 'sp' (N,), 'rp' (N,)."""

@@ -59,7 +59,11 @@ class Chunk:
     samples; poincare: the states at phase 0 of each period that ended in the chunk;
     poincare_period_index: the index of each (periods since the start, 1-based: the
     point that closes period p has index p); mean_*_force_n: mean over every RK4 step of
-    the chunk and every planet; start_s / end_s: chunk span; periods: its length.
+    the chunk and every planet; start_s / end_s: chunk span; periods: its length;
+    sun_planet_flank_load_sum_n / planet_ring_flank_load_sum_n (2, steps_per_period): sums
+    of max(F, 0) (row 0, drive flank) and max(-F, 0) (row 1, coast flank) per mesh-phase
+    bin over every step and planet, flank_load_count (steps_per_period,) the samples per
+    bin (sim_core.phase_load: the dynamic load where on the profile it acts).
     """
 
     samples: StateSamples
@@ -77,6 +81,9 @@ class Chunk:
     periods: int
     mesh_frequency_hz: float
     motor_speed_rad_s: float
+    sun_planet_flank_load_sum_n: np.ndarray | None = None
+    planet_ring_flank_load_sum_n: np.ndarray | None = None
+    flank_load_count: np.ndarray | None = None
 
 
 def state_samples_si(t_s: np.ndarray, x_sp: np.ndarray, v_sp: np.ndarray, x_rp: np.ndarray, v_rp: np.ndarray,

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
-from typing import Any, Iterable
+from typing import Any, Iterable, Mapping
 
 import numpy as np
 import numpy.typing as npt
@@ -142,14 +142,28 @@ def nominal_mesh_load(pset: PlanetarySet, sun_torque_nm: float) -> float:
     return sun_torque_nm / (pset.n_planets * pset.sun.base_radius)
 
 
-def load_sharing(geom: MeshGeometry, s: npt.ArrayLike, k_pair: np.ndarray, gap: np.ndarray, load_n: float) -> np.ndarray:
+def load_sharing(geom: MeshGeometry, s: npt.ArrayLike, k_pair: np.ndarray, gap: np.ndarray,
+                 load_n: float | np.ndarray) -> np.ndarray:
     """Load fraction carried by the pair at each s (pairs at s + n p_b share).
 
     Solves sum_i k_i max(delta - e_i, 0) = W for the common approach delta,
     with pair stiffness k_i and gap e_i (worn-flank clearance) interpolated on
     the path.  With no wear this is the stiffness-proportional sharing
-    k_i / sum k.
+    k_i / sum k.  ``load_n``: W, or the load at the instant each s is in contact
+    (an array on s, sim_core.phase_load); a position at zero load carries nothing (share 0).
     """
+    if np.ndim(load_n):
+        w = np.asarray(load_n, dtype=float)
+        on = w > 0
+        out = np.zeros(w.shape)
+        if np.any(on):
+            out[on] = _load_sharing(geom, np.asarray(s, float), k_pair, gap, w[:, None])[on]
+        return out
+    return _load_sharing(geom, s, k_pair, gap, load_n)
+
+
+def _load_sharing(geom: MeshGeometry, s: npt.ArrayLike, k_pair: np.ndarray, gap: np.ndarray,
+                  load_n: float | np.ndarray) -> np.ndarray:
     s = np.asarray(s, float)
     pb = geom.base_pitch
     n = int(math.ceil(geom.contact_ratio)) + 1
@@ -171,18 +185,20 @@ def load_sharing(geom: MeshGeometry, s: npt.ArrayLike, k_pair: np.ndarray, gap: 
     first = np.argmax(valid, axis=1)
     d = delta[np.arange(s.size), first]
     centre = np.where(np.isclose(offs, 0.0))[0][0]
-    return k_pair * np.maximum(d - ee[:, centre], 0.0) / load_n
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return k_pair * np.maximum(d - ee[:, centre], 0.0) / np.ravel(load_n)
 
 
 def contact_state(
     geom: MeshGeometry,
     wear: MeshWear,
-    load_n: float,
+    load_n: float | np.ndarray,
     k_w: float,
     stiffness_wear: tuple[tuple[FlankWear | None, FlankWear | None],
                           tuple[FlankWear | None, FlankWear | None]] = ((None, None), (None, None)),
 ) -> ContactState:
-    """Load sharing, Hertz contact, sliding and wear per contact along a mesh."""
+    """Load sharing, Hertz contact, sliding and wear per contact along a mesh; ``load_n``
+    the mesh load W [N], or the mesh load when each position of ``wear.s`` is in contact."""
     m = geom.mesh
     s = wear.s
     kp = pair_stiffness(geom, s, *stiffness_wear)
@@ -216,18 +232,30 @@ def initial_wear_state(pset: PlanetarySet, n_points: int = 201) -> WearState:
 
 
 def wear_rates(pset: PlanetarySet, state: WearState, params: WearParams,
-               load_n: float | None = None) -> tuple[dict[str, np.ndarray], dict[str, ContactState]]:
+               load_n: float | None = None,
+               phase_load_n: Mapping[str, npt.ArrayLike] | None = None) -> tuple[dict[str, np.ndarray], dict[str, ContactState]]:
     """Wear depth growth per mesh cycle [m/cycle] of each flank, and the
     ContactState of both meshes, at the current worn state.
 
     ``load_n`` overrides the nominal mesh load (e.g. the mean mesh force seen
-    by the dynamic model)."""
+    by the dynamic model); ``phase_load_n`` ({"sun_planet": (n_bins,), "planet_ring": ...},
+    the mean drive-flank load per mesh-phase bin, sim_core.phase_load) replaces it by the
+    load at the phase at which each profile point is in contact (the dynamic load)."""
+    from .geometry import planet_mesh_phases
+    from .phase_load import load_on_path
+
     load = nominal_mesh_load(pset, params.sun_torque_nm) if load_n is None else float(load_n)
     cpm = pset.contacts_per_mesh_cycle()
     sw = state.stiffness_wear(pset)
-    cs_sp = contact_state(mesh_geometry(pset.sun_planet), state.sun_planet, load, params.coefficient_m2_per_n, sw["sun_planet"])
-    cs_rp = contact_state(mesh_geometry(pset.planet_ring), state.planet_ring, load, params.coefficient_m2_per_n,
-                          sw["planet_ring"])
+    g_sp, g_rp = mesh_geometry(pset.sun_planet), mesh_geometry(pset.planet_ring)
+    l_sp: float | np.ndarray = load
+    l_rp: float | np.ndarray = load
+    if phase_load_n is not None:
+        l_sp = load_on_path(g_sp, state.sun_planet.s, phase_load_n["sun_planet"])
+        l_rp = load_on_path(g_rp, state.planet_ring.s, phase_load_n["planet_ring"],
+                            planet_mesh_phases(pset)["gamma_rs"])
+    cs_sp = contact_state(g_sp, state.sun_planet, l_sp, params.coefficient_m2_per_n, sw["sun_planet"])
+    cs_rp = contact_state(g_rp, state.planet_ring, l_rp, params.coefficient_m2_per_n, sw["planet_ring"])
     rates = {
         "sun": cs_sp.dh_driver * cpm["sun"],
         "planet_sun_flank": cs_sp.dh_driven * cpm["planet_sun_flank"],
@@ -245,12 +273,14 @@ def advance_wear(
     n_blocks: int | None = None,
     load_n: float | None = None,
     freeze_load_sharing: bool = False,
+    phase_load_n: Mapping[str, npt.ArrayLike] | None = None,
 ) -> WearState:
     """Advance the wear state by ``cycles`` mesh cycles (Eq. 11 in blocks).
 
     Each block recomputes load sharing and pressure from the worn profile,
     unless ``freeze_load_sharing`` (then the rates of the starting state are
     used throughout, and wear grows exactly in proportion to cycles).
+    ``load_n`` / ``phase_load_n``: the load, as :func:`wear_rates` takes it.
     """
     if not (cycles >= 0 and math.isfinite(cycles)):
         raise ValueError(f"cycles = {cycles!r} is invalid: allowed [0, inf)")
@@ -259,7 +289,7 @@ def advance_wear(
     rates = None
     for _ in range(nb):
         if rates is None or not freeze_load_sharing:
-            rates, _ = wear_rates(pset, state, params, load_n)
+            rates, _ = wear_rates(pset, state, params, load_n, phase_load_n)
         sp, rp = state.sun_planet, state.planet_ring
         state = WearState(
             state.mesh_cycles + dn,

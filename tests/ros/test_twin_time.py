@@ -55,7 +55,8 @@ def physics(d) -> dict:
     out["wear"] = [(w["stamp"], w["mesh_cycles"], sorted((k, tuple(sorted((kk, float(np.sum(vv))) for kk, vv in
                                                                               v.items()))) for k, v in w["meshes"].items()))
                    for w in d.wear]
-    out["wear_load"] = [tuple(sorted(w.items())) for w in d.wear_load]
+    out["wear_load"] = [tuple(sorted((k, v if k != "flank_loads" else tuple(tuple(np.ravel(a)) for a in v.values()))
+                                     for k, v in w.items())) for w in d.wear_load]
     out["lyapunov"] = [(x["stamp"], x["value"], x["motion_class"], x["period"], x["window_duration"])
                        for x in d.lyapunov.get("/reducer/lyapunov", [])]
     return out

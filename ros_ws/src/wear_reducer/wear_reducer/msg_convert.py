@@ -48,6 +48,7 @@ from .recording.fields import (
     WearLoadValues,
     WearStateFields,
     flank_fields,
+    flank_loads_of,
 )
 
 __all__ = [
@@ -534,9 +535,18 @@ def poincare_batch_from_msg(msg: PoincareBatch) -> PoincareBatchFields:
 
 # -- WearLoad --------------------------------------------------------------------------
 def wear_load_to_msg(block_index: int, start_time: float, end_time: float, mesh_cycles: float,
-                     mean_sun_planet_force: float, mean_planet_ring_force: float, frame_id: str = "") -> WearLoad:
-    """WearLoad of block ``block_index`` spanning [start_time, end_time] s; forces in N."""
+                     mean_sun_planet_force: float, mean_planet_ring_force: float, frame_id: str = "",
+                     flank_loads: Mapping[str, npt.ArrayLike] | None = None) -> WearLoad:
+    """WearLoad of block ``block_index`` spanning [start_time, end_time] s; forces in N;
+    ``flank_loads``: {"sun_planet": (2, n), "planet_ring": (2, n)} mean drive (row 0) and
+    coast (row 1) load per mesh-phase bin [N], or None (empty fields)."""
     m = WearLoad()
+    for mesh in ("sun_planet", "planet_ring"):
+        a = np.zeros((2, 0)) if flank_loads is None else np.asarray(flank_loads[mesh], dtype=np.float64)
+        if a.ndim != 2 or a.shape[0] != 2:
+            raise MessageLayoutError(f"flank_loads[{mesh!r}] {a.shape} is invalid: allowed (2, n_bins)")
+        setattr(m, f"{mesh}_drive_load", _f64(a[0]))
+        setattr(m, f"{mesh}_coast_load", _f64(a[1]))
     m.header.stamp = stamp_from_seconds(end_time)
     m.header.frame_id = frame_id
     m.block_index = int(block_index)
@@ -548,10 +558,16 @@ def wear_load_to_msg(block_index: int, start_time: float, end_time: float, mesh_
 
 
 def wear_load_from_msg(msg: WearLoad) -> WearLoadValues:
+    """The fields of a WearLoad; ``flank_loads`` {mesh: (2, n) drive/coast load per phase bin
+    [N]} or None when the message has none."""
+    try:
+        fl = flank_loads_of(msg)
+    except ValueError as exc:
+        raise MessageLayoutError(str(exc)) from exc
     return {"block_index": int(msg.block_index), "start_time": float(msg.start_time),
             "end_time": float(msg.end_time), "mesh_cycles": float(msg.mesh_cycles),
             "mean_sun_planet_force": float(msg.mean_sun_planet_force),
-            "mean_planet_ring_force": float(msg.mean_planet_ring_force)}
+            "mean_planet_ring_force": float(msg.mean_planet_ring_force), "flank_loads": fl}
 
 
 # -- ReaderProgress --------------------------------------------------------------------

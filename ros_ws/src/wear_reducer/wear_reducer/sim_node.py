@@ -261,6 +261,7 @@ class SimNode(SimServices, SimReports, Node):
         self.wear_log: list[tuple[int, int]] = []  # (period index, wear block) of each applied state
         self.wear_blocks = 0
         self._block_force = [0.0, 0.0, 0]  # sums of chunk means x periods, periods
+        self._block_flank: list | None = None  # per-phase flank load sums (sp, rp) and counts
         self._block_start_s = 0.0
         self.wait_wall_s = {"start": 0.0, "readers": 0.0, "wear": 0.0}
         self._rtf_window = [time.perf_counter(), 0.0]
@@ -494,15 +495,27 @@ class SimNode(SimServices, SimReports, Node):
             acc[0] += chunk.mean_sun_planet_force_n * chunk.periods
             acc[1] += chunk.mean_planet_ring_force_n * chunk.periods
             acc[2] += chunk.periods
+            fl = self._block_flank
+            if fl is None or fl[0].shape != chunk.sun_planet_flank_load_sum_n.shape:  # (a new step count)
+                fl = self._block_flank = [np.zeros_like(chunk.sun_planet_flank_load_sum_n),
+                                          np.zeros_like(chunk.planet_ring_flank_load_sum_n),
+                                          np.zeros_like(chunk.flank_load_count)]
+            fl[0] += chunk.sun_planet_flank_load_sum_n
+            fl[1] += chunk.planet_ring_flank_load_sum_n
+            fl[2] += chunk.flank_load_count
             if st.periods_total % B == 0:
                 from wear_reducer.msg_convert import wear_load_to_msg
 
                 b = st.periods_total // B - 1
+                cnt = np.maximum(fl[2], 1)
                 self.pub_load.publish(wear_load_to_msg(b, self._block_start_s, chunk.end_s, float(acc[2]),
-                                                       acc[0] / acc[2], acc[1] / acc[2]))
+                                                       acc[0] / acc[2], acc[1] / acc[2],
+                                                       flank_loads={"sun_planet": fl[0] / cnt,
+                                                                    "planet_ring": fl[1] / cnt}))
                 self.published[T_LOAD] += 1
                 self.wear_blocks += 1
                 self._block_force = [0.0, 0.0, 0]
+                self._block_flank = None
                 self._block_start_s = chunk.end_s
         g = cfg["ground_truth_every_periods"]
         if g and st.periods_total // g != (st.periods_total - chunk.periods) // g:

@@ -54,6 +54,9 @@ PARAMS = (
           "is not used", 1e-6, 1e6, "N m"),
     Param("use_measured_load", "bool", True, "wear under the block's mean sun-planet force of /reducer/wear_load "
           "(false: always the nominal load)"),
+    Param("load_model", "str", "mean", "with use_measured_load: 'mean' (the block's mean sun-planet force at every "
+          "profile point) or 'phase' (each point under the mean drive-flank load at the mesh phase when it is in "
+          "contact, both meshes: the dynamic load where it acts, sim_core.phase_load)", choices=("mean", "phase")),
     Param("base_backlash_m", "float", 5e-6, "healthy half clearance b of both meshes (b_bar x b_d)", 0.0, 1e-2, "m"),
     Param("initial_cycles", "float", 0.0, "mesh cycles of the state the node starts from (0: healthy)", 0.0, 1e16,
           "1", read_only=True),
@@ -140,10 +143,12 @@ class WearNode(Node):
 
         self.counts[T_LOAD] += 1
         d = wear_load_from_msg(msg)
-        self.update(d["block_index"], d["mesh_cycles"], d["mean_sun_planet_force"], d["end_time"])
+        self.update(d["block_index"], d["mesh_cycles"], d["mean_sun_planet_force"], d["end_time"], d["flank_loads"])
 
-    def update(self, block: int, mesh_cycles: float, mean_force_n: float, end_time_s: float) -> None:
-        """Advance the wear by one block and publish its WearState."""
+    def update(self, block: int, mesh_cycles: float, mean_force_n: float, end_time_s: float,
+               flank_loads: dict | None = None) -> None:
+        """Advance the wear by one block and publish its WearState; ``flank_loads`` (the
+        WearLoad's per-phase drive/coast loads) are used with load_model 'phase'."""
         from dataclasses import replace
 
         from sim_core.wear import advance_wear
@@ -157,7 +162,14 @@ class WearNode(Node):
         load, src = self.load_n(mean_force_n)
         self.last_load_n, self.load_source = load, src
         if cycles > 0:
-            if cfg["use_measured_load"] and np.isfinite(mean_force_n) and mean_force_n <= 0:
+            phase = cfg["use_measured_load"] and cfg["load_model"] == "phase" and flank_loads is not None
+            if phase:
+                # the drive flanks' dynamic load by mesh phase; coast-flank loads are not worn
+                # into the state (it holds the drive flanks), sim_core.phase_load
+                self.load_source = "measured by phase"
+                self.state = advance_wear(self.pset, self.state, cycles, wp, phase_load_n={
+                    m: np.asarray(flank_loads[m])[0] for m in ("sun_planet", "planet_ring")})
+            elif cfg["use_measured_load"] and np.isfinite(mean_force_n) and mean_force_n <= 0:
                 # no compressive load on average (teeth apart): the cycles pass without wear
                 self.state = replace(self.state, mesh_cycles=self.state.mesh_cycles + cycles)
             else:

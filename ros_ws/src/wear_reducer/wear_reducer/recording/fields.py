@@ -17,6 +17,7 @@ from sim_core.fourier import cosine_series
 __all__ = [
     "FLANK_SERIES_FIELDS",
     "flank_fields",
+    "flank_loads_of",
     "MeshWearMsgFields",
     "GearContacts",
     "WearStateFields",
@@ -184,6 +185,9 @@ class WearLoadValues(TypedDict):
     mesh_cycles: float  # [1] simulated mesh cycles in the block
     mean_sun_planet_force: float  # [N]
     mean_planet_ring_force: float  # [N]
+    # {"sun_planet", "planet_ring": (2, n) mean drive (row 0) / coast (row 1) load per
+    # mesh-phase bin [N]} (sim_core.phase_load); None in recordings without the fields
+    flank_loads: dict[str, np.ndarray] | None
 
 
 class WearLoadFields(WearLoadValues):
@@ -406,11 +410,26 @@ def poincare_batch_fields(msg: Any) -> list[PoincareFields]:
     return out
 
 
+def flank_loads_of(msg: Any) -> dict[str, np.ndarray] | None:
+    """A WearLoad's per-phase flank loads {mesh: (2, n) [N]}, None when it has none (empty
+    fields, or a recording older than them)."""
+    out = {}
+    for mesh in ("sun_planet", "planet_ring"):
+        d = _arr(getattr(msg, f"{mesh}_drive_load", ()))
+        c = _arr(getattr(msg, f"{mesh}_coast_load", ()))
+        if d.size != c.size:
+            raise ValueError(f"WearLoad.{mesh}_drive_load and {mesh}_coast_load differ in length")
+        if d.size == 0:
+            return None
+        out[mesh] = np.vstack([d, c])
+    return out
+
+
 def wear_load_fields(msg: Any) -> WearLoadFields:
     return {"stamp": stamp_seconds(msg.header.stamp), "block_index": int(msg.block_index),
             "start_time": float(msg.start_time), "end_time": float(msg.end_time),
             "mesh_cycles": float(msg.mesh_cycles), "mean_sun_planet_force": float(msg.mean_sun_planet_force),
-            "mean_planet_ring_force": float(msg.mean_planet_ring_force)}
+            "mean_planet_ring_force": float(msg.mean_planet_ring_force), "flank_loads": flank_loads_of(msg)}
 
 
 def tvms_curve(mean: float, amplitude: npt.ArrayLike, phase: npt.ArrayLike, n: int = 200) -> tuple[np.ndarray, np.ndarray]:

@@ -1,0 +1,68 @@
+"""The dynamic mesh load as a function of mesh phase, per flank (issue #13, item 3).
+
+Archard wear per contact pass is linear in the pair's line load: with Hertz contact,
+p_mean = pi p_0 / 4 = F' / (2 a_H) and the sliding distance is 2 a_H |U_1 - U_2| / U_1,
+so dh = k_w F' |U_1 - U_2| / U_1 (sim_core.wear, Eqs. 11-15): a_H cancels.  The mean
+wear per mesh cycle at a profile point is therefore the wear at the *mean* load that the
+mesh carries at the phase when that point is in contact, up to the load sharing between
+pairs, which is linear in the load only while no wear gap separates them.  So a block's
+dynamic load enters the wear through one number per mesh-phase bin and flank: the mean
+of max(F, 0) (drive flank) and of max(-F, 0) (coast flank) over the block's steps.
+
+Phase: the model's tau in mesh cycles (from the drive pitch passage of planet 0; each
+planet counted on its own mesh phase); a drive-flank contact position s of a mesh is in
+contact at tau(s) = (s - s_pitch) / p_b + offset (mod 1), offset = 0 for the sun-planet
+mesh and gamma_rs for the planet-ring mesh (sim_core.excitation).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import numpy.typing as npt
+
+from .geometry import MeshGeometry
+
+__all__ = ["flank_load_sums", "phase_of_path", "load_on_path"]
+
+
+def flank_load_sums(force: npt.ArrayLike, phase_index: npt.ArrayLike, n_bins: int,
+                    planet_phase_cycles: npt.ArrayLike = (0.0,)) -> tuple[np.ndarray, np.ndarray]:
+    """Per mesh-phase bin: the sums of max(F, 0) and of max(-F, 0) [units of F], shape
+    (2, n_bins), and the number of samples, (n_bins,).
+
+    force (steps, P): mesh forces of P planets (P = 1: all alike) at the step phase
+    indices phase_index (steps,) of a period of n_bins steps; planet j's own phase is
+    phase_index / n_bins - planet_phase_cycles[j] (its nearest bin)."""
+    f = np.asarray(force, dtype=float)
+    if f.ndim == 1:
+        f = f[:, None]
+    k = np.asarray(phase_index, dtype=np.int64)
+    ph = np.broadcast_to(np.asarray(planet_phase_cycles, dtype=float), (f.shape[1],))
+    if k.shape != (f.shape[0],):
+        raise ValueError(f"phase_index {k.shape} is invalid: allowed one index per row of force {f.shape}")
+    sums = np.zeros((2, n_bins))
+    count = np.zeros(n_bins)
+    for j in range(f.shape[1]):
+        b = (k - np.rint(ph[j] * n_bins).astype(np.int64)) % n_bins
+        sums[0] += np.bincount(b, np.maximum(f[:, j], 0.0), n_bins)
+        sums[1] += np.bincount(b, np.maximum(-f[:, j], 0.0), n_bins)
+        count += np.bincount(b, None, n_bins)
+    return sums, count
+
+
+def phase_of_path(geom: MeshGeometry, s: npt.ArrayLike, offset_cycles: float = 0.0) -> np.ndarray:
+    """tau(s) in [0, 1): the model's mesh phase at which drive-flank position s is in contact."""
+    return np.asarray(((np.asarray(s, dtype=float) - geom.s_pitch) / geom.base_pitch + offset_cycles) % 1.0)
+
+
+def load_on_path(geom: MeshGeometry, s: npt.ArrayLike, phase_load: npt.ArrayLike,
+                 offset_cycles: float = 0.0) -> np.ndarray:
+    """The mesh load [N] at the instants when each drive-flank position s is in contact:
+    ``phase_load`` (n_bins,) on the bins k / n_bins of the model's mesh cycle, read
+    periodically (linear between bins)."""
+    w = np.asarray(phase_load, dtype=float)
+    if w.ndim != 1 or w.size < 2 or not np.all(np.isfinite(w)) or np.any(w < 0):
+        raise ValueError("phase_load is invalid: allowed a 1-D sequence of >= 2 finite loads >= 0 N")
+    tau = phase_of_path(geom, s, offset_cycles)
+    x = np.arange(w.size) / w.size
+    return np.interp(tau, x, w, period=1.0)

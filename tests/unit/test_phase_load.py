@@ -1,0 +1,90 @@
+"""The dynamic load by mesh phase and flank, and the wear under it (issue #13, item 3;
+sim_core.phase_load): sums that add up to the chunk's mean force, the profile points
+mapped to the phase at which they are in contact, and Archard wear that is the scalar-load
+wear for a constant load and nothing where the mesh carries nothing."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from sim_core.dynamics_params import IntegrationSettings, OperatingPoint, ReducerDynamics
+from sim_core.geometry import mesh_geometry, planet_mesh_phases
+from sim_core.params import WearParams
+from sim_core.phase_load import flank_load_sums, load_on_path, phase_of_path
+from sim_core.stepper import Stepper
+from sim_core.wear import initial_wear_state, nominal_mesh_load, simulate_wear, wear_rates
+
+PSET = ReducerDynamics().pset
+
+
+def test_sums_by_bin_and_flank():
+    k = np.array([0, 1, 2, 3, 0, 1, 2, 3])
+    f = np.array([1.0, -2.0, 3.0, 0.0, 5.0, -1.0, 0.0, -4.0])
+    sums, cnt = flank_load_sums(f, k, 4)
+    assert np.array_equal(sums[0], [6.0, 0.0, 3.0, 0.0]) and np.array_equal(sums[1], [0.0, 3.0, 0.0, 4.0])
+    assert np.array_equal(cnt, [2, 2, 2, 2])
+    # a planet half a period behind reads its force in the bin 2 later
+    s2, _ = flank_load_sums(np.c_[f, f], k, 4, (0.0, 0.5))
+    assert np.array_equal(s2[0], sums[0] + np.roll(sums[0], 2))
+
+
+@pytest.mark.parametrize("model", ["symmetric", "general"])
+def test_chunk_flank_loads_add_up_to_the_mean_force(model):
+    """mean(max(F, 0)) - mean(max(-F, 0)) = mean(F): the per-phase sums of a chunk give its
+    mean mesh force exactly; at a point with back-flank contact (0.25) the coast row is not 0."""
+    st = Stepper(ReducerDynamics(), OperatingPoint(0.25), IntegrationSettings(), model=model)
+    st.advance_periods(300)
+    c = st.advance_periods(50)
+    n = st.settings.steps_per_period
+    for sums, mean in ((c.sun_planet_flank_load_sum_n, c.mean_sun_planet_force_n),
+                       (c.planet_ring_flank_load_sum_n, c.mean_planet_ring_force_n)):
+        assert sums.shape == (2, n)
+        assert (sums[0].sum() - sums[1].sum()) / c.flank_load_count.sum() == pytest.approx(mean, rel=1e-10)
+    assert c.sun_planet_flank_load_sum_n[1].max() > 0  # back-flank impacts at Omega_m = 0.25
+    assert c.flank_load_count.sum() == 50 * n * (1 if model == "symmetric" else PSET.n_planets)
+
+
+def test_pitch_point_at_phase_zero():
+    g = mesh_geometry(PSET.sun_planet)
+    assert phase_of_path(g, [g.s_pitch])[0] == pytest.approx(0.0, abs=1e-12)
+    assert phase_of_path(g, [g.s_pitch + 0.25 * g.base_pitch])[0] == pytest.approx(0.25)
+    # pairs one base pitch apart are in contact at the same instant
+    s = np.linspace(g.s_start, g.s_end - g.base_pitch, 7)
+    assert np.allclose(phase_of_path(g, s), phase_of_path(g, s + g.base_pitch))
+
+
+def test_constant_phase_load_is_the_scalar_load():
+    W = nominal_mesh_load(PSET, 1000 / 3)
+    for st in (initial_wear_state(PSET), simulate_wear(PSET, [2e12])[-1]):
+        r0, _ = wear_rates(PSET, st, WearParams())
+        r1, _ = wear_rates(PSET, st, WearParams(), phase_load_n={"sun_planet": np.full(40, W),
+                                                                  "planet_ring": np.full(40, W)})
+        for k in r0:
+            assert np.array_equal(r0[k], r1[k]), k
+
+
+def test_no_wear_where_the_mesh_carries_nothing():
+    """Load only in the first half of the mesh cycle: the profile points in contact during the
+    other half do not wear; the unworn mesh's wear is linear in the load (no gaps yet)."""
+    W = nominal_mesh_load(PSET, 1000 / 3)
+    st = initial_wear_state(PSET)
+    n = 200
+    half = np.where(np.arange(n) < n // 2, 2 * W, 0.0)
+    r_half, _ = wear_rates(PSET, st, WearParams(), phase_load_n={"sun_planet": half, "planet_ring": half})
+    r_full, _ = wear_rates(PSET, st, WearParams())
+    g = mesh_geometry(PSET.sun_planet)
+    tau = phase_of_path(g, st.sun_planet.s)
+    off = (tau > 0.5 + 0.02) & (tau < 1 - 0.02)
+    on = (tau > 0.02) & (tau < 0.5 - 0.02)
+    assert np.all(r_half["sun"][off] == 0) and np.all(r_half["sun"][on] > 0)
+    assert np.allclose(r_half["sun"][on], 2 * r_full["sun"][on], rtol=1e-9)
+    gr = mesh_geometry(PSET.planet_ring)
+    tau_r = phase_of_path(gr, st.planet_ring.s, planet_mesh_phases(PSET)["gamma_rs"])
+    assert np.all(r_half["ring"][(tau_r > 0.52) & (tau_r < 0.98)] == 0)
+
+
+def test_bad_phase_load_is_refused():
+    g = mesh_geometry(PSET.sun_planet)
+    with pytest.raises(ValueError, match="phase_load"):
+        load_on_path(g, [g.s_pitch], [-1.0, 2.0])
