@@ -8,7 +8,8 @@ the paper's imposed transmission error (E = 1.5 b_d) and with E = 0.
 Per case: the chaotic points of an Omega_m sweep (tangent-space MLE > 0.01 per period,
 as docs/reproduction.md counts them), the first chaotic Omega_m and the largest MLE; and
 the mesh-harmonic amplitudes (u = 1, 2, 3) of the sun-planet deflection X_sp at three
-operating points.  Writes study.json and prints a markdown table (docs/wear-flanks.md).
+operating points.  Writes study.json, bifurcation_2e12.png (Poincare X_sp over Omega_m at
+2e12 cycles, both couplings, both E) and prints a markdown table (docs/wear-flanks.md).
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from sim_core.analysis.bifurcation import bifurcation
 from sim_core.analysis.tangent import benettin_sweep
 from sim_core.coupling import dynamics_at_wear
 from sim_core.divergence import DivergenceError
@@ -55,6 +57,7 @@ def main() -> None:
     om = np.linspace(0.1, 0.8, a.points)
     st = IntegrationSettings(transient_periods=400, record_periods=1)
     rows = []
+    worn = {}
     t0 = time.perf_counter()
     for i, cyc in enumerate(CYCLES):
         for coupling in ("symmetric", "flanks"):
@@ -63,6 +66,8 @@ def main() -> None:
                 d = d0 if cyc == 0 and coupling == "symmetric" else \
                     dynamics_at_wear(d0, states[i - 1], coupling=coupling) if cyc > 0 else \
                     dynamics_at_wear(d0, simulate_wear(base.pset, [1.0])[0], coupling=coupling)
+                if cyc == CYCLES[-1]:
+                    worn[(coupling, E)] = d
                 mle = benettin_sweep(d, om, st, periods=150)
                 chaotic = om[np.nan_to_num(mle, nan=-1) > 0.01]
                 h = {f"{w:g}": harmonics(d, w) for w in HARMONIC_POINTS}
@@ -89,7 +94,23 @@ def main() -> None:
         first = f"{r['first_chaotic']:.3f}" if r["first_chaotic"] is not None else "-"
         print(f"| {r['cycles']:.0e} | {r['coupling']} | {r['E_over_bd']:g} | {r['chaotic_points']} | {first} | "
               f"{r['max_mle_per_period']:.3f} | {hs[0]} | {hs[1]} | {hs[2]} |")
-    print(f"\nwall {time.perf_counter() - t0:.0f} s")
+    from sim_core.figures import pyplot
+
+    plt = pyplot()
+    fig, axes = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
+    grid = np.linspace(0.1, 0.8, 4 * a.points)
+    for ax, ((coupling, E), d) in zip(axes.ravel(), sorted(worn.items(), key=lambda kv: (-kv[0][1], kv[0][0]))):
+        bif = bifurcation("omega_m", grid, dyn=d, settings=IntegrationSettings(transient_periods=400,
+                                                                              record_periods=60))
+        y = bif.coordinate("X_sp")
+        ax.plot(np.repeat(grid[:, None], y.shape[1], axis=1).ravel(), y.ravel(), ",", alpha=0.6)
+        ax.set_title(f"2e12 cycles, {coupling} coupling, E = {E:g} b_d", fontsize=9)
+        ax.set_ylabel("X_sp at the Poincare section [b_d]")
+    for ax in axes[1]:
+        ax.set_xlabel("Omega_m")
+    fig.tight_layout()
+    fig.savefig(out / "bifurcation_2e12.png", dpi=120)
+    print(f"\nwall {time.perf_counter() - t0:.0f} s; {out / 'bifurcation_2e12.png'}")
 
 
 if __name__ == "__main__":
