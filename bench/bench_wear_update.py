@@ -46,7 +46,7 @@ def main() -> None:
                          node_name=f"bench_wear_{i}") for i, v in enumerate(variants)}
     times: dict = {v: [] for v in variants}
     try:
-        for v, n in nodes.items():  # warm-up (numba, caches)
+        for n in nodes.values():  # warm-up (numba, caches)
             n.update(0, 1000.0, mean, 0.1, fl)
         for k in range(1, a.updates + 1):
             for v, n in nodes.items():

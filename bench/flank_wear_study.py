@@ -104,6 +104,13 @@ def main() -> None:
                                                                               record_periods=60))
         y = bif.coordinate("X_sp")
         ax.plot(np.repeat(grid[:, None], y.shape[1], axis=1).ravel(), y.ravel(), ",", alpha=0.6)
+        fin = y[np.isfinite(y)]
+        lo, hi = np.percentile(fin, [0.5, 99.5])  # the parametric tongue's growth would flatten the rest
+        ax.set_ylim(lo - 0.1 * (hi - lo), hi + 0.1 * (hi - lo))
+        off = grid[np.any((y < lo - 0.1 * (hi - lo)) | (y > hi + 0.1 * (hi - lo)), axis=1)]
+        if off.size:
+            ax.text(0.99, 0.02, f"{off.size} points off scale (Omega_m {off.min():.3f}-{off.max():.3f})",
+                    transform=ax.transAxes, ha="right", fontsize=7, color="grey")
         ax.set_title(f"2e12 cycles, {coupling} coupling, E = {E:g} b_d", fontsize=9)
         ax.set_ylabel("X_sp at the Poincare section [b_d]")
     for ax in axes[1]:

@@ -50,19 +50,29 @@ def flank_load_sums(force: npt.ArrayLike, phase_index: npt.ArrayLike, n_bins: in
     return sums, count
 
 
-def phase_of_path(geom: MeshGeometry, s: npt.ArrayLike, offset_cycles: float = 0.0) -> np.ndarray:
-    """tau(s) in [0, 1): the model's mesh phase at which drive-flank position s is in contact."""
-    return np.asarray(((np.asarray(s, dtype=float) - geom.s_pitch) / geom.base_pitch + offset_cycles) % 1.0)
+def phase_of_path(geom: MeshGeometry, s: npt.ArrayLike, offset_cycles: float = 0.0,
+                  flank: str = "drive") -> np.ndarray:
+    """tau(s) in [0, 1): the model's mesh phase at which position s of the flank's line of
+    action is in contact.  Drive: (s - s_pitch) / p_b + offset.  Coast: the pairs run the
+    other way (from s_end), and the coast pitch passage is
+    sim_core.coupling.COAST_PITCH_OFFSET_CYCLES after the drive one:
+    (s_pitch - s) / p_b + 1/2 + offset."""
+    x = (np.asarray(s, dtype=float) - geom.s_pitch) / geom.base_pitch
+    if flank == "coast":
+        x = -x + 0.5
+    elif flank != "drive":
+        raise ValueError(f"flank = {flank!r} is invalid: allowed 'drive' or 'coast'")
+    return np.asarray((x + offset_cycles) % 1.0)
 
 
 def load_on_path(geom: MeshGeometry, s: npt.ArrayLike, phase_load: npt.ArrayLike,
-                 offset_cycles: float = 0.0) -> np.ndarray:
-    """The mesh load [N] at the instants when each drive-flank position s is in contact:
-    ``phase_load`` (n_bins,) on the bins k / n_bins of the model's mesh cycle, read
-    periodically (linear between bins)."""
+                 offset_cycles: float = 0.0, flank: str = "drive") -> np.ndarray:
+    """The mesh load [N] on ``flank`` at the instants when each position s of its line of
+    action is in contact: ``phase_load`` (n_bins,) on the bins k / n_bins of the model's
+    mesh cycle, read periodically (linear between bins)."""
     w = np.asarray(phase_load, dtype=float)
     if w.ndim != 1 or w.size < 2 or not np.all(np.isfinite(w)) or np.any(w < 0):
         raise ValueError("phase_load is invalid: allowed a 1-D sequence of >= 2 finite loads >= 0 N")
-    tau = phase_of_path(geom, s, offset_cycles)
+    tau = phase_of_path(geom, s, offset_cycles, flank)
     x = np.arange(w.size) / w.size
     return np.interp(tau, x, w, period=1.0)

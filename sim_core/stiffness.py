@@ -99,6 +99,14 @@ class FlankWear:
         order = np.argsort(r)
         return FlankWear(r[order], h[order])
 
+    def plus(self, other: "FlankWear | None") -> "FlankWear":
+        """The flank worn by both (a planet flank meets the sun in one direction of torque and
+        the ring in the other): depths added on the union of the two radius grids."""
+        if other is None:
+            return self
+        r = np.union1d(self.radius, other.radius)
+        return FlankWear(r, self.at(r) + other.at(r))
+
 
 @dataclass(frozen=True)
 class ToothCompliance:

@@ -99,6 +99,34 @@ class WearState:
     mesh_cycles: float
     sun_planet: MeshWear
     planet_ring: MeshWear
+    # coast contacts (negative mesh force: regeneration, back-flank impacts), on the same
+    # path positions (the coast line of action mirrors the drive one): sun_planet_coast
+    # driver = the sun's back flank, driven = the planet's ring-side flank; planet_ring_coast
+    # driver = the planet's sun-side flank, driven = the ring's back flank.  None: unworn.
+    sun_planet_coast: MeshWear | None = None
+    planet_ring_coast: MeshWear | None = None
+
+    def gear_flanks(self, pset: PlanetarySet) -> dict[str, FlankWear | None]:
+        """Wear by radius of the six flanks: sun / ring "drive" and "coast", and the planet's
+        "planet_sun_side" and "planet_ring_side" flanks, each worn by both meshes (the
+        planet's sun-side flank meets the sun under drive and the ring under coast)."""
+        g_sp, g_rp = mesh_geometry(pset.sun_planet), mesh_geometry(pset.planet_ring)
+        pa = self.sun_planet.flank(g_sp, "driven")
+        pb = self.planet_ring.flank(g_rp, "driver")
+        sun_c = ring_c = None
+        if self.sun_planet_coast is not None:
+            sun_c = self.sun_planet_coast.flank(g_sp, "driver")
+            pb = pb.plus(self.sun_planet_coast.flank(g_sp, "driven"))
+        if self.planet_ring_coast is not None:
+            pa = pa.plus(self.planet_ring_coast.flank(g_rp, "driver"))
+            ring_c = self.planet_ring_coast.flank(g_rp, "driven")
+        return {"sun_drive": self.sun_planet.flank(g_sp, "driver"), "sun_coast": sun_c,
+                "planet_sun_side": pa, "planet_ring_side": pb,
+                "ring_drive": self.planet_ring.flank(g_rp, "driven"), "ring_coast": ring_c}
+
+    @property
+    def has_coast_wear(self) -> bool:
+        return self.sun_planet_coast is not None or self.planet_ring_coast is not None
 
     def contacts(self, pset: PlanetarySet) -> dict[str, float]:
         """Number of contacts one tooth of each gear (flank) has seen."""
@@ -110,28 +138,31 @@ class WearState:
         """(driver_wear, driven_wear) tuples for both meshes' stiffness.
 
         The planet's loaded flank in one mesh is the opposite flank in the
-        other, so both wear profiles thin the planet tooth in both meshes.
+        other, so both wear profiles thin the planet tooth in both meshes; the sun's and
+        the ring's back flanks are worn by coast contacts only.
         """
-        g_sp, g_rp = mesh_geometry(pset.sun_planet), mesh_geometry(pset.planet_ring)
-        sun = self.sun_planet.flank(g_sp, "driver")
-        planet_a = self.sun_planet.flank(g_sp, "driven")
-        planet_b = self.planet_ring.flank(g_rp, "driver")
-        ring = self.planet_ring.flank(g_rp, "driven")
+        f = self.gear_flanks(pset)
         return {
-            "sun_planet": ((sun, None), (planet_a, planet_b)),
-            "planet_ring": ((planet_b, planet_a), (ring, None)),
+            "sun_planet": ((f["sun_drive"], f["sun_coast"]), (f["planet_sun_side"], f["planet_ring_side"])),
+            "planet_ring": ((f["planet_ring_side"], f["planet_sun_side"]), (f["ring_drive"], f["ring_coast"])),
         }
 
     def summary(self) -> dict[str, Any]:
-        """Mean and max of each flank's wear depth [m] and the mean gap h_1 + h_2."""
+        """Mean and max of each flank's wear depth [m] and the mean gap h_1 + h_2 of the
+        contacts of each mesh (drive; coast_* for the coast contacts, 0 when unworn)."""
         out: dict[str, Any] = {"mesh_cycles": self.mesh_cycles}
-        for name, mw in (("sun_planet", self.sun_planet), ("planet_ring", self.planet_ring)):
+        for name, mw, mc in (("sun_planet", self.sun_planet, self.sun_planet_coast),
+                             ("planet_ring", self.planet_ring, self.planet_ring_coast)):
             out[name] = {
                 "driver_mean_m": float(np.mean(mw.driver)),
                 "driver_max_m": float(np.max(mw.driver)),
                 "driven_mean_m": float(np.mean(mw.driven)),
                 "driven_max_m": float(np.max(mw.driven)),
                 "gap_mean_m": float(np.mean(mw.total)),
+                "coast_driver_mean_m": float(np.mean(mc.driver)) if mc is not None else 0.0,
+                "coast_driver_max_m": float(np.max(mc.driver)) if mc is not None else 0.0,
+                "coast_driven_mean_m": float(np.mean(mc.driven)) if mc is not None else 0.0,
+                "coast_driven_max_m": float(np.max(mc.driven)) if mc is not None else 0.0,
             }
         return out
 
@@ -196,13 +227,16 @@ def contact_state(
     k_w: float,
     stiffness_wear: tuple[tuple[FlankWear | None, FlankWear | None],
                           tuple[FlankWear | None, FlankWear | None]] = ((None, None), (None, None)),
+    gap: np.ndarray | None = None,
 ) -> ContactState:
     """Load sharing, Hertz contact, sliding and wear per contact along a mesh; ``load_n``
-    the mesh load W [N], or the mesh load when each position of ``wear.s`` is in contact."""
+    the mesh load W [N], or the mesh load when each position of ``wear.s`` is in contact;
+    ``gap`` the worn clearance of the pairs on ``wear.s`` (default ``wear.total``; with
+    coast wear the planet's flank carries the other mesh's wear too)."""
     m = geom.mesh
     s = wear.s
     kp = pair_stiffness(geom, s, *stiffness_wear)
-    share = load_sharing(geom, s, kp, wear.total, load_n)
+    share = load_sharing(geom, s, kp, wear.total if gap is None else gap, load_n)
     L = m.face_width
     rho1, rho2 = geom.rho_driver(s), geom.rho_driven(s)
     # Internal mesh: concave ring profile, 1/R' = 1/rho_1 - 1/rho_2.
@@ -231,6 +265,26 @@ def initial_wear_state(pset: PlanetarySet, n_points: int = 201) -> WearState:
     return WearState(0.0, zero(pset.sun_planet), zero(pset.planet_ring))
 
 
+def _gap(geom: MeshGeometry, s: np.ndarray, driver: FlankWear | None, driven: FlankWear | None) -> np.ndarray:
+    """h_1(r_1(s)) + h_2(r_2(s)): the worn clearance of the pair at s from the flanks' wear."""
+    g = np.zeros(s.shape)
+    if driver is not None:
+        g = g + driver.at(geom.radius_driver(s))
+    if driven is not None:
+        g = g + driven.at(geom.radius_driven(s))
+    return g
+
+
+def _phase_rows(a: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray | None]:
+    """(drive, coast or None) of a phase load given as (n,) (drive only) or (2, n)."""
+    x = np.asarray(a, dtype=float)
+    if x.ndim == 1:
+        return x, None
+    if x.ndim == 2 and x.shape[0] == 2:
+        return x[0], x[1]
+    raise ValueError(f"phase_load_n entry {x.shape} is invalid: allowed (n_bins,) or (2, n_bins) N")
+
+
 def wear_rates(pset: PlanetarySet, state: WearState, params: WearParams,
                load_n: float | None = None,
                phase_load_n: Mapping[str, npt.ArrayLike] | None = None) -> tuple[dict[str, np.ndarray], dict[str, ContactState]]:
@@ -238,9 +292,13 @@ def wear_rates(pset: PlanetarySet, state: WearState, params: WearParams,
     ContactState of both meshes, at the current worn state.
 
     ``load_n`` overrides the nominal mesh load (e.g. the mean mesh force seen
-    by the dynamic model); ``phase_load_n`` ({"sun_planet": (n_bins,), "planet_ring": ...},
-    the mean drive-flank load per mesh-phase bin, sim_core.phase_load) replaces it by the
-    load at the phase at which each profile point is in contact (the dynamic load)."""
+    by the dynamic model); ``phase_load_n`` ({"sun_planet": ..., "planet_ring": ...}, per
+    mesh the mean drive-flank load per mesh-phase bin (n_bins,), or drive and coast rows
+    (2, n_bins), sim_core.phase_load) replaces it by the load at the phase at which each
+    profile point is in contact (the dynamic load).  With coast loads the rates also hold
+    "sun_coast", "planet_ring_flank_coast" (the planet's ring-side flank meeting the sun),
+    "planet_sun_flank_coast" and "ring_coast", and the contact states "sun_planet_coast",
+    "planet_ring_coast"."""
     from .geometry import planet_mesh_phases
     from .phase_load import load_on_path
 
@@ -248,21 +306,46 @@ def wear_rates(pset: PlanetarySet, state: WearState, params: WearParams,
     cpm = pset.contacts_per_mesh_cycle()
     sw = state.stiffness_wear(pset)
     g_sp, g_rp = mesh_geometry(pset.sun_planet), mesh_geometry(pset.planet_ring)
+    gamma = planet_mesh_phases(pset)["gamma_rs"]
     l_sp: float | np.ndarray = load
     l_rp: float | np.ndarray = load
+    c_sp = c_rp = None
     if phase_load_n is not None:
-        l_sp = load_on_path(g_sp, state.sun_planet.s, phase_load_n["sun_planet"])
-        l_rp = load_on_path(g_rp, state.planet_ring.s, phase_load_n["planet_ring"],
-                            planet_mesh_phases(pset)["gamma_rs"])
-    cs_sp = contact_state(g_sp, state.sun_planet, l_sp, params.coefficient_m2_per_n, sw["sun_planet"])
-    cs_rp = contact_state(g_rp, state.planet_ring, l_rp, params.coefficient_m2_per_n, sw["planet_ring"])
+        d_sp, c_sp = _phase_rows(phase_load_n["sun_planet"])
+        d_rp, c_rp = _phase_rows(phase_load_n["planet_ring"])
+        l_sp = load_on_path(g_sp, state.sun_planet.s, d_sp)
+        l_rp = load_on_path(g_rp, state.planet_ring.s, d_rp, gamma)
+    k_w = params.coefficient_m2_per_n
+    fl = state.gear_flanks(pset) if state.has_coast_wear else None
+    # with coast wear the planet flank of a drive contact carries the other mesh's coast wear too
+    gap_sp = None if fl is None else _gap(g_sp, state.sun_planet.s, fl["sun_drive"], fl["planet_sun_side"])
+    gap_rp = None if fl is None else _gap(g_rp, state.planet_ring.s, fl["planet_ring_side"], fl["ring_drive"])
+    cs_sp = contact_state(g_sp, state.sun_planet, l_sp, k_w, sw["sun_planet"], gap_sp)
+    cs_rp = contact_state(g_rp, state.planet_ring, l_rp, k_w, sw["planet_ring"], gap_rp)
     rates = {
         "sun": cs_sp.dh_driver * cpm["sun"],
         "planet_sun_flank": cs_sp.dh_driven * cpm["planet_sun_flank"],
         "planet_ring_flank": cs_rp.dh_driver * cpm["planet_ring_flank"],
         "ring": cs_rp.dh_driven * cpm["ring"],
     }
-    return rates, {"sun_planet": cs_sp, "planet_ring": cs_rp}
+    states = {"sun_planet": cs_sp, "planet_ring": cs_rp}
+    if c_sp is not None and c_rp is not None and (np.any(c_sp > 0) or np.any(c_rp > 0)):
+        f = state.gear_flanks(pset)
+        for mesh, geom, cw, mw, drv, dvn, off in (
+                ("sun_planet", g_sp, c_sp, state.sun_planet_coast, "sun_coast", "planet_ring_side", 0.0),
+                ("planet_ring", g_rp, c_rp, state.planet_ring_coast, "planet_sun_side", "ring_coast", gamma)):
+            base = getattr(state, mesh)
+            mw = mw if mw is not None else MeshWear(base.s, np.zeros_like(base.s), np.zeros_like(base.s))
+            drive_sw = sw[mesh]
+            coast_sw = ((drive_sw[0][1], drive_sw[0][0]), (drive_sw[1][1], drive_sw[1][0]))  # loaded <-> back
+            cs = contact_state(geom, mw, load_on_path(geom, mw.s, cw, off, "coast"), k_w, coast_sw,
+                               _gap(geom, mw.s, f[drv], f[dvn]))
+            states[f"{mesh}_coast"] = cs
+        rates["sun_coast"] = states["sun_planet_coast"].dh_driver * cpm["sun"]
+        rates["planet_ring_flank_coast"] = states["sun_planet_coast"].dh_driven * cpm["planet_sun_flank"]
+        rates["planet_sun_flank_coast"] = states["planet_ring_coast"].dh_driver * cpm["planet_ring_flank"]
+        rates["ring_coast"] = states["planet_ring_coast"].dh_driven * cpm["ring"]
+    return rates, states
 
 
 def advance_wear(
@@ -280,7 +363,8 @@ def advance_wear(
     Each block recomputes load sharing and pressure from the worn profile,
     unless ``freeze_load_sharing`` (then the rates of the starting state are
     used throughout, and wear grows exactly in proportion to cycles).
-    ``load_n`` / ``phase_load_n``: the load, as :func:`wear_rates` takes it.
+    ``load_n`` / ``phase_load_n``: the load, as :func:`wear_rates` takes it (coast rows
+    wear the coast flanks).
     """
     if not (cycles >= 0 and math.isfinite(cycles)):
         raise ValueError(f"cycles = {cycles!r} is invalid: allowed [0, inf)")
@@ -291,10 +375,20 @@ def advance_wear(
         if rates is None or not freeze_load_sharing:
             rates, _ = wear_rates(pset, state, params, load_n, phase_load_n)
         sp, rp = state.sun_planet, state.planet_ring
+        spc, rpc = state.sun_planet_coast, state.planet_ring_coast
+        if "sun_coast" in rates:
+            z_sp, z_rp = np.zeros_like(sp.s), np.zeros_like(rp.s)
+            spc = spc or MeshWear(sp.s, z_sp, z_sp)
+            rpc = rpc or MeshWear(rp.s, z_rp, z_rp)
+            spc = replace(spc, driver=spc.driver + dn * rates["sun_coast"],
+                          driven=spc.driven + dn * rates["planet_ring_flank_coast"])
+            rpc = replace(rpc, driver=rpc.driver + dn * rates["planet_sun_flank_coast"],
+                          driven=rpc.driven + dn * rates["ring_coast"])
         state = WearState(
             state.mesh_cycles + dn,
             replace(sp, driver=sp.driver + dn * rates["sun"], driven=sp.driven + dn * rates["planet_sun_flank"]),
             replace(rp, driver=rp.driver + dn * rates["planet_ring_flank"], driven=rp.driven + dn * rates["ring"]),
+            spc, rpc,
         )
     return state
 

@@ -88,3 +88,50 @@ def test_bad_phase_load_is_refused():
     g = mesh_geometry(PSET.sun_planet)
     with pytest.raises(ValueError, match="phase_load"):
         load_on_path(g, [g.s_pitch], [-1.0, 2.0])
+
+
+def test_coast_load_wears_the_coast_flanks_as_the_drive_load_the_drive_flanks():
+    """Unworn standard teeth are mirror-symmetric: a constant coast load W wears the sun's and
+    the ring's back flanks, and the planet's flanks in coast contact, exactly as a constant
+    drive load W wears the drive flanks; no drive load, no drive wear."""
+    W = nominal_mesh_load(PSET, 1000 / 3)
+    st = initial_wear_state(PSET)
+    n = 64
+    coast = {m: np.vstack([np.zeros(n), np.full(n, W)]) for m in ("sun_planet", "planet_ring")}
+    drive = {m: np.vstack([np.full(n, W), np.zeros(n)]) for m in ("sun_planet", "planet_ring")}
+    rc, _ = wear_rates(PSET, st, WearParams(), phase_load_n=coast)
+    rd, _ = wear_rates(PSET, st, WearParams(), phase_load_n=drive)
+    assert np.all(rc["sun"] == 0) and np.all(rc["ring"] == 0)
+    np.testing.assert_allclose(rc["sun_coast"], rd["sun"], rtol=1e-12)
+    np.testing.assert_allclose(rc["ring_coast"], rd["ring"], rtol=1e-12)
+    np.testing.assert_allclose(rc["planet_ring_flank_coast"], rd["planet_sun_flank"], rtol=1e-12)
+    np.testing.assert_allclose(rc["planet_sun_flank_coast"], rd["planet_ring_flank"], rtol=1e-12)
+    assert "sun_coast" not in rd  # no coast load: the coast flanks are not touched
+
+
+def test_a_planet_flank_carries_the_wear_of_both_meshes():
+    """Drive then coast: the planet's sun-side flank is worn by the sun (drive) and by the
+    ring (coast); its wear by radius is the sum, and it thins the planet in both meshes."""
+    from sim_core.wear import advance_wear
+
+    W = nominal_mesh_load(PSET, 1000 / 3)
+    n = 64
+    both = {m: np.vstack([np.full(n, W), np.full(n, 0.5 * W)]) for m in ("sun_planet", "planet_ring")}
+    st = advance_wear(PSET, initial_wear_state(PSET), 1e11, phase_load_n=both, n_blocks=2)
+    assert st.has_coast_wear
+    f = st.gear_flanks(PSET)
+    g_sp, g_rp = mesh_geometry(PSET.sun_planet), mesh_geometry(PSET.planet_ring)
+    r = g_sp.radius_driven(st.sun_planet.s)
+    direct = st.sun_planet.flank(g_sp, "driven").at(r) + st.planet_ring_coast.flank(g_rp, "driver").at(r)
+    np.testing.assert_allclose(f["planet_sun_side"].at(r), direct, rtol=1e-12, atol=1e-18)
+    summ = st.summary()
+    for m in ("sun_planet", "planet_ring"):
+        assert summ[m]["coast_driver_max_m"] > 0 and summ[m]["coast_driven_max_m"] > 0
+    sw = st.stiffness_wear(PSET)
+    assert np.array_equal(sw["sun_planet"][0][1].depth, f["sun_coast"].depth)
+    assert np.array_equal(sw["planet_ring"][1][1].depth, f["ring_coast"].depth)
+    # more cycles, more wear on every flank (monotone)
+    st2 = advance_wear(PSET, st, 1e11, phase_load_n=both, n_blocks=2)
+    for a, b in ((st.sun_planet.driver, st2.sun_planet.driver), (st.sun_planet_coast.driver, st2.sun_planet_coast.driver),
+                 (st.planet_ring_coast.driven, st2.planet_ring_coast.driven)):
+        assert np.all(b >= a) and np.any(b > a)

@@ -37,6 +37,7 @@ from wear_reducer_interfaces.msg import (
 
 from .recording.fields import (
     FLANK_SERIES_FIELDS,
+    WEAR_FLOATS,
     ForcesFields,
     LyapunovEstimateFields,
     MeshKey,
@@ -260,8 +261,7 @@ def mesh_forces_from_msg(msg: MeshForces) -> ForcesFields:
 
 
 # -- WearState -------------------------------------------------------------------------
-_MESH_WEAR_FLOATS = ("driver_wear_mean", "driver_wear_max", "driven_wear_mean", "driven_wear_max",
-                     "gap_mean", "mean_stiffness", "backlash")
+_MESH_WEAR_FLOATS = WEAR_FLOATS
 _MESHES = (MeshWear.MESH_SUN_PLANET, MeshWear.MESH_PLANET_RING)
 
 

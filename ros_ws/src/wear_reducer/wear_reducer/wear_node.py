@@ -164,11 +164,10 @@ class WearNode(Node):
         if cycles > 0:
             phase = cfg["use_measured_load"] and cfg["load_model"] == "phase" and flank_loads is not None
             if phase:
-                # the drive flanks' dynamic load by mesh phase; coast-flank loads are not worn
-                # into the state (it holds the drive flanks), sim_core.phase_load
+                # each flank under its dynamic load by mesh phase (coast: negative force)
                 self.load_source = "measured by phase"
                 self.state = advance_wear(self.pset, self.state, cycles, wp, phase_load_n={
-                    m: np.asarray(flank_loads[m])[0] for m in ("sun_planet", "planet_ring")})
+                    m: np.asarray(flank_loads[m]) for m in ("sun_planet", "planet_ring")})
             elif cfg["use_measured_load"] and np.isfinite(mean_force_n) and mean_force_n <= 0:
                 # no compressive load on average (teeth apart): the cycles pass without wear
                 self.state = replace(self.state, mesh_cycles=self.state.mesh_cycles + cycles)
@@ -205,6 +204,10 @@ class WearNode(Node):
                                driver_wear_mean=s["driver_mean_m"], driver_wear_max=s["driver_max_m"],
                                driven_wear_mean=s["driven_mean_m"], driven_wear_max=s["driven_max_m"],
                                gap_mean=s["gap_mean_m"], mean_stiffness=float(ex[key].mean_n_per_m),
+                               coast_driver_wear_mean=s["coast_driver_mean_m"],
+                               coast_driver_wear_max=s["coast_driver_max_m"],
+                               coast_driven_wear_mean=s["coast_driven_mean_m"],
+                               coast_driven_wear_max=s["coast_driven_max_m"],
                                backlash=float(bl[key])))
         self._meshes_cache = (st, meshes)
         return wear_state_to_msg(self.sim_time, st.mesh_cycles, meshes, cfg["wear_acceleration"],

@@ -15,6 +15,10 @@ float64 mean_stiffness           # N/m, mean time-varying mesh stiffness over on
 float64[] stiffness_harmonic_amplitude  # N/m, amplitudes k_u of harmonics u = 1..n of the mesh stiffness
 float64[] stiffness_harmonic_phase      # rad, phases phi_u of those harmonics (reference: pitch-point passage)
 float64 backlash                 # m, half clearance b + h_driver + h_driven (mean over the contact path)
+float64 coast_driver_wear_mean   # m, mean wear depth of the driver's flank in coast contact (negative mesh force); 0: unworn
+float64 coast_driver_wear_max    # m
+float64 coast_driven_wear_mean   # m, the same for the driven gear's flank in coast contact
+float64 coast_driven_wear_max    # m
 # Per flank (the per-flank coupling, docs/model.md "Flanks"; NaN means and empty arrays when
 # not computed).  Harmonics on the clock of the stiffness harmonics above (the drive
 # flank's pitch-point passage; the coast pitch passage, half a mesh cycle later, applied).

@@ -122,6 +122,10 @@ class MeshWearFields(TypedDict):
     gap_mean: float  # [m] mean of h_driver + h_driven over the contact path
     mean_stiffness: float  # [N/m]
     backlash: float  # [m]
+    coast_driver_wear_mean: float  # [m] the flanks in coast contact (negative force); NaN in older recordings
+    coast_driver_wear_max: float  # [m]
+    coast_driven_wear_mean: float  # [m]
+    coast_driven_wear_max: float  # [m]
     harmonic_amplitude: np.ndarray  # [N/m] stiffness harmonics u = 1..n, (n,)
     harmonic_phase: np.ndarray  # [rad] (n,)
     # per-flank series {"coast_stiffness" [N/m], "drive_error" [m], "coast_error" [m]:
@@ -316,7 +320,8 @@ def forces_fields(msg: Any) -> ForcesFields:
 
 
 WEAR_FLOATS = ("driver_wear_mean", "driver_wear_max", "driven_wear_mean", "driven_wear_max",
-                "gap_mean", "mean_stiffness", "backlash")
+               "gap_mean", "mean_stiffness", "backlash", "coast_driver_wear_mean", "coast_driver_wear_max",
+               "coast_driven_wear_mean", "coast_driven_wear_max")
 
 
 #: MeshWear's per-flank fields: series -> (mean, harmonic amplitudes, harmonic phases)
@@ -346,7 +351,8 @@ def wear_fields(msg: Any) -> WearFields:
     """A WearState: stamp, mesh_cycles, wear_acceleration, meshes {(mesh, planet_index): {...}}."""
     meshes: dict[MeshKey, MeshWearFields] = {}
     for w in msg.meshes:
-        d = cast(MeshWearFields, {k: float(getattr(w, k)) for k in WEAR_FLOATS})
+        # (recordings older than the coast fields: NaN)
+        d = cast(MeshWearFields, {k: float(getattr(w, k, float("nan"))) for k in WEAR_FLOATS})
         d["harmonic_amplitude"] = _arr(w.stiffness_harmonic_amplitude)
         d["harmonic_phase"] = _arr(w.stiffness_harmonic_phase)
         if d["harmonic_amplitude"].size != d["harmonic_phase"].size:
