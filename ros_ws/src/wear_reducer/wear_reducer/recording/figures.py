@@ -214,6 +214,9 @@ def fig_wear(data: TwinData, path: Path) -> bool:
         c = f"C{i % 10}"  # one colour per mesh in every panel
         axes[0, 0].plot(x, s["driver_wear_max"] * 1e6, "-", color=c, label=f"{lab} driver max")
         axes[0, 0].plot(x, s["driven_wear_max"] * 1e6, "--", color=c, label=f"{lab} driven max")
+        if np.nanmax(np.nan_to_num(s["coast_driver_wear_max"]), initial=0.0) > 0:  # coast flanks worn
+            axes[0, 0].plot(x, s["coast_driver_wear_max"] * 1e6, ":", color=c, label=f"{lab} coast driver max")
+            axes[0, 0].plot(x, s["coast_driven_wear_max"] * 1e6, "-.", color=c, label=f"{lab} coast driven max")
         axes[0, 1].plot(x, s["mean_stiffness"] * 1e-6, "-", color=c, label=lab)
         axes[1, 0].plot(x, s["backlash"] * 1e6, "-", color=c, label=lab)
         axes[1, 1].plot(x, s["harmonic_1"] * 1e-6, "-", color=c, label=lab)
