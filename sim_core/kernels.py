@@ -30,6 +30,7 @@ __all__ = [
     "PS_ROWS",
     "SHARED_PARAMS",
     "sym_run",
+    "sym_run_periods",
     "gen_run",
     "sym_sweep_kernel",
     "sym_step_tangent",
@@ -135,6 +136,41 @@ def sym_run(y0: np.ndarray, tab: np.ndarray, p: np.ndarray, n_per: int, k0: int,
     for c in range(8):
         y0[c] = y[c]
     return status, done, k
+
+
+@njit(cache=True)
+def sym_run_periods(y0: np.ndarray, tab: np.ndarray, p: np.ndarray, n_per: int, omegas: np.ndarray,
+                    tm_bar: np.ndarray, tw_bar: np.ndarray, bound: float, out: np.ndarray) -> tuple[int, int]:
+    """:func:`sym_run` over len(omegas) whole excitation periods from phase 0, period j at
+    its own speed Omega_m = omegas[j] and torques tm_bar[j], tw_bar[j] (dimensionless), in
+    n_per steps of h_j = 2 pi / (omegas[j] n_per): the phase advances one cycle per period
+    whatever the speed (sim_core.schedule).  Every step's state goes to out[r] (out may have
+    0 rows).  Returns (status, periods_done); y0 holds the final state."""
+    q = p.copy()
+    y = (y0[0], y0[1], y0[2], y0[3], y0[4], y0[5], y0[6], y0[7])
+    rec = out.shape[0]
+    r = 0
+    status = 0
+    done = 0
+    for j in range(omegas.shape[0]):
+        q[13] = tm_bar[j]
+        q[14] = tw_bar[j]
+        q[16] = omegas[j]
+        pt = sym_ptuple(q)
+        h = 2.0 * math.pi / (omegas[j] * n_per)
+        for k in range(n_per):
+            y = _tab_step(y, h, tab, k, pt)
+            if r < rec:
+                for c in range(8):
+                    out[r, c] = y[c]
+                r += 1
+        if not _sane8(y, bound):
+            status = 1
+            break
+        done += 1
+    for c in range(8):
+        y0[c] = y[c]
+    return status, done
 
 
 @njit(cache=True, inline="always")

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
-from typing import TYPE_CHECKING, Any, Callable, TypedDict
+from typing import TYPE_CHECKING, Any, Callable, TypedDict, cast
 
 import numpy as np
 import numpy.typing as npt
@@ -32,6 +32,7 @@ from .scaling import Scales, scales
 
 if TYPE_CHECKING:
     from .dynamics_params import StiffnessSeries
+    from .schedule import OperatingSchedule
     from .stream import Chunk
 
 __all__ = ["Stepper"]
@@ -170,9 +171,6 @@ class Stepper:
         (counted from its start), forces and stiffness at them, a Poincare point per
         period, the chunk's mean loads over every step.  Raises DivergenceError (the
         Stepper then holds the offending state) like :meth:`advance`."""
-        from .phase_load import flank_load_sums
-        from .stream import Chunk, state_samples_si
-
         if int(periods) != periods or periods < 1:
             raise ParameterError("periods", periods, "an integer >= 1")
         if int(decimation) != decimation or decimation < 1:
@@ -183,10 +181,27 @@ class Stepper:
         p0, t_start = self.periods_total, self.time_s
         steps = int(periods) * n - k0
         A = self.advance(steps, record=True)
+        t_step = (tau0 + (s0 + 1 + np.arange(steps, dtype=np.int64)) * h) / sc.omega_d
+        return self._assemble(A, k0, g0, p0, t_start, t_step, float((tau0 + (s0 + steps) * h) / sc.omega_d),
+                              int(periods), decimation, np.full(1, self.op.omega_m), n, self._tab)
+
+    def _assemble(self, A: np.ndarray, k0: int, g0: int, p0: int, t_start: float, t_step: np.ndarray, t_end: float,
+                  periods: int, decimation: int, omega_m: np.ndarray, n: int, tab: np.ndarray,
+                  frozen: bool = False) -> "Chunk":
+        """The Chunk of the states A (steps, m) integrated from phase index k0 of a period of
+        n steps (table ``tab``), global step g0 and period count p0; t_step the time [s] of
+        each step's end; omega_m the speed(s) of the chunk (its last is reported); frozen:
+        the phase stood still at k0 (standstill: no period ends)."""
+        from .phase_load import flank_load_sums
+        from .stream import Chunk, state_samples_si
+
+        sc = self.scales
+        steps = A.shape[0]
         i = np.arange(1, steps + 1, dtype=np.int64)
-        kk = (k0 + i) % n
+        kk = np.full(steps, k0, dtype=np.int64) if frozen else (k0 + i) % n
+        kt = np.zeros(steps, dtype=np.int64) if frozen else kk  # rows of ``tab`` (a frozen table has one)
         N = self.dyn.pset.n_planets
-        S = self.series(A, kk)
+        S = self.reducer_model.series(A, kt, tab, self._prm)
         f_sp, f_rp = S.f_sp, S.f_rp  # (steps, P): P = 1 for the symmetric model, N for the general one
 
         def planets(a: np.ndarray) -> np.ndarray:  # the symmetric model's planets move alike
@@ -197,10 +212,10 @@ class Stepper:
 
         # Rows (0-based) of the decimated samples and of the period ends, from integer counts.
         sel = np.arange((-g0 - 1) % decimation, steps, decimation, dtype=np.int64)
-        per = np.arange(n - k0 - 1, steps, n, dtype=np.int64)
-        k_sp, k_rp = self.reducer_model.stiffness(kk[sel], self._tab)  # only at the samples
-        t_sel = (tau0 + (s0 + 1 + sel) * h) / sc.omega_d
-        t_per = (tau0 + (s0 + 1 + per) * h) / sc.omega_d
+        per = np.zeros(0, dtype=np.int64) if frozen else np.arange(n - k0 - 1, steps, n, dtype=np.int64)
+        k_sp, k_rp = self.reducer_model.stiffness(kt[sel], tab)  # only at the samples
+        t_sel = t_step[sel]
+        t_per = t_step[per]
         fs, fp = pick(sel), pick(per)
         samples = state_samples_si(t_sel, fs(S.x_sp), fs(S.v_sp), fs(S.x_rp), fs(S.v_rp), S.x_ms[sel], S.v_ms[sel],
                                    S.x_cw[sel], S.v_cw[sel], sc)
@@ -208,8 +223,10 @@ class Stepper:
                                     S.x_cw[per], S.v_cw[per], sc)
         kr = sc.k_ref
         ph = [0.0] if f_sp.shape[1] == 1 else [m["phase_cycles"] for m in self.dyn.planet_meshes()]
-        ls_sp, cnt = flank_load_sums(f_sp, kk, n, ph)
-        ls_rp, _ = flank_load_sums(f_rp, kk, n, ph)
+        n0 = self.settings.steps_per_period  # the phase bins of every chunk (a finer period folded into them)
+        ls_sp, cnt = flank_load_sums(f_sp, kk * n0 // n, n0, ph)
+        ls_rp, _ = flank_load_sums(f_rp, kk * n0 // n, n0, ph)
+        om = float(omega_m[-1])
         return Chunk(
             samples=samples, step_index=g0 + i[sel],
             sun_planet_force_n=sc.force_n(fs(f_sp)), planet_ring_force_n=sc.force_n(fs(f_rp)),
@@ -217,11 +234,125 @@ class Stepper:
             poincare=poincare, poincare_period_index=p0 + 1 + np.arange(per.size, dtype=np.int64),
             mean_sun_planet_force_n=float(sc.force_n(f_sp.mean())),
             mean_planet_ring_force_n=float(sc.force_n(f_rp.mean())),
-            start_s=t_start, end_s=float((tau0 + (s0 + steps) * h) / sc.omega_d), periods=int(periods),
-            mesh_frequency_hz=sc.mesh_frequency_rad_s(self.op.omega_m) / (2 * math.pi),
-            motor_speed_rad_s=sc.sun_speed_rad_s(self.op.omega_m),
+            start_s=t_start, end_s=t_end, periods=int(periods),
+            mesh_frequency_hz=sc.mesh_frequency_rad_s(om) / (2 * math.pi),
+            motor_speed_rad_s=sc.sun_speed_rad_s(om),
             sun_planet_flank_load_sum_n=sc.force_n(ls_sp), planet_ring_flank_load_sum_n=sc.force_n(ls_rp),
             flank_load_count=cnt)
+
+    #: h x (highest natural frequency) that a time-varying operating point keeps at any speed:
+    #: the steps per period double (a finer table) where the default ones would exceed it
+    STEP_BOUND = 1.0
+
+    def _table(self, n: int) -> np.ndarray:
+        if n == self.settings.steps_per_period:
+            return self._tab
+        cache = self.__dict__.setdefault("_tabs", {})
+        key = (id(self.dyn), n)
+        if key not in cache:
+            cache.clear()  # one model at a time
+            cache[key] = self.reducer_model.tables(self.dyn, n)
+        return cast(np.ndarray, cache[key])
+
+    def _highest_frequency(self) -> float:
+        from .analysis.parametric import mean_frequencies
+
+        key = id(self.dyn)
+        got = self.__dict__.get("_w_max")
+        if got is None or got[0] != key:
+            got = (key, float(np.max(mean_frequencies(self.dyn))))
+            self.__dict__["_w_max"] = got
+        return got[1]
+
+    def follow(self, schedule: "OperatingSchedule", periods: int, decimation: int = 1) -> "Chunk | None":
+        """Integrate ``periods`` excitation periods of a time-varying operating point
+        (sim_core.schedule: each period at the schedule's speed and torques at its middle,
+        the wheel torque from the rigid-body balance) and return their Chunk; None, with
+        nothing integrated, when the schedule is at standstill now (then
+        :meth:`advance_standstill`).  Each period has n = steps_per_period steps of
+        h = T_period / n, doubled (n 2^m, a finer table) as often as needed to keep h times
+        the highest natural frequency <= :attr:`STEP_BOUND` at the chunk's lowest speed.
+        The Stepper must be at a period boundary (phase 0); symmetric model.  Afterwards it
+        holds the last period's operating point."""
+        from .kernels import sym_run_periods
+        from .scaling import motor_torque_bar, wheel_torque_bar
+
+        if self.model != "symmetric":
+            raise ParameterError("model", self.model, "'symmetric' for a time-varying operating point")
+        if self.k != 0:
+            raise ParameterError("phase index", self.k, "0 (a period boundary) to follow a schedule")
+        if int(periods) != periods or periods < 1:
+            raise ParameterError("periods", periods, "an integer >= 1")
+        if int(decimation) != decimation or decimation < 1:
+            raise ParameterError("decimation", decimation, "an integer >= 1")
+        plan = schedule.plan(self.dyn, self.time_s, int(periods))
+        if plan is None:
+            return None
+        n0 = self.settings.steps_per_period
+        h_worst = 2.0 * math.pi / (float(plan.omega_m.min()) * n0) * self._highest_frequency()
+        n = n0 * 2 ** max(0, math.ceil(math.log2(h_worst / self.STEP_BOUND)))
+        tab = self._table(n)
+        sc = self.scales
+        g0, p0, t_start = self.steps_total, self.periods_total, self.time_s
+        out = np.empty((int(periods) * n, self._m))
+        (p,) = self._prm
+        tm = np.array([motor_torque_bar(v, sc) for v in plan.motor_torque_nm])
+        tw = np.array([wheel_torque_bar(v, sc) for v in plan.wheel_torque_nm])
+        status, done = sym_run_periods(self.y, tab, p, n, plan.omega_m, tm, tw, self.settings.divergence_bound, out)
+        last = max(done - 1, 0)
+        self.op = OperatingPoint(float(plan.omega_m[last]), float(plan.motor_torque_nm[last]),
+                                 float(plan.wheel_torque_nm[last]))
+        self._prm = self.reducer_model.parameters(self.dyn, self.op)
+        t_end = float(plan.start_s[done - 1] + plan.length_s[done - 1]) if done else t_start
+        self._seg_tau0, self._seg_steps = t_end * sc.omega_d, 0  # a new time segment from here
+        self.periods_total += done
+        self.steps_total += done * n
+        if status:
+            raise DivergenceError(f"streamed {self.model} model diverged following the schedule at t = "
+                                  f"{t_end:.6g} s", divergence_params(self.dyn, self.op, n))
+        frac = (np.arange(n) + 1.0) / n
+        t_step = (plan.start_s[:, None] + plan.length_s[:, None] * frac[None, :]).ravel()
+        return self._assemble(out, 0, g0, p0, t_start, t_step, t_end, int(periods), decimation, plan.omega_m, n, tab)
+
+    def advance_standstill(self, duration_s: float, motor_torque_nm: float = 0.0, wheel_torque_nm: float | None = None,
+                           decimation: int = 1) -> "Chunk":
+        """Integrate ``duration_s`` with the mesh at rest (the phase frozen where it is; no
+        period ends): the excitation row of the current phase, no transmission-error
+        acceleration (e'' = 0 at rest), steps of h = STEP_BOUND / (highest natural frequency),
+        the last such step shortened to end at duration_s.  wheel_torque_nm None: i T_m (at
+        rest nothing accelerates).  Symmetric model."""
+        from .kernels import sym_run
+        from .scaling import motor_torque_bar, wheel_torque_bar
+        from .schedule import rigid_body_balance
+
+        if self.model != "symmetric":
+            raise ParameterError("model", self.model, "'symmetric' for standstill")
+        if not (duration_s > 0 and math.isfinite(duration_s)):
+            raise ParameterError("duration_s", duration_s, "a finite value > 0 s")
+        sc = self.scales
+        tw = rigid_body_balance(self.dyn).ratio * motor_torque_nm if wheel_torque_nm is None else wheel_torque_nm
+        h = self.STEP_BOUND / self._highest_frequency()
+        steps = max(1, math.ceil(duration_s * sc.omega_d / h - 1e-9))
+        h = duration_s * sc.omega_d / steps
+        row = np.array(self._tab[2 * self.k])
+        row[2:4] = 0.0  # the imposed transmission error does not accelerate at rest
+        frozen = np.ascontiguousarray(np.repeat(row[None, :], 3, axis=0))
+        (p,) = self._prm
+        q = p.copy()
+        q[13], q[14] = motor_torque_bar(motor_torque_nm, sc), wheel_torque_bar(tw, sc)
+        q[16] = 2.0 * math.pi / h  # sym_run's h = 2 pi / (Omega_m n_per) with n_per = 1; Omega_m enters only via h here
+        g0, p0, t_start = self.steps_total, self.periods_total, self.time_s
+        out = np.empty((steps, self._m))
+        status, done, _ = sym_run(self.y, frozen, q, 1, 0, steps, 1, self.settings.divergence_bound, out)
+        t_end = t_start + done * h / sc.omega_d
+        self._seg_tau0, self._seg_steps = t_end * sc.omega_d, 0
+        self.steps_total += done
+        if status:
+            raise DivergenceError(f"streamed {self.model} model diverged at standstill at t = {t_end:.6g} s",
+                                  divergence_params(self.dyn, self.op, 1))
+        t_step = t_start + (np.arange(steps) + 1.0) * h / sc.omega_d
+        return self._assemble(out, self.k, g0, p0, t_start, t_step, t_end, 0, decimation, np.zeros(1),
+                              self.settings.steps_per_period, frozen, frozen=True)
 
     def mesh_forces_n(self) -> MeshForcesN:
         """Current forces [N] along the lines of action: 'ms', 'cw', 'sp' (N,), 'rp' (N,)."""

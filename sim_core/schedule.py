@@ -1,0 +1,166 @@
+"""A time-varying operating point (issue #14, item 1; docs/model.md, "A varying operating
+point"): motor speed and motor torque given against simulated time, the wheel load from
+the rigid-body balance, and the per-period excitation the integrator follows.
+
+**Rigid-body balance.**  With every relative coordinate at rest (X'' = 0, no transmission
+error) the line accelerations of sim_core.model are a_m = a_s = 2A and a_p = a_c = a_w = A
+(the sun's pitch line moves twice as fast as the planet centres, the ring fixed).  The five
+force balances then give, in the model's line units,
+
+    T_w,bar = 2 T_m,bar - A (4 (M_m + M_s) + N M_p + M_c + M_w) / M_d,
+
+that is, in SI with T_m on the sun radius R_s and T_w on the carrier radius R_c,
+
+    T_w = i T_m - J_eq alpha_w,   i = 2 R_c / R_s,   J_eq = R_c^2 (4 (M_m + M_s) + N M_p + M_c + M_w),
+
+alpha_w the wheel's angular acceleration: the wheel load that makes the model's rigid-body
+motion follow a prescribed speed trace (:func:`rigid_body_balance`).  i is the reducer
+ratio (3 for the paper's set: tested against :class:`sim_core.scaling.Scales`).
+
+**Speed and phase.**  The mesh phase advances by one cycle per excitation period; the
+integrator takes each period at the speed of the schedule at its middle (a fixed point:
+the period's length depends on that speed), with its n RK4 steps of h = T_period / n, and
+the torques at the same instant.  The phase is therefore continuous (a period always
+starts where the last ended) and the step follows the speed.  The speed is piecewise
+constant per mesh cycle: at 8 %/s of acceleration (a car's 2 m/s^2 at 25 m/s) the step
+between periods is 7e-5 of the speed at 1.2 kHz.  At low speed a period's n steps would
+exceed the RK4 stability bound, so the Stepper doubles them as often as needed
+(:attr:`sim_core.stepper.Stepper.STEP_BOUND`); below ``min_omega_m`` (default 0.002, about
+1 km/h on the paper's reducer in a 0.31 m wheel, a mesh cycle of 80 ms) the schedule reports
+standstill: the phase frozen, time stepped (:meth:`sim_core.stepper.Stepper.advance_standstill`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from .dynamics_params import ReducerDynamics
+from .params import ParameterError
+from .scaling import Scales, scales
+
+__all__ = ["RigidBody", "rigid_body_balance", "OperatingSchedule", "PeriodPlan"]
+
+
+@dataclass(frozen=True)
+class RigidBody:
+    """The reducer as one rigid body seen from the wheel: ratio i [-] (motor speed / wheel
+    speed) and the equivalent inertia J_eq [kg m^2] referred to the wheel."""
+
+    ratio: float
+    inertia_kg_m2: float
+
+    def wheel_torque_nm(self, motor_torque_nm: npt.ArrayLike, wheel_accel_rad_s2: npt.ArrayLike) -> np.ndarray:
+        """T_w = i T_m - J_eq alpha_w [N m]."""
+        return np.asarray(self.ratio * np.asarray(motor_torque_nm) - self.inertia_kg_m2 * np.asarray(wheel_accel_rad_s2))
+
+
+def rigid_body_balance(dyn: ReducerDynamics | None = None) -> RigidBody:
+    """i = 2 R_c / R_s and J_eq = R_c^2 (4 (M_m + M_s) + N M_p + M_c + M_w) (module docstring)."""
+    d = dyn or ReducerDynamics()
+    s = scales(d)
+    m_eq = 4.0 * (s.M_m + s.M_s) + d.pset.n_planets * s.M_p + s.M_c + s.M_w
+    return RigidBody(2.0 * s.R_c / s.R_s, s.R_c**2 * m_eq)
+
+
+@dataclass(frozen=True)
+class PeriodPlan:
+    """The next excitation periods of a schedule: per period its dimensionless speed
+    Omega_m, motor and wheel torque [N m], start time and length [s]."""
+
+    omega_m: np.ndarray
+    motor_torque_nm: np.ndarray
+    wheel_torque_nm: np.ndarray
+    start_s: np.ndarray
+    length_s: np.ndarray
+
+
+@dataclass(frozen=True)
+class OperatingSchedule:
+    """Motor speed [rad/s] and motor torque [N m] against simulated time [s], interpolated
+    by monotone cubics (scipy's PCHIP: C1, no overshoot between samples, so a 1 Hz trace
+    does not ring the 1 %-damped lowest mode as a zero-order hold would), held constant
+    outside the samples.  ``min_omega_m``: below this dimensionless speed the time is
+    standstill (module docstring), in (0, 1); default 0.002.
+
+    time_s increasing (>= 2 samples, finite); motor_speed_rad_s >= 0; motor_torque_nm
+    finite (negative: regeneration)."""
+
+    time_s: tuple
+    motor_speed_rad_s: tuple
+    motor_torque_nm: tuple
+    min_omega_m: float = 0.002
+    _interp: Any = field(default=None, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        t = np.asarray(self.time_s, dtype=float)
+        w = np.asarray(self.motor_speed_rad_s, dtype=float)
+        tq = np.asarray(self.motor_torque_nm, dtype=float)
+        if t.ndim != 1 or t.size < 2 or not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0):
+            raise ParameterError("time_s", f"{t.size} values", "an increasing 1-D sequence of >= 2 finite times")
+        if w.shape != t.shape or not np.all(np.isfinite(w)) or np.any(w < 0):
+            raise ParameterError("motor_speed_rad_s", f"{w.size} values", f"{t.size} finite speeds >= 0 rad/s")
+        if tq.shape != t.shape or not np.all(np.isfinite(tq)):
+            raise ParameterError("motor_torque_nm", f"{tq.size} values", f"{t.size} finite torques")
+        if not 0 < self.min_omega_m < 1:
+            raise ParameterError("min_omega_m", self.min_omega_m, "a value in (0, 1)")
+        from scipy.interpolate import PchipInterpolator
+
+        for name, v in (("time_s", t), ("motor_speed_rad_s", w), ("motor_torque_nm", tq)):
+            object.__setattr__(self, name, tuple(float(x) for x in v))
+        object.__setattr__(self, "_interp", (PchipInterpolator(t, w, extrapolate=False),
+                                             PchipInterpolator(t, tq, extrapolate=False)))
+
+    def _clip(self, t: npt.ArrayLike) -> np.ndarray:
+        return np.clip(np.asarray(t, dtype=float), self.time_s[0], self.time_s[-1])
+
+    def motor_speed(self, t: npt.ArrayLike) -> np.ndarray:
+        """Motor speed [rad/s] at t (the first / last sample outside the trace)."""
+        return np.maximum(np.asarray(self._interp[0](self._clip(t))), 0.0)
+
+    def motor_acceleration(self, t: npt.ArrayLike) -> np.ndarray:
+        """d(motor speed)/dt [rad/s^2] (0 outside the trace)."""
+        t = np.asarray(t, dtype=float)
+        a = np.asarray(self._interp[0].derivative()(self._clip(t)))
+        return np.where((t < self.time_s[0]) | (t > self.time_s[-1]), 0.0, a)
+
+    def motor_torque(self, t: npt.ArrayLike) -> np.ndarray:
+        return np.asarray(self._interp[1](self._clip(t)))
+
+    def omega_m(self, s: Scales, t: npt.ArrayLike) -> np.ndarray:
+        """The dimensionless mesh speed Omega_m = w_mesh / w_d at t (w_mesh = w_s Z_r / i)."""
+        return np.asarray(self.motor_speed(t)) / s.sun_speed_rad_s(1.0)
+
+    def plan(self, dyn: ReducerDynamics, start_s: float, periods: int) -> PeriodPlan | None:
+        """The next ``periods`` excitation periods from ``start_s``: each at the speed and
+        torques of the schedule at its middle (two fixed-point passes on the period
+        lengths); None when the schedule is at standstill at ``start_s`` (below
+        min_omega_m)."""
+        s = scales(dyn)
+        rb = rigid_body_balance(dyn)
+        om0 = float(self.omega_m(s, start_s))
+        if om0 < self.min_omega_m:
+            return None
+        length = np.full(periods, s.period_s(om0))
+        for _ in range(3):
+            starts = start_s + np.concatenate([[0.0], np.cumsum(length)[:-1]])
+            om = np.maximum(self.omega_m(s, starts + 0.5 * length), self.min_omega_m)
+            length = 2.0 * math.pi / (om * s.omega_d)
+        starts = start_s + np.concatenate([[0.0], np.cumsum(length)[:-1]])
+        mid = starts + 0.5 * length
+        tm = self.motor_torque(mid)
+        tw = rb.wheel_torque_nm(tm, self.motor_acceleration(mid) / rb.ratio)
+        return PeriodPlan(om, tm, tw, starts, length)
+
+    def standstill_until(self, dyn: ReducerDynamics, start_s: float, dt_s: float) -> float:
+        """The end of the standstill that holds at ``start_s`` (searched in steps of dt_s up
+        to the end of the trace; the trace's end when it stays there)."""
+        s = scales(dyn)
+        t = start_s
+        while t < self.time_s[-1] and float(self.omega_m(s, t)) < self.min_omega_m:
+            t += dt_s
+        return t
