@@ -29,7 +29,7 @@ def _roundtrip(mods, m):
 def test_every_message_type_imports_and_round_trips(mods):
     msg = mods[0]
     for name in ("ReducerState", "MeshForces", "WearState", "MeshWear", "LyapunovEstimate", "PoincareSample",
-                 "PoincareBatch", "WearLoad", "ReaderProgress"):
+                 "PoincareBatch", "WearLoad", "ReaderProgress", "OperatingPoint"):
         cls = getattr(msg, name)
         back = _roundtrip(mods, cls())
         assert back == cls()
@@ -96,6 +96,14 @@ def test_mesh_forces_wear_lyapunov_poincare_round_trip(mods):
     with pytest.raises(mc.MessageLayoutError, match="flank_loads"):
         mc.wear_load_to_msg(3, 1.0, 1.5, 700.0, 1971.5, 1970.25, flank_loads={"sun_planet": np.zeros(3),
                                                                               "planet_ring": np.zeros(3)})
+    op = mc.operating_point_from_msg(_roundtrip(mods, mc.operating_point_to_msg(12.5, 640.0, -85.0, 13.4)))
+    assert op == {"stamp": 12.5, "motor_speed": 640.0, "motor_torque": -85.0, "speed_demand": 13.4}
+    with pytest.raises(ValueError, match="motor_speed_rad_s"):
+        mc.operating_point_to_msg(1.0, -1.0, 0.0)
+    bad = mc.operating_point_to_msg(1.0, 1.0, 0.0)
+    bad.motor_torque = float("nan")
+    with pytest.raises(mc.MessageLayoutError, match="motor_torque"):
+        mc.operating_point_from_msg(bad)
     pr = mc.reader_progress_from_msg(_roundtrip(mods, mc.reader_progress_to_msg(
         "/recorder", 12345, True, {"/reducer/state": 7, "/clock": 9}, 1_700_000_000_123_456_789,
         {"/reducer/state": 8})))
@@ -146,7 +154,7 @@ def test_every_field_comment_states_a_unit():
 
     msg_dir = Path(__file__).resolve().parents[2] / "ros_ws/src/wear_reducer_interfaces/msg"
     files = sorted(msg_dir.glob("*.msg"))
-    assert len(files) == 9
+    assert len(files) == 10
     units = ("m", "m/s", "N", "N/m", "s", "rad", "rad/s", "Hz", "[1]", "no unit", "stamp", "unit given")
     for f in files:
         for line in f.read_text().splitlines():

@@ -16,6 +16,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/PoincareBatch.msg"
   "msg/WearLoad.msg"
   "msg/ReaderProgress.msg"
+  "msg/OperatingPoint.msg"
   "srv/Step.srv"
   DEPENDENCIES std_msgs builtin_interfaces
 )

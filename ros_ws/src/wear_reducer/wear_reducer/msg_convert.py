@@ -27,6 +27,7 @@ from wear_reducer_interfaces.msg import (
     LyapunovEstimate,
     MeshForces,
     MeshWear,
+    OperatingPoint,
     PoincareBatch,
     PoincareSample,
     ReaderProgress,
@@ -73,6 +74,8 @@ __all__ = [
     "poincare_batch_from_msg",
     "wear_load_to_msg",
     "wear_load_from_msg",
+    "operating_point_to_msg",
+    "operating_point_from_msg",
     "reader_progress_to_msg",
     "reader_progress_from_msg",
     "MOTION_CLASSES",
@@ -568,6 +571,36 @@ def wear_load_from_msg(msg: WearLoad) -> WearLoadValues:
             "end_time": float(msg.end_time), "mesh_cycles": float(msg.mesh_cycles),
             "mean_sun_planet_force": float(msg.mean_sun_planet_force),
             "mean_planet_ring_force": float(msg.mean_planet_ring_force), "flank_loads": fl}
+
+
+# -- OperatingPoint --------------------------------------------------------------------
+def operating_point_to_msg(sim_time: float, motor_speed_rad_s: float, motor_torque_nm: float,
+                           speed_demand_m_s: float = math.nan, frame_id: str = "") -> OperatingPoint:
+    """OperatingPoint sample at simulation time ``sim_time`` [s]: motor speed [rad/s] (>= 0,
+    finite), motor torque [N m] (finite), the driver's speed demand [m/s] or NaN."""
+    if not (math.isfinite(motor_speed_rad_s) and motor_speed_rad_s >= 0):
+        raise ValueError(f"motor_speed_rad_s = {motor_speed_rad_s!r} is invalid: allowed a finite speed >= 0 rad/s")
+    if not math.isfinite(motor_torque_nm):
+        raise ValueError(f"motor_torque_nm = {motor_torque_nm!r} is invalid: allowed a finite torque [N m]")
+    m = OperatingPoint()
+    m.header.stamp = stamp_from_seconds(sim_time)
+    m.header.frame_id = frame_id
+    m.motor_speed = float(motor_speed_rad_s)
+    m.motor_torque = float(motor_torque_nm)
+    m.speed_demand = float(speed_demand_m_s)
+    return m
+
+
+def operating_point_from_msg(msg: OperatingPoint) -> dict[str, float]:
+    """{"stamp" [s], "motor_speed" [rad/s], "motor_torque" [N m], "speed_demand" [m/s]};
+    MessageLayoutError for a negative or non-finite speed or a non-finite torque."""
+    w, tq = float(msg.motor_speed), float(msg.motor_torque)
+    if not (math.isfinite(w) and w >= 0):
+        raise MessageLayoutError(f"OperatingPoint.motor_speed = {w!r} is invalid: allowed a finite speed >= 0 rad/s")
+    if not math.isfinite(tq):
+        raise MessageLayoutError(f"OperatingPoint.motor_torque = {tq!r} is invalid: allowed a finite torque")
+    return {"stamp": seconds_from_stamp(msg.header.stamp), "motor_speed": w, "motor_torque": tq,
+            "speed_demand": float(msg.speed_demand)}
 
 
 # -- ReaderProgress --------------------------------------------------------------------
