@@ -43,7 +43,7 @@ from .dynamics_params import ReducerDynamics
 from .params import ParameterError
 from .scaling import Scales, scales
 
-__all__ = ["RigidBody", "rigid_body_balance", "OperatingSchedule", "PeriodPlan"]
+__all__ = ["RigidBody", "rigid_body_balance", "OperatingSchedule", "PeriodPlan", "ScheduleBuffer"]
 
 
 @dataclass(frozen=True)
@@ -164,3 +164,66 @@ class OperatingSchedule:
         while t < self.time_s[-1] and float(self.omega_m(s, t)) < self.min_omega_m:
             t += dt_s
         return t
+
+
+class ScheduleBuffer:
+    """Operating-point samples as they arrive (a topic, a file), turned into the
+    :class:`OperatingSchedule` the integrator follows, deterministically.  A monotone
+    cubic's curve on a segment [t_k, t_k+1] depends on the slopes at its two knots, and
+    PCHIP's slope at an interior knot only on that knot's two neighbours, so the curve up to
+    the last-but-one sample is final: :meth:`final_until`.  Integrating no further than it
+    makes a run independent of when the samples arrive; :meth:`discard_before` drops the
+    samples the integrator has left behind (keeping three before, so that the curve it
+    still needs keeps its interior slopes).
+
+    Samples must come in increasing stamp order; a stamp at or before the last one is
+    dropped and counted (``dropped``)."""
+
+    def __init__(self, min_omega_m: float = 0.002) -> None:
+        self.min_omega_m = min_omega_m
+        self._t: list[float] = []
+        self._w: list[float] = []
+        self._tq: list[float] = []
+        self.dropped = 0
+        self.ended = False  # no samples will follow: the curve is final up to the last one
+        self._cache: OperatingSchedule | None = None
+
+    def add(self, t_s: float, motor_speed_rad_s: float, motor_torque_nm: float) -> bool:
+        """Append a sample; False (and counted) when its stamp is not after the last one."""
+        if self._t and t_s <= self._t[-1]:
+            self.dropped += 1
+            return False
+        if not (math.isfinite(t_s) and math.isfinite(motor_speed_rad_s) and motor_speed_rad_s >= 0
+                and math.isfinite(motor_torque_nm)):
+            raise ParameterError("operating point sample", (t_s, motor_speed_rad_s, motor_torque_nm),
+                                 "a finite stamp, a finite speed >= 0 rad/s and a finite torque")
+        self._t.append(float(t_s))
+        self._w.append(float(motor_speed_rad_s))
+        self._tq.append(float(motor_torque_nm))
+        self._cache = None
+        return True
+
+    def __len__(self) -> int:
+        return len(self._t)
+
+    def discard_before(self, t_s: float) -> None:
+        """Forget the samples more than three knots before ``t_s``."""
+        k = int(np.searchsorted(np.asarray(self._t), t_s, side="right")) - 4
+        if k > 0:
+            del self._t[:k], self._w[:k], self._tq[:k]
+            self._cache = None
+
+    def final_until(self) -> float:
+        """The time up to which the schedule will not change any more (-inf: not yet)."""
+        n = len(self._t)
+        if self.ended:
+            return self._t[-1] if n else -math.inf
+        return self._t[-2] if n >= 3 else -math.inf
+
+    def schedule(self) -> OperatingSchedule | None:
+        """The schedule of the samples held (None with fewer than 2)."""
+        if len(self._t) < 2:
+            return None
+        if self._cache is None:
+            self._cache = OperatingSchedule(tuple(self._t), tuple(self._w), tuple(self._tq), self.min_omega_m)
+        return self._cache

@@ -159,3 +159,30 @@ def test_bad_schedules_are_refused():
     with pytest.raises(ParameterError, match="model"):
         Stepper(DYN, OperatingPoint(0.2), IntegrationSettings(), model="general").follow(
             schedule([0.0, 1.0], [0.2, 0.2], [1.0, 1.0]), 2)
+
+
+def test_buffered_samples_give_the_same_curve_whenever_they_arrive():
+    """The curve up to final_until() is the curve of the whole trace: a run that integrates
+    no further than it does not depend on how many samples have arrived."""
+    from sim_core.schedule import ScheduleBuffer
+
+    rng = np.random.default_rng(2)
+    t = np.cumsum(rng.uniform(0.5, 1.5, 40))
+    w = rng.uniform(100, 600, 40)
+    tq = rng.uniform(-100, 300, 40)
+    whole = OperatingSchedule(tuple(t), tuple(w), tuple(tq))
+    buf = ScheduleBuffer()
+    for k in range(40):
+        assert buf.add(t[k], w[k], tq[k])
+        if len(buf) >= 3:
+            upto = buf.final_until()
+            x = np.linspace(t[0], upto, 200)
+            part = buf.schedule()
+            assert np.allclose(part.motor_speed(x), whole.motor_speed(x), rtol=1e-12)
+            assert np.allclose(part.motor_torque(x), whole.motor_torque(x), rtol=1e-12)
+    assert not buf.add(t[5], 1.0, 1.0) and buf.dropped == 1  # out of order: dropped, counted
+    buf.discard_before(t[30])
+    x = np.linspace(t[30], t[38], 100)
+    assert np.allclose(buf.schedule().motor_speed(x), whole.motor_speed(x), rtol=1e-12)
+    buf.ended = True
+    assert buf.final_until() == t[-1]
