@@ -8,7 +8,8 @@ if [ ! -x .venv/bin/python ]; then
   "$PY" -m venv .venv
 fi
 .venv/bin/python -m pip install --quiet --upgrade pip >/dev/null 2>&1 || true
-.venv/bin/python -m pip install --quiet -e ".[test]"
+# test tools and FASTSim (extra 'drive-cycle': sim_core.vehicle, tests/unit/test_vehicle.py), pinned.
+.venv/bin/python -m pip install --quiet -e ".[test,drive-cycle]"
 VENV=.venv bash scripts/build-ros.sh
 # Browser check of the Rerun web viewer (tests/ros/test_view.py): Playwright (pinned, no browser
 # download) drives Debian's chromium. Optional: never fails the setup; says what it did.
