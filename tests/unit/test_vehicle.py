@@ -309,3 +309,31 @@ def test_cli_cycle_json(capsys, fastsim):
     assert out["vehicle"] == "2022 Renault Zoe ZE50 R135" and out["cycle"] == "hwfet"
     assert out["top_speed_km_h"] == pytest.approx(96.4, abs=0.05)
     assert out["n_driven_wheels"] == 2 and out["ratio"] == 3.0
+
+
+def test_fastsim_is_a_pinned_extra_that_setup_installs():
+    from pathlib import Path
+
+    import tomllib
+
+    root = Path(__file__).resolve().parents[2]
+    pp = tomllib.loads((root / "pyproject.toml").read_text())
+    assert pp["project"]["optional-dependencies"]["drive-cycle"] == ["fastsim==3.1.0"]
+    assert "fastsim" not in " ".join(pp["project"]["dependencies"])  # sim_core imports without it
+    assert pp["project"]["entry-points"]["wear_reducer.commands"]["cycle"] == "sim_core.commands.cycle:register"
+    setup = (root / "scripts" / "setup.sh").read_text()
+    assert '-e ".[test,drive-cycle]"' in setup
+
+
+def test_cycle_through_the_wear_reducer_cli(capsys, fastsim):
+    from importlib.metadata import entry_points
+
+    from sim_core import cli
+
+    if not [e for e in entry_points(group=cli.PLUGIN_GROUP) if e.name == "cycle"]:
+        pytest.skip("the installed wear-reducer metadata predates the 'cycle' entry point (rerun scripts/setup.sh)")
+    assert cli.main(["cycle", "--cycle", "udds", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["top_speed_km_h"] == pytest.approx(91.25, abs=0.05) and out["n_driven_wheels"] == 2
+    assert cli.main(["cycle", "--vehicle", "trabant"]) == 2
+    assert "vehicle = 'trabant' is invalid" in capsys.readouterr().err
