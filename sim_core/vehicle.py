@@ -18,7 +18,7 @@ its wheel power P_k = F_k v_bar,k is the step's mean (the speed terms are built 
 v_bar,k = (v_k-1 + v_k) / 2 and m (v_k^2 - v_k-1^2) / 2 dt).  So (V4) with the step's
 mean motor speed w_m_bar,k gives the step's constant force as a torque, exactly, and
 sum_k T_m,k w_m_bar,k dt_k = sum_k P_k dt_k / n: the trace carries FASTSim's wheel
-energy to the last bit.  Standstill (w_m_bar,k = 0: at rest at both ends of the step)
+energy, to rounding.  Standstill (w_m_bar,k = 0: at rest at both ends of the step)
 has P_k = F_k v_bar,k = 0 and an undefined P / w: the torque there is set to 0 (the
 car is held by its brakes, not by the motor; FASTSim carries no holding force either).
 A step that starts or ends at rest has w_m_bar > 0 and keeps its finite torque: the
@@ -340,6 +340,9 @@ class DriveCycleTrace:
         # overshoot and ring between samples instead.
         from scipy.interpolate import PchipInterpolator
 
+        for v in vars(self).values():  # frozen means the samples too
+            if isinstance(v, np.ndarray):
+                v.flags.writeable = False
         object.__setattr__(self, "_speed", PchipInterpolator(self.time_s, self.motor_speed_rad_s, extrapolate=False))
         object.__setattr__(self, "_torque", PchipInterpolator(self.time_s, self.motor_torque_nm, extrapolate=False))
 

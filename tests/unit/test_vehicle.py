@@ -233,6 +233,8 @@ def test_schedule_is_c1_and_reproduces_its_samples(udds):
     assert isinstance(tr.at(12.3).motor_torque_nm, float)
     with pytest.raises(ParameterError, match="t = "):
         tr.at(float("nan"))
+    with pytest.raises(ValueError, match="read-only"):  # frozen: the samples too
+        tr.motor_torque_nm[0] = 1.0
 
 
 # -- bad input (no FASTSim needed) ---------------------------------------------------------
