@@ -284,7 +284,7 @@ class DriveCycleTrace:
     midpoints, module docstring): time_s [s]; vehicle_speed_m_s (achieved);
     wheel_speed_rad_s (V2); motor_speed_rad_s (V3); motor_torque_nm (V4, signed: < 0
     under regeneration); wheel_torque_nm (V5); wheel_power_w = T_m w_m, per wheel;
-    distance_m.
+    distance_m (the integral of the speed from the start).
 
     FASTSim's own histories, per second (length K): fastsim_time_s,
     fastsim_speed_m_s (achieved), fastsim_cycle_speed_m_s (demanded),
@@ -480,7 +480,6 @@ def run_drive_cycle(spec: DriveCycleSpec) -> DriveCycleTrace:
     # takes back (FASTSim's pwr_tractive less the friction brakes): the reducer of an
     # in-wheel motor carries that, the friction brake acts on the hub outboard of it.
     p_wheels = _history(d, "transmission.history.pwr_out_watts")
-    dist = _history(d, "veh.history.dist_meters")
     r_w = float(d["veh.chassis.wheel_radius_meters"])
     n_wheels = int(d["veh.chassis.num_wheels"])
     drive_type = str(d["veh.chassis.drive_type"])
@@ -506,9 +505,14 @@ def run_drive_cycle(spec: DriveCycleSpec) -> DriveCycleTrace:
     ws[0::2], ws[1::2] = w_m, w_bar
     tqs = np.empty_like(ts)
     tqs[0::2], tqs[1::2] = tq_end, tq_step
+    # Distance: the integral of the speed the trace follows (linear in each step): sum of
+    # v_bar dt at the step ends, d_k-1 + dt (3 v_k-1 + v_k) / 8 at the midpoints.  (FASTSim's
+    # own dist_meters sums v_k dt: it differs within a cycle by up to dt |v_k - v_k-1| / 2 and
+    # agrees at the end of a cycle that starts and ends at rest.)
+    dt_step = np.diff(t)
+    d_end = np.concatenate(([0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * dt_step)))
     ds = np.empty_like(ts)
-    # distance at the midpoint of a constant-acceleration step: d_k-1 + dt (3 v_k-1 + v_k) / 8
-    ds[0::2], ds[1::2] = dist, dist[:-1] + np.diff(t) * (3.0 * v[:-1] + v[1:]) / 8.0
+    ds[0::2], ds[1::2] = d_end, d_end[:-1] + dt_step * (3.0 * v[:-1] + v[1:]) / 8.0
     vs = ws * r_w / i
 
     em_p = _scalar(d, "em.pwr_out_max_watts")

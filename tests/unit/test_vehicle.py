@@ -87,6 +87,11 @@ def test_motor_speed_follows_fastsim_speed(which, udds, hwfet):
     np.testing.assert_allclose(tr.wheel_torque_nm, tr.ratio * tr.motor_torque_nm)
     np.testing.assert_allclose(tr.wheel_power_w, tr.motor_torque_nm * tr.motor_speed_rad_s)
     np.testing.assert_allclose(tr.wheel_speed_rad_s * tr.wheel_radius_m, tr.vehicle_speed_m_s)
+    # distance is the integral of that speed (exact: trapezoids of a speed linear in each step)
+    d_k = np.concatenate(([0.0], np.cumsum(np.diff(tr.fastsim_time_s) * 0.5 * (tr.fastsim_speed_m_s[1:]
+                                                                                + tr.fastsim_speed_m_s[:-1]))))
+    np.testing.assert_allclose(tr.distance_m[0::2], d_k, rtol=1e-12, atol=1e-9)
+    assert np.all(np.diff(tr.distance_m) >= 0)
 
 
 @pytest.mark.parametrize("which", ["udds", "hwfet"])
