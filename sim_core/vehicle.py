@@ -293,12 +293,13 @@ class DriveCycleTrace:
     Constants: wheel_radius_m, ratio (1 + Z_r/Z_s), z_ring, n_wheels, n_driven_wheels,
     drive_type, vehicle_mass_kg; the limits, per driven wheel (FASTSim's one motor shared
     over the driven wheels, as one in-wheel motor each: the paper gives none):
-    motor_power_limit_w (the motor's rated mechanical power / n), regen_power_limit_w
-    (the largest regenerative power FASTSim allowed during the run / n),
-    wheel_power_limit_w (the largest propulsive power FASTSim allowed at the wheels, after
-    its drive-line efficiency / n), and motor_torque_limit_nm, the adhesion limit
-    mu m g f_axle r_w / (n i) at the static axle load (FASTSim 3.1.0 models its motor by
-    power only: it has no torque curve, so the tyre is the only torque bound it states).
+    motor_power_limit_w (the motor's rated mechanical power / n); wheel_power_limit_w and
+    regen_power_limit_w (the largest propulsive and regenerative power FASTSim allowed at
+    the wheels during the run, after its drive-line efficiency, / n: the bounds on
+    T_m w_m here, the reducer being lossless); and motor_torque_limit_nm, the adhesion
+    limit mu m g f_axle r_w / (n i) at the static axle load (FASTSim 3.1.0 models its motor
+    by power only: it has no torque curve, so the tyre is the only torque bound it states).
+    :meth:`torque_limit_nm` combines them into the limit curve T_max(w_m).
     """
 
     vehicle_name: str
@@ -370,6 +371,24 @@ class DriveCycleTrace:
         return CycleSample(w, tq, dw, dtq)
 
     # -- derived -------------------------------------------------------------------
+    def torque_limit_nm(self, motor_speed_rad_s: npt.ArrayLike, regen: bool = False) -> np.ndarray:
+        """Largest motor torque magnitude [N m] at motor speed w_m [rad/s]: min(T_adh, P_lim / w_m).
+
+        P_lim is wheel_power_limit_w (drive) or regen_power_limit_w (regen), T_adh
+        motor_torque_limit_nm.  The power bound alone is undefined at standstill (P / 0):
+        below the base speed P_lim / T_adh the adhesion limit caps it, as a motor's
+        constant-torque region would (FASTSim states no motor torque curve)."""
+        w = np.abs(np.asarray(motor_speed_rad_s, dtype=float))
+        p_lim = self.regen_power_limit_w if regen else self.wheel_power_limit_w
+        with np.errstate(divide="ignore"):
+            by_power = np.where(w > 0.0, p_lim / np.where(w > 0.0, w, 1.0), np.inf)
+        return np.minimum(self.motor_torque_limit_nm, by_power)
+
+    @property
+    def base_speed_rad_s(self) -> float:
+        """Motor speed where the power limit meets the adhesion limit (drive): P_lim / T_adh."""
+        return self.wheel_power_limit_w / self.motor_torque_limit_nm
+
     @property
     def mesh_frequency_hz(self) -> np.ndarray:
         """f_m = Z_r w_w / (2 pi) at the samples (V6: ring fixed, carrier on the wheel)."""
@@ -398,6 +417,8 @@ class DriveCycleTrace:
         v_top = float(np.max(self.fastsim_speed_m_s))
         om = self.omega_m(dyn)
         regen_t = float(np.sum(dt[p_step < 0.0]))
+        w, tq = self.motor_speed_rad_s, self.motor_torque_nm
+        lim = np.where(tq < 0.0, self.torque_limit_nm(w, regen=True), self.torque_limit_nm(w))
         moving_t = float(np.sum(dt[(self.fastsim_speed_m_s[1:] + self.fastsim_speed_m_s[:-1]) > 0.0]))
         return {
             "vehicle": self.vehicle_name, "cycle": self.cycle_name, "repeat": self.repeat,
@@ -419,6 +440,9 @@ class DriveCycleTrace:
             "omega_m_max": float(np.max(om)),
             "motor_power_limit_w": self.motor_power_limit_w, "regen_power_limit_w": self.regen_power_limit_w,
             "wheel_power_limit_w": self.wheel_power_limit_w, "motor_torque_limit_nm": self.motor_torque_limit_nm,
+            "base_speed_rad_s": self.base_speed_rad_s,
+            "base_speed_km_h": 3.6 * self.base_speed_rad_s * self.wheel_radius_m / self.ratio,
+            "peak_share_of_torque_limit": float(np.max(np.abs(self.motor_torque_nm) / lim)),
         }
 
 
@@ -516,7 +540,7 @@ def run_drive_cycle(spec: DriveCycleSpec) -> DriveCycleTrace:
     vs = ws * r_w / i
 
     em_p = _scalar(d, "em.pwr_out_max_watts")
-    regen_max = float(np.max(_history(d, "em.history.pwr_mech_regen_max_watts")))
+    regen_max = float(np.max(_history(d, "transmission.history.pwr_out_regen_max_watts")))
     wheel_max = float(np.max(_history(d, "transmission.history.pwr_out_fwd_max_watts")))
     mu = float(d["veh.chassis.wheel_fric_coef"])
     f_axle = float(d["veh.chassis.drive_axle_weight_frac"])

@@ -73,6 +73,8 @@ _ROWS: tuple[tuple[str, str, float, str], ...] = (
     ("Omega_m max (paper's model)", "omega_m_max", 1.0, ".4f"),
     ("motor power limit [kW]", "motor_power_limit_w", 1e-3, ".1f"),
     ("motor torque limit, adhesion [N m]", "motor_torque_limit_nm", 1.0, ".1f"),
+    ("base speed, power meets adhesion [km/h]", "base_speed_km_h", 1.0, ".1f"),
+    ("peak share of the torque limit", "peak_share_of_torque_limit", 1.0, ".3f"),
 )
 
 

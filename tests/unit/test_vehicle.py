@@ -181,6 +181,14 @@ def test_power_split_and_limits(fastsim):
     assert tr.motor_power_limit_w == pytest.approx(239e3 / 2)
     assert np.max(tr.wheel_power_w) <= tr.wheel_power_limit_w
     assert np.max(np.abs(tr.motor_torque_nm)) < tr.motor_torque_limit_nm
+    # the limit curve: adhesion at standstill (where P_lim / w is undefined), P_lim / w above base speed
+    lim = tr.torque_limit_nm(np.array([0.0, 0.5 * tr.base_speed_rad_s, 2.0 * tr.base_speed_rad_s]))
+    np.testing.assert_allclose(lim, [tr.motor_torque_limit_nm, tr.motor_torque_limit_nm,
+                                     tr.wheel_power_limit_w / (2.0 * tr.base_speed_rad_s)])
+    assert tr.torque_limit_nm(300.0, regen=True) == pytest.approx(min(tr.motor_torque_limit_nm,
+                                                                      tr.regen_power_limit_w / 300.0))
+    # every sample of the run keeps within it, drive and regeneration
+    assert 0.0 < tr.summary()["peak_share_of_torque_limit"] <= 1.0
 
 
 def test_repeat_and_user_csv_match_the_shipped_cycle(tmp_path, fastsim, udds):
