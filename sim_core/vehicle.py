@@ -370,6 +370,16 @@ class DriveCycleTrace:
             return CycleSample(float(w), float(tq), float(dw), float(dtq))
         return CycleSample(w, tq, dw, dtq)
 
+    def schedule(self, min_omega_m: float = 0.002) -> Any:
+        """The samples as a :class:`sim_core.schedule.OperatingSchedule` (issue 14 item 1), the
+        input the Stepper follows: the same PCHIP on the same samples, so its motor speed,
+        acceleration and torque are :meth:`at`'s; the wheel load there comes from the
+        reducer's rigid-body balance T_w = i T_m - J_eq dw_w/dt (not V5's quasi-steady i T_m)."""
+        from .schedule import OperatingSchedule
+
+        return OperatingSchedule(tuple(self.time_s.tolist()), tuple(self.motor_speed_rad_s.tolist()),
+                                 tuple(self.motor_torque_nm.tolist()), min_omega_m)
+
     # -- derived -------------------------------------------------------------------
     def torque_limit_nm(self, motor_speed_rad_s: npt.ArrayLike, regen: bool = False) -> np.ndarray:
         """Largest motor torque magnitude [N m] at motor speed w_m [rad/s]: min(T_adh, P_lim / w_m).

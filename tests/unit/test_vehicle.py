@@ -250,6 +250,34 @@ def test_schedule_is_c1_and_reproduces_its_samples(udds):
         tr.motor_torque_nm[0] = 1.0
 
 
+def test_schedule_for_the_stepper_is_the_same_curve(hwfet):
+    # sim_core.schedule.OperatingSchedule (item 1) on the trace's samples: the same PCHIP
+    from sim_core.dynamics_params import ReducerDynamics
+    from sim_core.scaling import scales
+
+    sch = hwfet.schedule()
+    t = np.linspace(-2.0, hwfet.time_s[-1] + 2.0, 20001)
+    s = hwfet.at(t)
+    np.testing.assert_allclose(sch.motor_speed(t), s.motor_speed_rad_s, rtol=1e-12, atol=1e-9)
+    np.testing.assert_allclose(sch.motor_acceleration(t), s.motor_accel_rad_s2, rtol=1e-12, atol=1e-9)
+    np.testing.assert_allclose(sch.motor_torque(t), s.motor_torque_nm, rtol=1e-12, atol=1e-9)
+    dyn = ReducerDynamics()
+    np.testing.assert_allclose(sch.omega_m(scales(dyn), hwfet.time_s), hwfet.omega_m(dyn), rtol=1e-12)
+    # the Stepper's wheel load: V5's quasi-steady i T_m less the drive line's inertia times
+    # the wheel acceleration of this trace (T_w = i T_m - J_eq dw_w/dt)
+    from sim_core.schedule import rigid_body_balance
+
+    rb = rigid_body_balance(dyn)
+    assert rb.ratio == pytest.approx(hwfet.ratio)
+    plan = sch.plan(dyn, 400.0, 50)
+    assert plan is not None
+    mid = plan.start_s + 0.5 * plan.length_s
+    a = hwfet.at(mid)
+    np.testing.assert_allclose(plan.motor_torque_nm, a.motor_torque_nm, rtol=1e-12)
+    np.testing.assert_allclose(hwfet.ratio * a.motor_torque_nm - plan.wheel_torque_nm,
+                               rb.inertia_kg_m2 * a.motor_accel_rad_s2 / hwfet.ratio, rtol=1e-9, atol=1e-9)
+
+
 # -- bad input (no FASTSim needed) ---------------------------------------------------------
 
 def test_spec_defaults_and_aliases():
