@@ -97,7 +97,7 @@ def test_mesh_forces_wear_lyapunov_poincare_round_trip(mods):
         mc.wear_load_to_msg(3, 1.0, 1.5, 700.0, 1971.5, 1970.25, flank_loads={"sun_planet": np.zeros(3),
                                                                               "planet_ring": np.zeros(3)})
     op = mc.operating_point_from_msg(_roundtrip(mods, mc.operating_point_to_msg(12.5, 640.0, -85.0, 13.4)))
-    assert op == {"stamp": 12.5, "motor_speed": 640.0, "motor_torque": -85.0, "speed_demand": 13.4}
+    assert op == {"stamp": 12.5, "motor_speed": 640.0, "motor_torque": -85.0, "speed_demand": 13.4, "last": False}
     with pytest.raises(ValueError, match="motor_speed_rad_s"):
         mc.operating_point_to_msg(1.0, -1.0, 0.0)
     bad = mc.operating_point_to_msg(1.0, 1.0, 0.0)

@@ -575,9 +575,10 @@ def wear_load_from_msg(msg: WearLoad) -> WearLoadValues:
 
 # -- OperatingPoint --------------------------------------------------------------------
 def operating_point_to_msg(sim_time: float, motor_speed_rad_s: float, motor_torque_nm: float,
-                           speed_demand_m_s: float = math.nan, frame_id: str = "") -> OperatingPoint:
+                           speed_demand_m_s: float = math.nan, last: bool = False, frame_id: str = "") -> OperatingPoint:
     """OperatingPoint sample at simulation time ``sim_time`` [s]: motor speed [rad/s] (>= 0,
-    finite), motor torque [N m] (finite), the driver's speed demand [m/s] or NaN."""
+    finite), motor torque [N m] (finite), the driver's speed demand [m/s] or NaN; ``last``:
+    no samples follow."""
     if not (math.isfinite(motor_speed_rad_s) and motor_speed_rad_s >= 0):
         raise ValueError(f"motor_speed_rad_s = {motor_speed_rad_s!r} is invalid: allowed a finite speed >= 0 rad/s")
     if not math.isfinite(motor_torque_nm):
@@ -588,11 +589,12 @@ def operating_point_to_msg(sim_time: float, motor_speed_rad_s: float, motor_torq
     m.motor_speed = float(motor_speed_rad_s)
     m.motor_torque = float(motor_torque_nm)
     m.speed_demand = float(speed_demand_m_s)
+    m.last = bool(last)
     return m
 
 
-def operating_point_from_msg(msg: OperatingPoint) -> dict[str, float]:
-    """{"stamp" [s], "motor_speed" [rad/s], "motor_torque" [N m], "speed_demand" [m/s]};
+def operating_point_from_msg(msg: OperatingPoint) -> dict[str, Any]:
+    """{"stamp" [s], "motor_speed" [rad/s], "motor_torque" [N m], "speed_demand" [m/s], "last"};
     MessageLayoutError for a negative or non-finite speed or a non-finite torque."""
     w, tq = float(msg.motor_speed), float(msg.motor_torque)
     if not (math.isfinite(w) and w >= 0):
@@ -600,7 +602,7 @@ def operating_point_from_msg(msg: OperatingPoint) -> dict[str, float]:
     if not math.isfinite(tq):
         raise MessageLayoutError(f"OperatingPoint.motor_torque = {tq!r} is invalid: allowed a finite torque")
     return {"stamp": seconds_from_stamp(msg.header.stamp), "motor_speed": w, "motor_torque": tq,
-            "speed_demand": float(msg.speed_demand)}
+            "speed_demand": float(msg.speed_demand), "last": bool(msg.last)}
 
 
 # -- ReaderProgress --------------------------------------------------------------------

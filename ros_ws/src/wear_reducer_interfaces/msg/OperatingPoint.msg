@@ -9,3 +9,4 @@ std_msgs/Header header           # stamp: the simulation time the sample belongs
 float64 motor_speed              # rad/s, motor (sun) speed, >= 0
 float64 motor_torque             # N m, motor torque on the sun; negative: regeneration
 float64 speed_demand             # m/s, the vehicle speed the driver asks for (information only); NaN: none
+bool last                        # no unit; true: no samples follow (the schedule is final up to this one)

@@ -1,0 +1,99 @@
+"""drive_cycle_node: the operating point of one in-wheel reducer of a car on a drive cycle
+(FASTSim through :func:`sim_core.vehicle.run_drive_cycle`), published on simulation time.
+
+It publishes the trace's samples (motor speed, motor torque, the cycle's speed as the
+demand) on ``reducer/operating_point`` (OperatingPoint, reliable, transient local), each
+stamped with the simulation time it belongs to (``start_time_s`` + its time in the
+trace), as far as ``lookahead_s`` ahead of ``/clock``: sim_node integrates only as far as
+the samples it has make its schedule final (sim_core.schedule.ScheduleBuffer), so the run
+does not depend on how fast either node is.  The last sample has ``last`` set.
+
+Parameters: ``vehicle`` (zoe, leaf, bolt, model3 or a FASTSim name), ``cycle`` (udds,
+hwfet or a CSV path, docs/drive-cycle.md), ``repeat``, ``start_time_s``, ``lookahead_s``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from rclpy.node import Node
+
+from wear_reducer.params import Param, ParamError, declare
+from wear_reducer.runtime import run_node
+from wear_reducer.topics import rel as topic_name
+
+__all__ = ["DriveCycleNode", "PARAMS", "main"]
+
+NODE_NAME = "drive_cycle_node"
+T_OP = "/reducer/operating_point"
+
+PARAMS = (
+    Param("vehicle", "str", "zoe", "vehicle: zoe, leaf, bolt, model3 or a FASTSim vehicle name", read_only=True),
+    Param("cycle", "str", "udds", "drive cycle: udds, hwfet or a CSV file (docs/drive-cycle.md)", read_only=True),
+    Param("repeat", "int", 1, "times the cycle is driven back to back", 1, 1000, "1", read_only=True),
+    Param("start_time_s", "float", 0.0, "simulation time of the trace's start", 0.0, 1e9, "s", zero_ok=True,
+          read_only=True),
+    Param("lookahead_s", "float", 5.0, "simulation time the samples are published ahead of /clock", 0.5, 1e6, "s",
+          read_only=True),
+)
+
+
+class DriveCycleNode(Node):
+    """Publishes a drive cycle's operating point on simulation time."""
+
+    def __init__(self, overrides: dict | None = None, node_name: str = NODE_NAME, **kw: Any):
+        super().__init__(node_name, **kw)
+        from rosgraph_msgs.msg import Clock
+
+        from sim_core.vehicle import DriveCycleSpec, run_drive_cycle
+        from wear_reducer.topics import qos_profile
+        from wear_reducer_interfaces.msg import OperatingPoint
+
+        cfg = declare(self, PARAMS, overrides)
+        self._cfg = cfg
+        try:
+            spec = DriveCycleSpec(vehicle=cfg["vehicle"], cycle=cfg["cycle"], repeat=cfg["repeat"])
+        except ValueError as exc:
+            raise ParamError(str(exc)) from None
+        self.trace = run_drive_cycle(spec)
+        self.pub = self.create_publisher(OperatingPoint, topic_name(T_OP), qos_profile("latched", 1000))
+        self.create_subscription(Clock, "/clock", self._on_clock, qos_profile("reliable", 10))
+        self.sent = 0
+        self.sim_time = 0.0
+        self._publish_until(0.0)
+
+    @property
+    def samples(self) -> int:
+        return len(self.trace.time_s)
+
+    def _on_clock(self, msg: Any) -> None:
+        from wear_reducer.msg_convert import seconds_from_stamp
+
+        self.sim_time = seconds_from_stamp(msg.clock)
+        self._publish_until(self.sim_time)
+
+    def _publish_until(self, now_s: float) -> None:
+        from wear_reducer.msg_convert import operating_point_to_msg
+
+        tr = self.trace
+        t0 = self._cfg["start_time_s"]
+        horizon = now_s + self._cfg["lookahead_s"]
+        n = self.samples
+        while self.sent < n and t0 + float(tr.time_s[self.sent]) <= horizon:
+            i = self.sent
+            v = float(tr.vehicle_speed_m_s[i]) if math.isfinite(float(tr.vehicle_speed_m_s[i])) else math.nan
+            self.pub.publish(operating_point_to_msg(t0 + float(tr.time_s[i]), float(tr.motor_speed_rad_s[i]),
+                                                    float(tr.motor_torque_nm[i]), v, last=i == n - 1))
+            self.sent += 1
+
+
+def main(argv: Any = None) -> int:
+    return run_node(lambda: DriveCycleNode(), argv, NODE_NAME, description=(__doc__ or "").split("\n\n")[0],
+                    specs=PARAMS)
+
+
+if __name__ == "__main__":
+    import sys
+
+    sys.exit(main())
