@@ -29,6 +29,12 @@ no more messages until the estimator has caught up, so that, as a gated reader o
 (its ``wait_for``), the node holds the twin back and every window is estimated whatever
 the machine's speed; "skip" drops the new window and counts it
 (``windows_skipped_behind``), for live use where the twin must never wait for it.
+
+A managed node (:mod:`wear_reducer.managed`): configure builds the estimator (and loads its
+compiled code), activate starts taking messages.  While inactive, what arrives is held (not
+counted as taken, so a sim_node that waits for this node holds within its in-flight window)
+and an estimate finished meanwhile is held too (a lifecycle publisher would drop it); both
+go on at the next activation, in order.
 """
 
 from __future__ import annotations
@@ -39,9 +45,9 @@ import time
 from collections import deque
 
 import numpy as np
-from rclpy.node import Node
 
-from wear_reducer.params import Param, declare, on_set
+from wear_reducer.managed import AUTOSTART, ManagedNode
+from wear_reducer.params import Param
 from wear_reducer.runtime import Worker, run_node
 from wear_reducer.topics import rel as topic_name
 
@@ -84,29 +90,39 @@ PARAMS = (
           choices=("wait", "skip")),
     Param("ready_subscribers", "int", 0, "subscribers /reducer/lyapunov must have before the node reports "
           "ready (the twin sets 1 when it records)", 0, 100, "1", zero_ok=True),
+    AUTOSTART,
 )
 
 
-class AnalysisNode(Node):
+class AnalysisNode(ManagedNode):
     """The analysis node; ``overrides`` as SimNode's.  ``latest`` holds the last estimate (dict)."""
 
     def __init__(self, overrides: dict | None = None, node_name: str = NODE_NAME, **kw):
-        super().__init__(node_name, **kw)
+        super().__init__(node_name, PARAMS, overrides, self._apply, **kw)
+        self._lock = threading.Lock()
+        self.progress = self.diagnostics = self._worker = None
+        self._held_in: list = []  # (handler, raw message) that arrived while inactive
+        self._held_out: list = []  # estimates finished while inactive
+        self.latest: dict | None = None
+        self.history: deque = deque(maxlen=10000)  # the latest dicts, oldest first (tests, benchmarks)
+        self.autostart()
+
+    def _configure(self, cfg: dict) -> None:
         from wear_reducer.flow import ProgressReporter, subscriptions_matched
         from wear_reducer.recording.decode import live_decoder
         from wear_reducer.topics import qos_profile
         from wear_reducer_interfaces.msg import LyapunovEstimate, PoincareBatch, ReducerState
 
-        self._cfg = declare(self, PARAMS, overrides)
-        self._lock = threading.Lock()
+        self._cfg = cfg
+        self._held_in, self._held_out = [], []
         self._samples: deque = deque()  # (t, x, mesh frequency) arrays per state message
         self._crossings: dict[int, float] = {0: 0.0}  # period index -> crossing time [s] (0: the start)
         self._points: dict[int, np.ndarray] = {}  # period index -> Poincare point (planet 0)
         self._changes: list[int] = []  # period indices at which the model's parameters changed (ascending)
         self._t_last = -math.inf  # time of the last state sample received
         self._due: deque = deque()  # period indices of windows waiting for their samples
-        self.latest: dict | None = None
-        self.history: deque = deque(maxlen=10000)  # the latest dicts, oldest first (tests, benchmarks)
+        self.latest = None
+        self.history.clear()
         self.estimates = 0
         self.windows_skipped_behind = 0
         self.waited_behind = 0  # windows for which the node held its input back
@@ -117,7 +133,8 @@ class AnalysisNode(Node):
         from sim_core.analysis.verdict import VerdictFilter
 
         self.verdicts = VerdictFilter(self._cfg["confirm_windows"])
-        self.pub = self.create_publisher(LyapunovEstimate, topic_name("/reducer/lyapunov"), qos_profile("reliable", 100))
+        self.pub = self.create_lifecycle_publisher(LyapunovEstimate, topic_name("/reducer/lyapunov"),
+                                                   qos_profile("reliable", 100))
         # Raw subscriptions read with numpy (wear_reducer.recording.decode.fast_decoder): rclpy's
         # deserialisation of every float64[] element of ~80 kB messages was most of this
         # node's time.
@@ -129,8 +146,8 @@ class AnalysisNode(Node):
                                          qos_profile("reliable", 1000), raw=True)]
         self.progress = ProgressReporter(
             self, self.counts,
-            lambda: subscriptions_matched(subs) and self.pub.get_subscription_count() >= self._cfg["ready_subscribers"])
-        on_set(self, PARAMS, self._apply)
+            lambda: self.active and subscriptions_matched(subs) and
+            self.pub.get_subscription_count() >= self._cfg["ready_subscribers"])
         _warm_up()
         self._worker = Worker("analysis_node-estimator", self._estimate_window, self._warn)
         from wear_reducer.diagnostics import WARN, NodeDiagnostics
@@ -152,9 +169,39 @@ class AnalysisNode(Node):
 
     def close(self) -> None:
         """Stop; the windows already accepted are estimated and published first."""
-        self.progress.close()
-        self.diagnostics.close()
-        self._worker.stop(timeout=10.0, drain=True)
+        if self.progress is not None:
+            self.progress.close()
+        if self.diagnostics is not None:
+            self.diagnostics.close()
+        if self._worker is not None:
+            self._worker.stop(timeout=10.0, drain=True)
+
+    def _activate(self) -> None:
+        """Publish the estimates held while inactive, then take the held messages, in order."""
+        with self._state_lock:
+            held, self._held_out = self._held_out, []
+            for msg in held:
+                self.pub.publish(msg)
+            self.active = True
+        held_in, self._held_in = self._held_in, []
+        for handler, data in held_in:
+            handler(data)
+
+    def _deactivate(self) -> None:
+        with self._state_lock:
+            self.active = False
+
+    def _cleanup(self) -> None:
+        self.close()
+        self.progress = self.diagnostics = self._worker = None
+
+    def _publish(self, msg) -> None:
+        """Publish an estimate, or hold it while the node is inactive (from the worker thread)."""
+        with self._state_lock:
+            if self.active:
+                self.pub.publish(msg)
+            else:
+                self._held_out.append(msg)
 
     def _apply(self, changes: dict) -> str | None:
         with self._lock:
@@ -163,9 +210,15 @@ class AnalysisNode(Node):
 
     # -- inputs --------------------------------------------------------------------------
     def _on_state_raw(self, data: bytes) -> None:
+        if not self.active:
+            self._held_in.append((self._on_state_raw, data))
+            return
         self._on_state(self._dec_state(data))
 
     def _on_poincare_raw(self, data: bytes) -> None:
+        if not self.active:
+            self._held_in.append((self._on_poincare_raw, data))
+            return
         self._on_poincare(self._dec_poincare(data))
 
     def _on_state(self, msg) -> None:
@@ -348,7 +401,7 @@ class AnalysisNode(Node):
             second_value=est.kantz * f if est is not None else nan, estimators_agree=bool(est is not None and est.agree),
             window_motion_class=v.motion, verdict=v.label, reason=v.reason, zero_one_k=v.zero_one_k,
             poincare_spread=v.spread, contraction_per_period=v.contraction_per_period, poincare_points=v.points)
-        self.pub.publish(msg)
+        self._publish(msg)
         self.estimates += 1
         self.latest = {"time": w["t_end"], "end_period": w["end_period"], "per_second": lam_s, "per_period": lam_s * T,
                        "motion": motion, "period": period, "label": v.label, "window_motion": v.motion,

@@ -20,7 +20,7 @@ if TYPE_CHECKING:
     from rcl_interfaces.msg import ParameterDescriptor
     from rclpy.node import Node
 
-__all__ = ["Param", "ParamError", "declare", "on_set", "check", "param_table"]
+__all__ = ["Param", "ParamError", "declare", "checked_values", "on_set", "check", "param_table"]
 
 
 class ParamError(ValueError):
@@ -111,10 +111,13 @@ def _descriptor(spec: Param) -> ParameterDescriptor:
     return d
 
 
-def declare(node: Node, specs: Sequence[Param], overrides: Mapping[str, Any] | None = None) -> dict[str, Any]:
+def declare(node: Node, specs: Sequence[Param], overrides: Mapping[str, Any] | None = None,
+            check_values: bool = True) -> dict[str, Any]:
     """Declare every spec on ``node`` (values from --ros-args / params files win over
     ``overrides``, which win over the defaults); returns {name: checked value}.
-    Raises ParamError naming the first invalid value."""
+    Raises ParamError naming the first invalid value (``check_values`` False: only a value
+    of the wrong type, which cannot be declared; the values are returned as given, for a
+    managed node to check when it is configured: :func:`checked_values`)."""
     overrides = dict(overrides or {})
     unknown = set(overrides) - {s.name for s in specs}
     if unknown:
@@ -129,8 +132,13 @@ def declare(node: Node, specs: Sequence[Param], overrides: Mapping[str, Any] | N
             p = node.declare_parameter(s.name, default, _descriptor(s))
         except Exception as exc:  # noqa: BLE001 - wrong type from a params file / command line
             raise ParamError(f"{s.name}: {exc}; allowed {s.allowed()}") from None
-        out[s.name] = check(s, p.value)
+        out[s.name] = check(s, p.value) if check_values else p.value
     return out
+
+
+def checked_values(node: Node, specs: Sequence[Param]) -> dict[str, Any]:
+    """The current values of the declared specs, checked (ParamError names the first bad one)."""
+    return {s.name: check(s, node.get_parameter(s.name).value) for s in specs}
 
 
 def on_set(node: Node, specs: Iterable[Param], apply: Callable[[dict[str, Any]], str | None]) -> None:

@@ -56,7 +56,7 @@ from typing import Any
 import numpy as np
 
 from wear_reducer.gear_set import base_dynamics
-from wear_reducer.params import Param, ParamError, declare, on_set
+from wear_reducer.params import Param, ParamError
 from wear_reducer.runtime import run_node, wall_timer
 from wear_reducer.sim_reports import SimReports
 from wear_reducer.sim_services import SimServices
@@ -175,15 +175,37 @@ def dynamics_from_wear_message(base, wear: dict, healthy_means: dict):
     return apply_mesh_wear(base, worn, gaps, healthy_means)
 
 
-from rclpy.node import Node  # noqa: E402  (the module docstring and pure helpers above need no ROS)
+from wear_reducer.managed import AUTOSTART, ManagedNode  # noqa: E402  (the docstring and pure helpers above need no ROS)
+
+PARAMS = (*PARAMS, AUTOSTART)
 
 
-class SimNode(SimServices, SimReports, Node):
-    """The simulation node.  ``overrides``: parameter values (over the defaults, under
-    --ros-args); ``autostart``: start the integration thread at once."""
+class SimNode(SimServices, SimReports, ManagedNode):
+    """The simulation node, a managed (lifecycle) node (:mod:`wear_reducer.managed`):
+    configure builds the model, the publishers and the services; activate starts (or
+    resumes) the integration; deactivate holds it at a chunk boundary (the state is kept:
+    the same as paused); cleanup stops the integration thread.  ``overrides``: parameter
+    values (over the defaults, under --ros-args); with ``autostart`` (the default) the
+    constructor configures and activates."""
 
-    def __init__(self, overrides: dict | None = None, node_name: str = NODE_NAME, autostart: bool = True, **kw):
-        super().__init__(node_name, **kw)
+    def __init__(self, overrides: dict | None = None, node_name: str = NODE_NAME, **kw):
+        super().__init__(node_name, PARAMS, overrides, self._apply, **kw)
+        self.finished = threading.Event()
+        self._stop = threading.Event()
+        self._lock = threading.Lock()
+        self._chunk_lock = threading.Lock()  # held by the integration thread while it integrates and publishes
+        self._active = threading.Event()
+        self._wake = threading.Event()
+        self._requests: list[tuple[str, int, Any]] = []  # (kind, periods, future) for the integration thread
+        self._ended = False  # the integration thread has ended: no more requests
+        self._thread: threading.Thread | None = None
+        self.stepper: Any = None
+        self.status = "unconfigured"
+        self.waiting = ""
+        self.error: str | None = None
+        self.autostart()
+
+    def _configure(self, cfg: dict) -> None:
         from diagnostic_msgs.msg import DiagnosticArray
         from rosgraph_msgs.msg import Clock
 
@@ -194,10 +216,8 @@ class SimNode(SimServices, SimReports, Node):
         from wear_reducer.topics import qos_profile
         from wear_reducer_interfaces.msg import LyapunovEstimate, MeshForces, PoincareBatch, ReducerState, WearLoad, WearState
 
-        cfg = declare(self, PARAMS, overrides)
         self._speed_from = "rpm" if cfg["motor_speed_rpm"] > 0 else "omega_m"
         self._cfg = cfg
-        self._lock = threading.Lock()
         self._pending_cfg: dict | None = None
         self._wear_in: dict[int, dict] = {}  # WearState by block index, until applied
         self._wear_live: dict | None = None  # wear_block_periods = 0: the latest WearState
@@ -214,36 +234,40 @@ class SimNode(SimServices, SimReports, Node):
         nh = max(base.sun_planet.n_harmonics, 1)
         healthy = planetary_excitation(base.pset, None, nh)
         self._healthy_means = {k: healthy[k].mean_n_per_m for k in ("sun_planet", "planet_ring")}
-        self.stepper = Stepper(base, op, self.settings)
-        why = self._check_rate(cfg, self.stepper)
+        stepper = Stepper(base, op, self.settings)
+        why = self._check_rate(cfg, stepper)
         if why:
             raise ParamError(why)
+        self.stepper = stepper
         self._set_rates()
 
         depth = max(1000, 4 * cfg["max_in_flight"])
         rel = qos_profile("reliable", depth)
-        self.pub_clock = self.create_publisher(Clock, T_CLOCK, rel)
-        self.pub_state = self.create_publisher(ReducerState, topic_name(T_STATE), rel)
-        self.pub_forces = self.create_publisher(MeshForces, topic_name(T_FORCES), rel)
-        self.pub_poincare = self.create_publisher(PoincareBatch, topic_name(T_POINCARE), rel)
-        self.pub_load = self.create_publisher(WearLoad, topic_name(T_LOAD), rel)
-        # latched: a reader that joins late (the twin's monitor, after a short run) still gets the last report
+        # lifecycle publishers: they drop what is published while the node is not active, so the
+        # integration holds before deactivation (_deactivate) and nothing is published then
+        pub = self.create_lifecycle_publisher
+        self.pub_clock = pub(Clock, T_CLOCK, rel)
+        self.pub_state = pub(ReducerState, topic_name(T_STATE), rel)
+        self.pub_forces = pub(MeshForces, topic_name(T_FORCES), rel)
+        self.pub_poincare = pub(PoincareBatch, topic_name(T_POINCARE), rel)
+        self.pub_load = pub(WearLoad, topic_name(T_LOAD), rel)
+        self.pub_truth = pub(LyapunovEstimate, topic_name(T_TRUTH), qos_profile("reliable", 100))
+        # /diagnostics for people, also while inactive; latched: a reader that joins late (the
+        # twin's monitor, after a short run) still gets the last report
         self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", qos_profile("latched", 1))
-        self.pub_truth = self.create_publisher(LyapunovEstimate, topic_name(T_TRUTH), qos_profile("reliable", 100))
         self.create_subscription(WearState, topic_name("/reducer/wear_state"), self._on_wear, qos_profile("latched", 100))
         self.published = {T_STATE: 0, T_FORCES: 0, T_POINCARE: 0, T_LOAD: 0, T_CLOCK: 0, T_TRUTH: 0}
         readers = [r.strip() for r in cfg["wait_for"].split(",") if r.strip()]
         pubs = {T_STATE: self.pub_state, T_FORCES: self.pub_forces, T_POINCARE: self.pub_poincare,
                 T_LOAD: self.pub_load, T_CLOCK: self.pub_clock, T_TRUTH: self.pub_truth}
         self.gate = FlowGate(self, readers, pubs, self.published, cfg["max_in_flight"])
-        on_set(self, PARAMS, self._apply)
 
         self._Clock = Clock
-        self.finished = threading.Event()
+        self.finished.clear()
         self._stop = threading.Event()
-        self.status = "starting"
+        self.status = "inactive"
         self.waiting = ""  # why the integration waits, if it does
-        self.error: str | None = None
+        self.error = None
         self.samples_published = 0
         self.wear_applied = 0
         self.resets = 0
@@ -256,13 +280,35 @@ class SimNode(SimServices, SimReports, Node):
         self.real_time_factor = 0.0
         self._throttle_ref: tuple[float, float] | None = None
         self._diag_timer = wall_timer(self, cfg["diagnostics_period_s"], self.publish_diagnostics)
-        self._requests: list[tuple[str, int, Any]] = []  # (kind, periods, future) for the integration thread
-        self._wake = threading.Event()
-        self._ended = False  # the integration thread has ended: no more requests
+        self._requests = []
+        self._ended = False
         self._make_services()
         self._thread = threading.Thread(target=self._run, name="sim_node-integrator", daemon=True)
-        if autostart:
-            self.start()
+
+    def _activate(self) -> None:
+        """Start the integration (first activation) or resume it where it was held."""
+        self.active = True
+        self._active.set()
+        self._wake.set()
+        self.start()
+
+    def _deactivate(self) -> None:
+        """Hold the integration at the chunk boundary (the state and simulated time are kept,
+        as paused): a chunk in progress is published whole before the publishers are
+        disabled; a chunk waiting for readers or a wear state is not started."""
+        self.active = False
+        self._active.clear()
+        self._wake.set()
+        if hasattr(self, "gate"):
+            self.gate.changed.set()
+        if self._chunk_lock.acquire(timeout=30.0):
+            self._chunk_lock.release()
+        if self.status in ("running", "stepping"):
+            self.status = "inactive"
+
+    def _cleanup(self) -> None:
+        self.close()
+        self.status = "unconfigured"
 
     # -- parameters ----------------------------------------------------------------------
     @staticmethod
@@ -333,19 +379,21 @@ class SimNode(SimServices, SimReports, Node):
 
     # -- services --------------------------------------------------------------------------
     def start(self) -> None:
-        if not self._thread.is_alive():
+        if self._thread is not None and not self._thread.is_alive() and not self._stop.is_set():
             self._thread.start()
 
     def close(self) -> None:
         """Stop the integration thread (idempotent); returns within about one chunk."""
         self._stop.set()
         self._wake.set()
-        if self._thread.is_alive() and threading.current_thread() is not self._thread:
-            self._thread.join(timeout=10)
+        t = self._thread
+        if t is not None and t.is_alive() and threading.current_thread() is not t:
+            t.join(timeout=10)
         self._answer_pending("the node is closing")
 
     def _wait(self, what: str, blocked, timeout: float | None = None) -> bool:
-        """Wait while ``blocked()`` returns a non-empty reason; False on stop or timeout."""
+        """Wait while ``blocked()`` returns a non-empty reason; False on stop or timeout, and
+        (but the start) when the node is deactivated: nothing has been done yet then."""
         t0 = time.monotonic()
         try:
             while True:
@@ -353,7 +401,7 @@ class SimNode(SimServices, SimReports, Node):
                 if not why:
                     return True
                 self.waiting = f"{what}: {why}"
-                if self._stop.is_set():
+                if self._stop.is_set() or (what != "start" and not self._active.is_set()):
                     return False
                 if timeout is not None and time.monotonic() - t0 > timeout:
                     return False
@@ -383,20 +431,26 @@ class SimNode(SimServices, SimReports, Node):
         self._rtf_window = [time.perf_counter(), self.stepper.time_s]
         while not self._stop.is_set():
             if self._requests:
-                self._serve_requests()
+                with self._chunk_lock:
+                    self._serve_requests()
                 continue
             cfg = self._cfg
-            if self.error is not None or cfg["paused"] or self.finished.is_set():
-                self.status = "diverged" if self.error else ("finished" if self.finished.is_set() else "paused")
+            active = self._active.is_set()
+            if self.error is not None or cfg["paused"] or self.finished.is_set() or not active:
+                self.status = "diverged" if self.error else ("finished" if self.finished.is_set() else
+                                                             "paused" if active else "inactive")
                 self._throttle_ref = None
                 self._wake.wait(0.02)
                 self._wake.clear()
                 continue
-            self.status = "running"
-            n = self._chunk()
-            if n == 0:
-                self._finish()
-            elif n > 0:
+            with self._chunk_lock:
+                if not self._active.is_set():
+                    continue
+                self.status = "running"
+                n = self._chunk()
+                if n == 0:
+                    self._finish()
+            if n > 0:
                 self._throttle()
 
     def _chunk(self, cap: int | None = None) -> int:
@@ -447,21 +501,23 @@ class SimNode(SimServices, SimReports, Node):
         """At a chunk boundary: back-pressure, parameter changes, the wear due now."""
         if not self._wait("readers", lambda: ", ".join(self.gate.behind())):
             return False
+        B, lag = self._cfg["wear_block_periods"], self._cfg["wear_lag_blocks"]
+        p = self.stepper.periods_total
+        due = p // B - 1 - lag if B and p % B == 0 and p // B >= 1 + lag else None
+        # every wait first: a wait given up (stop, deactivation) leaves nothing half done
+        if due is not None and not self._wait("wear", lambda: "" if due in self._wear_in else
+                                              f"WearState of block {due}"):
+            return False
         with self._lock:
             cfg, self._pending_cfg = self._pending_cfg, None
             speed_from = self._speed_from
             live, self._wear_live = self._wear_live, None
-        changed = cfg is not None
-        B, lag = self._cfg["wear_block_periods"], self._cfg["wear_lag_blocks"]
-        p = self.stepper.periods_total
-        if B and p % B == 0 and p // B >= 1 + lag:
-            due = p // B - 1 - lag
-            if not self._wait("wear", lambda: "" if due in self._wear_in else f"WearState of block {due}"):
-                return False
-            with self._lock:
+            if due is not None:
                 self._wear = self._wear_in.pop(due)
                 for k in [k for k in self._wear_in if k < due]:
                     del self._wear_in[k]
+        changed = cfg is not None
+        if due is not None:
             self.wear_applied += 1
             self.wear_log.append((p, due))
             changed = True
@@ -498,7 +554,9 @@ class SimNode(SimServices, SimReports, Node):
 
     def _finish(self) -> None:
         """duration_s reached: wait until the gated readers have everything, then finished."""
-        self._wait("readers", lambda: ", ".join(self.gate.caught_up()), self._cfg["finish_timeout_s"])
+        done = self._wait("readers", lambda: ", ".join(self.gate.caught_up()), self._cfg["finish_timeout_s"])
+        if not done and not self._active.is_set() and not self._stop.is_set():
+            return  # deactivated meanwhile: finished once active again and the readers have it all
         self.finished.set()
         self.status = "finished"
         self.publish_diagnostics()

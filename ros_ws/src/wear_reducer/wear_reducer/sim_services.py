@@ -48,7 +48,8 @@ class SimServices:
         # a done callback makes set_result (from the integration thread) wake the executor
         fut.add_done_callback(lambda _f: None)
         with self._lock:
-            alive = self._thread.is_alive() and not self._stop.is_set() and not self._ended
+            alive = self._thread is not None and self._thread.is_alive() and not self._stop.is_set() and \
+                not self._ended
             if alive:
                 self._requests.append((kind, periods, fut))
         if not alive:
@@ -64,6 +65,8 @@ class SimServices:
     def _step_refusal(self, periods: int) -> str | None:
         if periods < 1:
             return "periods must be at least 1"
+        if not self._active.is_set():
+            return "the node is not active (lifecycle): activate it first"
         if self.error is not None:
             return f"integration stopped ({self.error}); ~/reset starts it again"
         if self.finished.is_set():

@@ -13,7 +13,11 @@ the WearState of that block on ``/reducer/wear_state`` (reliable, transient-loca
 joiner gets the recent states).  sim_node applies it at the simulated time it is due, so
 the wear history does not depend on how fast either node runs.  A block index that goes
 backwards (sim_node restarted) starts a new epoch; the wear already accumulated is kept.
-The initial (or healthy) state is published at start with block index -1.
+The initial (or healthy) state is published when the node is activated, with block index -1
+(a managed node: :mod:`wear_reducer.managed`; configure builds the wear model, activate
+publishes the latched state and takes WearLoads; while inactive the WearLoads that arrive
+are held, not counted as taken, and answered at the next activation, so sim_node, which
+waits for them, holds instead of missing one).
 
 Per mesh the message carries the wear summary, the TVMS mean and harmonics of
 :func:`sim_core.excitation.planetary_excitation` at the worn state (the series the
@@ -26,10 +30,10 @@ from __future__ import annotations
 import threading
 
 import numpy as np
-from rclpy.node import Node
 
 from wear_reducer.gear_set import gear_set
-from wear_reducer.params import Param, ParamError, declare, on_set
+from wear_reducer.managed import AUTOSTART, ManagedNode
+from wear_reducer.params import Param, ParamError
 from wear_reducer.runtime import run_node
 from wear_reducer.topics import rel as topic_name
 
@@ -55,20 +59,26 @@ PARAMS = (
           "1", read_only=True),
     Param("ready_subscribers", "int", 1, "subscribers /reducer/wear_state must have before the node reports ready "
           "(sim_node, plus the recorder when recording)", 0, 100, "1", zero_ok=True),
+    AUTOSTART,
 )
 
 
-class WearNode(Node):
+class WearNode(ManagedNode):
     """The wear node; ``overrides`` as SimNode's.  Runs on simulation time (/clock)."""
 
     def __init__(self, overrides: dict | None = None, node_name: str = NODE_NAME, **kw):
-        super().__init__(node_name, **kw)
+        super().__init__(node_name, PARAMS, overrides, self._apply, **kw)
+        self.progress = self.diagnostics = None
+        self._held: list = []  # WearLoads that arrived while inactive
+        self._initial_published = False
+        self.autostart()
+
+    def _configure(self, cfg: dict) -> None:
         from sim_core.wear import advance_wear, initial_wear_state
         from wear_reducer.flow import ProgressReporter, subscriptions_matched
         from wear_reducer.topics import qos_profile
         from wear_reducer_interfaces.msg import WearLoad, WearState
 
-        cfg = declare(self, PARAMS, overrides)
         self._cfg = cfg
         try:
             self._wp = self._wear_params(cfg)
@@ -85,23 +95,42 @@ class WearNode(Node):
         self.last_load_n = float("nan")
         self.load_source = "nominal"
         self.counts = {T_LOAD: 0}
-        self.pub = self.create_publisher(WearState, topic_name("/reducer/wear_state"), qos_profile("latched", 16))
+        self._held = []
+        self._initial_published = False
+        self.pub = self.create_lifecycle_publisher(WearState, topic_name("/reducer/wear_state"),
+                                                   qos_profile("latched", 16))
         sub = self.create_subscription(WearLoad, topic_name(T_LOAD), self._on_load, qos_profile("reliable", 1000))
         self.progress = ProgressReporter(
             self, self.counts,
-            lambda: subscriptions_matched([sub]) and self.pub.get_subscription_count() >= self._cfg["ready_subscribers"])
-        on_set(self, PARAMS, self._apply)
+            lambda: self.active and subscriptions_matched([sub]) and
+            self.pub.get_subscription_count() >= self._cfg["ready_subscribers"])
         from wear_reducer.diagnostics import NodeDiagnostics
 
         self.diagnostics = NodeDiagnostics(self, "wear", lambda: {
             "sim_time_s": f"{self.sim_time:.9g}", "block_index": self.block_index, "updates": self.updates,
             "mesh_cycles": f"{self.state.mesh_cycles:.6g}", "load_source": self.load_source,
             "last_load_n": f"{self.last_load_n:.6g}", "loads_received": self.counts[T_LOAD]})
-        self.publish_state()  # the healthy (or initial) state, latched for late joiners
+
+    def _activate(self) -> None:
+        """Publish the state the node starts from (latched for late joiners; once per
+        configure: a re-activation does not repeat it), then answer the held WearLoads."""
+        self.active = True
+        if not self._initial_published:
+            self.publish_state()
+            self._initial_published = True
+        held, self._held = self._held, []
+        for msg in held:
+            self._on_load(msg)
+
+    def _cleanup(self) -> None:
+        self.close()
+        self.progress = self.diagnostics = None
 
     def close(self) -> None:
-        self.progress.close()
-        self.diagnostics.close()
+        if self.progress is not None:
+            self.progress.close()
+        if self.diagnostics is not None:
+            self.diagnostics.close()
 
     @staticmethod
     def _wear_params(cfg):
@@ -134,6 +163,9 @@ class WearNode(Node):
     def _on_load(self, msg) -> None:
         from wear_reducer.msg_convert import wear_load_from_msg
 
+        if not self.active:  # held (not taken) until the next activation
+            self._held.append(msg)
+            return
         self.counts[T_LOAD] += 1
         d = wear_load_from_msg(msg)
         self.update(d["block_index"], d["mesh_cycles"], d["mean_sun_planet_force"], d["end_time"])
