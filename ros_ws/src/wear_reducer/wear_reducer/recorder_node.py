@@ -39,13 +39,12 @@ allowed range.
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 import threading
 import time
 from typing import TYPE_CHECKING, Any, Callable, Iterable, Sequence
 
-from wear_reducer.mcap_sink import COMPRESSIONS, ChannelInfo, McapSink, SinkError
+from wear_reducer.mcap_sink import COMPRESSIONS, ChannelInfo, McapSink
 from wear_reducer.recorder_config import RecorderConfig, RecorderConfigError, parse_topic_specs
 from wear_reducer.ros2msg import TypeNameError, import_message, normalize_type, schema_text
 from wear_reducer.runtime import take_waiting, wall_timer
@@ -88,9 +87,14 @@ def _qos_yaml(profiles: Iterable[QoSProfile]) -> str:
 
 
 class RecorderNode:
-    """The recorder: an rclpy Node plus its McapSink.  Usable in-process (call close())."""
+    """The recorder: an rclpy Node plus its McapSink.  Usable in-process (call close()).
+    ``taking`` False: the files are open but nothing is subscribed until :meth:`start_taking`
+    (the managed recorder's configure; activate starts taking); while ``taking`` is False
+    again (deactivated) what arrives is held, not written nor counted as taken, and written
+    when taking resumes: nothing received is lost."""
 
-    def __init__(self, config: RecorderConfig, node: Node | None = None, log: Callable[[str], Any] = print) -> None:
+    def __init__(self, config: RecorderConfig, node: Node | None = None, log: Callable[[str], Any] = print,
+                 taking: bool = True) -> None:
         from rclpy.node import Node
         from rclpy.parameter import Parameter
 
@@ -134,21 +138,40 @@ class RecorderNode:
 
             self._diag_pub = self.node.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC,
                                                         keep_last(1, transient_local=True))  # topics.py
-        if self.use_sim_time:
-            self.log("recorder: use_sim_time set, waiting for /clock before starting recording...")
-        else:
-            self._subscribe_typed()
-        self._discover()
-        self._discovery_timer = wall_timer(self.node, config.discovery_period, self._discover)
+        self.taking = False
+        self._held: list[tuple[str, int, bytes, dict[str, Any]]] = []  # arrived while not taking
+        self._discovery_timer = None
         self.progress = None
-        if config.progress:
-            from wear_reducer.flow import ProgressReporter
-
-            self.progress = ProgressReporter(self.node, self.counts, self._ready, last_sequence=self.last_sequence)
         self._flush_timer = wall_timer(self.node, config.flush_interval, self.sink.flush)
         self._diag_timer = None
         if self._diag_pub is not None:
             self._diag_timer = wall_timer(self.node, config.diagnostics_period, self.publish_diagnostics)
+        if taking:
+            self.start_taking()
+
+    def start_taking(self) -> None:
+        """Subscribe (the first time) and write what arrives; what was held meanwhile first."""
+        if self._closed:
+            return
+        if self._discovery_timer is None:
+            if self.use_sim_time:
+                self.log("recorder: use_sim_time set, waiting for /clock before starting recording...")
+            else:
+                self._subscribe_typed()
+            self._discover()
+            self._discovery_timer = wall_timer(self.node, self.config.discovery_period, self._discover)
+            if self.config.progress:
+                from wear_reducer.flow import ProgressReporter
+
+                self.progress = ProgressReporter(self.node, self.counts, self._ready, last_sequence=self.last_sequence)
+        held, self._held = self._held, []
+        for item in held:
+            self._write(*item)
+        self.taking = True
+
+    def hold(self) -> None:
+        """Stop writing (deactivated): what arrives is held until :meth:`start_taking`."""
+        self.taking = False
 
     def _subscribe_typed(self) -> None:
         for name, typ in list(self._wanted.items()):
@@ -197,7 +220,9 @@ class RecorderNode:
             return topic
 
     def _ready(self) -> bool:
-        """Every topic of ready_topics is subscribed and matched to a publisher."""
+        """Every topic of ready_topics is subscribed and matched to a publisher (and taking)."""
+        if not self.taking:
+            return False
         for t in self.config.ready_topics:
             sub = self._subs.get(self._resolve(t))
             if sub is None or sub.get_publisher_count() < 1:
@@ -280,7 +305,6 @@ class RecorderNode:
         what limits a Python executor (several times the throughput for small messages).
         It takes (bytes, message info): rclpy passes the info to a two-argument callback,
         though its annotation names the one-argument form only."""
-        sink, counts, seqs = self.sink, self.counts, self.last_sequence
         channel_ready = [False]
         own = self._own_diagnostics if canonical(topic) == DIAGNOSTICS_TOPIC and self._diag_pub is not None else None
         ros_clock = self._ros_clock if self.use_sim_time else None
@@ -293,19 +317,25 @@ class RecorderNode:
                 log_ns = ros_clock.now().nanoseconds
             else:
                 log_ns = info.get("received_timestamp") or time.time_ns()
-            if sink.write(topic, log_ns, data, info.get("source_timestamp") or log_ns):
-                counts[topic] += 1
-                seqs[topic] = info.get("publication_sequence_number") or 0
+            if self.taking:
+                self._write(topic, log_ns, data, info)
+            else:
+                self._held.append((topic, log_ns, data, info))
 
         def callback(data: bytes, info: dict[str, Any]) -> None:
             if not channel_ready[0]:
-                if not sink.in_bag(topic):
+                if not self.sink.in_bag(topic):
                     self._fill_channel_metadata(topic)
                 channel_ready[0] = True
             write(data, info)
             take_waiting(holder, write, TAKE_BATCH)
 
         return callback
+
+    def _write(self, topic: str, log_ns: int, data: bytes, info: dict[str, Any]) -> None:
+        if self.sink.write(topic, log_ns, data, info.get("source_timestamp") or log_ns):
+            self.counts[topic] += 1
+            self.last_sequence[topic] = info.get("publication_sequence_number") or 0
 
     def _fill_channel_metadata(self, topic: str) -> None:
         """Channel QoS and type hash from the publishers seen when the first message arrives."""
@@ -354,8 +384,8 @@ class RecorderNode:
 
     # -- shutdown ------------------------------------------------------------------------
     def stop_subscriptions(self) -> None:
-        for t in (self._discovery_timer,):
-            t.cancel()
+        if self._discovery_timer is not None:
+            self._discovery_timer.cancel()
 
     def close(self) -> dict[str, int]:
         """Destroy subscriptions, finish the files; returns {topic: messages recorded}."""
@@ -377,6 +407,9 @@ class RecorderNode:
             except Exception:  # noqa: BLE001
                 pass
         self._subs.clear()
+        for item in self._held:  # received while deactivated: written, not lost
+            self._write(*item)
+        self._held = []
         self.sink.close()
         return dict(self.counts)
 
@@ -421,6 +454,12 @@ def _arg_parser() -> argparse.ArgumentParser:
 
 def _declare_parameters(node: Node, cfg: RecorderConfig) -> RecorderConfig:
     """Declare every setting as a read-only ROS parameter (flags are the defaults) and read back."""
+    return _read_parameters(node, cfg, declare_parameters(node, cfg))
+
+
+def declare_parameters(node: Node, cfg: RecorderConfig) -> dict[str, Any]:
+    """Declare every setting as a read-only ROS parameter (flags are the defaults); returns
+    the flags' values by name (RecorderConfigError: a value of the wrong type)."""
     from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 
     docs = {
@@ -461,6 +500,11 @@ def _declare_parameters(node: Node, cfg: RecorderConfig) -> RecorderConfig:
     node.add_on_set_parameters_callback(
         lambda params: SetParametersResult(successful=False, reason="recorder parameters are read-only while recording; "
                                            "restart the recorder to change them"))
+    return values
+
+
+def _read_parameters(node: Node, cfg: RecorderConfig, values: dict[str, Any]) -> RecorderConfig:
+    """The settings from the declared parameters, validated (RecorderConfigError)."""
     got = {n: node.get_parameter(n).value for n in values}
     topics = got["topics"]
     if topics is None:  # ``topics: []`` in a params file: an empty list without a type, left unset
@@ -492,10 +536,7 @@ def _config_summary(cfg: RecorderConfig) -> dict[str, Any]:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    import rclpy
     from rclpy.utilities import remove_ros_args
-
-    from wear_reducer.runtime import ros_session, serve_until_stopped
 
     argv = list(sys.argv if argv is None else argv)
     ap = _arg_parser()
@@ -520,47 +561,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except RecorderConfigError as exc:
         return fail(exc)
 
-    rc = 0
-    with ros_session(argv) as stop:
-        node = rec = None
-        try:
-            from rclpy.parameter import Parameter
+    from wear_reducer.recorder_managed import run_managed
 
-            # --use-sim-time wins over the parameter, as rosbag2's (a parameter override).
-            node = rclpy.create_node(NODE_NAME, parameter_overrides=(
-                [Parameter("use_sim_time", value=True)] if cfg.use_sim_time else []))
-            try:
-                cfg = _declare_parameters(node, cfg)
-                rec = RecorderNode(cfg, node=node, log=lambda m: print(m, flush=True))
-            except (RecorderConfigError, SinkError) as exc:
-                return fail(exc)
-            print(f"recorder: {rec.node.get_fully_qualified_name()}: " + ", ".join(
-                f"{k}={v!r}" for k, v in _config_summary(cfg).items()), flush=True)
-            print(f"recorder: recording to {rec.sink.folder} (pid {os.getpid()})", flush=True)
-            serve_until_stopped(node, stop, rec.stop_subscriptions, lambda: rec.sink.message_count)
-        except Exception as exc:  # noqa: BLE001 - close the file whatever happened
-            print(f"recorder_node: error: {type(exc).__name__}: {exc}", file=sys.stderr, flush=True)
-            rc = 1
-        finally:
-            if rec is not None:
-                counts = rec.close()
-                total = sum(counts.values())
-                detail = ", ".join(f"{t}: {n}" for t, n in sorted(counts.items()) if n)
-                why = f" on {stop.first}" if stop.first else ""
-                sk = rec.sink
-                span = ((sk.last_write_s - sk.first_write_s)  # set together, at the first write
-                        if sk.first_write_s is not None and sk.last_write_s is not None else 0.0)
-                print(f"recorder: closed{why}: {total} messages in {len(sk.files)} file(s) in {sk.folder}"
-                      f" ({detail or 'no messages'}); first to last write {span:.3f} s", flush=True)
-                seqs = ", ".join(f"{t}: {n}" for t, n in sorted(rec.last_sequence.items()) if n)
-                if seqs:
-                    print(f"recorder: last publication sequence numbers: {seqs}", flush=True)
-                for f in rec.sink.files:
-                    print(f"recorder: file {f}", flush=True)
-            if node is not None:
-                node.destroy_node()
-    return rc
-
+    return run_managed(cfg, argv)
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -20,8 +20,10 @@ rerun_sink, the twin's in-process layout) runs through :func:`run_nodes`:
 
 :class:`Worker` is the worker-thread loop the nodes share: it runs a function on each item
 put into its queue (or on a period), logs and survives exceptions, and stops promptly.
-The lifecycle (configure/activate) of the ROS-conventions issue hooks in here: a node that
-offers ``on_activate`` would be activated where the factory's nodes are built.
+The nodes are managed (lifecycle) nodes (:mod:`wear_reducer.managed`): with their
+``autostart`` parameter (default) they configure and activate themselves in the factory
+(a failed configure is the ParamError of step 2); without it they wait for their lifecycle
+services, and a node that is shut down (finalized) ends the spin like a finished one.
 """
 
 from __future__ import annotations
@@ -177,15 +179,25 @@ def _all_finished(nodes: Sequence[Any]) -> bool:
     return bool(events) and all(e.is_set() for e in events)
 
 
+def _all_finalized(nodes: Sequence[Any]) -> bool:
+    """Every managed node has been shut down (lifecycle state finalized)."""
+    events: list[Any] = [getattr(n, "finalized", None) for n in nodes]
+    events = [e for e in events if e is not None]
+    return bool(events) and all(e.is_set() for e in events)
+
+
 def spin_until(executor: Executor, nodes: Sequence[Any], stop: StopFlag, linger_s: float = 1.0,
                idle: Callable[[], None] | None = None) -> None:
-    """Spin ``executor`` in this thread until ``stop`` or until every node with a
-    ``finished`` event is finished (then ``linger_s`` more)."""
+    """Spin ``executor`` in this thread until ``stop``, until every node with a
+    ``finished`` event is finished (then ``linger_s`` more) or until every managed node has
+    been shut down (lifecycle shutdown: finalized)."""
     end: float | None = None
     while not stop.is_set():
         executor.spin_once(timeout_sec=0.05)
         if idle is not None:
             idle()
+        if _all_finalized(nodes):
+            return
         if end is None and _all_finished(nodes):
             end = time.monotonic() + linger_s
         if end is not None and time.monotonic() >= end:
@@ -251,7 +263,7 @@ def serve_until_stopped(node: Any, stop: StopFlag, stop_taking: Callable[[], Non
     already arrived (``taken()`` counts it), so that nothing received is lost."""
     executor = make_executor()
     executor.add_node(node)
-    spin_until(executor, [], stop)
+    spin_until(executor, [node], stop)
     stop_taking()
     drain(executor, taken)
 

@@ -1,6 +1,6 @@
-"""sim_node's reports (a mixin of :class:`wear_reducer.sim_node.SimNode`): the ground truth
-on ``reducer/lyapunov_ground_truth`` (a separate integration from a copy of the state) and
-the node's ``/diagnostics``."""
+"""sim_node's outputs (a mixin of :class:`wear_reducer.sim_node.SimNode`): the messages of a
+chunk, the ground truth on ``reducer/lyapunov_ground_truth`` (a separate integration from
+a copy of the state) and the node's ``/diagnostics``."""
 
 from __future__ import annotations
 
@@ -13,7 +13,51 @@ __all__ = ["SimReports"]
 
 
 class SimReports:
-    """Ground truth and diagnostics of sim_node; the node's state lives in SimNode."""
+    """Chunk messages, ground truth and diagnostics of sim_node; the node's state lives in SimNode."""
+
+    def _publish(self, c) -> None:
+        from sim_core.stream import SHAFT_NAMES
+        from wear_reducer.msg_convert import mesh_forces_to_msg, poincare_batch_to_msg, reducer_state_to_msg, stamp_from_seconds
+        from wear_reducer.sim_node import T_CLOCK, T_FORCES, T_POINCARE, T_STATE
+
+        cfg = self._cfg
+        s = c.samples
+        n = len(s)
+        if n:
+            B = cfg["samples_per_message"]
+            parts = max(1, math.ceil(n / B))
+            edges = [round(i * n / parts) for i in range(parts + 1)]  # equal parts, fixed by n alone
+            stiff = cfg["publish_stiffness"]
+            for a, b in zip(edges[:-1], edges[1:]):
+                sl = slice(a, b)
+                self.pub_state.publish(reducer_state_to_msg(
+                    s.t_s[sl], s.sun_planet_m[sl], s.sun_planet_m_s[sl], s.planet_ring_m[sl],
+                    s.planet_ring_m_s[sl], s.shaft_rad[sl], s.shaft_rad_s[sl], SHAFT_NAMES,
+                    c.motor_speed_rad_s, c.mesh_frequency_hz))
+                self.published[T_STATE] += 1
+                if cfg["publish_forces"]:
+                    self.pub_forces.publish(mesh_forces_to_msg(
+                        s.t_s[sl], c.sun_planet_force_n[sl], c.planet_ring_force_n[sl],
+                        c.sun_planet_stiffness_n_per_m[sl] if stiff else None,
+                        c.planet_ring_stiffness_n_per_m[sl] if stiff else None))
+                    self.published[T_FORCES] += 1
+            self.samples_published += n
+        every = cfg["poincare_every"]
+        if every and len(c.poincare):
+            keep = np.nonzero(c.poincare_period_index % every == 0)[0]
+            if keep.size:
+                from sim_core.stream import StateSamples
+
+                p = c.poincare
+                pts = StateSamples(*(getattr(p, f)[keep] for f in StateSamples.__dataclass_fields__))
+                self.pub_poincare.publish(poincare_batch_to_msg(
+                    pts, int(c.poincare_period_index[keep[0]]), every, 1.0 / c.mesh_frequency_hz, 0.0,
+                    SHAFT_NAMES, c.motor_speed_rad_s, c.mesh_frequency_hz, model_revision=self.model_revision,
+                    model_since_period=self.model_since_period))
+                self.published[T_POINCARE] += 1
+        self.pub_clock.publish(self._Clock(clock=stamp_from_seconds(c.end_s)))
+        self.published[T_CLOCK] += 1
+
 
     def _ground_truth(self, chunk: Any) -> None:
         """Ground truth independent of the live path: the model integrated separately from a copy
