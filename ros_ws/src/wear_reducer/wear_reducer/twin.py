@@ -58,6 +58,7 @@ from wear_reducer.twin_children import (
 from wear_reducer.twin_children import ros_args_of as _ros_args
 from wear_reducer.twin_children import with_ros_args as _with_ros_args
 from wear_reducer.twin_children import without_param as _without_param
+from wear_reducer.twin_manager import Manager
 
 __all__ = ["register", "run", "main", "SCENARIOS", "ros_environment", "PROCESS_NODES", "RECORDER", "RERUN_SINK",
            "NODE_COMMON_PARAMS",
@@ -180,6 +181,8 @@ def _run(a) -> int:
     tool_args = [*namespace_args(ns), *_without_param(extra, "use_sim_time")]
     record = not a.no_record
     wire(params, record)
+    for name in params:  # the manager drives the transitions (twin_manager): every node starts unconfigured
+        params[name]["autostart"] = False
     logs = Path(a.logs)
     if not logs.is_absolute():
         logs = Path.cwd() / logs
@@ -229,7 +232,7 @@ def _run(a) -> int:
         nodes.append(monitor_node)
         ex.add_node(monitor_node)
         if record:
-            recorders = Recorders(py, env, run_dir, mcap_dir, params, tool_args)
+            recorders = Recorders(py, env, run_dir, mcap_dir, params, [*tool_args, "-p", "autostart:=false"])
         if a.rerun:
             children.append(Child(RERUN_SINK[1], [py, "-m", f"wear_reducer.{RERUN_SINK[0]}", *rerun_arguments(rrd_path),
                                                   *_with_ros_args([], tool_args)], env, run_dir))
@@ -253,7 +256,19 @@ def _run(a) -> int:
             for n in built:
                 nodes.insert(0, n)  # closed before the monitor, sim_node first
                 ex.add_node(n)
-        rc = _watch(a, cfg, monitor, ex, nodes, children, sim_child, recorders, stop, t_start, summary)
+        manager = Manager(monitor_node, ex, stop)
+        targets = [manager.remote(RECORDER[1], lambda: recorders.child)] if recorders is not None else []
+        if a.layout == "processes":
+            targets += [manager.remote(c.name, lambda c=c: c) for c in children if c.name in params]
+        else:
+            targets += [manager.local(n) for n in built]
+        why = manager.bring_up(targets)  # recorder, wear_node, analysis_node, then sim_node
+        if why:
+            print(f"twin: {why}", file=sys.stderr)
+            rc = 2 if "configure failed" in why else 1
+        else:
+            rc = _watch(a, cfg, monitor, ex, nodes, children, sim_child, recorders, stop, t_start, summary,
+                        lambda: manager.bring_up(targets[:1]))
     finally:
         _shutdown(ex, nodes, children, sim_child, recorders)
         if rclpy.ok():
@@ -313,9 +328,11 @@ def _progress_info(d: dict, monitor) -> str:
     return f"RTF {float(d.get('real_time_factor', 0) or 0):5.1f}  cycles {cyc:.3g}  {bl}  {mle}"
 
 
-def _watch(a, cfg, monitor, ex, nodes, children, sim_child, recorders, stop, t_start, summary) -> int:
+def _watch(a, cfg, monitor, ex, nodes, children, sim_child, recorders, stop, t_start, summary,
+           bring_up_recorder=None) -> int:
     """Spin the twin's own nodes and show progress until the end (the scenario's simulated
-    duration, --duration, a signal, or a failure)."""
+    duration, --duration, a signal, or a failure).  A dead recorder is replaced and the new
+    one brought up (``bring_up_recorder``: configure, activate)."""
     sim_dur = cfg["sim_duration_s"]
     progress = task = None
     if not a.no_progress:
@@ -362,6 +379,11 @@ def _watch(a, cfg, monitor, ex, nodes, children, sim_child, recorders, stop, t_s
                 what = recorders.check()
                 if what:
                     print(f"twin: {what}", file=sys.stderr)
+                    why = bring_up_recorder() if bring_up_recorder is not None else None
+                    if why:
+                        print(f"twin: the new recorder did not come up: {why}", file=sys.stderr)
+                        rc = 1
+                        break
             dead = [c for c in children if c is not sim_child and not c.alive()]
             if dead:
                 print(f"twin: {dead[0].name} exited with {dead[0].p.returncode}; see {dead[0].log_path}",

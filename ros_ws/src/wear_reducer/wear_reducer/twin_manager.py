@@ -1,0 +1,171 @@
+"""The twin's lifecycle manager: it brings the managed nodes up in order and says why not.
+
+``wear-reducer twin`` starts the recorder, wear_node, analysis_node and sim_node with
+``autostart:=false`` (unconfigured), then (:meth:`Manager.bring_up`):
+
+1. waits for the lifecycle services of every node started as a process
+   (``<node>/change_state`` of lifecycle_msgs, relative: under the twin's namespace);
+2. configures every node, the processes' requests all sent before waiting for any, so
+   that they build their models (sim_core's compiled code, the estimator's warm-up) in
+   parallel; nodes in the twin's process (``--layout single``) by ``trigger_configure()``;
+3. activates them one by one in the order given (recorder, wear_node, analysis_node,
+   sim_node), each after the previous one answered: the readers take data, wear_node's
+   latched state is out, and only then does sim_node start its integration thread, which
+   still integrates nothing before every reader reports ready and its publishers are
+   matched (the handshake of :mod:`wear_reducer.flow`).
+
+A failed transition is reported with the node's reason (in-process: its
+``transition_error``; a process: the line of its log where it said why), and the twin
+exits non-zero.  rclpy has no bond: the twin watches its children itself (a child that
+exits is reported, a dead recorder is replaced and brought up again: twin_children.Recorders
+and :meth:`bring_up` on the new one).
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any, Callable
+
+__all__ = ["Manager", "Target"]
+
+TRANSITIONS = ("configure", "activate", "deactivate", "cleanup", "shutdown")
+
+
+class Target:
+    """A managed node of the twin: in this process (``node``) or a child process (``child``:
+    a callable giving the current twin_children.Child, which may be replaced)."""
+
+    def __init__(self, name: str, node: Any = None, child: Callable[[], Any] | None = None) -> None:
+        self.name, self.node, self.child = name, node, child
+        self.client: Any = None
+
+
+class Manager:
+    """Drives the transitions of the twin's nodes from the twin's own node and executor."""
+
+    def __init__(self, node: Any, executor: Any, stop: Any, service_timeout_s: float = 60.0,
+                 transition_timeout_s: float = 120.0) -> None:
+        self.node, self.ex, self.stop = node, executor, stop
+        self.service_timeout_s = service_timeout_s
+        self.transition_timeout_s = transition_timeout_s
+
+    # -- targets -----------------------------------------------------------------------
+    def local(self, node: Any) -> Target:
+        return Target(node.get_name(), node=node)
+
+    def remote(self, name: str, child: Callable[[], Any]) -> Target:
+        from lifecycle_msgs.srv import ChangeState
+
+        t = Target(name, child=child)
+        t.client = self.node.create_client(ChangeState, f"{name}/change_state")
+        return t
+
+    # -- bringing up ---------------------------------------------------------------------
+    def bring_up(self, targets: list[Target]) -> str | None:
+        """Configure all, then activate in order; None when all are active, else why not
+        (also None after a stop request: the twin then shuts down as usual)."""
+        remote = [t for t in targets if t.node is None]
+        why = self._wait_for_services(remote)
+        if why:
+            return why
+        futures = {t.name: self._send(t, "configure") for t in remote}
+        for t in targets:
+            if t.node is not None:
+                why = self._local(t, "configure")
+                if why:
+                    return why
+        for t in remote:
+            why = self._result(t, "configure", futures[t.name])
+            if why:
+                return why
+        for t in targets:
+            why = self._local(t, "activate") if t.node is not None else \
+                self._result(t, "activate", self._send(t, "activate"))
+            if why:
+                return why
+        return None
+
+    def transition(self, t: Target, what: str) -> str | None:
+        """One transition of one node; None on success, else the reason."""
+        if t.node is not None:
+            return self._local(t, what)
+        why = self._wait_for_services([t])
+        return why or self._result(t, what, self._send(t, what))
+
+    # -- in this process -----------------------------------------------------------------
+    def _local(self, t: Target, what: str) -> str | None:
+        from rclpy.lifecycle import TransitionCallbackReturn
+
+        r = getattr(t.node, f"trigger_{what}")()
+        if r == TransitionCallbackReturn.SUCCESS:
+            return None
+        return f"{t.name}: {getattr(t.node, 'transition_error', None) or f'{what} failed'}"
+
+    # -- over the lifecycle services ---------------------------------------------------------
+    def _gone(self, t: Target) -> str | None:
+        c = t.child() if t.child is not None else None
+        if c is not None and not c.alive():
+            return f"{t.name} exited with {c.p.returncode} while being brought up{_reason(c)}; see {c.log_path}"
+        return None
+
+    def _spin_until(self, done: Callable[[], bool], timeout: float, targets: list[Target]) -> str | None:
+        t_end = time.monotonic() + timeout
+        while not done():
+            if self.stop.is_set():
+                return ""
+            for t in targets:
+                why = self._gone(t)
+                if why:
+                    return why
+            if time.monotonic() > t_end:
+                return "timeout"
+            self.ex.spin_once(timeout_sec=0.05)
+        return None
+
+    def _wait_for_services(self, targets: list[Target]) -> str | None:
+        why = self._spin_until(lambda: all(t.client.service_is_ready() for t in targets), self.service_timeout_s,
+                               targets)
+        if why == "timeout":
+            late = [t.name for t in targets if not t.client.service_is_ready()]
+            return f"no lifecycle service (change_state) of {', '.join(late)} after {self.service_timeout_s:g} s"
+        return why or None
+
+    def _send(self, t: Target, what: str) -> Any:
+        from lifecycle_msgs.msg import Transition
+        from lifecycle_msgs.srv import ChangeState
+
+        req = ChangeState.Request()
+        req.transition.id = {"configure": Transition.TRANSITION_CONFIGURE, "activate": Transition.TRANSITION_ACTIVATE,
+                             "deactivate": Transition.TRANSITION_DEACTIVATE, "cleanup": Transition.TRANSITION_CLEANUP,
+                             "shutdown": Transition.TRANSITION_INACTIVE_SHUTDOWN}[what]
+        return t.client.call_async(req)
+
+    def _result(self, t: Target, what: str, fut: Any) -> str | None:
+        why = self._spin_until(fut.done, self.transition_timeout_s, [t])
+        if why == "timeout":
+            return f"{t.name}: no answer to {what} after {self.transition_timeout_s:g} s"
+        if why is not None:
+            return why or None
+        if fut.result() is not None and fut.result().success:
+            return None
+        c = t.child() if t.child is not None else None
+        time.sleep(0.1)  # the node logged its reason before it answered; let the log reach its file
+        return f"{t.name}: {what} failed{_reason(c)}" + (f"; see {c.log_path}" if c is not None else "")
+
+
+def _reason(child: Any) -> str:
+    """The reason a node logged for its last failed transition (ManagedNode._transition)."""
+    if child is None:
+        return ""
+    try:
+        lines = child.log_path.read_text(errors="replace").splitlines()
+    except OSError:
+        return ""
+    for line in reversed(lines):
+        for what in TRANSITIONS:
+            key = f"{what} failed: "
+            if key in line:
+                return ": " + line.split(key, 1)[1].strip()
+        if "error: " in line:  # a node that could not even be built (wrong parameter type)
+            return ": " + line.split("error: ", 1)[1].strip()
+    return ""
