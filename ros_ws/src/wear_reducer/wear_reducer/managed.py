@@ -5,8 +5,9 @@ unconfigured, inactive, active, finalized; the standard services ``~/change_stat
 ``~/get_state``, ... of lifecycle_msgs).  :class:`ManagedNode` maps the transitions to
 four hooks of the node:
 
-* the constructor only declares the parameters (a value of the wrong type, which cannot
-  be declared, is kept as the reason the first configure fails);
+* the constructor only declares the parameters (a value that cannot be declared, of the
+  wrong type or out of the descriptor's range, is declared as the default and kept as the
+  reason the configure fails, until a valid value is set);
 * ``on_configure``: the values are checked (:func:`wear_reducer.params.checked_values`)
   and ``_configure(cfg)`` builds the model, the publishers (lifecycle publishers for the
   data: they drop what is published while the node is not active), subscriptions, timers
@@ -69,11 +70,18 @@ class ManagedNode(LifecycleNode):
         self._state_lock = threading.RLock()
         self._created: dict[str, list] | None = None
         self._declare_error: str | None = None
+        self._bad_values: dict[str, str] = {}  # parameters whose given value could not be declared
         try:
-            declare(self, specs, overrides, check_values=False)
+            declare(self, specs, overrides, check_values=False, errors=self._bad_values)
         except ParamError as exc:
             self._declare_error = str(exc)
-        on_set(self, specs, lambda changes: apply(changes) if self.configured else None)
+
+        def changed(changes: dict) -> str | None:
+            for name in changes:  # a valid value replaces the one that could not be declared
+                self._bad_values.pop(name, None)
+            return apply(changes) if self.configured else None
+
+        on_set(self, specs, changed)
 
     def autostart(self) -> None:
         """With the ``autostart`` parameter: configure and activate now (ParamError with the
@@ -131,8 +139,8 @@ class ManagedNode(LifecycleNode):
 
     def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
         def go() -> None:
-            if self._declare_error:
-                raise ParamError(self._declare_error)
+            if self._declare_error or self._bad_values:
+                raise ParamError(self._declare_error or next(iter(self._bad_values.values())))
             cfg = checked_values(self, self._specs)
             before = self._snapshot()
             try:

@@ -112,12 +112,15 @@ def _descriptor(spec: Param) -> ParameterDescriptor:
 
 
 def declare(node: Node, specs: Sequence[Param], overrides: Mapping[str, Any] | None = None,
-            check_values: bool = True) -> dict[str, Any]:
+            check_values: bool = True, errors: dict[str, str] | None = None) -> dict[str, Any]:
     """Declare every spec on ``node`` (values from --ros-args / params files win over
     ``overrides``, which win over the defaults); returns {name: checked value}.
-    Raises ParamError naming the first invalid value (``check_values`` False: only a value
-    of the wrong type, which cannot be declared; the values are returned as given, for a
-    managed node to check when it is configured: :func:`checked_values`)."""
+    Raises ParamError naming the first invalid value.  With ``errors`` (a managed node), a
+    value that cannot be declared (a wrong type, or out of the descriptor's range) is
+    declared with the default instead, ignoring the command line, and the reason goes
+    into ``errors`` by name (the configure reports it; a later valid set clears it); with
+    ``check_values`` False the values are returned as given, for the node to check when it
+    is configured (:func:`checked_values`)."""
     overrides = dict(overrides or {})
     unknown = set(overrides) - {s.name for s in specs}
     if unknown:
@@ -131,7 +134,11 @@ def declare(node: Node, specs: Sequence[Param], overrides: Mapping[str, Any] | N
         try:
             p = node.declare_parameter(s.name, default, _descriptor(s))
         except Exception as exc:  # noqa: BLE001 - wrong type from a params file / command line
-            raise ParamError(f"{s.name}: {exc}; allowed {s.allowed()}") from None
+            why = f"{s.name}: {exc}; allowed {s.allowed()}"
+            if errors is None:
+                raise ParamError(why) from None
+            errors[s.name] = why
+            p = node.declare_parameter(s.name, default, _descriptor(s), ignore_override=True)
         out[s.name] = check(s, p.value) if check_values else p.value
     return out
 

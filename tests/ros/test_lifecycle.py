@@ -1,0 +1,273 @@
+"""The nodes as managed (lifecycle) nodes (wear_reducer.managed, docs/twin.md "Managed nodes").
+
+sim_node as a process with autostart:=false, driven over DDS from a client node through the
+standard lifecycle services (lifecycle_msgs ~/change_state, ~/get_state): unconfigured it
+has no publisher and publishes nothing; configured it has its publishers and still
+publishes nothing; active it integrates; deactivated its simulated time holds (its
+diagnostics say so) and activated again it goes on with no gap in the /reducer/state
+times.  An invalid parameter fails the configure with a message naming it (the node stays
+unconfigured, a corrected value then configures).  wear_node (in process): its latched
+state is published on activation, not before, and WearLoads that arrive while it is
+inactive are answered at the next activation.  The twin in both layouts reports a failed
+configure with the node's reason and exits 2.  Every wait is for a condition on the data,
+with a deadline only to fail instead of hang.
+"""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import numpy as np
+import pytest
+from sim_node_helpers import rate_for, until
+
+
+def _start(name, params, env):
+    args = [sys.executable, "-m", f"wear_reducer.{name}", "--ros-args"]
+    for k, v in params.items():
+        args += ["-p", f"{k}:={v}"]
+    return subprocess.Popen(args, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+
+
+def _stop(p) -> tuple[int, str]:
+    if p.poll() is None:
+        p.send_signal(signal.SIGINT)
+    try:
+        out = p.communicate(timeout=20)[0]
+    except subprocess.TimeoutExpired:
+        p.kill()
+        out = p.communicate()[0]
+    return p.returncode, out or ""
+
+
+class Client:
+    """A node of this test process on its own context, spun in a thread."""
+
+    def __init__(self):
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
+
+        self.ctx = rclpy.context.Context()
+        rclpy.init(context=self.ctx)
+        self.node = rclpy.create_node("lifecycle_client", context=self.ctx)
+        self.ex = SingleThreadedExecutor(context=self.ctx)
+        self.ex.add_node(self.node)
+        self._done = threading.Event()
+        self._lock = threading.Lock()
+        self.th = threading.Thread(target=self._loop, daemon=True)
+        self.th.start()
+
+    def _loop(self):
+        while not self._done.is_set():
+            with self._lock:
+                self.ex.spin_once(timeout_sec=0.02)
+
+    def call(self, srv_type, name, req, timeout=60.0, proc=None):
+        with self._lock:
+            cli = self.node.create_client(srv_type, name)
+        until(cli.service_is_ready, 30, f"the service {name}")
+        fut = cli.call_async(req)
+        t0 = time.monotonic()
+        while not fut.done():
+            assert time.monotonic() - t0 < timeout, f"no answer from {name}"
+            assert proc is None or proc.poll() is None, "the node process exited"
+            time.sleep(0.02)
+        return fut.result()
+
+    def change(self, node, transition, proc=None) -> bool:
+        from lifecycle_msgs.msg import Transition
+        from lifecycle_msgs.srv import ChangeState
+
+        ids = {"configure": Transition.TRANSITION_CONFIGURE, "activate": Transition.TRANSITION_ACTIVATE,
+               "deactivate": Transition.TRANSITION_DEACTIVATE}
+        req = ChangeState.Request()
+        req.transition.id = ids[transition]
+        return bool(self.call(ChangeState, f"/{node}/change_state", req, proc=proc).success)
+
+    def state(self, node, proc=None) -> str:
+        from lifecycle_msgs.srv import GetState
+
+        return self.call(GetState, f"/{node}/get_state", GetState.Request(), proc=proc).current_state.label
+
+    def close(self):
+        import rclpy
+
+        self._done.set()
+        self.th.join(timeout=5)
+        self.ex.shutdown(timeout_sec=1)
+        self.node.destroy_node()
+        rclpy.shutdown(context=self.ctx)
+
+
+@pytest.fixture
+def client(ros_env):
+    c = Client()
+    yield c
+    c.close()
+
+
+def test_sim_node_driven_through_the_lifecycle_services(ros_env, client):
+    from diagnostic_msgs.msg import DiagnosticArray
+    from rosgraph_msgs.msg import Clock
+
+    from wear_reducer.msg_convert import reducer_state_from_msg
+    from wear_reducer.topics import qos_profile
+    from wear_reducer_interfaces.msg import ReducerState
+
+    states, clocks, diags = [], [], []
+    with client._lock:
+        n = client.node
+        n.create_subscription(ReducerState, "/reducer/state", lambda m: states.append(reducer_state_from_msg(m)["time"]),
+                              qos_profile("reliable", 1000))
+        n.create_subscription(Clock, "/clock", clocks.append, qos_profile("reliable", 1000))
+        n.create_subscription(DiagnosticArray, "/diagnostics", lambda m: diags.append(
+            {kv.key: kv.value for s in m.status for kv in s.values}), qos_profile("latched", 10))
+    sim = _start("sim_node", {"autostart": "false", "omega_m": 0.9, "publish_rate_hz": repr(rate_for(0.9, 20)),
+                              "poincare_every": 0, "publish_forces": "false", "chunk_periods": 64,
+                              "real_time_factor": 1.0, "diagnostics_period_s": 0.1}, ros_env)
+    try:
+        assert client.state("sim_node", sim) == "unconfigured"
+        time.sleep(1.0)  # discovery has had time to match anything the node offered
+        assert n.count_publishers("/reducer/state") == 0 and n.count_publishers("/clock") == 0
+        assert states == [] and clocks == [] and diags == []
+
+        assert client.change("sim_node", "configure", sim)
+        assert client.state("sim_node", sim) == "inactive"
+        until(lambda: n.count_publishers("/reducer/state") == 1, 20, "sim_node's state publisher once configured")
+        until(lambda: diags and diags[-1].get("status") == "inactive", 20, "an 'inactive' diagnostic")
+        assert states == [] and clocks == []  # configured, not active: nothing integrated or published
+
+        assert client.change("sim_node", "activate", sim)
+        until(lambda: len(states) >= 5, 30, "state messages once active")
+        assert client.change("sim_node", "deactivate", sim)
+        assert client.state("sim_node", sim) == "inactive"
+        until(lambda: diags and diags[-1].get("status") == "inactive", 20, "an 'inactive' diagnostic")
+        held = float(diags[-1]["sim_time_s"])
+        time.sleep(0.6)  # several diagnostics periods; what was published before the hold has arrived
+        k = len(states)
+        assert diags[-1].get("status") == "inactive"
+        assert float(diags[-1]["sim_time_s"]) == held, "simulated time moved while inactive"
+        assert np.asarray(states[-1])[-1] <= held * (1 + 1e-8)  # nothing integrated past the hold (9 digits)
+        time.sleep(0.4)
+        assert len(states) == k  # nothing published while inactive
+
+        assert client.change("sim_node", "activate", sim)
+        until(lambda: len(states) >= k + 5, 30, "state messages after the re-activation")
+        t = np.concatenate([np.asarray(s) for s in states])
+        dt = np.diff(t)
+        assert np.all(dt > 0) and t[0] < 2 * dt[0]  # from simulated time 0, increasing
+        assert np.max(np.abs(dt - dt[0])) < 1e-6 * dt[0], "a gap in the recorded state times"
+        assert t[-1] > held
+    finally:
+        rc, out = _stop(sim)
+    assert rc == 0, out
+    assert "Traceback" not in out
+
+
+def test_invalid_parameter_fails_configure_with_its_name(ros_env, client):
+    from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+    from rcl_interfaces.srv import SetParameters
+
+    # started alone with autostart (the default): exit 2 with the reason, as before
+    p = subprocess.run([sys.executable, "-m", "wear_reducer.sim_node", "--ros-args", "-p", "omega_m:=25.0"],
+                       env=ros_env, capture_output=True, text=True, timeout=60)
+    assert p.returncode == 2, p.stdout + p.stderr
+    assert "omega_m" in p.stderr and "allowed a finite number in [0.001, 20]" in p.stderr, p.stderr
+
+    sim = _start("sim_node", {"autostart": "false", "omega_m": 25.0}, ros_env)
+    try:
+        assert not client.change("sim_node", "configure", sim)  # FAILURE, not a crash
+        assert client.state("sim_node", sim) == "unconfigured"
+        # unconfigured, the parameter can still be corrected; then the configure succeeds
+        req = SetParameters.Request(parameters=[Parameter(name="omega_m", value=ParameterValue(
+            type=ParameterType.PARAMETER_DOUBLE, double_value=0.5))])
+        assert client.call(SetParameters, "/sim_node/set_parameters", req, proc=sim).results[0].successful
+        assert client.change("sim_node", "configure", sim)
+        assert client.state("sim_node", sim) == "inactive"
+    finally:
+        rc, out = _stop(sim)
+    assert rc == 0, out
+    line = next(x for x in out.splitlines() if "configure failed: " in x)
+    assert "omega_m" in line and "allowed a finite number in [0.001, 20]" in line, out
+
+
+@pytest.fixture
+def ros(ros_domain):
+    import rclpy
+    from rclpy.executors import MultiThreadedExecutor
+
+    ctx = rclpy.context.Context()
+    rclpy.init(context=ctx)
+    ex = MultiThreadedExecutor(num_threads=2, context=ctx)
+    nodes = []
+
+    def add(node):
+        nodes.append(node)
+        ex.add_node(node)
+        return node
+
+    t = threading.Thread(target=ex.spin, daemon=True)
+    t.start()
+    yield ctx, add
+    for node in nodes:
+        if hasattr(node, "close"):
+            node.close()
+    ex.shutdown(timeout_sec=2)
+    for node in nodes:
+        node.destroy_node()
+    rclpy.shutdown(context=ctx)
+
+
+def test_wear_node_publishes_on_activation_and_holds_loads_while_inactive(ros):
+    import rclpy
+    from rclpy.lifecycle import TransitionCallbackReturn
+
+    from wear_reducer.managed import lifecycle_state
+    from wear_reducer.msg_convert import wear_load_to_msg, wear_state_from_msg
+    from wear_reducer.topics import qos_profile
+    from wear_reducer.wear_node import WearNode
+    from wear_reducer_interfaces.msg import WearLoad, WearState
+
+    ctx, add = ros
+    got = []
+    probe = add(rclpy.create_node("wear_probe", context=ctx))
+    probe.create_subscription(WearState, "/reducer/wear_state", lambda m: got.append(wear_state_from_msg(m)),
+                              qos_profile("latched", 16))  # latched: it would get a state published before
+    loads = probe.create_publisher(WearLoad, "/reducer/wear_load", qos_profile("reliable", 1000))
+    wear = add(WearNode({"autostart": False, "wear_acceleration": 1e8, "ready_subscribers": 0}, context=ctx))
+    assert lifecycle_state(wear) == "unconfigured"
+    assert wear.trigger_configure() == TransitionCallbackReturn.SUCCESS
+    until(lambda: loads.get_subscription_count() == 1, 20, "wear_node's WearLoad subscription")
+    until(lambda: probe.count_publishers("/reducer/wear_state") == 1, 20, "wear_node's state publisher")
+    time.sleep(0.5)
+    assert got == []  # configured: the latched state is not out yet
+    assert wear.trigger_activate() == TransitionCallbackReturn.SUCCESS
+    until(lambda: got, 20, "the initial state on activation")
+    assert got[0]["block_index"] == -1 and got[0]["mesh_cycles"] == 0.0
+
+    assert wear.trigger_deactivate() == TransitionCallbackReturn.SUCCESS
+    loads.publish(wear_load_to_msg(0, 0.0, 0.5, 1000.0, 2000.0, 2000.0))
+    until(lambda: wear._held, 20, "the WearLoad held while inactive")
+    assert len(got) == 1 and wear.counts["/reducer/wear_load"] == 0  # not answered, not counted as taken
+    assert wear.trigger_activate() == TransitionCallbackReturn.SUCCESS
+    until(lambda: len(got) == 2, 20, "the held WearLoad answered on re-activation")
+    assert got[1]["block_index"] == 0 and got[1]["mesh_cycles"] == pytest.approx(1000.0 * 1e8)
+    assert wear.counts["/reducer/wear_load"] == 1
+    time.sleep(0.3)
+    assert len(got) == 2  # the initial state is not repeated by a re-activation
+
+
+@pytest.mark.parametrize("layout", ["processes", "single"])
+def test_twin_reports_a_failed_configure_with_the_reason(ros_env, tmp_path, layout):
+    p = subprocess.run([sys.executable, "-m", "wear_reducer.twin", "--scenario", "steady", "--sim-duration", "1",
+                        "--no-progress", "--no-report", "--layout", layout, "--logs", str(tmp_path), "--run-name", "r",
+                        "--set", "sim_node.publish_rate_hz=9000000.0"],
+                       env=ros_env, capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2, p.stdout + p.stderr
+    assert "twin: sim_node: configure failed: publish_rate_hz = 9e+06 is invalid: allowed at most the RK4 step " \
+           "rate" in p.stderr, p.stderr
+    assert "Traceback" not in p.stdout + p.stderr
