@@ -271,3 +271,57 @@ def test_twin_reports_a_failed_configure_with_the_reason(ros_env, tmp_path, layo
     assert "twin: sim_node: configure failed: publish_rate_hz = 9e+06 is invalid: allowed at most the RK4 step " \
            "rate" in p.stderr, p.stderr
     assert "Traceback" not in p.stdout + p.stderr
+
+
+def test_recorder_deactivated_holds_and_loses_nothing(ros_env, client, tmp_path):
+    """The recorder (autostart:=false) configured and activated over its lifecycle services;
+    what arrives while it is deactivated is held, not written (its diagnostics' count stays),
+    and written at the re-activation: the file holds every message, in order."""
+    from diagnostic_msgs.msg import DiagnosticArray
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+    from std_msgs.msg import String
+
+    from wear_reducer.topics import qos_profile
+
+    diags = []
+    with client._lock:
+        n = client.node
+        pub = n.create_publisher(String, "/probe/data", qos_profile("reliable", 100))
+        n.create_subscription(DiagnosticArray, "/diagnostics", lambda m: diags.append(
+            {kv.key: kv.value for s in m.status for kv in s.values}), qos_profile("latched", 10))
+    out_dir = tmp_path / "rec"
+    rec = subprocess.Popen([sys.executable, "-m", "wear_reducer.recorder_node", "-o", str(out_dir), "--no-twin",
+                            "/probe/data:std_msgs/msg/String", "--diagnostics-period", "0.1",
+                            "--ros-args", "-p", "autostart:=false"],
+                           env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+
+    def written():
+        return int(diags[-1]["messages_written"]) if diags else -1
+
+    try:
+        assert client.state("recorder", rec) == "unconfigured"
+        assert pub.get_subscription_count() == 0  # nothing subscribed before activation
+        assert client.change("recorder", "configure", rec)
+        assert client.change("recorder", "activate", rec)
+        until(lambda: pub.get_subscription_count() == 1, 30, "the recorder's subscription")
+        for i in range(10):
+            pub.publish(String(data=f"m{i}"))
+        until(lambda: written() == 10, 30, "10 messages written")
+        assert client.change("recorder", "deactivate", rec)
+        for i in range(10, 25):
+            pub.publish(String(data=f"m{i}"))
+        time.sleep(0.6)  # several diagnostics periods: the messages have arrived, held
+        assert written() == 10
+        assert client.change("recorder", "activate", rec)
+        until(lambda: written() == 25, 30, "the held messages written at the re-activation")
+    finally:
+        rc, out = _stop(rec)
+    assert rc == 0, out
+    got = []
+    for f in sorted(out_dir.glob("*.mcap")):
+        with open(f, "rb") as fh:
+            for _, channel, _, msg in make_reader(fh, decoder_factories=[DecoderFactory()]).iter_decoded_messages():
+                if channel.topic == "/probe/data":
+                    got.append(msg.data)
+    assert got == [f"m{i}" for i in range(25)]
