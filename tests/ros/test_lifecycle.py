@@ -85,7 +85,10 @@ class Client:
         ids = {"configure": Transition.TRANSITION_CONFIGURE, "activate": Transition.TRANSITION_ACTIVATE,
                "deactivate": Transition.TRANSITION_DEACTIVATE}
         req = ChangeState.Request()
-        req.transition.id = ids[transition]
+        if transition in ids:
+            req.transition.id = ids[transition]
+        else:  # by label, as `ros2 lifecycle set NODE shutdown`
+            req.transition.label = transition
         return bool(self.call(ChangeState, f"/{node}/change_state", req, proc=proc).success)
 
     def state(self, node, proc=None) -> str:
@@ -162,6 +165,8 @@ def test_sim_node_driven_through_the_lifecycle_services(ros_env, client):
         assert np.all(dt > 0) and t[0] < 2 * dt[0]  # from simulated time 0, increasing
         assert np.max(np.abs(dt - dt[0])) < 1e-6 * dt[0], "a gap in the recorded state times"
         assert t[-1] > held
+        assert client.change("sim_node", "shutdown", sim)  # from active: the process ends by itself
+        sim.wait(timeout=20)
     finally:
         rc, out = _stop(sim)
     assert rc == 0, out

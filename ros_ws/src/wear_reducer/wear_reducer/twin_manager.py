@@ -54,10 +54,11 @@ class Manager:
         return Target(node.get_name(), node=node)
 
     def remote(self, name: str, child: Callable[[], Any]) -> Target:
-        from lifecycle_msgs.srv import ChangeState
+        from lifecycle_msgs.srv import ChangeState, GetState
 
         t = Target(name, child=child)
         t.client = self.node.create_client(ChangeState, f"{name}/change_state")
+        t.get_client = self.node.create_client(GetState, f"{name}/get_state")
         return t
 
     # -- bringing up ---------------------------------------------------------------------
@@ -123,11 +124,35 @@ class Manager:
         return None
 
     def _wait_for_services(self, targets: list[Target]) -> str | None:
-        why = self._spin_until(lambda: all(t.client.service_is_ready() for t in targets), self.service_timeout_s,
-                               targets)
+        """Until every target has answered a ~/get_state request.  Not just "service ready":
+        after a SIGKILL (the recorder restart) the dead process's servers stay in the graph
+        until their lease ends, and a request sent before the new process was discovered
+        would reach only the dead one.  An answer comes from a live process, and the new
+        process's endpoints are discovered together."""
+        from lifecycle_msgs.srv import GetState
+
+        answered: set[str] = set()
+        sent: dict[str, tuple[float, Any]] = {}
+
+        def poll() -> bool:
+            now = time.monotonic()
+            for t in targets:
+                if t.name in answered:
+                    continue
+                last = sent.get(t.name)
+                if last is not None and last[1].done():
+                    answered.add(t.name)
+                    continue
+                if t.get_client.service_is_ready() and (last is None or now - last[0] > 0.5):
+                    if last is not None:
+                        t.get_client.remove_pending_request(last[1])
+                    sent[t.name] = (now, t.get_client.call_async(GetState.Request()))
+            return len(answered) == len(targets)
+
+        why = self._spin_until(poll, self.service_timeout_s, targets)
         if why == "timeout":
-            late = [t.name for t in targets if not t.client.service_is_ready()]
-            return f"no lifecycle service (change_state) of {', '.join(late)} after {self.service_timeout_s:g} s"
+            late = [t.name for t in targets if t.name not in answered]
+            return f"no answer from the lifecycle services of {', '.join(late)} after {self.service_timeout_s:g} s"
         return why or None
 
     def _send(self, t: Target, what: str) -> Any:
