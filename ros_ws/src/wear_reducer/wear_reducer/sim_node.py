@@ -40,6 +40,10 @@ so that WearState and reader-progress messages keep arriving while an answer wai
   ``periods`` excitation periods (published as in a run, wear handshake included) and
   answers with the time, the period index and the state at the end.
 
+A managed (lifecycle) node (:mod:`wear_reducer.managed`): configure builds the model,
+activate starts or resumes the integration, deactivate holds it at a chunk boundary (as
+paused); ``autostart`` (default true) does configure and activate at start.
+
 Parameter changes are applied at the next chunk boundary.  On
 :class:`sim_core.integrate.DivergenceError` the node publishes an ERROR diagnostic,
 publishes nothing of the diverging chunk and stops integrating (it keeps answering).

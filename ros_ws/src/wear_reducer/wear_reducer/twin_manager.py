@@ -67,7 +67,7 @@ class Manager:
         (also None after a stop request: the twin then shuts down as usual)."""
         remote = [t for t in targets if t.node is None]
         why = self._wait_for_services(remote)
-        if why:
+        if why or self.stop.is_set():
             return why
         futures = {t.name: self._send(t, "configure") for t in remote}
         for t in targets:
@@ -77,12 +77,12 @@ class Manager:
                     return why
         for t in remote:
             why = self._result(t, "configure", futures[t.name])
-            if why:
+            if why or self.stop.is_set():
                 return why
         for t in targets:
             why = self._local(t, "activate") if t.node is not None else \
                 self._result(t, "activate", self._send(t, "activate"))
-            if why:
+            if why or self.stop.is_set():
                 return why
         return None
 
