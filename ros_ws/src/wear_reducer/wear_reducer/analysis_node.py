@@ -30,8 +30,8 @@ no more messages until the estimator has caught up, so that, as a gated reader o
 the machine's speed; "skip" drops the new window and counts it
 (``windows_skipped_behind``), for live use where the twin must never wait for it.
 
-A managed node (:mod:`wear_reducer.managed`): configure builds the estimator (and loads its
-compiled code), activate starts taking messages.  While inactive, what arrives is held (not
+A managed node (:mod:`wear_reducer.managed`): its compiled code is loaded at start,
+configure builds the estimator, activate starts taking messages.  While inactive, what arrives is held (not
 counted as taken, so a sim_node that waits for this node holds within its in-flight window)
 and an estimate finished meanwhile is held too (a lifecycle publisher would drop it); both
 go on at the next activation, in order.
@@ -105,6 +105,7 @@ class AnalysisNode(ManagedNode):
         self._held_out: list = []  # estimates finished while inactive
         self.latest: dict | None = None
         self.history: deque = deque(maxlen=10000)  # the latest dicts, oldest first (tests, benchmarks)
+        _warm_up()  # compiled code loaded at start (in parallel with the twin's other processes), not at configure
         self.autostart()
 
     def _configure(self, cfg: dict) -> None:
@@ -148,7 +149,6 @@ class AnalysisNode(ManagedNode):
             self, self.counts,
             lambda: self.active and subscriptions_matched(subs) and
             self.pub.get_subscription_count() >= self._cfg["ready_subscribers"])
-        _warm_up()
         self._worker = Worker("analysis_node-estimator", self._estimate_window, self._warn)
         from wear_reducer.diagnostics import WARN, NodeDiagnostics
 

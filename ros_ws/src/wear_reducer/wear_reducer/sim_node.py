@@ -207,6 +207,8 @@ class SimNode(SimServices, SimReports, ManagedNode):
         self.status = "unconfigured"
         self.waiting = ""
         self.error: str | None = None
+        import sim_core.equilibrium  # noqa: F401  (configure's compiled code, loaded at start in parallel
+        import sim_core.integrate  # noqa: F401  with the twin's other processes: configure only builds)
         self.autostart()
 
     def _configure(self, cfg: dict) -> None:

@@ -48,6 +48,7 @@ class Manager:
         self.node, self.ex, self.stop = node, executor, stop
         self.service_timeout_s = service_timeout_s
         self.transition_timeout_s = transition_timeout_s
+        self.timings: dict[str, float] = {}  # wall seconds of the phases of the last bring_up
 
     # -- targets -----------------------------------------------------------------------
     def local(self, node: Any) -> Target:
@@ -66,7 +67,9 @@ class Manager:
         """Configure all, then activate in order; None when all are active, else why not
         (also None after a stop request: the twin then shuts down as usual)."""
         remote = [t for t in targets if t.node is None]
+        t0 = time.monotonic()
         why = self._wait_for_services(remote)
+        self.timings = {"services_s": round(time.monotonic() - t0, 3)}
         if why or self.stop.is_set():
             return why
         futures = {t.name: self._send(t, "configure") for t in remote}
@@ -79,11 +82,14 @@ class Manager:
             why = self._result(t, "configure", futures[t.name])
             if why or self.stop.is_set():
                 return why
+        self.timings["configure_s"] = round(time.monotonic() - t0 - self.timings["services_s"], 3)
+        t1 = time.monotonic()
         for t in targets:
             why = self._local(t, "activate") if t.node is not None else \
                 self._result(t, "activate", self._send(t, "activate"))
             if why or self.stop.is_set():
                 return why
+        self.timings["activate_s"] = round(time.monotonic() - t1, 3)
         return None
 
     def transition(self, t: Target, what: str) -> str | None:

@@ -71,6 +71,9 @@ class WearNode(ManagedNode):
         self.progress = self.diagnostics = None
         self._held: list = []  # WearLoads that arrived while inactive
         self._initial_published = False
+        import sim_core.backlash  # noqa: F401  (loaded at start, in parallel with the twin's other processes)
+        import sim_core.excitation  # noqa: F401
+        import sim_core.wear  # noqa: F401
         self.autostart()
 
     def _configure(self, cfg: dict) -> None:
