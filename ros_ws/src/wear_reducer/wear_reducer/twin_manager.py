@@ -5,9 +5,10 @@
 
 1. waits for the lifecycle services of every node started as a process
    (``<node>/change_state`` of lifecycle_msgs, relative: under the twin's namespace);
-2. configures every node, the processes' requests all sent before waiting for any, so
-   that they build their models (sim_core's compiled code, the estimator's warm-up) in
-   parallel; nodes in the twin's process (``--layout single``) by ``trigger_configure()``;
+2. configures every node: a process as soon as it answered, while the others are still
+   starting, so that they build their models in parallel (their compiled code is loaded
+   in their constructors); nodes in the twin's process (``--layout single``) by
+   ``trigger_configure()``;
 3. activates them one by one in the order given (recorder, wear_node, analysis_node,
    sim_node), each after the previous one answered: the readers take data, wear_node's
    latched state is out, and only then does sim_node start its integration thread, which
@@ -68,11 +69,11 @@ class Manager:
         (also None after a stop request: the twin then shuts down as usual)."""
         remote = [t for t in targets if t.node is None]
         t0 = time.monotonic()
-        why = self._wait_for_services(remote)
+        futures: dict[str, Any] = {}  # each process configures as soon as it is up, while the others start
+        why = self._wait_for_services(remote, lambda t: futures.setdefault(t.name, self._send(t, "configure")))
         self.timings = {"services_s": round(time.monotonic() - t0, 3)}
         if why or self.stop.is_set():
             return why
-        futures = {t.name: self._send(t, "configure") for t in remote}
         for t in targets:
             if t.node is not None:
                 why = self._local(t, "configure")
@@ -129,12 +130,12 @@ class Manager:
             self.ex.spin_once(timeout_sec=0.05)
         return None
 
-    def _wait_for_services(self, targets: list[Target]) -> str | None:
+    def _wait_for_services(self, targets: list[Target], on_up: Callable[[Target], Any] | None = None) -> str | None:
         """Until every target has answered a ~/get_state request.  Not just "service ready":
         after a SIGKILL (the recorder restart) the dead process's servers stay in the graph
         until their lease ends, and a request sent before the new process was discovered
         would reach only the dead one.  An answer comes from a live process, and the new
-        process's endpoints are discovered together."""
+        process's endpoints are discovered together.  ``on_up(target)`` when it answered."""
         from lifecycle_msgs.srv import GetState
 
         answered: set[str] = set()
@@ -148,6 +149,8 @@ class Manager:
                 last = sent.get(t.name)
                 if last is not None and last[1].done():
                     answered.add(t.name)
+                    if on_up is not None:
+                        on_up(t)
                     continue
                 if t.get_client.service_is_ready() and (last is None or now - last[0] > 0.5):
                     if last is not None:
