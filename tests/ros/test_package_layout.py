@@ -186,8 +186,8 @@ def test_documented_pip_dependencies_are_installed():
 def test_import_check_catches_a_new_ros_import():
     """A new import of a ROS package (installed or not) without a package.xml entry fails."""
     _, deps, pip = package_xml()
-    src = ("import os\nfrom example_interfaces.srv import Add\nimport lifecycle_msgs.msg\nfrom rosidl_runtime_py import x\n"
+    src = ("import os\nfrom example_interfaces.srv import Add\nimport action_msgs.msg\nfrom rosidl_runtime_py import x\n"
            "import numpy\nfrom wear_reducer import topics\nimport some_new_lib\n")
     problems = undeclared(imports_of(src), deps, pip, _ament_packages())
     named = {p.split(":")[0] for p in problems}
-    assert named == {"example_interfaces", "lifecycle_msgs", "rosidl_runtime_py", "some_new_lib"}, problems
+    assert named == {"example_interfaces", "action_msgs", "rosidl_runtime_py", "some_new_lib"}, problems
