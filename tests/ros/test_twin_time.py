@@ -194,6 +194,42 @@ def _quiet(text: str, where: str) -> None:
     assert "never retrieved" not in text, f"{where}:\n{text[-2000:]}"
 
 
+def test_same_recording_with_every_node_deactivated_for_a_while(runs, twin_env, tmp_path, monkeypatch):
+    """During a run, each managed node in turn (recorder, wear_node, analysis_node, sim_node)
+    deactivated over its lifecycle services, held so for a while and activated again: the
+    recording is bit-equal to the uninterrupted run's and holds every message published
+    (what an inactive reader holds is taken later, sim_node holds while inactive)."""
+    from lifecycle_helpers import Client
+
+    for k in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE"):  # the client's context as the twin's
+        monkeypatch.setenv(k, twin_env[k])
+    p = _start(twin_env, tmp_path, "held", *SHORT, "--real-time-factor", "0.25")
+    run = tmp_path / "held"
+    c = Client(domain_id=int(twin_env["ROS_DOMAIN_ID"]))
+    try:
+        until_active = time.monotonic() + 90
+        while c.state("sim_node", p) != "active":
+            assert time.monotonic() < until_active, "the twin's sim_node never became active"
+            time.sleep(0.1)
+        for node in ("recorder", "wear_node", "analysis_node", "sim_node"):
+            assert c.change(node, "deactivate", p), node
+            assert c.state(node, p) == "inactive"
+            time.sleep(0.3)
+            assert c.change(node, "activate", p), node
+            assert c.state(node, p) == "active"
+    finally:
+        c.close()
+    out, err = p.communicate(timeout=240)
+    assert p.returncode == 0, out[-2000:] + err[-2000:]
+    d, summary = load(run)
+    diag = summary["sim_node"]
+    assert diag["status"] == "finished"
+    assert d.counts["/reducer/state"] == int(diag["messages_published"])
+    assert d.counts["/reducer/poincare"] == int(diag["poincare_published"])
+    ref, _ = load(runs["fast"])
+    assert_same(physics(ref), physics(d), "with deactivations")
+
+
 def test_ctrl_c_stops_within_a_second_closes_the_file_and_writes_the_report(twin_env, tmp_path):
     p = _start(twin_env, tmp_path, "sigint", "--scenario", "steady", "--no-progress")
     run = tmp_path / "sigint"
