@@ -117,7 +117,7 @@ def declare(node: Node, specs: Sequence[Param], overrides: Mapping[str, Any] | N
     ``overrides``, which win over the defaults); returns {name: checked value}.
     Raises ParamError naming the first invalid value.  With ``errors`` (a managed node), a
     value that cannot be declared (a wrong type, or out of the descriptor's range) is
-    declared with the default instead, ignoring the command line, and the reason goes
+    declared with the spec's default instead, ignoring the command line, and the reason goes
     into ``errors`` by name (the configure reports it; a later valid set clears it); with
     ``check_values`` False the values are returned as given, for the node to check when it
     is configured (:func:`checked_values`)."""
@@ -138,7 +138,8 @@ def declare(node: Node, specs: Sequence[Param], overrides: Mapping[str, Any] | N
             if errors is None:
                 raise ParamError(why) from None
             errors[s.name] = why
-            p = node.declare_parameter(s.name, default, _descriptor(s), ignore_override=True)
+            fallback = float(s.default) if s.kind == "float" else s.default  # valid by construction
+            p = node.declare_parameter(s.name, fallback, _descriptor(s), ignore_override=True)
         out[s.name] = check(s, p.value) if check_values else p.value
     return out
 
