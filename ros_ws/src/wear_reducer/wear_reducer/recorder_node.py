@@ -33,7 +33,9 @@
 Every option is also a ROS parameter (read-only once running) of the node ``recorder``:
 ``--ros-args -p max_bytes:=1048576`` or ``--params-file config/recorder.yaml`` override
 the flags.  Bad values exit with status 2 and a message naming the parameter and its
-allowed range.
+allowed range.  The process runs a managed (lifecycle) node (``recorder_managed``):
+``-p autostart:=false`` leaves it unconfigured until ``~/change_state`` configures (opens
+the output) and activates (subscribes) it; deactivated, it holds what arrives.
 """
 
 from __future__ import annotations
