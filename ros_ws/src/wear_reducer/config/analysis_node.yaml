@@ -19,3 +19,4 @@
     max_pending_windows: 2  # 0 (off) or an integer in [0, 1000]
     when_behind: "wait"  # 'wait' or 'skip'
     ready_subscribers: 0  # 0 (off) or an integer in [0, 100]
+    autostart: true  # true or false (read-only); false: unconfigured until ~/change_state (a managed node)

@@ -19,3 +19,4 @@
     rosbag2_metadata: true        # write metadata.yaml (rosbag2 layout) beside the .mcap files
     diagnostics_period: 1.0       # period of the recorder's /diagnostics [s] (wall clock); 0 = off, else [0.05, 60]
     use_sim_time: false           # true: log_time from /clock (as rosbag2 --use-sim-time); nothing before the first /clock
+    autostart: true               # false: unconfigured until ~/change_state configures and activates it (a managed node)

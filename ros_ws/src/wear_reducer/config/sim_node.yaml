@@ -33,3 +33,4 @@
     ground_truth_periods: 500  # an integer in [40, 100000]
     ground_truth_transient_periods: 1000  # 0 (off) or an integer in [0, 1000000]
     lyapunov_units: "1/s"  # '1/s' or '1/T_ex'
+    autostart: true  # true or false (read-only); false: unconfigured until ~/change_state (a managed node)

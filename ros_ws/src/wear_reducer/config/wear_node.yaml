@@ -13,3 +13,4 @@
     base_backlash_m: 5.0e-06  # a finite number in [0, 0.01] m
     initial_cycles: 0.0  # a finite number in [0, 1e+16]
     ready_subscribers: 1  # 0 (off) or an integer in [0, 100]
+    autostart: true  # true or false (read-only); false: unconfigured until ~/change_state (a managed node)
