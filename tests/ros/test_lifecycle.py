@@ -205,6 +205,39 @@ def test_wear_node_publishes_on_activation_and_holds_loads_while_inactive(ros):
     assert len(got) == 2  # the initial state is not repeated by a re-activation
 
 
+def test_twin_stops_when_a_node_is_cleaned_up_from_outside(ros_env, client, tmp_path):
+    """The twin's manager follows its nodes' transition events: sim_node deactivated from
+    outside holds the run, cleaned up (unconfigured) it ends the run, named (exit 1)."""
+    from lifecycle_msgs.msg import Transition
+    from lifecycle_msgs.srv import ChangeState
+
+    e = dict(ros_env)
+    e["WEAR_REDUCER_TWIN_ENV"] = "1"
+    p = subprocess.Popen([sys.executable, "-m", "wear_reducer.twin", "--scenario", "steady", "--sim-duration", "60",
+                          "--real-time-factor", "1.0", "--no-progress", "--no-report", "--no-record", "--logs",
+                          str(tmp_path), "--run-name", "r"], env=e, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                         text=True)
+    try:
+        t_end = time.monotonic() + 90
+        while client.state("sim_node", p) != "active":
+            assert time.monotonic() < t_end, "the twin's sim_node never became active"
+            time.sleep(0.1)
+        assert client.change("sim_node", "deactivate", p)
+        time.sleep(0.5)
+        assert p.poll() is None  # held, not ended
+        req = ChangeState.Request()
+        req.transition.id = Transition.TRANSITION_CLEANUP
+        assert client.call(ChangeState, "/sim_node/change_state", req, proc=p).success
+        out, err = p.communicate(timeout=60)
+    finally:
+        if p.poll() is None:
+            p.kill()
+            p.communicate()
+    assert p.returncode == 1, out[-2000:] + err[-2000:]
+    assert "twin: sim_node went unconfigured" in err, err
+    assert "Traceback" not in out + err
+
+
 @pytest.mark.parametrize("layout", ["processes", "single"])
 def test_twin_reports_a_failed_configure_with_the_reason(ros_env, tmp_path, layout):
     p = subprocess.run([sys.executable, "-m", "wear_reducer.twin", "--scenario", "steady", "--sim-duration", "1",

@@ -269,8 +269,9 @@ def _run(a) -> int:
             print(f"twin: {why}", file=sys.stderr)
             rc = 2 if "configure failed" in why else 1
         else:
+            manager.states.clear()  # from now on a node that goes unconfigured or finalized ends the run
             rc = _watch(a, cfg, monitor, ex, nodes, children, sim_child, recorders, stop, t_start, summary,
-                        lambda: manager.bring_up(targets[:1]))
+                        lambda: manager.bring_up(targets[:1]), manager.left)
     finally:
         _shutdown(ex, nodes, children, sim_child, recorders)
         if rclpy.ok():
@@ -331,10 +332,11 @@ def _progress_info(d: dict, monitor) -> str:
 
 
 def _watch(a, cfg, monitor, ex, nodes, children, sim_child, recorders, stop, t_start, summary,
-           bring_up_recorder=None) -> int:
+           bring_up_recorder=None, left=None) -> int:
     """Spin the twin's own nodes and show progress until the end (the scenario's simulated
     duration, --duration, a signal, or a failure).  A dead recorder is replaced and the new
-    one brought up (``bring_up_recorder``: configure, activate)."""
+    one brought up (``bring_up_recorder``: configure, activate); ``left()``: a node that
+    was cleaned up or shut down from outside (the run stops)."""
     sim_dur = cfg["sim_duration_s"]
     progress = task = None
     if not a.no_progress:
@@ -376,6 +378,11 @@ def _watch(a, cfg, monitor, ex, nodes, children, sim_child, recorders, stop, t_s
                     rc = 1
                 break
             if a.duration and el >= a.duration:
+                break
+            gone = left() if left is not None else None
+            if gone:
+                print(f"twin: {gone}", file=sys.stderr)
+                rc = 1
                 break
             if recorders is not None:
                 what = recorders.check()

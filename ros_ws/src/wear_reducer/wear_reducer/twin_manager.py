@@ -17,9 +17,12 @@
 
 A failed transition is reported with the node's reason (in-process: its
 ``transition_error``; a process: the line of its log where it said why), and the twin
-exits non-zero.  rclpy has no bond: the twin watches its children itself (a child that
-exits is reported, a dead recorder is replaced and brought up again: twin_children.Recorders
-and :meth:`bring_up` on the new one).
+exits non-zero.  rclpy has no bond: the twin watches its nodes itself: a child process that
+exits is reported, a dead recorder is replaced and brought up again
+(twin_children.Recorders and :meth:`bring_up` on the new one), and every node's
+``~/transition_event`` is followed: one cleaned up or shut down from outside the twin
+stops the run with its name (:meth:`left`); a deactivated one holds the run until it is
+activated again.
 """
 
 from __future__ import annotations
@@ -50,10 +53,11 @@ class Manager:
         self.service_timeout_s = service_timeout_s
         self.transition_timeout_s = transition_timeout_s
         self.timings: dict[str, float] = {}  # wall seconds of the phases of the last bring_up
+        self.states: dict[str, str] = {}  # node -> the state its last ~/transition_event went to
 
     # -- targets -----------------------------------------------------------------------
     def local(self, node: Any) -> Target:
-        return Target(node.get_name(), node=node)
+        return self._watch(Target(node.get_name(), node=node))
 
     def remote(self, name: str, child: Callable[[], Any]) -> Target:
         from lifecycle_msgs.srv import ChangeState, GetState
@@ -61,7 +65,26 @@ class Manager:
         t = Target(name, child=child)
         t.client = self.node.create_client(ChangeState, f"{name}/change_state")
         t.get_client = self.node.create_client(GetState, f"{name}/get_state")
+        return self._watch(t)
+
+    def _watch(self, t: Target) -> Target:
+        """Follow the node's ``~/transition_event``s (rclpy has no bond: this, and the twin's
+        watch of its child processes, is how the manager knows its nodes)."""
+        from lifecycle_msgs.msg import TransitionEvent
+
+        def on_event(msg: Any, name: str = t.name) -> None:
+            self.states[name] = str(msg.goal_state.label)
+
+        self.node.create_subscription(TransitionEvent, f"{t.name}/transition_event", on_event, 10)
         return t
+
+    def left(self) -> str | None:
+        """After the bring-up: a node that someone else cleaned up or shut down (a deactivated
+        node only holds the run, which goes on when it is activated again), or None."""
+        for name, label in self.states.items():
+            if label in ("unconfigured", "finalized"):
+                return f"{name} went {label} (a lifecycle transition from outside the twin); the run cannot go on"
+        return None
 
     # -- bringing up ---------------------------------------------------------------------
     def bring_up(self, targets: list[Target]) -> str | None:
@@ -152,7 +175,7 @@ class Manager:
                     if on_up is not None:
                         on_up(t)
                     continue
-                if t.get_client.service_is_ready() and (last is None or now - last[0] > 0.5):
+                if t.get_client.service_is_ready() and (last is None or now - last[0] > 0.25):
                     if last is not None:
                         t.get_client.remove_pending_request(last[1])
                     sent[t.name] = (now, t.get_client.call_async(GetState.Request()))
