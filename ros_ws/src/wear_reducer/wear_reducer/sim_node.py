@@ -62,6 +62,7 @@ import numpy as np
 from wear_reducer.gear_set import base_dynamics
 from wear_reducer.params import Param, ParamError
 from wear_reducer.runtime import run_node, wall_timer
+from wear_reducer.sim_lifecycle import SimLifecycle
 from wear_reducer.sim_reports import SimReports
 from wear_reducer.sim_services import SimServices
 from wear_reducer.topics import rel as topic_name
@@ -184,7 +185,7 @@ from wear_reducer.managed import AUTOSTART, ManagedNode  # noqa: E402  (the docs
 PARAMS = (*PARAMS, AUTOSTART)
 
 
-class SimNode(SimServices, SimReports, ManagedNode):
+class SimNode(SimLifecycle, SimServices, SimReports, ManagedNode):
     """The simulation node, a managed (lifecycle) node (:mod:`wear_reducer.managed`):
     configure builds the model, the publishers and the services; activate starts (or
     resumes) the integration; deactivate holds it at a chunk boundary (the state is kept:
@@ -290,31 +291,6 @@ class SimNode(SimServices, SimReports, ManagedNode):
         self._ended = False
         self._make_services()
         self._thread = threading.Thread(target=self._run, name="sim_node-integrator", daemon=True)
-
-    def _activate(self) -> None:
-        """Start the integration (first activation) or resume it where it was held."""
-        self.active = True
-        self._active.set()
-        self._wake.set()
-        self.start()
-
-    def _deactivate(self) -> None:
-        """Hold the integration at the chunk boundary (the state and simulated time are kept,
-        as paused): a chunk in progress is published whole before the publishers are
-        disabled; a chunk waiting for readers or a wear state is not started."""
-        self.active = False
-        self._active.clear()
-        self._wake.set()
-        if hasattr(self, "gate"):
-            self.gate.changed.set()
-        if self._chunk_lock.acquire(timeout=30.0):
-            self._chunk_lock.release()
-        if self.status in ("running", "stepping"):
-            self.status = "inactive"
-
-    def _cleanup(self) -> None:
-        self.close()
-        self.status = "unconfigured"
 
     # -- parameters ----------------------------------------------------------------------
     @staticmethod
