@@ -69,7 +69,6 @@ __all__ = [
     "lyapunov_from_msg",
     "poincare_to_msg",
     "poincare_from_msg",
-    "poincare_fast_to_msg",
     "poincare_batch_to_msg",
     "poincare_batch_from_msg",
     "wear_load_to_msg",
@@ -462,45 +461,6 @@ def poincare_from_msg(msg: PoincareSample) -> PoincareFields:
     d = reducer_state_from_msg(msg.state)
     return {**d, "stamp": seconds_from_stamp(msg.header.stamp), "period_index": int(msg.period_index),
             "excitation_period": float(msg.excitation_period), "section_phase": float(msg.section_phase)}
-
-
-# -- fast paths (sim_node publishes one PoincareSample per excitation period) ------------
-def poincare_fast_to_msg(sim_time: float, period_index: int, excitation_period: float, section_phase: float,
-                         n_planets: int, sun_planet_displacement: float, sun_planet_velocity: float,
-                         planet_ring_displacement: float, planet_ring_velocity: float,
-                         shaft_displacement: Sequence[float], shaft_velocity: Sequence[float],
-                         shaft_names: Sequence[str], motor_speed: float, mesh_frequency: float,
-                         frame_id: str = "") -> PoincareSample:
-    """PoincareSample of a state whose planets are alike (the symmetric model): the mesh
-    values are scalars [m, m/s] repeated for ``n_planets``; shaft values [rad, rad/s] one
-    per name.  Same message as :func:`poincare_to_msg`, about 5x cheaper to build."""
-    names = list(shaft_names)
-    if len(shaft_displacement) != len(names) or len(shaft_velocity) != len(names):
-        raise MessageLayoutError(f"shaft_displacement/shaft_velocity: expected {len(names)} values (one per shaft name)")
-    n = int(n_planets)
-    stamp = stamp_from_seconds(sim_time)
-    m = PoincareSample()
-    m.header.stamp = stamp
-    m.header.frame_id = frame_id
-    m.period_index = int(period_index)
-    m.excitation_period = float(excitation_period)
-    m.section_phase = float(section_phase)
-    s = m.state
-    s.header.stamp = stamp
-    s.header.frame_id = frame_id
-    s.num_planets = n
-    s.num_samples = 1
-    s.time = array.array("d", (float(sim_time),))
-    s.sun_planet_displacement = array.array("d", (float(sun_planet_displacement),) * n)
-    s.sun_planet_velocity = array.array("d", (float(sun_planet_velocity),) * n)
-    s.planet_ring_displacement = array.array("d", (float(planet_ring_displacement),) * n)
-    s.planet_ring_velocity = array.array("d", (float(planet_ring_velocity),) * n)
-    s.shaft_names = names
-    s.shaft_displacement = array.array("d", map(float, shaft_displacement))
-    s.shaft_velocity = array.array("d", map(float, shaft_velocity))
-    s.motor_speed = float(motor_speed)
-    s.mesh_frequency = float(mesh_frequency)
-    return m
 
 
 # -- PoincareBatch (one message per integration chunk) ---------------------------------
