@@ -17,11 +17,13 @@ alpha_w the wheel's angular acceleration: the wheel load that makes the model's 
 motion follow a prescribed speed trace (:func:`rigid_body_balance`).  i is the reducer
 ratio (3 for the paper's set: tested against :class:`sim_core.scaling.Scales`).
 
-**Speed and phase.**  The mesh phase advances by one cycle per excitation period; the
-integrator takes each period at the speed of the schedule at its middle (a fixed point:
-the period's length depends on that speed), with its n RK4 steps of h = T_period / n, and
-the torques at the same instant.  The phase is therefore continuous (a period always
-starts where the last ended) and the step follows the speed.  The speed is piecewise
+**Speed and phase.**  The mesh phase is the integral of the mesh frequency (exactly: the
+monotone cubic's antiderivative), so excitation period j ends where it has grown by j + 1
+cycles (:meth:`OperatingSchedule.plan`); the
+integrator takes each period at its mean speed, with its n RK4 steps of h = T_period / n,
+and the torques at its middle.  The phase is therefore continuous (a period always starts
+where the last ended, and the phase reached at any time is the schedule's) and the step
+follows the speed.  The speed is piecewise
 constant per mesh cycle: at 8 %/s of acceleration (a car's 2 m/s^2 at 25 m/s) the step
 between periods is 7e-5 of the speed at 1.2 kHz.  At low speed a period's n steps would
 exceed the RK4 stability bound, so the Stepper doubles them as often as needed
@@ -112,8 +114,8 @@ class OperatingSchedule:
 
         for name, v in (("time_s", t), ("motor_speed_rad_s", w), ("motor_torque_nm", tq)):
             object.__setattr__(self, name, tuple(float(x) for x in v))
-        object.__setattr__(self, "_interp", (PchipInterpolator(t, w, extrapolate=False),
-                                             PchipInterpolator(t, tq, extrapolate=False)))
+        pw = PchipInterpolator(t, w, extrapolate=False)
+        object.__setattr__(self, "_interp", (pw, PchipInterpolator(t, tq, extrapolate=False), pw.antiderivative()))
 
     def _clip(self, t: npt.ArrayLike) -> np.ndarray:
         return np.clip(np.asarray(t, dtype=float), self.time_s[0], self.time_s[-1])
@@ -135,35 +137,88 @@ class OperatingSchedule:
         """The dimensionless mesh speed Omega_m = w_mesh / w_d at t (w_mesh = w_s Z_r / i)."""
         return np.asarray(self.motor_speed(t)) / s.sun_speed_rad_s(1.0)
 
-    def plan(self, dyn: ReducerDynamics, start_s: float, periods: int) -> PeriodPlan | None:
-        """The next ``periods`` excitation periods from ``start_s``: each at the speed and
-        torques of the schedule at its middle (two fixed-point passes on the period
-        lengths); None when the schedule is at standstill at ``start_s`` (below
-        min_omega_m)."""
+    def is_standstill(self, dyn: ReducerDynamics, t_s: float) -> bool:
+        """The speed at t_s is below min_omega_m."""
+        return float(self.omega_m(scales(dyn), t_s)) < self.min_omega_m
+
+    def motor_angle(self, t: npt.ArrayLike) -> np.ndarray:
+        """The integral of the motor speed from the first sample [rad] (exact: the PCHIP's
+        antiderivative; the speed held constant outside the trace).  Nondecreasing."""
+        t = np.asarray(t, dtype=float)
+        t0, t1 = self.time_s[0], self.time_s[-1]
+        inside = np.asarray(self._interp[2](np.clip(t, t0, t1)))
+        return inside + self.motor_speed_rad_s[-1] * np.maximum(t - t1, 0.0) + \
+            self.motor_speed_rad_s[0] * np.minimum(t - t0, 0.0)
+
+    def _time_of_angle(self, angle: np.ndarray) -> np.ndarray:
+        """The first t with motor_angle(t) = angle (the angle is nondecreasing): inside the
+        trace by 60 halvings of the one sample interval that holds the root (to the last bit
+        of t, and from that interval's curve alone: the same answer whatever lies beyond),
+        outside it from the held speed."""
+        T = np.asarray(self.time_s)
+        A = self.motor_angle(T)
+        k = np.searchsorted(A, angle, side="left")
+        out = np.empty(angle.shape)
+        w0, w1 = self.motor_speed_rad_s[0], self.motor_speed_rad_s[-1]
+        before, after = k == 0, k >= T.size
+        with np.errstate(divide="ignore", invalid="ignore"):
+            out[before] = T[0] + (angle[before] - A[0]) / w0 if w0 > 0 else T[0]
+            out[after] = T[-1] + (angle[after] - A[-1]) / w1 if w1 > 0 else math.inf
+        inside = ~(before | after)
+        a, b = T[k[inside] - 1], T[k[inside]]
+        y = angle[inside]
+        for _ in range(60):
+            m = 0.5 * (a + b)
+            below = self.motor_angle(m) < y
+            a = np.where(below, m, a)
+            b = np.where(below, b, m)
+        out[inside] = b
+        return out
+
+    def plan(self, dyn: ReducerDynamics, start_s: float, periods: int, until_s: float = math.inf) -> PeriodPlan | None:
+        """The next excitation periods from ``start_s`` (at most ``periods``): the mesh phase
+        is the motor angle times Z_r / i / 2 pi (:meth:`motor_angle`, exact), so period j ends
+        where the phase has grown by j + 1 cycles (solved to the last bit); each period then
+        runs at its mean speed Omega_j = 2 pi / (T_j w_d) with the torques at its middle.
+        Nothing after ``until_s`` is read (where a buffer's curve is still to be final: the
+        plan is then the same whatever arrives later).  Fewer periods when the speed falls
+        below min_omega_m (at a period's middle) or until_s comes first; None when not one
+        period completes (at standstill, or before until_s)."""
         s = scales(dyn)
         rb = rigid_body_balance(dyn)
+        cycles_per_rad = 1.0 / (2.0 * math.pi * s.sun_speed_rad_s(1.0) / s.omega_d)  # mesh cycles per motor rad
         om0 = float(self.omega_m(s, start_s))
-        if om0 < self.min_omega_m:
+        if om0 < self.min_omega_m or until_s <= start_s:
             return None
-        length = np.full(periods, s.period_s(om0))
-        for _ in range(3):
-            starts = start_s + np.concatenate([[0.0], np.cumsum(length)[:-1]])
-            om = np.maximum(self.omega_m(s, starts + 0.5 * length), self.min_omega_m)
-            length = 2.0 * math.pi / (om * s.omega_d)
-        starts = start_s + np.concatenate([[0.0], np.cumsum(length)[:-1]])
+        a0 = float(self.motor_angle(start_s))
+        ends = self._time_of_angle(a0 + np.arange(1, periods + 1, dtype=float) / cycles_per_rad)
+        ends = ends[np.isfinite(ends) & (ends <= until_s)]
+        if ends.size == 0:
+            return None
+        starts = np.concatenate([[start_s], ends[:-1]])
+        length = ends - starts
         mid = starts + 0.5 * length
+        om_j = 2.0 * math.pi / (length * s.omega_d)
+        moving = np.nonzero(self.omega_m(s, mid) < self.min_omega_m)[0]
+        k = int(moving[0]) if moving.size else om_j.size
+        if k < 1:
+            return None
+        mid, length, starts, om_j = mid[:k], length[:k], starts[:k], om_j[:k]
         tm = self.motor_torque(mid)
         tw = rb.wheel_torque_nm(tm, self.motor_acceleration(mid) / rb.ratio)
-        return PeriodPlan(om, tm, tw, starts, length)
+        return PeriodPlan(om_j, tm, tw, starts, length)
 
-    def standstill_until(self, dyn: ReducerDynamics, start_s: float, dt_s: float) -> float:
-        """The end of the standstill that holds at ``start_s`` (searched in steps of dt_s up
-        to the end of the trace; the trace's end when it stays there)."""
+    def standstill_until(self, dyn: ReducerDynamics, start_s: float, dt_s: float,
+                         horizon_s: float = math.inf) -> float:
+        """The end of the standstill that holds at ``start_s``, to a resolution of dt_s, at
+        most ``horizon_s`` (and the trace's end) when it lasts longer."""
         s = scales(dyn)
-        t = start_s
-        while t < self.time_s[-1] and float(self.omega_m(s, t)) < self.min_omega_m:
-            t += dt_s
-        return t
+        stop = min(horizon_s, self.time_s[-1])
+        if stop <= start_s:
+            return start_s
+        grid = np.append(np.arange(start_s, stop, dt_s), stop)
+        moving = np.nonzero(self.omega_m(s, grid) >= self.min_omega_m)[0]
+        return float(grid[moving[0]]) if moving.size else float(stop)
 
 
 class ScheduleBuffer:

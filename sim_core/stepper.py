@@ -264,12 +264,15 @@ class Stepper:
             self.__dict__["_w_max"] = got
         return got[1]
 
-    def follow(self, schedule: "OperatingSchedule", periods: int, decimation: int = 1) -> "Chunk | None":
+    def follow(self, schedule: "OperatingSchedule", periods: int, decimation: int = 1,
+               until_s: float = math.inf) -> "Chunk | None":
         """Integrate ``periods`` excitation periods of a time-varying operating point
-        (sim_core.schedule: each period at the schedule's speed and torques at its middle,
-        the wheel torque from the rigid-body balance) and return their Chunk; None, with
-        nothing integrated, when the schedule is at standstill now (then
-        :meth:`advance_standstill`).  Each period has n = steps_per_period steps of
+        (sim_core.schedule: the periods where the mesh phase completes its cycles, each at
+        its mean speed and the torques at its middle, the wheel torque from the rigid-body
+        balance) and return their Chunk (fewer periods where the schedule stops or until_s
+        comes first); None, with nothing integrated, when the schedule is at standstill now
+        (``schedule.is_standstill``: then :meth:`advance_standstill`) or not one period
+        completes before ``until_s`` (the schedule is not read beyond it).  Each period has n = steps_per_period steps of
         h = T_period / n, doubled (n 2^m, a finer table) as often as needed to keep h times
         the highest natural frequency <= :attr:`STEP_BOUND` at the chunk's lowest speed.
         The Stepper must be at a period boundary (phase 0); symmetric model.  Afterwards it
@@ -285,9 +288,10 @@ class Stepper:
             raise ParameterError("periods", periods, "an integer >= 1")
         if int(decimation) != decimation or decimation < 1:
             raise ParameterError("decimation", decimation, "an integer >= 1")
-        plan = schedule.plan(self.dyn, self.time_s, int(periods))
+        plan = schedule.plan(self.dyn, self.time_s, int(periods), until_s)
         if plan is None:
             return None
+        periods = plan.omega_m.size  # fewer where the schedule stops
         n0 = self.settings.steps_per_period
         h_worst = 2.0 * math.pi / (float(plan.omega_m.min()) * n0) * self._highest_frequency()
         n = n0 * 2 ** max(0, math.ceil(math.log2(h_worst / self.STEP_BOUND)))

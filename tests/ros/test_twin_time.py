@@ -43,6 +43,17 @@ def load(run: Path):
     return d, summary
 
 
+def _flat(v):
+    """A wear field as comparable numbers: arrays summed, the per-flank series recursively."""
+    if v is None:
+        return None
+    if isinstance(v, dict):
+        return tuple(sorted((k, _flat(x)) for k, x in v.items()))
+    if isinstance(v, tuple):
+        return tuple(_flat(x) for x in v)
+    return float(np.sum(v))
+
+
 def physics(d) -> dict:
     """What a run computed (no /clock cadence, /diagnostics or log times)."""
     out = {f"state.{k}": v for k, v in d.state.items()}
@@ -52,7 +63,7 @@ def physics(d) -> dict:
     out["poincare.index"] = np.array([p["period_index"] for p in P])
     out["poincare.x"] = np.array([p["sun_planet_displacement"][0, 0] for p in P])
     out["poincare.v"] = np.array([p["sun_planet_velocity"][0, 0] for p in P])
-    out["wear"] = [(w["stamp"], w["mesh_cycles"], sorted((k, tuple(sorted((kk, float(np.sum(vv))) for kk, vv in
+    out["wear"] = [(w["stamp"], w["mesh_cycles"], sorted((k, tuple(sorted((kk, _flat(vv)) for kk, vv in
                                                                               v.items()))) for k, v in w["meshes"].items()))
                    for w in d.wear]
     out["wear_load"] = [tuple(sorted((k, v if k != "flank_loads" else tuple(tuple(np.ravel(a)) for a in v.values()))

@@ -10,7 +10,7 @@ from __future__ import annotations
 from functools import lru_cache
 from typing import Any
 
-__all__ = ["gear_set", "base_dynamics"]
+__all__ = ["gear_set", "base_dynamics", "dynamics_from_wear_message"]
 
 
 @lru_cache(maxsize=1)
@@ -29,3 +29,29 @@ def base_dynamics(cfg: dict) -> Any:
     return ReducerDynamics(pset=gear_set(), damping_ratio=cfg["damping_ratio"],
                            transmission_error=TransmissionError(amplitude=cfg["te_amplitude"]),
                            backlash=Backlash(cfg["backlash_sun_planet"], cfg["backlash_planet_ring"]))
+
+
+def dynamics_from_wear_message(base, wear: dict, healthy_means: dict, coupling: str = "symmetric"):
+    """``base`` with the wear of a WearState (``msg_convert.wear_state_from_msg`` dict):
+    :func:`sim_core.coupling.apply_mesh_wear`, the coupling ``dynamics_at_wear`` uses, in
+    its ``coupling`` ("symmetric" or "flanks"; the latter needs the message's per-flank
+    series, wear_node's ``flank_series``: ValueError without them)."""
+    from types import SimpleNamespace
+
+    from sim_core.coupling import MESHES, FlankSeries, apply_mesh_wear
+
+    worn, gaps, flanks = {}, {}, {}
+    for key in MESHES:
+        w = wear["meshes"].get((key, -1))
+        if w is None:
+            continue
+        worn[key] = SimpleNamespace(mean_n_per_m=w["mean_stiffness"], amplitudes_n_per_m=w["harmonic_amplitude"],
+                                    phases_rad=w["harmonic_phase"])
+        gaps[key] = w["gap_mean"]
+        if coupling == "flanks":
+            f = w.get("flanks")
+            if f is None:
+                raise ValueError(f"wear_coupling = 'flanks' needs the per-flank series of the {key} mesh in the "
+                                 "WearState: allowed only with wear_node's flank_series true")
+            flanks[key] = FlankSeries(**f)
+    return apply_mesh_wear(base, worn, gaps, healthy_means, flanks if coupling == "flanks" else None)

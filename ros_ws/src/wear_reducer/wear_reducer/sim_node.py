@@ -59,9 +59,10 @@ from typing import Any
 
 import numpy as np
 
-from wear_reducer.gear_set import base_dynamics
+from wear_reducer.gear_set import base_dynamics, dynamics_from_wear_message
 from wear_reducer.params import Param, ParamError
 from wear_reducer.runtime import run_node, wall_timer
+from wear_reducer.sim_input import SimInput
 from wear_reducer.sim_lifecycle import SimLifecycle
 from wear_reducer.sim_reports import SimReports
 from wear_reducer.sim_services import SimServices
@@ -91,6 +92,9 @@ PARAMS = (
     Param("publish_rate_hz", "float", 25000.0, "sample rate of /reducer/state and /reducer/mesh_forces in "
           "simulation time (decimated from the RK4 steps; at most the step rate)", 1.0, 1e7, "Hz"),
     Param("samples_per_message", "int", 4000, "most samples batched into one state/force message", 1, 100000, "1"),
+    Param("operating_point_input", "bool", False, "follow the OperatingPoint samples of reducer/operating_point "
+          "(motor speed and torque against simulation time; omega_m / motor_speed_rpm and the torques are then the "
+          "start only): a drive cycle, a vehicle's bag", read_only=True),
     Param("chunk_periods", "int", 128, "excitation periods integrated per chunk (one message per topic per chunk "
           "and one /clock; sets the granularity of parameter changes)", 1, 100000, "1"),
     Param("publish_forces", "bool", True, "publish /reducer/mesh_forces"),
@@ -167,36 +171,12 @@ def state_samples_now(st, y=None):
                             planets(S.v_rp), S.x_ms, S.v_ms, S.x_cw, S.v_cw, st.scales)
 
 
-def dynamics_from_wear_message(base, wear: dict, healthy_means: dict, coupling: str = "symmetric"):
-    """``base`` with the wear of a WearState (``msg_convert.wear_state_from_msg`` dict):
-    :func:`sim_core.coupling.apply_mesh_wear`, the coupling ``dynamics_at_wear`` uses, in
-    its ``coupling`` ("symmetric" or "flanks"; the latter needs the message's per-flank
-    series, wear_node's ``flank_series``: ValueError without them)."""
-    from sim_core.coupling import MESHES, FlankSeries, apply_mesh_wear
-
-    worn, gaps, flanks = {}, {}, {}
-    for key in MESHES:
-        w = wear["meshes"].get((key, -1))
-        if w is None:
-            continue
-        worn[key] = SimpleNamespace(mean_n_per_m=w["mean_stiffness"], amplitudes_n_per_m=w["harmonic_amplitude"],
-                                    phases_rad=w["harmonic_phase"])
-        gaps[key] = w["gap_mean"]
-        if coupling == "flanks":
-            f = w.get("flanks")
-            if f is None:
-                raise ValueError(f"wear_coupling = 'flanks' needs the per-flank series of the {key} mesh in the "
-                                 "WearState: allowed only with wear_node's flank_series true")
-            flanks[key] = FlankSeries(**f)
-    return apply_mesh_wear(base, worn, gaps, healthy_means, flanks if coupling == "flanks" else None)
-
-
 from wear_reducer.managed import AUTOSTART, ManagedNode  # noqa: E402  (the docstring and pure helpers above need no ROS)
 
 PARAMS = (*PARAMS, AUTOSTART)
 
 
-class SimNode(SimLifecycle, SimServices, SimReports, ManagedNode):
+class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
     """The simulation node, a managed (lifecycle) node (:mod:`wear_reducer.managed`):
     configure builds the model, the publishers and the services; activate starts (or
     resumes) the integration; deactivate holds it at a chunk boundary (the state is kept:
@@ -302,6 +282,7 @@ class SimNode(SimLifecycle, SimServices, SimReports, ManagedNode):
         self._requests = []
         self._ended = False
         self._make_services()
+        self._make_input(cfg)
         self._thread = threading.Thread(target=self._run, name="sim_node-integrator", daemon=True)
 
     # -- parameters ----------------------------------------------------------------------
@@ -454,12 +435,16 @@ class SimNode(SimLifecycle, SimServices, SimReports, ManagedNode):
         from sim_core.integrate import DivergenceError
 
         try:
+            follow = self._cfg["operating_point_input"]
             periods = self._next_chunk_periods(cap)
-            if periods == 0:
+            if periods == 0 or (follow and self._input_finished()):
                 return 0
             if not self._before_chunk():
                 return -1
-            chunk = self.stepper.advance_periods(periods, self.decimation)
+            chunk = self._advance_input(periods, self.decimation) if follow else \
+                self.stepper.advance_periods(periods, self.decimation)
+            if chunk is None:  # a wait for operating-point samples given up
+                return -1
         except DivergenceError as exc:
             self._fail(f"divergence: {exc}")
             return -1
@@ -468,7 +453,7 @@ class SimNode(SimLifecycle, SimServices, SimReports, ManagedNode):
             return -1
         self._publish(chunk)
         self._after_chunk(chunk)
-        return periods
+        return max(chunk.periods, 1)  # a standstill chunk has none but took time
 
     def _fail(self, why: str) -> None:
         self.error = why

@@ -169,4 +169,8 @@ class SimReports:
             "k_planet_ring_mean_n_per_m": f"{st.dyn.planet_ring.mean_n_per_m:.9g}",
             "wear_mesh_cycles": f"{self._wear['mesh_cycles']:.6g}" if self._wear else "0",
         }
+        if cfg["operating_point_input"]:
+            vals["operating_point_samples"] = str(self.input_received)
+            vals["operating_point_dropped"] = str(self.input_buffer.dropped + self.input_errors)
+            vals["operating_point_final_until_s"] = f"{self.input_buffer.final_until():.9g}"
         return level, msg, vals

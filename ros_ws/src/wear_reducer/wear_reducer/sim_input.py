@@ -1,0 +1,109 @@
+"""sim_node's operating-point input (a mixin of :class:`wear_reducer.sim_node.SimNode`;
+issue #14 item 1): with ``operating_point_input`` the node follows the OperatingPoint
+samples on ``reducer/operating_point`` as a schedule in simulated time
+(:class:`sim_core.schedule.ScheduleBuffer` -> :meth:`sim_core.stepper.Stepper.follow`, or
+:meth:`~sim_core.stepper.Stepper.advance_standstill` where the schedule stands still).
+
+It integrates a chunk only once the schedule is final beyond the chunk's end plus the
+chunk's own length (the period plan evaluates the schedule a little beyond the periods it
+keeps): the curve it follows does not depend on when the samples arrive, so the recording
+is the same at any speed.  Without samples far enough ahead it waits (``waiting``: the
+time it needs), as it waits for a WearState.  A sample flagged ``last`` ends the input:
+the run finishes at that sample's time (or at ``duration_s`` if that comes first).
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+from typing import Any
+
+__all__ = ["SimInput", "T_OPERATING_POINT"]
+
+T_OPERATING_POINT = "/reducer/operating_point"
+#: simulation time [s] of one standstill chunk at most (the granularity of what is published)
+STANDSTILL_CHUNK_S = 0.05
+
+
+class SimInput:
+    """The operating-point input of sim_node; the node's state lives in SimNode."""
+
+    def _make_input(self, cfg: dict) -> None:
+        from sim_core.schedule import ScheduleBuffer
+        from wear_reducer.topics import qos_profile
+        from wear_reducer.topics import rel as topic_name
+        from wear_reducer_interfaces.msg import OperatingPoint
+
+        self._input_lock = threading.Lock()
+        self.input_buffer = ScheduleBuffer()
+        self.input_received = 0
+        self.input_errors = 0
+        self._input_sub = None
+        if cfg["operating_point_input"]:
+            self._input_sub = self.create_subscription(  # type: ignore[attr-defined]
+                OperatingPoint, topic_name(T_OPERATING_POINT), self._on_operating_point, qos_profile("latched", 1000))
+
+    def _on_operating_point(self, msg: Any) -> None:
+        from wear_reducer.msg_convert import MessageLayoutError, operating_point_from_msg
+
+        try:
+            d = operating_point_from_msg(msg)
+        except MessageLayoutError as exc:
+            self.input_errors += 1
+            self.get_logger().warning(f"operating point dropped: {exc}")  # type: ignore[attr-defined]
+            return
+        with self._input_lock:
+            self.input_received += 1
+            if not self.input_buffer.ended:
+                self.input_buffer.add(d["stamp"], d["motor_speed"], d["motor_torque"])
+                if d["last"]:
+                    self.input_buffer.ended = True
+        self.gate.changed.set()  # type: ignore[attr-defined]  # wakes a _wait on the input
+
+    def _input_finished(self) -> bool:
+        """The schedule has ended and the run has reached its last sample."""
+        with self._input_lock:
+            buf = self.input_buffer
+            return buf.ended and self.stepper.time_s >= buf.final_until() - 1e-12  # type: ignore[attr-defined]
+
+    def _advance_input(self, periods: int, decimation: int) -> Any:
+        """The next chunk of the schedule (None: a wait given up, stop or deactivation).  The
+        schedule is read only where it is final (deterministic); without enough of it the
+        node waits, as for a WearState."""
+        st = self.stepper  # type: ignore[attr-defined]
+        cfg = self._cfg  # type: ignore[attr-defined]
+        dur = cfg["duration_s"]
+        state: dict[str, Any] = {}
+
+        def blocked() -> str:
+            with self._input_lock:
+                buf = self.input_buffer
+                upto = buf.final_until()
+                sch = buf.schedule()
+            if sch is None or upto <= st.time_s:
+                return f"operating point samples beyond t = {st.time_s:.6g} s"
+            limit = upto if not buf.ended else math.inf
+            limit = min(limit, dur) if dur > 0 else limit
+            if sch.is_standstill(st.dyn, st.time_s):
+                state["chunk"] = "standstill"
+            else:
+                plan = sch.plan(st.dyn, st.time_s, periods, limit)
+                if plan is None:
+                    return f"operating point samples for a whole period after t = {st.time_s:.6g} s"
+                state["chunk"] = "motion"
+            state["schedule"], state["until"] = sch, limit
+            return ""
+
+        if not self._wait("operating point", blocked):  # type: ignore[attr-defined]
+            return None
+        sch, until = state["schedule"], state["until"]
+        with self._input_lock:
+            self.input_buffer.discard_before(st.time_s)
+        if state["chunk"] == "motion":
+            chunk = st.follow(sch, periods, decimation, until)
+            if chunk is not None:
+                return chunk
+        # standstill: the phase frozen, time goes on (to the speed's return, a chunk at most)
+        t1 = min(sch.standstill_until(st.dyn, st.time_s, 1e-3, min(st.time_s + STANDSTILL_CHUNK_S, until)), until)
+        return st.advance_standstill(max(t1 - st.time_s, 1e-6), float(sch.motor_torque(st.time_s)),
+                                     decimation=decimation)

@@ -1,0 +1,155 @@
+"""sim_node following a time-varying operating point (issue #14, item 1): OperatingPoint
+samples on reducer/operating_point, in-process nodes.
+
+Physics and time checked: the published motor speed follows the samples' schedule, the mean
+sun-planet force at constant speed and torque is T_m / (N r_b), a standstill keeps time
+going with the phase frozen, the run ends at the last sample, and the recording is the same
+whether the samples come all at once or a little ahead of /clock (the schedule is used only
+where it is final).
+"""
+
+from __future__ import annotations
+
+import threading
+
+import numpy as np
+import pytest
+from sim_node_helpers import until
+
+
+class Ros:
+    """A context of its own with a spinning executor (each run its own: no latched samples
+    or probes cross between runs)."""
+
+    def __init__(self) -> None:
+        import rclpy
+        from rclpy.executors import MultiThreadedExecutor
+
+        self.ctx = rclpy.context.Context()
+        rclpy.init(context=self.ctx)
+        self.ex = MultiThreadedExecutor(num_threads=3, context=self.ctx)
+        self.nodes: list = []
+        self.t = threading.Thread(target=self.ex.spin, daemon=True)
+        self.t.start()
+
+    def add(self, node):
+        self.nodes.append(node)
+        self.ex.add_node(node)
+        return node
+
+    def close(self) -> None:
+        import rclpy
+
+        for n in self.nodes:
+            if hasattr(n, "close"):
+                n.close()
+        self.ex.shutdown(timeout_sec=2)
+        for n in self.nodes:
+            n.destroy_node()
+        rclpy.shutdown(context=self.ctx)
+
+
+SCHEDULE_T = (0.0, 0.15, 0.3, 0.6, 0.9, 1.2)  # s
+SCHEDULE_OM = (0.0, 0.0, 0.25, 0.25, 0.32, 0.32)  # Omega_m: standstill, launch, cruise, accelerate, cruise
+SCHEDULE_TQ = (120.0, 120.0, 200.0, 200.0, 200.0, 200.0)  # N m
+
+
+def _run(lookahead_s: float):
+    """sim_node with operating_point_input and a feeder publishing the schedule's samples as
+    far as lookahead_s ahead of /clock; returns (ReducerState dicts, MeshForces dicts, sim)."""
+    r = Ros()
+    try:
+        return _feed_and_follow(r, lookahead_s)
+    finally:
+        r.close()
+
+
+def _feed_and_follow(r: Ros, lookahead_s: float):
+    import rclpy
+    from rosgraph_msgs.msg import Clock
+
+    from sim_core.dynamics_params import ReducerDynamics
+    from sim_core.scaling import scales
+    from wear_reducer.msg_convert import mesh_forces_from_msg, operating_point_to_msg, reducer_state_from_msg, seconds_from_stamp
+    from wear_reducer.sim_node import SimNode
+    from wear_reducer.topics import qos_profile
+    from wear_reducer_interfaces.msg import MeshForces, OperatingPoint, ReducerState
+
+    ctx, add = r.ctx, r.add
+    w_per_om = scales(ReducerDynamics()).sun_speed_rad_s(1.0)
+    states, forces = [], []
+    feeder = add(rclpy.create_node("feeder", context=ctx))
+    pub = feeder.create_publisher(OperatingPoint, "/reducer/operating_point", qos_profile("latched", 1000))
+    sent = [0]
+    lock = threading.Lock()
+
+    def feed(now: float) -> None:
+        with lock:
+            while sent[0] < len(SCHEDULE_T) and SCHEDULE_T[sent[0]] <= now + lookahead_s:
+                i = sent[0]
+                pub.publish(operating_point_to_msg(SCHEDULE_T[i], SCHEDULE_OM[i] * w_per_om, SCHEDULE_TQ[i],
+                                                   last=i == len(SCHEDULE_T) - 1))
+                sent[0] += 1
+
+    feeder.create_subscription(Clock, "/clock", lambda m: feed(seconds_from_stamp(m.clock)), qos_profile("reliable", 10))
+    probe = add(rclpy.create_node("probe", context=ctx))
+    probe.create_subscription(ReducerState, "/reducer/state", lambda m: states.append(reducer_state_from_msg(m)),
+                              qos_profile("reliable", 10000))
+    probe.create_subscription(MeshForces, "/reducer/mesh_forces", lambda m: forces.append(mesh_forces_from_msg(m)),
+                              qos_profile("reliable", 10000))
+    feed(0.0)
+    sim = add(SimNode({"operating_point_input": True, "omega_m": 0.25, "publish_rate_hz": 5000.0,
+                       "poincare_every": 0, "chunk_periods": 40, "te_amplitude": 0.0}, context=ctx))
+    until(lambda: sim.finished.is_set() or sim.error, 120, "sim_node to follow the schedule to its end")
+    assert sim.error is None, sim.error
+    until(lambda: sum(len(s["time"]) for s in states) >= sim.samples_published, 20, "all state samples")
+    until(lambda: sum(len(f["time"]) for f in forces) >= sim.samples_published, 20, "all force samples")
+    return states, forces, sim
+
+
+def test_follows_the_schedule_through_standstill_launch_and_acceleration(ros_domain):
+    from sim_core.dynamics_params import ReducerDynamics
+    from sim_core.scaling import scales
+    from sim_core.schedule import OperatingSchedule
+
+    states, forces, sim = _run(1e6)
+    s = scales(ReducerDynamics())
+    w = tuple(om * s.sun_speed_rad_s(1.0) for om in SCHEDULE_OM)
+    sch = OperatingSchedule(SCHEDULE_T, w, SCHEDULE_TQ)
+    t = np.concatenate([x["time"] for x in states])
+    assert np.all(np.diff(t) > 0)  # one time line through standstill and motion
+    assert t[-1] == pytest.approx(SCHEDULE_T[-1], abs=0.02)  # ended at the last sample
+    assert sim.input_received == len(SCHEDULE_T) and sim.input_buffer.dropped == 0
+    # a chunk's messages carry its last period's speed: the schedule's speed at the chunk's end
+    # (the messages of one chunk share it; its last message ends where the chunk ends)
+    ends = [i for i in range(len(states)) if i + 1 == len(states) or states[i + 1]["motor_speed"]
+            != states[i]["motor_speed"]]
+    for i in ends:
+        x = states[i]
+        want = float(sch.motor_speed(x["time"][-1]))
+        if want > 0.01 * max(w):
+            assert x["motor_speed"] == pytest.approx(want, rel=0.01), x["time"][-1]
+        else:  # standstill: no speed, the phase frozen
+            assert x["motor_speed"] == 0.0
+    assert any(x["motor_speed"] == 0.0 for x in states) and max(x["motor_speed"] for x in states) > 0.3 * w[-1]
+    # the mesh carries the torque at constant speed and torque (cruise at 0.32, after 1.0 s)
+    tf = np.concatenate([f["time"] for f in forces])
+    F = np.concatenate([f["sun_planet_force"] for f in forces])[:, 0]
+    cruise = F[(tf > 1.0) & (tf < 1.15)]
+    assert cruise.mean() == pytest.approx(200.0 / (3 * s.R_s), rel=0.01)
+    still = F[tf < 0.12]  # standstill under 120 N m: the static load, settled
+    assert still[still.size // 2:].mean() == pytest.approx(120.0 / (3 * s.R_s), rel=0.01)
+
+
+def test_same_recording_whether_the_samples_come_early_or_just_in_time(ros_domain):
+    """Samples all at once against samples 0.7 s ahead of /clock (two samples: final to the last-but-one) (sim_node then
+    waits for them): bit for bit the same states."""
+    a_states, a_forces, _ = _run(1e6)
+    b_states, b_forces, b = _run(0.7)
+    assert b.wait_wall_s.get("operating point", 0.0) > 0  # it did wait for samples
+    ta = np.concatenate([x["time"] for x in a_states])
+    tb = np.concatenate([x["time"] for x in b_states])
+    assert np.array_equal(ta, tb)
+    xa = np.concatenate([x["sun_planet_displacement"] for x in a_states])
+    xb = np.concatenate([x["sun_planet_displacement"] for x in b_states])
+    assert np.array_equal(xa, xb)
