@@ -23,6 +23,14 @@ SCENARIOS = {
         "wear_node": {},
         "analysis_node": {"window_periods": 500},
     },
+    "drive-cycle": {
+        "description": "one in-wheel reducer of a car on a drive cycle (FASTSim: --vehicle, --cycle, --repeat; "
+                       "drive_cycle_node -> sim_node operating_point_input), to the cycle's end",
+        "sim_duration_s": 0.0, "wear_fraction": 0.0, "target_cycles": 0.0, "wear_update_s": 1.0,
+        "sim_node": {"operating_point_input": True, "publish_rate_hz": 10000.0},
+        "wear_node": {"load_model": "phase"},
+        "analysis_node": {},
+    },
     "steady": {
         "description": "a steady operating point (wear at the node's default acceleration), until "
                        "--sim-duration, --duration or SIGINT",
@@ -82,6 +90,20 @@ def build_config(a: argparse.Namespace) -> dict[str, Any]:
                 vals[name] = check(specs[node][name], v)
             except ParamError as exc:
                 raise ValueError(f"{node}.{exc}") from None
+    drive = None
+    if a.scenario == "drive-cycle":  # the trace fixes the run's length and the speed its rates are set for
+        from sim_core.dynamics_params import ReducerDynamics
+        from sim_core.scaling import scales as _scales
+        from sim_core.vehicle import DriveCycleSpec, run_drive_cycle
+
+        spec = DriveCycleSpec(vehicle=a.vehicle, cycle=a.cycle, repeat=a.repeat)
+        trace = run_drive_cycle(spec)
+        top = float(max(trace.motor_speed_rad_s)) / _scales(ReducerDynamics()).sun_speed_rad_s(1.0)
+        params["sim_node"].setdefault("omega_m", top)
+        drive = {"vehicle": a.vehicle, "cycle": a.cycle, "repeat": a.repeat, "duration_s": trace.duration_s,
+                 "top_omega_m": top}
+        if a.sim_duration is None:
+            a.sim_duration = trace.duration_s
     sim_dur = sc["sim_duration_s"] if a.sim_duration is None else a.sim_duration
     if not (sim_dur >= 0 and math.isfinite(sim_dur)):
         raise ValueError(f"--sim-duration = {sim_dur!r} is invalid: allowed a time >= 0 s")
@@ -110,7 +132,7 @@ def build_config(a: argparse.Namespace) -> dict[str, Any]:
         for name, v in vals.items():
             vals[name] = check(specs[node][name], v)
     return {"params": params, "sim_duration_s": sim_dur, "target_cycles": sc["target_cycles"],
-            "mesh_frequency_hz": f_mesh}
+            "mesh_frequency_hz": f_mesh, "drive_cycle": drive}
 
 
 def wire(params: dict, record: bool) -> None:

@@ -38,6 +38,7 @@ class SimInput:
         self.input_buffer = ScheduleBuffer()
         self.input_received = 0
         self.input_errors = 0
+        self._input_done = False
         self._input_sub = None
         if cfg["operating_point_input"]:
             self._input_sub = self.create_subscription(  # type: ignore[attr-defined]
@@ -61,10 +62,11 @@ class SimInput:
         self.gate.changed.set()  # type: ignore[attr-defined]  # wakes a _wait on the input
 
     def _input_finished(self) -> bool:
-        """The schedule has ended and the run has reached its last sample."""
+        """The schedule has ended and the run has reached its last sample, or no further whole
+        period fits before duration_s."""
         with self._input_lock:
             buf = self.input_buffer
-            return buf.ended and self.stepper.time_s >= buf.final_until() - 1e-12  # type: ignore[attr-defined]
+            return self._input_done or (buf.ended and self.stepper.time_s >= buf.final_until() - 1e-12)  # type: ignore[attr-defined]
 
     def _advance_input(self, periods: int, decimation: int) -> Any:
         """The next chunk of the schedule (None: a wait given up, stop or deactivation).  The
@@ -88,13 +90,19 @@ class SimInput:
                 state["chunk"] = "standstill"
             else:
                 plan = sch.plan(st.dyn, st.time_s, periods, limit)
-                if plan is None:
+                if plan is None and limit == dur and dur < upto:  # not one more period before duration_s
+                    state["chunk"] = "end"
+                elif plan is None:
                     return f"operating point samples for a whole period after t = {st.time_s:.6g} s"
-                state["chunk"] = "motion"
+                else:
+                    state["chunk"] = "motion"
             state["schedule"], state["until"] = sch, limit
             return ""
 
         if not self._wait("operating point", blocked):  # type: ignore[attr-defined]
+            return None
+        if state["chunk"] == "end":
+            self._input_done = True
             return None
         sch, until = state["schedule"], state["until"]
         with self._input_lock:

@@ -484,6 +484,8 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
         B, lag = self._cfg["wear_block_periods"], self._cfg["wear_lag_blocks"]
         p = self.stepper.periods_total
         due = p // B - 1 - lag if B and p % B == 0 and p // B >= 1 + lag else None
+        if due is not None and self.wear_log and self.wear_log[-1][0] == p:
+            due = None  # applied at this period already (standstill chunks pass no period)
         # every wait first: a wait given up (stop, deactivation) leaves nothing half done
         if due is not None and not self._wait("wear", lambda: "" if due in self._wear_in else
                                               f"WearState of block {due}"):
@@ -513,7 +515,7 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
         cfg = self._cfg
         st = self.stepper
         B = cfg["wear_block_periods"]
-        if B:
+        if B and chunk.periods:  # a standstill chunk passes no period: no wear block ends in it
             acc = self._block_force
             acc[0] += chunk.mean_sun_planet_force_n * chunk.periods
             acc[1] += chunk.mean_planet_ring_force_n * chunk.periods

@@ -45,6 +45,8 @@ TWIN_TOPIC_SPECS = (
               "tangent-space MLE (sim_node, optional)"),
     TopicSpec("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", "latched",
               "real-time factor and health of the nodes"),
+    TopicSpec("/reducer/operating_point", "wear_reducer_interfaces/msg/OperatingPoint", "latched",
+              "motor speed and torque against simulation time, into sim_node (drive_cycle_node, a vehicle's bag)"),
 )
 
 # Control traffic of the twin (flow control, wall-clock stamps): not recorded.

@@ -92,7 +92,11 @@ def ros_environment(root: Path | None = None) -> dict:
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scenario", choices=sorted(SCENARIOS), default="wear-story",
-                   help="wear-story (default): healthy to 2e12 cycles, periodic to chaotic; steady: one operating point")
+                   help="wear-story (default): healthy to 2e12 cycles, periodic to chaotic; steady: one operating "
+                        "point; drive-cycle: a car's in-wheel reducer on a FASTSim cycle")
+    p.add_argument("--vehicle", default="zoe", help="drive-cycle: zoe (default), leaf, bolt, model3 or a FASTSim name")
+    p.add_argument("--cycle", default="udds", help="drive-cycle: udds (default), hwfet or a CSV (docs/drive-cycle.md)")
+    p.add_argument("--repeat", type=int, default=1, help="drive-cycle: times the cycle is driven (default 1)")
     p.add_argument("--duration", type=float, default=None,
                    help="wall-clock limit [s] for people in a hurry (the recording then ends wherever the "
                         "simulation was; default: the scenario's end; steady: until SIGINT)")
@@ -236,6 +240,17 @@ def _run(a) -> int:
         if a.rerun:
             children.append(Child(RERUN_SINK[1], [py, "-m", f"wear_reducer.{RERUN_SINK[0]}", *rerun_arguments(rrd_path),
                                                   *_with_ros_args([], tool_args)], env, run_dir))
+        drive = cfg.get("drive_cycle")
+        source = {"vehicle": drive["vehicle"], "cycle": drive["cycle"], "repeat": drive["repeat"]} if drive else None
+        if source is not None and a.layout == "processes":  # the operating point's source, not a managed node
+            children.append(Child("drive_cycle_node", [py, "-m", "wear_reducer.drive_cycle_node",
+                                                       *_with_ros_args(_ros_args(source), node_args)], env, run_dir))
+        elif source is not None:
+            from wear_reducer.drive_cycle_node import DriveCycleNode
+
+            src = DriveCycleNode(source)
+            nodes.insert(0, src)
+            ex.add_node(src)
         if a.layout == "processes":
             for exe, name in PROCESS_NODES:
                 own = {**params[name], **(report if name == "sim_node" else {})}

@@ -30,9 +30,11 @@ RERUN_SINK = ("rerun_sink", "rerun_sink")
 
 def ready_topics(params: dict) -> list:
     """The topics the recorder must see matched before it reports ready (ground truth only
-    when sim_node publishes it)."""
+    when sim_node publishes it, the operating point only when sim_node follows one)."""
     truth = bool(params["sim_node"].get("ground_truth_every_periods"))
-    return [t for t in TWIN_TOPICS if truth or t != "/reducer/lyapunov_ground_truth"]
+    follow = bool(params["sim_node"].get("operating_point_input"))
+    return [t for t in TWIN_TOPICS if (truth or t != "/reducer/lyapunov_ground_truth")
+            and (follow or t != "/reducer/operating_point")]
 
 
 def recorder_arguments(mcap_dir, params: dict, split_start: int = 0) -> list:
