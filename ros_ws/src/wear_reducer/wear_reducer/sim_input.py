@@ -21,7 +21,9 @@ from typing import Any
 __all__ = ["SimInput", "T_OPERATING_POINT"]
 
 T_OPERATING_POINT = "/reducer/operating_point"
-#: simulation time [s] of one standstill chunk at most (the granularity of what is published)
+#: simulation time [s] of one chunk at most while following: a message carries one motor
+#: speed (its chunk's last period's), so a chunk is kept short enough for the speed to change
+#: little in it (a car's 2 m/s^2 changes a 10 m/s speed by 1 % in 50 ms)
 STANDSTILL_CHUNK_S = 0.05
 
 
@@ -76,6 +78,11 @@ class SimInput:
         cfg = self._cfg  # type: ignore[attr-defined]
         dur = cfg["duration_s"]
         state: dict[str, Any] = {}
+        with self._input_lock:
+            sch0 = self.input_buffer.schedule()
+        if sch0 is not None:  # at most STANDSTILL_CHUNK_S of simulated time per chunk
+            f = float(sch0.omega_m(st.scales, st.time_s)) * st.scales.omega_d / (2 * math.pi)
+            periods = max(1, min(periods, int(STANDSTILL_CHUNK_S * f)))
 
         def blocked() -> str:
             with self._input_lock:

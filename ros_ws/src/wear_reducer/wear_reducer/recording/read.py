@@ -384,6 +384,8 @@ class TwinData:
     def add(self, topic: str, type_name: str, msg: Any) -> None:
         if type_name == T_STATE:
             d = state_fields(msg)
+            # the message's motor speed on each of its samples (a drive cycle's speed varies)
+            d = {**d, "motor_speed_rad_s": np.full((d["time"].size, 1), float(d["motor_speed"]))}
             self._state.append(d)
             if d["shaft_names"]:
                 self.shaft_names = d["shaft_names"]
@@ -404,7 +406,7 @@ class TwinData:
     def finish(self) -> None:
         self.state = _concat(self._state, ("sun_planet_displacement", "sun_planet_velocity",
                                            "planet_ring_displacement", "planet_ring_velocity",
-                                           "shaft_displacement", "shaft_velocity"))
+                                           "shaft_displacement", "shaft_velocity", "motor_speed_rad_s"))
         self.forces = _concat(self._forces, ("sun_planet_force", "planet_ring_force",
                                              "sun_planet_stiffness", "planet_ring_stiffness"))
         mf = [d["mesh_frequency"] for d in self._state if d["mesh_frequency"] > 0]
