@@ -66,6 +66,12 @@ def _expected(scenario: str, record: bool, run_dir: str, namespace: str = "", si
         out.append((twin.RERUN_SINK, {}, twin.rerun_arguments(os.path.join(run_dir, "twin.rrd"))))
     from wear_reducer.topics import namespace_remappings
 
+    drive = cfg.get("drive_cycle")
+    if drive:  # the source first, with its own three parameters
+        from wear_reducer.twin_children import DRIVE_CYCLE
+
+        out.append((DRIVE_CYCLE, {"vehicle": drive["vehicle"], "cycle": drive["cycle"], "repeat": drive["repeat"],
+                                  **twin.NODE_COMMON_PARAMS}, []))
     out += [((exe, name), {**params[name], **twin.NODE_COMMON_PARAMS}, []) for exe, name in twin.PROCESS_NODES]
     return [{"package": "wear_reducer", "executable": e[0], "name": e[1], "namespace": namespace, "parameters": prm,
              "arguments": args, "remappings": namespace_remappings(namespace)} for e, prm, args in out]
@@ -116,7 +122,7 @@ def test_launch_arguments():
     assert args["record"][0] == "true" and args["rerun"][0] == "false"  # the twin records, without Rerun, by default
 
 
-@pytest.mark.parametrize("scenario", ["wear-story", "steady"])
+@pytest.mark.parametrize("scenario", ["wear-story", "steady", "drive-cycle"])
 @pytest.mark.parametrize("record", [True, False])
 def test_nodes_and_parameters_equal_the_twins(scenario, record):
     got = _module().twin_nodes(scenario, record, run_dir="logs/r1")

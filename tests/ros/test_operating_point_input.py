@@ -126,11 +126,13 @@ def test_follows_the_schedule_through_standstill_launch_and_acceleration(ros_dom
             != states[i]["motor_speed"]]
     for i in ends:
         x = states[i]
-        want = float(sch.motor_speed(x["time"][-1]))
-        if want > 0.01 * max(w):
-            assert x["motor_speed"] == pytest.approx(want, rel=0.01), x["time"][-1]
+        t1 = x["time"][-1]
+        if x["motor_speed"] > 0:  # the last period's mean speed: within the schedule's speeds around it
+            length = 2 * np.pi / (x["motor_speed"] / s.sun_speed_rad_s(1.0) * s.omega_d)  # that period's length
+            around = sch.motor_speed(np.linspace(t1 - length, t1 + length, 201))  # the last sample is in the period
+            assert around.min() * (1 - 1e-9) <= x["motor_speed"] <= around.max() * (1 + 1e-9), t1
         else:  # standstill: no speed, the phase frozen
-            assert x["motor_speed"] == 0.0
+            assert float(sch.motor_speed(t1)) < 0.01 * max(w)
     assert any(x["motor_speed"] == 0.0 for x in states) and max(x["motor_speed"] for x in states) > 0.3 * w[-1]
     # the mesh carries the torque at constant speed and torque (cruise at 0.32, after 1.0 s)
     tf = np.concatenate([f["time"] for f in forces])

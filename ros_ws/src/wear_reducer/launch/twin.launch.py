@@ -31,10 +31,15 @@ PACKAGE = "wear_reducer"
 NODES = (("wear_node", "wear_node"), ("analysis_node", "analysis_node"), ("sim_node", "sim_node"))
 RECORDER = ("recorder_node", "recorder")
 RERUN_SINK = ("rerun_sink", "rerun_sink")
+DRIVE_CYCLE = ("drive_cycle_node", "drive_cycle_node")  # the operating point's source of scenario drive-cycle
 REMAPPINGS: list = []  # in the root namespace the twin remaps nothing (see twin_nodes for a namespace)
 # launch argument: (default, description)
 ARGUMENTS = {
-    "scenario": ("wear-story", "wear-story (healthy to 2e12 mesh cycles: period-1 orbit to chaos) or steady"),
+    "scenario": ("wear-story", "wear-story (healthy to 2e12 mesh cycles: period-1 orbit to chaos), steady, or "
+                               "drive-cycle (a car's in-wheel reducer on a FASTSim cycle: vehicle, cycle, repeat)"),
+    "vehicle": ("zoe", "drive-cycle: zoe, leaf, bolt, model3 or a FASTSim vehicle name"),
+    "cycle": ("udds", "drive-cycle: udds, hwfet or a CSV file (docs/drive-cycle.md)"),
+    "repeat": ("1", "drive-cycle: times the cycle is driven"),
     "namespace": ("", "namespace of the twin: its nodes, its topics, and /clock and /diagnostics remapped into it"),
     "record": ("true", "record the twin's topics to RUN_DIR/mcap (recorder_node)"),
     "run_dir": ("", "run folder (default logs/twin-<scenario>-<time>)"),
@@ -51,7 +56,8 @@ def _true(text: str) -> bool:
 
 
 def twin_nodes(scenario: str = "wear-story", record: bool = True, namespace: str = "", run_dir: str = "",
-               sim_duration: str = "", rerun: bool = False) -> list:
+               sim_duration: str = "", rerun: bool = False, vehicle: str = "zoe", cycle: str = "udds",
+               repeat: str = "1") -> list:
     """What the launch starts, in order, as plain dicts: package, executable, name,
     namespace, parameters (a dict), arguments (a list), remappings."""
     import argparse
@@ -65,6 +71,7 @@ def twin_nodes(scenario: str = "wear-story", record: bool = True, namespace: str
     parser = argparse.ArgumentParser(prog="twin.launch.py")
     add_arguments(parser)
     argv = ["--scenario", scenario] + ([] if record else ["--no-record"])
+    argv += ["--vehicle", vehicle, "--cycle", cycle, "--repeat", str(repeat)]
     if str(sim_duration).strip():
         argv += ["--sim-duration", str(sim_duration).strip()]
     cfg = build_config(parser.parse_args(argv))  # ValueError names the bad value
@@ -82,6 +89,10 @@ def twin_nodes(scenario: str = "wear-story", record: bool = True, namespace: str
         node(RECORDER, {}, recorder_arguments(os.path.join(run, "mcap"), params))
     if rerun:
         node(RERUN_SINK, {}, rerun_arguments(os.path.join(run, "twin.rrd")))
+    drive = cfg.get("drive_cycle")
+    if drive:
+        node(DRIVE_CYCLE, {"vehicle": drive["vehicle"], "cycle": drive["cycle"], "repeat": drive["repeat"],
+                           **NODE_COMMON_PARAMS}, [])
     for exe, name in NODES:
         node((exe, name), {**params[name], **NODE_COMMON_PARAMS}, [])
     return out
@@ -96,7 +107,7 @@ def _launch_setup(context, *args, **kwargs):
 
     v = {name: LaunchConfiguration(name).perform(context) for name in ARGUMENTS}
     specs = twin_nodes(v["scenario"], _true(v["record"]), v["namespace"], v["run_dir"], v["sim_duration"],
-                       _true(v["rerun"]))
+                       _true(v["rerun"]), v["vehicle"], v["cycle"], v["repeat"])
     actions: list = []
     for s in specs:
         n = Node(package=s["package"], executable=s["executable"], name=s["name"], namespace=s["namespace"],

@@ -26,6 +26,7 @@ RECORDER = ("recorder_node", "recorder")
 # timers are wall timers, runtime.wall_timer); a user's -p use_sim_time:=false overrides it.
 NODE_COMMON_PARAMS = {"use_sim_time": True}
 RERUN_SINK = ("rerun_sink", "rerun_sink")
+DRIVE_CYCLE = ("drive_cycle_node", "drive_cycle_node")  # the operating point's source (--scenario drive-cycle)
 
 
 def ready_topics(params: dict) -> list:
