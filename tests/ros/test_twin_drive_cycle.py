@@ -51,3 +51,13 @@ def test_udds_start_followed_and_recorded(tmp_path, ros_env):
     # a chunk reports its last period's speed: compare where the speed changes little within a chunk
     assert np.percentile(np.abs(speeds[moving] - want[moving]), 95) < 0.01 * top
     assert np.all(speeds[want == 0.0] <= 0.01 * top)  # at rest: no speed
+    # what a user gets: distance, standstill, wear per flank against km, the load spectrum
+    from wear_reducer.recording.report import write_report
+
+    r = write_report(run / "mcap", run / "report")
+    dc = r["summary"]["drive_cycle"]
+    km = float(np.interp(30.0, trace.time_s, trace.distance_m)) / 1e3
+    assert dc["distance_km"] == pytest.approx(km, rel=0.01)
+    assert dc["standstill_share"] == pytest.approx(20.0 / 30.0, abs=0.03)  # UDDS starts with 20 s at rest
+    assert dc["wear_acceleration"] > 1 and dc["meshes"]["sun_planet[-1]"]["driver_wear_max"] > 0
+    assert any(str(f).endswith("drive_cycle.png") for f in r["figures"])

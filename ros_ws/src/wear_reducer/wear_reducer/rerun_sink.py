@@ -49,6 +49,7 @@ from .recording.decode import Decoder, live_decoder, make_decoder
 from .recording.fields import (
     T_FORCES,
     T_LYAP,
+    T_OP,
     T_POINCARE,
     T_POINCARE_BATCH,
     T_STATE,
@@ -56,6 +57,7 @@ from .recording.fields import (
     TWIN_TYPES,
     forces_fields,
     lyapunov_fields,
+    operating_point_fields,
     poincare_batch_fields,
     poincare_fields,
     state_fields,
@@ -90,6 +92,7 @@ MLE_ENTITY = {"/reducer/lyapunov": "twin/mle/live", "/reducer/lyapunov_ground_tr
 TWIN_SUBSCRIPTIONS = {  # topic -> type (the twin topics this sink draws)
     "/reducer/state": T_STATE, "/reducer/mesh_forces": T_FORCES, "/reducer/poincare": T_POINCARE_BATCH,
     "/reducer/wear_state": T_WEAR, "/reducer/lyapunov": T_LYAP, "/reducer/lyapunov_ground_truth": T_LYAP,
+    "/reducer/operating_point": T_OP,
 }
 
 
@@ -207,6 +210,10 @@ class TwinRerunLogger:
                     raise ValueError("an MLE per excitation period before any mesh frequency is known")
                 v = v * self.mesh_frequency
             self._scalar(ent, [ly["stamp"]], [v], [f"MLE {ly['method']} [1/s]"])
+        elif type_name == T_OP:  # a drive cycle's operating point: speed and torque against simulated time
+            op = operating_point_fields(msg)
+            self._scalar("twin/operating_point/motor_speed", [op["stamp"]], [op["motor_speed"]], ["motor speed [rad/s]"])
+            self._scalar("twin/operating_point/motor_torque", [op["stamp"]], [op["motor_torque"]], ["motor torque [N m]"])
 
     # -- sending -------------------------------------------------------------------------
     def flush(self) -> int:

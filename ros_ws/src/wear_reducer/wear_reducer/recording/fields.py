@@ -32,6 +32,8 @@ __all__ = [
     "T_POINCARE_BATCH",
     "T_LOAD",
     "TWIN_TYPES",
+    "T_OP",
+    "operating_point_fields",
     "MESHES",
     "MOTION_NAMES",
     "verdict_fields",
@@ -68,7 +70,8 @@ T_LYAP = "wear_reducer_interfaces/msg/LyapunovEstimate"
 T_POINCARE = "wear_reducer_interfaces/msg/PoincareSample"  # format 1: one message per period
 T_POINCARE_BATCH = "wear_reducer_interfaces/msg/PoincareBatch"  # format 2: one message per chunk
 T_LOAD = "wear_reducer_interfaces/msg/WearLoad"
-TWIN_TYPES = (T_STATE, T_FORCES, T_WEAR, T_LYAP, T_POINCARE, T_POINCARE_BATCH, T_LOAD)
+T_OP = "wear_reducer_interfaces/msg/OperatingPoint"
+TWIN_TYPES = (T_STATE, T_FORCES, T_WEAR, T_LYAP, T_POINCARE, T_POINCARE_BATCH, T_LOAD, T_OP)
 MESHES = ("sun_planet", "planet_ring")
 MOTION_NAMES = {0: "unknown", 1: "periodic", 2: "quasi_periodic", 3: "chaotic", 4: "diverged", 5: "transient"}
 _NAN = float("nan")
@@ -444,3 +447,8 @@ def tvms_curve(mean: float, amplitude: npt.ArrayLike, phase: npt.ArrayLike, n: i
     tau = np.arange(n) / n
     return tau, cosine_series(mean, amplitude, phase, tau)
 
+
+def operating_point_fields(msg: Any) -> dict[str, float]:
+    """An OperatingPoint: stamp [s], motor_speed [rad/s], motor_torque [N m], speed_demand [m/s]."""
+    return {"stamp": stamp_seconds(msg.header.stamp), "motor_speed": float(msg.motor_speed),
+            "motor_torque": float(msg.motor_torque), "speed_demand": float(msg.speed_demand)}

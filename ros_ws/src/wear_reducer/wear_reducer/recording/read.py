@@ -22,6 +22,7 @@ from .fields import (
     T_FORCES,
     T_LOAD,
     T_LYAP,
+    T_OP,
     T_POINCARE,
     T_POINCARE_BATCH,
     T_STATE,
@@ -35,6 +36,7 @@ from .fields import (
     WearLoadFields,
     forces_fields,
     lyapunov_fields,
+    operating_point_fields,
     poincare_batch_fields,
     poincare_fields,
     state_fields,
@@ -376,6 +378,7 @@ class TwinData:
         self.poincare: list[PoincareFields] = []
         self.wear: list[WearFields] = []
         self.wear_load: list[WearLoadFields] = []
+        self.operating_point: list[dict[str, float]] = []  # reducer/operating_point samples (a drive cycle)
         self.lyapunov: dict[str, list[LyapunovFields]] = {}  # by canonical topic ("/reducer/lyapunov" under any namespace)
         self.shaft_names: list[str] = []
         self.mesh_frequency = float("nan")
@@ -397,6 +400,8 @@ class TwinData:
             self.poincare.extend(poincare_batch_fields(msg))
         elif type_name == T_LOAD:
             self.wear_load.append(wear_load_fields(msg))
+        elif type_name == T_OP:
+            self.operating_point.append(operating_point_fields(msg))
         elif type_name == T_WEAR:
             self.wear.append(wear_fields(msg))
         elif type_name == T_LYAP:

@@ -25,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .drive_cycle import EXTRAPOLATE_KM, drive_cycle_summary, fig_drive_cycle
 from .fields import TWIN_TYPES, class_name
 from .figures import fig_mle, fig_poincare, fig_spectrum, fig_time, fig_tvms, fig_wear, poincare_points
 from .read import ReplayError, TwinData, decode_twin, read_recording
@@ -142,6 +143,11 @@ def write_report(mcap_path, out_dir=None, topics=None) -> dict:
         figures.append(out / "wear.png")
     if step("TVMS figure", lambda: fig_tvms(data, out / "tvms.png")):
         figures.append(out / "tvms.png")
+    dc = step("drive cycle", lambda: drive_cycle_summary(data))
+    if dc is not None:
+        summary["drive_cycle"] = dc
+    if step("drive-cycle figure", lambda: fig_drive_cycle(data, dc, out / "drive_cycle.png")):
+        figures.append(out / "drive_cycle.png")
 
     # -- numbers ------------------------------------------------------------------------
     s, f = data.state, data.forces
@@ -309,6 +315,29 @@ def _markdown(src, rec, data, figures, summary, mle, spec, notes, complete) -> s
                      f"{_g(m['driven_wear_max'][0] * 1e6)} -> {_g(m['driven_wear_max'][1] * 1e6)} | "
                      f"{_g(k0 * 1e-6)} -> {_g(k1 * 1e-6)} | {ch} | "
                      f"{_g(m['backlash'][0] * 1e6)} -> {_g(m['backlash'][1] * 1e6)} |")
+    dc = summary.get("drive_cycle")
+    if dc:
+        L += ["", "### Drive cycle", ""]
+        if "distance_km" in dc:
+            L.append(f"- {_g(dc['distance_km'])} km in {_g(dc['duration_s'])} s, top speed {_g(dc['top_speed_km_h'])} km/h; "
+                     f"standstill {100 * dc['standstill_share']:.1f} % of the time, regeneration "
+                     f"{100 * dc['regeneration_share_of_moving']:.1f} % of the moving time; motor torque "
+                     f"{_g(dc['motor_torque_nm']['min'])} to {_g(dc['motor_torque_nm']['max'])} N m.")
+        if "wear_acceleration" in dc:
+            L.append(f"- Wear acceleration {_g(dc['wear_acceleration'])}: the run's wear is that of "
+                     f"{_g(dc['real_km_equivalent'])} real km.  Backlash (mean gap) extrapolated linearly to "
+                     f"{EXTRAPOLATE_KM:,.0f} km:")
+            for k, m in dc.get("meshes", {}).items():
+                key = f"gap_at_{int(EXTRAPOLATE_KM)}_km_um"
+                if key in m:
+                    L.append(f"  - {k}: +{_g(m['gap_growth_um_per_1000_real_km'])} um per 1000 km, "
+                             f"{_g(m[key])} um at {EXTRAPOLATE_KM:,.0f} km (coast flanks, largest: "
+                             f"{_g(m['coast_driver_wear_max'] * 1e6)} / {_g(m['coast_driven_wear_max'] * 1e6)} um)")
+        ls = dc.get("load_spectrum_sun_planet_n")
+        if ls:
+            L.append(f"- Sun-planet load spectrum: median {_g(ls['median'])} N, 5-95 % {_g(ls['p5'])} to "
+                     f"{_g(ls['p95'])} N, extremes {_g(ls['min'])} / {_g(ls['max'])} N; negative (coast "
+                     f"contact, or damping in the clearance) {100 * ls['negative_share']:.1f} % of the samples.")
     L += ["", "## Figures", ""]
     captions = {
         "time_histories.png": "Mesh displacements and mesh forces per planet over time (min/max envelope when long).",
@@ -319,6 +348,8 @@ def _markdown(src, rec, data, figures, summary, mle, spec, notes, complete) -> s
                         "sidebands orange.",
         "wear.png": "Wear depth, mean mesh stiffness, backlash and the first stiffness harmonic against meshing cycles.",
         "tvms.png": "Time-varying mesh stiffness over one mesh cycle, first and last wear state.",
+        "drive_cycle.png": "The drive cycle's speed and motor torque, each flank's largest wear depth against the "
+                           "distance driven, and the sun-planet load spectrum.",
     }
     for fig in figures:
         L += [f"### {fig.stem.replace('_', ' ')}", "", captions.get(fig.name, ""), "", f"![{fig.stem}]({fig.name})", ""]
