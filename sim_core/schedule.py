@@ -208,6 +208,17 @@ class OperatingSchedule:
         tw = rb.wheel_torque_nm(tm, self.motor_acceleration(mid) / rb.ratio)
         return PeriodPlan(om_j, tm, tw, starts, length)
 
+    def next_stop(self, dyn: ReducerDynamics, start_s: float, until_s: float, dt_s: float = 1e-3) -> float | None:
+        """The first time in (start_s, until_s] (to dt_s) at which the speed is below
+        min_omega_m; None when it stays above.  A period that would end after it cannot be
+        integrated whole: the integrator then holds the phase (a car rolling to a stop
+        turns less than one more mesh cycle)."""
+        if until_s <= start_s:
+            return None
+        grid = np.append(np.arange(start_s + dt_s, until_s, dt_s), until_s)
+        slow = np.nonzero(self.omega_m(scales(dyn), grid) < self.min_omega_m)[0]
+        return float(grid[slow[0]]) if slow.size else None
+
     def standstill_until(self, dyn: ReducerDynamics, start_s: float, dt_s: float,
                          horizon_s: float = math.inf) -> float:
         """The end of the standstill that holds at ``start_s``, to a resolution of dt_s, at

@@ -49,9 +49,10 @@ class Ros:
         rclpy.shutdown(context=self.ctx)
 
 
-SCHEDULE_T = (0.0, 0.15, 0.3, 0.6, 0.9, 1.2)  # s
-SCHEDULE_OM = (0.0, 0.0, 0.25, 0.25, 0.32, 0.32)  # Omega_m: standstill, launch, cruise, accelerate, cruise
-SCHEDULE_TQ = (120.0, 120.0, 200.0, 200.0, 200.0, 200.0)  # N m
+SCHEDULE_T = (0.0, 0.15, 0.3, 0.6, 0.9, 1.2, 1.45, 1.55, 1.75)  # s
+# Omega_m: standstill, launch, cruise, accelerate, cruise, brake to a stop (regeneration), stand, drive off
+SCHEDULE_OM = (0.0, 0.0, 0.25, 0.25, 0.32, 0.32, 0.0, 0.0, 0.1)
+SCHEDULE_TQ = (120.0, 120.0, 200.0, 200.0, 200.0, 200.0, -80.0, 0.0, 100.0)  # N m
 
 
 def _run(lookahead_s: float):
@@ -133,7 +134,9 @@ def test_follows_the_schedule_through_standstill_launch_and_acceleration(ros_dom
             assert around.min() * (1 - 1e-9) <= x["motor_speed"] <= around.max() * (1 + 1e-9), t1
         else:  # standstill: no speed, the phase frozen
             assert float(sch.motor_speed(t1)) < 0.01 * max(w)
-    assert any(x["motor_speed"] == 0.0 for x in states) and max(x["motor_speed"] for x in states) > 0.3 * w[-1]
+    assert any(x["motor_speed"] == 0.0 for x in states) and max(x["motor_speed"] for x in states) > 0.3 * max(w)
+    assert any(x["motor_speed"] == 0.0 for x in states if 1.45 < x["time"][-1] < 1.55)  # stopped again
+    assert states[-1]["motor_speed"] > 0  # and driven off
     # the mesh carries the torque at constant speed and torque (cruise at 0.32, after 1.0 s)
     tf = np.concatenate([f["time"] for f in forces])
     F = np.concatenate([f["sun_planet_force"] for f in forces])[:, 0]

@@ -91,18 +91,23 @@ class SimInput:
                 sch = buf.schedule()
             if sch is None or upto <= st.time_s:
                 return f"operating point samples beyond t = {st.time_s:.6g} s"
-            limit = upto if not buf.ended else math.inf
-            limit = min(limit, dur) if dur > 0 else limit
+            limit = min(upto, dur) if dur > 0 else upto  # (ended: upto is the last sample, where the run ends)
             if sch.is_standstill(st.dyn, st.time_s):
                 state["chunk"] = "standstill"
             else:
+                # a stop ahead (within what is final, or 10 s) bounds the periods that can be whole
+                stop = sch.next_stop(st.dyn, st.time_s, min(limit, st.time_s + 10.0))
+                if stop is not None:
+                    limit = stop
                 plan = sch.plan(st.dyn, st.time_s, periods, limit)
-                if plan is None and limit == dur and dur < upto:  # not one more period before duration_s
-                    state["chunk"] = "end"
-                elif plan is None:
-                    return f"operating point samples for a whole period after t = {st.time_s:.6g} s"
-                else:
+                if plan is not None:
                     state["chunk"] = "motion"
+                elif stop is not None:  # rolling to a stop within less than one more mesh cycle: hold the phase
+                    state["chunk"] = "standstill"
+                elif (limit == dur and dur < upto) or buf.ended:  # no further whole period before the end
+                    state["chunk"] = "end"
+                else:
+                    return f"operating point samples for a whole period after t = {st.time_s:.6g} s"
             state["schedule"], state["until"] = sch, limit
             return ""
 
@@ -118,7 +123,10 @@ class SimInput:
             chunk = st.follow(sch, periods, decimation, until)
             if chunk is not None:
                 return chunk
-        # standstill: the phase frozen, time goes on (to the speed's return, a chunk at most)
-        t1 = min(sch.standstill_until(st.dyn, st.time_s, 1e-3, min(st.time_s + STANDSTILL_CHUNK_S, until)), until)
+        # standstill: the phase frozen, time goes on (to the speed's return, a chunk at most; rolling
+        # to a stop: a chunk, then decided again)
+        horizon = min(st.time_s + STANDSTILL_CHUNK_S, until)
+        t1 = horizon if not sch.is_standstill(st.dyn, st.time_s) else \
+            min(sch.standstill_until(st.dyn, st.time_s, 1e-3, horizon), until)
         return st.advance_standstill(max(t1 - st.time_s, 1e-6), float(sch.motor_torque(st.time_s)),
                                      decimation=decimation)
