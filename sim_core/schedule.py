@@ -152,9 +152,9 @@ class OperatingSchedule:
 
     def _time_of_angle(self, angle: np.ndarray) -> np.ndarray:
         """The first t with motor_angle(t) = angle (the angle is nondecreasing): inside the
-        trace by 60 halvings of the one sample interval that holds the root (to the last bit
-        of t, and from that interval's curve alone: the same answer whatever lies beyond),
-        outside it from the held speed."""
+        trace by 12 halvings of the one sample interval that holds the root and 4 Newton steps
+        (to rounding, and from that interval's curve alone: the same answer whatever lies
+        beyond), outside it from the held speed."""
         T = np.asarray(self.time_s)
         A = self.motor_angle(T)
         k = np.searchsorted(A, angle, side="left")
@@ -167,12 +167,17 @@ class OperatingSchedule:
         inside = ~(before | after)
         a, b = T[k[inside] - 1], T[k[inside]]
         y = angle[inside]
-        for _ in range(60):
+        for _ in range(12):  # bisection to 1/4096 of the interval, then Newton (speed = d angle / dt)
             m = 0.5 * (a + b)
             below = self.motor_angle(m) < y
             a = np.where(below, m, a)
             b = np.where(below, b, m)
-        out[inside] = b
+        x = 0.5 * (a + b)
+        for _ in range(4):
+            w = self.motor_speed(x)
+            step = np.where(w > 0, (y - self.motor_angle(x)) / np.where(w > 0, w, 1.0), 0.0)
+            x = np.clip(x + step, a, b)
+        out[inside] = x
         return out
 
     def plan(self, dyn: ReducerDynamics, start_s: float, periods: int, until_s: float = math.inf) -> PeriodPlan | None:

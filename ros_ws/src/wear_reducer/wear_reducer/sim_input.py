@@ -25,6 +25,8 @@ T_OPERATING_POINT = "/reducer/operating_point"
 #: speed (its chunk's last period's), so a chunk is kept short enough for the speed to change
 #: little in it (a car's 2 m/s^2 changes a 10 m/s speed by 1 % in 50 ms)
 STANDSTILL_CHUNK_S = 0.05
+#: how far ahead [s] a stop is looked for before a chunk (more than a chunk and its last period)
+STOP_SEARCH_S = 0.25
 
 
 class SimInput:
@@ -95,8 +97,8 @@ class SimInput:
             if sch.is_standstill(st.dyn, st.time_s):
                 state["chunk"] = "standstill"
             else:
-                # a stop ahead (within what is final, or 10 s) bounds the periods that can be whole
-                stop = sch.next_stop(st.dyn, st.time_s, min(limit, st.time_s + 10.0))
+                # a stop ahead (within what is final and the next STOP_SEARCH_S) bounds the whole periods
+                stop = sch.next_stop(st.dyn, st.time_s, min(limit, st.time_s + STOP_SEARCH_S))
                 if stop is not None:
                     limit = stop
                 plan = sch.plan(st.dyn, st.time_s, periods, limit)
