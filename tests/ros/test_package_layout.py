@@ -25,7 +25,7 @@ PKG_SRC = ROOT / "ros_ws" / "src" / "wear_reducer"
 PACKAGE = "wear_reducer"
 
 # Python modules with a rosdep key: an import of one needs this exec_depend.
-ROSDEP_PYTHON_KEYS = {"numpy": "python3-numpy", "yaml": "python3-yaml"}
+ROSDEP_PYTHON_KEYS = {"numpy": "python3-numpy", "yaml": "python3-yaml", "scipy": "python3-scipy"}
 # Names that are ROS packages even where they are not installed (launch, ...).
 ROS_NAME = re.compile(r"^(rcl\w*|rmw\w*|rosidl\w*|ament_\w+|launch(_\w+)?|rosbag2\w*|tf2\w*|message_filters|"
                       r"\w+_(msgs|srvs|interfaces))$")

@@ -25,6 +25,7 @@
 
   <!-- Python libraries that have rosdep keys. -->
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
 
   <!-- Python dependencies without a rosdep key, installed with pip (REP 149: exec_depend
