@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
-from typing import TYPE_CHECKING, Any, Callable, TypedDict, cast
+from typing import TYPE_CHECKING, Any, Callable, TypedDict
 
 import numpy as np
 import numpy.typing as npt
@@ -32,7 +32,7 @@ from .scaling import Scales, scales
 
 if TYPE_CHECKING:
     from .dynamics_params import StiffnessSeries
-    from .schedule import OperatingSchedule
+    from .schedule import OperatingSchedule, PeriodPlan
     from .stream import Chunk
 
 __all__ = ["Stepper"]
@@ -98,6 +98,8 @@ class Stepper:
         self._prm = mdl.parameters(dyn, self.op)
         self._tab = mdl.tables(dyn, n)
         self._m = mdl.state_size(dyn)
+        self._finer_tabs: dict[int, np.ndarray] = {}  # of this model (sim_core.schedule at low speed)
+        self._w_max: float | None = None
 
     # -- parameter changes -------------------------------------------------
     def set_operating_point(self, op: OperatingPoint) -> None:
@@ -245,27 +247,24 @@ class Stepper:
     STEP_BOUND = 1.0
 
     def _table(self, n: int) -> np.ndarray:
+        """The excitation table of n steps per period (the finer ones of a slow schedule,
+        built once per model: :meth:`_set` forgets them)."""
         if n == self.settings.steps_per_period:
             return self._tab
-        cache = self.__dict__.setdefault("_tabs", {})
-        key = (id(self.dyn), n)
-        if key not in cache:
-            cache.clear()  # one model at a time
-            cache[key] = self.reducer_model.tables(self.dyn, n)
-        return cast(np.ndarray, cache[key])
+        if n not in self._finer_tabs:
+            self._finer_tabs[n] = self.reducer_model.tables(self.dyn, n)
+        return self._finer_tabs[n]
 
     def _highest_frequency(self) -> float:
+        """w_max / w_d of the current model (computed once per model)."""
         from .analysis.parametric import mean_frequencies
 
-        key = id(self.dyn)
-        got = self.__dict__.get("_w_max")
-        if got is None or got[0] != key:
-            got = (key, float(np.max(mean_frequencies(self.dyn))))
-            self.__dict__["_w_max"] = got
-        return got[1]
+        if self._w_max is None:
+            self._w_max = float(np.max(mean_frequencies(self.dyn)))
+        return self._w_max
 
     def follow(self, schedule: "OperatingSchedule", periods: int, decimation: int = 1,
-               until_s: float = math.inf) -> "Chunk | None":
+               until_s: float = math.inf, plan: "PeriodPlan | None" = None) -> "Chunk | None":
         """Integrate ``periods`` excitation periods of a time-varying operating point
         (sim_core.schedule: the periods where the mesh phase completes its cycles, each at
         its mean speed and the torques at its middle, the wheel torque from the rigid-body
@@ -276,7 +275,9 @@ class Stepper:
         h = T_period / n, doubled (n 2^m, a finer table) as often as needed to keep h times
         the highest natural frequency <= :attr:`STEP_BOUND` at the chunk's lowest speed.
         The Stepper must be at a period boundary (phase 0); symmetric model.  Afterwards it
-        holds the last period's operating point."""
+        holds the last period's operating point.  ``plan``: the schedule's plan of these
+        periods from now, when the caller has made it already (``schedule.plan(dyn,
+        time_s, periods, until_s)``)."""
         from .kernels import sym_run_periods
         from .scaling import motor_torque_bar, wheel_torque_bar
 
@@ -288,7 +289,8 @@ class Stepper:
             raise ParameterError("periods", periods, "an integer >= 1")
         if int(decimation) != decimation or decimation < 1:
             raise ParameterError("decimation", decimation, "an integer >= 1")
-        plan = schedule.plan(self.dyn, self.time_s, int(periods), until_s)
+        if plan is None:
+            plan = schedule.plan(self.dyn, self.time_s, int(periods), until_s)
         if plan is None:
             return None
         periods = plan.omega_m.size  # fewer where the schedule stops

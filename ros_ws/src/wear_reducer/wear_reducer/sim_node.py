@@ -520,8 +520,8 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
             acc[0] += chunk.mean_sun_planet_force_n * chunk.periods
             acc[1] += chunk.mean_planet_ring_force_n * chunk.periods
             acc[2] += chunk.periods
-            fl = self._block_flank
-            if fl is None or fl[0].shape != chunk.sun_planet_flank_load_sum_n.shape:  # (a new step count)
+            fl = self._block_flank  # (every chunk's bins are the steps_per_period phases, Stepper._assemble)
+            if fl is None:
                 fl = self._block_flank = [np.zeros_like(chunk.sun_planet_flank_load_sum_n),
                                           np.zeros_like(chunk.planet_ring_flank_load_sum_n),
                                           np.zeros_like(chunk.flank_load_count)]
