@@ -147,10 +147,10 @@ def test_follows_the_schedule_through_standstill_launch_and_acceleration(ros_dom
 
 
 def test_same_recording_whether_the_samples_come_early_or_just_in_time(ros_domain):
-    """Samples all at once against samples 0.7 s ahead of /clock (two samples: final to the last-but-one) (sim_node then
+    """Samples all at once against samples 1.0 s ahead of /clock (two spacings and STOP_SEARCH_S; sim_node then
     waits for them): bit for bit the same states."""
     a_states, a_forces, _ = _run(1e6)
-    b_states, b_forces, b = _run(0.7)
+    b_states, b_forces, b = _run(1.0)
     assert b.wait_wall_s.get("operating point", 0.0) > 0  # it did wait for samples
     ta = np.concatenate([x["time"] for x in a_states])
     tb = np.concatenate([x["time"] for x in b_states])

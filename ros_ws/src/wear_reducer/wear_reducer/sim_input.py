@@ -25,7 +25,9 @@ T_OPERATING_POINT = "/reducer/operating_point"
 #: speed (its chunk's last period's), so a chunk is kept short enough for the speed to change
 #: little in it (a car's 2 m/s^2 changes a 10 m/s speed by 1 % in 50 ms)
 STANDSTILL_CHUNK_S = 0.05
-#: how far ahead [s] a stop is looked for before a chunk (more than a chunk and its last period)
+#: how far ahead [s] a stop is looked for before a chunk (more than a chunk and its last period);
+#: the schedule must be final that far ahead, so a source publishes at least two samples and
+#: this much ahead of /clock
 STOP_SEARCH_S = 0.25
 
 
@@ -80,30 +82,32 @@ class SimInput:
         cfg = self._cfg  # type: ignore[attr-defined]
         dur = cfg["duration_s"]
         state: dict[str, Any] = {}
-        with self._input_lock:
-            sch0 = self.input_buffer.schedule()
-        if sch0 is not None:  # at most STANDSTILL_CHUNK_S of simulated time per chunk
-            f = float(sch0.omega_m(st.scales, st.time_s)) * st.scales.omega_d / (2 * math.pi)
-            periods = max(1, min(periods, int(STANDSTILL_CHUNK_S * f)))
 
         def blocked() -> str:
             with self._input_lock:
                 buf = self.input_buffer
                 upto = buf.final_until()
                 sch = buf.schedule()
-            if sch is None or upto <= st.time_s:
-                return f"operating point samples beyond t = {st.time_s:.6g} s"
+            # every decision below reads the schedule in [t, t + STOP_SEARCH_S] (or to the end
+            # of the input or of duration_s): it must be final there, or it would depend on
+            # when the samples arrive
+            need = min(st.time_s + STOP_SEARCH_S, dur) if dur > 0 else st.time_s + STOP_SEARCH_S
+            if sch is None or upto <= st.time_s or (upto < need and not buf.ended):
+                return f"operating point samples final to t = {need:.6g} s (now to {upto:.6g} s)"
             limit = min(upto, dur) if dur > 0 else upto  # (ended: upto is the last sample, where the run ends)
             if sch.is_standstill(st.dyn, st.time_s):
                 state["chunk"] = "standstill"
             else:
-                # a stop ahead (within what is final and the next STOP_SEARCH_S) bounds the whole periods
+                # at most STANDSTILL_CHUNK_S of simulated time per chunk (one motor speed per message)
+                f = float(sch.omega_m(st.scales, st.time_s)) * st.scales.omega_d / (2 * math.pi)
+                state["periods"] = n = max(1, min(periods, int(STANDSTILL_CHUNK_S * f)))
+                # a stop ahead (within the next STOP_SEARCH_S) bounds the whole periods
                 stop = sch.next_stop(st.dyn, st.time_s, min(limit, st.time_s + STOP_SEARCH_S))
                 if stop is not None:
                     limit = stop
-                plan = sch.plan(st.dyn, st.time_s, periods, limit)
+                plan = sch.plan(st.dyn, st.time_s, n, limit)
                 if plan is not None:
-                    state["chunk"] = "motion"
+                    state["chunk"], state["plan"] = "motion", plan  # follow() integrates this plan
                 elif stop is not None:  # rolling to a stop within less than one more mesh cycle: hold the phase
                     state["chunk"] = "standstill"
                 elif (limit == dur and dur < upto) or buf.ended:  # no further whole period before the end
@@ -122,9 +126,7 @@ class SimInput:
         with self._input_lock:
             self.input_buffer.discard_before(st.time_s)
         if state["chunk"] == "motion":
-            chunk = st.follow(sch, periods, decimation, until)
-            if chunk is not None:
-                return chunk
+            return st.follow(sch, state["periods"], decimation, until, state["plan"])
         # standstill: the phase frozen, time goes on (to the speed's return, a chunk at most; rolling
         # to a stop: a chunk, then decided again)
         horizon = min(st.time_s + STANDSTILL_CHUNK_S, until)
