@@ -55,13 +55,11 @@ def test_wear_message_carries_what_the_coupling_needs():
     from sim_core.wear import advance_wear, initial_wear_state
     from wear_reducer.msg_convert import wear_state_from_msg, wear_state_to_msg
     from wear_reducer.sim_node import dynamics_from_wear_message
+    from wear_reducer.wear_node import mesh_wear_fields
 
     dyn = ReducerDynamics()
     ws = advance_wear(dyn.pset, initial_wear_state(dyn.pset), 1e12, n_blocks=4)
-    ex = planetary_excitation(dyn.pset, ws, 10)
-    summ = ws.summary()
-    meshes = [dict(mesh=k, harmonic_amplitude=ex[k].amplitudes_n_per_m, harmonic_phase=ex[k].phases_rad,
-                   mean_stiffness=ex[k].mean_n_per_m, gap_mean=summ[k]["gap_mean_m"]) for k in ("sun_planet", "planet_ring")]
+    meshes = mesh_wear_fields(dyn.pset, ws, 10)  # what wear_node publishes
     d = wear_state_from_msg(wear_state_to_msg(1.0, ws.mesh_cycles, meshes))
     healthy = planetary_excitation(dyn.pset, None, 10)
     got = dynamics_from_wear_message(dyn, d, {k: healthy[k].mean_n_per_m for k in ("sun_planet", "planet_ring")})
@@ -80,21 +78,17 @@ def test_wear_message_carries_the_flank_coupling():
     """The same for the per-flank coupling (wear_coupling 'flanks'): the message's per-flank
     series give sim_core's dynamics_at_wear(coupling='flanks') field by field; a message
     without them is refused with the parameter named."""
-    from sim_core.coupling import dynamics_at_wear, flank_series
+    from sim_core.coupling import dynamics_at_wear
     from sim_core.dynamics_params import ReducerDynamics
     from sim_core.excitation import planetary_excitation
     from sim_core.wear import advance_wear, initial_wear_state
     from wear_reducer.msg_convert import wear_state_from_msg, wear_state_to_msg
     from wear_reducer.sim_node import dynamics_from_wear_message
+    from wear_reducer.wear_node import mesh_wear_fields
 
     dyn = ReducerDynamics()
     ws = advance_wear(dyn.pset, initial_wear_state(dyn.pset), 1e12, n_blocks=4)
-    ex = planetary_excitation(dyn.pset, ws, 10)
-    fl = flank_series(dyn.pset, ws, 10)
-    summ = ws.summary()
-    meshes = [dict(mesh=k, harmonic_amplitude=ex[k].amplitudes_n_per_m, harmonic_phase=ex[k].phases_rad,
-                   mean_stiffness=ex[k].mean_n_per_m, gap_mean=summ[k]["gap_mean_m"], flanks=fl[k]._asdict())
-              for k in ("sun_planet", "planet_ring")]
+    meshes = mesh_wear_fields(dyn.pset, ws, 10)  # what wear_node publishes, flank series included
     d = wear_state_from_msg(wear_state_to_msg(1.0, ws.mesh_cycles, meshes))
     healthy = planetary_excitation(dyn.pset, None, 10)
     means = {k: healthy[k].mean_n_per_m for k in ("sun_planet", "planet_ring")}

@@ -244,17 +244,13 @@ def test_reset_returns_to_static_equilibrium_time_goes_on(ros):
 
 def _wear_message():
     from sim_core.dynamics_params import ReducerDynamics
-    from sim_core.excitation import planetary_excitation
     from sim_core.wear import advance_wear, initial_wear_state
     from wear_reducer.msg_convert import wear_state_to_msg
+    from wear_reducer.wear_node import mesh_wear_fields
 
     dyn = ReducerDynamics()
     ws = advance_wear(dyn.pset, initial_wear_state(dyn.pset), 1e12, n_blocks=4)
-    ex = planetary_excitation(dyn.pset, ws, 10)
-    summ = ws.summary()
-    meshes = [dict(mesh=k, harmonic_amplitude=ex[k].amplitudes_n_per_m, harmonic_phase=ex[k].phases_rad,
-                   mean_stiffness=ex[k].mean_n_per_m, gap_mean=summ[k]["gap_mean_m"]) for k in ("sun_planet", "planet_ring")]
-    return wear_state_to_msg(0.0, ws.mesh_cycles, meshes)
+    return wear_state_to_msg(0.0, ws.mesh_cycles, mesh_wear_fields(dyn.pset, ws, 10))
 
 
 def test_reset_keeps_or_resets_wear_per_parameter(ros):

@@ -30,6 +30,7 @@ what sim_node's ``wear_coupling`` "flanks" applies).
 from __future__ import annotations
 
 import threading
+from typing import Any
 
 import numpy as np
 
@@ -39,7 +40,7 @@ from wear_reducer.params import Param, ParamError
 from wear_reducer.runtime import run_node
 from wear_reducer.topics import rel as topic_name
 
-__all__ = ["WearNode", "PARAMS", "main"]
+__all__ = ["WearNode", "PARAMS", "main", "mesh_wear_fields"]
 
 NODE_NAME = "wear_node"
 T_LOAD = "/reducer/wear_load"
@@ -68,6 +69,39 @@ PARAMS = (
           "(sim_node, plus the recorder when recording)", 0, 100, "1", zero_ok=True),
     AUTOSTART,
 )
+
+
+def mesh_wear_fields(pset: Any, state: Any, n_harmonics: int = 10, base_backlash_m: float = 5e-6,
+                     flanks: bool = True) -> list[dict]:
+    """The MeshWear entries (keyword dicts of :func:`wear_reducer.msg_convert.mesh_wear_to_msg`)
+    of a sim_core WearState: the wear summary, the worn TVMS of
+    :func:`sim_core.excitation.planetary_excitation` (healthy at 0 cycles), the backlash of
+    :func:`sim_core.backlash.worn_backlash` and, with ``flanks``, the per-flank series of
+    :func:`sim_core.coupling.flank_series`: what wear_node publishes and sim_node reads back."""
+    from sim_core.backlash import worn_backlash
+    from sim_core.coupling import flank_series
+    from sim_core.excitation import planetary_excitation
+
+    worn = state if state.mesh_cycles > 0 else None
+    ex = planetary_excitation(pset, worn, n_harmonics)
+    fl = flank_series(pset, worn, n_harmonics) if flanks else None
+    bl = worn_backlash(base_backlash_m, state)
+    summ = state.summary()
+    meshes = []
+    for key in ("sun_planet", "planet_ring"):
+        s = summ[key]
+        meshes.append(dict(mesh=key, planet_index=-1, harmonic_amplitude=np.asarray(ex[key].amplitudes_n_per_m),
+                           flanks=fl[key]._asdict() if fl is not None else None,
+                           harmonic_phase=np.asarray(ex[key].phases_rad),
+                           driver_wear_mean=s["driver_mean_m"], driver_wear_max=s["driver_max_m"],
+                           driven_wear_mean=s["driven_mean_m"], driven_wear_max=s["driven_max_m"],
+                           gap_mean=s["gap_mean_m"], mean_stiffness=float(ex[key].mean_n_per_m),
+                           coast_driver_wear_mean=s["coast_driver_mean_m"],
+                           coast_driver_wear_max=s["coast_driver_max_m"],
+                           coast_driven_wear_mean=s["coast_driven_mean_m"],
+                           coast_driven_wear_max=s["coast_driven_max_m"],
+                           backlash=float(bl[key])))
+    return meshes
 
 
 class WearNode(ManagedNode):
@@ -214,9 +248,6 @@ class WearNode(ManagedNode):
         self.publish_state()
 
     def wear_message(self):
-        from sim_core.backlash import worn_backlash
-        from sim_core.coupling import flank_series
-        from sim_core.excitation import planetary_excitation
         from wear_reducer.msg_convert import wear_state_to_msg
 
         st = self.state
@@ -225,25 +256,7 @@ class WearNode(ManagedNode):
         if cached is not None and cached[0] is st:  # the wear did not change (e.g. past max_cycles)
             return wear_state_to_msg(self.sim_time, st.mesh_cycles, cached[1], cfg["wear_acceleration"],
                                      st.contacts(self.pset), block_index=self.block_index)
-        worn = st if st.mesh_cycles > 0 else None
-        ex = planetary_excitation(self.pset, worn, cfg["n_harmonics"])
-        fl = flank_series(self.pset, worn, cfg["n_harmonics"]) if cfg["flank_series"] else None
-        bl = worn_backlash(cfg["base_backlash_m"], st)
-        summ = st.summary()
-        meshes = []
-        for key in ("sun_planet", "planet_ring"):
-            s = summ[key]
-            meshes.append(dict(mesh=key, planet_index=-1, harmonic_amplitude=np.asarray(ex[key].amplitudes_n_per_m),
-                               flanks=fl[key]._asdict() if fl is not None else None,
-                               harmonic_phase=np.asarray(ex[key].phases_rad),
-                               driver_wear_mean=s["driver_mean_m"], driver_wear_max=s["driver_max_m"],
-                               driven_wear_mean=s["driven_mean_m"], driven_wear_max=s["driven_max_m"],
-                               gap_mean=s["gap_mean_m"], mean_stiffness=float(ex[key].mean_n_per_m),
-                               coast_driver_wear_mean=s["coast_driver_mean_m"],
-                               coast_driver_wear_max=s["coast_driver_max_m"],
-                               coast_driven_wear_mean=s["coast_driven_mean_m"],
-                               coast_driven_wear_max=s["coast_driven_max_m"],
-                               backlash=float(bl[key])))
+        meshes = mesh_wear_fields(self.pset, st, cfg["n_harmonics"], cfg["base_backlash_m"], cfg["flank_series"])
         self._meshes_cache = (st, meshes)
         return wear_state_to_msg(self.sim_time, st.mesh_cycles, meshes, cfg["wear_acceleration"],
                                  st.contacts(self.pset), block_index=self.block_index)
