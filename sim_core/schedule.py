@@ -115,7 +115,9 @@ class OperatingSchedule:
         for name, v in (("time_s", t), ("motor_speed_rad_s", w), ("motor_torque_nm", tq)):
             object.__setattr__(self, name, tuple(float(x) for x in v))
         pw = PchipInterpolator(t, w, extrapolate=False)
-        object.__setattr__(self, "_interp", (pw, PchipInterpolator(t, tq, extrapolate=False), pw.antiderivative()))
+        pt = PchipInterpolator(t, tq, extrapolate=False)
+        # speed, torque, motor angle, acceleration, torque rate
+        object.__setattr__(self, "_interp", (pw, pt, pw.antiderivative(), pw.derivative(), pt.derivative()))
 
     def _clip(self, t: npt.ArrayLike) -> np.ndarray:
         return np.clip(np.asarray(t, dtype=float), self.time_s[0], self.time_s[-1])
@@ -126,12 +128,19 @@ class OperatingSchedule:
 
     def motor_acceleration(self, t: npt.ArrayLike) -> np.ndarray:
         """d(motor speed)/dt [rad/s^2] (0 outside the trace)."""
-        t = np.asarray(t, dtype=float)
-        a = np.asarray(self._interp[0].derivative()(self._clip(t)))
-        return np.where((t < self.time_s[0]) | (t > self.time_s[-1]), 0.0, a)
+        return self._rate(3, t)
 
     def motor_torque(self, t: npt.ArrayLike) -> np.ndarray:
         return np.asarray(self._interp[1](self._clip(t)))
+
+    def motor_torque_rate(self, t: npt.ArrayLike) -> np.ndarray:
+        """d(motor torque)/dt [N m/s] (0 outside the trace)."""
+        return self._rate(4, t)
+
+    def _rate(self, which: int, t: npt.ArrayLike) -> np.ndarray:
+        t = np.asarray(t, dtype=float)
+        a = np.asarray(self._interp[which](self._clip(t)))
+        return np.where((t < self.time_s[0]) | (t > self.time_s[-1]), 0.0, a)
 
     def omega_m(self, s: Scales, t: npt.ArrayLike) -> np.ndarray:
         """The dimensionless mesh speed Omega_m = w_mesh / w_d at t (w_mesh = w_s Z_r / i)."""

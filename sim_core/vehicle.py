@@ -96,6 +96,7 @@ CSV_SPEED_COLUMNS: dict[str, float] = {"speed_m_s": 1.0, "speed_meters_per_secon
 CSV_GRADE_COLUMNS = ("grade",)
 
 _G_M_S2 = 9.80665  # standard gravity, for the adhesion limit
+_MIN_OMEGA_M = 0.002  # sim_core.schedule.OperatingSchedule's default standstill threshold
 
 
 def _key(name: str) -> str:
@@ -328,8 +329,7 @@ class DriveCycleTrace:
     regen_power_limit_w: float
     wheel_power_limit_w: float
     motor_torque_limit_nm: float
-    _speed: Any = field(init=False, repr=False)
-    _torque: Any = field(init=False, repr=False)
+    _schedule: Any = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         # PCHIP (Fritsch-Carlson): C1, so dw_m/dt (which enters the wheel load
@@ -339,13 +339,11 @@ class DriveCycleTrace:
         # of one sign, and no speed below 0.  A zero-order hold would step T_m every 0.5 s and
         # ring the 1 %-damped lowest mode (~1.3 kHz) after each step; a C2 cubic spline would
         # overshoot and ring between samples instead.
-        from scipy.interpolate import PchipInterpolator
-
+        # The interpolation is sim_core.schedule.OperatingSchedule's (what the Stepper follows).
         for v in vars(self).values():  # frozen means the samples too
             if isinstance(v, np.ndarray):
                 v.flags.writeable = False
-        object.__setattr__(self, "_speed", PchipInterpolator(self.time_s, self.motor_speed_rad_s, extrapolate=False))
-        object.__setattr__(self, "_torque", PchipInterpolator(self.time_s, self.motor_torque_nm, extrapolate=False))
+        object.__setattr__(self, "_schedule", self._make_schedule(_MIN_OMEGA_M))
 
     # -- the schedule ------------------------------------------------------------
     @property
@@ -361,20 +359,21 @@ class DriveCycleTrace:
         tt = np.asarray(t, dtype=float)
         if not np.all(np.isfinite(tt)):
             raise ParameterError("t", t, "finite times [s]")
-        tc = np.clip(tt, self.time_s[0], self.time_s[-1])
-        inside = (tt >= self.time_s[0]) & (tt <= self.time_s[-1])
-        w, tq = self._speed(tc), self._torque(tc)
-        dw = np.where(inside, self._speed(tc, 1), 0.0)
-        dtq = np.where(inside, self._torque(tc, 1), 0.0)
+        sch = self._schedule
+        w, tq = sch.motor_speed(tt), sch.motor_torque(tt)
+        dw, dtq = sch.motor_acceleration(tt), sch.motor_torque_rate(tt)
         if tt.ndim == 0:
             return CycleSample(float(w), float(tq), float(dw), float(dtq))
         return CycleSample(w, tq, dw, dtq)
 
-    def schedule(self, min_omega_m: float = 0.002) -> Any:
+    def schedule(self, min_omega_m: float = 0.002) -> Any:  # default: _MIN_OMEGA_M
         """The samples as a :class:`sim_core.schedule.OperatingSchedule` (issue 14 item 1), the
         input the Stepper follows: the same PCHIP on the same samples, so its motor speed,
         acceleration and torque are :meth:`at`'s; the wheel load there comes from the
         reducer's rigid-body balance T_w = i T_m - J_eq dw_w/dt (not V5's quasi-steady i T_m)."""
+        return self._schedule if min_omega_m == _MIN_OMEGA_M else self._make_schedule(min_omega_m)
+
+    def _make_schedule(self, min_omega_m: float) -> Any:
         from .schedule import OperatingSchedule
 
         return OperatingSchedule(tuple(self.time_s.tolist()), tuple(self.motor_speed_rad_s.tolist()),
