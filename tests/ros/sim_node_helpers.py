@@ -22,3 +22,80 @@ def until(pred, timeout, what, poll=0.02):
             return v
         time.sleep(poll)
     raise AssertionError(f"timed out after {timeout} s waiting for {what}")
+
+
+class InProcessRos:
+    """Nodes of a test in this process: a context of their own and an executor spinning in a
+    thread ("multi": MultiThreadedExecutor with ``threads``; "single": spin_once in a loop).
+    ``add(node)`` puts a node on it; ``close()`` closes the nodes (their ``close()`` first),
+    takes them off the executor before it shuts down (as runtime.close_nodes) and ends rclpy."""
+
+    def __init__(self, executor: str = "multi", threads: int = 3) -> None:
+        import threading
+
+        import rclpy
+        from rclpy.executors import MultiThreadedExecutor, SingleThreadedExecutor
+
+        self.ctx = rclpy.context.Context()
+        rclpy.init(context=self.ctx)
+        self._stop = threading.Event()
+        self.nodes: list = []
+        if executor == "multi":
+            self.ex = MultiThreadedExecutor(num_threads=threads, context=self.ctx)
+            self._thread = threading.Thread(target=self.ex.spin, daemon=True)
+        else:
+            self.ex = SingleThreadedExecutor(context=self.ctx)
+
+            def loop():
+                while not self._stop.is_set():
+                    self.ex.spin_once(timeout_sec=0.05)
+
+            self._thread = threading.Thread(target=loop, daemon=True)
+        self._thread.start()
+
+    def add(self, node):
+        self.nodes.append(node)
+        self.ex.add_node(node)
+        return node
+
+    def close(self) -> None:
+        import rclpy
+
+        for n in self.nodes:
+            if hasattr(n, "close"):
+                n.close()
+        self._stop.set()
+        for n in self.nodes:
+            self.ex.remove_node(n)
+        self.ex.shutdown(timeout_sec=2)
+        self._thread.join(timeout=5)
+        for n in self.nodes:
+            n.destroy_node()
+        rclpy.shutdown(context=self.ctx)
+
+
+def start_node(name: str, params: dict, env: dict, ros_args=()):
+    """``python -m wear_reducer.<name> --ros-args [ros_args] -p k:=v ...`` as a child process,
+    its output collected (:func:`stop_node` returns it)."""
+    import subprocess
+    import sys
+
+    args = [sys.executable, "-m", f"wear_reducer.{name}", "--ros-args", *ros_args]
+    for k, v in params.items():
+        args += ["-p", f"{k}:={v}"]
+    return subprocess.Popen(args, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+
+
+def stop_node(p) -> tuple[int, str]:
+    """SIGINT (if still running), wait 20 s, else kill: (return code, its output)."""
+    import signal
+    import subprocess
+
+    if p.poll() is None:
+        p.send_signal(signal.SIGINT)
+    try:
+        out = p.communicate(timeout=20)[0]
+    except subprocess.TimeoutExpired:
+        p.kill()
+        out = p.communicate()[0]
+    return p.returncode, out or ""

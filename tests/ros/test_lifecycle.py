@@ -15,34 +15,14 @@ with a deadline only to fail instead of hang.
 
 from __future__ import annotations
 
-import signal
 import subprocess
 import sys
-import threading
 import time
 
 import numpy as np
 import pytest
 from lifecycle_helpers import Client
-from sim_node_helpers import rate_for, until
-
-
-def _start(name, params, env):
-    args = [sys.executable, "-m", f"wear_reducer.{name}", "--ros-args"]
-    for k, v in params.items():
-        args += ["-p", f"{k}:={v}"]
-    return subprocess.Popen(args, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-
-
-def _stop(p) -> tuple[int, str]:
-    if p.poll() is None:
-        p.send_signal(signal.SIGINT)
-    try:
-        out = p.communicate(timeout=20)[0]
-    except subprocess.TimeoutExpired:
-        p.kill()
-        out = p.communicate()[0]
-    return p.returncode, out or ""
+from sim_node_helpers import InProcessRos, rate_for, start_node, stop_node, until
 
 
 @pytest.fixture
@@ -68,7 +48,7 @@ def test_sim_node_driven_through_the_lifecycle_services(ros_env, client):
         n.create_subscription(Clock, "/clock", clocks.append, qos_profile("reliable", 1000))
         n.create_subscription(DiagnosticArray, "/diagnostics", lambda m: diags.append(
             {kv.key: kv.value for s in m.status for kv in s.values}), qos_profile("latched", 10))
-    sim = _start("sim_node", {"autostart": "false", "omega_m": 0.9, "publish_rate_hz": repr(rate_for(0.9, 20)),
+    sim = start_node("sim_node", {"autostart": "false", "omega_m": 0.9, "publish_rate_hz": repr(rate_for(0.9, 20)),
                               "poincare_every": 0, "publish_forces": "false", "chunk_periods": 64,
                               "real_time_factor": 1.0, "diagnostics_period_s": 0.1}, ros_env)
     try:
@@ -107,7 +87,7 @@ def test_sim_node_driven_through_the_lifecycle_services(ros_env, client):
         assert client.change("sim_node", "shutdown", sim)  # from active: the process ends by itself
         sim.wait(timeout=20)
     finally:
-        rc, out = _stop(sim)
+        rc, out = stop_node(sim)
     assert rc == 0, out
     assert "Traceback" not in out
 
@@ -122,7 +102,7 @@ def test_invalid_parameter_fails_configure_with_its_name(ros_env, client):
     assert p.returncode == 2, p.stdout + p.stderr
     assert "omega_m" in p.stderr and "allowed a finite number in [0.001, 20]" in p.stderr, p.stderr
 
-    sim = _start("sim_node", {"autostart": "false", "omega_m": 25.0}, ros_env)
+    sim = start_node("sim_node", {"autostart": "false", "omega_m": 25.0}, ros_env)
     try:
         assert not client.change("sim_node", "configure", sim)  # FAILURE, not a crash
         assert client.state("sim_node", sim) == "unconfigured"
@@ -133,7 +113,7 @@ def test_invalid_parameter_fails_configure_with_its_name(ros_env, client):
         assert client.change("sim_node", "configure", sim)
         assert client.state("sim_node", sim) == "inactive"
     finally:
-        rc, out = _stop(sim)
+        rc, out = stop_node(sim)
     assert rc == 0, out
     line = next(x for x in out.splitlines() if "configure failed: " in x)
     assert "omega_m" in line and "allowed a finite number in [0.001, 20]" in line, out
@@ -141,29 +121,9 @@ def test_invalid_parameter_fails_configure_with_its_name(ros_env, client):
 
 @pytest.fixture
 def ros(ros_domain):
-    import rclpy
-    from rclpy.executors import MultiThreadedExecutor
-
-    ctx = rclpy.context.Context()
-    rclpy.init(context=ctx)
-    ex = MultiThreadedExecutor(num_threads=2, context=ctx)
-    nodes = []
-
-    def add(node):
-        nodes.append(node)
-        ex.add_node(node)
-        return node
-
-    t = threading.Thread(target=ex.spin, daemon=True)
-    t.start()
-    yield ctx, add
-    for node in nodes:
-        if hasattr(node, "close"):
-            node.close()
-    ex.shutdown(timeout_sec=2)
-    for node in nodes:
-        node.destroy_node()
-    rclpy.shutdown(context=ctx)
+    r = InProcessRos(threads=2)
+    yield r.ctx, r.add
+    r.close()
 
 
 def test_wear_node_publishes_on_activation_and_holds_loads_while_inactive(ros):
@@ -293,7 +253,7 @@ def test_recorder_deactivated_holds_and_loses_nothing(ros_env, client, tmp_path)
         assert client.change("recorder", "activate", rec)
         until(lambda: written() == 25, 30, "the held messages written at the re-activation")
     finally:
-        rc, out = _stop(rec)
+        rc, out = stop_node(rec)
     assert rc == 0, out
     got = []
     for f in sorted(out_dir.glob("*.mcap")):

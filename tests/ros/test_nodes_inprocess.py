@@ -6,43 +6,18 @@ a condition on the data holds (with a generous deadline only to fail instead of 
 
 from __future__ import annotations
 
-import threading
 import time
 
 import numpy as np
 import pytest
-from sim_node_helpers import until
+from sim_node_helpers import InProcessRos, until
 
 
 @pytest.fixture
 def ros(ros_domain):
-    import rclpy
-
-
-    ctx = rclpy.context.Context()
-    rclpy.init(context=ctx)
-    from rclpy.executors import MultiThreadedExecutor
-
-    ex = MultiThreadedExecutor(num_threads=3, context=ctx)
-    nodes = []
-
-    def add(node):
-        nodes.append(node)
-        ex.add_node(node)
-        return node
-
-    t = threading.Thread(target=ex.spin, daemon=True)
-    t.start()
-    yield ctx, add
-    for n in nodes:
-        if hasattr(n, "close"):
-            n.close()
-    ex.shutdown(timeout_sec=2)
-    for n in nodes:
-        n.destroy_node()
-    rclpy.shutdown(context=ctx)
-
-
+    r = InProcessRos()
+    yield r.ctx, r.add
+    r.close()
 
 
 def test_wear_message_carries_what_the_coupling_needs():

@@ -14,40 +14,7 @@ import threading
 
 import numpy as np
 import pytest
-from sim_node_helpers import until
-
-
-class Ros:
-    """A context of its own with a spinning executor (each run its own: no latched samples
-    or probes cross between runs)."""
-
-    def __init__(self) -> None:
-        import rclpy
-        from rclpy.executors import MultiThreadedExecutor
-
-        self.ctx = rclpy.context.Context()
-        rclpy.init(context=self.ctx)
-        self.ex = MultiThreadedExecutor(num_threads=3, context=self.ctx)
-        self.nodes: list = []
-        self.t = threading.Thread(target=self.ex.spin, daemon=True)
-        self.t.start()
-
-    def add(self, node):
-        self.nodes.append(node)
-        self.ex.add_node(node)
-        return node
-
-    def close(self) -> None:
-        import rclpy
-
-        for n in self.nodes:
-            if hasattr(n, "close"):
-                n.close()
-        self.ex.shutdown(timeout_sec=2)
-        for n in self.nodes:
-            n.destroy_node()
-        rclpy.shutdown(context=self.ctx)
-
+from sim_node_helpers import InProcessRos, until
 
 SCHEDULE_T = (0.0, 0.15, 0.3, 0.6, 0.9, 1.2, 1.45, 1.55, 1.75)  # s
 # Omega_m: standstill, launch, cruise, accelerate, cruise, brake to a stop (regeneration), stand, drive off
@@ -58,14 +25,14 @@ SCHEDULE_TQ = (120.0, 120.0, 200.0, 200.0, 200.0, 200.0, -80.0, 0.0, 100.0)  # N
 def _run(lookahead_s: float):
     """sim_node with operating_point_input and a feeder publishing the schedule's samples as
     far as lookahead_s ahead of /clock; returns (ReducerState dicts, MeshForces dicts, sim)."""
-    r = Ros()
+    r = InProcessRos()  # each run its own context: no latched samples or probes cross between runs
     try:
         return _feed_and_follow(r, lookahead_s)
     finally:
         r.close()
 
 
-def _feed_and_follow(r: Ros, lookahead_s: float):
+def _feed_and_follow(r: InProcessRos, lookahead_s: float):
     import rclpy
     from rosgraph_msgs.msg import Clock
 

@@ -9,53 +9,18 @@ deadlock either way).  Verdicts are conditions on the data; deadlines only fail 
 
 from __future__ import annotations
 
-import threading
 import time
 
 import numpy as np
 import pytest
-from sim_node_helpers import until
+from sim_node_helpers import InProcessRos, until
 
 
 @pytest.fixture(params=["single", "multi"])
 def ros(request, ros_domain):
-    import rclpy
-    from rclpy.executors import MultiThreadedExecutor, SingleThreadedExecutor
-
-    ctx = rclpy.context.Context()
-    rclpy.init(context=ctx)
-    stop = threading.Event()
-    if request.param == "multi":
-        ex = MultiThreadedExecutor(num_threads=3, context=ctx)
-        t = threading.Thread(target=ex.spin, daemon=True)
-    else:
-        ex = SingleThreadedExecutor(context=ctx)
-
-        def loop():
-            while not stop.is_set():
-                ex.spin_once(timeout_sec=0.05)
-
-        t = threading.Thread(target=loop, daemon=True)
-    nodes = []
-
-    def add(node):
-        nodes.append(node)
-        ex.add_node(node)
-        return node
-
-    t.start()
-    yield ctx, add
-    for n in nodes:
-        if hasattr(n, "close"):
-            n.close()
-    stop.set()
-    for n in nodes:  # as runtime.close_nodes: off the executor before it shuts down
-        ex.remove_node(n)
-    ex.shutdown(timeout_sec=2)
-    t.join(timeout=5)
-    for n in nodes:
-        n.destroy_node()
-    rclpy.shutdown(context=ctx)
+    r = InProcessRos(request.param)
+    yield r.ctx, r.add
+    r.close()
 
 
 

@@ -5,36 +5,13 @@ processes inside a step), ~/pause, ~/reset, and a clean SIGINT afterwards."""
 
 from __future__ import annotations
 
-import signal
-import subprocess
-import sys
 import threading
 import time
 
 import pytest
-from sim_node_helpers import rate_for
+from sim_node_helpers import rate_for, start_node, stop_node
 
 NS = "/svc_ns"
-
-
-def _start(name, params, env):
-    from wear_reducer.topics import namespace_args
-
-    args = [sys.executable, "-m", f"wear_reducer.{name}", "--ros-args", *namespace_args(NS)]
-    for k, v in params.items():
-        args += ["-p", f"{k}:={v}"]
-    return subprocess.Popen(args, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-
-
-def _stop(p) -> tuple[int, str]:
-    if p.poll() is None:
-        p.send_signal(signal.SIGINT)
-    try:
-        out = p.communicate(timeout=20)[0]
-    except subprocess.TimeoutExpired:
-        p.kill()
-        out = p.communicate()[0]
-    return p.returncode, out or ""
 
 
 def test_services_of_the_sim_node_process(ros_env):
@@ -42,6 +19,7 @@ def test_services_of_the_sim_node_process(ros_env):
     from rclpy.executors import SingleThreadedExecutor
     from std_srvs.srv import SetBool, Trigger
 
+    from wear_reducer.topics import namespace_args
     from wear_reducer_interfaces.srv import Step
 
     ctx = rclpy.context.Context()
@@ -70,10 +48,11 @@ def test_services_of_the_sim_node_process(ros_env):
         return fut.result()
 
     try:
-        procs["wear"] = _start("wear_node", {"wear_acceleration": 1e8}, ros_env)
-        procs["sim"] = _start("sim_node", {"omega_m": 0.9, "publish_rate_hz": repr(rate_for(0.9, 20)), "paused": "true",
-                                           "chunk_periods": 16, "wear_block_periods": 50, "wear_lag_blocks": 0,
-                                           "wait_for": "wear_node"}, ros_env)
+        ns = namespace_args(NS)
+        procs["wear"] = start_node("wear_node", {"wear_acceleration": 1e8}, ros_env, ns)
+        procs["sim"] = start_node("sim_node", {"omega_m": 0.9, "publish_rate_hz": repr(rate_for(0.9, 20)), "paused": "true",
+                                               "chunk_periods": 16, "wear_block_periods": 50, "wear_lag_blocks": 0,
+                                               "wait_for": "wear_node"}, ros_env, ns)
         step = node.create_client(Step, f"{NS}/sim_node/step")
         pause = node.create_client(SetBool, f"{NS}/sim_node/pause")
         reset = node.create_client(Trigger, f"{NS}/sim_node/reset")
@@ -91,7 +70,7 @@ def test_services_of_the_sim_node_process(ros_env):
         assert not r.success and "only while paused" in r.message
         assert call(pause, SetBool.Request(data=True)).success
     finally:
-        outs = {k: _stop(p) for k, p in procs.items()}
+        outs = {k: stop_node(p) for k, p in procs.items()}
         done.set()
         th.join(timeout=5)
         ex.shutdown(timeout_sec=2)
