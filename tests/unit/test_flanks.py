@@ -17,6 +17,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from jacobians import gen_fd, sym_fd
 
 from sim_core.coupling import COAST_PITCH_OFFSET_CYCLES, dynamics_at_wear, flank_series
 from sim_core.dynamics_params import (
@@ -176,14 +177,7 @@ def test_jacobian_with_flanks_is_the_derivative():
         y = rng.normal(size=8) * 0.1 + np.array([0, 0, x_sp, 0, x_rp, 0, 0, 0])
         J = np.empty((8, 8))
         sym_jacobian(y, e, p, J)
-        Jfd = np.empty((8, 8))
-        for c in range(8):
-            dp = y.copy()
-            dp[c] += 1e-6
-            dm = y.copy()
-            dm[c] -= 1e-6
-            Jfd[:, c] = (np.array(sym_rhs(dp, e, p)) - np.array(sym_rhs(dm, e, p))) / 2e-6
-        assert np.allclose(J, Jfd, rtol=1e-7, atol=1e-7)
+        assert np.allclose(J, sym_fd(y, e, p), rtol=1e-7, atol=1e-7)
     pg, q = general_parameters(d, op)
     ex = gen_excitation_at(d, 0.37)
     yg = rng.normal(size=12) * 0.1
@@ -191,16 +185,7 @@ def test_jacobian_with_flanks_is_the_derivative():
     yg[6::2] = [2.9, -2.5, 1.5]
     Jg = np.empty((12, 12))
     gen_jacobian(yg, ex, pg, q, Jg)
-    f0, f1, Jgfd = np.empty(12), np.empty(12), np.empty((12, 12))
-    for c in range(12):
-        dp = yg.copy()
-        dp[c] += 1e-6
-        dm = yg.copy()
-        dm[c] -= 1e-6
-        gen_rhs(dp, ex, pg, q, f0)
-        gen_rhs(dm, ex, pg, q, f1)
-        Jgfd[:, c] = (f0 - f1) / 2e-6
-    assert np.allclose(Jg, Jgfd, rtol=1e-7, atol=1e-7)
+    assert np.allclose(Jg, gen_fd(yg, ex, pg, q), rtol=1e-7, atol=1e-7)
 
 
 def test_general_equals_symmetric_with_flanks_on_in_phase_planets():

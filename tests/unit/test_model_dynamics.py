@@ -4,6 +4,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from jacobians import gen_fd, sym_fd
 
 from sim_core.dynamics_params import Backlash, OperatingPoint, ReducerDynamics, Shafts, StiffnessSeries, TransmissionError
 from sim_core.integrate import gen_excitation_at, static_equilibrium, sym_excitation_at
@@ -164,12 +165,7 @@ def test_jacobians_match_finite_differences():
     y = rng.normal(size=8) * 2 + np.array([0, 0, 2.5, 0, -2.2, 0, 0, 0])  # both meshes outside the clearance
     J = np.empty((8, 8))
     sym_jacobian(y, e, p, J)
-    Jfd = np.empty((8, 8))
-    for c in range(8):
-        dp = y.copy(); dp[c] += 1e-6
-        dm = y.copy(); dm[c] -= 1e-6
-        Jfd[:, c] = (np.array(sym_rhs(dp, e, p)) - np.array(sym_rhs(dm, e, p))) / 2e-6
-    assert np.allclose(J, Jfd, rtol=1e-7, atol=1e-7)
+    assert np.allclose(J, sym_fd(y, e, p), rtol=1e-7, atol=1e-7)
     pg, q = general_parameters(d, op)
     ex = gen_excitation_at(d, 0.37)
     yg = rng.normal(size=12)
@@ -177,14 +173,7 @@ def test_jacobians_match_finite_differences():
     yg[6::2] = [2.5, -2.0, 1.5]  # planet 3 sun mesh and the ring meshes outside the clearance
     Jg = np.empty((12, 12))
     gen_jacobian(yg, ex, pg, q, Jg)
-    f0 = np.empty(12); f1 = np.empty(12)
-    Jgfd = np.empty((12, 12))
-    for c in range(12):
-        dp = yg.copy(); dp[c] += 1e-6
-        dm = yg.copy(); dm[c] -= 1e-6
-        gen_rhs(dp, ex, pg, q, f0); gen_rhs(dm, ex, pg, q, f1)
-        Jgfd[:, c] = (f0 - f1) / 2e-6
-    assert np.allclose(Jg, Jgfd, rtol=1e-7, atol=1e-7)
+    assert np.allclose(Jg, gen_fd(yg, ex, pg, q), rtol=1e-7, atol=1e-7)
     # inside the clearance the mesh contributes no stiffness
     y2 = y.copy(); y2[2] = 0.3
     sym_jacobian(y2, e, p, J)
