@@ -141,4 +141,6 @@ def wire(params: dict, record: bool) -> None:
     params["sim_node"].setdefault("wait_for", ",".join(readers))
     # wear_state goes to sim_node, the twin's monitor (and the recorder); lyapunov to the monitor (and recorder)
     params["wear_node"].setdefault("ready_subscribers", 2 + int(record))
+    # the per-flank series cost 27 ms of wear_node's 46 ms per update: only when sim_node applies them
+    params["wear_node"].setdefault("flank_series", params["sim_node"].get("wear_coupling") == "flanks")
     params["analysis_node"].setdefault("ready_subscribers", 1 + int(record))
