@@ -23,6 +23,9 @@ def static_equilibrium(dyn: ReducerDynamics | None = None, op: OperatingPoint | 
     mdl = resolve_model(model)
     dyn = dyn or ReducerDynamics()
     op = op or OperatingPoint()
+    closed = mdl.static_state(dyn, op)
+    if closed is not None:
+        return closed
     prob = mdl.equilibrium_problem(dyn, op)
     y, F, jac = prob.y, prob.rhs, prob.jacobian
     m = y.shape[0]

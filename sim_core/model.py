@@ -49,7 +49,7 @@ from .backlash import flank_force, flank_force_slope
 
 __all__ = [
     "SYM_STATE", "SYM_ROW", "GEN_ROWS", "GEN_STATE_NAMES", "gen_state_size", "sym_row",
-    "sym_ptuple", "sym_forces", "sym_rhs", "sym_rhs_array", "sym_jacobian",
+    "sym_ptuple", "sym_forces", "sym_rhs", "sym_rhs_loaded", "sym_rhs_array", "sym_jacobian",
     "gen_mesh", "gen_rhs", "gen_jacobian", "gen_forces",
     "sym_to_general", "general_relative",
 ]
@@ -103,19 +103,31 @@ def sym_forces(y: tuple[float, ...] | np.ndarray, r: tuple[float, ...] | np.ndar
 
 
 @njit(cache=True, inline="always")
-def sym_rhs(y: tuple[float, ...] | np.ndarray, r: tuple[float, ...] | np.ndarray,
-            p: tuple[float, ...] | np.ndarray) -> tuple[float, float, float, float, float, float, float, float]:
-    """dy/dtau of the symmetric model; y, r (:data:`SYM_ROW`) and p tuples (or arrays),
-    returns an 8-tuple."""
+def sym_rhs_loaded(y: tuple[float, ...] | np.ndarray, r: tuple[float, ...] | np.ndarray,
+                   p: tuple[float, ...] | np.ndarray, tm: float,
+                   tw: float) -> tuple[float, float, float, float, float, float, float, float, float]:
+    """dy/dtau of the symmetric model's 8 states under the motor torque tm (T_m,bar) and
+    the load tw on the wheel (T_w,bar, a line force at R_c), and the wheel's line
+    acceleration a_w as a 9th entry: :func:`sym_rhs` with the paper's constant torques,
+    the drive line (sim_core.driveline) with its motor torque and the sidewall's force."""
     fms, fs, fr, fcw = sym_forces(y, r, p)
     n = p[15]
     om2 = p[16] * p[16]
-    am = p[0] * (p[13] - fms)
+    am = p[0] * (tm - fms)
     a_s = p[1] * (fms - n * fs)
     ap = p[2] * (fs - fr)
     ac = p[3] * (n * (fs + fr) - fcw)
-    aw = p[4] * (fcw - p[14])
-    return (y[1], am - a_s, y[3], a_s - ap - ac + om2 * r[2], y[5], ap - ac + om2 * r[3], y[7], ac - aw)
+    aw = p[4] * (fcw - tw)
+    return (y[1], am - a_s, y[3], a_s - ap - ac + om2 * r[2], y[5], ap - ac + om2 * r[3], y[7], ac - aw, aw)
+
+
+@njit(cache=True, inline="always")
+def sym_rhs(y: tuple[float, ...] | np.ndarray, r: tuple[float, ...] | np.ndarray,
+            p: tuple[float, ...] | np.ndarray) -> tuple[float, float, float, float, float, float, float, float]:
+    """dy/dtau of the symmetric model; y, r (:data:`SYM_ROW`) and p tuples (or arrays),
+    returns an 8-tuple (the paper's constant torques T_m = p[13], T_w = p[14])."""
+    d = sym_rhs_loaded(y, r, p, p[13], p[14])
+    return (d[0], d[1], d[2], d[3], d[4], d[5], d[6], d[7])
 
 
 @njit(cache=True)

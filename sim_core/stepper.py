@@ -240,7 +240,8 @@ class Stepper:
             mesh_frequency_hz=sc.mesh_frequency_rad_s(om) / (2 * math.pi),
             motor_speed_rad_s=sc.sun_speed_rad_s(om),
             sun_planet_flank_load_sum_n=sc.force_n(ls_sp), planet_ring_flank_load_sum_n=sc.force_n(ls_rp),
-            flank_load_count=cnt)
+            flank_load_count=cnt,
+            peak_mesh_deflection_m=float(max(np.abs(S.x_sp).max(), np.abs(S.x_rp).max()) * sc.b_d) if steps else 0.0)
 
     #: h x (highest natural frequency) that a time-varying operating point keeps at any speed:
     #: the steps per period double (a finer table) where the default ones would exceed it
@@ -257,10 +258,8 @@ class Stepper:
 
     def _highest_frequency(self) -> float:
         """w_max / w_d of the current model (computed once per model)."""
-        from .analysis.parametric import mean_frequencies
-
         if self._w_max is None:
-            self._w_max = float(np.max(mean_frequencies(self.dyn)))
+            self._w_max = float(np.max(self.reducer_model.natural_frequencies(self.dyn)))
         return self._w_max
 
     def follow(self, schedule: "OperatingSchedule", periods: int, decimation: int = 1,
@@ -274,15 +273,11 @@ class Stepper:
         completes before ``until_s`` (the schedule is not read beyond it).  Each period has n = steps_per_period steps of
         h = T_period / n, doubled (n 2^m, a finer table) as often as needed to keep h times
         the highest natural frequency <= :attr:`STEP_BOUND` at the chunk's lowest speed.
-        The Stepper must be at a period boundary (phase 0); symmetric model.  Afterwards it
+        The Stepper must be at a period boundary (phase 0); a model with ``run_schedule``
+        (symmetric, driveline).  Afterwards it
         holds the last period's operating point.  ``plan``: the schedule's plan of these
         periods from now, when the caller has made it already (``schedule.plan(dyn,
         time_s, periods, until_s)``)."""
-        from .kernels import sym_run_periods
-        from .scaling import motor_torque_bar, wheel_torque_bar
-
-        if self.model != "symmetric":
-            raise ParameterError("model", self.model, "'symmetric' for a time-varying operating point")
         if self.k != 0:
             raise ParameterError("phase index", self.k, "0 (a period boundary) to follow a schedule")
         if int(periods) != periods or periods < 1:
@@ -301,10 +296,8 @@ class Stepper:
         sc = self.scales
         g0, p0, t_start = self.steps_total, self.periods_total, self.time_s
         out = np.empty((int(periods) * n, self._m))
-        (p,) = self._prm
-        tm = np.array([motor_torque_bar(v, sc) for v in plan.motor_torque_nm])
-        tw = np.array([wheel_torque_bar(v, sc) for v in plan.wheel_torque_nm])
-        status, done = sym_run_periods(self.y, tab, p, n, plan.omega_m, tm, tw, self.settings.divergence_bound, out)
+        status, done = self.reducer_model.run_schedule(self.y, tab, self._prm, n, plan, self.dyn,
+                                                       self.settings.divergence_bound, out)
         last = max(done - 1, 0)
         self.op = OperatingPoint(float(plan.omega_m[last]), float(plan.motor_torque_nm[last]),
                                  float(plan.wheel_torque_nm[last]))
@@ -326,13 +319,9 @@ class Stepper:
         period ends): the excitation row of the current phase, no transmission-error
         acceleration (e'' = 0 at rest), steps of h = STEP_BOUND / (highest natural frequency),
         the last such step shortened to end at duration_s.  wheel_torque_nm None: i T_m (at
-        rest nothing accelerates).  Symmetric model."""
-        from .kernels import sym_run
-        from .scaling import motor_torque_bar, wheel_torque_bar
+        rest nothing accelerates).  A model with ``run_standstill`` (symmetric, driveline)."""
         from .schedule import rigid_body_balance
 
-        if self.model != "symmetric":
-            raise ParameterError("model", self.model, "'symmetric' for standstill")
         if not (duration_s > 0 and math.isfinite(duration_s)):
             raise ParameterError("duration_s", duration_s, "a finite value > 0 s")
         sc = self.scales
@@ -343,13 +332,10 @@ class Stepper:
         row = np.array(self._tab[2 * self.k])
         row[2:4] = 0.0  # the imposed transmission error does not accelerate at rest
         frozen = np.ascontiguousarray(np.repeat(row[None, :], 3, axis=0))
-        (p,) = self._prm
-        q = p.copy()
-        q[13], q[14] = motor_torque_bar(motor_torque_nm, sc), wheel_torque_bar(tw, sc)
-        q[16] = 2.0 * math.pi / h  # sym_run's h = 2 pi / (Omega_m n_per) with n_per = 1; Omega_m enters only via h here
         g0, p0, t_start = self.steps_total, self.periods_total, self.time_s
         out = np.empty((steps, self._m))
-        status, done, _ = sym_run(self.y, frozen, q, 1, 0, steps, 1, self.settings.divergence_bound, out)
+        status, done = self.reducer_model.run_standstill(self.y, frozen, self._prm, h, steps, motor_torque_nm, tw,
+                                                         self.dyn, self.settings.divergence_bound, out)
         t_end = t_start + done * h / sc.omega_d
         self._seg_tau0, self._seg_steps = t_end * sc.omega_d, 0
         self.steps_total += done

@@ -63,7 +63,9 @@ class Chunk:
     sun_planet_flank_load_sum_n / planet_ring_flank_load_sum_n (2, steps_per_period): sums
     of max(F, 0) (row 0, drive flank) and max(-F, 0) (row 1, coast flank) per mesh-phase
     bin over every step and planet, flank_load_count (steps_per_period,) the samples per
-    bin (sim_core.phase_load: the dynamic load where on the profile it acts).
+    bin (sim_core.phase_load: the dynamic load where on the profile it acts);
+    peak_mesh_deflection_m: the largest |X_sp| or |X_rp| [m] over every step of the chunk
+    (the deflection bound of a drive line, sim_node ``deflection_limit``).
     """
 
     samples: StateSamples
@@ -84,6 +86,7 @@ class Chunk:
     sun_planet_flank_load_sum_n: np.ndarray | None = None
     planet_ring_flank_load_sum_n: np.ndarray | None = None
     flank_load_count: np.ndarray | None = None
+    peak_mesh_deflection_m: float = 0.0
 
 
 def state_samples_si(t_s: np.ndarray, x_sp: np.ndarray, v_sp: np.ndarray, x_rp: np.ndarray, v_rp: np.ndarray,

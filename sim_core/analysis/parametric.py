@@ -120,7 +120,7 @@ def mean_frequencies(dyn: ReducerDynamics | None = None) -> np.ndarray:
 @njit(cache=True)
 def _linear_monodromy(Jt: np.ndarray, h: float, n_per: int) -> np.ndarray:  # pragma: no cover - numba
     """Monodromy of the RK4 map of V' = J(tau) V over one period (see module docstring)."""
-    V = np.eye(8)
+    V = np.eye(Jt.shape[1])
     for k in range(n_per):
         i = 2 * k
         K1 = Jt[i] @ V
@@ -134,10 +134,50 @@ def _linear_monodromy(Jt: np.ndarray, h: float, n_per: int) -> np.ndarray:  # pr
 @njit(cache=True, parallel=True)
 def _monodromy_lanes(Jt: np.ndarray, om: np.ndarray, n_per: int) -> np.ndarray:  # pragma: no cover - numba
     B = om.size
-    out = np.empty((B, 8, 8))
+    out = np.empty((B, Jt.shape[1], Jt.shape[1]))
     for b in prange(B):
         out[b] = _linear_monodromy(Jt, 2.0 * math.pi / (om[b] * n_per), n_per)
     return out
+
+
+@njit(cache=True, parallel=True)
+def _monodromy_lanes_affine(J0: np.ndarray, Jg: np.ndarray, om: np.ndarray,
+                            n_per: int) -> np.ndarray:  # pragma: no cover - numba
+    """:func:`_monodromy_lanes` where the Jacobian depends on the speed: J0 + Omega_m Jg."""
+    B = om.size
+    m = J0.shape[1]
+    out = np.empty((B, m, m))
+    for b in prange(B):
+        out[b] = _linear_monodromy(J0 + om[b] * Jg, 2.0 * math.pi / (om[b] * n_per), n_per)
+    return out
+
+
+class _Linear:
+    """The linear system's Jacobian tables of a model: (J0, Jg) with J = J0 + Omega_m Jg
+    (Jg None: J does not depend on the speed, the symmetric model's), and its natural
+    frequencies."""
+
+    def __init__(self, dyn: ReducerDynamics | None, n: int, model: Any = None) -> None:
+        if model is None or getattr(model, "name", None) == "symmetric":
+            self.J0, self.Jg = jacobian_table(dyn, n), None
+            self.w = mean_frequencies(dyn)
+        elif hasattr(model, "jacobian_tables"):
+            self.J0, self.Jg = model.jacobian_tables(dyn or ReducerDynamics(), n)
+            self.w = model.natural_frequencies(dyn or ReducerDynamics())
+        else:
+            raise ParameterError("model", getattr(model, "name", model), "None, 'symmetric' or a model with "
+                                 "jacobian_tables (the drive line)")
+        self.n = n
+
+    def monodromies(self, om: np.ndarray) -> np.ndarray:
+        om = np.ascontiguousarray(om, dtype=float)
+        if self.Jg is None:
+            return _monodromy_lanes(self.J0, om, self.n)
+        return _monodromy_lanes_affine(self.J0, self.Jg, om, self.n)
+
+    def trace(self, om: np.ndarray) -> np.ndarray:
+        tr = float(np.trace(self.J0[0]))  # constant in tau: the damping terms
+        return tr + (0.0 if self.Jg is None else om * float(np.trace(self.Jg[0])))
 
 
 @dataclass(frozen=True)
@@ -162,19 +202,19 @@ class FloquetScan:
 
 
 def floquet_scan(omega_m: npt.ArrayLike, dyn: ReducerDynamics | None = None,
-                 steps_per_period: int = 400) -> FloquetScan:
+                 steps_per_period: int = 400, model: Any = None) -> FloquetScan:
     """Floquet multipliers of the linear system (b = 0, E = 0; module docstring) at each
     Omega_m of a grid, in parallel (numba prange): monodromy of the RK4 map at
-    T_ex / ``steps_per_period``."""
+    T_ex / ``steps_per_period``. ``model``: None (the symmetric model) or a model with
+    ``jacobian_tables`` (sim_core.models.DriveLineModel: the reducer in its drive line)."""
     om = _check_omegas(omega_m)
     n = _check_steps(steps_per_period)
-    Jt = jacobian_table(dyn, n)
-    M = _monodromy_lanes(Jt, np.ascontiguousarray(om), n)
+    lin = _Linear(dyn, n, model)
+    M = lin.monodromies(om)
     ev = np.linalg.eigvals(M)
     order = np.argsort(-np.abs(ev), axis=1)
     ev = np.take_along_axis(ev, order, axis=1)
-    tr = float(np.trace(Jt[0]))  # constant: the damping terms
-    return FloquetScan(om, ev, np.abs(ev[:, 0]), np.linalg.det(M), np.exp(tr * 2.0 * np.pi / om), n)
+    return FloquetScan(om, ev, np.abs(ev[:, 0]), np.linalg.det(M), np.exp(lin.trace(om) * 2.0 * np.pi / om), n)
 
 
 @dataclass(frozen=True)
@@ -248,7 +288,7 @@ def _merge(win: list[tuple[float, float, str]]) -> list[tuple[float, float, str]
 
 def instability_tongues(omega_m: npt.ArrayLike, dyn: ReducerDynamics | None = None, steps_per_period: int = 400,
                         refine_step: float = 1e-4, near: float = 0.9, orders: int | None = None, window: float = 0.03,
-                        edge_tol: float = 1e-7) -> TongueScan:
+                        edge_tol: float = 1e-7, model: Any = None) -> TongueScan:
     """Instability tongues of the linear time-varying system over a coarse grid ``omega_m``.
 
     The coarse :func:`floquet_scan` is refined on a grid of step ``refine_step`` over
@@ -277,8 +317,8 @@ def instability_tongues(omega_m: npt.ArrayLike, dyn: ReducerDynamics | None = No
     if not 0 < edge_tol <= refine_step:
         raise ParameterError("edge_tol", edge_tol, "in (0, refine_step]")
     n = _check_steps(steps_per_period)
-    Jt = jacobian_table(dyn, n)
-    coarse = floquet_scan(om, dyn, n)
+    lin = _Linear(dyn, n, model)
+    coarse = floquet_scan(om, dyn, n, model)
     evals = om.size
     lo_all, hi_all = float(om[0]), float(om[-1])
     mm = coarse.max_modulus
@@ -289,7 +329,7 @@ def instability_tongues(omega_m: npt.ArrayLike, dyn: ReducerDynamics | None = No
             win.append((a, b, "unstable"))
         elif 0 < i < om.size - 1 and mm[i] >= near and mm[i] >= mm[i - 1] and mm[i] >= mm[i + 1]:
             win.append((a, b, "local-max"))
-    w = mean_frequencies(dyn)
+    w = lin.w
     for i in range(w.size):
         for j in range(i, w.size):
             for comb in {w[i] + w[j], abs(w[i] - w[j])}:
@@ -300,7 +340,7 @@ def instability_tongues(omega_m: npt.ArrayLike, dyn: ReducerDynamics | None = No
     merged = _merge(win)
 
     def maxmod(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        M = _monodromy_lanes(Jt, np.ascontiguousarray(x, dtype=float), n)
+        M = lin.monodromies(x)
         ev = np.linalg.eigvals(M)
         k = np.argmax(np.abs(ev), axis=1)
         z = ev[np.arange(ev.shape[0]), k]

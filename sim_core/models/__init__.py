@@ -24,6 +24,9 @@ from .symmetric import SYMMETRIC, SymmetricModel  # registered first: the defaul
 # isort: split
 from .general import GENERAL, GeneralModel
 
+# isort: split
+from .driveline import DRIVELINE, DriveLineModel
+
 __all__ = [
     "ReducerModel",
     "ModelParams",
@@ -33,6 +36,8 @@ __all__ = [
     "GeneralModel",
     "SYMMETRIC",
     "GENERAL",
+    "DriveLineModel",
+    "DRIVELINE",
     "register_model",
     "resolve_model",
     "model_names",

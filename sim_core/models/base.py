@@ -55,13 +55,16 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
-from typing import Callable, ClassVar
+from typing import TYPE_CHECKING, Callable, ClassVar
 
 import numpy as np
 import numpy.typing as npt
 
 from ..dynamics_params import OperatingPoint, ReducerDynamics
 from ..params import ParameterError
+
+if TYPE_CHECKING:
+    from ..schedule import PeriodPlan
 
 __all__ = ["ModelParams", "ModelSeries", "EquilibriumProblem", "ReducerModel", "register_model", "resolve_model",
            "model_names"]
@@ -161,7 +164,35 @@ class ReducerModel(ABC):
         compute the same expression from p)."""
         return 2 * np.pi / (op.omega_m * steps_per_period)
 
+    def static_state(self, dyn: ReducerDynamics, op: OperatingPoint) -> np.ndarray | None:
+        """The static state when the model has it in closed form around a Newton solve of
+        its own (the drive line); None: sim_core.equilibrium solves
+        :meth:`equilibrium_problem`."""
+        return None
+
+    def natural_frequencies(self, dyn: ReducerDynamics) -> np.ndarray:
+        """Natural frequencies w_i / w_d (ascending) of the linear system with the mean
+        stiffness (sim_core.analysis.parametric.mean_frequencies): the step bound of a
+        schedule uses the highest."""
+        from ..analysis.parametric import mean_frequencies
+
+        return mean_frequencies(dyn)
+
     # -- optional capabilities ---------------------------------------------------
+    def run_schedule(self, y: np.ndarray, tab: np.ndarray, prm: ModelParams, n_per: int, plan: PeriodPlan,
+                     dyn: ReducerDynamics, bound: float, out: np.ndarray) -> tuple[int, int]:
+        """Advance y through the periods of ``plan`` (sim_core.schedule), n_per steps each on
+        ``tab`` (sim_core.kernels.sym_run_periods); every step to out; returns (status,
+        periods done). Not every model follows a schedule."""
+        raise ParameterError("model", self.name, "a model that follows a schedule ('symmetric', 'driveline')")
+
+    def run_standstill(self, y: np.ndarray, row: np.ndarray, prm: ModelParams, h: float, steps: int,
+                       motor_torque_nm: float, wheel_torque_nm: float, dyn: ReducerDynamics, bound: float,
+                       out: np.ndarray) -> tuple[int, int]:
+        """Advance y ``steps`` steps of h with the mesh at rest on the excitation row ``row``
+        (3, k) (Stepper.advance_standstill); returns (status, steps done)."""
+        raise ParameterError("model", self.name, "a model with standstill ('symmetric', 'driveline')")
+
     def monodromy(self, y0: np.ndarray, tab: np.ndarray, prm: ModelParams, n_per: int,
                   periods: int) -> tuple[np.ndarray, np.ndarray]:
         """State after ``periods`` periods from phase 0 and the derivative of the RK4 map

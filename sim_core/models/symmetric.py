@@ -12,6 +12,8 @@ belong to the general model.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 import numpy.typing as npt
 
@@ -22,6 +24,9 @@ from ..params import ParameterError
 from ..scaling import PARAM_INDEX, common_parameters, mesh_damping, scales
 from ..tables import sym_excitation_at, sym_tables
 from .base import EquilibriumProblem, ModelParams, ModelSeries, ReducerModel, register_model
+
+if TYPE_CHECKING:
+    from ..schedule import PeriodPlan
 
 __all__ = ["SymmetricModel", "SYMMETRIC", "symmetric_parameters", "SYM_FORCES"]
 
@@ -133,6 +138,31 @@ class SymmetricModel(ReducerModel):
             return J
 
         return EquilibriumProblem(y, F, jac)
+
+    def run_schedule(self, y: np.ndarray, tab: np.ndarray, prm: ModelParams, n_per: int, plan: "PeriodPlan",
+                     dyn: ReducerDynamics, bound: float, out: np.ndarray) -> tuple[int, int]:
+        from ..kernels import sym_run_periods
+        from ..scaling import motor_torque_bar, wheel_torque_bar
+
+        (p,) = prm
+        sc = scales(dyn)
+        tm = np.array([motor_torque_bar(v, sc) for v in plan.motor_torque_nm])
+        tw = np.array([wheel_torque_bar(v, sc) for v in plan.wheel_torque_nm])
+        status, done = sym_run_periods(y, tab, p, n_per, plan.omega_m, tm, tw, bound, out)
+        return int(status), int(done)
+
+    def run_standstill(self, y: np.ndarray, row: np.ndarray, prm: ModelParams, h: float, steps: int,
+                       motor_torque_nm: float, wheel_torque_nm: float, dyn: ReducerDynamics, bound: float,
+                       out: np.ndarray) -> tuple[int, int]:
+        from ..scaling import motor_torque_bar, wheel_torque_bar
+
+        (p,) = prm
+        sc = scales(dyn)
+        q = p.copy()
+        q[13], q[14] = motor_torque_bar(motor_torque_nm, sc), wheel_torque_bar(wheel_torque_nm, sc)
+        q[16] = 2.0 * np.pi / h  # sym_run's h = 2 pi / (Omega_m n_per) with n_per = 1; Omega_m enters only via h here
+        status, done, _ = sym_run(y, row, q, 1, 0, steps, 1, bound, out)
+        return int(status), int(done)
 
     def monodromy(self, y0: np.ndarray, tab: np.ndarray, prm: ModelParams, n_per: int,
                   periods: int) -> tuple[np.ndarray, np.ndarray]:

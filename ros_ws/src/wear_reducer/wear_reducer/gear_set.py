@@ -10,7 +10,7 @@ from __future__ import annotations
 from functools import lru_cache
 from typing import Any
 
-__all__ = ["gear_set", "base_dynamics", "dynamics_from_wear_message"]
+__all__ = ["gear_set", "base_dynamics", "dynamics_from_wear_message", "reducer_model", "deflection_limit_m"]
 
 
 @lru_cache(maxsize=1)
@@ -29,6 +29,36 @@ def base_dynamics(cfg: dict) -> Any:
     return ReducerDynamics(pset=gear_set(), damping_ratio=cfg["damping_ratio"],
                            transmission_error=TransmissionError(amplitude=cfg["te_amplitude"]),
                            backlash=Backlash(cfg["backlash_sun_planet"], cfg["backlash_planet_ring"]))
+
+
+def reducer_model(cfg: dict) -> Any:
+    """The model sim_node integrates: "symmetric" (drive_line paper, the constant torques) or
+    the reducer in its drive line (drive_line vehicle: sim_core.models.DriveLineModel with the
+    node's motor_control and tyre_rolling_radius_m, the other drive-line values the documented
+    defaults of sim_core.driveline.DriveLine)."""
+    if cfg.get("drive_line", "paper") == "paper":
+        return "symmetric"
+    from sim_core.driveline import DriveLine
+    from sim_core.models import DriveLineModel
+
+    return DriveLineModel(DriveLine(rolling_radius_m=cfg["tyre_rolling_radius_m"], motor_control=cfg["motor_control"]))
+
+
+def deflection_limit_m(cfg: dict, base: Any) -> float:
+    """The largest mesh deflection |X| [m] sim_node lets a run reach (``deflection_limit``; inf
+    without): the clearance plus deflection_limit times the static sun-planet deflection
+    beyond it under the paper's nominal load (T_m = 1000/3 N m, T_w = 1000 N m)."""
+    import math
+
+    if not cfg.get("deflection_limit", 0.0):
+        return math.inf
+    from sim_core.dynamics_params import OperatingPoint
+    from sim_core.equilibrium import static_equilibrium
+
+    y = static_equilibrium(base, OperatingPoint(0.25, 1000.0 / 3.0, 1000.0))
+    b = base.backlash.sun_planet
+    b_d = base.displacement_scale_m
+    return (b + cfg["deflection_limit"] * (y[2] - b)) * b_d
 
 
 def dynamics_from_wear_message(base, wear: dict, healthy_means: dict, coupling: str = "symmetric"):

@@ -15,6 +15,10 @@ from typing import Any
 
 __all__ = ["SCENARIOS", "NODES", "build_config", "wire", "parse_value"]
 
+#: sim_node deflection_limit of the drive-cycle scenario (x the static deflection under the paper's load;
+#: docs/drive-cycle.md, "Bounded": the largest a default drive line reaches on UDDS and HWFET is far below)
+DRIVE_CYCLE_DEFLECTION_LIMIT = 20.0
+
 SCENARIOS = {
     "wear-story": {
         "description": "healthy -> 2e12 mesh cycles at Omega_m = 0.215: period-1 orbit -> chaos",
@@ -27,7 +31,8 @@ SCENARIOS = {
         "description": "one in-wheel reducer of a car on a drive cycle (FASTSim: --vehicle, --cycle, --repeat; "
                        "drive_cycle_node -> sim_node operating_point_input), to the cycle's end",
         "sim_duration_s": 0.0, "wear_fraction": 0.0, "target_cycles": 0.0, "wear_update_s": 1.0,
-        "sim_node": {"operating_point_input": True, "publish_rate_hz": 10000.0},
+        "sim_node": {"operating_point_input": True, "publish_rate_hz": 10000.0, "drive_line": "vehicle",
+                     "deflection_limit": DRIVE_CYCLE_DEFLECTION_LIMIT},
         "wear_node": {"load_model": "phase"},
         "analysis_node": {},
     },
@@ -100,6 +105,7 @@ def build_config(a: argparse.Namespace) -> dict[str, Any]:
         trace = run_drive_cycle(spec)
         top = float(max(trace.motor_speed_rad_s)) / _scales(ReducerDynamics()).sun_speed_rad_s(1.0)
         params["sim_node"].setdefault("omega_m", top)
+        params["sim_node"].setdefault("tyre_rolling_radius_m", trace.wheel_radius_m)
         drive = {"vehicle": a.vehicle, "cycle": a.cycle, "repeat": a.repeat, "duration_s": trace.duration_s,
                  "top_omega_m": top}
         if a.sim_duration is None:

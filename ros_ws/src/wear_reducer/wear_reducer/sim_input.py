@@ -14,21 +14,18 @@ the run finishes at that sample's time (or at ``duration_s`` if that comes first
 
 from __future__ import annotations
 
-import math
 import threading
 from typing import Any
+
+from sim_core.schedule_run import MAX_CHUNK_S, advance_chunk, decide_chunk
+from sim_core.schedule_run import STOP_SEARCH_S as _STOP_SEARCH_S
 
 __all__ = ["SimInput", "T_OPERATING_POINT"]
 
 T_OPERATING_POINT = "/reducer/operating_point"
-#: simulation time [s] of one chunk at most while following: a message carries one motor
-#: speed (its chunk's last period's), so a chunk is kept short enough for the speed to change
-#: little in it (a car's 2 m/s^2 changes a 10 m/s speed by 1 % in 50 ms)
-STANDSTILL_CHUNK_S = 0.05
-#: how far ahead [s] a stop is looked for before a chunk (more than a chunk and its last period);
-#: the schedule must be final that far ahead, so a source publishes at least two samples and
-#: this much ahead of /clock
-STOP_SEARCH_S = 0.25
+#: the chunk cap and the stop search of every schedule run (sim_core.schedule_run)
+STANDSTILL_CHUNK_S = MAX_CHUNK_S
+STOP_SEARCH_S = _STOP_SEARCH_S
 
 
 class SimInput:
@@ -95,42 +92,18 @@ class SimInput:
             if sch is None or upto <= st.time_s or (upto < need and not buf.ended):
                 return f"operating point samples final to t = {need:.6g} s (now to {upto:.6g} s)"
             limit = min(upto, dur) if dur > 0 else upto  # (ended: upto is the last sample, where the run ends)
-            if sch.is_standstill(st.dyn, st.time_s):
-                state["chunk"] = "standstill"
-            else:
-                # at most STANDSTILL_CHUNK_S of simulated time per chunk (one motor speed per message)
-                f = float(sch.omega_m(st.scales, st.time_s)) * st.scales.omega_d / (2 * math.pi)
-                state["periods"] = n = max(1, min(periods, int(STANDSTILL_CHUNK_S * f)))
-                # a stop ahead (within the next STOP_SEARCH_S) bounds the whole periods
-                stop = sch.next_stop(st.dyn, st.time_s, min(limit, st.time_s + STOP_SEARCH_S))
-                if stop is not None:
-                    limit = stop
-                plan = sch.plan(st.dyn, st.time_s, n, limit)
-                if plan is not None:
-                    state["chunk"], state["plan"] = "motion", plan  # follow() integrates this plan
-                elif stop is not None:  # rolling to a stop within less than one more mesh cycle: hold the phase
-                    state["chunk"] = "standstill"
-                elif (limit == dur and dur < upto) or buf.ended:  # no further whole period before the end
-                    state["chunk"] = "end"
-                else:
-                    return f"operating point samples for a whole period after t = {st.time_s:.6g} s"
-            state["schedule"], state["until"] = sch, limit
+            d = decide_chunk(st, sch, periods, limit, at_end=(limit == dur and dur < upto) or buf.ended)
+            if d.kind == "wait":
+                return f"operating point samples for a whole period after t = {st.time_s:.6g} s"
+            state["schedule"], state["decision"] = sch, d
             return ""
 
         if not self._wait("operating point", blocked):  # type: ignore[attr-defined]
             return None
-        if state["chunk"] == "end":
+        d = state["decision"]
+        if d.kind == "end":
             self._input_done = True
             return None
-        sch, until = state["schedule"], state["until"]
         with self._input_lock:
             self.input_buffer.discard_before(st.time_s)
-        if state["chunk"] == "motion":
-            return st.follow(sch, state["periods"], decimation, until, state["plan"])
-        # standstill: the phase frozen, time goes on (to the speed's return, a chunk at most; rolling
-        # to a stop: a chunk, then decided again)
-        horizon = min(st.time_s + STANDSTILL_CHUNK_S, until)
-        t1 = horizon if not sch.is_standstill(st.dyn, st.time_s) else \
-            min(sch.standstill_until(st.dyn, st.time_s, 1e-3, horizon), until)
-        return st.advance_standstill(max(t1 - st.time_s, 1e-6), float(sch.motor_torque(st.time_s)),
-                                     decimation=decimation)
+        return advance_chunk(st, state["schedule"], d, decimation)

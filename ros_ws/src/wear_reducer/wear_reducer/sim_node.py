@@ -59,8 +59,8 @@ from typing import Any
 
 import numpy as np
 
-from wear_reducer.gear_set import base_dynamics, dynamics_from_wear_message
-from wear_reducer.params import Param, ParamError
+from wear_reducer.gear_set import base_dynamics, deflection_limit_m, dynamics_from_wear_message, reducer_model
+from wear_reducer.params import ParamError
 from wear_reducer.runtime import run_node, wall_timer
 from wear_reducer.sim_input import SimInput
 from wear_reducer.sim_lifecycle import SimLifecycle
@@ -72,73 +72,7 @@ __all__ = ["SimNode", "PARAMS", "main", "base_dynamics", "dynamics_from_wear_mes
 
 NODE_NAME = "sim_node"
 
-PARAMS = (
-    Param("omega_m", "float", 0.251, "operating point: dimensionless mesh frequency Omega_m = w_mesh / w_d "
-          "(used unless motor_speed_rpm > 0)", 1e-3, 20.0, "1"),
-    Param("motor_speed_rpm", "float", 0.0, "operating point as motor (sun) speed; 0 = use omega_m; setting "
-          "omega_m afterwards switches back to omega_m", 1.0, 1e5, "rpm", zero_ok=True),
-    Param("motor_torque_nm", "float", 1000.0 / 3.0, "motor torque on the sun Tm", -1e6, 1e6, "N m"),
-    Param("wheel_torque_nm", "float", 1000.0, "load torque on the wheel Tw", -1e6, 1e6, "N m"),
-    Param("damping_ratio", "float", 0.05, "mesh damping ratio xi", 0.0, 1.0, "1"),
-    Param("te_amplitude", "float", 1.5, "transmission error amplitude E / b_d", 0.0, 100.0, "1"),
-    Param("backlash_sun_planet", "float", 1.0, "healthy dimensionless half clearance b / b_d of the sun-planet "
-          "mesh (wear adds its gap on top)", 0.0, 1000.0, "1"),
-    Param("backlash_planet_ring", "float", 1.0, "healthy dimensionless half clearance of the planet-ring mesh",
-          0.0, 1000.0, "1"),
-    Param("steps_per_period", "int", 200, "RK4 steps per excitation period (T_ex / n)", 8, 100000, "1",
-          read_only=True),
-    Param("divergence_bound", "float", 1e4, "|dimensionless displacement| beyond which the motion counts as "
-          "diverged", 1.0001, 1e12, "1", read_only=True),
-    Param("publish_rate_hz", "float", 25000.0, "sample rate of /reducer/state and /reducer/mesh_forces in "
-          "simulation time (decimated from the RK4 steps; at most the step rate)", 1.0, 1e7, "Hz"),
-    Param("samples_per_message", "int", 4000, "most samples batched into one state/force message", 1, 100000, "1"),
-    Param("operating_point_input", "bool", False, "follow the OperatingPoint samples of reducer/operating_point "
-          "(motor speed and torque against simulation time; omega_m / motor_speed_rpm and the torques are then the "
-          "start only): a drive cycle, a vehicle's bag", read_only=True),
-    Param("chunk_periods", "int", 128, "excitation periods integrated per chunk (one message per topic per chunk "
-          "and one /clock; sets the granularity of parameter changes)", 1, 100000, "1"),
-    Param("publish_forces", "bool", True, "publish /reducer/mesh_forces"),
-    Param("publish_stiffness", "bool", True, "include the instantaneous mesh stiffness in MeshForces"),
-    Param("poincare_every", "int", 1, "publish the Poincare point of every n-th excitation period; 0 = off",
-          1, 1000000, "1", zero_ok=True),
-    Param("wear_block_periods", "int", 0, "excitation periods per wear block (one WearLoad per block, the "
-          "answering WearState applied wear_lag_blocks later); 0 = no wear coupling", 1, 10**9, "1",
-          zero_ok=True, read_only=True),
-    Param("wear_lag_blocks", "int", 1, "blocks between the end of a wear block and the start of the block "
-          "that runs on its wear (0: wait for every update; 1: wear_node computes during the next block)",
-          0, 100, "1", read_only=True),
-    Param("wait_for", "str", "", "comma-separated reader nodes (e.g. 'recorder,wear_node') that must be ready "
-          "before integration starts and that the node never runs more than max_in_flight messages ahead of; "
-          "empty: none"),
-    Param("max_in_flight", "int", 32, "messages per topic the node may be ahead of the slowest gated reader",
-          1, 10000, "1", read_only=True),
-    Param("start_timeout_s", "float", 60.0, "wall-clock time to wait for the readers of wait_for; then the node "
-          "reports which did not come up and does not start", 0.1, 3600.0, "s"),
-    Param("finish_timeout_s", "float", 30.0, "wall-clock time to wait at duration_s for the gated readers to "
-          "take the last messages", 0.0, 3600.0, "s"),
-    Param("real_time_factor", "float", 0.0, "target simulated seconds per wall second; 0 = as fast as possible",
-          1e-4, 1e4, "1", zero_ok=True),
-    Param("duration_s", "float", 0.0, "stop integrating after this much simulation time; 0 = run until stopped",
-          1e-6, 1e9, "s", zero_ok=True),
-    Param("paused", "bool", False, "hold the integration (the state is kept); also set by the ~/pause service"),
-    Param("wear_coupling", "str", "symmetric", "how a WearState enters the model: 'symmetric' (the paper's: one "
-          "stiffness, the clearance grows by the mean worn gap) or 'flanks' (per-flank stiffness and profile errors, "
-          "docs/model.md 'Flanks')", choices=("symmetric", "flanks"), read_only=True),
-    Param("reset_keeps_wear", "bool", True, "~/reset keeps the model's wear state (false: back to the healthy "
-          "meshes)"),
-    Param("diagnostics_period_s", "float", 1.0, "wall-clock period of /diagnostics", 0.05, 60.0, "s"),
-    Param("report_file", "str", "", "write the last diagnostics as JSON to this file when the run ends (finished, "
-          "diverged, failed or stopped): what a supervisor reads after the process is gone; empty: none",
-          read_only=True),
-    Param("ground_truth_every_periods", "int", 0, "excitation periods between tangent-space MLE estimates on "
-          "/reducer/lyapunov_ground_truth (simulation time); 0 = off", 10, 10**9, "1", zero_ok=True),
-    Param("ground_truth_periods", "int", 500, "excitation periods of each tangent-space estimate and of the "
-          "Poincare points it is classified on", 40, 100000, "1"),
-    Param("ground_truth_transient_periods", "int", 1000, "excitation periods integrated before each ground "
-          "truth (from a copy of the current state), so that it tells the attractor, not the transient", 0, 10**6,
-          "1", zero_ok=True),
-    Param("lyapunov_units", "str", "1/s", "units of the ground-truth estimate", choices=("1/s", "1/T_ex")),
-)
+from wear_reducer.sim_params import PARAMS  # noqa: E402  (the node's parameter specs, re-exported)
 
 T_STATE, T_FORCES, T_POINCARE = "/reducer/state", "/reducer/mesh_forces", "/reducer/poincare"
 T_CLOCK, T_LOAD, T_TRUTH = "/clock", "/reducer/wear_load", "/reducer/lyapunov_ground_truth"
@@ -232,7 +166,11 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
         nh = max(base.sun_planet.n_harmonics, 1)
         healthy = planetary_excitation(base.pset, None, nh)
         self._healthy_means = {k: healthy[k].mean_n_per_m for k in ("sun_planet", "planet_ring")}
-        stepper = Stepper(base, op, self.settings)
+        stepper = Stepper(base, op, self.settings, model=reducer_model(cfg))
+        self._deflection_limit_m = deflection_limit_m(cfg, base)
+        if cfg["drive_line"] != "paper" and cfg["ground_truth_every_periods"]:
+            raise ParamError("ground_truth_every_periods: the tangent-space ground truth is the paper model's; "
+                             "allowed 0 with drive_line 'vehicle'")
         why = self._check_rate(cfg, stepper)
         if why:
             raise ParamError(why)
@@ -453,6 +391,11 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
             return -1
         self._publish(chunk)
         self._after_chunk(chunk)
+        if chunk.peak_mesh_deflection_m > self._deflection_limit_m:  # published: it happened; then stop
+            self._fail(f"deflection bound: a mesh deflection of {chunk.peak_mesh_deflection_m * 1e6:.4g} um in "
+                       f"{chunk.start_s:.6g}-{chunk.end_s:.6g} s exceeds the {self._deflection_limit_m * 1e6:.4g} um "
+                       f"of deflection_limit = {self._cfg['deflection_limit']:g} x the static deflection")
+            return -1
         return max(chunk.periods, 1)  # a standstill chunk has none but took time
 
     def _fail(self, why: str) -> None:
