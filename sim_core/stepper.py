@@ -229,6 +229,9 @@ class Stepper:
         ls_sp, cnt = flank_load_sums(f_sp, kk * n0 // n, n0, ph)
         ls_rp, _ = flank_load_sums(f_rp, kk * n0 // n, n0, ph)
         om = float(omega_m[-1])
+        om_steps = np.zeros(steps) if frozen else (np.repeat(omega_m, n) if omega_m.size * n == steps
+                                                    else np.full(steps, om))
+        work = self.reducer_model.boundary_work(A, np.diff(t_step, prepend=t_start), om_steps, self.dyn) or {}
         return Chunk(
             samples=samples, step_index=g0 + i[sel],
             sun_planet_force_n=sc.force_n(fs(f_sp)), planet_ring_force_n=sc.force_n(fs(f_rp)),
@@ -241,7 +244,8 @@ class Stepper:
             motor_speed_rad_s=sc.sun_speed_rad_s(om),
             sun_planet_flank_load_sum_n=sc.force_n(ls_sp), planet_ring_flank_load_sum_n=sc.force_n(ls_rp),
             flank_load_count=cnt,
-            peak_mesh_deflection_m=float(max(np.abs(S.x_sp).max(), np.abs(S.x_rp).max()) * sc.b_d) if steps else 0.0)
+            peak_mesh_deflection_m=float(max(np.abs(S.x_sp).max(), np.abs(S.x_rp).max()) * sc.b_d) if steps else 0.0,
+            tyre_work_j=work.get("tyre_work_j"), mean_tyre_force_n=work.get("mean_tyre_force_n"))
 
     #: h x (highest natural frequency) that a time-varying operating point keeps at any speed:
     #: the steps per period double (a finer table) where the default ones would exceed it

@@ -65,7 +65,9 @@ class Chunk:
     bin over every step and planet, flank_load_count (steps_per_period,) the samples per
     bin (sim_core.phase_load: the dynamic load where on the profile it acts);
     peak_mesh_deflection_m: the largest |X_sp| or |X_rp| [m] over every step of the chunk
-    (the deflection bound of a drive line, sim_node ``deflection_limit``).
+    (the deflection bound of a drive line, sim_node ``deflection_limit``); tyre_work_j and
+    mean_tyre_force_n: with a drive line (sim_core.models.DriveLineModel) the tyre's work on
+    the road over the chunk and its mean longitudinal force, None with the paper's torques.
     """
 
     samples: StateSamples
@@ -87,6 +89,8 @@ class Chunk:
     planet_ring_flank_load_sum_n: np.ndarray | None = None
     flank_load_count: np.ndarray | None = None
     peak_mesh_deflection_m: float = 0.0
+    tyre_work_j: float | None = None
+    mean_tyre_force_n: float | None = None
 
 
 def state_samples_si(t_s: np.ndarray, x_sp: np.ndarray, v_sp: np.ndarray, x_rp: np.ndarray, v_rp: np.ndarray,

@@ -178,6 +178,13 @@ class ReducerModel(ABC):
 
         return mean_frequencies(dyn)
 
+    def boundary_work(self, A: np.ndarray, dt_s: np.ndarray, omega_m: np.ndarray,
+                      dyn: ReducerDynamics) -> dict[str, float] | None:
+        """What a model's boundaries did over the steps A (steps, m) of lengths dt_s [s] at the
+        speeds omega_m (steps,) (the drive line: the tyre's work on the road and its mean
+        force); None where the boundaries are constant torques (the paper's)."""
+        return None
+
     # -- optional capabilities ---------------------------------------------------
     def run_schedule(self, y: np.ndarray, tab: np.ndarray, prm: ModelParams, n_per: int, plan: PeriodPlan,
                      dyn: ReducerDynamics, bound: float, out: np.ndarray) -> tuple[int, int]:

@@ -119,6 +119,22 @@ class DriveLineModel(ReducerModel):
         status, done, _ = dl_run(y, row, q, e, 1, 0, steps, 1, bound, out, True)
         return int(status), int(done)
 
+    def tyre_force_n(self, U: np.ndarray, dyn: ReducerDynamics) -> np.ndarray:
+        """F_x [N] of the contact deflections U (the state's U_t): (C_x / sigma) u, u = U r_t b_d / R_c."""
+        s = scales(dyn)
+        dl = self.drive_line
+        return dl.slip_spring_n_per_m * np.asarray(U) * dl.rolling_radius_m * s.b_d / s.R_c
+
+    def boundary_work(self, A: np.ndarray, dt_s: np.ndarray, omega_m: np.ndarray,
+                      dyn: ReducerDynamics) -> dict[str, float] | None:
+        """The tyre's work on the road, sum F_x v dt [J] (v the vehicle's speed, the schedule's),
+        and its mean force [N] over the steps (the end state of each step, as the samples)."""
+        if A.shape[0] == 0:
+            return {"tyre_work_j": 0.0, "mean_tyre_force_n": 0.0}
+        f = self.tyre_force_n(A[:, _U], dyn)
+        v = scales(dyn).carrier_speed_rad_s(1.0) * np.asarray(omega_m) * self.drive_line.rolling_radius_m
+        return {"tyre_work_j": float(np.sum(f * v * dt_s)), "mean_tyre_force_n": float(np.mean(f))}
+
     def series(self, Y: np.ndarray, kidx: np.ndarray, tab: np.ndarray, prm: ModelParams) -> ModelSeries:
         return SYMMETRIC.series(np.ascontiguousarray(Y[:, :8]), kidx, tab, prm[:1])
 

@@ -155,3 +155,35 @@ def test_paper_model_is_bit_identical_through_the_loaded_rhs() -> None:
 def test_bad_drive_line_names_the_parameter(field: str, value: object) -> None:
     with pytest.raises(ParameterError, match=field):
         replace(DriveLine(), **{field: value})
+
+
+def test_tyre_work_is_fastsims_wheel_energy_over_a_trip() -> None:
+    """UDDS from rest to rest (its first stop after 60 s) with the default drive line: the tyre's
+    work on the road (sum of F_x v dt over every step) is FASTSim's wheel energy for that wheel
+    over the trip within 0.5 % (the rotating parts start and end at rest; the slip and the
+    dampers take what is missing)."""
+    pytest.importorskip("fastsim")
+    from sim_core.vehicle import DriveCycleSpec, run_drive_cycle
+
+    tr = run_drive_cycle(DriveCycleSpec("zoe", "udds"))
+    t = np.asarray(tr.time_s)
+    w = np.asarray(tr.motor_speed_rad_s)
+    stop = float(t[np.nonzero((t > 60) & (w == 0))[0][0]])
+    m = DriveLineModel(replace(DriveLine(), rolling_radius_m=tr.wheel_radius_m))
+    dyn = ReducerDynamics()  # the twin's: E = 1.5 b_d
+    st = Stepper(dyn, OperatingPoint(0.01, 0.0, 0.0), model=m)
+    work: list[tuple[float, float]] = []
+    run_schedule(st, tr.schedule(), until_s=stop, on_chunk=lambda c: work.append((c.end_s, c.tyre_work_j)) and None)
+    W = np.array([x[1] for x in work])
+    fine = np.linspace(0.0, stop, int(stop * 200) + 1)
+    s = tr.at(fine)
+    p = s.motor_torque_nm * s.motor_speed_rad_s
+    drive, regen = np.trapezoid(np.clip(p, 0, None), fine), np.trapezoid(np.clip(p, None, 0), fine)
+    assert st.time_s == pytest.approx(stop, abs=1e-3)
+    assert regen < 0 < drive
+    assert W.sum() == pytest.approx(drive + regen, rel=0.005)  # measured: +0.06 %
+    # each sign differs by the rotating parts' energy, stored while accelerating and returned
+    # while braking (J_eq = 1.55 kg m^2 at the wheel: 1.9 kJ at 56 km/h); measured -1.2 % / -2.5 %
+    stored = W[W > 0].sum() - drive
+    assert -0.03 * drive < stored < 0
+    assert W[W < 0].sum() - regen == pytest.approx(-stored, rel=0.1)
