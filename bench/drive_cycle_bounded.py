@@ -58,7 +58,8 @@ def one(trace, model, dyn: ReducerDynamics, until: float | None) -> dict:
     qs = sch.motor_torque(mid) / (dyn.pset.n_planets * s.R_s)  # quasi-static sun-planet force (no inertia)
     kmh = worst.get("motor_rad_s", 0.0) / trace.ratio * trace.wheel_radius_m * 3.6
     return {"status": status, "simulated_s": st.time_s, "wall_s": wall, "rtf": st.time_s / wall,
-            "peak_deflection_um": worst["peak_m"] * 1e6, "peak_over_static": (worst["peak_m"] - b * dyn.displacement_scale_m) / unit_m,
+            "peak_deflection_um": worst["peak_m"] * 1e6,
+            "peak_over_static": (worst["peak_m"] - b * dyn.displacement_scale_m) / unit_m,
             "peak_t_s": worst.get("t_s"), "peak_speed_kmh": kmh,
             "static_unit_um": unit_m * 1e6, "clearance_um": b * dyn.displacement_scale_m * 1e6,
             "max_chunk_force_n": float(np.max(np.abs(R[:, 2]))), "max_quasi_static_force_n": float(np.max(np.abs(qs))),

@@ -256,7 +256,8 @@ def dl_run(y0: np.ndarray, tab: np.ndarray, p: np.ndarray, d: np.ndarray, n_per:
     dt = _dtuple(d)
     om = 0.0 if frozen else p[16]
     h = 2.0 * math.pi / (p[16] * n_per)
-    y = (y0[0], y0[1], y0[2], y0[3], y0[4], y0[5], y0[6], y0[7], y0[8], y0[9], y0[10], y0[11], y0[12], y0[13])
+    y: tuple[float, ...] = (y0[0], y0[1], y0[2], y0[3], y0[4], y0[5], y0[6], y0[7], y0[8], y0[9], y0[10], y0[11],
+                            y0[12], y0[13])
     k = k0
     rec = out.shape[0]
     r = 0
@@ -292,7 +293,8 @@ def dl_run_periods(y0: np.ndarray, tab: np.ndarray, p: np.ndarray, d: np.ndarray
     acceleration a_nom[j] (dimensionless), n_per steps each; every step to out."""
     q = p.copy()
     e = d.copy()
-    y = (y0[0], y0[1], y0[2], y0[3], y0[4], y0[5], y0[6], y0[7], y0[8], y0[9], y0[10], y0[11], y0[12], y0[13])
+    y: tuple[float, ...] = (y0[0], y0[1], y0[2], y0[3], y0[4], y0[5], y0[6], y0[7], y0[8], y0[9], y0[10], y0[11],
+                            y0[12], y0[13])
     rec = out.shape[0]
     r = 0
     status = 0

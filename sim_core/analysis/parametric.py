@@ -177,7 +177,7 @@ class _Linear:
 
     def trace(self, om: np.ndarray) -> np.ndarray:
         tr = float(np.trace(self.J0[0]))  # constant in tau: the damping terms
-        return tr + (0.0 if self.Jg is None else om * float(np.trace(self.Jg[0])))
+        return np.asarray(tr + (0.0 if self.Jg is None else om * float(np.trace(self.Jg[0]))), dtype=float)
 
 
 @dataclass(frozen=True)
