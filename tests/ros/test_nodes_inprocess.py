@@ -233,3 +233,42 @@ def test_divergence_reports_error_and_stops(ros):
     t = sim.stepper.time_s
     time.sleep(0.3)
     assert sim.stepper.time_s == t
+
+
+def test_drive_line_node_carries_the_load_and_stops_at_its_deflection_bound(ros):
+    """sim_node with drive_line:=vehicle at a steady point: the mean sun-planet force over whole
+    periods is the static load share T_m / (N R_s) (the tyre carries i T_m) within 0.5 %; with a
+    deflection_limit the imposed error's vibration exceeds, the run stops with the reason and
+    the offending chunk is published."""
+    from sim_core.wear import nominal_mesh_load
+    from sim_core.dynamics_params import ReducerDynamics
+    from sim_node_helpers import rate_for
+    from wear_reducer.msg_convert import mesh_forces_from_msg
+    from wear_reducer.topics import qos_profile
+    from wear_reducer_interfaces.msg import MeshForces
+
+    ctx, add = ros
+    import rclpy
+
+    SimNode = __import__("wear_reducer.sim_node", fromlist=["SimNode"]).SimNode
+    got = []
+    probe = add(rclpy.create_node("probe_dl", context=ctx))
+    probe.create_subscription(MeshForces, "/reducer/mesh_forces", lambda m: got.append(mesh_forces_from_msg(m)),
+                              qos_profile("reliable", 1000))
+    sim = add(SimNode({"omega_m": 0.9, "publish_rate_hz": rate_for(0.9, 20), "poincare_every": 0, "duration_s": 0.2,
+                       "drive_line": "vehicle"}, context=ctx))
+    until(lambda: sim.finished.is_set(), 60, "sim_node to finish 0.2 s")
+    until(lambda: sum(len(g["time"]) for g in got) >= sim.samples_published, 20, "all force samples")
+    assert sim.stepper.model == "driveline" and sim.stepper.y.shape == (14,)
+    t = np.concatenate([g["time"] for g in got])
+    F = np.concatenate([g["sun_planet_force"] for g in got])
+    T = 1.0 / sim.mesh_frequency_hz
+    last = F[t >= 0.1][: int((0.1 // T) * 20)]
+    assert last.mean() == pytest.approx(nominal_mesh_load(ReducerDynamics().pset, 1000.0 / 3.0), rel=5e-3)
+
+    bounded = add(SimNode({"omega_m": 0.19, "motor_torque_nm": 20.0, "wheel_torque_nm": 60.0, "poincare_every": 0,
+                           "publish_rate_hz": rate_for(0.19, 10), "duration_s": 2.0, "drive_line": "vehicle",
+                           "deflection_limit": 1.5}, node_name="sim_bounded", context=ctx))
+    until(lambda: bounded.status == "diverged", 60, "the deflection bound to stop the run")
+    assert "deflection bound" in bounded.error and "deflection_limit = 1.5" in bounded.error
+    assert bounded.stepper.time_s < 2.0 and bounded.published["/reducer/state"] >= 1

@@ -38,6 +38,10 @@ def test_udds_start_followed_and_recorded(tmp_path, ros_env):
     assert float(diag["sim_time_s"]) == pytest.approx(30.0, abs=0.05)
     d = decode_twin(read_recording(run / "mcap"))
     trace = run_drive_cycle(DriveCycleSpec("zoe", "udds"))
+    sim_cfg = json.loads((run / "config.json").read_text())["params"]["sim_node"]
+    # the reducer in the car's drive line, the vehicle's wheel, stopped beyond 20 x the static deflection
+    assert sim_cfg["drive_line"] == "vehicle" and sim_cfg["deflection_limit"] == 20.0
+    assert sim_cfg["tyre_rolling_radius_m"] == pytest.approx(trace.wheel_radius_m)
     assert d.counts["/reducer/operating_point"] == int(diag["operating_point_samples"]) > 60
     t = d.state["time"]
     assert np.all(np.diff(t) > 0) and t[0] < 0.01 and t[-1] == pytest.approx(30.0, abs=0.05)
