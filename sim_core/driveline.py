@@ -287,10 +287,12 @@ def dl_run(y0: np.ndarray, tab: np.ndarray, p: np.ndarray, d: np.ndarray, n_per:
 @njit(cache=True)
 def dl_run_periods(y0: np.ndarray, tab: np.ndarray, p: np.ndarray, d: np.ndarray, n_per: int, omegas: np.ndarray,
                    tm_bar: np.ndarray, f_ref: np.ndarray, a_nom: np.ndarray, bound: float,
-                   out: np.ndarray) -> tuple[int, int]:
+                   out: np.ndarray, frozen: bool = False) -> tuple[int, int]:
     """:func:`sim_core.kernels.sym_run_periods` for the drive-line model: period j at its
     speed omegas[j], reference torque tm_bar[j], reference traction f_ref[j] and wheel line
-    acceleration a_nom[j] (dimensionless), n_per steps each; every step to out."""
+    acceleration a_nom[j] (dimensionless), n_per steps each; every step to out.  ``frozen``:
+    standstill, the table's row 0 at every step and the vehicle at rest (omegas then set the
+    step only, h = 2 pi / (omegas[j] n_per))."""
     q = p.copy()
     e = d.copy()
     y: tuple[float, ...] = (y0[0], y0[1], y0[2], y0[3], y0[4], y0[5], y0[6], y0[7], y0[8], y0[9], y0[10], y0[11],
@@ -307,8 +309,10 @@ def dl_run_periods(y0: np.ndarray, tab: np.ndarray, p: np.ndarray, d: np.ndarray
         pt = _ptuple(q)
         dt = _dtuple(e)
         h = 2.0 * math.pi / (omegas[j] * n_per)
+        om = 0.0 if frozen else omegas[j]
         for k in range(n_per):
-            y = _step(y, h, tab, 2 * k, 2 * k + 1, 2 * k + 2, pt, dt, omegas[j])
+            i = 0 if frozen else 2 * k
+            y = _step(y, h, tab, i, i if frozen else i + 1, i if frozen else i + 2, pt, dt, om)
             if r < rec:
                 for c in range(14):
                     out[r, c] = y[c]

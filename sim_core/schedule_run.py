@@ -73,7 +73,7 @@ def advance_chunk(st: "Stepper", sch: "OperatingSchedule", d: ChunkDecision, dec
     horizon = min(st.time_s + MAX_CHUNK_S, d.until_s)
     t1 = horizon if not sch.is_standstill(st.dyn, st.time_s) else \
         min(sch.standstill_until(st.dyn, st.time_s, 1e-3, horizon), d.until_s)
-    return st.advance_standstill(max(t1 - st.time_s, 1e-6), float(sch.motor_torque(st.time_s)), decimation=decimation)
+    return st.advance_standstill(max(t1 - st.time_s, 1e-6), sch.motor_torque, decimation=decimation)
 
 
 def run_schedule(st: "Stepper", sch: "OperatingSchedule", until_s: float | None = None, periods: int = 128,

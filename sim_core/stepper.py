@@ -317,36 +317,41 @@ class Stepper:
         t_step = (plan.start_s[:, None] + plan.length_s[:, None] * frac[None, :]).ravel()
         return self._assemble(out, 0, g0, p0, t_start, t_step, t_end, int(periods), decimation, plan.omega_m, n, tab)
 
-    def advance_standstill(self, duration_s: float, motor_torque_nm: float = 0.0, wheel_torque_nm: float | None = None,
-                           decimation: int = 1) -> "Chunk":
+    def advance_standstill(self, duration_s: float, motor_torque_nm: float | Callable[[np.ndarray], np.ndarray] = 0.0,
+                           wheel_torque_nm: float | None = None, decimation: int = 1) -> "Chunk":
         """Integrate ``duration_s`` with the mesh at rest (the phase frozen where it is; no
         period ends): the excitation row of the current phase, no transmission-error
         acceleration (e'' = 0 at rest), steps of h = STEP_BOUND / (highest natural frequency),
-        the last such step shortened to end at duration_s.  wheel_torque_nm None: i T_m (at
-        rest nothing accelerates).  A model with ``run_standstill`` (symmetric, driveline)."""
+        the last such step shortened to end at duration_s.  ``motor_torque_nm``: a constant or
+        a function of the time [s] (a schedule's motor_torque: evaluated at every step's
+        middle, so a torque that changes at rest, a reversal test, is followed smoothly).
+        wheel_torque_nm None: i T_m (at rest nothing accelerates).  A model with
+        ``run_standstill`` (symmetric, driveline)."""
         from .schedule import rigid_body_balance
 
         if not (duration_s > 0 and math.isfinite(duration_s)):
             raise ParameterError("duration_s", duration_s, "a finite value > 0 s")
         sc = self.scales
-        tw = rigid_body_balance(self.dyn).ratio * motor_torque_nm if wheel_torque_nm is None else wheel_torque_nm
         h = self.STEP_BOUND / self._highest_frequency()
         steps = max(1, math.ceil(duration_s * sc.omega_d / h - 1e-9))
         h = duration_s * sc.omega_d / steps
+        g0, p0, t_start = self.steps_total, self.periods_total, self.time_s
+        t_step = t_start + (np.arange(steps) + 1.0) * h / sc.omega_d
+        tm = (np.asarray(motor_torque_nm(t_step - 0.5 * h / sc.omega_d), dtype=float) if callable(motor_torque_nm)
+              else np.full(steps, float(motor_torque_nm)))
+        tw = rigid_body_balance(self.dyn).ratio * tm if wheel_torque_nm is None else np.full(steps, float(wheel_torque_nm))
         row = np.array(self._tab[2 * self.k])
         row[2:4] = 0.0  # the imposed transmission error does not accelerate at rest
         frozen = np.ascontiguousarray(np.repeat(row[None, :], 3, axis=0))
-        g0, p0, t_start = self.steps_total, self.periods_total, self.time_s
         out = np.empty((steps, self._m))
-        status, done = self.reducer_model.run_standstill(self.y, frozen, self._prm, h, steps, motor_torque_nm, tw,
-                                                         self.dyn, self.settings.divergence_bound, out)
+        status, done = self.reducer_model.run_standstill(self.y, frozen, self._prm, h, tm, tw, self.dyn,
+                                                         self.settings.divergence_bound, out)
         t_end = t_start + done * h / sc.omega_d
         self._seg_tau0, self._seg_steps = t_end * sc.omega_d, 0
         self.steps_total += done
         if status:
             raise DivergenceError(f"streamed {self.model} model diverged at standstill at t = {t_end:.6g} s",
                                   divergence_params(self.dyn, self.op, 1))
-        t_step = t_start + (np.arange(steps) + 1.0) * h / sc.omega_d
         return self._assemble(out, self.k, g0, p0, t_start, t_step, t_end, 0, decimation, np.zeros(1),
                               self.settings.steps_per_period, frozen, frozen=True)
 

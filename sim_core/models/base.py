@@ -193,11 +193,12 @@ class ReducerModel(ABC):
         periods done). Not every model follows a schedule."""
         raise ParameterError("model", self.name, "a model that follows a schedule ('symmetric', 'driveline')")
 
-    def run_standstill(self, y: np.ndarray, row: np.ndarray, prm: ModelParams, h: float, steps: int,
-                       motor_torque_nm: float, wheel_torque_nm: float, dyn: ReducerDynamics, bound: float,
+    def run_standstill(self, y: np.ndarray, row: np.ndarray, prm: ModelParams, h: float,
+                       motor_torque_nm: np.ndarray, wheel_torque_nm: np.ndarray, dyn: ReducerDynamics, bound: float,
                        out: np.ndarray) -> tuple[int, int]:
-        """Advance y ``steps`` steps of h with the mesh at rest on the excitation row ``row``
-        (3, k) (Stepper.advance_standstill); returns (status, steps done)."""
+        """Advance y one step of h per entry of the torques (each step's, at its middle) with
+        the mesh at rest on the excitation row ``row`` (3, k) (Stepper.advance_standstill);
+        every step to out; returns (status, steps done)."""
         raise ParameterError("model", self.name, "a model with standstill ('symmetric', 'driveline')")
 
     def monodromy(self, y0: np.ndarray, tab: np.ndarray, prm: ModelParams, n_per: int,

@@ -20,7 +20,7 @@ import numpy.typing as npt
 from ..driveline import DL_STATE, DriveLine, dl_jacobian, dl_run, dl_run_periods, driveline_vector
 from ..dynamics_params import OperatingPoint, ReducerDynamics
 from ..model import SYM_STATE
-from ..scaling import motor_torque_bar, scales, wheel_torque_bar
+from ..scaling import scales, wheel_torque_bar
 from .base import EquilibriumProblem, ModelParams, ModelSeries, ReducerModel, register_model
 from .symmetric import SYMMETRIC
 
@@ -106,17 +106,15 @@ class DriveLineModel(ReducerModel):
         status, done = dl_run_periods(y, tab, p, d, n_per, plan.omega_m, tm, f_ref, a_nom, bound, out)
         return int(status), int(done)
 
-    def run_standstill(self, y: np.ndarray, row: np.ndarray, prm: ModelParams, h: float, steps: int,
-                       motor_torque_nm: float, wheel_torque_nm: float, dyn: ReducerDynamics, bound: float,
+    def run_standstill(self, y: np.ndarray, row: np.ndarray, prm: ModelParams, h: float,
+                       motor_torque_nm: np.ndarray, wheel_torque_nm: np.ndarray, dyn: ReducerDynamics, bound: float,
                        out: np.ndarray) -> tuple[int, int]:
         p, d = prm
         s = scales(dyn)
-        q, e = p.copy(), d.copy()
-        q[13] = motor_torque_bar(motor_torque_nm, s)
-        q[16] = 2.0 * np.pi / h  # sets h only: the kernel's vehicle speed is 0 when frozen
-        e[5] = 0.0
-        e[10] = wheel_torque_bar(wheel_torque_nm, s)
-        status, done, _ = dl_run(y, row, q, e, 1, 0, steps, 1, bound, out, True)
+        tm = np.asarray(motor_torque_nm, dtype=float) / (s.R_s * s.k_ref * s.b_d)
+        f_ref = np.asarray(wheel_torque_nm, dtype=float) / (s.R_c * s.k_ref * s.b_d)
+        om = np.full(tm.size, 2.0 * np.pi / h)  # sets h only: the vehicle is at rest
+        status, done = dl_run_periods(y, row, p, d, 1, om, tm, f_ref, np.zeros(tm.size), bound, out, True)
         return int(status), int(done)
 
     def tyre_force_n(self, U: np.ndarray, dyn: ReducerDynamics) -> np.ndarray:

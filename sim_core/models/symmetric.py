@@ -151,17 +151,18 @@ class SymmetricModel(ReducerModel):
         status, done = sym_run_periods(y, tab, p, n_per, plan.omega_m, tm, tw, bound, out)
         return int(status), int(done)
 
-    def run_standstill(self, y: np.ndarray, row: np.ndarray, prm: ModelParams, h: float, steps: int,
-                       motor_torque_nm: float, wheel_torque_nm: float, dyn: ReducerDynamics, bound: float,
+    def run_standstill(self, y: np.ndarray, row: np.ndarray, prm: ModelParams, h: float,
+                       motor_torque_nm: np.ndarray, wheel_torque_nm: np.ndarray, dyn: ReducerDynamics, bound: float,
                        out: np.ndarray) -> tuple[int, int]:
-        from ..scaling import motor_torque_bar, wheel_torque_bar
+        from ..kernels import sym_run_periods
 
         (p,) = prm
         sc = scales(dyn)
-        q = p.copy()
-        q[13], q[14] = motor_torque_bar(motor_torque_nm, sc), wheel_torque_bar(wheel_torque_nm, sc)
-        q[16] = 2.0 * np.pi / h  # sym_run's h = 2 pi / (Omega_m n_per) with n_per = 1; Omega_m enters only via h here
-        status, done, _ = sym_run(y, row, q, 1, 0, steps, 1, bound, out)
+        tm = np.asarray(motor_torque_nm, dtype=float) / (sc.R_s * sc.k_ref * sc.b_d)  # scaling.motor_torque_bar
+        tw = np.asarray(wheel_torque_nm, dtype=float) / (sc.R_c * sc.k_ref * sc.b_d)  # scaling.wheel_torque_bar
+        # one "period" of one step per entry: h = 2 pi / (Omega n_per) with n_per = 1 sets the step only
+        om = np.full(tm.size, 2.0 * np.pi / h)
+        status, done = sym_run_periods(y, row, p, 1, om, tm, tw, bound, out)
         return int(status), int(done)
 
     def monodromy(self, y0: np.ndarray, tab: np.ndarray, prm: ModelParams, n_per: int,
