@@ -29,12 +29,14 @@ the reducer's eight relative states, then along the line of action at R_c
     U    = R_c u / (r_t b_d)                   (contact deflection)
     T    = T_m,bar                             (motor torque, the current loop's state)
     Z    = integral of the speed loop's error  (speed mode)
+    Th   = R_c (theta_b - theta_nom) / b_d     (the belt's angle ahead of the no-slip rotation:
+                                                the slip's integral, for the wheel's angle)
 
 and with F_sw = K_sw X_wb + C_sw X_wb' (line force of the sidewall), F_t = K_x U (the tyre
 force as a line force at R_c), a_h = mu_h (F_cw - F_sw), a_b = mu_b (F_sw - F_t):
 
     X_wb'' = a_h - a_b,    W' = a_b - a_nom,    U' = W - g U,
-    T' = w_c (T_cmd - T),  Z' = e,   T_cmd = T_ref + k_p e + k_i Z (speed mode; T_ref otherwise)
+    Th' = W,  T' = w_c (T_cmd - T),  Z' = e,   T_cmd = T_ref + k_p e + k_i Z (speed mode; T_ref otherwise)
 
 with K_sw = k_sw / (R_c^2 k_es), C_sw = c_sw w_d / (R_c^2 k_es), K_x = (C_x / sigma)
 (r_t / R_c)^2 / k_es, mu_b = M_d R_c^2 / I_b, g = |v| / (sigma w_d), a_nom = R_c alpha_w / (b_d
@@ -68,7 +70,7 @@ __all__ = ["DriveLine", "DL_STATE", "DL_PARAMS", "MOTOR_CONTROLS", "driveline_ve
            "dl_run_periods", "dl_jacobian"]
 
 #: The drive line's states after the reducer's eight (module docstring).
-DL_STATE = ("X_wb", "V_wb", "W_b", "U_t", "T_m", "Z_w")
+DL_STATE = ("X_wb", "V_wb", "W_b", "U_t", "T_m", "Z_w", "Th_b")
 #: Layout of the drive line's dimensionless parameter vector d.
 DL_PARAMS = ("mu_b", "k_sw", "c_sw", "k_x", "g_per_omega", "a_nom", "mode", "w_c", "k_p", "k_i", "f_ref")
 MOTOR_CONTROLS = ("ideal", "torque", "speed")
@@ -163,8 +165,8 @@ def driveline_vector(dl: DriveLine, R_s: float, R_c: float, M_d: float, k_ref: f
 @njit(cache=True, inline="always")
 def dl_rhs(y: tuple[float, ...], r: tuple[float, ...], p: tuple[float, ...], d: tuple[float, ...],
            om: float) -> tuple[float, float, float, float, float, float, float, float, float, float, float, float,
-                               float, float]:
-    """dy/dtau of the reducer with its drive line (module docstring), y a 14-tuple, r a
+                               float, float, float]:
+    """dy/dtau of the reducer with its drive line (module docstring), y a 15-tuple, r a
     SYM_ROW, p the reducer's vector (p[4] = mu of the hub, p[13] the reference torque), d
     :data:`DL_PARAMS`, om the schedule's Omega_m (the vehicle speed's)."""
     mode = d[6]
@@ -182,14 +184,14 @@ def dl_rhs(y: tuple[float, ...], r: tuple[float, ...], p: tuple[float, ...], d: 
         cmd = p[13]
     dt = 0.0 if mode == 0.0 else d[7] * (cmd - y[12])
     return (red[0], red[1], red[2], red[3], red[4], red[5], red[6], red[7],
-            y[9], red[8] - ab, ab - d[5], y[10] - g * y[11], dt, e)
+            y[9], red[8] - ab, ab - d[5], y[10] - g * y[11], dt, e, y[10])
 
 
 @njit(cache=True, inline="always")
 def _lin(y: tuple[float, ...], a: float, k: tuple[float, ...]) -> tuple[float, ...]:
     return (y[0] + a * k[0], y[1] + a * k[1], y[2] + a * k[2], y[3] + a * k[3], y[4] + a * k[4],
             y[5] + a * k[5], y[6] + a * k[6], y[7] + a * k[7], y[8] + a * k[8], y[9] + a * k[9],
-            y[10] + a * k[10], y[11] + a * k[11], y[12] + a * k[12], y[13] + a * k[13])
+            y[10] + a * k[10], y[11] + a * k[11], y[12] + a * k[12], y[13] + a * k[13], y[14] + a * k[14])
 
 
 @njit(cache=True, inline="always")
@@ -216,15 +218,17 @@ def _step(y: tuple[float, ...], h: float, tab: np.ndarray, i0: int, i1: int, i2:
             y[10] + h6 * (k1[10] + 2.0 * (k2[10] + k3[10]) + k4[10]),
             y[11] + h6 * (k1[11] + 2.0 * (k2[11] + k3[11]) + k4[11]),
             y[12] + h6 * (k1[12] + 2.0 * (k2[12] + k3[12]) + k4[12]),
-            y[13] + h6 * (k1[13] + 2.0 * (k2[13] + k3[13]) + k4[13]))
+            y[13] + h6 * (k1[13] + 2.0 * (k2[13] + k3[13]) + k4[13]),
+            y[14] + h6 * (k1[14] + 2.0 * (k2[14] + k3[14]) + k4[14]))
 
 
 @njit(cache=True)
 def _sane(y: tuple[float, ...], bound: float) -> bool:
     """Displacements (the reducer's, the sidewall's, the contact's) below bound, velocities
-    below 1e3 bound, the controller's states finite."""
+    below 1e3 bound, the controller's states and the belt's angle (it grows with the slip)
+    finite."""
     ok = True
-    for i in range(14):
+    for i in range(15):
         v = y[i]
         lim = bound if (i < 10 and i % 2 == 0) or i == 11 else 1e3 * bound
         if i >= 12:
@@ -248,7 +252,7 @@ def _dtuple(d: np.ndarray) -> tuple[float, ...]:
 @njit(cache=True)
 def dl_run(y0: np.ndarray, tab: np.ndarray, p: np.ndarray, d: np.ndarray, n_per: int, k0: int, nsteps: int,
            dec: int, bound: float, out: np.ndarray, frozen: bool) -> tuple[int, int, int]:
-    """:func:`sim_core.kernels.sym_run` for the drive-line model (14 states): nsteps RK4 steps
+    """:func:`sim_core.kernels.sym_run` for the drive-line model (15 states): nsteps RK4 steps
     of h = 2 pi / (p[16] n_per) from phase index k0, every dec-th state to out, checked once
     per period and at the end; ``frozen``: the table has one row for every phase (standstill:
     the vehicle speed is then 0, whatever p[16], which sets only h)."""
@@ -257,7 +261,7 @@ def dl_run(y0: np.ndarray, tab: np.ndarray, p: np.ndarray, d: np.ndarray, n_per:
     om = 0.0 if frozen else p[16]
     h = 2.0 * math.pi / (p[16] * n_per)
     y: tuple[float, ...] = (y0[0], y0[1], y0[2], y0[3], y0[4], y0[5], y0[6], y0[7], y0[8], y0[9], y0[10], y0[11],
-                            y0[12], y0[13])
+                            y0[12], y0[13], y0[14])
     k = k0
     rec = out.shape[0]
     r = 0
@@ -274,12 +278,12 @@ def dl_run(y0: np.ndarray, tab: np.ndarray, p: np.ndarray, d: np.ndarray, n_per:
                 status = 1
                 break
         if (s + 1) % dec == 0 and r < rec:
-            for c in range(14):
+            for c in range(15):
                 out[r, c] = y[c]
             r += 1
     if status == 0 and not _sane(y, bound):
         status = 1
-    for c in range(14):
+    for c in range(15):
         y0[c] = y[c]
     return status, done, k
 
@@ -296,7 +300,7 @@ def dl_run_periods(y0: np.ndarray, tab: np.ndarray, p: np.ndarray, d: np.ndarray
     q = p.copy()
     e = d.copy()
     y: tuple[float, ...] = (y0[0], y0[1], y0[2], y0[3], y0[4], y0[5], y0[6], y0[7], y0[8], y0[9], y0[10], y0[11],
-                            y0[12], y0[13])
+                            y0[12], y0[13], y0[14])
     rec = out.shape[0]
     r = 0
     status = 0
@@ -314,14 +318,14 @@ def dl_run_periods(y0: np.ndarray, tab: np.ndarray, p: np.ndarray, d: np.ndarray
             i = 0 if frozen else 2 * k
             y = _step(y, h, tab, i, i if frozen else i + 1, i if frozen else i + 2, pt, dt, om)
             if r < rec:
-                for c in range(14):
+                for c in range(15):
                     out[r, c] = y[c]
                 r += 1
         if not _sane(y, bound):
             status = 1
             break
         done += 1
-    for c in range(14):
+    for c in range(15):
         y0[c] = y[c]
     return status, done
 
@@ -329,20 +333,20 @@ def dl_run_periods(y0: np.ndarray, tab: np.ndarray, p: np.ndarray, d: np.ndarray
 @njit(cache=True)
 def dl_jacobian(y: np.ndarray, r: np.ndarray, p: np.ndarray, d: np.ndarray, om: float, eps: float,
                 J: np.ndarray) -> None:
-    """d(dy/dtau)/dy (14 x 14) into J by central differences of :func:`dl_rhs` at y, the row
+    """d(dy/dtau)/dy (15 x 15) into J by central differences of :func:`dl_rhs` at y, the row
     r (SYM_ROW) and the vehicle speed's Omega_m om: exact up to rounding where the meshes stay
     on one flank (the model is then linear in y)."""
     pt = _ptuple(p)
     dt = _dtuple(d)
     rt = _row(r.reshape(1, r.shape[0]), 0)
-    for c in range(14):
+    for c in range(15):
         a = y.copy()
         b = y.copy()
         a[c] += eps
         b[c] -= eps
-        ya = (a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7], a[8], a[9], a[10], a[11], a[12], a[13])
-        yb = (b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7], b[8], b[9], b[10], b[11], b[12], b[13])
+        ya = (a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7], a[8], a[9], a[10], a[11], a[12], a[13], a[14])
+        yb = (b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7], b[8], b[9], b[10], b[11], b[12], b[13], b[14])
         fa = dl_rhs(ya, rt, pt, dt, om)
         fb = dl_rhs(yb, rt, pt, dt, om)
-        for i in range(14):
+        for i in range(15):
             J[i, c] = (fa[i] - fb[i]) / (2.0 * eps)

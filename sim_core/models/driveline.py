@@ -1,6 +1,6 @@
 """The symmetric reducer in a vehicle's drive line: hub, tyre belt on the sidewall, tyre-road
 slip with a relaxation length, the inverter's torque (sim_core.driveline; docs/model.md,
-"The drive line"). 14 states: the symmetric model's 8, then :data:`sim_core.driveline.DL_STATE`.
+"The drive line"). 15 states: the symmetric model's 8, then :data:`sim_core.driveline.DL_STATE`.
 
 Its parameters are ``(p, d)``: p the symmetric vector of :data:`sim_core.scaling.PARAM_NAMES`
 with the hub in place of the whole wheel (mu_w = M_d R_c^2 / I_h) and p[13] the reference
@@ -30,7 +30,7 @@ if TYPE_CHECKING:
 __all__ = ["DriveLineModel", "DRIVELINE"]
 
 _M = len(SYM_STATE) + len(DL_STATE)
-_X_WB, _V_WB, _W, _U, _T, _Z = range(8, 14)
+_X_WB, _V_WB, _W, _U, _T, _Z, _TH = range(8, 15)
 
 
 class DriveLineModel(ReducerModel):
@@ -170,7 +170,7 @@ class DriveLineModel(ReducerModel):
         return y
 
     def jacobian(self, y: np.ndarray, row: np.ndarray, prm: ModelParams, omega_m: float, eps: float = 1e-6) -> np.ndarray:
-        """d(dy/dtau)/dy (14 x 14) at y, the excitation row ``row`` and the vehicle speed of
+        """d(dy/dtau)/dy (15 x 15) at y, the excitation row ``row`` and the vehicle speed of
         ``omega_m`` (sim_core.driveline.dl_jacobian: central differences, exact on one flank)."""
         p, d = prm
         J = np.empty((_M, _M))
@@ -186,7 +186,7 @@ class DriveLineModel(ReducerModel):
         return lin, self.parameters(lin, OperatingPoint()), y
 
     def jacobian_tables(self, dyn: ReducerDynamics, n_steps: int) -> tuple[np.ndarray, np.ndarray]:
-        """(J0, Jg), each (2n + 1, 14, 14): the linear system's Jacobian (no backlash, no
+        """(J0, Jg), each (2n + 1, 15, 15): the linear system's Jacobian (no backlash, no
         transmission error; sim_core.analysis.parametric) at the table's half-step phases is
         J0 + Omega_m Jg (the vehicle speed enters through the slip rate g, linearly)."""
         lin, prm, y = self._linear(dyn)

@@ -259,7 +259,7 @@ def test_drive_line_node_carries_the_load_and_stops_at_its_deflection_bound(ros)
                        "drive_line": "vehicle"}, context=ctx))
     until(lambda: sim.finished.is_set(), 60, "sim_node to finish 0.2 s")
     until(lambda: sum(len(g["time"]) for g in got) >= sim.samples_published, 20, "all force samples")
-    assert sim.stepper.model == "driveline" and sim.stepper.y.shape == (14,)
+    assert sim.stepper.model == "driveline" and sim.stepper.y.shape == (15,)
     t = np.concatenate([g["time"] for g in got])
     F = np.concatenate([g["sun_planet_force"] for g in got])
     T = 1.0 / sim.mesh_frequency_hz

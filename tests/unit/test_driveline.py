@@ -46,7 +46,9 @@ def test_static_state_is_a_fixed_point(mode: str, omega: float) -> None:
     y = m.static_state(DYN, op)
     p, d = m.parameters(DYN, op)
     dy = np.array(dl_rhs(tuple(y), mean_row(DYN), tuple(p), tuple(d), op.omega_m))
-    assert np.max(np.abs(dy)) < 1e-9 * max(1.0, np.max(np.abs(y)))
+    # every state at rest but the belt's angle, which runs ahead of the no-slip rotation at the slip speed
+    assert np.max(np.abs(dy[:14])) < 1e-9 * max(1.0, np.max(np.abs(y)))
+    assert dy[14] == y[10] and (y[10] > 0) == (op.omega_m > 0)
     assert m.state_names(DYN)[8:] == DL_STATE
 
 
