@@ -33,7 +33,7 @@ from .scaling import Scales, scales
 if TYPE_CHECKING:
     from .dynamics_params import StiffnessSeries
     from .schedule import OperatingSchedule, PeriodPlan
-    from .stream import Chunk
+    from .stream import Chunk, DriveSignals
 
 __all__ = ["Stepper"]
 
@@ -189,7 +189,7 @@ class Stepper:
 
     def _assemble(self, A: np.ndarray, k0: int, g0: int, p0: int, t_start: float, t_step: np.ndarray, t_end: float,
                   periods: int, decimation: int, omega_m: np.ndarray, n: int, tab: np.ndarray,
-                  frozen: bool = False) -> "Chunk":
+                  frozen: bool = False, torque_nm: np.ndarray | None = None) -> "Chunk":
         """The Chunk of the states A (steps, m) integrated from phase index k0 of a period of
         n steps (table ``tab``), global step g0 and period count p0; t_step the time [s] of
         each step's end; omega_m the speed(s) of the chunk (its last is reported); frozen:
@@ -232,6 +232,9 @@ class Stepper:
         om_steps = np.zeros(steps) if frozen else (np.repeat(omega_m, n) if omega_m.size * n == steps
                                                     else np.full(steps, om))
         work = self.reducer_model.boundary_work(A, np.diff(t_step, prepend=t_start), om_steps, self.dyn) or {}
+        ref = np.full(steps, self.op.motor_torque_nm) if torque_nm is None else torque_nm
+        signals = self._signals(A[sel], kt[sel], tab, p0 + ((np.full(sel.size, k0) if frozen else k0 + i[sel]) / n),
+                                om_steps[sel], ref[sel], t_sel, 0.0 if frozen else 2 * math.pi / (om * n))
         return Chunk(
             samples=samples, step_index=g0 + i[sel],
             sun_planet_force_n=sc.force_n(fs(f_sp)), planet_ring_force_n=sc.force_n(fs(f_rp)),
@@ -245,7 +248,24 @@ class Stepper:
             sun_planet_flank_load_sum_n=sc.force_n(ls_sp), planet_ring_flank_load_sum_n=sc.force_n(ls_rp),
             flank_load_count=cnt,
             peak_mesh_deflection_m=float(max(np.abs(S.x_sp).max(), np.abs(S.x_rp).max()) * sc.b_d) if steps else 0.0,
-            tyre_work_j=work.get("tyre_work_j"), mean_tyre_force_n=work.get("mean_tyre_force_n"))
+            tyre_work_j=work.get("tyre_work_j"), mean_tyre_force_n=work.get("mean_tyre_force_n"), signals=signals)
+
+    def _signals(self, A: np.ndarray, kidx: np.ndarray, tab: np.ndarray, cycles: np.ndarray, omega_m: np.ndarray,
+                 torque_nm: np.ndarray, t_s: np.ndarray, h: float) -> "DriveSignals":
+        """The DriveSignals (sim_core.stream) at the sample states A: mesh cycles since the start
+        ``cycles``, the step h (for the excitation error's rate), the reference torque."""
+        from .stream import DriveSignals
+
+        sc, mdl = self.scales, self.reducer_model
+        theta = 2.0 * math.pi * cycles / sc.z_ring
+        omega = omega_m * sc.omega_d / sc.z_ring
+        dev = mdl.wheel_deviation(A, self.dyn)
+        if dev is not None:
+            theta, omega = theta + dev[0], omega + dev[1]
+        d, v = mdl.windup(A, kidx, tab, h)
+        return DriveSignals(t_s, sc.ratio * theta + d * sc.b_d / sc.R_s,
+                            sc.ratio * omega + v * sc.b_d * sc.omega_d / sc.R_s,
+                            theta, omega, mdl.motor_torque_nm(A, np.asarray(torque_nm, dtype=float), self.dyn))
 
     #: h x (highest natural frequency) that a time-varying operating point keeps at any speed:
     #: the steps per period double (a finer table) where the default ones would exceed it
@@ -315,7 +335,8 @@ class Stepper:
                                   f"{t_end:.6g} s", divergence_params(self.dyn, self.op, n))
         frac = (np.arange(n) + 1.0) / n
         t_step = (plan.start_s[:, None] + plan.length_s[:, None] * frac[None, :]).ravel()
-        return self._assemble(out, 0, g0, p0, t_start, t_step, t_end, int(periods), decimation, plan.omega_m, n, tab)
+        return self._assemble(out, 0, g0, p0, t_start, t_step, t_end, int(periods), decimation, plan.omega_m, n, tab,
+                              torque_nm=np.repeat(np.asarray(plan.motor_torque_nm, dtype=float), n))
 
     def advance_standstill(self, duration_s: float, motor_torque_nm: float | Callable[[np.ndarray], np.ndarray] = 0.0,
                            wheel_torque_nm: float | None = None, decimation: int = 1) -> "Chunk":
@@ -353,7 +374,7 @@ class Stepper:
             raise DivergenceError(f"streamed {self.model} model diverged at standstill at t = {t_end:.6g} s",
                                   divergence_params(self.dyn, self.op, 1))
         return self._assemble(out, self.k, g0, p0, t_start, t_step, t_end, 0, decimation, np.zeros(1),
-                              self.settings.steps_per_period, frozen, frozen=True)
+                              self.settings.steps_per_period, frozen, frozen=True, torque_nm=tm)
 
     def mesh_forces_n(self) -> MeshForcesN:
         """Current forces [N] along the lines of action: 'ms', 'cw', 'sp' (N,), 'rp' (N,)."""

@@ -50,6 +50,26 @@ class StateSamples:
 
 
 @dataclass(frozen=True)
+class DriveSignals:
+    """What a car's sensors would see of the reducer, the true values at the chunk's samples
+    (sim_core.sensors adds the sensors' resolution, noise and latency; issue #15): time [s],
+    motor (sun) angle [rad] and speed [rad/s], wheel (carrier, hub) angle [rad] and speed
+    [rad/s], motor torque [N m].  Angles from the start of the run: the wheel's is the mesh
+    phase's rotation (mesh cycles / Z_r, the no-slip rotation the excitation follows) plus, with
+    a drive line, the hub's deviation (the belt's slip and the sidewall's twist); the motor's
+    is i times the wheel's plus the drive line's wind-up and lost motion referred to the motor,
+    (X_ms + X_sp + X_rp + e_sp + e_rp + 2 X_cw) / R_s (docs/model.md, "Bodies, coordinates").
+    The motor torque is the drive line's (its loop's state) or the reference."""
+
+    t_s: np.ndarray
+    motor_angle_rad: np.ndarray
+    motor_speed_rad_s: np.ndarray
+    wheel_angle_rad: np.ndarray
+    wheel_speed_rad_s: np.ndarray
+    motor_torque_nm: np.ndarray
+
+
+@dataclass(frozen=True)
 class Chunk:
     """Output of one :meth:`Stepper.advance_periods` call.
 
@@ -67,7 +87,8 @@ class Chunk:
     peak_mesh_deflection_m: the largest |X_sp| or |X_rp| [m] over every step of the chunk
     (the deflection bound of a drive line, sim_node ``deflection_limit``); tyre_work_j and
     mean_tyre_force_n: with a drive line (sim_core.models.DriveLineModel) the tyre's work on
-    the road over the chunk and its mean longitudinal force, None with the paper's torques.
+    the road over the chunk and its mean longitudinal force, None with the paper's torques;
+    signals: the :class:`DriveSignals` at the samples.
     """
 
     samples: StateSamples
@@ -91,6 +112,7 @@ class Chunk:
     peak_mesh_deflection_m: float = 0.0
     tyre_work_j: float | None = None
     mean_tyre_force_n: float | None = None
+    signals: DriveSignals | None = None
 
 
 def state_samples_si(t_s: np.ndarray, x_sp: np.ndarray, v_sp: np.ndarray, x_rp: np.ndarray, v_rp: np.ndarray,

@@ -185,6 +185,28 @@ class ReducerModel(ABC):
         force); None where the boundaries are constant torques (the paper's)."""
         return None
 
+    def windup(self, A: np.ndarray, kidx: np.ndarray, tab: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
+        """(D, D') at the states A (n, m), phase indices kidx: the motor's line displacement
+        ahead of i times the wheel's, D = X_ms + X_sp + X_rp + e_sp + e_rp + 2 X_cw (/ b_d; R_s
+        theta_m - 2 R_c theta_w), and its rate (h the step, for the rate of the excitation's
+        error); the symmetric model's layout (A's first 8 columns, table columns 2 and 3)."""
+        e = tab[2 * kidx, 2] + tab[2 * kidx, 3]
+        up = 2 * kidx + 1
+        dn = np.where(kidx > 0, 2 * kidx - 1, tab.shape[0] - 2)  # the table is periodic: row 2n is row 0
+        de = (tab[up, 2] + tab[up, 3] - tab[dn, 2] - tab[dn, 3]) / h if h > 0 else np.zeros(kidx.size)
+        d = A[:, 0] + A[:, 2] + A[:, 4] + e + 2.0 * A[:, 6]
+        v = A[:, 1] + A[:, 3] + A[:, 5] + de + 2.0 * A[:, 7]
+        return d, v
+
+    def wheel_deviation(self, A: np.ndarray, dyn: ReducerDynamics) -> tuple[np.ndarray, np.ndarray] | None:
+        """The wheel's (hub's) angle [rad] and speed [rad/s] ahead of the no-slip rotation at
+        the states A; None: the wheel is the rotation the excitation follows (the paper's)."""
+        return None
+
+    def motor_torque_nm(self, A: np.ndarray, reference_nm: np.ndarray, dyn: ReducerDynamics) -> np.ndarray:
+        """The motor's torque [N m] at the states A: the reference (the paper's constant torque)."""
+        return reference_nm
+
     # -- optional capabilities ---------------------------------------------------
     def run_schedule(self, y: np.ndarray, tab: np.ndarray, prm: ModelParams, n_per: int, plan: PeriodPlan,
                      dyn: ReducerDynamics, bound: float, out: np.ndarray) -> tuple[int, int]:

@@ -133,6 +133,18 @@ class DriveLineModel(ReducerModel):
         v = scales(dyn).carrier_speed_rad_s(1.0) * np.asarray(omega_m) * self.drive_line.rolling_radius_m
         return {"tyre_work_j": float(np.sum(f * v * dt_s)), "mean_tyre_force_n": float(np.mean(f))}
 
+    def wheel_deviation(self, A: np.ndarray, dyn: ReducerDynamics) -> tuple[np.ndarray, np.ndarray] | None:
+        """The hub ahead of the no-slip rotation: the belt's angle Th plus the sidewall's twist X_wb."""
+        s = scales(dyn)
+        return ((A[:, _TH] + A[:, _X_WB]) * s.b_d / s.R_c, (A[:, _W] + A[:, _V_WB]) * s.b_d * s.omega_d / s.R_c)
+
+    def motor_torque_nm(self, A: np.ndarray, reference_nm: np.ndarray, dyn: ReducerDynamics) -> np.ndarray:
+        """The current loop's state (the reference itself in "ideal" mode)."""
+        if self.drive_line.motor_control == "ideal":
+            return reference_nm
+        s = scales(dyn)
+        return A[:, _T] * s.R_s * s.k_ref * s.b_d
+
     def series(self, Y: np.ndarray, kidx: np.ndarray, tab: np.ndarray, prm: ModelParams) -> ModelSeries:
         return SYMMETRIC.series(np.ascontiguousarray(Y[:, :8]), kidx, tab, prm[:1])
 

@@ -89,6 +89,10 @@ class GeneralModel(ReducerModel):
         i = 2 * kidx
         return tab[i, _T["kappa_sp"], :], tab[i, _T["kappa_rp"], :]
 
+    def windup(self, A: np.ndarray, kidx: np.ndarray, tab: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
+        """(D, D') with the sun-carrier wind-up S of the state (every planet's X_sp + X_rp + e)."""
+        return A[:, 0] + A[:, 2] + 2.0 * A[:, 4], A[:, 1] + A[:, 3] + 2.0 * A[:, 5]
+
     def equilibrium_problem(self, dyn: ReducerDynamics, op: OperatingPoint) -> EquilibriumProblem:
         s = scales(dyn)
         p, q = general_parameters(dyn, op)
