@@ -26,7 +26,7 @@ from .lyapunov import SeriesError
 from .lyapunov_estimate import MLEEstimate, estimate_mle
 from .verdict import ExponentEvidence, MotionVerdict, assess_motion, settled_from
 
-__all__ = ["WindowSettings", "WindowVerdict", "window_verdict"]
+__all__ = ["WindowSettings", "WindowVerdict", "window_verdict", "changing_verdict"]
 
 
 @dataclass(frozen=True)
@@ -84,7 +84,7 @@ class WindowVerdict:
 
 
 def _phase_locked(t: np.ndarray, x: np.ndarray, T: float, t_phase0: float,
-                  samples_per_period: float) -> tuple[np.ndarray, float]:
+                  samples_per_period: float, crossings: np.ndarray | None = None) -> tuple[np.ndarray, float]:
     """``x`` resampled (cubic spline) at exactly ``samples_per_period`` instants per
     excitation period, at the same excitation phases in every period (one on the
     section's phase, ``t_phase0``), and its spacing [s].
@@ -95,10 +95,21 @@ def _phase_locked(t: np.ndarray, x: np.ndarray, T: float, t_phase0: float,
     are; with a publish rate incommensurate with the mesh period (25 kHz against
     1392 Hz) the estimators pair states at different phases and read a chaotic
     exponent at a fraction of its value (0.05-0.2 instead of 0.25 per period at
-    Omega_m = 0.371, docs/analysis.md)."""
+    Omega_m = 0.371, docs/analysis.md).
+
+    ``crossings``: the section's crossing times of consecutive periods (increasing), for an
+    excitation whose period varies (a drive cycle: each period runs at its own mean speed,
+    so the phase is linear within a period): the instants are then at the same fractions
+    of each period between its crossings, and the spacing returned is the mean one."""
     if not samples_per_period:
         return x, float(np.median(np.diff(t)))
     n = int(round(samples_per_period))
+    if crossings is not None and crossings.size >= 2:
+        c = crossings
+        grid = (c[:-1, None] + np.arange(n)[None, :] / n * np.diff(c)[:, None]).ravel()
+        grid = np.append(grid, c[-1])
+        grid = grid[(grid >= t[0]) & (grid <= t[-1])]
+        return CubicSpline(t, x)(grid), float((c[-1] - c[0]) / ((c.size - 1) * n))
     h = T / n
     k0 = math.ceil((t[0] - t_phase0) / h - 1e-9)
     k1 = math.floor((t[-1] - t_phase0) / h + 1e-9)
@@ -109,11 +120,16 @@ def _phase_locked(t: np.ndarray, x: np.ndarray, T: float, t_phase0: float,
 
 def window_verdict(t_s: npt.ArrayLike, x: npt.ArrayLike, excitation_period_s: float, points: npt.ArrayLike,
                    point_times_s: npt.ArrayLike, scale: npt.ArrayLike | None = None, changed: bool = False,
-                   settings: WindowSettings | None = None) -> WindowVerdict:
-    """The verdict of a window: samples ``x`` at uniform times ``t_s`` [s], Poincare
+                   settings: WindowSettings | None = None,
+                   crossing_times_s: npt.ArrayLike | None = None) -> WindowVerdict:
+    """The verdict of a window: samples ``x`` at times ``t_s`` [s], Poincare
     ``points`` (rows, oldest first) at ``point_times_s`` [s], the attractor's extent
     ``scale`` per coordinate; ``changed``: the model changed at the first point (the
-    points before it are already left out by the caller)."""
+    points before it are already left out by the caller).  ``excitation_period_s``: the
+    (mean) excitation period; ``crossing_times_s``: the section's crossing times of the
+    window's consecutive periods where the period varies (a quasi-steady window of a drive
+    cycle, :mod:`sim_core.analysis.steady`): the resampling then follows them (None: one
+    period, uniform samples)."""
     cfg = settings or WindowSettings()
     t = np.asarray(t_s, dtype=float)
     xv = np.asarray(x, dtype=float)
@@ -135,7 +151,8 @@ def window_verdict(t_s: npt.ArrayLike, x: npt.ArrayLike, excitation_period_s: fl
         if pt.size:
             keep = t > pt[0] - 0.5 * dt
             t, xv = t[keep], xv[keep]
-    xs, dts = _phase_locked(t, xv, T, pt[0] if pt.size else t[0], cfg.samples_per_period)
+    cross = None if crossing_times_s is None else np.asarray(crossing_times_s, dtype=float)
+    xs, dts = _phase_locked(t, xv, T, pt[0] if pt.size else t[0], cfg.samples_per_period, cross)
     mle, ev, error = None, None, None
     try:
         mle = estimate_mle(xs, dts, cfg.dimension, cfg.delay, cfg.theiler, cfg.horizon, period=T,
@@ -150,3 +167,12 @@ def window_verdict(t_s: npt.ArrayLike, x: npt.ArrayLike, excitation_period_s: fl
         why = f"the model changed {v.points} Poincare point(s) before the window's end: too few since"
         v = replace(v, label="transient", motion="transient", reason=why)
     return WindowVerdict(v, mle, int(xs.size), dts, int(v.points), first, error)
+
+
+def changing_verdict(reason: str) -> MotionVerdict:
+    """The verdict of a window whose operating point changes (:mod:`sim_core.analysis.steady`):
+    label ``operating-point-changing``, class unknown, no evidence computed."""
+    from .steady import CHANGING
+
+    nan = math.nan
+    return MotionVerdict(CHANGING, "unknown", 0, nan, nan, nan, nan, nan, None, 0, reason)

@@ -18,5 +18,9 @@
     analysis_samples_per_period: 8.0  # 0 (off) or a finite number in [4, 1000]
     max_pending_windows: 2  # 0 (off) or an integer in [0, 1000]
     when_behind: "wait"  # 'wait' or 'skip'
+    operating_point_input: false  # true or false (read-only)
+    steady_speed_rtol: 0.01  # a finite number in [1e-06, 10]
+    steady_torque_rtol: 0.1  # a finite number in [1e-06, 10]
+    steady_torque_floor_nm: 10.0  # a finite number in [1e-06, 1e+06] N m
     ready_subscribers: 0  # 0 (off) or an integer in [0, 100]
     autostart: true  # true or false (read-only); false: unconfigured until ~/change_state (a managed node)

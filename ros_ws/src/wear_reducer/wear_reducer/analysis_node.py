@@ -11,6 +11,17 @@ whatever the machine's speed.  A window is used only when it is complete: unifor
 spacing, no missing sample, one operating point (mesh frequency); otherwise it is skipped
 and counted (``windows_skipped_gap``).
 
+With ``operating_point_input`` (a drive cycle) the node also takes the samples of
+``/reducer/operating_point`` and judges each window's operating point on the schedule
+sim_node follows (:func:`sim_core.analysis.steady.operating_window`: the relative change of
+motor speed and torque over the window against ``steady_speed_rtol``,
+``steady_torque_rtol`` and ``steady_torque_floor_nm``), by the stamps alone: a window waits
+until the schedule is final over it.  A window whose operating point changes is published
+as class unknown with the verdict ``operating-point-changing`` and the change in its
+reason, without an estimate, and the hysteresis starts again after it; a quasi-steady one
+is estimated on its mean period, resampled between its own crossing times (the period
+varies a little), its samples complete within the speed's change.
+
 The whole estimate of a window is :func:`sim_core.analysis.live.window_verdict`: the
 exponent by Rosenstein's and Kantz's methods with its interval, on the signal resampled at
 the same phases in every period, and the verdict of
@@ -55,7 +66,7 @@ __all__ = ["AnalysisNode", "PARAMS", "SIGNALS", "main"]
 
 NODE_NAME = "analysis_node"
 SIGNALS = ("sun_planet_displacement", "planet_ring_displacement", "sun_planet_velocity", "planet_ring_velocity")
-T_STATE, T_POINCARE = "/reducer/state", "/reducer/poincare"
+T_STATE, T_POINCARE, T_OPERATING_POINT = "/reducer/state", "/reducer/poincare", "/reducer/operating_point"
 # the coordinates of a Poincare point, in order (then the shafts' twists and twist rates)
 _POINT_FIELDS = ("sun_planet_displacement", "sun_planet_velocity", "planet_ring_displacement", "planet_ring_velocity")
 
@@ -88,6 +99,17 @@ PARAMS = (
           "one is done (a gated reader then holds the twin back: every window is estimated, the recording is "
           "the same at any speed); 'skip' drops the new window and counts it (live use, nothing recorded)",
           choices=("wait", "skip")),
+    Param("operating_point_input", "bool", False, "judge each window's operating point on the samples of "
+          "reducer/operating_point (a drive cycle): a window whose motor speed or torque changes beyond the "
+          "steady_* tolerances is published as 'operating-point-changing' (class unknown), not classified",
+          read_only=True),
+    Param("steady_speed_rtol", "float", 0.01, "a window is steady when (max - min) / mean of the motor speed over it "
+          "is at most this (the modes' 1 % damping: the band over which the forced response changes)", 1e-6, 10.0,
+          "1"),
+    Param("steady_torque_rtol", "float", 0.10, "... and (max - min) of the motor torque is at most this fraction of "
+          "max(|mean|, steady_torque_floor_nm)", 1e-6, 10.0, "1"),
+    Param("steady_torque_floor_nm", "float", 10.0, "the torque below which changes are judged against this instead "
+          "of the mean torque", 1e-6, 1e6, "N m"),
     Param("ready_subscribers", "int", 0, "subscribers /reducer/lyapunov must have before the node reports "
           "ready (the twin sets 1 when it records)", 0, 100, "1", zero_ok=True),
     AUTOSTART,
@@ -112,7 +134,7 @@ class AnalysisNode(ManagedNode):
         from wear_reducer.flow import ProgressReporter, subscriptions_matched
         from wear_reducer.recording.decode import live_decoder
         from wear_reducer.topics import qos_profile
-        from wear_reducer_interfaces.msg import LyapunovEstimate, PoincareBatch, ReducerState
+        from wear_reducer_interfaces.msg import LyapunovEstimate, OperatingPoint, PoincareBatch, ReducerState
 
         self._cfg = cfg
         self._held_in, self._held_out = [], []
@@ -128,9 +150,14 @@ class AnalysisNode(ManagedNode):
         self.windows_skipped_behind = 0
         self.waited_behind = 0  # windows for which the node held its input back
         self.windows_skipped_gap = 0
+        self.windows_changing = 0  # windows published as operating-point-changing
+        self._op: tuple[list, list, list] = ([], [], [])  # operating-point samples: stamps [s], speeds, torques
+        self._op_ended = False
         self.last_error: str | None = None
         self.on_state_hook = None  # called with (msg) after each state message (benchmarks)
         self.counts = {T_STATE: 0, T_POINCARE: 0}
+        if cfg["operating_point_input"]:
+            self.counts[T_OPERATING_POINT] = 0
         from sim_core.analysis.verdict import VerdictFilter
 
         self.verdicts = VerdictFilter(self._cfg["confirm_windows"])
@@ -145,6 +172,9 @@ class AnalysisNode(ManagedNode):
                                          raw=True),
                 self.create_subscription(PoincareBatch, topic_name(T_POINCARE), self._on_poincare_raw,
                                          qos_profile("reliable", 1000), raw=True)]
+        if cfg["operating_point_input"]:
+            subs.append(self.create_subscription(OperatingPoint, topic_name(T_OPERATING_POINT),
+                                                 self._on_operating_point_msg, qos_profile("latched", 1000)))
         self.progress = ProgressReporter(
             self, self.counts,
             lambda: self.active and subscriptions_matched(subs) and
@@ -158,6 +188,7 @@ class AnalysisNode(ManagedNode):
     def _diagnostic_values(self) -> dict:
         la = self.latest or {}
         return {"estimates": self.estimates, "windows_skipped_gap": self.windows_skipped_gap,
+                "windows_operating_point_changing": self.windows_changing,
                 "windows_skipped_behind": self.windows_skipped_behind, "waited_behind": self.waited_behind,
                 "pending": self._worker.pending(), "last_window_end_s": la.get("time", ""),
                 "motion": la.get("motion", ""), "verdict": la.get("label", ""),
@@ -220,6 +251,36 @@ class AnalysisNode(ManagedNode):
             self._held_in.append((self._on_poincare_raw, data))
             return
         self._on_poincare(self._dec_poincare(data))
+
+    def _on_operating_point_msg(self, msg) -> None:
+        if not self.active:
+            self._held_in.append((self._on_operating_point_msg, msg))
+            return
+        from wear_reducer.msg_convert import MessageLayoutError, operating_point_from_msg
+
+        self.counts[T_OPERATING_POINT] += 1
+        try:
+            d = operating_point_from_msg(msg)
+        except MessageLayoutError as exc:
+            self._warn(f"operating point dropped: {exc}")
+            return
+        with self._lock:
+            ts, ws, qs = self._op
+            if self._op_ended or (ts and d["stamp"] <= ts[-1]):
+                return  # as sim_node's ScheduleBuffer: only increasing stamps, nothing after the last
+            ts.append(d["stamp"])
+            ws.append(d["motor_speed"])
+            qs.append(d["motor_torque"])
+            self._op_ended = bool(d["last"])
+        self._dispatch()
+
+    def _op_final_until(self) -> float:
+        """The time up to which the schedule through the samples is final (sim_core.schedule.
+        ScheduleBuffer.final_until: PCHIP's slope at a sample depends on its neighbours)."""
+        ts = self._op[0]
+        if self._op_ended:
+            return ts[-1] if ts else -math.inf
+        return ts[-2] if len(ts) >= 3 else -math.inf
 
     def _on_state(self, msg) -> None:
         n, N = int(msg.num_samples), int(msg.num_planets)
@@ -286,6 +347,8 @@ class AnalysisNode(ManagedNode):
                 t_b = self._crossings.get(e)
                 if t_b is None or self._t_last < t_b:
                     return  # its last samples are still on the way
+                if self._cfg["operating_point_input"] and self._op_final_until() < t_b:
+                    return  # the schedule over it is not final yet (decided by stamps, not by arrival)
                 self._due.popleft()
                 t_a = self._crossings.get(e - W)
                 win = None if t_a is None else self._cut(t_a, t_b, e, W)
@@ -310,7 +373,18 @@ class AnalysisNode(ManagedNode):
             self._worker.put(win)
 
     def _cut(self, t_a: float, t_b: float, e: int, W: int):
-        """Samples with t_a < t <= t_b (complete, uniform, one operating point) or None."""
+        """Samples with t_a < t <= t_b (complete, uniform, one operating point) or None; with
+        operating_point_input a window whose operating point changes gives {"changing": ...}
+        and a quasi-steady one may span several mesh frequencies."""
+        opw = None
+        if self._cfg["operating_point_input"]:
+            from sim_core.analysis.steady import SteadyTolerance, operating_window
+
+            c = self._cfg
+            opw = operating_window(*self._op, t_a, t_b, SteadyTolerance(
+                c["steady_speed_rtol"], c["steady_torque_rtol"], c["steady_torque_floor_nm"]))
+            if not opw.steady:
+                return {"changing": opw, "t_end": t_b, "end_period": e, "window_duration": t_b - t_a}
         ts, xs, fs, boxes = [], [], set(), []
         for t, x, f, box in self._samples:
             if t[-1] <= t_a or t[0] > t_b:
@@ -320,16 +394,18 @@ class AnalysisNode(ManagedNode):
             xs.append(x[m])
             fs.add(f)
             boxes.append(box)
-        if not ts or len(fs) != 1:
+        if not ts or (len(fs) != 1 and opw is None):
             return None
         t, x = np.concatenate(ts), np.concatenate(xs)
         if t.size < 3:
             return None
         d = np.diff(t)
         dt = float(np.median(d))
-        # no missing sample: uniform spacing inside, and the ends within one step of the crossings
-        if dt <= 0 or np.max(np.abs(d - dt)) > 1e-6 * dt or t[0] - t_a > dt * (1 + 1e-6) or \
-                t_b - t[-1] > dt * (1 + 1e-6):
+        # no missing sample: uniform spacing inside (within the speed's change over a steady
+        # window, where the spacing follows the period), the ends within one step of the crossings
+        rel = 1e-6 if opw is None else 2.0 * opw.speed_change + 1e-6
+        if dt <= 0 or np.max(np.abs(d - dt)) > rel * dt or t[0] - t_a > dt * (1 + rel) or \
+                t_b - t[-1] > dt * (1 + rel):
             return None
         # a model change inside the window: only what follows it belongs to the current attractor
         change = max((c for c in self._changes if e - W < c < e), default=None)
@@ -339,8 +415,14 @@ class AnalysisNode(ManagedNode):
         times = np.array([self._crossings.get(p, np.nan) for p in idx])
         b = np.stack(boxes)
         scale = 0.5 * (b[:, :, 1].max(axis=0) - b[:, :, 0].min(axis=0))
-        return {"t": t, "x": x, "dt": dt, "freq": fs.pop(), "points": pts, "point_times": times, "end_period": e,
-                "t_end": t_b, "scale": scale[:pts.shape[1]] if pts.ndim == 2 else scale, "change": change}
+        crossings = None
+        if opw is not None:  # the period varies a little: its mean, and the crossings for the resampling
+            cr = [self._crossings.get(p) for p in range(first - 1, e + 1)]
+            crossings = None if any(c is None for c in cr) else np.array(cr, dtype=float)
+        freq = fs.pop() if opw is None else W / (t_b - t_a)
+        return {"t": t, "x": x, "dt": dt, "freq": freq, "points": pts, "point_times": times, "end_period": e,
+                "t_end": t_b, "scale": scale[:pts.shape[1]] if pts.ndim == 2 else scale, "change": change,
+                "crossings": crossings, "operating": opw}
 
     def _trim(self, e: int) -> None:
         """After the window ending at period e: drop what no later window can use (the
@@ -350,6 +432,10 @@ class AnalysisNode(ManagedNode):
         if t_ref is not None:
             while self._samples and self._samples[0][0][-1] <= t_ref:
                 self._samples.popleft()
+            k = int(np.searchsorted(np.asarray(self._op[0]), t_ref, side="right")) - 4  # PCHIP keeps its slopes
+            if k > 0:
+                for col in self._op:
+                    del col[:k]
         for d in (self._crossings, self._points):
             for p in [p for p in d if p < ref]:
                 del d[p]
@@ -370,6 +456,8 @@ class AnalysisNode(ManagedNode):
         from sim_core.analysis.live import window_verdict
         from wear_reducer.msg_convert import lyapunov_to_msg
 
+        if "changing" in w:
+            return self._publish_changing(w)
         t, dt, T = w["t"], w["dt"], 1.0 / w["freq"]
         cfg = self._cfg
         spp = T / dt
@@ -381,10 +469,14 @@ class AnalysisNode(ManagedNode):
             return None
         pts = w["points"] if len(w["points"]) else np.zeros((0, len(w["scale"])))
         r = window_verdict(t, w["x"], T, pts, w["point_times"], w["scale"], w["change"] is not None,
-                           self._settings())
+                           self._settings(), w.get("crossings"))
         if r.error:
             self.last_error = r.error
         v, est = r.verdict, r.mle
+        if w.get("operating") is not None:  # the operating point it was judged steady on, for the reason
+            from dataclasses import replace
+
+            v = replace(v, reason=f"{v.reason}; {w['operating'].reason}")
         motion, period = self.verdicts.update(v)
         per_s = cfg["units"] == "1/s"
         f = 1.0 if per_s else T
@@ -408,6 +500,32 @@ class AnalysisNode(ManagedNode):
                        "window_period": v.period, "reason": v.reason, "samples": r.samples,
                        "samples_per_period": T / r.dt_s, "r2": est.r2[0] if est is not None else nan,
                        "wall": time.time()}
+        self.history.append(self.latest)
+        return self.latest
+
+    def _publish_changing(self, w: dict) -> dict:
+        """A window whose operating point changes: class unknown, verdict operating-point-changing,
+        no estimate; the hysteresis starts again (the class before belongs to another operating point)."""
+        from sim_core.analysis.live import changing_verdict
+        from wear_reducer.msg_convert import lyapunov_to_msg
+
+        opw = w["changing"]
+        v = changing_verdict(opw.reason)
+        self.verdicts.reset()
+        cfg = self._cfg
+        nan = math.nan
+        msg = lyapunov_to_msg(
+            w["t_end"], nan, motion_class="unknown", method="rosenstein+kantz",
+            units="1/s" if cfg["units"] == "1/s" else "1/T_ex", window_duration=float(w["window_duration"]),
+            window_samples=0, signal=f"{cfg['signal']}[0]", embedding_dimension=cfg["dimension"],
+            window_motion_class="unknown", verdict=v.label, reason=v.reason)
+        self._publish(msg)
+        self.estimates += 1
+        self.windows_changing += 1
+        self.latest = {"time": w["t_end"], "end_period": w["end_period"], "per_second": nan, "per_period": nan,
+                       "motion": "unknown", "period": 0, "label": v.label, "window_motion": "unknown",
+                       "window_period": 0, "reason": v.reason, "samples": 0, "samples_per_period": nan, "r2": nan,
+                       "operating": opw, "wall": time.time()}
         self.history.append(self.latest)
         return self.latest
 

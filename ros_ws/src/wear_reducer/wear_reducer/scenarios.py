@@ -29,7 +29,8 @@ SCENARIOS = {
         "sim_duration_s": 0.0, "wear_fraction": 0.0, "target_cycles": 0.0, "wear_update_s": 1.0,
         "sim_node": {"operating_point_input": True, "publish_rate_hz": 10000.0},
         "wear_node": {"load_model": "phase"},
-        "analysis_node": {},
+        # windows judged on the cycle's operating point: 'operating-point-changing' where it changes
+        "analysis_node": {"operating_point_input": True},
     },
     "steady": {
         "description": "a steady operating point (wear at the node's default acceleration), until "
