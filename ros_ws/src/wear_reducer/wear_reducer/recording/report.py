@@ -28,6 +28,7 @@ import numpy as np
 from .drive_cycle import EXTRAPOLATE_KM, drive_cycle_summary, fig_drive_cycle
 from .fields import TWIN_TYPES, class_name
 from .figures import fig_mle, fig_poincare, fig_spectrum, fig_time, fig_tvms, fig_wear, poincare_points
+from .motion_map import fig_motion_map, motion_shares
 from .read import ReplayError, TwinData, decode_twin, read_recording
 
 __all__ = ["write_report", "sliding_mle", "spectra"]
@@ -148,6 +149,11 @@ def write_report(mcap_path, out_dir=None, topics=None) -> dict:
         summary["drive_cycle"] = dc
     if step("drive-cycle figure", lambda: fig_drive_cycle(data, dc, out / "drive_cycle.png")):
         figures.append(out / "drive_cycle.png")
+    ms = step("motion shares", lambda: motion_shares(data))
+    if ms is not None:
+        summary["motion_shares"] = ms
+    if step("motion map", lambda: fig_motion_map(data, out / "motion_map.png")):
+        figures.append(out / "motion_map.png")
 
     # -- numbers ------------------------------------------------------------------------
     s, f = data.state, data.forces
@@ -338,6 +344,20 @@ def _markdown(src, rec, data, figures, summary, mle, spec, notes, complete) -> s
             L.append(f"- Sun-planet load spectrum: median {_g(ls['median'])} N, 5-95 % {_g(ls['p5'])} to "
                      f"{_g(ls['p95'])} N, extremes {_g(ls['min'])} / {_g(ls['max'])} N; negative (coast "
                      f"contact, or damping in the clearance) {100 * ls['negative_share']:.1f} % of the samples.")
+    ms = summary.get("motion_shares")
+    if ms:
+        a, b = ms["span_s"]
+        L += ["", "### Motion class along the run", "",
+              f"The live windows' own verdicts (`/reducer/lyapunov`, {ms['windows']} windows) over the run's "
+              f"{_g(ms['total_s'])} s ({_g(a)} to {_g(b)} s of simulation time), standstill from the operating "
+              "point; `operating-point-changing`: the window's motor speed or torque changed beyond the analysis "
+              "node's tolerance (not classified); not analysed: moving time between windows.", "",
+              "| class (window verdict) | windows | time [s] | share of the run | share of the analysed time |",
+              "| --- | --- | --- | --- | --- |"]
+        for r in ms["rows"]:
+            sa = r["share_of_analysed"]
+            L.append(f"| {r['label']} | {r['windows'] or '-'} | {_g(r['seconds'])} | {100 * r['share']:.1f} % | "
+                     + (f"{100 * sa:.1f} % |" if math.isfinite(sa) else "- |"))
     L += ["", "## Figures", ""]
     captions = {
         "time_histories.png": "Mesh displacements and mesh forces per planet over time (min/max envelope when long).",
@@ -348,6 +368,8 @@ def _markdown(src, rec, data, figures, summary, mle, spec, notes, complete) -> s
                         "sidebands orange.",
         "wear.png": "Wear depth, mean mesh stiffness, backlash and the first stiffness harmonic against meshing cycles.",
         "tvms.png": "Time-varying mesh stiffness over one mesh cycle, first and last wear state.",
+        "motion_map.png": "Each live window's class at its mean motor speed and torque, with the cycle's path "
+                          "(grey line); and each window's class along the run (grey: standstill).",
         "drive_cycle.png": "The drive cycle's speed and motor torque, each flank's largest wear depth against the "
                            "distance driven, and the sun-planet load spectrum.",
     }
