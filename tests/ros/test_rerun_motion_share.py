@@ -1,0 +1,37 @@
+"""The live share of the analysed time in each motion class (rerun_sink: twin/motion_share), read
+back from the .rrd: known window lengths and verdicts give known percentages after each window."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from test_rerun_sink import scalar_column
+
+
+def test_motion_share_after_each_window(tmp_path):
+    from wear_reducer.msg_convert import lyapunov_to_msg
+    from wear_reducer.recording.motion_map import CATEGORIES, CHANGING
+    from wear_reducer.rerun_sink import TwinRerunLogger, _close_recording, _recording
+    from wear_reducer_interfaces.msg import LyapunovEstimate
+
+    T = "wear_reducer_interfaces/msg/LyapunovEstimate"
+    assert LyapunovEstimate  # the type the sink dispatches on
+    rec = _recording(tmp_path / "share.rrd", None)
+    log = TwinRerunLogger(rec)
+    # (end [s], window [s], published class, window class, verdict)
+    wins = [(1.0, 0.4, "periodic", "periodic", "period-1"), (2.0, 0.6, "unknown", "unknown", CHANGING),
+            (3.0, 0.5, "chaotic", "chaotic", "chaotic"), (4.0, 0.5, "unknown", "unknown", CHANGING)]
+    for end, dur, motion, wm, verdict in wins:
+        log.add("/reducer/lyapunov", T, lyapunov_to_msg(end, 1.0, motion_class=motion, window_duration=dur,
+                                                        window_motion_class=wm, verdict=verdict,
+                                                        method="rosenstein+kantz"))
+    log.flush()
+    _close_recording(rec)
+    t, v = scalar_column(tmp_path / "share.rrd", "/twin/motion_share")
+    assert t.tolist() == [1_000_000_000, 2_000_000_000, 3_000_000_000, 4_000_000_000]
+    col = {c: i for i, c in enumerate(CATEGORIES)}
+    assert v.shape == (4, len(CATEGORIES))
+    assert v[0, col["periodic"]] == pytest.approx(100.0)
+    assert v[1, col["periodic"]] == pytest.approx(40.0) and v[1, col[CHANGING]] == pytest.approx(60.0)
+    assert v[3] == pytest.approx(np.array([20.0 if c == "periodic" else 25.0 if c == "chaotic" else
+                                           55.0 if c == CHANGING else 0.0 for c in CATEGORIES]))
