@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -77,7 +78,8 @@ class OperatingWindow:
     reason: str
 
 
-def _curve(t: np.ndarray, y: np.ndarray):
+def _curve(t: np.ndarray, y: np.ndarray) -> Any:
+    """The PCHIP through (t, y); None for a single sample (a constant)."""
     from scipy.interpolate import PchipInterpolator
 
     if t.size == 1:
