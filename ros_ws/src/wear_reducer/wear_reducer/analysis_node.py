@@ -107,7 +107,7 @@ PARAMS = (
           "is at most this (the modes' 1 % damping: the band over which the forced response changes)", 1e-6, 10.0,
           "1"),
     Param("steady_torque_rtol", "float", 0.10, "... and (max - min) of the motor torque is at most this fraction of "
-          "max(|mean|, steady_torque_floor_nm)", 1e-6, 10.0, "1"),
+          "max(abs(mean), steady_torque_floor_nm)", 1e-6, 10.0, "1"),
     Param("steady_torque_floor_nm", "float", 10.0, "the torque below which changes are judged against this instead "
           "of the mean torque", 1e-6, 1e6, "N m"),
     Param("ready_subscribers", "int", 0, "subscribers /reducer/lyapunov must have before the node reports "

@@ -352,7 +352,7 @@ def _markdown(src, rec, data, figures, summary, mle, spec, notes, complete) -> s
               f"{_g(ms['total_s'])} s ({_g(a)} to {_g(b)} s of simulation time), standstill from the operating "
               "point; `operating-point-changing`: the window's motor speed or torque changed beyond the analysis "
               "node's tolerance (not classified); not analysed: moving time between windows.", "",
-              "| class (window verdict) | windows | time [s] | share of the run | share of the analysed time |",
+              "| class (window verdict) | windows | time [s] | share of the run | share of the windows' time |",
               "| --- | --- | --- | --- | --- |"]
         for r in ms["rows"]:
             sa = r["share_of_analysed"]
