@@ -68,7 +68,7 @@ def test_mcap_to_rrd_verifies_and_holds_every_entity(converted):
     expected = {f"/twin/{e}": n for e in SERIES + ["mesh_stiffness/sun_planet", "mesh_stiffness/planet_ring"]}
     expected.update({f"/twin/{e}": 20 for e in WEAR})
     expected.update({"/twin/mle/live": 20, "/twin/poincare/sun_planet": rec["counts"]["/reducer/poincare"],
-                     "/twin/phase_portrait/sun_planet": 200})
+                     "/twin/phase_portrait/sun_planet": 200, "/twin/motion_share": 20})  # (rerun_motion)
     assert rows == expected
     assert res["rows"] == {k.lstrip("/"): v for k, v in expected.items()}
     # The default layout travels in the file as a blueprint store beside the recording.
@@ -173,7 +173,7 @@ def _check_live_rows(rows, count, samples):
     expected = {f"/twin/{e}": count * samples for e in SERIES}
     expected.update({f"/twin/{e}": count for e in WEAR})
     expected.update({"/twin/mle/live": count, "/twin/poincare/sun_planet": count,
-                     "/twin/phase_portrait/sun_planet": count})
+                     "/twin/phase_portrait/sun_planet": count, "/twin/motion_share": count})
     assert rows == expected
 
 

@@ -126,7 +126,9 @@ class TwinRerunLogger:
         self.messages: dict[str, int] = {}
         self.errors: dict[str, str] = {}
         self.mesh_frequency = float("nan")
-        self._class_s: dict[str, float] = {}  # live windows' seconds per motion class (twin/motion_share)
+        from wear_reducer.rerun_motion import MotionLog
+
+        self.motion = MotionLog(self)  # twin/motion_share and twin/motion_map (the live windows' classes)
 
     # -- buffering -----------------------------------------------------------------------
     def _scalar(self, entity: str, t: npt.ArrayLike, values: npt.ArrayLike, names: Sequence[str]) -> None:
@@ -211,20 +213,13 @@ class TwinRerunLogger:
                     raise ValueError("an MLE per excitation period before any mesh frequency is known")
                 v = v * self.mesh_frequency
             self._scalar(ent, [ly["stamp"]], [v], [f"MLE {ly['method']} [1/s]"])
-            if canonical(topic) == "/reducer/lyapunov":  # the share of the analysed time in each class so far
-                from wear_reducer.recording.motion_map import CATEGORIES, window_category
-
-                cat = window_category(ly)
-                self._class_s[cat] = self._class_s.get(cat, 0.0) + max(float(ly["window_duration"]), 0.0)
-                total = sum(self._class_s.values())
-                if total > 0:
-                    self._scalar("twin/motion_share", [ly["stamp"]],
-                                 [[100.0 * self._class_s.get(c, 0.0) / total for c in CATEGORIES]],
-                                 [f"{c} [% of analysed time]" for c in CATEGORIES])
+            if canonical(topic) == "/reducer/lyapunov":
+                self.motion.window(ly)
         elif type_name == T_OP:  # a drive cycle's operating point: speed and torque against simulated time
             op = operating_point_fields(msg)
             self._scalar("twin/operating_point/motor_speed", [op["stamp"]], [op["motor_speed"]], ["motor speed [rad/s]"])
             self._scalar("twin/operating_point/motor_torque", [op["stamp"]], [op["motor_torque"]], ["motor torque [N m]"])
+            self.motion.operating_point(op)
 
     # -- sending -------------------------------------------------------------------------
     def flush(self) -> int:
@@ -288,6 +283,10 @@ def blueprint() -> rrb.Blueprint:
                     rrb.TimeSeriesView(origin="twin/wear", name="wear depth [m]"),
                 ),
                 rrb.Spatial2DView(origin="twin/tvms", name="TVMS [N/um] over a mesh cycle [%]"),
+                rrb.Horizontal(  # the live motion classes (rerun_motion)
+                    rrb.TimeSeriesView(origin="twin/motion_share", name="share of analysed time per class [%]"),
+                    rrb.Spatial2DView(origin="twin/motion_map", name="class over (motor speed rad/s, -torque N m)"),
+                ),
             ),
         ),
         collapse_panels=True,
