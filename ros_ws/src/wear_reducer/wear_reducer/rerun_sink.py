@@ -283,10 +283,6 @@ def blueprint() -> rrb.Blueprint:
                     rrb.TimeSeriesView(origin="twin/wear", name="wear depth [m]"),
                 ),
                 rrb.Spatial2DView(origin="twin/tvms", name="TVMS [N/um] over a mesh cycle [%]"),
-                rrb.Horizontal(  # the live motion classes (rerun_motion)
-                    rrb.TimeSeriesView(origin="twin/motion_share", name="share of analysed time per class [%]"),
-                    rrb.Spatial2DView(origin="twin/motion_map", name="class over (motor speed rad/s, -torque N m)"),
-                ),
             ),
         ),
         collapse_panels=True,
