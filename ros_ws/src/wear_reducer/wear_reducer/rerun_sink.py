@@ -126,6 +126,9 @@ class TwinRerunLogger:
         self.messages: dict[str, int] = {}
         self.errors: dict[str, str] = {}
         self.mesh_frequency = float("nan")
+        from wear_reducer.rerun_motion import MotionLog
+
+        self.motion = MotionLog(self)  # twin/motion_share and twin/motion_map (the live windows' classes)
 
     # -- buffering -----------------------------------------------------------------------
     def _scalar(self, entity: str, t: npt.ArrayLike, values: npt.ArrayLike, names: Sequence[str]) -> None:
@@ -210,10 +213,13 @@ class TwinRerunLogger:
                     raise ValueError("an MLE per excitation period before any mesh frequency is known")
                 v = v * self.mesh_frequency
             self._scalar(ent, [ly["stamp"]], [v], [f"MLE {ly['method']} [1/s]"])
+            if canonical(topic) == "/reducer/lyapunov":
+                self.motion.window(ly)
         elif type_name == T_OP:  # a drive cycle's operating point: speed and torque against simulated time
             op = operating_point_fields(msg)
             self._scalar("twin/operating_point/motor_speed", [op["stamp"]], [op["motor_speed"]], ["motor speed [rad/s]"])
             self._scalar("twin/operating_point/motor_torque", [op["stamp"]], [op["motor_torque"]], ["motor torque [N m]"])
+            self.motion.operating_point(op)
 
     # -- sending -------------------------------------------------------------------------
     def flush(self) -> int:

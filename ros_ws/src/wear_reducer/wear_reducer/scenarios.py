@@ -34,7 +34,8 @@ SCENARIOS = {
         "sim_node": {"operating_point_input": True, "publish_rate_hz": 10000.0, "drive_line": "vehicle",
                      "deflection_limit": DRIVE_CYCLE_DEFLECTION_LIMIT},
         "wear_node": {"load_model": "phase"},
-        "analysis_node": {},
+        # windows judged on the cycle's operating point: 'operating-point-changing' where it changes
+        "analysis_node": {"operating_point_input": True},
     },
     "steady": {
         "description": "a steady operating point (wear at the node's default acceleration), until "
