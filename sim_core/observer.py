@@ -1,0 +1,231 @@
+"""The wear observer (issue #15 item 3): the reducer's lost motion and equivalent clearance from
+the signals a car has (sim_core.sensors), with an interval -- never from the model's state.
+
+**What is observed.** The motor's angle ahead of i times the wheel's is (sim_core.stream.DriveSignals)
+
+    D = theta_m - i theta_w = (X_ms + X_sp + X_rp + e + 2 X_cw) / R_s,
+
+elastic wind-up plus lost motion. Quasi-statically, on one flank of every mesh, each term is
+linear in the torque but the meshes' dead zones: crossing from drive to coast every mesh's
+deflection jumps by twice its half clearance, so
+
+    D(T) = a + c T + (L / 2) sgn(T),    L = 2 (b_sp + b_rp) / R_s,
+
+with c the whole drive line's compliance referred to the motor (shafts, meshes, at standstill
+also the tyre), a the offset (the frozen mesh phase's error, the resolver's zero). The lost
+motion L is the only part of D that changes sign with the torque, so it separates from the
+wind-up (as large as L under a few N m) by least squares on samples away from the reversals,
+where the drive line is quasi-static, and is insensitive to the torque estimate's gain error
+(which c absorbs). The equivalent clearance along the lines of action is
+
+    backlash_sum = L R_s / 2   (= b_sp + b_rp for identical in-phase planets and symmetric
+                                half clearances; the half-sum over the flanks in the load path
+                                with per-flank clearances),
+
+and the implied mean flank wear the depth h that, equal on every flank in the load path, gives
+it: each mesh's half clearance grows by the wear of its two flanks in contact (b + h_1 + h_2,
+sim_core.backlash), so h = (backlash_sum - healthy sum) / 4.
+
+**Where it is observable.** At standstill (the wheel-speed sensor reads 0 and its edge count
+does not change: the wheel is held by the tyre, whose compliance is linear and joins c) with
+torque reversals: the active test of ``--scenario reversal-test`` or a car's creep. While
+driving, the ABS-class wheel angle is known only at its tone ring's edges (2 pi / 48 at the
+wheel, 0.39 rad at the motor: a thousand times the lost motion), so D is not observable; the
+observer says so rather than guess.
+
+**Interval.** A block bootstrap over the half-cycles between reversals (each is one block:
+the samples of one flank), 400 resamples, the 5-95 % quantiles: a 90 % interval that carries
+the sensors' noise, the resolver's quantisation and the residual dynamics of each reversal.
+
+**Choice of samples.** |T| >= ``torque_fraction`` of the window's largest |T| (default 0.5: at
+a 2 Hz sinusoid that skips 83 ms around each reversal, where the free flight through the
+clearance and the impact ring out) and the torque's sign held for at least ``settle_s``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .params import ParameterError
+from .sensors import SensorSamples
+
+__all__ = ["ObserverSettings", "WearEstimate", "estimate_wear", "samples_from_csv", "CSV_COLUMNS"]
+
+CSV_COLUMNS = ("time_s", "motor_angle_rad", "motor_speed_rad_s", "wheel_angle_rad", "wheel_speed_rad_s",
+               "motor_torque_nm")
+
+
+@dataclass(frozen=True)
+class ObserverSettings:
+    """ratio: motor speed / wheel speed (> 1, default 3: 1 + Z_r / Z_s); sun_base_radius_m: R_s
+    (> 0, default 0.0563816 m, the paper's sun); healthy_backlash_sum_m: b_sp + b_rp of the
+    healthy reducer (>= 0, default 1e-5 m: 1 + 1 b_d of 5 um); torque_fraction in (0, 1);
+    min_torque_nm: a reversal needs |T| beyond this on both sides (> 0, default 2 N m);
+    settle_s in [0, 10]; min_reversals (>= 2); bootstrap resamples (>= 50); level of the
+    interval in (0, 1) (default 0.9); seed of the bootstrap."""
+
+    ratio: float = 3.0
+    sun_base_radius_m: float = 0.056381557247154504
+    healthy_backlash_sum_m: float = 1e-5
+    torque_fraction: float = 0.5
+    min_torque_nm: float = 2.0
+    settle_s: float = 0.02
+    min_reversals: int = 4
+    bootstrap: int = 400
+    level: float = 0.9
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        for name, v, lo, hi in (("ratio", self.ratio, 1.0, 1e3), ("sun_base_radius_m", self.sun_base_radius_m, 0.0, 10.0),
+                                ("torque_fraction", self.torque_fraction, 0.0, 1.0),
+                                ("min_torque_nm", self.min_torque_nm, 0.0, 1e6), ("level", self.level, 0.0, 1.0)):
+            if not (math.isfinite(v) and lo < v <= hi) or (name in ("torque_fraction", "level") and v >= 1.0):
+                raise ParameterError(name, v, f"a value in ({lo:g}, {hi:g}{')' if name in ('torque_fraction', 'level') else ']'}")
+        if not (math.isfinite(self.healthy_backlash_sum_m) and self.healthy_backlash_sum_m >= 0):
+            raise ParameterError("healthy_backlash_sum_m", self.healthy_backlash_sum_m, "a finite value >= 0 m")
+        if not (math.isfinite(self.settle_s) and 0 <= self.settle_s <= 10):
+            raise ParameterError("settle_s", self.settle_s, "a value in [0, 10] s")
+        for name, v, lo in (("min_reversals", self.min_reversals, 2), ("bootstrap", self.bootstrap, 50),
+                            ("seed", self.seed, 0)):
+            if int(v) != v or v < lo:
+                raise ParameterError(name, v, f"an integer >= {lo}")
+
+
+@dataclass(frozen=True)
+class WearEstimate:
+    """The observer's answer. observable False: ``reason`` says why, the numbers are NaN.
+    lost_motion_rad: L at the motor (sun); backlash_sum_m and its interval [m]; reversals used;
+    mean_flank_wear_m (and interval) implied; compliance_rad_per_nm: c; residual_rad: rms of the
+    fit; samples used."""
+
+    observable: bool
+    reason: str
+    lost_motion_rad: float
+    backlash_sum_m: float
+    interval_m: tuple[float, float]
+    reversals: int
+    mean_flank_wear_m: float
+    wear_interval_m: tuple[float, float]
+    compliance_rad_per_nm: float
+    residual_rad: float
+    samples: int
+    level: float
+
+    def as_dict(self) -> dict[str, Any]:
+        def f(x: float) -> float | None:
+            return None if not math.isfinite(x) else float(x)
+
+        return {"observable": self.observable, "reason": self.reason, "lost_motion_rad": f(self.lost_motion_rad),
+                "backlash_sum_m": f(self.backlash_sum_m), "interval_m": [f(self.interval_m[0]), f(self.interval_m[1])],
+                "reversals": self.reversals, "mean_flank_wear_m": f(self.mean_flank_wear_m),
+                "wear_interval_m": [f(self.wear_interval_m[0]), f(self.wear_interval_m[1])],
+                "compliance_rad_per_nm": f(self.compliance_rad_per_nm), "residual_rad": f(self.residual_rad),
+                "samples": self.samples, "level": self.level}
+
+
+def _none(reason: str, reversals: int, level: float, samples: int = 0) -> WearEstimate:
+    n = math.nan
+    return WearEstimate(False, reason, n, n, (n, n), reversals, n, (n, n), n, n, samples, level)
+
+
+def _fit(D: np.ndarray, T: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, float]:
+    A = np.column_stack([np.ones_like(T), T, 0.5 * s])
+    coef, *_ = np.linalg.lstsq(A, D, rcond=None)
+    r = D - A @ coef
+    return coef, float(np.sqrt(np.mean(r * r))) if r.size else math.nan
+
+
+def estimate_wear(samples: SensorSamples, settings: ObserverSettings | None = None) -> WearEstimate:
+    """The lost motion and equivalent clearance (module docstring) from sensor readings."""
+    cfg = settings or ObserverSettings()
+    t = np.asarray(samples.time_s, dtype=float)
+    if t.size < 10:
+        return _none(f"too few samples ({t.size})", 0, cfg.level, int(t.size))
+    D = np.asarray(samples.motor_angle_rad, dtype=float) - cfg.ratio * np.asarray(samples.wheel_angle_rad, dtype=float)
+    T = np.asarray(samples.motor_torque_nm, dtype=float)
+    ws = np.asarray(samples.wheel_speed_rad_s, dtype=float)
+    wa = np.asarray(samples.wheel_angle_rad, dtype=float)
+    still = (ws == 0.0) & (np.abs(np.diff(wa, prepend=wa[0])) == 0.0)
+    if not np.any(still):
+        return _none("the wheel turns: an ABS-class wheel angle (tone-ring edges, 2 pi / teeth) hides the lost "
+                     "motion while driving; observable at standstill with torque reversals (reversal-test)",
+                     0, cfg.level, int(t.size))
+    tmax = float(np.max(np.abs(T[still])))
+    thr = max(cfg.torque_fraction * tmax, cfg.min_torque_nm)
+    sign = np.where(T >= thr, 1, np.where(T <= -thr, -1, 0)) * still
+    # half-cycles: maximal runs of one sign (runs separated by sub-threshold samples or motion)
+    blocks: list[tuple[int, int, int]] = []  # (start, end, sign)
+    i = 0
+    n = t.size
+    while i < n:
+        if sign[i] == 0:
+            i += 1
+            continue
+        j = i
+        while j + 1 < n and sign[j + 1] == sign[i]:
+            j += 1
+        blocks.append((i, j + 1, int(sign[i])))
+        i = j + 1
+    # drop the first settle_s of each half-cycle (the reversal's ringing)
+    used: list[np.ndarray] = []
+    signs: list[int] = []
+    for a, b, sg in blocks:
+        idx = np.arange(a, b)
+        idx = idx[t[idx] >= t[a] + cfg.settle_s]
+        if idx.size >= 3:
+            used.append(idx)
+            signs.append(sg)
+    rev = sum(1 for k in range(1, len(signs)) if signs[k] != signs[k - 1])
+    if rev < cfg.min_reversals or len(set(signs)) < 2:
+        return _none(f"{rev} torque reversals at standstill with |T| >= {thr:.3g} N m (need {cfg.min_reversals})",
+                     rev, cfg.level, int(t.size))
+    allidx = np.concatenate(used)
+    s = np.concatenate([np.full(u.size, sg, dtype=float) for u, sg in zip(used, signs)])
+    coef, res = _fit(D[allidx], T[allidx], s)
+    L = float(coef[2])
+    rng = np.random.default_rng(cfg.seed)
+    boots = np.empty(cfg.bootstrap)
+    nb = len(used)
+    for k in range(cfg.bootstrap):
+        pick = rng.integers(0, nb, nb)
+        if len({signs[q] for q in pick}) < 2:  # a resample of one sign only has no lost motion
+            pick[0], pick[-1] = signs.index(1), signs.index(-1)
+        ii = np.concatenate([used[q] for q in pick])
+        ss = np.concatenate([np.full(used[q].size, signs[q], dtype=float) for q in pick])
+        boots[k] = _fit(D[ii], T[ii], ss)[0][2]
+    lo_q, hi_q = (1 - cfg.level) / 2, 1 - (1 - cfg.level) / 2
+    Llo, Lhi = float(np.quantile(boots, lo_q)), float(np.quantile(boots, hi_q))
+    R = cfg.sun_base_radius_m
+    bs = L * R / 2
+    iv = (Llo * R / 2, Lhi * R / 2)
+    h0 = cfg.healthy_backlash_sum_m
+    return WearEstimate(True, "", L, bs, iv, rev, (bs - h0) / 4, ((iv[0] - h0) / 4, (iv[1] - h0) / 4),
+                        float(coef[1]), res, int(allidx.size), cfg.level)
+
+
+def samples_from_csv(path: str) -> SensorSamples:
+    """Sensor readings from a CSV with the header :data:`CSV_COLUMNS` (any order; SI units)."""
+    import csv
+
+    with open(path, newline="") as fh:
+        rd = csv.reader(fh)
+        try:
+            head = [h.strip() for h in next(rd)]
+        except StopIteration:
+            raise ParameterError("signals", path, f"a CSV with the header {', '.join(CSV_COLUMNS)}") from None
+        missing = [c for c in CSV_COLUMNS if c not in head]
+        if missing:
+            raise ParameterError("signals", path, f"a CSV with the columns {', '.join(CSV_COLUMNS)} (missing: "
+                                 f"{', '.join(missing)})")
+        rows = [r for r in rd if r]
+    try:
+        a = np.array([[float(r[head.index(c)]) for c in CSV_COLUMNS] for r in rows], dtype=float).reshape(-1, 6)
+    except (ValueError, IndexError) as exc:
+        raise ParameterError("signals", path, f"numbers in every column ({exc})") from None
+    if a.shape[0] and (not np.all(np.isfinite(a)) or np.any(np.diff(a[:, 0]) <= 0)):
+        raise ParameterError("signals", path, "finite values and increasing time_s")
+    return SensorSamples(*(a[:, k].copy() for k in range(6)))

@@ -1,0 +1,274 @@
+"""The sensors a car has on an in-wheel reducer (issue #15 item 1): what they make of the true
+drive signals (sim_core.stream.DriveSignals) -- their sample rate, resolution, noise and latency.
+
+Classes and the values of the defaults (class-typical, each a parameter):
+
+* **Motor position: a resolver read by a resolver-to-digital converter** (RDC; e.g. Analog
+  Devices AD2S1210: 10-16 bit per electrical revolution, a type-II tracking loop). The resolver
+  has the motor's pole pairs (4 here), so one electrical revolution is a quarter turn; 12 bit
+  gives an angle step of 2 pi / (4 4096) = 3.8e-4 rad at the motor, about the reducer's whole
+  healthy lost motion (3.5e-4 rad). White noise of 0.5 LSB rms before the quantiser (the
+  converter's own, which also dithers it). The speed is the converter's: the quantised angle's
+  difference over one sample through a first-order low-pass of 500 Hz (its tracking loop).
+  Sampled with the inverter's control loop, 10 kHz; latency one sample (100 us).
+* **Wheel speed: an ABS-class sensor** (an active Hall/magnetoresistive sensor on a tone ring
+  of 48 teeth, passenger-car rings have 43-48; Bosch, Automotive Handbook): the ECU times each
+  tooth edge with a 1 us capture timer; the angle is the edge count x 2 pi / 48 (0.13 rad,
+  "about 0.1 rad"), the speed 2 pi / 48 over the last edge interval (0 once no edge came for
+  0.2 s), held between edges; reported every 10 ms (the ABS ECU's CAN frame); latency 10 ms.
+* **Motor torque: estimated from the phase currents** (field-oriented control,
+  T = 3/2 p psi i_q): a gain error of 2 % (the flux linkage's temperature dependence), white
+  noise of 0.3 N m rms (current-sensor noise), a first-order low-pass of 1 kHz (the current
+  loop), at 10 kHz, latency one sample.
+
+Every sensor is sampled on the common clock of the batched message (`sample_rate_hz`, the
+inverter's 10 kHz): slower sensors hold their last report, as a logger of the inverter's
+signals sees them. The true signals are interpolated linearly between the twin's samples (the
+twin's publish rate is at least the sensor rate; say so otherwise: ParameterError). A
+:class:`SensorBank` keeps its state (filters, the tone ring's last edges, the latency's delay
+line, its random generator) from one chunk to the next, so the samples do not depend on how a
+run is cut into chunks; it is seeded, so a run is reproducible.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .params import ParameterError
+
+__all__ = ["ResolverSpec", "WheelSpeedSpec", "TorqueEstimateSpec", "SensorSpec", "SensorSamples", "SensorBank"]
+
+
+def _check(name: str, v: float, lo: float, hi: float, lo_open: bool = True) -> None:
+    if not (math.isfinite(v) and (v > lo if lo_open else v >= lo) and v <= hi):
+        raise ParameterError(name, v, f"a value in {'(' if lo_open else '['}{lo:g}, {hi:g}]")
+
+
+@dataclass(frozen=True)
+class ResolverSpec:
+    """Motor position sensor (module docstring). bits: RDC resolution per electrical revolution,
+    in [8, 24]; pole_pairs in [1, 32]; noise_lsb: rms noise before the quantiser [LSB], in
+    [0, 100]; speed_bandwidth_hz: the speed output's low-pass, in (0, 1e5]; latency_s in [0, 1]."""
+
+    bits: int = 12
+    pole_pairs: int = 4
+    noise_lsb: float = 0.5
+    speed_bandwidth_hz: float = 500.0
+    latency_s: float = 1e-4
+
+    def __post_init__(self) -> None:
+        if int(self.bits) != self.bits or not 8 <= self.bits <= 24:
+            raise ParameterError("resolver.bits", self.bits, "an integer in [8, 24]")
+        if int(self.pole_pairs) != self.pole_pairs or not 1 <= self.pole_pairs <= 32:
+            raise ParameterError("resolver.pole_pairs", self.pole_pairs, "an integer in [1, 32]")
+        _check("resolver.noise_lsb", self.noise_lsb, 0.0, 100.0, lo_open=False)
+        _check("resolver.speed_bandwidth_hz", self.speed_bandwidth_hz, 0.0, 1e5)
+        _check("resolver.latency_s", self.latency_s, 0.0, 1.0, lo_open=False)
+
+    @property
+    def lsb_rad(self) -> float:
+        """The angle step at the motor [rad]."""
+        return 2.0 * math.pi / (2 ** self.bits * self.pole_pairs)
+
+
+@dataclass(frozen=True)
+class WheelSpeedSpec:
+    """ABS-class wheel-speed sensor (module docstring). teeth in [8, 512]; timer_s: the edge
+    capture's resolution, in (0, 1e-2]; report_s: the reporting period, in [0, 1] (0: every
+    sample); latency_s in [0, 1]; timeout_s: no edge for this long reads speed 0, in (0, 10]."""
+
+    teeth: int = 48
+    timer_s: float = 1e-6
+    report_s: float = 0.01
+    latency_s: float = 0.01
+    timeout_s: float = 0.2
+
+    def __post_init__(self) -> None:
+        if int(self.teeth) != self.teeth or not 8 <= self.teeth <= 512:
+            raise ParameterError("wheel.teeth", self.teeth, "an integer in [8, 512]")
+        _check("wheel.timer_s", self.timer_s, 0.0, 1e-2)
+        _check("wheel.report_s", self.report_s, 0.0, 1.0, lo_open=False)
+        _check("wheel.latency_s", self.latency_s, 0.0, 1.0, lo_open=False)
+        _check("wheel.timeout_s", self.timeout_s, 0.0, 10.0)
+
+    @property
+    def pitch_rad(self) -> float:
+        return 2.0 * math.pi / self.teeth
+
+
+@dataclass(frozen=True)
+class TorqueEstimateSpec:
+    """Motor torque from the phase currents (module docstring). gain_error: relative, in
+    [-0.5, 0.5]; noise_nm: rms [N m], in [0, 1e3]; bandwidth_hz in (0, 1e5]; latency_s in [0, 1]."""
+
+    gain_error: float = 0.02
+    noise_nm: float = 0.3
+    bandwidth_hz: float = 1000.0
+    latency_s: float = 1e-4
+
+    def __post_init__(self) -> None:
+        _check("torque.gain_error", self.gain_error, -0.5, 0.5, lo_open=False)
+        _check("torque.noise_nm", self.noise_nm, 0.0, 1e3, lo_open=False)
+        _check("torque.bandwidth_hz", self.bandwidth_hz, 0.0, 1e5)
+        _check("torque.latency_s", self.latency_s, 0.0, 1.0, lo_open=False)
+
+
+@dataclass(frozen=True)
+class SensorSpec:
+    """All sensors: the common sample rate [Hz] in (0, 1e6] (default 10 kHz), the three specs,
+    and the random generator's seed (an integer >= 0)."""
+
+    sample_rate_hz: float = 10000.0
+    resolver: ResolverSpec = field(default_factory=ResolverSpec)
+    wheel: WheelSpeedSpec = field(default_factory=WheelSpeedSpec)
+    torque: TorqueEstimateSpec = field(default_factory=TorqueEstimateSpec)
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        _check("sample_rate_hz", self.sample_rate_hz, 0.0, 1e6)
+        if int(self.seed) != self.seed or self.seed < 0:
+            raise ParameterError("seed", self.seed, "an integer >= 0")
+
+
+@dataclass(frozen=True)
+class SensorSamples:
+    """Sensor readings on the common clock (SI): time [s], motor angle [rad] and speed [rad/s],
+    wheel angle [rad] and speed [rad/s], motor torque [N m] (the message reducer/sensors)."""
+
+    time_s: np.ndarray
+    motor_angle_rad: np.ndarray
+    motor_speed_rad_s: np.ndarray
+    wheel_angle_rad: np.ndarray
+    wheel_speed_rad_s: np.ndarray
+    motor_torque_nm: np.ndarray
+
+    def __len__(self) -> int:
+        return int(self.time_s.size)
+
+
+def _lowpass(x: np.ndarray, y0: float, a: float) -> np.ndarray:
+    """y[k] = y[k-1] + a (x[k] - y[k-1]) from y0 (a first-order low-pass, a = 1 - exp(-2 pi f dt))."""
+    from scipy.signal import lfilter
+
+    if x.size == 0:
+        return x
+    y, _ = lfilter([a], [1.0, -(1.0 - a)], x, zi=[(1.0 - a) * y0])
+    return np.asarray(y)
+
+
+class SensorBank:
+    """The sensors of one run (module docstring): :meth:`measure` turns each chunk's true
+    signals into the readings on the common clock, keeping state between chunks."""
+
+    def __init__(self, spec: SensorSpec | None = None) -> None:
+        self.spec = spec or SensorSpec()
+        self._rng = np.random.default_rng(self.spec.seed)
+        self._hist: dict[str, np.ndarray] = {}  # the true signals' recent past (latency, interpolation)
+        self._next = 0  # index of the next sample on the common clock
+        self._speed_f: float | None = None
+        self._torque_f: float | None = None
+        self._last_q: float | None = None
+        self._edges: list[float] = []  # the last two edge times [s]
+        self._edge_count: int | None = None
+        self._wheel_report = (0.0, 0.0, -math.inf)  # (angle, speed, time of the report)
+
+    def _truth(self, t: np.ndarray, key: str) -> np.ndarray:
+        h = self._hist
+        return np.interp(t, h["t"], h[key])
+
+    def measure(self, signals: object) -> SensorSamples:
+        """The readings of the sample times that fall in this chunk (``signals`` a
+        sim_core.stream.DriveSignals; the times must increase across calls)."""
+        sp = self.spec
+        s = signals
+        t = np.asarray(s.t_s, dtype=float)  # type: ignore[attr-defined]
+        cols = {"t": t, "ma": s.motor_angle_rad, "ws": s.wheel_speed_rad_s,  # type: ignore[attr-defined]
+                "wa": s.wheel_angle_rad, "mt": s.motor_torque_nm}  # type: ignore[attr-defined]
+        if t.size == 0:
+            return self._empty()
+        if t.size > 1 and float(np.median(np.diff(t))) > 1.0 / sp.sample_rate_hz * (1 + 1e-9):
+            raise ParameterError("sample_rate_hz", sp.sample_rate_hz,
+                                 f"at most the twin's sample rate ({1.0 / float(np.median(np.diff(t))):.6g} Hz)")
+        keep = max(sp.resolver.latency_s, sp.wheel.latency_s, sp.torque.latency_s) + 2.0 / sp.sample_rate_hz
+        if self._hist:
+            old = self._hist["t"] >= t[0] - keep
+            self._hist = {k: np.concatenate([v[old], np.asarray(cols[k], dtype=float)]) for k, v in self._hist.items()}
+        else:
+            self._hist = {k: np.asarray(v, dtype=float) for k, v in cols.items()}
+        dt = 1.0 / sp.sample_rate_hz
+        k1 = int(math.floor(t[-1] / dt + 1e-9))
+        ks = np.arange(self._next, k1 + 1, dtype=np.int64)
+        ts = ks * dt
+        t0 = float(self._hist["t"][0])
+        ts = ts[ts >= t0 - 1e-12]
+        self._next = k1 + 1
+        if ts.size == 0:
+            return self._empty()
+        return SensorSamples(ts, *self._motor(ts, dt), *self._wheel(ts), self._torque(ts, dt))
+
+    def _empty(self) -> SensorSamples:
+        z = np.zeros(0)
+        return SensorSamples(z, z, z, z, z, z)
+
+    def _motor(self, ts: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+        r = self.spec.resolver
+        lsb = r.lsb_rad
+        true = self._truth(ts - r.latency_s, "ma")
+        q = lsb * np.floor((true + r.noise_lsb * lsb * self._rng.standard_normal(ts.size)) / lsb + 0.5)
+        prev = q[0] if self._last_q is None else self._last_q
+        raw = np.diff(q, prepend=prev) / dt
+        self._last_q = float(q[-1])
+        a = 1.0 - math.exp(-2.0 * math.pi * r.speed_bandwidth_hz * dt)
+        y0 = float(raw[0]) if self._speed_f is None else self._speed_f
+        w = _lowpass(raw, y0, a)
+        self._speed_f = float(w[-1])
+        return q, w
+
+    def _wheel(self, ts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Edges where the true wheel angle crosses a multiple of the pitch (the capture time
+        rounded to the timer), the count and the last interval's speed reported every report_s."""
+        w = self.spec.wheel
+        lat = w.latency_s
+        h = self._hist
+        th = h["wa"]
+        counts = np.floor(th / w.pitch_rad).astype(np.int64)
+        if self._edge_count is None:
+            self._edge_count = int(counts[0])
+        ang, spd = np.empty(ts.size), np.empty(ts.size)
+        # edge instants in the history, by linear interpolation of the angle between samples
+        j = np.nonzero(np.diff(counts) != 0)[0]
+        edges: list[tuple[float, int]] = []
+        for i in j:
+            for c in range(int(min(counts[i], counts[i + 1])) + 1, int(max(counts[i], counts[i + 1])) + 1):
+                a0, a1 = th[i], th[i + 1]
+                f = (c * w.pitch_rad - a0) / (a1 - a0) if a1 != a0 else 0.0
+                te = h["t"][i] + f * (h["t"][i + 1] - h["t"][i])
+                edges.append((round(te / w.timer_s) * w.timer_s, c if a1 > a0 else c - 1))
+        edges = [e for e in edges if not self._edges or e[0] > self._edges[-1]]
+        ei = 0
+        for n, tk in enumerate(ts):
+            tm = tk - lat
+            while ei < len(edges) and edges[ei][0] <= tm:
+                self._edges = (self._edges + [edges[ei][0]])[-2:]
+                self._edge_count = edges[ei][1]
+                ei += 1
+            if tk - self._wheel_report[2] >= w.report_s - 1e-12:
+                if len(self._edges) == 2 and tm - self._edges[-1] < w.timeout_s:
+                    v = w.pitch_rad / (self._edges[1] - self._edges[0])
+                else:
+                    v = 0.0
+                self._wheel_report = (self._edge_count * w.pitch_rad, v, tk)
+            ang[n], spd[n] = self._wheel_report[0], self._wheel_report[1]
+        return ang, spd
+
+    def _torque(self, ts: np.ndarray, dt: float) -> np.ndarray:
+        c = self.spec.torque
+        true = self._truth(ts - c.latency_s, "mt") * (1.0 + c.gain_error)
+        a = 1.0 - math.exp(-2.0 * math.pi * c.bandwidth_hz * dt)
+        y0 = float(true[0]) if self._torque_f is None else self._torque_f
+        y = _lowpass(true, y0, a)
+        self._torque_f = float(y[-1])
+        return y + c.noise_nm * self._rng.standard_normal(ts.size)
