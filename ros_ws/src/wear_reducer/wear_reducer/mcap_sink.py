@@ -148,6 +148,7 @@ class McapSink:
         self.last_write_s: float | None = None  # time.monotonic() of the last write
         self.dropped_after_close = 0
         self.closed = False
+        self._final_metadata: dict[str, dict[str, str]] = {}  # Metadata records written on close
 
     # -- public --------------------------------------------------------------------------
     @property
@@ -238,12 +239,20 @@ class McapSink:
             if self._writer is not None and not self.closed:
                 self._writer.flush()
 
+    def set_final_metadata(self, name: str, values: dict[str, str]) -> None:
+        """A Metadata record ``name`` (string values) written into the last file on close."""
+        with self._lock:
+            self._final_metadata[name] = {str(k): str(v) for k, v in values.items()}
+
     def close(self) -> None:
         """Finish the current file (summary and indexes) and write metadata.yaml. Idempotent."""
         with self._lock:
             if self.closed:
                 return
             self.closed = True
+            if self._writer is not None:
+                for name, values in self._final_metadata.items():
+                    self._writer.add_metadata(name, values)
             self._write_rosbag2_record(final=True)
             self._finish_file()
             self._write_metadata()

@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 from typing import Any, Iterable
 
 from wear_reducer.mcap_sink import SinkError, validate_sink_settings
+from wear_reducer.recording_profile import ProfileError, RecordingProfile
 from wear_reducer.ros2msg import TypeNameError, normalize_type
 
 __all__ = ["RecorderConfigError", "RecorderConfig", "parse_topic_specs"]
@@ -35,6 +36,24 @@ class RecorderConfig:
     split_start: int = 0  # index of the first split file (a recorder restarted within a run)
     use_sim_time: bool = False  # log_time from /clock (rosbag2 --use-sim-time)
     diagnostics_period: float = 1.0  # /diagnostics period [s] (wall clock); 0 = off
+    # the recording profile (wear_reducer.recording_profile; its times are simulated seconds)
+    profile: str = "full"
+    decimation: int = RecordingProfile.decimation
+    pre_trigger_s: float = RecordingProfile.pre_trigger_s
+    post_trigger_s: float = RecordingProfile.post_trigger_s
+    event_latency_s: float = RecordingProfile.event_latency_s
+    torque_band_nm: float = RecordingProfile.torque_band_nm
+    force_band_n: float = RecordingProfile.force_band_n
+
+    def recording_profile(self) -> RecordingProfile:
+        """The profile of these settings (RecorderConfigError naming a bad one)."""
+        try:
+            return RecordingProfile(profile=self.profile, decimation=self.decimation,
+                                    pre_trigger_s=self.pre_trigger_s, post_trigger_s=self.post_trigger_s,
+                                    event_latency_s=self.event_latency_s, torque_band_nm=self.torque_band_nm,
+                                    force_band_n=self.force_band_n)
+        except ProfileError as exc:
+            raise RecorderConfigError(str(exc)) from None
 
     def validate(self) -> "RecorderConfig":
         if not isinstance(self.output, str) or not self.output.strip():
@@ -54,6 +73,7 @@ class RecorderConfig:
                                           "allowed 0 (off) or a number in [0.05, 60] s") from None
         if isinstance(self.qos_depth, bool) or not isinstance(self.qos_depth, int) or not 1 <= self.qos_depth <= 100000:
             raise RecorderConfigError(f"qos_depth = {self.qos_depth!r} is invalid: allowed an integer in [1, 100000]")
+        self.recording_profile()
         if not (self.twin or self.all_topics or self.topics):
             raise RecorderConfigError("topics = [] is invalid with twin = false and all_topics = false: "
                                       "allowed at least one topic, --twin or --all")

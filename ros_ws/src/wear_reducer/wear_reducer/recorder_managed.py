@@ -28,7 +28,10 @@ from typing import Any, Callable, Sequence
 from wear_reducer.managed import AUTOSTART, ManagedNode
 from wear_reducer.params import ParamError
 from wear_reducer.recorder_config import RecorderConfig, RecorderConfigError
-from wear_reducer.recorder_node import NODE_NAME, RecorderNode, _config_summary, _read_parameters, declare_parameters
+from wear_reducer.recorder_node import NODE_NAME, RecorderNode
+from wear_reducer.recorder_params import config_summary as _config_summary
+from wear_reducer.recorder_params import declare_parameters
+from wear_reducer.recorder_params import read_parameters as _read_parameters
 
 __all__ = ["ManagedRecorder", "run_managed"]
 

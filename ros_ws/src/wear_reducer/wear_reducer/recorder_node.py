@@ -3,7 +3,8 @@
     recorder_node [-o FOLDER] [--twin/--no-twin] [--all] [TOPIC[:pkg/msg/Type] ...]
                   [--max-bytes B] [--max-duration S] [--chunk-size B] [--compression zstd|lz4|none]
                   [--flush-interval S] [--qos-depth N] [--no-metadata] [--use-sim-time]
-                  [--diagnostics-period S] [--ros-args ...]
+                  [--diagnostics-period S] [--profile full|events] [--decimation K]
+                  [--pre-trigger S] [--post-trigger S] [--event-latency S] [--ros-args ...]
     python -m wear_reducer.recorder_node ...
 
 * Subscribes with ``raw=True`` (the bytes on the wire, exactly) to every topic of the
@@ -26,6 +27,11 @@
   /clock) when the message is taken; publish_time stays the source time.
 * ``/diagnostics``: a DiagnosticArray every ``--diagnostics-period`` s (wall clock):
   bytes, messages written, dropped, lost, files, current file.  Its own are not recorded.
+* ``--profile events`` (:mod:`wear_reducer.recording_profile`): ReducerState and MeshForces at
+  full rate around events (motion-class changes, torque and force reversals, wear updates,
+  sim_node's stop), one message in ``--decimation`` between them; every other topic whole.
+  Decided on simulation time only.  What was kept: the MCAP Metadata record
+  ``wear_reducer_recording_profile`` of the last file.  ``full`` (default): every message.
 * SIGINT / SIGTERM: stop subscribing, drain what has arrived, write summary and
   indexes, exit 0.  SIGKILL: every chunk finished (at least every --flush-interval s) is
   in the file.
@@ -48,6 +54,8 @@ from typing import TYPE_CHECKING, Any, Callable, Iterable, Sequence
 
 from wear_reducer.mcap_sink import COMPRESSIONS, ChannelInfo, McapSink
 from wear_reducer.recorder_config import RecorderConfig, RecorderConfigError, parse_topic_specs
+from wear_reducer.recorder_params import profile_settings as _profile_settings
+from wear_reducer.recorder_profile import METADATA_NAME, ProfileGate
 from wear_reducer.ros2msg import TypeNameError, import_message, normalize_type, schema_text
 from wear_reducer.runtime import take_waiting, wall_timer
 from wear_reducer.topics import TWIN_QOS, TWIN_TOPICS, canonical, rel
@@ -126,8 +134,13 @@ class RecorderNode:
         self._resubscribe: set[str] = set()
         self._closed = False
         self._pending_channel: set[str] = set()  # subscribed, channel not created yet (no publisher seen)
-        self.counts: dict[str, int] = {}
-        self.last_sequence: dict[str, int] = {}  # publication sequence number of the last message written
+        self.counts: dict[str, int] = {}  # messages written
+        self.last_sequence: dict[str, int] = {}  # publication sequence number of the last message taken
+        profile = config.recording_profile()
+        # the recording profile; under "full" every message taken is written at once (no gate)
+        self.gate = None if profile.full else ProfileGate(profile, log)
+        # messages taken (the flow control's count: a message in the profile's buffer is taken)
+        self.taken: dict[str, int] = self.counts if self.gate is None else {}
         self.lost = 0  # messages the middleware reports lost (message_lost events)
         from collections import deque
 
@@ -165,7 +178,7 @@ class RecorderNode:
             if self.config.progress:
                 from wear_reducer.flow import ProgressReporter
 
-                self.progress = ProgressReporter(self.node, self.counts, self._ready, last_sequence=self.last_sequence)
+                self.progress = ProgressReporter(self.node, self.taken, self._ready, last_sequence=self.last_sequence)
         held, self._held = self._held, []
         for item in held:
             self._write(*item)
@@ -275,6 +288,7 @@ class RecorderNode:
         if not self.sink.has_channel(topic):
             self.sink.set_channel(ChannelInfo(topic=topic, type=typ, schema=schema))
         self.counts.setdefault(topic, 0)
+        self.taken.setdefault(topic, 0)
         self.log(f"recorder: subscribed {topic} {typ} {qos.reliability.name.lower()}/{qos.durability.name.lower()}")
         if not self.sink.in_bag(topic):
             self._pending_channel.add(topic)
@@ -335,9 +349,20 @@ class RecorderNode:
         return callback
 
     def _write(self, topic: str, log_ns: int, data: bytes, info: dict[str, Any]) -> None:
+        if self.gate is None:
+            if self.sink.write(topic, log_ns, data, info.get("source_timestamp") or log_ns):
+                self.counts[topic] += 1
+                self.last_sequence[topic] = info.get("publication_sequence_number") or 0
+            return
+        self.taken[topic] = self.taken.get(topic, 0) + 1
+        self.last_sequence[topic] = info.get("publication_sequence_number") or 0
+        for item in self.gate.offer(topic, log_ns, data, info):
+            self._write_kept(*item)
+
+    def _write_kept(self, topic: str, log_ns: int, data: bytes, info: dict[str, Any]) -> None:
+        """A message the profile keeps (log_time: when it was taken)."""
         if self.sink.write(topic, log_ns, data, info.get("source_timestamp") or log_ns):
-            self.counts[topic] += 1
-            self.last_sequence[topic] = info.get("publication_sequence_number") or 0
+            self.counts[topic] = self.counts.get(topic, 0) + 1
 
     def _fill_channel_metadata(self, topic: str) -> None:
         """Channel QoS and type hash from the publishers seen when the first message arrives."""
@@ -412,6 +437,11 @@ class RecorderNode:
         for item in self._held:  # received while deactivated: written, not lost
             self._write(*item)
         self._held = []
+        if self.gate is not None:  # the profile's buffer: what it keeps, then what was kept
+            for kept in self.gate.close():
+                self._write_kept(*kept)
+            self.sink.set_final_metadata(METADATA_NAME, self.gate.metadata())
+            self.log(f"recorder: {self.gate.summary()['text']}")
         self.sink.close()
         return dict(self.counts)
 
@@ -445,6 +475,20 @@ def _arg_parser() -> argparse.ArgumentParser:
                          "nothing is recorded before the first /clock")
     ap.add_argument("--diagnostics-period", type=float, default=d.diagnostics_period,
                     help="period of the recorder's /diagnostics [s] (wall clock): 0 (off) or [0.05, 60]")
+    ap.add_argument("--profile", default=d.profile, help="recording profile: full (every message, default) or "
+                    "events (state and forces at full rate around events, decimated between)")
+    ap.add_argument("--decimation", type=int, default=d.decimation,
+                    help="events profile: keep 1 message in K of state and forces between events, [1, 1e6]")
+    ap.add_argument("--pre-trigger", dest="pre_trigger_s", type=float, default=d.pre_trigger_s,
+                    help="events profile: full rate this long before an event [s simulated], [0, 60]")
+    ap.add_argument("--post-trigger", dest="post_trigger_s", type=float, default=d.post_trigger_s,
+                    help="events profile: full rate this long after an event [s simulated], [0, 600]")
+    ap.add_argument("--event-latency", dest="event_latency_s", type=float, default=d.event_latency_s,
+                    help="events profile: how late (simulated) an event may arrive and still reach back [s], [0, 600]")
+    ap.add_argument("--torque-band", dest="torque_band_nm", type=float, default=d.torque_band_nm,
+                    help="events profile: motor-torque reversal band [N m], [0, 1e6]")
+    ap.add_argument("--force-band", dest="force_band_n", type=float, default=d.force_band_n,
+                    help="events profile: mean sun-planet force reversal band [N], [0, 1e9]")
     ap.add_argument("--progress", action="store_true",
                     help="publish ReaderProgress on /twin/reader_progress (sim_node's back-pressure)")
     ap.add_argument("--ready-topics", default="",
@@ -452,89 +496,6 @@ def _arg_parser() -> argparse.ArgumentParser:
     ap.add_argument("--split-start", type=int, default=0,
                     help="index of the first split file (a recorder restarted in the folder of a run), >= 0")
     return ap
-
-
-def _declare_parameters(node: Node, cfg: RecorderConfig) -> RecorderConfig:
-    """Declare every setting as a read-only ROS parameter (flags are the defaults) and read back."""
-    return _read_parameters(node, cfg, declare_parameters(node, cfg))
-
-
-def declare_parameters(node: Node, cfg: RecorderConfig) -> dict[str, Any]:
-    """Declare every setting as a read-only ROS parameter (flags are the defaults); returns
-    the flags' values by name (RecorderConfigError: a value of the wrong type)."""
-    from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
-
-    docs = {
-        "output": "output folder; files <folder>/<name>_<i>.mcap",
-        "topics": "extra topics: a list of strings (or one comma-separated string), each /name or "
-                  "/name:pkg/msg/Type; empty strings are ignored",
-        "twin": "record every topic of the twin",
-        "all_topics": "record every topic that appears",
-        "max_bytes": "split when a file reaches this size [B]; 0 = never, else [65536, 1099511627776]",
-        "max_duration": "split after this many seconds [s]; 0 = never, else [1, 1e7]",
-        "chunk_size": "uncompressed chunk size [B], [1024, 67108864]",
-        "compression": "chunk compression: zstd, lz4 or none",
-        "flush_interval": "finish the open chunk at least this often [s], [0.01, 3600]",
-        "qos_depth": "subscription history depth, [1, 100000]",
-        "discovery_period": "period of the topic and publisher look-up [s], [0.05, 60]",
-        "rosbag2_metadata": "write metadata.yaml beside the .mcap files",
-        "diagnostics_period": "period of /diagnostics [s] (wall clock); 0 = off, else [0.05, 60]",
-    }
-    values = {
-        "output": cfg.output,
-        "topics": [n + (":" + t if t else "") for n, t in cfg.topics] or [""],
-        "twin": cfg.twin, "all_topics": cfg.all_topics, "max_bytes": cfg.max_bytes,
-        "max_duration": float(cfg.max_duration), "chunk_size": cfg.chunk_size, "compression": cfg.compression,
-        "flush_interval": float(cfg.flush_interval), "qos_depth": cfg.qos_depth,
-        "discovery_period": float(cfg.discovery_period), "rosbag2_metadata": cfg.rosbag2_metadata,
-        "diagnostics_period": float(cfg.diagnostics_period),
-    }
-    from rclpy.exceptions import InvalidParameterTypeException
-
-    for name, value in values.items():
-        # topics: a string array in params files (``topics: [""]`` is the empty list: a YAML
-        # ``[]`` has no element type), one string from ``-p topics:=/a,/b``: either is taken.
-        descriptor = ParameterDescriptor(description=docs[name], read_only=True, dynamic_typing=name == "topics")
-        try:
-            node.declare_parameter(name, value, descriptor)
-        except InvalidParameterTypeException as exc:
-            raise RecorderConfigError(f"{name}: {exc}") from None
-    node.add_on_set_parameters_callback(
-        lambda params: SetParametersResult(successful=False, reason="recorder parameters are read-only while recording; "
-                                           "restart the recorder to change them"))
-    return values
-
-
-def _read_parameters(node: Node, cfg: RecorderConfig, values: dict[str, Any]) -> RecorderConfig:
-    """The settings from the declared parameters, validated (RecorderConfigError)."""
-    got = {n: node.get_parameter(n).value for n in values}
-    topics = got["topics"]
-    if topics is None:  # ``topics: []`` in a params file: an empty list without a type, left unset
-        topics = []
-    if isinstance(topics, str):
-        topics = [topics]
-    if not isinstance(topics, (list, tuple)) or not all(isinstance(t, str) for t in topics):
-        raise RecorderConfigError(f"topics = {topics!r} is invalid: allowed a list of strings or one string, "
-                                  "each /name or /name:pkg/msg/Type (comma-separated)")
-    return RecorderConfig(
-        output=got["output"], topics=parse_topic_specs(topics), twin=got["twin"],
-        all_topics=got["all_topics"], max_bytes=got["max_bytes"], max_duration=got["max_duration"],
-        chunk_size=got["chunk_size"], compression=got["compression"], flush_interval=got["flush_interval"],
-        qos_depth=got["qos_depth"], discovery_period=got["discovery_period"],
-        rosbag2_metadata=got["rosbag2_metadata"], progress=cfg.progress, ready_topics=cfg.ready_topics,
-        split_start=cfg.split_start, use_sim_time=bool(node.get_parameter("use_sim_time").value),
-        diagnostics_period=got["diagnostics_period"],
-    ).validate()
-
-
-def _config_summary(cfg: RecorderConfig) -> dict[str, Any]:
-    """The settings in effect, by parameter name (logged at start)."""
-    return {"output": cfg.output, "topics": [n + (":" + t if t else "") for n, t in cfg.topics], "twin": cfg.twin,
-            "all_topics": cfg.all_topics, "max_bytes": cfg.max_bytes, "max_duration": cfg.max_duration,
-            "chunk_size": cfg.chunk_size, "compression": cfg.compression, "flush_interval": cfg.flush_interval,
-            "qos_depth": cfg.qos_depth, "discovery_period": cfg.discovery_period,
-            "rosbag2_metadata": cfg.rosbag2_metadata, "diagnostics_period": cfg.diagnostics_period,
-            "use_sim_time": cfg.use_sim_time}
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -558,7 +519,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             rosbag2_metadata=args.rosbag2_metadata, progress=args.progress,
             ready_topics=[t.strip() for t in args.ready_topics.split(",") if t.strip()],
             split_start=args.split_start, use_sim_time=args.use_sim_time,
-            diagnostics_period=args.diagnostics_period,
+            diagnostics_period=args.diagnostics_period, **_profile_settings(args),
         ).validate()
     except RecorderConfigError as exc:
         return fail(exc)
