@@ -61,9 +61,10 @@ def _expected(scenario: str, record: bool, run_dir: str, namespace: str = "", si
     wire(params, record)
     out = []
     if record:
-        out.append((twin.RECORDER, {}, twin.recorder_arguments(os.path.join(run_dir, "mcap"), params)))
+        out.append((twin.RECORDER, {}, twin.recorder_arguments(os.path.join(run_dir, "mcap"), params,
+                                                               profile=cfg["record_profile"])))
     if rerun:
-        out.append((twin.RERUN_SINK, {}, twin.rerun_arguments(os.path.join(run_dir, "twin.rrd"))))
+        out.append((twin.RERUN_SINK, {}, twin.rerun_arguments(os.path.join(run_dir, "twin.rrd"), cfg["record_profile"])))
     from wear_reducer.topics import namespace_remappings
 
     drive = cfg.get("drive_cycle")

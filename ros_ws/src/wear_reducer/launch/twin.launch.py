@@ -86,9 +86,9 @@ def twin_nodes(scenario: str = "wear-story", record: bool = True, namespace: str
                     "remappings": list(REMAPPINGS) + namespace_remappings(namespace)})
 
     if record:
-        node(RECORDER, {}, recorder_arguments(os.path.join(run, "mcap"), params))
+        node(RECORDER, {}, recorder_arguments(os.path.join(run, "mcap"), params, profile=cfg["record_profile"]))
     if rerun:
-        node(RERUN_SINK, {}, rerun_arguments(os.path.join(run, "twin.rrd")))
+        node(RERUN_SINK, {}, rerun_arguments(os.path.join(run, "twin.rrd"), cfg["record_profile"]))
     drive = cfg.get("drive_cycle")
     if drive:
         node(DRIVE_CYCLE, {"vehicle": drive["vehicle"], "cycle": drive["cycle"], "repeat": drive["repeat"],

@@ -409,7 +409,7 @@ class RerunSinkNode(_Node):
 
     def __init__(self, rrd_path: str | None = None, grpc_url: str | None = None, *, flush_period: float = 0.25,
                  qos_depth: int = 1000, node_name: str = "rerun_sink",
-                 log: Callable[[str], Any] | None = None) -> None:
+                 log: Callable[[str], Any] | None = None, profile: dict[str, Any] | None = None) -> None:
         from .ros2msg import import_message
         from .topics import TWIN_QOS, qos_profile, rel
 
@@ -426,9 +426,16 @@ class RerunSinkNode(_Node):
         self.rrd_path, self.grpc_url = rrd_path, grpc_url
         self.recording = _recording(rrd_path, grpc_url)
         self.logger = TwinRerunLogger(self.recording)
+        # the recorder's profile (``profile``: RecordingProfile settings), so that a live .rrd keeps what the MCAP keeps
+        from .recorder_profile import ProfileGate
+        from .recording_profile import RecordingProfile
+
+        prof = RecordingProfile(**(profile or {}))
+        self.gate = None if prof.full else ProfileGate(prof, self._log)
         self._lock = threading.Lock()
         self.closed = False
         self._subs: list[Any] = []  # rclpy Subscriptions
+        self._adders: dict[str, Callable[[bytes], None]] = {}  # topic -> decode and log
         for topic, type_name in TWIN_SUBSCRIPTIONS.items():
             cls = import_message(type_name)
             holder: list = []
@@ -453,13 +460,21 @@ class RerunSinkNode(_Node):
                 self.logger.errors.setdefault(topic, f"{type(exc).__name__}: {exc}")
                 return
             self.logger.add(topic, type_name, msg)
+        self._adders[topic] = add
+
+        def offer(data: bytes) -> None:
+            if self.gate is None:
+                add(data)
+            else:
+                for _t, _ns, d, _i in self.gate.offer(topic, 0, data, {}):
+                    self._adders[_t](d)
 
         def callback(data: bytes) -> None:
             with self._lock:
                 if self.closed:
                     return
-                add(data)
-                take_waiting(holder, lambda d, _info: add(d), TAKE_BATCH)
+                offer(data)
+                take_waiting(holder, lambda d, _info: offer(d), TAKE_BATCH)
 
         return callback
 
@@ -483,6 +498,8 @@ class RerunSinkNode(_Node):
             if self.closed:
                 return dict(self.logger.messages)
             self.closed = True
+            for t, _ns, d, _i in self.gate.close() if self.gate is not None else []:
+                self._adders[t](d)
             self.logger.flush()
             _close_recording(self.recording)
         return dict(self.logger.messages)
@@ -497,6 +514,8 @@ def _arg_parser() -> argparse.ArgumentParser:
     ap.add_argument("--from-mcap", metavar="RUN.mcap", default=None,
                     help="convert a finished recording (an .mcap file or folder) to --rrd instead of subscribing")
     ap.add_argument("--flush-period", type=float, default=0.25, help="seconds between batched sends (default 0.25)")
+    ap.add_argument("--profile-json", default="", help="the recorder's recording profile as JSON (its settings by "
+                    "name, wear_reducer.recording_profile), so that the live .rrd keeps what the MCAP keeps")
     return ap
 
 
@@ -539,8 +558,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         node = None
         try:
             try:
-                node = RerunSinkNode(args.rrd, args.connect, flush_period=args.flush_period)
-            except ValueError as exc:
+                import json
+
+                node = RerunSinkNode(args.rrd, args.connect, flush_period=args.flush_period,
+                                     profile=json.loads(args.profile_json) if args.profile_json else None)
+            except (ValueError, TypeError) as exc:
                 return fail(exc)
             target = " and ".join(x for x in (args.rrd, args.connect) if x)
             print(f"rerun_sink: logging to {target} (pid {os.getpid()})", flush=True)

@@ -30,6 +30,8 @@ SCENARIOS = {
         "sim_node": {"operating_point_input": True, "publish_rate_hz": 10000.0},
         "wear_node": {"load_model": "phase"},
         "analysis_node": {},
+        # the recorder's profile (recording_profile.DRIVE_CYCLE_PROFILE): a UDDS in well under 1 GB
+        "record_profile": "events",
     },
     "steady": {
         "description": "a steady operating point (wear at the node's default acceleration), until "
@@ -75,11 +77,16 @@ def build_config(a: argparse.Namespace) -> dict[str, Any]:
         if v is not None:
             params[node][name] = v
     specs = _specs()
+    a.recorder_set = {}
     for item in a.set:
         if "=" not in item or "." not in item.split("=", 1)[0]:
-            raise ValueError(f"--set {item!r} is invalid: allowed NODE.PARAM=VALUE with NODE in {NODES}")
+            raise ValueError(f"--set {item!r} is invalid: allowed NODE.PARAM=VALUE with NODE in {NODES} "
+                             "or recorder (its recording profile)")
         key, val = item.split("=", 1)
         node, name = key.split(".", 1)
+        if node == "recorder":
+            a.recorder_set[name] = parse_value(val)
+            continue
         if node not in specs or name not in specs[node]:
             raise ValueError(f"--set {item!r}: unknown parameter; allowed NODE in {NODES} and one of its "
                              f"parameters (docs/twin.md)")
@@ -132,7 +139,27 @@ def build_config(a: argparse.Namespace) -> dict[str, Any]:
         for name, v in vals.items():
             vals[name] = check(specs[node][name], v)
     return {"params": params, "sim_duration_s": sim_dur, "target_cycles": sc["target_cycles"],
-            "mesh_frequency_hz": f_mesh, "drive_cycle": drive}
+            "mesh_frequency_hz": f_mesh, "drive_cycle": drive, "record_profile": record_profile(a, sc)}
+
+
+def record_profile(a: argparse.Namespace, sc: dict) -> dict[str, Any]:
+    """The recorder's profile settings of a run: the scenario's ("full" unless it names one;
+    the drive cycle's: recording_profile.DRIVE_CYCLE_PROFILE), ``--record-profile`` over it,
+    ``--set recorder.NAME=VALUE`` over both; validated (ValueError naming the setting)."""
+    from wear_reducer.recording_profile import DRIVE_CYCLE_PROFILE, ProfileError, RecordingProfile
+
+    name = getattr(a, "record_profile", None) or sc.get("record_profile", "full")
+    base = DRIVE_CYCLE_PROFILE if name == "events" else RecordingProfile()
+    values = {**base.as_dict(), "profile": name}
+    for key, val in getattr(a, "recorder_set", {}).items():
+        if key not in values:
+            raise ValueError(f"--set recorder.{key}: unknown setting; allowed recorder.NAME with NAME one of "
+                             f"{', '.join(values)} (docs/drive-cycle.md, Recording profile)")
+        values[key] = val
+    try:
+        return RecordingProfile(**values).as_dict()
+    except ProfileError as exc:
+        raise ValueError(f"recorder.{exc}") from None
 
 
 def wire(params: dict, record: bool) -> None:

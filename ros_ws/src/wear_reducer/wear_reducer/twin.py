@@ -107,6 +107,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--separate-processes", action="store_const", const="processes", dest="layout",
                    help=argparse.SUPPRESS)
     p.add_argument("--no-record", action="store_true", help="do not record (default: MCAP in logs/<run>/mcap)")
+    p.add_argument("--record-profile", choices=("full", "events"), default=None,
+                   help="the recorder's profile: full (every message) or events (state and mesh forces at full "
+                        "rate around events, 1 message in 10 between); default: events for drive-cycle, full "
+                        "otherwise; its settings with --set recorder.NAME=VALUE (docs/drive-cycle.md)")
     p.add_argument("--rerun", action="store_true", help="also log to logs/<run>/twin.rrd live (Rerun sink)")
     p.add_argument("--no-report", action="store_true", help="skip the replay report and .rrd at the end")
     p.add_argument("--logs", default="logs", help="folder of the runs (default logs)")
@@ -236,9 +240,11 @@ def _run(a) -> int:
         nodes.append(monitor_node)
         ex.add_node(monitor_node)
         if record:
-            recorders = Recorders(py, env, run_dir, mcap_dir, params, [*tool_args, "-p", "autostart:=false"])
+            recorders = Recorders(py, env, run_dir, mcap_dir, params, [*tool_args, "-p", "autostart:=false"],
+                                  profile=cfg["record_profile"])
         if a.rerun:
-            children.append(Child(RERUN_SINK[1], [py, "-m", f"wear_reducer.{RERUN_SINK[0]}", *rerun_arguments(rrd_path),
+            sink_args = rerun_arguments(rrd_path, cfg["record_profile"])
+            children.append(Child(RERUN_SINK[1], [py, "-m", f"wear_reducer.{RERUN_SINK[0]}", *sink_args,
                                                   *_with_ros_args([], tool_args)], env, run_dir))
         drive = cfg.get("drive_cycle")
         source = {"vehicle": drive["vehicle"], "cycle": drive["cycle"], "repeat": drive["repeat"]} if drive else None

@@ -38,15 +38,26 @@ def ready_topics(params: dict) -> list:
             and (follow or t != "/reducer/operating_point")]
 
 
-def recorder_arguments(mcap_dir, params: dict, split_start: int = 0) -> list:
-    """recorder_node's command line in a twin run (gated reader: --progress)."""
-    return ["-o", str(mcap_dir), "--progress", "--ready-topics", ",".join(ready_topics(params)),
-            "--split-start", str(split_start)]
+def recorder_arguments(mcap_dir, params: dict, split_start: int = 0, profile: dict | None = None) -> list:
+    """recorder_node's command line in a twin run (gated reader: --progress); ``profile``: the
+    recording profile's settings by name (recording_profile.RecordingProfile), none for full."""
+    out = ["-o", str(mcap_dir), "--progress", "--ready-topics", ",".join(ready_topics(params)),
+           "--split-start", str(split_start)]
+    if profile and profile.get("profile", "full") != "full":
+        flags = {"profile": "--profile", "decimation": "--decimation", "pre_trigger_s": "--pre-trigger",
+                 "post_trigger_s": "--post-trigger", "event_latency_s": "--event-latency",
+                 "torque_band_nm": "--torque-band", "force_band_n": "--force-band"}
+        for k, v in profile.items():
+            out += [flags[k], repr(v) if isinstance(v, float) else str(v)]
+    return out
 
 
-def rerun_arguments(rrd_path) -> list:
-    """rerun_sink's command line in a twin run (--rerun)."""
-    return ["--rrd", str(rrd_path)]
+def rerun_arguments(rrd_path, profile: dict | None = None) -> list:
+    """rerun_sink's command line in a twin run (--rerun); the recorder's profile unless full."""
+    import json
+
+    extra = ["--profile-json", json.dumps(profile)] if profile and profile.get("profile", "full") != "full" else []
+    return ["--rrd", str(rrd_path), *extra]
 
 class Child:
     """A child process (its own session: a Ctrl-C in the terminal reaches only the twin,
@@ -170,16 +181,19 @@ class Monitor:
 class Recorders:
     """The recorder child; a new one on the next split file if it dies."""
 
-    def __init__(self, py: str, env: dict, run_dir: Path, mcap_dir: Path, params: dict, node_args=()):
+    def __init__(self, py: str, env: dict, run_dir: Path, mcap_dir: Path, params: dict, node_args=(),
+                 profile: dict | None = None):
         self.py, self.env, self.run_dir, self.mcap_dir = py, env, run_dir, mcap_dir
         self.params = params
+        self.profile = profile
         self.node_args = list(node_args)
         self.restarts = 0
         self.child = self._start()
 
     def _start(self) -> Child:
         start = len(list(self.mcap_dir.glob("*.mcap"))) if self.mcap_dir.exists() else 0
-        args = [self.py, "-m", f"wear_reducer.{RECORDER[0]}", *recorder_arguments(self.mcap_dir, self.params, start),
+        args = [self.py, "-m", f"wear_reducer.{RECORDER[0]}",
+                *recorder_arguments(self.mcap_dir, self.params, start, self.profile),
                 *with_ros_args([], self.node_args)]
         return Child(RECORDER[1], args, self.env, self.run_dir)
 
