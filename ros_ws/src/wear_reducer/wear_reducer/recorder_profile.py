@@ -12,12 +12,11 @@ from __future__ import annotations
 import json
 from typing import Any, Callable
 
-from wear_reducer.recording_profile import EventDetector, ProfileFilter, RecordingProfile, describe
+from wear_reducer.recording_profile import METADATA_NAME, EventDetector, ProfileFilter, RecordingProfile, describe
 from wear_reducer.topics import canonical
 
 __all__ = ["ProfileGate", "METADATA_NAME"]
 
-METADATA_NAME = "wear_reducer_recording_profile"  # the MCAP Metadata record of what was kept
 
 Item = tuple[str, int, bytes, dict[str, Any]]  # (topic, log_time_ns, data, message info): the recorder's write
 

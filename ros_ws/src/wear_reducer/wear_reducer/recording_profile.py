@@ -34,9 +34,10 @@ from collections import deque
 from dataclasses import asdict, dataclass
 from typing import Any, Generic, TypeVar
 
-__all__ = ["PROFILES", "DECIMATED_TOPICS", "EVENT_KINDS", "ProfileError", "RecordingProfile", "DRIVE_CYCLE_PROFILE",
-           "ProfileFilter", "EventDetector", "describe"]
+__all__ = ["METADATA_NAME", "PROFILES", "DECIMATED_TOPICS", "EVENT_KINDS", "ProfileError", "RecordingProfile",
+           "DRIVE_CYCLE_PROFILE", "ProfileFilter", "EventDetector", "describe"]
 
+METADATA_NAME = "wear_reducer_recording_profile"  # the MCAP Metadata record of what was kept
 PROFILES = ("full", "events")
 DECIMATED_TOPICS = ("/reducer/state", "/reducer/mesh_forces")  # canonical names (topics.canonical)
 EVENT_KINDS = ("motion_class", "torque_reversal", "force_reversal", "wear_update", "sim_stop", "stop")

@@ -304,6 +304,7 @@ def _run(a) -> int:
         summary["stopped_by"] = stop.first
     if recorders is not None:
         summary["recorder_restarts"] = recorders.restarts
+        summary["recording_profile"] = _kept(mcap_dir, cfg["record_profile"])
     outputs: dict = {}
     if stop.count >= 2:
         print("twin: second interrupt: report skipped", file=sys.stderr)
@@ -322,6 +323,21 @@ def _run(a) -> int:
     if a.json:
         print(json.dumps(summary, default=str))
     return rc
+
+
+def _kept(mcap_dir: Path, settings: dict) -> dict:
+    """What the recording profile kept (the recorders' Metadata records), for summary.json."""
+    out: dict = {"settings": settings}
+    try:
+        from wear_reducer.recording.read import profile_text, read_recording
+
+        rec = read_recording(mcap_dir)
+        out.update({"text": profile_text(rec), "recorders": rec.profiles})
+    except Exception as exc:  # noqa: BLE001 - the summary is written whatever happens here
+        out["text"] = f"not known ({type(exc).__name__}: {exc})"
+    if settings.get("profile") == "full":
+        out["text"] = "full profile: every message kept"
+    return out
 
 
 def _shutdown(ex, nodes, children, sim_child, recorders) -> None:

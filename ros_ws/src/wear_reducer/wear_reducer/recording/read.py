@@ -50,7 +50,7 @@ if TYPE_CHECKING:
     from ..mcap_sink import RecoveredMcap
 
 __all__ = ["MCAP_MAGIC", "ReplayError", "FileReport", "ChannelDesc", "Recording", "read_recording", "TwinData",
-           "decode_twin"]
+           "decode_twin", "profile_text", "decimated", "full_rate_runs"]
 
 MCAP_MAGIC = b"\x89MCAP0\r\n"
 
@@ -91,6 +91,9 @@ class Recording:
     files: list[FileReport] = field(default_factory=list)
     channels: dict[str, ChannelDesc] = field(default_factory=dict)  # topic -> ChannelDesc
     notes: list[str] = field(default_factory=list)  # human-readable remarks (skips, losses)
+    # what each recorder's profile kept (the Metadata records of wear_reducer.recording_profile),
+    # one per recorder of the run; none for a recording of the full profile or one cut short
+    profiles: list[dict[str, Any]] = field(default_factory=list)
     # per file: ("complete", path, FileReport, summary) or ("recovered", schemas, channels, messages)
     _sources: list[tuple[Any, ...]] = field(default_factory=list)
 
@@ -308,6 +311,8 @@ def read_recording(path: str | os.PathLike[str]) -> Recording:
                 fr.profile, fr.library = header.profile, header.library
                 if _has_footer(f):
                     summary = reader.get_summary()
+                    if summary is not None and summary.metadata_indexes:
+                        rec.profiles.extend(_profiles(reader))
         except Exception:  # noqa: BLE001 - malformed files: fall back to record-by-record reading
             summary = None
         if summary is not None and summary.statistics is not None:
@@ -338,6 +343,48 @@ def read_recording(path: str | os.PathLike[str]) -> Recording:
         raise ReplayError("; ".join(problems))
     rec.notes[:0] = problems
     return rec
+
+
+def _profiles(reader: Any) -> list[dict[str, Any]]:
+    """What the recording profile kept, from the file's Metadata records."""
+    import json
+
+    from ..recording_profile import METADATA_NAME
+
+    out = []
+    for m in reader.iter_metadata():
+        if m.name == METADATA_NAME:
+            try:
+                out.append(json.loads(m.metadata["summary_json"]))
+            except (KeyError, ValueError):
+                continue
+    return out
+
+
+def profile_text(rec: Recording) -> str:
+    """What the recording profile kept, in words (every recorder of the run)."""
+    from ..recording_profile import describe
+
+    if not rec.profiles:
+        return describe(None)
+    return "; ".join(describe(p) for p in rec.profiles)
+
+
+def decimated(rec: Recording) -> bool:
+    """The state and mesh forces are decimated between events (an events profile)."""
+    return any(p.get("profile") == "events" for p in rec.profiles)
+
+
+def full_rate_runs(t: Any, factor: float = 1.5) -> list[tuple[int, int]]:
+    """[(i0, i1)) index ranges of the contiguous runs of sample times ``t`` (sorted): a gap
+    longer than ``factor`` times the median spacing (a decimated recording's) splits them."""
+    t = np.asarray(t, dtype=float)
+    if t.size < 2:
+        return [(0, int(t.size))] if t.size else []
+    dt = np.diff(t)
+    cut = np.flatnonzero(dt > factor * float(np.median(dt))) + 1
+    edges = [0, *cut.tolist(), int(t.size)]
+    return list(zip(edges[:-1], edges[1:]))
 
 
 def _has_footer(f: Path) -> bool:

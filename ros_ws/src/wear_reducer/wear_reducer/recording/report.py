@@ -28,7 +28,7 @@ import numpy as np
 from .drive_cycle import EXTRAPOLATE_KM, drive_cycle_summary, fig_drive_cycle
 from .fields import TWIN_TYPES, class_name
 from .figures import fig_mle, fig_poincare, fig_spectrum, fig_time, fig_tvms, fig_wear, poincare_points
-from .read import ReplayError, TwinData, decode_twin, read_recording
+from .read import ReplayError, TwinData, decimated, decode_twin, full_rate_runs, profile_text, read_recording
 
 __all__ = ["write_report", "sliding_mle", "spectra"]
 
@@ -91,6 +91,22 @@ def spectra(data: TwinData) -> dict | None:
     return sideband_spectra(s["time"], s["sun_planet_displacement"][:, 0], data.mesh_frequency, data.motor_speed)
 
 
+def _longest_run(data: TwinData) -> tuple[TwinData, str]:
+    """A copy of ``data`` with the state and forces of its longest full-rate run only, and a note."""
+    import copy
+
+    s = data.state
+    assert s is not None
+    runs = full_rate_runs(s["time"])
+    i0, i1 = max(runs, key=lambda r: r[1] - r[0])
+    out = copy.copy(data)
+    out.state = {k: v[i0:i1] for k, v in s.items()}
+    t = s["time"]
+    note = (f"decimated recording ({len(runs)} full-rate runs): the sliding-window MLE and the spectra are of "
+            f"the longest full-rate run, {t[i0]:.4g} to {t[i1 - 1]:.4g} s ({i1 - i0} samples)")
+    return out, note
+
+
 def _g(x, fmt=".4g"):
     return "n/a" if x is None or (isinstance(x, float) and not math.isfinite(x)) else format(x, fmt)
 
@@ -133,10 +149,16 @@ def write_report(mcap_path, out_dir=None, topics=None) -> dict:
     pp = step("Poincare points", lambda: poincare_points(data))
     if step("Poincare figure", lambda: fig_poincare(pp, out / "poincare.png")):
         figures.append(out / "poincare.png")
-    mle = step("sliding-window MLE", lambda: sliding_mle(data))
+    # A decimated recording (an events profile) has gaps between its full-rate runs: the
+    # sliding-window MLE and the spectra (uniform grids) are of its longest full-rate run.
+    fr_data = data
+    if decimated(rec) and data.state is not None and data.state["time"].size:
+        fr_data, part_note = _longest_run(data)
+        analysis_notes.append(part_note)
+    mle = step("sliding-window MLE", lambda: sliding_mle(fr_data))
     if step("MLE figure", lambda: fig_mle(mle, data, out / "mle.png")):
         figures.append(out / "mle.png")
-    spec = step("spectrum", lambda: spectra(data))
+    spec = step("spectrum", lambda: spectra(fr_data))
     if step("spectrum figure", lambda: fig_spectrum(spec, out / "spectrum.png")):
         figures.append(out / "spectrum.png")
     if step("wear figure", lambda: fig_wear(data, out / "wear.png")):
@@ -207,6 +229,7 @@ def write_report(mcap_path, out_dir=None, topics=None) -> dict:
                 "backlash": (ma["backlash"], mb["backlash"])}
         summary["wear"] = ws
 
+    summary["recording_profile"] = {"text": profile_text(rec), "recorders": rec.profiles}
     notes = list(rec.notes) + analysis_notes
     complete = rec.complete and not data.failed
     report = out / "report.md"
@@ -238,6 +261,7 @@ def _markdown(src, rec, data, figures, summary, mle, spec, notes, complete) -> s
         L += [f"- `{fr.path.name}`: {fr.lost}" for fr in lost]
     else:
         L.append("Nothing: every file has its summary and indexes.")
+    L += ["", "## What was kept", "", summary.get("recording_profile", {}).get("text", "") + "."]
     if notes:
         L += ["", "## Notes", ""] + [f"- {n}" for n in notes]
     L += ["", "## Summary", ""]
