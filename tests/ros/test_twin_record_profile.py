@@ -34,12 +34,27 @@ def _twin(env, logs: Path, name: str, *extra) -> Path:
     return logs / name
 
 
-def _raw(run: Path) -> dict[str, list[bytes]]:
+def _batches(run: Path) -> dict[str, list[tuple]]:
+    """Every ReducerState / MeshForces message of a run as a tuple of its decoded fields (the
+    CDR padding bytes are not deterministic, so bytes are not compared), in log order; other
+    topics' messages as their header stamps."""
+    from wear_reducer.recording.decode import make_decoder
     from wear_reducer.recording.read import read_recording
 
-    out: dict[str, list[bytes]] = {}
-    for ch, _schema, m in read_recording(run / "mcap").iter_raw(None, log_time_order=False):
-        out.setdefault(ch.topic, []).append(bytes(m.data))
+    out: dict[str, list[tuple]] = {}
+    decoders: dict = {}
+    for ch, schema, m in read_recording(run / "mcap").iter_raw(None, log_time_order=False):
+        if ch.topic in ("/diagnostics", "/clock"):
+            continue
+        dec = decoders.get(ch.topic) or decoders.setdefault(ch.topic, make_decoder(schema))
+        msg = dec(m.data)
+        if ch.topic in BATCHED:
+            fields = ("time", "sun_planet_displacement", "sun_planet_velocity", "sun_planet_force", "planet_ring_force")
+            key = tuple(np.asarray(getattr(msg, f)).tobytes() for f in fields if hasattr(msg, f))
+        else:  # the other topics: by stamp
+            h = getattr(msg, "header", None)
+            key = (int(h.stamp.sec), int(h.stamp.nanosec)) if h is not None else ()
+        out.setdefault(ch.topic, []).append(key)
     return out
 
 
@@ -59,7 +74,7 @@ def test_events_profile_keeps_whole_batches_in_order(runs):
     from wear_reducer.replay import decode_twin, read_recording
 
     full_run, ev_run = runs
-    full, ev = _raw(full_run), _raw(ev_run)
+    full, ev = _batches(full_run), _batches(ev_run)
     size = {r: sum(f.stat().st_size for f in (r / "mcap").glob("*.mcap")) for r in runs}
     assert size[ev_run] < 0.8 * size[full_run]
     kept_index = {}
@@ -71,8 +86,8 @@ def test_events_profile_keeps_whole_batches_in_order(runs):
         assert idx == sorted(set(idx)), f"{topic}: kept messages out of order or repeated"
         kept_index[topic] = idx
     assert kept_index["/reducer/state"] == kept_index["/reducer/mesh_forces"]  # the same chunks on both
-    for topic in full:  # every other topic whole (diagnostics and clock are on the wall clock's cadence)
-        if topic not in BATCHED and topic not in ("/diagnostics", "/clock"):
+    for topic in full:  # every other topic whole (diagnostics and clock, on the wall clock's cadence, left out)
+        if topic not in BATCHED:
             assert ev.get(topic) == full[topic], topic
     # intact batches: contiguous sample times at the full rate inside every kept message
     d = decode_twin(read_recording(ev_run / "mcap"))
