@@ -23,7 +23,7 @@
     decimation: 10                # events: keep 1 message in this many of state and mesh forces between events, [1, 1e6]
     pre_trigger_s: 0.2            # events: full rate this long before each event [s simulated], [0, 60]
     post_trigger_s: 0.5           # events: full rate this long after each event [s simulated], [0, 600]
-    event_latency_s: 5.0          # events: how late (simulated) an event may arrive and still reach back [s], [0, 600]
+    event_latency_s: 20.0         # events: how late (simulated) an event may arrive and still reach back [s], [0, 600]
     torque_band_nm: 1.0           # events: a motor-torque reversal crosses from above +band to below -band [N m], [0, 1e6]
     force_band_n: 100.0           # events: a reversal of a batch's mean sun-planet force across the band [N], [0, 1e9]
     use_sim_time: false           # true: log_time from /clock (as rosbag2 --use-sim-time); nothing before the first /clock

@@ -69,7 +69,7 @@ class RecordingProfile:
     decimation: int = 10  # [1, 1e6]: 1 of this many messages of DECIMATED_TOPICS between events
     pre_trigger_s: float = 0.2  # [0, 60] s simulated
     post_trigger_s: float = 0.5  # [0, 600] s simulated
-    event_latency_s: float = 5.0  # [0, 600] s simulated (the buffer holds pre_trigger_s + this)
+    event_latency_s: float = 20.0  # [0, 600] s simulated (the buffer holds pre_trigger_s + this)
     torque_band_nm: float = 1.0  # [0, 1e6] N m
     force_band_n: float = 100.0  # [0, 1e9] N
 

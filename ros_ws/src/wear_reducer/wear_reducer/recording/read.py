@@ -375,14 +375,19 @@ def decimated(rec: Recording) -> bool:
     return any(p.get("profile") == "events" for p in rec.profiles)
 
 
-def full_rate_runs(t: Any, factor: float = 1.5) -> list[tuple[int, int]]:
-    """[(i0, i1)) index ranges of the contiguous runs of sample times ``t`` (sorted): a gap
-    longer than ``factor`` times the median spacing (a decimated recording's) splits them."""
+def full_rate_runs(t: Any, factor: float = 4.0) -> list[tuple[int, int]]:
+    """[(i0, i1)) index ranges of the contiguous runs of sample times ``t`` (sorted): a spacing
+    more than ``factor`` times both neighbouring spacings (a decimated recording's gap; the
+    spacing itself may vary, it follows the mesh period on a drive cycle) splits them."""
     t = np.asarray(t, dtype=float)
     if t.size < 2:
         return [(0, int(t.size))] if t.size else []
     dt = np.diff(t)
-    cut = np.flatnonzero(dt > factor * float(np.median(dt))) + 1
+    before = np.concatenate([[0.0], dt[:-1]])
+    after = np.concatenate([dt[1:], [0.0]])
+    cut = np.flatnonzero((dt > factor * before) & (dt > factor * after) & (dt > 0)) + 1
+    if dt.size == 1:
+        cut = np.zeros(0, dtype=int)
     edges = [0, *cut.tolist(), int(t.size)]
     return list(zip(edges[:-1], edges[1:]))
 
