@@ -155,6 +155,8 @@ def write_report(mcap_path, out_dir=None, topics=None) -> dict:
     if decimated(rec) and data.state is not None and data.state["time"].size:
         fr_data, part_note = _longest_run(data)
         analysis_notes.append(part_note)
+        analysis_notes.append("decimated recording: statistics over the samples (ranges, RMS, contact loss, the load "
+                              "spectrum) are of the kept samples, which the full-rate windows around events weigh more")
     mle = step("sliding-window MLE", lambda: sliding_mle(fr_data))
     if step("MLE figure", lambda: fig_mle(mle, data, out / "mle.png")):
         figures.append(out / "mle.png")
