@@ -86,6 +86,8 @@ def test_events_profile_keeps_whole_batches_in_order(runs):
         assert idx == sorted(set(idx)), f"{topic}: kept messages out of order or repeated"
         kept_index[topic] = idx
     assert kept_index["/reducer/state"] == kept_index["/reducer/mesh_forces"]  # the same chunks on both
+    # the first message, and the last ones: in the pre-trigger buffer when the run stopped, kept by the rule
+    assert kept_index["/reducer/state"][0] == 0 and kept_index["/reducer/state"][-1] == len(full["/reducer/state"]) - 1
     for topic in full:  # every other topic whole (diagnostics and clock, on the wall clock's cadence, left out)
         if topic not in BATCHED:
             assert ev.get(topic) == full[topic], topic

@@ -27,6 +27,9 @@ Entity paths (the same live and from MCAP, see :data:`ENTITIES`):
 A mesh whose wear state is per planet (planet_index >= 0) gets ``{mesh}_p{i}``.  Series
 names are set once (static ``SeriesLines``).  To look at it, see docs/viewing.md.
 
+``--profile-json``: the recorder's recording profile (:mod:`wear_reducer.recording_profile`),
+so that a live .rrd keeps what the MCAP keeps.
+
 SIGINT / SIGTERM: the node stops taking messages, sends what it has buffered, flushes the
 recording and closes the .rrd (a complete file), prints ``rerun_sink: closed ...`` and exits 0.
 """
