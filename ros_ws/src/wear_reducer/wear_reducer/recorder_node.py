@@ -213,7 +213,12 @@ class RecorderNode:
             "messages_dropped": str(sk.dropped_after_close), "messages_lost": str(self.lost),
             "files": str(len(files)), "current_file": str(files[-1]) if files else "",
             "topics_subscribed": str(len(self._subs)), "use_sim_time": str(self.use_sim_time).lower(),
+            "profile": self.config.profile,
         }
+        if self.gate is not None:  # what the profile decided so far (not losses: its rule)
+            f = self.gate.filter
+            vals.update({"profile_buffered": str(f.buffered), "profile_dropped": str(sum(f.dropped.values())),
+                         "profile_windows": str(len(f.windows.items))})
         s = DiagnosticStatus(level=level, name=f"{self.node.get_name()}: recorder", message=msg,
                              hardware_id=self.node.get_fully_qualified_name(),
                              values=[KeyValue(key=k, value=v) for k, v in vals.items()])
