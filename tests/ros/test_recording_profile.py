@@ -236,3 +236,53 @@ def test_full_rate_runs_split_at_gaps():
     assert full_rate_runs(t) == [(0, 10), (10, 15), (15, 16)]
     assert full_rate_runs(np.arange(4.0)) == [(0, 4)]
     assert full_rate_runs(np.zeros(0)) == []
+
+
+# -- the recorder process with the events profile (synthetic publishers over DDS) ---------------
+def test_recorder_events_profile_decides_its_buffer_on_sigint(ros_env, tmp_path):
+    """Everything stays in the pre-trigger buffer (latency far beyond the stream) until SIGINT;
+    then the rule decides it: every 5th message and the last pre_trigger_s (the end is an
+    event) are written, intact and in order, and the metadata record says so."""
+    import signal
+
+    from test_recorder_process import publish, read_mcap_ros2, start_recorder, stop, wait_subscribed
+    from twin_samples import DT as SAMPLE_DT
+
+    from wear_reducer.recording.read import read_recording
+
+    out = tmp_path / "rec"
+    samples = 10  # 1 ms of simulated time per message
+    rec = start_recorder(ros_env, out, "--profile", "events", "--decimation", "5", "--pre-trigger", "0.0035",
+                         "--post-trigger", "0", "--event-latency", "600")
+    try:
+        wait_subscribed(rec, ["/reducer/state", "/reducer/mesh_forces"])
+        n = publish(ros_env, 40, kinds=("state", "forces"), samples=samples)
+        assert n["/reducer/state"] == n["/reducer/mesh_forces"] == 40
+        closed = stop(rec, signal.SIGINT)
+    finally:
+        rec.kill()
+    assert "events profile" in "\n".join(rec.lines)
+    by_topic, _ = read_mcap_ros2(sorted(out.glob("*.mcap")))
+    end = 40 * samples * SAMPLE_DT
+    want = [i for i in range(40) if i % 5 == 0 or (i + 1) * samples * SAMPLE_DT > end - 0.0035 - SAMPLE_DT]
+    for topic in ("/reducer/state", "/reducer/mesh_forces"):
+        got = [int(round(m.time[0] / (samples * SAMPLE_DT))) for m in by_topic[topic]]
+        assert got == want, (topic, got)
+        assert all(len(m.time) == samples for m in by_topic[topic])  # whole batches
+    (p,) = read_recording(out).profiles
+    assert p["topics"]["/reducer/state"] == {"kept_full_rate": 4, "kept_decimated": len(want) - 4,
+                                             "dropped": 40 - len(want)}
+    assert closed.startswith("recorder: closed on SIGINT")
+
+
+def test_recorder_profile_bad_arguments_exit_2(ros_env, tmp_path):
+    import subprocess
+    import sys
+
+    cases = [(["--profile", "often"], "profile = 'often' is invalid: allowed one of full, events"),
+             (["--decimation", "0"], "decimation = 0 is invalid: allowed an integer in [1, 1e+06]"),
+             (["--ros-args", "-p", "pre_trigger_s:=-1.0"], "pre_trigger_s = -1.0 is invalid")]
+    for args, expected in cases:
+        r = subprocess.run([sys.executable, "-m", "wear_reducer.recorder_node", "-o", str(tmp_path / "x"), *args],
+                           env=ros_env, capture_output=True, text=True, timeout=60)
+        assert r.returncode == 2 and expected in r.stderr, (args, r.stdout, r.stderr)
