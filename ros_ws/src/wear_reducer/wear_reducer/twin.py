@@ -18,7 +18,10 @@ SIGTERM stops the integration within about a second, closes the recording, then 
 the report of what was recorded; a second Ctrl-C skips the report.  If the recorder
 dies, the twin starts a new one on the next split file of the same run and goes on.
 From an unsourced shell the command re-executes itself with the environment of
-``scripts/ros-env.sh``.
+``scripts/ros-env.sh``.  ``--record-profile`` chooses what the recorder keeps
+(:mod:`wear_reducer.recording_profile`): every message (wear-story, steady) or the state and
+mesh forces at full rate around events and decimated between them (drive-cycle: a whole UDDS
+in about 0.67 GB of MCAP and .rrd together instead of 1.3 GB).
 
 Scenario ``wear-story`` (the README's main job): Omega_m = 0.215, where the healthy
 reducer runs on a stable period-1 orbit and the worn one (sun-planet backlash 1 -> 2
