@@ -18,7 +18,10 @@ SIGTERM stops the integration within about a second, closes the recording, then 
 the report of what was recorded; a second Ctrl-C skips the report.  If the recorder
 dies, the twin starts a new one on the next split file of the same run and goes on.
 From an unsourced shell the command re-executes itself with the environment of
-``scripts/ros-env.sh``.
+``scripts/ros-env.sh``.  ``--record-profile`` chooses what the recorder keeps
+(:mod:`wear_reducer.recording_profile`): every message (wear-story, steady) or the state and
+mesh forces at full rate around events and decimated between them (drive-cycle: a whole UDDS
+in about 0.67 GB of MCAP and .rrd together instead of 1.3 GB).
 
 Scenario ``wear-story`` (the README's main job): Omega_m = 0.215, where the healthy
 reducer runs on a stable period-1 orbit and the worn one (sun-planet backlash 1 -> 2
@@ -107,6 +110,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--separate-processes", action="store_const", const="processes", dest="layout",
                    help=argparse.SUPPRESS)
     p.add_argument("--no-record", action="store_true", help="do not record (default: MCAP in logs/<run>/mcap)")
+    p.add_argument("--record-profile", choices=("full", "events"), default=None,
+                   help="the recorder's profile: full (every message) or events (state and mesh forces at full "
+                        "rate around events, 1 message in 10 between); default: events for drive-cycle, full "
+                        "otherwise; its settings with --set recorder.NAME=VALUE (docs/drive-cycle.md)")
     p.add_argument("--rerun", action="store_true", help="also log to logs/<run>/twin.rrd live (Rerun sink)")
     p.add_argument("--no-report", action="store_true", help="skip the replay report and .rrd at the end")
     p.add_argument("--logs", default="logs", help="folder of the runs (default logs)")
@@ -236,9 +243,11 @@ def _run(a) -> int:
         nodes.append(monitor_node)
         ex.add_node(monitor_node)
         if record:
-            recorders = Recorders(py, env, run_dir, mcap_dir, params, [*tool_args, "-p", "autostart:=false"])
+            recorders = Recorders(py, env, run_dir, mcap_dir, params, [*tool_args, "-p", "autostart:=false"],
+                                  profile=cfg["record_profile"])
         if a.rerun:
-            children.append(Child(RERUN_SINK[1], [py, "-m", f"wear_reducer.{RERUN_SINK[0]}", *rerun_arguments(rrd_path),
+            sink_args = rerun_arguments(rrd_path, cfg["record_profile"])
+            children.append(Child(RERUN_SINK[1], [py, "-m", f"wear_reducer.{RERUN_SINK[0]}", *sink_args,
                                                   *_with_ros_args([], tool_args)], env, run_dir))
         drive = cfg.get("drive_cycle")
         source = {"vehicle": drive["vehicle"], "cycle": drive["cycle"], "repeat": drive["repeat"]} if drive else None
@@ -298,6 +307,7 @@ def _run(a) -> int:
         summary["stopped_by"] = stop.first
     if recorders is not None:
         summary["recorder_restarts"] = recorders.restarts
+        summary["recording_profile"] = _kept(mcap_dir, cfg["record_profile"])
     outputs: dict = {}
     if stop.count >= 2:
         print("twin: second interrupt: report skipped", file=sys.stderr)
@@ -316,6 +326,21 @@ def _run(a) -> int:
     if a.json:
         print(json.dumps(summary, default=str))
     return rc
+
+
+def _kept(mcap_dir: Path, settings: dict) -> dict:
+    """What the recording profile kept (the recorders' Metadata records), for summary.json."""
+    out: dict = {"settings": settings}
+    try:
+        from wear_reducer.recording.read import profile_text, read_recording
+
+        rec = read_recording(mcap_dir)
+        out.update({"text": profile_text(rec), "recorders": rec.profiles})
+    except Exception as exc:  # noqa: BLE001 - the summary is written whatever happens here
+        out["text"] = f"not known ({type(exc).__name__}: {exc})"
+    if settings.get("profile") == "full":
+        out["text"] = "full profile: every message kept"
+    return out
 
 
 def _shutdown(ex, nodes, children, sim_child, recorders) -> None:
