@@ -38,6 +38,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .params import ParameterError
+from .stream import DriveSignals
 
 __all__ = ["ResolverSpec", "WheelSpeedSpec", "TorqueEstimateSpec", "SensorSpec", "SensorSamples", "SensorBank"]
 
@@ -179,14 +180,14 @@ class SensorBank:
         h = self._hist
         return np.interp(t, h["t"], h[key])
 
-    def measure(self, signals: object) -> SensorSamples:
+    def measure(self, signals: DriveSignals) -> SensorSamples:
         """The readings of the sample times that fall in this chunk (``signals`` a
         sim_core.stream.DriveSignals; the times must increase across calls)."""
         sp = self.spec
         s = signals
-        t = np.asarray(s.t_s, dtype=float)  # type: ignore[attr-defined]
-        cols = {"t": t, "ma": s.motor_angle_rad, "ws": s.wheel_speed_rad_s,  # type: ignore[attr-defined]
-                "wa": s.wheel_angle_rad, "mt": s.motor_torque_nm}  # type: ignore[attr-defined]
+        t = np.asarray(s.t_s, dtype=float)
+        cols = {"t": t, "ma": s.motor_angle_rad, "ws": s.wheel_speed_rad_s, "wa": s.wheel_angle_rad,
+                "mt": s.motor_torque_nm}
         if t.size == 0:
             return self._empty()
         if t.size > 1 and float(np.median(np.diff(t))) > 1.0 / sp.sample_rate_hz * (1 + 1e-9):

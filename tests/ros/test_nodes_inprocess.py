@@ -240,9 +240,10 @@ def test_drive_line_node_carries_the_load_and_stops_at_its_deflection_bound(ros)
     periods is the static load share T_m / (N R_s) (the tyre carries i T_m) within 0.5 %; with a
     deflection_limit the imposed error's vibration exceeds, the run stops with the reason and
     the offending chunk is published."""
-    from sim_core.wear import nominal_mesh_load
-    from sim_core.dynamics_params import ReducerDynamics
     from sim_node_helpers import rate_for
+
+    from sim_core.dynamics_params import ReducerDynamics
+    from sim_core.wear import nominal_mesh_load
     from wear_reducer.msg_convert import mesh_forces_from_msg
     from wear_reducer.topics import qos_profile
     from wear_reducer_interfaces.msg import MeshForces
