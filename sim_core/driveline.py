@@ -11,9 +11,10 @@ whole wheel with its tyre one rigid inertia. A car's reducer sees instead
   decoupled from the rim and the reducer sees the hub, not the whole wheel;
 * **tyre-road slip with a relaxation length** sigma: the contact deflection u [m] obeys
   du/dt = (r_t w_b - v) - |v| u / sigma and carries F_x = (C_x / sigma) u (C_x the
-  longitudinal slip stiffness, N per unit slip): at constant speed F_x = C_x kappa with the
-  slip kappa = (r_t w_b - v) / |v|, and at standstill a spring of C_x / sigma instead of the
-  quasi-static slip damping C_x r_t^2 / v, which is singular at v = 0;
+  longitudinal slip stiffness, N per unit slip) plus the tread's damping c_x du/dt: at constant
+  speed F_x = C_x kappa with the slip kappa = (r_t w_b - v) / |v|, and at standstill a spring
+  of C_x / sigma with the damper c_x instead of the quasi-static slip damping C_x r_t^2 / v,
+  which is singular at v = 0;
 * **the motor's torque from the inverter**: "ideal" (T_m = the reference, the
   torque-following mode of item 1), "torque" (the current loop as a first-order lag of
   bandwidth f_T: dT_m/dt = 2 pi f_T (T_ref - T_m)) or "speed" (a PI speed loop of bandwidth
@@ -32,14 +33,14 @@ the reducer's eight relative states, then along the line of action at R_c
     Th   = R_c (theta_b - theta_nom) / b_d     (the belt's angle ahead of the no-slip rotation:
                                                 the slip's integral, for the wheel's angle)
 
-and with F_sw = K_sw X_wb + C_sw X_wb' (line force of the sidewall), F_t = K_x U (the tyre
-force as a line force at R_c), a_h = mu_h (F_cw - F_sw), a_b = mu_b (F_sw - F_t):
+and with F_sw = K_sw X_wb + C_sw X_wb' (line force of the sidewall), F_t = K_x U + C_x U' (the
+tyre force as a line force at R_c), a_h = mu_h (F_cw - F_sw), a_b = mu_b (F_sw - F_t):
 
     X_wb'' = a_h - a_b,    W' = a_b - a_nom,    U' = W - g U,
     Th' = W,  T' = w_c (T_cmd - T),  Z' = e,   T_cmd = T_ref + k_p e + k_i Z (speed mode; T_ref otherwise)
 
 with K_sw = k_sw / (R_c^2 k_es), C_sw = c_sw w_d / (R_c^2 k_es), K_x = (C_x / sigma)
-(r_t / R_c)^2 / k_es, mu_b = M_d R_c^2 / I_b, g = |v| / (sigma w_d), a_nom = R_c alpha_w / (b_d
+(r_t / R_c)^2 / k_es, C_x' = c_x (r_t / R_c)^2 w_d / k_es, mu_b = M_d R_c^2 / I_b, g = |v| / (sigma w_d), a_nom = R_c alpha_w / (b_d
 w_d^2) the schedule's wheel acceleration, and the speed error e = 2 W_ref - D_m, D_m = X_ms'
 + X_sp' + X_rp' + 2 (X_cw' + X_wb' + W) the motor's line speed above the no-slip speed (the
 meshes' transmission-error rates left out: a speed loop of tens of Hz does not see the
@@ -72,7 +73,7 @@ __all__ = ["DriveLine", "DL_STATE", "DL_PARAMS", "MOTOR_CONTROLS", "driveline_ve
 #: The drive line's states after the reducer's eight (module docstring).
 DL_STATE = ("X_wb", "V_wb", "W_b", "U_t", "T_m", "Z_w", "Th_b")
 #: Layout of the drive line's dimensionless parameter vector d.
-DL_PARAMS = ("mu_b", "k_sw", "c_sw", "k_x", "g_per_omega", "a_nom", "mode", "w_c", "k_p", "k_i", "f_ref")
+DL_PARAMS = ("mu_b", "k_sw", "c_sw", "k_x", "g_per_omega", "a_nom", "mode", "w_c", "k_p", "k_i", "f_ref", "c_x")
 MOTOR_CONTROLS = ("ideal", "torque", "speed")
 
 
@@ -101,6 +102,9 @@ class DriveLine:
         wheel load of a 1500 kg car; 15-20 F_z is typical of passenger-car tyres).
     relaxation_length_m: sigma of the contact patch, in (0.001, 10]. Default 0.1 (of the order
         of the contact length: the sidewall's compliance is in the ring's stiffness).
+    contact_damping_ns_per_m: c_x, the tread's longitudinal damping, in [0, 1e6]. Default 500
+        (10 % of critical for the belt on the contact's spring at standstill; without it the
+        modes of the wheel held by the road would ring undamped at rest).
     motor_control: "ideal", "torque" or "speed" (module docstring). Default "torque".
     torque_bandwidth_hz: current (torque) loop bandwidth f_T, in (0, 1e5]. Default 1000.
     speed_bandwidth_hz: speed loop bandwidth f_w, in (0, 1e4]. Default 30.
@@ -113,6 +117,7 @@ class DriveLine:
     rolling_radius_m: float = 0.31045
     slip_stiffness_n: float = 6.5e4
     relaxation_length_m: float = 0.1
+    contact_damping_ns_per_m: float = 500.0
     motor_control: str = "torque"
     torque_bandwidth_hz: float = 1000.0
     speed_bandwidth_hz: float = 30.0
@@ -125,6 +130,7 @@ class DriveLine:
         _range("rolling_radius_m", self.rolling_radius_m, 0.05, 2.0)
         _range("slip_stiffness_n", self.slip_stiffness_n, 0.0, 1e8)
         _range("relaxation_length_m", self.relaxation_length_m, 0.001, 10.0)
+        _range("contact_damping_ns_per_m", self.contact_damping_ns_per_m, 0.0, 1e6, lo_open=False)
         if self.motor_control not in MOTOR_CONTROLS:
             raise ParameterError("motor_control", self.motor_control, " or ".join(repr(m) for m in MOTOR_CONTROLS))
         _range("torque_bandwidth_hz", self.torque_bandwidth_hz, 0.0, 1e5)
@@ -159,6 +165,7 @@ def driveline_vector(dl: DriveLine, R_s: float, R_c: float, M_d: float, k_ref: f
     kp = motor_side_inertia_kg_m2 * w_s  # N m per rad/s at the motor
     d[8] = kp * omega_d / (R_s ** 2 * k_ref)
     d[9] = kp * w_s / 4.0 / (R_s ** 2 * k_ref)
+    d[11] = dl.contact_damping_ns_per_m * (dl.rolling_radius_m / R_c) ** 2 * omega_d / k_ref
     return d
 
 
@@ -172,10 +179,11 @@ def dl_rhs(y: tuple[float, ...], r: tuple[float, ...], p: tuple[float, ...], d: 
     mode = d[6]
     tm = p[13] if mode == 0.0 else y[12]
     fsw = d[1] * y[8] + d[2] * y[9]
-    ft = d[3] * y[11]
+    g = d[4] * abs(om)
+    du = y[10] - g * y[11]
+    ft = d[3] * y[11] + d[11] * du
     red = sym_rhs_loaded(y, r, p, tm, fsw)
     ab = d[0] * (fsw - ft)
-    g = d[4] * abs(om)
     if mode == 2.0:
         e = 2.0 * g * d[10] / d[3] - (y[1] + y[3] + y[5] + 2.0 * (y[7] + y[9] + y[10]))
         cmd = p[13] + d[8] * e + d[9] * y[13]
@@ -184,7 +192,7 @@ def dl_rhs(y: tuple[float, ...], r: tuple[float, ...], p: tuple[float, ...], d: 
         cmd = p[13]
     dt = 0.0 if mode == 0.0 else d[7] * (cmd - y[12])
     return (red[0], red[1], red[2], red[3], red[4], red[5], red[6], red[7],
-            y[9], red[8] - ab, ab - d[5], y[10] - g * y[11], dt, e, y[10])
+            y[9], red[8] - ab, ab - d[5], du, dt, e, y[10])
 
 
 @njit(cache=True, inline="always")
@@ -246,7 +254,7 @@ def _ptuple(p: np.ndarray) -> tuple[float, ...]:
 
 @njit(cache=True)
 def _dtuple(d: np.ndarray) -> tuple[float, ...]:
-    return (d[0], d[1], d[2], d[3], d[4], d[5], d[6], d[7], d[8], d[9], d[10])
+    return (d[0], d[1], d[2], d[3], d[4], d[5], d[6], d[7], d[8], d[9], d[10], d[11])
 
 
 @njit(cache=True)

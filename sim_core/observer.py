@@ -9,10 +9,12 @@ elastic wind-up plus lost motion. Quasi-statically, on one flank of every mesh, 
 linear in the torque but the meshes' dead zones: crossing from drive to coast every mesh's
 deflection jumps by twice its half clearance, so
 
-    D(T) = a + c T + (L / 2) sgn(T),    L = 2 (b_sp + b_rp) / R_s,
+    D(T) = a + c T + c' dT/dt + (L / 2) sgn(T),    L = 2 (b_sp + b_rp) / R_s,
 
 with c the whole drive line's compliance referred to the motor (shafts, meshes, at standstill
-also the tyre), a the offset (the frozen mesh phase's error, the resolver's zero). The lost
+also the tyre), c' its first-order lag (the damped response trails a slow torque by a nearly
+constant time: within a half-cycle that term is odd in time, and a window cut unevenly around
+the torque's peak would otherwise read it as part of L), a the offset (the frozen mesh phase's error, the resolver's zero). The lost
 motion L is the only part of D that changes sign with the torque, so it separates from the
 wind-up (as large as L under a few N m) by least squares on samples away from the reversals,
 where the drive line is quasi-static, and is insensitive to the torque estimate's gain error
@@ -65,7 +67,9 @@ class ObserverSettings:
     (> 0, default 0.0563816 m, the paper's sun); healthy_backlash_sum_m: b_sp + b_rp of the
     healthy reducer (>= 0, default 1e-5 m: 1 + 1 b_d of 5 um); torque_fraction in (0, 1);
     min_torque_nm: a reversal needs |T| beyond this on both sides (> 0, default 2 N m);
-    settle_s in [0, 10]; min_reversals (>= 2); bootstrap resamples (>= 50); level of the
+    settle_s in [0, 10]; rate_window_s: half the span of the torque rate's central difference,
+    in (0, 1]; filter_hz: the zero-phase low-pass of torque and D before the fit, in [0, 1e5]
+    (0: none; default 20 Hz, 40 times a 0.5 Hz test); min_reversals (>= 2); bootstrap resamples (>= 50); level of the
     interval in (0, 1) (default 0.9); seed of the bootstrap."""
 
     ratio: float = 3.0
@@ -73,7 +77,9 @@ class ObserverSettings:
     healthy_backlash_sum_m: float = 1e-5
     torque_fraction: float = 0.5
     min_torque_nm: float = 2.0
-    settle_s: float = 0.02
+    settle_s: float = 0.1
+    rate_window_s: float = 0.005
+    filter_hz: float = 20.0
     min_reversals: int = 4
     bootstrap: int = 400
     level: float = 0.9
@@ -89,6 +95,10 @@ class ObserverSettings:
             raise ParameterError("healthy_backlash_sum_m", self.healthy_backlash_sum_m, "a finite value >= 0 m")
         if not (math.isfinite(self.settle_s) and 0 <= self.settle_s <= 10):
             raise ParameterError("settle_s", self.settle_s, "a value in [0, 10] s")
+        if not (math.isfinite(self.filter_hz) and 0 <= self.filter_hz <= 1e5):
+            raise ParameterError("filter_hz", self.filter_hz, "a value in [0, 1e5] Hz (0: no filter)")
+        if not (math.isfinite(self.rate_window_s) and 0 < self.rate_window_s <= 1):
+            raise ParameterError("rate_window_s", self.rate_window_s, "a value in (0, 1] s")
         for name, v, lo in (("min_reversals", self.min_reversals, 2), ("bootstrap", self.bootstrap, 50),
                             ("seed", self.seed, 0)):
             if int(v) != v or v < lo:
@@ -132,8 +142,9 @@ def _none(reason: str, reversals: int, level: float, samples: int = 0) -> WearEs
     return WearEstimate(False, reason, n, n, (n, n), reversals, n, (n, n), n, n, samples, level)
 
 
-def _fit(D: np.ndarray, T: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, float]:
-    A = np.column_stack([np.ones_like(T), T, 0.5 * s])
+def _fit(D: np.ndarray, T: np.ndarray, dT: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, float]:
+    """Least squares D = a + c T + c' dT/dt + (L / 2) sgn(T): coefficients (a, c, c', L), rms residual."""
+    A = np.column_stack([np.ones_like(T), T, dT, 0.5 * s])
     coef, *_ = np.linalg.lstsq(A, D, rcond=None)
     r = D - A @ coef
     return coef, float(np.sqrt(np.mean(r * r))) if r.size else math.nan
@@ -154,6 +165,20 @@ def estimate_wear(samples: SensorSamples, settings: ObserverSettings | None = No
         return _none("the wheel turns: an ABS-class wheel angle (tone-ring edges, 2 pi / teeth) hides the lost "
                      "motion while driving; observable at standstill with torque reversals (reversal-test)",
                      0, cfg.level, int(t.size))
+    # the torque's rate over +-rate_window_s (a central difference of the measured torque): the
+    # drive line's response lags the torque (damping), a term odd in time within each half-cycle
+    # zero-phase low-pass of the torque estimate and of D (the test is slow, the current sensor's
+    # noise broadband: noise in the regressors would bias the fit, errors in variables)
+    dt_med = max(float(np.median(np.diff(t))), 1e-12)
+    if cfg.filter_hz > 0 and cfg.filter_hz < 0.4 / dt_med and t.size > 30:
+        from scipy.signal import butter, sosfiltfilt
+
+        sos = butter(2, cfg.filter_hz, fs=1.0 / dt_med, output="sos")
+        T = sosfiltfilt(sos, T)
+        D = sosfiltfilt(sos, D)
+    w = max(1, int(round(cfg.rate_window_s / dt_med)))
+    dT = np.zeros_like(T)
+    dT[w:-w] = (T[2 * w:] - T[:-2 * w]) / (t[2 * w:] - t[:-2 * w])
     tmax = float(np.max(np.abs(T[still])))
     thr = max(cfg.torque_fraction * tmax, cfg.min_torque_nm)
     sign = np.where(T >= thr, 1, np.where(T <= -thr, -1, 0)) * still
@@ -185,8 +210,8 @@ def estimate_wear(samples: SensorSamples, settings: ObserverSettings | None = No
                      rev, cfg.level, int(t.size))
     allidx = np.concatenate(used)
     s = np.concatenate([np.full(u.size, sg, dtype=float) for u, sg in zip(used, signs)])
-    coef, res = _fit(D[allidx], T[allidx], s)
-    L = float(coef[2])
+    coef, res = _fit(D[allidx], T[allidx], dT[allidx], s)
+    L = float(coef[3])
     rng = np.random.default_rng(cfg.seed)
     boots = np.empty(cfg.bootstrap)
     nb = len(used)
@@ -196,7 +221,7 @@ def estimate_wear(samples: SensorSamples, settings: ObserverSettings | None = No
             pick[0], pick[-1] = signs.index(1), signs.index(-1)
         ii = np.concatenate([used[q] for q in pick])
         ss = np.concatenate([np.full(used[q].size, signs[q], dtype=float) for q in pick])
-        boots[k] = _fit(D[ii], T[ii], ss)[0][2]
+        boots[k] = _fit(D[ii], T[ii], dT[ii], ss)[0][3]
     lo_q, hi_q = (1 - cfg.level) / 2, 1 - (1 - cfg.level) / 2
     Llo, Lhi = float(np.quantile(boots, lo_q)), float(np.quantile(boots, hi_q))
     R = cfg.sun_base_radius_m

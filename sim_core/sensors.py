@@ -79,13 +79,17 @@ class ResolverSpec:
 class WheelSpeedSpec:
     """ABS-class wheel-speed sensor (module docstring). teeth in [8, 512]; timer_s: the edge
     capture's resolution, in (0, 1e-2]; report_s: the reporting period, in [0, 1] (0: every
-    sample); latency_s in [0, 1]; timeout_s: no edge for this long reads speed 0, in (0, 10]."""
+    sample); latency_s in [0, 1]; timeout_s: no edge for this long reads speed 0, in (0, 10];
+    ring_offset: where the ring's edges sit against the wheel's zero angle, as a fraction of the
+    pitch in [0, 1) (default 0.5: the run's start is mid-tooth, not on an edge, where a wheel
+    held at rest by the tyre would chatter between two counts)."""
 
     teeth: int = 48
     timer_s: float = 1e-6
     report_s: float = 0.01
     latency_s: float = 0.01
     timeout_s: float = 0.2
+    ring_offset: float = 0.5
 
     def __post_init__(self) -> None:
         if int(self.teeth) != self.teeth or not 8 <= self.teeth <= 512:
@@ -94,6 +98,8 @@ class WheelSpeedSpec:
         _check("wheel.report_s", self.report_s, 0.0, 1.0, lo_open=False)
         _check("wheel.latency_s", self.latency_s, 0.0, 1.0, lo_open=False)
         _check("wheel.timeout_s", self.timeout_s, 0.0, 10.0)
+        if not (math.isfinite(self.ring_offset) and 0.0 <= self.ring_offset < 1.0):
+            raise ParameterError("wheel.ring_offset", self.ring_offset, "a fraction of the pitch in [0, 1)")
 
     @property
     def pitch_rad(self) -> float:
@@ -234,7 +240,7 @@ class SensorBank:
         w = self.spec.wheel
         lat = w.latency_s
         h = self._hist
-        th = h["wa"]
+        th = h["wa"] + w.ring_offset * w.pitch_rad  # the angle on the ring's own scale
         counts = np.floor(th / w.pitch_rad).astype(np.int64)
         if self._edge_count is None:
             self._edge_count = int(counts[0])
@@ -261,7 +267,7 @@ class SensorBank:
                     v = w.pitch_rad / (self._edges[1] - self._edges[0])
                 else:
                     v = 0.0
-                self._wheel_report = (self._edge_count * w.pitch_rad, v, tk)
+                self._wheel_report = ((self._edge_count - w.ring_offset) * w.pitch_rad, v, tk)
             ang[n], spd[n] = self._wheel_report[0], self._wheel_report[1]
         return ang, spd
 

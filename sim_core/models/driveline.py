@@ -117,11 +117,15 @@ class DriveLineModel(ReducerModel):
         status, done = dl_run_periods(y, row, p, d, 1, om, tm, f_ref, np.zeros(tm.size), bound, out, True)
         return int(status), int(done)
 
-    def tyre_force_n(self, U: np.ndarray, dyn: ReducerDynamics) -> np.ndarray:
-        """F_x [N] of the contact deflections U (the state's U_t): (C_x / sigma) u, u = U r_t b_d / R_c."""
+    def tyre_force_n(self, A: np.ndarray, omega_m: np.ndarray, dyn: ReducerDynamics) -> np.ndarray:
+        """F_x [N] at the states A (n, 15) and the vehicle speeds of omega_m (n,): (C_x / sigma) u
+        + c_x du/dt, u = U r_t b_d / R_c, du/dt = (W - g U) r_t b_d w_d / R_c (sim_core.driveline)."""
         s = scales(dyn)
         dl = self.drive_line
-        return dl.slip_spring_n_per_m * np.asarray(U) * dl.rolling_radius_m * s.b_d / s.R_c
+        g = dl.rolling_radius_m * s.carrier_speed_rad_s(1.0) * np.abs(np.asarray(omega_m)) / (dl.relaxation_length_m
+                                                                                               * s.omega_d)
+        k = dl.rolling_radius_m * s.b_d / s.R_c
+        return dl.slip_spring_n_per_m * A[:, _U] * k + dl.contact_damping_ns_per_m * (A[:, _W] - g * A[:, _U]) * k * s.omega_d
 
     def boundary_work(self, A: np.ndarray, dt_s: np.ndarray, omega_m: np.ndarray,
                       dyn: ReducerDynamics) -> dict[str, float] | None:
@@ -129,7 +133,7 @@ class DriveLineModel(ReducerModel):
         and its mean force [N] over the steps (the end state of each step, as the samples)."""
         if A.shape[0] == 0:
             return {"tyre_work_j": 0.0, "mean_tyre_force_n": 0.0}
-        f = self.tyre_force_n(A[:, _U], dyn)
+        f = self.tyre_force_n(A, omega_m, dyn)
         v = scales(dyn).carrier_speed_rad_s(1.0) * np.asarray(omega_m) * self.drive_line.rolling_radius_m
         return {"tyre_work_j": float(np.sum(f * v * dt_s)), "mean_tyre_force_n": float(np.mean(f))}
 
