@@ -19,7 +19,7 @@ if TYPE_CHECKING:
     from importlib.metadata import EntryPoint
 
 # Subcommand modules, in the order they appear in --help.
-COMMANDS = ["mesh", "wear", "figures", "simulate", "sweep", "lyapunov", "floquet"]
+COMMANDS = ["mesh", "wear", "figures", "simulate", "sweep", "lyapunov", "floquet", "estimate_wear"]
 
 
 # Other packages add subcommands through this entry-point group (the ROS package adds

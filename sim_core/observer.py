@@ -55,7 +55,7 @@ import numpy as np
 from .params import ParameterError
 from .sensors import SensorSamples
 
-__all__ = ["ObserverSettings", "WearEstimate", "estimate_wear", "samples_from_csv", "CSV_COLUMNS"]
+__all__ = ["ObserverSettings", "WearEstimate", "estimate_wear", "samples_from_csv", "samples_to_csv", "CSV_COLUMNS"]
 
 CSV_COLUMNS = ("time_s", "motor_angle_rad", "motor_speed_rad_s", "wheel_angle_rad", "wheel_speed_rad_s",
                "motor_torque_nm")
@@ -254,3 +254,11 @@ def samples_from_csv(path: str) -> SensorSamples:
     if a.shape[0] and (not np.all(np.isfinite(a)) or np.any(np.diff(a[:, 0]) <= 0)):
         raise ParameterError("signals", path, "finite values and increasing time_s")
     return SensorSamples(*(a[:, k].copy() for k in range(6)))
+
+
+def samples_to_csv(samples: SensorSamples, path: str) -> None:
+    """Write sensor readings as the CSV :func:`samples_from_csv` reads (full float precision)."""
+    cols = [samples.time_s, samples.motor_angle_rad, samples.motor_speed_rad_s, samples.wheel_angle_rad,
+            samples.wheel_speed_rad_s, samples.motor_torque_nm]
+    a = np.column_stack([np.asarray(c, dtype=float) for c in cols]) if len(samples) else np.zeros((0, 6))
+    np.savetxt(path, a, delimiter=",", header=",".join(CSV_COLUMNS), comments="", fmt="%.17g")

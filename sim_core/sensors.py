@@ -172,7 +172,9 @@ class SensorBank:
 
     def __init__(self, spec: SensorSpec | None = None) -> None:
         self.spec = spec or SensorSpec()
-        self._rng = np.random.default_rng(self.spec.seed)
+        # one stream per sensor, so that the draws do not depend on how the samples are chunked
+        ss = np.random.SeedSequence(self.spec.seed).spawn(2)
+        self._rng_angle, self._rng_torque = np.random.default_rng(ss[0]), np.random.default_rng(ss[1])
         self._hist: dict[str, np.ndarray] = {}  # the true signals' recent past (latency, interpolation)
         self._next = 0  # index of the next sample on the common clock
         self._speed_f: float | None = None
@@ -224,7 +226,7 @@ class SensorBank:
         r = self.spec.resolver
         lsb = r.lsb_rad
         true = self._truth(ts - r.latency_s, "ma")
-        q = lsb * np.floor((true + r.noise_lsb * lsb * self._rng.standard_normal(ts.size)) / lsb + 0.5)
+        q = lsb * np.floor((true + r.noise_lsb * lsb * self._rng_angle.standard_normal(ts.size)) / lsb + 0.5)
         prev = q[0] if self._last_q is None else self._last_q
         raw = np.diff(q, prepend=prev) / dt
         self._last_q = float(q[-1])
@@ -278,4 +280,4 @@ class SensorBank:
         y0 = float(true[0]) if self._torque_f is None else self._torque_f
         y = _lowpass(true, y0, a)
         self._torque_f = float(y[-1])
-        return y + c.noise_nm * self._rng.standard_normal(ts.size)
+        return y + c.noise_nm * self._rng_torque.standard_normal(ts.size)

@@ -28,7 +28,7 @@ from sim_core.stepper import Stepper
 DYN = ReducerDynamics(transmission_error=TransmissionError(amplitude=0.0))
 #: the paper's whole wheel on the hub, the belt a negligible ring on a rigid sidewall, no tyre
 FREE = DriveLine(hub_inertia_kg_m2=1.2 - 1e-6, belt_inertia_kg_m2=1e-6, sidewall_stiffness_nm_per_rad=1e-9,
-                 sidewall_damping_nms_per_rad=0.0,
+                 sidewall_damping_nms_per_rad=0.0, contact_damping_ns_per_m=0.0,
                  slip_stiffness_n=1e-9, motor_control="ideal")
 
 

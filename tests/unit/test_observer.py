@@ -1,0 +1,111 @@
+"""The wear observer (sim_core.observer; issue #15 item 3) against known answers.
+
+* a synthetic hysteresis D = a + c T + (L / 2) sgn(T): L exactly, with no sensor error;
+* the paper's model and the drive line at standstill under the active reversal test
+  (sim_core.reversal_test) with the car's default sensors: the equivalent clearance
+  b_sp + b_rp within 10 %, its 90 % interval narrower than 30 % of it; ideal sensors on the
+  paper's model: to 0.1 %;
+* honest refusals: a turning wheel (ABS-class angle), too few reversals;
+* the CSV of ``wear-reducer estimate-wear`` round trip.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from sim_core.dynamics_params import Backlash, ReducerDynamics
+from sim_core.models import DRIVELINE
+from sim_core.observer import ObserverSettings, estimate_wear, samples_from_csv, samples_to_csv
+from sim_core.params import ParameterError
+from sim_core.reversal_test import ReversalTest, run_reversal_test
+from sim_core.sensors import ResolverSpec, SensorSamples, SensorSpec, TorqueEstimateSpec
+
+IDEAL = SensorSpec(resolver=ResolverSpec(bits=24, noise_lsb=0.0, latency_s=0.0),
+                   torque=TorqueEstimateSpec(gain_error=0.0, noise_nm=0.0, bandwidth_hz=1e5, latency_s=0.0))
+
+
+def synthetic(L: float, n: int = 90000) -> SensorSamples:
+    t = np.arange(n) * 1e-4
+    T = 20 * np.sin(2 * math.pi * 0.5 * t)
+    D = 0.01 + 4e-4 * T + 0.5 * L * np.sign(T)
+    z = np.zeros(n)
+    return SensorSamples(t, D, z, z, z, T)
+
+
+def test_synthetic_hysteresis_is_recovered_exactly() -> None:
+    est = estimate_wear(synthetic(3.5e-4))
+    assert est.observable and est.lost_motion_rad == pytest.approx(3.5e-4, rel=1e-6)
+    assert est.backlash_sum_m == pytest.approx(3.5e-4 * 0.056381557247154504 / 2, rel=1e-6)
+    assert est.reversals >= 7 and est.compliance_rad_per_nm == pytest.approx(4e-4, rel=1e-6)
+
+
+@pytest.mark.parametrize("model", ["symmetric", "driveline"])
+@pytest.mark.parametrize("b", [1.0, 1.5])
+def test_reversal_test_recovers_the_clearance(model: str, b: float) -> None:
+    dyn = ReducerDynamics(backlash=Backlash(b, b))
+    truth = 2 * b * dyn.displacement_scale_m  # b_sp + b_rp
+    S = run_reversal_test(dyn, DRIVELINE if model == "driveline" else model, ReversalTest(cycles=6),
+                          SensorSpec(seed=1))
+    est = estimate_wear(S, ObserverSettings(healthy_backlash_sum_m=2 * dyn.displacement_scale_m))
+    assert est.observable, est.reason
+    assert est.backlash_sum_m == pytest.approx(truth, rel=0.10)
+    lo, hi = est.interval_m
+    assert hi - lo < 0.3 * truth and lo < est.backlash_sum_m < hi
+    assert est.mean_flank_wear_m == pytest.approx((est.backlash_sum_m - 2 * dyn.displacement_scale_m) / 4)
+
+
+def test_ideal_sensors_on_the_paper_model_to_a_thousandth() -> None:
+    dyn = ReducerDynamics()
+    S = run_reversal_test(dyn, "symmetric", ReversalTest(cycles=4), IDEAL)
+    est = estimate_wear(S)
+    assert est.backlash_sum_m == pytest.approx(1e-5, rel=1e-3)
+
+
+def test_a_turning_wheel_is_not_observable() -> None:
+    n = 20000
+    t = np.arange(n) * 1e-4
+    w = 20.0
+    T = 20 * np.sin(2 * math.pi * t)
+    pitch = 2 * math.pi / 48
+    wa = pitch * np.floor(w * t / pitch)
+    S = SensorSamples(t, 3 * w * t, np.full(n, 3 * w), wa, np.full(n, w), T)
+    est = estimate_wear(S)
+    assert not est.observable and "ABS" in est.reason and math.isnan(est.backlash_sum_m)
+
+
+def test_too_few_reversals_say_so() -> None:
+    S = synthetic(3.5e-4, n=12000)  # 1.2 s of a 0.5 Hz test: one reversal
+    est = estimate_wear(S)
+    assert not est.observable and "reversals" in est.reason
+
+
+def test_csv_round_trip_and_cli(tmp_path) -> None:
+    S = synthetic(3.5e-4)
+    p = tmp_path / "signals.csv"
+    samples_to_csv(S, str(p))
+    back = samples_from_csv(str(p))
+    np.testing.assert_array_equal(back.motor_angle_rad, S.motor_angle_rad)
+    r = subprocess.run([sys.executable, "-m", "sim_core.cli", "estimate-wear", "--signals", str(p), "--json"],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    assert out["observable"] and out["backlash_sum_m"] == pytest.approx(estimate_wear(S).backlash_sum_m)
+    assert len(out["interval_m"]) == 2 and out["reversals"] >= 7
+    bad = tmp_path / "bad.csv"
+    bad.write_text("time_s,motor_angle_rad\n0,0\n")
+    r = subprocess.run([sys.executable, "-m", "sim_core.cli", "estimate-wear", "--signals", str(bad)],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2 and "missing" in r.stderr and "motor_torque_nm" in r.stderr
+
+
+def test_bad_settings_name_the_parameter() -> None:
+    with pytest.raises(ParameterError, match="torque_fraction"):
+        ObserverSettings(torque_fraction=1.5)
+    with pytest.raises(ParameterError, match="cycles"):
+        ReversalTest(cycles=0)
