@@ -17,6 +17,8 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/WearLoad.msg"
   "msg/ReaderProgress.msg"
   "msg/OperatingPoint.msg"
+  "msg/SensorSamples.msg"
+  "msg/WearEstimate.msg"
   "srv/Step.srv"
   DEPENDENCIES std_msgs builtin_interfaces
 )
