@@ -168,10 +168,10 @@ def synchronous_average(x: npt.ArrayLike, carrier_angle_rad: npt.ArrayLike, samp
     th0, count = whole_revolutions(th)
     _int_in("first_revolution", first_revolution, 0, max(count - 1, 0))
     avail = count - first_revolution
-    R = avail if revolutions is None else revolutions
-    _int_in("revolutions", R, 1, max(avail, 1))
     if avail < 1:
         raise ParameterError("carrier_angle_rad", f"{count} whole revolutions", ">= 1 whole carrier revolution")
+    R = avail if revolutions is None else revolutions
+    _int_in("revolutions", R, 1, avail)
     M = int(samples_per_revolution)
     phi = 2 * np.pi * np.arange(M) / M
     grid = th0 + 2 * np.pi * (first_revolution + np.arange(R))[:, None] + phi[None, :]

@@ -1,0 +1,147 @@
+"""Condition indicators (sim_core.condition) against closed forms: the TSA's suppression of
+what is not synchronous with the carrier, RMS / crest / kurtosis of a sinusoid and of
+Gaussian noise, FM0 of a known TSA, FM4 of a localized impulse, NA4 of a Gaussian residual,
+the energy and sideband ratios, the DTE, and a short run of the general model."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from sim_core.condition import (ConditionSettings, condition_windows, dynamic_transmission_error, indicators,
+                                kurtosis, signal_parts, synchronous_average)
+from sim_core.params import ParameterError
+from sim_core.stream import DriveSignals
+
+M = 1024
+S = ConditionSettings(samples_per_revolution=M, revolutions_per_window=4, mesh_order=96, mesh_harmonics=3,
+                      sideband_orders=1, shaft_orders=1)
+PHI = 2 * np.pi * np.arange(M) / M
+
+
+def _revs(R: int, per_rev: int = M) -> np.ndarray:
+    return 2 * np.pi * np.arange(R * per_rev + 1) / per_rev
+
+
+def test_tsa_of_a_synchronous_signal_is_itself_and_cancels_half_orders() -> None:
+    th = _revs(6, 12000) + 0.25  # not on the grid: linear interpolation, a revolution boundary inside
+    sync = 2.0 * np.cos(5 * th) + np.sin(96 * th)
+    half = 3.0 * np.cos(10.5 * th)  # R even: the average of (-1)^r is 0
+    tsa = synchronous_average(sync + half, th, M, revolutions=4)
+    assert tsa.revolutions == 4
+    want = 2.0 * np.cos(5 * PHI) + np.sin(96 * PHI)
+    np.testing.assert_allclose(tsa.average, want, atol=2e-3)  # the interpolation error of 96 orders
+
+
+@pytest.mark.parametrize("R", [1, 4, 16, 64])
+def test_tsa_suppresses_noise_by_one_over_sqrt_r(R: int) -> None:
+    rng = np.random.default_rng(11 + R)
+    th = _revs(R)  # samples on the grid: no interpolation smoothing
+    sigma = 1.5
+    x = np.cos(96 * th) + rng.normal(0.0, sigma, th.size)
+    err = synchronous_average(x, th, M, revolutions=R).average - np.cos(96 * PHI)
+    # the std of M samples of N(0, s^2/R) is within ~3/sqrt(2M) = 7 % of s/sqrt(R)
+    assert np.std(err) == pytest.approx(sigma / math.sqrt(R), rel=0.07)
+
+
+def test_sinusoid_rms_crest_kurtosis() -> None:
+    y = 3.0 * np.cos(96 * PHI + 0.2) + 10.0
+    ind = indicators(y, S)
+    assert ind.rms == pytest.approx(3.0 / math.sqrt(2))
+    assert ind.crest_factor == pytest.approx(math.sqrt(2), rel=1e-4)
+    assert ind.kurtosis == pytest.approx(1.5)
+    assert ind.mesh_amplitudes[0] == pytest.approx(3.0)
+    assert ind.fm0 == pytest.approx(6.0 / 3.0, rel=1e-4)  # peak-to-peak 2A over A
+
+
+def test_gaussian_kurtosis_and_na4_normalized_by_itself() -> None:
+    rng = np.random.default_rng(3)
+    assert kurtosis(rng.normal(size=200000)) == pytest.approx(3.0, abs=0.05)
+    g = rng.normal(size=M * 64)
+    vals = []
+    for w in range(64):  # NA4 of a Gaussian residual normalized by its own variance: 3
+        y = np.cos(96 * PHI) + g[w * M:(w + 1) * M]
+        vals.append(indicators(y, S).na4)
+    assert np.mean(vals) == pytest.approx(3.0, abs=0.1)
+
+
+def test_fm0_of_a_known_tsa() -> None:
+    """y = A1 cos(96 phi) + A2 cos(192 phi): peak-to-peak over A1 + A2 in closed form."""
+    a1, a2 = 2.0, 0.5
+    y = a1 * np.cos(96 * PHI) + a2 * np.cos(192 * PHI)
+    # extrema of a1 cos u + a2 cos 2u: max a1 + a2 (u = 0); min at cos u = -a1/(4 a2) if |.| <= 1, else u = pi
+    c = -a1 / (4 * a2)
+    lo = a1 * c + a2 * (2 * c * c - 1) if abs(c) <= 1 else -a1 + a2
+    ind = indicators(y, S)
+    assert ind.fm0 == pytest.approx((a1 + a2 - lo) / (a1 + a2), rel=1e-4)
+    assert ind.mesh_amplitudes[:2] == pytest.approx((a1, a2))
+
+
+def test_fm4_grows_with_a_localized_impulse_and_is_blind_to_the_regular_parts() -> None:
+    """A mesh signal with first-order sidebands: the difference signal is empty but for noise
+    (FM4 = 3); one tooth's impulse per revolution makes it impulsive (FM4 >> 3), and more so
+    the shorter the impulse; the regular components alone leave it at 3."""
+    rng = np.random.default_rng(5)
+    base = (np.cos(96 * PHI) + 0.3 * np.cos(97 * PHI) + 0.2 * np.cos(95 * PHI + 1.0) + 0.5 * np.cos(192 * PHI)
+            + 0.01 * rng.normal(size=M))
+    f0 = indicators(base, S).fm4
+    assert f0 == pytest.approx(3.0, abs=0.4)
+    fm4 = []
+    for width in (40, 10, 3):
+        pulse = 0.2 * np.exp(-0.5 * ((np.arange(M) - 300) / width) ** 2)
+        fm4.append(indicators(base + pulse, S).fm4)
+    assert fm4[0] > 1.5 * f0 and fm4[0] < fm4[1] < fm4[2]
+    # NA4 trended on the healthy baseline: the impulse raises it too
+    vb = indicators(base, S).residual_variance
+    assert indicators(base + 0.2 * np.exp(-0.5 * ((np.arange(M) - 300) / 3) ** 2), S, vb).na4 > 10 * 3.0
+
+
+def test_signal_parts_split_the_orders() -> None:
+    y = (np.cos(PHI) + np.cos(96 * PHI) + 0.4 * np.cos(97 * PHI) + 0.7 * np.cos(99 * PHI))
+    p = signal_parts(y, S)
+    np.testing.assert_allclose(p["mesh"], np.cos(96 * PHI), atol=1e-12)
+    np.testing.assert_allclose(p["regular"], np.cos(PHI) + np.cos(96 * PHI) + 0.4 * np.cos(97 * PHI), atol=1e-12)
+    np.testing.assert_allclose(p["difference"], 0.7 * np.cos(99 * PHI), atol=1e-12)
+    np.testing.assert_allclose(p["residual"], 0.4 * np.cos(97 * PHI) + 0.7 * np.cos(99 * PHI), atol=1e-12)
+    ind = indicators(y, S)
+    assert ind.sideband_ratio == pytest.approx(0.4)  # (0.4 at 97 + 0 at 95) / 1
+    reg_rms = math.sqrt((1 + 1 + 0.16) / 2)
+    assert ind.energy_ratio == pytest.approx((0.7 / math.sqrt(2)) / reg_rms)
+
+
+def test_windows_tile_whole_revolutions_with_the_first_as_baseline() -> None:
+    per = 800
+    th = np.arange(0.1, 2 * np.pi * 13.3, 2 * np.pi / per)  # starts off a boundary
+    t = th / (2 * np.pi * 5.0)  # 5 rev/s
+    rng = np.random.default_rng(2)
+    x = np.cos(96 * th) + 0.1 * rng.normal(size=th.size)
+    ws = condition_windows(t, x, th, S)
+    assert len(ws) == 3  # 12 whole revolutions after the boundary at 2 pi, 4 per window
+    assert ws[0].start_s == pytest.approx(1 / 5.0) and ws[0].end_s == pytest.approx(5 / 5.0)
+    assert ws[1].start_s == pytest.approx(ws[0].end_s)
+    vb = ws[0].indicators.residual_variance
+    assert ws[0].indicators.na4 == pytest.approx(kurtosis(signal_parts(ws[0].tsa.average, S)["residual"]))
+    assert ws[2].indicators.na4 == pytest.approx(indicators(ws[2].tsa.average, S, vb).na4)
+    ws2 = condition_windows(t, 2 * x, th, S, baseline_residual_variance=vb)  # twice the residual: 16x NA4
+    assert ws2[1].indicators.na4 == pytest.approx(16 * ws[1].indicators.na4, rel=1e-9)
+
+
+def test_dte_is_motor_minus_ratio_times_wheel() -> None:
+    t = np.linspace(0, 1, 11)
+    sig = DriveSignals(t, 3.0 * t + 1e-4 * np.sin(t), np.zeros(11), t, np.ones(11), np.zeros(11))
+    np.testing.assert_allclose(dynamic_transmission_error(sig, 3.0), 1e-4 * np.sin(t), atol=1e-15)
+    with pytest.raises(ParameterError, match="ratio"):
+        dynamic_transmission_error(sig, 0.0)
+
+
+def test_settings_are_validated_with_their_names() -> None:
+    with pytest.raises(ParameterError, match="samples_per_revolution"):
+        ConditionSettings(samples_per_revolution=256, mesh_harmonics=3)  # 3 x 96 + 1 > 128
+    with pytest.raises(ParameterError, match="revolutions_per_window"):
+        ConditionSettings(revolutions_per_window=0)
+    with pytest.raises(ParameterError, match="carrier_angle_rad"):
+        synchronous_average(np.zeros(5), np.array([0.0, 1.0, 1.0, 2.0, 3.0]))
+    with pytest.raises(ParameterError, match="carrier_angle_rad"):
+        synchronous_average(np.zeros(5), np.linspace(0.1, 3.0, 5))  # not one whole revolution
