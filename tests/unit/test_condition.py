@@ -93,9 +93,16 @@ def test_fm4_grows_with_a_localized_impulse_and_is_blind_to_the_regular_parts() 
         pulse = 0.2 * np.exp(-0.5 * ((np.arange(M) - 300) / width) ** 2)
         fm4.append(indicators(base + pulse, S).fm4)
     assert fm4[0] > 1.5 * f0 and fm4[0] < fm4[1] < fm4[2]
-    # NA4 trended on the healthy baseline: the impulse raises it too
-    vb = indicators(base, S).residual_variance
-    assert indicators(base + 0.2 * np.exp(-0.5 * ((np.arange(M) - 300) / 3) ** 2), S, vb).na4 > 10 * 3.0
+    # NA4 trended on the healthy baseline: it grows with the impulse's amplitude (its own
+    # kurtosis times (variance / baseline variance)^2, so also with the residual's energy)
+    h = indicators(base, S)
+    na4 = [h.na4]
+    for a in (0.2, 0.5, 1.0):
+        w = indicators(base + a * np.exp(-0.5 * ((np.arange(M) - 300) / 10) ** 2), S, h.residual_variance)
+        na4.append(w.na4)
+        assert w.na4 == pytest.approx(kurtosis(signal_parts(base + a * np.exp(
+            -0.5 * ((np.arange(M) - 300) / 10) ** 2), S)["residual"]) * (w.residual_variance / h.residual_variance) ** 2)
+    assert np.all(np.diff(na4) > 0) and na4[-1] > 2 * na4[0]
 
 
 def test_signal_parts_split_the_orders() -> None:
