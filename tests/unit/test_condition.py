@@ -10,8 +10,15 @@ import math
 import numpy as np
 import pytest
 
-from sim_core.condition import (ConditionSettings, condition_windows, dynamic_transmission_error, indicators,
-                                kurtosis, signal_parts, synchronous_average)
+from sim_core.condition import (
+    ConditionSettings,
+    condition_windows,
+    dynamic_transmission_error,
+    indicators,
+    kurtosis,
+    signal_parts,
+    synchronous_average,
+)
 from sim_core.params import ParameterError
 from sim_core.stream import DriveSignals
 

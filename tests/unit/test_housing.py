@@ -10,8 +10,7 @@ import numpy as np
 import pytest
 
 from sim_core.condition import order_amplitudes
-from sim_core.housing import (HousingSensor, housing_line_amplitudes, housing_signal, transfer_window,
-                              window_coefficient)
+from sim_core.housing import HousingSensor, housing_line_amplitudes, housing_signal, transfer_window, window_coefficient
 from sim_core.params import ParameterError
 
 ZR, N = 96, 3
