@@ -159,3 +159,39 @@ def test_settings_are_validated_with_their_names() -> None:
         synchronous_average(np.zeros(5), np.array([0.0, 1.0, 1.0, 2.0, 3.0]))
     with pytest.raises(ParameterError, match="carrier_angle_rad"):
         synchronous_average(np.zeros(5), np.linspace(0.1, 3.0, 5))  # not one whole revolution
+
+
+@pytest.mark.parametrize("sequential", [False, True])
+def test_twin_housing_tsa_has_the_mcfadden_smith_orders(sequential: bool) -> None:
+    """The general model (N = 3, Z_r = 96, period-1 at Omega_m = 0.16): identical planets in
+    phase give housing orders m Z_r + k only with k = 0 mod 3; lagging j/3 mesh cycles, only
+    k = m mod 3 (Eq. H3), and the DTE loses its first two mesh harmonics (the planets'
+    torque fluctuations cancel but for every third harmonic)."""
+    from dataclasses import replace
+
+    from sim_core.condition import order_amplitudes
+    from sim_core.dynamics_params import IntegrationSettings, OperatingPoint, PlanetMesh, ReducerDynamics
+    from sim_core.housing import HousingSensor, housing_signal
+    from sim_core.stepper import Stepper
+
+    planets = tuple(PlanetMesh(phase_cycles=j / 3) for j in range(3)) if sequential else ()
+    st = Stepper(replace(ReducerDynamics(), planets=planets), OperatingPoint(omega_m=0.16), IntegrationSettings(),
+                 model="general")
+    st.advance_periods(400, decimation=4)
+    c = st.advance_periods(2 * 96 + 1, decimation=4)
+    assert c.signals is not None
+    th = c.signals.wheel_angle_rad
+    a = housing_signal(c.planet_ring_force_n, th, HousingSensor(window_half_width_rad=np.pi / 2))
+    amp = order_amplitudes(synchronous_average(a, th, 2048).average)
+    s = 1 if sequential else 0
+    for m in (1, 2):
+        near = {k: amp[m * 96 + k] for k in range(-6, 7)}
+        allowed = [v for k, v in near.items() if (k - m * s) % 3 == 0]
+        banned = [v for k, v in near.items() if (k - m * s) % 3]
+        assert max(banned) < 1e-3 * max(allowed)
+        assert max(near, key=lambda k: near[k]) == (0 if not sequential else (1 if m == 1 else -1))
+    d = order_amplitudes(synchronous_average(dynamic_transmission_error(c.signals, 3.0), th, 2048).average)
+    if sequential:  # the sum of three torques lagging 1/3 cycle: the 3rd mesh harmonic leads
+        assert int(np.argmax(d)) == 288 and d[288] > 10 * max(d[96], d[192])
+    else:
+        assert int(np.argmax(d)) == 96

@@ -17,7 +17,8 @@ ZR, N = 96, 3
 M = 4096  # samples per carrier revolution
 
 
-def _synthetic(lags: np.ndarray, amp: float = 100.0, phase: float = 0.3, harmonic: int = 1, revs: int = 1):
+def _synthetic(lags: np.ndarray, amp: float = 100.0, phase: float = 0.3, harmonic: int = 1,
+               revs: int = 1) -> tuple[np.ndarray, np.ndarray]:
     """Planet j's force A cos(m Z_r theta - 2 pi m g_j + a) on exact samples of whole revolutions."""
     th = 2 * np.pi * np.arange(revs * M) / M
     F = amp * np.cos(harmonic * ZR * th[:, None] - 2 * np.pi * harmonic * lags[None, :] + phase)
