@@ -3,14 +3,19 @@
 The general model (N = 3 planets) at a steady operating point, at the twin's Archard wear
 states (healthy, 2e10, 2e11, 2e12 mesh cycles; wear_node's parameters), with the planets
 meshing in phase (the gear set's own phasing: Z_s / N and Z_r / N integer) and with a
-sequentially phased variant (planet j lags j / N mesh cycles).  For each case: a transient,
+sequentially phased variant (planet j lags j / N mesh cycles), and in phase with only planet 0
+worn ("one-worn"); the wear enters by either coupling of sim_core.coupling ("symmetric": the
+paper's stiffness and backlash; "flanks": per-flank stiffness and the worn profile's error).  For each case: a transient,
 then W windows of R carrier revolutions; the housing transducer's signal (sim_core.housing)
 and the DTE motor-vs-wheel (sim_core.condition) through the TSA and the indicators; NA4 is
 normalized by the healthy run's first window (the trend's baseline).  Prints, per indicator,
 the healthy mean over windows and, per wear state, the ratio of its mean to the healthy
 mean with the spread over windows (std / healthy mean).
 
-    PYTHONPATH=. .venv/bin/python bench/condition_vs_wear.py [--omega-m 0.16 0.48] [--windows 8]
+    PYTHONPATH=. .venv/bin/python bench/condition_vs_wear.py [--omega-m 0.16 0.21 0.48] [--windows 8]
+        [--phasing in-phase sequential one-worn] [--coupling symmetric flanks] [--noise 0]
+
+About 60 s on a 2-core machine for the defaults (3 speeds x 5 cases x 4 wear states).
 """
 
 from __future__ import annotations
@@ -58,7 +63,7 @@ def run_case(dyn: ReducerDynamics, omega_m: float, revs: int, transient: int, de
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--omega-m", type=float, nargs="+", default=[0.16, 0.48])
+    ap.add_argument("--omega-m", type=float, nargs="+", default=[0.16, 0.21, 0.48])
     ap.add_argument("--windows", type=int, default=8, help="windows per case")
     ap.add_argument("--revs-per-window", type=int, default=4)
     ap.add_argument("--transient", type=int, default=800, help="periods dropped first")
@@ -67,7 +72,8 @@ def main() -> None:
     ap.add_argument("--noise", type=float, default=0.0, help="housing noise RMS [N]")
     ap.add_argument("--coupling", nargs="+", default=["symmetric", "flanks"], choices=["symmetric", "flanks"],
                     help="how the wear state enters (sim_core.coupling)")
-    ap.add_argument("--phasing", nargs="+", default=["in-phase", "sequential"], choices=["in-phase", "sequential"])
+    ap.add_argument("--phasing", nargs="+", default=["in-phase", "sequential", "one-worn"], choices=["in-phase", "sequential", "one-worn"],
+                    help="one-worn: in phase, only planet 0 worn (symmetric coupling only)")
     a = ap.parse_args()
     t0 = time.perf_counter()
     pset = PlanetarySet()
@@ -81,17 +87,26 @@ def main() -> None:
           f"revolutions after {a.transient} periods; TSA M = {cs.samples_per_revolution}, mesh harmonics "
           f"{cs.mesh_harmonics}, sidebands +-1..{cs.sideband_orders}; sensor half-width {a.half_width:.3f} rad, "
           f"noise {a.noise} N")
-    print("cells: healthy mean (spread over windows, std) | per wear state: mean / healthy mean (std / healthy mean)")
+    print("cells: healthy mean (spread over windows, std) | per wear state: mean / healthy mean (std / healthy mean); "
+          "'= v (s)': the value itself where the healthy one is ~0")
     cases = [(om, ph, cp) for om in a.omega_m for cp in a.coupling for ph in a.phasing]
     for om, phasing, coupling in cases:
-        planets = () if phasing == "in-phase" else tuple(PlanetMesh(phase_cycles=j / n) for j in range(n))
+        if phasing == "one-worn" and coupling != "symmetric":
+            continue  # PlanetMesh carries a planet's stiffness and backlash, not its flanks
+        planets = tuple(PlanetMesh(phase_cycles=j / n) for j in range(n)) if phasing == "sequential" else ()
         base = replace(ReducerDynamics(), planets=planets)
         res: dict[str, list[dict[str, np.ndarray]]] = {"housing": [], "dte": []}
         baseline: dict[str, float | None] = {"housing": None, "dte": None}
         motion = []
-        for st in states:
+        for i, st in enumerate(states):
             dyn = base if st is None else dynamics_at_wear(base, st, coupling=coupling)
-            sig = run_case(dyn, om, a.windows * a.revs_per_window, a.transient, a.decimation, sensor)
+            if phasing == "one-worn" and st is not None:  # planet 0 worn, the others healthy
+                p0 = PlanetMesh(sun_planet=dyn.sun_planet, planet_ring=dyn.planet_ring,
+                                backlash_sun=dyn.backlash.sun_planet, backlash_ring=dyn.backlash.planet_ring)
+                dyn = replace(base, planets=(p0,) + tuple(PlanetMesh() for _ in range(n - 1)),
+                              reference_stiffness_n_per_m=base.k_ref)
+            sig = run_case(dyn, om, a.windows * a.revs_per_window, a.transient, a.decimation,
+                           replace(sensor, seed=sensor.seed + i))
             motion.append(f"{sig['poincare_extent_m'] * 1e6:.3g} um")
             for name in res:
                 ws = condition_windows(sig["t"], sig[name], sig["theta"], cs, baseline[name])
@@ -108,7 +123,10 @@ def main() -> None:
                 hm = float(np.mean(h))
                 cells = [f"{hm:.4g} ({np.std(h):.2g})"]
                 for r in res[name][1:]:
-                    cells.append(f"{np.mean(r[k]) / hm:.3f} ({np.std(r[k]) / abs(hm):.2g})" if hm else "nan")
+                    if k != "rms" and abs(hm) < 1e-6:  # nothing there when healthy: the value itself
+                        cells.append(f"= {np.mean(r[k]):.3g} ({np.std(r[k]):.2g})")
+                    else:
+                        cells.append(f"{np.mean(r[k]) / hm:.3f} ({np.std(r[k]) / abs(hm):.2g})")
                 print(f"| {name} | {k} | " + " | ".join(cells) + " |")
     print(f"\n{time.perf_counter() - t0:.1f} s")
 
