@@ -72,7 +72,8 @@ def main() -> None:
     ap.add_argument("--noise", type=float, default=0.0, help="housing noise RMS [N]")
     ap.add_argument("--coupling", nargs="+", default=["symmetric", "flanks"], choices=["symmetric", "flanks"],
                     help="how the wear state enters (sim_core.coupling)")
-    ap.add_argument("--phasing", nargs="+", default=["in-phase", "sequential", "one-worn"], choices=["in-phase", "sequential", "one-worn"],
+    cases_all = ["in-phase", "sequential", "one-worn"]
+    ap.add_argument("--phasing", nargs="+", default=cases_all, choices=cases_all,
                     help="one-worn: in phase, only planet 0 worn (symmetric coupling only)")
     a = ap.parse_args()
     t0 = time.perf_counter()
