@@ -128,3 +128,21 @@ def test_parameters_are_validated_with_their_names() -> None:
         HousingSensor(noise_rms_n=-1.0)
     with pytest.raises(ParameterError, match="planet_ring_force_n"):
         housing_signal(np.zeros((10, 3)), np.zeros(9))
+
+
+def test_identical_in_phase_planets_have_a_sideband_ratio_of_the_window_alone() -> None:
+    """a = F(t) W(theta_c) for identical in-phase planets, W = sum_j w(theta_c + 2 pi j/N - phi_s)
+    with orders k N only (amplitudes N c_kN): whatever the mesh force's harmonics (any wear
+    that acts on every planet alike), the sideband level +-1..N about each mesh harmonic over
+    the harmonics is 2 |c_N| / c_0."""
+    from sim_core.condition import ConditionSettings, indicators
+
+    beta = math.pi / 2
+    sensor = HousingSensor(position_rad=0.3, window_half_width_rad=beta)
+    cs = ConditionSettings(samples_per_revolution=M, mesh_order=ZR, mesh_harmonics=3, sideband_orders=N)
+    want = 2 * abs(window_coefficient(N, beta)) / window_coefficient(0, beta)
+    th = 2 * np.pi * np.arange(M) / M
+    for amps in ((1.0, 0.0, 0.0), (1.0, 0.4, 0.1), (0.3, 1.0, 0.5)):
+        f = 2000.0 + sum(a * 500.0 * np.cos((m + 1) * ZR * th + 0.7 * m) for m, a in enumerate(amps))
+        F = np.repeat(f[:, None], N, axis=1)
+        assert indicators(housing_signal(F, th, sensor), cs).sideband_ratio == pytest.approx(want, rel=1e-3)
