@@ -32,7 +32,7 @@ if TYPE_CHECKING:
     from .stream import DriveSignals
 
 __all__ = ["ConditionSettings", "SynchronousAverage", "ConditionIndicators", "ConditionWindow",
-           "dynamic_transmission_error", "synchronous_average", "order_amplitudes", "signal_parts",
+           "dynamic_transmission_error", "whole_revolutions", "synchronous_average", "order_amplitudes", "signal_parts",
            "kurtosis", "indicators", "condition_windows", "INDICATOR_NAMES"]
 
 INDICATOR_NAMES = ("rms", "crest_factor", "kurtosis", "fm0", "fm4", "na4", "energy_ratio", "sideband_ratio")
