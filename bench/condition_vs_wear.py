@@ -15,7 +15,7 @@ mean with the spread over windows (std / healthy mean).
     PYTHONPATH=. .venv/bin/python bench/condition_vs_wear.py [--omega-m 0.16 0.21 0.48] [--windows 8]
         [--phasing in-phase sequential one-worn] [--coupling symmetric flanks] [--noise 0]
 
-About 60 s on a 2-core machine for the defaults (3 speeds x 5 cases x 4 wear states).
+About 45 s on a 2-core machine for the defaults (3 speeds x 5 cases x 4 wear states).
 """
 
 from __future__ import annotations
@@ -48,8 +48,9 @@ def run_case(dyn: ReducerDynamics, omega_m: float, revs: int, transient: int, de
     """The general model's signals over ``revs`` carrier revolutions after ``transient`` periods."""
     zr = dyn.pset.ring.teeth
     st = Stepper(dyn, OperatingPoint(omega_m=omega_m), IntegrationSettings(), model="general")
-    if transient:
-        st.advance_periods(transient, decimation=decimation)
+    # to a period before a revolution boundary (the first sample is a step after the start), so
+    # that the revs whole revolutions from the boundary all lie in the chunk
+    st.advance_periods(max(-(-transient // zr), 1) * zr - 1, decimation=decimation)
     c = st.advance_periods(revs * zr + 1, decimation=decimation)
     assert c.signals is not None
     ratio = 1.0 + zr / dyn.pset.sun.teeth
@@ -66,7 +67,8 @@ def main() -> None:
     ap.add_argument("--omega-m", type=float, nargs="+", default=[0.16, 0.21, 0.48])
     ap.add_argument("--windows", type=int, default=8, help="windows per case")
     ap.add_argument("--revs-per-window", type=int, default=4)
-    ap.add_argument("--transient", type=int, default=800, help="periods dropped first")
+    ap.add_argument("--transient", type=int, default=800,
+                    help="periods dropped first (rounded up to whole carrier revolutions)")
     ap.add_argument("--decimation", type=int, default=4)
     ap.add_argument("--half-width", type=float, default=math.pi / 2, help="sensor window half-width [rad]")
     ap.add_argument("--noise", type=float, default=0.0, help="housing noise RMS [N]")

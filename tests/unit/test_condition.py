@@ -195,3 +195,44 @@ def test_twin_housing_tsa_has_the_mcfadden_smith_orders(sequential: bool) -> Non
         assert int(np.argmax(d)) == 288 and d[288] > 10 * max(d[96], d[192])
     else:
         assert int(np.argmax(d)) == 96
+
+
+def test_twin_sideband_level_moves_with_one_worn_planet_only() -> None:
+    """The finding of docs/condition.md on the general model at Omega_m 0.16 (period-1): the
+    housing's sideband level stays the window's 2 |c_3| / c_0 when every planet wears alike
+    (Archard 2e12, symmetric coupling) and rises when only planet 0 is worn (1.70x in the
+    bench); the DTE shows no sideband either way (a torsional coordinate)."""
+    from dataclasses import replace
+
+    from sim_core.coupling import dynamics_at_wear
+    from sim_core.dynamics_params import IntegrationSettings, OperatingPoint, PlanetMesh, ReducerDynamics
+    from sim_core.housing import HousingSensor, housing_signal, window_coefficient
+    from sim_core.params import WearParams
+    from sim_core.stepper import Stepper
+    from sim_core.wear import simulate_wear
+
+    base = ReducerDynamics()
+    state = simulate_wear(base.pset, [2e12], WearParams(coefficient_m2_per_n=1.3e-21, sun_torque_nm=1000.0 / 3.0,
+                                                        n_blocks=1))[-1]
+    worn = dynamics_at_wear(base, state)
+    one = replace(base, planets=(PlanetMesh(sun_planet=worn.sun_planet, planet_ring=worn.planet_ring,
+                                            backlash_sun=worn.backlash.sun_planet,
+                                            backlash_ring=worn.backlash.planet_ring), PlanetMesh(), PlanetMesh()),
+                  reference_stiffness_n_per_m=base.k_ref)
+    cs = ConditionSettings(samples_per_revolution=2048, revolutions_per_window=2, sideband_orders=3)
+    beta = np.pi / 2
+    sb = {}
+    for name, dyn in (("healthy", base), ("uniform", worn), ("one", one)):
+        st = Stepper(dyn, OperatingPoint(omega_m=0.16), IntegrationSettings(), model="general")
+        st.advance_periods(8 * 96 - 1, decimation=4)  # a period before a revolution boundary
+        c = st.advance_periods(2 * 96 + 1, decimation=4)
+        assert c.signals is not None
+        th = c.signals.wheel_angle_rad
+        a = housing_signal(c.planet_ring_force_n, th, HousingSensor(window_half_width_rad=beta))
+        sb[name] = condition_windows(c.signals.t_s, a, th, cs)[0].indicators.sideband_ratio
+        dte = condition_windows(c.signals.t_s, dynamic_transmission_error(c.signals, 3.0), th, cs)[0]
+        assert dte.indicators.sideband_ratio < 1e-8
+    window = 2 * abs(window_coefficient(3, beta)) / window_coefficient(0, beta)
+    assert sb["healthy"] == pytest.approx(window, rel=1e-4)
+    assert sb["uniform"] == pytest.approx(window, rel=1e-4)
+    assert sb["one"] > 1.5 * window
