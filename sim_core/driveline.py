@@ -40,7 +40,8 @@ tyre force as a line force at R_c), a_h = mu_h (F_cw - F_sw), a_b = mu_b (F_sw -
     Th' = W,  T' = w_c (T_cmd - T),  Z' = e,   T_cmd = T_ref + k_p e + k_i Z (speed mode; T_ref otherwise)
 
 with K_sw = k_sw / (R_c^2 k_es), C_sw = c_sw w_d / (R_c^2 k_es), K_x = (C_x / sigma)
-(r_t / R_c)^2 / k_es, C_x' = c_x (r_t / R_c)^2 w_d / k_es, mu_b = M_d R_c^2 / I_b, g = |v| / (sigma w_d), a_nom = R_c alpha_w / (b_d
+(r_t / R_c)^2 / k_es, C_x' = c_x (r_t / R_c)^2 w_d / k_es,
+mu_b = M_d R_c^2 / I_b, g = |v| / (sigma w_d), a_nom = R_c alpha_w / (b_d
 w_d^2) the schedule's wheel acceleration, and the speed error e = 2 W_ref - D_m, D_m = X_ms'
 + X_sp' + X_rp' + 2 (X_cw' + X_wb' + W) the motor's line speed above the no-slip speed (the
 meshes' transmission-error rates left out: a speed loop of tens of Hz does not see the

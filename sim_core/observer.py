@@ -14,7 +14,8 @@ deflection jumps by twice its half clearance, so
 with c the whole drive line's compliance referred to the motor (shafts, meshes, at standstill
 also the tyre), c' its first-order lag (the damped response trails a slow torque by a nearly
 constant time: within a half-cycle that term is odd in time, and a window cut unevenly around
-the torque's peak would otherwise read it as part of L), a the offset (the frozen mesh phase's error, the resolver's zero). The lost
+the torque's peak would otherwise read it as part of L), a the offset (the frozen mesh phase's
+error, the resolver's zero). The lost
 motion L is the only part of D that changes sign with the torque, so it separates from the
 wind-up (as large as L under a few N m) by least squares on samples away from the reversals,
 where the drive line is quasi-static, and is insensitive to the torque estimate's gain error
@@ -39,7 +40,7 @@ observer says so rather than guess.
 the samples of one flank), 400 resamples, the 5-95 % quantiles: a 90 % interval that carries
 the sensors' noise, the resolver's quantisation and the residual dynamics of each reversal.
 
-**Choice of samples.** |T| >= ``torque_fraction`` of the window's largest |T| (default 0.5: at
+**Choice of samples.** |T| >= ``torque_fraction`` of the window's 99th percentile of |T| (default 0.5: at
 a 2 Hz sinusoid that skips 83 ms around each reversal, where the free flight through the
 clearance and the impact ring out) and the torque's sign held for at least ``settle_s``.
 """
@@ -179,7 +180,7 @@ def estimate_wear(samples: SensorSamples, settings: ObserverSettings | None = No
     w = max(1, int(round(cfg.rate_window_s / dt_med)))
     dT = np.zeros_like(T)
     dT[w:-w] = (T[2 * w:] - T[:-2 * w]) / (t[2 * w:] - t[:-2 * w])
-    tmax = float(np.max(np.abs(T[still])))
+    tmax = float(np.quantile(np.abs(T[still]), 0.99))  # (a start-up transient does not set the scale)
     thr = max(cfg.torque_fraction * tmax, cfg.min_torque_nm)
     sign = np.where(T >= thr, 1, np.where(T <= -thr, -1, 0)) * still
     # half-cycles: maximal runs of one sign (runs separated by sub-threshold samples or motion)
@@ -212,16 +213,28 @@ def estimate_wear(samples: SensorSamples, settings: ObserverSettings | None = No
     s = np.concatenate([np.full(u.size, sg, dtype=float) for u, sg in zip(used, signs)])
     coef, res = _fit(D[allidx], T[allidx], dT[allidx], s)
     L = float(coef[3])
+    # the bootstrap resamples whole cycles (a half-cycle of each sign, as they follow each other:
+    # neighbouring half-cycles share the drive line's slow state, so they are not independent),
+    # on each cycle's normal equations (the fit is linear: a resample is a sum of 4 x 4 blocks)
+    G = np.empty((len(used), 4, 4))
+    h = np.empty((len(used), 4))
+    for q, (u, sg) in enumerate(zip(used, signs)):
+        X = np.column_stack([np.ones(u.size), T[u], dT[u], np.full(u.size, 0.5 * sg)])
+        G[q], h[q] = X.T @ X, X.T @ D[u]
+    units = [list(range(k, min(k + 2, len(used)))) for k in range(0, len(used), 2)]
+    if len(units) > 1 and len(units[-1]) == 1:
+        units[-2] += units.pop()
+    Gu = np.array([G[u].sum(axis=0) for u in units])
+    hu = np.array([h[u].sum(axis=0) for u in units])
     rng = np.random.default_rng(cfg.seed)
-    boots = np.empty(cfg.bootstrap)
-    nb = len(used)
+    counts = rng.multinomial(len(units), np.full(len(units), 1.0 / len(units)), size=cfg.bootstrap)
+    boots = np.full(cfg.bootstrap, np.nan)
     for k in range(cfg.bootstrap):
-        pick = rng.integers(0, nb, nb)
-        if len({signs[q] for q in pick}) < 2:  # a resample of one sign only has no lost motion
-            pick[0], pick[-1] = signs.index(1), signs.index(-1)
-        ii = np.concatenate([used[q] for q in pick])
-        ss = np.concatenate([np.full(used[q].size, signs[q], dtype=float) for q in pick])
-        boots[k] = _fit(D[ii], T[ii], dT[ii], ss)[0][3]
+        try:
+            boots[k] = np.linalg.solve(np.tensordot(counts[k], Gu, 1), counts[k] @ hu)[3]
+        except np.linalg.LinAlgError:  # a resample without one of the signs: no lost motion in it
+            pass
+    boots = boots[np.isfinite(boots)]
     lo_q, hi_q = (1 - cfg.level) / 2, 1 - (1 - cfg.level) / 2
     Llo, Lhi = float(np.quantile(boots, lo_q)), float(np.quantile(boots, hi_q))
     R = cfg.sun_base_radius_m

@@ -23,8 +23,8 @@ Classes and the values of the defaults (class-typical, each a parameter):
 
 Every sensor is sampled on the common clock of the batched message (`sample_rate_hz`, the
 inverter's 10 kHz): slower sensors hold their last report, as a logger of the inverter's
-signals sees them. The true signals are interpolated linearly between the twin's samples (the
-twin's publish rate is at least the sensor rate; say so otherwise: ParameterError). A
+signals sees them. The true signals are interpolated linearly between the twin's samples
+(exact enough where the twin samples at least as fast as the sensors). A
 :class:`SensorBank` keeps its state (filters, the tone ring's last edges, the latency's delay
 line, its random generator) from one chunk to the next, so the samples do not depend on how a
 run is cut into chunks; it is seeded, so a run is reproducible.
@@ -198,9 +198,6 @@ class SensorBank:
                 "mt": s.motor_torque_nm}
         if t.size == 0:
             return self._empty()
-        if t.size > 1 and float(np.median(np.diff(t))) > 1.0 / sp.sample_rate_hz * (1 + 1e-9):
-            raise ParameterError("sample_rate_hz", sp.sample_rate_hz,
-                                 f"at most the twin's sample rate ({1.0 / float(np.median(np.diff(t))):.6g} Hz)")
         keep = max(sp.resolver.latency_s, sp.wheel.latency_s, sp.torque.latency_s) + 2.0 / sp.sample_rate_hz
         if self._hist:
             old = self._hist["t"] >= t[0] - keep

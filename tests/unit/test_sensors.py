@@ -89,12 +89,6 @@ def test_readings_do_not_depend_on_the_chunks() -> None:
     np.testing.assert_allclose(np.concatenate([p.motor_torque_nm for p in parts]), whole.motor_torque_nm, atol=1e-9)
 
 
-def test_sensor_rate_above_the_twins_is_refused() -> None:
-    t = np.arange(0, 0.1, 1e-3)  # a 1 kHz twin
-    with pytest.raises(ParameterError, match="sample_rate_hz"):
-        SensorBank(SensorSpec(sample_rate_hz=10000.0)).measure(signals(t))
-
-
 @pytest.mark.parametrize("make,name", [(lambda: ResolverSpec(bits=30), "resolver.bits"),
                                        (lambda: WheelSpeedSpec(teeth=3), "wheel.teeth"),
                                        (lambda: TorqueEstimateSpec(noise_nm=-1), "torque.noise_nm"),

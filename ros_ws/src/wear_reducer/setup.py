@@ -33,6 +33,8 @@ setup(
             "twin = wear_reducer.twin:main",
             "rerun_sink = wear_reducer.rerun_sink:main",
             "replay = wear_reducer.replay:main",
+            "drive_cycle_node = wear_reducer.drive_cycle_node:main",
+            "wear_observer_node = wear_reducer.wear_observer_node:main",
         ],
     },
 )

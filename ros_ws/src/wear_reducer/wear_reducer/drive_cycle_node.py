@@ -9,7 +9,9 @@ the samples it has make its schedule final (sim_core.schedule.ScheduleBuffer), s
 does not depend on how fast either node is.  The last sample has ``last`` set.
 
 Parameters: ``vehicle`` (zoe, leaf, bolt, model3 or a FASTSim name), ``cycle`` (udds,
-hwfet or a CSV path, docs/drive-cycle.md), ``repeat``, ``start_time_s``, ``lookahead_s``.
+hwfet or a CSV path, docs/drive-cycle.md; or ``reversal-test``: the active test at standstill
+of the ``test_*`` parameters, sim_core.reversal_test), ``repeat``, ``start_time_s``,
+``lookahead_s``.
 """
 
 from __future__ import annotations
@@ -36,7 +38,32 @@ PARAMS = (
           read_only=True),
     Param("lookahead_s", "float", 5.0, "simulation time the samples are published ahead of /clock", 0.5, 1e6, "s",
           read_only=True),
+    Param("test_amplitude_nm", "float", 20.0, "cycle reversal-test: the motor's alternating torque amplitude", 0.01,
+          1e4, "N m", read_only=True),
+    Param("test_frequency_hz", "float", 0.5, "cycle reversal-test: its frequency", 0.001, 100.0, "Hz", read_only=True),
+    Param("test_cycles", "int", 8, "cycle reversal-test: its count", 1, 100000, "1", read_only=True),
+    Param("test_lead_s", "float", 0.5, "cycle reversal-test: rest before it", 0.0, 60.0, "s", zero_ok=True,
+          read_only=True),
 )
+
+
+def reversal_trace(cfg: dict) -> Any:
+    """The active reversal test (sim_core.reversal_test.ReversalTest of the test_* parameters) as
+    the samples the node publishes: motor speed 0, A sin(2 pi f t) after the lead, no demand."""
+    from types import SimpleNamespace
+
+    import numpy as np
+
+    from sim_core.params import ParameterError
+    from sim_core.reversal_test import ReversalTest
+
+    try:
+        test = ReversalTest(cfg["test_amplitude_nm"], cfg["test_frequency_hz"], cfg["test_cycles"], cfg["test_lead_s"])
+    except ParameterError as exc:
+        raise ParamError(str(exc)) from None
+    t, w, T = test.samples()
+    return SimpleNamespace(time_s=t, motor_speed_rad_s=w, motor_torque_nm=T, vehicle_speed_m_s=np.full(t.size, np.nan),
+                           duration_s=test.duration_s)
 
 
 class DriveCycleNode(Node):
@@ -52,11 +79,14 @@ class DriveCycleNode(Node):
 
         cfg = declare(self, PARAMS, overrides)
         self._cfg = cfg
-        try:
-            spec = DriveCycleSpec(vehicle=cfg["vehicle"], cycle=cfg["cycle"], repeat=cfg["repeat"])
-        except ValueError as exc:
-            raise ParamError(str(exc)) from None
-        self.trace = run_drive_cycle(spec)
+        if cfg["cycle"] == "reversal-test":  # the active test at standstill (sim_core.reversal_test)
+            self.trace = reversal_trace(cfg)
+        else:
+            try:
+                spec = DriveCycleSpec(vehicle=cfg["vehicle"], cycle=cfg["cycle"], repeat=cfg["repeat"])
+            except ValueError as exc:
+                raise ParamError(str(exc)) from None
+            self.trace = run_drive_cycle(spec)
         self.pub = self.create_publisher(OperatingPoint, topic_name(T_OP), qos_profile("latched", 1000))
         self.create_subscription(Clock, "/clock", self._on_clock, qos_profile("reliable", 10))
         self.sent = 0

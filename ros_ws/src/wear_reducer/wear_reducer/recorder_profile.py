@@ -154,6 +154,6 @@ def _diagnostics(gate: ProfileGate, msg: Any) -> None:
 
 
 _HANDLERS: dict[str, Callable[[ProfileGate, Any], tuple[float, float] | None]] = {
-    "/reducer/state": _state, "/reducer/mesh_forces": _forces, "/reducer/lyapunov": _lyapunov,
+    "/reducer/state": _state, "/reducer/mesh_forces": _forces, "/reducer/sensors": _state, "/reducer/lyapunov": _lyapunov,
     "/reducer/operating_point": _operating_point, "/reducer/wear_state": _wear, "/diagnostics": _diagnostics,
 }

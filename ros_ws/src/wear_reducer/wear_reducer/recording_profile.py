@@ -1,7 +1,7 @@
 """The recorder's recording profile: what of the high-rate topics a recording keeps.
 
 ``full`` (the default of every scenario but the drive cycle) keeps every message.  ``events``
-keeps the batched high-rate topics (:data:`DECIMATED_TOPICS`: ReducerState, MeshForces) at
+keeps the batched high-rate topics (:data:`DECIMATED_TOPICS`: ReducerState, MeshForces, SensorSamples) at
 full rate around events and one message in ``decimation`` between them; every other topic
 (Poincare, wear, Lyapunov, operating point, diagnostics, clock) is kept whole.
 
@@ -39,7 +39,8 @@ __all__ = ["METADATA_NAME", "PROFILES", "DECIMATED_TOPICS", "EVENT_KINDS", "Prof
 
 METADATA_NAME = "wear_reducer_recording_profile"  # the MCAP Metadata record of what was kept
 PROFILES = ("full", "events")
-DECIMATED_TOPICS = ("/reducer/state", "/reducer/mesh_forces")  # canonical names (topics.canonical)
+#: canonical names (topics.canonical)
+DECIMATED_TOPICS = ("/reducer/state", "/reducer/mesh_forces", "/reducer/sensors")
 EVENT_KINDS = ("motion_class", "torque_reversal", "force_reversal", "wear_update", "sim_stop", "stop")
 
 T = TypeVar("T")

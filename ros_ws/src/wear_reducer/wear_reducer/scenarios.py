@@ -13,7 +13,7 @@ import argparse
 import math
 from typing import Any
 
-__all__ = ["SCENARIOS", "NODES", "build_config", "wire", "parse_value"]
+__all__ = ["SCENARIOS", "NODES", "OBSERVER", "build_config", "wire", "parse_value"]
 
 #: sim_node deflection_limit of the drive-cycle scenario (x the static deflection under the paper's load;
 #: docs/drive-cycle.md, "Bounded": the largest a default drive line reaches on UDDS and HWFET is far below)
@@ -39,6 +39,14 @@ SCENARIOS = {
         # the recorder's profile (recording_profile.DRIVE_CYCLE_PROFILE): a UDDS in well under 1 GB
         "record_profile": "events",
     },
+    "reversal-test": {
+        "description": "the active reversal test at standstill (--test-amplitude, --test-frequency, --test-cycles): "
+                       "the car's sensors (reducer/sensors) and the wear observer's estimate (reducer/wear_estimate)",
+        "sim_duration_s": 0.0, "wear_fraction": 0.0, "target_cycles": 0.0, "wear_update_s": 1.0,
+        "sim_node": {"operating_point_input": True, "drive_line": "vehicle", "sensor_rate_hz": 10000.0,
+                     "publish_rate_hz": 10000.0, "omega_m": 0.05, "motor_torque_nm": 0.0, "wheel_torque_nm": 0.0},
+        "wear_node": {}, "analysis_node": {}, "wear_observer_node": {}, "record_profile": "full",
+    },
     "steady": {
         "description": "a steady operating point (wear at the node's default acceleration), until "
                        "--sim-duration, --duration or SIGINT",
@@ -47,6 +55,7 @@ SCENARIOS = {
     },
 }
 NODES = ("sim_node", "wear_node", "analysis_node")
+OBSERVER = "wear_observer_node"  # a node of the scenarios that name it (reversal-test)
 
 
 def parse_value(text: str):
@@ -63,10 +72,10 @@ def parse_value(text: str):
         return text
 
 
-def _specs():
+def _specs(nodes=NODES):
     import importlib
 
-    return {n: {s.name: s for s in importlib.import_module(f"wear_reducer.{n}").PARAMS} for n in NODES}
+    return {n: {s.name: s for s in importlib.import_module(f"wear_reducer.{n}").PARAMS} for n in nodes}
 
 
 def build_config(a: argparse.Namespace) -> dict[str, Any]:
@@ -74,7 +83,8 @@ def build_config(a: argparse.Namespace) -> dict[str, Any]:
     from wear_reducer.params import ParamError, check
 
     sc = SCENARIOS[a.scenario]
-    params = {n: dict(sc[n]) for n in NODES}
+    nodes = NODES + (OBSERVER,) * (OBSERVER in sc)
+    params = {n: dict(sc[n]) for n in nodes}
     shortcuts = {"omega_m": ("sim_node", a.omega_m), "motor_speed_rpm": ("sim_node", a.motor_speed_rpm),
                  "real_time_factor": ("sim_node", a.real_time_factor),
                  "publish_rate_hz": ("sim_node", a.publish_rate),
@@ -82,7 +92,7 @@ def build_config(a: argparse.Namespace) -> dict[str, Any]:
     for name, (node, v) in shortcuts.items():
         if v is not None:
             params[node][name] = v
-    specs = _specs()
+    specs = _specs(nodes)
     a.recorder_set = {}
     for item in a.set:
         if "=" not in item or "." not in item.split("=", 1)[0]:
@@ -104,6 +114,20 @@ def build_config(a: argparse.Namespace) -> dict[str, Any]:
             except ParamError as exc:
                 raise ValueError(f"{node}.{exc}") from None
     drive = None
+    if a.scenario == "reversal-test":  # its length from the test; the source publishes it (drive_cycle_node)
+        from sim_core.reversal_test import ReversalTest
+
+        kw = {k: getattr(a, f, None) for k, f in (("amplitude_nm", "test_amplitude"), ("frequency_hz", "test_frequency"),
+                                                  ("cycles", "test_cycles"))}
+        try:
+            test = ReversalTest(**{k: v for k, v in kw.items() if v is not None})
+        except ValueError as exc:  # ParameterError
+            raise ValueError(f"--test-{str(exc).split('_')[0]}...: {exc}") from None
+        drive = {"vehicle": a.vehicle, "cycle": "reversal-test", "repeat": 1, "duration_s": test.duration_s,
+                 "test_amplitude_nm": test.amplitude_nm, "test_frequency_hz": test.frequency_hz,
+                 "test_cycles": test.cycles, "test_lead_s": test.lead_s}
+        if a.sim_duration is None:
+            a.sim_duration = test.duration_s
     if a.scenario == "drive-cycle":  # the trace fixes the run's length and the speed its rates are set for
         from sim_core.dynamics_params import ReducerDynamics
         from sim_core.scaling import scales as _scales
@@ -171,10 +195,13 @@ def record_profile(a: argparse.Namespace, sc: dict) -> dict[str, Any]:
 
 def wire(params: dict, record: bool) -> None:
     """The handshake and back-pressure settings of a run (docs/twin.md, "Flow of time")."""
-    readers = ["wear_node", "analysis_node"] + (["recorder"] if record else [])
+    readers = ["wear_node", "analysis_node"] + ([OBSERVER] if OBSERVER in params else []) + \
+        (["recorder"] if record else [])
     params["sim_node"].setdefault("wait_for", ",".join(readers))
     # wear_state goes to sim_node, the twin's monitor (and the recorder); lyapunov to the monitor (and recorder)
     params["wear_node"].setdefault("ready_subscribers", 2 + int(record))
     # the per-flank series cost 27 ms of wear_node's 46 ms per update: only when sim_node applies them
     params["wear_node"].setdefault("flank_series", params["sim_node"].get("wear_coupling") == "flanks")
     params["analysis_node"].setdefault("ready_subscribers", 1 + int(record))
+    if OBSERVER in params:  # its latched estimate: to the recorder
+        params[OBSERVER].setdefault("ready_subscribers", int(record))

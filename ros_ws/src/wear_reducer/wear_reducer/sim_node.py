@@ -76,6 +76,7 @@ from wear_reducer.sim_params import PARAMS  # noqa: E402  (the node's parameter 
 
 T_STATE, T_FORCES, T_POINCARE = "/reducer/state", "/reducer/mesh_forces", "/reducer/poincare"
 T_CLOCK, T_LOAD, T_TRUTH = "/clock", "/reducer/wear_load", "/reducer/lyapunov_ground_truth"
+T_SENSORS = "/reducer/sensors"
 
 
 def _operating_point(cfg: dict, dyn, speed_from: str):
@@ -192,10 +193,19 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
         # twin's monitor, after a short run) still gets the last report
         self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", qos_profile("latched", 1))
         self.create_subscription(WearState, topic_name("/reducer/wear_state"), self._on_wear, qos_profile("latched", 100))
-        self.published = {T_STATE: 0, T_FORCES: 0, T_POINCARE: 0, T_LOAD: 0, T_CLOCK: 0, T_TRUTH: 0}
+        self.sensors = None  # sim_core.sensors.SensorBank with sensor_rate_hz > 0
+        if cfg["sensor_rate_hz"] > 0:
+            from sim_core.sensors import SensorBank, SensorSpec
+            from wear_reducer_interfaces.msg import SensorSamples
+
+            self.sensors = SensorBank(SensorSpec(sample_rate_hz=cfg["sensor_rate_hz"], seed=cfg["sensor_seed"]))
+            self.pub_sensors = pub(SensorSamples, topic_name(T_SENSORS), rel)
+        self.published = {T_STATE: 0, T_FORCES: 0, T_POINCARE: 0, T_LOAD: 0, T_CLOCK: 0, T_TRUTH: 0, T_SENSORS: 0}
         readers = [r.strip() for r in cfg["wait_for"].split(",") if r.strip()]
         pubs = {T_STATE: self.pub_state, T_FORCES: self.pub_forces, T_POINCARE: self.pub_poincare,
                 T_LOAD: self.pub_load, T_CLOCK: self.pub_clock, T_TRUTH: self.pub_truth}
+        if self.sensors is not None:
+            pubs[T_SENSORS] = self.pub_sensors
         self.gate = FlowGate(self, readers, pubs, self.published, cfg["max_in_flight"])
 
         self._Clock = Clock

@@ -82,6 +82,11 @@ PARAMS = (
           choices=("ideal", "torque", "speed"), read_only=True),
     Param("tyre_rolling_radius_m", "float", 0.31045, "with drive_line vehicle: the tyre's rolling radius (the "
           "drive cycle's vehicle sets it)", 0.05, 2.0, "m", read_only=True),
+    Param("sensor_rate_hz", "float", 0.0, "publish reducer/sensors (SensorSamples: what a car's resolver, ABS "
+          "wheel-speed sensor and torque estimate read, sim_core.sensors) at this rate in simulation time; 0 = off",
+          1.0, 1e6, "Hz", zero_ok=True, read_only=True),
+    Param("sensor_seed", "int", 0, "seed of the sensors' noise (a run is reproducible)", 0, 2**31 - 1, "1",
+          zero_ok=True, read_only=True),
     Param("deflection_limit", "float", 0.0, "stop the run, reporting why, where a mesh deflection |X| exceeds the "
           "clearance plus this multiple of the static sun-planet deflection under the paper's nominal load "
           "(T_m = 1000/3 N m); 0 = no limit (only divergence_bound)", 1.0, 1e6, "1", zero_ok=True, read_only=True),

@@ -42,6 +42,8 @@ class SimReports:
                         c.planet_ring_stiffness_n_per_m[sl] if stiff else None))
                     self.published[T_FORCES] += 1
             self.samples_published += n
+        if self.sensors is not None and c.signals is not None:
+            self._publish_sensors(c)
         every = cfg["poincare_every"]
         if every and len(c.poincare):
             keep = np.nonzero(c.poincare_period_index % every == 0)[0]
@@ -58,6 +60,24 @@ class SimReports:
         self.pub_clock.publish(self._Clock(clock=stamp_from_seconds(c.end_s)))
         self.published[T_CLOCK] += 1
 
+
+    def _publish_sensors(self, c: Any) -> None:
+        """The sensors' readings of the chunk (sim_core.sensors) on reducer/sensors, batched as the state."""
+        from sim_core.sensors import SensorSamples
+        from wear_reducer.msg_sensors import sensor_samples_to_msg
+        from wear_reducer.sim_node import T_SENSORS
+
+        r = self.sensors.measure(c.signals)
+        n = len(r)
+        if not n:
+            return
+        B = self._cfg["samples_per_message"]
+        parts = max(1, math.ceil(n / B))
+        edges = [round(i * n / parts) for i in range(parts + 1)]
+        for a, b in zip(edges[:-1], edges[1:]):
+            part = SensorSamples(*(getattr(r, f)[a:b] for f in SensorSamples.__dataclass_fields__))
+            self.pub_sensors.publish(sensor_samples_to_msg(part))
+            self.published[T_SENSORS] += 1
 
     def _ground_truth(self, chunk: Any) -> None:
         """Ground truth independent of the live path: the model integrated separately from a copy

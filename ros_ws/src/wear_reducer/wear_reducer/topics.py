@@ -47,6 +47,10 @@ TWIN_TOPIC_SPECS = (
               "real-time factor and health of the nodes"),
     TopicSpec("/reducer/operating_point", "wear_reducer_interfaces/msg/OperatingPoint", "latched",
               "motor speed and torque against simulation time, into sim_node (drive_cycle_node, a vehicle's bag)"),
+    TopicSpec("/reducer/sensors", "wear_reducer_interfaces/msg/SensorSamples", "reliable",
+              "what a car's sensors read (resolver, ABS wheel speed, torque estimate), batched (sim_node, optional)"),
+    TopicSpec("/reducer/wear_estimate", "wear_reducer_interfaces/msg/WearEstimate", "latched",
+              "the observer's clearance and wear estimate from reducer/sensors only (wear_observer_node)"),
 )
 
 # Control traffic of the twin (flow control, wall-clock stamps): not recorded.

@@ -31,11 +31,15 @@ DRIVE_CYCLE = ("drive_cycle_node", "drive_cycle_node")  # the operating point's 
 
 def ready_topics(params: dict) -> list:
     """The topics the recorder must see matched before it reports ready (ground truth only
-    when sim_node publishes it, the operating point only when sim_node follows one)."""
+    when sim_node publishes it, the operating point only when sim_node follows one, the
+    sensors only when sim_node publishes them, the wear estimate only with the observer)."""
     truth = bool(params["sim_node"].get("ground_truth_every_periods"))
     follow = bool(params["sim_node"].get("operating_point_input"))
+    sensors = bool(params["sim_node"].get("sensor_rate_hz"))
+    observer = "wear_observer_node" in params
     return [t for t in TWIN_TOPICS if (truth or t != "/reducer/lyapunov_ground_truth")
-            and (follow or t != "/reducer/operating_point")]
+            and (follow or t != "/reducer/operating_point") and (sensors or t != "/reducer/sensors")
+            and (observer or t != "/reducer/wear_estimate")]
 
 
 def recorder_arguments(mcap_dir, params: dict, split_start: int = 0, profile: dict | None = None) -> list:

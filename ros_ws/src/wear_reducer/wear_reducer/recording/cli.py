@@ -61,6 +61,9 @@ def _add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--wait-subscribers", type=_positive_or_zero, default=1.0, metavar="SEC",
                    help="with --play: wait up to SEC s for a subscriber on every topic before publishing (default 1)")
     p.add_argument("--json", action="store_true", help="print the result as one JSON line")
+    p.add_argument("--export-sensors", metavar="FILE.csv", default=None,
+                   help="write the recording's reducer/sensors as the CSV of 'wear-reducer estimate-wear --signals' "
+                        "and stop")
 
 
 def _reexec_with_ros_environment() -> None:
@@ -89,6 +92,12 @@ def run(args) -> int:
         _reexec_with_ros_environment()
     try:
         rc = 0
+        if args.export_sensors:
+            from .sensors_export import export_sensors
+
+            n = export_sensors(args.recording, args.export_sensors)
+            print(f"{PROG}: {n} sensor samples written to {args.export_sensors}")
+            return 0
         if args.play:
             res = play(args.recording, rate=args.rate, topics=args.topics, wait_subscribers=args.wait_subscribers)
             total = sum(res["published"].values())

@@ -1,0 +1,85 @@
+"""Conversions of the observer's messages (issue #15): SensorSamples (reducer/sensors) and
+WearEstimate (reducer/wear_estimate) <-> sim_core's SensorSamples and WearEstimate. Part of
+the wire layer (wear_reducer.msg_convert holds the others and its helpers; re-exported there)."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from wear_reducer.msg_convert import MessageLayoutError, _f64, _np, seconds_from_stamp, stamp_from_seconds
+
+__all__ = ["SENSOR_FIELDS", "sensor_samples_to_msg", "sensor_samples_from_msg", "wear_estimate_to_msg",
+           "wear_estimate_from_msg"]
+
+#: (message field, sim_core.sensors.SensorSamples field)
+SENSOR_FIELDS = (("time", "time_s"), ("motor_angle", "motor_angle_rad"), ("motor_speed", "motor_speed_rad_s"),
+                 ("wheel_angle", "wheel_angle_rad"), ("wheel_speed", "wheel_speed_rad_s"),
+                 ("motor_torque", "motor_torque_nm"))
+
+
+def sensor_samples_to_msg(s: Any, frame_id: str = "") -> Any:
+    """SensorSamples message of a sim_core.sensors.SensorSamples (>= 1 sample)."""
+    from wear_reducer_interfaces.msg import SensorSamples
+
+    n = len(s)
+    if n < 1:
+        raise ValueError("sensor samples: allowed at least one sample")
+    m = SensorSamples()
+    m.header.stamp = stamp_from_seconds(float(s.time_s[-1]))
+    m.header.frame_id = frame_id
+    for f, a in SENSOR_FIELDS:
+        v = np.asarray(getattr(s, a), dtype=float)
+        if v.shape != (n,):
+            raise MessageLayoutError(f"sensor samples: {a} has shape {v.shape}, allowed ({n},)")
+        setattr(m, f, _f64(v))
+    return m
+
+
+def sensor_samples_from_msg(msg: Any) -> Any:
+    """sim_core.sensors.SensorSamples of a SensorSamples message (MessageLayoutError when the
+    arrays' lengths differ)."""
+    from sim_core.sensors import SensorSamples
+
+    cols = {a: _np(getattr(msg, f)) for f, a in SENSOR_FIELDS}
+    n = cols["time_s"].size
+    for f, a in SENSOR_FIELDS:
+        if cols[a].size != n:
+            raise MessageLayoutError(f"SensorSamples.{f}: {cols[a].size} values for {n} times")
+    return SensorSamples(**cols)
+
+
+def wear_estimate_to_msg(est: Any, stamp_s: float, window_start_s: float, frame_id: str = "") -> Any:
+    """WearEstimate message of a sim_core.observer.WearEstimate over [window_start_s, stamp_s]."""
+    from wear_reducer_interfaces.msg import WearEstimate
+
+    m = WearEstimate()
+    m.header.stamp = stamp_from_seconds(stamp_s)
+    m.header.frame_id = frame_id
+    m.observable = bool(est.observable)
+    m.reason = str(est.reason)
+    m.window_start = float(window_start_s)
+    m.lost_motion = float(est.lost_motion_rad)
+    m.backlash_sum = float(est.backlash_sum_m)
+    m.backlash_sum_low, m.backlash_sum_high = (float(x) for x in est.interval_m)
+    m.level = float(est.level)
+    m.reversals = int(est.reversals)
+    m.mean_flank_wear = float(est.mean_flank_wear_m)
+    m.compliance = float(est.compliance_rad_per_nm)
+    m.samples = int(est.samples)
+    return m
+
+
+def wear_estimate_from_msg(msg: Any) -> dict[str, Any]:
+    """{"stamp", "window_start" [s], "observable", "reason", "lost_motion_rad", "backlash_sum_m",
+    "interval_m" (lo, hi), "level", "reversals", "mean_flank_wear_m", "compliance_rad_per_nm",
+    "samples"}."""
+    return {"stamp": seconds_from_stamp(msg.header.stamp), "window_start": float(msg.window_start),
+            "observable": bool(msg.observable), "reason": str(msg.reason), "lost_motion_rad": float(msg.lost_motion),
+            "backlash_sum_m": float(msg.backlash_sum),
+            "interval_m": (float(msg.backlash_sum_low), float(msg.backlash_sum_high)), "level": float(msg.level),
+            "reversals": int(msg.reversals), "mean_flank_wear_m": float(msg.mean_flank_wear),
+            "compliance_rad_per_nm": float(msg.compliance), "samples": int(msg.samples),
+            "finite": math.isfinite(float(msg.backlash_sum))}

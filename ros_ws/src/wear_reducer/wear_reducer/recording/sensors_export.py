@@ -1,0 +1,49 @@
+"""``wear-reducer replay RUN --export-sensors FILE.csv``: a recording's reducer/sensors as the
+CSV ``wear-reducer estimate-wear --signals`` reads (sim_core.observer.CSV_COLUMNS), so the
+observer runs offline on what a twin (or a car's logger, converted) recorded."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .read import ReplayError, read_recording
+
+__all__ = ["export_sensors"]
+
+
+def export_sensors(recording: str | Path, csv_path: str | Path) -> int:
+    """Write the recording's SensorSamples (every message of a topic ending in /reducer/sensors,
+    in time order) to ``csv_path``; returns the number of samples. ReplayError when the
+    recording has none (sim_node publishes them with sensor_rate_hz > 0)."""
+    from mcap_ros2.decoder import DecoderFactory
+
+    from sim_core.observer import samples_to_csv
+    from sim_core.sensors import SensorSamples
+
+    rec = read_recording(recording)
+    topics = [t for t in rec.channels if t.rstrip("/").endswith("reducer/sensors")]
+    if not topics:
+        raise ReplayError(f"{recording}: no reducer/sensors in the recording (sim_node publishes them with "
+                          "sensor_rate_hz > 0, e.g. --scenario reversal-test)")
+    fac = DecoderFactory()
+    decoders: dict[int, object] = {}
+    cols: dict[str, list[np.ndarray]] = {k: [] for k in SensorSamples.__dataclass_fields__}
+    names = (("time", "time_s"), ("motor_angle", "motor_angle_rad"), ("motor_speed", "motor_speed_rad_s"),
+             ("wheel_angle", "wheel_angle_rad"), ("wheel_speed", "wheel_speed_rad_s"), ("motor_torque", "motor_torque_nm"))
+    for ch, schema, m in rec.iter_raw(topics):
+        if schema is None:
+            continue
+        dec = decoders.get(schema.id)
+        if dec is None:
+            dec = decoders[schema.id] = fac.decoder_for("cdr", schema)
+        msg = dec(m.data)  # type: ignore[operator]
+        for f, k in names:
+            cols[k].append(np.asarray(getattr(msg, f), dtype=float))
+    arr = {k: np.concatenate(v) if v else np.zeros(0) for k, v in cols.items()}
+    order = np.argsort(arr["time_s"], kind="stable")
+    keep = order[np.concatenate([[True], np.diff(arr["time_s"][order]) > 0])] if order.size else order
+    samples = SensorSamples(**{k: v[keep] for k, v in arr.items()})
+    samples_to_csv(samples, str(csv_path))
+    return len(samples)

@@ -1,0 +1,70 @@
+"""The wear observer in the twin (issue #15): ``wear-reducer twin --scenario reversal-test`` as a
+user runs it (child processes, its own ROS domain).
+
+Checked: the run finishes; the recording has the sensors and the observer's estimates; the
+last estimate is observable and within 10 % of the true clearance b_sp + b_rp (the healthy
+1 + 1 b_d = 10 um, unknown to the observer, which sees reducer/sensors only), its interval
+narrower than 30 % of it; the CSV that ``replay --export-sensors`` writes gives, offline through
+``wear-reducer estimate-wear``, the same estimate as the live node's over the same window.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+
+def test_reversal_test_estimates_the_clearance(tmp_path, ros_env):
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    env = dict(ros_env)
+    env["WEAR_REDUCER_TWIN_ENV"] = "1"
+    p = subprocess.run([sys.executable, "-m", "wear_reducer.twin", "--logs", str(tmp_path), "--run-name", "rt",
+                        "--scenario", "reversal-test", "--test-cycles", "6", "--no-progress", "--no-report"],
+                       env=env, capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
+    run = Path(tmp_path) / "rt"
+    summary = json.loads((run / "summary.json").read_text())
+    assert summary["sim_node"]["status"] == "finished"
+    est = []
+    sensors = 0
+    for f in sorted((run / "mcap").glob("*.mcap")):
+        with open(f, "rb") as fh:
+            for _s, ch, _m, msg in make_reader(fh, decoder_factories=[DecoderFactory()]).iter_decoded_messages(
+                    topics=["/reducer/wear_estimate", "/reducer/sensors"]):
+                if ch.topic == "/reducer/sensors":
+                    sensors += len(msg.time)
+                else:
+                    est.append(msg)
+    assert sensors > 100000  # 12.5 s at 10 kHz
+    last = max(est, key=lambda m: m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec)
+    truth = 1e-5
+    assert last.observable, last.reason
+    assert last.backlash_sum == pytest.approx(truth, rel=0.10)
+    assert last.backlash_sum_high - last.backlash_sum_low < 0.3 * truth and last.reversals >= 8
+    # offline, on the recorded sensors of the same window
+    csv = tmp_path / "signals.csv"
+    r = subprocess.run([sys.executable, "-m", "wear_reducer.replay", str(run / "mcap"), "--export-sensors", str(csv)],
+                       env=env, capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    r = subprocess.run([sys.executable, "-m", "sim_core.cli", "estimate-wear", "--signals", str(csv), "--json"],
+                       env=env, capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    off = json.loads(r.stdout)
+    t_last = last.header.stamp.sec + 1e-9 * last.header.stamp.nanosec
+    if abs(t_last - 12.5) < 1e-6:  # the node's last window is the whole run, as the CSV
+        assert off["backlash_sum_m"] == pytest.approx(last.backlash_sum, rel=1e-9)
+
+
+def test_observer_reads_only_the_sensors():
+    """The observer subscribes to reducer/sensors and nothing else (never wear or state topics)."""
+    import re
+
+    src = (Path(__file__).parents[2] / "ros_ws/src/wear_reducer/wear_reducer/wear_observer_node.py").read_text()
+    subs = re.findall(r"create_subscription\(\s*(\w+)", src)
+    assert subs == ["SensorSamples"]
