@@ -71,8 +71,11 @@ def _expected(scenario: str, record: bool, run_dir: str, namespace: str = "", si
     if drive:  # the source first, with its own three parameters
         from wear_reducer.twin_children import DRIVE_CYCLE
 
-        out.append((DRIVE_CYCLE, {"vehicle": drive["vehicle"], "cycle": drive["cycle"], "repeat": drive["repeat"],
-                                  **twin.NODE_COMMON_PARAMS}, []))
+        out.append((DRIVE_CYCLE, {**{k: v for k, v in drive.items() if k in ("vehicle", "cycle", "repeat") or
+                                     k.startswith("test_")}, **twin.NODE_COMMON_PARAMS}, []))
+    if "wear_observer_node" in params:  # the observer, not a managed node (the twin's child order)
+        out.append((("wear_observer_node", "wear_observer_node"), {**params["wear_observer_node"],
+                                                                   **twin.NODE_COMMON_PARAMS}, []))
     out += [((exe, name), {**params[name], **twin.NODE_COMMON_PARAMS}, []) for exe, name in twin.PROCESS_NODES]
     return [{"package": "wear_reducer", "executable": e[0], "name": e[1], "namespace": namespace, "parameters": prm,
              "arguments": args, "remappings": namespace_remappings(namespace)} for e, prm, args in out]
@@ -123,7 +126,7 @@ def test_launch_arguments():
     assert args["record"][0] == "true" and args["rerun"][0] == "false"  # the twin records, without Rerun, by default
 
 
-@pytest.mark.parametrize("scenario", ["wear-story", "steady", "drive-cycle"])
+@pytest.mark.parametrize("scenario", ["wear-story", "steady", "drive-cycle", "reversal-test"])
 @pytest.mark.parametrize("record", [True, False])
 def test_nodes_and_parameters_equal_the_twins(scenario, record):
     got = _module().twin_nodes(scenario, record, run_dir="logs/r1")

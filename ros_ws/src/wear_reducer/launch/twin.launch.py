@@ -32,11 +32,13 @@ NODES = (("wear_node", "wear_node"), ("analysis_node", "analysis_node"), ("sim_n
 RECORDER = ("recorder_node", "recorder")
 RERUN_SINK = ("rerun_sink", "rerun_sink")
 DRIVE_CYCLE = ("drive_cycle_node", "drive_cycle_node")  # the operating point's source of scenario drive-cycle
+OBSERVER = ("wear_observer_node", "wear_observer_node")  # the wear observer of scenario reversal-test
 REMAPPINGS: list = []  # in the root namespace the twin remaps nothing (see twin_nodes for a namespace)
 # launch argument: (default, description)
 ARGUMENTS = {
-    "scenario": ("wear-story", "wear-story (healthy to 2e12 mesh cycles: period-1 orbit to chaos), steady, or "
-                               "drive-cycle (a car's in-wheel reducer on a FASTSim cycle: vehicle, cycle, repeat)"),
+    "scenario": ("wear-story", "wear-story (healthy to 2e12 mesh cycles: period-1 orbit to chaos), steady, "
+                               "drive-cycle (a car's in-wheel reducer on a FASTSim cycle: vehicle, cycle, repeat) or "
+                               "reversal-test (the active test at standstill and the wear observer)"),
     "vehicle": ("zoe", "drive-cycle: zoe, leaf, bolt, model3 or a FASTSim vehicle name"),
     "cycle": ("udds", "drive-cycle: udds, hwfet or a CSV file (docs/drive-cycle.md)"),
     "repeat": ("1", "drive-cycle: times the cycle is driven"),
@@ -91,8 +93,10 @@ def twin_nodes(scenario: str = "wear-story", record: bool = True, namespace: str
         node(RERUN_SINK, {}, rerun_arguments(os.path.join(run, "twin.rrd"), cfg["record_profile"]))
     drive = cfg.get("drive_cycle")
     if drive:
-        node(DRIVE_CYCLE, {"vehicle": drive["vehicle"], "cycle": drive["cycle"], "repeat": drive["repeat"],
-                           **NODE_COMMON_PARAMS}, [])
+        node(DRIVE_CYCLE, {**{k: v for k, v in drive.items() if k in ("vehicle", "cycle", "repeat") or
+                              k.startswith("test_")}, **NODE_COMMON_PARAMS}, [])
+    if OBSERVER[1] in params:  # the wear observer (reversal-test)
+        node(OBSERVER, {**params[OBSERVER[1]], **NODE_COMMON_PARAMS}, [])
     for exe, name in NODES:
         node((exe, name), {**params[name], **NODE_COMMON_PARAMS}, [])
     return out

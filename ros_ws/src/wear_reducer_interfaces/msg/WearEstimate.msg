@@ -13,8 +13,8 @@ float64 lost_motion              # rad, lost motion at the motor (sun)
 float64 backlash_sum             # m, equivalent clearance b_sp + b_rp
 float64 backlash_sum_low         # m, interval lower end
 float64 backlash_sum_high        # m, interval upper end
-float64 level                    # 1, level of the interval (0.9: 90 %)
-uint32 reversals                 # 1, torque reversals used
+float64 level                    # [1], level of the interval (0.9: 90 %)
+uint32 reversals                 # [1] torque reversals used
 float64 mean_flank_wear          # m, implied mean flank wear (equal on every flank in the load path)
 float64 compliance               # rad/(N m), the drive line's compliance referred to the motor
-uint32 samples                   # 1, sensor samples used in the fit
+uint32 samples                  # [1] sensor samples used in the fit
