@@ -32,7 +32,7 @@ def export_sensors(recording: str | Path, csv_path: str | Path) -> int:
     cols: dict[str, list[np.ndarray]] = {k: [] for k in SensorSamples.__dataclass_fields__}
     names = (("time", "time_s"), ("motor_angle", "motor_angle_rad"), ("motor_speed", "motor_speed_rad_s"),
              ("wheel_angle", "wheel_angle_rad"), ("wheel_speed", "wheel_speed_rad_s"), ("motor_torque", "motor_torque_nm"))
-    for ch, schema, m in rec.iter_raw(topics):
+    for _ch, schema, m in rec.iter_raw(topics):
         if schema is None:
             continue
         dec = decoders.get(schema.id)
