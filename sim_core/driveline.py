@@ -65,8 +65,9 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from .model import sym_rhs_loaded
-from .params import ParameterError
+from .kernels import _row
+from .model import sym_ptuple, sym_rhs_loaded
+from .params import ParameterError, _check_range
 
 __all__ = ["DriveLine", "DL_STATE", "DL_PARAMS", "MOTOR_CONTROLS", "driveline_vector", "dl_rhs", "dl_run",
            "dl_run_periods", "dl_jacobian"]
@@ -79,9 +80,7 @@ MOTOR_CONTROLS = ("ideal", "torque", "speed")
 
 
 def _range(name: str, v: float, lo: float, hi: float, lo_open: bool = True) -> None:
-    ok = (v > lo if lo_open else v >= lo) and v <= hi and math.isfinite(v)
-    if not ok:
-        raise ParameterError(name, v, f"a value in {'(' if lo_open else '['}{lo:g}, {hi:g}]")
+    _check_range(name, v, lo, hi, lo_open=lo_open, hi_open=False)
 
 
 @dataclass(frozen=True)
@@ -204,12 +203,6 @@ def _lin(y: tuple[float, ...], a: float, k: tuple[float, ...]) -> tuple[float, .
 
 
 @njit(cache=True, inline="always")
-def _row(tab: np.ndarray, i: int) -> tuple[float, ...]:
-    return (tab[i, 0], tab[i, 1], tab[i, 2], tab[i, 3], tab[i, 4], tab[i, 5], tab[i, 6], tab[i, 7], tab[i, 8],
-            tab[i, 9])
-
-
-@njit(cache=True, inline="always")
 def _step(y: tuple[float, ...], h: float, tab: np.ndarray, i0: int, i1: int, i2: int, p: tuple[float, ...],
           d: tuple[float, ...], om: float) -> tuple[float, ...]:
     """One RK4 step on the table rows i0, i1, i2 (t, t + h/2, t + h)."""
@@ -248,26 +241,19 @@ def _sane(y: tuple[float, ...], bound: float) -> bool:
 
 
 @njit(cache=True)
-def _ptuple(p: np.ndarray) -> tuple[float, ...]:
-    return (p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11], p[12], p[13], p[14], p[15],
-            p[16])
-
-
-@njit(cache=True)
 def _dtuple(d: np.ndarray) -> tuple[float, ...]:
     return (d[0], d[1], d[2], d[3], d[4], d[5], d[6], d[7], d[8], d[9], d[10], d[11])
 
 
 @njit(cache=True)
 def dl_run(y0: np.ndarray, tab: np.ndarray, p: np.ndarray, d: np.ndarray, n_per: int, k0: int, nsteps: int,
-           dec: int, bound: float, out: np.ndarray, frozen: bool) -> tuple[int, int, int]:
+           dec: int, bound: float, out: np.ndarray) -> tuple[int, int, int]:
     """:func:`sim_core.kernels.sym_run` for the drive-line model (15 states): nsteps RK4 steps
     of h = 2 pi / (p[16] n_per) from phase index k0, every dec-th state to out, checked once
-    per period and at the end; ``frozen``: the table has one row for every phase (standstill:
-    the vehicle speed is then 0, whatever p[16], which sets only h)."""
-    pt = _ptuple(p)
+    per period and at the end (standstill: :func:`dl_run_periods` with ``frozen``)."""
+    pt = sym_ptuple(p)
     dt = _dtuple(d)
-    om = 0.0 if frozen else p[16]
+    om = p[16]
     h = 2.0 * math.pi / (p[16] * n_per)
     y: tuple[float, ...] = (y0[0], y0[1], y0[2], y0[3], y0[4], y0[5], y0[6], y0[7], y0[8], y0[9], y0[10], y0[11],
                             y0[12], y0[13], y0[14])
@@ -277,8 +263,7 @@ def dl_run(y0: np.ndarray, tab: np.ndarray, p: np.ndarray, d: np.ndarray, n_per:
     status = 0
     done = 0
     for s in range(nsteps):
-        i = 0 if frozen else 2 * k
-        y = _step(y, h, tab, i, i if frozen else i + 1, i if frozen else i + 2, pt, dt, om)
+        y = _step(y, h, tab, 2 * k, 2 * k + 1, 2 * k + 2, pt, dt, om)
         done += 1
         k += 1
         if k == n_per:
@@ -319,7 +304,7 @@ def dl_run_periods(y0: np.ndarray, tab: np.ndarray, p: np.ndarray, d: np.ndarray
         q[16] = omegas[j]
         e[5] = a_nom[j]
         e[10] = f_ref[j]
-        pt = _ptuple(q)
+        pt = sym_ptuple(q)
         dt = _dtuple(e)
         h = 2.0 * math.pi / (omegas[j] * n_per)
         om = 0.0 if frozen else omegas[j]
@@ -345,7 +330,7 @@ def dl_jacobian(y: np.ndarray, r: np.ndarray, p: np.ndarray, d: np.ndarray, om: 
     """d(dy/dtau)/dy (15 x 15) into J by central differences of :func:`dl_rhs` at y, the row
     r (SYM_ROW) and the vehicle speed's Omega_m om: exact up to rounding where the meshes stay
     on one flank (the model is then linear in y)."""
-    pt = _ptuple(p)
+    pt = sym_ptuple(p)
     dt = _dtuple(d)
     rt = _row(r.reshape(1, r.shape[0]), 0)
     for c in range(15):

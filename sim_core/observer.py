@@ -53,7 +53,7 @@ from typing import Any
 
 import numpy as np
 
-from .params import ParameterError
+from .params import ParameterError, _check_int, _check_range
 from .sensors import SensorSamples
 
 __all__ = ["ObserverSettings", "WearEstimate", "estimate_wear", "samples_from_csv", "samples_to_csv", "CSV_COLUMNS"]
@@ -87,23 +87,21 @@ class ObserverSettings:
     seed: int = 0
 
     def __post_init__(self) -> None:
-        for name, v, lo, hi in (("ratio", self.ratio, 1.0, 1e3), ("sun_base_radius_m", self.sun_base_radius_m, 0.0, 10.0),
-                                ("torque_fraction", self.torque_fraction, 0.0, 1.0),
-                                ("min_torque_nm", self.min_torque_nm, 0.0, 1e6), ("level", self.level, 0.0, 1.0)):
-            if not (math.isfinite(v) and lo < v <= hi) or (name in ("torque_fraction", "level") and v >= 1.0):
-                raise ParameterError(name, v, f"a value in ({lo:g}, {hi:g}{')' if name in ('torque_fraction', 'level') else ']'}")
-        if not (math.isfinite(self.healthy_backlash_sum_m) and self.healthy_backlash_sum_m >= 0):
-            raise ParameterError("healthy_backlash_sum_m", self.healthy_backlash_sum_m, "a finite value >= 0 m")
-        if not (math.isfinite(self.settle_s) and 0 <= self.settle_s <= 10):
-            raise ParameterError("settle_s", self.settle_s, "a value in [0, 10] s")
-        if not (math.isfinite(self.filter_hz) and 0 <= self.filter_hz <= 1e5):
-            raise ParameterError("filter_hz", self.filter_hz, "a value in [0, 1e5] Hz (0: no filter)")
-        if not (math.isfinite(self.rate_window_s) and 0 < self.rate_window_s <= 1):
-            raise ParameterError("rate_window_s", self.rate_window_s, "a value in (0, 1] s")
-        for name, v, lo in (("min_reversals", self.min_reversals, 2), ("bootstrap", self.bootstrap, 50),
-                            ("seed", self.seed, 0)):
-            if int(v) != v or v < lo:
-                raise ParameterError(name, v, f"an integer >= {lo}")
+        # (name, value, lo, hi, lo_open, hi_open)
+        for args in (("ratio", self.ratio, 1.0, 1e3, True, False),
+                     ("sun_base_radius_m", self.sun_base_radius_m, 0.0, 10.0, True, False),
+                     ("healthy_backlash_sum_m", self.healthy_backlash_sum_m, 0.0, None, False, True),
+                     ("torque_fraction", self.torque_fraction, 0.0, 1.0, True, True),
+                     ("min_torque_nm", self.min_torque_nm, 0.0, 1e6, True, False),
+                     ("settle_s", self.settle_s, 0.0, 10.0, False, False),
+                     ("rate_window_s", self.rate_window_s, 0.0, 1.0, True, False),
+                     ("filter_hz", self.filter_hz, 0.0, 1e5, False, False),
+                     ("level", self.level, 0.0, 1.0, True, True)):
+            name, v, lo, hi, lo_open, hi_open = args
+            _check_range(name, v, lo, hi, lo_open=lo_open, hi_open=hi_open)
+        for name, n, least in (("min_reversals", self.min_reversals, 2), ("bootstrap", self.bootstrap, 50),
+                               ("seed", self.seed, 0)):
+            _check_int(name, n, least)
 
 
 @dataclass(frozen=True)

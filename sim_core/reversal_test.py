@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from .params import ParameterError
+from .params import ParameterError, _check_range
 from .sensors import SensorBank, SensorSamples, SensorSpec
 
 __all__ = ["ReversalTest", "reversal_schedule", "run_reversal_test"]
@@ -36,14 +36,11 @@ class ReversalTest:
     lead_s: float = 0.5
 
     def __post_init__(self) -> None:
-        for name, v, lo, hi in (("amplitude_nm", self.amplitude_nm, 0.0, 1e4),
-                                ("frequency_hz", self.frequency_hz, 0.0, 100.0)):
-            if not (math.isfinite(v) and lo < v <= hi):
-                raise ParameterError(name, v, f"a value in ({lo:g}, {hi:g}]")
+        _check_range("amplitude_nm", self.amplitude_nm, 0.0, 1e4, hi_open=False)
+        _check_range("frequency_hz", self.frequency_hz, 0.0, 100.0, hi_open=False)
         if int(self.cycles) != self.cycles or not 1 <= self.cycles <= 100000:
             raise ParameterError("cycles", self.cycles, "an integer in [1, 100000]")
-        if not (math.isfinite(self.lead_s) and 0 <= self.lead_s <= 60):
-            raise ParameterError("lead_s", self.lead_s, "a value in [0, 60] s")
+        _check_range("lead_s", self.lead_s, 0.0, 60.0, lo_open=False, hi_open=False)
 
     @property
     def duration_s(self) -> float:

@@ -37,15 +37,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .params import ParameterError
+from .params import ParameterError, _check_range
 from .stream import DriveSignals
 
 __all__ = ["ResolverSpec", "WheelSpeedSpec", "TorqueEstimateSpec", "SensorSpec", "SensorSamples", "SensorBank"]
 
 
 def _check(name: str, v: float, lo: float, hi: float, lo_open: bool = True) -> None:
-    if not (math.isfinite(v) and (v > lo if lo_open else v >= lo) and v <= hi):
-        raise ParameterError(name, v, f"a value in {'(' if lo_open else '['}{lo:g}, {hi:g}]")
+    _check_range(name, v, lo, hi, lo_open=lo_open, hi_open=False)
 
 
 @dataclass(frozen=True)

@@ -86,7 +86,7 @@ class DriveLineModel(ReducerModel):
     def run(self, y: np.ndarray, tab: np.ndarray, prm: ModelParams, n_per: int, k0: int, nsteps: int, dec: int,
             bound: float, out: np.ndarray) -> tuple[int, int, int]:
         p, d = prm
-        status, done, k = dl_run(y, tab, p, d, n_per, k0, nsteps, dec, bound, out, False)
+        status, done, k = dl_run(y, tab, p, d, n_per, k0, nsteps, dec, bound, out)
         return int(status), int(done), int(k)
 
     def run_schedule(self, y: np.ndarray, tab: np.ndarray, prm: ModelParams, n_per: int, plan: "PeriodPlan",
