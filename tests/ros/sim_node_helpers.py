@@ -99,3 +99,19 @@ def stop_node(p) -> tuple[int, str]:
         p.kill()
         out = p.communicate()[0]
     return p.returncode, out or ""
+
+
+def run_twin(logs, name: str, args, ros_env: dict, timeout: float = 300.0):
+    """``python -m wear_reducer.twin --logs LOGS --run-name NAME ARGS --no-progress`` as a user
+    runs it, in the test's ROS environment; asserts that it exits 0 (its output's tail in the
+    message otherwise) and returns the run folder (a pathlib.Path)."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    env = dict(ros_env)
+    env["WEAR_REDUCER_TWIN_ENV"] = "1"
+    p = subprocess.run([sys.executable, "-m", "wear_reducer.twin", "--logs", str(logs), "--run-name", name, *args,
+                        "--no-progress"], env=env, capture_output=True, text=True, timeout=timeout)
+    assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
+    return Path(logs) / name

@@ -11,9 +11,6 @@ standstill, every operating-point sample is recorded, and the run ends at its du
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -22,16 +19,12 @@ pytest.importorskip("fastsim")
 
 
 def test_udds_start_followed_and_recorded(tmp_path, ros_env):
+    from sim_node_helpers import run_twin
+
     from sim_core.vehicle import DriveCycleSpec, run_drive_cycle
     from wear_reducer.replay import decode_twin, read_recording
 
-    env = dict(ros_env)
-    env["WEAR_REDUCER_TWIN_ENV"] = "1"
-    p = subprocess.run([sys.executable, "-m", "wear_reducer.twin", "--logs", str(tmp_path), "--run-name", "dc",
-                        "--scenario", "drive-cycle", "--sim-duration", "30", "--no-progress", "--no-report"],
-                       env=env, capture_output=True, text=True, timeout=300)
-    assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
-    run = Path(tmp_path) / "dc"
+    run = run_twin(tmp_path, "dc", ["--scenario", "drive-cycle", "--sim-duration", "30", "--no-report"], ros_env)
     summary = json.loads((run / "summary.json").read_text())
     diag = summary["sim_node"]
     assert diag["status"] == "finished", diag.get("message")

@@ -21,14 +21,10 @@ import pytest
 def test_reversal_test_estimates_the_clearance(tmp_path, ros_env):
     from mcap.reader import make_reader
     from mcap_ros2.decoder import DecoderFactory
+    from sim_node_helpers import run_twin
 
+    run = run_twin(tmp_path, "rt", ["--scenario", "reversal-test", "--test-cycles", "6", "--no-report"], ros_env)
     env = dict(ros_env)
-    env["WEAR_REDUCER_TWIN_ENV"] = "1"
-    p = subprocess.run([sys.executable, "-m", "wear_reducer.twin", "--logs", str(tmp_path), "--run-name", "rt",
-                        "--scenario", "reversal-test", "--test-cycles", "6", "--no-progress", "--no-report"],
-                       env=env, capture_output=True, text=True, timeout=300)
-    assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
-    run = Path(tmp_path) / "rt"
     summary = json.loads((run / "summary.json").read_text())
     assert summary["sim_node"]["status"] == "finished"
     est = []
