@@ -79,6 +79,9 @@ class Stepper:
         self._seg_steps = 0
         self.steps_total = 0  # RK4 steps since the start (decimation is counted on it)
         self.periods_total = 0  # excitation periods completed since the start
+        #: build each Chunk's DriveSignals (what a car's sensors see; 7 % of a chunk's assembly):
+        #: a caller without sensors (sim_node with sensor_rate_hz 0) turns it off
+        self.drive_signals = True
         self._set(dyn)
         self.y = static_equilibrium(self.dyn, self.op, mdl) if y0 is None else np.array(y0, dtype=float)
         if self.y.shape != (self._m,):
@@ -234,7 +237,8 @@ class Stepper:
         work = self.reducer_model.boundary_work(A, np.diff(t_step, prepend=t_start), om_steps, self.dyn) or {}
         ref = np.full(steps, self.op.motor_torque_nm) if torque_nm is None else torque_nm
         signals = self._signals(A[sel], kt[sel], tab, p0 + ((np.full(sel.size, k0) if frozen else k0 + i[sel]) / n),
-                                om_steps[sel], ref[sel], t_sel, 0.0 if frozen else 2 * math.pi / (om * n))
+                                om_steps[sel], ref[sel], t_sel, 0.0 if frozen else 2 * math.pi / (om * n)) \
+            if self.drive_signals else None
         return Chunk(
             samples=samples, step_index=g0 + i[sel],
             sun_planet_force_n=sc.force_n(fs(f_sp)), planet_ring_force_n=sc.force_n(fs(f_rp)),

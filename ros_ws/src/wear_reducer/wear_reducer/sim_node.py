@@ -194,6 +194,7 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
         self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", qos_profile("latched", 1))
         self.create_subscription(WearState, topic_name("/reducer/wear_state"), self._on_wear, qos_profile("latched", 100))
         self.sensors = None  # sim_core.sensors.SensorBank with sensor_rate_hz > 0
+        self.stepper.drive_signals = cfg["sensor_rate_hz"] > 0  # the chunks' true signals only for the sensors
         if cfg["sensor_rate_hz"] > 0:
             from sim_core.sensors import SensorBank, SensorSpec
             from wear_reducer_interfaces.msg import SensorSamples
