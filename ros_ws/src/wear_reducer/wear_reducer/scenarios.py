@@ -115,14 +115,15 @@ def build_config(a: argparse.Namespace) -> dict[str, Any]:
                 raise ValueError(f"{node}.{exc}") from None
     drive = None
     if a.scenario == "reversal-test":  # its length from the test; the source publishes it (drive_cycle_node)
+        from sim_core.params import ParameterError
         from sim_core.reversal_test import ReversalTest
 
-        kw = {k: getattr(a, f, None) for k, f in (("amplitude_nm", "test_amplitude"), ("frequency_hz", "test_frequency"),
-                                                  ("cycles", "test_cycles"))}
+        flags = {"amplitude_nm": "test_amplitude", "frequency_hz": "test_frequency", "cycles": "test_cycles"}
+        kw = {k: getattr(a, f, None) for k, f in flags.items()}
         try:
             test = ReversalTest(**{k: v for k, v in kw.items() if v is not None})
-        except ValueError as exc:  # ParameterError
-            raise ValueError(f"--test-{str(exc).split('_')[0]}...: {exc}") from None
+        except ParameterError as exc:  # the option that set it, then sim_core's reason
+            raise ValueError(f"--{flags.get(exc.name, exc.name).replace('_', '-')}: {exc}") from None
         drive = {"vehicle": a.vehicle, "cycle": "reversal-test", "repeat": 1, "duration_s": test.duration_s,
                  "test_amplitude_nm": test.amplitude_nm, "test_frequency_hz": test.frequency_hz,
                  "test_cycles": test.cycles, "test_lead_s": test.lead_s}
