@@ -232,13 +232,21 @@ class Stepper:
         ls_sp, cnt = flank_load_sums(f_sp, kk * n0 // n, n0, ph)
         ls_rp, _ = flank_load_sums(f_rp, kk * n0 // n, n0, ph)
         om = float(omega_m[-1])
-        om_steps = np.zeros(steps) if frozen else (np.repeat(omega_m, n) if omega_m.size * n == steps
-                                                    else np.full(steps, om))
-        work = self.reducer_model.boundary_work(A, np.diff(t_step, prepend=t_start), om_steps, self.dyn) or {}
-        ref = np.full(steps, self.op.motor_torque_nm) if torque_nm is None else torque_nm
-        signals = self._signals(A[sel], kt[sel], tab, p0 + ((np.full(sel.size, k0) if frozen else k0 + i[sel]) / n),
-                                om_steps[sel], ref[sel], t_sel, 0.0 if frozen else 2 * math.pi / (om * n)) \
-            if self.drive_signals else None
+        # per-step speeds, step lengths and torques only for what needs them (the drive line's work
+        # on the road, the sensors' signals): the paper's model on a twin builds neither
+        mdl = self.reducer_model
+        work: dict = {}
+        signals = None
+        if mdl.has_boundary_work or self.drive_signals:
+            om_steps = np.zeros(steps) if frozen else (np.repeat(omega_m, n) if omega_m.size * n == steps
+                                                        else np.full(steps, om))
+            if mdl.has_boundary_work:
+                work = mdl.boundary_work(A, np.diff(t_step, prepend=t_start), om_steps, self.dyn) or {}
+            if self.drive_signals:
+                ref = np.full(sel.size, self.op.motor_torque_nm) if torque_nm is None else torque_nm[sel]
+                cyc = p0 + ((np.full(sel.size, k0) if frozen else k0 + i[sel]) / n)
+                signals = self._signals(A[sel], kt[sel], tab, cyc, om_steps[sel], ref, t_sel,
+                                        0.0 if frozen else 2 * math.pi / (om * n))
         return Chunk(
             samples=samples, step_index=g0 + i[sel],
             sun_planet_force_n=sc.force_n(fs(f_sp)), planet_ring_force_n=sc.force_n(fs(f_rp)),

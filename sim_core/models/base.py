@@ -114,6 +114,8 @@ class ReducerModel(ABC):
     the interface is meant to grow)."""
 
     name: ClassVar[str]
+    #: whether :meth:`boundary_work` returns anything (the Stepper builds its per-step inputs only then)
+    has_boundary_work: ClassVar[bool] = False
 
     # -- parameters and excitations ------------------------------------------
     @abstractmethod

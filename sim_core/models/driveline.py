@@ -37,6 +37,7 @@ class DriveLineModel(ReducerModel):
     """The symmetric model with the drive line ``drive_line`` (default :class:`DriveLine`())."""
 
     name = "driveline"
+    has_boundary_work = True
 
     def __init__(self, drive_line: DriveLine | None = None) -> None:
         self.drive_line = drive_line or DriveLine()
