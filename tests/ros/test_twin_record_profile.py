@@ -58,6 +58,12 @@ def _batches(run: Path) -> dict[str, list[tuple]]:
     return out
 
 
+def _batched_bytes(run: Path) -> int:
+    from wear_reducer.recording.read import read_recording
+
+    return sum(len(m.data) for _, _, m in read_recording(run / "mcap").iter_raw(BATCHED, log_time_order=False))
+
+
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
     import os
@@ -75,8 +81,15 @@ def test_events_profile_keeps_whole_batches_in_order(runs):
 
     full_run, ev_run = runs
     full, ev = _batches(full_run), _batches(ev_run)
-    size = {r: sum(f.stat().st_size for f in (r / "mcap").glob("*.mcap")) for r in runs}
-    assert size[ev_run] < 0.8 * size[full_run]
+    # The profile's saving is on the batched topics, and there it is deterministic (the kept set
+    # is a function of simulation-time events): 11 of this run's 14 chunks lie within a wear
+    # update's window or on the 1:4 grid, 0.72 of the bytes.  The compressed file sizes also
+    # hold /diagnostics (wall-clock cadence) and sat at 0.79-0.80 of the full run's: only
+    # "smaller" is asserted on them.
+    size = {r: _batched_bytes(r) for r in runs}
+    assert size[ev_run] < 0.8 * size[full_run], size
+    files = {r: sum(f.stat().st_size for f in (r / "mcap").glob("*.mcap")) for r in runs}
+    assert files[ev_run] < files[full_run]
     kept_index = {}
     for topic in BATCHED:
         assert 0 < len(ev[topic]) < len(full[topic])
