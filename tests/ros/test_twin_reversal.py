@@ -57,6 +57,39 @@ def test_reversal_test_estimates_the_clearance(tmp_path, ros_env):
         assert off["backlash_sum_m"] == pytest.approx(last.backlash_sum, rel=1e-9)
 
 
+def test_a_held_worn_state_is_the_plant_from_the_start(tmp_path, ros_env):
+    """wear_node initial_cycles = max_cycles = 2e12 holds a worn state for the run; sim_node runs
+    the test on it from t = 0 (at standstill no wear block ever ends, so a state applied only
+    at block boundaries would leave the healthy plant: the observer read 9.59 um then).  The
+    observer, which never sees the wear topics, reads the worn clearance; the replay report
+    puts its estimates against the recorded truth."""
+    from sim_node_helpers import run_twin
+
+    from wear_reducer.recording.read import decode_twin, read_recording
+    from wear_reducer.recording.report import write_report
+
+    run = run_twin(tmp_path, "worn", ["--scenario", "reversal-test", "--test-cycles", "6", "--no-report",
+                                      "--set", "wear_node.initial_cycles=2e12", "--set", "wear_node.max_cycles=2e12"],
+                   ros_env)
+    summary = json.loads((run / "summary.json").read_text())
+    assert summary["sim_node"]["status"] == "finished"
+    assert float(summary["sim_node"]["start_wear_cycles"]) == 2e12
+    d = decode_twin(read_recording(run / "mcap"))
+    assert d.wear and all(w["mesh_cycles"] == 2e12 for w in d.wear)  # held
+    truth = sum(d.wear[-1]["meshes"][(m, -1)]["backlash"] for m in ("sun_planet", "planet_ring"))
+    plant = (float(summary["sim_node"]["backlash_sun_planet"]) + float(summary["sim_node"]["backlash_planet_ring"])) * 5e-6
+    assert plant == pytest.approx(truth, rel=1e-6)  # the plant is the recorded state
+    assert truth > 1.7e-5  # 18.2 um: wear_node's n_blocks (1) Archard block for the whole 2e12 cycles
+    last = [e for e in d.wear_estimate if e["observable"]][-1]
+    assert last["backlash_sum"] == pytest.approx(truth, rel=0.10)
+    assert last["high"] - last["low"] < 0.3 * truth
+    rep = write_report(run / "mcap", run / "report")
+    ob = rep["summary"]["observer"]
+    assert ob["last"]["truth_m"] == pytest.approx(truth) and abs(ob["last"]["error"]) < 0.10
+    assert (run / "report" / "wear_estimate.png").is_file()
+    assert "### Wear observer" in Path(rep["report"]).read_text()
+
+
 def test_observer_reads_only_the_sensors():
     """The observer subscribes to reducer/sensors and nothing else (never wear or state topics)."""
     import re

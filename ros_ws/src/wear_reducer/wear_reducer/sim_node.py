@@ -17,7 +17,10 @@ chunk:
   (WearLoad): the block's mean mesh loads over every RK4 step.  wear_node answers with the
   WearState of that block, which is applied at the start of block b + 1 +
   ``wear_lag_blocks``; the node does not integrate past that point until it has it (a
-  handshake, so the wear history is the same at any speed).
+  handshake, so the wear history is the same at any speed).  The first chunk waits for the
+  wear node's starting state (its WearState of block -1, or the newest of a node already
+  running) and runs on it: a held worn state (wear_node ``initial_cycles`` =
+  ``max_cycles``) is the plant from t = 0, also at standstill, where no block ever ends.
 * optionally ``/reducer/lyapunov_ground_truth``: the tangent-space (Benettin) MLE of
   sim_core from the state at every ``ground_truth_every_periods``-th period;
 * ``/diagnostics`` every ``diagnostics_period_s`` of wall time (for people).
@@ -155,6 +158,8 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
         self._wear_in: dict[int, dict] = {}  # WearState by block index, until applied
         self._wear_live: dict | None = None  # wear_block_periods = 0: the latest WearState
         self._wear: dict | None = None  # the wear state in the model
+        self._wear_start: dict | None = None  # wear_block_periods > 0: the state to start from (newest block)
+        self._started = False  # the start state has been applied
         self.model_revision = 0  # +1 at every change of the model's parameters (PoincareBatch)
         self.model_since_period = 0  # period index at which the current revision took effect
         try:
@@ -219,6 +224,7 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
         self.wear_applied = 0
         self.resets = 0
         self.wear_log: list[tuple[int, int]] = []  # (period index, wear block) of each applied state
+        self.start_wear_cycles = 0.0  # mesh cycles of the wear state the run started from
         self.wear_blocks = 0
         self._block_force = [0.0, 0.0, 0]  # sums of chunk means x periods, periods
         self._block_flank: list | None = None  # per-phase flank load sums (sp, rp) and counts
@@ -280,6 +286,8 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
         with self._lock:
             if d["block_index"] >= 0:
                 self._wear_in[d["block_index"]] = d
+            if not self._started and (self._wear_start is None or d["block_index"] >= self._wear_start["block_index"]):
+                self._wear_start = d
             if self._cfg["wear_block_periods"] == 0:
                 self._wear_live = d
 
@@ -437,6 +445,20 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
             return False
         B, lag = self._cfg["wear_block_periods"], self._cfg["wear_lag_blocks"]
         p = self.stepper.periods_total
+        if B and not self._started:
+            # The first chunk runs on the wear node's state (its initial_cycles, or the wear a
+            # running node has accumulated), not on the healthy reducer: a held worn state at
+            # standstill, where no block ever ends, is the reversal test's plant.
+            if not self._wait("wear", lambda: "" if self._wear_start is not None else "the starting WearState"):
+                return False
+            with self._lock:
+                self._started = True
+                start, self._wear_start = self._wear_start, None
+                self._wear_in.clear()  # a running node's earlier blocks are not this run's
+            self.start_wear_cycles = float(start["mesh_cycles"])
+            if start["mesh_cycles"] > 0:  # a healthy start keeps the base model (bit for bit)
+                self._wear = start
+                self._rebuild(self._cfg, self._speed_from)
         due = p // B - 1 - lag if B and p % B == 0 and p // B >= 1 + lag else None
         if due is not None and self.wear_log and self.wear_log[-1][0] == p:
             due = None  # applied at this period already (standstill chunks pass no period)

@@ -188,6 +188,7 @@ class SimReports:
             "k_sun_planet_mean_n_per_m": f"{st.dyn.sun_planet.mean_n_per_m:.9g}",
             "k_planet_ring_mean_n_per_m": f"{st.dyn.planet_ring.mean_n_per_m:.9g}",
             "wear_mesh_cycles": f"{self._wear['mesh_cycles']:.6g}" if self._wear else "0",
+            "start_wear_cycles": f"{self.start_wear_cycles:.6g}",
         }
         if cfg["operating_point_input"]:
             vals["operating_point_samples"] = str(self.input_received)

@@ -34,6 +34,8 @@ __all__ = [
     "TWIN_TYPES",
     "T_OP",
     "operating_point_fields",
+    "T_EST",
+    "wear_estimate_fields",
     "MESHES",
     "MOTION_NAMES",
     "verdict_fields",
@@ -71,7 +73,8 @@ T_POINCARE = "wear_reducer_interfaces/msg/PoincareSample"  # format 1: one messa
 T_POINCARE_BATCH = "wear_reducer_interfaces/msg/PoincareBatch"  # format 2: one message per chunk
 T_LOAD = "wear_reducer_interfaces/msg/WearLoad"
 T_OP = "wear_reducer_interfaces/msg/OperatingPoint"
-TWIN_TYPES = (T_STATE, T_FORCES, T_WEAR, T_LYAP, T_POINCARE, T_POINCARE_BATCH, T_LOAD, T_OP)
+T_EST = "wear_reducer_interfaces/msg/WearEstimate"
+TWIN_TYPES = (T_STATE, T_FORCES, T_WEAR, T_LYAP, T_POINCARE, T_POINCARE_BATCH, T_LOAD, T_OP, T_EST)
 MESHES = ("sun_planet", "planet_ring")
 MOTION_NAMES = {0: "unknown", 1: "periodic", 2: "quasi_periodic", 3: "chaotic", 4: "diverged", 5: "transient"}
 _NAN = float("nan")
@@ -452,3 +455,12 @@ def operating_point_fields(msg: Any) -> dict[str, float]:
     """An OperatingPoint: stamp [s], motor_speed [rad/s], motor_torque [N m], speed_demand [m/s]."""
     return {"stamp": stamp_seconds(msg.header.stamp), "motor_speed": float(msg.motor_speed),
             "motor_torque": float(msg.motor_torque), "speed_demand": float(msg.speed_demand)}
+
+
+def wear_estimate_fields(msg: Any) -> dict[str, Any]:
+    """A WearEstimate (wear_observer_node): stamp and window_start [s], observable, reason,
+    backlash_sum and its interval low/high [m], level, reversals, mean_flank_wear [m]."""
+    return {"stamp": stamp_seconds(msg.header.stamp), "window_start": float(msg.window_start),
+            "observable": bool(msg.observable), "reason": str(msg.reason), "backlash_sum": float(msg.backlash_sum),
+            "low": float(msg.backlash_sum_low), "high": float(msg.backlash_sum_high), "level": float(msg.level),
+            "reversals": int(msg.reversals), "mean_flank_wear": float(msg.mean_flank_wear)}

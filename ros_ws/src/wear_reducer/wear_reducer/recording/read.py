@@ -19,6 +19,7 @@ import numpy as np
 from ..topics import canonical
 from .decode import Decoder, make_decoder
 from .fields import (
+    T_EST,
     T_FORCES,
     T_LOAD,
     T_LYAP,
@@ -40,6 +41,7 @@ from .fields import (
     poincare_batch_fields,
     poincare_fields,
     state_fields,
+    wear_estimate_fields,
     wear_fields,
     wear_load_fields,
 )
@@ -431,6 +433,7 @@ class TwinData:
         self.wear: list[WearFields] = []
         self.wear_load: list[WearLoadFields] = []
         self.operating_point: list[dict[str, float]] = []  # reducer/operating_point samples (a drive cycle)
+        self.wear_estimate: list[dict[str, Any]] = []  # reducer/wear_estimate (the wear observer)
         self.lyapunov: dict[str, list[LyapunovFields]] = {}  # by canonical topic ("/reducer/lyapunov" under any namespace)
         self.shaft_names: list[str] = []
         self.mesh_frequency = float("nan")
@@ -456,6 +459,8 @@ class TwinData:
             self.operating_point.append(operating_point_fields(msg))
         elif type_name == T_WEAR:
             self.wear.append(wear_fields(msg))
+        elif type_name == T_EST:
+            self.wear_estimate.append(wear_estimate_fields(msg))
         elif type_name == T_LYAP:
             self.lyapunov.setdefault(canonical(topic), []).append(lyapunov_fields(msg))
         self.counts[topic] = self.counts.get(topic, 0) + 1
@@ -472,6 +477,7 @@ class TwinData:
         self.motor_speed = float(np.median(ms)) if ms else float("nan")
         self.poincare.sort(key=lambda d: d["stamp"])
         self.wear.sort(key=lambda d: d["stamp"])
+        self.wear_estimate.sort(key=lambda d: d["stamp"])
         # A recorder restarted within a run receives the latched recent wear states again
         # (transient local): keep one of each.
         seen: set[tuple[float, float]] = set()

@@ -29,6 +29,7 @@ from .drive_cycle import EXTRAPOLATE_KM, drive_cycle_summary, fig_drive_cycle
 from .fields import TWIN_TYPES, class_name
 from .figures import fig_mle, fig_poincare, fig_spectrum, fig_time, fig_tvms, fig_wear, poincare_points
 from .motion_map import fig_motion_map, motion_shares
+from .observer import fig_observer, observer_summary
 from .read import ReplayError, TwinData, decimated, decode_twin, full_rate_runs, profile_text, read_recording
 
 __all__ = ["write_report", "sliding_mle", "spectra"]
@@ -178,6 +179,11 @@ def write_report(mcap_path, out_dir=None, topics=None) -> dict:
         summary["motion_shares"] = ms
     if step("motion map", lambda: fig_motion_map(data, out / "motion_map.png")):
         figures.append(out / "motion_map.png")
+    ob = step("wear observer", lambda: observer_summary(data))
+    if ob is not None:
+        summary["observer"] = ob
+    if step("observer figure", lambda: fig_observer(data, out / "wear_estimate.png")):
+        figures.append(out / "wear_estimate.png")
 
     # -- numbers ------------------------------------------------------------------------
     s, f = data.state, data.forces
@@ -384,6 +390,7 @@ def _markdown(src, rec, data, figures, summary, mle, spec, notes, complete) -> s
             sa = r["share_of_analysed"]
             L.append(f"| {r['label']} | {r['windows'] or '-'} | {_g(r['seconds'])} | {100 * r['share']:.1f} % | "
                      + (f"{100 * sa:.1f} % |" if math.isfinite(sa) else "- |"))
+    L += _observer_markdown(summary.get("observer"))
     L += ["", "## Figures", ""]
     captions = {
         "time_histories.png": "Mesh displacements and mesh forces per planet over time (min/max envelope when long).",
@@ -396,6 +403,8 @@ def _markdown(src, rec, data, figures, summary, mle, spec, notes, complete) -> s
         "tvms.png": "Time-varying mesh stiffness over one mesh cycle, first and last wear state.",
         "motion_map.png": "Each live window's class at its mean motor speed and torque, with the cycle's path "
                           "(grey line); and each window's class along the run (grey: standstill).",
+        "wear_estimate.png": "The wear observer's estimate of b_sp + b_rp from the sensors alone, its interval, "
+                             "and the truth of the recorded wear states.",
         "drive_cycle.png": "The drive cycle's speed and motor torque, each flank's largest wear depth against the "
                            "distance driven, and the sun-planet load spectrum.",
     }
@@ -405,3 +414,27 @@ def _markdown(src, rec, data, figures, summary, mle, spec, notes, complete) -> s
         L.append("No figure could be made from the data that was read.")
     return "\n".join(L) + "\n"
 
+
+
+def _observer_markdown(ob: dict | None) -> list[str]:
+    if not ob:
+        return []
+    L = ["", "### Wear observer", "",
+         f"- `reducer/wear_estimate`: {ob['estimates']} estimates, {ob['observable']} observable (from "
+         "`reducer/sensors` alone; the truth from `reducer/wear_state`)."]
+    last = ob.get("last")
+    if last:
+        lo, hi = last["interval_m"]
+        cov = {True: "holds", False: "misses", None: "cannot be compared with"}[last["covered"]]
+        L.append(f"- Last ({_g(last['window_start'])}-{_g(last['stamp'])} s, {last['reversals']} reversals): "
+                 f"b_sp + b_rp = {_g(last['backlash_sum_m'] * 1e6)} um, {100 * last['level']:.0f} % interval "
+                 f"{_g(lo * 1e6)}-{_g(hi * 1e6)} um; truth {_g(last['truth_m'] * 1e6)} um, error "
+                 f"{100 * last['error']:+.2f} %; the interval {cov} the truth; implied mean flank wear "
+                 f"{_g(last['mean_flank_wear_m'] * 1e6)} um.")
+    if "covered_share" in ob:
+        L.append(f"- Over the {ob['with_truth']} observable estimates (overlapping windows, not independent): the "
+                 f"interval held the truth in {100 * ob['covered_share']:.0f} %, largest error "
+                 f"{100 * ob['max_abs_error']:.2f} %, median width {100 * ob['median_width']:.1f} % of the truth.")
+    if ob.get("reasons"):
+        L.append("- Not observable: " + "; ".join(ob["reasons"]) + ".")
+    return L
