@@ -21,6 +21,13 @@ Classes and the values of the defaults (class-typical, each a parameter):
   noise of 0.3 N m rms (current-sensor noise), a first-order low-pass of 1 kHz (the current
   loop), at 10 kHz, latency one sample.
 
+* **Housing vibration: a transducer on the ring** (optional, ``SensorSpec.housing``; a test
+  rig's or a condition-monitoring system's, not a car's): the planetary vibration model of
+  McFadden and Smith (sim_core.housing, Eq. H1) on the planet-ring mesh forces, a weighted force
+  [N] at the transducer, sampled on the common clock (linear interpolation of the twin's
+  samples; no anti-aliasing filter is modelled: sample at least 2.5 times the highest mesh
+  harmonic of interest), white noise of ``noise_rms_n`` from the bank's own stream.
+
 Every sensor is sampled on the common clock of the batched message (`sample_rate_hz`, the
 inverter's 10 kHz): slower sensors hold their last report, as a logger of the inverter's
 signals sees them. The true signals are interpolated linearly between the twin's samples
@@ -33,14 +40,20 @@ run is cut into chunks; it is seeded, so a run is reproducible.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from .housing import HousingSensor, housing_signal
 from .params import ParameterError, _check_range
 from .stream import DriveSignals
 
-__all__ = ["ResolverSpec", "WheelSpeedSpec", "TorqueEstimateSpec", "SensorSpec", "SensorSamples", "SensorBank"]
+__all__ = ["ResolverSpec", "WheelSpeedSpec", "TorqueEstimateSpec", "SensorSpec", "SensorSamples", "SensorBank",
+           "SENSOR_COLUMNS"]
+
+#: The six drive-line channels of every SensorSamples (the optional housing channel is apart).
+SENSOR_COLUMNS = ("time_s", "motor_angle_rad", "motor_speed_rad_s", "wheel_angle_rad", "wheel_speed_rad_s",
+                  "motor_torque_nm")
 
 
 def _check(name: str, v: float, lo: float, hi: float, lo_open: bool = True) -> None:
@@ -132,9 +145,12 @@ class SensorSpec:
     wheel: WheelSpeedSpec = field(default_factory=WheelSpeedSpec)
     torque: TorqueEstimateSpec = field(default_factory=TorqueEstimateSpec)
     seed: int = 0
+    housing: HousingSensor | None = None  # the ring's transducer (sim_core.housing); None: none
 
     def __post_init__(self) -> None:
         _check("sample_rate_hz", self.sample_rate_hz, 0.0, 1e6)
+        if self.housing is not None and not isinstance(self.housing, HousingSensor):
+            raise ParameterError("housing", self.housing, "a sim_core.housing.HousingSensor or None")
         if int(self.seed) != self.seed or self.seed < 0:
             raise ParameterError("seed", self.seed, "an integer >= 0")
 
@@ -142,7 +158,8 @@ class SensorSpec:
 @dataclass(frozen=True)
 class SensorSamples:
     """Sensor readings on the common clock (SI): time [s], motor angle [rad] and speed [rad/s],
-    wheel angle [rad] and speed [rad/s], motor torque [N m] (the message reducer/sensors)."""
+    wheel angle [rad] and speed [rad/s], motor torque [N m] (the message reducer/sensors); and
+    the housing transducer's signal [N] where there is one (else empty)."""
 
     time_s: np.ndarray
     motor_angle_rad: np.ndarray
@@ -150,6 +167,7 @@ class SensorSamples:
     wheel_angle_rad: np.ndarray
     wheel_speed_rad_s: np.ndarray
     motor_torque_nm: np.ndarray
+    housing_n: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     def __len__(self) -> int:
         return int(self.time_s.size)
@@ -172,8 +190,10 @@ class SensorBank:
     def __init__(self, spec: SensorSpec | None = None) -> None:
         self.spec = spec or SensorSpec()
         # one stream per sensor, so that the draws do not depend on how the samples are chunked
-        ss = np.random.SeedSequence(self.spec.seed).spawn(2)
+        # (children by index: the housing's third stream leaves the first two as they were)
+        ss = np.random.SeedSequence(self.spec.seed).spawn(3)
         self._rng_angle, self._rng_torque = np.random.default_rng(ss[0]), np.random.default_rng(ss[1])
+        self._rng_housing = np.random.default_rng(ss[2])
         self._hist: dict[str, np.ndarray] = {}  # the true signals' recent past (latency, interpolation)
         self._next = 0  # index of the next sample on the common clock
         self._speed_f: float | None = None
@@ -187,14 +207,21 @@ class SensorBank:
         h = self._hist
         return np.interp(t, h["t"], h[key])
 
-    def measure(self, signals: DriveSignals) -> SensorSamples:
+    def measure(self, signals: DriveSignals, planet_ring_force_n: np.ndarray | None = None) -> SensorSamples:
         """The readings of the sample times that fall in this chunk (``signals`` a
-        sim_core.stream.DriveSignals; the times must increase across calls)."""
+        sim_core.stream.DriveSignals; the times must increase across calls);
+        ``planet_ring_force_n`` (n, N) at the same samples (Chunk.planet_ring_force_n) feeds
+        the housing transducer, required when the spec has one."""
         sp = self.spec
         s = signals
         t = np.asarray(s.t_s, dtype=float)
         cols = {"t": t, "ma": s.motor_angle_rad, "ws": s.wheel_speed_rad_s, "wa": s.wheel_angle_rad,
                 "mt": s.motor_torque_nm}
+        if sp.housing is not None:
+            if planet_ring_force_n is None:
+                raise ParameterError("planet_ring_force_n", None, "the chunk's (n, N) planet-ring forces: the "
+                                     "spec has a housing sensor")
+            cols["hs"] = housing_signal(planet_ring_force_n, s.wheel_angle_rad, replace(sp.housing, noise_rms_n=0.0))
         if t.size == 0:
             return self._empty()
         keep = max(sp.resolver.latency_s, sp.wheel.latency_s, sp.torque.latency_s) + 2.0 / sp.sample_rate_hz
@@ -212,11 +239,18 @@ class SensorBank:
         self._next = k1 + 1
         if ts.size == 0:
             return self._empty()
-        return SensorSamples(ts, *self._motor(ts, dt), *self._wheel(ts), self._torque(ts, dt))
+        return SensorSamples(ts, *self._motor(ts, dt), *self._wheel(ts), self._torque(ts, dt), self._housing(ts))
 
     def _empty(self) -> SensorSamples:
         z = np.zeros(0)
-        return SensorSamples(z, z, z, z, z, z)
+        return SensorSamples(z, z, z, z, z, z, z)
+
+    def _housing(self, ts: np.ndarray) -> np.ndarray:
+        h = self.spec.housing
+        if h is None:
+            return np.zeros(0)
+        a = self._truth(ts, "hs")
+        return a + h.noise_rms_n * self._rng_housing.standard_normal(ts.size) if h.noise_rms_n > 0 else a
 
     def _motor(self, ts: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
         r = self.spec.resolver

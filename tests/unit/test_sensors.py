@@ -97,3 +97,32 @@ def test_readings_do_not_depend_on_the_chunks() -> None:
 def test_bad_sensor_values_name_the_parameter(make, name) -> None:
     with pytest.raises(ParameterError, match=name.replace(".", r"\.")):
         make()
+
+
+def test_housing_channel_samples_the_mcfadden_smith_signal() -> None:
+    """The ring transducer on the sensors' clock: the housing model of the true forces
+    (sim_core.housing, Eq. H1) at the sample times, its noise from the bank's own stream (the
+    other readings are those of a bank without it), the same whatever the chunks."""
+    from sim_core.housing import HousingSensor, housing_signal
+
+    t = np.arange(0, 0.2, 2e-5)
+    s = signals(t, w_wheel=30.0)
+    F = 1000.0 + 200.0 * np.cos(96 * s.wheel_angle_rad[:, None] + np.array([0.0, 0.3, 0.6]))
+    spec = SensorSpec(seed=3, housing=HousingSensor(noise_rms_n=0.0))
+    r = SensorBank(spec).measure(s, F)
+    ref = np.interp(r.time_s, t, housing_signal(F, s.wheel_angle_rad, HousingSensor()))
+    np.testing.assert_allclose(r.housing_n, ref, rtol=1e-12)
+    plain = SensorBank(SensorSpec(seed=3)).measure(s)
+    np.testing.assert_array_equal(plain.motor_angle_rad, r.motor_angle_rad)  # the other streams unchanged
+    assert plain.housing_n.size == 0
+    noisy = SensorSpec(seed=3, housing=HousingSensor(noise_rms_n=50.0))
+    whole = SensorBank(noisy).measure(s, F)
+    assert np.std(whole.housing_n - ref) == pytest.approx(50.0, rel=0.1)
+    bank = SensorBank(noisy)
+    parts = [bank.measure(DriveSignals(*(np.asarray(x)[a:b] for x in (s.t_s, s.motor_angle_rad, s.motor_speed_rad_s,
+                                                                       s.wheel_angle_rad, s.wheel_speed_rad_s,
+                                                                       s.motor_torque_nm))), F[a:b])
+             for a, b in ((0, 2500), (2500, 6001), (6001, t.size))]
+    np.testing.assert_allclose(np.concatenate([p.housing_n for p in parts]), whole.housing_n, atol=1e-9)
+    with pytest.raises(ParameterError, match="planet_ring_force_n"):
+        SensorBank(spec).measure(s)

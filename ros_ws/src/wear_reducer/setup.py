@@ -35,6 +35,7 @@ setup(
             "replay = wear_reducer.replay:main",
             "drive_cycle_node = wear_reducer.drive_cycle_node:main",
             "wear_observer_node = wear_reducer.wear_observer_node:main",
+            "condition_node = wear_reducer.condition_node:main",
         ],
     },
 )

@@ -19,6 +19,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/OperatingPoint.msg"
   "msg/SensorSamples.msg"
   "msg/WearEstimate.msg"
+  "msg/ConditionIndicators.msg"
   "srv/Step.srv"
   DEPENDENCIES std_msgs builtin_interfaces
 )

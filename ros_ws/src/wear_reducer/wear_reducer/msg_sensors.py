@@ -35,6 +35,10 @@ def sensor_samples_to_msg(s: Any, frame_id: str = "") -> Any:
         if v.shape != (n,):
             raise MessageLayoutError(f"sensor samples: {a} has shape {v.shape}, allowed ({n},)")
         setattr(m, f, _f64(v))
+    h = np.asarray(getattr(s, "housing_n", np.zeros(0)), dtype=float)
+    if h.size not in (0, n):
+        raise MessageLayoutError(f"sensor samples: housing_n has {h.size} values, allowed 0 or {n}")
+    m.housing = _f64(h)
     return m
 
 
@@ -48,7 +52,10 @@ def sensor_samples_from_msg(msg: Any) -> Any:
     for f, a in SENSOR_FIELDS:
         if cols[a].size != n:
             raise MessageLayoutError(f"SensorSamples.{f}: {cols[a].size} values for {n} times")
-    return SensorSamples(**cols)
+    h = _np(getattr(msg, "housing", []))  # (recordings before the housing channel: none)
+    if h.size not in (0, n):
+        raise MessageLayoutError(f"SensorSamples.housing: {h.size} values for {n} times (allowed 0 or {n})")
+    return SensorSamples(**cols, housing_n=h)
 
 
 def wear_estimate_to_msg(est: Any, stamp_s: float, window_start_s: float, frame_id: str = "") -> Any:

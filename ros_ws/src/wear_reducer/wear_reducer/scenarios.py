@@ -13,7 +13,7 @@ import argparse
 import math
 from typing import Any
 
-__all__ = ["SCENARIOS", "NODES", "OBSERVER", "build_config", "wire", "parse_value"]
+__all__ = ["SCENARIOS", "NODES", "OBSERVER", "CONDITION", "READERS", "build_config", "wire", "parse_value"]
 
 #: sim_node deflection_limit of the drive-cycle scenario (x the static deflection under the paper's load;
 #: docs/drive-cycle.md, "Bounded": the largest a default drive line reaches on UDDS and HWFET is far below)
@@ -56,6 +56,8 @@ SCENARIOS = {
 }
 NODES = ("sim_node", "wear_node", "analysis_node")
 OBSERVER = "wear_observer_node"  # a node of the scenarios that name it (reversal-test)
+CONDITION = "condition_node"  # with --condition: indicators from the housing sensor (a turning carrier)
+READERS = (OBSERVER, CONDITION)  # readers of reducer/sensors: not managed nodes, started beside the others
 
 
 def parse_value(text: str):
@@ -83,8 +85,12 @@ def build_config(a: argparse.Namespace) -> dict[str, Any]:
     from wear_reducer.params import ParamError, check
 
     sc = SCENARIOS[a.scenario]
-    nodes = NODES + (OBSERVER,) * (OBSERVER in sc)
-    params = {n: dict(sc[n]) for n in nodes}
+    condition = bool(getattr(a, "condition", False))
+    nodes = NODES + (OBSERVER,) * (OBSERVER in sc) + (CONDITION,) * condition
+    params = {n: dict(sc.get(n, {})) for n in nodes}
+    if condition:  # the sensors with the ring's transducer (sim_core.sensors; sim_node parameters)
+        params["sim_node"].setdefault("sensor_rate_hz", 10000.0)
+        params["sim_node"].setdefault("housing_sensor", True)
     shortcuts = {"omega_m": ("sim_node", a.omega_m), "motor_speed_rpm": ("sim_node", a.motor_speed_rpm),
                  "real_time_factor": ("sim_node", a.real_time_factor),
                  "publish_rate_hz": ("sim_node", a.publish_rate),
@@ -196,13 +202,13 @@ def record_profile(a: argparse.Namespace, sc: dict) -> dict[str, Any]:
 
 def wire(params: dict, record: bool) -> None:
     """The handshake and back-pressure settings of a run (docs/twin.md, "Flow of time")."""
-    readers = ["wear_node", "analysis_node"] + ([OBSERVER] if OBSERVER in params else []) + \
-        (["recorder"] if record else [])
+    readers = ["wear_node", "analysis_node"] + [r for r in READERS if r in params] + (["recorder"] if record else [])
     params["sim_node"].setdefault("wait_for", ",".join(readers))
     # wear_state goes to sim_node, the twin's monitor (and the recorder); lyapunov to the monitor (and recorder)
     params["wear_node"].setdefault("ready_subscribers", 2 + int(record))
     # the per-flank series cost 27 ms of wear_node's 46 ms per update: only when sim_node applies them
     params["wear_node"].setdefault("flank_series", params["sim_node"].get("wear_coupling") == "flanks")
     params["analysis_node"].setdefault("ready_subscribers", 1 + int(record))
-    if OBSERVER in params:  # its latched estimate: to the recorder
-        params[OBSERVER].setdefault("ready_subscribers", int(record))
+    for r in READERS:  # their latched estimates and indicators: to the recorder
+        if r in params:
+            params[r].setdefault("ready_subscribers", int(record))

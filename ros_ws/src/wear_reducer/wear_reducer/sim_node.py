@@ -199,12 +199,17 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
         self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", qos_profile("latched", 1))
         self.create_subscription(WearState, topic_name("/reducer/wear_state"), self._on_wear, qos_profile("latched", 100))
         self.sensors = None  # sim_core.sensors.SensorBank with sensor_rate_hz > 0
+        if cfg["housing_sensor"] and cfg["sensor_rate_hz"] <= 0:
+            raise ParamError("housing_sensor = true needs the sensors: allowed with sensor_rate_hz > 0")
         self.stepper.drive_signals = cfg["sensor_rate_hz"] > 0  # the chunks' true signals only for the sensors
         if cfg["sensor_rate_hz"] > 0:
+            from sim_core.housing import HousingSensor
             from sim_core.sensors import SensorBank, SensorSpec
             from wear_reducer_interfaces.msg import SensorSamples
 
-            self.sensors = SensorBank(SensorSpec(sample_rate_hz=cfg["sensor_rate_hz"], seed=cfg["sensor_seed"]))
+            housing = HousingSensor(noise_rms_n=cfg["housing_noise_n"]) if cfg["housing_sensor"] else None
+            self.sensors = SensorBank(SensorSpec(sample_rate_hz=cfg["sensor_rate_hz"], seed=cfg["sensor_seed"],
+                                                 housing=housing))
             self.pub_sensors = pub(SensorSamples, topic_name(T_SENSORS), rel)
         self.published = {T_STATE: 0, T_FORCES: 0, T_POINCARE: 0, T_LOAD: 0, T_CLOCK: 0, T_TRUTH: 0, T_SENSORS: 0}
         readers = [r.strip() for r in cfg["wait_for"].split(",") if r.strip()]

@@ -85,6 +85,10 @@ PARAMS = (
     Param("sensor_rate_hz", "float", 0.0, "publish reducer/sensors (SensorSamples: what a car's resolver, ABS "
           "wheel-speed sensor and torque estimate read, sim_core.sensors) at this rate in simulation time; 0 = off",
           1.0, 1e6, "Hz", zero_ok=True, read_only=True),
+    Param("housing_sensor", "bool", False, "with sensor_rate_hz: a vibration transducer on the ring (McFadden-Smith, "
+          "sim_core.housing) in SensorSamples.housing, what condition_node's indicators need", read_only=True),
+    Param("housing_noise_n", "float", 0.0, "white noise of the housing transducer (weighted force at the transducer)",
+          0.0, 1e6, "N", zero_ok=True, read_only=True),
     Param("sensor_seed", "int", 0, "seed of the sensors' noise (a run is reproducible)", 0, 2**31 - 1, "1",
           zero_ok=True, read_only=True),
     Param("deflection_limit", "float", 0.0, "stop the run, reporting why, where a mesh deflection |X| exceeds the "

@@ -67,7 +67,7 @@ class SimReports:
         from wear_reducer.msg_sensors import sensor_samples_to_msg
         from wear_reducer.sim_node import T_SENSORS
 
-        r = self.sensors.measure(c.signals)
+        r = self.sensors.measure(c.signals, c.planet_ring_force_n if self.sensors.spec.housing is not None else None)
         n = len(r)
         if not n:
             return
@@ -75,7 +75,7 @@ class SimReports:
         parts = max(1, math.ceil(n / B))
         edges = [round(i * n / parts) for i in range(parts + 1)]
         for a, b in zip(edges[:-1], edges[1:]):
-            part = SensorSamples(*(getattr(r, f)[a:b] for f in SensorSamples.__dataclass_fields__))
+            part = SensorSamples(*(getattr(r, f)[a:b] for f in SensorSamples.__dataclass_fields__))  # housing: [a:b] or empty
             self.pub_sensors.publish(sensor_samples_to_msg(part))
             self.published[T_SENSORS] += 1
 

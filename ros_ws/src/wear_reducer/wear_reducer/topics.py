@@ -51,6 +51,8 @@ TWIN_TOPIC_SPECS = (
               "what a car's sensors read (resolver, ABS wheel speed, torque estimate), batched (sim_node, optional)"),
     TopicSpec("/reducer/wear_estimate", "wear_reducer_interfaces/msg/WearEstimate", "latched",
               "the observer's clearance and wear estimate from reducer/sensors only (wear_observer_node)"),
+    TopicSpec("/reducer/condition", "wear_reducer_interfaces/msg/ConditionIndicators", "latched",
+              "condition indicators (TSA, RMS, kurtosis, FM0, FM4, NA4, sidebands) per window (condition_node)"),
 )
 
 # Control traffic of the twin (flow control, wall-clock stamps): not recorded.

@@ -44,7 +44,7 @@ import sys
 import time
 from pathlib import Path
 
-from wear_reducer.scenarios import OBSERVER, SCENARIOS, build_config, wire
+from wear_reducer.scenarios import READERS, SCENARIOS, build_config, wire
 from wear_reducer.topics import namespace_args
 from wear_reducer.twin_children import (
     NODE_COMMON_PARAMS,
@@ -54,6 +54,7 @@ from wear_reducer.twin_children import (
     Child,
     Monitor,
     Recorders,
+    reader_node,
     ready_topics,
     recorder_arguments,
     rerun_arguments,
@@ -103,6 +104,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="reversal-test: the motor's alternating torque amplitude [N m] (default 20)")
     p.add_argument("--test-frequency", type=float, default=None, metavar="HZ", help="reversal-test: frequency (default 0.5)")
     p.add_argument("--test-cycles", type=int, default=None, metavar="N", help="reversal-test: cycles (default 8)")
+    p.add_argument("--condition", action="store_true",
+                   help="condition indicators (condition_node on reducer/condition) from a housing sensor; a turning "
+                        "carrier (docs/condition.md)")
     p.add_argument("--repeat", type=int, default=1, help="drive-cycle: times the cycle is driven (default 1)")
     p.add_argument("--duration", type=float, default=None,
                    help="wall-clock limit [s] for people in a hurry (the recording then ends wherever the "
@@ -256,16 +260,14 @@ def _run(a) -> int:
         drive = cfg.get("drive_cycle")
         source = {k: v for k, v in drive.items() if k in ("vehicle", "cycle", "repeat") or k.startswith("test_")} \
             if drive else None
-        observer = params.get(OBSERVER)
-        if observer is not None and a.layout == "processes":  # the wear observer, not a managed node
-            children.append(Child(OBSERVER, [py, "-m", f"wear_reducer.{OBSERVER}",
-                                             *_with_ros_args(_ros_args(observer), node_args)], env, run_dir))
-        elif observer is not None:
-            from wear_reducer.wear_observer_node import WearObserverNode
-
-            obs = WearObserverNode(observer)
-            nodes.insert(0, obs)
-            ex.add_node(obs)
+        for name in (r for r in READERS if r in params):  # the wear observer, the condition node: not managed
+            if a.layout == "processes":
+                children.append(Child(name, [py, "-m", f"wear_reducer.{name}",
+                                             *_with_ros_args(_ros_args(params[name]), node_args)], env, run_dir))
+            else:
+                reader = reader_node(name, params[name])
+                nodes.insert(0, reader)
+                ex.add_node(reader)
         if source is not None and a.layout == "processes":  # the operating point's source, not a managed node
             children.append(Child("drive_cycle_node", [py, "-m", "wear_reducer.drive_cycle_node",
                                                        *_with_ros_args(_ros_args(source), node_args)], env, run_dir))
@@ -298,7 +300,8 @@ def _run(a) -> int:
         manager = Manager(monitor_node, ex, stop)
         targets = [manager.remote(RECORDER[1], lambda: recorders.child)] if recorders is not None else []
         if a.layout == "processes":
-            targets += [manager.remote(c.name, lambda c=c: c) for c in children if c.name in params and c.name != OBSERVER]
+            targets += [manager.remote(c.name, lambda c=c: c) for c in children if c.name in params
+                        and c.name not in READERS]
         else:
             targets += [manager.local(n) for n in built]
         why = manager.bring_up(targets)  # recorder, wear_node, analysis_node, then sim_node

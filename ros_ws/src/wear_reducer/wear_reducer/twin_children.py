@@ -13,7 +13,8 @@ from pathlib import Path
 from wear_reducer.topics import TWIN_TOPICS
 
 __all__ = ["Child", "Recorders", "Monitor", "ros_args_of", "with_ros_args", "without_param", "PROCESS_NODES",
-           "RECORDER", "RERUN_SINK", "NODE_COMMON_PARAMS", "ready_topics", "recorder_arguments", "rerun_arguments"]
+           "RECORDER", "RERUN_SINK", "NODE_COMMON_PARAMS", "ready_topics", "recorder_arguments", "rerun_arguments",
+           "reader_node"]
 
 
 # What the twin starts, as (executable = module of wear_reducer, node name): the three nodes of
@@ -32,14 +33,28 @@ DRIVE_CYCLE = ("drive_cycle_node", "drive_cycle_node")  # the operating point's 
 def ready_topics(params: dict) -> list:
     """The topics the recorder must see matched before it reports ready (ground truth only
     when sim_node publishes it, the operating point only when sim_node follows one, the
-    sensors only when sim_node publishes them, the wear estimate only with the observer)."""
+    sensors only when sim_node publishes them, the wear estimate only with the observer, the
+    indicators only with the condition node)."""
     truth = bool(params["sim_node"].get("ground_truth_every_periods"))
     follow = bool(params["sim_node"].get("operating_point_input"))
     sensors = bool(params["sim_node"].get("sensor_rate_hz"))
     observer = "wear_observer_node" in params
+    condition = "condition_node" in params
     return [t for t in TWIN_TOPICS if (truth or t != "/reducer/lyapunov_ground_truth")
             and (follow or t != "/reducer/operating_point") and (sensors or t != "/reducer/sensors")
-            and (observer or t != "/reducer/wear_estimate")]
+            and (observer or t != "/reducer/wear_estimate") and (condition or t != "/reducer/condition")]
+
+
+def reader_node(name: str, params: dict):
+    """The node object of a reader of reducer/sensors (wear_observer_node, condition_node) for
+    the single-process layout."""
+    if name == "wear_observer_node":
+        from wear_reducer.wear_observer_node import WearObserverNode
+
+        return WearObserverNode(params)
+    from wear_reducer.condition_node import ConditionNode
+
+    return ConditionNode(params)
 
 
 def recorder_arguments(mcap_dir, params: dict, split_start: int = 0, profile: dict | None = None) -> list:

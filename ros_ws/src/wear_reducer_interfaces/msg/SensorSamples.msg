@@ -11,3 +11,4 @@ float64[] motor_speed            # rad/s, motor speed, the converter's
 float64[] wheel_angle            # rad, wheel angle, tone-ring edges x pitch
 float64[] wheel_speed            # rad/s, wheel speed from the last edge interval (0 at rest)
 float64[] motor_torque           # N m, motor torque estimated from the phase currents
+float64[] housing                # N, the ring transducer's weighted planet-ring force (McFadden-Smith); empty without one

@@ -36,6 +36,8 @@ __all__ = [
     "operating_point_fields",
     "T_EST",
     "wear_estimate_fields",
+    "T_COND",
+    "condition_fields",
     "MESHES",
     "MOTION_NAMES",
     "verdict_fields",
@@ -74,7 +76,10 @@ T_POINCARE_BATCH = "wear_reducer_interfaces/msg/PoincareBatch"  # format 2: one 
 T_LOAD = "wear_reducer_interfaces/msg/WearLoad"
 T_OP = "wear_reducer_interfaces/msg/OperatingPoint"
 T_EST = "wear_reducer_interfaces/msg/WearEstimate"
-TWIN_TYPES = (T_STATE, T_FORCES, T_WEAR, T_LYAP, T_POINCARE, T_POINCARE_BATCH, T_LOAD, T_OP, T_EST)
+T_COND = "wear_reducer_interfaces/msg/ConditionIndicators"
+TWIN_TYPES = (T_STATE, T_FORCES, T_WEAR, T_LYAP, T_POINCARE, T_POINCARE_BATCH, T_LOAD, T_OP, T_EST, T_COND)
+#: the indicators of a ConditionIndicators message (sim_core.condition.INDICATOR_NAMES)
+CONDITION_INDICATORS = ("rms", "crest_factor", "kurtosis", "fm0", "fm4", "na4", "energy_ratio", "sideband_ratio")
 MESHES = ("sun_planet", "planet_ring")
 MOTION_NAMES = {0: "unknown", 1: "periodic", 2: "quasi_periodic", 3: "chaotic", 4: "diverged", 5: "transient"}
 _NAN = float("nan")
@@ -464,3 +469,12 @@ def wear_estimate_fields(msg: Any) -> dict[str, Any]:
             "observable": bool(msg.observable), "reason": str(msg.reason), "backlash_sum": float(msg.backlash_sum),
             "low": float(msg.backlash_sum_low), "high": float(msg.backlash_sum_high), "level": float(msg.level),
             "reversals": int(msg.reversals), "mean_flank_wear": float(msg.mean_flank_wear)}
+
+
+def condition_fields(msg: Any) -> dict[str, Any]:
+    """A ConditionIndicators (condition_node): stamp and window_start [s], signal, units,
+    revolutions and the indicators by name."""
+    return {"stamp": stamp_seconds(msg.header.stamp), "window_start": float(msg.window_start),
+            "signal": str(msg.signal), "units": str(msg.units), "revolutions": int(msg.revolutions),
+            "mesh_amplitude": float(msg.mesh_amplitude),
+            **{k: float(getattr(msg, k)) for k in CONDITION_INDICATORS}}

@@ -19,6 +19,7 @@ import numpy as np
 from ..topics import canonical
 from .decode import Decoder, make_decoder
 from .fields import (
+    T_COND,
     T_EST,
     T_FORCES,
     T_LOAD,
@@ -35,6 +36,7 @@ from .fields import (
     StateFields,
     WearFields,
     WearLoadFields,
+    condition_fields,
     forces_fields,
     lyapunov_fields,
     operating_point_fields,
@@ -434,6 +436,7 @@ class TwinData:
         self.wear_load: list[WearLoadFields] = []
         self.operating_point: list[dict[str, float]] = []  # reducer/operating_point samples (a drive cycle)
         self.wear_estimate: list[dict[str, Any]] = []  # reducer/wear_estimate (the wear observer)
+        self.condition: list[dict[str, Any]] = []  # reducer/condition (condition_node)
         self.lyapunov: dict[str, list[LyapunovFields]] = {}  # by canonical topic ("/reducer/lyapunov" under any namespace)
         self.shaft_names: list[str] = []
         self.mesh_frequency = float("nan")
@@ -461,6 +464,8 @@ class TwinData:
             self.wear.append(wear_fields(msg))
         elif type_name == T_EST:
             self.wear_estimate.append(wear_estimate_fields(msg))
+        elif type_name == T_COND:
+            self.condition.append(condition_fields(msg))
         elif type_name == T_LYAP:
             self.lyapunov.setdefault(canonical(topic), []).append(lyapunov_fields(msg))
         self.counts[topic] = self.counts.get(topic, 0) + 1
@@ -478,6 +483,7 @@ class TwinData:
         self.poincare.sort(key=lambda d: d["stamp"])
         self.wear.sort(key=lambda d: d["stamp"])
         self.wear_estimate.sort(key=lambda d: d["stamp"])
+        self.condition.sort(key=lambda d: (d["stamp"], d["signal"]))
         # A recorder restarted within a run receives the latched recent wear states again
         # (transient local): keep one of each.
         seen: set[tuple[float, float]] = set()

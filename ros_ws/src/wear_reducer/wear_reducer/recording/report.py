@@ -25,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .condition_trend import MOVES_FRACTION, MOVES_RHO, MOVES_SPREADS, condition_trend, fig_condition
 from .drive_cycle import EXTRAPOLATE_KM, drive_cycle_summary, fig_drive_cycle
 from .fields import TWIN_TYPES, class_name
 from .figures import fig_mle, fig_poincare, fig_spectrum, fig_time, fig_tvms, fig_wear, poincare_points
@@ -184,6 +185,11 @@ def write_report(mcap_path, out_dir=None, topics=None) -> dict:
         summary["observer"] = ob
     if step("observer figure", lambda: fig_observer(data, out / "wear_estimate.png")):
         figures.append(out / "wear_estimate.png")
+    ct = step("condition trend", lambda: condition_trend(data))
+    if ct is not None:
+        summary["condition"] = ct
+    if step("condition figure", lambda: fig_condition(data, out / "condition.png")):
+        figures.append(out / "condition.png")
 
     # -- numbers ------------------------------------------------------------------------
     s, f = data.state, data.forces
@@ -391,6 +397,7 @@ def _markdown(src, rec, data, figures, summary, mle, spec, notes, complete) -> s
             L.append(f"| {r['label']} | {r['windows'] or '-'} | {_g(r['seconds'])} | {100 * r['share']:.1f} % | "
                      + (f"{100 * sa:.1f} % |" if math.isfinite(sa) else "- |"))
     L += _observer_markdown(summary.get("observer"))
+    L += _condition_markdown(summary.get("condition"))
     L += ["", "## Figures", ""]
     captions = {
         "time_histories.png": "Mesh displacements and mesh forces per planet over time (min/max envelope when long).",
@@ -403,6 +410,8 @@ def _markdown(src, rec, data, figures, summary, mle, spec, notes, complete) -> s
         "tvms.png": "Time-varying mesh stiffness over one mesh cycle, first and last wear state.",
         "motion_map.png": "Each live window's class at its mean motor speed and torque, with the cycle's path "
                           "(grey line); and each window's class along the run (grey: standstill).",
+        "condition.png": "Each condition indicator (reducer/condition, per window of carrier revolutions) against "
+                         "the worn mesh cycles.",
         "wear_estimate.png": "The wear observer's estimate of b_sp + b_rp from the sensors alone, its interval, "
                              "and the truth of the recorded wear states.",
         "drive_cycle.png": "The drive cycle's speed and motor torque, each flank's largest wear depth against the "
@@ -437,4 +446,23 @@ def _observer_markdown(ob: dict | None) -> list[str]:
                  f"{100 * ob['max_abs_error']:.2f} %, median width {100 * ob['median_width']:.1f} % of the truth.")
     if ob.get("reasons"):
         L.append("- Not observable: " + "; ".join(ob["reasons"]) + ".")
+    return L
+
+
+def _condition_markdown(ct: dict | None) -> list[str]:
+    if not ct:
+        return []
+    L = ["", "### Condition indicators against wear", "",
+         f"First quarter of the windows against the last (the ratio of their means), the first quarter's spread "
+         f"over windows, and Spearman's rho against the worn mesh cycles; \"moves\": |rho| >= {MOVES_RHO:g}, "
+         f"the change beyond {MOVES_SPREADS:g} spreads and {100 * MOVES_FRACTION:g} %.", ""]
+    for s, e in sorted(ct.items()):
+        a, b = e["mesh_cycles"]
+        L += [f"`{s}` ({e['windows']} windows, {_g(a)} to {_g(b)} worn mesh cycles):", "",
+              "| indicator | first | last | ratio | spread | rho | moves with the wear |",
+              "| --- | --- | --- | --- | --- | --- | --- |"]
+        for k, v in e["indicators"].items():
+            L.append(f"| {k} | {_g(v['first'])} | {_g(v['last'])} | {_g(v['ratio'], '.3f')} | {_g(v['spread'])} | "
+                     f"{_g(v['rho'], '+.2f')} | {'yes' if v['moves'] else 'no'} |")
+        L.append("")
     return L
