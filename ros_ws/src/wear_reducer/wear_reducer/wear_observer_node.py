@@ -101,7 +101,8 @@ class WearObserverNode(Node):
         fields = SensorSamples.__dataclass_fields__
         cols = {f: np.concatenate([getattr(p, f) for p in self._parts]) if self._parts else np.zeros(0) for f in fields}
         keep = (cols["time_s"] >= t0) & (cols["time_s"] <= until_s)
-        return SensorSamples(**{f: v[keep] for f, v in cols.items()}), t0
+        # (a channel the sensors do not have, the housing without a transducer, stays empty)
+        return SensorSamples(**{f: v[keep] if v.size == keep.size else v[:0] for f, v in cols.items()}), t0
 
     def _estimate(self, until_s: float) -> None:
         from sim_core.observer import estimate_wear
