@@ -149,9 +149,10 @@ def _fit(D: np.ndarray, T: np.ndarray, dT: np.ndarray, s: np.ndarray) -> tuple[n
     return coef, float(np.sqrt(np.mean(r * r))) if r.size else math.nan
 
 
-def estimate_wear(samples: SensorSamples, settings: ObserverSettings | None = None) -> WearEstimate:
-    """The lost motion and equivalent clearance (module docstring) from sensor readings."""
-    cfg = settings or ObserverSettings()
+def _half_cycles(samples: SensorSamples, cfg: ObserverSettings) -> (
+        tuple[np.ndarray, np.ndarray, np.ndarray, list[np.ndarray], list[int], int] | WearEstimate):
+    """D, T, dT/dt (filtered) and the half-cycles used (sample indices, torque sign) with the
+    reversals counted; or the reason the window is not observable."""
     t = np.asarray(samples.time_s, dtype=float)
     if t.size < 10:
         return _none(f"too few samples ({t.size})", 0, cfg.level, int(t.size))
@@ -207,18 +208,47 @@ def estimate_wear(samples: SensorSamples, settings: ObserverSettings | None = No
     if rev < cfg.min_reversals or len(set(signs)) < 2:
         return _none(f"{rev} torque reversals at standstill with |T| >= {thr:.3g} N m (need {cfg.min_reversals})",
                      rev, cfg.level, int(t.size))
+    return D, T, dT, used, signs, rev
+
+
+def estimate_wear(samples: SensorSamples, settings: ObserverSettings | None = None) -> WearEstimate:
+    """The lost motion and equivalent clearance (module docstring) from sensor readings."""
+    cfg = settings or ObserverSettings()
+    hc = _half_cycles(samples, cfg)
+    if isinstance(hc, WearEstimate):
+        return hc
+    D, T, dT, used, signs, rev = hc
     allidx = np.concatenate(used)
     s = np.concatenate([np.full(u.size, sg, dtype=float) for u, sg in zip(used, signs)])
     coef, res = _fit(D[allidx], T[allidx], dT[allidx], s)
     L = float(coef[3])
-    # the bootstrap resamples whole cycles (a half-cycle of each sign, as they follow each other:
-    # neighbouring half-cycles share the drive line's slow state, so they are not independent),
-    # on each cycle's normal equations (the fit is linear: a resample is a sum of 4 x 4 blocks)
+    Llo, Lhi = _interval(D, T, dT, used, signs, cfg)
+    R = cfg.sun_base_radius_m
+    bs = L * R / 2
+    iv = (Llo * R / 2, Lhi * R / 2)
+    h0 = cfg.healthy_backlash_sum_m
+    return WearEstimate(True, "", L, bs, iv, rev, (bs - h0) / 4, ((iv[0] - h0) / 4, (iv[1] - h0) / 4),
+                        float(coef[1]), res, int(allidx.size), cfg.level)
+
+
+def _normal_equations(D: np.ndarray, T: np.ndarray, dT: np.ndarray, used: list[np.ndarray],
+                      signs: list[int]) -> tuple[np.ndarray, np.ndarray]:
+    """Each half-cycle's normal equations of the fit (the fit is linear: the whole fit's are their sum)."""
     G = np.empty((len(used), 4, 4))
     h = np.empty((len(used), 4))
     for q, (u, sg) in enumerate(zip(used, signs)):
         X = np.column_stack([np.ones(u.size), T[u], dT[u], np.full(u.size, 0.5 * sg)])
         G[q], h[q] = X.T @ X, X.T @ D[u]
+    return G, h
+
+
+def _interval(D: np.ndarray, T: np.ndarray, dT: np.ndarray, used: list[np.ndarray], signs: list[int],
+              cfg: ObserverSettings) -> tuple[float, float]:
+    """The interval of L (module docstring, "Interval")."""
+    # the bootstrap resamples whole cycles (a half-cycle of each sign, as they follow each other:
+    # neighbouring half-cycles share the drive line's slow state, so they are not independent),
+    # on each cycle's normal equations (the fit is linear: a resample is a sum of 4 x 4 blocks)
+    G, h = _normal_equations(D, T, dT, used, signs)
     units = [list(range(k, min(k + 2, len(used)))) for k in range(0, len(used), 2)]
     if len(units) > 1 and len(units[-1]) == 1:
         units[-2] += units.pop()
@@ -234,13 +264,7 @@ def estimate_wear(samples: SensorSamples, settings: ObserverSettings | None = No
             pass
     boots = boots[np.isfinite(boots)]
     lo_q, hi_q = (1 - cfg.level) / 2, 1 - (1 - cfg.level) / 2
-    Llo, Lhi = float(np.quantile(boots, lo_q)), float(np.quantile(boots, hi_q))
-    R = cfg.sun_base_radius_m
-    bs = L * R / 2
-    iv = (Llo * R / 2, Lhi * R / 2)
-    h0 = cfg.healthy_backlash_sum_m
-    return WearEstimate(True, "", L, bs, iv, rev, (bs - h0) / 4, ((iv[0] - h0) / 4, (iv[1] - h0) / 4),
-                        float(coef[1]), res, int(allidx.size), cfg.level)
+    return float(np.quantile(boots, lo_q)), float(np.quantile(boots, hi_q))
 
 
 def samples_from_csv(path: str) -> SensorSamples:
