@@ -1,15 +1,20 @@
 """How well the wear observer (sim_core.observer) tells the clearance, shown honestly (issue #15 item 4).
 
-Run:  python bench/observer_accuracy.py [--seeds 5] [--quick] [--json logs/observer_accuracy.json]
+Run:  python bench/observer_accuracy.py [--seeds 20] [--quick] [--json logs/observer_accuracy.json]
 
 1. **Accuracy.** Runs of the active reversal test (sim_core.reversal_test: 20 N m at 0.5 Hz,
    8 cycles, at standstill) whose wear state is hidden from the observer: healthy and held
    Archard states at 2e10, 2e11 and 2e12 mesh cycles (the paper's calibration, sim_core.wear,
    applied by sim_core.coupling.dynamics_at_wear: worn stiffness and clearance), on the paper's
-   model and on the drive line, several noise seeds, the default sensors; and plants that differ
-   from the nominal one the observer's settings assume (inertias, shaft and mesh stiffness and
-   damping off by +-10 %).  Per run: the error of the estimate against the true b_sp + b_rp,
-   whether the 90 % interval holds it, the interval's width against the truth.
+   model and on the drive line, ``--seeds`` noise seeds each, the default sensors; and plants that
+   differ from the nominal one the observer's settings assume (inertias, shaft and mesh stiffness
+   and damping off by +-10 %; a quarter as many seeds).  Per run: the error of the estimate
+   against the true b_sp + b_rp, whether the 90 % interval holds it, the interval's width against
+   the truth.  Every run has its own noise seed (runs that share one share their noise, and
+   their coverage is then not that of independent trials), so the coverage's binomial standard
+   error is honest; each plant is simulated once and its true signals read by the sensors of
+   every seed (sim_core.sensors.SensorBank on the recorded chunks: what run_reversal_test does,
+   to the bit).
 2. **Sensitivity.** The error against the resolver's resolution (10-16 bit), its noise and the
    torque estimate's noise, on the drive line, to say where the method stops working.
 
@@ -31,8 +36,11 @@ from sim_core.coupling import dynamics_at_wear
 from sim_core.dynamics_params import ReducerDynamics
 from sim_core.models import DRIVELINE
 from sim_core.observer import ObserverSettings, estimate_wear
-from sim_core.reversal_test import ReversalTest, run_reversal_test
-from sim_core.sensors import ResolverSpec, SensorSpec, TorqueEstimateSpec
+from sim_core.dynamics_params import OperatingPoint
+from sim_core.reversal_test import ReversalTest, reversal_schedule
+from sim_core.schedule_run import run_schedule
+from sim_core.sensors import ResolverSpec, SensorBank, SensorSamples, SensorSpec, TorqueEstimateSpec
+from sim_core.stepper import Stepper
 from sim_core.wear import advance_wear, initial_wear_state
 
 STATES = (0.0, 2e10, 2e11, 2e12)
@@ -45,10 +53,29 @@ def worn(dyn: ReducerDynamics, cycles: float) -> ReducerDynamics:
     return dynamics_at_wear(dyn, st)
 
 
+_KEYS = ("time_s", "motor_angle_rad", "motor_speed_rad_s", "wheel_angle_rad", "wheel_speed_rad_s", "motor_torque_nm")
+_truth_cache: dict[tuple[int, str], tuple[ReducerDynamics, list, float]] = {}  # (the plant kept alive: its id stays its own)
+
+
+def truth_signals(dyn: ReducerDynamics, model, test: ReversalTest) -> tuple[list, float]:
+    """The run's true drive signals (the chunks run_reversal_test's sensors read) and the
+    simulation's wall time, once per plant."""
+    key = (id(dyn), str(model))
+    if key not in _truth_cache:
+        t0 = time.perf_counter()
+        st = Stepper(dyn, OperatingPoint(0.01, 0.0, 0.0), model=model)
+        chunks: list = []
+        run_schedule(st, reversal_schedule(test), decimation=2, on_chunk=lambda c: chunks.append(c.signals))
+        _truth_cache[key] = (dyn, chunks, time.perf_counter() - t0)
+    return _truth_cache[key][1:]
+
+
 def one(dyn: ReducerDynamics, model, spec: SensorSpec, test: ReversalTest, label: str) -> dict:
     truth = (dyn.backlash.sun_planet + dyn.backlash.planet_ring) * dyn.displacement_scale_m
-    t0 = time.perf_counter()
-    S = run_reversal_test(dyn, model, test, spec)
+    chunks, sim_s = truth_signals(dyn, model, test)
+    bank = SensorBank(spec)
+    out = [bank.measure(c) for c in chunks]
+    S = SensorSamples(*(np.concatenate([getattr(o, k) for o in out]) for k in _KEYS))
     t1 = time.perf_counter()
     est = estimate_wear(S, ObserverSettings(healthy_backlash_sum_m=2 * dyn.displacement_scale_m))
     t2 = time.perf_counter()
@@ -57,7 +84,7 @@ def one(dyn: ReducerDynamics, model, spec: SensorSpec, test: ReversalTest, label
             "error": (est.backlash_sum_m - truth) / truth, "covered": bool(lo <= truth <= hi),
             "width": (hi - lo) / truth, "reversals": est.reversals, "observable": est.observable,
             "reason": est.reason, "samples": len(S), "sensor_s": float(S.time_s[-1] - S.time_s[0]) if len(S) else 0.0,
-            "simulate_s": t1 - t0, "estimate_s": t2 - t1}
+            "simulate_s": sim_s, "estimate_s": t2 - t1}
 
 
 def mismatched(dyn: ReducerDynamics, which: str, f: float) -> ReducerDynamics:
@@ -77,18 +104,24 @@ def mismatched(dyn: ReducerDynamics, which: str, f: float) -> ReducerDynamics:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--seeds", type=int, default=5)
+    ap.add_argument("--seeds", type=int, default=20, help="noise seeds per nominal case (a quarter per plant)")
     ap.add_argument("--quick", action="store_true", help="fewer runs (a smoke test)")
     ap.add_argument("--json", default=None)
     a = ap.parse_args()
     base = ReducerDynamics()
     test = ReversalTest()
     seeds = range(2 if a.quick else a.seeds)
+    counter = iter(range(10 ** 6))
+
+    def next_seed() -> int:  # every run its own noise
+        return next(counter)
+
     runs: list[dict] = []
     states = {c: worn(base, c) for c in (STATES[:2] if a.quick else STATES)}
     for c, dyn in states.items():
         for mname, model in (("paper", "symmetric"), ("drive line", DRIVELINE)):
             for s in seeds:
+                s = next_seed()
                 r = one(dyn, model, SensorSpec(seed=s), test, f"{mname}, {c:.0e} cycles, seed {s}")
                 r.update(cycles=c, model=mname, seed=s, plant="nominal")
                 runs.append(r)
@@ -97,17 +130,20 @@ def main() -> None:
                       f"{'in ' if r['covered'] else 'OUT'}  width {100 * r['width']:5.1f} %", flush=True)
     for which in ("inertias", "shafts", "mesh stiffness", "damping"):
         for f in (0.9, 1.1):
-            for s in list(seeds)[:2]:
-                dyn = mismatched(states[2e12 if 2e12 in states else 0.0], which, f)
-                r = one(dyn, DRIVELINE, SensorSpec(seed=10 + s), test, f"drive line, {which} x {f}, seed {s}")
-                r.update(cycles=2e12, model="drive line", seed=10 + s, plant=f"{which} x {f}")
+            dyn = mismatched(states[2e12 if 2e12 in states else 0.0], which, f)
+            for _ in range(max(2, len(seeds) // 4)):
+                s = next_seed()
+                r = one(dyn, DRIVELINE, SensorSpec(seed=s), test, f"drive line, {which} x {f}, seed {s}")
+                r.update(cycles=2e12, model="drive line", seed=s, plant=f"{which} x {f}")
                 runs.append(r)
                 print(f"{r['label']:38s} err {100 * r['error']:+6.2f} %  {'in ' if r['covered'] else 'OUT'}  "
                       f"width {100 * r['width']:5.1f} %", flush=True)
     err = np.array([r["error"] for r in runs])
     cov = np.array([r["covered"] for r in runs])
     wid = np.array([r["width"] for r in runs])
+    p = float(np.mean(cov))
     summary = {"runs": len(runs), "max_abs_error": float(np.max(np.abs(err))),
+               "coverage_standard_error": float(np.sqrt(p * (1 - p) / len(runs))),
                "rms_error": float(np.sqrt(np.mean(err ** 2))),
                "within_10_percent": float(np.mean(np.abs(err) <= 0.10)), "coverage": float(np.mean(cov)),
                "max_width": float(np.max(wid)), "median_width": float(np.median(wid)),
@@ -116,10 +152,18 @@ def main() -> None:
     print(f"\n{summary['runs']} runs: |error| max {100 * summary['max_abs_error']:.1f} %, "
           f"rms {100 * summary['rms_error']:.1f} %, "
           f"{100 * summary['within_10_percent']:.0f} % within 10 %; 90 % interval holds the truth in "
-          f"{100 * summary['coverage']:.0f} %; width median {100 * summary['median_width']:.1f} %, max "
+          f"{int(cov.sum())} ({100 * summary['coverage']:.1f} +- {100 * summary['coverage_standard_error']:.1f} %); width median {100 * summary['median_width']:.1f} %, max "
           f"{100 * summary['max_width']:.1f} %; estimate {summary['estimate_s_median'] * 1e3:.0f} ms for "
           f"{summary['sensor_seconds_per_run']:.1f} s of signals "
           f"(real time x {summary['sensor_seconds_per_run'] / summary['estimate_s_median']:.0f})")
+    print("\nby case: mean error, its spread over the seeds, coverage, median width")
+    cases: dict[str, list[dict]] = {}
+    for r in runs:
+        cases.setdefault(f"{r['model']}, {r['cycles']:.0e}" if r["plant"] == "nominal" else r["plant"], []).append(r)
+    for name, rs in cases.items():
+        e = np.array([r["error"] for r in rs])
+        print(f"  {name:22s} {100 * e.mean():+5.1f} % +- {100 * e.std(ddof=1):3.1f} %  "
+              f"{sum(r['covered'] for r in rs):2d}/{len(rs):2d}  {100 * np.median([r['width'] for r in rs]):4.1f} %")
     sens = []
     dyn = states[0.0]
     variants = [("resolver 10 bit", SensorSpec(resolver=ResolverSpec(bits=10))),

@@ -70,8 +70,8 @@ class ObserverSettings:
     min_torque_nm: a reversal needs |T| beyond this on both sides (> 0, default 2 N m);
     settle_s in [0, 10]; rate_window_s: half the span of the torque rate's central difference,
     in (0, 1]; filter_hz: the zero-phase low-pass of torque and D before the fit, in [0, 1e5]
-    (0: none; default 20 Hz, 40 times a 0.5 Hz test); min_reversals (>= 2); bootstrap resamples (>= 50); level of the
-    interval in (0, 1) (default 0.9); seed of the bootstrap."""
+    (0: none; default 20 Hz, 40 times a 0.5 Hz test); min_reversals (>= 2); level of the
+    interval in (0, 1) (default 0.9)."""
 
     ratio: float = 3.0
     sun_base_radius_m: float = 0.056381557247154504
@@ -82,9 +82,7 @@ class ObserverSettings:
     rate_window_s: float = 0.005
     filter_hz: float = 20.0
     min_reversals: int = 4
-    bootstrap: int = 400
     level: float = 0.9
-    seed: int = 0
 
     def __post_init__(self) -> None:
         # (name, value, lo, hi, lo_open, hi_open)
@@ -99,9 +97,7 @@ class ObserverSettings:
                      ("level", self.level, 0.0, 1.0, True, True)):
             name, v, lo, hi, lo_open, hi_open = args
             _check_range(name, v, lo, hi, lo_open=lo_open, hi_open=hi_open)
-        for name, n, least in (("min_reversals", self.min_reversals, 2), ("bootstrap", self.bootstrap, 50),
-                               ("seed", self.seed, 0)):
-            _check_int(name, n, least)
+        _check_int("min_reversals", self.min_reversals, 2)
 
 
 @dataclass(frozen=True)
@@ -222,7 +218,7 @@ def estimate_wear(samples: SensorSamples, settings: ObserverSettings | None = No
     s = np.concatenate([np.full(u.size, sg, dtype=float) for u, sg in zip(used, signs)])
     coef, res = _fit(D[allidx], T[allidx], dT[allidx], s)
     L = float(coef[3])
-    Llo, Lhi = _interval(D, T, dT, used, signs, cfg)
+    Llo, Lhi = _interval(*_normal_equations(D, T, dT, used, signs), coef, cfg.level)
     R = cfg.sun_base_radius_m
     bs = L * R / 2
     iv = (Llo * R / 2, Lhi * R / 2)
@@ -242,29 +238,30 @@ def _normal_equations(D: np.ndarray, T: np.ndarray, dT: np.ndarray, used: list[n
     return G, h
 
 
-def _interval(D: np.ndarray, T: np.ndarray, dT: np.ndarray, used: list[np.ndarray], signs: list[int],
-              cfg: ObserverSettings) -> tuple[float, float]:
-    """The interval of L (module docstring, "Interval")."""
-    # the bootstrap resamples whole cycles (a half-cycle of each sign, as they follow each other:
-    # neighbouring half-cycles share the drive line's slow state, so they are not independent),
-    # on each cycle's normal equations (the fit is linear: a resample is a sum of 4 x 4 blocks)
-    G, h = _normal_equations(D, T, dT, used, signs)
-    units = [list(range(k, min(k + 2, len(used)))) for k in range(0, len(used), 2)]
-    if len(units) > 1 and len(units[-1]) == 1:
-        units[-2] += units.pop()
-    Gu = np.array([G[u].sum(axis=0) for u in units])
-    hu = np.array([h[u].sum(axis=0) for u in units])
-    rng = np.random.default_rng(cfg.seed)
-    counts = rng.multinomial(len(units), np.full(len(units), 1.0 / len(units)), size=cfg.bootstrap)
-    boots = np.full(cfg.bootstrap, np.nan)
-    for k in range(cfg.bootstrap):
-        try:
-            boots[k] = np.linalg.solve(np.tensordot(counts[k], Gu, 1), counts[k] @ hu)[3]
-        except np.linalg.LinAlgError:  # a resample without one of the signs: no lost motion in it
-            pass
-    boots = boots[np.isfinite(boots)]
-    lo_q, hi_q = (1 - cfg.level) / 2, 1 - (1 - cfg.level) / 2
-    return float(np.quantile(boots, lo_q)), float(np.quantile(boots, hi_q))
+def _interval(G: np.ndarray, h: np.ndarray, coef: np.ndarray, level: float) -> tuple[float, float]:
+    """The interval of L (module docstring, "Interval"): a cluster-robust standard error over the
+    half-cycles (their normal equations G, h; the fit's coefficients), each half-cycle's score
+    corrected for its own leverage (Bell and McCaffrey's CR2), with Student's t of m - 4 degrees of
+    freedom for m half-cycles."""
+    Gi = np.linalg.inv(G.sum(axis=0))
+    m = len(G)
+    U = np.empty((m, 4))
+    for q in range(m):
+        g = h[q] - G[q] @ coef  # X_q' r_q: the half-cycle's score at the fit
+        # X_q = Q R in the half-cycle's own column space (rank 3: the constant and the sign are
+        # one column within a half-cycle); its leverage on the fit is Q M Q', M = R G^-1 R', and
+        # X_q' (I - Q M Q')^(-1/2) r_q = R' (I - M)^(-1/2) Q' r_q, with Q' r_q = R'^+ g
+        lam, V = np.linalg.eigh(G[q])
+        k = lam > 1e-10 * lam.max()
+        R = np.sqrt(lam[k])[:, None] * V[:, k].T
+        w, E = np.linalg.eigh(np.eye(int(k.sum())) - R @ Gi @ R.T)
+        Qr = (V[:, k].T @ g) / np.sqrt(lam[k])
+        U[q] = R.T @ (E @ ((E.T @ Qr) / np.sqrt(np.clip(w, 1e-9, None))))
+    se = math.sqrt(max(float((Gi @ (U.T @ U) @ Gi)[3, 3]), 0.0))
+    from scipy.special import stdtrit
+
+    half = float(stdtrit(max(m - 4, 1), 1 - (1 - level) / 2)) * se
+    return float(coef[3]) - half, float(coef[3]) + half
 
 
 def samples_from_csv(path: str) -> SensorSamples:

@@ -1,6 +1,8 @@
 """The wear observer (sim_core.observer; issue #15 item 3) against known answers.
 
-* a synthetic hysteresis D = a + c T + (L / 2) sgn(T): L exactly, with no sensor error;
+* a synthetic hysteresis D = a + c T + (L / 2) sgn(T): L exactly, with no sensor error; with
+  correlated noise (20 ms) on D and white noise on T, the 90 % interval holds L in about 90 of
+  100 trials (a binomial band);
 * the paper's model and the drive line at standstill under the active reversal test
   (sim_core.reversal_test) with the car's default sensors: the equivalent clearance
   b_sp + b_rp within 10 %, its 90 % interval narrower than 30 % of it; ideal sensors on the
@@ -18,6 +20,8 @@ import sys
 
 import numpy as np
 import pytest
+
+from scipy.signal import lfilter
 
 from sim_core.dynamics_params import Backlash, ReducerDynamics
 from sim_core.models import DRIVELINE
@@ -43,6 +47,37 @@ def test_synthetic_hysteresis_is_recovered_exactly() -> None:
     assert est.observable and est.lost_motion_rad == pytest.approx(3.5e-4, rel=1e-6)
     assert est.backlash_sum_m == pytest.approx(3.5e-4 * 0.056381557247154504 / 2, rel=1e-6)
     assert est.reversals >= 7 and est.compliance_rad_per_nm == pytest.approx(4e-4, rel=1e-6)
+
+
+def noisy_hysteresis(L: float, seed: int, fs: float = 2000.0) -> SensorSamples:
+    """The default test's shape (0.5 s at rest, 8 cycles of 20 N m at 0.5 Hz) at 2 kHz; D with
+    AR(1) noise of 3e-5 rad rms and a 20 ms correlation time (longer than the observer's 20 Hz
+    filter: the samples of a half-cycle are far from independent), the torque with 0.1 N m of
+    white noise (errors in the regressor)."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(int(16.5 * fs)) / fs
+    T = 20 * np.sin(2 * math.pi * 0.5 * (t - 0.5)) * (t >= 0.5)
+    a = math.exp(-1 / (fs * 0.02))
+    e = 3e-5 * lfilter([math.sqrt(1 - a * a)], [1, -a], rng.standard_normal(t.size))
+    z = np.zeros(t.size)
+    return SensorSamples(t, 0.01 + 4e-4 * T + 0.5 * L * np.sign(T) + e, z, z, z, T + 0.1 * rng.standard_normal(t.size))
+
+
+def test_the_interval_is_calibrated_on_a_noisy_hysteresis() -> None:
+    # 100 independent trials: a calibrated 90 % interval holds L in 90 +- 3 (binomial), in
+    # [83, 97] with 98 % probability (these seeds: 94; 91.2 % over 500 trials). The former
+    # bootstrap over cycles held 83 here, 82 % over 500, its width 0.89 of the spread's
+    L = 3.5e-4
+    ests = [estimate_wear(noisy_hysteresis(L, s)) for s in range(100)]
+    R = ObserverSettings().sun_base_radius_m
+    lo = np.array([e.interval_m[0] for e in ests]) * 2 / R
+    hi = np.array([e.interval_m[1] for e in ests]) * 2 / R
+    Ls = np.array([e.lost_motion_rad for e in ests])
+    assert abs(Ls.mean() / L - 1) < 0.03  # unbiased (the 20 Hz filter removes the torque noise's bias)
+    covered = int(np.sum((lo <= L) & (L <= hi)))
+    assert 83 <= covered <= 97, covered
+    # the width follows the spread: the median half-width against 1.645 times the trials' spread
+    assert 0.75 < np.median(hi - lo) / 2 / (1.645 * Ls.std(ddof=1)) < 1.33
 
 
 @pytest.mark.parametrize("model", ["symmetric", "driveline"])
