@@ -33,10 +33,9 @@ from dataclasses import replace
 import numpy as np
 
 from sim_core.coupling import dynamics_at_wear
-from sim_core.dynamics_params import ReducerDynamics
+from sim_core.dynamics_params import OperatingPoint, ReducerDynamics
 from sim_core.models import DRIVELINE
 from sim_core.observer import ObserverSettings, estimate_wear
-from sim_core.dynamics_params import OperatingPoint
 from sim_core.reversal_test import ReversalTest, reversal_schedule
 from sim_core.schedule_run import run_schedule
 from sim_core.sensors import ResolverSpec, SensorBank, SensorSamples, SensorSpec, TorqueEstimateSpec
@@ -54,7 +53,8 @@ def worn(dyn: ReducerDynamics, cycles: float) -> ReducerDynamics:
 
 
 _KEYS = ("time_s", "motor_angle_rad", "motor_speed_rad_s", "wheel_angle_rad", "wheel_speed_rad_s", "motor_torque_nm")
-_truth_cache: dict[tuple[int, str], tuple[ReducerDynamics, list, float]] = {}  # (the plant kept alive: its id stays its own)
+# (plant id, model) -> (the plant, kept alive so that its id stays its own; chunks; wall time)
+_truth_cache: dict[tuple[int, str], tuple[ReducerDynamics, list, float]] = {}
 
 
 def truth_signals(dyn: ReducerDynamics, model, test: ReversalTest) -> tuple[list, float]:
@@ -152,7 +152,8 @@ def main() -> None:
     print(f"\n{summary['runs']} runs: |error| max {100 * summary['max_abs_error']:.1f} %, "
           f"rms {100 * summary['rms_error']:.1f} %, "
           f"{100 * summary['within_10_percent']:.0f} % within 10 %; 90 % interval holds the truth in "
-          f"{int(cov.sum())} ({100 * summary['coverage']:.1f} +- {100 * summary['coverage_standard_error']:.1f} %); width median {100 * summary['median_width']:.1f} %, max "
+          f"{int(cov.sum())} ({100 * summary['coverage']:.1f} +- {100 * summary['coverage_standard_error']:.1f} %); "
+          f"width median {100 * summary['median_width']:.1f} %, max "
           f"{100 * summary['max_width']:.1f} %; estimate {summary['estimate_s_median'] * 1e3:.0f} ms for "
           f"{summary['sensor_seconds_per_run']:.1f} s of signals "
           f"(real time x {summary['sensor_seconds_per_run'] / summary['estimate_s_median']:.0f})")

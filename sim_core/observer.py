@@ -36,9 +36,17 @@ driving, the ABS-class wheel angle is known only at its tone ring's edges (2 pi 
 wheel, 0.39 rad at the motor: a thousand times the lost motion), so D is not observable; the
 observer says so rather than guess.
 
-**Interval.** A block bootstrap over the half-cycles between reversals (each is one block:
-the samples of one flank), 400 resamples, the 5-95 % quantiles: a 90 % interval that carries
-the sensors' noise, the resolver's quantisation and the residual dynamics of each reversal.
+**Interval.** Half-cycles are the independent units: the noise of D, filtered at 20 Hz, forgets
+within 0.1 s, the half-cycles used are 0.43 s apart at the default test (the sub-threshold span
+and ``settle_s``), and the mean noise of neighbours is uncorrelated. L's
+variance is the sandwich G^-1 (sum_q u_q u_q') G^-1 over the half-cycles' scores u_q = X_q' r_q
+(X_q the half-cycle's regressors, r_q its residuals: all correlation within a half-cycle is
+kept), each corrected for the share of its residuals the fit's four parameters absorb (its
+leverage H_qq: u_q = X_q' (I - H_qq)^(-1/2) r_q, Bell and McCaffrey's CR2), and the interval is
+L +- t_(m-4) of that standard error, Student's t for m half-cycles less four parameters (the
+variance is read from 16 units at the default test). Nothing in it is fitted to a study;
+docs/observer.md ("Accuracy") says why the former bootstrap over cycles was too narrow and what
+the interval covers (noise, not the plant's model error: that bias is 0-1.3 %).
 
 **Choice of samples.** |T| >= ``torque_fraction`` of the window's 99th percentile of |T| (default 0.5: at
 a 2 Hz sinusoid that skips 83 ms around each reversal, where the free flight through the

@@ -24,8 +24,8 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         help="backlash and mean flank wear from motor/wheel angle, speed and torque signals (a CSV)",
         description="The wear observer (docs/observer.md): the lost motion at torque reversals at standstill, "
         "separated from the drive line's elastic wind-up by the sign of the torque, as the equivalent clearance "
-        "along the lines of action with a 90 %% interval (block bootstrap over the half-cycles), the reversals "
-        "used and the implied mean flank wear; or why it is not observable.",
+        "along the lines of action with a 90 %% interval (a cluster-robust t interval over the half-cycles), the "
+        "reversals used and the implied mean flank wear; or why it is not observable.",
     )
     p.add_argument("--signals", required=True, metavar="FILE.csv", help="the sensor signals (columns: docs/observer.md)")
     p.add_argument("--ratio", type=float, default=3.0, help="motor speed / wheel speed (default 3)")

@@ -20,7 +20,6 @@ import sys
 
 import numpy as np
 import pytest
-
 from scipy.signal import lfilter
 
 from sim_core.dynamics_params import Backlash, ReducerDynamics
