@@ -1,6 +1,6 @@
 """How well the wear observer (sim_core.observer) tells the clearance, shown honestly (issue #15 item 4).
 
-Run:  python bench/observer_accuracy.py [--seeds 20] [--quick] [--json logs/observer_accuracy.json]
+Run:  python bench/observer_accuracy.py [--seeds 30] [--quick] [--json logs/observer_accuracy.json]
 
 1. **Accuracy.** Runs of the active reversal test (sim_core.reversal_test: 20 N m at 0.5 Hz,
    8 cycles, at standstill) whose wear state is hidden from the observer: healthy and held
@@ -104,7 +104,7 @@ def mismatched(dyn: ReducerDynamics, which: str, f: float) -> ReducerDynamics:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--seeds", type=int, default=20, help="noise seeds per nominal case (a quarter per plant)")
+    ap.add_argument("--seeds", type=int, default=30, help="noise seeds per nominal case (a quarter per plant)")
     ap.add_argument("--quick", action="store_true", help="fewer runs (a smoke test)")
     ap.add_argument("--json", default=None)
     a = ap.parse_args()

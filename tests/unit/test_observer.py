@@ -2,7 +2,7 @@
 
 * a synthetic hysteresis D = a + c T + (L / 2) sgn(T): L exactly, with no sensor error; with
   correlated noise (20 ms) on D and white noise on T, the 90 % interval holds L in about 90 of
-  100 trials (a binomial band);
+  100 trials (a binomial band); the interval's leverage correction against its explicit form;
 * the paper's model and the drive line at standstill under the active reversal test
   (sim_core.reversal_test) with the car's default sensors: the equivalent clearance
   b_sp + b_rp within 10 %, its 90 % interval narrower than 30 % of it; ideal sensors on the
@@ -77,6 +77,35 @@ def test_the_interval_is_calibrated_on_a_noisy_hysteresis() -> None:
     assert 83 <= covered <= 97, covered
     # the width follows the spread: the median half-width against 1.645 times the trials' spread
     assert 0.75 < np.median(hi - lo) / 2 / (1.645 * Ls.std(ddof=1)) < 1.33
+
+
+def test_the_leverage_correction_is_cr2() -> None:
+    # the interval's in-subspace algebra against the explicit X_q' (I - H_qq)^(-1/2) r_q
+    from scipy.special import stdtrit
+
+    from sim_core.observer import _interval, _normal_equations
+
+    rng = np.random.default_rng(3)
+    used = [np.arange(20 * q, 20 * q + 20) for q in range(6)]
+    signs = [1, -1, 1, -1, 1, -1]
+    n = 120
+    T = np.concatenate([sg * (10 + 10 * rng.random(20)) for sg in signs])
+    dT = rng.normal(0, 30, n)
+    D = 4e-4 * T + 1e-3 * np.repeat(signs, 20) + rng.normal(0, 1e-5, n)
+    G, h = _normal_equations(D, T, dT, used, signs)
+    coef = np.linalg.solve(G.sum(axis=0), h.sum(axis=0))
+    lo, hi = _interval(G, h, coef, 0.9)
+    X = np.column_stack([np.ones(n), T, dT, 0.5 * np.repeat(signs, 20)])
+    Gi = np.linalg.inv(X.T @ X)
+    r = D - X @ coef
+    meat = np.zeros((4, 4))
+    for u in used:
+        w, E = np.linalg.eigh(np.eye(u.size) - X[u] @ Gi @ X[u].T)
+        uq = X[u].T @ (E @ ((E.T @ r[u]) / np.sqrt(w)))
+        meat += np.outer(uq, uq)
+    se = math.sqrt((Gi @ meat @ Gi)[3, 3])
+    assert (hi - lo) / 2 == pytest.approx(stdtrit(2, 0.95) * se, rel=1e-6)
+    assert (hi + lo) / 2 == pytest.approx(coef[3], rel=1e-12)
 
 
 @pytest.mark.parametrize("model", ["symmetric", "driveline"])
