@@ -36,9 +36,17 @@ driving, the ABS-class wheel angle is known only at its tone ring's edges (2 pi 
 wheel, 0.39 rad at the motor: a thousand times the lost motion), so D is not observable; the
 observer says so rather than guess.
 
-**Interval.** A block bootstrap over the half-cycles between reversals (each is one block:
-the samples of one flank), 400 resamples, the 5-95 % quantiles: a 90 % interval that carries
-the sensors' noise, the resolver's quantisation and the residual dynamics of each reversal.
+**Interval.** Half-cycles are the independent units: the noise of D, filtered at 20 Hz, forgets
+within 0.1 s, the half-cycles used are 0.43 s apart at the default test (the sub-threshold span
+and ``settle_s``), and the mean noise of neighbours is uncorrelated. L's
+variance is the sandwich G^-1 (sum_q u_q u_q') G^-1 over the half-cycles' scores u_q = X_q' r_q
+(X_q the half-cycle's regressors, r_q its residuals: all correlation within a half-cycle is
+kept), each corrected for the share of its residuals the fit's four parameters absorb (its
+leverage H_qq: u_q = X_q' (I - H_qq)^(-1/2) r_q, Bell and McCaffrey's CR2), and the interval is
+L +- t_(m-4) of that standard error, Student's t for m half-cycles less four parameters (the
+variance is read from 16 units at the default test). Nothing in it is fitted to a study;
+docs/observer.md ("Accuracy") says why the former bootstrap over cycles was too narrow and what
+the interval covers (noise, not the plant's model error: that bias is 0-1.3 %).
 
 **Choice of samples.** |T| >= ``torque_fraction`` of the window's 99th percentile of |T| (default 0.5: at
 a 2 Hz sinusoid that skips 83 ms around each reversal, where the free flight through the
@@ -70,8 +78,8 @@ class ObserverSettings:
     min_torque_nm: a reversal needs |T| beyond this on both sides (> 0, default 2 N m);
     settle_s in [0, 10]; rate_window_s: half the span of the torque rate's central difference,
     in (0, 1]; filter_hz: the zero-phase low-pass of torque and D before the fit, in [0, 1e5]
-    (0: none; default 20 Hz, 40 times a 0.5 Hz test); min_reversals (>= 2); bootstrap resamples (>= 50); level of the
-    interval in (0, 1) (default 0.9); seed of the bootstrap."""
+    (0: none; default 20 Hz, 40 times a 0.5 Hz test); min_reversals (>= 2); level of the
+    interval in (0, 1) (default 0.9)."""
 
     ratio: float = 3.0
     sun_base_radius_m: float = 0.056381557247154504
@@ -82,9 +90,7 @@ class ObserverSettings:
     rate_window_s: float = 0.005
     filter_hz: float = 20.0
     min_reversals: int = 4
-    bootstrap: int = 400
     level: float = 0.9
-    seed: int = 0
 
     def __post_init__(self) -> None:
         # (name, value, lo, hi, lo_open, hi_open)
@@ -99,9 +105,7 @@ class ObserverSettings:
                      ("level", self.level, 0.0, 1.0, True, True)):
             name, v, lo, hi, lo_open, hi_open = args
             _check_range(name, v, lo, hi, lo_open=lo_open, hi_open=hi_open)
-        for name, n, least in (("min_reversals", self.min_reversals, 2), ("bootstrap", self.bootstrap, 50),
-                               ("seed", self.seed, 0)):
-            _check_int(name, n, least)
+        _check_int("min_reversals", self.min_reversals, 2)
 
 
 @dataclass(frozen=True)
@@ -149,9 +153,10 @@ def _fit(D: np.ndarray, T: np.ndarray, dT: np.ndarray, s: np.ndarray) -> tuple[n
     return coef, float(np.sqrt(np.mean(r * r))) if r.size else math.nan
 
 
-def estimate_wear(samples: SensorSamples, settings: ObserverSettings | None = None) -> WearEstimate:
-    """The lost motion and equivalent clearance (module docstring) from sensor readings."""
-    cfg = settings or ObserverSettings()
+def _half_cycles(samples: SensorSamples, cfg: ObserverSettings) -> (
+        tuple[np.ndarray, np.ndarray, np.ndarray, list[np.ndarray], list[int], int] | WearEstimate):
+    """D, T, dT/dt (filtered) and the half-cycles used (sample indices, torque sign) with the
+    reversals counted; or the reason the window is not observable."""
     t = np.asarray(samples.time_s, dtype=float)
     if t.size < 10:
         return _none(f"too few samples ({t.size})", 0, cfg.level, int(t.size))
@@ -207,40 +212,64 @@ def estimate_wear(samples: SensorSamples, settings: ObserverSettings | None = No
     if rev < cfg.min_reversals or len(set(signs)) < 2:
         return _none(f"{rev} torque reversals at standstill with |T| >= {thr:.3g} N m (need {cfg.min_reversals})",
                      rev, cfg.level, int(t.size))
+    return D, T, dT, used, signs, rev
+
+
+def estimate_wear(samples: SensorSamples, settings: ObserverSettings | None = None) -> WearEstimate:
+    """The lost motion and equivalent clearance (module docstring) from sensor readings."""
+    cfg = settings or ObserverSettings()
+    hc = _half_cycles(samples, cfg)
+    if isinstance(hc, WearEstimate):
+        return hc
+    D, T, dT, used, signs, rev = hc
     allidx = np.concatenate(used)
     s = np.concatenate([np.full(u.size, sg, dtype=float) for u, sg in zip(used, signs)])
     coef, res = _fit(D[allidx], T[allidx], dT[allidx], s)
     L = float(coef[3])
-    # the bootstrap resamples whole cycles (a half-cycle of each sign, as they follow each other:
-    # neighbouring half-cycles share the drive line's slow state, so they are not independent),
-    # on each cycle's normal equations (the fit is linear: a resample is a sum of 4 x 4 blocks)
-    G = np.empty((len(used), 4, 4))
-    h = np.empty((len(used), 4))
-    for q, (u, sg) in enumerate(zip(used, signs)):
-        X = np.column_stack([np.ones(u.size), T[u], dT[u], np.full(u.size, 0.5 * sg)])
-        G[q], h[q] = X.T @ X, X.T @ D[u]
-    units = [list(range(k, min(k + 2, len(used)))) for k in range(0, len(used), 2)]
-    if len(units) > 1 and len(units[-1]) == 1:
-        units[-2] += units.pop()
-    Gu = np.array([G[u].sum(axis=0) for u in units])
-    hu = np.array([h[u].sum(axis=0) for u in units])
-    rng = np.random.default_rng(cfg.seed)
-    counts = rng.multinomial(len(units), np.full(len(units), 1.0 / len(units)), size=cfg.bootstrap)
-    boots = np.full(cfg.bootstrap, np.nan)
-    for k in range(cfg.bootstrap):
-        try:
-            boots[k] = np.linalg.solve(np.tensordot(counts[k], Gu, 1), counts[k] @ hu)[3]
-        except np.linalg.LinAlgError:  # a resample without one of the signs: no lost motion in it
-            pass
-    boots = boots[np.isfinite(boots)]
-    lo_q, hi_q = (1 - cfg.level) / 2, 1 - (1 - cfg.level) / 2
-    Llo, Lhi = float(np.quantile(boots, lo_q)), float(np.quantile(boots, hi_q))
+    Llo, Lhi = _interval(*_normal_equations(D, T, dT, used, signs), coef, cfg.level)
     R = cfg.sun_base_radius_m
     bs = L * R / 2
     iv = (Llo * R / 2, Lhi * R / 2)
     h0 = cfg.healthy_backlash_sum_m
     return WearEstimate(True, "", L, bs, iv, rev, (bs - h0) / 4, ((iv[0] - h0) / 4, (iv[1] - h0) / 4),
                         float(coef[1]), res, int(allidx.size), cfg.level)
+
+
+def _normal_equations(D: np.ndarray, T: np.ndarray, dT: np.ndarray, used: list[np.ndarray],
+                      signs: list[int]) -> tuple[np.ndarray, np.ndarray]:
+    """Each half-cycle's normal equations of the fit (the fit is linear: the whole fit's are their sum)."""
+    G = np.empty((len(used), 4, 4))
+    h = np.empty((len(used), 4))
+    for q, (u, sg) in enumerate(zip(used, signs)):
+        X = np.column_stack([np.ones(u.size), T[u], dT[u], np.full(u.size, 0.5 * sg)])
+        G[q], h[q] = X.T @ X, X.T @ D[u]
+    return G, h
+
+
+def _interval(G: np.ndarray, h: np.ndarray, coef: np.ndarray, level: float) -> tuple[float, float]:
+    """The interval of L (module docstring, "Interval"): a cluster-robust standard error over the
+    half-cycles (their normal equations G, h; the fit's coefficients), each half-cycle's score
+    corrected for its own leverage (Bell and McCaffrey's CR2), with Student's t of m - 4 degrees of
+    freedom for m half-cycles."""
+    Gi = np.linalg.inv(G.sum(axis=0))
+    m = len(G)
+    U = np.empty((m, 4))
+    for q in range(m):
+        g = h[q] - G[q] @ coef  # X_q' r_q: the half-cycle's score at the fit
+        # X_q = Q R in the half-cycle's own column space (rank 3: the constant and the sign are
+        # one column within a half-cycle); its leverage on the fit is Q M Q', M = R G^-1 R', and
+        # X_q' (I - Q M Q')^(-1/2) r_q = R' (I - M)^(-1/2) Q' r_q, with Q' r_q = R'^+ g
+        lam, V = np.linalg.eigh(G[q])
+        k = lam > 1e-10 * lam.max()
+        R = np.sqrt(lam[k])[:, None] * V[:, k].T
+        w, E = np.linalg.eigh(np.eye(int(k.sum())) - R @ Gi @ R.T)
+        Qr = (V[:, k].T @ g) / np.sqrt(lam[k])
+        U[q] = R.T @ (E @ ((E.T @ Qr) / np.sqrt(np.clip(w, 1e-9, None))))
+    se = math.sqrt(max(float((Gi @ (U.T @ U) @ Gi)[3, 3]), 0.0))
+    from scipy.special import stdtrit
+
+    half = float(stdtrit(max(m - 4, 1), 1 - (1 - level) / 2)) * se
+    return float(coef[3]) - half, float(coef[3]) + half
 
 
 def samples_from_csv(path: str) -> SensorSamples:
