@@ -310,7 +310,7 @@ class Stepper:
         h = T_period / n, doubled (n 2^m, a finer table) as often as needed to keep h times
         the highest natural frequency <= :attr:`STEP_BOUND` at the chunk's lowest speed.
         The Stepper must be at a period boundary (phase 0); a model with ``run_schedule``
-        (symmetric, driveline).  Afterwards it
+        (symmetric, general, driveline).  Afterwards it
         holds the last period's operating point.  ``plan``: the schedule's plan of these
         periods from now, when the caller has made it already (``schedule.plan(dyn,
         time_s, periods, until_s)``)."""
@@ -359,7 +359,7 @@ class Stepper:
         a function of the time [s] (a schedule's motor_torque: evaluated at every step's
         middle, so a torque that changes at rest, a reversal test, is followed smoothly).
         wheel_torque_nm None: i T_m (at rest nothing accelerates).  A model with
-        ``run_standstill`` (symmetric, driveline)."""
+        ``run_standstill`` (symmetric, general, driveline)."""
         from .schedule import rigid_body_balance
 
         if not (duration_s > 0 and math.isfinite(duration_s)):
@@ -373,9 +373,7 @@ class Stepper:
         tm = (np.asarray(motor_torque_nm(t_step - 0.5 * h / sc.omega_d), dtype=float) if callable(motor_torque_nm)
               else np.full(steps, float(motor_torque_nm)))
         tw = rigid_body_balance(self.dyn).ratio * tm if wheel_torque_nm is None else np.full(steps, float(wheel_torque_nm))
-        row = np.array(self._tab[2 * self.k])
-        row[2:4] = 0.0  # the imposed transmission error does not accelerate at rest
-        frozen = np.ascontiguousarray(np.repeat(row[None, :], 3, axis=0))
+        frozen = self.reducer_model.standstill_rows(self._tab, self.k)  # no transmission error at rest
         out = np.empty((steps, self._m))
         status, done = self.reducer_model.run_standstill(self.y, frozen, self._prm, h, tm, tw, self.dyn,
                                                          self.settings.divergence_bound, out)

@@ -40,9 +40,9 @@ How the interface is meant to grow (the open issues; none of this is implemented
   place the step comes from (the Stepper starts a new time segment whenever it
   changes); a kernel whose step changes within a run reports the time it reached
   (another entry of the state), and the Stepper takes its time from there.
-* **Standstill** (Omega_m = 0): there is no excitation period; ``step_size`` then comes
-  from a time step in the settings, and the once-per-period divergence check of the
-  kernels becomes a check every ``n_per`` steps (which is what the kernels count).
+* **Standstill** (Omega_m = 0), done by the three models here (:meth:`ReducerModel.run_standstill`
+  on the frozen rows of :meth:`ReducerModel.standstill_rows`); a model's step at rest comes
+  from its :meth:`ReducerModel.natural_frequencies`.
 * **Per-flank clearances and per-planet stiffness / transmission error**: the
   parameter tuple and the table are the model's own layout, so drive- and
   coast-flank clearances are more rows of the general model's per-planet array q, and
@@ -209,13 +209,23 @@ class ReducerModel(ABC):
         """The motor's torque [N m] at the states A: the reference (the paper's constant torque)."""
         return reference_nm
 
+    def standstill_rows(self, tab: np.ndarray, k: int) -> np.ndarray:
+        """The frozen table of :meth:`run_standstill`: row 2k of ``tab`` three times (the
+        step's start, middle and end), the imposed transmission error's entries zeroed (it
+        does not accelerate at rest); the symmetric layout (columns 2 and 3), the general
+        model overrides it for its (12, N) rows."""
+        row = np.array(tab[2 * k])
+        row[2:4] = 0.0
+        return np.ascontiguousarray(np.repeat(row[None, :], 3, axis=0))
+
     # -- optional capabilities ---------------------------------------------------
     def run_schedule(self, y: np.ndarray, tab: np.ndarray, prm: ModelParams, n_per: int, plan: PeriodPlan,
                      dyn: ReducerDynamics, bound: float, out: np.ndarray) -> tuple[int, int]:
         """Advance y through the periods of ``plan`` (sim_core.schedule), n_per steps each on
         ``tab`` (sim_core.kernels.sym_run_periods); every step to out; returns (status,
         periods done). Not every model follows a schedule."""
-        raise ParameterError("model", self.name, "a model that follows a schedule ('symmetric', 'driveline')")
+        raise ParameterError("model", self.name,
+                             "a model that follows a schedule ('symmetric', 'general', 'driveline')")
 
     def run_standstill(self, y: np.ndarray, row: np.ndarray, prm: ModelParams, h: float,
                        motor_torque_nm: np.ndarray, wheel_torque_nm: np.ndarray, dyn: ReducerDynamics, bound: float,
@@ -223,7 +233,7 @@ class ReducerModel(ABC):
         """Advance y one step of h per entry of the torques (each step's, at its middle) with
         the mesh at rest on the excitation row ``row`` (3, k) (Stepper.advance_standstill);
         every step to out; returns (status, steps done)."""
-        raise ParameterError("model", self.name, "a model with standstill ('symmetric', 'driveline')")
+        raise ParameterError("model", self.name, "a model with standstill ('symmetric', 'general', 'driveline')")
 
     def monodromy(self, y0: np.ndarray, tab: np.ndarray, prm: ModelParams, n_per: int,
                   periods: int) -> tuple[np.ndarray, np.ndarray]:

@@ -6,10 +6,14 @@ Its parameters are ``(p, q)``: p as :data:`sim_core.scaling.PARAM_NAMES` (the me
 c_sp .. b_rp unused) and q (4, N), the per-planet rows :data:`GEN_PLANET_PARAMS`; its
 table the (2n + 1, 12, N) blocks of :func:`sim_core.tables.gen_tables`, rows
 :data:`GEN_TABLE_ROWS` (with the per-flank stiffness and profile errors of
-``ReducerDynamics.flanks``); its kernel :func:`sim_core.kernels.gen_run`.
+``ReducerDynamics.flanks``); its kernels :func:`sim_core.kernels.gen_run` and, for a
+schedule and at standstill, :func:`sim_core.kernels_general.gen_run_periods` (the same RK4
+step).
 """
 
 from __future__ import annotations
+
+from typing import TYPE_CHECKING
 
 import numpy as np
 import numpy.typing as npt
@@ -20,6 +24,9 @@ from ..model import GEN_ROWS, GEN_STATE_NAMES, gen_jacobian, gen_rhs, gen_state_
 from ..scaling import common_parameters, mesh_damping, scales
 from ..tables import gen_excitation_at, gen_tables
 from .base import EquilibriumProblem, ModelParams, ModelSeries, ReducerModel, register_model
+
+if TYPE_CHECKING:
+    from ..schedule import PeriodPlan
 
 __all__ = ["GeneralModel", "GENERAL", "general_parameters", "GEN_PLANET_PARAMS", "GEN_TABLE_ROWS"]
 
@@ -127,6 +134,67 @@ class GeneralModel(ReducerModel):
             return J
 
         return EquilibriumProblem(y, F, jac)
+
+    def natural_frequencies(self, dyn: ReducerDynamics) -> np.ndarray:
+        """w_i / w_d (ascending) of the linear system with every planet's mean stiffness, every
+        mesh in contact (no backlash, no transmission error; damping kept, as
+        sim_core.analysis.parametric.mean_frequencies for the symmetric model): the in-phase
+        modes and the N - 1 planet modes the symmetric model has not."""
+        from ..analysis.parametric import linear_system
+
+        lin = linear_system(dyn)
+        p, q = general_parameters(lin, OperatingPoint())
+        q[_Q["b_sp"]] = 0.0
+        q[_Q["b_rp"]] = 0.0  # the planets' own clearances (PlanetMesh overrides) too
+        s = scales(lin)
+        pm = lin.planet_meshes()
+        ex = np.zeros((len(GEN_TABLE_ROWS), len(pm)))
+        ex[_T["kappa_sp"]] = [x["sun_planet"].mean_n_per_m / s.k_ref for x in pm]
+        ex[_T["kappa_rp"]] = [x["planet_ring"].mean_n_per_m / s.k_ref for x in pm]
+        ex[_T["kappa_sp_coast"]] = ex[_T["kappa_sp"]]
+        ex[_T["kappa_rp_coast"]] = ex[_T["kappa_rp"]]
+        m = gen_state_size(len(pm))
+        y = np.zeros(m)
+        y[_S["S"]], y[_PLANETS::2] = 2.0, 1.0  # every mesh in contact (b = 0: slope 1 for x != 0)
+        J = np.empty((m, m))
+        gen_jacobian(y, ex, p, q, J)
+        ev = np.linalg.eigvals(J)
+        return np.sort(ev.imag[ev.imag > 0])
+
+    def standstill_rows(self, tab: np.ndarray, k: int) -> np.ndarray:
+        """Row 2k of the general table (12, N) three times, the imposed transmission error's
+        rows (E sin, E cos of both meshes) zeroed: at rest it neither moves nor accelerates
+        (the symmetric model's rule, so the two agree on identical in-phase planets)."""
+        row = np.array(tab[2 * k])
+        row[_T["E_sin_sp"]:_T["E_cos_rp"] + 1] = 0.0
+        return np.ascontiguousarray(np.repeat(row[None], 3, axis=0))
+
+    def run_schedule(self, y: np.ndarray, tab: np.ndarray, prm: ModelParams, n_per: int, plan: "PeriodPlan",
+                     dyn: ReducerDynamics, bound: float, out: np.ndarray) -> tuple[int, int]:
+        from ..kernels_general import gen_run_periods
+        from ..scaling import motor_torque_bar, wheel_torque_bar
+
+        p, q = prm
+        sc = scales(dyn)
+        tm = np.array([motor_torque_bar(v, sc) for v in plan.motor_torque_nm])
+        tw = np.array([wheel_torque_bar(v, sc) for v in plan.wheel_torque_nm])
+        status, done = gen_run_periods(y, tab, p, q, n_per, np.asarray(plan.omega_m, dtype=float), tm, tw, bound, out)
+        return int(status), int(done)
+
+    def run_standstill(self, y: np.ndarray, row: np.ndarray, prm: ModelParams, h: float,
+                       motor_torque_nm: np.ndarray, wheel_torque_nm: np.ndarray, dyn: ReducerDynamics, bound: float,
+                       out: np.ndarray) -> tuple[int, int]:
+        from ..kernels_general import gen_run_periods
+
+        p, q = prm
+        sc = scales(dyn)
+        tm = np.asarray(motor_torque_nm, dtype=float) / (sc.R_s * sc.k_ref * sc.b_d)  # scaling.motor_torque_bar
+        tw = np.asarray(wheel_torque_nm, dtype=float) / (sc.R_c * sc.k_ref * sc.b_d)  # scaling.wheel_torque_bar
+        # one "period" of one step per entry (the symmetric model's rule): Omega = 2 pi / h sets the
+        # step only, the frozen row (standstill_rows) has no transmission error for it to drive
+        om = np.full(tm.size, 2.0 * np.pi / h)
+        status, done = gen_run_periods(y, row, p, q, 1, om, tm, tw, bound, out)
+        return int(status), int(done)
 
 
 GENERAL = register_model(GeneralModel())
