@@ -11,7 +11,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from sim_core.dynamics_params import IntegrationSettings, OperatingPoint, ReducerDynamics, TransmissionError
+from sim_core.dynamics_params import OperatingPoint, ReducerDynamics, TransmissionError
 from sim_core.equilibrium import static_equilibrium
 from sim_core.model import sym_forces, sym_row
 from sim_core.models.symmetric import symmetric_parameters
@@ -156,9 +156,8 @@ def test_bad_schedules_are_refused():
     st.advance(3)
     with pytest.raises(ParameterError, match="phase index"):
         st.follow(schedule([0.0, 1.0], [0.2, 0.2], [1.0, 1.0]), 2)
-    with pytest.raises(ParameterError, match="model"):
-        Stepper(DYN, OperatingPoint(0.2), IntegrationSettings(), model="general").follow(
-            schedule([0.0, 1.0], [0.2, 0.2], [1.0, 1.0]), 2)
+    # (the general model follows schedules too: tests/unit/test_general_schedule.py, also for
+    # the refusal of a model without run_schedule)
 
 
 def test_buffered_samples_give_the_same_curve_whenever_they_arrive():
