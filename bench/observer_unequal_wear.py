@@ -130,6 +130,7 @@ def one(base: ReducerDynamics, case: str, c: float, seed: int, test: ReversalTes
             "predicted_m": predicted_sum(dyn, B, cj, test), "engage_torque_nm": engage_torque_nm(dyn, B, cj).tolist(),
             "covers_mean": bool(lo <= mean <= hi), "covers_min": bool(lo <= mn <= hi),
             "position": (e - mn) / (mx - mn) if mx > mn else float("nan"),  # 0: the min, 1: the max
+            "compliance_rad_per_nm": est.compliance_rad_per_nm, "residual_rad": est.residual_rad,
             "observable": est.observable, "simulate_s": t1 - t0, "estimate_s": t2 - t1,
             "sensor_s": float(S.time_s[-1] - S.time_s[0]) if len(S) else 0.0}
 
@@ -173,6 +174,16 @@ def main() -> None:
                       f"{r['interval_m'][1] * u:6.3f}] pred {r['predicted_m'] * u:6.3f}  pos {r['position']:5.2f}  "
                       f"{'in ' if r['covers_mean'] else 'OUT'}", flush=True)
     wall = time.perf_counter() - t_all
+    # the fit's compliance c: the loaded planets show in it (mesh part 1 / (R_s^2 sum_loaded k_j));
+    # against every uniform run's (the seeds scatter it by about 10 %)
+    ref = float(np.mean([r["compliance_rad_per_nm"] for r in runs if r["case"] == "uniform"]))
+    print(f"\nthe fit's compliance c / {ref:.3e} rad/N m (the mean of the uniform runs), mean and spread over seeds:")
+    for c in cycles:
+        cols = []
+        for case in CASES:
+            v = np.array([r["compliance_rad_per_nm"] for r in runs if r["cycles"] == c and r["case"] == case]) / ref
+            cols.append(f"{case} {v.mean():5.2f} +- {v.std():4.2f}")
+        print(f"{c:7.0e}  " + "  ".join(cols))
     uneq = [r for r in runs if r["case"] != "uniform"]
     summary = {
         "runs": len(runs) + len(big), "wall_s": wall,
