@@ -27,7 +27,7 @@ A third model is one new module: a subclass of :class:`ReducerModel` with its ke
 registered with :func:`register_model` (for the ``model="name"`` strings; an instance
 can be passed wherever a name is accepted) and imported in ``sim_core.models``.
 
-How the interface is meant to grow (the open issues; none of this is implemented):
+How the interface is meant to grow (the open issues; none of this is implemented but standstill):
 
 * **Speed that changes in time**, the excitation phase carried as a state: the model
   adds the phase (and, if wanted, the speed) to its state (``state_size``,
