@@ -20,7 +20,7 @@ def export_sensors(recording: str | Path, csv_path: str | Path) -> int:
     from mcap_ros2.decoder import DecoderFactory
 
     from sim_core.observer import samples_to_csv
-    from sim_core.sensors import SensorSamples
+    from sim_core.sensors import SENSOR_COLUMNS, SensorSamples
 
     rec = read_recording(recording)
     topics = [t for t in rec.channels if t.rstrip("/").endswith("reducer/sensors")]
@@ -29,7 +29,7 @@ def export_sensors(recording: str | Path, csv_path: str | Path) -> int:
                           "sensor_rate_hz > 0, e.g. --scenario reversal-test)")
     fac = DecoderFactory()
     decoders: dict[int, object] = {}
-    cols: dict[str, list[np.ndarray]] = {k: [] for k in SensorSamples.__dataclass_fields__}
+    cols: dict[str, list[np.ndarray]] = {k: [] for k in SENSOR_COLUMNS}  # the CSV's (not the housing)
     names = (("time", "time_s"), ("motor_angle", "motor_angle_rad"), ("motor_speed", "motor_speed_rad_s"),
              ("wheel_angle", "wheel_angle_rad"), ("wheel_speed", "wheel_speed_rad_s"), ("motor_torque", "motor_torque_nm"))
     for _ch, schema, m in rec.iter_raw(topics):
