@@ -204,8 +204,27 @@ def spin_until(executor: Executor, nodes: Sequence[Any], stop: StopFlag, linger_
             return
 
 
+def flush_publishers(node: Any, deadline_s: float = 2.0) -> None:
+    """Wait, at most ``deadline_s`` in all, until the readers of every publisher of ``node`` have
+    acknowledged what it published (a no-op for best-effort ones): what a node publishes as it
+    stops (the observer's last estimate) reaches the recorder before the node is destroyed,
+    which would otherwise drop it with the writer (seen: the last WearEstimate of a run lost)."""
+    from rclpy.duration import Duration
+
+    t_end = time.monotonic() + deadline_s
+    for p in list(getattr(node, "publishers", ())):
+        left = t_end - time.monotonic()
+        if left <= 0:
+            return
+        try:
+            p.wait_for_all_acked(Duration(nanoseconds=int(left * 1e9)))
+        except Exception:  # noqa: BLE001 - a destroyed or failed publisher: nothing to wait for
+            pass
+
+
 def close_nodes(executor: Executor | None, nodes: Iterable[Any]) -> None:
-    """Close (worker threads first), shut the executor down, destroy the nodes."""
+    """Close (worker threads first), let the readers acknowledge what the nodes published
+    (:func:`flush_publishers`), shut the executor down, destroy the nodes."""
     nodes = list(nodes)
     for n in nodes:
         close = getattr(n, "close", None)
@@ -214,6 +233,8 @@ def close_nodes(executor: Executor | None, nodes: Iterable[Any]) -> None:
                 close()
             except Exception as exc:  # noqa: BLE001 - go on closing the others
                 print(f"close {n.get_name()}: {type(exc).__name__}: {exc}", file=sys.stderr, flush=True)
+    for n in nodes:
+        flush_publishers(n)
     if executor is not None:
         for n in nodes:
             try:
