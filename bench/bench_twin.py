@@ -1,6 +1,6 @@
 """Benchmark of the whole twin: sustained real-time factor against the bare kernel's.
 
-    .venv/bin/python bench/bench_twin.py [--runs 1] [--layout processes] [--profile]
+    .venv/bin/python bench/bench_twin.py [--runs 1] [--layout processes] [--profile] [--condition]
                                          [--scenario wear-story] [--sim-duration 20]
 
 One run of ``wear-reducer twin`` (default scenario, everything on: state and forces at
@@ -78,6 +78,8 @@ def run_twin(args, env, logs: Path, profile: Path | None) -> tuple[dict, float]:
         cmd += ["--sim-duration", str(args.sim_duration)]
     for item in args.set:
         cmd += ["--set", item]
+    if args.condition:
+        cmd += ["--condition"]
     if profile is not None:
         cmd = [shutil.which("py-spy") or str(Path(sys.executable).parent / "py-spy"), "record", "--subprocesses",
                "--nonblocking", "--format", "raw", "-r", "200", "-o", str(profile), "--"] + cmd
@@ -211,6 +213,7 @@ def main() -> int:
     ap.add_argument("--sim-duration", type=float, default=None)
     ap.add_argument("--profile", action="store_true", help="py-spy the run (slower) and print where time goes")
     ap.add_argument("--set", action="append", default=[], metavar="NODE.PARAM=VALUE", help="passed to the twin")
+    ap.add_argument("--condition", action="store_true", help="the twin's --condition (housing sensor, condition_node)")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
     env = _env()
