@@ -102,6 +102,10 @@ class ConditionNode(Node):
         sub = self.create_subscription(SensorSamples, topic_name(T_SENSORS), self._on_sensors,
                                        qos_profile("reliable", 1000))
         self.counts = {T_SENSORS: 0}
+        self._span = [float("nan"), float("nan")]  # first and last sample time seen [s]
+        from wear_reducer.diagnostics import NodeDiagnostics
+
+        self.diagnostics = NodeDiagnostics(self, "condition", self.report)
         self.progress = ProgressReporter(self, self.counts, lambda: subscriptions_matched([sub]) and
                                          self.pub.get_subscription_count() >= cfg["ready_subscribers"])
 
@@ -111,6 +115,9 @@ class ConditionNode(Node):
 
         try:
             s = sensor_samples_from_msg(msg)
+            if len(s):
+                self._span = [float(s.time_s[0]) if self._span[0] != self._span[0] else self._span[0],
+                              float(s.time_s[-1])]
             w0 = time.perf_counter()
             recs = self.monitor.feed(s)
             self.busy_s += time.perf_counter() - w0
@@ -125,8 +132,18 @@ class ConditionNode(Node):
             self.pub.publish(condition_to_msg(r, self.settings))
             self.published += 1
 
+    def report(self) -> dict:
+        """/diagnostics values: the samples' simulated span, the wall time spent on it, and the
+        real-time margin (simulated seconds per second of the node's own work)."""
+        span = self._span[1] - self._span[0] if self._span[0] == self._span[0] else 0.0
+        margin = span / self.busy_s if self.busy_s > 0 else float("inf")
+        return {"sim_time_s": f"{self._span[1]:.6g}", "published": self.published, "busy_wall_s": f"{self.busy_s:.4g}",
+                "real_time_margin": f"{margin:.4g}"}
+
     def close(self) -> None:
         self.progress.close()
+        self.diagnostics.publish()
+        self.diagnostics.close()
 
 
 def main(argv: Any = None) -> int:

@@ -476,7 +476,7 @@ def _final(monitor, report_path: Path) -> dict:
         diag = json.loads(report_path.read_text())
     except (OSError, ValueError):
         pass
-    out = {"sim_node": diag, "lyapunov_history": monitor.history}
+    out = {"sim_node": diag, "lyapunov_history": monitor.history, **({"readers": monitor.readers} if monitor.readers else {})}
     if monitor.wear:
         w = monitor.wear
         out["wear"] = {"mesh_cycles": w["mesh_cycles"],

@@ -156,6 +156,7 @@ class Monitor:
         from wear_reducer_interfaces.msg import LyapunovEstimate, WearState
 
         self.diag: dict = {}
+        self.readers: dict = {}  # the sensors' readers' last /diagnostics (observer, condition): their margins
         self.wear: dict | None = None
         self.lyap: dict | None = None
         self.history: list = []
@@ -168,6 +169,8 @@ class Monitor:
 
     def _on_diag(self, msg):
         for s in msg.status:
+            if s.name.endswith((": observer", ": condition")):
+                self.readers[s.name] = {kv.key: kv.value for kv in s.values}
             if s.name.endswith(self.role):
                 self.diag = {kv.key: kv.value for kv in s.values}
                 self.diag["level"] = int.from_bytes(s.level, "little") if isinstance(s.level, bytes) else int(s.level)
