@@ -235,7 +235,8 @@ def main() -> int:
            "cpu_s_per_sim_s_during_run": {n: round(c / sim, 4) for n, c in
                                           sorted(cpu_in_window(cpu, rtf["wall_0"], rtf["wall_1"]).items())},
            "published": {k2: summ["sim_node"].get(k2) for k2 in ("messages_published", "poincare_published")},
-           "wait_wall_s": summ["sim_node"].get("wait_wall_s")}
+           "wait_wall_s": summ["sim_node"].get("wait_wall_s"),
+           "wait_and_check_wall_s": summ["sim_node"].get("wait_and_check_wall_s")}
     if prof is not None and prof.exists():
         res["profile"] = profile_summary(prof)
     if args.json:
@@ -252,7 +253,8 @@ def main() -> int:
               ", ".join(f"{n} {v:.3f}" for n, v in res["cpu_s_per_sim_s"].items()))
         print("CPU s per simulated s, during the recorded run: " +
               ", ".join(f"{n} {v:.3f}" for n, v in res["cpu_s_per_sim_s_during_run"].items()))
-        print(f"sim_node waits (wall s): {res['wait_wall_s']}")
+        print(f"sim_node waits (wall s, blocked): {res['wait_wall_s']}; with the checks' own work: "
+              f"{res['wait_and_check_wall_s']}")
         for p, rows in res.get("profile", {}).items():
             print(f"  {p}: " + "; ".join(f"{f} {s}%" for f, s in rows))
     shutil.rmtree(tmp, ignore_errors=True)

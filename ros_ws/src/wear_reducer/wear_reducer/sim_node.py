@@ -234,7 +234,8 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
         self._block_force = [0.0, 0.0, 0]  # sums of chunk means x periods, periods
         self._block_flank: list | None = None  # per-phase flank load sums (sp, rp) and counts
         self._block_start_s = 0.0
-        self.wait_wall_s = {"start": 0.0, "readers": 0.0, "wear": 0.0}
+        self.wait_wall_s = {"start": 0.0, "readers": 0.0, "wear": 0.0}  # blocked, per reason
+        self.check_wall_s: dict[str, float] = {}  # in _wait in all: blocked plus the checks' own work
         self._rtf_window = [time.perf_counter(), 0.0]
         self.real_time_factor = 0.0
         self._throttle_ref: tuple[float, float] | None = None
@@ -333,11 +334,13 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
         """Wait while ``blocked()`` returns a non-empty reason; False on stop or timeout, and
         (but the start) when the node is deactivated: nothing has been done yet then."""
         t0 = time.monotonic()
+        since = None  # blocked from then on: what wait_wall_s counts (not the checks' own work)
         try:
             while True:
                 why = blocked()
                 if not why:
                     return True
+                since = time.monotonic() if since is None else since
                 self.waiting = f"{what}: {why}"
                 if self._stop.is_set() or (what != "start" and not self._active.is_set()):
                     return False
@@ -346,7 +349,8 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
                 self.gate.changed.wait(0.005)
                 self.gate.changed.clear()
         finally:
-            self.wait_wall_s[what] = self.wait_wall_s.get(what, 0.0) + time.monotonic() - t0
+            self.wait_wall_s[what] = self.wait_wall_s.get(what, 0.0) + (time.monotonic() - since if since else 0.0)
+            self.check_wall_s[what] = self.check_wall_s.get(what, 0.0) + time.monotonic() - t0
             self.waiting = ""
 
     def _run(self) -> None:

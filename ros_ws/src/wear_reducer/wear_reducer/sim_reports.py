@@ -183,6 +183,7 @@ class SimReports:
             "wear_states_applied": str(self.wear_applied), "resets": str(self.resets),
             "reader_restarts": str(self.gate.restarts()),
             "wait_wall_s": ", ".join(f"{k} {v:.3f}" for k, v in self.wait_wall_s.items()),
+            "wait_and_check_wall_s": ", ".join(f"{k} {v:.3f}" for k, v in self.check_wall_s.items()),
             "backlash_sun_planet": f"{st.dyn.backlash.sun_planet:.9g}",
             "backlash_planet_ring": f"{st.dyn.backlash.planet_ring:.9g}",
             "k_sun_planet_mean_n_per_m": f"{st.dyn.sun_planet.mean_n_per_m:.9g}",
