@@ -267,6 +267,7 @@ class ScheduleBuffer:
         self.dropped = 0
         self.ended = False  # no samples will follow: the curve is final up to the last one
         self._cache: OperatingSchedule | None = None
+        self.builds = 0  # schedules built (each a PCHIP set: the cost of a changing buffer)
 
     def add(self, t_s: float, motor_speed_rad_s: float, motor_torque_nm: float) -> bool:
         """Append a sample; False (and counted) when its stamp is not after the last one."""
@@ -306,4 +307,5 @@ class ScheduleBuffer:
             return None
         if self._cache is None:
             self._cache = OperatingSchedule(tuple(self._t), tuple(self._w), tuple(self._tq), self.min_omega_m)
+            self.builds += 1
         return self._cache

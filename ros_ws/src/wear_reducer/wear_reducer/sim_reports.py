@@ -194,5 +194,6 @@ class SimReports:
         if cfg["operating_point_input"]:
             vals["operating_point_samples"] = str(self.input_received)
             vals["operating_point_dropped"] = str(self.input_buffer.dropped + self.input_errors)
+            vals["operating_point_schedule_builds"] = str(self.input_buffer.builds)
             vals["operating_point_final_until_s"] = f"{self.input_buffer.final_until():.9g}"
         return level, msg, vals
