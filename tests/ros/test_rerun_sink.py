@@ -165,7 +165,7 @@ def _stop(sink, sig):
     assert rc == 0, "\n".join(sink.lines[-30:])
     closed = [x for x in sink.lines if x.startswith("rerun_sink: closed")]
     assert closed, "\n".join(sink.lines[-30:])
-    assert no_traceback("\n".join(sink.lines))
+    assert no_traceback("\n".join(sink.lines)), "\n".join(sink.lines[-40:])
     return closed[-1]
 
 

@@ -58,3 +58,7 @@ def test_condition_node_windows_are_the_monitors_on_the_recorded_sensors(tmp_pat
     assert ct["windows"] == len(d.condition) and ct["mesh_cycles"][1] > ct["mesh_cycles"][0]
     assert (run / "report" / "condition.png").is_file()
     assert "### Condition indicators against wear" in Path(rep["report"]).read_text()
+    from wear_reducer.rerun_sink import mcap_to_rrd  # and in Rerun: one row per window and indicator
+
+    rows = mcap_to_rrd(run / "mcap", run / "twin.rrd")["rows"]
+    assert rows.get("twin/condition/housing/fm4") == rows.get("twin/condition/housing/na4") == len(d.condition)

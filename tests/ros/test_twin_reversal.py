@@ -88,6 +88,11 @@ def test_a_held_worn_state_is_the_plant_from_the_start(tmp_path, ros_env):
     assert ob["last"]["truth_m"] == pytest.approx(truth) and abs(ob["last"]["error"]) < 0.10
     assert (run / "report" / "wear_estimate.png").is_file()
     assert "### Wear observer" in Path(rep["report"]).read_text()
+    from wear_reducer.rerun_sink import mcap_to_rrd  # and in Rerun: each observable estimate with the truth
+
+    rows = mcap_to_rrd(run / "mcap", run / "twin.rrd")["rows"]
+    n_obs = sum(e["observable"] for e in d.wear_estimate)
+    assert rows.get("twin/observer/backlash_sum") == rows.get("twin/observer/truth") == n_obs
 
 
 def test_observer_reads_only_the_sensors():

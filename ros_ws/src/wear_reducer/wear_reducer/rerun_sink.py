@@ -50,6 +50,8 @@ import numpy.typing as npt
 
 from .recording.decode import Decoder, live_decoder, make_decoder
 from .recording.fields import (
+    T_COND,
+    T_EST,
     T_FORCES,
     T_LYAP,
     T_OP,
@@ -67,11 +69,7 @@ from .recording.fields import (
     tvms_curve,
     wear_fields,
 )
-from .recording.read import (
-    ReplayError,
-    decode_twin,  # noqa: F401 - re-exported for users of this module
-    read_recording,
-)
+from .recording.read import ReplayError, decode_twin, read_recording  # noqa: F401 - decode_twin: re-exported
 from .runtime import take_waiting, wall_timer
 from .topics import canonical
 
@@ -95,7 +93,7 @@ MLE_ENTITY = {"/reducer/lyapunov": "twin/mle/live", "/reducer/lyapunov_ground_tr
 TWIN_SUBSCRIPTIONS = {  # topic -> type (the twin topics this sink draws)
     "/reducer/state": T_STATE, "/reducer/mesh_forces": T_FORCES, "/reducer/poincare": T_POINCARE_BATCH,
     "/reducer/wear_state": T_WEAR, "/reducer/lyapunov": T_LYAP, "/reducer/lyapunov_ground_truth": T_LYAP,
-    "/reducer/operating_point": T_OP,
+    "/reducer/operating_point": T_OP, "/reducer/wear_estimate": T_EST, "/reducer/condition": T_COND,
 }
 
 
@@ -130,8 +128,10 @@ class TwinRerunLogger:
         self.errors: dict[str, str] = {}
         self.mesh_frequency = float("nan")
         from wear_reducer.rerun_motion import MotionLog
+        from wear_reducer.rerun_readers import ReaderLog
 
         self.motion = MotionLog(self)  # twin/motion_share and twin/motion_map (the live windows' classes)
+        self.readers = ReaderLog(self)  # twin/observer and twin/condition (the sensors' readers)
 
     # -- buffering -----------------------------------------------------------------------
     def _scalar(self, entity: str, t: npt.ArrayLike, values: npt.ArrayLike, names: Sequence[str]) -> None:
@@ -194,6 +194,7 @@ class TwinRerunLogger:
         elif type_name == T_WEAR:
             w = wear_fields(msg)
             t = w["stamp"]
+            self.readers.wear_state(w)
             self._scalar("twin/mesh_cycles", [t], [w["mesh_cycles"]], ["mesh cycles"])
             for (mesh, pi), m in w["meshes"].items():
                 key = _mesh_key(mesh, pi)
@@ -223,6 +224,8 @@ class TwinRerunLogger:
             self._scalar("twin/operating_point/motor_speed", [op["stamp"]], [op["motor_speed"]], ["motor speed [rad/s]"])
             self._scalar("twin/operating_point/motor_torque", [op["stamp"]], [op["motor_torque"]], ["motor torque [N m]"])
             self.motion.operating_point(op)
+        else:
+            self.readers.add(type_name, msg)
 
     # -- sending -------------------------------------------------------------------------
     def flush(self) -> int:

@@ -284,9 +284,16 @@ def serve_until_stopped(node: Any, stop: StopFlag, stop_taking: Callable[[], Non
     already arrived (``taken()`` counts it), so that nothing received is lost."""
     executor = make_executor()
     executor.add_node(node)
-    spin_until(executor, [node], stop)
-    stop_taking()
-    drain(executor, taken)
+    try:
+        spin_until(executor, [node], stop)
+        stop_taking()
+        drain(executor, taken)
+    finally:
+        # shut down here, not when the garbage collector finds it: after the context's shutdown
+        # its __del__ fails on the destroyed SIGINT guard condition (a traceback at exit, seen
+        # with the Rerun sink once it took two more subscriptions)
+        executor.remove_node(node)
+        executor.shutdown(timeout_sec=1.0)
 
 
 def node_command_line(argv: Sequence[str] | None, prog: str, description: str = "",

@@ -1,0 +1,50 @@
+"""What the Rerun sink logs of the sensors' readers (issue #15), kept apart from
+:mod:`wear_reducer.rerun_sink`, which calls it:
+
+* ``twin/observer/backlash_sum``: the wear observer's estimate of b_sp + b_rp and its interval
+  [um] at each estimate's stamp (``/reducer/wear_estimate``, observable ones), and
+  ``twin/observer/truth``: b_sp + b_rp of the newest wear state the sink has seen at that
+  stamp (``/reducer/wear_state``; the replay report's truth, recording/observer.py);
+* ``twin/condition/<signal>/<indicator>``: each window's condition indicators at its end
+  (``/reducer/condition``).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from .recording.fields import CONDITION_INDICATORS, T_COND, T_EST, condition_fields, wear_estimate_fields
+
+__all__ = ["ReaderLog"]
+
+
+class ReaderLog:
+    """The observer's and the condition node's entities of one TwinRerunLogger."""
+
+    def __init__(self, logger: Any) -> None:
+        self.log = logger
+        self._truth: list[tuple[float, float]] = []  # (stamp, b_sp + b_rp [m]) of the wear states seen
+
+    def wear_state(self, w: dict) -> None:
+        m = w["meshes"]
+        if ("sun_planet", -1) in m and ("planet_ring", -1) in m:
+            self._truth.append((w["stamp"], m[("sun_planet", -1)]["backlash"] + m[("planet_ring", -1)]["backlash"]))
+            self._truth.sort()
+
+    def add(self, type_name: str, msg: Any) -> None:
+        if type_name == T_EST:
+            e = wear_estimate_fields(msg)
+            if not e["observable"]:
+                return
+            t = e["stamp"]
+            self.log._scalar("twin/observer/backlash_sum", [t], [[1e6 * e["backlash_sum"], 1e6 * e["low"],
+                                                                   1e6 * e["high"]]],
+                             ["estimate [um]", "interval low [um]", "interval high [um]"])
+            before = [b for s, b in self._truth if s <= t]
+            if before:
+                self.log._scalar("twin/observer/truth", [t], [1e6 * before[-1]], ["truth b_sp + b_rp [um]"])
+        elif type_name == T_COND:
+            c = condition_fields(msg)
+            for k in CONDITION_INDICATORS:
+                unit = f" [{c['units']}]" if k == "rms" else ""
+                self.log._scalar(f"twin/condition/{c['signal']}/{k}", [c["stamp"]], [c[k]], [f"{k}{unit}"])
