@@ -61,6 +61,7 @@ from typing import Any
 
 import numpy as np
 
+from .observer_checks import knee_test, load_sharing
 from .params import ParameterError, _check_int, _check_range
 from .sensors import SensorSamples
 
@@ -79,7 +80,9 @@ class ObserverSettings:
     settle_s in [0, 10]; rate_window_s: half the span of the torque rate's central difference,
     in (0, 1]; filter_hz: the zero-phase low-pass of torque and D before the fit, in [0, 1e5]
     (0: none; default 20 Hz, 40 times a 0.5 Hz test); min_reversals (>= 2); level of the
-    interval in (0, 1) (default 0.9)."""
+    interval in (0, 1) (default 0.9); the load-sharing check (sim_core.observer_checks):
+    stiffening_alpha, its one-sided level in (0, 0.5] (default 0.01), and min_stiffening, the
+    least relative slope drop over the fitted range it reports, in [0, 1] (default 0.05)."""
 
     ratio: float = 3.0
     sun_base_radius_m: float = 0.056381557247154504
@@ -91,6 +94,8 @@ class ObserverSettings:
     filter_hz: float = 20.0
     min_reversals: int = 4
     level: float = 0.9
+    stiffening_alpha: float = 0.01
+    min_stiffening: float = 0.05
 
     def __post_init__(self) -> None:
         # (name, value, lo, hi, lo_open, hi_open)
@@ -102,7 +107,9 @@ class ObserverSettings:
                      ("settle_s", self.settle_s, 0.0, 10.0, False, False),
                      ("rate_window_s", self.rate_window_s, 0.0, 1.0, True, False),
                      ("filter_hz", self.filter_hz, 0.0, 1e5, False, False),
-                     ("level", self.level, 0.0, 1.0, True, True)):
+                     ("level", self.level, 0.0, 1.0, True, True),
+                     ("stiffening_alpha", self.stiffening_alpha, 0.0, 0.5, True, False),
+                     ("min_stiffening", self.min_stiffening, 0.0, 1.0, False, False)):
             name, v, lo, hi, lo_open, hi_open = args
             _check_range(name, v, lo, hi, lo_open=lo_open, hi_open=hi_open)
         _check_int("min_reversals", self.min_reversals, 2)
@@ -113,7 +120,14 @@ class WearEstimate:
     """The observer's answer. observable False: ``reason`` says why, the numbers are NaN.
     lost_motion_rad: L at the motor (sun); backlash_sum_m and its interval [m]; reversals used;
     mean_flank_wear_m (and interval) implied; compliance_rad_per_nm: c; residual_rad: rms of the
-    fit; samples used."""
+    fit; samples used. The load-sharing check (sim_core.observer_checks, docs/observer.md
+    "Unequal wear over the planets"): load_sharing "unequal" (D(T) stiffens inside the fitted
+    torque range: a planet takes load there and the estimate is not the mean over the planets),
+    "linear" (the test could resolve a slope drop of min_stiffening and saw none: no planet joins
+    inside the range; one that never engages stays invisible) or "unknown" (not observable, or too
+    noisy to resolve one); stiffening, the relative slope drop over the range, with its t, one-sided
+    p and the drop the check flags half the time (detectable_stiffening); knee_torque_nm, a hinge
+    fit's knee; advice, what to do."""
 
     observable: bool
     reason: str
@@ -127,6 +141,13 @@ class WearEstimate:
     residual_rad: float
     samples: int
     level: float
+    load_sharing: str = "unknown"
+    stiffening: float = math.nan
+    stiffening_t: float = math.nan
+    stiffening_p: float = math.nan
+    detectable_stiffening: float = math.nan
+    knee_torque_nm: float = math.nan
+    advice: str = ""
 
     def as_dict(self) -> dict[str, Any]:
         def f(x: float) -> float | None:
@@ -137,7 +158,10 @@ class WearEstimate:
                 "reversals": self.reversals, "mean_flank_wear_m": f(self.mean_flank_wear_m),
                 "wear_interval_m": [f(self.wear_interval_m[0]), f(self.wear_interval_m[1])],
                 "compliance_rad_per_nm": f(self.compliance_rad_per_nm), "residual_rad": f(self.residual_rad),
-                "samples": self.samples, "level": self.level}
+                "samples": self.samples, "level": self.level, "load_sharing": self.load_sharing,
+                "stiffening": f(self.stiffening), "stiffening_t": f(self.stiffening_t),
+                "stiffening_p": f(self.stiffening_p), "detectable_stiffening": f(self.detectable_stiffening),
+                "knee_torque_nm": f(self.knee_torque_nm), "advice": self.advice}
 
 
 def _none(reason: str, reversals: int, level: float, samples: int = 0) -> WearEstimate:
@@ -232,7 +256,8 @@ def estimate_wear(samples: SensorSamples, settings: ObserverSettings | None = No
     iv = (Llo * R / 2, Lhi * R / 2)
     h0 = cfg.healthy_backlash_sum_m
     return WearEstimate(True, "", L, bs, iv, rev, (bs - h0) / 4, ((iv[0] - h0) / 4, (iv[1] - h0) / 4),
-                        float(coef[1]), res, int(allidx.size), cfg.level)
+                        float(coef[1]), res, int(allidx.size), cfg.level,
+                        **load_sharing(knee_test(D, T, dT, used, signs), cfg.stiffening_alpha, cfg.min_stiffening))
 
 
 def _normal_equations(D: np.ndarray, T: np.ndarray, dT: np.ndarray, used: list[np.ndarray],
