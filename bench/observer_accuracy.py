@@ -53,14 +53,14 @@ def worn(dyn: ReducerDynamics, cycles: float) -> ReducerDynamics:
 
 
 _KEYS = ("time_s", "motor_angle_rad", "motor_speed_rad_s", "wheel_angle_rad", "wheel_speed_rad_s", "motor_torque_nm")
-# (plant id, model) -> (the plant, kept alive so that its id stays its own; chunks; wall time)
-_truth_cache: dict[tuple[int, str], tuple[ReducerDynamics, list, float]] = {}
+# (plant id, model, test) -> (the plant, kept alive so that its id stays its own; chunks; wall time)
+_truth_cache: dict[tuple[int, str, ReversalTest], tuple[ReducerDynamics, list, float]] = {}
 
 
 def truth_signals(dyn: ReducerDynamics, model, test: ReversalTest) -> tuple[list, float]:
     """The run's true drive signals (the chunks run_reversal_test's sensors read) and the
     simulation's wall time, once per plant."""
-    key = (id(dyn), str(model))
+    key = (id(dyn), str(model), test)
     if key not in _truth_cache:
         t0 = time.perf_counter()
         st = Stepper(dyn, OperatingPoint(0.01, 0.0, 0.0), model=model)

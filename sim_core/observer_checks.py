@@ -154,7 +154,8 @@ def load_sharing(k: KneeTest, alpha: float, min_stiffening: float) -> dict[str, 
     if k.p < alpha and k.stiffening >= min_stiffening:
         knee = k.knee_nm if math.isfinite(k.knee_nm) else k.u_hi
         amp = max(2.0 * knee, 1.5 * k.u_hi)
-        amp = 5.0 * math.ceil(amp / 5.0)
+        step = 10.0 ** (math.floor(math.log10(amp)) - 1)  # up to two significant figures
+        amp = step * math.ceil(amp / step - 1e-9)
         out.update(load_sharing="unequal",
                    advice=f"D(T) stiffens by {100 * k.stiffening:.0f} % over {k.u_lo:.3g}-{k.u_hi:.3g} N m (knee near "
                    f"{knee:.3g} N m): a planet takes load inside the fitted range, so the estimate is the clearance "

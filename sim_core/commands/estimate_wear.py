@@ -25,7 +25,9 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         description="The wear observer (docs/observer.md): the lost motion at torque reversals at standstill, "
         "separated from the drive line's elastic wind-up by the sign of the torque, as the equivalent clearance "
         "along the lines of action with a 90 %% interval (a cluster-robust t interval over the half-cycles), the "
-        "reversals used and the implied mean flank wear; or why it is not observable.",
+        "reversals used and the implied mean flank wear, and a load-sharing check (a knee in the wind-up: a planet "
+        "taking load inside the fitted torque range, so that the estimate is not the mean over the planets); or why "
+        "it is not observable.",
     )
     p.add_argument("--signals", required=True, metavar="FILE.csv", help="the sensor signals (columns: docs/observer.md)")
     p.add_argument("--ratio", type=float, default=3.0, help="motor speed / wheel speed (default 3)")
@@ -53,4 +55,7 @@ def run(a: argparse.Namespace) -> int:
               f"({est.level:.0%} interval {lo * 1e6:.3f}-{hi * 1e6:.3f} um), {est.reversals} reversals; "
               f"lost motion {est.lost_motion_rad:.4g} rad at the motor; implied mean flank wear "
               f"{est.mean_flank_wear_m * 1e6:.3f} um")
+        print(f"load sharing: {est.load_sharing} (stiffening {100 * est.stiffening:+.1f} % over the fitted torque "
+              f"range, t {est.stiffening_t:+.2f}, one-sided p {est.stiffening_p:.3g}; a drop of "
+              f"{100 * est.detectable_stiffening:.3g} % would show): {est.advice}")
     return 0
