@@ -328,7 +328,9 @@ def main() -> None:
     print(f"\nthe check at the default test: 'unequal' in {summary['default_test_flagged_unequal']} of "
           f"{len(uneq)} unequal runs; verdicts over all {len(runs)}: {summary['default_test_verdicts']}; median "
           f"detectable slope drop {100 * np.median([r['detectable_stiffening'] for r in runs]):.0f} %")
-    print(f"\n{len(runs) + len(big)} runs in {wall:.0f} s (simulation {summary['simulate_s_median']:.2f} s, estimate "
+    n_fa = sum(len(v["runs"]) for v in fa.values())
+    print(f"\n{len(runs) + len(big)} runs (and {len(knee)} + {n_fa} of the check's sections) in {wall:.0f} s "
+          f"(simulation {summary['simulate_s_median']:.2f} s, estimate "
           f"{summary['estimate_s_median'] * 1e3:.0f} ms per run of {summary['sensor_seconds_per_run']:.1f} s of signals); "
           f"uniform wear: |error| <= {100 * summary['uniform_max_abs_error']:.1f} %; unequal wear: the 90 % interval "
           f"holds the mean clearance in {100 * summary['unequal_coverage_of_mean']:.0f} % of runs, the min in "
