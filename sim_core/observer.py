@@ -48,6 +48,21 @@ variance is read from 16 units at the default test). Nothing in it is fitted to 
 docs/observer.md ("Accuracy") says why the former bootstrap over cycles was too narrow and what
 the interval covers (noise, not the plant's model error: that bias is 0-1.3 %).
 
+**Load sharing** (sim_core.observer_checks; docs/observer.md, "Unequal wear over the planets").
+With planets of unequal clearance a planet takes load only beyond its engagement torque, and the
+fit then reads the clearance of the planets loaded over its torque range, not the mean. A planet
+that engages inside that range makes D(T) stiffen there (a knee); the check refits the same
+samples with each flank's own line and a shared curvature sgn(T) T^2 and tests a stiffening
+one-sided at ``stiffening_alpha`` with the same half-cycle-clustered CR2 standard error (t of
+m - 6 degrees of freedom). ``load_sharing``: "unequal" when significant and at least
+``min_stiffening`` (the relative slope drop over the range; the advice names a test amplitude of
+twice the knee's torque), "linear" when a drop of ``min_stiffening`` would have shown and none
+did, "unknown" when it would not have (the default test on a reducer without the tyre's
+compliance: the planets' wind-up over the range is 1e-5 rad, under the 12-bit resolver's
+step). It sees nothing of a planet that engages beyond the amplitude (it carries no load), and a
+knee only in proportion to the meshes' share of c (at standstill in the drive line the tyre
+dominates c: "linear" there says nothing of the planets).
+
 **Choice of samples.** |T| >= ``torque_fraction`` of the window's 99th percentile of |T| (default 0.5: at
 a 2 Hz sinusoid that skips 83 ms around each reversal, where the free flight through the
 clearance and the impact ring out) and the torque's sign held for at least ``settle_s``.
@@ -82,7 +97,7 @@ class ObserverSettings:
     (0: none; default 20 Hz, 40 times a 0.5 Hz test); min_reversals (>= 2); level of the
     interval in (0, 1) (default 0.9); the load-sharing check (sim_core.observer_checks):
     stiffening_alpha, its one-sided level in (0, 0.5] (default 0.01), and min_stiffening, the
-    least relative slope drop over the fitted range it reports, in [0, 1] (default 0.05)."""
+    least relative slope drop over the fitted range it reports, in [0, 1] (default 0.1)."""
 
     ratio: float = 3.0
     sun_base_radius_m: float = 0.056381557247154504
@@ -95,7 +110,7 @@ class ObserverSettings:
     min_reversals: int = 4
     level: float = 0.9
     stiffening_alpha: float = 0.01
-    min_stiffening: float = 0.05
+    min_stiffening: float = 0.1
 
     def __post_init__(self) -> None:
         # (name, value, lo, hi, lo_open, hi_open)
