@@ -142,7 +142,7 @@ class WearEstimate:
     inside the range; one that never engages stays invisible) or "unknown" (not observable, or too
     noisy to resolve one); stiffening, the relative slope drop over the range, with its t, one-sided
     p and the drop the check flags half the time (detectable_stiffening); knee_torque_nm, a hinge
-    fit's knee; advice, what to do."""
+    fit's knee (when unequal); advice, what to do."""
 
     observable: bool
     reason: str

@@ -150,13 +150,13 @@ def load_sharing(k: KneeTest, alpha: float, min_stiffening: float) -> dict[str, 
         return {"load_sharing": "unknown", "advice": "too few half-cycles for the load-sharing check"}
     det = float(stdtrit(k.df, 1 - alpha)) * abs(k.stiffening / k.t) if k.t != 0 else math.inf
     out: dict[str, Any] = {"stiffening": k.stiffening, "stiffening_t": k.t, "stiffening_p": k.p,
-                           "detectable_stiffening": det, "knee_torque_nm": k.knee_nm}
+                           "detectable_stiffening": det}
     if k.p < alpha and k.stiffening >= min_stiffening:
         knee = k.knee_nm if math.isfinite(k.knee_nm) else k.u_hi
         amp = max(2.0 * knee, 1.5 * k.u_hi)
         step = 10.0 ** (math.floor(math.log10(amp)) - 1)  # up to two significant figures
         amp = step * math.ceil(amp / step - 1e-9)
-        out.update(load_sharing="unequal",
+        out.update(load_sharing="unequal", knee_torque_nm=knee,
                    advice=f"D(T) stiffens by {100 * k.stiffening:.0f} % over {k.u_lo:.3g}-{k.u_hi:.3g} N m (knee near "
                    f"{knee:.3g} N m): a planet takes load inside the fitted range, so the estimate is the clearance "
                    f"of the planets loaded there, not the mean over the planets; repeat the test with an amplitude of "
@@ -164,8 +164,9 @@ def load_sharing(k: KneeTest, alpha: float, min_stiffening: float) -> dict[str, 
     elif det <= min_stiffening:
         out.update(load_sharing="linear",
                    advice=f"no stiffening over {k.u_lo:.3g}-{k.u_hi:.3g} N m (a drop of {100 * det:.1f} % would show): "
-                   "no planet joins inside the fitted range; a planet that never engages up to the amplitude is "
-                   "not seen (only as a larger compliance than the car's healthy reading)")
+                   "no planet joins inside the fitted range, as far as the meshes' share of the compliance shows it "
+                   "(the tyre's dominates it at standstill in a car); a planet that engages only beyond the amplitude "
+                   "is not seen (only as a larger compliance than the car's healthy reading)")
     else:
         out.update(load_sharing="unknown",
                    advice=f"the load-sharing check resolves only a slope drop of {100 * det:.0f} % over "

@@ -55,7 +55,6 @@ def run(a: argparse.Namespace) -> int:
               f"({est.level:.0%} interval {lo * 1e6:.3f}-{hi * 1e6:.3f} um), {est.reversals} reversals; "
               f"lost motion {est.lost_motion_rad:.4g} rad at the motor; implied mean flank wear "
               f"{est.mean_flank_wear_m * 1e6:.3f} um")
-        print(f"load sharing: {est.load_sharing} (stiffening {100 * est.stiffening:+.1f} % over the fitted torque "
-              f"range, t {est.stiffening_t:+.2f}, one-sided p {est.stiffening_p:.3g}; a drop of "
-              f"{100 * est.detectable_stiffening:.3g} % would show): {est.advice}")
+        print(f"load sharing: {est.load_sharing} (stiffening {100 * est.stiffening:+.1f} %, t {est.stiffening_t:+.2f}, "
+              f"one-sided p {est.stiffening_p:.3g}): {est.advice}")
     return 0
