@@ -76,6 +76,12 @@ def wear_estimate_to_msg(est: Any, stamp_s: float, window_start_s: float, frame_
     m.mean_flank_wear = float(est.mean_flank_wear_m)
     m.compliance = float(est.compliance_rad_per_nm)
     m.samples = int(est.samples)
+    m.load_sharing = str(est.load_sharing)
+    m.stiffening = float(est.stiffening)
+    m.stiffening_p = float(est.stiffening_p)
+    m.detectable_stiffening = float(est.detectable_stiffening)
+    m.knee_torque_nm = float(est.knee_torque_nm)
+    m.advice = str(est.advice)
     return m
 
 
@@ -89,4 +95,7 @@ def wear_estimate_from_msg(msg: Any) -> dict[str, Any]:
             "interval_m": (float(msg.backlash_sum_low), float(msg.backlash_sum_high)), "level": float(msg.level),
             "reversals": int(msg.reversals), "mean_flank_wear_m": float(msg.mean_flank_wear),
             "compliance_rad_per_nm": float(msg.compliance), "samples": int(msg.samples),
+            "load_sharing": str(getattr(msg, "load_sharing", "unknown")),
+            "stiffening": float(getattr(msg, "stiffening", math.nan)),
+            "knee_torque_nm": float(getattr(msg, "knee_torque_nm", math.nan)), "advice": str(getattr(msg, "advice", "")),
             "finite": math.isfinite(float(msg.backlash_sum))}

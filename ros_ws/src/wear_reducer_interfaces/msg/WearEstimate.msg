@@ -18,3 +18,9 @@ uint32 reversals                 # [1] torque reversals used
 float64 mean_flank_wear          # m, implied mean flank wear (equal on every flank in the load path)
 float64 compliance               # rad/(N m), the drive line's compliance referred to the motor
 uint32 samples                  # [1] sensor samples used in the fit
+string load_sharing              # no unit; "linear" (no planet joins inside the fitted torques), "unequal" (one does: the estimate is the loaded planets'), "unknown"
+float64 stiffening               # [1] relative drop of the compliance across the fitted torque range
+float64 stiffening_p             # [1] one-sided p value of that drop (half-cycle clustered)
+float64 detectable_stiffening    # [1] the smallest drop this test could have resolved
+float64 knee_torque_nm           # N m, where a planet takes load ("unequal"; NaN otherwise)
+string advice                    # no unit; what to do about it ("" when nothing)

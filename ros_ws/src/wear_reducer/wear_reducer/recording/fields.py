@@ -468,7 +468,9 @@ def wear_estimate_fields(msg: Any) -> dict[str, Any]:
     return {"stamp": stamp_seconds(msg.header.stamp), "window_start": float(msg.window_start),
             "observable": bool(msg.observable), "reason": str(msg.reason), "backlash_sum": float(msg.backlash_sum),
             "low": float(msg.backlash_sum_low), "high": float(msg.backlash_sum_high), "level": float(msg.level),
-            "reversals": int(msg.reversals), "mean_flank_wear": float(msg.mean_flank_wear)}
+            "reversals": int(msg.reversals), "mean_flank_wear": float(msg.mean_flank_wear),
+            # (recordings before the load-sharing check: unknown)
+            "load_sharing": str(getattr(msg, "load_sharing", "unknown")), "advice": str(getattr(msg, "advice", ""))}
 
 
 def condition_fields(msg: Any) -> dict[str, Any]:

@@ -78,6 +78,7 @@ def observer_summary(data: TwinData) -> dict[str, Any] | None:
                        "interval_m": [float(lo[k]), float(hi[k])], "level": est[k]["level"],
                        "reversals": est[k]["reversals"], "mean_flank_wear_m": est[k]["mean_flank_wear"],
                        "truth_m": float(truth[k]), "error": float(err[k]),
+                       "load_sharing": est[k].get("load_sharing", "unknown"), "advice": est[k].get("advice", ""),
                        "covered": bool(held[k]) if np.isfinite(truth[k]) else None}
         if have.any():
             out["with_truth"] = int(have.sum())

@@ -439,7 +439,8 @@ def _observer_markdown(ob: dict | None) -> list[str]:
                  f"b_sp + b_rp = {_g(last['backlash_sum_m'] * 1e6)} um, {100 * last['level']:.0f} % interval "
                  f"{_g(lo * 1e6)}-{_g(hi * 1e6)} um; truth {_g(last['truth_m'] * 1e6)} um, error "
                  f"{100 * last['error']:+.2f} %; the interval {cov} the truth; implied mean flank wear "
-                 f"{_g(last['mean_flank_wear_m'] * 1e6)} um.")
+                 f"{_g(last['mean_flank_wear_m'] * 1e6)} um; load sharing over the planets: {last['load_sharing']}"
+                 + (f" ({last['advice']})" if last.get("advice") else "") + ".")
     if "covered_share" in ob:
         L.append(f"- Over the {ob['with_truth']} observable estimates (overlapping windows, not independent): the "
                  f"interval held the truth in {100 * ob['covered_share']:.0f} %, largest error "
