@@ -17,6 +17,7 @@ Parameters: ``signals``, ``ratio``, ``mesh_order``, ``revolutions_per_window``,
 
 from __future__ import annotations
 
+import math
 import time
 from typing import Any
 
@@ -102,7 +103,7 @@ class ConditionNode(Node):
         sub = self.create_subscription(SensorSamples, topic_name(T_SENSORS), self._on_sensors,
                                        qos_profile("reliable", 1000))
         self.counts = {T_SENSORS: 0}
-        self._span = [float("nan"), float("nan")]  # first and last sample time seen [s]
+        self._span = [math.inf, math.nan]  # first and last sample time seen [s]
         from wear_reducer.diagnostics import NodeDiagnostics
 
         self.diagnostics = NodeDiagnostics(self, "condition", self.report)
@@ -116,8 +117,7 @@ class ConditionNode(Node):
         try:
             s = sensor_samples_from_msg(msg)
             if len(s):
-                self._span = [float(s.time_s[0]) if self._span[0] != self._span[0] else self._span[0],
-                              float(s.time_s[-1])]
+                self._span = [min(self._span[0], float(s.time_s[0])), float(s.time_s[-1])]
             w0 = time.perf_counter()
             recs = self.monitor.feed(s)
             self.busy_s += time.perf_counter() - w0
@@ -135,7 +135,7 @@ class ConditionNode(Node):
     def report(self) -> dict:
         """/diagnostics values: the samples' simulated span, the wall time spent on it, and the
         real-time margin (simulated seconds per second of the node's own work)."""
-        span = self._span[1] - self._span[0] if self._span[0] == self._span[0] else 0.0
+        span = self._span[1] - self._span[0] if math.isfinite(self._span[0]) else 0.0
         margin = span / self.busy_s if self.busy_s > 0 else float("inf")
         return {"sim_time_s": f"{self._span[1]:.6g}", "published": self.published, "busy_wall_s": f"{self.busy_s:.4g}",
                 "real_time_margin": f"{margin:.4g}"}

@@ -15,6 +15,7 @@ Parameters: ``window_s``, ``every_s``, ``ratio``, ``healthy_backlash_sum_m``, ``
 
 from __future__ import annotations
 
+import math
 import time
 from collections import deque
 from typing import Any
@@ -68,7 +69,7 @@ class WearObserverNode(Node):
         sub = self.create_subscription(SensorSamples, topic_name(T_SENSORS), self._on_sensors,
                                        qos_profile("reliable", 1000))
         self.counts = {T_SENSORS: 0}
-        self._span = [float("nan"), float("nan")]  # first and last sample time seen [s]
+        self._span = [math.inf, math.nan]  # first and last sample time seen [s]
         from wear_reducer.diagnostics import NodeDiagnostics
 
         self.diagnostics = NodeDiagnostics(self, "observer", self.report)
@@ -89,7 +90,7 @@ class WearObserverNode(Node):
         if not len(s):
             return
         self._parts.append(s)
-        self._span = [float(s.time_s[0]) if self._span[0] != self._span[0] else self._span[0], float(s.time_s[-1])]
+        self._span = [min(self._span[0], float(s.time_s[0])), float(s.time_s[-1])]
         self._t_last = float(s.time_s[-1])
         while self._t_last >= self._next_s:
             self._estimate(self._next_s)
@@ -125,7 +126,7 @@ class WearObserverNode(Node):
     def report(self) -> dict:
         """/diagnostics values: the samples' simulated span, the wall time spent on it, and the
         real-time margin (simulated seconds per second of the node's own work)."""
-        span = self._span[1] - self._span[0] if self._span[0] == self._span[0] else 0.0
+        span = self._span[1] - self._span[0] if math.isfinite(self._span[0]) else 0.0
         margin = span / self.busy_s if self.busy_s > 0 else float("inf")
         return {"sim_time_s": f"{self._span[1]:.6g}", "estimates": self.estimates, "busy_wall_s": f"{self.busy_s:.4g}",
                 "real_time_margin": f"{margin:.4g}"}
