@@ -26,7 +26,7 @@ import numpy as np
 import numpy.typing as npt
 
 from .analysis.spectrum import spectrum
-from .params import ParameterError
+from .params import ParameterError, _check_int
 
 if TYPE_CHECKING:
     from .stream import DriveSignals
@@ -36,11 +36,6 @@ __all__ = ["ConditionSettings", "SynchronousAverage", "ConditionIndicators", "Co
            "kurtosis", "indicators", "condition_windows", "INDICATOR_NAMES"]
 
 INDICATOR_NAMES = ("rms", "crest_factor", "kurtosis", "fm0", "fm4", "na4", "energy_ratio", "sideband_ratio")
-
-
-def _int_in(name: str, v: int, lo: int, hi: int) -> None:
-    if isinstance(v, bool) or int(v) != v or not lo <= v <= hi:
-        raise ParameterError(name, v, f"an integer in [{lo}, {hi}]")
 
 
 @dataclass(frozen=True)
@@ -68,12 +63,12 @@ class ConditionSettings:
     shaft_orders: int = 1
 
     def __post_init__(self) -> None:
-        _int_in("samples_per_revolution", self.samples_per_revolution, 64, 65536)
-        _int_in("revolutions_per_window", self.revolutions_per_window, 1, 100000)
-        _int_in("mesh_order", self.mesh_order, 1, 10000)
-        _int_in("mesh_harmonics", self.mesh_harmonics, 1, 100)
-        _int_in("sideband_orders", self.sideband_orders, 0, 1000)
-        _int_in("shaft_orders", self.shaft_orders, 0, 1000)
+        _check_int("samples_per_revolution", self.samples_per_revolution, 64, 65536)
+        _check_int("revolutions_per_window", self.revolutions_per_window, 1, 100000)
+        _check_int("mesh_order", self.mesh_order, 1, 10000)
+        _check_int("mesh_harmonics", self.mesh_harmonics, 1, 100)
+        _check_int("sideband_orders", self.sideband_orders, 0, 1000)
+        _check_int("shaft_orders", self.shaft_orders, 0, 1000)
         top = max(self.mesh_harmonics * self.mesh_order + self.sideband_orders, self.shaft_orders)
         if top >= self.samples_per_revolution // 2:
             raise ParameterError("samples_per_revolution", self.samples_per_revolution,
@@ -164,14 +159,14 @@ def synchronous_average(x: npt.ArrayLike, carrier_angle_rad: npt.ArrayLike, samp
     in RMS).  theta_0: the first revolution boundary (:func:`whole_revolutions`); r0 =
     ``first_revolution``; R = ``revolutions`` (None: all whole ones after r0)."""
     x, th = _check_pair(x, carrier_angle_rad)
-    _int_in("samples_per_revolution", samples_per_revolution, 8, 1 << 20)
+    _check_int("samples_per_revolution", samples_per_revolution, 8, 1 << 20)
     th0, count = whole_revolutions(th)
-    _int_in("first_revolution", first_revolution, 0, max(count - 1, 0))
+    _check_int("first_revolution", first_revolution, 0, max(count - 1, 0))
     avail = count - first_revolution
     if avail < 1:
         raise ParameterError("carrier_angle_rad", f"{count} whole revolutions", ">= 1 whole carrier revolution")
     R = avail if revolutions is None else revolutions
-    _int_in("revolutions", R, 1, avail)
+    _check_int("revolutions", R, 1, avail)
     M = int(samples_per_revolution)
     phi = 2 * np.pi * np.arange(M) / M
     grid = th0 + 2 * np.pi * (first_revolution + np.arange(R))[:, None] + phi[None, :]

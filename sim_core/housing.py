@@ -37,7 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from .params import ParameterError
+from .params import ParameterError, _check_int
 
 __all__ = ["HousingSensor", "transfer_window", "window_coefficient", "housing_signal", "housing_line_amplitudes",
            "planet_angles_rad"]
@@ -68,8 +68,7 @@ class HousingSensor:
             raise ParameterError("window_half_width_rad", self.window_half_width_rad, "in (0, pi] rad")
         if not (math.isfinite(self.noise_rms_n) and self.noise_rms_n >= 0.0):
             raise ParameterError("noise_rms_n", self.noise_rms_n, "a finite value >= 0 N")
-        if int(self.seed) != self.seed or self.seed < 0:
-            raise ParameterError("seed", self.seed, "an integer >= 0")
+        _check_int("seed", self.seed, 0)
 
 
 def transfer_window(distance_rad: npt.ArrayLike, half_width_rad: float) -> np.ndarray:

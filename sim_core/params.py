@@ -55,16 +55,17 @@ def _check_range(name: str, value: Any, lo: float | None = None, hi: float | Non
         raise ParameterError(name, value, rng)
 
 
-def _check_int(name: str, value: Any, minimum: int) -> None:
-    """Raise ParameterError unless value is an integer >= minimum."""
+def _check_int(name: str, value: Any, minimum: int, maximum: int | None = None) -> None:
+    """Raise ParameterError unless value is an integer >= minimum (and <= maximum)."""
     ok = (
         isinstance(value, numbers.Real)
         and not isinstance(value, bool)
         and math.isfinite(float(value))
         and float(value).is_integer()
     )
-    if not ok or int(value) < minimum:
-        raise ParameterError(name, value, f"an integer >= {minimum}")
+    if not ok or int(value) < minimum or (maximum is not None and int(value) > maximum):
+        raise ParameterError(name, value, f"an integer >= {minimum}" if maximum is None else
+                             f"an integer in [{minimum}, {maximum}]")
 
 
 @dataclass(frozen=True)

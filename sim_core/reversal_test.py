@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from .params import ParameterError, _check_range
+from .params import _check_int, _check_range
 from .sensors import SensorBank, SensorSamples, SensorSpec
 
 __all__ = ["ReversalTest", "reversal_schedule", "run_reversal_test"]
@@ -38,8 +38,7 @@ class ReversalTest:
     def __post_init__(self) -> None:
         _check_range("amplitude_nm", self.amplitude_nm, 0.0, 1e4, hi_open=False)
         _check_range("frequency_hz", self.frequency_hz, 0.0, 100.0, hi_open=False)
-        if int(self.cycles) != self.cycles or not 1 <= self.cycles <= 100000:
-            raise ParameterError("cycles", self.cycles, "an integer in [1, 100000]")
+        _check_int("cycles", self.cycles, 1, 100000)
         _check_range("lead_s", self.lead_s, 0.0, 60.0, lo_open=False, hi_open=False)
 
     @property

@@ -45,7 +45,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from .housing import HousingSensor, housing_signal
-from .params import ParameterError, _check_range
+from .params import ParameterError, _check_int, _check_range
 from .stream import DriveSignals
 
 __all__ = ["ResolverSpec", "WheelSpeedSpec", "TorqueEstimateSpec", "SensorSpec", "SensorSamples", "SensorBank",
@@ -73,10 +73,8 @@ class ResolverSpec:
     latency_s: float = 1e-4
 
     def __post_init__(self) -> None:
-        if int(self.bits) != self.bits or not 8 <= self.bits <= 24:
-            raise ParameterError("resolver.bits", self.bits, "an integer in [8, 24]")
-        if int(self.pole_pairs) != self.pole_pairs or not 1 <= self.pole_pairs <= 32:
-            raise ParameterError("resolver.pole_pairs", self.pole_pairs, "an integer in [1, 32]")
+        _check_int("resolver.bits", self.bits, 8, 24)
+        _check_int("resolver.pole_pairs", self.pole_pairs, 1, 32)
         _check("resolver.noise_lsb", self.noise_lsb, 0.0, 100.0, lo_open=False)
         _check("resolver.speed_bandwidth_hz", self.speed_bandwidth_hz, 0.0, 1e5)
         _check("resolver.latency_s", self.latency_s, 0.0, 1.0, lo_open=False)
@@ -104,8 +102,7 @@ class WheelSpeedSpec:
     ring_offset: float = 0.5
 
     def __post_init__(self) -> None:
-        if int(self.teeth) != self.teeth or not 8 <= self.teeth <= 512:
-            raise ParameterError("wheel.teeth", self.teeth, "an integer in [8, 512]")
+        _check_int("wheel.teeth", self.teeth, 8, 512)
         _check("wheel.timer_s", self.timer_s, 0.0, 1e-2)
         _check("wheel.report_s", self.report_s, 0.0, 1.0, lo_open=False)
         _check("wheel.latency_s", self.latency_s, 0.0, 1.0, lo_open=False)
@@ -151,8 +148,7 @@ class SensorSpec:
         _check("sample_rate_hz", self.sample_rate_hz, 0.0, 1e6)
         if self.housing is not None and not isinstance(self.housing, HousingSensor):
             raise ParameterError("housing", self.housing, "a sim_core.housing.HousingSensor or None")
-        if int(self.seed) != self.seed or self.seed < 0:
-            raise ParameterError("seed", self.seed, "an integer >= 0")
+        _check_int("seed", self.seed, 0)
 
 
 @dataclass(frozen=True)

@@ -212,9 +212,7 @@ class DriveCycleSpec:
         if not isinstance(self.cycle, (str, Path)) or not str(self.cycle).strip():
             raise ParameterError("cycle", self.cycle, "'udds', 'hwfet' or the path of a CSV file")
         object.__setattr__(self, "cycle", str(self.cycle))
-        _check_int("repeat", self.repeat, 1)
-        if int(self.repeat) > 1000:
-            raise ParameterError("repeat", self.repeat, "an integer in [1, 1000]")
+        _check_int("repeat", self.repeat, 1, 1000)
         object.__setattr__(self, "repeat", int(self.repeat))
         if not isinstance(self.pset, PlanetarySet):
             raise ParameterError("pset", self.pset, "a PlanetarySet")
