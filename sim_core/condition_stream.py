@@ -32,7 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .condition import ConditionIndicators, ConditionSettings, condition_windows
+from .condition import ConditionIndicators, ConditionSettings, condition_windows, whole_revolutions
 from .params import ParameterError
 from .sensors import SensorSamples
 
@@ -102,8 +102,7 @@ class ConditionMonitor:
         out: list[ConditionRecord] = []
         R = self.settings.revolutions_per_window
         if TH.size >= 2:
-            th0 = 2 * math.pi * math.ceil(TH[0] / (2 * math.pi) - 1e-12)
-            count = int(math.floor((TH[-1] - th0) / (2 * math.pi) + 1e-9))
+            th0, count = whole_revolutions(TH)
             if count >= R:
                 per_signal = {}
                 for s in self.signals:

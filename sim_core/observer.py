@@ -78,12 +78,11 @@ import numpy as np
 
 from .observer_checks import knee_test, load_sharing
 from .params import ParameterError, _check_int, _check_range
-from .sensors import SensorSamples
+from .sensors import SENSOR_COLUMNS, SensorSamples
 
 __all__ = ["ObserverSettings", "WearEstimate", "estimate_wear", "samples_from_csv", "samples_to_csv", "CSV_COLUMNS"]
 
-CSV_COLUMNS = ("time_s", "motor_angle_rad", "motor_speed_rad_s", "wheel_angle_rad", "wheel_speed_rad_s",
-               "motor_torque_nm")
+CSV_COLUMNS = SENSOR_COLUMNS  # the CSV of estimate-wear: the sensors' six drive-line channels
 
 
 @dataclass(frozen=True)

@@ -1,18 +1,17 @@
-"""Conversions of the observer's messages (issue #15): SensorSamples (reducer/sensors) and
-WearEstimate (reducer/wear_estimate) <-> sim_core's SensorSamples and WearEstimate. Part of
-the wire layer (wear_reducer.msg_convert holds the others and its helpers; re-exported there)."""
+"""Conversions of the observer's messages (issue #15): SensorSamples (reducer/sensors) <->
+sim_core's SensorSamples, and sim_core's WearEstimate -> WearEstimate (reducer/wear_estimate;
+a recorded one is read by wear_reducer.recording.fields.wear_estimate_fields). Part of the wire
+layer (wear_reducer.msg_convert holds the others and its helpers)."""
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
 
-from wear_reducer.msg_convert import MessageLayoutError, _f64, _np, seconds_from_stamp, stamp_from_seconds
+from wear_reducer.msg_convert import MessageLayoutError, _f64, _np, stamp_from_seconds
 
-__all__ = ["SENSOR_FIELDS", "sensor_samples_to_msg", "sensor_samples_from_msg", "wear_estimate_to_msg",
-           "wear_estimate_from_msg"]
+__all__ = ["SENSOR_FIELDS", "sensor_samples_to_msg", "sensor_samples_from_msg", "wear_estimate_to_msg"]
 
 #: (message field, sim_core.sensors.SensorSamples field)
 SENSOR_FIELDS = (("time", "time_s"), ("motor_angle", "motor_angle_rad"), ("motor_speed", "motor_speed_rad_s"),
@@ -83,19 +82,3 @@ def wear_estimate_to_msg(est: Any, stamp_s: float, window_start_s: float, frame_
     m.knee_torque_nm = float(est.knee_torque_nm)
     m.advice = str(est.advice)
     return m
-
-
-def wear_estimate_from_msg(msg: Any) -> dict[str, Any]:
-    """{"stamp", "window_start" [s], "observable", "reason", "lost_motion_rad", "backlash_sum_m",
-    "interval_m" (lo, hi), "level", "reversals", "mean_flank_wear_m", "compliance_rad_per_nm",
-    "samples"}."""
-    return {"stamp": seconds_from_stamp(msg.header.stamp), "window_start": float(msg.window_start),
-            "observable": bool(msg.observable), "reason": str(msg.reason), "lost_motion_rad": float(msg.lost_motion),
-            "backlash_sum_m": float(msg.backlash_sum),
-            "interval_m": (float(msg.backlash_sum_low), float(msg.backlash_sum_high)), "level": float(msg.level),
-            "reversals": int(msg.reversals), "mean_flank_wear_m": float(msg.mean_flank_wear),
-            "compliance_rad_per_nm": float(msg.compliance), "samples": int(msg.samples),
-            "load_sharing": str(getattr(msg, "load_sharing", "unknown")),
-            "stiffening": float(getattr(msg, "stiffening", math.nan)),
-            "knee_torque_nm": float(getattr(msg, "knee_torque_nm", math.nan)), "advice": str(getattr(msg, "advice", "")),
-            "finite": math.isfinite(float(msg.backlash_sum))}

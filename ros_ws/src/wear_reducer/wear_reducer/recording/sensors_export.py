@@ -21,6 +21,7 @@ def export_sensors(recording: str | Path, csv_path: str | Path) -> int:
 
     from sim_core.observer import samples_to_csv
     from sim_core.sensors import SENSOR_COLUMNS, SensorSamples
+    from wear_reducer.msg_sensors import SENSOR_FIELDS  # (message field, SensorSamples field)
 
     rec = read_recording(recording)
     topics = [t for t in rec.channels if t.rstrip("/").endswith("reducer/sensors")]
@@ -30,8 +31,6 @@ def export_sensors(recording: str | Path, csv_path: str | Path) -> int:
     fac = DecoderFactory()
     decoders: dict[int, object] = {}
     cols: dict[str, list[np.ndarray]] = {k: [] for k in SENSOR_COLUMNS}  # the CSV's (not the housing)
-    names = (("time", "time_s"), ("motor_angle", "motor_angle_rad"), ("motor_speed", "motor_speed_rad_s"),
-             ("wheel_angle", "wheel_angle_rad"), ("wheel_speed", "wheel_speed_rad_s"), ("motor_torque", "motor_torque_nm"))
     for _ch, schema, m in rec.iter_raw(topics):
         if schema is None:
             continue
@@ -39,7 +38,7 @@ def export_sensors(recording: str | Path, csv_path: str | Path) -> int:
         if dec is None:
             dec = decoders[schema.id] = fac.decoder_for("cdr", schema)
         msg = dec(m.data)  # type: ignore[operator]
-        for f, k in names:
+        for f, k in SENSOR_FIELDS:
             cols[k].append(np.asarray(getattr(msg, f), dtype=float))
     arr = {k: np.concatenate(v) if v else np.zeros(0) for k, v in cols.items()}
     order = np.argsort(arr["time_s"], kind="stable")
