@@ -17,8 +17,6 @@ Parameters: ``signals``, ``ratio``, ``mesh_order``, ``revolutions_per_window``,
 
 from __future__ import annotations
 
-import math
-import time
 from typing import Any
 
 from rclpy.node import Node
@@ -98,15 +96,15 @@ class ConditionNode(Node):
             raise ParamError(str(exc)) from None
         self.published = 0
         self.errors = 0
-        self.busy_s = 0.0  # wall time spent on the indicators (the real-time margin, diagnostics)
         self.pub = self.create_publisher(ConditionIndicators, topic_name(T_CONDITION), qos_profile("latched", 1000))
         sub = self.create_subscription(SensorSamples, topic_name(T_SENSORS), self._on_sensors,
                                        qos_profile("reliable", 1000))
         self.counts = {T_SENSORS: 0}
-        self._span = [math.inf, math.nan]  # first and last sample time seen [s]
-        from wear_reducer.diagnostics import NodeDiagnostics
+        from wear_reducer.diagnostics import NodeDiagnostics, WorkMargin
 
-        self.diagnostics = NodeDiagnostics(self, "condition", self.report)
+        self.margin = WorkMargin()  # the real-time margin it reports
+        self.diagnostics = NodeDiagnostics(self, "condition", lambda: {"published": self.published,
+                                                                       **self.margin.values()})
         self.progress = ProgressReporter(self, self.counts, lambda: subscriptions_matched([sub]) and
                                          self.pub.get_subscription_count() >= cfg["ready_subscribers"])
 
@@ -117,10 +115,9 @@ class ConditionNode(Node):
         try:
             s = sensor_samples_from_msg(msg)
             if len(s):
-                self._span = [min(self._span[0], float(s.time_s[0])), float(s.time_s[-1])]
-            w0 = time.perf_counter()
-            recs = self.monitor.feed(s)
-            self.busy_s += time.perf_counter() - w0
+                self.margin.took(float(s.time_s[0]), float(s.time_s[-1]))
+            with self.margin.work():
+                recs = self.monitor.feed(s)
         except (MessageLayoutError, ValueError) as exc:
             self.errors += 1
             if self.errors <= 3:
@@ -131,14 +128,6 @@ class ConditionNode(Node):
         for r in recs:
             self.pub.publish(condition_to_msg(r, self.settings))
             self.published += 1
-
-    def report(self) -> dict:
-        """/diagnostics values: the samples' simulated span, the wall time spent on it, and the
-        real-time margin (simulated seconds per second of the node's own work)."""
-        span = self._span[1] - self._span[0] if math.isfinite(self._span[0]) else 0.0
-        margin = span / self.busy_s if self.busy_s > 0 else float("inf")
-        return {"sim_time_s": f"{self._span[1]:.6g}", "published": self.published, "busy_wall_s": f"{self.busy_s:.4g}",
-                "real_time_margin": f"{margin:.4g}"}
 
     def close(self) -> None:
         self.progress.close()

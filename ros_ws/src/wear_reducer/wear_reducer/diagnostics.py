@@ -9,9 +9,12 @@ because diagnostics are for people (sim_node stamps its own with the simulated t
 
 from __future__ import annotations
 
-from typing import Any, Callable
+import math
+import time
+from contextlib import contextmanager
+from typing import Any, Callable, Iterator
 
-__all__ = ["NodeDiagnostics"]
+__all__ = ["NodeDiagnostics", "WorkMargin"]
 
 OK, WARN, ERROR = 0, 1, 2
 
@@ -52,3 +55,30 @@ class NodeDiagnostics:
             self._timer.cancel()
         except Exception:  # noqa: BLE001
             pass
+
+
+class WorkMargin:
+    """How far ahead of real time a reader of batched samples runs (wear_observer_node,
+    condition_node): the simulated span of the samples it took over the wall time of its own
+    work on them, reported on /diagnostics as ``real_time_margin``."""
+
+    def __init__(self) -> None:
+        self.t_first, self.t_last = math.inf, math.nan  # simulation time of the samples taken [s]
+        self.busy_s = 0.0  # wall time of the work [s]
+
+    def took(self, t_first_s: float, t_last_s: float) -> None:
+        self.t_first, self.t_last = min(self.t_first, t_first_s), t_last_s
+
+    @contextmanager
+    def work(self) -> Iterator[None]:
+        t0 = time.perf_counter()
+        try:
+            yield
+        finally:
+            self.busy_s += time.perf_counter() - t0
+
+    def values(self) -> dict[str, str]:
+        span = self.t_last - self.t_first if math.isfinite(self.t_first) else 0.0
+        margin = span / self.busy_s if self.busy_s > 0 else math.inf
+        return {"sim_time_s": f"{self.t_last:.6g}", "busy_wall_s": f"{self.busy_s:.4g}",
+                "real_time_margin": f"{margin:.4g}"}

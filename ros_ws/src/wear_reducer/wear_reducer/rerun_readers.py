@@ -11,9 +11,11 @@
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 from .recording.fields import CONDITION_INDICATORS, T_COND, T_EST, condition_fields, wear_estimate_fields
+from .recording.observer import clearance, held_at
 
 __all__ = ["ReaderLog"]
 
@@ -26,9 +28,9 @@ class ReaderLog:
         self._truth: list[tuple[float, float]] = []  # (stamp, b_sp + b_rp [m]) of the wear states seen
 
     def wear_state(self, w: dict) -> None:
-        m = w["meshes"]
-        if ("sun_planet", -1) in m and ("planet_ring", -1) in m:
-            self._truth.append((w["stamp"], m[("sun_planet", -1)]["backlash"] + m[("planet_ring", -1)]["backlash"]))
+        b = clearance(w["meshes"])
+        if math.isfinite(b):  # both meshes present
+            self._truth.append((w["stamp"], b))
             self._truth.sort()
 
     def add(self, type_name: str, msg: Any) -> None:
@@ -40,9 +42,9 @@ class ReaderLog:
             self.log._scalar("twin/observer/backlash_sum", [t], [[1e6 * e["backlash_sum"], 1e6 * e["low"],
                                                                    1e6 * e["high"]]],
                              ["estimate [um]", "interval low [um]", "interval high [um]"])
-            before = [b for s, b in self._truth if s <= t]
-            if before:
-                self.log._scalar("twin/observer/truth", [t], [1e6 * before[-1]], ["truth b_sp + b_rp [um]"])
+            truth = float(held_at([s for s, _ in self._truth], [b for _, b in self._truth], t))
+            if math.isfinite(truth):
+                self.log._scalar("twin/observer/truth", [t], [1e6 * truth], ["truth b_sp + b_rp [um]"])
         elif type_name == T_COND:
             c = condition_fields(msg)
             for k in CONDITION_INDICATORS:

@@ -15,8 +15,6 @@ Parameters: ``window_s``, ``every_s``, ``ratio``, ``healthy_backlash_sum_m``, ``
 
 from __future__ import annotations
 
-import math
-import time
 from collections import deque
 from typing import Any
 
@@ -64,15 +62,15 @@ class WearObserverNode(Node):
         self._t_last = 0.0
         self.estimates = 0
         self.latest: dict | None = None
-        self.busy_s = 0.0  # wall time spent estimating (the real-time margin, diagnostics)
         self.pub = self.create_publisher(WearEstimate, topic_name(T_ESTIMATE), qos_profile("latched", 100))
         sub = self.create_subscription(SensorSamples, topic_name(T_SENSORS), self._on_sensors,
                                        qos_profile("reliable", 1000))
         self.counts = {T_SENSORS: 0}
-        self._span = [math.inf, math.nan]  # first and last sample time seen [s]
-        from wear_reducer.diagnostics import NodeDiagnostics
+        from wear_reducer.diagnostics import NodeDiagnostics, WorkMargin
 
-        self.diagnostics = NodeDiagnostics(self, "observer", self.report)
+        self.margin = WorkMargin()  # the real-time margin it reports
+        self.diagnostics = NodeDiagnostics(self, "observer", lambda: {"estimates": self.estimates,
+                                                                      **self.margin.values()})
         self.progress = ProgressReporter(self, self.counts, lambda: subscriptions_matched([sub]) and
                                          self.pub.get_subscription_count() >= cfg["ready_subscribers"])
 
@@ -90,7 +88,7 @@ class WearObserverNode(Node):
         if not len(s):
             return
         self._parts.append(s)
-        self._span = [min(self._span[0], float(s.time_s[0])), float(s.time_s[-1])]
+        self.margin.took(float(s.time_s[0]), float(s.time_s[-1]))
         self._t_last = float(s.time_s[-1])
         while self._t_last >= self._next_s:
             self._estimate(self._next_s)
@@ -114,22 +112,13 @@ class WearObserverNode(Node):
         from sim_core.observer import estimate_wear
         from wear_reducer.msg_sensors import wear_estimate_to_msg
 
-        w0 = time.perf_counter()
-        s, t0 = self._window(until_s)
-        est = estimate_wear(s, self.settings)
-        self.busy_s += time.perf_counter() - w0
+        with self.margin.work():
+            s, t0 = self._window(until_s)
+            est = estimate_wear(s, self.settings)
         start = float(s.time_s[0]) if len(s) else max(t0, 0.0)
         self.pub.publish(wear_estimate_to_msg(est, until_s, start))
         self.estimates += 1
         self.latest = {"time": until_s, **est.as_dict()}
-
-    def report(self) -> dict:
-        """/diagnostics values: the samples' simulated span, the wall time spent on it, and the
-        real-time margin (simulated seconds per second of the node's own work)."""
-        span = self._span[1] - self._span[0] if math.isfinite(self._span[0]) else 0.0
-        margin = span / self.busy_s if self.busy_s > 0 else float("inf")
-        return {"sim_time_s": f"{self._span[1]:.6g}", "estimates": self.estimates, "busy_wall_s": f"{self.busy_s:.4g}",
-                "real_time_margin": f"{margin:.4g}"}
 
     def close(self) -> None:
         """The samples since the last estimate are estimated and published first."""

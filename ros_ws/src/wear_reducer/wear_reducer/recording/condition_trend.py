@@ -22,6 +22,7 @@ import numpy as np
 from sim_core.figures import pyplot
 
 from .fields import CONDITION_INDICATORS
+from .observer import held_at
 from .read import TwinData
 
 __all__ = ["condition_trend", "fig_condition", "MOVES_RHO", "MOVES_SPREADS", "MOVES_FRACTION"]
@@ -30,12 +31,7 @@ MOVES_RHO, MOVES_SPREADS, MOVES_FRACTION = 0.7, 3.0, 0.05
 
 
 def _cycles_at(data: TwinData, t: np.ndarray) -> np.ndarray:
-    if not data.wear:
-        return np.full(t.shape, np.nan)
-    ts = np.array([w["stamp"] for w in data.wear])
-    c = np.array([w["mesh_cycles"] for w in data.wear])
-    i = np.searchsorted(ts, t, side="right") - 1
-    return np.where(i >= 0, c[np.clip(i, 0, None)], np.nan)
+    return held_at([w["stamp"] for w in data.wear], [w["mesh_cycles"] for w in data.wear], t)
 
 
 def _signals(data: TwinData) -> dict[str, list[dict[str, Any]]]:

@@ -25,7 +25,7 @@ from sim_core.figures import pyplot
 
 from .read import TwinData
 
-__all__ = ["clearance_truth", "observer_summary", "fig_observer"]
+__all__ = ["clearance", "clearance_truth", "held_at", "observer_summary", "fig_observer"]
 
 
 def _mesh_backlash(meshes: dict, mesh: str) -> float:
@@ -35,22 +35,31 @@ def _mesh_backlash(meshes: dict, mesh: str) -> float:
     return float(np.mean(vals)) if vals else float("nan")
 
 
+def clearance(meshes: dict) -> float:
+    """b_sp + b_rp [m] of one decoded wear state's meshes (the mean over planets where they
+    are per planet); NaN where a mesh is missing."""
+    return _mesh_backlash(meshes, "sun_planet") + _mesh_backlash(meshes, "planet_ring")
+
+
 def clearance_truth(data: TwinData) -> tuple[np.ndarray, np.ndarray] | None:
     """(stamps [s], b_sp + b_rp [m]) of the recorded wear states; None without any."""
     if not data.wear:
         return None
-    t = np.array([w["stamp"] for w in data.wear])
-    b = np.array([_mesh_backlash(w["meshes"], "sun_planet") + _mesh_backlash(w["meshes"], "planet_ring")
-                  for w in data.wear])
-    return t, b
+    return np.array([w["stamp"] for w in data.wear]), np.array([clearance(w["meshes"]) for w in data.wear])
+
+
+def held_at(stamps: Any, values: Any, t: Any) -> np.ndarray:
+    """The value of the newest of ``stamps`` (increasing) at or before each t; NaN before the
+    first (a wear state holds from its stamp on)."""
+    ts, v, t = np.asarray(stamps, float), np.asarray(values, float), np.asarray(t, float)
+    if ts.size == 0:
+        return np.full(t.shape, np.nan)
+    i = np.searchsorted(ts, t, side="right") - 1
+    return np.where(i >= 0, v[np.clip(i, 0, None)], np.nan)
 
 
 def _truth_at(truth: tuple[np.ndarray, np.ndarray] | None, t: np.ndarray) -> np.ndarray:
-    if truth is None:
-        return np.full(t.shape, np.nan)
-    ts, b = truth
-    i = np.searchsorted(ts, t, side="right") - 1
-    return np.where(i >= 0, b[np.clip(i, 0, None)], np.nan)
+    return np.full(t.shape, np.nan) if truth is None else held_at(truth[0], truth[1], t)
 
 
 def observer_summary(data: TwinData) -> dict[str, Any] | None:
