@@ -16,12 +16,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TypeVar
 
 import numpy as np
 import numpy.typing as npt
 
 from .dynamics_params import OperatingPoint, ReducerDynamics, StiffnessSeries
 from .params import ParameterError
+
+_FloatOrArray = TypeVar("_FloatOrArray", float, np.ndarray)  # a torque or an array of them
 
 __all__ = [
     "Scales",
@@ -195,13 +198,13 @@ def common_parameters(dyn: ReducerDynamics, op: OperatingPoint, s: Scales) -> np
     return p
 
 
-def motor_torque_bar(t_nm: float, s: Scales) -> float:
-    """T_m,bar = T_m / (R_s k_es b_d)."""
+def motor_torque_bar(t_nm: _FloatOrArray, s: Scales) -> _FloatOrArray:
+    """T_m,bar = T_m / (R_s k_es b_d) (element-wise on an array of torques)."""
     return t_nm / (s.R_s * s.k_ref * s.b_d)
 
 
-def wheel_torque_bar(t_nm: float, s: Scales) -> float:
-    """T_w,bar = T_w / (R_c k_es b_d)."""
+def wheel_torque_bar(t_nm: _FloatOrArray, s: Scales) -> _FloatOrArray:
+    """T_w,bar = T_w / (R_c k_es b_d) (element-wise on an array of torques)."""
     return t_nm / (s.R_c * s.k_ref * s.b_d)
 
 

@@ -20,7 +20,7 @@ import numpy.typing as npt
 from ..driveline import DL_STATE, DriveLine, dl_jacobian, dl_run, dl_run_periods, driveline_vector
 from ..dynamics_params import OperatingPoint, ReducerDynamics
 from ..model import SYM_STATE
-from ..scaling import scales, wheel_torque_bar
+from ..scaling import motor_torque_bar, scales, wheel_torque_bar
 from .base import EquilibriumProblem, ModelParams, ModelSeries, ReducerModel, register_model
 from .symmetric import SYMMETRIC
 
@@ -101,8 +101,8 @@ class DriveLineModel(ReducerModel):
         tm_nm = np.asarray(plan.motor_torque_nm, dtype=float)
         alpha = (rb0.ratio * tm_nm - np.asarray(plan.wheel_torque_nm, dtype=float)) / rb0.inertia_kg_m2
         rb = rigid_body_balance(self.wheel_dynamics(dyn))
-        tm = tm_nm / (s.R_s * s.k_ref * s.b_d)
-        f_ref = rb.wheel_torque_nm(tm_nm, alpha) / (s.R_c * s.k_ref * s.b_d)
+        tm = motor_torque_bar(tm_nm, s)
+        f_ref = wheel_torque_bar(np.asarray(rb.wheel_torque_nm(tm_nm, alpha), dtype=float), s)
         a_nom = s.R_c * alpha / (s.b_d * s.omega_d ** 2)
         status, done = dl_run_periods(y, tab, p, d, n_per, plan.omega_m, tm, f_ref, a_nom, bound, out)
         return int(status), int(done)
@@ -112,8 +112,8 @@ class DriveLineModel(ReducerModel):
                        out: np.ndarray) -> tuple[int, int]:
         p, d = prm
         s = scales(dyn)
-        tm = np.asarray(motor_torque_nm, dtype=float) / (s.R_s * s.k_ref * s.b_d)
-        f_ref = np.asarray(wheel_torque_nm, dtype=float) / (s.R_c * s.k_ref * s.b_d)
+        tm = motor_torque_bar(np.asarray(motor_torque_nm, dtype=float), s)
+        f_ref = wheel_torque_bar(np.asarray(wheel_torque_nm, dtype=float), s)
         om = np.full(tm.size, 2.0 * np.pi / h)  # sets h only: the vehicle is at rest
         status, done = dl_run_periods(y, row, p, d, 1, om, tm, f_ref, np.zeros(tm.size), bound, out, True)
         return int(status), int(done)

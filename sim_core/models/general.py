@@ -21,7 +21,7 @@ import numpy.typing as npt
 from ..dynamics_params import OperatingPoint, ReducerDynamics
 from ..kernels import _gen_forces_series, gen_run
 from ..model import GEN_ROWS, GEN_STATE_NAMES, gen_jacobian, gen_rhs, gen_state_size
-from ..scaling import common_parameters, mesh_damping, scales
+from ..scaling import common_parameters, mesh_damping, motor_torque_bar, scales, wheel_torque_bar
 from ..tables import gen_excitation_at, gen_tables
 from .base import EquilibriumProblem, ModelParams, ModelSeries, ReducerModel, register_model
 
@@ -172,12 +172,11 @@ class GeneralModel(ReducerModel):
     def run_schedule(self, y: np.ndarray, tab: np.ndarray, prm: ModelParams, n_per: int, plan: "PeriodPlan",
                      dyn: ReducerDynamics, bound: float, out: np.ndarray) -> tuple[int, int]:
         from ..kernels_general import gen_run_periods
-        from ..scaling import motor_torque_bar, wheel_torque_bar
 
         p, q = prm
         sc = scales(dyn)
-        tm = np.array([motor_torque_bar(v, sc) for v in plan.motor_torque_nm])
-        tw = np.array([wheel_torque_bar(v, sc) for v in plan.wheel_torque_nm])
+        tm = motor_torque_bar(np.asarray(plan.motor_torque_nm, dtype=float), sc)
+        tw = wheel_torque_bar(np.asarray(plan.wheel_torque_nm, dtype=float), sc)
         status, done = gen_run_periods(y, tab, p, q, n_per, np.asarray(plan.omega_m, dtype=float), tm, tw, bound, out)
         return int(status), int(done)
 
@@ -188,8 +187,8 @@ class GeneralModel(ReducerModel):
 
         p, q = prm
         sc = scales(dyn)
-        tm = np.asarray(motor_torque_nm, dtype=float) / (sc.R_s * sc.k_ref * sc.b_d)  # scaling.motor_torque_bar
-        tw = np.asarray(wheel_torque_nm, dtype=float) / (sc.R_c * sc.k_ref * sc.b_d)  # scaling.wheel_torque_bar
+        tm = motor_torque_bar(np.asarray(motor_torque_nm, dtype=float), sc)
+        tw = wheel_torque_bar(np.asarray(wheel_torque_nm, dtype=float), sc)
         # one "period" of one step per entry (the symmetric model's rule): Omega = 2 pi / h sets the
         # step only, the frozen row (standstill_rows) has no transmission error for it to drive
         om = np.full(tm.size, 2.0 * np.pi / h)

@@ -21,7 +21,7 @@ from ..dynamics_params import OperatingPoint, ReducerDynamics
 from ..kernels import _sym_forces_series, sym_monodromy, sym_run
 from ..model import SYM_ROW, SYM_STATE, sym_jacobian, sym_rhs, sym_row
 from ..params import ParameterError
-from ..scaling import PARAM_INDEX, common_parameters, mesh_damping, scales
+from ..scaling import PARAM_INDEX, common_parameters, mesh_damping, motor_torque_bar, scales, wheel_torque_bar
 from ..tables import sym_excitation_at, sym_tables
 from .base import EquilibriumProblem, ModelParams, ModelSeries, ReducerModel, register_model
 
@@ -142,12 +142,11 @@ class SymmetricModel(ReducerModel):
     def run_schedule(self, y: np.ndarray, tab: np.ndarray, prm: ModelParams, n_per: int, plan: "PeriodPlan",
                      dyn: ReducerDynamics, bound: float, out: np.ndarray) -> tuple[int, int]:
         from ..kernels import sym_run_periods
-        from ..scaling import motor_torque_bar, wheel_torque_bar
 
         (p,) = prm
         sc = scales(dyn)
-        tm = np.array([motor_torque_bar(v, sc) for v in plan.motor_torque_nm])
-        tw = np.array([wheel_torque_bar(v, sc) for v in plan.wheel_torque_nm])
+        tm = motor_torque_bar(np.asarray(plan.motor_torque_nm, dtype=float), sc)
+        tw = wheel_torque_bar(np.asarray(plan.wheel_torque_nm, dtype=float), sc)
         status, done = sym_run_periods(y, tab, p, n_per, plan.omega_m, tm, tw, bound, out)
         return int(status), int(done)
 
@@ -158,8 +157,8 @@ class SymmetricModel(ReducerModel):
 
         (p,) = prm
         sc = scales(dyn)
-        tm = np.asarray(motor_torque_nm, dtype=float) / (sc.R_s * sc.k_ref * sc.b_d)  # scaling.motor_torque_bar
-        tw = np.asarray(wheel_torque_nm, dtype=float) / (sc.R_c * sc.k_ref * sc.b_d)  # scaling.wheel_torque_bar
+        tm = motor_torque_bar(np.asarray(motor_torque_nm, dtype=float), sc)
+        tw = wheel_torque_bar(np.asarray(wheel_torque_nm, dtype=float), sc)
         # one "period" of one step per entry: h = 2 pi / (Omega n_per) with n_per = 1 sets the step only
         om = np.full(tm.size, 2.0 * np.pi / h)
         status, done = sym_run_periods(y, row, p, 1, om, tm, tw, bound, out)
