@@ -22,6 +22,7 @@ class Client:
         self.ex.add_node(self.node)
         self._done = threading.Event()
         self._lock = threading.Lock()
+        self._clients = {}
         self.th = threading.Thread(target=self._loop, daemon=True)
         self.th.start()
 
@@ -30,15 +31,32 @@ class Client:
             with self._lock:
                 self.ex.spin_once(timeout_sec=0.02)
 
-    def call(self, srv_type, name, req, timeout=60.0, proc=None):
+    def _client(self, srv_type, name):
+        """One client per service, kept: a new client's response reader has to be discovered
+        by the server again, and Fast DDS drops a response whose reader it has not matched
+        within 100 ms ("client will not receive response"): a busy machine loses answers."""
+        key = (srv_type, name)
         with self._lock:
-            cli = self.node.create_client(srv_type, name)
+            if key not in self._clients:
+                self._clients[key] = self.node.create_client(srv_type, name)
+            return self._clients[key]
+
+    def call(self, srv_type, name, req, timeout=60.0, proc=None, resend_s=None):
+        """The service's answer.  ``resend_s``: an idempotent request (get_state) is sent
+        again when no answer came within that many seconds (its response may have been
+        dropped, above); a transition is sent once (see :meth:`change`)."""
+        cli = self._client(srv_type, name)
         until(cli.service_is_ready, 30, f"the service {name}")
         fut = cli.call_async(req)
-        t0 = time.monotonic()
+        t0 = t_sent = time.monotonic()
         while not fut.done():
-            assert time.monotonic() - t0 < timeout, f"no answer from {name}"
+            now = time.monotonic()
+            assert now - t0 < timeout, f"no answer from {name}"
             assert proc is None or proc.poll() is None, "the node process exited"
+            if resend_s is not None and now - t_sent > resend_s:
+                with self._lock:
+                    cli.remove_pending_request(fut)
+                fut, t_sent = cli.call_async(req), now
             time.sleep(0.02)
         return fut.result()
 
@@ -47,18 +65,32 @@ class Client:
         from lifecycle_msgs.srv import ChangeState
 
         ids = {"configure": Transition.TRANSITION_CONFIGURE, "activate": Transition.TRANSITION_ACTIVATE,
-               "deactivate": Transition.TRANSITION_DEACTIVATE}
+               "deactivate": Transition.TRANSITION_DEACTIVATE, "cleanup": Transition.TRANSITION_CLEANUP}
         req = ChangeState.Request()
         if transition in ids:
             req.transition.id = ids[transition]
         else:  # by label, as `ros2 lifecycle set NODE shutdown`
             req.transition.label = transition
-        return bool(self.call(ChangeState, f"/{node}/change_state", req, proc=proc).success)
+        goal = {"configure": "inactive", "activate": "active", "deactivate": "inactive", "cleanup": "unconfigured",
+                "shutdown": "finalized"}.get(transition)
+        cli = self._client(ChangeState, f"/{node}/change_state")
+        until(cli.service_is_ready, 30, f"the service /{node}/change_state")
+        self.state(node, proc)  # its get_state answered: the node is up and discovered
+        fut = cli.call_async(req)
+        t0 = time.monotonic()
+        while not fut.done():
+            assert time.monotonic() - t0 < 60, f"no answer from /{node}/change_state"
+            assert proc is None or proc.poll() is None, "the node process exited"
+            if goal is not None and time.monotonic() - t0 > 5 and self.state(node, proc) == goal:
+                return True  # done; its answer was lost (see _client)
+            time.sleep(0.02)
+        return bool(fut.result().success)
 
     def state(self, node, proc=None) -> str:
         from lifecycle_msgs.srv import GetState
 
-        return self.call(GetState, f"/{node}/get_state", GetState.Request(), proc=proc).current_state.label
+        return self.call(GetState, f"/{node}/get_state", GetState.Request(), proc=proc,
+                         resend_s=2.0).current_state.label
 
     def close(self):
         import rclpy

@@ -168,9 +168,6 @@ def test_wear_node_publishes_on_activation_and_holds_loads_while_inactive(ros):
 def test_twin_stops_when_a_node_is_cleaned_up_from_outside(ros_env, client, tmp_path):
     """The twin's manager follows its nodes' transition events: sim_node deactivated from
     outside holds the run, cleaned up (unconfigured) it ends the run, named (exit 1)."""
-    from lifecycle_msgs.msg import Transition
-    from lifecycle_msgs.srv import ChangeState
-
     e = dict(ros_env)
     e["WEAR_REDUCER_TWIN_ENV"] = "1"
     p = subprocess.Popen([sys.executable, "-m", "wear_reducer.twin", "--scenario", "steady", "--sim-duration", "60",
@@ -185,9 +182,7 @@ def test_twin_stops_when_a_node_is_cleaned_up_from_outside(ros_env, client, tmp_
         assert client.change("sim_node", "deactivate", p)
         time.sleep(0.5)
         assert p.poll() is None  # held, not ended
-        req = ChangeState.Request()
-        req.transition.id = Transition.TRANSITION_CLEANUP
-        assert client.call(ChangeState, "/sim_node/change_state", req, proc=p).success
+        assert client.change("sim_node", "cleanup", p)
         out, err = p.communicate(timeout=60)
     finally:
         if p.poll() is None:

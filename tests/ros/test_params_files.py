@@ -71,12 +71,16 @@ def get_parameters(fqn: str, names: list[str]) -> tuple[dict, list[str]]:
         ex.add_node(node)
 
         def call(srv, name, req):
+            # read-only requests: sent again when an answer was dropped (lifecycle_helpers.Client._client)
             cli = node.create_client(srv, f"{fqn}/{name}")
             assert cli.wait_for_service(timeout_sec=30), f"no {fqn}/{name}"
-            fut = cli.call_async(req)
-            ex.spin_until_future_complete(fut, timeout_sec=30)
-            assert fut.result() is not None, f"{fqn}/{name} did not answer"
-            return fut.result()
+            for _ in range(15):
+                fut = cli.call_async(req)
+                ex.spin_until_future_complete(fut, timeout_sec=2)
+                if fut.done():
+                    return fut.result()
+                cli.remove_pending_request(fut)
+            raise AssertionError(f"{fqn}/{name} did not answer in 30 s")
 
         declared = list(call(ListParameters, "list_parameters", ListParameters.Request()).result.names)
         res = call(GetParameters, "get_parameters", GetParameters.Request(names=names))

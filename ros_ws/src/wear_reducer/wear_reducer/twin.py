@@ -306,7 +306,7 @@ def _run(a) -> int:
             targets += [manager.local(n) for n in built]
         why = manager.bring_up(targets)  # recorder, wear_node, analysis_node, then sim_node
         summary["bring_up_s"] = round(time.monotonic() - t_start, 2)  # started, configured, activated
-        summary["bring_up"] = manager.timings
+        summary["bring_up"] = {**manager.timings, "lost_answers": manager.lost_answers}
         if why:
             print(f"twin: {why}", file=sys.stderr)
             rc = 2 if "configure failed" in why else 1

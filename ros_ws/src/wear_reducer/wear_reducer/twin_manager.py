@@ -33,6 +33,8 @@ from typing import Any, Callable
 __all__ = ["Manager", "Target"]
 
 TRANSITIONS = ("configure", "activate", "deactivate", "cleanup", "shutdown")
+GOAL = {"configure": "inactive", "activate": "active", "deactivate": "inactive", "cleanup": "unconfigured",
+        "shutdown": "finalized"}  # the primary state each transition ends in on success
 
 
 class Target:
@@ -54,6 +56,8 @@ class Manager:
         self.transition_timeout_s = transition_timeout_s
         self.timings: dict[str, float] = {}  # wall seconds of the phases of the last bring_up
         self.states: dict[str, str] = {}  # node -> the state its last ~/transition_event went to
+        self.events: dict[str, int] = {}  # node -> how many ~/transition_events it published
+        self.lost_answers = 0  # transitions done whose ~/change_state answer never came
 
     # -- targets -----------------------------------------------------------------------
     def local(self, node: Any) -> Target:
@@ -74,6 +78,7 @@ class Manager:
 
         def on_event(msg: Any, name: str = t.name) -> None:
             self.states[name] = str(msg.goal_state.label)
+            self.events[name] = self.events.get(name, 0) + 1
 
         self.node.create_subscription(TransitionEvent, f"{t.name}/transition_event", on_event, 10)
         return t
@@ -195,14 +200,33 @@ class Manager:
         req.transition.id = {"configure": Transition.TRANSITION_CONFIGURE, "activate": Transition.TRANSITION_ACTIVATE,
                              "deactivate": Transition.TRANSITION_DEACTIVATE, "cleanup": Transition.TRANSITION_CLEANUP,
                              "shutdown": Transition.TRANSITION_INACTIVE_SHUTDOWN}[what]
-        return t.client.call_async(req)
+        fut = t.client.call_async(req)
+        fut.events_before = self.events.get(t.name, 0)
+        return fut
 
     def _result(self, t: Target, what: str, fut: Any) -> str | None:
-        why = self._spin_until(fut.done, self.transition_timeout_s, [t])
+        """The answer to a transition sent by :meth:`_send`.  Fast DDS drops a service's
+        response when it has not matched the client's response reader within 100 ms ("client
+        will not receive response"; rmw_fastrtps #467), which a loaded machine sees at start:
+        the node's own ``~/transition_event`` into the goal state, published after the
+        request was sent, then counts as the answer."""
+        before = getattr(fut, "events_before", None)
+
+        def reached() -> bool:
+            return before is not None and self.events.get(t.name, 0) > before and \
+                self.states.get(t.name) == GOAL[what]
+
+        why = self._spin_until(lambda: fut.done() or reached(), self.transition_timeout_s, [t])
         if why == "timeout":
             return f"{t.name}: no answer to {what} after {self.transition_timeout_s:g} s"
         if why is not None:
             return why or None
+        if not fut.done():  # reached(): give the answer a moment, then count it lost
+            self._spin_until(fut.done, 1.0, [t])
+            if not fut.done():
+                self.lost_answers += 1
+                t.client.remove_pending_request(fut)
+                return None
         if fut.result() is not None and fut.result().success:
             return None
         c = t.child() if t.child is not None else None
