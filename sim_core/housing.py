@@ -33,11 +33,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import numpy.typing as npt
 
 from .params import ParameterError, _check_int
+
+if TYPE_CHECKING:
+    from .antialias import AntiAlias
 
 __all__ = ["HousingSensor", "transfer_window", "window_coefficient", "housing_signal", "housing_line_amplitudes",
            "planet_angles_rad"]
@@ -54,12 +58,20 @@ class HousingSensor:
         planets near the transducer are heard.
     noise_rms_n: standard deviation of white Gaussian measurement noise [N], >= 0 (0: none).
     seed: seed of the noise generator (numpy default_rng), an integer >= 0.
+    anti_alias_order: the order of the Butterworth anti-aliasing filter in front of the
+        sampler (sim_core.antialias, Eq. AA1), an integer in [0, 12]; 0: none (the signal is
+        read at the sample times as it is, and folds).  Used where the signal is sampled
+        (sim_core.sensors); housing_signal is the transducer's output before it.
+    anti_alias_hz: the filter's cutoff [Hz], >= 0 and below half the sample rate; 0: the
+        sample rate / 2.56 (the acquisition convention).
     """
 
     position_rad: float = 0.0
     window_half_width_rad: float = 0.5 * math.pi
     noise_rms_n: float = 0.0
     seed: int = 0
+    anti_alias_order: int = 8
+    anti_alias_hz: float = 0.0
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.position_rad) and abs(self.position_rad) <= 2 * math.pi):
@@ -69,6 +81,19 @@ class HousingSensor:
         if not (math.isfinite(self.noise_rms_n) and self.noise_rms_n >= 0.0):
             raise ParameterError("noise_rms_n", self.noise_rms_n, "a finite value >= 0 N")
         _check_int("seed", self.seed, 0)
+        _check_int("anti_alias_order", self.anti_alias_order, 0, 12)
+        if not (math.isfinite(self.anti_alias_hz) and self.anti_alias_hz >= 0.0):
+            raise ParameterError("anti_alias_hz", self.anti_alias_hz, "a finite cutoff >= 0 Hz (0: sample rate / 2.56)")
+
+    def anti_alias(self, sample_rate_hz: float) -> "AntiAlias":
+        """The anti-aliasing filter at this sample rate (sim_core.antialias.AntiAlias); its
+        cutoff must lie below half the rate."""
+        from .antialias import DAQ_RATIO, AntiAlias
+
+        fc = self.anti_alias_hz or sample_rate_hz / DAQ_RATIO
+        if self.anti_alias_order > 0 and fc >= 0.5 * sample_rate_hz:
+            raise ParameterError("anti_alias_hz", fc, f"below half the sample rate, {0.5 * sample_rate_hz:g} Hz")
+        return AntiAlias(cutoff_hz=fc, order=self.anti_alias_order)
 
 
 def transfer_window(distance_rad: npt.ArrayLike, half_width_rad: float) -> np.ndarray:

@@ -24,9 +24,11 @@ Classes and the values of the defaults (class-typical, each a parameter):
 * **Housing vibration: a transducer on the ring** (optional, ``SensorSpec.housing``; a test
   rig's or a condition-monitoring system's, not a car's): the planetary vibration model of
   McFadden and Smith (sim_core.housing, Eq. H1) on the planet-ring mesh forces, a weighted force
-  [N] at the transducer, sampled on the common clock (linear interpolation of the twin's
-  samples; no anti-aliasing filter is modelled: sample at least 2.5 times the highest mesh
-  harmonic of interest), white noise of ``noise_rms_n`` from the bank's own stream.
+  [N] at the transducer, through the acquisition's anti-aliasing filter (an order-8
+  Butterworth at the sample rate / 2.56 by default, sim_core.antialias, Eq. AA1-AA2, run on
+  the twin's samples) and then sampled on the common clock (linear interpolation of the
+  filtered signal), white noise of ``noise_rms_n`` from the bank's own stream (the ADC's).
+  Sample at 2.56 times the highest mesh harmonic of interest.
 
 Every sensor is sampled on the common clock of the batched message (`sample_rate_hz`, the
 inverter's 10 kHz): slower sensors hold their last report, as a logger of the inverter's
@@ -44,6 +46,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from .antialias import AntiAliasState
 from .housing import HousingSensor, housing_signal
 from .params import ParameterError, _check_int, _check_range
 from .stream import DriveSignals
@@ -148,6 +151,8 @@ class SensorSpec:
         _check("sample_rate_hz", self.sample_rate_hz, 0.0, 1e6)
         if self.housing is not None and not isinstance(self.housing, HousingSensor):
             raise ParameterError("housing", self.housing, "a sim_core.housing.HousingSensor or None")
+        if self.housing is not None:
+            self.housing.anti_alias(self.sample_rate_hz)  # its cutoff against this rate
         _check_int("seed", self.seed, 0)
 
 
@@ -190,6 +195,8 @@ class SensorBank:
         ss = np.random.SeedSequence(self.spec.seed).spawn(3)
         self._rng_angle, self._rng_torque = np.random.default_rng(ss[0]), np.random.default_rng(ss[1])
         self._rng_housing = np.random.default_rng(ss[2])
+        h = self.spec.housing
+        self._aaf = AntiAliasState(h.anti_alias(self.spec.sample_rate_hz)) if h is not None else None
         self._hist: dict[str, np.ndarray] = {}  # the true signals' recent past (latency, interpolation)
         self._next = 0  # index of the next sample on the common clock
         self._speed_f: float | None = None
@@ -217,7 +224,9 @@ class SensorBank:
             if planet_ring_force_n is None:
                 raise ParameterError("planet_ring_force_n", None, "the chunk's (n, N) planet-ring forces: the "
                                      "spec has a housing sensor")
-            cols["hs"] = housing_signal(planet_ring_force_n, s.wheel_angle_rad, replace(sp.housing, noise_rms_n=0.0))
+            hs = housing_signal(planet_ring_force_n, s.wheel_angle_rad, replace(sp.housing, noise_rms_n=0.0))
+            assert self._aaf is not None
+            cols["hs"] = self._aaf.apply(t, hs)  # filtered on the chunk's grid, then read at the clock
         if t.size == 0:
             return self._empty()
         keep = max(sp.resolver.latency_s, sp.wheel.latency_s, sp.torque.latency_s) + 2.0 / sp.sample_rate_hz

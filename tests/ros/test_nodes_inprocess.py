@@ -273,3 +273,16 @@ def test_drive_line_node_carries_the_load_and_stops_at_its_deflection_bound(ros)
     until(lambda: bounded.status == "diverged", 60, "the deflection bound to stop the run")
     assert "deflection bound" in bounded.error and "deflection_limit = 1.5" in bounded.error
     assert bounded.stepper.time_s < 2.0 and bounded.published["/reducer/state"] >= 1
+
+
+def test_housing_filter_cutoff_above_nyquist_fails_the_configure_naming_it(ros):
+    from rclpy.lifecycle import TransitionCallbackReturn
+
+    from wear_reducer.sim_node import SimNode
+
+    ctx, add = ros
+    sim = add(SimNode({"autostart": False, "poincare_every": 0, "sensor_rate_hz": 10000.0, "housing_sensor": True,
+                       "housing_anti_alias_hz": 6000.0}, context=ctx))
+    assert sim.trigger_configure() != TransitionCallbackReturn.SUCCESS
+    assert "housing_anti_alias_hz = 6000 is invalid: allowed below half of sensor_rate_hz, 5000 Hz" in \
+        sim.transition_error, sim.transition_error

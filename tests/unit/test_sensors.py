@@ -101,16 +101,21 @@ def test_bad_sensor_values_name_the_parameter(make, name) -> None:
 
 def test_housing_channel_samples_the_mcfadden_smith_signal() -> None:
     """The ring transducer on the sensors' clock: the housing model of the true forces
-    (sim_core.housing, Eq. H1) at the sample times, its noise from the bank's own stream (the
-    other readings are those of a bank without it), the same whatever the chunks."""
+    (sim_core.housing, Eq. H1) through its anti-aliasing filter (sim_core.antialias) at the
+    sample times, its noise from the bank's own stream (the other readings are those of a bank
+    without it), the same whatever the chunks."""
+    from sim_core.antialias import AntiAlias, AntiAliasState
     from sim_core.housing import HousingSensor, housing_signal
 
     t = np.arange(0, 0.2, 2e-5)
     s = signals(t, w_wheel=30.0)
     F = 1000.0 + 200.0 * np.cos(96 * s.wheel_angle_rad[:, None] + np.array([0.0, 0.3, 0.6]))
+    hs = housing_signal(F, s.wheel_angle_rad, HousingSensor())
+    raw = SensorBank(SensorSpec(seed=3, housing=HousingSensor(anti_alias_order=0))).measure(s, F)
+    np.testing.assert_allclose(raw.housing_n, np.interp(raw.time_s, t, hs), rtol=1e-12)  # no filter: as it is
     spec = SensorSpec(seed=3, housing=HousingSensor(noise_rms_n=0.0))
     r = SensorBank(spec).measure(s, F)
-    ref = np.interp(r.time_s, t, housing_signal(F, s.wheel_angle_rad, HousingSensor()))
+    ref = np.interp(r.time_s, t, AntiAliasState(AntiAlias(10000.0 / 2.56, 8)).apply(t, hs))
     np.testing.assert_allclose(r.housing_n, ref, rtol=1e-12)
     plain = SensorBank(SensorSpec(seed=3)).measure(s)
     np.testing.assert_array_equal(plain.motor_angle_rad, r.motor_angle_rad)  # the other streams unchanged

@@ -207,7 +207,12 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
             from sim_core.sensors import SensorBank, SensorSpec
             from wear_reducer_interfaces.msg import SensorSamples
 
-            housing = HousingSensor(noise_rms_n=cfg["housing_noise_n"]) if cfg["housing_sensor"] else None
+            fc, nyq = cfg["housing_anti_alias_hz"], 0.5 * cfg["sensor_rate_hz"]
+            if cfg["housing_sensor"] and cfg["housing_anti_alias_order"] > 0 and fc >= nyq:
+                raise ParamError(f"housing_anti_alias_hz = {fc:g} is invalid: allowed below half of sensor_rate_hz, "
+                                 f"{nyq:g} Hz (0: sensor_rate_hz / 2.56)")
+            housing = HousingSensor(noise_rms_n=cfg["housing_noise_n"], anti_alias_order=cfg["housing_anti_alias_order"],
+                                    anti_alias_hz=fc) if cfg["housing_sensor"] else None
             self.sensors = SensorBank(SensorSpec(sample_rate_hz=cfg["sensor_rate_hz"], seed=cfg["sensor_seed"],
                                                  housing=housing))
             self.pub_sensors = pub(SensorSamples, topic_name(T_SENSORS), rel)
