@@ -197,6 +197,8 @@ class SensorBank:
         self._rng_housing = np.random.default_rng(ss[2])
         h = self.spec.housing
         self._aaf = AntiAliasState(h.anti_alias(self.spec.sample_rate_hz)) if h is not None else None
+        if self._aaf is not None:  # load its compiled step now, not in the run's first chunk
+            AntiAliasState(self._aaf.spec).apply(np.array([0.0, 1e-5]), np.zeros(2))
         self._hist: dict[str, np.ndarray] = {}  # the true signals' recent past (latency, interpolation)
         self._next = 0  # index of the next sample on the common clock
         self._speed_f: float | None = None
