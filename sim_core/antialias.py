@@ -19,7 +19,7 @@ read the signal at their clock), and each modal state is advanced exactly over t
     z_k(t + h) = e z_k(t) + r_k [u_0 (e - 1) / p_k + s (e - 1 - p_k h) / p_k^2]
 
 (a conjugate pair advanced once, the coefficients of a step reused while the step repeats
-within 1e-9), so the output does not depend on the step (a test checks the steady-state gain and phase
+within 1e-7), so the output does not depend on the step (a test checks the steady-state gain and phase
 against H(i w)), and because the recursion runs sample after sample with its state kept,
 splitting the samples into chunks changes nothing (to the last bit).  The state starts at
 the steady state of the first sample's value (z_k = -r_k u_0 / p_k), as a filter that has
@@ -77,19 +77,20 @@ def gain(f_hz: np.ndarray | float, order: int, cutoff_hz: float) -> np.ndarray:
 
 @njit(cache=True)
 def _foh_run(t: np.ndarray, u: np.ndarray, p: np.ndarray, r: np.ndarray, w: np.ndarray, z: np.ndarray,
-             co: np.ndarray, h_co: np.ndarray, t0: float, u0: float) -> np.ndarray:  # pragma: no cover - compiled
-    """Eq. AA2 over the samples (t, u) from the state z at (t0, u0); z is updated in place.
-    Modes of a conjugate pair are advanced once (weight w = 2: the pair's sum is twice the
-    real part).  co (3, m) holds Eq. AA2's coefficients of the step h_co[0], reused while the
-    step stays within 1e-9 of it (the twin's grid is uniform to rounding): kept between calls,
-    so the chunking still changes nothing."""
+             co: np.ndarray, h_co: np.ndarray, last: np.ndarray) -> np.ndarray:  # pragma: no cover - compiled
+    """Eq. AA2 over the samples (t, u) from the state z at the sample last = (t0, u0); z and
+    last are updated in place.  Modes of a conjugate pair are advanced once (weight w = 2:
+    the pair's sum is twice the real part).  co (3, m) holds Eq. AA2's coefficients of the
+    step h_co[0], reused while the step stays within 1e-7 of it plus 4 ulp of the time (the
+    twin's grid is uniform to rounding, and the rounding of t grows with t): kept between
+    calls, so the chunking still changes nothing."""
     n = t.size
     y = np.empty(n)
-    tp, up = t0, u0
+    tp, up = last[0], last[1]
     for i in range(n):
         h = t[i] - tp
         if h > 0.0:
-            if abs(h - h_co[0]) > 1e-9 * h:
+            if abs(h - h_co[0]) > 1e-7 * h + 1e-15 * abs(t[i]):
                 for k in range(p.size):
                     e = np.exp(p[k] * h)
                     co[0, k] = e
@@ -104,6 +105,7 @@ def _foh_run(t: np.ndarray, u: np.ndarray, p: np.ndarray, r: np.ndarray, w: np.n
         for k in range(p.size):
             acc += w[k] * z[k].real
         y[i] = acc
+    last[0], last[1] = tp, up
     return y
 
 
@@ -121,16 +123,23 @@ class AntiAliasState:
         self._co = np.zeros((3, self._p.size), complex)
         self._h_co = np.array([-1.0])
         self._z: np.ndarray | None = None
-        self._t = self._u = 0.0
+        self._last = np.zeros(2)  # (time, value) of the last sample the state has taken
 
     def apply(self, t_s: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """The filtered signal at the samples (t_s [s], u): times finite and non-decreasing,
+        also from the previous call's last; values finite."""
         t = np.ascontiguousarray(t_s, dtype=float)
         x = np.ascontiguousarray(u, dtype=float)
+        if t.shape != x.shape or t.ndim != 1:
+            raise ParameterError("t_s/u", (t.shape, x.shape), "two 1-d arrays of the same length")
         if self.spec.order == 0 or t.size == 0:
             return x
+        if not (np.all(np.isfinite(t)) and np.all(np.isfinite(x))):
+            raise ParameterError("t_s/u", "non-finite values", "finite times and values")
+        if np.any(np.diff(t) < 0) or (self._z is not None and t[0] < self._last[0]):
+            raise ParameterError("t_s", float(t[0]), "non-decreasing times, also from the previous call's "
+                                 f"last ({self._last[0]:.17g} s)")
         if self._z is None:  # the steady state of the first value
             self._z = -self._r * x[0] / self._p
-            self._t, self._u = float(t[0]), float(x[0])
-        y = _foh_run(t, x, self._p, self._r, self._w, self._z, self._co, self._h_co, self._t, self._u)
-        self._t, self._u = float(t[-1]), float(x[-1])
-        return y
+            self._last[:] = t[0], x[0]
+        return _foh_run(t, x, self._p, self._r, self._w, self._z, self._co, self._h_co, self._last)

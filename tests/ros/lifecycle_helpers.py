@@ -75,14 +75,22 @@ class Client:
                 "shutdown": "finalized"}.get(transition)
         cli = self._client(ChangeState, f"/{node}/change_state")
         until(cli.service_is_ready, 30, f"the service /{node}/change_state")
-        self.state(node, proc)  # its get_state answered: the node is up and discovered
+        start = self.state(node, proc)  # its get_state answered: the node is up and discovered
         fut = cli.call_async(req)
-        t0 = time.monotonic()
+        t0, back = time.monotonic(), None
         while not fut.done():
-            assert time.monotonic() - t0 < 60, f"no answer from /{node}/change_state"
+            now = time.monotonic()
+            assert now - t0 < 60, f"no answer from /{node}/change_state"
             assert proc is None or proc.poll() is None, "the node process exited"
-            if goal is not None and time.monotonic() - t0 > 5 and self.state(node, proc) == goal:
-                return True  # done; its answer was lost (see _client)
+            if now - t0 > 5:  # no answer yet: it may have been lost (see _client); ask the state
+                s = self.state(node, proc)
+                done = goal is not None and start != goal and s == goal
+                back = (back or now) if s == start else None  # failed: back where it started
+                if done or (back is not None and now - back > 3):
+                    with self._lock:
+                        cli.remove_pending_request(fut)
+                    return done
+                time.sleep(0.5)
             time.sleep(0.02)
         return bool(fut.result().success)
 

@@ -1,6 +1,8 @@
 """The twin's lifecycle manager against a lost ~/change_state answer (Fast DDS drops a response
-whose reader the server has not matched within 100 ms): the node's own transition event into
-the goal state counts as the answer, and a transition that never happened still times out.
+whose reader the server has not matched within 100 ms): the node's own transition events after
+the request tell the outcome (into the goal: done; anywhere else: failed), an older event does
+not count, a shutdown is told only by its answer, and a transition that never happened still
+times out.
 
 No DDS here: a fake node captures the manager's clients and its transition-event callback,
 and a fake executor delivers the events a node would publish."""
@@ -67,8 +69,8 @@ class FakeExecutor:
             self.actions.pop(0)()
 
 
-def _event(node, name, label):
-    msg = SimpleNamespace(goal_state=SimpleNamespace(label=label))
+def _event(node, name, start, goal):
+    msg = SimpleNamespace(start_state=SimpleNamespace(label=start), goal_state=SimpleNamespace(label=goal))
     return lambda: node.callbacks[f"{name}/transition_event"](msg)
 
 
@@ -82,7 +84,7 @@ def test_an_answer_lost_after_the_transition_happened_counts_as_done():
     m, node, ex = _manager()
     t = m.remote("sim_node", lambda: None)
     fut = m._send(t, "activate")
-    ex.actions = [_event(node, "sim_node", "activating"), _event(node, "sim_node", "active")]
+    ex.actions = [_event(node, "sim_node", "inactive", "activating"), _event(node, "sim_node", "activating", "active")]
     assert m._result(t, "activate", fut) is None
     assert m.lost_answers == 1 and node.clients["sim_node/change_state"].removed == [fut]
 
@@ -91,8 +93,8 @@ def test_an_answer_that_comes_is_used_and_not_counted_lost():
     m, node, ex = _manager()
     t = m.remote("sim_node", lambda: None)
     fut = m._send(t, "configure")
-    ex.actions = [_event(node, "sim_node", "configuring"), _event(node, "sim_node", "inactive"),
-                  lambda: fut.answer(True)]
+    ex.actions = [_event(node, "sim_node", "unconfigured", "configuring"),
+                  _event(node, "sim_node", "configuring", "inactive"), lambda: fut.answer(True)]
     assert m._result(t, "configure", fut) is None
     assert m.lost_answers == 0
 
@@ -101,16 +103,39 @@ def test_a_failed_transition_is_still_a_failure():
     m, node, ex = _manager()
     t = m.remote("sim_node", lambda: None)
     fut = m._send(t, "configure")
-    ex.actions = [_event(node, "sim_node", "configuring"), _event(node, "sim_node", "unconfigured"),
-                  lambda: fut.answer(False)]
+    ex.actions = [_event(node, "sim_node", "unconfigured", "configuring"),
+                  _event(node, "sim_node", "configuring", "unconfigured"), lambda: fut.answer(False)]
     assert "sim_node: configure failed" in m._result(t, "configure", fut)
 
 
-def test_a_state_reached_before_the_request_does_not_count():
-    """An event from before the request (the node was already inactive) is not the answer:
-    without an answer or a new event the transition times out, named."""
+@pytest.mark.parametrize("goal", ["unconfigured", "errorprocessing"])
+def test_a_failed_transition_whose_answer_is_lost_is_a_failure_at_once(goal):
+    """The callback failed (back to unconfigured) or raised (errorprocessing): the events say
+    so, without waiting for the transition timeout."""
+    m, node, ex = _manager(timeout=30.0)
+    t = m.remote("sim_node", lambda: None)
+    fut = m._send(t, "configure")
+    ex.actions = [_event(node, "sim_node", "unconfigured", "configuring"), _event(node, "sim_node", "configuring", goal)]
+    assert "sim_node: configure failed" in m._result(t, "configure", fut)
+    assert m.lost_answers == 1
+
+
+def test_events_from_before_the_request_do_not_count():
+    """An older event still queued (configuring -> inactive, from the configure) is not the
+    answer to a deactivate: without an answer or its own events it times out, named."""
     m, node, ex = _manager(timeout=0.3)
     t = m.remote("sim_node", lambda: None)
-    _event(node, "sim_node", "inactive")()
     fut = m._send(t, "deactivate")
+    ex.actions = [_event(node, "sim_node", "configuring", "inactive")]
     assert m._result(t, "deactivate", fut) == "sim_node: no answer to deactivate after 0.3 s"
+
+
+def test_a_shutdown_is_not_told_by_its_events():
+    """shutdown ends in finalized whether its callback succeeded or failed (rcl_lifecycle):
+    only the answer tells."""
+    m, node, ex = _manager(timeout=0.3)
+    t = m.remote("sim_node", lambda: None)
+    fut = m._send(t, "shutdown")
+    ex.actions = [_event(node, "sim_node", "inactive", "shuttingdown"),
+                  _event(node, "sim_node", "shuttingdown", "finalized")]
+    assert m._result(t, "shutdown", fut) == "sim_node: no answer to shutdown after 0.3 s"

@@ -78,3 +78,51 @@ def test_bad_filter_values_name_the_parameter(make, name) -> None:
     with pytest.raises(ParameterError, match=name):
         make()
     SensorSpec(housing=HousingSensor(anti_alias_hz=5000.0, anti_alias_order=0))  # no filter: any cutoff
+
+
+def test_a_chunk_ending_on_a_repeated_time_with_another_value_changes_nothing() -> None:
+    """The state remembers the last sample it took, not the last one handed over: a repeated
+    time (not a step) at the end of a chunk does not move the next step's start."""
+    t = np.array([0, 1, 2, 2, 3, 4, 5]) * 1e-4
+    u = np.array([0.0, 1.0, 2.0, 7.0, 3.0, 4.0, 4.5])
+    whole = AntiAliasState(AntiAlias(1000.0, 4)).apply(t, u)
+    st = AntiAliasState(AntiAlias(1000.0, 4))
+    parts = np.concatenate([st.apply(t[:4], u[:4]), st.apply(t[4:], u[4:])])
+    np.testing.assert_array_equal(parts, whole)
+
+
+def test_the_step_coefficients_are_reused_late_in_a_long_run() -> None:
+    """A uniform grid at 1000 s: the rounding of t makes the steps differ by a few ulp of t
+    (1e-8 of the step); the reuse tolerance covers that, and the answer is the exact one's
+    within 2e-8 of the signal (a coefficient off by dh/h ~ 1e-8)."""
+    t = 1000.0 + np.arange(6400) * 1.5625e-5
+    u = np.sin(2 * np.pi * 1392.0 * t)
+    fast = AntiAliasState(AntiAlias(3906.25, 8))
+    y = fast.apply(t, u)
+    from sim_core import antialias
+
+    exact = AntiAliasState(AntiAlias(3906.25, 8))
+    exact._z = -exact._r * u[0] / exact._p
+    exact._last[:] = t[0], u[0]
+    y_exact = np.empty_like(u)
+    y_exact[0] = u[0]
+    for i in range(1, t.size):  # one step per call, the coefficients recomputed each time
+        exact._h_co[0] = -1.0
+        y_exact[i] = antialias._foh_run(t[i:i + 1], u[i:i + 1], exact._p, exact._r, exact._w, exact._z, exact._co,
+                                        exact._h_co, exact._last)[0]
+    np.testing.assert_allclose(y, y_exact, rtol=0, atol=2e-8)
+
+
+@pytest.mark.parametrize("t, u, what", [(np.arange(3.0), np.arange(2.0), "t_s/u"),
+                                        (np.arange(3.0), np.array([0.0, np.nan, 1.0]), "t_s/u"),
+                                        (np.array([0.0, 2.0, 1.0]), np.zeros(3), "t_s")])
+def test_bad_samples_name_the_parameter(t, u, what) -> None:
+    with pytest.raises(ParameterError, match=what):
+        AntiAliasState(AntiAlias(1000.0, 4)).apply(t * 1e-4, u)
+
+
+def test_times_going_back_across_calls_are_refused() -> None:
+    st = AntiAliasState(AntiAlias(1000.0, 4))
+    st.apply(np.array([0.0, 1e-4, 2e-4]), np.zeros(3))
+    with pytest.raises(ParameterError, match="non-decreasing times"):
+        st.apply(np.array([1.5e-4, 3e-4]), np.zeros(2))

@@ -32,7 +32,8 @@ class Param:
     """One ROS parameter of a node.
 
     kind: "float", "int", "bool", "str"; lo/hi: closed range (None: unbounded);
-    zero_ok: 0 is allowed besides [lo, hi] ("0 = off"); choices: allowed strings;
+    zero_ok: 0 is allowed besides [lo, hi], meaning ``zero_means`` ("off" unless said);
+    choices: allowed strings;
     read_only: fixed once the node runs; unit: shown in the description and docs.
     """
 
@@ -46,6 +47,7 @@ class Param:
     zero_ok: bool = False
     choices: tuple = ()
     read_only: bool = False
+    zero_means: str = "off"
 
     def allowed(self) -> str:
         if self.kind == "bool":
@@ -57,7 +59,7 @@ class Param:
         lo = "-inf" if self.lo is None else _fmt(self.lo)
         hi = "inf" if self.hi is None else _fmt(self.hi)
         rng = f"{what} in [{lo}, {hi}]{unit}"
-        return f"0 (off) or {rng}" if self.zero_ok else rng
+        return f"0 ({self.zero_means}) or {rng}" if self.zero_ok else rng
 
 
 def _fmt(v: float) -> str:

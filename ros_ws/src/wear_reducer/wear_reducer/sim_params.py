@@ -93,7 +93,8 @@ PARAMS = (
           "(sim_core.antialias); 0 = none (the signal is read as it is and folds)", 1, 12, "1", zero_ok=True,
           read_only=True),
     Param("housing_anti_alias_hz", "float", 0.0, "its cutoff, below half of sensor_rate_hz; 0 = sensor_rate_hz / 2.56 "
-          "(the acquisition convention)", 1.0, 5e5, "Hz", zero_ok=True, read_only=True),
+          "(the acquisition convention)", 1.0, 5e5, "Hz", zero_ok=True, read_only=True,
+          zero_means="sensor_rate_hz / 2.56"),
     Param("sensor_seed", "int", 0, "seed of the sensors' noise (a run is reproducible)", 0, 2**31 - 1, "1",
           zero_ok=True, read_only=True),
     Param("deflection_limit", "float", 0.0, "stop the run, reporting why, where a mesh deflection |X| exceeds the "

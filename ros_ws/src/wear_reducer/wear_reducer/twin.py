@@ -314,6 +314,7 @@ def _run(a) -> int:
             manager.states.clear()  # from now on a node that goes unconfigured or finalized ends the run
             rc = _watch(a, cfg, monitor, ex, nodes, children, sim_child, recorders, stop, t_start, summary,
                         lambda: manager.bring_up(targets[:1]), manager.left)
+            summary["bring_up"]["lost_answers"] = manager.lost_answers  # the recorder restarts' too
     finally:
         _shutdown(ex, nodes, children, sim_child, recorders)
         if rclpy.ok():

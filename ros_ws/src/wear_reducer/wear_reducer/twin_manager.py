@@ -35,6 +35,9 @@ __all__ = ["Manager", "Target"]
 TRANSITIONS = ("configure", "activate", "deactivate", "cleanup", "shutdown")
 GOAL = {"configure": "inactive", "activate": "active", "deactivate": "inactive", "cleanup": "unconfigured",
         "shutdown": "finalized"}  # the primary state each transition ends in on success
+# the transition state each passes through; shutdown ends in finalized whether its callback
+# succeeds or fails (rcl_lifecycle), so its event cannot stand for the answer
+VIA = {"configure": "configuring", "activate": "activating", "deactivate": "deactivating", "cleanup": "cleaningup"}
 
 
 class Target:
@@ -56,7 +59,7 @@ class Manager:
         self.transition_timeout_s = transition_timeout_s
         self.timings: dict[str, float] = {}  # wall seconds of the phases of the last bring_up
         self.states: dict[str, str] = {}  # node -> the state its last ~/transition_event went to
-        self.events: dict[str, int] = {}  # node -> how many ~/transition_events it published
+        self.events: dict[str, list[tuple[str, str]]] = {}  # node -> its ~/transition_events (start, goal)
         self.lost_answers = 0  # transitions done whose ~/change_state answer never came
 
     # -- targets -----------------------------------------------------------------------
@@ -78,7 +81,7 @@ class Manager:
 
         def on_event(msg: Any, name: str = t.name) -> None:
             self.states[name] = str(msg.goal_state.label)
-            self.events[name] = self.events.get(name, 0) + 1
+            self.events.setdefault(name, []).append((str(msg.start_state.label), str(msg.goal_state.label)))
 
         self.node.create_subscription(TransitionEvent, f"{t.name}/transition_event", on_event, 10)
         return t
@@ -201,33 +204,49 @@ class Manager:
                              "deactivate": Transition.TRANSITION_DEACTIVATE, "cleanup": Transition.TRANSITION_CLEANUP,
                              "shutdown": Transition.TRANSITION_INACTIVE_SHUTDOWN}[what]
         fut = t.client.call_async(req)
-        fut.events_before = self.events.get(t.name, 0)
+        fut.events_before = len(self.events.get(t.name, []))
         return fut
+
+    def _outcome(self, t: Target, what: str, before: int | None) -> bool | None:
+        """What the node's own events say of the transition sent when it had published
+        ``before`` events: True (it went from the transition state into the goal), False (it
+        left the transition state for another state: the callback failed or raised), None (not
+        known yet, or not to be told by events: shutdown).  Only events after one into the
+        transition state count, so an older event still queued is not taken for the answer."""
+        via = VIA.get(what)
+        if before is None or via is None:
+            return None
+        started = False
+        for start, goal in self.events.get(t.name, [])[before:]:
+            if goal == via:
+                started = True
+            elif started and start == via:
+                return goal == GOAL[what]
+        return None
 
     def _result(self, t: Target, what: str, fut: Any) -> str | None:
         """The answer to a transition sent by :meth:`_send`.  Fast DDS drops a service's
         response when it has not matched the client's response reader within 100 ms ("client
         will not receive response"; rmw_fastrtps #467), which a loaded machine sees at start:
-        the node's own ``~/transition_event`` into the goal state, published after the
-        request was sent, then counts as the answer."""
+        the node's own ``~/transition_event``s, published after the request was sent, then
+        tell the outcome (:meth:`_outcome`)."""
         before = getattr(fut, "events_before", None)
-
-        def reached() -> bool:
-            return before is not None and self.events.get(t.name, 0) > before and \
-                self.states.get(t.name) == GOAL[what]
-
-        why = self._spin_until(lambda: fut.done() or reached(), self.transition_timeout_s, [t])
+        why = self._spin_until(lambda: fut.done() or self._outcome(t, what, before) is not None,
+                               self.transition_timeout_s, [t])
         if why == "timeout":
             return f"{t.name}: no answer to {what} after {self.transition_timeout_s:g} s"
         if why is not None:
             return why or None
-        if not fut.done():  # reached(): give the answer a moment, then count it lost
+        ok = None
+        if not fut.done():  # the events told: give the answer a moment, then count it lost
             self._spin_until(fut.done, 1.0, [t])
             if not fut.done():
                 self.lost_answers += 1
                 t.client.remove_pending_request(fut)
-                return None
-        if fut.result() is not None and fut.result().success:
+                ok = self._outcome(t, what, before)
+        if ok is None:
+            ok = fut.result() is not None and bool(fut.result().success)
+        if ok:
             return None
         c = t.child() if t.child is not None else None
         time.sleep(0.1)  # the node logged its reason before it answered; let the log reach its file
