@@ -79,7 +79,7 @@ class ConditionNode(Node):
         super().__init__(node_name, **kw)
         from sim_core.condition import ConditionSettings
         from sim_core.condition_stream import ConditionMonitor
-        from wear_reducer.flow import ProgressReporter, subscriptions_matched
+        from wear_reducer.flow import sensor_reader
         from wear_reducer.topics import qos_profile
         from wear_reducer_interfaces.msg import ConditionIndicators, SensorSamples
 
@@ -99,14 +99,8 @@ class ConditionNode(Node):
         self.pub = self.create_publisher(ConditionIndicators, topic_name(T_CONDITION), qos_profile("latched", 1000))
         sub = self.create_subscription(SensorSamples, topic_name(T_SENSORS), self._on_sensors,
                                        qos_profile("reliable", 1000))
-        self.counts = {T_SENSORS: 0}
-        from wear_reducer.diagnostics import NodeDiagnostics, WorkMargin
-
-        self.margin = WorkMargin()  # the real-time margin it reports
-        self.diagnostics = NodeDiagnostics(self, "condition", lambda: {"published": self.published,
-                                                                       **self.margin.values()})
-        self.progress = ProgressReporter(self, self.counts, lambda: subscriptions_matched([sub]) and
-                                         self.pub.get_subscription_count() >= cfg["ready_subscribers"])
+        self.counts, self.margin, self.diagnostics, self.progress = sensor_reader(
+            self, sub, T_SENSORS, self.pub, "condition", lambda: {"published": self.published}, cfg["ready_subscribers"])
 
     def _on_sensors(self, msg: Any) -> None:
         from wear_reducer.msg_convert import MessageLayoutError

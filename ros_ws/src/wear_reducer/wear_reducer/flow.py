@@ -31,7 +31,7 @@ from typing import Callable, Mapping
 
 from wear_reducer.topics import canonical, rel
 
-__all__ = ["PROGRESS_TOPIC", "ProgressReporter", "FlowGate", "ReaderView"]
+__all__ = ["PROGRESS_TOPIC", "ProgressReporter", "FlowGate", "ReaderView", "sensor_reader"]
 
 PROGRESS_TOPIC = "/twin/reader_progress"  # canonical; relative on the wire (topics.rel)
 RESTART_SETTLE_S = 0.5  # wall time between a restarted reader's ready and the next message to it
@@ -92,6 +92,23 @@ class ProgressReporter:
 def subscriptions_matched(subs) -> bool:
     """Every subscription in ``subs`` has at least one matched publisher."""
     return all(s.get_publisher_count() >= 1 for s in subs)
+
+
+def sensor_reader(node, sub, topic: str, pub, name: str, values: Callable[[], dict], ready_subscribers: int):
+    """The wiring both gated readers of reducer/sensors share (wear_observer_node,
+    condition_node), around their own subscription ``sub`` of ``topic`` (kept in each node,
+    where a reader sees what it takes): its message count, the real-time margin of the node's
+    work (diagnostics.WorkMargin) on /diagnostics under ``name`` beside ``values()``, and the
+    ready handshake (``sub`` matched and ``ready_subscribers`` readers of ``pub``).
+    (counts, margin, diagnostics, progress)."""
+    from wear_reducer.diagnostics import NodeDiagnostics, WorkMargin
+
+    counts = {topic: 0}
+    margin = WorkMargin()
+    diagnostics = NodeDiagnostics(node, name, lambda: {**values(), **margin.values()})
+    progress = ProgressReporter(node, counts, lambda: subscriptions_matched([sub]) and
+                                pub.get_subscription_count() >= ready_subscribers)
+    return counts, margin, diagnostics, progress
 
 
 @dataclass

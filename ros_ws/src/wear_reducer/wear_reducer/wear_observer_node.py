@@ -49,7 +49,7 @@ class WearObserverNode(Node):
     def __init__(self, overrides: dict | None = None, node_name: str = NODE_NAME, **kw: Any):
         super().__init__(node_name, **kw)
         from sim_core.observer import ObserverSettings
-        from wear_reducer.flow import ProgressReporter, subscriptions_matched
+        from wear_reducer.flow import sensor_reader
         from wear_reducer.topics import qos_profile
         from wear_reducer_interfaces.msg import SensorSamples, WearEstimate
 
@@ -65,14 +65,8 @@ class WearObserverNode(Node):
         self.pub = self.create_publisher(WearEstimate, topic_name(T_ESTIMATE), qos_profile("latched", 100))
         sub = self.create_subscription(SensorSamples, topic_name(T_SENSORS), self._on_sensors,
                                        qos_profile("reliable", 1000))
-        self.counts = {T_SENSORS: 0}
-        from wear_reducer.diagnostics import NodeDiagnostics, WorkMargin
-
-        self.margin = WorkMargin()  # the real-time margin it reports
-        self.diagnostics = NodeDiagnostics(self, "observer", lambda: {"estimates": self.estimates,
-                                                                      **self.margin.values()})
-        self.progress = ProgressReporter(self, self.counts, lambda: subscriptions_matched([sub]) and
-                                         self.pub.get_subscription_count() >= cfg["ready_subscribers"])
+        self.counts, self.margin, self.diagnostics, self.progress = sensor_reader(
+            self, sub, T_SENSORS, self.pub, "observer", lambda: {"estimates": self.estimates}, cfg["ready_subscribers"])
 
     def _on_sensors(self, msg: Any) -> None:
         from wear_reducer.msg_convert import MessageLayoutError
