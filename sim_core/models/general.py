@@ -56,6 +56,17 @@ def general_parameters(dyn: ReducerDynamics, op: OperatingPoint) -> tuple[np.nda
     return p, q
 
 
+def _mean_table(planet_meshes: list, k_ref: float) -> np.ndarray:
+    """The general table's row of a time-invariant mesh: every planet's mean stiffness on
+    both flanks (dimensionless by k_ref), no transmission error."""
+    ex = np.zeros((len(GEN_TABLE_ROWS), len(planet_meshes)))
+    ex[_T["kappa_sp"]] = [x["sun_planet"].mean_n_per_m / k_ref for x in planet_meshes]
+    ex[_T["kappa_rp"]] = [x["planet_ring"].mean_n_per_m / k_ref for x in planet_meshes]
+    ex[_T["kappa_sp_coast"]] = ex[_T["kappa_sp"]]
+    ex[_T["kappa_rp_coast"]] = ex[_T["kappa_rp"]]
+    return ex
+
+
 class GeneralModel(ReducerModel):
     """N independent planets, 2 (3 + N) states; parameters ``(p, q)``."""
 
@@ -104,11 +115,7 @@ class GeneralModel(ReducerModel):
         s = scales(dyn)
         p, q = general_parameters(dyn, op)
         pm = dyn.planet_meshes()
-        ex = np.zeros((len(GEN_TABLE_ROWS), len(pm)))
-        ex[_T["kappa_sp"]] = [x["sun_planet"].mean_n_per_m / s.k_ref for x in pm]
-        ex[_T["kappa_rp"]] = [x["planet_ring"].mean_n_per_m / s.k_ref for x in pm]
-        ex[_T["kappa_sp_coast"]] = ex[_T["kappa_sp"]]
-        ex[_T["kappa_rp_coast"]] = ex[_T["kappa_rp"]]
+        ex = _mean_table(pm, s.k_ref)
         if dyn.flanks is not None:  # the time-invariant mesh: the means of every series
             b_d = dyn.displacement_scale_m
             for mesh, sfx in (("sun_planet", "sp"), ("planet_ring", "rp")):
@@ -148,11 +155,7 @@ class GeneralModel(ReducerModel):
         q[_Q["b_rp"]] = 0.0  # the planets' own clearances (PlanetMesh overrides) too
         s = scales(lin)
         pm = lin.planet_meshes()
-        ex = np.zeros((len(GEN_TABLE_ROWS), len(pm)))
-        ex[_T["kappa_sp"]] = [x["sun_planet"].mean_n_per_m / s.k_ref for x in pm]
-        ex[_T["kappa_rp"]] = [x["planet_ring"].mean_n_per_m / s.k_ref for x in pm]
-        ex[_T["kappa_sp_coast"]] = ex[_T["kappa_sp"]]
-        ex[_T["kappa_rp_coast"]] = ex[_T["kappa_rp"]]
+        ex = _mean_table(pm, s.k_ref)
         m = gen_state_size(len(pm))
         y = np.zeros(m)
         y[_S["S"]], y[_PLANETS::2] = 2.0, 1.0  # every mesh in contact (b = 0: slope 1 for x != 0)
