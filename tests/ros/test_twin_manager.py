@@ -74,25 +74,23 @@ def _event(node, name, start, goal):
     return lambda: node.callbacks[f"{name}/transition_event"](msg)
 
 
-def _manager(timeout=2.0):
+def _sent(what, timeout=2.0):
+    """A manager with sim_node as a remote target, ``what`` sent to it: (m, node, ex, t, fut)."""
     node, ex = FakeNode(), FakeExecutor()
     m = Manager(node, ex, threading.Event(), service_timeout_s=timeout, transition_timeout_s=timeout)
-    return m, node, ex
+    t = m.remote("sim_node", lambda: None)
+    return m, node, ex, t, m._send(t, what)
 
 
 def test_an_answer_lost_after_the_transition_happened_counts_as_done():
-    m, node, ex = _manager()
-    t = m.remote("sim_node", lambda: None)
-    fut = m._send(t, "activate")
+    m, node, ex, t, fut = _sent("activate")
     ex.actions = [_event(node, "sim_node", "inactive", "activating"), _event(node, "sim_node", "activating", "active")]
     assert m._result(t, "activate", fut) is None
     assert m.lost_answers == 1 and node.clients["sim_node/change_state"].removed == [fut]
 
 
 def test_an_answer_that_comes_is_used_and_not_counted_lost():
-    m, node, ex = _manager()
-    t = m.remote("sim_node", lambda: None)
-    fut = m._send(t, "configure")
+    m, node, ex, t, fut = _sent("configure")
     ex.actions = [_event(node, "sim_node", "unconfigured", "configuring"),
                   _event(node, "sim_node", "configuring", "inactive"), lambda: fut.answer(True)]
     assert m._result(t, "configure", fut) is None
@@ -100,9 +98,7 @@ def test_an_answer_that_comes_is_used_and_not_counted_lost():
 
 
 def test_a_failed_transition_is_still_a_failure():
-    m, node, ex = _manager()
-    t = m.remote("sim_node", lambda: None)
-    fut = m._send(t, "configure")
+    m, node, ex, t, fut = _sent("configure")
     ex.actions = [_event(node, "sim_node", "unconfigured", "configuring"),
                   _event(node, "sim_node", "configuring", "unconfigured"), lambda: fut.answer(False)]
     assert "sim_node: configure failed" in m._result(t, "configure", fut)
@@ -112,9 +108,7 @@ def test_a_failed_transition_is_still_a_failure():
 def test_a_failed_transition_whose_answer_is_lost_is_a_failure_at_once(goal):
     """The callback failed (back to unconfigured) or raised (errorprocessing): the events say
     so, without waiting for the transition timeout."""
-    m, node, ex = _manager(timeout=30.0)
-    t = m.remote("sim_node", lambda: None)
-    fut = m._send(t, "configure")
+    m, node, ex, t, fut = _sent("configure", timeout=30.0)
     ex.actions = [_event(node, "sim_node", "unconfigured", "configuring"), _event(node, "sim_node", "configuring", goal)]
     assert "sim_node: configure failed" in m._result(t, "configure", fut)
     assert m.lost_answers == 1
@@ -123,9 +117,7 @@ def test_a_failed_transition_whose_answer_is_lost_is_a_failure_at_once(goal):
 def test_events_from_before_the_request_do_not_count():
     """An older event still queued (configuring -> inactive, from the configure) is not the
     answer to a deactivate: without an answer or its own events it times out, named."""
-    m, node, ex = _manager(timeout=0.3)
-    t = m.remote("sim_node", lambda: None)
-    fut = m._send(t, "deactivate")
+    m, node, ex, t, fut = _sent("deactivate", timeout=0.3)
     ex.actions = [_event(node, "sim_node", "configuring", "inactive")]
     assert m._result(t, "deactivate", fut) == "sim_node: no answer to deactivate after 0.3 s"
 
@@ -133,9 +125,7 @@ def test_events_from_before_the_request_do_not_count():
 def test_a_shutdown_is_not_told_by_its_events():
     """shutdown ends in finalized whether its callback succeeded or failed (rcl_lifecycle):
     only the answer tells."""
-    m, node, ex = _manager(timeout=0.3)
-    t = m.remote("sim_node", lambda: None)
-    fut = m._send(t, "shutdown")
+    m, node, ex, t, fut = _sent("shutdown", timeout=0.3)
     ex.actions = [_event(node, "sim_node", "inactive", "shuttingdown"),
                   _event(node, "sim_node", "shuttingdown", "finalized")]
     assert m._result(t, "shutdown", fut) == "sim_node: no answer to shutdown after 0.3 s"
