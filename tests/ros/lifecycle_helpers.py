@@ -64,6 +64,8 @@ class Client:
         from lifecycle_msgs.msg import Transition
         from lifecycle_msgs.srv import ChangeState
 
+        from wear_reducer.twin_manager import GOAL
+
         ids = {"configure": Transition.TRANSITION_CONFIGURE, "activate": Transition.TRANSITION_ACTIVATE,
                "deactivate": Transition.TRANSITION_DEACTIVATE, "cleanup": Transition.TRANSITION_CLEANUP}
         req = ChangeState.Request()
@@ -71,8 +73,7 @@ class Client:
             req.transition.id = ids[transition]
         else:  # by label, as `ros2 lifecycle set NODE shutdown`
             req.transition.label = transition
-        goal = {"configure": "inactive", "activate": "active", "deactivate": "inactive", "cleanup": "unconfigured",
-                "shutdown": "finalized"}.get(transition)
+        goal = GOAL.get(transition)
         cli = self._client(ChangeState, f"/{node}/change_state")
         until(cli.service_is_ready, 30, f"the service /{node}/change_state")
         start = self.state(node, proc)  # its get_state answered: the node is up and discovered
