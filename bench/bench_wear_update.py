@@ -31,14 +31,16 @@ def main() -> None:
     import rclpy
 
     from sim_core.dynamics_params import IntegrationSettings, OperatingPoint, ReducerDynamics
+    from sim_core.phase_load import FlankLoadBlock
     from sim_core.stepper import Stepper
     from wear_reducer.wear_node import WearNode
 
     st = Stepper(ReducerDynamics(), OperatingPoint(0.25), IntegrationSettings())
     st.advance_periods(300)
     c = st.advance_periods(300)
-    cnt = np.maximum(c.flank_load_count, 1)
-    fl = {"sun_planet": c.sun_planet_flank_load_sum_n / cnt, "planet_ring": c.planet_ring_flank_load_sum_n / cnt}
+    block = FlankLoadBlock()
+    block.add(c.sun_planet_flank_load_sum_n, c.planet_ring_flank_load_sum_n, c.flank_load_count)
+    fl = block.means()
     mean = c.mean_sun_planet_force_n
     rclpy.init()
     variants = [(fs, lm) for fs in (False, True) for lm in ("mean", "phase")]

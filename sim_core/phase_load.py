@@ -17,22 +17,32 @@ mesh and gamma_rs for the planet-ring mesh (sim_core.excitation).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import numpy.typing as npt
 
 from .geometry import MeshGeometry
 
-__all__ = ["flank_load_sums", "phase_of_path", "load_on_path"]
+__all__ = ["flank_load_sums", "phase_of_path", "load_on_path", "FlankLoadBlock"]
 
 
 def flank_load_sums(force: npt.ArrayLike, phase_index: npt.ArrayLike, n_bins: int,
-                    planet_phase_cycles: npt.ArrayLike = (0.0,)) -> tuple[np.ndarray, np.ndarray]:
-    """Per mesh-phase bin: the sums of max(F, 0) and of max(-F, 0) [units of F], shape
-    (2, n_bins), and the number of samples, (n_bins,).
+                    planet_phase_cycles: npt.ArrayLike = (0.0,),
+                    cycles_per_sample: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+    """Per mesh-phase bin: the sums of w max(F, 0) and of w max(-F, 0) [units of F], shape
+    (2, n_bins), and the sum of the weights w, (n_bins,), with w = ``cycles_per_sample``.
 
     force (steps, P): mesh forces of P planets (P = 1: all alike) at the step phase
     indices phase_index (steps,) of a period of n_bins steps; planet j's own phase is
-    phase_index / n_bins - planet_phase_cycles[j] (its nearest bin)."""
+    phase_index / n_bins - planet_phase_cycles[j] (its nearest bin, a half bin rounded up
+    within 1e-9 of a bin so that a phase one ulp either side of it picks the same bin).
+
+    Weights (Eq. PL1 of docs/wear-flanks.md): wear accrues per mesh cycle, so each period
+    must count once in a bin whatever its step count.  A period of m n_bins steps folded
+    into n_bins bins puts m samples in each bin: w = 1/m (``cycles_per_sample`` = n_bins /
+    steps per period) makes the count the mesh cycles seen by the bin, and sums / count the
+    mesh-cycle mean load, also over chunks of different step counts (issue #20, item 6)."""
     f = np.asarray(force, dtype=float)
     if f.ndim == 1:
         f = f[:, None]
@@ -40,13 +50,19 @@ def flank_load_sums(force: npt.ArrayLike, phase_index: npt.ArrayLike, n_bins: in
     ph = np.broadcast_to(np.asarray(planet_phase_cycles, dtype=float), (f.shape[1],))
     if k.shape != (f.shape[0],):
         raise ValueError(f"phase_index {k.shape} is invalid: allowed one index per row of force {f.shape}")
+    w = float(cycles_per_sample)
+    if not (w > 0 and math.isfinite(w)):
+        raise ValueError(f"cycles_per_sample = {cycles_per_sample!r} is invalid: allowed (0, inf)")
     sums = np.zeros((2, n_bins))
     count = np.zeros(n_bins)
     for j in range(f.shape[1]):
-        b = (k - np.rint(ph[j] * n_bins).astype(np.int64)) % n_bins
+        b = (k - np.floor(ph[j] * n_bins + 0.5 + 1e-9).astype(np.int64)) % n_bins
         sums[0] += np.bincount(b, np.maximum(f[:, j], 0.0), n_bins)
         sums[1] += np.bincount(b, np.maximum(-f[:, j], 0.0), n_bins)
         count += np.bincount(b, None, n_bins)
+    if w != 1.0:
+        sums *= w
+        count *= w
     return sums, count
 
 
@@ -76,3 +92,42 @@ def load_on_path(geom: MeshGeometry, s: npt.ArrayLike, phase_load: npt.ArrayLike
     tau = phase_of_path(geom, s, offset_cycles, flank)
     x = np.arange(w.size) / w.size
     return np.interp(tau, x, w, period=1.0)
+
+
+class FlankLoadBlock:
+    """The per-phase flank loads of one wear block, accumulated over its chunks.
+
+    :meth:`add` takes a chunk's sums and weights (:func:`flank_load_sums`, as
+    :class:`sim_core.stream.Chunk` carries them); :meth:`means` gives the mean load per
+    bin over the block's mesh cycles, {"sun_planet": (2, n_bins), "planet_ring": ...} [N],
+    the ``phase_load_n`` of :func:`sim_core.wear.wear_rates`.  Every chunk of a block must
+    use the same bins."""
+
+    def __init__(self) -> None:
+        self._sp: np.ndarray | None = None
+        self._rp: np.ndarray | None = None
+        self._count: np.ndarray | None = None
+
+    def add(self, sun_planet_sums: np.ndarray, planet_ring_sums: np.ndarray, count: np.ndarray) -> None:
+        if self._sp is None or self._rp is None or self._count is None:
+            self._sp = np.array(sun_planet_sums, dtype=float)
+            self._rp = np.array(planet_ring_sums, dtype=float)
+            self._count = np.array(count, dtype=float)
+            return
+        if np.shape(sun_planet_sums) != self._sp.shape or np.shape(count) != self._count.shape:
+            raise ValueError(f"flank load bins {np.shape(sun_planet_sums)} are invalid: allowed the block's "
+                             f"{self._sp.shape}")
+        self._sp += sun_planet_sums
+        self._rp += planet_ring_sums
+        self._count += count
+
+    @property
+    def mesh_cycles(self) -> float:
+        """Mesh cycles summed over bins / bins (per planet counted), 0 when empty."""
+        return 0.0 if self._count is None else float(self._count.mean())
+
+    def means(self) -> dict[str, np.ndarray]:
+        if self._sp is None or self._rp is None or self._count is None:
+            raise ValueError("flank load block is empty: allowed means() after one add()")
+        c = np.where(self._count > 0, self._count, 1.0)
+        return {"sun_planet": self._sp / c, "planet_ring": self._rp / c}

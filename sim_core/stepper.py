@@ -229,8 +229,8 @@ class Stepper:
         kr = sc.k_ref
         ph = [0.0] if f_sp.shape[1] == 1 else [m["phase_cycles"] for m in self.dyn.planet_meshes()]
         n0 = self.settings.steps_per_period  # the phase bins of every chunk (a finer period folded into them)
-        ls_sp, cnt = flank_load_sums(f_sp, kk * n0 // n, n0, ph)
-        ls_rp, _ = flank_load_sums(f_rp, kk * n0 // n, n0, ph)
+        ls_sp, cnt = flank_load_sums(f_sp, kk * n0 // n, n0, ph, n0 / n)  # one count per mesh cycle
+        ls_rp, _ = flank_load_sums(f_rp, kk * n0 // n, n0, ph, n0 / n)
         om = float(omega_m[-1])
         # per-step speeds, step lengths and torques only for what needs them (the drive line's work
         # on the road, the sensors' signals): the paper's model on a twin builds neither

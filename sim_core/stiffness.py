@@ -70,6 +70,11 @@ SAINSOT_COEFFS = np.array(
 SAINSOT_H_RANGE = (1.4, 7.0)
 SAINSOT_THETA_RANGE = (0.01, 0.13)
 
+# Relative distance [-] from an end of a wear profile's radius range within which a radius
+# reads the end's depth (FlankWear.at): 1e-9 of a 60 mm radius is 60 pm, below any
+# measurable wear and some 1e7 ulps, far above the rounding of the geometry (a few ulps).
+PROFILE_END_RTOL = 1e-9
+
 _GL_CACHE: dict[int, tuple[np.ndarray, np.ndarray]] = {}
 
 
@@ -84,14 +89,25 @@ class FlankWear:
     """Wear depth [m] (normal to the profile) of one flank, against radius [m].
 
     ``radius`` must be increasing.  Outside the tabulated range the depth is
-    zero (below the active profile nothing is worn).
+    zero (below the active profile nothing is worn).  A radius within
+    :data:`PROFILE_END_RTOL` of an end of the range reads the end's depth: the
+    contact radius at an end of the path (the tip, the start of active profile) is
+    computed by a different route than the grid's end (hypot of the path coordinate
+    against the tip radius of the gear data), and the two agree only to a few ulps,
+    in either direction depending on the CPU's rounding.  Without the tolerance a
+    pair entering contact at the driven tip read zero wear on one machine and the
+    full depth on another (issue #20, item 1).
     """
 
     radius: np.ndarray
     depth: np.ndarray
 
-    def at(self, r: np.ndarray) -> np.ndarray:
-        return np.interp(r, self.radius, self.depth, left=0.0, right=0.0)
+    def at(self, r: npt.ArrayLike) -> np.ndarray:
+        x = np.asarray(r, dtype=float)
+        lo, hi = self.radius[0], self.radius[-1]
+        tol = PROFILE_END_RTOL * max(abs(lo), abs(hi))
+        d = np.interp(np.clip(x, lo, hi), self.radius, self.depth)
+        return np.where((x < lo - tol) | (x > hi + tol), 0.0, d)
 
     @staticmethod
     def from_path(r: npt.ArrayLike, h: npt.ArrayLike) -> "FlankWear":

@@ -82,8 +82,10 @@ class Chunk:
     the chunk and every planet; start_s / end_s: chunk span; periods: its length;
     sun_planet_flank_load_sum_n / planet_ring_flank_load_sum_n (2, steps_per_period): sums
     of max(F, 0) (row 0, drive flank) and max(-F, 0) (row 1, coast flank) per mesh-phase
-    bin over every step and planet, flank_load_count (steps_per_period,) the samples per
-    bin (sim_core.phase_load: the dynamic load where on the profile it acts);
+    bin over every step and planet, each step weighted by steps_per_period / its period's
+    steps, flank_load_count (steps_per_period,) the mesh cycles per bin (the weights'
+    sum: sums / count is the mean over mesh cycles, sim_core.phase_load: the dynamic load
+    where on the profile it acts);
     peak_mesh_deflection_m: the largest |X_sp| or |X_rp| [m] over every step of the chunk
     (the deflection bound of a drive line, sim_node ``deflection_limit``); tyre_work_j and
     mean_tyre_force_n: with a drive line (sim_core.models.DriveLineModel) the tyre's work on

@@ -135,3 +135,42 @@ def test_a_planet_flank_carries_the_wear_of_both_meshes():
     for a, b in ((st.sun_planet.driver, st2.sun_planet.driver), (st.sun_planet_coast.driver, st2.sun_planet_coast.driver),
                  (st.planet_ring_coast.driven, st2.planet_ring_coast.driven)):
         assert np.all(b >= a) and np.any(b > a)
+
+
+def test_a_block_of_two_speeds_wears_as_the_two_blocks_worn_apart():
+    """Issue #20, item 6: wear accrues per mesh cycle.  A wear block of a slow chunk (below
+    Omega_m 0.062 the period has 2^m x 200 steps) and a fast one must wear the flanks as
+    the two chunks' blocks worn apart, each for its own mesh cycles: with no wear gap the
+    Archard rate is linear in the per-phase load, so the block's mesh-cycle mean load gives
+    sum_j rate(mean_j) P_j exactly.  Counting steps instead (the old weighting) would give
+    the slow chunk 2^m times its share."""
+    from sim_core.phase_load import FlankLoadBlock
+
+    dyn = ReducerDynamics()
+    w_slow, w_fast = 0.03, 0.25
+    st = Stepper(dyn, OperatingPoint(w_slow, 150.0), IntegrationSettings())
+    s = st.scales.sun_speed_rad_s(1.0)
+    from sim_core.schedule import OperatingSchedule
+
+    slow = st.follow(OperatingSchedule((0.0, 100.0), (w_slow * s, w_slow * s), (150.0, 150.0)), 6)
+    n_slow = st.steps_total // 6
+    assert n_slow >= 2 * st.settings.steps_per_period  # the slow periods are refined
+    fast = Stepper(dyn, OperatingPoint(w_fast, 150.0), IntegrationSettings()).advance_periods(10)
+    block, parts = FlankLoadBlock(), []
+    for c in (slow, fast):
+        block.add(c.sun_planet_flank_load_sum_n, c.planet_ring_flank_load_sum_n, c.flank_load_count)
+        one = FlankLoadBlock()
+        one.add(c.sun_planet_flank_load_sum_n, c.planet_ring_flank_load_sum_n, c.flank_load_count)
+        parts.append((one.means(), c.periods))
+        assert one.mesh_cycles == pytest.approx(c.periods, rel=1e-12)  # one count per mesh cycle
+    assert block.mesh_cycles == pytest.approx(16.0, rel=1e-12)
+    state, wp = initial_wear_state(PSET), WearParams()
+    together, _ = wear_rates(PSET, state, wp, phase_load_n=block.means())
+    apart = [wear_rates(PSET, state, wp, phase_load_n=m)[0] for m, _ in parts]
+    for flank, rate in together.items():
+        expect = sum(a.get(flank, np.zeros_like(rate)) * p for a, (_, p) in zip(apart, parts))  # no coast load: no coast rate
+        np.testing.assert_allclose(rate * 16.0, expect, rtol=1e-9, atol=1e-12 * np.max(np.abs(expect)))
+    # the step-count weighting differs measurably: the slow chunk would count n_slow / 200 times
+    cnt = [c.flank_load_count * (n_slow / 200 if c is slow else 1.0) for c in (slow, fast)]
+    biased = (slow.sun_planet_flank_load_sum_n * (n_slow / 200) + fast.sun_planet_flank_load_sum_n) / (cnt[0] + cnt[1])
+    assert np.max(np.abs(biased - block.means()["sun_planet"])) > 0.05 * np.max(block.means()["sun_planet"])

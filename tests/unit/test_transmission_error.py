@@ -166,3 +166,29 @@ def test_report_and_bad_input(pset, worn_2e12):
         solve_approach(np.zeros((2, 2)), np.zeros((2, 2)), 1.0)
     with pytest.raises(ValueError, match="n_points"):
         transmission_error(mesh_geometry(pset.sun_planet), n_points=8)
+
+
+@pytest.mark.parametrize("mesh", ["sun_planet", "planet_ring"])
+@pytest.mark.parametrize("ulps", [-4, -1, 1, 4])
+def test_a_contact_at_the_end_of_the_path_reads_the_profile_end_whatever_the_rounding(pset, mesh, ulps):
+    """Issue #20, item 1: at phase 0 the pair enters at s_start, where the driven contact
+    radius is the tip radius computed by hypot(); on one CPU it came out one ulp above the
+    profile grid's end and the pair read zero wear (unloaded error 32.1 um for 40).  The
+    profile's end is now read within PROFILE_END_RTOL, so radii a few ulps beyond either
+    end of the grid give the same error to 1e-12."""
+    m = getattr(pset, mesh)
+    geom = mesh_geometry(m)
+    d = 20e-6
+    base = transmission_error(geom, MeshFlankWear(_uniform(m.driver, d), None, _uniform(m.driven, d), None), "drive", N)
+
+    def nudged(gear):
+        fw = _uniform(gear, d)
+        r = fw.radius.copy()
+        for _ in range(abs(ulps)):  # both ends pulled inwards (ulps > 0) or pushed out (< 0)
+            r[0] = np.nextafter(r[0], np.inf if ulps > 0 else -np.inf)
+            r[-1] = np.nextafter(r[-1], -np.inf if ulps > 0 else np.inf)
+        return FlankWear(r, fw.depth)
+
+    te = transmission_error(geom, MeshFlankWear(nudged(m.driver), None, nudged(m.driven), None), "drive", N)
+    np.testing.assert_allclose(te.unloaded, 2 * d, rtol=1e-12)
+    np.testing.assert_allclose(te.k, base.k, rtol=1e-12)

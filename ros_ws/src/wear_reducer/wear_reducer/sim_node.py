@@ -62,6 +62,7 @@ from typing import Any
 
 import numpy as np
 
+from sim_core.phase_load import FlankLoadBlock
 from wear_reducer.gear_set import base_dynamics, deflection_limit_m, dynamics_from_wear_message, reducer_model
 from wear_reducer.params import ParamError
 from wear_reducer.runtime import run_node, wall_timer
@@ -237,7 +238,7 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
         self.start_wear_cycles = 0.0  # mesh cycles of the wear state the run started from
         self.wear_blocks = 0
         self._block_force = [0.0, 0.0, 0]  # sums of chunk means x periods, periods
-        self._block_flank: list | None = None  # per-phase flank load sums (sp, rp) and counts
+        self._block_flank = FlankLoadBlock()  # per-phase flank loads of the wear block
         self._block_start_s = 0.0
         self.wait_wall_s = {"start": 0.0, "readers": 0.0, "wear": 0.0}  # blocked, per reason
         self.check_wall_s: dict[str, float] = {}  # in _wait in all: blocked plus the checks' own work
@@ -510,27 +511,20 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
             acc[0] += chunk.mean_sun_planet_force_n * chunk.periods
             acc[1] += chunk.mean_planet_ring_force_n * chunk.periods
             acc[2] += chunk.periods
-            fl = self._block_flank  # (every chunk's bins are the steps_per_period phases, Stepper._assemble)
-            if fl is None:
-                fl = self._block_flank = [np.zeros_like(chunk.sun_planet_flank_load_sum_n),
-                                          np.zeros_like(chunk.planet_ring_flank_load_sum_n),
-                                          np.zeros_like(chunk.flank_load_count)]
-            fl[0] += chunk.sun_planet_flank_load_sum_n
-            fl[1] += chunk.planet_ring_flank_load_sum_n
-            fl[2] += chunk.flank_load_count
+            # every chunk's bins are the steps_per_period phases, weighted per mesh cycle (Stepper._assemble)
+            self._block_flank.add(chunk.sun_planet_flank_load_sum_n, chunk.planet_ring_flank_load_sum_n,
+                                  chunk.flank_load_count)
             if st.periods_total % B == 0:
                 from wear_reducer.msg_convert import wear_load_to_msg
 
                 b = st.periods_total // B - 1
-                cnt = np.maximum(fl[2], 1)
                 self.pub_load.publish(wear_load_to_msg(b, self._block_start_s, chunk.end_s, float(acc[2]),
                                                        acc[0] / acc[2], acc[1] / acc[2],
-                                                       flank_loads={"sun_planet": fl[0] / cnt,
-                                                                    "planet_ring": fl[1] / cnt}))
+                                                       flank_loads=self._block_flank.means()))
                 self.published[T_LOAD] += 1
                 self.wear_blocks += 1
                 self._block_force = [0.0, 0.0, 0]
-                self._block_flank = None
+                self._block_flank = FlankLoadBlock()
                 self._block_start_s = chunk.end_s
         g = cfg["ground_truth_every_periods"]
         if g and st.periods_total // g != (st.periods_total - chunk.periods) // g:
