@@ -19,6 +19,7 @@ plus damping, sim_core.model), stiffness [N/m].
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -27,7 +28,7 @@ import numpy as np
 if TYPE_CHECKING:
     from .scaling import Scales
 
-__all__ = ["StateSamples", "Chunk", "SHAFT_NAMES", "state_samples_si"]
+__all__ = ["StateSamples", "Chunk", "SHAFT_NAMES", "state_samples_si", "publish_decimation"]
 
 SHAFT_NAMES = ("input", "output")  # motor-to-sun shaft, carrier-to-wheel shaft
 
@@ -132,3 +133,21 @@ def state_samples_si(t_s: np.ndarray, x_sp: np.ndarray, v_sp: np.ndarray, x_rp: 
         shaft_rad=np.column_stack([x_ms * (xd / sc.R_s), x_cw * (xd / sc.R_c)]),
         shaft_rad_s=np.column_stack([v_ms * (vd / sc.R_s), v_cw * (vd / sc.R_c)]),
     )
+
+
+def publish_decimation(steps_per_period: int, step_rate_hz: float, publish_rate_hz: float,
+                       min_samples_per_period: float) -> int:
+    """The RK4 steps per published sample: the nearest to ``publish_rate_hz``, but never so
+    many that an excitation period gets fewer than ``min_samples_per_period`` samples.
+
+    d = max(1, min(round(f_step / f_pub), floor(n / s_min))), n the steps per period: at
+    high speed the publish rate rises with the mesh frequency (Omega_m 0.83, 5375 Hz, at a
+    25 kHz rate would give 4.65 samples per period, too few for the live analysis; issue
+    #20, item 2), so the published series serves the analysis at every speed."""
+    if not (min_samples_per_period >= 1 and min_samples_per_period <= steps_per_period):
+        raise ValueError(f"min_samples_per_period = {min_samples_per_period!r} is invalid: allowed "
+                         f"[1, {steps_per_period}] (the steps per period)")
+    if not (publish_rate_hz > 0 and step_rate_hz > 0):
+        raise ValueError(f"publish_rate_hz = {publish_rate_hz!r} is invalid: allowed (0, inf) Hz")
+    by_rate = max(1, int(round(step_rate_hz / publish_rate_hz)))
+    return max(1, min(by_rate, int(math.floor(steps_per_period / min_samples_per_period + 1e-9))))

@@ -9,6 +9,12 @@ period, incommensurate with the period like the twin's 25 kHz) and cut into the 
 After the transient (stated per point), 20 windows per point: the published class agrees with
 the truth on at least 95 % of them, and so does the class of the windows alone (before
 hysteresis) on at least 90 %.
+
+Chaotic points are the exception (issue #20, item 1): a chaotic trajectory differs from CPU to
+CPU, so their thresholds come from the spread over 96 trajectories (bench/chaotic_window_spread.py,
+start states moved by 1e-9: docs/analysis.md, "Chaotic windows over many trajectories"), and
+the test pools three trajectories (60 windows): windows alone >= 0.78, published >= 0.83, each
+below the 1e-4 quantile of the pooled agreement over that spread (mean 0.927 alone).
 """
 
 from __future__ import annotations
@@ -22,6 +28,7 @@ from operating_points import POINTS, dynamics_of
 from sim_core.analysis.live import WindowSettings, window_verdict
 from sim_core.analysis.verdict import VerdictFilter
 from sim_core.dynamics_params import IntegrationSettings, OperatingPoint
+from sim_core.equilibrium import static_equilibrium
 from sim_core.stepper import Stepper
 
 WINDOW_PERIODS = 500
@@ -35,9 +42,21 @@ def _coords(s):
                  s.shaft_rad, s.shaft_rad_s]
 
 
-def live_windows(point, windows=WINDOWS, transient=None, settings=None):
+# pooled trajectories and thresholds of the chaotic points (module docstring)
+CHAOTIC_TRAJECTORIES = 3
+CHAOTIC_ALONE, CHAOTIC_PUBLISHED = 0.78, 0.83
+
+
+def start_state(point, seed):
+    """The static equilibrium, every coordinate moved by a relative 1e-9 (seed 0: unmoved),
+    as bench/chaotic_window_spread.py starts its trajectories."""
+    y = static_equilibrium(dynamics_of(point), OperatingPoint(point["omega_m"]))
+    return y * (1.0 + 1e-9 * np.random.default_rng(seed).standard_normal(y.shape)) if seed else y
+
+
+def live_windows(point, windows=WINDOWS, transient=None, settings=None, y0=None):
     dyn = dynamics_of(point)
-    st = Stepper(dyn, OperatingPoint(point["omega_m"]), IntegrationSettings())
+    st = Stepper(dyn, OperatingPoint(point["omega_m"]), IntegrationSettings(), y0=y0)
     T = 2 * math.pi / st.scales.mesh_frequency_rad_s(point["omega_m"])
     st.advance_periods(transient if transient is not None else max(1000, 2 * point["transient_periods"]),
                        DECIMATION)
@@ -57,12 +76,15 @@ def live_windows(point, windows=WINDOWS, transient=None, settings=None):
 def test_live_class_agrees_with_ground_truth(name):
     p = POINTS[name]
     truth = (p["motion"], p["period"] if p["motion"] == "periodic" else 0)
-    res = live_windows(p)
+    chaotic = p["motion"] == "chaotic"
+    res = [w for seed in range(CHAOTIC_TRAJECTORIES if chaotic else 1)
+           for w in live_windows(p, y0=start_state(p, seed))]
     published = [pub for _, pub in res]
     alone = [(r.verdict.motion, r.verdict.period if r.verdict.motion == "periodic" else 0) for r, _ in res]
     detail = [(r.verdict.label, r.verdict.reason[:80]) for r, _ in res]
-    assert sum(c == truth for c in published) >= 0.95 * len(res), (truth, published, detail)
-    assert sum(c == truth for c in alone) >= 0.90 * len(res), (truth, alone, detail)
+    need_pub, need_alone = (CHAOTIC_PUBLISHED, CHAOTIC_ALONE) if chaotic else (0.95, 0.90)
+    assert sum(c == truth for c in published) >= need_pub * len(res), (truth, published, detail)
+    assert sum(c == truth for c in alone) >= need_alone * len(res), (truth, alone, detail)
     assert all(r.mle is not None for r, _ in res), [r.error for r, _ in res]
     per_period = [r.verdict.exponent.value for r, _ in res if r.verdict.exponent is not None]
     if p["motion"] == "chaotic":

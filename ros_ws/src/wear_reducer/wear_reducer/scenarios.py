@@ -176,6 +176,7 @@ def build_config(a: argparse.Namespace) -> dict[str, Any]:
     for node, vals in params.items():
         for name, v in vals.items():
             vals[name] = check(specs[node][name], v)
+    _check_readable(specs, params, f_mesh)
     return {"params": params, "sim_duration_s": sim_dur, "target_cycles": sc["target_cycles"],
             "mesh_frequency_hz": f_mesh, "drive_cycle": drive, "record_profile": record_profile(a, sc)}
 
@@ -212,3 +213,25 @@ def wire(params: dict, record: bool) -> None:
     for r in READERS:  # their latched estimates and indicators: to the recorder
         if r in params:
             params[r].setdefault("ready_subscribers", int(record))
+
+
+def _check_readable(specs: dict, params: dict, f_mesh: float) -> None:
+    """Refuse a run whose analysis node could not read sim_node's samples (issue #20, item
+    2): the samples per excitation period that sim_node publishes at its starting speed
+    (sim_core.stream.publish_decimation) against analysis_node's min_samples_per_period.
+    ValueError with the analysis node's own sentence, before anything starts."""
+    if "analysis_node" not in params:
+        return
+    from sim_core.stream import publish_decimation
+
+    def value(node: str, name: str) -> Any:
+        return params[node].get(name, specs[node][name].default)
+
+    n = int(value("sim_node", "steps_per_period"))
+    need = float(value("analysis_node", "min_samples_per_period"))
+    dec = publish_decimation(n, n * f_mesh, float(value("sim_node", "publish_rate_hz")),
+                             min(float(value("sim_node", "min_samples_per_period")), n))
+    if n / dec < need:
+        raise ValueError(f"analysis_node cannot read /reducer/state: {n / dec:.3g} samples per excitation period "
+                         f"at {f_mesh:.5g} Hz: allowed at least min_samples_per_period = {need:g} (raise sim_node's "
+                         f"min_samples_per_period or publish_rate_hz)")

@@ -9,7 +9,8 @@ chunk:
 
 * ``/reducer/state`` (ReducerState) and ``/reducer/mesh_forces`` (MeshForces): samples
   every ``decimation`` RK4 steps of the run, decimation = round(step rate /
-  ``publish_rate_hz``), at most ``samples_per_message`` per message;
+  ``publish_rate_hz``) but at least ``min_samples_per_period`` samples per excitation period
+  (sim_core.stream.publish_decimation), at most ``samples_per_message`` per message;
 * ``/reducer/poincare`` (PoincareBatch): the state at phase 0 of every
   ``poincare_every``-th period of the chunk, one message;
 * ``/clock`` (simulation time, reliable), after the chunk's data;
@@ -63,6 +64,7 @@ from typing import Any
 import numpy as np
 
 from sim_core.phase_load import FlankLoadBlock
+from sim_core.stream import publish_decimation
 from wear_reducer.gear_set import base_dynamics, deflection_limit_m, dynamics_from_wear_message, reducer_model
 from wear_reducer.params import ParamError
 from wear_reducer.runtime import run_node, wall_timer
@@ -318,7 +320,8 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
         st = self.stepper
         s = st.scales
         step_rate = 1.0 / (st.h / s.omega_d)
-        self.decimation = max(1, int(round(step_rate / self._cfg["publish_rate_hz"])))
+        self.decimation = publish_decimation(self.settings.steps_per_period, step_rate, self._cfg["publish_rate_hz"],
+                                             min(self._cfg["min_samples_per_period"], self.settings.steps_per_period))
         self.mesh_frequency_hz = s.mesh_frequency_rad_s(st.op.omega_m) / (2 * math.pi)
         self.motor_speed_rad_s = s.sun_speed_rad_s(st.op.omega_m)
 

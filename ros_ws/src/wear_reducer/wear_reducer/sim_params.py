@@ -26,6 +26,9 @@ PARAMS = (
           "diverged", 1.0001, 1e12, "1", read_only=True),
     Param("publish_rate_hz", "float", 25000.0, "sample rate of /reducer/state and /reducer/mesh_forces in "
           "simulation time (decimated from the RK4 steps; at most the step rate)", 1.0, 1e7, "Hz"),
+    Param("min_samples_per_period", "float", 12.0, "fewest samples per excitation period on /reducer/state: "
+          "at high speed the publish rate rises above publish_rate_hz to keep them (sim_core.stream."
+          "publish_decimation; analysis_node needs its own min_samples_per_period)", 1.0, 100000.0, "1"),
     Param("samples_per_message", "int", 4000, "most samples batched into one state/force message", 1, 100000, "1"),
     Param("operating_point_input", "bool", False, "follow the OperatingPoint samples of reducer/operating_point "
           "(motor speed and torque against simulation time; omega_m / motor_speed_rpm and the torques are then the "

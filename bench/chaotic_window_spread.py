@@ -1,0 +1,99 @@
+"""The live verdict's windows-alone agreement at the chaotic reference points, over many
+trajectories (issue #20, item 1).
+
+A chaotic trajectory differs from CPU to CPU (numba compiles for the host; numpy's SIMD
+dispatch differs), so a test of chaotic windows must hold for any of them.  Here the spread is
+measured over trajectories started from the static equilibrium moved by 1e-9 (relative,
+seeded): after the transient they are as unrelated as two machines' trajectories.  Each run:
+20 windows of 500 periods, as tests/unit/test_live_verdict.py cuts them.  Prints, per point, the
+windows-alone and the published agreement of every trajectory, and their distribution.
+
+    .venv/bin/python bench/chaotic_window_spread.py --trajectories 24 --json logs/chaotic_spread.json
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "unit"))
+from operating_points import POINTS, dynamics_of  # noqa: E402
+
+from sim_core.analysis.live import window_verdict  # noqa: E402
+from sim_core.analysis.verdict import VerdictFilter  # noqa: E402
+from sim_core.dynamics_params import IntegrationSettings, OperatingPoint  # noqa: E402
+from sim_core.equilibrium import static_equilibrium  # noqa: E402
+from sim_core.stepper import Stepper  # noqa: E402
+
+WINDOW_PERIODS, WINDOWS, DECIMATION = 500, 20, 11
+
+
+def coords(s):
+    return np.c_[s.sun_planet_m[:, 0], s.sun_planet_m_s[:, 0], s.planet_ring_m[:, 0], s.planet_ring_m_s[:, 0],
+                 s.shaft_rad, s.shaft_rad_s]
+
+
+def start_state(point: dict, seed: int) -> np.ndarray:
+    """The static equilibrium, every coordinate moved by a relative 1e-9 (seed 0: unmoved)."""
+    dyn = dynamics_of(point)
+    y = static_equilibrium(dyn, OperatingPoint(point["omega_m"]))
+    if seed:
+        y = y * (1.0 + 1e-9 * np.random.default_rng(seed).standard_normal(y.shape))
+    return y
+
+
+def windows(point: dict, y0: np.ndarray, n: int = WINDOWS) -> list[tuple[tuple[str, int], tuple[str, int]]]:
+    """(windows-alone class, published class) of n live windows after the test's transient."""
+    dyn = dynamics_of(point)
+    st = Stepper(dyn, OperatingPoint(point["omega_m"]), IntegrationSettings(), y0=y0)
+    T = 2 * math.pi / st.scales.mesh_frequency_rad_s(point["omega_m"])
+    st.advance_periods(max(1000, 2 * point["transient_periods"]), DECIMATION)
+    f = VerdictFilter(2)
+    out = []
+    for _ in range(n):
+        c = st.advance_periods(WINDOW_PERIODS, DECIMATION)
+        s = c.samples
+        r = window_verdict(s.t_s, s.sun_planet_m[:, 0], T, coords(c.poincare), c.poincare.t_s,
+                           0.5 * np.ptp(coords(s), axis=0))
+        v = r.verdict
+        pub = f.update(v)
+        out.append(((v.motion, v.period if v.motion == "periodic" else 0), pub))
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--trajectories", type=int, default=24)
+    ap.add_argument("--first-seed", type=int, default=0)
+    ap.add_argument("--points", nargs="+", default=["chaotic", "worn-archard-chaotic"])
+    ap.add_argument("--json", default=None)
+    a = ap.parse_args()
+    result = {}
+    for name in a.points:
+        p = POINTS[name]
+        truth = (p["motion"], p["period"] if p["motion"] == "periodic" else 0)
+        alone, published = [], []
+        for seed in range(a.first_seed, a.first_seed + a.trajectories):
+            res = windows(p, start_state(p, seed))
+            alone.append(sum(w == truth for w, _ in res))
+            published.append(sum(tuple(pub) == truth for _, pub in res))
+            print(f"{name} seed {seed:2d}: alone {alone[-1]}/{WINDOWS}  published {published[-1]}/{WINDOWS}", flush=True)
+        al = np.array(alone)
+        result[name] = {"alone": alone, "published": published, "windows": WINDOWS,
+                        "alone_rate": float(al.sum() / (WINDOWS * al.size)), "alone_min": int(al.min()),
+                        "published_min": int(min(published))}
+        print(f"{name}: windows alone {al.mean():.2f} of {WINDOWS} on average (rate "
+              f"{result[name]['alone_rate']:.3f}), min {al.min()}, max {al.max()}; published min "
+              f"{min(published)}")
+    if a.json:
+        Path(a.json).parent.mkdir(parents=True, exist_ok=True)
+        Path(a.json).write_text(json.dumps(result, indent=1))
+
+
+if __name__ == "__main__":
+    main()

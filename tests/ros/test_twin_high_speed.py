@@ -1,0 +1,49 @@
+"""The live verdict at the top of the paper's speed range (issue #20, item 2).
+
+At Omega_m 0.83 (5375 Hz mesh) sim_node's 25 kHz publish rate gave 4.65 samples per
+excitation period, the analysis node refused every window and the run ended without a single
+/reducer/lyapunov message (one WARN line in a log).  sim_node now keeps at least its
+``min_samples_per_period`` (12) samples per period, raising the publish rate with the mesh
+frequency (sim_core.stream.publish_decimation); a configuration that still leaves the analysis
+too few is refused at bring-up, on the console, with the analysis node's sentence.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+
+@pytest.mark.parametrize("omega_m", [0.83, 1.0])
+def test_the_twin_publishes_verdicts_at_high_speed(tmp_path, ros_env, omega_m):
+    from sim_node_helpers import run_twin
+
+    run = run_twin(tmp_path, f"hs{omega_m}", ["--scenario", "steady", "--omega-m", str(omega_m), "--sim-duration",
+                                              "0.7", "--set", "analysis_node.estimate_every_periods=1000",
+                                              "--layout", "single", "--no-report", "--no-record"], ros_env)
+    summary = json.loads((run / "summary.json").read_text())
+    sim = {k: float(summary["sim_node"][k]) for k in ("steps_per_period", "decimation", "sample_rate_hz",
+                                                         "mesh_frequency_hz")}  # diagnostics' strings
+    assert sim["steps_per_period"] / sim["decimation"] >= 12
+    assert sim["sample_rate_hz"] >= 11.99 * sim["mesh_frequency_hz"]
+    hist = summary["lyapunov_history"]
+    # windows end at 1000, 2000 and 3000 periods (0.56 s at 0.83); the last may still be in the
+    # estimator when the run ends, so two of the three are asked for
+    assert len(hist) >= 2, hist
+    assert all(h["motion"] in ("periodic", "quasi-periodic", "chaotic") for h in hist), hist
+
+
+def test_a_run_the_analysis_cannot_read_is_refused_at_bring_up(tmp_path, ros_env):
+    env = dict(ros_env)
+    env["WEAR_REDUCER_TWIN_ENV"] = "1"
+    p = subprocess.run([sys.executable, "-m", "wear_reducer.twin", "--logs", str(tmp_path), "--run-name", "low",
+                        "--scenario", "steady", "--omega-m", "0.83", "--sim-duration", "0.2", "--no-progress",
+                        "--set", "sim_node.min_samples_per_period=4"], env=env, capture_output=True, text=True,
+                       timeout=120)
+    assert p.returncode == 2, p.stdout[-2000:] + p.stderr[-2000:]
+    assert "analysis_node cannot read /reducer/state: 4.65 samples per excitation period" in p.stderr
+    assert "allowed at least min_samples_per_period = 6" in p.stderr
+    assert not (tmp_path / "low").exists() or not any((tmp_path / "low").iterdir())

@@ -1,0 +1,177 @@
+"""Static and periodic results do not depend on the last bits of their inputs (issue #20, item 1).
+
+A result that changes when a contact point moves by one ulp across the end of a path or a
+profile grid differs from CPU to CPU: numba compiles for the host and numpy's math dispatches
+by CPU features, so the same formula rounds differently (the phase-0 transmission error read
+32.1 um for 40 on one machine).  These tests stand in for the machines we do not have: every
+function that compares a contact point with an end of its path or of a profile grid is
+evaluated with its inputs (geometry, radii, path coordinates, phases) moved by a few ulps in
+both directions, and must give the same result within a stated tolerance.
+
+Tolerance: RTOL = 1e-9 of the quantity's own scale.  A rounding-level change of the inputs
+moves these smooth results by ~1e-15 relative; a comparison that one ulp flips moves them by
+a pair's whole stiffness, a flank's whole depth or a bin's whole load (tens of per cent), so
+1e-9 separates the two by six orders of magnitude either way (docs/reproducibility.md).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from sim_core.coupling import dynamics_at_wear
+from sim_core.dynamics_params import OperatingPoint, ReducerDynamics
+from sim_core.equilibrium import static_equilibrium
+from sim_core.geometry import MeshGeometry, mesh_geometry, planet_mesh_phases
+from sim_core.params import WearParams
+from sim_core.phase_load import flank_load_sums, load_on_path
+from sim_core.stiffness import PROFILE_END_RTOL, FlankWear, mesh_stiffness, pair_stiffness
+from sim_core.transmission_error import FLANKS, MESHES, mesh_flank_wear, transmission_error
+from sim_core.wear import MeshWear, WearState, advance_wear, initial_wear_state, nominal_mesh_load, wear_rates
+
+RTOL = 1e-9
+ULPS = (-3, -1, 1, 3)
+N = 200
+PSET = ReducerDynamics().pset
+
+
+def nudge(x, ulps):
+    """x moved by ``ulps`` ulps (towards +inf for ulps > 0), element-wise."""
+    y = np.array(x, dtype=float, copy=True)
+    for _ in range(abs(ulps)):
+        y = np.nextafter(y, np.inf if ulps > 0 else -np.inf)
+    return y if np.ndim(x) else float(y)
+
+
+def nudged_geometry(g: MeshGeometry, ulps: int) -> MeshGeometry:
+    """The path's ends moved outwards (ulps > 0) or inwards by |ulps| ulps, the base pitch
+    and T1T2 the other way: every end comparison sees its input move across it."""
+    return dataclasses.replace(g, s_start=nudge(g.s_start, -ulps), s_end=nudge(g.s_end, ulps),
+                               base_pitch=nudge(g.base_pitch, -ulps), t1t2=nudge(g.t1t2, ulps))
+
+
+def nudged_state(st: WearState, ulps: int) -> WearState:
+    """The wear state with every path coordinate of its grids moved by ``ulps`` (alternating
+    sign along the grid, so both ends move past the path's ends one way or the other)."""
+    def mw(m: MeshWear | None) -> MeshWear | None:
+        if m is None:
+            return None
+        sign = np.where(np.arange(m.s.size) % 2 == 0, 1, -1)
+        s = np.where(sign > 0, nudge(m.s, ulps), nudge(m.s, -ulps))
+        s[-1] = nudge(m.s[-1], ulps)
+        return dataclasses.replace(m, s=s)
+
+    return WearState(st.mesh_cycles, mw(st.sun_planet), mw(st.planet_ring), mw(st.sun_planet_coast),
+                     mw(st.planet_ring_coast))
+
+
+def close(a, b, scale=None):
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    s = np.max(np.abs(b)) if scale is None else scale
+    np.testing.assert_allclose(a, b, rtol=0, atol=RTOL * s)
+
+
+@pytest.fixture(scope="module")
+def worn():
+    """2e12 mesh cycles of drive and coast wear (a coast load of 30 % at every phase)."""
+    w = nominal_mesh_load(PSET, WearParams().sun_torque_nm)
+    rows = np.vstack([np.full(64, w), np.full(64, 0.3 * w)])
+    return advance_wear(PSET, initial_wear_state(PSET), 2e12, WearParams(), n_blocks=4,
+                        phase_load_n={"sun_planet": rows, "planet_ring": rows})
+
+
+@pytest.mark.parametrize("ulps", ULPS)
+def test_a_profile_is_read_to_its_ends(ulps):
+    r = np.linspace(0.03, 0.04, 11)
+    fw = FlankWear(r, np.linspace(1e-6, 3e-6, 11))
+    close(fw.at(nudge(r[[0, -1]], ulps)), [1e-6, 3e-6])
+    # beyond the tolerance nothing is worn: the profile does not reach there
+    assert np.all(fw.at([r[0] * (1 - 10 * PROFILE_END_RTOL), r[-1] * (1 + 10 * PROFILE_END_RTOL)]) == 0.0)
+
+
+@pytest.mark.parametrize("mesh", MESHES)
+@pytest.mark.parametrize("ulps", ULPS)
+def test_pair_stiffness_at_the_ends_of_the_path(worn, mesh, ulps):
+    g = mesh_geometry(getattr(PSET, mesh))
+    for flank in FLANKS:
+        w = mesh_flank_wear(PSET, worn, mesh, flank).stiffness_wear
+        s = np.array([g.s_start, g.s_pitch, g.s_end])
+        close(pair_stiffness(g, nudge(s, ulps), *w), pair_stiffness(g, s, *w))
+
+
+@pytest.mark.parametrize("mesh", MESHES)
+@pytest.mark.parametrize("ulps", ULPS)
+def test_mesh_stiffness_and_transmission_error(worn, mesh, ulps):
+    g = mesh_geometry(getattr(PSET, mesh))
+    gn = nudged_geometry(g, ulps)
+    sw = worn.stiffness_wear(PSET)[mesh]
+    a, b = mesh_stiffness(g, N, *sw), mesh_stiffness(gn, N, *sw)
+    close(b.k, a.k)
+    assert np.array_equal(a.pairs, b.pairs)
+    load = nominal_mesh_load(PSET, WearParams().sun_torque_nm)
+    for flank in FLANKS:
+        fw = mesh_flank_wear(PSET, worn, mesh, flank)
+        ta, tb = transmission_error(g, fw, flank, N), transmission_error(gn, fw, flank, N)
+        close(tb.k, ta.k)
+        close(tb.unloaded, ta.unloaded)
+        la, lb = ta.loaded(load), tb.loaded(load)
+        close(lb.ste, la.ste)
+        close(lb.pair_force, la.pair_force, load)
+
+
+@pytest.mark.parametrize("ulps", ULPS)
+def test_load_sharing_and_wear_rates(worn, ulps):
+    """The wear rates along both paths (load sharing, Hertz, sliding; drive and coast) from
+    a wear state whose path grids moved by ulps, under a per-phase load."""
+    w = nominal_mesh_load(PSET, WearParams().sun_torque_nm)
+    ph = np.linspace(0.0, 1.0, 64, endpoint=False)
+    rows = np.vstack([w * (1 + 0.3 * np.cos(2 * np.pi * ph)), 0.2 * w * (1 + np.sin(2 * np.pi * ph))])
+    loads = {"sun_planet": rows, "planet_ring": rows}
+    ra, ca = wear_rates(PSET, worn, WearParams(), phase_load_n=loads)
+    rb, cb = wear_rates(PSET, nudged_state(worn, ulps), WearParams(), phase_load_n=loads)
+    assert ra.keys() == rb.keys()
+    for k in ra:
+        close(rb[k], ra[k])
+    for k in ca:
+        close(cb[k].load_share, ca[k].load_share, 1.0)
+
+
+@pytest.mark.parametrize("ulps", ULPS)
+def test_the_load_on_the_path_and_the_phase_bins(ulps):
+    g = mesh_geometry(PSET.sun_planet)
+    gamma = planet_mesh_phases(PSET)["gamma_rs"]
+    load = 1000 * (1 + 0.5 * np.cos(2 * np.pi * np.arange(200) / 200))
+    # positions whose phase is an exact bin or an exact cycle boundary (the pitch point)
+    s = np.r_[g.s_start, g.s_pitch, g.s_pitch + g.base_pitch * np.array([0.25, 0.5]), g.s_end]
+    for flank in FLANKS:
+        close(load_on_path(g, nudge(s, ulps), load, gamma, flank), load_on_path(g, s, load, gamma, flank))
+    # a planet's phase on a bin or half a bin off it picks the same bin after a few ulps
+    f = np.random.default_rng(1).standard_normal((400, 1))
+    k = np.arange(400) % 200
+    for ph in (0.25, 0.5 / 200, 37.5 / 200, float(planet_mesh_phases(PSET)["gamma_s"][1])):
+        a, ca = flank_load_sums(f, k, 200, (ph,))
+        b, cb = flank_load_sums(f, k, 200, (nudge(ph, ulps),))
+        assert np.array_equal(a, b) and np.array_equal(ca, cb)
+
+
+@pytest.mark.parametrize("ulps", ULPS)
+def test_worn_dynamics_and_static_equilibrium(worn, ulps):
+    """The worn model's mean stiffness, stiffness harmonics and backlash (the excitation
+    tables' inputs) and its static equilibrium: state grids, speed and torque moved by ulps."""
+    dyn = ReducerDynamics()
+    da, db = dynamics_at_wear(dyn, worn), dynamics_at_wear(dyn, nudged_state(worn, ulps))
+    fa, fb = dataclasses.asdict(da), dataclasses.asdict(db)
+    for key, va in fa.items():
+        if isinstance(va, (float, np.ndarray, tuple)) and key != "pset":
+            try:
+                x, y = np.asarray(va, float), np.asarray(fb[key], float)
+            except (TypeError, ValueError):
+                continue
+            if x.size:
+                close(y, x, max(np.max(np.abs(x)), 1e-300))
+    op = OperatingPoint(0.25)
+    ya = static_equilibrium(da, op)
+    yb = static_equilibrium(db, OperatingPoint(nudge(0.25, ulps), nudge(op.motor_torque_nm, -ulps)))
+    close(yb, ya)
