@@ -112,8 +112,12 @@ class Stepper:
         self.op = op
         self._set(self.dyn)
 
-    def set_dynamics(self, dyn: ReducerDynamics) -> None:
+    def set_dynamics(self, dyn: ReducerDynamics) -> float:
+        """Run on ``dyn`` from now; returns the relative change of the model this made
+        (:func:`model_change` of the excitation table and the parameter vector)."""
+        tab, prm = self._tab, self._prm
         self._set(dyn)
+        return model_change(tab, prm, self._tab, self._prm)
 
     def set_backlash(self, sun_planet: float, planet_ring: float) -> None:
         from .dynamics_params import Backlash
@@ -398,3 +402,26 @@ class Stepper:
 
         return {"ms": float(s.force_n(S.f_ms[0])), "sp": s.force_n(row(S.f_sp)),
                 "rp": s.force_n(row(S.f_rp)), "cw": float(s.force_n(S.f_cw[0]))}
+
+
+def _flat(x: Any) -> np.ndarray:
+    """A model's table or parameters (an array, or a tuple of arrays and numbers) as one vector."""
+    if isinstance(x, (tuple, list)):
+        parts = [np.ravel(np.asarray(e, dtype=float)) for e in x]
+        return np.concatenate(parts) if parts else np.zeros(0)
+    return np.ravel(np.asarray(x, dtype=float))
+
+
+def model_change(tab_a: Any, prm_a: Any, tab_b: Any, prm_b: Any) -> float:
+    """The relative change between two models of one kind: the largest of
+    max|tab_b - tab_a| / max|tab_a| (the excitation table: mesh stiffness and error per
+    phase) and max_i |p_b,i - p_a,i| / max(|p_a,i|, 1e-300) (the parameter vector:
+    backlash, damping, loads); inf where the shapes differ.  A wear update of 1e-14 m
+    changes these by ~1e-9, an update that moves the attractor measurably by > 1e-6."""
+    tab_a, tab_b, prm_a, prm_b = _flat(tab_a), _flat(tab_b), _flat(prm_a), _flat(prm_b)
+    if tab_a.shape != tab_b.shape or prm_a.shape != prm_b.shape:
+        return math.inf
+    scale = float(np.max(np.abs(tab_a))) if tab_a.size else 0.0
+    d_tab = float(np.max(np.abs(tab_b - tab_a))) / scale if scale > 0 else float(np.any(tab_b != tab_a)) * math.inf
+    d_prm = float(np.max(np.abs(prm_b - prm_a) / np.maximum(np.abs(prm_a), 1e-300))) if prm_a.size else 0.0
+    return max(d_tab, d_prm)

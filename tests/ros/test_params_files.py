@@ -122,3 +122,28 @@ def test_shipped_params_file_loads_applies_and_exits_cleanly(ros_env, tmp_path, 
         assert any(line.startswith("recorder: subscribed /pf/reducer/state ") for line in p.lines)
         assert any(line.startswith("recorder: /pf/recorder_node_pf: ") and "topics=[]" in line and
                    "flush_interval=0.5" in line for line in p.lines)
+
+
+def test_a_recorder_flag_wins_over_the_params_file(ros_env, tmp_path):
+    """Issue #20, item 5: ``recorder_node -o DIR --ros-args --params-file config/recorder.yaml``
+    wrote to the file's logs/recording (and a second run exited 2 there); an explicit flag now
+    wins over a file's value, and the file still sets what no flag gives."""
+    override = tmp_path / "override.yaml"
+    override.write_text("/**:\n  ros__parameters:\n    flush_interval: 0.5\n")
+    out = tmp_path / "mine"
+    args = [sys.executable, "-m", "wear_reducer.recorder_node", "-o", str(out), "--compression", "lz4",
+            "--ros-args", "--params-file", str(CONFIG / "recorder.yaml"), "--params-file", str(override),
+            "-r", "__node:=rec_flag"]
+    p = InDir(args, ros_env, tmp_path)
+    try:
+        p.wait_for(lambda ls: any(line.startswith("recorder: recording to") for line in ls), 60, "recorder ready")
+        got, _ = get_parameters("/rec_flag", ["output", "compression", "flush_interval", "twin"])
+        p.p.send_signal(signal.SIGINT)
+        rc = p.finish(timeout=30)
+    finally:
+        p.kill()
+    assert rc == 0, "\n".join(p.lines[-30:])
+    assert (out / "metadata.yaml").is_file() and not (tmp_path / "logs" / "recording").exists()
+    assert any(f"recording to {out}" in line for line in p.lines), "\n".join(p.lines[-30:])
+    # the node's parameters say what it does: the flags', then the files'
+    assert got == {"output": str(out), "compression": "lz4", "flush_interval": 0.5, "twin": True}, got

@@ -47,3 +47,21 @@ def test_a_run_the_analysis_cannot_read_is_refused_at_bring_up(tmp_path, ros_env
     assert "analysis_node cannot read /reducer/state: 4.65 samples per excitation period" in p.stderr
     assert "allowed at least min_samples_per_period = 6" in p.stderr
     assert not (tmp_path / "low").exists() or not any((tmp_path / "low").iterdir())
+
+
+def test_windows_across_an_unmeasurable_wear_update_are_judged_whole(tmp_path, ros_env):
+    """Issue #20, item 3: with wear_acceleration 1 a wear update changes the profiles by
+    ~1e-14 m; it used to start a new model revision, and every window that spanned one was
+    judged on its few points since ("transient").  Now sim_node applies such an update
+    without a new revision (model_change_rtol), and every window is classified."""
+    from sim_node_helpers import run_twin
+
+    run = run_twin(tmp_path, "noop", ["--scenario", "steady", "--omega-m", "0.34", "--sim-duration", "1.2",
+                                      "--set", "sim_node.wear_block_periods=300", "--set", "wear_node.wear_acceleration=1",
+                                      "--set", "analysis_node.estimate_every_periods=500", "--layout", "single",
+                                      "--no-report", "--no-record"], ros_env)
+    summary = json.loads((run / "summary.json").read_text())
+    w, sim = summary["windows"], summary["sim_node"]
+    assert int(sim["wear_states_applied"]) >= 5
+    assert w["wear_updates_unmeasurable"] == int(sim["wear_states_applied"]) and w["model_revision"] == 0, w
+    assert w["published"] >= 3 and w["classified"] == w["published"] and w["transient_after_model_change"] == 0, w

@@ -44,6 +44,9 @@ class RecorderConfig:
     event_latency_s: float = RecordingProfile.event_latency_s
     torque_band_nm: float = RecordingProfile.torque_band_nm
     force_band_n: float = RecordingProfile.force_band_n
+    #: the settings given as command-line flags: they win over a params file's values (an
+    #: explicit flag over a file's default, as later arguments do in ROS)
+    explicit: frozenset[str] = frozenset()
 
     def recording_profile(self) -> RecordingProfile:
         """The profile of these settings (RecorderConfigError naming a bad one)."""

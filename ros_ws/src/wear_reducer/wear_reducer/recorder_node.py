@@ -508,7 +508,13 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     argv = list(sys.argv if argv is None else argv)
     ap = _arg_parser()
-    args = ap.parse_args(remove_ros_args(argv)[1:])
+    own = remove_ros_args(argv)[1:]
+    args = ap.parse_args(own)
+    unset = object()  # the flags given explicitly: parsed again with every default unset
+    ap.set_defaults(**{k: unset for k in vars(args)})
+    explicit = frozenset(k for k, v in vars(ap.parse_args(own)).items() if v is not unset)
+    if args.twin is None and explicit & {"topics", "all_topics"}:
+        explicit |= {"twin"}  # topics named on the command line: not the twin's unless --twin says so
 
     def fail(msg: object) -> int:
         print(f"recorder_node: error: {msg}", file=sys.stderr, flush=True)
@@ -524,7 +530,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             rosbag2_metadata=args.rosbag2_metadata, progress=args.progress,
             ready_topics=[t.strip() for t in args.ready_topics.split(",") if t.strip()],
             split_start=args.split_start, use_sim_time=args.use_sim_time,
-            diagnostics_period=args.diagnostics_period, **_profile_settings(args),
+            diagnostics_period=args.diagnostics_period, explicit=explicit, **_profile_settings(args),
         ).validate()
     except RecorderConfigError as exc:
         return fail(exc)

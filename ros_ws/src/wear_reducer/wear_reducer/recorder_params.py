@@ -71,7 +71,8 @@ def declare_parameters(node: Node, cfg: RecorderConfig) -> dict[str, Any]:
         # ``[]`` has no element type), one string from ``-p topics:=/a,/b``: either is taken.
         descriptor = ParameterDescriptor(description=docs[name], read_only=True, dynamic_typing=name == "topics")
         try:
-            node.declare_parameter(name, value, descriptor)
+            # a flag given on the command line wins over a params file (ignore_override)
+            node.declare_parameter(name, value, descriptor, ignore_override=name in cfg.explicit)
         except InvalidParameterTypeException as exc:
             raise RecorderConfigError(f"{name}: {exc}") from None
     node.add_on_set_parameters_callback(
@@ -98,7 +99,7 @@ def read_parameters(node: Node, cfg: RecorderConfig, values: dict[str, Any]) -> 
         qos_depth=got["qos_depth"], discovery_period=got["discovery_period"],
         rosbag2_metadata=got["rosbag2_metadata"], progress=cfg.progress, ready_topics=cfg.ready_topics,
         split_start=cfg.split_start, use_sim_time=bool(node.get_parameter("use_sim_time").value),
-        diagnostics_period=got["diagnostics_period"], **profile_settings(got),
+        diagnostics_period=got["diagnostics_period"], explicit=cfg.explicit, **profile_settings(got),
     ).validate()
 
 

@@ -235,6 +235,7 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
         self.error = None
         self.samples_published = 0
         self.wear_applied = 0
+        self.wear_updates_unmeasurable = 0  # applied wear states within model_change_rtol: no new revision
         self.resets = 0
         self.wear_log: list[tuple[int, int]] = []  # (period index, wear block) of each applied state
         self.start_wear_cycles = 0.0  # mesh cycles of the wear state the run started from
@@ -305,14 +306,21 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
             if self._cfg["wear_block_periods"] == 0:
                 self._wear_live = d
 
-    def _rebuild(self, cfg: dict, speed_from: str) -> None:
+    def _rebuild(self, cfg: dict, speed_from: str, wear_only: bool = False) -> None:
+        """Run on the model of ``cfg`` and the current wear state.  A new model revision (the
+        analysis then judges only what follows it) unless the change is a wear update that
+        moved the model by at most ``model_change_rtol`` (sim_core.stepper.model_change):
+        such an update is applied, and counted, but the attractor is the same one."""
         base = base_dynamics(cfg)
         dyn = base if self._wear is None else dynamics_from_wear_message(base, self._wear, self._healthy_means,
                                                                          cfg["wear_coupling"])
         st = self.stepper
         st.set_operating_point(_operating_point(cfg, base, speed_from))
-        st.set_dynamics(dyn)
+        change = st.set_dynamics(dyn)
         self._set_rates()
+        if wear_only and change <= cfg["model_change_rtol"]:
+            self.wear_updates_unmeasurable += 1
+            return
         self.model_revision += 1
         self.model_since_period = int(st.periods_total)
 
@@ -502,7 +510,7 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
             self.wear_applied += 1
             changed = True
         if changed:
-            self._rebuild(cfg or self._cfg, speed_from)
+            self._rebuild(cfg or self._cfg, speed_from, wear_only=cfg is None)
         return True
 
     def _after_chunk(self, chunk) -> None:

@@ -29,6 +29,9 @@ PARAMS = (
     Param("min_samples_per_period", "float", 12.0, "fewest samples per excitation period on /reducer/state: "
           "at high speed the publish rate rises above publish_rate_hz to keep them (sim_core.stream."
           "publish_decimation; analysis_node needs its own min_samples_per_period)", 1.0, 100000.0, "1"),
+    Param("model_change_rtol", "float", 1e-6, "a wear update that changes the model (excitation table, parameter "
+          "vector) by at most this, relatively, keeps the model revision: the analysis windows across it are "
+          "judged whole (sim_core.stepper.model_change)", 0.0, 1.0, "1"),
     Param("samples_per_message", "int", 4000, "most samples batched into one state/force message", 1, 100000, "1"),
     Param("operating_point_input", "bool", False, "follow the OperatingPoint samples of reducer/operating_point "
           "(motor speed and torque against simulation time; omega_m / motor_speed_rpm and the torques are then the "

@@ -469,6 +469,21 @@ def _watch(a, cfg, monitor, ex, nodes, children, sim_child, recorders, stop, t_s
     return rc
 
 
+def window_counts(history: list, sim: dict) -> dict:
+    """The analysis windows of a run by what became of them (issue #20, item 3): published
+    with a class, or judged "transient" because the model changed too few Poincare points
+    before the window's end (a wear update that moved the model by more than sim_node's
+    model_change_rtol); and sim_node's wear updates that did not (no new model revision)."""
+    from collections import Counter
+
+    by = Counter(h.get("verdict") or h["motion"] for h in history)
+    return {"published": len(history), "classified": sum(h["motion"] in ("periodic", "quasi-periodic", "chaotic")
+                                                           for h in history),
+            "transient_after_model_change": by.get("transient", 0), "by_verdict": dict(by),
+            "wear_updates_unmeasurable": int(sim.get("wear_updates_unmeasurable", 0) or 0),
+            "model_revision": int(sim.get("model_revision", 0) or 0)}
+
+
 def _final(monitor, report_path: Path) -> dict:
     """The summary's end of run: sim_node's report_file (written as the node ended, after the
     monitor's last /diagnostics sample), else what the monitor received."""
@@ -483,6 +498,7 @@ def _final(monitor, report_path: Path) -> dict:
         out["wear"] = {"mesh_cycles": w["mesh_cycles"],
                        "meshes": {k[0]: {kk: vv for kk, vv in v.items() if not hasattr(vv, "shape")}
                                   for k, v in w["meshes"].items()}}
+    out["windows"] = window_counts(monitor.history, diag)
     if monitor.history:
         first, last = monitor.history[0], monitor.history[-1]
         print(f"twin: MLE first {first['mle']:+.4g} {first['units']} ({first['motion']}) at "
