@@ -26,7 +26,8 @@ from .lyapunov import SeriesError
 from .lyapunov_estimate import MLEEstimate, estimate_mle
 from .verdict import ExponentEvidence, MotionVerdict, assess_motion, settled_from
 
-__all__ = ["WindowSettings", "WindowVerdict", "window_verdict", "changing_verdict"]
+__all__ = ["WindowSettings", "WindowVerdict", "window_verdict", "changing_verdict", "PublishedExponent",
+           "published_exponent"]
 
 
 @dataclass(frozen=True)
@@ -176,3 +177,38 @@ def changing_verdict(reason: str) -> MotionVerdict:
 
     nan = math.nan
     return MotionVerdict(CHANGING, "unknown", 0, nan, nan, nan, nan, nan, None, 0, reason)
+
+
+@dataclass(frozen=True)
+class PublishedExponent:
+    """The exponent a window publishes [1/s]: value with its interval (low, high), and
+    ``note``: why the value is not the model-free estimate (empty when it is)."""
+
+    value: float
+    low: float
+    high: float
+    note: str
+
+
+def published_exponent(r: WindowVerdict, excitation_period_s: float) -> PublishedExponent:
+    """What the evidence of window ``r`` supports as its exponent [1/s] (issue #20, item 7).
+
+    Chaotic, quasi-periodic, unknown: the model-free estimate and its interval.  Periodic:
+    never a positive value.  On a settled orbit nothing diverges or converges in the data, and
+    the estimators read noise and their small-scale bias, up to some +300 1/s on the main
+    job's period-1 orbit where the tangent space gives -136 to -374.  So a periodic window
+    publishes the contraction rate of its Poincare returns where it is measured (finite and
+    negative, the orbit still being approached: the largest Floquet exponent's estimate,
+    ln|mu| / T) with no interval, otherwise no value (NaN), with the reason in ``note``."""
+    v, est = r.verdict, r.mle
+    nan = math.nan
+    if v.motion != "periodic":
+        if est is None:
+            return PublishedExponent(nan, nan, nan, "no estimate" + (f": {r.error}" if r.error else ""))
+        return PublishedExponent(est.value, min(est.ci[0], est.value), max(est.ci[1], est.value), "")
+    rate = v.contraction_per_period
+    model_free = "" if est is None else f" (model-free {est.value:+.4g} 1/s, not published)"
+    if math.isfinite(rate) and rate < 0:
+        return PublishedExponent(rate / excitation_period_s, nan, nan,
+                                 f"periodic: the Poincare returns' contraction rate{model_free}")
+    return PublishedExponent(nan, nan, nan, f"periodic, settled: no rate measurable in the data{model_free}")

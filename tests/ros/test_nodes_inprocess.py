@@ -6,6 +6,7 @@ a condition on the data holds (with a generous deadline only to fail instead of 
 
 from __future__ import annotations
 
+import math
 import time
 
 import numpy as np
@@ -183,13 +184,16 @@ def test_live_verdict_against_ground_truth(ros, name):
     assert all((g["motion"], g["period"]) == truth for g in got), [(g["motion"], g["label"], g["reason"]) for g in got]
     until(lambda: len(sub_msgs) >= 8, 10, "the published estimates")
     m = sub_msgs[5]
-    assert m.method == "rosenstein+kantz" and m.poincare_points == 500 and m.value_low <= m.value <= m.value_high
+    assert m.method == "rosenstein+kantz" and m.poincare_points == 500
     if point["motion"] == "chaotic":
+        assert m.value_low <= m.value <= m.value_high
         assert m.verdict == "chaotic" and m.zero_one_k > 0.5 and m.estimators_agree and m.value_low > 0.01
         assert m.motion_class == LyapunovEstimate.MOTION_CHAOTIC
     else:
         assert m.verdict == "period-1" and m.period == 1 and m.motion_class == LyapunovEstimate.MOTION_PERIODIC
-        assert m.poincare_spread < 1e-3 and m.value < 0.01
+        assert m.poincare_spread < 1e-3
+        # a periodic window publishes no positive exponent: its contraction rate, or none (issue #20, item 7)
+        assert (math.isnan(m.value) or m.value < 0) and math.isnan(m.value_low) and "periodic" in m.reason
 
 
 def test_bad_parameter_rejected_with_reason_old_value_kept(ros):

@@ -25,7 +25,7 @@ import numpy as np
 import pytest
 from operating_points import POINTS, dynamics_of
 
-from sim_core.analysis.live import WindowSettings, window_verdict
+from sim_core.analysis.live import WindowSettings, published_exponent, window_verdict
 from sim_core.analysis.verdict import VerdictFilter
 from sim_core.dynamics_params import IntegrationSettings, OperatingPoint
 from sim_core.equilibrium import static_equilibrium
@@ -87,6 +87,14 @@ def test_live_class_agrees_with_ground_truth(name):
     assert sum(c == truth for c in alone) >= need_alone * len(res), (truth, alone, detail)
     assert all(r.mle is not None for r, _ in res), [r.error for r, _ in res]
     per_period = [r.verdict.exponent.value for r, _ in res if r.verdict.exponent is not None]
+    # the published exponent (issue #20, item 7): never positive in a periodic window
+    T = 2 * math.pi / Stepper(dynamics_of(p), OperatingPoint(p["omega_m"])).scales.mesh_frequency_rad_s(p["omega_m"])
+    for r, _ in res:
+        pub = published_exponent(r, T)
+        if r.verdict.motion == "periodic":
+            assert not pub.value > 0 and "periodic" in pub.note, (pub, r.verdict.reason)
+        elif r.mle is not None:
+            assert pub.value == r.mle.value and pub.low <= pub.value <= pub.high and not pub.note
     if p["motion"] == "chaotic":
         # the model-free exponent is biased low (docs/analysis.md: -10 to -30 % here) but clearly positive
         assert 0.5 * p["lyapunov_per_period"] < np.median(per_period) < 1.15 * p["lyapunov_per_period"]

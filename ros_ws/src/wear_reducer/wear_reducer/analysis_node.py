@@ -453,7 +453,7 @@ class AnalysisNode(ManagedNode):
         """One verdict from a complete window (published): sim_core.analysis.live.window_verdict
         (both model-free exponents with their interval, the verdict on the window's Poincare
         points) and the hysteresis of sim_core.analysis.verdict.VerdictFilter."""
-        from sim_core.analysis.live import window_verdict
+        from sim_core.analysis.live import published_exponent, window_verdict
         from wear_reducer.msg_convert import lyapunov_to_msg
 
         if "changing" in w:
@@ -481,7 +481,9 @@ class AnalysisNode(ManagedNode):
         per_s = cfg["units"] == "1/s"
         f = 1.0 if per_s else T
         nan = math.nan
-        lam_s = est.value if est is not None else nan
+        pub = published_exponent(r, T)  # never a positive exponent in a periodic window
+        lam_s = pub.value
+        reason = f"{v.reason}; {pub.note}" if pub.note else v.reason
         msg = lyapunov_to_msg(
             w["t_end"], lam_s * f, motion_class=motion, method="rosenstein+kantz",
             units="1/s" if per_s else "1/T_ex", window_duration=float(t[-1] - t[0] + dt),
@@ -489,15 +491,15 @@ class AnalysisNode(ManagedNode):
             embedding_dimension=est.rosenstein_result.dimension if est is not None else cfg["dimension"],
             embedding_delay=est.rosenstein_result.delay * r.dt_s if est is not None else 0.0,
             fit_quality=float(est.r2[0]) if est is not None and math.isfinite(est.r2[0]) else nan, period=period,
-            value_low=est.ci[0] * f if est is not None else nan, value_high=est.ci[1] * f if est is not None else nan,
+            value_low=pub.low * f, value_high=pub.high * f,
             second_value=est.kantz * f if est is not None else nan, estimators_agree=bool(est is not None and est.agree),
-            window_motion_class=v.motion, verdict=v.label, reason=v.reason, zero_one_k=v.zero_one_k,
+            window_motion_class=v.motion, verdict=v.label, reason=reason, zero_one_k=v.zero_one_k,
             poincare_spread=v.spread, contraction_per_period=v.contraction_per_period, poincare_points=v.points)
         self._publish(msg)
         self.estimates += 1
         self.latest = {"time": w["t_end"], "end_period": w["end_period"], "per_second": lam_s, "per_period": lam_s * T,
                        "motion": motion, "period": period, "label": v.label, "window_motion": v.motion,
-                       "window_period": v.period, "reason": v.reason, "samples": r.samples,
+                       "window_period": v.period, "reason": reason, "samples": r.samples,
                        "samples_per_period": T / r.dt_s, "r2": est.r2[0] if est is not None else nan,
                        "wall": time.time()}
         self.history.append(self.latest)
