@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from .live import WindowSettings, window_verdict
+from .live import WindowSettings, published_exponent, window_verdict
 from .lyapunov import SeriesError, rosenstein
 
 __all__ = ["uniform_series", "sliding_window_mle"]
@@ -38,8 +38,9 @@ def uniform_series(t: np.ndarray, x: np.ndarray) -> tuple[float, np.ndarray, np.
 
 def sliding_window_mle(t: npt.ArrayLike, x: npt.ArrayLike, mesh_frequency: float,
                        poincare: tuple[np.ndarray, np.ndarray] | None = None, max_windows: int = 30,
-                       window_periods: int = 300, tol: float = 0.01, signal: str = "x",
-                       scale: npt.ArrayLike | None = None) -> dict[str, Any] | None:
+                       window_periods: float = 500, tol: float = 0.01, signal: str = "x",
+                       scale: npt.ArrayLike | None = None,
+                       ends_s: npt.ArrayLike | None = None) -> dict[str, Any] | None:
     """The analysis node's estimate (:func:`sim_core.analysis.live.window_verdict`: both
     model-free exponents and the verdict) of a recorded series on sliding windows.
 
@@ -52,7 +53,10 @@ def sliding_window_mle(t: npt.ArrayLike, x: npt.ArrayLike, mesh_frequency: float
     (:class:`sim_core.analysis.live.WindowSettings`, ``tol`` its chaos threshold per period)
     and the attractor's extent ``scale`` per Poincare coordinate (None: the points' RMS).
     Without Poincare points (or mesh frequency) the class is from the exponent alone.
-    signal: the series' name, as given back in the result.
+    signal: the series' name, as given back in the result.  ``ends_s``: the windows' end
+    times [s] (the live node's windows, from its recorded estimates: the report then judges
+    exactly the windows the live node judged, with the same function; None: ``max_windows``
+    windows spread over the series).
 
     Returns None for fewer than 400 samples, else {"signal", "dt", "stride", "window_samples",
     "step_samples", "window_duration", "window_periods", "windows": [{"t_start", "t_end",
@@ -76,10 +80,14 @@ def sliding_window_mle(t: npt.ArrayLike, x: npt.ArrayLike, mesh_frequency: float
     if w > n:
         w = n if n < 800 else n // 2
     step = max(w // 2, (n - w) // max(1, max_windows - 1)) if n > w else w
+    starts = list(range(0, n - w + 1, step))
+    if ends_s is not None:  # the windows ending at the live windows' ends (last sample at or before each)
+        b = np.searchsorted(tg, np.asarray(ends_s, dtype=float) + 0.5 * dt, side="right")
+        starts = [int(e) - w for e in b if int(e) - w >= 0]
     pm = poincare
     rows: list[dict[str, Any]] = []
     errors: dict[str, int] = {}
-    for a in range(0, n - w + 1, step):
+    for a in starts:
         seg = x[a:a + w]
         nan = float("nan")
         row: dict[str, Any] = {"t_start": float(tg[a]), "t_end": float(tg[a + w - 1]), "t_mid": float(tg[a + w // 2]),
@@ -101,8 +109,9 @@ def sliding_window_mle(t: npt.ArrayLike, x: npt.ArrayLike, mesh_frequency: float
                 if r.mle is None:
                     raise SeriesError(r.error or "no exponent")
                 m, T = r.mle, 1.0 / fm
-                row.update(per_s=m.value, per_period=m.value * T, low_per_period=m.ci[0] * T,
-                           high_per_period=m.ci[1] * T, kantz_per_period=m.kantz * T, agree=m.agree, r2=m.r2[0])
+                pub = published_exponent(r, T)  # what the live node publishes for this window
+                row.update(per_s=pub.value, per_period=pub.value * T, low_per_period=pub.low * T,
+                           high_per_period=pub.high * T, kantz_per_period=m.kantz * T, agree=m.agree, r2=m.r2[0])
             else:
                 rr = rosenstein(seg, dt=dt, dimension=5)
                 row["per_s"], row["r2"] = rr.per_time, rr.r2

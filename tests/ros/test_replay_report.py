@@ -70,11 +70,12 @@ def test_report_numbers_follow_the_recorded_signals(run):
         assert sb[1] == pytest.approx(0.15 * h1["amplitude"], rel=0.05)
         assert sb[2] < 1e-2 * sb[1] and sb[-2] < 1e-2 * sb[-1]  # no second-order sidebands
     assert sp["parts"]["end"]["rms"] > sp["parts"]["start"]["rms"]
-    # MLE over time: one Rosenstein estimate per window of 300 mesh periods, all finite; each
-    # window classified from the recorded Poincare points in it.
+    # MLE over time: the live node's own windows (issue #20, item 5: one definition of a window
+    # verdict), the recorded estimates' 0.1 s ending at their stamps, all finite; each window
+    # classified from the recorded Poincare points in it.
     m = s["mle"]
-    assert m["windows"] >= 10 and not m["errors"]
-    assert m["window_duration"] == pytest.approx(300 / F_M, rel=0.01)
+    assert m["windows"] >= 19 and not m["errors"]
+    assert m["window_duration"] == pytest.approx(0.1, rel=0.01)
     assert np.isfinite([m["first"], m["last"], m["min"], m["max"]]).all()
     assert len(m["labels"]) == m["windows"] and set(m["class_from"]) == {"poincare"}
     assert s["recorded_mle"]["/reducer/lyapunov"]["estimates"] == 20

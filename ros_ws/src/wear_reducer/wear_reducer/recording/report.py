@@ -51,23 +51,44 @@ def _poincare_matrix(data: TwinData):
     return (np.asarray(ts), np.vstack(rows)) if rows else None
 
 
-def sliding_mle(data: TwinData, max_windows: int = 30, window_periods: int = 300, tol: float = 0.01) -> dict | None:
-    """The analysis node's estimate of the sun-planet displacement (planet 0) on sliding windows
-    of ``window_periods`` excitation periods: both model-free exponents with their interval and
+# the analysis node's default window (analysis_node window_periods), for a recording without live estimates
+DEFAULT_WINDOW_PERIODS = 500
+
+
+def sliding_mle(data: TwinData, max_windows: int = 30, window_periods: float | None = None,
+                tol: float = 0.01) -> dict | None:
+    """The analysis node's estimate of the sun-planet displacement (planet 0) on windows of
+    ``window_periods`` excitation periods: both model-free exponents with their interval and
     the verdict on the recorded Poincare points (or, without them, the exponent alone)
-    (:func:`sim_core.analysis.windows.sliding_window_mle`)."""
+    (:func:`sim_core.analysis.windows.sliding_window_mle`).
+
+    One definition of a window verdict (issue #20, item 5): where the recording holds the live
+    estimates (/reducer/lyapunov), the windows are the live node's own, its length (the
+    estimates' window duration) ending where its windows end; otherwise ``max_windows``
+    windows of the node's default length (500 periods) spread over the run.  The result says
+    which (``windows_from``)."""
     from sim_core.analysis.windows import sliding_window_mle
 
     s = data.state
     if s is None:
         return None
+    live = [e for e in data.lyapunov.get("/reducer/lyapunov", []) if e.get("window_duration", 0) > 0]
+    ends = None
+    if live and data.mesh_frequency > 0 and window_periods is None:
+        window_periods = float(np.median([e["window_duration"] for e in live])) * data.mesh_frequency
+        ends = [e["stamp"] for e in live]
+    window_periods = DEFAULT_WINDOW_PERIODS if window_periods is None else window_periods
     # the attractor's extent per Poincare coordinate (the order of _poincare_matrix)
     scale = np.concatenate([0.5 * np.ptp(np.asarray(s[k]).reshape(len(s["time"]), -1), axis=0)
                             for k in ("sun_planet_displacement", "sun_planet_velocity", "planet_ring_displacement",
                                       "planet_ring_velocity")])
-    return sliding_window_mle(s["time"], s["sun_planet_displacement"][:, 0], data.mesh_frequency,
-                              _poincare_matrix(data), max_windows=max_windows, window_periods=window_periods, tol=tol,
-                              signal="sun_planet_displacement[0]", scale=scale)
+    out = sliding_window_mle(s["time"], s["sun_planet_displacement"][:, 0], data.mesh_frequency,
+                             _poincare_matrix(data), max_windows=max_windows, window_periods=window_periods, tol=tol,
+                             signal="sun_planet_displacement[0]", scale=scale, ends_s=ends)
+    if out is not None:
+        out["windows_from"] = ("the live node's windows (/reducer/lyapunov: the same length and ends)" if ends
+                               is not None else f"{max_windows} windows of the analysis node's default length")
+    return out
 
 
 def live_vs_truth(data: TwinData):
@@ -222,7 +243,7 @@ def write_report(mcap_path, out_dir=None, topics=None) -> dict:
                           "min": float(np.nanmin(vals)) if np.isfinite(vals).any() else float("nan"),
                           "max": float(np.nanmax(vals)) if np.isfinite(vals).any() else float("nan"),
                           "labels": [r["label"] for r in mle["windows"]],
-                          "class_from": [r["class_from"] for r in mle["windows"]], "errors": mle["errors"]}
+                          "class_from": [r["class_from"] for r in mle["windows"]], "errors": mle["errors"], "windows_from": mle.get("windows_from", "")}
     for topic, est in data.lyapunov.items():
         summary.setdefault("recorded_mle", {})[topic] = {
             "estimates": len(est), "first": est[0]["value"], "last": est[-1]["value"], "units": est[-1]["units"],
@@ -306,7 +327,10 @@ def _markdown(src, rec, data, figures, summary, mle, spec, notes, complete) -> s
         m = summary["mle"]
         L.append(f"- MLE (Rosenstein, m = 5, {m['windows']} windows of {_g(m['window_duration'])} s = "
                  f"{_g(mle['window_periods'], '.3g')} excitation periods, signal {mle['signal']}): first "
-                 f"{_g(m['first'])} 1/s, last {_g(m['last'])} 1/s, range [{_g(m['min'])}, {_g(m['max'])}] 1/s.")
+                 f"{_g(m['first'])} 1/s, last {_g(m['last'])} 1/s, range [{_g(m['min'])}, {_g(m['max'])}] 1/s; "
+                 f"windows: {mle.get('windows_from', '')}, judged by the live node's function "
+                 "(sim_core.analysis.live.window_verdict); a periodic window's value is its contraction rate or "
+                 "none, as live.")
         if m["labels"]:
             src = {r["class_from"] for r in mle["windows"]} - {""}
             how = ("recorded Poincare points and the exponent" if src == {"poincare"} else
