@@ -9,6 +9,7 @@ from typing import Any, cast
 
 import numpy as np
 import numpy.typing as npt
+from scipy.ndimage import binary_dilation, median_filter
 from scipy.signal import find_peaks, get_window
 
 from ..params import PlanetarySet
@@ -40,6 +41,31 @@ class Spectrum:
         idx, _ = find_peaks(a, height=min_rel * a.max())
         idx = idx[np.argsort(a[idx])[::-1][:n]]
         return [(float(self.frequency[i]), float(self.amplitude[i])) for i in idx]
+
+    def broadband_share(self, contrast: float = 100.0, half_width: int = 32, pad: int = 3) -> float:
+        """The share of the variance (mean removed) that is not in spectral lines.
+
+        A line is a bin whose power A^2 exceeds ``contrast`` x the running median of the
+        power over +-``half_width`` bins (the local continuous level), widened by ``pad``
+        bins on each side (the Hann window's main lobe is +-2 bins).  A periodic or
+        quasi-periodic signal has a pure line spectrum -- however many combination lines
+        a nonlinearity adds, each stands far above the window's leakage -- so its share is
+        that of the measurement noise (sigma^2 / variance: 0.0025 at 5 % noise); a chaotic
+        one has a continuous part (0.1-0.25 for Roessler and Ueda, 1 for Lorenz and maps;
+        docs/analysis.md, "The verdict from a series")."""
+        for name, v, lo in (("contrast", contrast, 1.0), ("half_width", half_width, 1), ("pad", pad, 0)):
+            if not (math.isfinite(v) and v >= lo) or (name != "contrast" and int(v) != v):
+                raise ValueError(f"{name} = {v!r} is invalid: allowed " + ("a finite value >= 1" if name == "contrast"
+                                                                            else f"an integer >= {lo}"))
+        p = self.amplitude[1:] ** 2  # the mean (bin 0) is not part of the variance
+        total = float(p.sum())
+        if p.size < 4 or total <= 0:
+            return float("nan")
+        level = median_filter(p, size=2 * int(half_width) + 1, mode="nearest")
+        line = p > contrast * level
+        if pad:
+            line = binary_dilation(line, iterations=int(pad))
+        return float(p[~line].sum() / total)
 
 
 def spectrum(x: npt.ArrayLike, dt: float, window: str = "hann", detrend: bool = True) -> Spectrum:

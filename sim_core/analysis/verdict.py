@@ -145,9 +145,12 @@ def settled_from(points: npt.ArrayLike, scale: npt.ArrayLike | None = None, n_ma
 def assess_motion(points: npt.ArrayLike, exponent: ExponentEvidence | float | None = None, *,
                   scale: npt.ArrayLike | None = None, n_max: int = 16, rtol: float = 1e-3,
                   chaos_threshold: float = 0.01, k_chaotic: float = 0.5, k_regular: float = 0.2,
-                  size_tolerance: float = 0.35, min_points: int = 40) -> MotionVerdict:
+                  size_tolerance: float = 0.35, min_points: int = 40,
+                  zero_one: float | None = None) -> MotionVerdict:
     """The verdict on the Poincare points (rows, one per excitation period, oldest first)
-    and an exponent per excitation period (ExponentEvidence, a plain value, or None)."""
+    and an exponent per excitation period (ExponentEvidence, a plain value, or None).
+    ``zero_one``: the 0-1 test's K where the caller took it on sequences of its own (a
+    bare series, :mod:`sim_core.analysis.series_verdict`); None: computed on the points."""
     P = np.asarray(points, dtype=float)
     P = P[:, None] if P.ndim == 1 else P
     if P.ndim != 2:
@@ -160,6 +163,8 @@ def assess_motion(points: npt.ArrayLike, exponent: ExponentEvidence | float | No
     if not (0.0 <= k_regular < k_chaotic <= 1.0):
         raise ValueError(f"k_regular = {k_regular!r}, k_chaotic = {k_chaotic!r} are invalid: "
                          "allowed 0 <= k_regular < k_chaotic <= 1")
+    if zero_one is not None and not (math.isfinite(zero_one) and -1.0 <= zero_one <= 1.0):
+        raise ValueError(f"zero_one = {zero_one!r} is invalid: allowed a finite K in [-1, 1], or None")
     ev = ExponentEvidence.point(exponent) if isinstance(exponent, (int, float)) else exponent
     if ev is not None and not math.isfinite(ev.value):
         ev = None
@@ -240,7 +245,8 @@ def assess_motion(points: npt.ArrayLike, exponent: ExponentEvidence | float | No
     # a chaotic attractor of m bands visits them in turn: that periodic part hides the
     # diffusion from the test unless the sequence is taken every m-th period
     # (Gottwald & Melbourne 2009, Sec. 5); the subsequences keep >= 100 points
-    k = max(zero_one_k(phi[::m], n_c=50) for m in range(1, 5) if m == 1 or N // m >= 100)
+    k = max(zero_one_k(phi[::m], n_c=50) for m in range(1, 5) if m == 1 or N // m >= 100) if zero_one is None \
+        else float(zero_one)
     size = [float(np.sqrt(np.mean(np.sum((h - h.mean(axis=0)) ** 2, axis=1)))) for h in (Q[:half], Q[half:])]
     size_ratio = size[1] / size[0] if size[0] > 0 else nan
     stable_size = abs(math.log(size_ratio)) <= math.log1p(size_tolerance) if size_ratio > 0 else False
