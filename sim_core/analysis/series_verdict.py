@@ -21,9 +21,11 @@ the classifier the live analysis uses (:func:`sim_core.analysis.verdict.assess_m
 Rule: "chaotic" needs all of: the classifier's "chaotic" (0-1 test K >= 0.5 and the
 exponent interval above the threshold with the estimators agreeing), both estimators
 finding exponential divergence, and a broadband share >= ``broadband_min`` (0.03).
-"not chaotic" is the classifier's periodic or quasi-periodic verdict; also a regular
-0-1 test (K <= 0.2) against a positive exponent when the spectrum is lines (share <=
-``line_max``, 0.01): a torus's delay vectors separate a little over a few periods and
+"not chaotic" is the classifier's periodic or quasi-periodic verdict, its regular band
+K <= k_regular widened from 0.2 to 0.4 when the spectrum is lines (share <= ``line_max``,
+0.01: the spectrum corroborates a regular motion; measurement noise lifts a torus's K to
+0.2-0.3); also a regular 0-1 test against a positive exponent when the spectrum is
+lines: a torus's delay vectors separate a little over a few periods and
 the estimators read that as an exponent (0.15 per unit time on a saturated
 two-frequency signal), which neither the line spectrum nor the 0-1 test confirms.
 Everything else is "unknown", with the reason.  The shares measured on tori, chaotic
@@ -33,7 +35,7 @@ references and periodic signals are in docs/analysis.md, "The verdict from a ser
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -205,9 +207,10 @@ def series_verdict(x: npt.ArrayLike, dt: float = 1.0, dimension: int = 5, delay:
         # the exponent alone says chaos: a line spectrum and a regular 0-1 test say it was read on a torus
         v2 = assess_motion(x[::stride], None, **kw)
         if v2.motion in ("periodic", "quasi_periodic"):
-            return SeriesVerdict("not chaotic", f"{v2.label}: {v2.reason}; {spec_txt}; the exponent "
-                                 f"{ev.value:+.3g} per period is not chaos (line spectrum, regular 0-1 test)",
-                                 v2, mle, error, bb, mp * dt, section, stride)
+            why = (f"{v2.label}: aperiodic, 0-1 test K = {v.zero_one_k:.2f} <= {kw['k_regular']:g}, {spec_txt}: the "
+                   f"exponent {ev.value:+.3g} [{ev.low:+.3g}, {ev.high:+.3g}] per period is the slow separation of "
+                   "a torus's delay vectors, not chaos")
+            return SeriesVerdict("not chaotic", why, replace(v2, exponent=ev), mle, error, bb, mp * dt, section, stride)
     no_exp = f"; no exponent ({error})" if error else ""
     return SeriesVerdict("unknown", f"{v.label}: {v.reason}; {spec_txt}{no_exp}", v, mle, error, bb, mp * dt,
                          section, stride)

@@ -21,7 +21,9 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         description="Model mode (no --series): at --omega-m, the tangent-space (Benettin) exponent of the "
         "symmetric model and Rosenstein's estimate from its simulated X_sp series, side by side, per "
         "excitation period and per second.  Series mode: Rosenstein's largest Lyapunov exponent of one "
-        "column of a CSV or .npy file sampled every --dt seconds.  Embedding parameters are in samples; "
+        "column of a CSV or .npy file sampled every --dt seconds, and the verdict chaotic / not chaotic / "
+        "unknown with its reason, from Rosenstein's and Kantz's exponents (interval, agreement), the 0-1 test "
+        "for chaos and the line or continuous spectrum (docs/analysis.md).  Embedding parameters are in samples; "
         "unset ones take the documented defaults (delay: 1/e autocorrelation; Theiler window: one mean "
         "period; horizon: min(M/10, 5 mean periods); fit: first half of the horizon).",
     )
@@ -111,6 +113,15 @@ def run(a: argparse.Namespace) -> int:
     fit = tuple(a.fit) if a.fit else None
     r = rosenstein(x, a.dt, a.dimension, a.delay, a.theiler, a.horizon, fit)
     out = {"source": src, "samples": int(x.size), "method": "rosenstein", "units": "1/s", **r.as_dict(), **extra}
+    sv = None
+    if not extra:
+        from ..analysis.series_verdict import series_verdict
+
+        try:
+            sv = series_verdict(x, a.dt, a.dimension, a.delay, a.theiler, a.horizon)
+            out.update(sv.as_dict())
+        except SeriesError as exc:  # e.g. a series long enough for Rosenstein but not for the verdict
+            out.update({"verdict": "unknown", "reason": f"no verdict: {exc}"})
     if extra:
         out["rosenstein_per_period"] = r.per_sample * a.samples_per_period
     if a.plot:
@@ -145,6 +156,19 @@ def run(a: argparse.Namespace) -> int:
     _row(t, "dimension / delay / Theiler", f"{r.dimension} / {r.delay} / {r.theiler}")
     _row(t, "horizon / fit [samples]", f"{r.horizon} / {r.fit[0]}..{r.fit[1]}")
     _row(t, "fit r^2 / pairs", f"{r.r2:.4f} / {r.pairs}")
+    if not extra:
+        _row(t, "verdict", str(out["verdict"]))
+        _row(t, "reason", str(out["reason"]))
+    if sv is not None:
+        m, mv = sv.mle, sv.motion
+        if m is not None:
+            _row(t, "Rosenstein / Kantz [1/s]", f"{m.rosenstein:.6g} / {m.kantz:.6g}")
+            _row(t, "exponent, 95 % interval [1/s]", f"{m.value:.6g} ({m.ci[0]:.6g}, {m.ci[1]:.6g})")
+            _row(t, "estimators agree / exponential", f"{'yes' if m.agree else 'no'} / {'yes' if m.exponential else 'no'}")
+        else:
+            _row(t, "two-estimator exponent", f"none: {sv.mle_error}")
+        _row(t, "0-1 test K / broadband share", f"{mv.zero_one_k:.3f} / {sv.broadband:.3g}")
+        _row(t, "motion (section)", f"{mv.label} ({sv.section})")
     if extra:
         b = extra["benettin"]
         _row(t, "Rosenstein [1/excitation period]", f"{out['rosenstein_per_period']:.6g}")
