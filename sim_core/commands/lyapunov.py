@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -108,6 +109,8 @@ def run(a: argparse.Namespace) -> int:
     else:
         if a.dt is None:
             raise ValueError("--dt is required with --series: allowed the sampling interval in seconds (> 0)")
+        if not (math.isfinite(a.dt) and a.dt > 0):
+            raise ValueError(f"--dt = {a.dt!r} is invalid: allowed a finite sampling interval in seconds (> 0)")
         x, dt, src = load_series(a.series, a.column, a.skip_header), a.dt, a.series
     a.dt = dt
     fit = tuple(a.fit) if a.fit else None

@@ -59,3 +59,41 @@ def test_missing_and_non_numeric_files(tmp_path, capsys):
     f.write_text("a,b\n1,x\n2,y\n")
     assert main(["lyapunov", "--series", str(f), "--dt", "1"]) == 2
     assert "not numeric" in capsys.readouterr().err
+
+
+def test_series_verdict_in_json_and_text(tmp_path, capsys):
+    np.save(tmp_path / "h.npy", henon(10000))
+    assert main(["lyapunov", "--series", str(tmp_path / "h.npy"), "--dt", "1", "--dimension", "2", "--delay", "1",
+                 "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["verdict"] == "chaotic", d["reason"]
+    assert "0-1 test" in d["reason"] and d["zero_one_k"] > 0.5 and d["broadband_share"] > 0.5
+    e = d["estimators"]
+    assert e["agree"] and e["exponential"]
+    assert e["rosenstein_per_time"] == pytest.approx(0.419, rel=0.1) and e["kantz_per_time"] == pytest.approx(0.419, rel=0.1)
+    assert e["ci_per_time"][0] <= e["lyapunov_per_time"] <= e["ci_per_time"][1]
+    # a torus through a saturation: not chaotic, whatever the exponent
+    t = np.arange(10000) * 0.05
+    x = np.tanh(1.5 * (np.sin(2 * np.pi * t) + 0.7 * np.sin(2 * np.pi * (1 + 5 ** 0.5) / 2 * t + 1.0)))
+    np.save(tmp_path / "torus.npy", x)
+    assert main(["lyapunov", "--series", str(tmp_path / "torus.npy"), "--dt", "0.05"]) == 0
+    out = capsys.readouterr().out
+    assert "not chaotic" in out and "Rosenstein / Kantz" in out and "0-1 test K" in out
+
+
+def test_a_series_too_short_for_the_verdict_still_gets_rosenstein(tmp_path, capsys):
+    np.save(tmp_path / "h.npy", henon(300))
+    assert main(["lyapunov", "--series", str(tmp_path / "h.npy"), "--dt", "1", "--dimension", "2", "--delay", "1",
+                 "--theiler", "5", "--horizon", "10", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["verdict"] == "unknown" and "allowed >= 400 samples" in d["reason"]
+    assert np.isfinite(d["lyapunov_per_time"])
+
+
+@pytest.mark.parametrize("dt,match", [("0", "--dt = 0.0 is invalid: allowed"), ("nan", "--dt = nan is invalid: allowed"),
+                                      ("-1", "--dt = -1.0 is invalid: allowed")])
+def test_bad_dt_names_the_parameter(tmp_path, capsys, dt, match):
+    np.save(tmp_path / "h.npy", henon(2000))
+    assert main(["lyapunov", "--series", str(tmp_path / "h.npy"), "--dt", dt]) == 2
+    err = capsys.readouterr().err
+    assert match in err and "Traceback" not in err
