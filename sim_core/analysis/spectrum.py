@@ -61,7 +61,7 @@ class Spectrum:
         total = float(p.sum())
         if p.size < 4 or total <= 0:
             return float("nan")
-        level = median_filter(p, size=2 * int(half_width) + 1, mode="nearest")
+        level = median_filter(p, size=2 * int(half_width) + 1, mode="mirror")
         line = p > contrast * level
         if pad:
             line = binary_dilation(line, iterations=int(pad))
