@@ -243,7 +243,8 @@ def write_report(mcap_path, out_dir=None, topics=None) -> dict:
                           "min": float(np.nanmin(vals)) if np.isfinite(vals).any() else float("nan"),
                           "max": float(np.nanmax(vals)) if np.isfinite(vals).any() else float("nan"),
                           "labels": [r["label"] for r in mle["windows"]],
-                          "class_from": [r["class_from"] for r in mle["windows"]], "errors": mle["errors"], "windows_from": mle.get("windows_from", "")}
+                          "class_from": [r["class_from"] for r in mle["windows"]], "errors": mle["errors"],
+                          "windows_from": mle.get("windows_from", "")}
     for topic, est in data.lyapunov.items():
         summary.setdefault("recorded_mle", {})[topic] = {
             "estimates": len(est), "first": est[0]["value"], "last": est[-1]["value"], "units": est[-1]["units"],
