@@ -49,19 +49,30 @@ def test_a_run_the_analysis_cannot_read_is_refused_at_bring_up(tmp_path, ros_env
     assert not (tmp_path / "low").exists() or not any((tmp_path / "low").iterdir())
 
 
-def test_windows_across_an_unmeasurable_wear_update_are_judged_whole(tmp_path, ros_env):
+@pytest.mark.parametrize("rtol", [1e-6, 0.0])
+def test_windows_across_an_unmeasurable_wear_update_are_judged_whole(tmp_path, ros_env, rtol):
     """Issue #20, item 3: with wear_acceleration 1 a wear update changes the profiles by
-    ~1e-14 m; it used to start a new model revision, and every window that spanned one was
-    judged on its few points since ("transient").  Now sim_node applies such an update
-    without a new revision (model_change_rtol), and every window is classified."""
+    ~1e-14 m; it used to start a new model revision, and a window ending 10-40 periods after
+    one was judged on those few points ("transient").  Wear blocks of 100 periods and windows
+    ending every 510: each window ends 10, 20, 30, 40, 50 periods after an update.  With the
+    default model_change_rtol (1e-6) sim_node applies such updates without a new revision and
+    every window is classified; with 0 (the old behaviour) most windows are transient."""
     from sim_node_helpers import run_twin
 
     run = run_twin(tmp_path, "noop", ["--scenario", "steady", "--omega-m", "0.34", "--sim-duration", "1.2",
-                                      "--set", "sim_node.wear_block_periods=300", "--set", "wear_node.wear_acceleration=1",
-                                      "--set", "analysis_node.estimate_every_periods=500", "--layout", "single",
-                                      "--no-report", "--no-record"], ros_env)
+                                      "--set", "sim_node.wear_block_periods=100", "--set", "wear_node.wear_acceleration=1",
+                                      "--set", "analysis_node.estimate_every_periods=510", "--set",
+                                      f"sim_node.model_change_rtol={rtol}", "--layout", "single", "--no-report",
+                                      "--no-record"], ros_env)
     summary = json.loads((run / "summary.json").read_text())
     w, sim = summary["windows"], summary["sim_node"]
-    assert int(sim["wear_states_applied"]) >= 5
-    assert w["wear_updates_unmeasurable"] == int(sim["wear_states_applied"]) and w["model_revision"] == 0, w
-    assert w["published"] >= 3 and w["classified"] == w["published"] and w["transient_after_model_change"] == 0, w
+    assert int(sim["wear_states_applied"]) >= 20
+    assert w["published"] >= 3, w
+    if rtol > 0:
+        assert w["wear_updates_unmeasurable"] == int(sim["wear_states_applied"]) and w["model_revision"] == 0, w
+        # one periodic class throughout (period-2 at 0.34)
+        assert w["transient_after_model_change"] == 0 and len(w["by_verdict"]) == 1, w
+        assert next(iter(w["by_verdict"])).startswith("period-") and w["classified"] == w["published"], w
+    else:
+        assert w["wear_updates_unmeasurable"] == 0 and w["model_revision"] == int(sim["wear_states_applied"]), w
+        assert w["transient_after_model_change"] >= 2, w

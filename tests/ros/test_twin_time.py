@@ -10,6 +10,7 @@ comparison: one ulp grows to O(1) within about a hundred periods.
 from __future__ import annotations
 
 import json
+import math
 import os
 import signal
 import subprocess
@@ -68,8 +69,9 @@ def physics(d) -> dict:
                    for w in d.wear]
     out["wear_load"] = [tuple(sorted((k, v if k != "flank_loads" else tuple(tuple(np.ravel(a)) for a in v.values()))
                                      for k, v in w.items())) for w in d.wear_load]
-    out["lyapunov"] = [(x["stamp"], x["value"], x["motion_class"], x["period"], x["window_duration"])
-                       for x in d.lyapunov.get("/reducer/lyapunov", [])]
+    # a periodic window publishes NaN (no exponent): compared as the string, NaN != NaN
+    out["lyapunov"] = [(x["stamp"], "nan" if math.isnan(x["value"]) else x["value"], x["motion_class"], x["period"],
+                        x["window_duration"]) for x in d.lyapunov.get("/reducer/lyapunov", [])]
     return out
 
 

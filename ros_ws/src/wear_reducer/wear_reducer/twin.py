@@ -37,6 +37,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import signal
 import subprocess
@@ -501,9 +502,12 @@ def _final(monitor, report_path: Path) -> dict:
     out["windows"] = window_counts(monitor.history, diag)
     if monitor.history:
         first, last = monitor.history[0], monitor.history[-1]
-        print(f"twin: MLE first {first['mle']:+.4g} {first['units']} ({first['motion']}) at "
-              f"{first['mesh_cycles']:.3g} cycles; last {last['mle']:+.4g} {last['units']} ({last['motion']}) at "
-              f"{last['mesh_cycles']:.3g} cycles")
+
+        def value(h: dict) -> str:  # a periodic window may publish no exponent (analysis.live.published_exponent)
+            return f"{h['mle']:+.4g} {h['units']}" if math.isfinite(h["mle"]) else "no exponent"
+
+        print(f"twin: MLE first {value(first)} ({first['motion']}) at {first['mesh_cycles']:.3g} cycles; "
+              f"last {value(last)} ({last['motion']}) at {last['mesh_cycles']:.3g} cycles")
     return out
 
 
