@@ -189,6 +189,8 @@ def profile_summary(path: Path, top: int = 8) -> dict:
         if not line.strip():
             continue
         stack, n = line.rsplit(" ", 1)
+        if not n.isdigit():  # a process's command line split over lines by py-spy: not a sample
+            continue
         frames = stack.split(";")
         procs = [f for f in frames if f.startswith("process ")]
         m = re.search(r"wear_reducer\.(\w+)", procs[-1] if procs else "")

@@ -30,9 +30,9 @@ def test_the_twin_publishes_verdicts_at_high_speed(tmp_path, ros_env, omega_m):
     assert sim["steps_per_period"] / sim["decimation"] >= 12
     assert sim["sample_rate_hz"] >= 11.99 * sim["mesh_frequency_hz"]
     hist = summary["lyapunov_history"]
-    # windows end at 1000, 2000 and 3000 periods (0.56 s at 0.83); the last may still be in the
-    # estimator when the run ends, so two of the three are asked for
-    assert len(hist) >= 2, hist
+    # a window ends every 1000 periods; every one is published and in the summary, the last
+    # one too (published as the analysis node closes, taken by the twin's monitor before it closes)
+    assert len(hist) == int(summary["sim_node"]["period_index"]) // 1000 >= 3, hist
     assert all(h["motion"] in ("periodic", "quasi-periodic", "chaotic") for h in hist), hist
 
 

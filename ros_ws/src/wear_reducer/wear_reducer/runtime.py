@@ -222,9 +222,10 @@ def flush_publishers(node: Any, deadline_s: float = 2.0) -> None:
             pass
 
 
-def close_nodes(executor: Executor | None, nodes: Iterable[Any]) -> None:
+def close_nodes(executor: Executor | None, nodes: Iterable[Any], shutdown_executor: bool = True) -> None:
     """Close (worker threads first), let the readers acknowledge what the nodes published
-    (:func:`flush_publishers`), shut the executor down, destroy the nodes."""
+    (:func:`flush_publishers`), shut the executor down (unless ``shutdown_executor`` is
+    False: it then keeps spinning the nodes not given here), destroy the nodes."""
     nodes = list(nodes)
     for n in nodes:
         close = getattr(n, "close", None)
@@ -241,7 +242,8 @@ def close_nodes(executor: Executor | None, nodes: Iterable[Any]) -> None:
                 executor.remove_node(n)
             except Exception:  # noqa: BLE001
                 pass
-        executor.shutdown(timeout_sec=1.0)
+        if shutdown_executor:
+            executor.shutdown(timeout_sec=1.0)
     for n in nodes:
         try:
             n.destroy_node()

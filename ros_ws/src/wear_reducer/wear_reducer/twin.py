@@ -374,9 +374,19 @@ def _shutdown(ex, nodes, children, sim_child, recorders) -> None:
     others = [c for c in children if c is not sim_child]
     for c in others:
         c.signal()
-    close_nodes(ex, nodes)
+    # the monitor last, spun while the others finish: the estimates they publish as they close
+    # (the last window's) reach summary.json as they reach the recording
+    monitor = [n for n in nodes if n.get_name() == "twin_monitor"]
+    close_nodes(ex, [n for n in nodes if n not in monitor], shutdown_executor=False)
+    end = time.monotonic() + 20.0
+    while any(c.alive() for c in others) and time.monotonic() < end:
+        ex.spin_once(timeout_sec=0.05)
+    drain = time.monotonic() + 0.3
+    while time.monotonic() < drain:
+        ex.spin_once(timeout_sec=0.05)
+    close_nodes(ex, monitor)
     for c in others:
-        c.wait(timeout=20)
+        c.wait(timeout=max(0.1, end - time.monotonic()))
     if recorders is not None:
         recorders.child.stop(timeout=60)
 
