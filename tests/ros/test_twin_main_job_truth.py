@@ -1,0 +1,48 @@
+"""The main job's live windows against their ground truth (issue #20, item 7).
+
+``wear-reducer twin`` on its default scenario (the wear story: healthy to 2e12 cycles in 20 s,
+periodic to chaotic), as README's first command runs it, with sim_node's ground truth on
+(``ground_truth_every_periods`` = 1392, one per live window: a separate integration from a copy
+of the state, its own transient, then the tangent-space exponent and the Poincare class of the
+frozen model; computed apart from the live path).  Window by window:
+
+* the published class agrees with the truth's in at least 17 of 20 windows (measured 19 of
+  20: the one miss is the hysteresis' one-window latency at the first chaotic window; the run
+  is chaotic from about 14 s, and a chaotic stretch differs from machine to machine, so two
+  more misses are allowed);
+* no window judged periodic publishes a positive exponent (the live estimators read up to
+  +336 1/s on the period-1 orbit before);
+* every chaotic window's published value is positive, within a factor 2 of the truth.
+
+What is not asserted, because it does not hold yet: that the chaotic windows' interval covers the
+tangent-space exponent (2 of 7 here: the model-free value is 15-40 % low, docs/analysis.md).
+"""
+
+from __future__ import annotations
+
+import math
+
+
+def test_main_job_windows_against_their_ground_truth(tmp_path, ros_env):
+    from sim_node_helpers import run_twin
+    from wear_reducer.replay import decode_twin, read_recording
+
+    run = run_twin(tmp_path, "truth", ["--set", "sim_node.ground_truth_every_periods=1392", "--no-report"], ros_env,
+                   timeout=600)
+    d = decode_twin(read_recording(run / "mcap"))
+    live, truth = d.lyapunov["/reducer/lyapunov"], d.lyapunov["/reducer/lyapunov_ground_truth"]
+    assert len(live) == 20 and len(truth) == 20, (len(live), len(truth))
+    pairs = [(a, min(truth, key=lambda e: abs(e["stamp"] - a["stamp"]))) for a in live]
+    assert all(abs(a["stamp"] - b["stamp"]) < 1e-6 for a, b in pairs)  # one truth per window, at its end
+    table = [(round(a["stamp"], 2), a["motion_class"], a["verdict"], a["value"], b["motion_class"], b["value"])
+             for a, b in pairs]
+    agree = sum(a["motion_class"] == b["motion_class"] for a, b in pairs)
+    assert agree >= 17, table
+    for a, b in pairs:
+        if a["window_motion_class"] == "periodic":
+            assert not a["value"] > 0, table
+        if a["verdict"] == "chaotic" and b["motion_class"] == "chaotic":
+            assert 0.5 * b["value"] < a["value"] < 2.0 * b["value"], table
+    # the run ends in chaos, as the wear story does (the last three windows, live and truth)
+    assert all(a["motion_class"] == "chaotic" and b["motion_class"] == "chaotic" for a, b in pairs[-3:]), table
+    assert all(math.isfinite(b["value"]) for _, b in pairs)
