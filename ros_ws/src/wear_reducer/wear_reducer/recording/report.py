@@ -21,6 +21,7 @@ The analyses themselves are plain numpy functions of sim_core
 from __future__ import annotations
 
 import math
+from collections import Counter
 from pathlib import Path
 
 import numpy as np
@@ -248,7 +249,9 @@ def write_report(mcap_path, out_dir=None, topics=None) -> dict:
     for topic, est in data.lyapunov.items():
         summary.setdefault("recorded_mle", {})[topic] = {
             "estimates": len(est), "first": est[0]["value"], "last": est[-1]["value"], "units": est[-1]["units"],
-            "last_class": est[-1]["motion_class"]}
+            "last_class": est[-1]["motion_class"],
+            # the windows by verdict: "transient" = judged on the few points since a model change
+            "by_verdict": dict(Counter(e.get("verdict") or e["motion_class"] for e in est))}
     ag = live_vs_truth(data)
     if ag is not None:
         summary["live_vs_truth"] = ag.as_dict()
@@ -342,8 +345,12 @@ def _markdown(src, rec, data, figures, summary, mle, spec, notes, complete) -> s
         if m["errors"]:
             L.append("- Windows without an exponent: " + "; ".join(f"{n} x {k}" for k, n in m["errors"].items()) + ".")
     for topic, r in summary.get("recorded_mle", {}).items():
+        by = ", ".join(f"{n} {k}" for k, n in sorted(r.get("by_verdict", {}).items()))
+        tr = r.get("by_verdict", {}).get("transient", 0)
         L.append(f"- Recorded `{topic}`: {r['estimates']} estimates, first {_g(r['first'])}, last {_g(r['last'])} "
-                 f"{r['units']}, last class `{r['last_class']}`.")
+                 f"{r['units']}, last class `{r['last_class']}`; by verdict: {by}"
+                 + (f" ({tr} judged `transient`: the model changed too few Poincare points before the window's end)"
+                    if tr else "") + ".")
     ag = summary.get("live_vs_truth")
     if ag:
         lat = [f"{_g(x, '.3g')}" for x in ag["latency_periods"]]
