@@ -106,7 +106,7 @@ class FlankWear:
         x = np.asarray(r, dtype=float)
         lo, hi = self.radius[0], self.radius[-1]
         tol = PROFILE_END_RTOL * max(abs(lo), abs(hi))
-        d = np.interp(np.clip(x, lo, hi), self.radius, self.depth)
+        d = np.interp(x, self.radius, self.depth)  # beyond the grid: the end's depth
         return np.where((x < lo - tol) | (x > hi + tol), 0.0, d)
 
     @staticmethod
