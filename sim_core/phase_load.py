@@ -17,8 +17,6 @@ mesh and gamma_rs for the planet-ring mesh (sim_core.excitation).
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import numpy.typing as npt
 
@@ -29,40 +27,42 @@ __all__ = ["flank_load_sums", "phase_of_path", "load_on_path", "FlankLoadBlock"]
 
 def flank_load_sums(force: npt.ArrayLike, phase_index: npt.ArrayLike, n_bins: int,
                     planet_phase_cycles: npt.ArrayLike = (0.0,),
-                    cycles_per_sample: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
-    """Per mesh-phase bin: the sums of w max(F, 0) and of w max(-F, 0) [units of F], shape
-    (2, n_bins), and the sum of the weights w, (n_bins,), with w = ``cycles_per_sample``.
+                    steps_per_period: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Per mesh-phase bin: the mesh-cycle weighted sums of max(F, 0) and of max(-F, 0)
+    [units of F], shape (2, n_bins), and the mesh cycles counted in each bin, (n_bins,).
 
-    force (steps, P): mesh forces of P planets (P = 1: all alike) at the step phase
-    indices phase_index (steps,) of a period of n_bins steps; planet j's own phase is
-    phase_index / n_bins - planet_phase_cycles[j] (its nearest bin, a half bin rounded up
-    within 1e-9 of a bin so that a phase one ulp either side of it picks the same bin).
+    force (steps, P): mesh forces of P planets (P = 1: all alike) at the step phase indices
+    phase_index (steps,) of a period of ``steps_per_period`` = n steps (default n_bins), n >=
+    n_bins; step index i lies in bin i n_bins // n; planet j's own bin is that bin less
+    planet_phase_cycles[j] n_bins (rounded to the nearest bin, a half bin up, within 1e-9 of a
+    bin so that a phase one ulp either side of it picks the same bin).
 
     Weights (Eq. PL1 of docs/wear-flanks.md): wear accrues per mesh cycle, so each period
-    must count once in a bin whatever its step count.  A period of m n_bins steps folded
-    into n_bins bins puts m samples in each bin: w = 1/m (``cycles_per_sample`` = n_bins /
-    steps per period) makes the count the mesh cycles seen by the bin, and sums / count the
+    counts once in each bin whatever its step count: a sample weighs 1 / (the steps of a
+    period in its bin).  The count is then the mesh cycles the bin saw, and sums / count the
     mesh-cycle mean load, also over chunks of different step counts (issue #20, item 6)."""
     f = np.asarray(force, dtype=float)
     if f.ndim == 1:
         f = f[:, None]
     k = np.asarray(phase_index, dtype=np.int64)
     ph = np.broadcast_to(np.asarray(planet_phase_cycles, dtype=float), (f.shape[1],))
+    n = n_bins if steps_per_period is None else int(steps_per_period)
     if k.shape != (f.shape[0],):
         raise ValueError(f"phase_index {k.shape} is invalid: allowed one index per row of force {f.shape}")
-    w = float(cycles_per_sample)
-    if not (w > 0 and math.isfinite(w)):
-        raise ValueError(f"cycles_per_sample = {cycles_per_sample!r} is invalid: allowed (0, inf)")
+    if n < n_bins:
+        raise ValueError(f"steps_per_period = {n} is invalid: allowed >= n_bins = {n_bins}")
+    if k.size and (k.min() < 0 or k.max() >= n):
+        raise ValueError(f"phase_index is invalid: allowed indices in [0, {n - 1}] (steps_per_period)")
+    per_bin = np.bincount(np.arange(n) * n_bins // n, minlength=n_bins)  # steps of a period in each bin
+    b0 = k * n_bins // n
+    w = 1.0 / per_bin[b0]
     sums = np.zeros((2, n_bins))
     count = np.zeros(n_bins)
     for j in range(f.shape[1]):
-        b = (k - np.floor(ph[j] * n_bins + 0.5 + 1e-9).astype(np.int64)) % n_bins
-        sums[0] += np.bincount(b, np.maximum(f[:, j], 0.0), n_bins)
-        sums[1] += np.bincount(b, np.maximum(-f[:, j], 0.0), n_bins)
-        count += np.bincount(b, None, n_bins)
-    if w != 1.0:
-        sums *= w
-        count *= w
+        b = (b0 - np.floor(ph[j] * n_bins + 0.5 + 1e-9).astype(np.int64)) % n_bins
+        sums[0] += np.bincount(b, w * np.maximum(f[:, j], 0.0), n_bins)
+        sums[1] += np.bincount(b, w * np.maximum(-f[:, j], 0.0), n_bins)
+        count += np.bincount(b, w, n_bins)
     return sums, count
 
 
@@ -114,9 +114,11 @@ class FlankLoadBlock:
             self._rp = np.array(planet_ring_sums, dtype=float)
             self._count = np.array(count, dtype=float)
             return
-        if np.shape(sun_planet_sums) != self._sp.shape or np.shape(count) != self._count.shape:
-            raise ValueError(f"flank load bins {np.shape(sun_planet_sums)} are invalid: allowed the block's "
-                             f"{self._sp.shape}")
+        if np.shape(sun_planet_sums) != self._sp.shape or np.shape(planet_ring_sums) != self._rp.shape or \
+                np.shape(count) != self._count.shape:
+            raise ValueError(f"flank load bins {np.shape(sun_planet_sums)}, {np.shape(planet_ring_sums)}, "
+                             f"{np.shape(count)} are invalid: allowed the block's {self._sp.shape}, {self._rp.shape}, "
+                             f"{self._count.shape}")
         self._sp += sun_planet_sums
         self._rp += planet_ring_sums
         self._count += count

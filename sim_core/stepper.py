@@ -112,12 +112,15 @@ class Stepper:
         self.op = op
         self._set(self.dyn)
 
-    def set_dynamics(self, dyn: ReducerDynamics) -> float:
-        """Run on ``dyn`` from now; returns the relative change of the model this made
-        (:func:`model_change` of the excitation table and the parameter vector)."""
-        tab, prm = self._tab, self._prm
+    def set_dynamics(self, dyn: ReducerDynamics) -> None:
         self._set(dyn)
-        return model_change(tab, prm, self._tab, self._prm)
+
+    @property
+    def model_snapshot(self) -> tuple[Any, Any]:
+        """(excitation table, parameter vector) of the model it runs on now, as
+        :func:`model_change` compares them (the arrays are replaced, never changed in place,
+        by the setters)."""
+        return self._tab, self._prm
 
     def set_backlash(self, sun_planet: float, planet_ring: float) -> None:
         from .dynamics_params import Backlash
@@ -233,8 +236,12 @@ class Stepper:
         kr = sc.k_ref
         ph = [0.0] if f_sp.shape[1] == 1 else [m["phase_cycles"] for m in self.dyn.planet_meshes()]
         n0 = self.settings.steps_per_period  # the phase bins of every chunk (a finer period folded into them)
-        ls_sp, cnt = flank_load_sums(f_sp, kk * n0 // n, n0, ph, n0 / n)  # one count per mesh cycle
-        ls_rp, _ = flank_load_sums(f_rp, kk * n0 // n, n0, ph, n0 / n)
+        if frozen:  # at standstill no mesh cycle passes: nothing to wear by (no sliding)
+            ls_sp = ls_rp = np.zeros((2, n0))
+            cnt = np.zeros(n0)
+        else:  # one count per mesh cycle and bin, whatever the period's steps
+            ls_sp, cnt = flank_load_sums(f_sp, kk, n0, ph, n)
+            ls_rp, _ = flank_load_sums(f_rp, kk, n0, ph, n)
         om = float(omega_m[-1])
         # per-step speeds, step lengths and torques only for what needs them (the drive line's work
         # on the road, the sensors' signals): the paper's model on a twin builds neither
@@ -412,16 +419,26 @@ def _flat(x: Any) -> np.ndarray:
     return np.ravel(np.asarray(x, dtype=float))
 
 
-def model_change(tab_a: Any, prm_a: Any, tab_b: Any, prm_b: Any) -> float:
-    """The relative change between two models of one kind: the largest of
-    max|tab_b - tab_a| / max|tab_a| (the excitation table: mesh stiffness and error per
-    phase) and max_i |p_b,i - p_a,i| / max(|p_a,i|, 1e-300) (the parameter vector:
-    backlash, damping, loads); inf where the shapes differ.  A wear update of 1e-14 m
-    changes these by ~1e-9, an update that moves the attractor measurably by > 1e-6."""
-    tab_a, tab_b, prm_a, prm_b = _flat(tab_a), _flat(tab_b), _flat(prm_a), _flat(prm_b)
+def model_change(a: tuple[Any, Any], b: tuple[Any, Any]) -> float:
+    """The relative change from model ``a`` to model ``b`` of one kind, each
+    (excitation table, parameter vector) as :attr:`Stepper.model_snapshot` gives them: the
+    largest of max|tab_b - tab_a| / max|tab_a| (mesh stiffness and error per phase) and
+    max_i |p_b,i - p_a,i| / |p_a,i| (backlash, damping, loads; an entry that is 0 in ``a``
+    counts 0 if unchanged, inf if not); 0 for identical models, inf where the shapes
+    differ, never NaN (a NaN entry that changes counts inf)."""
+    tab_a, prm_a = _flat(a[0]), _flat(a[1])
+    tab_b, prm_b = _flat(b[0]), _flat(b[1])
     if tab_a.shape != tab_b.shape or prm_a.shape != prm_b.shape:
         return math.inf
-    scale = float(np.max(np.abs(tab_a))) if tab_a.size else 0.0
-    d_tab = float(np.max(np.abs(tab_b - tab_a))) / scale if scale > 0 else float(np.any(tab_b != tab_a)) * math.inf
-    d_prm = float(np.max(np.abs(prm_b - prm_a) / np.maximum(np.abs(prm_a), 1e-300))) if prm_a.size else 0.0
+
+    def rel(x: np.ndarray, y: np.ndarray, scale: np.ndarray | float) -> float:
+        same = (x == y) | (np.isnan(x) & np.isnan(y))
+        if np.all(same):
+            return 0.0
+        with np.errstate(divide="ignore", invalid="ignore"):
+            r = np.where(same, 0.0, np.abs(y - x) / scale)
+        return float(np.max(np.where(np.isfinite(r), r, math.inf)))
+
+    d_tab = rel(tab_a, tab_b, float(np.max(np.abs(tab_a))) if tab_a.size else 0.0)
+    d_prm = rel(prm_a, prm_b, np.abs(prm_a))
     return max(d_tab, d_prm)

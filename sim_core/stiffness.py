@@ -102,6 +102,14 @@ class FlankWear:
     radius: np.ndarray
     depth: np.ndarray
 
+    def __post_init__(self) -> None:
+        r, h = np.asarray(self.radius, dtype=float), np.asarray(self.depth, dtype=float)
+        if r.ndim != 1 or r.shape != h.shape or r.size < 1:
+            raise ValueError(f"FlankWear radius {r.shape} / depth {h.shape} are invalid: allowed two 1-D arrays "
+                             "of one length >= 1")
+        if not (np.all(np.isfinite(r)) and np.all(np.isfinite(h)) and np.all(np.diff(r) >= 0)):
+            raise ValueError("FlankWear radius / depth are invalid: allowed finite values, radius non-decreasing [m]")
+
     def at(self, r: npt.ArrayLike) -> np.ndarray:
         x = np.asarray(r, dtype=float)
         lo, hi = self.radius[0], self.radius[-1]

@@ -83,10 +83,10 @@ class Chunk:
     the chunk and every planet; start_s / end_s: chunk span; periods: its length;
     sun_planet_flank_load_sum_n / planet_ring_flank_load_sum_n (2, steps_per_period): sums
     of max(F, 0) (row 0, drive flank) and max(-F, 0) (row 1, coast flank) per mesh-phase
-    bin over every step and planet, each step weighted by steps_per_period / its period's
-    steps, flank_load_count (steps_per_period,) the mesh cycles per bin (the weights'
-    sum: sums / count is the mean over mesh cycles, sim_core.phase_load: the dynamic load
-    where on the profile it acts);
+    bin over every step and planet, each step weighted per mesh cycle (1 / the steps of its
+    period in its bin), flank_load_count (steps_per_period,) the mesh cycles per bin (the
+    weights' sum: sums / count is the mean over mesh cycles, sim_core.phase_load: the dynamic
+    load where on the profile it acts; zeros at standstill, where no mesh cycle passes);
     peak_mesh_deflection_m: the largest |X_sp| or |X_rp| [m] over every step of the chunk
     (the deflection bound of a drive line, sim_node ``deflection_limit``); tyre_work_j and
     mean_tyre_force_n: with a drive line (sim_core.models.DriveLineModel) the tyre's work on
@@ -147,7 +147,9 @@ def publish_decimation(steps_per_period: int, step_rate_hz: float, publish_rate_
     if not (min_samples_per_period >= 1 and min_samples_per_period <= steps_per_period):
         raise ValueError(f"min_samples_per_period = {min_samples_per_period!r} is invalid: allowed "
                          f"[1, {steps_per_period}] (the steps per period)")
-    if not (publish_rate_hz > 0 and step_rate_hz > 0):
+    if not (publish_rate_hz > 0 and math.isfinite(publish_rate_hz)):
         raise ValueError(f"publish_rate_hz = {publish_rate_hz!r} is invalid: allowed (0, inf) Hz")
+    if not (step_rate_hz > 0 and math.isfinite(step_rate_hz)):
+        raise ValueError(f"step_rate_hz = {step_rate_hz!r} is invalid: allowed (0, inf) Hz")
     by_rate = max(1, int(round(step_rate_hz / publish_rate_hz)))
     return max(1, min(by_rate, int(math.floor(steps_per_period / min_samples_per_period + 1e-9))))

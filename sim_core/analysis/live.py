@@ -27,7 +27,7 @@ from .lyapunov_estimate import MLEEstimate, estimate_mle
 from .verdict import ExponentEvidence, MotionVerdict, assess_motion, settled_from
 
 __all__ = ["WindowSettings", "WindowVerdict", "window_verdict", "changing_verdict", "PublishedExponent",
-           "published_exponent"]
+           "published_exponent", "samples_per_period_error", "phase_locked"]
 
 
 @dataclass(frozen=True)
@@ -84,7 +84,7 @@ class WindowVerdict:
     error: str | None
 
 
-def _phase_locked(t: np.ndarray, x: np.ndarray, T: float, t_phase0: float,
+def phase_locked(t: np.ndarray, x: np.ndarray, T: float, t_phase0: float,
                   samples_per_period: float, crossings: np.ndarray | None = None) -> tuple[np.ndarray, float]:
     """``x`` resampled (cubic spline) at exactly ``samples_per_period`` instants per
     excitation period, at the same excitation phases in every period (one on the
@@ -153,7 +153,7 @@ def window_verdict(t_s: npt.ArrayLike, x: npt.ArrayLike, excitation_period_s: fl
             keep = t > pt[0] - 0.5 * dt
             t, xv = t[keep], xv[keep]
     cross = None if crossing_times_s is None else np.asarray(crossing_times_s, dtype=float)
-    xs, dts = _phase_locked(t, xv, T, pt[0] if pt.size else t[0], cfg.samples_per_period, cross)
+    xs, dts = phase_locked(t, xv, T, pt[0] if pt.size else t[0], cfg.samples_per_period, cross)
     mle, ev, error = None, None, None
     try:
         mle = estimate_mle(xs, dts, cfg.dimension, cfg.delay, cfg.theiler, cfg.horizon, period=T,
@@ -190,9 +190,15 @@ class PublishedExponent:
     note: str
 
 
-def published_exponent(r: WindowVerdict, excitation_period_s: float) -> PublishedExponent:
+def published_exponent(r: WindowVerdict, excitation_period_s: float,
+                       published_motion: str | None = None) -> PublishedExponent:
     """What the evidence of window ``r`` supports as its exponent [1/s] (issue #20, item 7).
 
+    ``published_motion``: the class published with it (the hysteresis' class,
+    :class:`sim_core.analysis.verdict.VerdictFilter`; None: the window's own).  The value never
+    contradicts either: where the window or the published class is periodic, the periodic rule
+    below holds (at a transition into chaos the hysteresis keeps "periodic" for a window: that
+    window publishes no value rather than chaos's exponent under a periodic class).
     Chaotic, quasi-periodic, unknown: the model-free estimate and its interval.  Periodic:
     never a positive value.  On a settled orbit nothing diverges or converges in the data, and
     the estimators read noise and their small-scale bias, up to some +300 1/s on the main
@@ -202,13 +208,26 @@ def published_exponent(r: WindowVerdict, excitation_period_s: float) -> Publishe
     ln|mu| / T) with no interval, otherwise no value (NaN), with the reason in ``note``."""
     v, est = r.verdict, r.mle
     nan = math.nan
-    if v.motion != "periodic":
+    if v.motion != "periodic" and published_motion != "periodic":
         if est is None:
             return PublishedExponent(nan, nan, nan, "no estimate" + (f": {r.error}" if r.error else ""))
         return PublishedExponent(est.value, min(est.ci[0], est.value), max(est.ci[1], est.value), "")
-    rate = v.contraction_per_period
     model_free = "" if est is None else f" (model-free {est.value:+.4g} 1/s, not published)"
+    if v.motion != "periodic":  # the hysteresis still publishes periodic
+        return PublishedExponent(nan, nan, nan, f"published class periodic (hysteresis), this window alone "
+                                                f"{v.label}: no value{model_free}")
+    rate = v.contraction_per_period
     if math.isfinite(rate) and rate < 0:
         return PublishedExponent(rate / excitation_period_s, nan, nan,
                                  f"periodic: the Poincare returns' contraction rate{model_free}")
     return PublishedExponent(nan, nan, nan, f"periodic, settled: no rate measurable in the data{model_free}")
+
+
+def samples_per_period_error(samples_per_period: float, minimum: float, where: str = "") -> str | None:
+    """The analysis's refusal of a series with fewer than ``minimum`` samples per excitation
+    period (its exponent would be meaningless), or None; ``where`` names the series (the
+    analysis node's sentence, which the twin also gives when it refuses a run at bring-up)."""
+    if samples_per_period >= minimum:
+        return None
+    return (f"{samples_per_period:.3g} samples per excitation period{where}: allowed at least "
+            f"min_samples_per_period = {minimum:g} (raise sim_node's min_samples_per_period or publish_rate_hz)")

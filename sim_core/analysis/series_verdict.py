@@ -11,7 +11,7 @@ the classifier the live analysis uses (:func:`sim_core.analysis.verdict.assess_m
    every s = max(1, round(T / (4 dt))) samples (Gottwald & Melbourne 2009, Sec. 5: an
    oversampled flow reads as regular to the 0-1 test; a map, T < 6 samples, is its own
    section).  Where the spectrum is a line spectrum the series is also resampled once
-   per period of its strongest line (:func:`sim_core.analysis.live._phase_locked`, a
+   per period of its strongest line (:func:`sim_core.analysis.live.phase_locked`, a
    stroboscopic section), so that a periodic signal is reported as period-n.
 3. **The spectrum** (:meth:`sim_core.analysis.spectrum.Spectrum.broadband_share`): the
    share of the variance outside spectral lines.  A periodic or quasi-periodic signal
@@ -145,13 +145,13 @@ def series_verdict(x: npt.ArrayLike, dt: float = 1.0, dimension: int = 5, delay:
     references: Kantz's reference points."""
     x = _check_series(x)
     if isinstance(dt, bool) or not isinstance(dt, (int, float)) or not (math.isfinite(dt) and dt > 0):
-        raise SeriesError(f"--dt = {dt!r} is invalid: allowed a finite sampling interval > 0")
+        raise SeriesError(f"dt = {dt!r} is invalid: allowed a finite sampling interval > 0 s")
     _check("chaos_threshold", chaos_threshold, 1e-9, 10.0)
     _check("line_max", line_max, 0.0, 1.0)
     _check("broadband_min", broadband_min, line_max, 1.0)
     _check("rtol", rtol, 1e-9, 0.5)
     if x.size < 400:
-        raise SeriesError(f"--series of {x.size} samples is too short for a verdict: allowed >= 400 samples")
+        raise SeriesError(f"x of {x.size} samples is too short for a verdict: allowed >= 400 samples")
     mp = mean_period(x)
     mle: MLEEstimate | None = None
     ev: ExponentEvidence | None = None
@@ -180,11 +180,11 @@ def series_verdict(x: npt.ArrayLike, dt: float = 1.0, dimension: int = 5, delay:
     if lines and v.motion != "periodic":
         # a periodic signal is sampled at phases that drift: its period shows on a
         # stroboscopic section at its strongest line
-        from .live import _phase_locked
+        from .live import phase_locked
 
         f0 = _strongest_line(sp, x)
         if f0 > 0 and x.size * dt * f0 >= 40:
-            s, _ = _phase_locked(np.arange(x.size) * dt, x, 1.0 / f0, 0.0, 1.0)
+            s, _ = phase_locked(np.arange(x.size) * dt, x, 1.0 / f0, 0.0, 1.0)
             vs = assess_motion(s, ev, **kw)
             if vs.label.startswith("period-"):
                 v, stride, section = vs, 0, f"once per period of the strongest line ({1 / f0:.6g})"

@@ -56,7 +56,9 @@ def sliding_window_mle(t: npt.ArrayLike, x: npt.ArrayLike, mesh_frequency: float
     signal: the series' name, as given back in the result.  ``ends_s``: the windows' end
     times [s] (the live node's windows, from its recorded estimates: the report then judges
     exactly the windows the live node judged, with the same function; None: ``max_windows``
-    windows spread over the series).
+    windows spread over the series).  The windows are judged by the live node's function on
+    the recorded samples, thinned as above; the live rule for a window that spans a model
+    change (judged only after it) is not applied: the recording's changes are not read here.
 
     Returns None for fewer than 400 samples, else {"signal", "dt", "stride", "window_samples",
     "step_samples", "window_duration", "window_periods", "windows": [{"t_start", "t_end",
@@ -104,14 +106,16 @@ def sliding_window_mle(t: npt.ArrayLike, x: npt.ArrayLike, mesh_frequency: float
             if fm > 0 and pts.shape[0] >= 34:
                 r = window_verdict(tg[a:a + w], seg, 1.0 / fm, pts, pt, scale, settings=WindowSettings(
                     chaos_threshold=tol))
-                v = r.verdict
+                v, T = r.verdict, 1.0 / fm
                 row.update(label=v.label, motion=v.motion, reason=v.reason, class_from="poincare")
-                if r.mle is None:
-                    raise SeriesError(r.error or "no exponent")
-                m, T = r.mle, 1.0 / fm
                 pub = published_exponent(r, T)  # what the live node publishes for this window
                 row.update(per_s=pub.value, per_period=pub.value * T, low_per_period=pub.low * T,
-                           high_per_period=pub.high * T, kantz_per_period=m.kantz * T, agree=m.agree, r2=m.r2[0])
+                           high_per_period=pub.high * T)
+                if r.mle is None:
+                    if v.motion != "periodic":  # a periodic window needs no exponent (its value: the contraction)
+                        raise SeriesError(r.error or "no exponent")
+                else:
+                    row.update(kantz_per_period=r.mle.kantz * T, agree=r.mle.agree, r2=r.mle.r2[0])
             else:
                 rr = rosenstein(seg, dt=dt, dimension=5)
                 row["per_s"], row["r2"] = rr.per_time, rr.r2

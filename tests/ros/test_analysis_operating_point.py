@@ -67,7 +67,8 @@ def test_windows_of_a_changing_operating_point_are_not_classified(ros_domain):
             assert math.isclose(h["operating"].speed_change, (sp.max() - sp.min()) / sp.mean(), rel_tol=1e-3)
         else:
             steady += 1
-            assert math.isfinite(m.value) and m.window_samples > 0 and m.poincare_points > 0
+            # classified: an exponent, or none for a settled periodic window (the reason says which)
+            assert (math.isfinite(m.value) or "periodic" in m.reason) and m.window_samples > 0 and m.poincare_points > 0
             assert "operating point steady" in m.reason
     # the acceleration's windows (0.5 to 0.9 s, about 0.06 s each) are changing, the cruises' steady
     assert changing >= 4 and steady >= 10, (changing, steady)

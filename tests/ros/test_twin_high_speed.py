@@ -33,7 +33,7 @@ def test_the_twin_publishes_verdicts_at_high_speed(tmp_path, ros_env, omega_m):
     # a window ends every 1000 periods; every one is published and in the summary, the last
     # one too (published as the analysis node closes, taken by the twin's monitor before it closes)
     assert len(hist) == int(summary["sim_node"]["period_index"]) // 1000 >= 3, hist
-    assert all(h["motion"] in ("periodic", "quasi-periodic", "chaotic") for h in hist), hist
+    assert all(h["window_motion"] in ("periodic", "quasi_periodic", "chaotic") for h in hist), hist
 
 
 def test_a_run_the_analysis_cannot_read_is_refused_at_bring_up(tmp_path, ros_env):

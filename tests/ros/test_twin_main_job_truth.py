@@ -6,12 +6,13 @@ periodic to chaotic), as README's first command runs it, with sim_node's ground 
 of the state, its own transient, then the tangent-space exponent and the Poincare class of the
 frozen model; computed apart from the live path).  Window by window:
 
-* the published class agrees with the truth's in at least 17 of 20 windows (measured 19 of
+* the published class agrees with the truth's in at least 18 of 20 windows (measured 19 of
   20: the one miss is the hysteresis' one-window latency at the first chaotic window; the run
-  is chaotic from about 14 s, and a chaotic stretch differs from machine to machine, so two
-  more misses are allowed);
-* no window judged periodic publishes a positive exponent (the live estimators read up to
-  +336 1/s on the period-1 orbit before);
+  is chaotic from about 14 s, and a chaotic stretch differs from machine to machine, so one
+  more miss is allowed);
+* no window judged periodic, or published as periodic, carries a positive exponent (the live
+  estimators read up to +336 1/s on the period-1 orbit before, and a window held periodic by the
+  hysteresis published chaos's exponent);
 * every chaotic window's published value is positive, within a factor 2 of the truth.
 
 What is not asserted, because it does not hold yet: that the chaotic windows' interval covers the
@@ -38,10 +39,10 @@ def test_main_job_windows_against_their_ground_truth(tmp_path, ros_env):
     table = [(round(a["stamp"], 2), a["motion_class"], a["verdict"], a["value"], b["motion_class"], b["value"])
              for a, b in pairs]
     agree = sum(a["motion_class"] == b["motion_class"] for a, b in pairs)
-    assert agree >= 17, table
+    assert agree >= 18, table
     for a, b in pairs:
-        if a["window_motion_class"] == "periodic":
-            assert not a["value"] > 0, table
+        if a["window_motion_class"] == "periodic" or a["motion_class"] == "periodic":
+            assert not a["value"] > 0, table  # neither the window nor its published class allow it
         if a["verdict"] == "chaotic" and b["motion_class"] == "chaotic":
             assert 0.5 * b["value"] < a["value"] < 2.0 * b["value"], table
     # the run ends in chaos, as the wear story does (the last three windows, live and truth)

@@ -89,9 +89,9 @@ def test_live_class_agrees_with_ground_truth(name):
     per_period = [r.verdict.exponent.value for r, _ in res if r.verdict.exponent is not None]
     # the published exponent (issue #20, item 7): never positive in a periodic window
     T = 2 * math.pi / Stepper(dynamics_of(p), OperatingPoint(p["omega_m"])).scales.mesh_frequency_rad_s(p["omega_m"])
-    for r, _ in res:
-        pub = published_exponent(r, T)
-        if r.verdict.motion == "periodic":
+    for r, shown in res:
+        pub = published_exponent(r, T, shown[0])
+        if r.verdict.motion == "periodic" or shown[0] == "periodic":  # the window's class or the published one
             assert not pub.value > 0 and "periodic" in pub.note, (pub, r.verdict.reason)
         elif r.mle is not None:
             assert pub.value == r.mle.value and pub.low <= pub.value <= pub.high and not pub.note

@@ -95,7 +95,7 @@ def test_resampling_between_crossings_follows_a_varying_period():
     """x = sin(2 pi phase) with a period that grows 2 % over 100 periods (phase linear in each
     period): resampled between the crossings, sample j of every period is at phase j/8, so the
     series repeats every 8 samples; a constant period drifts by a sizeable part of a period."""
-    from sim_core.analysis.live import _phase_locked
+    from sim_core.analysis.live import phase_locked
 
     T = 1e-3 * (1 + 0.02 * np.arange(100) / 99)
     c = np.concatenate([[0.0], np.cumsum(T)])
@@ -103,10 +103,10 @@ def test_resampling_between_crossings_follows_a_varying_period():
     k = np.clip(np.searchsorted(c, t, side="right") - 1, 0, 99)
     phase = k + (t - c[k]) / T[k]
     x = np.sin(2 * np.pi * phase)
-    xs, h = _phase_locked(t, x, float(np.mean(T)), 0.0, 8.0, c)
+    xs, h = phase_locked(t, x, float(np.mean(T)), 0.0, 8.0, c)
     assert h == pytest.approx(np.mean(T) / 8)
     assert xs.size == 100 * 8 + 1
     assert np.max(np.abs(xs - np.sin(2 * np.pi * np.arange(xs.size) / 8))) < 2e-3
-    xc, _ = _phase_locked(t, x, float(np.mean(T)), 0.0, 8.0)  # one constant period: the phase drifts
+    xc, _ = phase_locked(t, x, float(np.mean(T)), 0.0, 8.0)  # one constant period: the phase drifts
     n = min(xc.size, xs.size)
     assert np.max(np.abs(xc[:n] - np.sin(2 * np.pi * np.arange(n) / 8))) > 0.3

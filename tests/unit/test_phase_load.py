@@ -174,3 +174,17 @@ def test_a_block_of_two_speeds_wears_as_the_two_blocks_worn_apart():
     cnt = [c.flank_load_count * (n_slow / 200 if c is slow else 1.0) for c in (slow, fast)]
     biased = (slow.sun_planet_flank_load_sum_n * (n_slow / 200) + fast.sun_planet_flank_load_sum_n) / (cnt[0] + cnt[1])
     assert np.max(np.abs(biased - block.means()["sun_planet"])) > 0.05 * np.max(block.means()["sun_planet"])
+
+
+@pytest.mark.parametrize("n", [4, 8, 6, 10, 13])
+def test_every_bin_counts_one_mesh_cycle_per_period_whatever_the_steps(n):
+    """Eq. PL1 for any step count n >= n_bins, a multiple of the bins or not: two periods of a
+    constant force F give a count of 2 and a mean of F in every bin."""
+    k = np.tile(np.arange(n), 2)
+    sums, cnt = flank_load_sums(np.full(2 * n, 3.0), k, 4, steps_per_period=n)
+    np.testing.assert_allclose(cnt, 2.0, rtol=1e-12)
+    np.testing.assert_allclose(sums[0] / cnt, 3.0, rtol=1e-12)
+    with pytest.raises(ValueError, match="steps_per_period = 3 is invalid: allowed >= n_bins = 4"):
+        flank_load_sums(np.ones(3), np.arange(3), 4, steps_per_period=3)
+    with pytest.raises(ValueError, match="phase_index is invalid"):
+        flank_load_sums(np.ones(2), np.array([0, n]), 4, steps_per_period=n)

@@ -151,8 +151,8 @@ def test_a_given_zero_one_k_is_used_and_checked():
 
 @pytest.mark.parametrize("x,kw,match", [
     (np.sin(np.arange(300.0)), {}, "allowed >= 400 samples"),
-    (np.sin(np.arange(2000.0)), {"dt": 0.0}, "--dt = 0.0 is invalid: allowed"),
-    (np.sin(np.arange(2000.0)), {"dt": float("nan")}, "--dt = nan is invalid: allowed"),
+    (np.sin(np.arange(2000.0)), {"dt": 0.0}, "dt = 0.0 is invalid: allowed"),
+    (np.sin(np.arange(2000.0)), {"dt": float("nan")}, "dt = nan is invalid: allowed"),
     (np.sin(np.arange(2000.0)), {"chaos_threshold": -1.0}, "chaos_threshold = -1.0 is invalid: allowed"),
     (np.sin(np.arange(2000.0)), {"line_max": 0.5, "broadband_min": 0.1}, "broadband_min = 0.1 is invalid: allowed"),
     (np.ones(2000), {}, "constant"),

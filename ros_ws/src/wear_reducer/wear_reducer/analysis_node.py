@@ -453,18 +453,16 @@ class AnalysisNode(ManagedNode):
         """One verdict from a complete window (published): sim_core.analysis.live.window_verdict
         (both model-free exponents with their interval, the verdict on the window's Poincare
         points) and the hysteresis of sim_core.analysis.verdict.VerdictFilter."""
-        from sim_core.analysis.live import published_exponent, window_verdict
+        from sim_core.analysis.live import published_exponent, samples_per_period_error, window_verdict
         from wear_reducer.msg_convert import lyapunov_to_msg
 
         if "changing" in w:
             return self._publish_changing(w)
         t, dt, T = w["t"], w["dt"], 1.0 / w["freq"]
         cfg = self._cfg
-        spp = T / dt
-        if spp < cfg["min_samples_per_period"]:
-            self.last_error = (f"{spp:.3g} samples per excitation period on /reducer/state: allowed at least "
-                               f"min_samples_per_period = {cfg['min_samples_per_period']:g} (raise sim_node's "
-                               f"publish_rate_hz)")
+        too_few = samples_per_period_error(T / dt, cfg["min_samples_per_period"], " on /reducer/state")
+        if too_few:
+            self.last_error = too_few
             self.get_logger().warning(self.last_error, throttle_duration_sec=10.0)
             return None
         pts = w["points"] if len(w["points"]) else np.zeros((0, len(w["scale"])))
@@ -481,7 +479,7 @@ class AnalysisNode(ManagedNode):
         per_s = cfg["units"] == "1/s"
         f = 1.0 if per_s else T
         nan = math.nan
-        pub = published_exponent(r, T)  # never a positive exponent in a periodic window
+        pub = published_exponent(r, T, motion)  # never a positive exponent with a periodic window or class
         lam_s = pub.value
         reason = f"{v.reason}; {pub.note}" if pub.note else v.reason
         msg = lyapunov_to_msg(

@@ -222,16 +222,19 @@ def _check_readable(specs: dict, params: dict, f_mesh: float) -> None:
     ValueError with the analysis node's own sentence, before anything starts."""
     if "analysis_node" not in params:
         return
+    from sim_core.analysis.live import samples_per_period_error
     from sim_core.stream import publish_decimation
 
     def value(node: str, name: str) -> Any:
         return params[node].get(name, specs[node][name].default)
 
     n = int(value("sim_node", "steps_per_period"))
-    need = float(value("analysis_node", "min_samples_per_period"))
-    dec = publish_decimation(n, n * f_mesh, float(value("sim_node", "publish_rate_hz")),
-                             min(float(value("sim_node", "min_samples_per_period")), n))
-    if n / dec < need:
-        raise ValueError(f"analysis_node cannot read /reducer/state: {n / dec:.3g} samples per excitation period "
-                         f"at {f_mesh:.5g} Hz: allowed at least min_samples_per_period = {need:g} (raise sim_node's "
-                         f"min_samples_per_period or publish_rate_hz)")
+    try:
+        dec = publish_decimation(n, n * f_mesh, float(value("sim_node", "publish_rate_hz")),
+                                 float(value("sim_node", "min_samples_per_period")))
+    except ValueError as exc:
+        raise ValueError(f"sim_node.{exc}") from None
+    why = samples_per_period_error(n / dec, float(value("analysis_node", "min_samples_per_period")),
+                                   f" at {f_mesh:.5g} Hz")
+    if why:
+        raise ValueError(f"analysis_node cannot read /reducer/state: {why}")

@@ -64,6 +64,7 @@ from typing import Any
 import numpy as np
 
 from sim_core.phase_load import FlankLoadBlock
+from sim_core.stepper import model_change
 from sim_core.stream import publish_decimation
 from wear_reducer.gear_set import base_dynamics, deflection_limit_m, dynamics_from_wear_message, reducer_model
 from wear_reducer.params import ParamError
@@ -164,6 +165,7 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
         self._wear_start: dict | None = None  # wear_block_periods > 0: the state to start from (newest block)
         self._started = False  # the start state has been applied
         self.model_revision = 0  # +1 at every change of the model's parameters (PoincareBatch)
+        self._revision_model: tuple | None = None  # Stepper.model_snapshot when the revision began
         self.model_since_period = 0  # period index at which the current revision took effect
         try:
             base = base_dynamics(cfg)
@@ -184,6 +186,7 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
         if why:
             raise ParamError(why)
         self.stepper = stepper
+        self._revision_model = stepper.model_snapshot
         self._set_rates()
 
         depth = max(1000, 4 * cfg["max_in_flight"])
@@ -259,6 +262,10 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
     @staticmethod
     def _check_rate(cfg: dict, st: Any) -> str | None:
         step_rate = 1.0 / (st.h / st.scales.omega_d)
+        n = cfg["steps_per_period"]
+        if cfg["min_samples_per_period"] > n:
+            return (f"min_samples_per_period = {cfg['min_samples_per_period']:g} is invalid: allowed [1, {n}] "
+                    f"(steps_per_period: a sample is an RK4 step)")
         if cfg["publish_rate_hz"] > step_rate * 1.0000001:
             return (f"publish_rate_hz = {cfg['publish_rate_hz']:g} is invalid: allowed at most the RK4 step rate "
                     f"{step_rate:.6g} Hz at this operating point")
@@ -316,11 +323,14 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
                                                                          cfg["wear_coupling"])
         st = self.stepper
         st.set_operating_point(_operating_point(cfg, base, speed_from))
-        change = st.set_dynamics(dyn)
+        st.set_dynamics(dyn)
         self._set_rates()
-        if wear_only and change <= cfg["model_change_rtol"]:
+        # measured against the model the revision started on: small updates cannot add up unseen
+        if wear_only and self._revision_model is not None and \
+                model_change(self._revision_model, st.model_snapshot) <= cfg["model_change_rtol"]:
             self.wear_updates_unmeasurable += 1
             return
+        self._revision_model = st.model_snapshot
         self.model_revision += 1
         self.model_since_period = int(st.periods_total)
 
@@ -329,7 +339,7 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
         s = st.scales
         step_rate = 1.0 / (st.h / s.omega_d)
         self.decimation = publish_decimation(self.settings.steps_per_period, step_rate, self._cfg["publish_rate_hz"],
-                                             min(self._cfg["min_samples_per_period"], self.settings.steps_per_period))
+                                             self._cfg["min_samples_per_period"])
         self.mesh_frequency_hz = s.mesh_frequency_rad_s(st.op.omega_m) / (2 * math.pi)
         self.motor_speed_rad_s = s.sun_speed_rad_s(st.op.omega_m)
 

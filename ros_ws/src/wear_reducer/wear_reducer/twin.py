@@ -379,11 +379,14 @@ def _shutdown(ex, nodes, children, sim_child, recorders) -> None:
     monitor = [n for n in nodes if n.get_name() == "twin_monitor"]
     close_nodes(ex, [n for n in nodes if n not in monitor], shutdown_executor=False)
     end = time.monotonic() + 20.0
-    while any(c.alive() for c in others) and time.monotonic() < end:
-        ex.spin_once(timeout_sec=0.05)
-    drain = time.monotonic() + 0.3
-    while time.monotonic() < drain:
-        ex.spin_once(timeout_sec=0.05)
+    try:
+        while any(c.alive() for c in others) and time.monotonic() < end:
+            ex.spin_once(timeout_sec=0.05)
+        drain = time.monotonic() + 0.3
+        while time.monotonic() < drain:
+            ex.spin_once(timeout_sec=0.05)
+    except Exception as exc:  # noqa: BLE001 - the children and the recorder must still be stopped
+        print(f"twin: the monitor's last messages not taken: {type(exc).__name__}: {exc}", file=sys.stderr)
     close_nodes(ex, monitor)
     for c in others:
         c.wait(timeout=max(0.1, end - time.monotonic()))
@@ -488,7 +491,9 @@ def window_counts(history: list, sim: dict) -> dict:
     from collections import Counter
 
     by = Counter(h.get("verdict") or h["motion"] for h in history)
-    return {"published": len(history), "classified": sum(h["motion"] in ("periodic", "quasi-periodic", "chaotic")
+    # by each window's own class (the published one has the hysteresis)
+    classes = ("periodic", "quasi_periodic", "chaotic")  # sim_core.analysis.verdict.MOTIONS with a class
+    return {"published": len(history), "classified": sum(h.get("window_motion", h["motion"]) in classes
                                                            for h in history),
             "transient_after_model_change": by.get("transient", 0), "by_verdict": dict(by),
             "wear_updates_unmeasurable": int(sim.get("wear_updates_unmeasurable", 0) or 0),

@@ -198,7 +198,8 @@ class Monitor:
         self.history.append({"sim_time_s": self.lyap["stamp"], "mle": self.lyap["value"], "units": self.lyap["units"],
                              "motion": self.lyap["motion_class"], "mesh_cycles": w["mesh_cycles"] if w else 0.0,
                              "backlash_sun_planet_m": m["backlash"] if m else None,
-                             "verdict": self.lyap["verdict"], "reason": self.lyap["reason"]})
+                             "verdict": self.lyap["verdict"], "window_motion": self.lyap["window_motion_class"],
+                             "reason": self.lyap["reason"]})
 
 
 class Recorders:

@@ -333,8 +333,9 @@ def _markdown(src, rec, data, figures, summary, mle, spec, notes, complete) -> s
                  f"{_g(mle['window_periods'], '.3g')} excitation periods, signal {mle['signal']}): first "
                  f"{_g(m['first'])} 1/s, last {_g(m['last'])} 1/s, range [{_g(m['min'])}, {_g(m['max'])}] 1/s; "
                  f"windows: {mle.get('windows_from', '')}, judged by the live node's function "
-                 "(sim_core.analysis.live.window_verdict); a periodic window's value is its contraction rate or "
-                 "none, as live.")
+                 "(sim_core.analysis.live.window_verdict) on the recorded samples (thinned to about 20 per period; "
+                 "without the live rule for a window across a model change); a periodic window's value is its "
+                 "contraction rate or none, as live.")
         if m["labels"]:
             src = {r["class_from"] for r in mle["windows"]} - {""}
             how = ("recorded Poincare points and the exponent" if src == {"poincare"} else
