@@ -13,7 +13,8 @@ frozen model; computed apart from the live path).  Window by window:
 * no window judged periodic, or published as periodic, carries a positive exponent (the live
   estimators read up to +336 1/s on the period-1 orbit before, and a window held periodic by the
   hysteresis published chaos's exponent);
-* every chaotic window's published value is positive, within a factor 2 of the truth.
+* every window published chaotic (and chaotic alone) has a positive value within a factor 2 of
+  the truth; the first chaotic window, held periodic by the hysteresis, publishes none.
 
 What is not asserted, because it does not hold yet: that the chaotic windows' interval covers the
 tangent-space exponent (2 of 7 here: the model-free value is 15-40 % low, docs/analysis.md).
@@ -43,7 +44,7 @@ def test_main_job_windows_against_their_ground_truth(tmp_path, ros_env):
     for a, b in pairs:
         if a["window_motion_class"] == "periodic" or a["motion_class"] == "periodic":
             assert not a["value"] > 0, table  # neither the window nor its published class allow it
-        if a["verdict"] == "chaotic" and b["motion_class"] == "chaotic":
+        if a["verdict"] == "chaotic" and a["motion_class"] == "chaotic" and b["motion_class"] == "chaotic":
             assert 0.5 * b["value"] < a["value"] < 2.0 * b["value"], table
     # the run ends in chaos, as the wear story does (the last three windows, live and truth)
     assert all(a["motion_class"] == "chaotic" and b["motion_class"] == "chaotic" for a, b in pairs[-3:]), table
