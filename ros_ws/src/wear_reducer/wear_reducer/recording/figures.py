@@ -122,12 +122,14 @@ def fig_mle(mle, data: TwinData, path: Path) -> bool:
     fig, (a, b) = plt.subplots(2, 1, figsize=(10, 5.5), sharex=True, gridspec_kw={"height_ratios": [3, 1]})
     if mle is not None:
         w = mle["windows"]
-        a.plot([r["t_mid"] for r in w], [r["per_s"] for r in w], "o-", ms=3,
-               label=f"Rosenstein, {mle['window_duration']:.3g} s windows (this report)")
+        # at each window's end, as the live estimates are stamped
+        a.plot([r["t_end"] for r in w], [r["per_s"] for r in w], "o-", ms=3,
+               label=f"this report: Rosenstein + Kantz, each {mle['window_duration']:.3g} s window alone")
     for topic, est in data.lyapunov.items():
         si = [e for e in est if e["units"] == "1/s"]
         if si:
-            a.plot([e["stamp"] for e in si], [e["value"] for e in si], ".", ms=3, label=f"{topic} (recorded)")
+            what = "published, with the hysteresis" if topic.endswith("/reducer/lyapunov") else "recorded"
+            a.plot([e["stamp"] for e in si], [e["value"] for e in si], ".", ms=3, label=f"{topic} ({what})")
     a.axhline(0.0, color="k", lw=0.5)
     a.set_ylabel("MLE [1/s]")
     a.legend(fontsize=7)
@@ -137,7 +139,7 @@ def fig_mle(mle, data: TwinData, path: Path) -> bool:
              "quasi_periodic", "chaotic", "transient", "unknown", "diverged"]
     series = []
     if mle is not None:
-        series.append(("this report's windows", [r["t_mid"] for r in mle["windows"]],
+        series.append(("this report's windows, each alone", [r["t_end"] for r in mle["windows"]],
                        [r["label"] for r in mle["windows"]], "s"))
     for topic, mark in (("/reducer/lyapunov", "o"), ("/reducer/lyapunov_ground_truth", "x")):
         est = data.lyapunov.get(topic)

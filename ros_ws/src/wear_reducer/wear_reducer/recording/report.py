@@ -435,8 +435,9 @@ def _markdown(src, rec, data, figures, summary, mle, spec, notes, complete) -> s
     captions = {
         "time_histories.png": "Mesh displacements and mesh forces per planet over time (min/max envelope when long).",
         "poincare.png": "Poincare map of planet 0 coloured by time, and the section's displacement over time.",
-        "mle.png": "Largest Lyapunov exponent over time (sliding Rosenstein windows; recorded estimates as dots) "
-                   "and the motion class of each window.",
+        "mle.png": "Largest Lyapunov exponent over time: this report's windows (the live node's where recorded), "
+                   "each judged alone, at their ends; the recorded estimates as dots (the live class is published "
+                   "with the hysteresis, so it can lag a window alone by one window); below, the motion class of each.",
         "spectrum.png": "Amplitude spectrum of x_sp at the start and the end of the run; mesh harmonics red, "
                         "sidebands orange.",
         "wear.png": "Wear depth, mean mesh stiffness, backlash and the first stiffness harmonic against meshing cycles.",
