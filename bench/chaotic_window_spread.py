@@ -15,55 +15,20 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 from pathlib import Path
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "unit"))
-from operating_points import POINTS, dynamics_of  # noqa: E402
-
-from sim_core.analysis.live import window_verdict  # noqa: E402
-from sim_core.analysis.verdict import VerdictFilter  # noqa: E402
-from sim_core.dynamics_params import IntegrationSettings, OperatingPoint  # noqa: E402
-from sim_core.equilibrium import static_equilibrium  # noqa: E402
-from sim_core.stepper import Stepper  # noqa: E402
-
-WINDOW_PERIODS, WINDOWS, DECIMATION = 500, 20, 11
+from live_windows import WINDOWS, live_windows, start_state  # noqa: E402
+from operating_points import POINTS  # noqa: E402
 
 
-def coords(s):
-    return np.c_[s.sun_planet_m[:, 0], s.sun_planet_m_s[:, 0], s.planet_ring_m[:, 0], s.planet_ring_m_s[:, 0],
-                 s.shaft_rad, s.shaft_rad_s]
-
-
-def start_state(point: dict, seed: int) -> np.ndarray:
-    """The static equilibrium, every coordinate moved by a relative 1e-9 (seed 0: unmoved)."""
-    dyn = dynamics_of(point)
-    y = static_equilibrium(dyn, OperatingPoint(point["omega_m"]))
-    if seed:
-        y = y * (1.0 + 1e-9 * np.random.default_rng(seed).standard_normal(y.shape))
-    return y
-
-
-def windows(point: dict, y0: np.ndarray, n: int = WINDOWS) -> list[tuple[tuple[str, int], tuple[str, int]]]:
-    """(windows-alone class, published class) of n live windows after the test's transient."""
-    dyn = dynamics_of(point)
-    st = Stepper(dyn, OperatingPoint(point["omega_m"]), IntegrationSettings(), y0=y0)
-    T = 2 * math.pi / st.scales.mesh_frequency_rad_s(point["omega_m"])
-    st.advance_periods(max(1000, 2 * point["transient_periods"]), DECIMATION)
-    f = VerdictFilter(2)
-    out = []
-    for _ in range(n):
-        c = st.advance_periods(WINDOW_PERIODS, DECIMATION)
-        s = c.samples
-        r = window_verdict(s.t_s, s.sun_planet_m[:, 0], T, coords(c.poincare), c.poincare.t_s,
-                           0.5 * np.ptp(coords(s), axis=0))
-        v = r.verdict
-        pub = f.update(v)
-        out.append(((v.motion, v.period if v.motion == "periodic" else 0), pub))
-    return out
+def windows(point: dict, y0: np.ndarray) -> list[tuple[tuple[str, int], tuple[str, int]]]:
+    """(windows-alone class, published class) of the test's live windows after its transient."""
+    return [((r.verdict.motion, r.verdict.period if r.verdict.motion == "periodic" else 0), pub)
+            for r, pub in live_windows(point, y0=y0)]
 
 
 def main() -> None:

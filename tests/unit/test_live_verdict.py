@@ -23,52 +23,18 @@ import math
 
 import numpy as np
 import pytest
+from live_windows import DECIMATION, WINDOW_PERIODS, live_windows, start_state
+from live_windows import coords as _coords
 from operating_points import POINTS, dynamics_of
 
 from sim_core.analysis.live import WindowSettings, published_exponent, window_verdict
 from sim_core.analysis.verdict import VerdictFilter
 from sim_core.dynamics_params import IntegrationSettings, OperatingPoint
-from sim_core.equilibrium import static_equilibrium
 from sim_core.stepper import Stepper
-
-WINDOW_PERIODS = 500
-WINDOWS = 20
-DECIMATION = 11
-
-
-def _coords(s):
-    """The Poincare coordinates of planet 0 (the node's order) of StateSamples."""
-    return np.c_[s.sun_planet_m[:, 0], s.sun_planet_m_s[:, 0], s.planet_ring_m[:, 0], s.planet_ring_m_s[:, 0],
-                 s.shaft_rad, s.shaft_rad_s]
-
 
 # pooled trajectories and thresholds of the chaotic points (module docstring)
 CHAOTIC_TRAJECTORIES = 3
 CHAOTIC_ALONE, CHAOTIC_PUBLISHED = 0.78, 0.83
-
-
-def start_state(point, seed):
-    """The static equilibrium, every coordinate moved by a relative 1e-9 (seed 0: unmoved),
-    as bench/chaotic_window_spread.py starts its trajectories."""
-    y = static_equilibrium(dynamics_of(point), OperatingPoint(point["omega_m"]))
-    return y * (1.0 + 1e-9 * np.random.default_rng(seed).standard_normal(y.shape)) if seed else y
-
-
-def live_windows(point, windows=WINDOWS, transient=None, settings=None, y0=None):
-    dyn = dynamics_of(point)
-    st = Stepper(dyn, OperatingPoint(point["omega_m"]), IntegrationSettings(), y0=y0)
-    T = 2 * math.pi / st.scales.mesh_frequency_rad_s(point["omega_m"])
-    st.advance_periods(transient if transient is not None else max(1000, 2 * point["transient_periods"]),
-                       DECIMATION)
-    f = VerdictFilter(2)
-    out = []
-    for _ in range(windows):
-        c = st.advance_periods(WINDOW_PERIODS, DECIMATION)
-        s = c.samples
-        r = window_verdict(s.t_s, s.sun_planet_m[:, 0], T, _coords(c.poincare), c.poincare.t_s,
-                           0.5 * np.ptp(_coords(s), axis=0), settings=settings)
-        out.append((r, f.update(r.verdict)))
-    return out
 
 
 @pytest.mark.parametrize("name", ["period-1", "period-2", "quasi-periodic", "chaotic", "worn",

@@ -1,0 +1,54 @@
+"""The live verdict's windows at a reference operating point, streamed as sim_node streams
+them (Stepper.advance_periods, a sample every 11th RK4 step: ~18 per period, incommensurate
+with the period like the twin's 25 kHz) and judged as the analysis node judges them
+(window_verdict, then VerdictFilter's hysteresis).  Shared by tests/unit/test_live_verdict.py
+and bench/chaotic_window_spread.py, which must cut the same windows."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from operating_points import dynamics_of
+
+from sim_core.analysis.live import window_verdict
+from sim_core.analysis.verdict import VerdictFilter
+from sim_core.dynamics_params import IntegrationSettings, OperatingPoint
+from sim_core.equilibrium import static_equilibrium
+from sim_core.stepper import Stepper
+
+WINDOW_PERIODS = 500
+WINDOWS = 20
+DECIMATION = 11
+
+
+def coords(s):
+    """The Poincare coordinates of planet 0 (the node's order) of StateSamples."""
+    return np.c_[s.sun_planet_m[:, 0], s.sun_planet_m_s[:, 0], s.planet_ring_m[:, 0], s.planet_ring_m_s[:, 0],
+                 s.shaft_rad, s.shaft_rad_s]
+
+
+def start_state(point, seed):
+    """The static equilibrium, every coordinate moved by a relative 1e-9 (seed 0: unmoved):
+    after the transient, trajectories as unrelated as two machines' in chaos."""
+    y = static_equilibrium(dynamics_of(point), OperatingPoint(point["omega_m"]))
+    return y * (1.0 + 1e-9 * np.random.default_rng(seed).standard_normal(y.shape)) if seed else y
+
+
+def live_windows(point, windows=WINDOWS, transient=None, settings=None, y0=None):
+    """[(WindowVerdict, published (motion, period))] of ``windows`` windows after the
+    transient (default max(1000, twice the point's))."""
+    dyn = dynamics_of(point)
+    st = Stepper(dyn, OperatingPoint(point["omega_m"]), IntegrationSettings(), y0=y0)
+    T = 2 * math.pi / st.scales.mesh_frequency_rad_s(point["omega_m"])
+    st.advance_periods(transient if transient is not None else max(1000, 2 * point["transient_periods"]),
+                       DECIMATION)
+    f = VerdictFilter(2)
+    out = []
+    for _ in range(windows):
+        c = st.advance_periods(WINDOW_PERIODS, DECIMATION)
+        s = c.samples
+        r = window_verdict(s.t_s, s.sun_planet_m[:, 0], T, coords(c.poincare), c.poincare.t_s,
+                           0.5 * np.ptp(coords(s), axis=0), settings=settings)
+        out.append((r, f.update(r.verdict)))
+    return out
