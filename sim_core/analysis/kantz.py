@@ -39,9 +39,9 @@ from .lyapunov import (
     LinearRegion,
     SeriesError,
     _block_stderr,
-    _check_series,
     autocorrelation_delay,
     block_slopes,
+    check_series,
     embed,
     linear_region,
     mean_period,
@@ -190,7 +190,7 @@ def kantz(
     the embedded attractor are dropped; blocks: 0, or >= 2 disjoint blocks of reference
     points for the slope's spread.
     """
-    x = _check_series(x)
+    x = check_series(x)
     if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
         raise SeriesError(f"dt = {dt!r} is invalid: allowed a finite value > 0")
     dimension = _positive_int("dimension", dimension, 1)

@@ -46,6 +46,7 @@ from scipy.spatial import cKDTree
 
 __all__ = [
     "SeriesError",
+    "check_series",
     "RosensteinResult",
     "rosenstein",
     "embed",
@@ -210,7 +211,9 @@ def linear_region(y: npt.ArrayLike, start: int = 0, window: int = 3, plateau: fl
     return LinearRegion(k1, k2, slope, icpt, r2, float(slope * (k2 - k1)), False)
 
 
-def _check_series(x: npt.ArrayLike) -> np.ndarray:
+def check_series(x: npt.ArrayLike) -> np.ndarray:
+    """``x`` as a 1-D float array fit for the model-free estimators: SeriesError when it is
+    not 1-D, empty, holds NaN or inf (the first index named) or is constant."""
     x = np.asarray(x, dtype=float)
     if x.ndim != 1:
         raise SeriesError(f"series must be one-dimensional, got shape {x.shape}")
@@ -449,7 +452,7 @@ def divergence_curve(Y: np.ndarray, nn: np.ndarray, horizon: int) -> np.ndarray:
 
 def autocorrelation_delay(x: npt.ArrayLike, threshold: float = 1.0 / math.e, max_lag: int | None = None) -> int:
     """First lag where the autocorrelation falls below ``threshold`` (a default delay)."""
-    x = _check_series(x)
+    x = check_series(x)
     x = cast(np.ndarray, x - x.mean())
     n = x.size
     f = np.fft.rfft(x, 2 * n)
@@ -462,7 +465,7 @@ def autocorrelation_delay(x: npt.ArrayLike, threshold: float = 1.0 / math.e, max
 
 def mean_period(x: npt.ArrayLike) -> float:
     """Mean period in samples, 1 / (power-weighted mean frequency) (Rosenstein's Theiler choice)."""
-    x = _check_series(x)
+    x = check_series(x)
     p = np.abs(np.fft.rfft(x - x.mean())) ** 2
     f = np.fft.rfftfreq(x.size)
     fm = np.sum(f[1:] * p[1:]) / np.sum(p[1:])
@@ -495,7 +498,7 @@ def rosenstein(
     blocks of reference points (``block_slopes``, ``stderr``).  Each is validated
     against the series length.
     """
-    x = _check_series(x)
+    x = check_series(x)
     if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
         raise SeriesError(f"dt = {dt!r} is invalid: allowed a finite value > 0")
     if int(dimension) != dimension or dimension < 1:

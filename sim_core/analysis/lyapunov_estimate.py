@@ -26,7 +26,7 @@ import numpy.typing as npt
 from scipy.stats import t as student_t
 
 from .kantz import KantzResult, kantz
-from .lyapunov import RosensteinResult, SeriesError, _check_series, autocorrelation_delay, mean_period, rosenstein
+from .lyapunov import RosensteinResult, SeriesError, autocorrelation_delay, check_series, mean_period, rosenstein
 
 __all__ = ["MLEEstimate", "estimate_mle"]
 
@@ -99,7 +99,7 @@ def estimate_mle(
     agreement tolerance relative to the larger magnitude (0.25); blocks: blocks of
     reference points for the intervals (>= 2); references: Kantz's reference points.
     """
-    x = _check_series(x)
+    x = check_series(x)
     for name, v, lo in (("threshold_per_period", threshold_per_period, None), ("rel_tol", rel_tol, 0.0),
                         ("abs_tol_per_period", abs_tol_per_period, 0.0)):
         if not (isinstance(v, (int, float)) and math.isfinite(v)) or (lo is not None and v < lo):

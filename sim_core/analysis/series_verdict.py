@@ -41,7 +41,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from .lyapunov import SeriesError, _check_series, mean_period
+from .lyapunov import SeriesError, check_series, mean_period
 from .lyapunov_estimate import MLEEstimate, estimate_mle
 from .spectrum import Spectrum, spectrum
 from .verdict import ExponentEvidence, MotionVerdict, assess_motion
@@ -143,7 +143,7 @@ def series_verdict(x: npt.ArrayLike, dt: float = 1.0, dimension: int = 5, delay:
     (0.01); rtol: repetition tolerance of the period test relative to the section's
     size (1e-2: a sampled signal repeats only to its interpolation error);
     references: Kantz's reference points."""
-    x = _check_series(x)
+    x = check_series(x)
     if isinstance(dt, bool) or not isinstance(dt, (int, float)) or not (math.isfinite(dt) and dt > 0):
         raise SeriesError(f"dt = {dt!r} is invalid: allowed a finite sampling interval > 0 s")
     _check("chaos_threshold", chaos_threshold, 1e-9, 10.0)

@@ -13,7 +13,7 @@ from scipy.ndimage import binary_dilation, median_filter
 from scipy.signal import find_peaks, get_window
 
 from ..params import PlanetarySet
-from .lyapunov import SeriesError, _check_series
+from .lyapunov import SeriesError, check_series
 from .windows import uniform_series
 
 __all__ = ["Spectrum", "spectrum", "carrier_frequency", "sideband_spectra"]
@@ -74,7 +74,7 @@ def spectrum(x: npt.ArrayLike, dt: float, window: str = "hann", detrend: bool = 
     The mean is removed when ``detrend``; the window's coherent gain is divided out so a
     sinusoid of amplitude A at a bin frequency shows amplitude A.
     """
-    x = _check_series(x)
+    x = check_series(x)
     if not dt > 0:
         raise SeriesError(f"dt = {dt!r} is invalid: allowed > 0")
     if x.size < 8:
