@@ -287,6 +287,10 @@ class ScheduleBuffer:
     def __len__(self) -> int:
         return len(self._t)
 
+    def last(self) -> tuple[float, float] | None:
+        """(stamp [s], motor speed [rad/s]) of the newest sample held, None when empty."""
+        return (self._t[-1], self._w[-1]) if self._t else None
+
     def discard_before(self, t_s: float) -> None:
         """Forget the samples more than three knots before ``t_s``."""
         k = int(np.searchsorted(np.asarray(self._t), t_s, side="right")) - 4

@@ -299,6 +299,9 @@ class DriveCycleTrace:
     limit mu m g f_axle r_w / (n i) at the static axle load (FASTSim 3.1.0 models its motor
     by power only: it has no torque curve, so the tyre is the only torque bound it states).
     :meth:`torque_limit_nm` combines them into the limit curve T_max(w_m).
+    top_speed_m_s: the level-road speed where the wheel power limit of all driven wheels
+    meets FASTSim's road load (sim_core.operating_limits, L1); friction_coef: the tyre's
+    mu.  :meth:`operating_limits` turns them into the bounds a streamed sample must keep.
     """
 
     vehicle_name: str
@@ -327,6 +330,8 @@ class DriveCycleTrace:
     regen_power_limit_w: float
     wheel_power_limit_w: float
     motor_torque_limit_nm: float
+    top_speed_m_s: float = math.inf
+    friction_coef: float = math.nan
     _schedule: Any = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -342,6 +347,16 @@ class DriveCycleTrace:
             if isinstance(v, np.ndarray):
                 v.flags.writeable = False
         object.__setattr__(self, "_schedule", self._make_schedule(_MIN_OMEGA_M))
+
+    def operating_limits(self, lookahead_max_s: float = math.inf, margin: float = 0.05) -> Any:
+        """The bounds on this car's operating-point samples (sim_core.operating_limits.OperatingLimits)."""
+        from sim_core.operating_limits import OperatingLimits
+
+        return OperatingLimits.of_vehicle(ratio=self.ratio, wheel_radius_m=self.wheel_radius_m,
+                                          top_speed_m_s=self.top_speed_m_s, torque_limit_nm=self.motor_torque_limit_nm,
+                                          power_limit_w=max(self.wheel_power_limit_w, self.regen_power_limit_w),
+                                          friction_coef=self.friction_coef, lookahead_max_s=lookahead_max_s,
+                                          margin=margin)
 
     # -- the schedule ------------------------------------------------------------
     @property
@@ -554,6 +569,11 @@ def run_drive_cycle(spec: DriveCycleSpec) -> DriveCycleTrace:
     if drive_type.upper() in ("AWD", "4WD"):
         f_axle = 1.0  # all the weight rests on driven wheels
     t_lim = mu * mass * _G_M_S2 * f_axle * r_w / (n * i)
+    from sim_core.operating_limits import top_speed_m_s
+
+    v_top = top_speed_m_s(wheel_max, mass, float(d["veh.chassis.drag_coef"]) *
+                          float(d["veh.chassis.frontal_area_square_meters"]), float(d["veh.chassis.wheel_rr_coef"]),
+                          float(d.get("veh.state.air_density_kilograms_per_cubic_meter", 1.2)))
 
     return DriveCycleTrace(
         vehicle_name=str(d.get("veh.name", spec.vehicle_name)), cycle_name=spec.cycle_name, repeat=spec.repeat,
@@ -562,5 +582,5 @@ def run_drive_cycle(spec: DriveCycleSpec) -> DriveCycleTrace:
         fastsim_time_s=t, fastsim_speed_m_s=v, fastsim_cycle_speed_m_s=v_cyc, fastsim_wheel_power_w=p_wheels,
         wheel_radius_m=r_w, ratio=i, z_ring=spec.pset.ring.teeth, n_wheels=n_wheels, n_driven_wheels=n,
         drive_type=drive_type, vehicle_mass_kg=mass, motor_power_limit_w=em_p / n, regen_power_limit_w=regen_max / n,
-        wheel_power_limit_w=wheel_max / n, motor_torque_limit_nm=t_lim,
+        wheel_power_limit_w=wheel_max / n, motor_torque_limit_nm=t_lim, top_speed_m_s=v_top, friction_coef=mu,
     )

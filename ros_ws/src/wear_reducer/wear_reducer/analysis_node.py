@@ -161,8 +161,11 @@ class AnalysisNode(ManagedNode):
         from sim_core.analysis.verdict import VerdictFilter
 
         self.verdicts = VerdictFilter(self._cfg["confirm_windows"])
-        self.pub = self.create_lifecycle_publisher(LyapunovEstimate, topic_name("/reducer/lyapunov"),
-                                                   qos_profile("reliable", 100))
+        from wear_reducer.seal import guard, sealed_publisher, sealed_subscription
+
+        self.seal, self.rejected = guard(self)  # the run key (wear_reducer.seal)
+        self.pub = sealed_publisher(self, self.create_lifecycle_publisher(LyapunovEstimate, topic_name("/reducer/lyapunov"),
+                                                                          qos_profile("reliable", 100)), "/reducer/lyapunov")
         # Raw subscriptions read with numpy (wear_reducer.recording.decode.fast_decoder): rclpy's
         # deserialisation of every float64[] element of ~80 kB messages was most of this
         # node's time.
@@ -173,8 +176,8 @@ class AnalysisNode(ManagedNode):
                 self.create_subscription(PoincareBatch, topic_name(T_POINCARE), self._on_poincare_raw,
                                          qos_profile("reliable", 1000), raw=True)]
         if cfg["operating_point_input"]:
-            subs.append(self.create_subscription(OperatingPoint, topic_name(T_OPERATING_POINT),
-                                                 self._on_operating_point_msg, qos_profile("latched", 1000)))
+            subs.append(sealed_subscription(self, OperatingPoint, T_OPERATING_POINT, self._on_operating_point_msg,
+                                            qos_profile("latched", 1000)))
         self.progress = ProgressReporter(
             self, self.counts,
             lambda: self.active and subscriptions_matched(subs) and
@@ -183,7 +186,8 @@ class AnalysisNode(ManagedNode):
         from wear_reducer.diagnostics import WARN, NodeDiagnostics
 
         self.diagnostics = NodeDiagnostics(self, "analysis", self._diagnostic_values,
-                                           lambda: (WARN, self.last_error) if self.last_error else (0, "ok"))
+                                           lambda: (WARN, self.last_error) if self.last_error else
+                                           (WARN, f"rejected {self.rejected.text()}") if self.rejected.total else (0, "ok"))
 
     def _diagnostic_values(self) -> dict:
         la = self.latest or {}
@@ -192,7 +196,7 @@ class AnalysisNode(ManagedNode):
                 "windows_skipped_behind": self.windows_skipped_behind, "waited_behind": self.waited_behind,
                 "pending": self._worker.pending(), "last_window_end_s": la.get("time", ""),
                 "motion": la.get("motion", ""), "verdict": la.get("label", ""),
-                "mle_per_period": la.get("per_period", "")}
+                "mle_per_period": la.get("per_period", ""), **self.rejected.values()}
 
     def _warn(self, text: str) -> None:
         self.last_error = text
@@ -240,13 +244,24 @@ class AnalysisNode(ManagedNode):
         return None
 
     # -- inputs --------------------------------------------------------------------------
+    def _sealed(self, data: bytes, topic: str) -> bool:
+        """The raw message carries the run's seal (wear_reducer.seal); else it is counted."""
+        why = self.seal.check_raw(data, topic)
+        if why:
+            self.rejected.count(topic, why)
+        return not why
+
     def _on_state_raw(self, data: bytes) -> None:
+        if not self._sealed(data, T_STATE):
+            return
         if not self.active:
             self._held_in.append((self._on_state_raw, data))
             return
         self._on_state(self._dec_state(data))
 
     def _on_poincare_raw(self, data: bytes) -> None:
+        if not self._sealed(data, T_POINCARE):
+            return
         if not self.active:
             self._held_in.append((self._on_poincare_raw, data))
             return
@@ -262,16 +277,19 @@ class AnalysisNode(ManagedNode):
         try:
             d = operating_point_from_msg(msg)
         except MessageLayoutError as exc:
-            self._warn(f"operating point dropped: {exc}")
+            self.rejected.count(T_OPERATING_POINT, f"undecodable: {exc}")
             return
         with self._lock:
             ts, ws, qs = self._op
-            if self._op_ended or (ts and d["stamp"] <= ts[-1]):
-                return  # as sim_node's ScheduleBuffer: only increasing stamps, nothing after the last
-            ts.append(d["stamp"])
-            ws.append(d["motor_speed"])
-            qs.append(d["motor_torque"])
-            self._op_ended = bool(d["last"])
+            stale = self._op_ended or (ts and d["stamp"] <= ts[-1])
+            if not stale:
+                ts.append(d["stamp"])
+                ws.append(d["motor_speed"])
+                qs.append(d["motor_torque"])
+                self._op_ended = bool(d["last"])
+        if stale:  # as sim_node's ScheduleBuffer: only increasing stamps, nothing after the last
+            self.rejected.count(T_OPERATING_POINT, "stamp not after the last sample, or after the last one")
+            return
         self._dispatch()
 
     def _op_final_until(self) -> float:

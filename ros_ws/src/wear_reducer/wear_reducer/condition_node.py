@@ -96,9 +96,11 @@ class ConditionNode(Node):
             raise ParamError(str(exc)) from None
         self.published = 0
         self.errors = 0
-        self.pub = self.create_publisher(ConditionIndicators, topic_name(T_CONDITION), qos_profile("latched", 1000))
-        sub = self.create_subscription(SensorSamples, topic_name(T_SENSORS), self._on_sensors,
-                                       qos_profile("reliable", 1000))
+        from wear_reducer.seal import sealed_publisher, sealed_subscription
+
+        self.pub = sealed_publisher(self, self.create_publisher(ConditionIndicators, topic_name(T_CONDITION),
+                                                                qos_profile("latched", 1000)), T_CONDITION)
+        sub = sealed_subscription(self, SensorSamples, T_SENSORS, self._on_sensors, qos_profile("reliable", 1000))
         self.counts, self.margin, self.diagnostics, self.progress = sensor_reader(
             self, sub, T_SENSORS, self.pub, "condition", lambda: {"published": self.published}, cfg["ready_subscribers"])
 

@@ -31,7 +31,10 @@ class NodeDiagnostics:
         from wear_reducer.topics import qos_profile
 
         self.node, self.role, self._values, self._health = node, role, values, health
-        self._pub = node.create_publisher(DiagnosticArray, "/diagnostics", qos_profile("latched", 1))  # topics.py
+        from wear_reducer.seal import sealed_publisher
+
+        self._pub = sealed_publisher(node, node.create_publisher(DiagnosticArray, "/diagnostics",
+                                                                 qos_profile("latched", 1)), "/diagnostics")  # topics.py
         self._timer = wall_timer(node, period_s, self.publish)
 
     def publish(self) -> None:
@@ -51,6 +54,9 @@ class NodeDiagnostics:
             pass
 
     def close(self) -> None:
+        """Stop the timer after one last report (what happened since the last tick, such as a
+        rejection, reaches the twin's monitor before the node goes)."""
+        self.publish()
         try:
             self._timer.cancel()
         except Exception:  # noqa: BLE001

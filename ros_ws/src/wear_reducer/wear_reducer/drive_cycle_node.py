@@ -87,7 +87,10 @@ class DriveCycleNode(Node):
             except ValueError as exc:
                 raise ParamError(str(exc)) from None
             self.trace = run_drive_cycle(spec)
-        self.pub = self.create_publisher(OperatingPoint, topic_name(T_OP), qos_profile("latched", 1000))
+        from wear_reducer.seal import sealed_publisher
+
+        self.pub = sealed_publisher(self, self.create_publisher(OperatingPoint, topic_name(T_OP),
+                                                                qos_profile("latched", 1000)), T_OP)
         self.create_subscription(Clock, "/clock", self._on_clock, qos_profile("reliable", 10))
         self.sent = 0
         self.sim_time = 0.0

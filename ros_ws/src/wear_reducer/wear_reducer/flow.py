@@ -59,7 +59,10 @@ class ProgressReporter:
         self._ready_fn = ready
         self.ready = False
         self.instance = random.getrandbits(63)
-        self._pub = node.create_publisher(ReaderProgress, rel(PROGRESS_TOPIC), _qos())
+        from wear_reducer.seal import sealed_publisher
+
+        self._pub = sealed_publisher(node, node.create_publisher(ReaderProgress, rel(PROGRESS_TOPIC), _qos()),
+                                     PROGRESS_TOPIC)
         self._timer = wall_timer(node, period_s, self.report)
 
     def report(self) -> None:
@@ -102,10 +105,13 @@ def sensor_reader(node, sub, topic: str, pub, name: str, values: Callable[[], di
     ready handshake (``sub`` matched and ``ready_subscribers`` readers of ``pub``).
     (counts, margin, diagnostics, progress)."""
     from wear_reducer.diagnostics import NodeDiagnostics, WorkMargin
+    from wear_reducer.seal import guard
 
     counts = {topic: 0}
     margin = WorkMargin()
-    diagnostics = NodeDiagnostics(node, name, lambda: {**values(), **margin.values()})
+    rejected = guard(node)[1]
+    diagnostics = NodeDiagnostics(node, name, lambda: {**values(), **margin.values(), **rejected.values()},
+                                  lambda: (1, f"rejected {rejected.text()}") if rejected.total else (0, "ok"))
     progress = ProgressReporter(node, counts, lambda: subscriptions_matched([sub]) and
                                 pub.get_subscription_count() >= ready_subscribers)
     return counts, margin, diagnostics, progress
@@ -149,7 +155,10 @@ class FlowGate:
         self.max_in_flight = int(max_in_flight)
         self._lock = threading.Lock()
         self.changed = threading.Event()
-        self._sub = node.create_subscription(ReaderProgress, rel(PROGRESS_TOPIC), self._on_progress, _qos())
+        from wear_reducer.seal import sealed_subscription
+
+        # sealed: a forged report could let sim_node run ahead of a reader (its messages lost) or hold it
+        self._sub = sealed_subscription(node, ReaderProgress, PROGRESS_TOPIC, self._on_progress, _qos())
 
     def _view(self, fqn: str) -> ReaderView | None:
         v = self.views.get(fqn)

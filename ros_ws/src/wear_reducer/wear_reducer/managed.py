@@ -38,6 +38,7 @@ from rclpy.lifecycle.node import LifecycleNodeMixin, LifecycleState
 from rclpy.lifecycle.publisher import LifecyclePublisher
 
 from wear_reducer.params import Param, ParamError, checked_values, declare, on_set
+from wear_reducer.seal import guard_lifecycle, refuse_remote_control
 
 __all__ = ["AUTOSTART", "ManagedNode", "lifecycle_state"]
 
@@ -77,11 +78,16 @@ class ManagedNode(LifecycleNode):
             self._declare_error = str(exc)
 
         def changed(changes: dict) -> str | None:
+            if self.configured:  # a twin's nodes take no parameter change from the domain (seal)
+                why = refuse_remote_control(self, "~/set_parameters", f"a change of {', '.join(sorted(changes))}")
+                if why:
+                    return why
             for name in changes:  # a valid value replaces the one that could not be declared
                 self._bad_values.pop(name, None)
             return apply(changes) if self.configured else None
 
         on_set(self, specs, changed)
+        guard_lifecycle(self)
 
     def autostart(self) -> None:
         """With the ``autostart`` parameter: configure and activate now (ParamError with the

@@ -58,6 +58,7 @@ from wear_reducer.recorder_params import profile_settings as _profile_settings
 from wear_reducer.recorder_profile import METADATA_NAME, ProfileGate
 from wear_reducer.ros2msg import TypeNameError, import_message, normalize_type, schema_text
 from wear_reducer.runtime import take_waiting, wall_timer
+from wear_reducer.seal import SEALED_TOPICS
 from wear_reducer.topics import TWIN_QOS, TWIN_TOPICS, canonical, rel
 
 DIAGNOSTICS_TOPIC = "/diagnostics"
@@ -145,6 +146,9 @@ class RecorderNode:
         from collections import deque
 
         self._own_diagnostics: deque[bytes] = deque(maxlen=32)  # our own /diagnostics, not recorded
+        from wear_reducer.seal import guard
+
+        self.seal, self.rejected = guard(self.node)  # the run key (wear_reducer.seal)
         self._diag_pub = None
         if config.diagnostics_period > 0:
             from diagnostic_msgs.msg import DiagnosticArray
@@ -213,8 +217,10 @@ class RecorderNode:
             "messages_dropped": str(sk.dropped_after_close), "messages_lost": str(self.lost),
             "files": str(len(files)), "current_file": str(files[-1]) if files else "",
             "topics_subscribed": str(len(self._subs)), "use_sim_time": str(self.use_sim_time).lower(),
-            "profile": self.config.profile,
+            "profile": self.config.profile, **self.rejected.values(),
         }
+        if self.rejected.total and level == DiagnosticStatus.OK:
+            level, msg = DiagnosticStatus.WARN, f"recording; rejected {self.rejected.text()}"
         if self.gate is not None:  # what the profile decided so far (not losses: its rule)
             f = self.gate.filter
             vals.update({"profile_buffered": str(f.buffered), "profile_dropped": str(sum(f.dropped.values())),
@@ -224,7 +230,7 @@ class RecorderNode:
                              values=[KeyValue(key=k, value=v) for k, v in vals.items()])
         a = DiagnosticArray(status=[s])
         a.header.stamp = self._ros_clock.now().to_msg()
-        data = serialize_message(a)
+        data = self.seal.seal(a, DIAGNOSTICS_TOPIC) if self.seal.enforced else serialize_message(a)
         self._own_diagnostics.append(data)
         try:
             self._diag_pub.publish(data)
@@ -330,10 +336,17 @@ class RecorderNode:
         own = self._own_diagnostics if canonical(topic) == DIAGNOSTICS_TOPIC and self._diag_pub is not None else None
         ros_clock = self._ros_clock if self.use_sim_time else None
 
+        sealed = canonical(topic) in SEALED_TOPICS and self.seal.enforced
+
         def write(data: bytes, info: dict[str, Any]) -> None:
             if own is not None and data in own:  # the recorder's own diagnostics
                 own.remove(data)
                 return
+            if sealed:  # a twin run records only what its own nodes wrote (wear_reducer.seal)
+                why = self.seal.check_raw(data, topic)
+                if why:
+                    self.rejected.count(topic, why)
+                    return
             if ros_clock is not None:  # rosbag2 --use-sim-time: the node's ROS time when taken
                 log_ns = ros_clock.now().nanoseconds
             else:

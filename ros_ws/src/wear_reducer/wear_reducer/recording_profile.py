@@ -308,11 +308,12 @@ class EventDetector:
         return (stamp, stamp, "wear_update")
 
     def sim_status(self, sim_time: float, status: str) -> tuple[float, float, str] | None:
-        """sim_node stopped or diverged (its /diagnostics status turns finished, diverged or
-        failed; repeated diagnostics of the same status are one event)."""
+        """sim_node stopped or diverged (its /diagnostics status turns to one of
+        sim_status.ENDED; repeated diagnostics of the same status are one event)."""
+        from wear_reducer.sim_status import ENDED
+
         prev, self._status = self._status, status
-        stopped = ("finished", "diverged", "failed")
-        return (sim_time, sim_time, "sim_stop") if status in stopped and prev != status else None
+        return (sim_time, sim_time, "sim_stop") if status in ENDED and prev != status else None
 
 
 def _sign(x: float, band: float) -> int:

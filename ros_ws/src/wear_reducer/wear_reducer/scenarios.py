@@ -145,10 +145,21 @@ def build_config(a: argparse.Namespace) -> dict[str, Any]:
         top = float(max(trace.motor_speed_rad_s)) / _scales(ReducerDynamics()).sun_speed_rad_s(1.0)
         params["sim_node"].setdefault("omega_m", top)
         params["sim_node"].setdefault("tyre_rolling_radius_m", trace.wheel_radius_m)
+        # what a sample of this car may say (sim_core.operating_limits): the vehicle's bounds
+        lim = trace.operating_limits()
+        for name, v in (("speed_rad_s", lim.motor_speed_max_rad_s), ("torque_nm", lim.motor_torque_max_nm),
+                        ("power_w", lim.power_max_w),
+                        ("accel_rad_s2", lim.motor_accel_max_rad_s2)):
+            params["sim_node"].setdefault(f"operating_point_max_{name}", float(v))
         drive = {"vehicle": a.vehicle, "cycle": a.cycle, "repeat": a.repeat, "duration_s": trace.duration_s,
                  "top_omega_m": top}
         if a.sim_duration is None:
             a.sim_duration = trace.duration_s
+    if drive is not None:  # no sample further ahead than twice the source's own look-ahead
+        from wear_reducer.drive_cycle_node import PARAMS as SOURCE_PARAMS
+
+        ahead = next(p.default for p in SOURCE_PARAMS if p.name == "lookahead_s")
+        params["sim_node"].setdefault("operating_point_max_lookahead_s", 2.0 * float(ahead))
     sim_dur = sc["sim_duration_s"] if a.sim_duration is None else a.sim_duration
     if not (sim_dur >= 0 and math.isfinite(sim_dur)):
         raise ValueError(f"--sim-duration = {sim_dur!r} is invalid: allowed a time >= 0 s")

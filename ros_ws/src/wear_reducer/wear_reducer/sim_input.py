@@ -14,9 +14,11 @@ the run finishes at that sample's time (or at ``duration_s`` if that comes first
 
 from __future__ import annotations
 
+import math
 import threading
 from typing import Any
 
+from sim_core.operating_limits import OperatingLimits
 from sim_core.schedule_run import MAX_CHUNK_S, advance_chunk, decide_chunk
 from sim_core.schedule_run import STOP_SEARCH_S as _STOP_SEARCH_S
 
@@ -33,8 +35,8 @@ class SimInput:
 
     def _make_input(self, cfg: dict) -> None:
         from sim_core.schedule import ScheduleBuffer
+        from wear_reducer.seal import sealed_subscription
         from wear_reducer.topics import qos_profile
-        from wear_reducer.topics import rel as topic_name
         from wear_reducer_interfaces.msg import OperatingPoint
 
         self._input_lock = threading.Lock()
@@ -43,25 +45,48 @@ class SimInput:
         self.input_errors = 0
         self._input_done = False
         self._input_sub = None
+
+        def bound(name: str) -> float:
+            return cfg[name] if cfg[name] > 0 else math.inf
+
+        self.operating_limits = OperatingLimits(
+            motor_speed_max_rad_s=bound("operating_point_max_speed_rad_s"),
+            motor_torque_max_nm=bound("operating_point_max_torque_nm"), power_max_w=bound("operating_point_max_power_w"),
+            motor_accel_max_rad_s2=bound("operating_point_max_accel_rad_s2"),
+            lookahead_max_s=bound("operating_point_max_lookahead_s"))
         if cfg["operating_point_input"]:
-            self._input_sub = self.create_subscription(  # type: ignore[attr-defined]
-                OperatingPoint, topic_name(T_OPERATING_POINT), self._on_operating_point, qos_profile("latched", 1000))
+            self._input_sub = sealed_subscription(self, OperatingPoint, T_OPERATING_POINT, self._on_operating_point,
+                                                  qos_profile("latched", 1000))
 
     def _on_operating_point(self, msg: Any) -> None:
+        """A sample for the schedule, once it passes sim_core.operating_limits (the vehicle's
+        limits, the look-ahead bound) and comes after the last one; else rejected and counted."""
         from wear_reducer.msg_convert import MessageLayoutError, operating_point_from_msg
 
         try:
             d = operating_point_from_msg(msg)
         except MessageLayoutError as exc:
             self.input_errors += 1
-            self.get_logger().warning(f"operating point dropped: {exc}")  # type: ignore[attr-defined]
+            self.rejected.count(T_OPERATING_POINT, f"undecodable: {exc}")  # type: ignore[attr-defined]
             return
         with self._input_lock:
-            self.input_received += 1
-            if not self.input_buffer.ended:
-                self.input_buffer.add(d["stamp"], d["motor_speed"], d["motor_torque"])
+            buf = self.input_buffer
+            prev = buf.last()
+            if buf.ended:
+                why = "a sample after the one flagged last"
+            elif prev is not None and d["stamp"] <= prev[0]:
+                why = f"stamp {d['stamp']:.9g} s not after the last sample's {prev[0]:.9g} s"
+            else:
+                why = self.operating_limits.check(d["stamp"], d["motor_speed"], d["motor_torque"],
+                                                  self.stepper.time_s, prev)  # type: ignore[attr-defined]
+            if not why:
+                self.input_received += 1
+                buf.add(d["stamp"], d["motor_speed"], d["motor_torque"])
                 if d["last"]:
-                    self.input_buffer.ended = True
+                    buf.ended = True
+        if why:
+            self.rejected.count(T_OPERATING_POINT, why)  # type: ignore[attr-defined]
+            return
         self.gate.changed.set()  # type: ignore[attr-defined]  # wakes a _wait on the input
 
     def _input_finished(self) -> bool:

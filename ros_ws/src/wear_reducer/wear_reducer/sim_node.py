@@ -69,6 +69,7 @@ from sim_core.stream import publish_decimation
 from wear_reducer.gear_set import base_dynamics, deflection_limit_m, dynamics_from_wear_message, reducer_model
 from wear_reducer.params import ParamError
 from wear_reducer.runtime import run_node, wall_timer
+from wear_reducer.seal import guard, sealed_publisher, sealed_subscription
 from wear_reducer.sim_input import SimInput
 from wear_reducer.sim_lifecycle import SimLifecycle
 from wear_reducer.sim_reports import SimReports
@@ -83,7 +84,7 @@ from wear_reducer.sim_params import PARAMS  # noqa: E402  (the node's parameter 
 
 T_STATE, T_FORCES, T_POINCARE = "/reducer/state", "/reducer/mesh_forces", "/reducer/poincare"
 T_CLOCK, T_LOAD, T_TRUTH = "/clock", "/reducer/wear_load", "/reducer/lyapunov_ground_truth"
-T_SENSORS = "/reducer/sensors"
+T_SENSORS, T_WEAR = "/reducer/sensors", "/reducer/wear_state"
 
 
 def _operating_point(cfg: dict, dyn, speed_from: str):
@@ -163,6 +164,7 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
         self._wear_live: dict | None = None  # wear_block_periods = 0: the latest WearState
         self._wear: dict | None = None  # the wear state in the model
         self._wear_start: dict | None = None  # wear_block_periods > 0: the state to start from (newest block)
+        self._wear_taken: dict | None = None  # the last WearState taken (wear_checks: wear only grows)
         self._started = False  # the start state has been applied
         self.model_revision = 0  # +1 at every change of the model's parameters (PoincareBatch)
         self._revision_model: tuple | None = None  # Stepper.model_snapshot when the revision began
@@ -191,19 +193,26 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
 
         depth = max(1000, 4 * cfg["max_in_flight"])
         rel = qos_profile("reliable", depth)
+        # the run's key seals what the node publishes and checks what it takes (wear_reducer.seal)
+        self.seal, self.rejected = guard(self)
+        self._module_m = base.pset.sun.module_m  # the set has one module (coaxial standard gears)
+
         # lifecycle publishers: they drop what is published while the node is not active, so the
         # integration holds before deactivation (_deactivate) and nothing is published then
-        pub = self.create_lifecycle_publisher
-        self.pub_clock = pub(Clock, T_CLOCK, rel)
-        self.pub_state = pub(ReducerState, topic_name(T_STATE), rel)
-        self.pub_forces = pub(MeshForces, topic_name(T_FORCES), rel)
-        self.pub_poincare = pub(PoincareBatch, topic_name(T_POINCARE), rel)
-        self.pub_load = pub(WearLoad, topic_name(T_LOAD), rel)
-        self.pub_truth = pub(LyapunovEstimate, topic_name(T_TRUTH), qos_profile("reliable", 100))
+        def pub(kind, name, qos):
+            return sealed_publisher(self, self.create_lifecycle_publisher(kind, topic_name(name), qos), name)
+
+        self.pub_clock = self.create_lifecycle_publisher(Clock, T_CLOCK, rel)
+        self.pub_state = pub(ReducerState, T_STATE, rel)
+        self.pub_forces = pub(MeshForces, T_FORCES, rel)
+        self.pub_poincare = pub(PoincareBatch, T_POINCARE, rel)
+        self.pub_load = pub(WearLoad, T_LOAD, rel)
+        self.pub_truth = pub(LyapunovEstimate, T_TRUTH, qos_profile("reliable", 100))
         # /diagnostics for people, also while inactive; latched: a reader that joins late (the
         # twin's monitor, after a short run) still gets the last report
-        self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", qos_profile("latched", 1))
-        self.create_subscription(WearState, topic_name("/reducer/wear_state"), self._on_wear, qos_profile("latched", 100))
+        self.pub_diag = sealed_publisher(self, self.create_publisher(DiagnosticArray, "/diagnostics",
+                                                                     qos_profile("latched", 1)), "/diagnostics")
+        sealed_subscription(self, WearState, T_WEAR, self._on_wear, qos_profile("latched", 100))
         self.sensors = None  # sim_core.sensors.SensorBank with sensor_rate_hz > 0
         if cfg["housing_sensor"] and cfg["sensor_rate_hz"] <= 0:
             raise ParamError("housing_sensor = true needs the sensors: allowed with sensor_rate_hz > 0")
@@ -221,7 +230,7 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
                                     anti_alias_hz=fc) if cfg["housing_sensor"] else None
             self.sensors = SensorBank(SensorSpec(sample_rate_hz=cfg["sensor_rate_hz"], seed=cfg["sensor_seed"],
                                                  housing=housing))
-            self.pub_sensors = pub(SensorSamples, topic_name(T_SENSORS), rel)
+            self.pub_sensors = pub(SensorSamples, T_SENSORS, rel)
         self.published = {T_STATE: 0, T_FORCES: 0, T_POINCARE: 0, T_LOAD: 0, T_CLOCK: 0, T_TRUTH: 0, T_SENSORS: 0}
         readers = [r.strip() for r in cfg["wait_for"].split(",") if r.strip()]
         pubs = {T_STATE: self.pub_state, T_FORCES: self.pub_forces, T_POINCARE: self.pub_poincare,
@@ -236,6 +245,7 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
         self.status = "inactive"
         self.waiting = ""  # why the integration waits, if it does
         self.error = None
+        self._end_status = "diverged"  # the status an error ends the run with (_fail)
         self.samples_published = 0
         self.wear_applied = 0
         self.wear_updates_unmeasurable = 0  # applied wear states within model_change_rtol: no new revision
@@ -302,16 +312,35 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
         return None
 
     def _on_wear(self, msg) -> None:
-        from wear_reducer.msg_convert import wear_state_from_msg
+        """A WearState, held for its block once it passes wear_checks (else rejected and
+        counted): before the start only as the starting state (a running wear node's newest)."""
+        from wear_reducer.msg_convert import MessageLayoutError, wear_state_from_msg
+        from wear_reducer.wear_checks import wear_state_problem
 
-        d = wear_state_from_msg(msg)
+        try:
+            d = wear_state_from_msg(msg)
+        except (MessageLayoutError, ValueError) as exc:
+            self.rejected.count(T_WEAR, f"undecodable: {exc}")
+            return
         with self._lock:
-            if d["block_index"] >= 0:
-                self._wear_in[d["block_index"]] = d
-            if not self._started and (self._wear_start is None or d["block_index"] >= self._wear_start["block_index"]):
-                self._wear_start = d
-            if self._cfg["wear_block_periods"] == 0:
-                self._wear_live = d
+            started = self._started
+            why = wear_state_problem(d, blocks_published=self.wear_blocks if started else 10**18,
+                                     held=self._wear_in if started else {},
+                                     applied_through=self.wear_log[-1][1] if started and self.wear_log else -1,
+                                     last=self._wear_taken if started else None, module_m=self._module_m,
+                                     healthy_means=self._healthy_means)
+            if not why and started and d["block_index"] < 0 and self._cfg["wear_block_periods"]:
+                why = "a starting WearState (block -1) after the start"
+            if not why:
+                self._wear_taken = d
+                if d["block_index"] >= 0:
+                    self._wear_in[d["block_index"]] = d
+                if not started and (self._wear_start is None or d["block_index"] >= self._wear_start["block_index"]):
+                    self._wear_start = d
+                if self._cfg["wear_block_periods"] == 0:
+                    self._wear_live = d
+        if why:
+            self.rejected.count(T_WEAR, why)
 
     def _rebuild(self, cfg: dict, speed_from: str, wear_only: bool = False) -> None:
         """Run on the model of ``cfg`` and the current wear state.  A new model revision (the
@@ -359,19 +388,27 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
 
     def _wait(self, what: str, blocked, timeout: float | None = None) -> bool:
         """Wait while ``blocked()`` returns a non-empty reason; False on stop or timeout, and
-        (but the start) when the node is deactivated: nothing has been done yet then."""
+        (but the start) when the node is deactivated: nothing has been done yet then.  Without
+        a ``timeout`` of its own a wait is bounded by stall_timeout_s (wall time): past it
+        the run ends "stalled" with what it waited for, at ERROR (nothing waits for ever)."""
         t0 = time.monotonic()
         since = None  # blocked from then on: what wait_wall_s counts (not the checks' own work)
+        stall = self._cfg["stall_timeout_s"] if timeout is None else None
         try:
             while True:
                 why = blocked()
                 if not why:
                     return True
-                since = time.monotonic() if since is None else since
+                now = time.monotonic()
+                since = now if since is None else since
                 self.waiting = f"{what}: {why}"
                 if self._stop.is_set() or (what != "start" and not self._active.is_set()):
                     return False
-                if timeout is not None and time.monotonic() - t0 > timeout:
+                if timeout is not None and now - t0 > timeout:
+                    return False
+                if stall is not None and now - since > stall:
+                    self._fail(f"waiting for {why} since t = {self.stepper.time_s:.9g} s (stall_timeout_s = "
+                               f"{stall:g} s of wall time)", status="stalled")
                     return False
                 self.gate.changed.wait(0.005)
                 self.gate.changed.clear()
@@ -406,8 +443,8 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
             cfg = self._cfg
             active = self._active.is_set()
             if self.error is not None or cfg["paused"] or self.finished.is_set() or not active:
-                self.status = "diverged" if self.error else ("finished" if self.finished.is_set() else
-                                                             "paused" if active else "inactive")
+                self.status = self._end_status if self.error else ("finished" if self.finished.is_set() else
+                                                                   "paused" if active else "inactive")
                 self._throttle_ref = None
                 self._wake.wait(0.02)
                 self._wake.clear()
@@ -453,10 +490,13 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
             return -1
         return max(chunk.periods, 1)  # a standstill chunk has none but took time
 
-    def _fail(self, why: str) -> None:
-        self.error = why
-        self.status = "diverged"
-        self.get_logger().error(f"{why}; integration stopped")
+    def _fail(self, why: str, status: str = "diverged") -> None:
+        """End the integration: ``status`` "diverged" (the physics left its bounds) or
+        "stalled" (a wait past stall_timeout_s); the node keeps answering."""
+        self.error = why if status != "stalled" else f"stalled: {why}"
+        self._end_status = status
+        self.status = status
+        self.get_logger().error(f"{self.error}; integration stopped")
         self.publish_diagnostics()
 
     def _next_chunk_periods(self, cap: int | None = None) -> int:
@@ -539,11 +579,11 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
                 from wear_reducer.msg_convert import wear_load_to_msg
 
                 b = st.periods_total // B - 1
+                self.wear_blocks += 1  # first: the answer may come before publish returns
                 self.pub_load.publish(wear_load_to_msg(b, self._block_start_s, chunk.end_s, float(acc[2]),
                                                        acc[0] / acc[2], acc[1] / acc[2],
                                                        flank_loads=self._block_flank.means()))
                 self.published[T_LOAD] += 1
-                self.wear_blocks += 1
                 self._block_force = [0.0, 0.0, 0]
                 self._block_flank = FlankLoadBlock()
                 self._block_start_s = chunk.end_s

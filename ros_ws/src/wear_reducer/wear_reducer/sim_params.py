@@ -36,6 +36,22 @@ PARAMS = (
     Param("operating_point_input", "bool", False, "follow the OperatingPoint samples of reducer/operating_point "
           "(motor speed and torque against simulation time; omega_m / motor_speed_rpm and the torques are then the "
           "start only): a drive cycle, a vehicle's bag", read_only=True),
+    Param("operating_point_max_speed_rad_s", "float", 0.0, "operating_point_input: the vehicle's top motor speed "
+          "(sim_core.operating_limits; a faster sample is rejected and counted); 0 = no bound", 1e-3, 1e6, "rad/s",
+          zero_ok=True, read_only=True),
+    Param("operating_point_max_torque_nm", "float", 0.0, "operating_point_input: the largest |motor torque|; 0 = no "
+          "bound", 1e-3, 1e7, "N m", zero_ok=True, read_only=True),
+    Param("operating_point_max_power_w", "float", 0.0, "operating_point_input: the largest |motor torque x speed|; 0 = "
+          "no bound", 1e-3, 1e9, "W", zero_ok=True, read_only=True),
+    Param("operating_point_max_accel_rad_s2", "float", 0.0, "operating_point_input: the largest |motor acceleration| "
+          "between two samples (the tyre's adhesion); 0 = no bound", 1e-3, 1e9, "rad/s^2", zero_ok=True,
+          read_only=True),
+    Param("operating_point_max_lookahead_s", "float", 0.0, "operating_point_input: how far ahead of the simulation "
+          "a sample may be stamped (more than the source's own look-ahead; a sample stamped further would make every "
+          "later genuine sample too old; the twin sets twice drive_cycle_node's lookahead_s); 0 = no bound", 0.01,
+          1e9, "s", zero_ok=True, read_only=True),
+    Param("stall_timeout_s", "float", 120.0, "wall-clock time any wait of the integration (readers, a WearState, "
+          "operating-point samples) may last; then the run ends 'stalled' (ERROR on /diagnostics)", 0.1, 1e6, "s"),
     Param("chunk_periods", "int", 128, "excitation periods integrated per chunk (one message per topic per chunk "
           "and one /clock; sets the granularity of parameter changes)", 1, 100000, "1"),
     Param("publish_forces", "bool", True, "publish /reducer/mesh_forces"),

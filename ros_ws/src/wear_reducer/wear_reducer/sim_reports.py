@@ -129,7 +129,9 @@ class SimReports:
             self.pub_diag.publish(a)
         except Exception:  # noqa: BLE001 - context shut down while closing
             pass
-        if self.status in ("finished", "diverged", "failed"):
+        from wear_reducer.sim_status import ENDED
+
+        if self.status in ENDED:
             self.write_report()
 
     def write_report(self) -> None:
@@ -148,9 +150,13 @@ class SimReports:
         try:
             with open(tmp, "w") as f:
                 lv = int.from_bytes(level, "little") if isinstance(level, bytes) else int(level)
-                json.dump({**vals, "level": lv, "message": msg}, f, indent=1)
+                json.dump({**vals, "level": lv, "message": msg, "rejected": self.rejected.as_list()}, f, indent=1)
             os.replace(tmp, path)
-        except OSError as exc:
+        except OSError as exc:  # a full disk: no half file, no stray temporary one
+            try:
+                os.unlink(tmp)
+            except OSError:
+                pass
             self.get_logger().warning(f"report_file {path!r} not written: {exc}")
 
     def diagnostics_values(self) -> tuple[Any, str, dict[str, str]]:
@@ -165,6 +171,8 @@ class SimReports:
         msg = self.status if not self.waiting else f"{self.status} ({self.waiting})"
         if self.error is not None:
             level, msg = DiagnosticStatus.ERROR, f"{self.status}, integration stopped: {self.error}"
+        elif self.rejected.total:
+            level, msg = DiagnosticStatus.WARN, f"{msg}; rejected {self.rejected.text()}"
         elif cfg["real_time_factor"] > 0 and self.status == "running" and \
                 0 < self.real_time_factor < 0.8 * cfg["real_time_factor"]:
             level, msg = DiagnosticStatus.WARN, (f"running below the target real-time factor "
@@ -192,10 +200,13 @@ class SimReports:
             "k_planet_ring_mean_n_per_m": f"{st.dyn.planet_ring.mean_n_per_m:.9g}",
             "wear_mesh_cycles": f"{self._wear['mesh_cycles']:.6g}" if self._wear else "0",
             "start_wear_cycles": f"{self.start_wear_cycles:.6g}",
+            **self.rejected.values(),
+            "sealed": str(self.seal.enforced).lower(),
         }
         if cfg["operating_point_input"]:
             vals["operating_point_samples"] = str(self.input_received)
-            vals["operating_point_dropped"] = str(self.input_buffer.dropped + self.input_errors)
+            vals["operating_point_dropped"] = str(self.input_buffer.dropped +
+                                                  self.rejected.on("/reducer/operating_point"))
             vals["operating_point_schedule_builds"] = str(self.input_buffer.builds)
             vals["operating_point_final_until_s"] = f"{self.input_buffer.final_until():.9g}"
         return level, msg, vals

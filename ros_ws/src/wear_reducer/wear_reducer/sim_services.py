@@ -34,6 +34,13 @@ class SimServices:
     def _srv_pause(self, req, resp):
         from rclpy.parameter import Parameter
 
+        from wear_reducer.seal import refuse_remote_control
+
+        why = refuse_remote_control(self, "~/pause", "a pause" if req.data else "a resume")
+        if why:
+            resp.success, resp.message = False, why
+            return resp
+
         r = self.set_parameters([Parameter("paused", value=bool(req.data))])[0]
         resp.success = bool(r.successful)
         resp.message = ("paused" if req.data else "running") if r.successful else r.reason
@@ -58,11 +65,22 @@ class SimServices:
         return fut
 
     async def _srv_reset(self, req, resp):
+        from wear_reducer.seal import refuse_remote_control
+
+        why = refuse_remote_control(self, "~/reset", "a reset")
+        if why:
+            resp.success, resp.message = False, why
+            return resp
         ok, msg, _ = await self._request("reset")
         resp.success, resp.message = bool(ok), msg
         return resp
 
     def _step_refusal(self, periods: int) -> str | None:
+        from wear_reducer.seal import refuse_remote_control
+
+        why = refuse_remote_control(self, "~/step", f"a step of {periods} periods")
+        if why:
+            return why
         if periods < 1:
             return "periods must be at least 1"
         if not self._active.is_set():

@@ -25,43 +25,51 @@ class TopicSpec(NamedTuple):
     type: str  # pkg/msg/Type
     qos: str  # "reliable" | "latched" | "sensor"
     description: str
+    writers: tuple[str, ...] = ()  # the twin's nodes that publish it (wear_reducer.seal names other writers)
 
 
 TWIN_TOPIC_SPECS = (
-    TopicSpec("/clock", "rosgraph_msgs/msg/Clock", "reliable", "simulation time, published by sim_node after each chunk"),
+    TopicSpec("/clock", "rosgraph_msgs/msg/Clock", "reliable", "simulation time, published by sim_node after each chunk",
+              ("sim_node",)),
     TopicSpec("/reducer/state", "wear_reducer_interfaces/msg/ReducerState", "reliable",
-              "mesh and shaft relative displacements/velocities, batched samples"),
+              "mesh and shaft relative displacements/velocities, batched samples", ("sim_node",)),
     TopicSpec("/reducer/mesh_forces", "wear_reducer_interfaces/msg/MeshForces", "reliable",
-              "dynamic mesh forces per mesh and planet"),
+              "dynamic mesh forces per mesh and planet", ("sim_node",)),
     TopicSpec("/reducer/poincare", "wear_reducer_interfaces/msg/PoincareBatch", "reliable",
-              "Poincare-section points, one per excitation period, batched per integration chunk"),
+              "Poincare-section points, one per excitation period, batched per integration chunk", ("sim_node",)),
     TopicSpec("/reducer/wear_load", "wear_reducer_interfaces/msg/WearLoad", "reliable",
-              "mean mesh loads of each wear block (sim_node -> wear_node)"),
+              "mean mesh loads of each wear block (sim_node -> wear_node)", ("sim_node",)),
     TopicSpec("/reducer/wear_state", "wear_reducer_interfaces/msg/WearState", "latched",
-              "meshing cycles, wear depth, stiffness harmonics and backlash per mesh"),
+              "meshing cycles, wear depth, stiffness harmonics and backlash per mesh", ("wear_node",)),
     TopicSpec("/reducer/lyapunov", "wear_reducer_interfaces/msg/LyapunovEstimate", "reliable",
-              "live model-free MLE estimate (analysis_node)"),
+              "live model-free MLE estimate (analysis_node)", ("analysis_node",)),
     TopicSpec("/reducer/lyapunov_ground_truth", "wear_reducer_interfaces/msg/LyapunovEstimate", "reliable",
-              "tangent-space MLE (sim_node, optional)"),
+              "tangent-space MLE (sim_node, optional)", ("sim_node",)),
     TopicSpec("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", "latched",
               "real-time factor and health of the nodes"),
     TopicSpec("/reducer/operating_point", "wear_reducer_interfaces/msg/OperatingPoint", "latched",
-              "motor speed and torque against simulation time, into sim_node (drive_cycle_node, a vehicle's bag)"),
+              "motor speed and torque against simulation time, into sim_node (drive_cycle_node, a vehicle's bag)",
+              ("drive_cycle_node",)),
     TopicSpec("/reducer/sensors", "wear_reducer_interfaces/msg/SensorSamples", "reliable",
-              "what a car's sensors read (resolver, ABS wheel speed, torque estimate), batched (sim_node, optional)"),
+              "what a car's sensors read (resolver, ABS wheel speed, torque estimate), batched (sim_node, optional)",
+              ("sim_node",)),
     TopicSpec("/reducer/wear_estimate", "wear_reducer_interfaces/msg/WearEstimate", "latched",
-              "the observer's clearance and wear estimate from reducer/sensors only (wear_observer_node)"),
+              "the observer's clearance and wear estimate from reducer/sensors only (wear_observer_node)",
+              ("wear_observer_node",)),
     TopicSpec("/reducer/condition", "wear_reducer_interfaces/msg/ConditionIndicators", "latched",
-              "condition indicators (TSA, RMS, kurtosis, FM0, FM4, NA4, sidebands) per window (condition_node)"),
+              "condition indicators (TSA, RMS, kurtosis, FM0, FM4, NA4, sidebands) per window (condition_node)",
+              ("condition_node",)),
 )
 
 # Control traffic of the twin (flow control, wall-clock stamps): not recorded.
 CONTROL_TOPIC_SPECS = (
     TopicSpec("/twin/reader_progress", "wear_reducer_interfaces/msg/ReaderProgress", "reliable",
-              "readiness and messages taken by each gated reader (sim_node's back-pressure)"),
+              "readiness and messages taken by each gated reader (sim_node's back-pressure)",
+              ("recorder", "wear_node", "analysis_node", "wear_observer_node", "condition_node", "rerun_sink")),
 )
 
 TWIN_TOPICS = {t.name: t.type for t in TWIN_TOPIC_SPECS}
+WRITERS = {t.name: t.writers for t in (*TWIN_TOPIC_SPECS, *CONTROL_TOPIC_SPECS)}
 TWIN_QOS = {t.name: t.qos for t in TWIN_TOPIC_SPECS}
 ABSOLUTE = ("/clock", "/diagnostics")  # kept absolute (remapped into a namespace when twins share a domain)
 _CANONICAL = [t.name for t in (*TWIN_TOPIC_SPECS, *CONTROL_TOPIC_SPECS)]

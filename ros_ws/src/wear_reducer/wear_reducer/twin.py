@@ -225,6 +225,15 @@ def _run(a) -> int:
     profile = _root() / "ros_ws" / "src" / "wear_reducer" / "config" / "fastdds.xml"
     if profile.is_file():  # the transport settings the flow control is sized for (config/fastdds.xml)
         os.environ.setdefault("FASTRTPS_DEFAULT_PROFILES_FILE", str(profile))
+    # the run key (wear_reducer.seal): the twin's nodes seal what they publish and take only
+    # sealed messages and requests; handed to them in the environment, never on the domain
+    from wear_reducer.seal import ENV_KEY, Seal, new_key
+
+    try:
+        Seal(os.environ.setdefault(ENV_KEY, new_key()))
+    except ValueError as exc:
+        print(f"wear-reducer twin: error: {exc}", file=sys.stderr)
+        return 2
     env = dict(os.environ)
     env.pop("_ROS_WHEELS_BOOTSTRAP_COMPLETE", None)
     py = sys.executable
@@ -500,6 +509,27 @@ def window_counts(history: list, sim: dict) -> dict:
             "model_revision": int(sim.get("model_revision", 0) or 0)}
 
 
+def rejected_of(monitor, sim: dict) -> list[dict]:
+    """Every message and request the run's nodes took from nobody (wear_reducer.seal): one
+    entry {node, topic, writer, reason, count} per node, topic, writer and reason.  sim_node's
+    from its report_file (its last word), the others' from their last /diagnostics, and the
+    twin's own monitor."""
+    out: list[dict] = []
+    sim_list = sim.get("rejected") if isinstance(sim.get("rejected"), list) else None
+    if sim_list is None and sim.get("rejected_json"):
+        try:
+            sim_list = json.loads(sim["rejected_json"])
+        except ValueError:
+            sim_list = None
+    for node, items in sorted(monitor.nodes_rejected.items()):
+        if node.rsplit("/", 1)[-1] == "sim_node" and sim_list is not None:
+            continue
+        out += [{"node": node, **r} for r in items]
+    out += [{"node": "sim_node", **r} for r in (sim_list or [])]
+    out += [{"node": "twin_monitor", **r} for r in monitor.rejected.as_list()]
+    return out
+
+
 def _final(monitor, report_path: Path) -> dict:
     """The summary's end of run: sim_node's report_file (written as the node ended, after the
     monitor's last /diagnostics sample), else what the monitor received."""
@@ -515,6 +545,7 @@ def _final(monitor, report_path: Path) -> dict:
                        "meshes": {k[0]: {kk: vv for kk, vv in v.items() if not hasattr(vv, "shape")}
                                   for k, v in w["meshes"].items()}}
     out["windows"] = window_counts(monitor.history, diag)
+    out["rejected"] = rejected_of(monitor, diag)
     if monitor.history:
         first, last = monitor.history[0], monitor.history[-1]
 

@@ -152,7 +152,7 @@ class Monitor:
     def __init__(self, node, lag_s: float = 0.0):
         from diagnostic_msgs.msg import DiagnosticArray
 
-        from wear_reducer.topics import qos_profile, rel
+        from wear_reducer.topics import qos_profile
         from wear_reducer_interfaces.msg import LyapunovEstimate, WearState
 
         self.diag: dict = {}
@@ -163,12 +163,25 @@ class Monitor:
         self.states: list = []  # every wear state received, by stamp
         self.lag_s = lag_s  # a wear state stamped t is in the model from t + lag_s on
         self.role = ": integrator"  # sim_node's status, whatever the node is named
-        node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diag, qos_profile("latched", 10))
-        node.create_subscription(WearState, rel("/reducer/wear_state"), self._on_wear, qos_profile("latched", 16))
-        node.create_subscription(LyapunovEstimate, rel("/reducer/lyapunov"), self._on_lyap, qos_profile("reliable", 100))
+        from wear_reducer.seal import guard, sealed_subscription
+
+        # sealed in a twin run: a forged ERROR would end the run, a forged state would enter summary.json
+        self.seal, self.rejected = guard(node)
+        self.nodes_rejected: dict[str, list] = {}  # node -> its last rejected_json on /diagnostics
+        sealed_subscription(node, DiagnosticArray, "/diagnostics", self._on_diag, qos_profile("latched", 10))
+        sealed_subscription(node, WearState, "/reducer/wear_state", self._on_wear, qos_profile("latched", 16))
+        sealed_subscription(node, LyapunovEstimate, "/reducer/lyapunov", self._on_lyap, qos_profile("reliable", 100))
 
     def _on_diag(self, msg):
+        import json
+
         for s in msg.status:
+            vals = {kv.key: kv.value for kv in s.values}
+            if "rejected_json" in vals:
+                try:
+                    self.nodes_rejected[s.hardware_id or s.name] = json.loads(vals["rejected_json"])
+                except ValueError:
+                    pass
             if s.name.endswith((": observer", ": condition")):
                 self.readers[s.name] = {kv.key: kv.value for kv in s.values}
             if s.name.endswith(self.role):
@@ -177,9 +190,13 @@ class Monitor:
                 self.diag["message"] = s.message
 
     def _on_wear(self, msg):
-        from wear_reducer.msg_convert import wear_state_from_msg
+        from wear_reducer.msg_convert import MessageLayoutError, wear_state_from_msg
 
-        w = wear_state_from_msg(msg)
+        try:
+            w = wear_state_from_msg(msg)
+        except MessageLayoutError as exc:
+            self.rejected.count("/reducer/wear_state", f"undecodable: {exc}")
+            return
         self.states.append(w)
         if self.wear is None or w["block_index"] >= self.wear["block_index"]:
             self.wear = w

@@ -61,6 +61,10 @@ class Manager:
         self.states: dict[str, str] = {}  # node -> the state its last ~/transition_event went to
         self.events: dict[str, list[tuple[str, str]]] = {}  # node -> its ~/transition_events (start, goal)
         self.lost_answers = 0  # transitions done whose ~/change_state answer never came
+        from wear_reducer.seal import Seal
+
+        self.seal = Seal.from_env()  # the run key: the nodes take only sealed transitions
+        self._counter = 0
 
     # -- targets -----------------------------------------------------------------------
     def local(self, node: Any) -> Target:
@@ -203,6 +207,9 @@ class Manager:
         req.transition.id = {"configure": Transition.TRANSITION_CONFIGURE, "activate": Transition.TRANSITION_ACTIVATE,
                              "deactivate": Transition.TRANSITION_DEACTIVATE, "cleanup": Transition.TRANSITION_CLEANUP,
                              "shutdown": Transition.TRANSITION_INACTIVE_SHUTDOWN}[what]
+        if self.seal.enforced:  # the nodes take only sealed transitions (wear_reducer.seal.guard_lifecycle)
+            self._counter = max(self._counter + 1, time.time_ns())
+            req.transition.label = self.seal.token(t.name.rsplit("/", 1)[-1], req.transition.id, self._counter)
         fut = t.client.call_async(req)
         fut.events_before = len(self.events.get(t.name, []))
         return fut

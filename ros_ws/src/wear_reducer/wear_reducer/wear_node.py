@@ -29,6 +29,7 @@ what sim_node's ``wear_coupling`` "flanks" applies).
 
 from __future__ import annotations
 
+import math
 import threading
 from typing import Any
 
@@ -38,6 +39,7 @@ from wear_reducer.gear_set import gear_set
 from wear_reducer.managed import AUTOSTART, ManagedNode
 from wear_reducer.params import Param, ParamError
 from wear_reducer.runtime import run_node
+from wear_reducer.seal import guard, sealed_publisher, sealed_subscription
 from wear_reducer.topics import rel as topic_name
 
 __all__ = ["WearNode", "PARAMS", "main", "mesh_wear_fields"]
@@ -141,9 +143,11 @@ class WearNode(ManagedNode):
         self.counts = {T_LOAD: 0}
         self._held = []
         self._initial_published = False
-        self.pub = self.create_lifecycle_publisher(WearState, topic_name("/reducer/wear_state"),
-                                                   qos_profile("latched", 16))
-        sub = self.create_subscription(WearLoad, topic_name(T_LOAD), self._on_load, qos_profile("reliable", 1000))
+        self.seal, self.rejected = guard(self)  # the run key (wear_reducer.seal)
+        self.pub = sealed_publisher(self, self.create_lifecycle_publisher(WearState, topic_name("/reducer/wear_state"),
+                                                                          qos_profile("latched", 16)),
+                                    "/reducer/wear_state")
+        sub = sealed_subscription(self, WearLoad, T_LOAD, self._on_load, qos_profile("reliable", 1000))
         self.progress = ProgressReporter(
             self, self.counts,
             lambda: self.active and subscriptions_matched([sub]) and
@@ -153,7 +157,9 @@ class WearNode(ManagedNode):
         self.diagnostics = NodeDiagnostics(self, "wear", lambda: {
             "sim_time_s": f"{self.sim_time:.9g}", "block_index": self.block_index, "updates": self.updates,
             "mesh_cycles": f"{self.state.mesh_cycles:.6g}", "load_source": self.load_source,
-            "last_load_n": f"{self.last_load_n:.6g}", "loads_received": self.counts[T_LOAD]})
+            "last_load_n": f"{self.last_load_n:.6g}", "loads_received": self.counts[T_LOAD],
+            **self.rejected.values()},
+            lambda: (1, f"rejected {self.rejected.text()}") if self.rejected.total else (0, "ok"))
 
     def _activate(self) -> None:
         """Publish the state the node starts from (latched for late joiners; once per
@@ -205,14 +211,41 @@ class WearNode(ManagedNode):
         return nominal_mesh_load(self.pset, cfg["sun_torque_nm"]), "nominal"
 
     def _on_load(self, msg) -> None:
-        from wear_reducer.msg_convert import wear_load_from_msg
+        from wear_reducer.msg_convert import MessageLayoutError, wear_load_from_msg
 
         if not self.active:  # held (not taken) until the next activation
             self._held.append(msg)
             return
+        try:
+            d = wear_load_from_msg(msg)
+        except MessageLayoutError as exc:
+            self.rejected.count(T_LOAD, f"undecodable: {exc}")
+            return
+        why = self.load_problem(d)
+        if why:
+            self.rejected.count(T_LOAD, why)
+            return
         self.counts[T_LOAD] += 1
-        d = wear_load_from_msg(msg)
         self.update(d["block_index"], d["mesh_cycles"], d["mean_sun_planet_force"], d["end_time"], d["flank_loads"])
+
+    def load_problem(self, d: dict) -> str:
+        """'' when a WearLoad may wear the reducer: the next block in sim_node's sequence (one
+        answer per block, never one back: a replay), finite loads and cycles >= 0, a block
+        that ends after it starts and not before the last one ended."""
+        b = d["block_index"]
+        if b <= self.block_index:
+            return f"block {b} not after block {self.block_index}, the last one taken"
+        vals = (d["mesh_cycles"], d["mean_sun_planet_force"], d["mean_planet_ring_force"], d["start_time"],
+                d["end_time"])
+        if not all(math.isfinite(v) for v in vals) or d["mesh_cycles"] < 0:
+            return "mesh_cycles, loads and times: allowed finite, mesh_cycles >= 0"
+        if d["end_time"] < d["start_time"] or d["end_time"] < self.sim_time:
+            return (f"block {b} spans {d['start_time']:.9g}-{d['end_time']:.9g} s: allowed a span that ends after it "
+                    f"starts and not before {self.sim_time:.9g} s")
+        fl = d["flank_loads"]
+        if fl is not None and not all(np.all(np.isfinite(np.asarray(v))) for v in fl.values()):
+            return "flank loads not finite"
+        return ""
 
     def update(self, block: int, mesh_cycles: float, mean_force_n: float, end_time_s: float,
                flank_loads: dict | None = None) -> None:

@@ -62,9 +62,11 @@ class WearObserverNode(Node):
         self._t_last = 0.0
         self.estimates = 0
         self.latest: dict | None = None
-        self.pub = self.create_publisher(WearEstimate, topic_name(T_ESTIMATE), qos_profile("latched", 100))
-        sub = self.create_subscription(SensorSamples, topic_name(T_SENSORS), self._on_sensors,
-                                       qos_profile("reliable", 1000))
+        from wear_reducer.seal import sealed_publisher, sealed_subscription
+
+        self.pub = sealed_publisher(self, self.create_publisher(WearEstimate, topic_name(T_ESTIMATE),
+                                                                qos_profile("latched", 100)), T_ESTIMATE)
+        sub = sealed_subscription(self, SensorSamples, T_SENSORS, self._on_sensors, qos_profile("reliable", 1000))
         self.counts, self.margin, self.diagnostics, self.progress = sensor_reader(
             self, sub, T_SENSORS, self.pub, "observer", lambda: {"estimates": self.estimates}, cfg["ready_subscribers"])
 
