@@ -213,14 +213,28 @@ class AnalysisNode(ManagedNode):
 
     def _activate(self) -> None:
         """Publish the estimates held while inactive, then take the held messages, in order."""
+        # the held messages first, then the node takes new ones itself: a message that arrives
+        # meanwhile (another executor thread) is held too and taken in its turn, never before
+        # older ones (which would then read as going back in time)
+        while True:
+            with self._state_lock:
+                held_in, self._held_in = self._held_in, []
+                if not held_in:
+                    held, self._held_out = self._held_out, []  # estimates finished while inactive
+                    for msg in held:
+                        self.pub.publish(msg)
+                    self.active = True
+                    break
+            for handler, data in held_in:
+                handler(data, replay=True)
+
+    def _hold(self, handler, data) -> bool:
+        """Hold a message that arrives while the node is not taking them (True: held)."""
         with self._state_lock:
-            held, self._held_out = self._held_out, []
-            for msg in held:
-                self.pub.publish(msg)
-            self.active = True
-        held_in, self._held_in = self._held_in, []
-        for handler, data in held_in:
-            handler(data)
+            if self.active:
+                return False
+            self._held_in.append((handler, data))
+            return True
 
     def _deactivate(self) -> None:
         with self._state_lock:
@@ -251,25 +265,18 @@ class AnalysisNode(ManagedNode):
             self.rejected.count(topic, why)
         return not why
 
-    def _on_state_raw(self, data: bytes) -> None:
-        if not self._sealed(data, T_STATE):
-            return
-        if not self.active:
-            self._held_in.append((self._on_state_raw, data))
+    def _on_state_raw(self, data: bytes, replay: bool = False) -> None:
+        if not replay and (not self._sealed(data, T_STATE) or self._hold(self._on_state_raw, data)):
             return
         self._on_state(self._dec_state(data))
 
-    def _on_poincare_raw(self, data: bytes) -> None:
-        if not self._sealed(data, T_POINCARE):
-            return
-        if not self.active:
-            self._held_in.append((self._on_poincare_raw, data))
+    def _on_poincare_raw(self, data: bytes, replay: bool = False) -> None:
+        if not replay and (not self._sealed(data, T_POINCARE) or self._hold(self._on_poincare_raw, data)):
             return
         self._on_poincare(self._dec_poincare(data))
 
-    def _on_operating_point_msg(self, msg) -> None:
-        if not self.active:
-            self._held_in.append((self._on_operating_point_msg, msg))
+    def _on_operating_point_msg(self, msg, replay: bool = False) -> None:
+        if not replay and self._hold(self._on_operating_point_msg, msg):
             return
         from wear_reducer.msg_convert import MessageLayoutError, operating_point_from_msg
 
@@ -281,14 +288,17 @@ class AnalysisNode(ManagedNode):
             return
         with self._lock:
             ts, ws, qs = self._op
-            stale = self._op_ended or (ts and d["stamp"] <= ts[-1])
+            stale = self._op_ended or bool(ts and d["stamp"] <= ts[-1])  # bool: not the list itself
+            if stale and ts and d["stamp"] == ts[-1] and d["motor_speed"] == ws[-1] and d["motor_torque"] == qs[-1]:
+                return  # the last sample again (delivered twice around activation): nothing new
             if not stale:
                 ts.append(d["stamp"])
                 ws.append(d["motor_speed"])
                 qs.append(d["motor_torque"])
                 self._op_ended = bool(d["last"])
         if stale:  # as sim_node's ScheduleBuffer: only increasing stamps, nothing after the last
-            self.rejected.count(T_OPERATING_POINT, "stamp not after the last sample, or after the last one")
+            self.rejected.count(T_OPERATING_POINT, "a sample after the one flagged last" if self._op_ended else
+                                f"stamp {d['stamp']:.9g} s not after the last sample's {ts[-1]:.9g} s")
             return
         self._dispatch()
 
