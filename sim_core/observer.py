@@ -312,27 +312,68 @@ def _interval(G: np.ndarray, h: np.ndarray, coef: np.ndarray, level: float) -> t
 
 
 def samples_from_csv(path: str) -> SensorSamples:
-    """Sensor readings from a CSV with the header :data:`CSV_COLUMNS` (any order; SI units)."""
+    """Sensor readings from a CSV with the header :data:`CSV_COLUMNS` (any order; SI units).
+
+    A bad value is refused with its place, line (the header is line 1) and column, since a
+    sensor export of hours has millions of rows: a ragged row, a value that is not a number or
+    not finite, time_s not increasing, a file that is not UTF-8 text (a binary file)."""
     import csv
 
-    with open(path, newline="") as fh:
+    def bad(where: str, allowed: str) -> ParameterError:
+        return ParameterError("signals", path, f"{allowed} ({where})")
+
+    with open(path, newline="", encoding="utf-8") as fh:
         rd = csv.reader(fh)
         try:
-            head = [h.strip() for h in next(rd)]
-        except StopIteration:
-            raise ParameterError("signals", path, f"a CSV with the header {', '.join(CSV_COLUMNS)}") from None
-        missing = [c for c in CSV_COLUMNS if c not in head]
-        if missing:
-            raise ParameterError("signals", path, f"a CSV with the columns {', '.join(CSV_COLUMNS)} (missing: "
-                                 f"{', '.join(missing)})")
-        rows = [r for r in rd if r]
-    try:
-        a = np.array([[float(r[head.index(c)]) for c in CSV_COLUMNS] for r in rows], dtype=float).reshape(-1, 6)
-    except (ValueError, IndexError) as exc:
-        raise ParameterError("signals", path, f"numbers in every column ({exc})") from None
-    if a.shape[0] and (not np.all(np.isfinite(a)) or np.any(np.diff(a[:, 0]) <= 0)):
-        raise ParameterError("signals", path, "finite values and increasing time_s")
+            try:
+                head = [h.strip() for h in next(rd)]
+            except StopIteration:
+                raise ParameterError("signals", path, f"a CSV with the header {', '.join(CSV_COLUMNS)}") from None
+            missing = [c for c in CSV_COLUMNS if c not in head]
+            if missing:
+                raise ParameterError("signals", path, f"a CSV with the columns {', '.join(CSV_COLUMNS)} (missing: "
+                                     f"{', '.join(missing)})")
+            cols = [head.index(c) for c in CSV_COLUMNS]
+            rows: list[list[float]] = []
+            lines: list[int] = []
+            for r in rd:
+                if not r:
+                    continue
+                if len(r) != len(head):
+                    raise bad(f"line {rd.line_num}: {len(r)} values, the header has {len(head)} columns",
+                              f"a row of {len(head)} values")
+                vals = []
+                for c, k in zip(CSV_COLUMNS, cols):
+                    try:
+                        v = float(r[k])
+                    except ValueError:
+                        raise bad(f"line {rd.line_num}, column {c}: {r[k].strip()[:40]!r}", "numbers") from None
+                    if not math.isfinite(v):
+                        raise bad(f"line {rd.line_num}, column {c}: {r[k].strip()}", "finite numbers")
+                    vals.append(v)
+                if rows and vals[0] <= rows[-1][0]:
+                    raise bad(f"line {rd.line_num}, column time_s: {r[cols[0]].strip()} after "
+                              f"{rows[-1][0]!r} on line {lines[-1]}", "increasing time_s")
+                rows.append(vals)
+                lines.append(rd.line_num)
+        except UnicodeDecodeError:
+            raise bad(_first_undecodable(path), "a UTF-8 text CSV") from None
+        except csv.Error as exc:
+            raise bad(f"line {rd.line_num}: {exc}", "a CSV") from None
+    a = np.array(rows, dtype=float).reshape(-1, 6)
     return SensorSamples(*(a[:, k].copy() for k in range(6)))
+
+
+def _first_undecodable(path: str) -> str:
+    """Where a file stops being UTF-8: the text layer decodes ahead of the CSV reader in blocks,
+    so its error does not tell the line; line by line does (no UTF-8 sequence holds a newline)."""
+    with open(path, "rb") as fh:
+        for n, line in enumerate(fh, 1):
+            try:
+                line.decode("utf-8")
+            except UnicodeDecodeError as exc:
+                return f"line {n}, byte {exc.start + 1}: {exc.reason}; a binary file?"
+    return "not UTF-8"
 
 
 def samples_to_csv(samples: SensorSamples, path: str) -> None:

@@ -172,3 +172,30 @@ def test_bad_settings_name_the_parameter() -> None:
         ObserverSettings(torque_fraction=1.5)
     with pytest.raises(ParameterError, match="cycles"):
         ReversalTest(cycles=0)
+
+
+def test_a_bad_csv_value_is_named_by_line_and_column(tmp_path) -> None:
+    """estimate-wear's CSV: a ragged row, a word, a NaN, time going back and a binary file are
+    each refused with the line (the header is line 1) and the column; the command says it in one
+    line (exit 2)."""
+    head = "time_s,motor_angle_rad,motor_speed_rad_s,wheel_angle_rad,wheel_speed_rad_s,motor_torque_nm\n"
+    good = "0,0,0,0,0,0\n0.1,0,0,0,0,1\n"
+    cases = {
+        "ragged": (head + good + "0.2,0,0\n", "line 4: 3 values, the header has 6 columns"),
+        "word": (head + good + "0.2,0,0,0,0,abc\n", "line 4, column motor_torque_nm: 'abc'"),
+        "nan": (head + good + "0.2,0,0,0,nan,0\n", "finite numbers (line 4, column wheel_speed_rad_s: nan)"),
+        "order": (head + good + "0.05,0,0,0,0,0\n", "increasing time_s (line 4, column time_s: 0.05 after 0.1 on line 3)"),
+    }
+    for name, (text, where) in cases.items():
+        p = tmp_path / f"{name}.csv"
+        p.write_text(text)
+        with pytest.raises(ParameterError) as e:
+            samples_from_csv(str(p))
+        assert where in str(e.value) and "signals" in str(e.value), (name, str(e.value))
+    binary = tmp_path / "binary.csv"
+    binary.write_bytes(head.encode() + bytes(range(128, 256)) * 8)
+    with pytest.raises(ParameterError, match=r"a UTF-8 text CSV \(line 2, byte 1: invalid start byte; a binary file\?\)"):
+        samples_from_csv(str(binary))
+    r = subprocess.run([sys.executable, "-m", "sim_core.cli", "estimate-wear", "--signals", str(binary)],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2 and "UTF-8" in r.stderr and "Traceback" not in r.stderr, r.stderr
