@@ -134,3 +134,58 @@ def test_truncated_file_recovers_every_finished_chunk(tmp_path, ser):
     whole = recover_mcap(full)
     assert whole["complete"] is True and whole["error"] is None and len(whole["messages"]) == 50
     shutil.rmtree(tmp_path / "run")
+
+
+def test_a_full_disk_ends_the_sink_with_whole_records_and_no_empty_file(tmp_path, ser, monkeypatch):
+    """ENOSPC injected into the sink's writes after a byte budget (a disk that fills): the
+    write that fails returns False instead of raising into the recorder's callback, the owner
+    is told once, the file is cut back to its last whole record (every message of the chunks
+    written before reads back, the partial chunk's bytes are free again), close() writes
+    nothing more and raises nothing, and neither a temporary nor an empty file is left; a
+    sink that fails on its first file's header leaves no file at all."""
+    import errno
+    import os
+
+    from mcap_ros2.decoder import DecoderFactory
+
+    from wear_reducer import mcap_sink
+    from wear_reducer.mcap_sink import recover_mcap
+
+    real = os.write
+    budget = {"left": 0}
+
+    def write(fd, b):  # a disk with `left` bytes free, as a real one: a short write, then ENOSPC
+        if budget["left"] <= 0:
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+        n = real(fd, bytes(b[:budget["left"]]))
+        budget["left"] -= n
+        return n
+
+    monkeypatch.setattr(mcap_sink.os, "write", write)
+    budget["left"] = 3 * 4096 + 700  # the header and about three chunks of 4 kB
+    sink = _sink(tmp_path, chunk_size=4096)
+    told = []
+    sink.on_write_error = lambda: told.append(sink.write_error)
+    results = [sink.write("/reducer/state", 10 + i, ser(make_message("state", i, 20))) for i in range(60)]
+    assert True in results and results[-1] is False
+    first_false = results.index(False)
+    assert all(results[:first_false]) and not any(results[first_false:])
+    assert len(told) == 1 and told[0].errno == errno.ENOSPC and sink.write_error is told[0]
+    sink.flush()
+    sink.close()  # nothing more written, nothing raised
+    path = sink.failed_file
+    assert path is not None and path.is_file()
+    got = recover_mcap(path)
+    assert got["complete"] is False and got["messages"]
+    dec = DecoderFactory().decoder_for("cdr", next(iter(got["schemas"].values())))
+    ids = [int(dec(m.data).header.frame_id.split(":")[1]) for m in got["messages"]]
+    assert ids == list(range(len(ids)))  # the first messages, in order, none garbled
+    assert path.stat().st_size == sink.bytes_written  # the partial chunk was cut off again
+    assert not [p for p in (tmp_path / "run").iterdir() if p.suffix == ".tmp" or p.stat().st_size == 0]
+
+    budget["left"] = 20  # a full disk from the start: the header does not fit
+    empty = _sink(tmp_path / "again", chunk_size=4096)
+    assert empty.write("/reducer/state", 10, ser(make_message("state", 0, 20))) is False
+    assert empty.write_error is not None and empty.write_error.errno == errno.ENOSPC
+    empty.close()
+    assert not list((tmp_path / "again" / "run").iterdir())

@@ -22,6 +22,13 @@ of every split file, so a topic without messages is in every file's channels.
 
 ``metadata.yaml`` (rosbag2 layout, version 9) is rewritten at every split and on
 close, so the folder opens as a rosbag2 bag too.
+
+A write that fails (a full disk: ENOSPC) ends the sink instead of raising into the
+recorder's callbacks: the partial record is cut off again (the file ends at its last whole
+record, readable as after SIGKILL, and the space is free for the run's summary), nothing
+more is written (no summary: it would not fit), a file that holds no message chunk is
+removed, and :attr:`McapSink.write_error` tells what happened (the recorder then exits
+with ``run_outcome.EXIT_DISK_FULL``).
 """
 
 from __future__ import annotations
@@ -66,8 +73,16 @@ class _UnbufferedFile:
     def write(self, b: bytes | bytearray | memoryview) -> int:
         view = memoryview(b)
         n = 0
-        while n < len(view):
-            n += os.write(self._fd, view[n:])
+        try:
+            while n < len(view):
+                n += os.write(self._fd, view[n:])
+        except OSError:
+            if n:  # a record cut short: cut it off, the file ends at its last whole record
+                try:
+                    os.ftruncate(self._fd, self.pos)
+                except OSError:
+                    pass
+            raise
         self.pos += n
         return n
 
@@ -148,6 +163,11 @@ class McapSink:
         self.last_write_s: float | None = None  # time.monotonic() of the last write
         self.dropped_after_close = 0
         self.closed = False
+        self.write_error: OSError | None = None  # the write that ended the sink (a full disk), if any
+        self.failed_file: Path | None = None  # the file it was writing
+        self.on_write_error: Any = None  # called (no argument) once, after a write failed
+        self._open_path: Path | None = None  # the file open for writing
+        self._pos_at_open = 0  # its bytes before its first chunk (header, schemas, channels)
         self._final_metadata: dict[str, dict[str, str]] = {}  # Metadata records written on close
 
     # -- public --------------------------------------------------------------------------
@@ -179,7 +199,12 @@ class McapSink:
                 return
             if info.topic not in self._bag_topics:
                 self._channels_known[info.topic] = info
-            self._create_topic(info.topic)
+            try:
+                self._create_topic(info.topic)
+                return
+            except OSError as exc:
+                self._failed(exc)
+        self._notify()
 
     def in_bag(self, topic: str) -> bool:
         """The topic has been created (a channel written or a message recorded)."""
@@ -192,52 +217,68 @@ class McapSink:
         return self._closed_bytes + (stream.pos if stream is not None else 0)
 
     def write(self, topic: str, log_time_ns: int, data: bytes, publish_time_ns: int = 0) -> bool:
-        """Append one serialized message; False (and counted) if the sink is already closed."""
+        """Append one serialized message; False (and counted) if the sink is already closed
+        or this write failed (:attr:`write_error`)."""
         with self._lock:
             if self.closed:
                 self.dropped_after_close += 1
                 return False
-            if self._writer is None:
-                self._open_next()
-            else:
-                f = self._files[-1]
-                if f.count and self.max_duration_ns and log_time_ns - f.start_ns >= self.max_duration_ns:
-                    self._rotate()
-                elif self.max_bytes and self._size_estimate() + len(data) + _MSG_RECORD_OVERHEAD > self.max_bytes and f.count:
-                    self._rotate()
-            writer, stream = self._writer, self._stream
-            assert writer is not None and stream is not None  # opened above
-            cid = self._file_channels.get(topic)
-            if cid is None:
-                self._bag_topics.setdefault(topic, None)
-                cid = self._register(topic)
-            seq = self._seq.get(topic, 0) + 1
-            self._seq[topic] = seq
-            writer.add_message(cid, log_time_ns, data, publish_time_ns or log_time_ns, sequence=seq & 0xFFFFFFFF)
+            try:
+                return self._write_locked(topic, log_time_ns, data, publish_time_ns)
+            except OSError as exc:
+                self._failed(exc)
+        self._notify()
+        return False
+
+    def _write_locked(self, topic: str, log_time_ns: int, data: bytes, publish_time_ns: int) -> bool:
+        """The body of write(), under its lock: a message counts once it is handed to the writer."""
+        if self._writer is None:
+            self._open_next()
+        else:
             f = self._files[-1]
-            if f.count == 0:
-                f.start_ns = f.end_ns = log_time_ns
-            else:
-                f.start_ns = min(f.start_ns, log_time_ns)
-                f.end_ns = max(f.end_ns, log_time_ns)
-            f.count += 1
-            f.topic_counts[topic] = f.topic_counts.get(topic, 0) + 1
-            self.message_count += 1
-            now = time.monotonic()
-            if self.first_write_s is None:
-                self.first_write_s = now
-            self.last_write_s = now
-            if stream.pos != self._pos_at_pending:
-                self._pos_at_pending = stream.pos
-                self._pending = 0
-            self._pending += len(data) + _MSG_RECORD_OVERHEAD
-            return True
+            if f.count and self.max_duration_ns and log_time_ns - f.start_ns >= self.max_duration_ns:
+                self._rotate()
+            elif self.max_bytes and self._size_estimate() + len(data) + _MSG_RECORD_OVERHEAD > self.max_bytes and f.count:
+                self._rotate()
+        writer, stream = self._writer, self._stream
+        assert writer is not None and stream is not None  # opened above
+        cid = self._file_channels.get(topic)
+        if cid is None:
+            self._bag_topics.setdefault(topic, None)
+            cid = self._register(topic)
+        seq = self._seq.get(topic, 0) + 1
+        self._seq[topic] = seq
+        writer.add_message(cid, log_time_ns, data, publish_time_ns or log_time_ns, sequence=seq & 0xFFFFFFFF)
+        f = self._files[-1]
+        if f.count == 0:
+            f.start_ns = f.end_ns = log_time_ns
+        else:
+            f.start_ns = min(f.start_ns, log_time_ns)
+            f.end_ns = max(f.end_ns, log_time_ns)
+        f.count += 1
+        f.topic_counts[topic] = f.topic_counts.get(topic, 0) + 1
+        self.message_count += 1
+        now = time.monotonic()
+        if self.first_write_s is None:
+            self.first_write_s = now
+        self.last_write_s = now
+        if stream.pos != self._pos_at_pending:
+            self._pos_at_pending = stream.pos
+            self._pending = 0
+        self._pending += len(data) + _MSG_RECORD_OVERHEAD
+        return True
 
     def flush(self) -> None:
         """Finish the open chunk and hand it to the OS (bounds what SIGKILL can lose)."""
         with self._lock:
-            if self._writer is not None and not self.closed:
+            if self._writer is None or self.closed:
+                return
+            try:
                 self._writer.flush()
+                return
+            except OSError as exc:
+                self._failed(exc)
+        self._notify()
 
     def set_final_metadata(self, name: str, values: dict[str, str]) -> None:
         """A Metadata record ``name`` (string values) written into the last file on close."""
@@ -250,12 +291,50 @@ class McapSink:
             if self.closed:
                 return
             self.closed = True
-            if self._writer is not None:
-                for name, values in self._final_metadata.items():
-                    self._writer.add_metadata(name, values)
-            self._write_rosbag2_record(final=True)
-            self._finish_file()
-            self._write_metadata()
+            try:
+                if self._writer is not None:
+                    for name, values in self._final_metadata.items():
+                        self._writer.add_metadata(name, values)
+                self._write_rosbag2_record(final=True)
+                self._finish_file()
+                self._write_metadata()
+                return
+            except OSError as exc:
+                self._failed(exc)
+        self._notify()
+
+    def _failed(self, exc: OSError) -> None:
+        """A write failed (under the lock): end the sink without writing anything more (a
+        summary would not fit on a full disk); the open file keeps its whole records, and a
+        file without a message chunk is removed (an empty or header-only file is no recording)."""
+        first = self.write_error is None
+        if first:
+            self.write_error = exc
+        self.closed = True
+        stream, self._writer, self._stream = self._stream, None, None
+        if stream is not None:
+            path = self._open_path
+            if first:
+                self.failed_file = path
+            written = stream.pos
+            self._closed_bytes += written
+            stream.close()
+            if path is not None and written <= self._pos_at_open:
+                try:
+                    path.unlink()
+                except OSError:
+                    pass
+        tmp = self.folder / "metadata.yaml.tmp"
+        try:
+            tmp.unlink()
+        except OSError:
+            pass
+
+    def _notify(self) -> None:
+        """The owner's on_write_error, once, outside the lock."""
+        cb, self.on_write_error = self.on_write_error, None
+        if cb is not None and self.write_error is not None:
+            cb()
 
     # -- internals -----------------------------------------------------------------------
     def _size_estimate(self) -> int:
@@ -269,6 +348,7 @@ class McapSink:
         if path.exists():
             raise SinkError(f"split file {path} exists already (first_index = {self.first_index})")
         self._stream = stream = _UnbufferedFile(path)
+        self._open_path, self._pos_at_open = path, 1 << 62  # a failure before the header is whole removes it
         # An IO to mcap's Writer by duck typing (a real IO it would wrap in a BufferedWriter).
         self._writer = writer = Writer(cast("IO[bytes]", stream), chunk_size=self.chunk_size,
                                        compression=COMPRESSIONS[self.compression])
@@ -287,6 +367,7 @@ class McapSink:
         for topic in self._bag_topics:
             self._register(topic)
         self._pending, self._pos_at_pending = 0, stream.pos
+        self._pos_at_open = stream.pos
 
     def _create_topic(self, topic: str) -> None:
         self._bag_topics.setdefault(topic, None)
@@ -389,9 +470,13 @@ class McapSink:
 
         meta = {"rosbag2_bagfile_information": self.bag_metadata(final=True)}
         tmp = self.folder / "metadata.yaml.tmp"
-        with open(tmp, "w", encoding="utf-8") as fh:
-            yaml.safe_dump(meta, fh, sort_keys=False)
-        os.replace(tmp, self.folder / "metadata.yaml")
+        try:
+            with open(tmp, "w", encoding="utf-8") as fh:
+                yaml.safe_dump(meta, fh, sort_keys=False)
+            os.replace(tmp, self.folder / "metadata.yaml")
+        except OSError:
+            tmp.unlink(missing_ok=True)  # the last whole metadata.yaml stays; no temporary file left
+            raise
 
 
 def validate_sink_settings(*, max_bytes: Any, max_duration: Any, chunk_size: Any, compression: Any) -> None:

@@ -13,7 +13,11 @@
 * deactivate holds what arrives (not written, not counted as taken: a sim_node that waits
   for the recorder then holds within its in-flight window) and activate writes it first,
   so nothing received is lost; cleanup (and shutdown) finishes the files and prints the
-  summary; a recorder process that is shut down (finalized) exits 0.
+  summary; a recorder process that is shut down (finalized) exits 0;
+* a write that fails (a full disk) stops the recording at once: what is on disk stays
+  readable up to its last whole record (mcap_sink), the process says so in one line and
+  exits with ``run_outcome.EXIT_DISK_FULL``, which tells the twin not to start a recorder
+  into the same disk.
 
 With ``autostart`` (default true) it configures and activates at start, as the recorder
 always did; the twin's manager starts it with ``-p autostart:=false``.
@@ -39,7 +43,8 @@ __all__ = ["ManagedRecorder", "run_managed"]
 class ManagedRecorder(ManagedNode):
     """The recorder node; ``flags``: the command line's settings (defaults of the parameters)."""
 
-    def __init__(self, flags: RecorderConfig, log: Callable[[str], Any] = print, **kw: Any) -> None:
+    def __init__(self, flags: RecorderConfig, log: Callable[[str], Any] = print,
+                 on_write_error: Callable[[], None] | None = None, **kw: Any) -> None:
         from rclpy.parameter import Parameter
 
         # --use-sim-time wins over the parameter, as rosbag2's (a parameter override)
@@ -47,6 +52,8 @@ class ManagedRecorder(ManagedNode):
         super().__init__(NODE_NAME, (AUTOSTART,), None, lambda _changes: None, parameter_overrides=over, **kw)
         self.flags = flags
         self.log = log
+        self.on_write_error = on_write_error  # a write failed: the process should stop (run_managed)
+        self.write_error: str = ""  # what failed, for the exit line
         self.rec: RecorderNode | None = None
         self._values: dict[str, Any] = {}
         try:
@@ -58,9 +65,19 @@ class ManagedRecorder(ManagedNode):
     def _configure(self, cfg: dict) -> None:
         conf = _read_parameters(self, self.flags, self._values)
         self.rec = RecorderNode(conf, node=self, log=self.log, taking=False)
+        self.rec.sink.on_write_error = self._write_failed
         self.log(f"recorder: {self.get_fully_qualified_name()}: " + ", ".join(
             f"{k}={v!r}" for k, v in _config_summary(conf).items()))
         self.log(f"recorder: recording to {self.rec.sink.folder} (pid {os.getpid()})")
+
+    def _write_failed(self) -> None:
+        """The sink could not write (it has ended itself): say what, once, and stop the process."""
+        sk = self.rec.sink if self.rec is not None else None
+        exc = sk.write_error if sk is not None else None
+        where = f" {sk.failed_file}" if sk is not None and sk.failed_file is not None else ""
+        self.write_error = f"writing{where} failed: {exc}" if exc is not None else "a write failed"
+        if self.on_write_error is not None:
+            self.on_write_error()
 
     def _activate(self) -> None:
         self.active = True
@@ -104,6 +121,7 @@ class ManagedRecorder(ManagedNode):
 
 def run_managed(flags: RecorderConfig, argv: Sequence[str] | None = None) -> int:
     """recorder_node's process: the managed recorder until SIGINT/SIGTERM or its shutdown."""
+    from wear_reducer.run_outcome import EXIT_DISK_FULL
     from wear_reducer.runtime import ros_session, serve_until_stopped
 
     rc = 0
@@ -111,7 +129,8 @@ def run_managed(flags: RecorderConfig, argv: Sequence[str] | None = None) -> int
         node = None
         try:
             try:
-                node = ManagedRecorder(flags, log=lambda m: print(m, flush=True))
+                node = ManagedRecorder(flags, log=lambda m: print(m, flush=True),
+                                       on_write_error=lambda: stop.set("write error"))
             except (ParamError, ValueError) as exc:  # RecorderConfigError, SinkError: the reason
                 print(f"recorder_node: error: {exc}", file=sys.stderr, flush=True)
                 return 2
@@ -122,5 +141,9 @@ def run_managed(flags: RecorderConfig, argv: Sequence[str] | None = None) -> int
         finally:
             if node is not None:
                 node.finish(f" on {stop.first}" if stop.first else "")
+                if node.write_error:
+                    print(f"recorder_node: error: {node.write_error}; recording stopped (the file is readable up "
+                          f"to its last whole chunk)", file=sys.stderr, flush=True)
+                    rc = EXIT_DISK_FULL
                 node.destroy_node()
     return rc

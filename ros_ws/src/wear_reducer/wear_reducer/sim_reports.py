@@ -150,7 +150,9 @@ class SimReports:
                 lv = int.from_bytes(level, "little") if isinstance(level, bytes) else int(level)
                 json.dump({**vals, "level": lv, "message": msg}, f, indent=1)
             os.replace(tmp, path)
-        except OSError as exc:
+        except OSError as exc:  # a full disk: no temporary file left behind, an older report_file kept
+            if os.path.exists(tmp):
+                os.unlink(tmp)
             self.get_logger().warning(f"report_file {path!r} not written: {exc}")
 
     def diagnostics_values(self) -> tuple[Any, str, dict[str, str]]:

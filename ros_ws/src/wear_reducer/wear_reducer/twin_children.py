@@ -78,6 +78,18 @@ def rerun_arguments(rrd_path, profile: dict | None = None) -> list:
     extra = ["--profile-json", json.dumps(profile)] if profile and profile.get("profile", "full") != "full" else []
     return ["--rrd", str(rrd_path), *extra]
 
+def last_error_line(log_path: Path) -> str:
+    """The last ``error:`` line of a child's log, without the program's name (its reason)."""
+    try:
+        lines = log_path.read_text(errors="replace").splitlines()
+    except OSError:
+        return ""
+    for line in reversed(lines[-200:]):
+        if "error:" in line:
+            return line.split("error:", 1)[1].strip()
+    return ""
+
+
 class Child:
     """A child process (its own session: a Ctrl-C in the terminal reaches only the twin,
     which stops the children in order) with its output collected to a log file."""
@@ -203,15 +215,20 @@ class Monitor:
 
 
 class Recorders:
-    """The recorder child; a new one on the next split file if it dies."""
+    """The recorder child; a new one on the next split file if it dies, but not into a full
+    disk: a recorder whose write failed (it exits with run_outcome.EXIT_DISK_FULL) or one that
+    died with less than ``min_free_bytes`` free is not replaced, and ``write_failed`` says why."""
 
     def __init__(self, py: str, env: dict, run_dir: Path, mcap_dir: Path, params: dict, node_args=(),
-                 profile: dict | None = None):
+                 profile: dict | None = None, min_free_bytes: float = 0.0):
         self.py, self.env, self.run_dir, self.mcap_dir = py, env, run_dir, mcap_dir
         self.params = params
         self.profile = profile
         self.node_args = list(node_args)
+        self.min_free_bytes = min_free_bytes
         self.restarts = 0
+        self.write_failed: str | None = None  # the recorder could not write: the run ends (disk full)
+        self.exit_code: int | None = None  # of the recorder that was not replaced
         self.child = self._start()
 
     def _start(self) -> Child:
@@ -222,10 +239,19 @@ class Recorders:
         return Child(RECORDER[1], args, self.env, self.run_dir)
 
     def check(self) -> str | None:
-        """Restart a dead recorder; returns what happened, if anything."""
-        if self.child.alive():
+        """Restart a dead recorder; returns what happened, if anything (with ``write_failed``
+        set when it was not restarted)."""
+        if self.write_failed is not None or self.child.alive():
             return None
         rc = self.child.wait(1.0)
+        from wear_reducer.run_outcome import EXIT_DISK_FULL, free_bytes
+
+        free = free_bytes(self.mcap_dir)
+        if rc == EXIT_DISK_FULL or free < self.min_free_bytes:
+            self.exit_code = rc
+            why = last_error_line(self.child.log_path).split("; ")[0] or f"{free / 1e6:.3g} MB free"
+            self.write_failed = why
+            return f"the recorder exited with {rc} ({why}): not restarted, the run stops"
         self.restarts += 1
         self.child = self._start()
         return f"the recorder exited with {rc}; recorder {self.restarts + 1} records on the next split file"
