@@ -45,6 +45,7 @@ import sys
 import time
 from pathlib import Path
 
+from wear_reducer import run_outcome as ro
 from wear_reducer.scenarios import READERS, SCENARIOS, build_config, wire
 from wear_reducer.topics import namespace_args
 from wear_reducer.twin_children import (
@@ -219,9 +220,24 @@ def _run(a) -> int:
             print(f"wear-reducer twin: error: --rerun needs wear_reducer.rerun_sink, which is not available ({exc})",
                   file=sys.stderr)
             return 2
-    run_dir.mkdir(parents=True, exist_ok=True)
-    (run_dir / "config.json").write_text(json.dumps({"scenario": a.scenario, "layout": a.layout,
-                                                     "namespace": "/" + ns, "ros_args": extra, **cfg}, indent=2))
+    rate = _recording_rate(a, cfg) if record or a.rerun else 0.0
+    try:
+        why = ro.space_problem(logs, rate, cfg["sim_duration_s"]) if rate > 0 else None
+        if why:
+            print(f"wear-reducer twin: error: {why}", file=sys.stderr)
+            return ro.EXIT_DISK_FULL
+        run_dir.mkdir(parents=True, exist_ok=True)
+        ro.atomic_write_text(run_dir / "config.json", json.dumps(
+            {"scenario": a.scenario, "layout": a.layout, "namespace": "/" + ns, "ros_args": extra, **cfg}, indent=2))
+    except OSError as exc:
+        print(f"wear-reducer twin: error: {run_dir / 'config.json'} cannot be written: {exc}", file=sys.stderr)
+        return ro.EXIT_DISK_FULL if ro.is_disk_full(exc) else ro.EXIT_REFUSED
+    if cfg["sim_duration_s"] <= 0:  # said at the start: a run without an end is a choice, not an accident
+        span = ro.free_bytes(run_dir) / rate if rate > 0 else 0.0
+        held = f"; the free space holds about {span:.0f} s of simulated time of its recording" if span >= 10 else \
+            f"; the free space holds about {span:.2g} s of simulated time of its recording" if rate > 0 else ""
+        limit = f" or --duration {a.duration:g} s of wall time" if a.duration else ""
+        print(f"twin: no simulated end (--sim-duration 0): runs until Ctrl-C{limit}{held}", flush=True)
     profile = _root() / "ros_ws" / "src" / "wear_reducer" / "config" / "fastdds.xml"
     if profile.is_file():  # the transport settings the flow control is sized for (config/fastdds.xml)
         os.environ.setdefault("FASTRTPS_DEFAULT_PROFILES_FILE", str(profile))
@@ -237,7 +253,7 @@ def _run(a) -> int:
     rclpy.init(args=["--ros-args", *node_args] if node_args else None, signal_handler_options=no_signal_handlers())
     nodes: list = []
     ex = make_executor()
-    rc = 0
+    ending = ro.Ending("failed", message="the twin stopped before its nodes were up")
     t_start = time.monotonic()
     summary: dict = {"run_dir": str(run_dir), "scenario": a.scenario, "layout": a.layout}
     sim_child = None
@@ -253,7 +269,7 @@ def _run(a) -> int:
         ex.add_node(monitor_node)
         if record:
             recorders = Recorders(py, env, run_dir, mcap_dir, params, [*tool_args, "-p", "autostart:=false"],
-                                  profile=cfg["record_profile"])
+                                  profile=cfg["record_profile"], min_free_bytes=rate * ro.MIN_FREE_SIM_S)
         if a.rerun:
             sink_args = rerun_arguments(rrd_path, cfg["record_profile"])
             children.append(Child(RERUN_SINK[1], [py, "-m", f"wear_reducer.{RERUN_SINK[0]}", *sink_args,
@@ -310,17 +326,44 @@ def _run(a) -> int:
         summary["bring_up"] = {**manager.timings, "lost_answers": manager.lost_answers}
         if why:
             print(f"twin: {why}", file=sys.stderr)
-            rc = 2 if "configure failed" in why else 1
+            ending = ro.Ending("refused" if "configure failed" in why else "failed", message=why)
         else:
             manager.states.clear()  # from now on a node that goes unconfigured or finalized ends the run
-            rc = _watch(a, cfg, monitor, ex, nodes, children, sim_child, recorders, stop, t_start, summary,
-                        lambda: manager.bring_up(targets[:1]), manager.left)
+            ending = _watch(a, cfg, monitor, ex, nodes, children, sim_child, recorders, stop, t_start, summary,
+                            lambda: manager.bring_up(targets[:1]), manager.left, run_dir, rate)
             summary["bring_up"]["lost_answers"] = manager.lost_answers  # the recorder restarts' too
     finally:
         _shutdown(ex, nodes, children, sim_child, recorders)
         if rclpy.ok():
             rclpy.shutdown()
     summary.update(_final(monitor, report_path))
+    return _finish(a, cfg, ending, summary, stop, old, recorders, run_dir, mcap_dir, rrd_path, t_start)
+
+
+def _recording_rate(a, cfg: dict) -> float:
+    """Bytes per simulated second of the run's recording (run_outcome.recording_rate) from
+    sim_node's sample rate at its starting speed (sim_core.stream.publish_decimation, as the
+    node computes it) and the recording profile."""
+    from sim_core.stream import publish_decimation
+    from wear_reducer.gear_set import gear_set
+    from wear_reducer.sim_params import PARAMS
+
+    sim = {**{s.name: s.default for s in PARAMS}, **cfg["params"]["sim_node"]}
+    n = int(sim["steps_per_period"])
+    f_step = n * cfg["mesh_frequency_hz"]
+    try:
+        dec = publish_decimation(n, f_step, float(sim["publish_rate_hz"]), float(sim["min_samples_per_period"]))
+    except ValueError:
+        return 0.0  # refused with its reason by the nodes' checks
+    return ro.recording_rate(f_step / dec, gear_set().n_planets, cfg["record_profile"] if not a.no_record else None)
+
+
+def _finish(a, cfg, ending, summary, stop, old, recorders, run_dir: Path, mcap_dir: Path, rrd_path: Path,
+            t_start: float) -> int:
+    """After the nodes are down: the outcome (summary.json, the report's status line, the exit
+    status), summary.json written before the report (whole or not at all: a report written
+    later reads the outcome from it) and again with the outputs, the report unless the disk is
+    full, and what a cut-short write left removed."""
     wall = time.monotonic() - t_start
     summary["wall_s"] = round(wall, 1)
     if stop.first:
@@ -328,16 +371,29 @@ def _run(a) -> int:
     if recorders is not None:
         summary["recorder_restarts"] = recorders.restarts
         summary["recording_profile"] = _kept(mcap_dir, cfg["record_profile"])
+    out = ro.outcome(ending, summary.get("sim_node") or {}, cfg["sim_duration_s"])
+    summary["outcome"] = out
+    rc = out["exit_code"]
+    if out["status"] != "finished":
+        dur = f" of {out['sim_duration_s']:g}" if out["sim_duration_s"] > 0 else ""
+        print(f"twin: outcome: {out['text']} ({out['sim_time_s']:.4g}{dur} s simulated)", file=sys.stderr)
+    rc = max(rc, _write_summary(run_dir, summary))
     outputs: dict = {}
-    if stop.count >= 2:
+    if out["status"] == "disk full" or rc == ro.EXIT_DISK_FULL:
+        print(f"twin: the disk is full: the report and the .rrd are not written (later, with space: "
+              f"wear-reducer replay {mcap_dir})", file=sys.stderr)
+        a.no_report = True
+    elif stop.count >= 2:
         print("twin: second interrupt: report skipped", file=sys.stderr)
         a.no_report = True
     try:
-        outputs = _postprocess(a, mcap_dir, rrd_path, run_dir, stop)
+        outputs = _postprocess(a, mcap_dir, rrd_path, run_dir, stop, out)
     except KeyboardInterrupt:
         pass
     summary["outputs"] = outputs
-    (run_dir / "summary.json").write_text(json.dumps(summary, indent=2, default=str))
+    rc = max(rc, _write_summary(run_dir, summary))
+    for p in ro.sweep(run_dir):
+        print(f"twin: removed {p} (a write cut short)", file=sys.stderr)
     for s, h in old.items():
         signal.signal(s, h)
     print(f"twin: run folder {run_dir}")
@@ -346,6 +402,16 @@ def _run(a) -> int:
     if a.json:
         print(json.dumps(summary, default=str))
     return rc
+
+
+def _write_summary(run_dir: Path, summary: dict) -> int:
+    """summary.json whole or not at all; the exit status it adds (EXIT_DISK_FULL on a full disk)."""
+    try:
+        ro.atomic_write_text(run_dir / "summary.json", json.dumps(summary, indent=2, default=str))
+    except OSError as exc:
+        print(f"twin: {run_dir / 'summary.json'} not written: {exc}", file=sys.stderr)
+        return ro.EXIT_DISK_FULL if ro.is_disk_full(exc) else ro.EXIT_FAILED
+    return ro.EXIT_OK
 
 
 def _kept(mcap_dir: Path, settings: dict) -> dict:
@@ -405,11 +471,13 @@ def _progress_info(d: dict, monitor) -> str:
 
 
 def _watch(a, cfg, monitor, ex, nodes, children, sim_child, recorders, stop, t_start, summary,
-           bring_up_recorder=None, left=None) -> int:
+           bring_up_recorder=None, left=None, run_dir: Path | None = None, rate: float = 0.0) -> ro.Ending:
     """Spin the twin's own nodes and show progress until the end (the scenario's simulated
-    duration, --duration, a signal, or a failure).  A dead recorder is replaced and the new
-    one brought up (``bring_up_recorder``: configure, activate); ``left()``: a node that
-    was cleaned up or shut down from outside (the run stops)."""
+    duration, --duration, a signal, or a failure); returns what ended the run.  A dead
+    recorder is replaced and the new one brought up (``bring_up_recorder``: configure,
+    activate), unless its write failed or the disk is full (``rate``: the recording's bytes
+    per simulated second); ``left()``: a node that was cleaned up or shut down from outside
+    (the run stops)."""
     sim_dur = cfg["sim_duration_s"]
     progress = task = None
     if not a.no_progress:
@@ -421,8 +489,15 @@ def _watch(a, cfg, monitor, ex, nodes, children, sim_child, recorders, stop, t_s
         progress.start()
         task = progress.add_task("twin", total=100.0, t="starting", info="")
     sim_node = next((n for n in nodes if n.get_name() == "sim_node"), None)
-    rc = 0
+    ending = None
     last_ui = 0.0
+
+    def low_space() -> bool:  # a child that died on a full disk: a disk-full ending, not a crash
+        try:
+            return run_dir is not None and rate > 0 and ro.free_bytes(run_dir) < rate * ro.MIN_FREE_SIM_S
+        except OSError:
+            return False
+
     try:
         while not stop.is_set():
             ex.spin_once(timeout_sec=0.05)
@@ -440,47 +515,61 @@ def _watch(a, cfg, monitor, ex, nodes, children, sim_child, recorders, stop, t_s
             if d.get("level") == 2 or (sim_node is not None and sim_node.error):
                 msg = d.get("message") or sim_node.error
                 print(f"twin: sim_node reports an error: {msg}", file=sys.stderr)
-                rc = 1
+                ending = ro.Ending("node_error", "sim_node", message=str(msg))
                 break
             if sim_node is not None and sim_node.finished.is_set():
+                ending = ro.Ending("finished")
                 break
             if sim_child is not None and not sim_child.alive():
-                if sim_child.p.returncode != 0:
-                    print(f"twin: sim_node exited with {sim_child.p.returncode}; see {sim_child.log_path}",
+                code = sim_child.p.returncode
+                ending = ro.Ending("finished")
+                if code != 0:
+                    print(f"twin: sim_node exited with {ro.code_text(code)}; see {sim_child.log_path}",
                           file=sys.stderr)
-                    rc = 1
+                    ending = ro.Ending("disk_full" if low_space() else "child_exited", "sim_node", code,
+                                       "the disk is full" if low_space() else "")
                 break
             if a.duration and el >= a.duration:
+                ending = ro.Ending("wall_limit", message=f"--duration {a.duration:g} s")
                 break
             gone = left() if left is not None else None
             if gone:
                 print(f"twin: {gone}", file=sys.stderr)
-                rc = 1
+                ending = ro.Ending("left", message=str(gone))
                 break
             if recorders is not None:
                 what = recorders.check()
                 if what:
                     print(f"twin: {what}", file=sys.stderr)
+                    if recorders.write_failed is not None:  # not restarted into a full disk
+                        ending = ro.Ending("disk_full", "recorder", recorders.exit_code, recorders.write_failed)
+                        break
                     why = bring_up_recorder() if bring_up_recorder is not None else None
                     if why:
                         print(f"twin: the new recorder did not come up: {why}", file=sys.stderr)
-                        rc = 1
+                        ending = ro.Ending("failed", "recorder", message=f"the new recorder did not come up: {why}")
                         break
             dead = [c for c in children if c is not sim_child and not c.alive()]
             if dead:
-                print(f"twin: {dead[0].name} exited with {dead[0].p.returncode}; see {dead[0].log_path}",
+                code = dead[0].p.returncode
+                print(f"twin: {dead[0].name} exited with {ro.code_text(code)}; see {dead[0].log_path}",
                       file=sys.stderr)
-                rc = 1
+                full = low_space()
+                ending = ro.Ending("disk_full" if full else "child_exited", dead[0].name, code,
+                                   "the disk is full" if full else "")
                 break
+        if ending is None:  # the loop ended on a signal
+            ending = ro.Ending("user", stop.first or "")
         # sim_node's last diagnostics (status finished, the published counts) for the summary
         t_end = time.monotonic() + 2.0
-        while rc == 0 and monitor.diag.get("status") not in ("finished", "diverged", "failed") and \
+        while ending.kind in ("finished", "wall_limit") and \
+                monitor.diag.get("status") not in ("finished", "diverged", "failed") and \
                 time.monotonic() < t_end and not stop.is_set():
             ex.spin_once(timeout_sec=0.05)
     finally:
         if progress is not None:
             progress.stop()
-    return rc
+    return ending
 
 
 def window_counts(history: list, sim: dict) -> dict:
@@ -526,8 +615,12 @@ def _final(monitor, report_path: Path) -> dict:
     return out
 
 
-def _postprocess(a, mcap_dir: Path, rrd_path: Path, run_dir: Path, stop=None) -> dict:
-    """The replay report and the .rrd of the recording (all its split files), with progress."""
+def _postprocess(a, mcap_dir: Path, rrd_path: Path, run_dir: Path, stop=None, outcome: dict | None = None) -> dict:
+    """The replay report (its status line from ``outcome``) and the .rrd of the recording (all
+    its split files), with progress.  A Ctrl-C (SIGINT, SIGTERM) while a step runs skips the
+    rest at once, that step included: the signal handler's callback raises KeyboardInterrupt
+    in this, the main, thread (a check between steps would wait for a step of minutes), and
+    what the interrupted step had written of its file is removed."""
     out: dict = {}
     if a.no_record:
         return out
@@ -542,7 +635,8 @@ def _postprocess(a, mcap_dir: Path, rrd_path: Path, run_dir: Path, stop=None) ->
     steps = []
     if not a.rerun:
         steps.append(("rrd", "Rerun .rrd", lambda: _rrd(src, rrd_path)))
-    steps.append(("report", "replay report", lambda: _report(src, run_dir)))
+    steps.append(("report", "replay report", lambda: _report(src, run_dir, outcome)))
+    partial = {"rrd": [rrd_path], "report": [run_dir / "report" / "report.md"]}  # what a cut-short step leaves
     if a.rerun and rrd_path.exists():
         out["rrd"] = str(rrd_path)
     progress = None
@@ -551,21 +645,43 @@ def _postprocess(a, mcap_dir: Path, rrd_path: Path, run_dir: Path, stop=None) ->
 
         progress = Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn())
         progress.start()
+    seen = stop.count if stop is not None else 0  # signals before the report: one more skips it
+
+    def interrupt(count: int) -> None:
+        if count > seen:
+            raise KeyboardInterrupt
+
+    again = " again" if seen else ""
+    if stop is not None:
+        stop.callbacks.append(interrupt)
+    key = ""
     try:
-        for _key, label, fn in steps:
-            if stop is not None and stop.count >= 2:
-                print("twin: second interrupt: the rest of the report skipped", file=sys.stderr)
-                break
-            task = progress.add_task(f"writing the {label} (Ctrl-C again to skip)", total=None) if progress else None
+        for key, label, fn in steps:
+            if stop is not None and stop.count > seen:
+                raise KeyboardInterrupt
+            if progress is not None:
+                task = progress.add_task(f"writing the {label} (Ctrl-C{again} to skip)", total=None)
+            else:
+                task = None
+                print(f"twin: writing the {label} (Ctrl-C{again} to skip)", flush=True)
             try:
                 res = fn()
                 if res:
                     out.update(res)
             except Exception as exc:  # noqa: BLE001 - the recording is kept whatever happens here
                 print(f"twin: the {label} could not be written: {type(exc).__name__}: {exc}", file=sys.stderr)
+                for p in partial.get(key, []):
+                    p.unlink(missing_ok=True)
             if progress is not None and task is not None:
                 progress.update(task, description=f"wrote the {label}", completed=1, total=1)
+    except KeyboardInterrupt:
+        for p in partial.get(key, []):  # the step that was cut short: its file is not a whole one
+            p.unlink(missing_ok=True)
+        out.pop(key, None)
+        print(f"twin: {'second ' if seen else ''}interrupt: the rest of the report skipped", file=sys.stderr)
     finally:
+        if stop is not None and interrupt in stop.callbacks:
+            stop.callbacks.remove(interrupt)
         if progress is not None:
             progress.stop()
     return out
@@ -578,10 +694,10 @@ def _rrd(src: str, rrd_path: Path) -> dict:
     return {"rrd": str(rrd_path)}
 
 
-def _report(src: str, run_dir: Path) -> dict:
+def _report(src: str, run_dir: Path, outcome: dict | None = None) -> dict:
     from wear_reducer.recording.report import write_report
 
-    rep = write_report(src, str(run_dir / "report"))
+    rep = write_report(src, str(run_dir / "report"), outcome=outcome)
     md = sorted((run_dir / "report").glob("*.md"))
     out = {"report": str(md[0] if md else run_dir / "report")}
     if isinstance(rep, dict) and rep.get("messages"):

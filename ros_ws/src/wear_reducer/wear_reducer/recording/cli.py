@@ -118,6 +118,8 @@ def run(args) -> int:
         total = sum(res["messages"].values())
         print(f"{PROG}: {'partial ' if not res['complete'] else ''}report {res['report']} "
               f"({len(res['figures'])} figure(s), {total} message(s) read)")
+        if res.get("run_status"):
+            print(f"{PROG}: warning: the run was {res['run_status']} (its summary.json)", file=sys.stderr)
         if not res["complete"]:
             print(f"{PROG}: warning: the recording is incomplete; the report shows what could be read "
                   f"(see 'What was lost' in {res['report']})", file=sys.stderr)

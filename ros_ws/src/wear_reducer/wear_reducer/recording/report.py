@@ -136,16 +136,39 @@ def _g(x, fmt=".4g"):
     return "n/a" if x is None or (isinstance(x, float) and not math.isfinite(x)) else format(x, fmt)
 
 
-def write_report(mcap_path, out_dir=None, topics=None) -> dict:
+def run_outcome_of(src: Path) -> dict | None:
+    """The run's outcome from the twin's summary.json beside the recording (``<run>/mcap/`` or a
+    file in it: ``<run>/summary.json``), or None: a recording that is whole may be of a run that
+    ended early (a crashed node, a stall), which only the twin knew."""
+    import json
+
+    folder = src if src.is_dir() else src.parent
+    for cand in (folder.parent / "summary.json", folder / "summary.json"):
+        try:
+            got = json.loads(cand.read_text()).get("outcome")
+        except (OSError, ValueError, AttributeError):
+            continue
+        if isinstance(got, dict):
+            return got
+    return None
+
+
+def write_report(mcap_path, out_dir=None, topics=None, outcome=None) -> dict:
     """Analyse a recording offline into ``out_dir`` (PNG figures and report.md).
 
-    mcap_path: an .mcap file or a recording folder; out_dir: default ``<folder>/report``.
-    Returns {"report": path of report.md, "figures": [paths], "complete": bool, "status":
-    "complete" | "partial", "messages": {topic: decoded count}, "files": [...], "notes": [...],
-    "summary": {...}}.  Raises :class:`ReplayError` when nothing can be read (empty file, not
-    MCAP, no readable twin data).
+    mcap_path: an .mcap file or a recording folder; out_dir: default ``<folder>/report``;
+    outcome: how the run ended (the twin's summary.json ``outcome``, run_outcome.outcome),
+    default: read from the summary.json of the run folder if there is one.
+    Returns {"report": path of report.md, "figures": [paths], "complete": bool (every file
+    closed and every message decoded), "status": "complete" | "partial" | "incomplete" (the
+    run ended before what it was asked to cover: ``run_status`` says how), "messages": {topic:
+    decoded count}, "files": [...], "notes": [...], "summary": {...}}.  Raises
+    :class:`ReplayError` when nothing can be read (empty file, not MCAP, no readable twin data).
     """
+    from wear_reducer.run_outcome import report_status
+
     src = Path(mcap_path)
+    run = report_status(outcome if outcome is not None else run_outcome_of(src))
     rec = read_recording(src)
     data = decode_twin(rec, topics)
     twin_topics = [t for t, ch in rec.channels.items() if ch.type in TWIN_TYPES and ch.message_encoding == "cdr"]
@@ -278,20 +301,25 @@ def write_report(mcap_path, out_dir=None, topics=None) -> dict:
     notes = list(rec.notes) + analysis_notes
     complete = rec.complete and not data.failed
     report = out / "report.md"
-    report.write_text(_markdown(src, rec, data, figures, summary, mle, spec, notes, complete), encoding="utf-8")
-    return {"report": report, "figures": figures, "complete": complete,
-            "status": "complete" if complete else "partial", "messages": dict(data.counts),
+    report.write_text(_markdown(src, rec, data, figures, summary, mle, spec, notes, complete, run), encoding="utf-8")
+    return {"report": report, "figures": figures, "complete": complete, "run_status": run,
+            "status": "incomplete" if run else "complete" if complete else "partial", "messages": dict(data.counts),
             "failed": dict(data.failed),
             "files": [{"path": str(fr.path), "complete": fr.complete, "messages": fr.messages,
                        "expected": fr.expected, "lost": fr.lost} for fr in rec.files],
             "notes": notes, "summary": summary}
 
 
-def _markdown(src, rec, data, figures, summary, mle, spec, notes, complete) -> str:
+def _markdown(src, rec, data, figures, summary, mle, spec, notes, complete, run=None) -> str:
     L = [f"# Replay report: `{src}`", ""]
-    L.append("**Status: complete** — every file was closed cleanly and every message decoded." if complete else
-             "**Status: partial** — some data could not be read; the figures show what was recovered "
-             "(see *What was lost*).")
+    files = ("every file was closed cleanly and every message decoded" if complete else
+             "some data could not be read; the figures show what was recovered (see *What was lost*)")
+    if run:  # the run ended before its end: said first, whatever the files are
+        L.append(f"**Status: {run}** — the recording holds the run up to there; {files}.")
+    else:
+        L.append("**Status: complete** — every file was closed cleanly and every message decoded." if complete else
+                 "**Status: partial** — some data could not be read; the figures show what was recovered "
+                 "(see *What was lost*).")
     L += ["", "## Files", "", "| file | bytes | complete | messages read | messages expected |",
           "| --- | --- | --- | --- | --- |"]
     for fr in rec.files:
