@@ -47,6 +47,7 @@ from pathlib import Path
 
 from wear_reducer import run_outcome as ro
 from wear_reducer.scenarios import READERS, SCENARIOS, build_config, wire
+from wear_reducer.sim_status import ENDED
 from wear_reducer.topics import namespace_args
 from wear_reducer.twin_children import (
     NODE_COMMON_PARAMS,
@@ -572,7 +573,7 @@ def _watch(a, cfg, monitor, ex, nodes, children, sim_child, recorders, stop, t_s
         # sim_node's last diagnostics (status finished, the published counts) for the summary
         t_end = time.monotonic() + 2.0
         while ending.kind in ("finished", "wall_limit") and \
-                monitor.diag.get("status") not in ("finished", "diverged", "failed") and \
+                monitor.diag.get("status") not in ENDED and \
                 time.monotonic() < t_end and not stop.is_set():
             ex.spin_once(timeout_sec=0.05)
     finally:
