@@ -60,7 +60,9 @@ class Client:
             time.sleep(0.02)
         return fut.result()
 
-    def change(self, node, transition, proc=None) -> bool:
+    def change(self, node, transition, proc=None, seal=None) -> bool:
+        """Request ``transition`` of ``node``; ``seal``: a wear_reducer.seal.Seal with the twin's
+        run key, for a twin's node (which takes only sealed requests)."""
         from lifecycle_msgs.msg import Transition
         from lifecycle_msgs.srv import ChangeState
 
@@ -73,6 +75,8 @@ class Client:
             req.transition.id = ids[transition]
         else:  # by label, as `ros2 lifecycle set NODE shutdown`
             req.transition.label = transition
+        if seal is not None:
+            req.transition.label = seal.token(node.rsplit("/", 1)[-1], req.transition.id, time.time_ns())
         goal = GOAL.get(transition)
         cli = self._client(ChangeState, f"/{node}/change_state")
         until(cli.service_is_ready, 30, f"the service /{node}/change_state")

@@ -167,9 +167,15 @@ def test_wear_node_publishes_on_activation_and_holds_loads_while_inactive(ros):
 
 def test_twin_stops_when_a_node_is_cleaned_up_from_outside(ros_env, client, tmp_path):
     """The twin's manager follows its nodes' transition events: sim_node deactivated from
-    outside holds the run, cleaned up (unconfigured) it ends the run, named (exit 1)."""
+    outside holds the run, cleaned up (unconfigured) it ends the run, named (exit 1).  The
+    twin's nodes take only requests sealed with the run key (wear_reducer.seal): one without
+    is refused and changes nothing; this test holds the key, as an operator's tool would."""
+    from wear_reducer.seal import ENV_KEY, Seal, new_key
+
     e = dict(ros_env)
     e["WEAR_REDUCER_TWIN_ENV"] = "1"
+    e[ENV_KEY] = new_key()
+    seal = Seal(e[ENV_KEY])
     p = subprocess.Popen([sys.executable, "-m", "wear_reducer.twin", "--scenario", "steady", "--sim-duration", "60",
                           "--real-time-factor", "1.0", "--no-progress", "--no-report", "--no-record", "--logs",
                           str(tmp_path), "--run-name", "r"], env=e, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
@@ -179,10 +185,12 @@ def test_twin_stops_when_a_node_is_cleaned_up_from_outside(ros_env, client, tmp_
         while client.state("sim_node", p) != "active":
             assert time.monotonic() < t_end, "the twin's sim_node never became active"
             time.sleep(0.1)
-        assert client.change("sim_node", "deactivate", p)
+        assert not client.change("sim_node", "deactivate", p)  # no seal: refused
+        assert client.state("sim_node", p) == "active"
+        assert client.change("sim_node", "deactivate", p, seal=seal)
         time.sleep(0.5)
         assert p.poll() is None  # held, not ended
-        assert client.change("sim_node", "cleanup", p)
+        assert client.change("sim_node", "cleanup", p, seal=seal)
         out, err = p.communicate(timeout=60)
     finally:
         if p.poll() is None:
