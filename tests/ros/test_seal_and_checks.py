@@ -136,3 +136,26 @@ def test_sim_node_takes_only_samples_within_its_bounds_and_never_waits_for_ever(
         assert vals["rejected"] == str(len(bad))
     finally:
         r.close()
+
+
+def test_the_wear_nodes_own_states_pass_from_healthy_to_fully_worn():
+    """The checks accept what wear_node really publishes (per-flank series included), in
+    sequence, from healthy to the wear story's 2e12 cycles."""
+    from sim_core.excitation import planetary_excitation
+    from sim_core.wear import WearParams, advance_wear, initial_wear_state
+    from wear_reducer.gear_set import gear_set
+    from wear_reducer.msg_convert import wear_state_from_msg, wear_state_to_msg
+    from wear_reducer.wear_checks import wear_state_problem
+    from wear_reducer.wear_node import mesh_wear_fields
+
+    pset = gear_set()
+    healthy = planetary_excitation(pset, None, 10)
+    means = {k: healthy[k].mean_n_per_m for k in ("sun_planet", "planet_ring")}
+    state, last = initial_wear_state(pset, 60), None
+    for b, cycles in enumerate((1e10, 1e12 - 1e10, 1e12)):
+        state = advance_wear(pset, state, cycles, WearParams())
+        d = wear_state_from_msg(wear_state_to_msg(float(b), state.mesh_cycles, mesh_wear_fields(pset, state),
+                                                  block_index=b))
+        assert wear_state_problem(d, blocks_published=b + 1, held={}, applied_through=b - 1, last=last,
+                                  module_m=pset.sun.module_m, healthy_means=means) == "", b
+        last = d

@@ -315,7 +315,6 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
         """A WearState, held for its block once it passes wear_checks (else rejected and
         counted): before the start only as the starting state (a running wear node's newest)."""
         from wear_reducer.msg_convert import MessageLayoutError, wear_state_from_msg
-        from wear_reducer.wear_checks import wear_state_problem
 
         try:
             d = wear_state_from_msg(msg)
@@ -324,13 +323,10 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
             return
         with self._lock:
             started = self._started
-            why = wear_state_problem(d, blocks_published=self.wear_blocks if started else 10**18,
-                                     held=self._wear_in if started else {},
-                                     applied_through=self.wear_log[-1][1] if started and self.wear_log else -1,
-                                     last=self._wear_taken if started else None, module_m=self._module_m,
-                                     healthy_means=self._healthy_means)
-            if not why and started and d["block_index"] < 0 and self._cfg["wear_block_periods"]:
-                why = "a starting WearState (block -1) after the start"
+            try:
+                why = self._wear_problem(d, started)
+            except Exception as exc:  # noqa: BLE001 - a message the checks cannot read is not taken
+                why = f"unreadable: {type(exc).__name__}: {exc}"
             if not why:
                 self._wear_taken = d
                 if d["block_index"] >= 0:
@@ -341,6 +337,20 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
                     self._wear_live = d
         if why:
             self.rejected.count(T_WEAR, why)
+
+    def _wear_problem(self, d: dict, started: bool) -> str:
+        """wear_checks.wear_state_problem against this run's sequence (before the start: only
+        the content, the state a running wear node has reached being the one to start from)."""
+        from wear_reducer.wear_checks import wear_state_problem
+
+        why = wear_state_problem(d, blocks_published=self.wear_blocks if started else 10**18,
+                                 held=self._wear_in if started else {},
+                                 applied_through=self.wear_log[-1][1] if started and self.wear_log else -1,
+                                 last=self._wear_taken if started else None, module_m=self._module_m,
+                                 healthy_means=self._healthy_means)
+        if not why and started and d["block_index"] < 0 and self._cfg["wear_block_periods"]:
+            why = "a starting WearState (block -1) after the start"
+        return why
 
     def _rebuild(self, cfg: dict, speed_from: str, wear_only: bool = False) -> None:
         """Run on the model of ``cfg`` and the current wear state.  A new model revision (the

@@ -54,9 +54,20 @@ def _mesh_problem(key: tuple, w: Mapping[str, Any], module_m: float, healthy_mea
     fl = w.get("flanks")
     if fl:
         for fk, fv in fl.items():
-            if not np.all(np.isfinite(np.asarray(fv, dtype=float))):
+            if not _finite(fv):
                 return f"{name}.flanks.{fk}: not finite"
     return ""
+
+
+def _finite(v: Any) -> bool:
+    """Every number in ``v`` (a number, an array, or tuples, lists and dicts of them) is finite."""
+    import numpy as np
+
+    if isinstance(v, dict):
+        return all(_finite(x) for x in v.values())
+    if isinstance(v, (tuple, list)):
+        return all(_finite(x) for x in v)
+    return bool(np.all(np.isfinite(np.asarray(v, dtype=float))))
 
 
 def wear_state_problem(d: Mapping[str, Any], *, blocks_published: int, held: Mapping[int, Any],
