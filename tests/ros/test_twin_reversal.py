@@ -100,5 +100,5 @@ def test_observer_reads_only_the_sensors():
     import re
 
     src = (Path(__file__).parents[2] / "ros_ws/src/wear_reducer/wear_reducer/wear_observer_node.py").read_text()
-    subs = re.findall(r"create_subscription\(\s*(\w+)", src)
+    subs = re.findall(r"(?:create|sealed)_subscription\(\s*(?:self,\s*)?(\w+)", src)
     assert subs == ["SensorSamples"]

@@ -106,6 +106,11 @@ def twin_env():
     env["ROS_DOMAIN_ID"] = str(domain)
     env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     env["PYTHONUNBUFFERED"] = "1"
+    # the runs' key (wear_reducer.seal): the twin's nodes take lifecycle requests sealed with it
+    # only; the deactivation test holds it, as an operator's tool would
+    from wear_reducer.seal import ENV_KEY, new_key
+
+    env[ENV_KEY] = new_key()
     return env
 
 
@@ -215,6 +220,10 @@ def test_same_recording_with_every_node_deactivated_for_a_while(runs, twin_env, 
     (what an inactive reader holds is taken later, sim_node holds while inactive)."""
     from lifecycle_helpers import Client
 
+    from wear_reducer.seal import ENV_KEY, Seal
+
+    seal = Seal(twin_env[ENV_KEY])
+
     for k in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE"):  # the client's context as the twin's
         monkeypatch.setenv(k, twin_env[k])
     p = _start(twin_env, tmp_path, "held", *SHORT, "--real-time-factor", "0.25")
@@ -226,10 +235,10 @@ def test_same_recording_with_every_node_deactivated_for_a_while(runs, twin_env, 
             assert time.monotonic() < until_active, "the twin's sim_node never became active"
             time.sleep(0.1)
         for node in ("recorder", "wear_node", "analysis_node", "sim_node"):
-            assert c.change(node, "deactivate", p), node
+            assert c.change(node, "deactivate", p, seal=seal), node
             assert c.state(node, p) == "inactive"
             time.sleep(0.3)
-            assert c.change(node, "activate", p), node
+            assert c.change(node, "activate", p, seal=seal), node
             assert c.state(node, p) == "active"
     finally:
         c.close()
