@@ -6,4 +6,6 @@ bash scripts/setup.sh
 # Lint and types are part of the build: they run before the tests so that they cannot rot.
 .venv/bin/ruff check .
 if grep -q '^\[tool.mypy\]' pyproject.toml; then .venv/bin/mypy; fi
-exec .venv/bin/python -m pytest -q "$@"
+# Two workers (the machines have 2 cores), a test file's tests on one worker (module fixtures
+# run once); PYTEST_WORKERS=0 runs in this process alone.
+exec .venv/bin/python -m pytest -q -n "${PYTEST_WORKERS:-2}" --dist loadfile "$@"

@@ -103,12 +103,23 @@ def pytest_collection_modifyitems(config, items):
 
 _domains = itertools.count(random.SystemRandom().randrange(0, 1000))
 
+if os.environ.get("PYTEST_XDIST_WORKER"):  # a worker's own default domain, for tests without ros_domain
+    from sim_node_helpers import module_domain
+
+    os.environ["ROS_DOMAIN_ID"] = str(module_domain(3))
+    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+
 
 @pytest.fixture
 def ros_domain():
-    """A ROS_DOMAIN_ID of this test alone, localhost-only discovery (in os.environ too)."""
-    # FastDDS ports allow domain ids up to 232; stay in [20, 219].
-    domain = 20 + (os.getpid() * 13 + next(_domains)) % 200
+    """A ROS_DOMAIN_ID of this test alone, localhost-only discovery (in os.environ too).  The
+    per-test ids [20, 219] are split between the xdist workers, so that two tests running at
+    once never share a domain (a twin's lifecycle services by the same names would)."""
+    from sim_node_helpers import xdist_worker
+
+    w, n = xdist_worker()
+    span = 200 // n
+    domain = 20 + w * span + (os.getpid() * 13 + next(_domains)) % span
     saved = {k: os.environ.get(k) for k in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE")}
     os.environ["ROS_DOMAIN_ID"] = str(domain)
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"

@@ -115,3 +115,20 @@ def run_twin(logs, name: str, args, ros_env: dict, timeout: float = 300.0):
                         "--no-progress"], env=env, capture_output=True, text=True, timeout=timeout)
     assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
     return Path(logs) / name
+
+
+def xdist_worker() -> tuple[int, int]:
+    """(index, count) of this pytest-xdist worker; (0, 1) without xdist."""
+    import os
+
+    w = os.environ.get("PYTEST_XDIST_WORKER", "gw0")
+    n = int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1") or 1)
+    return int(w[2:]) if w[2:].isdigit() else 0, max(1, n)
+
+
+def module_domain(slot: int) -> int:
+    """A ROS domain for the runs of one test module (``slot`` 0, 1, ...) and this xdist worker
+    alone, outside conftest's per-test range [20, 219]: 220 + 3 slot + worker (FastDDS allows
+    ids up to 232: three workers, four slots)."""
+    w, _n = xdist_worker()
+    return 220 + 3 * slot + w % 3

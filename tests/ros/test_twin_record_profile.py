@@ -69,7 +69,9 @@ def runs(tmp_path_factory):
     import os
 
     env = dict(os.environ)
-    env["ROS_DOMAIN_ID"] = str(221 + os.getpid() % 11)  # a domain of this module's runs (test_twin_time's rule)
+    from sim_node_helpers import module_domain
+
+    env["ROS_DOMAIN_ID"] = str(module_domain(1))  # a domain of this module's runs (test_twin_time's rule)
     env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     env["PYTHONUNBUFFERED"] = "1"
     logs = tmp_path_factory.mktemp("record_profile")

@@ -101,7 +101,9 @@ def twin_env():
     """conftest's ros_env for a module: one domain of its own for these runs."""
     # conftest hands out [20, 219] to the other tests; FastDDS allows ids up to 232: a
     # domain no other test of the session uses (a lingering node there would cross-talk).
-    domain = 220 + os.getpid() % 13
+    from sim_node_helpers import module_domain
+
+    domain = module_domain(0)
     env = dict(os.environ)
     env["ROS_DOMAIN_ID"] = str(domain)
     env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
