@@ -49,7 +49,12 @@ def top_speed_m_s(power_w: float, mass_kg: float, drag_area_m2: float, rolling_c
     a = 0.5 * air_density_kg_m3 * drag_area_m2
     p, q = mass_kg * _G_M_S2 * rolling_coef / a, -power_w / a  # v^3 + p v + q = 0, p >= 0: one real root
     d = math.sqrt(q * q / 4.0 + p ** 3 / 27.0)
-    return math.cbrt(-q / 2.0 + d) + math.cbrt(-q / 2.0 - d)
+    return _cbrt(-q / 2.0 + d) + _cbrt(-q / 2.0 - d)
+
+
+def _cbrt(x: float) -> float:
+    """Real cube root (math.cbrt is Python 3.11+; the package supports 3.10)."""
+    return math.copysign(abs(x) ** (1.0 / 3.0), x)
 
 
 @dataclass(frozen=True)
