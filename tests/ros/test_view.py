@@ -4,7 +4,7 @@ A small .rrd is made from the committed format-3 fixture (``rerun_sink.mcap_to_r
 with :func:`wear_reducer.view.serve_rrd` on loopback, and opened in Debian's chromium driven by
 Playwright (no browser download: ``executable_path``) with software WebGL (SwiftShader) and
 ``&renderer=webgl``.  The page is screenshot every 2 s until every view of the twin's
-blueprint shows data in two screenshots in a row, or the deadline (75 s) passes.
+blueprint shows data in two screenshots in a row, or the deadline (150 s) passes.
 
 How a view's rectangle is found: the viewer draws everything into one ``<canvas>`` (egui), so
 the DOM has no panels.  The rectangles are derived from the blueprint itself
@@ -53,7 +53,10 @@ MIN_FRACTION = 0.02  # of a view's pixels that must differ
 # The fixture's Poincare map is 418 points of 1.5 px radius in a thin column (about 1.7 % of its view at this
 # window, 1.0 % at 1600 x 1000); a view still loading differs by 0.2 to 0.5 %.  Its floor is therefore lower.
 MIN_FRACTION_OF = {"Poincare map (x_sp um, v_sp mm/s)": 0.01}
-DEADLINE_S = 75.0  # from opening the page until every view shows data
+DEADLINE_S = 150.0  # from opening the page until every view shows data (the other test worker shares the CPUs)
+# a screenshot of the WebGL viewer is software rendering (SwiftShader): under a loaded machine
+# (the other test worker) one took over 30 s, Playwright's default
+SCREENSHOT_TIMEOUT_MS = 120_000
 
 
 def _chromium() -> str | None:
@@ -178,7 +181,7 @@ def test_served_recording_shows_data_in_every_view(small_rrd):
             png, passed = b"", 0
             while passed < 2:  # two screenshots in a row: the plots have settled
                 time.sleep(2.0)
-                png = page.screenshot()
+                png = page.screenshot(timeout=SCREENSHOT_TIMEOUT_MS)
                 fractions = differing_fractions(png, rects)
                 passed = 0 if _short(fractions) else passed + 1
                 if passed == 1:
