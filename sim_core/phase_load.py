@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 import numpy.typing as npt
+from numba import njit
 
 from .geometry import MeshGeometry
 
@@ -53,16 +54,39 @@ def flank_load_sums(force: npt.ArrayLike, phase_index: npt.ArrayLike, n_bins: in
         raise ValueError(f"steps_per_period = {n} is invalid: allowed >= n_bins = {n_bins}")
     if k.size and (k.min() < 0 or k.max() >= n):
         raise ValueError(f"phase_index is invalid: allowed indices in [0, {n - 1}] (steps_per_period)")
-    per_bin = np.bincount(np.arange(n) * n_bins // n, minlength=n_bins)  # steps of a period in each bin
-    b0 = k * n_bins // n
-    w = 1.0 / per_bin[b0]
+    bin_of_step = np.arange(n) * n_bins // n
+    per_bin = np.bincount(bin_of_step, minlength=n_bins)  # steps of a period in each bin
+    weight_of_step = 1.0 / per_bin[bin_of_step]
+    shifts = np.floor(ph * n_bins + 0.5 + 1e-9).astype(np.int64) % n_bins
+    return _flank_load_sums(np.ascontiguousarray(f), k, bin_of_step, weight_of_step, shifts, n_bins)
+
+
+@njit(cache=True)
+def _flank_load_sums(f: np.ndarray, k: np.ndarray, bin_of_step: np.ndarray, weight_of_step: np.ndarray,
+                     shifts: np.ndarray, n_bins: int) -> tuple[np.ndarray, np.ndarray]:  # pragma: no cover - compiled
+    """One pass of flank_load_sums (its docstring): per planet, the bins' sums in row order,
+    then added to the totals, the order of the numpy bincounts it replaces (the same bits):
+    sim_node calls it on every chunk, where six bincounts per planet and mesh cost 11 % of
+    the node's time."""
     sums = np.zeros((2, n_bins))
     count = np.zeros(n_bins)
+    tmp = np.zeros((3, n_bins))
     for j in range(f.shape[1]):
-        b = (b0 - np.floor(ph[j] * n_bins + 0.5 + 1e-9).astype(np.int64)) % n_bins
-        sums[0] += np.bincount(b, w * np.maximum(f[:, j], 0.0), n_bins)
-        sums[1] += np.bincount(b, w * np.maximum(-f[:, j], 0.0), n_bins)
-        count += np.bincount(b, w, n_bins)
+        tmp[:] = 0.0
+        s = shifts[j]
+        for i in range(f.shape[0]):
+            b = bin_of_step[k[i]] - s
+            if b < 0:
+                b += n_bins
+            w = weight_of_step[k[i]]
+            x = f[i, j]
+            tmp[0, b] += w * (x if x > 0.0 else 0.0)
+            tmp[1, b] += w * (-x if -x > 0.0 else 0.0)
+            tmp[2, b] += w
+        for b in range(n_bins):
+            sums[0, b] += tmp[0, b]
+            sums[1, b] += tmp[1, b]
+            count[b] += tmp[2, b]
     return sums, count
 
 

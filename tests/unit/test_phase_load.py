@@ -188,3 +188,31 @@ def test_every_bin_counts_one_mesh_cycle_per_period_whatever_the_steps(n):
         flank_load_sums(np.ones(3), np.arange(3), 4, steps_per_period=3)
     with pytest.raises(ValueError, match="phase_index is invalid"):
         flank_load_sums(np.ones(2), np.array([0, n]), 4, steps_per_period=n)
+
+
+def test_the_compiled_sums_are_the_bincounts_bit_for_bit():
+    """flank_load_sums' one-pass kernel against the numpy formulation it replaced (six
+    bincounts per planet): the same sums in the same order, so the same bits."""
+    import numpy as np
+
+    from sim_core.phase_load import flank_load_sums
+
+    def bincounts(f, k, n_bins, ph, n):
+        per_bin = np.bincount(np.arange(n) * n_bins // n, minlength=n_bins)
+        b0 = k * n_bins // n
+        w = 1.0 / per_bin[b0]
+        sums, count = np.zeros((2, n_bins)), np.zeros(n_bins)
+        for j in range(f.shape[1]):
+            b = (b0 - np.floor(ph[j] * n_bins + 0.5 + 1e-9).astype(np.int64)) % n_bins
+            sums[0] += np.bincount(b, w * np.maximum(f[:, j], 0.0), n_bins)
+            sums[1] += np.bincount(b, w * np.maximum(-f[:, j], 0.0), n_bins)
+            count += np.bincount(b, w, n_bins)
+        return sums, count
+
+    rng = np.random.default_rng(7)
+    for n, n_bins, planets in ((200, 200, 3), (400, 200, 3), (800, 200, 1), (200, 64, 5)):
+        f = rng.normal(100.0, 300.0, (37 * n, planets))
+        k = np.tile(np.arange(n), 37)
+        ph = np.concatenate([[0.0], rng.random(planets - 1) * 3.0 - 1.0])  # phases beyond [0, 1) too
+        got, want = flank_load_sums(f, k, n_bins, ph, n), bincounts(f, k, n_bins, ph, n)
+        assert np.array_equal(got[0], want[0]) and np.array_equal(got[1], want[1]), (n, n_bins, planets)
