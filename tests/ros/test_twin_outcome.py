@@ -170,12 +170,18 @@ _NS_SCRIPT = textwrap.dedent("""\
         sleep 0.1
     done
     # all but 64 kB taken by another writer: the recorder's next chunk (hundreds of kB) cannot be
-    # written, the twin's small files (summary.json, sim_node's report) still can
-    avail=$(df --output=avail -B1 "$D/disk" | tail -1)
-    fallocate -l $((avail - 65536)) "$D/disk/filler"
+    # written, the twin's small files (summary.json, sim_node's report) still can.  The recorder
+    # writes meanwhile: a fallocate sized from an older df fails (ENOSPC) and is tried again
+    for k in $(seq 1 50); do
+        avail=$(df --output=avail -B1 "$D/disk" | tail -1)
+        [ "$avail" -le 131072 ] && break
+        fallocate -l $((avail - 65536)) "$D/disk/filler$k" 2>/dev/null && break
+        rm -f "$D/disk/filler$k"
+        sleep 0.02
+    done
     wait $pid
     echo $? >"$D/copy/full.rc"
-    rm -f "$D/disk/filler"
+    rm -f "$D/disk"/filler*
     cp -a "$D/disk/r" "$D/copy/r"
     """)
 
