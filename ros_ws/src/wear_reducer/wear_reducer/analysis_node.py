@@ -60,6 +60,7 @@ import numpy as np
 from wear_reducer.managed import AUTOSTART, ManagedNode
 from wear_reducer.params import Param
 from wear_reducer.runtime import Worker, run_node
+from wear_reducer.seal import admit
 from wear_reducer.topics import rel as topic_name
 
 __all__ = ["AnalysisNode", "PARAMS", "SIGNALS", "main"]
@@ -186,8 +187,7 @@ class AnalysisNode(ManagedNode):
         from wear_reducer.diagnostics import WARN, NodeDiagnostics
 
         self.diagnostics = NodeDiagnostics(self, "analysis", self._diagnostic_values,
-                                           lambda: (WARN, self.last_error) if self.last_error else
-                                           (WARN, f"rejected {self.rejected.text()}") if self.rejected.total else (0, "ok"))
+                                           lambda: (WARN, self.last_error) if self.last_error else self.rejected.health())
 
     def _diagnostic_values(self) -> dict:
         la = self.latest or {}
@@ -258,20 +258,13 @@ class AnalysisNode(ManagedNode):
         return None
 
     # -- inputs --------------------------------------------------------------------------
-    def _sealed(self, data: bytes, topic: str) -> bool:
-        """The raw message carries the run's seal (wear_reducer.seal); else it is counted."""
-        why = self.seal.check_raw(data, topic)
-        if why:
-            self.rejected.count(topic, why)
-        return not why
-
     def _on_state_raw(self, data: bytes, replay: bool = False) -> None:
-        if not replay and (not self._sealed(data, T_STATE) or self._hold(self._on_state_raw, data)):
+        if not replay and (not admit(self, data, T_STATE) or self._hold(self._on_state_raw, data)):
             return
         self._on_state(self._dec_state(data))
 
     def _on_poincare_raw(self, data: bytes, replay: bool = False) -> None:
-        if not replay and (not self._sealed(data, T_POINCARE) or self._hold(self._on_poincare_raw, data)):
+        if not replay and (not admit(self, data, T_POINCARE) or self._hold(self._on_poincare_raw, data)):
             return
         self._on_poincare(self._dec_poincare(data))
 

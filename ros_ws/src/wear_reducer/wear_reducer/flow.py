@@ -111,7 +111,7 @@ def sensor_reader(node, sub, topic: str, pub, name: str, values: Callable[[], di
     margin = WorkMargin()
     rejected = guard(node)[1]
     diagnostics = NodeDiagnostics(node, name, lambda: {**values(), **margin.values(), **rejected.values()},
-                                  lambda: (1, f"rejected {rejected.text()}") if rejected.total else (0, "ok"))
+                                  rejected.health)
     progress = ProgressReporter(node, counts, lambda: subscriptions_matched([sub]) and
                                 pub.get_subscription_count() >= ready_subscribers)
     return counts, margin, diagnostics, progress

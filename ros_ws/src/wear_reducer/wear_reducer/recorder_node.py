@@ -58,7 +58,7 @@ from wear_reducer.recorder_params import profile_settings as _profile_settings
 from wear_reducer.recorder_profile import METADATA_NAME, ProfileGate
 from wear_reducer.ros2msg import TypeNameError, import_message, normalize_type, schema_text
 from wear_reducer.runtime import take_waiting, wall_timer
-from wear_reducer.seal import SEALED_TOPICS
+from wear_reducer.seal import SEALED_TOPICS, admit
 from wear_reducer.topics import TWIN_QOS, TWIN_TOPICS, canonical, rel
 
 DIAGNOSTICS_TOPIC = "/diagnostics"
@@ -342,11 +342,8 @@ class RecorderNode:
             if own is not None and data in own:  # the recorder's own diagnostics
                 own.remove(data)
                 return
-            if sealed:  # a twin run records only what its own nodes wrote (wear_reducer.seal)
-                why = self.seal.check_raw(data, topic)
-                if why:
-                    self.rejected.count(topic, why)
-                    return
+            if sealed and not admit(self.node, data, topic):  # a twin run records only its own nodes' messages
+                return
             if ros_clock is not None:  # rosbag2 --use-sim-time: the node's ROS time when taken
                 log_ns = ros_clock.now().nanoseconds
             else:

@@ -465,17 +465,13 @@ class RerunSinkNode(_Node):
         TAKE_BATCH more waiting messages itself: one executor wake-up per batch, as the
         recorder does, so the sink keeps up with sim_node's Poincare and state rates."""
 
-        from .seal import SEALED_TOPICS, guard
+        from .seal import SEALED_TOPICS, admit, guard
 
-        seal, rejected = guard(self)
-        sealed = seal.enforced and topic in SEALED_TOPICS
+        sealed = guard(self)[0].enforced and topic in SEALED_TOPICS
 
         def add(data: bytes) -> None:
-            if sealed:  # a twin run views only what its own nodes wrote (wear_reducer.seal)
-                why = seal.check_raw(data, topic)
-                if why:
-                    rejected.count(topic, why)
-                    return
+            if sealed and not admit(self, data, topic):  # a twin run views only its own nodes' messages
+                return
             try:
                 msg = decode(data)
             except Exception as exc:  # noqa: BLE001 - counted, never fatal

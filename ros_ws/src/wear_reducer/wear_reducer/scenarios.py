@@ -187,9 +187,11 @@ def build_config(a: argparse.Namespace) -> dict[str, Any]:
     for node, vals in params.items():
         for name, v in vals.items():
             vals[name] = check(specs[node][name], v)
-    _check_readable(specs, params, f_mesh)
+    per_period = _samples_per_period(specs, params, f_mesh)
+    _check_readable(specs, params, f_mesh, per_period)
     return {"params": params, "sim_duration_s": sim_dur, "target_cycles": sc["target_cycles"],
-            "mesh_frequency_hz": f_mesh, "drive_cycle": drive, "record_profile": record_profile(a, sc)}
+            "mesh_frequency_hz": f_mesh, "samples_per_period": per_period, "drive_cycle": drive,
+            "record_profile": record_profile(a, sc)}
 
 
 def record_profile(a: argparse.Namespace, sc: dict) -> dict[str, Any]:
@@ -226,26 +228,34 @@ def wire(params: dict, record: bool) -> None:
             params[r].setdefault("ready_subscribers", int(record))
 
 
-def _check_readable(specs: dict, params: dict, f_mesh: float) -> None:
+def _samples_per_period(specs: dict, params: dict, f_mesh: float) -> float:
+    """The samples per excitation period that sim_node publishes on /reducer/state at its
+    starting speed (steps_per_period / sim_core.stream.publish_decimation, as the node
+    computes it): what the analysis must read and, times the mesh frequency, the recorder must
+    store.  ValueError naming sim_node's setting."""
+    from sim_core.stream import publish_decimation
+
+    def value(name: str) -> Any:
+        return params["sim_node"].get(name, specs["sim_node"][name].default)
+
+    n = int(value("steps_per_period"))
+    try:
+        dec = publish_decimation(n, n * f_mesh, float(value("publish_rate_hz")), float(value("min_samples_per_period")))
+    except ValueError as exc:
+        raise ValueError(f"sim_node.{exc}") from None
+    return n / dec
+
+
+def _check_readable(specs: dict, params: dict, f_mesh: float, per_period: float) -> None:
     """Refuse a run whose analysis node could not read sim_node's samples (issue #20, item
     2): the samples per excitation period that sim_node publishes at its starting speed
-    (sim_core.stream.publish_decimation) against analysis_node's min_samples_per_period.
-    ValueError with the analysis node's own sentence, before anything starts."""
+    against analysis_node's min_samples_per_period.  ValueError with the analysis node's own
+    sentence, before anything starts."""
     if "analysis_node" not in params:
         return
     from sim_core.analysis.live import samples_per_period_error
-    from sim_core.stream import publish_decimation
 
-    def value(node: str, name: str) -> Any:
-        return params[node].get(name, specs[node][name].default)
-
-    n = int(value("sim_node", "steps_per_period"))
-    try:
-        dec = publish_decimation(n, n * f_mesh, float(value("sim_node", "publish_rate_hz")),
-                                 float(value("sim_node", "min_samples_per_period")))
-    except ValueError as exc:
-        raise ValueError(f"sim_node.{exc}") from None
-    why = samples_per_period_error(n / dec, float(value("analysis_node", "min_samples_per_period")),
-                                   f" at {f_mesh:.5g} Hz")
+    minimum = params["analysis_node"].get("min_samples_per_period", specs["analysis_node"]["min_samples_per_period"].default)
+    why = samples_per_period_error(per_period, float(minimum), f" at {f_mesh:.5g} Hz")
     if why:
         raise ValueError(f"analysis_node cannot read /reducer/state: {why}")

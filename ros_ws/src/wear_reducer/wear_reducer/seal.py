@@ -36,16 +36,15 @@ import os
 import secrets
 from typing import Any, Mapping
 
-__all__ = ["CALLER", "ENV_KEY", "Rejected", "Seal", "SealedPublisher", "SEALED_TOPICS", "guard", "guard_lifecycle",
+from wear_reducer.topics import WRITERS
+
+__all__ = ["CALLER", "ENV_KEY", "Rejected", "admit", "Seal", "SealedPublisher", "SEALED_TOPICS", "guard", "guard_lifecycle",
            "new_key", "refuse_remote_control", "sealed_publisher", "sealed_subscription"]
 
 ENV_KEY = "WEAR_REDUCER_RUN_KEY"
-#: the twin topics whose writers seal: every one with a std_msgs/Header (/clock has none;
-#: the twin ends a run on an ERROR in /diagnostics, so that is sealed too)
-SEALED_TOPICS = ("/reducer/state", "/reducer/mesh_forces", "/reducer/poincare", "/reducer/wear_load",
-                 "/reducer/wear_state", "/reducer/lyapunov", "/reducer/lyapunov_ground_truth",
-                 "/reducer/operating_point", "/reducer/sensors", "/reducer/wear_estimate", "/reducer/condition",
-                 "/twin/reader_progress", "/diagnostics")
+#: the twin topics whose writers seal: all of topics.py's but /clock, whose message has no
+#: std_msgs/Header (the twin ends a run on an ERROR in /diagnostics, so that is sealed too)
+SEALED_TOPICS = tuple(t for t in WRITERS if t != "/clock")
 
 _PREFIX = b"seal1:"
 _TAG = 32  # hex digits: 128 bits of the HMAC
@@ -143,14 +142,6 @@ class Seal:
             return "a replayed request", after
         return "", counter
 
-    def check(self, msg: Any, topic: str) -> str:
-        """:meth:`check_raw` of a message object (serialized here)."""
-        if not self.enforced:
-            return ""
-        from rclpy.serialization import serialize_message
-
-        return self.check_raw(serialize_message(msg), topic)
-
 
 class SealedPublisher:
     """A publisher (plain or lifecycle) whose ``publish`` seals; everything else is the
@@ -179,8 +170,6 @@ class Rejected:
 
     def __init__(self, node: Any) -> None:
         import threading
-
-        from wear_reducer.topics import WRITERS
 
         self.node = node
         self.own = WRITERS
@@ -248,6 +237,11 @@ class Rejected:
 
         return {"rejected": str(self.total), "rejected_detail": self.text(), "rejected_json": json.dumps(self.as_list())}
 
+    def health(self) -> tuple[int, str]:
+        """(level, message) for a node's /diagnostics: WARN (1) with the counts once anything
+        was refused, else OK (0)."""
+        return (1, f"rejected {self.text()}") if self.total else (0, "ok")
+
     def text(self) -> str:
         """One line per topic and writer for /diagnostics: "<topic> from <writer>: <n> (<reasons>)"."""
         by: dict[tuple[str, str], list[str]] = {}
@@ -304,6 +298,16 @@ def guard(node: Any) -> tuple[Seal, Rejected]:
     return g
 
 
+def admit(node: Any, data: bytes, topic: str) -> bool:
+    """True when the raw message ``data`` on ``topic`` carries the run's seal (or the node has
+    no key); else False, and counted in the node's Rejected."""
+    seal, rejected = guard(node)
+    why = seal.check_raw(data, topic)
+    if why:
+        rejected.count(topic, why)
+    return not why
+
+
 def sealed_publisher(node: Any, pub: Any, topic: str) -> Any:
     """``pub`` (created on ``topic``) sealing with the node's key; ``pub`` itself without one."""
     seal, _ = guard(node)
@@ -317,15 +321,11 @@ def sealed_subscription(node: Any, msg_type: Any, topic: str, callback: Any, qos
 
     from wear_reducer.topics import rel
 
-    seal, rejected = guard(node)
-    if not seal.enforced:
+    if not guard(node)[0].enforced:
         return node.create_subscription(msg_type, rel(topic), callback, qos, **kw)
 
     def on_raw(data: bytes) -> None:
-        why = seal.check_raw(data, topic)
-        if why:
-            rejected.count(topic, why)
-            return
-        callback(deserialize_message(data, msg_type))
+        if admit(node, data, topic):
+            callback(deserialize_message(data, msg_type))
 
     return node.create_subscription(msg_type, rel(topic), on_raw, qos, raw=True, **kw)

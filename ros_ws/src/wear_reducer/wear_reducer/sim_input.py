@@ -42,7 +42,6 @@ class SimInput:
         self._input_lock = threading.Lock()
         self.input_buffer = ScheduleBuffer()
         self.input_received = 0
-        self.input_errors = 0
         self._input_done = False
         self._input_sub = None
 
@@ -66,7 +65,6 @@ class SimInput:
         try:
             d = operating_point_from_msg(msg)
         except MessageLayoutError as exc:
-            self.input_errors += 1
             self.rejected.count(T_OPERATING_POINT, f"undecodable: {exc}")  # type: ignore[attr-defined]
             return
         with self._input_lock:

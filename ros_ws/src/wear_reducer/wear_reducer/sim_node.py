@@ -417,7 +417,7 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
                 if timeout is not None and now - t0 > timeout:
                     return False
                 if stall is not None and now - since > stall:
-                    self._fail(f"waiting for {why} since t = {self.stepper.time_s:.9g} s (stall_timeout_s = "
+                    self._fail(f"stalled: waiting for {why} since t = {self.stepper.time_s:.9g} s (stall_timeout_s = "
                                f"{stall:g} s of wall time)", status="stalled")
                     return False
                 self.gate.changed.wait(0.005)
@@ -503,7 +503,7 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
     def _fail(self, why: str, status: str = "diverged") -> None:
         """End the integration: ``status`` "diverged" (the physics left its bounds) or
         "stalled" (a wait past stall_timeout_s); the node keeps answering."""
-        self.error = why if status != "stalled" else f"stalled: {why}"
+        self.error = why
         self._end_status = status
         self.status = status
         self.get_logger().error(f"{self.error}; integration stopped")

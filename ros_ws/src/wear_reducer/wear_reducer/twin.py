@@ -352,20 +352,12 @@ def _run(a) -> int:
 
 def _recording_rate(a, cfg: dict) -> float:
     """Bytes per simulated second of the run's recording (run_outcome.recording_rate) from
-    sim_node's sample rate at its starting speed (sim_core.stream.publish_decimation, as the
-    node computes it) and the recording profile."""
-    from sim_core.stream import publish_decimation
+    sim_node's sample rate at its starting speed (scenarios.build_config) and the recording
+    profile."""
     from wear_reducer.gear_set import gear_set
-    from wear_reducer.sim_params import PARAMS
 
-    sim = {**{s.name: s.default for s in PARAMS}, **cfg["params"]["sim_node"]}
-    n = int(sim["steps_per_period"])
-    f_step = n * cfg["mesh_frequency_hz"]
-    try:
-        dec = publish_decimation(n, f_step, float(sim["publish_rate_hz"]), float(sim["min_samples_per_period"]))
-    except ValueError:
-        return 0.0  # refused with its reason by the nodes' checks
-    return ro.recording_rate(f_step / dec, gear_set().n_planets, cfg["record_profile"] if not a.no_record else None)
+    return ro.recording_rate(cfg["samples_per_period"] * cfg["mesh_frequency_hz"], gear_set().n_planets,
+                             cfg["record_profile"] if not a.no_record else None)
 
 
 def _finish(a, cfg, ending, summary, stop, old, recorders, run_dir: Path, mcap_dir: Path, rrd_path: Path,
@@ -502,11 +494,13 @@ def _watch(a, cfg, monitor, ex, nodes, children, sim_child, recorders, stop, t_s
     ending = None
     last_ui = 0.0
 
-    def low_space() -> bool:  # a child that died on a full disk: a disk-full ending, not a crash
+    def exited(name: str, code: int) -> ro.Ending:
+        """A child that exited: on a full disk a disk-full ending, not a crash."""
         try:
-            return run_dir is not None and rate > 0 and ro.free_bytes(run_dir) < rate * ro.MIN_FREE_SIM_S
+            full = run_dir is not None and rate > 0 and ro.free_bytes(run_dir) < rate * ro.MIN_FREE_SIM_S
         except OSError:
-            return False
+            full = False
+        return ro.Ending("disk_full" if full else "child_exited", name, code, "the disk is full" if full else "")
 
     try:
         while not stop.is_set():
@@ -536,8 +530,7 @@ def _watch(a, cfg, monitor, ex, nodes, children, sim_child, recorders, stop, t_s
                 if code != 0:
                     print(f"twin: sim_node exited with {ro.code_text(code)}; see {sim_child.log_path}",
                           file=sys.stderr)
-                    ending = ro.Ending("disk_full" if low_space() else "child_exited", "sim_node", code,
-                                       "the disk is full" if low_space() else "")
+                    ending = exited("sim_node", code)
                 break
             if a.duration and el >= a.duration:
                 ending = ro.Ending("wall_limit", message=f"--duration {a.duration:g} s")
@@ -564,9 +557,7 @@ def _watch(a, cfg, monitor, ex, nodes, children, sim_child, recorders, stop, t_s
                 code = dead[0].p.returncode
                 print(f"twin: {dead[0].name} exited with {ro.code_text(code)}; see {dead[0].log_path}",
                       file=sys.stderr)
-                full = low_space()
-                ending = ro.Ending("disk_full" if full else "child_exited", dead[0].name, code,
-                                   "the disk is full" if full else "")
+                ending = exited(dead[0].name, code)
                 break
         if ending is None:  # the loop ended on a signal
             ending = ro.Ending("user", stop.first or "")

@@ -159,7 +159,7 @@ class WearNode(ManagedNode):
             "mesh_cycles": f"{self.state.mesh_cycles:.6g}", "load_source": self.load_source,
             "last_load_n": f"{self.last_load_n:.6g}", "loads_received": self.counts[T_LOAD],
             **self.rejected.values()},
-            lambda: (1, f"rejected {self.rejected.text()}") if self.rejected.total else (0, "ok"))
+            self.rejected.health)
 
     def _activate(self) -> None:
         """Publish the state the node starts from (latched for late joiners; once per
