@@ -12,6 +12,9 @@ where back-flank impacts make the load vary most).  Printed: CPU seconds per upd
 time, median over the updates, the state advancing 1e11 cycles per update as in the
 wear-story scenario) and the cores it takes at one update per simulated second (the
 scenarios' wear_update_s) and RTF 10, interleaved so that the ratios share the machine's load.
+Each variant also runs with the healthy tooth outline recomputed at every call
+(``sim_core.stiffness.TOOTH_OUTLINES.max_bytes = 0``): what an update cost before the outline
+was kept (issue #20, item 8).
 """
 
 from __future__ import annotations
@@ -30,6 +33,7 @@ def main() -> None:
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     import rclpy
 
+    import sim_core.stiffness as stiffness
     from sim_core.dynamics_params import IntegrationSettings, OperatingPoint, ReducerDynamics
     from sim_core.phase_load import FlankLoadBlock
     from sim_core.stepper import Stepper
@@ -43,28 +47,34 @@ def main() -> None:
     fl = block.means()
     mean = c.mean_sun_planet_force_n
     rclpy.init()
-    variants = [(fs, lm) for fs in (False, True) for lm in ("mean", "phase")]
+    variants = [(fs, lm, kept) for fs in (False, True) for lm in ("mean", "phase") for kept in (True, False)]
     nodes = {v: WearNode({"flank_series": v[0], "load_model": v[1], "wear_acceleration": 1e11 / 1000.0},
                          node_name=f"bench_wear_{i}") for i, v in enumerate(variants)}
+    kept = stiffness.TOOTH_OUTLINES.max_bytes
     times: dict = {v: [] for v in variants}
     try:
         for n in nodes.values():  # warm-up (numba, caches)
             n.update(0, 1000.0, mean, 0.1, fl)
         for k in range(1, a.updates + 1):
             for v, n in nodes.items():
+                stiffness.TOOTH_OUTLINES.max_bytes = kept if v[2] else 0  # 0: read nothing kept
                 t0 = time.process_time()
                 n.update(k, 1000.0, mean, 0.1 * (k + 1), fl)
                 times[v].append(time.process_time() - t0)
     finally:
+        stiffness.TOOTH_OUTLINES.max_bytes = kept
         for n in nodes.values():
             n.destroy_node()
         rclpy.shutdown()
-    base = float(np.median(times[(False, "mean")]))
-    print(f"{'flank_series':>12} {'load_model':>10} {'CPU s/update':>13} {'vs base':>8} {'cores at RTF 10':>16}")
+    base = float(np.median(times[(False, "mean", True)]))
+    print(f"{'flank_series':>12} {'load_model':>10} {'outline':>10} {'CPU s/update':>13} {'vs base':>8} "
+          f"{'kept/recomputed':>16} {'cores at RTF 10':>16}")
     for v in variants:
         t = float(np.median(times[v]))
-        print(f"{str(v[0]):>12} {v[1]:>10} {t:13.4f} {t / base:8.2f} {10 * t:16.2f}")
-    w = nodes[(True, "phase")].state
+        gain = float(np.median(times[(*v[:2], False)])) / t if v[2] else 1.0
+        print(f"{str(v[0]):>12} {v[1]:>10} {'kept' if v[2] else 'recomputed':>10} {t:13.4f} {t / base:8.2f} "
+              f"{gain:16.2f} {10 * t:16.2f}")
+    w = nodes[(True, "phase", True)].state
     print(f"state after {a.updates + 1} updates: {w.mesh_cycles:.3g} cycles (goal: <= 0.5 cores at RTF 10)")
 
 

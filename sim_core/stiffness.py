@@ -32,7 +32,9 @@ check for external teeth (Tian's angle integrals) lives in the tests.
 from __future__ import annotations
 
 import math
+import threading
 import warnings
+from collections import OrderedDict
 from dataclasses import dataclass
 from typing import Any, cast
 
@@ -47,6 +49,8 @@ __all__ = [
     "SAINSOT_COEFFS",
     "FlankWear",
     "ToothCompliance",
+    "OutlineCache",
+    "TOOTH_OUTLINES",
     "hertz_compliance",
     "tooth_compliance",
     "fillet_coefficients",
@@ -188,6 +192,146 @@ def fillet_coefficients(gear: Gear, warn: bool = True) -> tuple[float, float, fl
     return Ls, Ms, Ps, Qs, h, theta_f
 
 
+@dataclass(frozen=True)
+class _Segment:
+    """Quadrature nodes of one part of the tooth centreline (healthy geometry)."""
+
+    x: np.ndarray  # centreline coordinate of the nodes, root -> tip [m]
+    w: np.ndarray  # Gauss weights times dx/dr [m]
+    y: np.ndarray  # healthy half thickness at the nodes [m]
+    r: np.ndarray | None  # node radii [m] where wear thins the section (None: the straight root part)
+    cos_n: np.ndarray | None  # cos of the profile normal's angle at the nodes
+
+
+@dataclass(frozen=True)
+class _ToothQuadrature:
+    """Everything of :func:`tooth_compliance` that depends on the gear and the contact radii only.
+
+    The healthy outline (psi, the force angle, dX/dr) takes most of a call's time and is the same
+    at every wear update, since the contact radii are fixed grids (the phases of a mesh cycle, the
+    wear profile's points): it is computed once per (gear, radii, n_gauss) and kept.  Only the
+    worn thicknesses and the sums are evaluated per call, with the same operations in the same
+    order as before, so the result is unchanged to the bit.
+    """
+
+    Xc: np.ndarray
+    y_c: np.ndarray
+    cos_c: np.ndarray
+    xc: np.ndarray
+    ca: np.ndarray
+    sa: np.ndarray
+    tan_am: np.ndarray
+    segments: tuple[_Segment, ...]
+    rf: float  # root radius [m]
+    theta_f: float  # half angle of the tooth on the root circle [rad]
+    fillet: tuple[float, float, float, float]  # Sainsot's L*, M*, P*, Q*
+
+    @property
+    def nbytes(self) -> int:
+        arrays = [self.Xc, self.y_c, self.cos_c, self.xc, self.ca, self.sa, self.tan_am]
+        arrays += [a for sg in self.segments for a in (sg.x, sg.w, sg.y, sg.r, sg.cos_n) if a is not None]
+        return sum(a.nbytes if a.base is None or a.flags.owndata else a.base.nbytes for a in arrays)
+
+
+def _outline(gear: Gear, r: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(X, y, cos of the normal's angle, psi) of the healthy flank at radii r."""
+    psi = tooth_half_angle(gear, r)
+    return r * np.cos(psi), r * np.sin(psi), np.cos(force_angle(gear, np.maximum(r, gear.base_radius))), psi
+
+
+def _tooth_quadrature(gear: Gear, rc: np.ndarray, n_gauss: int) -> _ToothQuadrature:
+    rb = gear.base_radius
+    rf, X0, _ = _root_geometry(gear)
+    sign = -1.0 if gear.internal else 1.0  # x = sign (X - X0): root -> tip
+    Xc, y_c, cos_c, _ = _outline(gear, rc)
+    am = force_angle(gear, rc)
+    xi, wi = _gauss(n_gauss)
+    segments = []
+    if not gear.internal and rf < rb:
+        # Straight part between root circle and base circle: constant thickness.
+        yb = float(rb * math.sin(tooth_half_angle(gear, rb)))
+        xb = rb * math.cos(float(tooth_half_angle(gear, rb))) - X0
+        xs = 0.5 * xb * (xi + 1.0)
+        xk = np.broadcast_to(xs, (rc.size, n_gauss))
+        segments.append(_Segment(xk, np.broadcast_to(0.5 * xb * wi, xk.shape), np.full_like(xk, yb), None, None))
+    # Involute part, Gauss nodes in radius between the root end and r_contact.
+    ra = rc[:, None]
+    rs = rf if gear.internal else max(rf, rb)  # external: the involute starts at the base circle at the lowest
+    half = 0.5 * (ra - rs)
+    rk = rs + half * (xi[None, :] + 1.0)
+    Xk, yk, cos_k, psi_k = _outline(gear, rk)
+    # dX/dr = cos(psi) - r sin(psi) psi'(r), psi' = -/+ tan(alpha_r)/r.
+    tan_ar = np.sqrt(np.maximum((rk / rb) ** 2 - 1.0, 0.0))
+    dpsi = (tan_ar / rk) * (1.0 if gear.internal else -1.0)
+    dXdr = np.cos(psi_k) - rk * np.sin(psi_k) * dpsi
+    segments.append(_Segment(sign * (Xk - X0), np.abs(dXdr) * np.abs(half) * wi[None, :], yk, rk, cos_k))
+    for a in (Xc, y_c, cos_c, am, *(v for sg in segments for v in (sg.x, sg.w, sg.y))):
+        a.flags.writeable = False  # shared between calls
+    Ls, Ms, Ps, Qs, _, theta_f = fillet_coefficients(gear, warn=False)
+    return _ToothQuadrature(Xc, y_c, cos_c, sign * (Xc - X0), np.cos(am), np.sin(am), np.tan(am), tuple(segments),
+                            rf, theta_f, (Ls, Ms, Ps, Qs))
+
+
+class OutlineCache:
+    """The healthy tooth outlines kept by :func:`tooth_compliance`: least recently used first
+    out once their arrays pass ``max_bytes`` (default 64 MB: the twin's gear set needs 12
+    outlines of a few hundred kB; a finer grid costs n_radii x n_gauss x 7 doubles).  Keyed by
+    the gear (a frozen dataclass), the radii's bytes and the Gauss order, so a caller changing
+    its array afterwards changes nothing kept.  ``max_bytes = 0`` neither keeps nor reads
+    anything (every call recomputes: what bench/bench_wear_update.py compares against).
+    Thread-safe: the nodes' worker threads share it."""
+
+    def __init__(self, max_bytes: int = 64 << 20) -> None:
+        self.max_bytes = int(max_bytes)
+        self._kept: OrderedDict[tuple[Gear, bytes, int], tuple[_ToothQuadrature, int]] = OrderedDict()  # and its bytes
+        self._bytes = 0
+        self._lock = threading.Lock()
+        self.hits = self.misses = 0
+
+    def get(self, gear: Gear, rc: np.ndarray, n_gauss: int) -> _ToothQuadrature:
+        """The outline of ``gear`` at contact radii ``rc`` (1-D float array) [m]."""
+        if self.max_bytes <= 0:
+            return _tooth_quadrature(gear, rc.copy(), int(n_gauss))
+        key = (gear, rc.tobytes(), int(n_gauss))
+        with self._lock:
+            kept = self._kept.get(key)
+            if kept is not None:
+                self._kept.move_to_end(key)
+                self.hits += 1
+                return kept[0]
+            self.misses += 1
+        q = _tooth_quadrature(gear, rc.copy(), int(n_gauss))
+        nb = q.nbytes
+        with self._lock:
+            if key not in self._kept and nb <= self.max_bytes:
+                self._kept[key] = (q, nb)
+                self._bytes += nb
+                while self._bytes > self.max_bytes:
+                    self._bytes -= self._kept.popitem(last=False)[1][1]
+        return q
+
+    def clear(self) -> None:
+        with self._lock:
+            self._kept.clear()
+            self._bytes = 0
+            self.hits = self.misses = 0
+
+    @property
+    def kept_bytes(self) -> int:
+        return self._bytes
+
+    def __len__(self) -> int:
+        return len(self._kept)
+
+
+TOOTH_OUTLINES = OutlineCache()
+
+
+def _thinned(y: np.ndarray, wear: FlankWear | None, r: np.ndarray, cos_n: np.ndarray) -> np.ndarray:
+    """Half thickness of a flank worn by ``wear`` (normal depth h_w thins it by h_w / cos a_m)."""
+    return y - (wear.at(r) / cos_n if wear is not None else 0.0)
+
+
 def tooth_compliance(
     gear: Gear,
     r_contact: npt.ArrayLike,
@@ -203,55 +347,29 @@ def tooth_compliance(
     h_w / cos(a_m), a_m being the angle of the profile normal to the
     perpendicular to the centreline.
     """
-    rc = np.atleast_1d(np.asarray(r_contact, dtype=float))
+    rc = np.ascontiguousarray(np.atleast_1d(np.asarray(r_contact, dtype=float)))
+    q = TOOTH_OUTLINES.get(gear, rc, int(n_gauss))
     E = gear.material.youngs_modulus_pa
     G = gear.material.shear_modulus_pa
     L = gear.face_width_m
-    rb = gear.base_radius
-    rf, X0, theta_f = _root_geometry(gear)
-    sign = -1.0 if gear.internal else 1.0  # x = sign (X - X0): root -> tip
-
-    def worn_half_thicknesses(r: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        psi = tooth_half_angle(gear, r)
-        y = r * np.sin(psi)
-        cos_n = np.cos(force_angle(gear, np.maximum(r, rb)))
-        yl = y - (loaded_wear.at(r) / cos_n if loaded_wear is not None else 0.0)
-        yo = y - (other_wear.at(r) / cos_n if other_wear is not None else 0.0)
-        return r * np.cos(psi), yl, yo
+    rf, theta_f = q.rf, q.theta_f
+    sign = -1.0 if gear.internal else 1.0
 
     # Contact point (on the worn loaded flank).
-    Xc, yc, _ = worn_half_thicknesses(rc)
-    xc = sign * (Xc - X0)
-    am = force_angle(gear, rc)
-    ca, sa = np.cos(am), np.sin(am)
-
-    xi, wi = _gauss(n_gauss)
-    segments = []  # (x nodes, weights dx, loaded y, other y) per segment
-    if not gear.internal and rf < rb:
-        # Straight part between root circle and base circle: constant thickness.
-        yb = float(rb * math.sin(tooth_half_angle(gear, rb)))
-        xb = rb * math.cos(float(tooth_half_angle(gear, rb))) - X0
-        xs = 0.5 * xb * (xi + 1.0)
-        xk = np.broadcast_to(xs, (rc.size, n_gauss))
-        yk = np.full_like(xk, yb)
-        segments.append((xk, np.broadcast_to(0.5 * xb * wi, xk.shape), yk, yk))
-    # Involute part, Gauss nodes in radius between the root end and r_contact.
-    ra = rc[:, None]
-    rs = rf if gear.internal else max(rf, rb)  # external: the involute starts at the base circle at the lowest
-    half = 0.5 * (ra - rs)
-    rk = rs + half * (xi[None, :] + 1.0)
-    Xk, ylk, yok = worn_half_thicknesses(rk)
-    # dX/dr = cos(psi) - r sin(psi) psi'(r), psi' = -/+ tan(alpha_r)/r.
-    psi_k = tooth_half_angle(gear, rk)
-    tan_ar = np.sqrt(np.maximum((rk / rb) ** 2 - 1.0, 0.0))
-    dpsi = (tan_ar / rk) * (1.0 if gear.internal else -1.0)
-    dXdr = np.cos(psi_k) - rk * np.sin(psi_k) * dpsi
-    segments.append((sign * (Xk - X0), np.abs(dXdr) * np.abs(half) * wi[None, :], ylk, yok))
+    yc = _thinned(q.y_c, loaded_wear, rc, q.cos_c)
+    xc, ca, sa = q.xc, q.ca, q.sa
 
     cb = np.zeros(rc.size)
     cs = np.zeros(rc.size)
     cax = np.zeros(rc.size)
-    for xk, wk, ylk, yok in segments:
+    for sg in q.segments:
+        if sg.r is None:
+            ylk = yok = sg.y
+        else:
+            assert sg.cos_n is not None
+            ylk = _thinned(sg.y, loaded_wear, sg.r, sg.cos_n)
+            yok = _thinned(sg.y, other_wear, sg.r, sg.cos_n)
+        xk, wk = sg.x, sg.w
         t = ylk + yok
         y0 = 0.5 * (ylk - yok)  # centroid offset towards the loaded flank
         M = (xc[:, None] - xk) * ca[:, None] - (yc[:, None] - y0) * sa[:, None]
@@ -263,12 +381,12 @@ def tooth_compliance(
 
     # Fillet foundation: u_f from the root circle to where the load line
     # crosses the centreline, S_f the root chord arc 2 r_f theta_f.
-    Ls, Ms, Ps, Qs, _, _ = fillet_coefficients(gear, warn=False)
-    X_int = Xc - sign * yc * np.tan(am)
+    Ls, Ms, Ps, Qs = q.fillet
+    X_int = q.Xc - sign * yc * q.tan_am
     uf = sign * (X_int - rf)
     Sf = 2.0 * rf * theta_f
     ratio = uf / Sf
-    cf = ca**2 / (E * L) * (Ls * ratio**2 + Ms * ratio + Ps * (1.0 + Qs * np.tan(am) ** 2))
+    cf = ca**2 / (E * L) * (Ls * ratio**2 + Ms * ratio + Ps * (1.0 + Qs * q.tan_am ** 2))
     return ToothCompliance(cb, cs, cax, cf)
 
 

@@ -45,6 +45,7 @@ from .lyapunov import (
     embed,
     linear_region,
     mean_period,
+    slope_window_samples,
 )
 
 __all__ = ["KantzResult", "kantz"]
@@ -175,6 +176,7 @@ def kantz(
     max_neighbours: int = 64,
     noise_floor: float = 1e-9,
     blocks: int = 0,
+    slope_window: int | None = None,
 ) -> KantzResult:
     """Largest Lyapunov exponent of the scalar series ``x`` sampled every ``dt`` (Kantz 1994).
 
@@ -254,7 +256,7 @@ def kantz(
     S, Sb, nb_mean, cnt = _kantz_curves(x, refs, nbr, dist, eps_arr, theiler, horizon, (dimension - 1) * delay,
                                         min_neighbours, floor, nb_blocks)
     start = (dimension - 1) * delay + 1
-    window = max(2, min(theiler, horizon // 4))
+    window = slope_window_samples(slope_window, theiler, horizon)
     slopes = np.full(eps_arr.size, np.nan)
     regions: list[LinearRegion | None] = []
     for e in range(eps_arr.size):

@@ -20,14 +20,14 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 import numpy.typing as npt
-from scipy.interpolate import CubicSpline
+from scipy.interpolate import CubicHermiteSpline, CubicSpline
 
 from .lyapunov import SeriesError
 from .lyapunov_estimate import MLEEstimate, estimate_mle
 from .verdict import ExponentEvidence, MotionVerdict, assess_motion, settled_from
 
 __all__ = ["WindowSettings", "WindowVerdict", "window_verdict", "changing_verdict", "PublishedExponent",
-           "published_exponent", "samples_per_period_error", "phase_locked"]
+           "ExponentCalibration", "CALIBRATION", "published_exponent", "samples_per_period_error", "phase_locked"]
 
 
 @dataclass(frozen=True)
@@ -41,7 +41,12 @@ class WindowSettings:
     period_rtol: repetition tolerance relative to the attractor's size; min_points: fewer
     Poincare points than this (after a model change) give "transient"; kantz_references:
     reference points of Kantz's estimator (1000: its value moves by < 0.01 per period
-    from 2000 on the reference points, at 60 % of the cost, docs/analysis.md)."""
+    from 2000 on the reference points, at 60 % of the cost, docs/analysis.md);
+    slope_window_periods: the local-slope window of both estimators' linear region
+    (:func:`sim_core.analysis.lyapunov.linear_region`) in whole excitation periods (2: the
+    divergence rate is modulated with the forcing, and at 0.371, near a period-2 orbit, with
+    twice its period -- over one Theiler window Kantz's steepest slope read +29 % there;
+    0: one Theiler window, as before issue #20 item 7)."""
 
     dimension: int = 5
     delay: int | None = None
@@ -52,6 +57,7 @@ class WindowSettings:
     period_rtol: float = 1e-3
     min_points: int = 40
     kantz_references: int = 1000
+    slope_window_periods: int = 2
 
     def __post_init__(self) -> None:
         if int(self.dimension) != self.dimension or not 1 <= self.dimension <= 50:
@@ -66,6 +72,9 @@ class WindowSettings:
             raise ValueError(f"min_points = {self.min_points!r} is invalid: allowed an integer >= 34")
         if int(self.kantz_references) != self.kantz_references or self.kantz_references < 100:
             raise ValueError(f"kantz_references = {self.kantz_references!r} is invalid: allowed an integer >= 100")
+        if int(self.slope_window_periods) != self.slope_window_periods or not 0 <= self.slope_window_periods <= 20:
+            raise ValueError(f"slope_window_periods = {self.slope_window_periods!r} is invalid: allowed an integer "
+                             f"in [0, 20]")
 
 
 @dataclass(frozen=True)
@@ -85,10 +94,13 @@ class WindowVerdict:
 
 
 def phase_locked(t: np.ndarray, x: np.ndarray, T: float, t_phase0: float,
-                  samples_per_period: float, crossings: np.ndarray | None = None) -> tuple[np.ndarray, float]:
-    """``x`` resampled (cubic spline) at exactly ``samples_per_period`` instants per
-    excitation period, at the same excitation phases in every period (one on the
-    section's phase, ``t_phase0``), and its spacing [s].
+                  samples_per_period: float, crossings: np.ndarray | None = None,
+                  dxdt: np.ndarray | None = None) -> tuple[np.ndarray, float]:
+    """``x`` resampled at exactly ``samples_per_period`` instants per excitation period, at
+    the same excitation phases in every period (one on the section's phase, ``t_phase0``),
+    and its spacing [s].  Interpolant: the cubic Hermite spline of ``x`` and its measured
+    derivative ``dxdt`` where given (de Boor, "A Practical Guide to Splines", 2001, ch. IV),
+    else the not-a-knot cubic spline of ``x`` alone.
 
     Why: the reducer is periodically forced, so its state space includes the excitation
     phase.  With samples at the same phases in every period, delay vectors that are
@@ -101,28 +113,41 @@ def phase_locked(t: np.ndarray, x: np.ndarray, T: float, t_phase0: float,
     ``crossings``: the section's crossing times of consecutive periods (increasing), for an
     excitation whose period varies (a drive cycle: each period runs at its own mean speed,
     so the phase is linear within a period): the instants are then at the same fractions
-    of each period between its crossings, and the spacing returned is the mean one."""
+    of each period between its crossings, and the spacing returned is the mean one.
+
+    Why the derivative: the interpolation error is noise to the estimators.  At the twin's
+    ~18 samples per period (25 kHz) the cubic spline of the mesh displacement is off by
+    0.4 % of its standard deviation at Omega_m = 0.371 and 1.4 % at the worn point 0.21
+    (the stiffness steps make the signal only C^1), as large as the nearest neighbours'
+    distances; those then start from the interpolation error instead of the dynamics, and
+    the exponent read 20-25 % low.  With the velocity, which /reducer/state carries next to
+    the displacement, the error is 3.5-4.5 times smaller (docs/analysis.md, "The bias of the
+    model-free exponent in chaos")."""
     if not samples_per_period:
         return x, float(np.median(np.diff(t)))
+    if dxdt is not None and np.shape(dxdt) != np.shape(x):
+        raise ValueError(f"dxdt must have the shape of x {np.shape(x)}: got {np.shape(dxdt)}")
+    interp = CubicSpline(t, x) if dxdt is None else CubicHermiteSpline(t, x, dxdt)
     n = int(round(samples_per_period))
     if crossings is not None and crossings.size >= 2:
         c = crossings
         grid = (c[:-1, None] + np.arange(n)[None, :] / n * np.diff(c)[:, None]).ravel()
         grid = np.append(grid, c[-1])
         grid = grid[(grid >= t[0]) & (grid <= t[-1])]
-        return CubicSpline(t, x)(grid), float((c[-1] - c[0]) / ((c.size - 1) * n))
+        return interp(grid), float((c[-1] - c[0]) / ((c.size - 1) * n))
     h = T / n
     k0 = math.ceil((t[0] - t_phase0) / h - 1e-9)
     k1 = math.floor((t[-1] - t_phase0) / h + 1e-9)
     grid = t_phase0 + np.arange(k0, k1 + 1) * h
     grid = grid[(grid >= t[0]) & (grid <= t[-1])]
-    return CubicSpline(t, x)(grid), h
+    return interp(grid), h
 
 
 def window_verdict(t_s: npt.ArrayLike, x: npt.ArrayLike, excitation_period_s: float, points: npt.ArrayLike,
                    point_times_s: npt.ArrayLike, scale: npt.ArrayLike | None = None, changed: bool = False,
                    settings: WindowSettings | None = None,
-                   crossing_times_s: npt.ArrayLike | None = None) -> WindowVerdict:
+                   crossing_times_s: npt.ArrayLike | None = None,
+                   dxdt: npt.ArrayLike | None = None) -> WindowVerdict:
     """The verdict of a window: samples ``x`` at times ``t_s`` [s], Poincare
     ``points`` (rows, oldest first) at ``point_times_s`` [s], the attractor's extent
     ``scale`` per coordinate; ``changed``: the model changed at the first point (the
@@ -130,10 +155,15 @@ def window_verdict(t_s: npt.ArrayLike, x: npt.ArrayLike, excitation_period_s: fl
     (mean) excitation period; ``crossing_times_s``: the section's crossing times of the
     window's consecutive periods where the period varies (a quasi-steady window of a drive
     cycle, :mod:`sim_core.analysis.steady`): the resampling then follows them (None: one
-    period, uniform samples)."""
+    period, uniform samples).  ``dxdt``: the time derivative of ``x`` at the same samples
+    [unit of x / s] where the stream carries it (the velocity of a displacement): the
+    resampling then interpolates with it (:func:`phase_locked`)."""
     cfg = settings or WindowSettings()
     t = np.asarray(t_s, dtype=float)
     xv = np.asarray(x, dtype=float)
+    dv = None if dxdt is None else np.asarray(dxdt, dtype=float)
+    if dv is not None and dv.shape != xv.shape:
+        raise ValueError(f"dxdt must have the shape of x {xv.shape}: got {dv.shape}")
     P = np.asarray(points, dtype=float)
     pt = np.asarray(point_times_s, dtype=float)
     T = float(excitation_period_s)
@@ -152,12 +182,15 @@ def window_verdict(t_s: npt.ArrayLike, x: npt.ArrayLike, excitation_period_s: fl
         if pt.size:
             keep = t > pt[0] - 0.5 * dt
             t, xv = t[keep], xv[keep]
+            dv = None if dv is None else dv[keep]
     cross = None if crossing_times_s is None else np.asarray(crossing_times_s, dtype=float)
-    xs, dts = phase_locked(t, xv, T, pt[0] if pt.size else t[0], cfg.samples_per_period, cross)
+    xs, dts = phase_locked(t, xv, T, pt[0] if pt.size else t[0], cfg.samples_per_period, cross, dv)
     mle, ev, error = None, None, None
     try:
+        sw = int(round(cfg.slope_window_periods * T / dts)) if cfg.slope_window_periods else None
         mle = estimate_mle(xs, dts, cfg.dimension, cfg.delay, cfg.theiler, cfg.horizon, period=T,
-                           threshold_per_period=cfg.chaos_threshold, references=cfg.kantz_references)
+                           threshold_per_period=cfg.chaos_threshold, references=cfg.kantz_references,
+                           slope_window=sw)
         ev = ExponentEvidence(mle.value * T, min(mle.ci[0], mle.value) * T, max(mle.ci[1], mle.value) * T,
                               bool(mle.agree))
     except SeriesError as exc:  # e.g. a constant series (a static equilibrium), or too short
@@ -190,8 +223,67 @@ class PublishedExponent:
     note: str
 
 
+@dataclass(frozen=True)
+class ExponentCalibration:
+    """The finite-size correction of a chaotic window's model-free exponent lambda^ and the
+    range of the truth about it, from windows whose truth is known:
+
+        ln(truth / lambda^) = ln(factor) + z x w,    w = (high - low) / (2 lambda^),
+
+    with [low, high] the estimators' own interval (:func:`estimate_mle`, relative half-width
+    w): ``factor`` = exp(median of ln(truth / lambda^)), and [``z_low``, ``z_high``] the
+    (1 -/+ ``level``) / 2 quantiles of z -- the calibrated interval is
+    factor x lambda^ x exp(z x w) for z in [z_low, z_high], wider where the window's own
+    interval is (a studentised prediction interval).
+
+    Why: the nearest neighbours of a 500-period window lie at a few per cent of a worn
+    attractor's size, where the divergence grows more slowly than the infinitesimal
+    (tangent-space) exponent -- the finite-size Lyapunov exponent of Aurell, Boffetta,
+    Crisanti, Paladin & Vulpiani (1997, J. Phys. A 30, 1) is below lambda at that scale -- so
+    the estimate stays 15-30 % low at the worn points even without interpolation error, and
+    the data of one window cannot reach smaller scales.  The figures come from chaotic
+    operating points apart from the evaluation (bench/calibrate_mle.py; provenance in
+    docs/analysis.md, "The bias of the model-free exponent in chaos"); a constant fitted to
+    the tests' points would be no calibration."""
+
+    factor: float = 1.0
+    z_low: float = 0.0
+    z_high: float = 0.0
+    level: float = 0.99
+    source: str = ""
+
+    def __post_init__(self) -> None:
+        if not (isinstance(self.factor, (int, float)) and math.isfinite(self.factor) and 0.1 <= self.factor <= 10.0):
+            raise ValueError(f"factor = {self.factor!r} is invalid: allowed a finite ratio in [0.1, 10]")
+        for name in ("z_low", "z_high"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and -20.0 <= v <= 20.0):
+                raise ValueError(f"{name} = {v!r} is invalid: allowed a finite value in [-20, 20]")
+        if not self.z_low <= self.z_high:
+            raise ValueError(f"z_low, z_high = {self.z_low!r}, {self.z_high!r} are invalid: allowed z_low <= z_high")
+        if not 0.5 <= self.level < 1.0:
+            raise ValueError(f"level = {self.level!r} is invalid: allowed [0.5, 1)")
+
+    def interval(self, value: float, low: float, high: float) -> tuple[float, float, float]:
+        """(corrected value, low, high) of an estimate ``value`` > 0 with interval [low, high]:
+        the calibrated range, widened to hold [low, high] itself (where the neighbours are
+        close enough for no finite-size bias, as at Omega_m = 0.371, that is where the truth
+        lies)."""
+        if not (math.isfinite(value) and value > 0 and low <= value <= high):
+            raise ValueError(f"value, low, high = {value!r}, {low!r}, {high!r} are invalid: allowed a finite value > 0 "
+                             f"with low <= value <= high")
+        w = (high - low) / (2.0 * value)
+        c = value * self.factor
+        return c, min(low, c * math.exp(self.z_low * w)), max(high, c * math.exp(self.z_high * w))
+
+
+#: bench/calibrate_mle.py --trajectories 8 (docs/analysis.md: points, windows, spread)
+CALIBRATION = ExponentCalibration(1.318, -1.537, 1.353, 0.99, "bench/calibrate_mle.py, 448 windows of 7 chaotic points")
+
+
 def published_exponent(r: WindowVerdict, excitation_period_s: float,
-                       published_motion: str | None = None) -> PublishedExponent:
+                       published_motion: str | None = None,
+                       calibration: ExponentCalibration | None = CALIBRATION) -> PublishedExponent:
     """What the evidence of window ``r`` supports as its exponent [1/s] (issue #20, item 7).
 
     ``published_motion``: the class published with it (the hysteresis' class,
@@ -199,7 +291,10 @@ def published_exponent(r: WindowVerdict, excitation_period_s: float,
     contradicts either: where the window or the published class is periodic, the periodic rule
     below holds (at a transition into chaos the hysteresis keeps "periodic" for a window: that
     window publishes no value rather than chaos's exponent under a periodic class).
-    Chaotic, quasi-periodic, unknown: the model-free estimate and its interval.  Periodic:
+    Chaotic (the published class, or the window's where none is given), with a positive
+    estimate: the estimate times ``calibration.factor``, and the calibrated interval widened to
+    hold the estimators' own (:meth:`ExponentCalibration.interval`; None: no calibration).
+    Quasi-periodic, unknown: the model-free estimate and its interval.  Periodic:
     never a positive value.  On a settled orbit nothing diverges or converges in the data, and
     the estimators read noise and their small-scale bias, up to some +300 1/s on the main
     job's period-1 orbit where the tangent space gives -136 to -374.  So a periodic window
@@ -211,7 +306,14 @@ def published_exponent(r: WindowVerdict, excitation_period_s: float,
     if v.motion != "periodic" and published_motion != "periodic":
         if est is None:
             return PublishedExponent(nan, nan, nan, "no estimate" + (f": {r.error}" if r.error else ""))
-        return PublishedExponent(est.value, min(est.ci[0], est.value), max(est.ci[1], est.value), "")
+        lo, hi = min(est.ci[0], est.value), max(est.ci[1], est.value)
+        chaotic = (published_motion or v.motion) == "chaotic"
+        if calibration is None or not chaotic or not (est.value > 0 and math.isfinite(lo) and math.isfinite(hi)):
+            return PublishedExponent(est.value, lo, hi, "")
+        c = calibration
+        return PublishedExponent(*c.interval(est.value, lo, hi),
+                                 f"chaos: model-free {est.value:+.4g} 1/s [{lo:+.4g}, {hi:+.4g}] x {c.factor:.3f} "
+                                 f"(finite-size calibration, {100 * c.level:g} % range: {c.source})")
     model_free = "" if est is None else f" (model-free {est.value:+.4g} 1/s, not published)"
     if v.motion != "periodic":  # the hysteresis still publishes periodic
         return PublishedExponent(nan, nan, nan, f"published class periodic (hysteresis), this window alone "

@@ -47,6 +47,7 @@ from scipy.spatial import cKDTree
 __all__ = [
     "SeriesError",
     "check_series",
+    "slope_window_samples",
     "RosensteinResult",
     "rosenstein",
     "embed",
@@ -438,6 +439,17 @@ def _divergence_blocks(Y: np.ndarray, nn: np.ndarray, horizon: int,
     return out, total
 
 
+def slope_window_samples(slope_window: int | None, theiler: int, horizon: int) -> int:
+    """The local-slope window of :func:`linear_region` [samples]: ``slope_window`` where given
+    (validated), else one Theiler window, at most K / 4."""
+    if slope_window is None:
+        return max(2, min(theiler, horizon // 4))
+    if isinstance(slope_window, bool) or int(slope_window) != slope_window or not 2 <= slope_window <= horizon // 2:
+        raise SeriesError(f"slope_window = {slope_window!r} is invalid: allowed an integer in [2, horizon / 2 = "
+                          f"{horizon // 2}] (samples)")
+    return int(slope_window)
+
+
 def block_slopes(curves: np.ndarray, fit: tuple[int, int]) -> np.ndarray:
     """Least-squares slope of each row of ``curves`` over k = fit[0]..fit[1]."""
     k = np.arange(fit[0], fit[1] + 1, dtype=float)
@@ -482,6 +494,7 @@ def rosenstein(
     fit: tuple[int, int] | None = None,
     noise_floor: float = 1e-9,
     blocks: int = 0,
+    slope_window: int | None = None,
 ) -> RosensteinResult:
     """Largest Lyapunov exponent of the scalar series ``x`` sampled every ``dt``.
 
@@ -549,7 +562,7 @@ def rosenstein(
         y = divergence_curve(Y, nn, horizon)
     region: LinearRegion | None = None
     if fit is None:
-        region = linear_region(y, start=(dimension - 1) * delay + 1, window=max(2, min(theiler, horizon // 4)))
+        region = linear_region(y, start=(dimension - 1) * delay + 1, window=slope_window_samples(slope_window, theiler, horizon))
         k1, k2 = region.k1, region.k2
     k = np.arange(horizon + 1)
     sel = slice(k1, k2 + 1)

@@ -88,6 +88,7 @@ def estimate_mle(
     abs_tol_per_period: float = 0.005,
     blocks: int = 8,
     references: int = 2000,
+    slope_window: int | None = None,
 ) -> MLEEstimate:
     """Rosenstein's and Kantz's exponent of ``x`` (sampled every ``dt``), combined.
 
@@ -112,8 +113,9 @@ def estimate_mle(
         period = mean_period(x) * dt
     if not (isinstance(period, (int, float)) and math.isfinite(period) and period > 0):
         raise SeriesError(f"period = {period!r} is invalid: allowed a finite value > 0")
-    r = rosenstein(x, dt, dimension, delay, theiler, horizon, blocks=int(blocks))
-    k = kantz(x, dt, dimension, r.delay, r.theiler, r.horizon, references=references, blocks=int(blocks))
+    r = rosenstein(x, dt, dimension, delay, theiler, horizon, blocks=int(blocks), slope_window=slope_window)
+    k = kantz(x, dt, dimension, r.delay, r.theiler, r.horizon, references=references, blocks=int(blocks),
+              slope_window=slope_window)
     a, b = r.per_time, k.per_time
     value = 0.5 * (a + b)
     lo_a, hi_a = _interval(a, r.block_slopes, dt)

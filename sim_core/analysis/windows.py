@@ -40,7 +40,8 @@ def sliding_window_mle(t: npt.ArrayLike, x: npt.ArrayLike, mesh_frequency: float
                        poincare: tuple[np.ndarray, np.ndarray] | None = None, max_windows: int = 30,
                        window_periods: float = 500, tol: float = 0.01, signal: str = "x",
                        scale: npt.ArrayLike | None = None,
-                       ends_s: npt.ArrayLike | None = None) -> dict[str, Any] | None:
+                       ends_s: npt.ArrayLike | None = None,
+                       dxdt: npt.ArrayLike | None = None) -> dict[str, Any] | None:
     """The analysis node's estimate (:func:`sim_core.analysis.live.window_verdict`: both
     model-free exponents and the verdict) of a recorded series on sliding windows.
 
@@ -59,6 +60,9 @@ def sliding_window_mle(t: npt.ArrayLike, x: npt.ArrayLike, mesh_frequency: float
     windows spread over the series).  The windows are judged by the live node's function on
     the recorded samples, thinned as above; the live rule for a window that spans a model
     change (judged only after it) is not applied: the recording's changes are not read here.
+    ``dxdt``: the time derivative of ``x`` at the same samples (the recorded velocity), made
+    uniform and thinned alike: the windows are then resampled with it, as the live node does
+    (:func:`sim_core.analysis.live.phase_locked`).
 
     Returns None for fewer than 400 samples, else {"signal", "dt", "stride", "window_samples",
     "step_samples", "window_duration", "window_periods", "windows": [{"t_start", "t_end",
@@ -67,8 +71,13 @@ def sliding_window_mle(t: npt.ArrayLike, x: npt.ArrayLike, mesh_frequency: float
     (a window without an exponent has nan values and its reason counted in errors).
     """
     t, x = np.asarray(t, dtype=float), np.asarray(x, dtype=float)
+    dv = None if dxdt is None else np.asarray(dxdt, dtype=float)
+    if dv is not None and dv.shape != x.shape:
+        raise ValueError(f"dxdt must have the shape of x {x.shape}: got {dv.shape}")
     if t.size < 400:
         return None
+    if dv is not None:
+        dv = uniform_series(t, dv)[1]
     dt, x, tg = uniform_series(t, x)
     fm = mesh_frequency
     per_period = 1.0 / (fm * dt) if fm > 0 else None
@@ -76,6 +85,7 @@ def sliding_window_mle(t: npt.ArrayLike, x: npt.ArrayLike, mesh_frequency: float
     if per_period and per_period > 40:  # finely sampled: keep >= 20 samples per mesh period
         stride = int(per_period // 20)
         x, tg, dt = x[::stride], tg[::stride], dt * stride
+        dv = None if dv is None else dv[::stride]
         per_period /= stride
     n = x.size
     w = int(min(max(400, window_periods * per_period if per_period else 2000), 12000))
@@ -105,7 +115,7 @@ def sliding_window_mle(t: npt.ArrayLike, x: npt.ArrayLike, mesh_frequency: float
                 raise SeriesError("non-finite values (the motion diverged)")
             if fm > 0 and pts.shape[0] >= 34:
                 r = window_verdict(tg[a:a + w], seg, 1.0 / fm, pts, pt, scale, settings=WindowSettings(
-                    chaos_threshold=tol))
+                    chaos_threshold=tol), dxdt=None if dv is None else dv[a:a + w])
                 v, T = r.verdict, 1.0 / fm
                 row.update(label=v.label, motion=v.motion, reason=v.reason, class_from="poincare")
                 pub = published_exponent(r, T)  # what the live node publishes for this window

@@ -186,8 +186,14 @@ def test_live_verdict_against_ground_truth(ros, name):
     m = sub_msgs[5]
     assert m.method == "rosenstein+kantz" and m.poincare_points == 500
     if point["motion"] == "chaotic":
+        # a chaotic window alone reads "unknown" about once in 12 (estimators over 25 % apart: 440 of 480
+        # windows alone chaotic over 24 trajectories, bench/chaotic_window_spread.py, docs/analysis.md):
+        # of the 6, at least 3 alone (P(fewer) = 6e-4 at 0.917 each); the evidence of the first is checked
+        alone = [q for q in sub_msgs[2:8] if q.verdict == "chaotic"]
+        assert len(alone) >= 3, [(q.verdict, q.reason) for q in sub_msgs[2:8]]
+        m = alone[0]
         assert m.value_low <= m.value <= m.value_high
-        assert m.verdict == "chaotic" and m.zero_one_k > 0.5 and m.estimators_agree and m.value_low > 0.01
+        assert m.zero_one_k > 0.5 and m.estimators_agree and m.value_low > 0.01
         assert m.motion_class == LyapunovEstimate.MOTION_CHAOTIC
     else:
         assert m.verdict == "period-1" and m.period == 1 and m.motion_class == LyapunovEstimate.MOTION_PERIODIC

@@ -158,4 +158,10 @@ def test_the_wear_nodes_own_states_pass_from_healthy_to_fully_worn():
                                                   block_index=b))
         assert wear_state_problem(d, blocks_published=b + 1, held={}, applied_through=b - 1, last=last,
                                   module_m=pset.sun.module_m, healthy_means=means) == "", b
+        # before sim_node's stream starts (no sequence yet) a running wear node's state is taken
+        # for its content alone, whatever its block; after the start the sequence counts
+        assert wear_state_problem(d, blocks_published=None, held={}, applied_through=-1, last=None,
+                                  module_m=pset.sun.module_m, healthy_means=means) == "", b
+        assert "no WearLoad" in wear_state_problem(d, blocks_published=b, held={}, applied_through=b - 1,
+                                                   last=last, module_m=pset.sun.module_m, healthy_means=means)
         last = d

@@ -10,7 +10,6 @@ comparison: one ulp grows to O(1) within about a hundred periods.
 from __future__ import annotations
 
 import json
-import math
 import os
 import signal
 import subprocess
@@ -44,44 +43,19 @@ def load(run: Path):
     return d, summary
 
 
-def _flat(v):
-    """A wear field as comparable numbers: arrays summed, the per-flank series recursively."""
-    if v is None:
-        return None
-    if isinstance(v, dict):
-        return tuple(sorted((k, _flat(x)) for k, x in v.items()))
-    if isinstance(v, tuple):
-        return tuple(_flat(x) for x in v)
-    return float(np.sum(v))
-
-
 def physics(d) -> dict:
-    """What a run computed (no /clock cadence, /diagnostics or log times)."""
-    out = {f"state.{k}": v for k, v in d.state.items()}
-    out.update({f"forces.{k}": v for k, v in d.forces.items()})
-    P = d.poincare
-    out["poincare.t"] = np.array([p["stamp"] for p in P])
-    out["poincare.index"] = np.array([p["period_index"] for p in P])
-    out["poincare.x"] = np.array([p["sun_planet_displacement"][0, 0] for p in P])
-    out["poincare.v"] = np.array([p["sun_planet_velocity"][0, 0] for p in P])
-    out["wear"] = [(w["stamp"], w["mesh_cycles"], sorted((k, tuple(sorted((kk, _flat(vv)) for kk, vv in
-                                                                              v.items()))) for k, v in w["meshes"].items()))
-                   for w in d.wear]
-    out["wear_load"] = [tuple(sorted((k, v if k != "flank_loads" else tuple(tuple(np.ravel(a)) for a in v.values()))
-                                     for k, v in w.items())) for w in d.wear_load]
-    # a periodic window publishes NaN (no exponent): compared as the string, NaN != NaN
-    out["lyapunov"] = [(x["stamp"], "nan" if math.isnan(x["value"]) else x["value"], x["motion_class"], x["period"],
-                        x["window_duration"]) for x in d.lyapunov.get("/reducer/lyapunov", [])]
-    return out
+    """What a run computed (no /clock cadence, /diagnostics or log times): wear_reducer.recording.compare's,
+    which bench/behaviour_harness.py --recording uses too."""
+    from wear_reducer.recording.compare import physics as _physics
+
+    return _physics(d)
 
 
 def assert_same(a: dict, b: dict, what: str):
-    assert a.keys() == b.keys()
-    for k in a:
-        if isinstance(a[k], np.ndarray):
-            assert a[k].shape == b[k].shape and np.array_equal(a[k], b[k]), f"{what}: {k} differs"
-        else:
-            assert a[k] == b[k], f"{what}: {k} differs"
+    from wear_reducer.recording.compare import first_difference
+
+    diff = first_difference(a, b)
+    assert diff is None, f"{what}: {diff}"
 
 
 @pytest.fixture(scope="module")

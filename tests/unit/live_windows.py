@@ -2,7 +2,7 @@
 them (Stepper.advance_periods, a sample every 11th RK4 step: ~18 per period, incommensurate
 with the period like the twin's 25 kHz) and judged as the analysis node judges them
 (window_verdict, then VerdictFilter's hysteresis).  Shared by tests/unit/test_live_verdict.py
-and bench/chaotic_window_spread.py, which must cut the same windows."""
+bench/chaotic_window_spread.py and bench/calibrate_mle.py, which must cut the same windows."""
 
 from __future__ import annotations
 
@@ -31,24 +31,35 @@ def coords(s):
 def start_state(point, seed):
     """The static equilibrium, every coordinate moved by a relative 1e-9 (seed 0: unmoved):
     after the transient, trajectories as unrelated as two machines' in chaos."""
-    y = static_equilibrium(dynamics_of(point), OperatingPoint(point["omega_m"]))
+    return start_state_of(dynamics_of(point), point["omega_m"], seed)
+
+
+def start_state_of(dyn, omega_m, seed):
+    """:func:`start_state` of any ReducerDynamics at ``omega_m``."""
+    y = static_equilibrium(dyn, OperatingPoint(omega_m))
     return y * (1.0 + 1e-9 * np.random.default_rng(seed).standard_normal(y.shape)) if seed else y
 
 
 def live_windows(point, windows=WINDOWS, transient=None, settings=None, y0=None):
     """[(WindowVerdict, published (motion, period))] of ``windows`` windows after the
     transient (default max(1000, twice the point's))."""
-    dyn = dynamics_of(point)
-    st = Stepper(dyn, OperatingPoint(point["omega_m"]), IntegrationSettings(), y0=y0)
-    T = 2 * math.pi / st.scales.mesh_frequency_rad_s(point["omega_m"])
-    st.advance_periods(transient if transient is not None else max(1000, 2 * point["transient_periods"]),
-                       DECIMATION)
+    return stream_windows(dynamics_of(point), point["omega_m"], windows,
+                          transient if transient is not None else max(1000, 2 * point["transient_periods"]),
+                          settings, y0)
+
+
+def stream_windows(dyn, omega_m, windows, transient, settings=None, y0=None):
+    """:func:`live_windows` of any ReducerDynamics at ``omega_m``, after ``transient`` periods
+    (also bench/calibrate_mle.py's windows)."""
+    st = Stepper(dyn, OperatingPoint(omega_m), IntegrationSettings(), y0=y0)
+    T = 2 * math.pi / st.scales.mesh_frequency_rad_s(omega_m)
+    st.advance_periods(transient, DECIMATION)
     f = VerdictFilter(2)
     out = []
     for _ in range(windows):
         c = st.advance_periods(WINDOW_PERIODS, DECIMATION)
         s = c.samples
         r = window_verdict(s.t_s, s.sun_planet_m[:, 0], T, coords(c.poincare), c.poincare.t_s,
-                           0.5 * np.ptp(coords(s), axis=0), settings=settings)
+                           0.5 * np.ptp(coords(s), axis=0), settings=settings, dxdt=s.sun_planet_m_s[:, 0])
         out.append((r, f.update(r.verdict)))
     return out

@@ -109,11 +109,29 @@ def test_unit_conversion():
         (np.sin(np.arange(3000.0) * 0.1), {"dt": -1.0}, "dt"),
         (np.zeros((10, 2)), {}, "one-dimensional"),
         (np.array([]), {}, "empty"),
+        (np.sin(np.arange(3000.0) * 0.1), {"horizon": 40, "slope_window": 21}, "slope_window"),
+        (np.sin(np.arange(3000.0) * 0.1), {"slope_window": 1}, "slope_window"),
     ],
 )
 def test_bad_series_are_refused_with_a_reason(x, kw, match):
     with pytest.raises(SeriesError, match=match):
         rosenstein(x, **kw)
+
+
+def test_slope_window_is_the_local_slope_window_of_both_estimators():
+    """A given slope_window replaces the Theiler window as linear_region's local-slope window in
+    Rosenstein's and Kantz's estimators (estimate_mle passes it to both); bad values are named."""
+    from sim_core.analysis.kantz import kantz
+    from sim_core.analysis.lyapunov import linear_region
+
+    x = np.sin(0.3 * np.arange(6000.0)) + 0.5 * np.sin(0.3 * np.sqrt(2) * np.arange(6000.0))
+    r = rosenstein(x, horizon=80, slope_window=16)
+    assert r.region == linear_region(r.divergence, start=(r.dimension - 1) * r.delay + 1, window=16)
+    k = kantz(x, horizon=80, slope_window=16, references=300)
+    e = int(np.nanargmin(np.abs(k.slopes - k.per_sample)))
+    assert k.regions[e] == linear_region(k.S[e], start=(k.dimension - 1) * k.delay + 1, window=16)
+    with pytest.raises(SeriesError, match="slope_window"):
+        kantz(x, horizon=80, slope_window=41, references=300)
 
 
 def test_in_phase_periodic_series_uses_the_clustered_search():

@@ -177,3 +177,53 @@ def test_planet_opposite_flank_wear_softens_the_other_mesh(pset):
     healthy = mesh_stiffness(g, 200).mean
     worn = mesh_stiffness(g, 200, (None, None), (None, other)).mean
     assert worn < healthy
+
+
+def test_kept_tooth_outline_serves_any_wear_and_any_caller():
+    """tooth_compliance keeps the healthy outline of each (gear, radii) between calls (the wear
+    updates reuse fixed grids): a call must give what a first call gives, whatever wear came
+    between, and a caller changing its own arrays afterwards must not reach the kept outline."""
+    from sim_core.stiffness import TOOTH_OUTLINES
+
+    for gear in (Gear(24), Gear(90, internal=True)):
+        r = np.linspace(gear.base_radius * 1.01, gear.base_radius * 1.06, 41)
+        worn = FlankWear(r.copy(), np.linspace(0.0, 4e-6, r.size))
+        other = FlankWear(r.copy(), np.full(r.size, 1e-6))
+        TOOTH_OUTLINES.clear()
+        first = tooth_compliance(gear, r.copy(), worn, other).total
+        healthy = tooth_compliance(gear, r.copy()).total
+        again_worn = tooth_compliance(gear, r.copy(), worn, other).total
+        assert TOOTH_OUTLINES.misses == 1 and len(TOOTH_OUTLINES) == 1
+        assert np.array_equal(first, again_worn)
+        # thinner teeth are softer (below the wear grid's first radius nothing is worn)
+        assert np.all(first >= healthy) and np.all(first[1:] > healthy[1:])
+        r_mut = r.copy()
+        tooth_compliance(gear, r_mut)
+        r_mut *= 1.5  # the caller's array: the kept outline was made from its bytes
+        assert np.array_equal(tooth_compliance(gear, r.copy()).total, healthy)
+        TOOTH_OUTLINES.clear()
+        assert np.array_equal(tooth_compliance(gear, r.copy(), worn, other).total, first)
+    # bounded by bytes: the oldest outline goes first, and nothing is kept at max_bytes 0
+    gear = Gear(24)
+    grids = [np.linspace(gear.base_radius * 1.01, gear.base_radius * (1.05 + 0.001 * i), 200) for i in range(4)]
+    saved = TOOTH_OUTLINES.max_bytes
+    try:
+        TOOTH_OUTLINES.clear()
+        tooth_compliance(gear, grids[0])
+        one = TOOTH_OUTLINES.kept_bytes
+        assert one > 0
+        TOOTH_OUTLINES.max_bytes = 2 * one + one // 2  # room for two
+        for g in grids:
+            tooth_compliance(gear, g)
+        assert len(TOOTH_OUTLINES) == 2 and TOOTH_OUTLINES.kept_bytes <= TOOTH_OUTLINES.max_bytes
+        misses = TOOTH_OUTLINES.misses
+        tooth_compliance(gear, grids[-1])  # the newest is kept
+        tooth_compliance(gear, grids[0])  # the oldest is not
+        assert TOOTH_OUTLINES.misses == misses + 1
+        TOOTH_OUTLINES.max_bytes = 0
+        TOOTH_OUTLINES.clear()
+        a = tooth_compliance(gear, grids[1]).total
+        assert len(TOOTH_OUTLINES) == 0 and np.array_equal(a, tooth_compliance(gear, grids[1]).total)
+    finally:
+        TOOTH_OUTLINES.max_bytes = saved
+        TOOTH_OUTLINES.clear()

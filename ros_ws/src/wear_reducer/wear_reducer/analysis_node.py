@@ -70,6 +70,8 @@ SIGNALS = ("sun_planet_displacement", "planet_ring_displacement", "sun_planet_ve
 T_STATE, T_POINCARE, T_OPERATING_POINT = "/reducer/state", "/reducer/poincare", "/reducer/operating_point"
 # the coordinates of a Poincare point, in order (then the shafts' twists and twist rates)
 _POINT_FIELDS = ("sun_planet_displacement", "sun_planet_velocity", "planet_ring_displacement", "planet_ring_velocity")
+# each displacement signal's time derivative in the same message (the velocities have none there)
+_DERIVATIVE = {"sun_planet_displacement": "sun_planet_velocity", "planet_ring_displacement": "planet_ring_velocity"}
 
 PARAMS = (
     Param("signal", "str", "sun_planet_displacement", "analysed stream of /reducer/state (planet 0)",
@@ -139,7 +141,7 @@ class AnalysisNode(ManagedNode):
 
         self._cfg = cfg
         self._held_in, self._held_out = [], []
-        self._samples: deque = deque()  # (t, x, mesh frequency) arrays per state message
+        self._samples: deque = deque()  # (t, x, dx/dt or None, mesh frequency, extent) per state message
         self._crossings: dict[int, float] = {0: 0.0}  # period index -> crossing time [s] (0: the start)
         self._points: dict[int, np.ndarray] = {}  # period index -> Poincare point (planet 0)
         self._changes: list[int] = []  # period indices at which the model's parameters changed (ascending)
@@ -311,6 +313,11 @@ class AnalysisNode(ManagedNode):
             return
         t = np.array(msg.time, dtype=np.float64)
         x = np.array(vals, dtype=np.float64)[0::N]
+        # the signal's velocity where the message carries it: the resampling interpolates with
+        # it (sim_core.analysis.live.phase_locked: 4x less interpolation error than without)
+        dname = _DERIVATIVE.get(self._cfg["signal"])
+        dvals = getattr(msg, dname) if dname else ()
+        dx = np.array(dvals, dtype=np.float64)[0::N] if len(dvals) == n * N else None
         S = len(msg.shaft_names)
         cols = [np.asarray(getattr(msg, f), dtype=np.float64)[0::N] for f in _POINT_FIELDS]
         cols += [np.asarray(f, dtype=np.float64)[j::S] for f in (msg.shaft_displacement, msg.shaft_velocity)
@@ -325,7 +332,7 @@ class AnalysisNode(ManagedNode):
                 self._changes.clear()
                 self._due.clear()
                 self.verdicts.reset()
-            self._samples.append((t, x, float(msg.mesh_frequency), box))
+            self._samples.append((t, x, dx, float(msg.mesh_frequency), box))
             self._t_last = float(t[-1])
         self._dispatch()
         hook = self.on_state_hook
@@ -406,18 +413,20 @@ class AnalysisNode(ManagedNode):
                 c["steady_speed_rtol"], c["steady_torque_rtol"], c["steady_torque_floor_nm"]))
             if not opw.steady:
                 return {"changing": opw, "t_end": t_b, "end_period": e, "window_duration": t_b - t_a}
-        ts, xs, fs, boxes = [], [], set(), []
-        for t, x, f, box in self._samples:
+        ts, xs, dxs, fs, boxes = [], [], [], set(), []
+        for t, x, dx, f, box in self._samples:
             if t[-1] <= t_a or t[0] > t_b:
                 continue
             m = (t > t_a) & (t <= t_b)
             ts.append(t[m])
             xs.append(x[m])
+            dxs.append(None if dx is None else dx[m])
             fs.add(f)
             boxes.append(box)
         if not ts or (len(fs) != 1 and opw is None):
             return None
         t, x = np.concatenate(ts), np.concatenate(xs)
+        dxdt = None if any(d is None for d in dxs) else np.concatenate(dxs)
         if t.size < 3:
             return None
         d = np.diff(t)
@@ -441,7 +450,7 @@ class AnalysisNode(ManagedNode):
             cr = [self._crossings.get(p) for p in range(first - 1, e + 1)]
             crossings = None if any(c is None for c in cr) else np.array(cr, dtype=float)
         freq = fs.pop() if opw is None else W / (t_b - t_a)
-        return {"t": t, "x": x, "dt": dt, "freq": freq, "points": pts, "point_times": times, "end_period": e,
+        return {"t": t, "x": x, "dxdt": dxdt, "dt": dt, "freq": freq, "points": pts, "point_times": times, "end_period": e,
                 "t_end": t_b, "scale": scale[:pts.shape[1]] if pts.ndim == 2 else scale, "change": change,
                 "crossings": crossings, "operating": opw}
 
@@ -488,7 +497,7 @@ class AnalysisNode(ManagedNode):
             return None
         pts = w["points"] if len(w["points"]) else np.zeros((0, len(w["scale"])))
         r = window_verdict(t, w["x"], T, pts, w["point_times"], w["scale"], w["change"] is not None,
-                           self._settings(), w.get("crossings"))
+                           self._settings(), w.get("crossings"), w.get("dxdt"))
         if r.error:
             self.last_error = r.error
         v, est = r.verdict, r.mle
@@ -563,7 +572,9 @@ def _warm_up() -> None:
 
 
 def main(argv=None) -> int:
-    return run_node(lambda: AnalysisNode(), argv, NODE_NAME, description=(__doc__ or "").split("\n\n")[0], specs=PARAMS)
+    # all callbacks synchronous, none takes a MessageInfo: the EventsExecutor (runtime.make_executor)
+    return run_node(lambda: AnalysisNode(), argv, NODE_NAME, description=(__doc__ or "").split("\n\n")[0], specs=PARAMS,
+                    events=True)
 
 
 if __name__ == "__main__":

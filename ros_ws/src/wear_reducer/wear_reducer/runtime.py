@@ -8,9 +8,9 @@ rerun_sink, the twin's in-process layout) runs through :func:`run_nodes`:
 2. the nodes are built by a factory; a :class:`~wear_reducer.params.ParamError` (or any
    ``ValueError``) there exits 2 with the message, which names the parameter and range;
 3. the executor spins in the main thread, ``spin_once`` at a time, so that it stops
-   between callbacks, never inside one: a SingleThreadedExecutor (one process per node:
-   the wait loop of every rclpy executor is Python, and its cost grows with the number
-   of callbacks; a thread pool only adds contention for the GIL);
+   between callbacks, never inside one: one process per node (a thread pool only adds
+   contention for the GIL), on rclpy's EventsExecutor where the node allows it
+   (:func:`make_executor`), else the SingleThreadedExecutor;
 4. it returns when a stop is requested (signal, or ``request_stop``) or when every node
    that has a ``finished`` event has set it (then it lingers ``linger_s`` so that
    reliable readers acknowledge the last messages);
@@ -39,7 +39,7 @@ from types import FrameType
 from typing import TYPE_CHECKING, Any, Callable, Iterable, Iterator, Sequence, Union
 
 if TYPE_CHECKING:
-    from rclpy.executors import Executor, SingleThreadedExecutor
+    from rclpy.executors import Executor
     from rclpy.signals import SignalHandlerOptions
 
 __all__ = ["StopFlag", "Worker", "run_nodes", "run_node", "make_executor", "install_signal_handlers", "ros_session",
@@ -93,10 +93,30 @@ def wall_timer(node: Any, period_s: float, callback: Callable[[], Any]) -> Any:
     return node.create_timer(period_s, callback, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
 
-def make_executor() -> SingleThreadedExecutor:
-    """The executor of a node process (see the module docstring)."""
+EXECUTOR_ENV = "WEAR_REDUCER_EXECUTOR"  # "single": the SingleThreadedExecutor everywhere (diagnosis)
+
+
+def make_executor(events: bool = False) -> Executor:
+    """The executor of a node process (see the module docstring).
+
+    ``events``: rclpy's EventsExecutor (``rclpy.experimental``, in Jazzy since rclpy 7.1.4),
+    which waits in C++ and dispatches each ready entity, instead of the SingleThreadedExecutor,
+    whose wait loop rebuilds its wait set in Python at every wake: 0.25 ms per callback on a
+    bare lifecycle node and some 30 us more per subscription (measured), paid for every
+    message, progress report and /clock tick.  With the EventsExecutor wear_node's main thread
+    took 98 ticks instead of 145, analysis_node's 153 instead of 185 over the same 5 s of a
+    60-s wear story (docs/twin.md, "Measured again").  Only for nodes whose callbacks are all
+    synchronous and take no MessageInfo: in this rclpy (7.1.6) the EventsExecutor neither
+    passes a MessageInfo (the recorder's sequence numbers: "callback() missing 1 required
+    positional argument: 'info'") nor resumes an ``async`` callback awaiting a Future
+    (sim_node's ~/reset and ~/step; fixed upstream in 7.1.11), so those keep the
+    SingleThreadedExecutor.  ``WEAR_REDUCER_EXECUTOR=single`` forces it everywhere."""
     from rclpy.executors import SingleThreadedExecutor
 
+    if events and os.environ.get(EXECUTOR_ENV, "") != "single":
+        from rclpy.experimental import EventsExecutor
+
+        return EventsExecutor()
     return SingleThreadedExecutor()
 
 
@@ -324,10 +344,11 @@ def node_command_line(argv: Sequence[str] | None, prog: str, description: str = 
 
 def run_nodes(make_nodes: Callable[[], Sequence[Any]], argv: Sequence[str] | None = None, prog: str = "node",
               linger_s: float = 1.0, stop: StopFlag | None = None, description: str = "",
-              specs: Sequence[Any] | None = None) -> int:
+              specs: Sequence[Any] | None = None, events: bool = False) -> int:
     """Console-script body (module docstring); returns the exit status: 0 after a clean
     stop, 2 for invalid parameters, 1 for any other failure.  With ``specs`` (the node's
-    parameters) the command line is checked first (:func:`node_command_line`: ``--help``)."""
+    parameters) the command line is checked first (:func:`node_command_line`: ``--help``);
+    ``events``: the nodes allow the EventsExecutor (:func:`make_executor`)."""
     from wear_reducer.params import ParamError
 
     if specs is not None:
@@ -348,7 +369,7 @@ def run_nodes(make_nodes: Callable[[], Sequence[Any]], argv: Sequence[str] | Non
                 print(f"{prog}: error: {exc}", file=sys.stderr, flush=True)
                 return 2
             print(f"{prog}: running (pid {os.getpid()})", flush=True)
-            executor = make_executor()
+            executor = make_executor(events)
             for n in nodes:
                 executor.add_node(n)
             spin_until(executor, nodes, stop, linger_s)
@@ -363,9 +384,9 @@ def run_nodes(make_nodes: Callable[[], Sequence[Any]], argv: Sequence[str] | Non
 
 
 def run_node(make_node: Callable[[], Any], argv: Sequence[str] | None = None, prog: str = "node",
-             description: str = "", specs: Sequence[Any] | None = None) -> int:
+             description: str = "", specs: Sequence[Any] | None = None, events: bool = False) -> int:
     """:func:`run_nodes` for one node."""
-    return run_nodes(lambda: [make_node()], argv, prog, description=description, specs=specs)
+    return run_nodes(lambda: [make_node()], argv, prog, description=description, specs=specs, events=events)
 
 
 def no_signal_handlers() -> SignalHandlerOptions:

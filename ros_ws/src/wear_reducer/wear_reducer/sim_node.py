@@ -343,7 +343,7 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
         the content, the state a running wear node has reached being the one to start from)."""
         from wear_reducer.wear_checks import wear_state_problem
 
-        why = wear_state_problem(d, blocks_published=self.wear_blocks if started else 10**18,
+        why = wear_state_problem(d, blocks_published=self.wear_blocks if started else None,
                                  held=self._wear_in if started else {},
                                  applied_through=self.wear_log[-1][1] if started and self.wear_log else -1,
                                  last=self._wear_taken if started else None, module_m=self._module_m,

@@ -70,17 +70,18 @@ def _finite(v: Any) -> bool:
     return bool(np.all(np.isfinite(np.asarray(v, dtype=float))))
 
 
-def wear_state_problem(d: Mapping[str, Any], *, blocks_published: int, held: Mapping[int, Any],
+def wear_state_problem(d: Mapping[str, Any], *, blocks_published: int | None, held: Mapping[int, Any],
                        applied_through: int, last: Mapping[str, Any] | None, module_m: float,
                        healthy_means: Mapping[str, float]) -> str:
     """'' when the WearState ``d`` (msg_convert.wear_state_from_msg) may be held for its
     block, else why not (module docstring).  ``blocks_published``: WearLoads sim_node has
-    published; ``held``: states held by block, not yet applied; ``applied_through``: the
-    last block applied (-1: none); ``last``: the last state taken for an earlier block."""
+    published (None before its stream starts: no sequence yet, only the content is checked);
+    ``held``: states held by block, not yet applied; ``applied_through``: the last block
+    applied (-1: none); ``last``: the last state taken for an earlier block."""
     b = d["block_index"]
     if b < -1:
         return f"block_index = {b}: allowed -1 (the start) or a block >= 0"
-    if b >= 0:
+    if b >= 0 and blocks_published is not None:
         if b >= blocks_published:
             return f"block {b}: no WearLoad of it was published (blocks 0 to {blocks_published - 1} so far)"
         if b in held or b <= applied_through:

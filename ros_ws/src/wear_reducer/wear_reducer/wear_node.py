@@ -299,7 +299,9 @@ class WearNode(ManagedNode):
 
 
 def main(argv=None) -> int:
-    return run_node(lambda: WearNode(), argv, NODE_NAME, description=(__doc__ or "").split("\n\n")[0], specs=PARAMS)
+    # all callbacks synchronous, none takes a MessageInfo: the EventsExecutor (runtime.make_executor)
+    return run_node(lambda: WearNode(), argv, NODE_NAME, description=(__doc__ or "").split("\n\n")[0], specs=PARAMS,
+                    events=True)
 
 
 if __name__ == "__main__":

@@ -85,7 +85,8 @@ def sliding_mle(data: TwinData, max_windows: int = 30, window_periods: float | N
                                       "planet_ring_velocity")])
     out = sliding_window_mle(s["time"], s["sun_planet_displacement"][:, 0], data.mesh_frequency,
                              _poincare_matrix(data), max_windows=max_windows, window_periods=window_periods, tol=tol,
-                             signal="sun_planet_displacement[0]", scale=scale, ends_s=ends)
+                             signal="sun_planet_displacement[0]", scale=scale, ends_s=ends,
+                             dxdt=s["sun_planet_velocity"][:, 0] if "sun_planet_velocity" in s else None)
     if out is not None:
         out["windows_from"] = ("the live node's windows (/reducer/lyapunov: the same length and ends)" if ends
                                is not None else f"{max_windows} windows of the analysis node's default length")
