@@ -14,12 +14,12 @@ outside the tip circles of an m = 2.5 mm gear.  We use r_b = z m cos(alpha)/2.
 from __future__ import annotations
 
 import math
-import numbers
 from dataclasses import dataclass, field
-from typing import Any, cast
+from typing import cast
+
+from .validate import ParameterError, check_int, check_range
 
 __all__ = [
-    "ParameterError",
     "Material",
     "Gear",
     "MeshPair",
@@ -27,45 +27,6 @@ __all__ = [
     "WearParams",
     "STEEL",
 ]
-
-
-class ParameterError(ValueError):
-    """A parameter is outside its allowed range; the message names it."""
-
-    def __init__(self, name: str, value: Any, allowed: str) -> None:
-        self.name, self.value, self.allowed = name, value, allowed
-        super().__init__(f"{name} = {value!r} is invalid: allowed {allowed}")
-
-
-def _check_range(name: str, value: Any, lo: float | None = None, hi: float | None = None,
-                 lo_open: bool = True, hi_open: bool = True) -> None:
-    """Raise ParameterError unless lo < value < hi (or <= where closed)."""
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ParameterError(name, value, "a real number") from None
-    if not math.isfinite(v):
-        raise ParameterError(name, value, "a finite real number")
-    bad_lo = lo is not None and (v <= lo if lo_open else v < lo)
-    bad_hi = hi is not None and (v >= hi if hi_open else v > hi)
-    if bad_lo or bad_hi:
-        lb = "-inf" if lo is None else f"{lo:g}"
-        ub = "inf" if hi is None else f"{hi:g}"
-        rng = ("(" if lo_open else "[") + f"{lb}, {ub}" + (")" if hi_open else "]")
-        raise ParameterError(name, value, rng)
-
-
-def _check_int(name: str, value: Any, minimum: int, maximum: int | None = None) -> None:
-    """Raise ParameterError unless value is an integer >= minimum (and <= maximum)."""
-    ok = (
-        isinstance(value, numbers.Real)
-        and not isinstance(value, bool)
-        and math.isfinite(float(value))
-        and float(value).is_integer()
-    )
-    if not ok or int(value) < minimum or (maximum is not None and int(value) > maximum):
-        raise ParameterError(name, value, f"an integer >= {minimum}" if maximum is None else
-                             f"an integer in [{minimum}, {maximum}]")
 
 
 @dataclass(frozen=True)
@@ -80,8 +41,8 @@ class Material:
     poisson_ratio: float = 0.3
 
     def __post_init__(self) -> None:
-        _check_range("youngs_modulus_pa", self.youngs_modulus_pa, 0.0, None)
-        _check_range("poisson_ratio", self.poisson_ratio, 0.0, 0.5)
+        check_range("youngs_modulus_pa", self.youngs_modulus_pa, 0.0, None)
+        check_range("poisson_ratio", self.poisson_ratio, 0.0, 0.5)
 
     @property
     def shear_modulus_pa(self) -> float:
@@ -121,16 +82,16 @@ class Gear:
     material: Material = field(default_factory=Material)
 
     def __post_init__(self) -> None:
-        _check_range("module_m", self.module_m, 0.0, 0.1)
-        _check_range("face_width_m", self.face_width_m, 0.0, 2.0)
-        _check_range("pressure_angle_deg", self.pressure_angle_deg, 10.0, 35.0, False, False)
-        _check_range("addendum_coef", self.addendum_coef, 0.0, 2.0)
-        _check_range("dedendum_coef", self.dedendum_coef, self.addendum_coef, 3.0)
+        check_range("module_m", self.module_m, 0.0, 0.1)
+        check_range("face_width_m", self.face_width_m, 0.0, 2.0)
+        check_range("pressure_angle_deg", self.pressure_angle_deg, 10.0, 35.0, False, False)
+        check_range("addendum_coef", self.addendum_coef, 0.0, 2.0)
+        check_range("dedendum_coef", self.dedendum_coef, self.addendum_coef, 3.0)
         if self.internal:
-            _check_int("teeth", self.teeth, 20)
+            check_int("teeth", self.teeth, 20)
         else:
             zmin = int(2 * self.addendum_coef / math.sin(math.radians(self.pressure_angle_deg)) ** 2)
-            _check_int("teeth", self.teeth, zmin)
+            check_int("teeth", self.teeth, zmin)
         object.__setattr__(self, "teeth", int(self.teeth))
         if not isinstance(self.material, Material):
             raise ParameterError("material", self.material, "a sim_core.params.Material")
@@ -138,12 +99,12 @@ class Gear:
             object.__setattr__(self, "bore_radius_m", self.default_bore_radius())
         rf = self.root_radius
         if self.internal:
-            _check_range("bore_radius_m (ring rim outer radius)", self.bore_radius_m, rf, 10 * rf)
+            check_range("bore_radius_m (ring rim outer radius)", self.bore_radius_m, rf, 10 * rf)
             if self.tip_radius <= self.base_radius:
                 raise ParameterError("teeth", self.teeth,
                                      "enough teeth that the internal tip circle lies outside the base circle")
         else:
-            _check_range("bore_radius_m", self.bore_radius_m, 0.0, rf)
+            check_range("bore_radius_m", self.bore_radius_m, 0.0, rf)
 
     def default_bore_radius(self) -> float:
         """Documented default body radius [m].
@@ -265,7 +226,7 @@ class PlanetarySet:
             raise ParameterError("planet.internal", True, "False")
         if not self.ring.internal:
             raise ParameterError("ring.internal", False, "True")
-        _check_int("n_planets", self.n_planets, 1)
+        check_int("n_planets", self.n_planets, 1)
         zs, zp, zr = self.sun.teeth, self.planet.teeth, self.ring.teeth
         if zs + 2 * zp != zr:
             raise ParameterError("ring.teeth", zr, f"Z_s + 2 Z_p = {zs + 2 * zp} (coaxial standard gears)")
@@ -341,9 +302,9 @@ class WearParams:
     n_blocks: int = 20
 
     def __post_init__(self) -> None:
-        _check_range("coefficient_m2_per_n", self.coefficient_m2_per_n, 0.0, 1e-12, lo_open=False)
-        _check_range("sun_torque_nm", self.sun_torque_nm, 0.0, 1e6)
-        _check_int("n_profile_points", self.n_profile_points, 21)
-        _check_int("n_blocks", self.n_blocks, 1)
+        check_range("coefficient_m2_per_n", self.coefficient_m2_per_n, 0.0, 1e-12, lo_open=False)
+        check_range("sun_torque_nm", self.sun_torque_nm, 0.0, 1e6)
+        check_int("n_profile_points", self.n_profile_points, 21)
+        check_int("n_blocks", self.n_blocks, 1)
         object.__setattr__(self, "n_profile_points", int(self.n_profile_points))
         object.__setattr__(self, "n_blocks", int(self.n_blocks))
