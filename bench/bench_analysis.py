@@ -36,8 +36,8 @@ from operating_points import POINTS, dynamics_of  # noqa: E402
 from sim_core.analysis.live import WindowSettings, phase_locked, window_verdict  # noqa: E402
 from sim_core.analysis.lyapunov_estimate import estimate_mle  # noqa: E402
 from sim_core.analysis.verdict import assess_motion  # noqa: E402
-from sim_core.dynamics_params import IntegrationSettings, OperatingPoint  # noqa: E402
-from sim_core.stepper import Stepper  # noqa: E402
+from sim_core.dynamics.params import IntegrationSettings, OperatingPoint  # noqa: E402
+from sim_core.dynamics.stepper import Stepper  # noqa: E402
 
 
 def coords(s):

@@ -31,23 +31,15 @@ import numpy as np
 t_import = time.perf_counter()
 import numba  # noqa: E402
 
-from sim_core.dynamics_params import IntegrationSettings, OperatingPoint, ReducerDynamics  # noqa: E402
-from sim_core.integrate import (  # noqa: E402
-    BLOCK,
-    PS_ROWS,
-    _block_steps,
-    _block_steps_shared,
-    _lane_steps,
-    gen_run,
-    gen_tables,
-    static_equilibrium,
-    sweep,
-    sym_excitation_at,
-    sym_run,
-    sym_tables,
-)
-from sim_core.model import sym_rhs_array  # noqa: E402
-from sim_core.scaling import general_parameters, symmetric_parameters  # noqa: E402
+from sim_core.dynamics.equations import sym_rhs_array  # noqa: E402
+from sim_core.dynamics.kernels import BLOCK, PS_ROWS, block_steps, block_steps_shared, lane_steps, sym_run  # noqa: E402
+from sim_core.dynamics.kernels_general import gen_run  # noqa: E402
+from sim_core.dynamics.models.equilibrium import static_equilibrium  # noqa: E402
+from sim_core.dynamics.models.general import general_parameters  # noqa: E402
+from sim_core.dynamics.models.symmetric import symmetric_parameters  # noqa: E402
+from sim_core.dynamics.params import IntegrationSettings, OperatingPoint, ReducerDynamics  # noqa: E402
+from sim_core.dynamics.sweep import sweep  # noqa: E402
+from sim_core.dynamics.tables import gen_tables, sym_excitation_at, sym_tables  # noqa: E402
 
 t_import = time.perf_counter() - t_import
 
@@ -151,7 +143,7 @@ def compile_times(tmpdir):
     with the cache it left: [(imports, first sweep call)] for the cold and the cached
     run, and the cached first call of a trivial njit function (numba's fixed cost)."""
     code = ("import time; t0 = time.perf_counter(); import numpy as np; "
-            "from sim_core.integrate import sweep; from sim_core.dynamics_params import IntegrationSettings; "
+            "from sim_core.integrate import sweep; from sim_core.dynamics.params import IntegrationSettings; "
             "t1 = time.perf_counter(); "
             "sweep(None, np.array([0.3, 0.4]), IntegrationSettings(transient_periods=1, record_periods=1)); "
             "print(t1 - t0, time.perf_counter() - t1)")
@@ -223,15 +215,15 @@ def main(argv=None):
             ps[c * BLOCK:(c + 1) * BLOCK] = p[c]
         ps[16 * BLOCK:17 * BLOCK] = om
         for b in range(BLOCK):
-            _lane_steps(ps, BLOCK, b, 2 * np.pi / (om[b] * n))
+            lane_steps(ps, BLOCK, b, 2 * np.pi / (om[b] * n))
         ys0 = np.repeat(y0, BLOCK)
         nb = nsteps // 40
-        lane_steps = nb * BLOCK
-        _block_steps(ys0.copy(), ps, tab, n, 0, 10)
-        _block_steps_shared(ys0.copy(), ps, tab, n, 0, 10)
+        n_lane_steps = nb * BLOCK
+        block_steps(ys0.copy(), ps, tab, n, 0, 10)
+        block_steps_shared(ys0.copy(), ps, tab, n, 0, 10)
         bn = None
-        for label, fnum, cname in (("all parameters per lane", _block_steps, "sym_block_c"),
-                                   ("shared rows as scalars, the sweep's path", _block_steps_shared,
+        for label, fnum, cname in (("all parameters per lane", block_steps, "sym_block_c"),
+                                   ("shared rows as scalars, the sweep's path", block_steps_shared,
                                     "sym_block_shared_c")):
             yb, ybc, yb2, yb3 = ys0.copy(), ys0.copy(), ys0.copy(), ys0.copy()
             cf, cf256, cfnf = getattr(csym, cname), getattr(csym256, cname), getattr(csym_nofma, cname)
@@ -242,21 +234,21 @@ def main(argv=None):
             same_n, same_c = ys0.copy(), ys0.copy()
             fnum(same_n, ps, tab, n, 0, 400)
             cfnf(ptr(same_c), ptr(ps), ptr(tab4), n, 0, 400)
-            ns = tn / lane_steps * 1e9
+            ns = tn / n_lane_steps * 1e9
             bn = ns if bn is None else min(bn, ns)
             print(f"[batched, {BLOCK} lanes, 1 core, {label}] numba {ns:6.2f} ns/traj-step   "
-                  f"C {tc / lane_steps * 1e9:6.2f} ns/traj-step   numba/C = {tn / tc:.2f}  (goal <= 2)")
-            print(f"    C variants: -mprefer-vector-width=256 {tc256 / lane_steps * 1e9:.2f} ns (numba/C = {tn / tc256:.2f}); "
-                  f"-ffp-contract=off {tcnf / lane_steps * 1e9:.2f} ns (numba/C = {tn / tcnf:.2f}; "
+                  f"C {tc / n_lane_steps * 1e9:6.2f} ns/traj-step   numba/C = {tn / tc:.2f}  (goal <= 2)")
+            print(f"    C variants: -mprefer-vector-width=256 {tc256 / n_lane_steps * 1e9:.2f} ns (numba/C = {tn / tc256:.2f}); "
+                  f"-ffp-contract=off {tcnf / n_lane_steps * 1e9:.2f} ns (numba/C = {tn / tcnf:.2f}; "
                   f"bit-identical to numba after 400 steps: {np.array_equal(same_n, same_c)})")
-            kind = "per-lane" if fnum is _block_steps else "shared"
-            rows.append((f"batched, {kind} params", f"{ns:.2f} ns/traj-step", f"{tc / lane_steps * 1e9:.2f} ns",
+            kind = "per-lane" if fnum is block_steps else "shared"
+            rows.append((f"batched, {kind} params", f"{ns:.2f} ns/traj-step", f"{tc / n_lane_steps * 1e9:.2f} ns",
                          tn / tc, "<= 2x C", tn / tc <= 2.0))
         rows.append(("batched, absolute (best)", f"{bn:.2f} ns/traj-step", "-", None, "single-digit ns",
                      bn < 10.0))
-        mix = vector_mix(_block_steps_shared)
+        mix = vector_mix(block_steps_shared)
         fadd = mix["vaddpd"] + mix["vsubpd"] + mix["vmaxpd"] + mix["vminpd"]
-        print("[batched] _block_steps_shared instruction mix (ymm = 4 lanes): " + ", ".join(f"{k} {v}" for k, v in mix.items()))
+        print("[batched] block_steps_shared instruction mix (ymm = 4 lanes): " + ", ".join(f"{k} {v}" for k, v in mix.items()))
         # Zen 1 (family 17h, what this host reports): two 128-bit FADD pipes, so a ymm
         # add/sub/max/min is 2 uops and costs 1 cycle of the pair -> fadd / 4 cycles per lane;
         # loads/stores: a ymm memory access is 2 uops on 2 AGUs -> mem / 4 cycles per lane.

@@ -9,10 +9,10 @@ from __future__ import annotations
 import time
 import warnings
 
-from sim_core.excitation import planetary_excitation
-from sim_core.params import PlanetarySet, WearParams
-from sim_core.stiffness import mesh_stiffness
-from sim_core.wear import advance_wear, initial_wear_state, wear_rates
+from sim_core.mesh.excitation import planetary_excitation
+from sim_core.mesh.params import PlanetarySet, WearParams
+from sim_core.mesh.stiffness import mesh_stiffness
+from sim_core.mesh.wear import advance_wear, initial_wear_state, wear_rates
 
 
 def best_of(fn, repeat=7, number=5):

@@ -168,8 +168,8 @@ def output_rate(mcap_dir: Path, wall_span: float) -> dict:
 
 
 def kernel_rtf(omega_m: float, seconds: float = 2.0) -> float:
-    from sim_core.dynamics_params import OperatingPoint, ReducerDynamics
-    from sim_core.integrate import Stepper
+    from sim_core.dynamics.params import OperatingPoint, ReducerDynamics
+    from sim_core.dynamics.stepper import Stepper
 
     st = Stepper(ReducerDynamics(), OperatingPoint(omega_m))
     n = st.settings.steps_per_period

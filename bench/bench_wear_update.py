@@ -13,7 +13,7 @@ time, median over the updates, the state advancing 1e11 cycles per update as in 
 wear-story scenario) and the cores it takes at one update per simulated second (the
 scenarios' wear_update_s) and RTF 10, interleaved so that the ratios share the machine's load.
 Each variant also runs with the healthy tooth outline recomputed at every call
-(``sim_core.stiffness.TOOTH_OUTLINES.max_bytes = 0``): what an update cost before the outline
+(``sim_core.mesh.stiffness.TOOTH_OUTLINES.max_bytes = 0``): what an update cost before the outline
 was kept (issue #20, item 8).
 """
 
@@ -33,10 +33,10 @@ def main() -> None:
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     import rclpy
 
-    import sim_core.stiffness as stiffness
-    from sim_core.dynamics_params import IntegrationSettings, OperatingPoint, ReducerDynamics
-    from sim_core.phase_load import FlankLoadBlock
-    from sim_core.stepper import Stepper
+    import sim_core.mesh.stiffness as stiffness
+    from sim_core.dynamics.params import IntegrationSettings, OperatingPoint, ReducerDynamics
+    from sim_core.dynamics.stepper import Stepper
+    from sim_core.mesh.phase_load import FlankLoadBlock
     from wear_reducer.wear_node import WearNode
 
     st = Stepper(ReducerDynamics(), OperatingPoint(0.25), IntegrationSettings())

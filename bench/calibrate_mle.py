@@ -42,7 +42,7 @@ from live_windows import start_state_of, stream_windows  # noqa: E402
 from operating_points import POINTS, _archard, dynamics_of  # noqa: E402
 
 from sim_core.analysis.tangent import benettin  # noqa: E402
-from sim_core.dynamics_params import OperatingPoint, ReducerDynamics  # noqa: E402
+from sim_core.dynamics.params import OperatingPoint, ReducerDynamics  # noqa: E402
 
 _ARCHARD = POINTS["worn-archard-chaotic"]["wear"]
 

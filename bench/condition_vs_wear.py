@@ -4,10 +4,10 @@ The general model (N = 3 planets) at a steady operating point, at the twin's Arc
 states (healthy, 2e10, 2e11, 2e12 mesh cycles; wear_node's parameters), with the planets
 meshing in phase (the gear set's own phasing: Z_s / N and Z_r / N integer) and with a
 sequentially phased variant (planet j lags j / N mesh cycles), and in phase with only planet 0
-worn ("one-worn"); the wear enters by either coupling of sim_core.coupling ("symmetric": the
+worn ("one-worn"); the wear enters by either coupling of sim_core.dynamics.coupling ("symmetric": the
 paper's stiffness and backlash; "flanks": per-flank stiffness and the worn profile's error).  For each case: a transient,
-then W windows of R carrier revolutions; the housing transducer's signal (sim_core.housing)
-and the DTE motor-vs-wheel (sim_core.condition) through the TSA and the indicators; NA4 is
+then W windows of R carrier revolutions; the housing transducer's signal (sim_core.monitoring.housing)
+and the DTE motor-vs-wheel (sim_core.monitoring.condition) through the TSA and the indicators; NA4 is
 normalized by the healthy run's first window (the trend's baseline).  Prints, per indicator,
 the healthy mean over windows and, per wear state, the ratio of its mean to the healthy
 mean with the spread over windows (std / healthy mean).
@@ -27,13 +27,18 @@ from dataclasses import replace
 
 import numpy as np
 
-from sim_core.condition import INDICATOR_NAMES, ConditionSettings, condition_windows, dynamic_transmission_error
-from sim_core.coupling import dynamics_at_wear
-from sim_core.dynamics_params import IntegrationSettings, OperatingPoint, PlanetMesh, ReducerDynamics
-from sim_core.housing import HousingSensor, housing_signal
-from sim_core.params import PlanetarySet, WearParams
-from sim_core.stepper import Stepper
-from sim_core.wear import simulate_wear
+from sim_core.dynamics.coupling import dynamics_at_wear
+from sim_core.dynamics.params import IntegrationSettings, OperatingPoint, PlanetMesh, ReducerDynamics
+from sim_core.dynamics.stepper import Stepper
+from sim_core.mesh.params import PlanetarySet, WearParams
+from sim_core.mesh.wear import simulate_wear
+from sim_core.monitoring.condition import (
+    INDICATOR_NAMES,
+    ConditionSettings,
+    condition_windows,
+    dynamic_transmission_error,
+)
+from sim_core.monitoring.housing import HousingSensor, housing_signal
 
 CYCLES = (2e10, 2e11, 2e12)
 
@@ -73,7 +78,7 @@ def main() -> None:
     ap.add_argument("--half-width", type=float, default=math.pi / 2, help="sensor window half-width [rad]")
     ap.add_argument("--noise", type=float, default=0.0, help="housing noise RMS [N]")
     ap.add_argument("--coupling", nargs="+", default=["symmetric", "flanks"], choices=["symmetric", "flanks"],
-                    help="how the wear state enters (sim_core.coupling)")
+                    help="how the wear state enters (sim_core.dynamics.coupling)")
     cases_all = ["in-phase", "sequential", "one-worn"]
     ap.add_argument("--phasing", nargs="+", default=cases_all, choices=cases_all,
                     help="one-worn: in phase, only planet 0 worn (symmetric coupling only)")

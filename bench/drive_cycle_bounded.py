@@ -1,7 +1,7 @@
 """Does the reducer stay bounded on a whole drive cycle, with the paper's boundaries and with the
 drive line (issue #14 item 4)?  One in-wheel reducer of a FASTSim vehicle, followed at full
 physics (T_ex/200, the imposed transmission error E = 1.5 b_d of the twin) by the Stepper as
-sim_node follows it (sim_core.schedule_run), without ROS.
+sim_node follows it (sim_core.vehicle.schedule_run), without ROS.
 
 Run:  python bench/drive_cycle_bounded.py [--vehicle zoe] [--cycles udds,hwfet] [--models paper,vehicle]
                                           [--until S] [--json logs/drive_cycle_bounded.json]
@@ -22,13 +22,13 @@ from dataclasses import replace
 
 import numpy as np
 
-from sim_core.driveline import DriveLine
-from sim_core.dynamics_params import IntegrationSettings, OperatingPoint, ReducerDynamics, TransmissionError
-from sim_core.equilibrium import static_equilibrium
-from sim_core.models import DriveLineModel
-from sim_core.schedule_run import run_schedule
-from sim_core.stepper import Stepper
-from sim_core.vehicle import DriveCycleSpec, run_drive_cycle
+from sim_core.dynamics.driveline_equations import DriveLine
+from sim_core.dynamics.models import DriveLineModel
+from sim_core.dynamics.models.equilibrium import static_equilibrium
+from sim_core.dynamics.params import IntegrationSettings, OperatingPoint, ReducerDynamics, TransmissionError
+from sim_core.dynamics.stepper import Stepper
+from sim_core.vehicle.drive_cycle import DriveCycleSpec, run_drive_cycle
+from sim_core.vehicle.schedule_run import run_schedule
 
 
 def one(trace, model, dyn: ReducerDynamics, until: float | None) -> dict:

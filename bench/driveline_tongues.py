@@ -1,6 +1,6 @@
 """Where the lowest mode and its instability tongues lie with a vehicle's drive line (issue #14
 item 4): Floquet multipliers of the linear time-varying system (b = 0, E = 0) over 2-130 km/h,
-for the paper's constant-torque boundaries and for the drive line (sim_core.driveline) with
+for the paper's constant-torque boundaries and for the drive line (sim_core.dynamics.driveline_equations) with
 each motor control mode.  A finding, not a target: nothing here is tuned.
 
 Run:  python bench/driveline_tongues.py [--radius 0.31045] [--json logs/driveline_tongues.json]
@@ -21,11 +21,12 @@ from dataclasses import replace
 
 import numpy as np
 
-from sim_core.analysis.parametric import instability_tongues, mean_frequencies
-from sim_core.driveline import DriveLine
-from sim_core.dynamics_params import ReducerDynamics
-from sim_core.models import DriveLineModel
-from sim_core.scaling import scales
+from sim_core.analysis.parametric import instability_tongues
+from sim_core.dynamics.driveline_equations import DriveLine
+from sim_core.dynamics.models import DriveLineModel
+from sim_core.dynamics.models.symmetric import mean_frequencies
+from sim_core.dynamics.params import ReducerDynamics
+from sim_core.dynamics.scaling import scales
 
 BANDS = ((2.0, 14.0, 3200, 0.0005), (14.0, 130.0, 400, 0.002))
 

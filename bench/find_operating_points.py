@@ -28,7 +28,7 @@ integrates the stroboscopic map for ``record`` periods and establishes:
   tangent periods).
 
 About 15 s on 2 cores (numba cached).  ``--survey`` instead prints the class over a grid of
-Omega_m (batched: sim_core.sweep, 4000 periods, then 800 tangent periods), which is how
+Omega_m (batched: sim_core.dynamics.sweep, 4000 periods, then 800 tangent periods), which is how
 the cases were chosen.
 """
 
@@ -46,11 +46,11 @@ import numpy as np
 from sim_core.analysis.classify import classify
 from sim_core.analysis.floquet import find_periodic_orbit
 from sim_core.analysis.tangent import benettin
-from sim_core.coupling import dynamics_at_wear, dynamics_with_means
-from sim_core.dynamics_params import IntegrationSettings, OperatingPoint, ReducerDynamics
-from sim_core.equilibrium import static_equilibrium
+from sim_core.dynamics.coupling import dynamics_at_wear, dynamics_with_means
+from sim_core.dynamics.models.equilibrium import static_equilibrium
+from sim_core.dynamics.params import IntegrationSettings, OperatingPoint, ReducerDynamics
+from sim_core.dynamics.stroboscopic import StroboscopicMap
 from sim_core.paper import TABLE4_MEAN_STIFFNESS_N_PER_M, TABLE5_BACKLASH
-from sim_core.stroboscopic import StroboscopicMap
 
 RTOL = 1e-6
 SETTINGS = IntegrationSettings()  # T_ex/200, the default
@@ -70,10 +70,10 @@ ARCHARD_PARAMS = {"coefficient_m2_per_n": 1.3e-21, "sun_torque_nm": 1000.0 / 3.0
 
 def worn_archard(cycles: float = ARCHARD_CYCLES) -> ReducerDynamics:
     """The twin's own wear state after ``cycles`` mesh cycles: wear_node's start state (Archard,
-    sim_core.wear.advance_wear on the PlanetarySet() with its WearParams) applied as sim_node does,
-    sim_core.coupling.dynamics_at_wear on ReducerDynamics()."""
-    from sim_core.params import PlanetarySet, WearParams
-    from sim_core.wear import advance_wear, initial_wear_state
+    sim_core.mesh.wear.advance_wear on the PlanetarySet() with its WearParams) applied as sim_node does,
+    sim_core.dynamics.coupling.dynamics_at_wear on ReducerDynamics()."""
+    from sim_core.mesh.params import PlanetarySet, WearParams
+    from sim_core.mesh.wear import advance_wear, initial_wear_state
 
     pset = PlanetarySet()
     wp = WearParams(**ARCHARD_PARAMS)
@@ -83,10 +83,10 @@ def worn_archard(cycles: float = ARCHARD_CYCLES) -> ReducerDynamics:
 
 def _archard_wear(cycles: float) -> dict[str, Any]:
     d = worn_archard(cycles)
-    return {"source": "twin's own Archard wear: wear_node's initial state, sim_core.wear.advance_wear(PlanetarySet(), "
+    return {"source": "twin's own Archard wear: wear_node's initial state, sim_core.mesh.wear.advance_wear(PlanetarySet(), "
                       "initial_wear_state(PlanetarySet(), WearParams(**wear_params).n_profile_points), archard_cycles, "
                       "WearParams(**wear_params)), applied as sim_node does: "
-                      "sim_core.coupling.dynamics_at_wear(ReducerDynamics(), state)",
+                      "sim_core.dynamics.coupling.dynamics_at_wear(ReducerDynamics(), state)",
             "archard_cycles": cycles, "wear_params": dict(ARCHARD_PARAMS),
             "note": "wear_params are wear_node's defaults (_wear_params; n_profile_points the WearParams default); "
                     "its base_backlash_m 5e-6 m only sets the backlash field of the WearState message, sim_node adds "
@@ -98,7 +98,7 @@ def _archard_wear(cycles: float) -> dict[str, Any]:
 
 
 WEAR = {None: None, "table4+5@2e12": {"source": "paper Tables 4 and 5 at 2e12 mesh cycles, "
-                                                "sim_core.coupling.dynamics_with_means (k_es pinned to the healthy one)",
+                                                "sim_core.dynamics.coupling.dynamics_with_means (k_es pinned to the healthy one)",
                                       "k_sun_planet_n_per_m": TABLE4_MEAN_STIFFNESS_N_PER_M[2e12][0],
                                       "k_planet_ring_n_per_m": TABLE4_MEAN_STIFFNESS_N_PER_M[2e12][1],
                                       "backlash": TABLE5_BACKLASH[2e12]}}
@@ -324,9 +324,9 @@ def survey(lo: float, hi: float, step: float, wear: str | None) -> None:
     from dataclasses import replace
 
     from sim_core.analysis.tangent import _benettin_lanes
-    from sim_core.models.symmetric import symmetric_parameters
-    from sim_core.scaling import PARAM_INDEX
-    from sim_core.sweep import sweep
+    from sim_core.dynamics.models.symmetric import symmetric_parameters
+    from sim_core.dynamics.scaling import PARAM_INDEX
+    from sim_core.dynamics.sweep import sweep
 
     dyn = wear_dynamics(wear)
     om = np.round(np.arange(lo, hi + step / 2, step), 6)

@@ -24,11 +24,11 @@ import numpy as np
 
 from sim_core.analysis.bifurcation import bifurcation
 from sim_core.analysis.tangent import benettin_sweep
-from sim_core.coupling import dynamics_at_wear
-from sim_core.divergence import DivergenceError
-from sim_core.dynamics_params import IntegrationSettings, OperatingPoint, ReducerDynamics, TransmissionError
-from sim_core.simulate import simulate
-from sim_core.wear import simulate_wear
+from sim_core.dynamics.coupling import dynamics_at_wear
+from sim_core.dynamics.divergence import DivergenceError
+from sim_core.dynamics.params import IntegrationSettings, OperatingPoint, ReducerDynamics, TransmissionError
+from sim_core.dynamics.simulate import simulate
+from sim_core.mesh.wear import simulate_wear
 
 CYCLES = (0.0, 2e10, 2e11, 2e12)
 HARMONIC_POINTS = (0.15, 0.30, 0.50)

@@ -1,11 +1,11 @@
-"""How well the wear observer (sim_core.observer) tells the clearance, shown honestly (issue #15 item 4).
+"""How well the wear observer (sim_core.monitoring.observer) tells the clearance, shown honestly (issue #15 item 4).
 
 Run:  python bench/observer_accuracy.py [--seeds 30] [--quick] [--json logs/observer_accuracy.json]
 
-1. **Accuracy.** Runs of the active reversal test (sim_core.reversal_test: 20 N m at 0.5 Hz,
+1. **Accuracy.** Runs of the active reversal test (sim_core.monitoring.active_reversal: 20 N m at 0.5 Hz,
    8 cycles, at standstill) whose wear state is hidden from the observer: healthy and held
-   Archard states at 2e10, 2e11 and 2e12 mesh cycles (the paper's calibration, sim_core.wear,
-   applied by sim_core.coupling.dynamics_at_wear: worn stiffness and clearance), on the paper's
+   Archard states at 2e10, 2e11 and 2e12 mesh cycles (the paper's calibration, sim_core.mesh.wear,
+   applied by sim_core.dynamics.coupling.dynamics_at_wear: worn stiffness and clearance), on the paper's
    model and on the drive line, ``--seeds`` noise seeds each, the default sensors; and plants that
    differ from the nominal one the observer's settings assume (inertias, shaft and mesh stiffness
    and damping off by +-10 %; a quarter as many seeds).  Per run: the error of the estimate
@@ -13,7 +13,7 @@ Run:  python bench/observer_accuracy.py [--seeds 30] [--quick] [--json logs/obse
    the truth.  Every run has its own noise seed (runs that share one share their noise, and
    their coverage is then not that of independent trials), so the coverage's binomial standard
    error is honest; each plant is simulated once and its true signals read by the sensors of
-   every seed (sim_core.sensors.SensorBank on the recorded chunks: what run_reversal_test does,
+   every seed (sim_core.monitoring.sensors.SensorBank on the recorded chunks: what run_reversal_test does,
    to the bit).
 2. **Sensitivity.** The error against the resolver's resolution (10-16 bit), its noise and the
    torque estimate's noise, on the drive line, to say where the method stops working.
@@ -32,15 +32,21 @@ from dataclasses import replace
 
 import numpy as np
 
-from sim_core.coupling import dynamics_at_wear
-from sim_core.dynamics_params import OperatingPoint, ReducerDynamics
-from sim_core.models import DRIVELINE
-from sim_core.observer import ObserverSettings, estimate_wear
-from sim_core.reversal_test import ReversalTest, reversal_schedule
-from sim_core.schedule_run import run_schedule
-from sim_core.sensors import ResolverSpec, SensorBank, SensorSamples, SensorSpec, TorqueEstimateSpec
-from sim_core.stepper import Stepper
-from sim_core.wear import advance_wear, initial_wear_state
+from sim_core.dynamics.coupling import dynamics_at_wear
+from sim_core.dynamics.models import DRIVELINE
+from sim_core.dynamics.params import OperatingPoint, ReducerDynamics
+from sim_core.dynamics.stepper import Stepper
+from sim_core.mesh.wear import advance_wear, initial_wear_state
+from sim_core.monitoring.active_reversal import ReversalTest, reversal_schedule
+from sim_core.monitoring.observer import ObserverSettings, estimate_wear
+from sim_core.monitoring.sensors import (
+    ResolverSpec,
+    SensorBank,
+    SensorSamples,
+    SensorSpec,
+    TorqueEstimateSpec,
+)
+from sim_core.vehicle.schedule_run import run_schedule
 
 STATES = (0.0, 2e10, 2e11, 2e12)
 

@@ -3,11 +3,11 @@ from the observer's model; docs/observer.md, "Unequal wear over the planets").
 
 Run:  python bench/observer_unequal_wear.py [--seeds 3] [--quick] [--json logs/observer_unequal_wear.json]
 
-The active reversal test (sim_core.reversal_test: 20 N m at 0.5 Hz, 8 cycles, at standstill) on
-the general model (N independent planets, sim_core.models.general) with per-planet wear states
-(sim_core.dynamics_params.PlanetMesh: each planet's own worn stiffness series and half
-clearances), from the paper's Archard calibration held at c mesh cycles (sim_core.wear,
-sim_core.coupling.dynamics_at_wear, as bench/observer_accuracy.py):
+The active reversal test (sim_core.monitoring.active_reversal: 20 N m at 0.5 Hz, 8 cycles, at standstill) on
+the general model (N independent planets, sim_core.dynamics.models.general) with per-planet wear states
+(sim_core.dynamics.params.PlanetMesh: each planet's own worn stiffness series and half
+clearances), from the paper's Archard calibration held at c mesh cycles (sim_core.mesh.wear,
+sim_core.dynamics.coupling.dynamics_at_wear, as bench/observer_accuracy.py):
 
 * ``uniform``: every planet at c (the reference: one clearance, the observer's model);
 * ``one worn``: planet 1 at c, the others healthy;
@@ -23,7 +23,7 @@ fit's torques, i.e. the compliance-weighted mean clearance of the planets that c
 there.  Also the torque at which each planet starts to carry load, and (section 2) larger test
 amplitudes, the fit's lower torque (half the amplitude) beyond every planet's engagement torque.
 
-The load-sharing check (sim_core.observer_checks: a knee in D(T), the compliance dropping inside
+The load-sharing check (sim_core.monitoring.observer_checks: a knee in D(T), the compliance dropping inside
 the fitted torque range): its verdict per run; (section 3) amplitudes chosen so that a planet
 engages inside the fitted range [A/2, A], with the default sensors and a 16-bit resolver, its
 detection rate; (section 4, ``--fa-seeds``) its false-alarm rate on equal planets: the cases of
@@ -43,14 +43,14 @@ from pathlib import Path
 
 import numpy as np
 
-from sim_core.coupling import dynamics_at_wear
-from sim_core.dynamics_params import PlanetMesh, ReducerDynamics
-from sim_core.models import DRIVELINE, GENERAL
-from sim_core.observer import ObserverSettings, estimate_wear
-from sim_core.reversal_test import ReversalTest, run_reversal_test
-from sim_core.scaling import scales
-from sim_core.sensors import ResolverSpec, SensorBank, SensorSamples, SensorSpec
-from sim_core.wear import advance_wear, initial_wear_state
+from sim_core.dynamics.coupling import dynamics_at_wear
+from sim_core.dynamics.models import DRIVELINE, GENERAL
+from sim_core.dynamics.params import PlanetMesh, ReducerDynamics
+from sim_core.dynamics.scaling import scales
+from sim_core.mesh.wear import advance_wear, initial_wear_state
+from sim_core.monitoring.active_reversal import ReversalTest, run_reversal_test
+from sim_core.monitoring.observer import ObserverSettings, estimate_wear
+from sim_core.monitoring.sensors import ResolverSpec, SensorBank, SensorSamples, SensorSpec
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import observer_accuracy as acc  # noqa: E402  (its cases and its once-per-plant truth signals)

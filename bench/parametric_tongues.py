@@ -18,7 +18,8 @@ import time
 
 import numpy as np
 
-from sim_core.analysis.parametric import floquet_scan, instability_tongues, mean_frequencies
+from sim_core.analysis.parametric import floquet_scan, instability_tongues
+from sim_core.dynamics.models.symmetric import mean_frequencies
 
 
 def main() -> None:

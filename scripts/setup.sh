@@ -8,7 +8,7 @@ if [ ! -x .venv/bin/python ]; then
   "$PY" -m venv .venv
 fi
 .venv/bin/python -m pip install --quiet --upgrade pip >/dev/null 2>&1 || true
-# test tools and FASTSim (extra 'drive-cycle': sim_core.vehicle, tests/unit/test_vehicle.py), pinned.
+# test tools and FASTSim (extra 'drive-cycle': sim_core.vehicle.drive_cycle, tests/unit/test_vehicle.py), pinned.
 .venv/bin/python -m pip install --quiet -e ".[test,drive-cycle]"
 VENV=.venv bash scripts/build-ros.sh
 # Browser check of the Rerun web viewer (tests/ros/test_view.py): Playwright (pinned, no browser

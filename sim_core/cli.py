@@ -13,7 +13,7 @@ import importlib
 import sys
 from typing import TYPE_CHECKING
 
-from .params import ParameterError
+from sim_core.validate import ParameterError
 
 if TYPE_CHECKING:
     from importlib.metadata import EntryPoint

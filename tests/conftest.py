@@ -2,7 +2,7 @@ import warnings
 
 import pytest
 
-from sim_core.params import PlanetarySet, WearParams
+from sim_core.mesh.params import PlanetarySet, WearParams
 
 
 @pytest.fixture(scope="session")

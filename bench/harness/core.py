@@ -38,9 +38,125 @@ import numpy as np  # noqa: E402
 #: The resolver maps a case's module through the longest matching key (a key also maps its
 #: submodules: ``"sim_core.models"`` maps ``"sim_core.models.base"`` to ``<new>.base`` unless
 #: ``"sim_core.models.base"`` has its own entry), so the case ids, which keep today's paths,
-#: resolve after the move.  Attribute names are not mapped: a renamed function is a change of
-#: behaviour the check reports (``missing``).
-MOVED: dict[str, str] = {}
+#: resolve after the move.  A name that moved on its own is in :data:`MOVED_NAMES`; any other renamed
+#: function is a change of behaviour the check reports (``missing``).
+MOVED: dict[str, str] = {
+    "sim_core.params": "sim_core.mesh.params",
+    "sim_core.geometry": "sim_core.mesh.geometry",
+    "sim_core.stiffness": "sim_core.mesh.stiffness",
+    "sim_core.wear": "sim_core.mesh.wear",
+    "sim_core.backlash": "sim_core.mesh.backlash",
+    "sim_core.transmission_error": "sim_core.mesh.transmission_error",
+    "sim_core.excitation": "sim_core.mesh.excitation",
+    "sim_core.phase_load": "sim_core.mesh.phase_load",
+    "sim_core.fourier": "sim_core.mesh.fourier",
+    "sim_core.dynamics_params": "sim_core.dynamics.params",
+    "sim_core.model": "sim_core.dynamics.equations",
+    "sim_core.driveline": "sim_core.dynamics.driveline_equations",
+    "sim_core.scaling": "sim_core.dynamics.scaling",
+    "sim_core.tables": "sim_core.dynamics.tables",
+    "sim_core.kernels": "sim_core.dynamics.kernels",
+    "sim_core.kernels_general": "sim_core.dynamics.kernels_general",
+    "sim_core.coupling": "sim_core.dynamics.coupling",
+    "sim_core.schedule": "sim_core.dynamics.schedule",
+    "sim_core.stepper": "sim_core.dynamics.stepper",
+    "sim_core.stream": "sim_core.dynamics.stream",
+    "sim_core.simulate": "sim_core.dynamics.simulate",
+    "sim_core.sweep": "sim_core.dynamics.sweep",
+    "sim_core.distributed": "sim_core.dynamics.distributed",
+    "sim_core.stroboscopic": "sim_core.dynamics.stroboscopic",
+    "sim_core.divergence": "sim_core.dynamics.divergence",
+    "sim_core.models": "sim_core.dynamics.models",
+    "sim_core.equilibrium": "sim_core.dynamics.models.equilibrium",
+    "sim_core.vehicle": "sim_core.vehicle.drive_cycle",
+    "sim_core.schedule_run": "sim_core.vehicle.schedule_run",
+    "sim_core.operating_limits": "sim_core.vehicle.operating_limits",
+    "sim_core.sensors": "sim_core.monitoring.sensors",
+    "sim_core.housing": "sim_core.monitoring.housing",
+    "sim_core.antialias": "sim_core.monitoring.antialias",
+    "sim_core.observer": "sim_core.monitoring.observer",
+    "sim_core.observer_checks": "sim_core.monitoring.observer_checks",
+    "sim_core.condition": "sim_core.monitoring.condition",
+    "sim_core.condition_stream": "sim_core.monitoring.condition_stream",
+    "sim_core.reversal_test": "sim_core.monitoring.active_reversal",
+    "sim_core.commands._common": "sim_core.commands.common",
+}
+
+#: Names that moved to another module or were renamed (a private building block made public, a
+#: compatibility shim's re-export replaced by the module that holds the name):
+#: ``"old.module:name" -> "new.module:new_name"``, looked up before MOVED.
+MOVED_NAMES: dict[str, str] = {
+    "sim_core.analysis.lyapunov:_block_stderr": "sim_core.analysis.lyapunov:block_stderr",
+    "sim_core.analysis.parametric:jacobian_table": "sim_core.dynamics.models.symmetric:jacobian_table",
+    "sim_core.analysis.parametric:linear_system": "sim_core.dynamics.models.base:linear_system",
+    "sim_core.analysis.parametric:mean_frequencies": "sim_core.dynamics.models.symmetric:mean_frequencies",
+    "sim_core.commands._common:_row": "sim_core.commands.common:table_row",
+    "sim_core.integrate:BLOCK": "sim_core.dynamics.kernels:BLOCK",
+    "sim_core.integrate:DivergenceError": "sim_core.dynamics.divergence:DivergenceError",
+    "sim_core.integrate:GENERAL": "sim_core.dynamics.models:GENERAL",
+    "sim_core.integrate:GeneralModel": "sim_core.dynamics.models:GeneralModel",
+    "sim_core.integrate:PS_ROWS": "sim_core.dynamics.kernels:PS_ROWS",
+    "sim_core.integrate:ReducerModel": "sim_core.dynamics.models:ReducerModel",
+    "sim_core.integrate:SYMMETRIC": "sim_core.dynamics.models:SYMMETRIC",
+    "sim_core.integrate:SimulationResult": "sim_core.dynamics.simulate:SimulationResult",
+    "sim_core.integrate:Stepper": "sim_core.dynamics.stepper:Stepper",
+    "sim_core.integrate:SweepResult": "sim_core.dynamics.sweep:SweepResult",
+    "sim_core.integrate:SymmetricModel": "sim_core.dynamics.models:SymmetricModel",
+    "sim_core.integrate:_SHARED_ROWS": "sim_core.dynamics.kernels:SHARED_ROWS",
+    "sim_core.integrate:_block_steps": "sim_core.dynamics.kernels:block_steps",
+    "sim_core.integrate:_block_steps_shared": "sim_core.dynamics.kernels:block_steps_shared",
+    "sim_core.integrate:_comb8": "sim_core.dynamics.kernels:comb8",
+    "sim_core.integrate:_gen_forces_series": "sim_core.dynamics.kernels_general:gen_forces_kernel",
+    "sim_core.integrate:_gen_step": "sim_core.dynamics.kernels_general:gen_step",
+    "sim_core.integrate:_lane_steps": "sim_core.dynamics.kernels:lane_steps",
+    "sim_core.integrate:_lin8": "sim_core.dynamics.kernels:lin8",
+    "sim_core.integrate:_row": "sim_core.dynamics.kernels:table_row",
+    "sim_core.integrate:_rows_shared": "sim_core.dynamics.kernels:rows_shared",
+    "sim_core.integrate:_sane": "sim_core.dynamics.kernels_general:sane",
+    "sim_core.integrate:_sane8": "sim_core.dynamics.kernels:sane8",
+    "sim_core.integrate:_sym_forces_series": "sim_core.dynamics.kernels:sym_forces_kernel",
+    "sim_core.integrate:_sym_step": "sim_core.dynamics.kernels:sym_step",
+    "sim_core.integrate:_tab_step": "sim_core.dynamics.kernels:tab_step",
+    "sim_core.integrate:divergence_params": "sim_core.dynamics.divergence:divergence_params",
+    "sim_core.integrate:gen_excitation_at": "sim_core.dynamics.tables:gen_excitation_at",
+    "sim_core.integrate:gen_run": "sim_core.dynamics.kernels_general:gen_run",
+    "sim_core.integrate:gen_tables": "sim_core.dynamics.tables:gen_tables",
+    "sim_core.integrate:resolve_model": "sim_core.dynamics.models:resolve_model",
+    "sim_core.integrate:simulate": "sim_core.dynamics.simulate:simulate",
+    "sim_core.integrate:static_equilibrium": "sim_core.dynamics.models.equilibrium:static_equilibrium",
+    "sim_core.integrate:sweep": "sim_core.dynamics.sweep:sweep",
+    "sim_core.integrate:sym_excitation_at": "sim_core.dynamics.tables:sym_excitation_at",
+    "sim_core.integrate:sym_forces_series": "sim_core.dynamics.kernels:sym_forces_series",
+    "sim_core.integrate:sym_monodromy": "sim_core.dynamics.kernels:sym_monodromy",
+    "sim_core.integrate:sym_run": "sim_core.dynamics.kernels:sym_run",
+    "sim_core.integrate:sym_step_tangent": "sim_core.dynamics.kernels:sym_step_tangent",
+    "sim_core.integrate:sym_sweep_kernel": "sim_core.dynamics.kernels:sym_sweep_kernel",
+    "sim_core.integrate:sym_tables": "sim_core.dynamics.tables:sym_tables",
+    "sim_core.kernels:_SHARED_ROWS": "sim_core.dynamics.kernels:SHARED_ROWS",
+    "sim_core.kernels:_block_steps": "sim_core.dynamics.kernels:block_steps",
+    "sim_core.kernels:_block_steps_shared": "sim_core.dynamics.kernels:block_steps_shared",
+    "sim_core.kernels:_comb8": "sim_core.dynamics.kernels:comb8",
+    "sim_core.kernels:_gen_forces_series": "sim_core.dynamics.kernels_general:gen_forces_kernel",
+    "sim_core.kernels:_gen_step": "sim_core.dynamics.kernels_general:gen_step",
+    "sim_core.kernels:_lane_steps": "sim_core.dynamics.kernels:lane_steps",
+    "sim_core.kernels:_lin8": "sim_core.dynamics.kernels:lin8",
+    "sim_core.kernels:_row": "sim_core.dynamics.kernels:table_row",
+    "sim_core.kernels:_rows_shared": "sim_core.dynamics.kernels:rows_shared",
+    "sim_core.kernels:_sane": "sim_core.dynamics.kernels_general:sane",
+    "sim_core.kernels:_sane8": "sim_core.dynamics.kernels:sane8",
+    "sim_core.kernels:_sym_forces_series": "sim_core.dynamics.kernels:sym_forces_kernel",
+    "sim_core.kernels:_sym_step": "sim_core.dynamics.kernels:sym_step",
+    "sim_core.kernels:_tab_step": "sim_core.dynamics.kernels:tab_step",
+    "sim_core.kernels:gen_forces_kernel": "sim_core.dynamics.kernels_general:gen_forces_kernel",
+    "sim_core.kernels:gen_run": "sim_core.dynamics.kernels_general:gen_run",
+    "sim_core.kernels:gen_step": "sim_core.dynamics.kernels_general:gen_step",
+    "sim_core.kernels:sane": "sim_core.dynamics.kernels_general:sane",
+    "sim_core.params:ParameterError": "sim_core.validate:ParameterError",
+    "sim_core.params:_check_int": "sim_core.validate:check_int",
+    "sim_core.params:_check_range": "sim_core.validate:check_range",
+    "sim_core.scaling:general_parameters": "sim_core.dynamics.models.general:general_parameters",
+    "sim_core.scaling:symmetric_parameters": "sim_core.dynamics.models.symmetric:symmetric_parameters",
+}
 
 
 class Missing(Exception):
@@ -78,7 +194,13 @@ def import_here(name: str) -> Any:
 def resolve(path: str, moved: Mapping[str, str] | None = None) -> Any:
     """The object at ``"package.module:Qual.name"`` (or ``"package.module"``), through MOVED."""
     mod_name, _, qual = path.partition(":")
-    new = map_module(mod_name, moved)
+    head, _, rest = qual.partition(".")
+    if moved is None and f"{mod_name}:{head}" in MOVED_NAMES:
+        mod_name, _, head = MOVED_NAMES[f"{mod_name}:{head}"].partition(":")
+        qual = head + ("." + rest if rest else "")
+        new = mod_name
+    else:
+        new = map_module(mod_name, moved)
     try:
         obj: Any = import_here(new)
     except ImportError as exc:

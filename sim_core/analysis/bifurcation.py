@@ -1,7 +1,7 @@
 """Poincare sections and bifurcation diagrams of any coordinate against any parameter.
 
 Poincare (stroboscopic) samples are the states at the start of each recorded
-excitation period, at phase 0 (:func:`sim_core.integrate.sweep`), or at any phase of
+excitation period, at phase 0 (:func:`sim_core.dynamics.sweep.sweep`), or at any phase of
 a simulated time series (:func:`poincare_section`).
 
 :func:`bifurcation` sweeps one parameter: Omega_m, the backlash or the motor torque
@@ -20,9 +20,10 @@ from typing import TYPE_CHECKING, Any, Callable, cast
 import numpy as np
 import numpy.typing as npt
 
-from ..dynamics_params import IntegrationSettings, OperatingPoint, ReducerDynamics
-from ..integrate import sweep
-from ..model import SYM_STATE
+from sim_core.dynamics.distributed import distributed_sweep
+from sim_core.dynamics.equations import SYM_STATE
+from sim_core.dynamics.params import IntegrationSettings, OperatingPoint, ReducerDynamics
+from sim_core.dynamics.sweep import sweep
 
 if TYPE_CHECKING:
     from distributed import Client
@@ -100,7 +101,7 @@ def bifurcation(parameter: str = "omega_m", values: npt.ArrayLike | None = None,
     scheduler address or Client (non-continued omega_m/backlash/torque sweeps only);
     progress: a callable(done, total) or None; wear_dynamics: callable(cycles) ->
     ReducerDynamics, required for "wear_cycles" (e.g. built with
-    :func:`sim_core.coupling.dynamics_at_wear`).  Divergent points are NaN.
+    :func:`sim_core.dynamics.coupling.dynamics_at_wear`).  Divergent points are NaN.
     """
     if parameter not in PARAMETERS:
         raise ValueError(f"parameter = {parameter!r} is invalid: allowed {PARAMETERS}")
@@ -128,7 +129,6 @@ def bifurcation(parameter: str = "omega_m", values: npt.ArrayLike | None = None,
 
     vectorisable = parameter in ("omega_m", "backlash", "motor_torque_nm")
     if continuation is None and vectorisable:
-        from ..distributed import distributed_sweep
 
         kw = lane_kwargs(vals)
         om = kw.pop("omega_m")

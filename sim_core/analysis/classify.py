@@ -21,6 +21,8 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from sim_core.analysis.verdict import ExponentEvidence, assess_motion
+
 __all__ = ["Classification", "detect_period", "classify", "motion_of"]
 
 
@@ -64,7 +66,6 @@ def classify(points: npt.ArrayLike, lyapunov_per_period: float | None = None, n_
     excitation period): :func:`sim_core.analysis.verdict.assess_motion`, the one
     classifier, with the exponent as evidence (``exact``: a tangent-space value, which
     decides chaos by itself; else a model-free one, which must agree with the 0-1 test)."""
-    from .verdict import ExponentEvidence, assess_motion
 
     lam = float("nan") if lyapunov_per_period is None else float(lyapunov_per_period)
     ev = ExponentEvidence.point(lam, exact) if np.isfinite(lam) else None

@@ -10,8 +10,8 @@ P^m: G(y) = P^m(y) - y = 0.
   local minima; those samples are pseudo-fixed points of P^m.
 * **Newton shooting** on G with the exact derivative of the RK4 map,
   dG/dy = M_m - I, M_m the monodromy matrix from the variational equations
-  (:func:`sim_core.kernels.sym_monodromy`, dead-zone slope 0 or 1), through
-  :class:`sim_core.stroboscopic.StroboscopicMap` (re-exported here).
+  (:func:`sim_core.dynamics.kernels.sym_monodromy`, dead-zone slope 0 or 1), through
+  :class:`sim_core.dynamics.stroboscopic.StroboscopicMap` (re-exported here).
 * **Floquet multipliers**: the eigenvalues of M_m; the orbit is stable when all lie
   inside the unit circle.
 
@@ -29,9 +29,10 @@ from typing import Any, Iterable, cast
 import numpy as np
 import numpy.typing as npt
 
-from ..equilibrium import static_equilibrium
-from ..model import sym_jacobian, sym_row
-from ..stroboscopic import StroboscopicMap  # beside the integrator; re-exported here
+from sim_core.analysis.classify import detect_period
+from sim_core.dynamics.equations import sym_jacobian, sym_row
+from sim_core.dynamics.models.equilibrium import static_equilibrium
+from sim_core.dynamics.stroboscopic import StroboscopicMap  # beside the integrator; re-exported here
 
 __all__ = [
     "PeriodicOrbit",
@@ -136,7 +137,6 @@ def find_periodic_orbits(smap: StroboscopicMap, periods: Iterable[int] = (1, 2),
     (an orbit of period m is reported once, at its lowest period).  The period of the
     attractor reached from the equilibrium after ``transient`` + ``trace_periods``
     periods (detect_period, up to 16) is searched too, seeded from that attractor."""
-    from .classify import detect_period
 
     y_eq = static_equilibrium(smap.dyn, smap.op)
     starts = [y_eq] + ([] if seeds is None else [np.asarray(s, float) for s in seeds])

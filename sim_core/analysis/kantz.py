@@ -35,12 +35,12 @@ import numpy.typing as npt
 from numba import njit
 from scipy.spatial import cKDTree
 
-from .lyapunov import (
+from sim_core.analysis.lyapunov import (
     LinearRegion,
     SeriesError,
-    _block_stderr,
     autocorrelation_delay,
     block_slopes,
+    block_stderr,
     check_series,
     embed,
     linear_region,
@@ -86,7 +86,7 @@ class KantzResult:
     @property
     def stderr(self) -> float:
         """Standard error of ``per_time`` from the block slopes (nan with fewer than 2 blocks)."""
-        return _block_stderr(self.block_slopes) / self.dt
+        return block_stderr(self.block_slopes) / self.dt
 
     def as_dict(self) -> dict[str, Any]:
         return {"lyapunov_per_time": self.per_time, "lyapunov_per_sample": self.per_sample, "dt": self.dt,

@@ -22,9 +22,10 @@ import numpy as np
 import numpy.typing as npt
 from scipy.interpolate import CubicHermiteSpline, CubicSpline
 
-from .lyapunov import SeriesError
-from .lyapunov_estimate import MLEEstimate, estimate_mle
-from .verdict import ExponentEvidence, MotionVerdict, assess_motion, settled_from
+from sim_core.analysis.lyapunov import SeriesError
+from sim_core.analysis.lyapunov_estimate import MLEEstimate, estimate_mle
+from sim_core.analysis.steady import CHANGING
+from sim_core.analysis.verdict import ExponentEvidence, MotionVerdict, assess_motion, settled_from
 
 __all__ = ["WindowSettings", "WindowVerdict", "window_verdict", "changing_verdict", "PublishedExponent",
            "ExponentCalibration", "CALIBRATION", "published_exponent", "samples_per_period_error", "phase_locked"]
@@ -206,7 +207,6 @@ def window_verdict(t_s: npt.ArrayLike, x: npt.ArrayLike, excitation_period_s: fl
 def changing_verdict(reason: str) -> MotionVerdict:
     """The verdict of a window whose operating point changes (:mod:`sim_core.analysis.steady`):
     label ``operating-point-changing``, class unknown, no evidence computed."""
-    from .steady import CHANGING
 
     nan = math.nan
     return MotionVerdict(CHANGING, "unknown", 0, nan, nan, nan, nan, nan, None, 0, reason)

@@ -97,7 +97,7 @@ class RosensteinResult:
     @property
     def stderr(self) -> float:
         """Standard error of ``per_time`` from the block slopes (nan with fewer than 2 blocks)."""
-        return _block_stderr(self.block_slopes) / self.dt
+        return block_stderr(self.block_slopes) / self.dt
 
     def as_dict(self) -> dict[str, Any]:
         d = {
@@ -129,7 +129,7 @@ class LinearRegion:
     exponential: bool
 
 
-def _block_stderr(slopes: np.ndarray) -> float:
+def block_stderr(slopes: np.ndarray) -> float:
     if slopes.size < 2:
         return float("nan")
     return float(np.std(slopes, ddof=1) / math.sqrt(slopes.size))

@@ -25,8 +25,15 @@ import numpy as np
 import numpy.typing as npt
 from scipy.stats import t as student_t
 
-from .kantz import KantzResult, kantz
-from .lyapunov import RosensteinResult, SeriesError, autocorrelation_delay, check_series, mean_period, rosenstein
+from sim_core.analysis.kantz import KantzResult, kantz
+from sim_core.analysis.lyapunov import (
+    RosensteinResult,
+    SeriesError,
+    autocorrelation_delay,
+    check_series,
+    mean_period,
+    rosenstein,
+)
 
 __all__ = ["MLEEstimate", "estimate_mle"]
 

@@ -6,7 +6,7 @@ linear periodic system
 
     y' = J(tau) y + g,      J(tau + T_ex) = J(tau),   T_ex = 2 pi / Omega_m,
 
-with J the Jacobian of sim_core.model.sym_jacobian (dead-zone slope 1) and kappa(tau)
+with J the Jacobian of sim_core.dynamics.equations.sym_jacobian (dead-zone slope 1) and kappa(tau)
 the TVMS of Eq. 47; the constant load g does not affect stability.  Its stability is
 set by the monodromy matrix M = Phi(T_ex) (Floquet): the trivial-solution
 perturbations grow when a multiplier, an eigenvalue of M, lies outside the unit circle.
@@ -16,7 +16,7 @@ integrator iterates; default T_ex / 400), built from J at the table's half-step 
     K1 = J_k V,  K2 = J_{k+1/2} (V + h/2 K1),  K3 = J_{k+1/2} (V + h/2 K2),
     K4 = J_{k+1} (V + h K3),  V <- V + h/6 (K1 + 2 K2 + 2 K3 + K4),
 
-which equals :func:`sim_core.kernels.sym_monodromy` with b = 0 (checked in
+which equals :func:`sim_core.dynamics.kernels.sym_monodromy` with b = 0 (checked in
 tests/unit/test_parametric.py).  J does not depend on Omega_m (only h = T_ex / n does),
 so a scan shares one table of J.  Liouville: det M = exp(tr J T_ex) with tr J the
 constant sum of the damping terms, up to RK4's error.
@@ -40,38 +40,24 @@ each shifted below 2 w_1 / u by the time variation.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 from numba import njit, prange
 
-from ..dynamics_params import Backlash, OperatingPoint, ReducerDynamics
-from ..model import sym_jacobian, sym_row
-from ..models.symmetric import symmetric_parameters
-from ..params import ParameterError
-from ..tables import sym_tables
+from sim_core.dynamics.models.symmetric import jacobian_table, mean_frequencies
+from sim_core.dynamics.params import ReducerDynamics
+from sim_core.validate import ParameterError
 
 __all__ = [
     "FloquetScan",
     "Tongue",
     "TongueScan",
-    "linear_system",
-    "jacobian_table",
-    "mean_frequencies",
     "floquet_scan",
     "instability_tongues",
 ]
-
-
-def linear_system(dyn: ReducerDynamics | None = None) -> ReducerDynamics:
-    """``dyn`` (default: the paper's) without backlash, transmission error and flank data:
-    the linear time-varying system of the module docstring (damping and the drive flank's
-    TVMS kept)."""
-    d = dyn or ReducerDynamics()
-    return replace(d, backlash=Backlash(0.0, 0.0), flanks=None,
-                   transmission_error=replace(d.transmission_error, amplitude=0.0))
 
 
 def _check_steps(steps_per_period: int) -> int:
@@ -86,35 +72,6 @@ def _check_omegas(omega_m: npt.ArrayLike) -> np.ndarray:
         raise ParameterError("omega_m", om.tolist() if om.size < 8 else f"{om.size} values",
                              "a non-empty 1-D sequence of values in (0, 20]")
     return om
-
-
-def jacobian_table(dyn: ReducerDynamics | None = None, steps_per_period: int = 400) -> np.ndarray:
-    """J (8x8) of the linear system at the 2n + 1 half-step phases k / (2n) of a period,
-    shape (2n + 1, 8, 8): sym_jacobian with the TVMS of the table and slope 1."""
-    n = _check_steps(steps_per_period)
-    lin = linear_system(dyn)
-    p = symmetric_parameters(lin, OperatingPoint())
-    tab = sym_tables(lin, n)
-    y = np.zeros(8)
-    y[2] = y[4] = 1.0  # |x| > b = 0: dead-zone slope 1
-    out = np.empty((tab.shape[0], 8, 8))
-    for r in range(tab.shape[0]):
-        sym_jacobian(y, tab[r], p, out[r])
-    return out
-
-
-def mean_frequencies(dyn: ReducerDynamics | None = None) -> np.ndarray:
-    """Natural frequencies w_i / w_d (ascending) of the linear system with the mean
-    stiffness (the damped eigenvalues' imaginary parts, one per mode)."""
-    lin = linear_system(dyn)
-    p = symmetric_parameters(lin, OperatingPoint())
-    y = np.zeros(8)
-    y[2] = y[4] = 1.0
-    J = np.empty((8, 8))
-    s = lin.k_ref
-    sym_jacobian(y, np.array(sym_row(lin.sun_planet.mean_n_per_m / s, lin.planet_ring.mean_n_per_m / s)), p, J)
-    ev = np.linalg.eigvals(J)
-    return np.sort(ev.imag[ev.imag > 0])
 
 
 @njit(cache=True)
@@ -206,7 +163,7 @@ def floquet_scan(omega_m: npt.ArrayLike, dyn: ReducerDynamics | None = None,
     """Floquet multipliers of the linear system (b = 0, E = 0; module docstring) at each
     Omega_m of a grid, in parallel (numba prange): monodromy of the RK4 map at
     T_ex / ``steps_per_period``. ``model``: None (the symmetric model) or a model with
-    ``jacobian_tables`` (sim_core.models.DriveLineModel: the reducer in its drive line)."""
+    ``jacobian_tables`` (sim_core.dynamics.models.DriveLineModel: the reducer in its drive line)."""
     om = _check_omegas(omega_m)
     n = _check_steps(steps_per_period)
     lin = _Linear(dyn, n, model)

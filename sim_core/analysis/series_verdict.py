@@ -41,11 +41,12 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from .lyapunov import SeriesError, check_series, mean_period
-from .lyapunov_estimate import MLEEstimate, estimate_mle
-from .spectrum import Spectrum, spectrum
-from .verdict import ExponentEvidence, MotionVerdict, assess_motion
-from .zero_one import zero_one_k
+from sim_core.analysis.live import phase_locked
+from sim_core.analysis.lyapunov import SeriesError, check_series, mean_period
+from sim_core.analysis.lyapunov_estimate import MLEEstimate, estimate_mle
+from sim_core.analysis.spectrum import Spectrum, spectrum
+from sim_core.analysis.verdict import ExponentEvidence, MotionVerdict, assess_motion
+from sim_core.analysis.zero_one import zero_one_k
 
 __all__ = ["SeriesVerdict", "series_verdict", "zero_one_series", "VERDICTS"]
 
@@ -180,7 +181,6 @@ def series_verdict(x: npt.ArrayLike, dt: float = 1.0, dimension: int = 5, delay:
     if lines and v.motion != "periodic":
         # a periodic signal is sampled at phases that drift: its period shows on a
         # stroboscopic section at its strongest line
-        from .live import phase_locked
 
         f0 = _strongest_line(sp, x)
         if f0 > 0 and x.size * dt * f0 >= 40:

@@ -12,9 +12,9 @@ import numpy.typing as npt
 from scipy.ndimage import binary_dilation, median_filter
 from scipy.signal import find_peaks, get_window
 
-from ..params import PlanetarySet
-from .lyapunov import SeriesError, check_series
-from .windows import uniform_series
+from sim_core.analysis.lyapunov import SeriesError, check_series
+from sim_core.analysis.windows import uniform_series
+from sim_core.mesh.params import PlanetarySet
 
 __all__ = ["Spectrum", "spectrum", "carrier_frequency", "sideband_spectra"]
 

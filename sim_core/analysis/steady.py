@@ -9,7 +9,7 @@ is published as ``operating-point-changing`` (class unknown) with the change in 
 and only a quasi-steady window is classified.
 
 The criterion, over the window [t_start, t_end] of the schedule sim_node follows (the
-monotone cubic, PCHIP, through the operating-point samples, :mod:`sim_core.schedule`):
+monotone cubic, PCHIP, through the operating-point samples, :mod:`sim_core.dynamics.schedule`):
 
 * **speed**: (max - min) / mean of the motor speed <= ``speed_rtol`` (1 %).  The forced
   response near a mode changes over a frequency band of the mode's damping ratio (the
@@ -24,7 +24,7 @@ monotone cubic, PCHIP, through the operating-point samples, :mod:`sim_core.sched
 PCHIP is monotone between samples, so the extremes of the curve over the window are at its
 ends or at the samples inside: the ranges here are exact, and so are the means (the
 antiderivative).  Outside the samples the curve holds its end values (as
-:meth:`sim_core.vehicle.DriveCycleTrace.at`).  Only simulation time enters: the samples'
+:meth:`sim_core.vehicle.drive_cycle.DriveCycleTrace.at`).  Only simulation time enters: the samples'
 stamps and the window's crossing times.
 """
 

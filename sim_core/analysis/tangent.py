@@ -2,7 +2,7 @@
 
 Benettin, Galgani, Giorgilli & Strelcyn (1980): a tangent vector v is carried along
 the trajectory by the derivative of the RK4 map (the variational equations with the
-dead-zone slope 0 or 1, :func:`sim_core.integrate.sym_step_tangent`) and renormalised
+dead-zone slope 0 or 1, :func:`sim_core.dynamics.kernels.sym_step_tangent`) and renormalised
 once per excitation period; lambda = (1 / (n T_ex)) sum_k ln ||v_k||.
 
 Units: ``per_time`` is per unit of dimensionless time tau = w_d t, ``per_period`` per
@@ -20,10 +20,13 @@ import numpy as np
 import numpy.typing as npt
 from numba import njit, prange
 
-from ..dynamics_params import IntegrationSettings, OperatingPoint, ReducerDynamics
-from ..integrate import static_equilibrium, sym_step_tangent
-from ..scaling import scales
-from ..stroboscopic import StroboscopicMap
+from sim_core.dynamics.kernels import sym_step_tangent
+from sim_core.dynamics.models.equilibrium import static_equilibrium
+from sim_core.dynamics.models.symmetric import symmetric_parameters
+from sim_core.dynamics.params import IntegrationSettings, OperatingPoint, ReducerDynamics
+from sim_core.dynamics.scaling import PARAM_INDEX, scales
+from sim_core.dynamics.stroboscopic import StroboscopicMap
+from sim_core.dynamics.sweep import sweep
 
 __all__ = ["TangentLyapunov", "benettin", "benettin_sweep"]
 
@@ -110,11 +113,9 @@ def benettin_sweep(dyn: ReducerDynamics | None = None, omega_m: npt.ArrayLike | 
     """Largest exponent per excitation period at each Omega_m of a grid, in parallel.
 
     Each lane runs ``settings.transient_periods`` periods from its static equilibrium
-    (through :func:`sim_core.integrate.sweep`), then ``periods`` tangent periods.
+    (through :func:`sim_core.dynamics.sweep.sweep`), then ``periods`` tangent periods.
     Divergent lanes give NaN.
     """
-    from ..integrate import sweep
-    from ..scaling import PARAM_INDEX, symmetric_parameters
 
     dyn = dyn or ReducerDynamics()
     st = settings or IntegrationSettings()

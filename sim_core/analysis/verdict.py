@@ -44,7 +44,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from .zero_one import zero_one_k
+from sim_core.analysis.zero_one import zero_one_k
 
 __all__ = ["ExponentEvidence", "MotionVerdict", "assess_motion", "settled_from", "VerdictFilter", "MOTIONS"]
 

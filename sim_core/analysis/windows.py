@@ -13,8 +13,8 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from .live import WindowSettings, published_exponent, window_verdict
-from .lyapunov import SeriesError, rosenstein
+from sim_core.analysis.live import WindowSettings, published_exponent, window_verdict
+from sim_core.analysis.lyapunov import SeriesError, rosenstein
 
 __all__ = ["uniform_series", "sliding_window_mle"]
 

@@ -9,13 +9,19 @@ from __future__ import annotations
 import sys
 from typing import TYPE_CHECKING, Any
 
-from ..vehicle import SHIPPED_CYCLES, VEHICLE_ALIASES, DriveCycleSpec, run_drive_cycle
-from ._common import _row, add_gearset_arguments, add_output_arguments, emit_json, gearset_from_args
+from sim_core.commands.common import (
+    add_gearset_arguments,
+    add_output_arguments,
+    emit_json,
+    gearset_from_args,
+    table_row,
+)
+from sim_core.vehicle.drive_cycle import SHIPPED_CYCLES, VEHICLE_ALIASES, DriveCycleSpec, run_drive_cycle
 
 if TYPE_CHECKING:
     import argparse
 
-    from ..vehicle import DriveCycleTrace
+    from sim_core.vehicle.drive_cycle import DriveCycleTrace
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -87,17 +93,17 @@ def _print_table(out: dict[str, Any]) -> None:
     t.add_column("value", justify="right")
     for label, key, scale, fmt in _ROWS:
         if not key:
-            _row(t, label, f"{out['wheel_energy_net_j'] / 1e6:.3f} / {out['wheel_energy_drive_j'] / 1e6:.3f} / "
+            table_row(t, label, f"{out['wheel_energy_net_j'] / 1e6:.3f} / {out['wheel_energy_drive_j'] / 1e6:.3f} / "
                            f"{out['wheel_energy_regen_j'] / 1e6:.3f}")
         elif fmt == "d":
-            _row(t, label, f"{int(out[key])}")
+            table_row(t, label, f"{int(out[key])}")
         else:
-            _row(t, label, format(out[key] * scale, fmt))
+            table_row(t, label, format(out[key] * scale, fmt))
     Console().print(t)
 
 
 def _plot(trace: DriveCycleTrace, path: str) -> None:
-    from ..figures import pyplot
+    from sim_core.figures import pyplot  # lazy: start-up time
 
     plt = pyplot()
     fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)

@@ -1,4 +1,4 @@
-"""``wear-reducer estimate-wear``: the wear observer offline (sim_core.observer, issue #15 item 3).
+"""``wear-reducer estimate-wear``: the wear observer offline (sim_core.monitoring.observer, issue #15 item 3).
 
 Reads a CSV of the signals a car has (``time_s, motor_angle_rad, motor_speed_rad_s,
 wheel_angle_rad, wheel_speed_rad_s, motor_torque_nm``; ``wear-reducer replay RUN --export-sensors
@@ -10,9 +10,9 @@ from __future__ import annotations
 import sys
 from typing import TYPE_CHECKING
 
-from ..observer import ObserverSettings, estimate_wear, samples_from_csv
-from ..params import ParameterError
-from ._common import emit_json
+from sim_core.commands.common import emit_json
+from sim_core.monitoring.observer import ObserverSettings, estimate_wear, samples_from_csv
+from sim_core.validate import ParameterError
 
 if TYPE_CHECKING:
     import argparse

@@ -6,7 +6,13 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from ._common import Progress, add_gearset_arguments, add_wear_arguments, gearset_from_args, wear_params_from_args
+from sim_core.commands.common import (
+    Progress,
+    add_gearset_arguments,
+    add_wear_arguments,
+    gearset_from_args,
+    wear_params_from_args,
+)
 
 if TYPE_CHECKING:
     import argparse
@@ -41,7 +47,7 @@ def run(a: argparse.Namespace) -> int:
         raise ValueError(f"--points = {a.points} is invalid: allowed >= 2")
     pset, wp = gearset_from_args(a), wear_params_from_args(a)
     if a.group in ("mesh", "all"):
-        from ..figures.mesh_figures import write_mesh_figures
+        from sim_core.figures.mesh_figures import write_mesh_figures  # lazy: start-up time
 
         with con.status("mesh physics: wear, stiffness and figures ..."):
             s = write_mesh_figures(out, pset, wp)
@@ -50,8 +56,8 @@ def run(a: argparse.Namespace) -> int:
                   f"({s['ratio_to_paper']['sun_planet']:.3f} x paper), planet-ring {h['planet_ring']:.4e} N/m "
                   f"({s['ratio_to_paper']['planet_ring']:.3f} x paper)")
     if a.group in ("paper", "all"):
-        from ..figures.paper_figures import write_paper_figures
-        from ..wear import advance_wear, initial_wear_state
+        from sim_core.figures.paper_figures import write_paper_figures  # lazy: start-up time
+        from sim_core.mesh.wear import advance_wear, initial_wear_state  # lazy: start-up time
 
         state = advance_wear(pset, initial_wear_state(pset, wp.n_profile_points), 2e12, wp)
         with Progress("paper figures 10-21", enabled=sys.stderr.isatty()) as prog:

@@ -6,23 +6,23 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..analysis.floquet import StroboscopicMap, find_periodic_orbits, liouville_determinant
-from ..dynamics_params import OperatingPoint
-from ..model import SYM_STATE
-from ._common import (
-    _row,
+from sim_core.analysis.floquet import StroboscopicMap, find_periodic_orbits, liouville_determinant
+from sim_core.commands.common import (
     add_dynamics_arguments,
     add_integration_arguments,
     add_output_arguments,
     dynamics_from_args,
     emit_json,
     settings_from_args,
+    table_row,
 )
+from sim_core.dynamics.equations import SYM_STATE
+from sim_core.dynamics.params import OperatingPoint
 
 if TYPE_CHECKING:
     import argparse
 
-    from ..analysis.floquet import PeriodicOrbit
+    from sim_core.analysis.floquet import PeriodicOrbit
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -69,7 +69,7 @@ def run(a: argparse.Namespace) -> int:
     for c in ("period", "stable", "max |multiplier|", "X_sp at phase 0", "residual"):
         t.add_column(c, justify="right")
     for o in orbits:
-        _row(t, o.period, "yes" if o.stable else "no", f"{o.max_multiplier:.4f}", f"{o.state[2]:.4f}", f"{o.residual:.1e}")
+        table_row(t, o.period, "yes" if o.stable else "no", f"{o.max_multiplier:.4f}", f"{o.state[2]:.4f}", f"{o.residual:.1e}")
     Console().print(t)
     if not orbits:
         Console().print("no periodic orbit converged from the pseudo-fixed points")
@@ -77,11 +77,11 @@ def run(a: argparse.Namespace) -> int:
 
 
 def _plot(smap: StroboscopicMap, orbits: list[PeriodicOrbit], path: str) -> None:
-    from ..figures import pyplot
+    from sim_core.figures import pyplot  # lazy: start-up time
 
     plt = pyplot()
 
-    from ..integrate import simulate
+    from sim_core.dynamics.simulate import simulate  # lazy: start-up time
 
     fig, ax = plt.subplots(1, max(1, len(orbits)), figsize=(5 * max(1, len(orbits)), 4), squeeze=False)
     for axi, o in zip(ax[0], orbits):

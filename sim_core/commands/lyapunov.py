@@ -8,8 +8,15 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..analysis.lyapunov import SeriesError, rosenstein
-from ._common import _row, add_dynamics_arguments, add_integration_arguments, dynamics_from_args, emit_json, settings_from_args
+from sim_core.analysis.lyapunov import SeriesError, rosenstein
+from sim_core.commands.common import (
+    add_dynamics_arguments,
+    add_integration_arguments,
+    dynamics_from_args,
+    emit_json,
+    settings_from_args,
+    table_row,
+)
 
 if TYPE_CHECKING:
     import argparse
@@ -82,9 +89,9 @@ def load_series(path: str, column: int = 0, skip_header: int | None = None) -> n
 
 def _model(a: argparse.Namespace) -> tuple[np.ndarray, float, dict[str, Any]]:
     """Benettin and Rosenstein at one operating point; returns (x, dt [s], extra output)."""
-    from ..analysis.tangent import benettin
-    from ..dynamics_params import OperatingPoint
-    from ..integrate import simulate
+    from sim_core.analysis.tangent import benettin  # lazy: start-up time
+    from sim_core.dynamics.params import OperatingPoint  # lazy: start-up time
+    from sim_core.dynamics.simulate import simulate  # lazy: start-up time
 
     n = a.steps_per_period
     if a.samples_per_period < 1 or n % a.samples_per_period:
@@ -118,7 +125,7 @@ def run(a: argparse.Namespace) -> int:
     out = {"source": src, "samples": int(x.size), "method": "rosenstein", "units": "1/s", **r.as_dict(), **extra}
     sv = None
     if not extra:
-        from ..analysis.series_verdict import series_verdict
+        from sim_core.analysis.series_verdict import series_verdict  # lazy: start-up time
 
         try:
             sv = series_verdict(x, a.dt, a.dimension, a.delay, a.theiler, a.horizon)
@@ -128,7 +135,7 @@ def run(a: argparse.Namespace) -> int:
     if extra:
         out["rosenstein_per_period"] = r.per_sample * a.samples_per_period
     if a.plot:
-        from ..figures import pyplot
+        from sim_core.figures import pyplot  # lazy: start-up time
 
         plt = pyplot()
 
@@ -154,28 +161,28 @@ def run(a: argparse.Namespace) -> int:
     t = Table(title=f"largest Lyapunov exponent of {src}")
     t.add_column("quantity")
     t.add_column("value", justify="right")
-    _row(t, "lambda [1/s]", f"{r.per_time:.6g}")
-    _row(t, "lambda [1/sample]", f"{r.per_sample:.6g}")
-    _row(t, "dimension / delay / Theiler", f"{r.dimension} / {r.delay} / {r.theiler}")
-    _row(t, "horizon / fit [samples]", f"{r.horizon} / {r.fit[0]}..{r.fit[1]}")
-    _row(t, "fit r^2 / pairs", f"{r.r2:.4f} / {r.pairs}")
+    table_row(t, "lambda [1/s]", f"{r.per_time:.6g}")
+    table_row(t, "lambda [1/sample]", f"{r.per_sample:.6g}")
+    table_row(t, "dimension / delay / Theiler", f"{r.dimension} / {r.delay} / {r.theiler}")
+    table_row(t, "horizon / fit [samples]", f"{r.horizon} / {r.fit[0]}..{r.fit[1]}")
+    table_row(t, "fit r^2 / pairs", f"{r.r2:.4f} / {r.pairs}")
     if not extra:
-        _row(t, "verdict", str(out["verdict"]))
-        _row(t, "reason", str(out["reason"]))
+        table_row(t, "verdict", str(out["verdict"]))
+        table_row(t, "reason", str(out["reason"]))
     if sv is not None:
         m, mv = sv.mle, sv.motion
         if m is not None:
-            _row(t, "Rosenstein / Kantz [1/s]", f"{m.rosenstein:.6g} / {m.kantz:.6g}")
-            _row(t, "exponent, 95 % interval [1/s]", f"{m.value:.6g} ({m.ci[0]:.6g}, {m.ci[1]:.6g})")
-            _row(t, "estimators agree / exponential", f"{'yes' if m.agree else 'no'} / {'yes' if m.exponential else 'no'}")
+            table_row(t, "Rosenstein / Kantz [1/s]", f"{m.rosenstein:.6g} / {m.kantz:.6g}")
+            table_row(t, "exponent, 95 % interval [1/s]", f"{m.value:.6g} ({m.ci[0]:.6g}, {m.ci[1]:.6g})")
+            table_row(t, "estimators agree / exponential", f"{'yes' if m.agree else 'no'} / {'yes' if m.exponential else 'no'}")
         else:
-            _row(t, "two-estimator exponent", f"none: {sv.mle_error}")
-        _row(t, "0-1 test K / broadband share", f"{mv.zero_one_k:.3f} / {sv.broadband:.3g}")
-        _row(t, "motion (section)", f"{mv.label} ({sv.section})")
+            table_row(t, "two-estimator exponent", f"none: {sv.mle_error}")
+        table_row(t, "0-1 test K / broadband share", f"{mv.zero_one_k:.3f} / {sv.broadband:.3g}")
+        table_row(t, "motion (section)", f"{mv.label} ({sv.section})")
     if extra:
         b = extra["benettin"]
-        _row(t, "Rosenstein [1/excitation period]", f"{out['rosenstein_per_period']:.6g}")
-        _row(t, "tangent space (Benettin) [1/excitation period]", f"{b['lyapunov_per_period']:.6g}")
-        _row(t, "tangent space (Benettin) [1/s]", f"{b['lyapunov_per_second']:.6g}")
+        table_row(t, "Rosenstein [1/excitation period]", f"{out['rosenstein_per_period']:.6g}")
+        table_row(t, "tangent space (Benettin) [1/excitation period]", f"{b['lyapunov_per_period']:.6g}")
+        table_row(t, "tangent space (Benettin) [1/s]", f"{b['lyapunov_per_second']:.6g}")
     Console().print(t)
     return 0

@@ -4,20 +4,20 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-from ..geometry import MeshGeometry, mesh_geometry, planet_mesh_phases
-from ..params import Gear, Material, MeshPair, WearParams
-from ..stiffness import MeshStiffness, mesh_stiffness
-from ..transmission_error import transmission_error_report
-from ..wear import advance_wear, initial_wear_state
-from ._common import (
-    _row,
+from sim_core.commands.common import (
     add_gearset_arguments,
     add_output_arguments,
     add_wear_arguments,
     emit_json,
     gearset_from_args,
+    table_row,
     wear_params_from_args,
 )
+from sim_core.mesh.geometry import MeshGeometry, mesh_geometry, planet_mesh_phases
+from sim_core.mesh.params import Gear, Material, MeshPair, WearParams
+from sim_core.mesh.stiffness import MeshStiffness, mesh_stiffness
+from sim_core.mesh.transmission_error import transmission_error_report
+from sim_core.mesh.wear import advance_wear, initial_wear_state
 
 if TYPE_CHECKING:
     import argparse
@@ -130,19 +130,19 @@ def _print_table(out: dict[str, Any], results: dict[str, tuple[MeshGeometry, Mes
         t.add_column("quantity")
         t.add_column("value", justify="right")
         g = out[name]["geometry"]
-        _row(t, "teeth driver / driven", f"{g['gears']['driver']['teeth']} / {g['gears']['driven']['teeth']}")
-        _row(t, "centre distance [mm]", f"{g['center_distance_m'] * 1e3:.3f}")
-        _row(t, "contact ratio", f"{g['contact_ratio']:.4f}")
+        table_row(t, "teeth driver / driven", f"{g['gears']['driver']['teeth']} / {g['gears']['driven']['teeth']}")
+        table_row(t, "centre distance [mm]", f"{g['center_distance_m'] * 1e3:.3f}")
+        table_row(t, "contact ratio", f"{g['contact_ratio']:.4f}")
         for k, z in g["zones"].items():
-            _row(t, f"{k}: driver / driven pressure angle [deg]",
+            table_row(t, f"{k}: driver / driven pressure angle [deg]",
                       f"{z['driver_pressure_angle_deg']:.2f} / {z['driven_pressure_angle_deg']:.2f}")
         st = out[name]["stiffness"]
-        _row(t, "mean stiffness [N/m]", f"{st['mean_n_per_m']:.4e}")
+        table_row(t, "mean stiffness [N/m]", f"{st['mean_n_per_m']:.4e}")
         if healthy is not None:
-            _row(t, "healthy mean [N/m]", f"{st['healthy_mean_n_per_m']:.4e}")
-        _row(t, "min / max [N/m]", f"{st['min_n_per_m']:.3e} / {st['max_n_per_m']:.3e}")
+            table_row(t, "healthy mean [N/m]", f"{st['healthy_mean_n_per_m']:.4e}")
+        table_row(t, "min / max [N/m]", f"{st['min_n_per_m']:.3e} / {st['max_n_per_m']:.3e}")
         for u, (am, ph) in enumerate(zip(st["harmonics"]["amplitude_n_per_m"], st["harmonics"]["phase_rad"]), 1):
-            _row(t, f"harmonic {u}: amplitude [N/m], phase [rad]", f"{am:.3e}, {ph:+.3f}")
+            table_row(t, f"harmonic {u}: amplitude [N/m], phase [rad]", f"{am:.3e}, {ph:+.3f}")
         con.print(t)
     if "phases" in out:
         ph = out["phases"]
@@ -162,7 +162,7 @@ def _print_table(out: dict[str, Any], results: dict[str, tuple[MeshGeometry, Mes
 
 
 def _plot(results: dict[str, tuple[MeshGeometry, MeshStiffness, MeshStiffness | None]], path: str) -> None:
-    from ..figures import pyplot
+    from sim_core.figures import pyplot  # lazy: start-up time
 
     plt = pyplot()
 

@@ -6,13 +6,19 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..dynamics_params import IntegrationSettings, OperatingPoint
-from ._common import _row, add_dynamics_arguments, add_output_arguments, dynamics_from_args, emit_json
+from sim_core.commands.common import (
+    add_dynamics_arguments,
+    add_output_arguments,
+    dynamics_from_args,
+    emit_json,
+    table_row,
+)
+from sim_core.dynamics.params import IntegrationSettings, OperatingPoint
 
 if TYPE_CHECKING:
     import argparse
 
-    from ..integrate import SimulationResult
+    from sim_core.dynamics.simulate import SimulationResult
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -36,7 +42,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
 
 
 def run(a: argparse.Namespace) -> int:
-    from ..integrate import simulate
+    from sim_core.dynamics.simulate import simulate  # lazy: start-up time
 
     dyn = dynamics_from_args(a)
     op = OperatingPoint(a.omega_m, a.motor_torque, a.wheel_torque)
@@ -64,13 +70,13 @@ def run(a: argparse.Namespace) -> int:
     t.add_column("amplitude", justify="right")
     t.add_column("min / max", justify="right")
     for k, v in summ["forces_n"].items():
-        _row(t, k, f"{v['mean']:.1f}", f"{v['amplitude']:.1f}", f"{v['min']:.1f} / {v['max']:.1f}")
+        table_row(t, k, f"{v['mean']:.1f}", f"{v['amplitude']:.1f}", f"{v['min']:.1f} / {v['max']:.1f}")
     Console().print(t)
     return 0
 
 
 def _plot(r: SimulationResult, path: str) -> None:
-    from ..figures import pyplot
+    from sim_core.figures import pyplot  # lazy: start-up time
 
     plt = pyplot()
 

@@ -7,11 +7,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..analysis.bifurcation import PARAMETERS, bifurcation, coordinate_index
-from ..analysis.classify import classify
-from ..dynamics_params import OperatingPoint
-from ..model import SYM_STATE
-from ._common import (
+from sim_core.analysis.bifurcation import PARAMETERS, bifurcation, coordinate_index
+from sim_core.analysis.classify import classify
+from sim_core.commands.common import (
     Progress,
     add_dynamics_arguments,
     add_integration_arguments,
@@ -20,11 +18,13 @@ from ._common import (
     emit_json,
     settings_from_args,
 )
+from sim_core.dynamics.equations import SYM_STATE
+from sim_core.dynamics.params import OperatingPoint
 
 if TYPE_CHECKING:
     import argparse
 
-    from ..analysis.bifurcation import Bifurcation
+    from sim_core.analysis.bifurcation import Bifurcation
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -71,7 +71,7 @@ def run(a: argparse.Namespace) -> int:
                           progress=prog)
     mle = None
     if a.mle:
-        from ..analysis.tangent import benettin_sweep
+        from sim_core.analysis.tangent import benettin_sweep  # lazy: start-up time
 
         mle = benettin_sweep(dyn, bif.values, st, periods=a.mle_periods, op=op)
     labels = []
@@ -105,7 +105,7 @@ def run(a: argparse.Namespace) -> int:
 
 
 def plot_bifurcation(bif: Bifurcation, coords: list[str], mle: np.ndarray | None, path: str) -> None:
-    from ..figures import pyplot
+    from sim_core.figures import pyplot  # lazy: start-up time
 
     plt = pyplot()
 

@@ -6,24 +6,24 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..backlash import worn_backlash
-from ..geometry import mesh_geometry
-from ..wear import simulate_wear
-from ._common import (
-    _row,
+from sim_core.commands.common import (
     add_gearset_arguments,
     add_output_arguments,
     add_wear_arguments,
     emit_json,
     gearset_from_args,
+    table_row,
     wear_params_from_args,
 )
+from sim_core.mesh.backlash import worn_backlash
+from sim_core.mesh.geometry import mesh_geometry
+from sim_core.mesh.wear import simulate_wear
 
 if TYPE_CHECKING:
     import argparse
 
-    from ..params import PlanetarySet
-    from ..wear import WearState
+    from sim_core.mesh.params import PlanetarySet
+    from sim_core.mesh.wear import WearState
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -99,17 +99,17 @@ def run(a: argparse.Namespace) -> int:
         prof = flank_profiles(pset, st)
         for flank, _, _ in FLANKS:
             d = prof[flank]["depth_m"]
-            _row(t, f"{st.mesh_cycles:.3g}", flank, f"{row['contacts_per_tooth'][flank]:.3g}",
+            table_row(t, f"{st.mesh_cycles:.3g}", flank, f"{row['contacts_per_tooth'][flank]:.3g}",
                       f"{np.mean(d) * 1e6:.4f}", f"{np.max(d) * 1e6:.4f}")
         bl = row["backlash_half_m"]
-        _row(t, "", "half backlash b+h [um]", "",
+        table_row(t, "", "half backlash b+h [um]", "",
                   f"sp {bl['sun_planet'] * 1e6:.3f}", f"rp {bl['planet_ring'] * 1e6:.3f}")
     Console().print(t)
     return 0
 
 
 def plot_profiles(pset: PlanetarySet, states: list[WearState], path: str) -> None:
-    from ..figures import pyplot
+    from sim_core.figures import pyplot  # lazy: start-up time
 
     plt = pyplot()
 

@@ -13,12 +13,25 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..backlash import dead_zone_array, worn_backlash
-from ..geometry import mesh_geometry
-from ..paper import K_PLANET_RING_N_PER_M, K_SUN_PLANET_N_PER_M, TABLE4_MEAN_STIFFNESS_N_PER_M, TABLE5_BACKLASH, WEAR_CHECKPOINTS
-from ..params import PlanetarySet, WearParams
-from ..wear import TABLE4_COEFFICIENT_M2_PER_N, advance_wear, initial_wear_state, simulate_wear, wear_rates, worn_mesh_stiffness
-from . import pyplot
+from sim_core.figures import pyplot
+from sim_core.mesh.backlash import dead_zone_array, worn_backlash
+from sim_core.mesh.geometry import mesh_geometry
+from sim_core.mesh.params import PlanetarySet, WearParams
+from sim_core.mesh.wear import (
+    TABLE4_COEFFICIENT_M2_PER_N,
+    advance_wear,
+    initial_wear_state,
+    simulate_wear,
+    wear_rates,
+    worn_mesh_stiffness,
+)
+from sim_core.paper import (
+    K_PLANET_RING_N_PER_M,
+    K_SUN_PLANET_N_PER_M,
+    TABLE4_MEAN_STIFFNESS_N_PER_M,
+    TABLE5_BACKLASH,
+    WEAR_CHECKPOINTS,
+)
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes

@@ -15,21 +15,21 @@ from typing import TYPE_CHECKING, Any, Callable, Iterable
 import numpy as np
 import numpy.typing as npt
 
-from ..analysis.bifurcation import Bifurcation, bifurcation
-from ..analysis.classify import classify
-from ..analysis.floquet import StroboscopicMap, find_periodic_orbits
-from ..analysis.tangent import benettin, benettin_sweep
-from ..coupling import dynamics_at_wear, dynamics_with_means
-from ..dynamics_params import IntegrationSettings, OperatingPoint, ReducerDynamics
-from ..integrate import simulate
-from ..paper import TABLE4_MEAN_STIFFNESS_N_PER_M, TABLE5_BACKLASH
-from . import pyplot
+from sim_core.analysis.bifurcation import Bifurcation, bifurcation
+from sim_core.analysis.classify import classify
+from sim_core.analysis.floquet import StroboscopicMap, find_periodic_orbits
+from sim_core.analysis.tangent import benettin, benettin_sweep
+from sim_core.dynamics.coupling import dynamics_at_wear, dynamics_with_means
+from sim_core.dynamics.params import IntegrationSettings, OperatingPoint, ReducerDynamics
+from sim_core.dynamics.simulate import simulate
+from sim_core.figures import pyplot
+from sim_core.paper import TABLE4_MEAN_STIFFNESS_N_PER_M, TABLE5_BACKLASH
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
-    from ..params import PlanetarySet
-    from ..wear import WearState
+    from sim_core.mesh.params import PlanetarySet
+    from sim_core.mesh.wear import WearState
 
 # Table 4 (mean stiffness, N/m) and Table 5 (dimensionless backlash) by meshing cycles.
 TABLE4 = TABLE4_MEAN_STIFFNESS_N_PER_M

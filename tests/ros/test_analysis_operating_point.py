@@ -20,9 +20,9 @@ def test_windows_of_a_changing_operating_point_are_not_classified(ros_domain):
     import rclpy
 
     from sim_core.analysis.steady import CHANGING
-    from sim_core.dynamics_params import ReducerDynamics
-    from sim_core.scaling import scales
-    from sim_core.schedule import OperatingSchedule
+    from sim_core.dynamics.params import ReducerDynamics
+    from sim_core.dynamics.scaling import scales
+    from sim_core.dynamics.schedule import OperatingSchedule
     from wear_reducer.analysis_node import AnalysisNode
     from wear_reducer.msg_convert import operating_point_to_msg
     from wear_reducer.sim_node import SimNode

@@ -23,12 +23,12 @@ def ros(ros_domain):
 
 def test_wear_message_carries_what_the_coupling_needs():
     """A WearState message, through sim_node's reading of it, gives the model that
-    sim_core.coupling.dynamics_at_wear gives from the wear state itself (one coupling,
+    sim_core.dynamics.coupling.dynamics_at_wear gives from the wear state itself (one coupling,
     apply_mesh_wear, serves both; this checks that the message loses nothing)."""
-    from sim_core.coupling import dynamics_at_wear
-    from sim_core.dynamics_params import ReducerDynamics
-    from sim_core.excitation import planetary_excitation
-    from sim_core.wear import advance_wear, initial_wear_state
+    from sim_core.dynamics.coupling import dynamics_at_wear
+    from sim_core.dynamics.params import ReducerDynamics
+    from sim_core.mesh.excitation import planetary_excitation
+    from sim_core.mesh.wear import advance_wear, initial_wear_state
     from wear_reducer.msg_convert import wear_state_from_msg, wear_state_to_msg
     from wear_reducer.sim_node import dynamics_from_wear_message
     from wear_reducer.wear_node import mesh_wear_fields
@@ -54,10 +54,10 @@ def test_wear_message_carries_the_flank_coupling():
     """The same for the per-flank coupling (wear_coupling 'flanks'): the message's per-flank
     series give sim_core's dynamics_at_wear(coupling='flanks') field by field; a message
     without them is refused with the parameter named."""
-    from sim_core.coupling import dynamics_at_wear
-    from sim_core.dynamics_params import ReducerDynamics
-    from sim_core.excitation import planetary_excitation
-    from sim_core.wear import advance_wear, initial_wear_state
+    from sim_core.dynamics.coupling import dynamics_at_wear
+    from sim_core.dynamics.params import ReducerDynamics
+    from sim_core.mesh.excitation import planetary_excitation
+    from sim_core.mesh.wear import advance_wear, initial_wear_state
     from wear_reducer.msg_convert import wear_state_from_msg, wear_state_to_msg
     from wear_reducer.sim_node import dynamics_from_wear_message
     from wear_reducer.wear_node import mesh_wear_fields
@@ -83,8 +83,8 @@ def test_wear_message_carries_the_flank_coupling():
 def test_mean_mesh_force_equals_static_load_share(ros):
     """At a stable period-1 point (Omega_m = 0.9) the mean dynamic sun-planet force over whole
     periods equals sim_core's static load share T_m / (N R_s) within 0.5 %."""
-    from sim_core.dynamics_params import ReducerDynamics
-    from sim_core.wear import nominal_mesh_load
+    from sim_core.dynamics.params import ReducerDynamics
+    from sim_core.mesh.wear import nominal_mesh_load
     from wear_reducer.msg_convert import mesh_forces_from_msg
     from wear_reducer.topics import qos_profile
     from wear_reducer_interfaces.msg import MeshForces
@@ -252,8 +252,8 @@ def test_drive_line_node_carries_the_load_and_stops_at_its_deflection_bound(ros)
     the offending chunk is published."""
     from sim_node_helpers import rate_for
 
-    from sim_core.dynamics_params import ReducerDynamics
-    from sim_core.wear import nominal_mesh_load
+    from sim_core.dynamics.params import ReducerDynamics
+    from sim_core.mesh.wear import nominal_mesh_load
     from wear_reducer.msg_convert import mesh_forces_from_msg
     from wear_reducer.topics import qos_profile
     from wear_reducer_interfaces.msg import MeshForces

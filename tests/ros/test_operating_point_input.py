@@ -36,8 +36,8 @@ def _feed_and_follow(r: InProcessRos, lookahead_s: float):
     import rclpy
     from rosgraph_msgs.msg import Clock
 
-    from sim_core.dynamics_params import ReducerDynamics
-    from sim_core.scaling import scales
+    from sim_core.dynamics.params import ReducerDynamics
+    from sim_core.dynamics.scaling import scales
     from wear_reducer.msg_convert import mesh_forces_from_msg, operating_point_to_msg, reducer_state_from_msg, seconds_from_stamp
     from wear_reducer.sim_node import SimNode
     from wear_reducer.topics import qos_profile
@@ -76,9 +76,9 @@ def _feed_and_follow(r: InProcessRos, lookahead_s: float):
 
 
 def test_follows_the_schedule_through_standstill_launch_and_acceleration(ros_domain):
-    from sim_core.dynamics_params import ReducerDynamics
-    from sim_core.scaling import scales
-    from sim_core.schedule import OperatingSchedule
+    from sim_core.dynamics.params import ReducerDynamics
+    from sim_core.dynamics.scaling import scales
+    from sim_core.dynamics.schedule import OperatingSchedule
 
     states, forces, sim = _run(1e6)
     s = scales(ReducerDynamics())

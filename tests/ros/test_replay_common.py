@@ -22,7 +22,7 @@ import numpy as np
 
 __all__ = ["F_M", "F_C", "DT", "N_PLANETS", "MOTOR_SPEED", "write_twin_recording", "twin_messages"]
 
-Z_S, Z_R = 48, 96  # sim_core.params.PlanetarySet's sun and ring teeth
+Z_S, Z_R = 48, 96  # sim_core.mesh.params.PlanetarySet's sun and ring teeth
 F_M = 480.0  # mesh frequency [Hz]
 F_C = F_M / Z_R  # carrier rotation frequency: 5 Hz
 MOTOR_SPEED = 2 * np.pi * F_M * (Z_S + Z_R) / (Z_S * Z_R)  # sun speed [rad/s] of that mesh frequency

@@ -100,8 +100,8 @@ def test_sim_node_takes_only_samples_within_its_bounds_and_never_waits_for_ever(
     it ends "stalled" after stall_timeout_s of wall time, at ERROR, naming what it waited for."""
     import rclpy
 
-    from sim_core.dynamics_params import ReducerDynamics
-    from sim_core.scaling import scales
+    from sim_core.dynamics.params import ReducerDynamics
+    from sim_core.dynamics.scaling import scales
     from wear_reducer.msg_convert import operating_point_to_msg
     from wear_reducer.sim_node import SimNode
     from wear_reducer.topics import qos_profile
@@ -141,8 +141,8 @@ def test_sim_node_takes_only_samples_within_its_bounds_and_never_waits_for_ever(
 def test_the_wear_nodes_own_states_pass_from_healthy_to_fully_worn():
     """The checks accept what wear_node really publishes (per-flank series included), in
     sequence, from healthy to the wear story's 2e12 cycles."""
-    from sim_core.excitation import planetary_excitation
-    from sim_core.wear import WearParams, advance_wear, initial_wear_state
+    from sim_core.mesh.excitation import planetary_excitation
+    from sim_core.mesh.wear import WearParams, advance_wear, initial_wear_state
     from wear_reducer.gear_set import gear_set
     from wear_reducer.msg_convert import wear_state_from_msg, wear_state_to_msg
     from wear_reducer.wear_checks import wear_state_problem

@@ -167,14 +167,14 @@ def test_step_while_paused_advances_exactly_n_periods_across_wear_blocks(ros):
 
 
 def _equilibrium_state(sim, dyn, op):
-    from sim_core.equilibrium import static_equilibrium
+    from sim_core.dynamics.models.equilibrium import static_equilibrium
     from wear_reducer.sim_node import state_samples_now
 
     return state_samples_now(sim.stepper, static_equilibrium(dyn, op))
 
 
 def test_reset_returns_to_static_equilibrium_time_goes_on(ros):
-    from sim_core.dynamics_params import OperatingPoint
+    from sim_core.dynamics.params import OperatingPoint
     from wear_reducer.gear_set import base_dynamics
     from wear_reducer.sim_node import state_samples_now
 
@@ -208,8 +208,8 @@ def test_reset_returns_to_static_equilibrium_time_goes_on(ros):
 
 
 def _wear_message():
-    from sim_core.dynamics_params import ReducerDynamics
-    from sim_core.wear import advance_wear, initial_wear_state
+    from sim_core.dynamics.params import ReducerDynamics
+    from sim_core.mesh.wear import advance_wear, initial_wear_state
     from wear_reducer.msg_convert import wear_state_to_msg
     from wear_reducer.wear_node import mesh_wear_fields
 
@@ -221,7 +221,7 @@ def _wear_message():
 def test_reset_keeps_or_resets_wear_per_parameter(ros):
     from rclpy.parameter import Parameter
 
-    from sim_core.equilibrium import static_equilibrium
+    from sim_core.dynamics.models.equilibrium import static_equilibrium
     from wear_reducer.topics import qos_profile
     from wear_reducer_interfaces.msg import WearState
 

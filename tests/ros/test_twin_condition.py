@@ -18,9 +18,9 @@ import pytest
 def test_condition_node_windows_are_the_monitors_on_the_recorded_sensors(tmp_path, ros_env):
     from sim_node_helpers import run_twin
 
-    from sim_core.condition import ConditionSettings
-    from sim_core.condition_stream import ConditionMonitor
-    from sim_core.sensors import SensorSamples
+    from sim_core.monitoring.condition import ConditionSettings
+    from sim_core.monitoring.condition_stream import ConditionMonitor
+    from sim_core.monitoring.sensors import SensorSamples
     from wear_reducer.msg_sensors import SENSOR_FIELDS
     from wear_reducer.recording.decode import make_decoder
     from wear_reducer.recording.read import decode_twin, read_recording

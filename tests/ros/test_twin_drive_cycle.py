@@ -2,7 +2,7 @@
 user runs it (child processes, its own ROS domain), the first 30 s of UDDS for the Zoe (20 s
 at rest, then the first launches), read back from the recording.
 
-Checked against FASTSim's own trace (sim_core.vehicle, computed here independently of the
+Checked against FASTSim's own trace (sim_core.vehicle.drive_cycle, computed here independently of the
 run): the recorded motor speed follows the trace through the ratio and the wheel radius
 (largest error below 1 % of the cycle's top speed), time runs without a gap through the
 standstill, every operating-point sample is recorded, and the run ends at its duration.
@@ -21,7 +21,7 @@ pytest.importorskip("fastsim")
 def test_udds_start_followed_and_recorded(tmp_path, ros_env):
     from sim_node_helpers import run_twin
 
-    from sim_core.vehicle import DriveCycleSpec, run_drive_cycle
+    from sim_core.vehicle.drive_cycle import DriveCycleSpec, run_drive_cycle
     from wear_reducer.replay import decode_twin, read_recording
 
     run = run_twin(tmp_path, "dc", ["--scenario", "drive-cycle", "--sim-duration", "30", "--no-report"], ros_env)

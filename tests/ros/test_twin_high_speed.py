@@ -4,7 +4,7 @@ At Omega_m 0.83 (5375 Hz mesh) sim_node's 25 kHz publish rate gave 4.65 samples 
 excitation period, the analysis node refused every window and the run ended without a single
 /reducer/lyapunov message (one WARN line in a log).  sim_node now keeps at least its
 ``min_samples_per_period`` (12) samples per period, raising the publish rate with the mesh
-frequency (sim_core.stream.publish_decimation); a configuration that still leaves the analysis
+frequency (sim_core.dynamics.stream.publish_decimation); a configuration that still leaves the analysis
 too few is refused at bring-up, on the console, with the analysis node's sentence.
 """
 

@@ -40,8 +40,8 @@ def test_two_twins_in_two_namespaces_share_a_domain(ros_env, tmp_path):
         assert p.returncode == 0, (ns, out[-2000:], err[-2000:])
     freq = {}
     for ns in omega:
-        from sim_core.dynamics_params import ReducerDynamics
-        from sim_core.scaling import scales
+        from sim_core.dynamics.params import ReducerDynamics
+        from sim_core.dynamics.scaling import scales
 
         freq[ns] = scales(ReducerDynamics()).mesh_frequency_rad_s(omega[ns]) / (2 * np.pi)
     for ns in omega:

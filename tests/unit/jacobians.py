@@ -1,11 +1,11 @@
 """Central-difference Jacobians of the models' right-hand sides (step 1e-6 in every state
-coordinate), the reference the analytic sim_core.model Jacobians are tested against."""
+coordinate), the reference the analytic sim_core.dynamics.equations Jacobians are tested against."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from sim_core.model import gen_rhs, sym_rhs
+from sim_core.dynamics.equations import gen_rhs, sym_rhs
 
 STEP = 1e-6
 
@@ -23,12 +23,12 @@ def central(f, y: np.ndarray) -> np.ndarray:
 
 
 def sym_fd(y: np.ndarray, row, p: np.ndarray) -> np.ndarray:
-    """Of :func:`sim_core.model.sym_rhs` at (y, row, p)."""
+    """Of :func:`sim_core.dynamics.equations.sym_rhs` at (y, row, p)."""
     return central(lambda x: np.array(sym_rhs(x, row, p)), y)
 
 
 def gen_fd(y: np.ndarray, ex: np.ndarray, p: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """Of :func:`sim_core.model.gen_rhs` at (y, ex, p, q)."""
+    """Of :func:`sim_core.dynamics.equations.gen_rhs` at (y, ex, p, q)."""
     def f(x):
         out = np.empty(x.size)
         gen_rhs(x, ex, p, q, out)

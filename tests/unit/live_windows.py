@@ -13,9 +13,9 @@ from operating_points import dynamics_of
 
 from sim_core.analysis.live import window_verdict
 from sim_core.analysis.verdict import VerdictFilter
-from sim_core.dynamics_params import IntegrationSettings, OperatingPoint
-from sim_core.equilibrium import static_equilibrium
-from sim_core.stepper import Stepper
+from sim_core.dynamics.models.equilibrium import static_equilibrium
+from sim_core.dynamics.params import IntegrationSettings, OperatingPoint
+from sim_core.dynamics.stepper import Stepper
 
 WINDOW_PERIODS = 500
 WINDOWS = 20

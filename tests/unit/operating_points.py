@@ -4,10 +4,10 @@ bench/find_operating_points.py, evidence in docs/operating-points.md) and their 
 import json
 from pathlib import Path
 
-from sim_core.coupling import dynamics_at_wear, dynamics_with_means
-from sim_core.dynamics_params import ReducerDynamics
-from sim_core.params import PlanetarySet, WearParams
-from sim_core.wear import advance_wear, initial_wear_state
+from sim_core.dynamics.coupling import dynamics_at_wear, dynamics_with_means
+from sim_core.dynamics.params import ReducerDynamics
+from sim_core.mesh.params import PlanetarySet, WearParams
+from sim_core.mesh.wear import advance_wear, initial_wear_state
 
 FIXTURE = json.loads((Path(__file__).parents[1] / "fixtures" / "operating_points.json").read_text())
 POINTS = {p["name"]: p for p in FIXTURE["points"]}

@@ -1,14 +1,14 @@
-"""The anti-aliasing filter of the housing channel (sim_core.antialias, Eq. AA1-AA2): the
+"""The anti-aliasing filter of the housing channel (sim_core.monitoring.antialias, Eq. AA1-AA2): the
 partial fractions against scipy's Butterworth, the exact step against the steady-state
 response H(i w) on a non-uniform grid, chunking, and what it does to a tone that would fold."""
 
 import numpy as np
 import pytest
 
-from sim_core.antialias import AntiAlias, AntiAliasState, butterworth_modes, gain
-from sim_core.housing import HousingSensor
-from sim_core.params import ParameterError
-from sim_core.sensors import SensorSpec
+from sim_core.monitoring.antialias import AntiAlias, AntiAliasState, butterworth_modes, gain
+from sim_core.monitoring.housing import HousingSensor
+from sim_core.monitoring.sensors import SensorSpec
+from sim_core.validate import ParameterError
 
 
 @pytest.mark.parametrize("order", [1, 2, 5, 8])
@@ -99,7 +99,7 @@ def test_the_step_coefficients_are_reused_late_in_a_long_run() -> None:
     u = np.sin(2 * np.pi * 1392.0 * t)
     fast = AntiAliasState(AntiAlias(3906.25, 8))
     y = fast.apply(t, u)
-    from sim_core import antialias
+    from sim_core.monitoring import antialias
 
     exact = AntiAliasState(AntiAlias(3906.25, 8))
     exact._z = -exact._r * u[0] / exact._p

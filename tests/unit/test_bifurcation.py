@@ -4,9 +4,10 @@ import numpy as np
 import pytest
 
 from sim_core.analysis.bifurcation import bifurcation, coordinate_index, poincare_section
-from sim_core.coupling import dynamics_at_wear, dynamics_with_means
-from sim_core.dynamics_params import IntegrationSettings, OperatingPoint, ReducerDynamics
-from sim_core.integrate import simulate, sweep
+from sim_core.dynamics.coupling import dynamics_at_wear, dynamics_with_means
+from sim_core.dynamics.params import IntegrationSettings, OperatingPoint, ReducerDynamics
+from sim_core.dynamics.simulate import simulate
+from sim_core.dynamics.sweep import sweep
 
 ST = IntegrationSettings(transient_periods=200, record_periods=40)
 
@@ -51,7 +52,7 @@ def test_other_parameters(param, values):
 
 
 def test_wear_cycles_parameter(pset):
-    from sim_core.wear import advance_wear, initial_wear_state
+    from sim_core.mesh.wear import advance_wear, initial_wear_state
 
     dyn = ReducerDynamics()
 
@@ -89,7 +90,7 @@ def test_bad_arguments():
 
 def test_dask_local_cluster_equals_local_path():
     distributed = pytest.importorskip("distributed")
-    from sim_core.distributed import distributed_sweep
+    from sim_core.dynamics.distributed import distributed_sweep
 
     om = np.linspace(0.2, 1.2, 13)
     st = IntegrationSettings(transient_periods=50, record_periods=10)

@@ -1,4 +1,4 @@
-"""Condition indicators (sim_core.condition) against closed forms: the TSA's suppression of
+"""Condition indicators (sim_core.monitoring.condition) against closed forms: the TSA's suppression of
 what is not synchronous with the carrier, RMS / crest / kurtosis of a sinusoid and of
 Gaussian noise, FM0 of a known TSA, FM4 of a localized impulse, NA4 of a Gaussian residual,
 the energy and sideband ratios, the DTE, and a short run of the general model."""
@@ -10,7 +10,8 @@ import math
 import numpy as np
 import pytest
 
-from sim_core.condition import (
+from sim_core.dynamics.stream import DriveSignals
+from sim_core.monitoring.condition import (
     ConditionSettings,
     condition_windows,
     dynamic_transmission_error,
@@ -19,8 +20,7 @@ from sim_core.condition import (
     signal_parts,
     synchronous_average,
 )
-from sim_core.params import ParameterError
-from sim_core.stream import DriveSignals
+from sim_core.validate import ParameterError
 
 M = 1024
 S = ConditionSettings(samples_per_revolution=M, revolutions_per_window=4, mesh_order=96, mesh_harmonics=3,
@@ -169,10 +169,10 @@ def test_twin_housing_tsa_has_the_mcfadden_smith_orders(sequential: bool) -> Non
     torque fluctuations cancel but for every third harmonic)."""
     from dataclasses import replace
 
-    from sim_core.condition import order_amplitudes
-    from sim_core.dynamics_params import IntegrationSettings, OperatingPoint, PlanetMesh, ReducerDynamics
-    from sim_core.housing import HousingSensor, housing_signal
-    from sim_core.stepper import Stepper
+    from sim_core.dynamics.params import IntegrationSettings, OperatingPoint, PlanetMesh, ReducerDynamics
+    from sim_core.dynamics.stepper import Stepper
+    from sim_core.monitoring.condition import order_amplitudes
+    from sim_core.monitoring.housing import HousingSensor, housing_signal
 
     planets = tuple(PlanetMesh(phase_cycles=j / 3) for j in range(3)) if sequential else ()
     st = Stepper(replace(ReducerDynamics(), planets=planets), OperatingPoint(omega_m=0.16), IntegrationSettings(),
@@ -204,12 +204,12 @@ def test_twin_sideband_level_moves_with_one_worn_planet_only() -> None:
     bench); the DTE shows no sideband either way (a torsional coordinate)."""
     from dataclasses import replace
 
-    from sim_core.coupling import dynamics_at_wear
-    from sim_core.dynamics_params import IntegrationSettings, OperatingPoint, PlanetMesh, ReducerDynamics
-    from sim_core.housing import HousingSensor, housing_signal, window_coefficient
-    from sim_core.params import WearParams
-    from sim_core.stepper import Stepper
-    from sim_core.wear import simulate_wear
+    from sim_core.dynamics.coupling import dynamics_at_wear
+    from sim_core.dynamics.params import IntegrationSettings, OperatingPoint, PlanetMesh, ReducerDynamics
+    from sim_core.dynamics.stepper import Stepper
+    from sim_core.mesh.params import WearParams
+    from sim_core.mesh.wear import simulate_wear
+    from sim_core.monitoring.housing import HousingSensor, housing_signal, window_coefficient
 
     base = ReducerDynamics()
     state = simulate_wear(base.pset, [2e12], WearParams(coefficient_m2_per_n=1.3e-21, sun_torque_nm=1000.0 / 3.0,

@@ -1,5 +1,5 @@
-"""The streaming condition monitor (sim_core.condition_stream): its windows are those of
-sim_core.condition.condition_windows on the whole series, whatever the batching; the carrier
+"""The streaming condition monitor (sim_core.monitoring.condition_stream): its windows are those of
+sim_core.monitoring.condition.condition_windows on the whole series, whatever the batching; the carrier
 angle is the resolver's over the ratio; where the carrier stops, windows start again at the
 next revolution boundary; a mesh tone with planet-pass modulation gives the closed-form
 sideband ratio."""
@@ -11,10 +11,10 @@ import math
 import numpy as np
 import pytest
 
-from sim_core.condition import ConditionSettings, condition_windows
-from sim_core.condition_stream import ConditionMonitor
-from sim_core.params import ParameterError
-from sim_core.sensors import SensorSamples
+from sim_core.monitoring.condition import ConditionSettings, condition_windows
+from sim_core.monitoring.condition_stream import ConditionMonitor
+from sim_core.monitoring.sensors import SensorSamples
+from sim_core.validate import ParameterError
 
 RATIO = 3.0
 F_C = 12.5  # carrier revolutions per second

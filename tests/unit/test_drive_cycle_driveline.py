@@ -1,5 +1,5 @@
 """The reducer in the Zoe's drive line on FASTSim's cycles (issue #14 items 3 and 4), without ROS,
-followed as sim_node follows them (sim_core.schedule_run):
+followed as sim_node follows them (sim_core.vehicle.schedule_run):
 
 * the default drive line stays bounded through HWFET's fastest stretch (280-450 s: the paper's
   boundaries diverge there, at 92.8 km/h inside the lowest mode's tongue): no mesh deflection
@@ -7,7 +7,7 @@ followed as sim_node follows them (sim_core.schedule_run):
   deflection_limit), where the paper's boundaries exceed it (bench/drive_cycle_bounded.py
   follows both cycles whole);
 * regeneration loads the coast flanks: over UDDS's first trip the chunks under a clearly
-  negative motor torque load the coast flanks more than the drive flanks (sim_core.phase_load's
+  negative motor torque load the coast flanks more than the drive flanks (sim_core.mesh.phase_load's
   sums), those under a clearly positive torque the drive flanks.
 """
 
@@ -18,14 +18,14 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from sim_core.divergence import DivergenceError
-from sim_core.driveline import DriveLine
-from sim_core.dynamics_params import OperatingPoint, ReducerDynamics
-from sim_core.equilibrium import static_equilibrium
-from sim_core.models import DriveLineModel
-from sim_core.schedule import OperatingSchedule
-from sim_core.schedule_run import run_schedule
-from sim_core.stepper import Stepper
+from sim_core.dynamics.divergence import DivergenceError
+from sim_core.dynamics.driveline_equations import DriveLine
+from sim_core.dynamics.models import DriveLineModel
+from sim_core.dynamics.models.equilibrium import static_equilibrium
+from sim_core.dynamics.params import OperatingPoint, ReducerDynamics
+from sim_core.dynamics.schedule import OperatingSchedule
+from sim_core.dynamics.stepper import Stepper
+from sim_core.vehicle.schedule_run import run_schedule
 
 pytest.importorskip("fastsim")
 
@@ -44,7 +44,7 @@ def _limit_m(dyn: ReducerDynamics, multiple: float) -> float:
 
 
 def _start(dyn, sch, model) -> Stepper:
-    from sim_core.scaling import omega_m_from_motor_speed
+    from sim_core.dynamics.scaling import omega_m_from_motor_speed
 
     om = max(omega_m_from_motor_speed(dyn, float(sch.motor_speed(0.0))), 0.01)  # (at rest: any start)
     tm = float(sch.motor_torque(0.0))
@@ -52,7 +52,7 @@ def _start(dyn, sch, model) -> Stepper:
 
 
 def test_drive_line_bounded_through_hwfets_top_speed() -> None:
-    from sim_core.vehicle import DriveCycleSpec, run_drive_cycle
+    from sim_core.vehicle.drive_cycle import DriveCycleSpec, run_drive_cycle
 
     tr = run_drive_cycle(DriveCycleSpec("zoe", "hwfet"))
     dyn = ReducerDynamics()  # the twin's: E = 1.5 b_d
@@ -75,7 +75,7 @@ def test_drive_line_bounded_through_hwfets_top_speed() -> None:
 
 
 def test_regeneration_loads_the_coast_flanks() -> None:
-    from sim_core.vehicle import DriveCycleSpec, run_drive_cycle
+    from sim_core.vehicle.drive_cycle import DriveCycleSpec, run_drive_cycle
 
     tr = run_drive_cycle(DriveCycleSpec("zoe", "udds"))
     t = np.asarray(tr.time_s)

@@ -1,4 +1,4 @@
-"""The true drive signals of a chunk (sim_core.stream.DriveSignals; issue #15 item 1): what a
+"""The true drive signals of a chunk (sim_core.dynamics.stream.DriveSignals; issue #15 item 1): what a
 car's position sensors would see, before the sensors' own errors.
 
 Checked: the wheel turns with the mesh phase (mesh cycles / Z_r), the motor i times as far plus
@@ -15,11 +15,11 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from sim_core.dynamics_params import OperatingPoint, ReducerDynamics, StiffnessSeries, TransmissionError
-from sim_core.equilibrium import static_equilibrium
-from sim_core.models import DRIVELINE
-from sim_core.scaling import scales
-from sim_core.stepper import Stepper
+from sim_core.dynamics.models import DRIVELINE
+from sim_core.dynamics.models.equilibrium import static_equilibrium
+from sim_core.dynamics.params import OperatingPoint, ReducerDynamics, StiffnessSeries, TransmissionError
+from sim_core.dynamics.scaling import scales
+from sim_core.dynamics.stepper import Stepper
 
 DYN = ReducerDynamics(transmission_error=TransmissionError(amplitude=0.0))
 #: constant mesh stiffness: the static equilibrium is then the exact mean (no mean of 1 / k(t))

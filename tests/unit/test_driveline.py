@@ -1,4 +1,5 @@
-"""The reducer in a vehicle's drive line (sim_core.driveline, sim_core.models.driveline; issue #14 item 4).
+"""The reducer in a vehicle's drive line (sim_core.dynamics.driveline_equations and
+sim_core.dynamics.models.driveline; issue #14 item 4).
 
 Physics checks: the steady state is a fixed point of the equations; the limit of a rigid
 sidewall and a free contact gives back the paper model's modes and tongue (an independent
@@ -15,15 +16,16 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from sim_core.analysis.parametric import floquet_scan, mean_frequencies
-from sim_core.driveline import DL_STATE, DriveLine, dl_rhs
-from sim_core.dynamics_params import OperatingPoint, ReducerDynamics, TransmissionError
-from sim_core.models import DRIVELINE, DriveLineModel
-from sim_core.params import ParameterError
-from sim_core.scaling import motor_speed_from_omega_m, scales
-from sim_core.schedule import OperatingSchedule, rigid_body_balance
-from sim_core.schedule_run import run_schedule
-from sim_core.stepper import Stepper
+from sim_core.analysis.parametric import floquet_scan
+from sim_core.dynamics.driveline_equations import DL_STATE, DriveLine, dl_rhs
+from sim_core.dynamics.models import DRIVELINE, DriveLineModel
+from sim_core.dynamics.models.symmetric import mean_frequencies
+from sim_core.dynamics.params import OperatingPoint, ReducerDynamics, TransmissionError
+from sim_core.dynamics.scaling import motor_speed_from_omega_m, scales
+from sim_core.dynamics.schedule import OperatingSchedule, rigid_body_balance
+from sim_core.dynamics.stepper import Stepper
+from sim_core.validate import ParameterError
+from sim_core.vehicle.schedule_run import run_schedule
 
 DYN = ReducerDynamics(transmission_error=TransmissionError(amplitude=0.0))
 #: the paper's whole wheel on the hub, the belt a negligible ring on a rigid sidewall, no tyre
@@ -140,8 +142,8 @@ def test_standstill_is_a_spring_and_restarts() -> None:
 
 def test_paper_model_is_bit_identical_through_the_loaded_rhs() -> None:
     """sym_rhs is sym_rhs_loaded with the constant torques: the paper model's bits are kept."""
-    from sim_core.model import sym_rhs, sym_rhs_loaded
-    from sim_core.models.symmetric import symmetric_parameters
+    from sim_core.dynamics.equations import sym_rhs, sym_rhs_loaded
+    from sim_core.dynamics.models.symmetric import symmetric_parameters
 
     p = tuple(symmetric_parameters(DYN, OperatingPoint()))
     y = (0.1, -0.2, 1.3, 0.05, 1.1, -0.01, 0.2, 0.003)
@@ -165,7 +167,7 @@ def test_tyre_work_is_fastsims_wheel_energy_over_a_trip() -> None:
     over the trip within 0.5 % (the rotating parts start and end at rest; the slip and the
     dampers take what is missing)."""
     pytest.importorskip("fastsim")
-    from sim_core.vehicle import DriveCycleSpec, run_drive_cycle
+    from sim_core.vehicle.drive_cycle import DriveCycleSpec, run_drive_cycle
 
     tr = run_drive_cycle(DriveCycleSpec("zoe", "udds"))
     t = np.asarray(tr.time_s)

@@ -5,7 +5,7 @@ Physics checked: without flank data the model is the paper's to the last bit; a 
 profile error is a clearance shift (closed-form static equilibrium, both flanks, both
 models); the coast flank's data act only when the coast flank is in contact; the quasi-static
 response of a worn mesh is the loaded static transmission error of the contact solution
-(sim_core.transmission_error, an independent formulation: pair by pair, no Fourier series);
+(sim_core.mesh.transmission_error, an independent formulation: pair by pair, no Fourier series);
 the Jacobian is the derivative of the right-hand side; the general model on in-phase states
 is the symmetric one.
 """
@@ -19,8 +19,12 @@ import numpy as np
 import pytest
 from jacobians import gen_fd, sym_fd
 
-from sim_core.coupling import COAST_PITCH_OFFSET_CYCLES, dynamics_at_wear, flank_series
-from sim_core.dynamics_params import (
+from sim_core.dynamics.coupling import COAST_PITCH_OFFSET_CYCLES, dynamics_at_wear, flank_series
+from sim_core.dynamics.equations import gen_jacobian, gen_rhs, sym_jacobian, sym_rhs, sym_to_general
+from sim_core.dynamics.models.equilibrium import static_equilibrium
+from sim_core.dynamics.models.general import general_parameters
+from sim_core.dynamics.models.symmetric import symmetric_parameters
+from sim_core.dynamics.params import (
     Backlash,
     Flanks,
     MeshFlanks,
@@ -30,17 +34,13 @@ from sim_core.dynamics_params import (
     StiffnessSeries,
     TransmissionError,
 )
-from sim_core.equilibrium import static_equilibrium
-from sim_core.excitation import planetary_excitation
-from sim_core.model import gen_jacobian, gen_rhs, sym_jacobian, sym_rhs, sym_to_general
-from sim_core.models.general import general_parameters
-from sim_core.models.symmetric import symmetric_parameters
-from sim_core.params import ParameterError
-from sim_core.scaling import scales
-from sim_core.simulate import simulate
-from sim_core.tables import gen_excitation_at, sym_excitation_at
-from sim_core.transmission_error import planetary_transmission_errors
-from sim_core.wear import nominal_mesh_load, simulate_wear
+from sim_core.dynamics.scaling import scales
+from sim_core.dynamics.simulate import simulate
+from sim_core.dynamics.tables import gen_excitation_at, sym_excitation_at
+from sim_core.mesh.excitation import planetary_excitation
+from sim_core.mesh.transmission_error import planetary_transmission_errors
+from sim_core.mesh.wear import nominal_mesh_load, simulate_wear
+from sim_core.validate import ParameterError
 
 KS, KR = 3.824e8, 7.922e8
 
@@ -191,7 +191,7 @@ def test_jacobian_with_flanks_is_the_derivative():
 def test_general_equals_symmetric_with_flanks_on_in_phase_planets():
     """Planets meshing in phase (phase_cycles 0): the general model's right-hand side on an
     in-phase state is the symmetric one, with the flank data on both."""
-    from sim_core.dynamics_params import PlanetMesh
+    from sim_core.dynamics.params import PlanetMesh
 
     st = worn_state()
     base = dynamics_at_wear(ReducerDynamics(), st, coupling="flanks")

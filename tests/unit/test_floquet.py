@@ -12,7 +12,7 @@ from sim_core.analysis.floquet import (
     pseudo_fixed_points,
 )
 from sim_core.analysis.tangent import benettin
-from sim_core.dynamics_params import IntegrationSettings, OperatingPoint
+from sim_core.dynamics.params import IntegrationSettings, OperatingPoint
 
 
 @pytest.fixture(scope="module")

@@ -1,5 +1,5 @@
 """The general model follows a schedule and stands still (GeneralModel.run_schedule /
-run_standstill over sim_core.kernels_general.gen_run_periods): on identical in-phase planets
+run_standstill over sim_core.dynamics.kernels_general.gen_run_periods): on identical in-phase planets
 it is the symmetric model to rounding, at a slow torque ramp with unequal clearances its
 wind-up is the static load sharing of planets in parallel, and the reversal test and the
 wear observer read the same clearance as on the symmetric model (issue #15)."""
@@ -11,15 +11,21 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from sim_core.dynamics_params import OperatingPoint, PlanetMesh, ReducerDynamics, StiffnessSeries, TransmissionError
-from sim_core.models import GENERAL, SYMMETRIC, GeneralModel, ReducerModel
-from sim_core.observer import ObserverSettings, estimate_wear
-from sim_core.params import ParameterError
-from sim_core.reversal_test import ReversalTest, run_reversal_test
-from sim_core.scaling import common_parameters, scales
-from sim_core.schedule import OperatingSchedule
-from sim_core.sensors import SensorSpec
-from sim_core.stepper import Stepper
+from sim_core.dynamics.models import GENERAL, SYMMETRIC, GeneralModel, ReducerModel
+from sim_core.dynamics.params import (
+    OperatingPoint,
+    PlanetMesh,
+    ReducerDynamics,
+    StiffnessSeries,
+    TransmissionError,
+)
+from sim_core.dynamics.scaling import common_parameters, scales
+from sim_core.dynamics.schedule import OperatingSchedule
+from sim_core.dynamics.stepper import Stepper
+from sim_core.monitoring.active_reversal import ReversalTest, run_reversal_test
+from sim_core.monitoring.observer import ObserverSettings, estimate_wear
+from sim_core.monitoring.sensors import SensorSpec
+from sim_core.validate import ParameterError
 
 DYN0 = replace(ReducerDynamics(), transmission_error=TransmissionError(0.0))  # e'' is integrated only by one
 S = scales(DYN0)

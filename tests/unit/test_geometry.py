@@ -5,8 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from sim_core.geometry import mesh_geometry, planet_mesh_phases, tooth_half_angle
-from sim_core.params import Gear, MeshPair, ParameterError, PlanetarySet
+from sim_core.mesh.geometry import mesh_geometry, planet_mesh_phases, tooth_half_angle
+from sim_core.mesh.params import Gear, MeshPair, PlanetarySet
+from sim_core.validate import ParameterError
 
 
 def contact_ratio_textbook(z1, z2, m, alpha_deg, internal=False):

@@ -1,4 +1,4 @@
-"""The McFadden-Smith housing transducer (sim_core.housing): the window, its Fourier
+"""The McFadden-Smith housing transducer (sim_core.monitoring.housing): the window, its Fourier
 coefficients, and the sideband structure of Eq. H3 against synthetic mesh forces whose
 spectrum is analytic (constant-amplitude sinusoids with given phases)."""
 
@@ -9,9 +9,15 @@ import math
 import numpy as np
 import pytest
 
-from sim_core.condition import order_amplitudes
-from sim_core.housing import HousingSensor, housing_line_amplitudes, housing_signal, transfer_window, window_coefficient
-from sim_core.params import ParameterError
+from sim_core.monitoring.condition import order_amplitudes
+from sim_core.monitoring.housing import (
+    HousingSensor,
+    housing_line_amplitudes,
+    housing_signal,
+    transfer_window,
+    window_coefficient,
+)
+from sim_core.validate import ParameterError
 
 ZR, N = 96, 3
 M = 4096  # samples per carrier revolution
@@ -135,7 +141,7 @@ def test_identical_in_phase_planets_have_a_sideband_ratio_of_the_window_alone() 
     with orders k N only (amplitudes N c_kN): whatever the mesh force's harmonics (any wear
     that acts on every planet alike), the sideband level +-1..N about each mesh harmonic over
     the harmonics is 2 |c_N| / c_0."""
-    from sim_core.condition import ConditionSettings, indicators
+    from sim_core.monitoring.condition import ConditionSettings, indicators
 
     beta = math.pi / 2
     sensor = HousingSensor(position_rad=0.3, window_half_width_rad=beta)

@@ -5,7 +5,10 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from sim_core.dynamics_params import (
+from sim_core.dynamics.divergence import DivergenceError
+from sim_core.dynamics.equations import sym_to_general
+from sim_core.dynamics.models.equilibrium import static_equilibrium
+from sim_core.dynamics.params import (
     Backlash,
     IntegrationSettings,
     OperatingPoint,
@@ -14,10 +17,11 @@ from sim_core.dynamics_params import (
     StiffnessSeries,
     TransmissionError,
 )
-from sim_core.integrate import DivergenceError, Stepper, simulate, static_equilibrium, sweep
-from sim_core.model import sym_to_general
-from sim_core.params import ParameterError
-from sim_core.scaling import scales
+from sim_core.dynamics.scaling import scales
+from sim_core.dynamics.simulate import simulate
+from sim_core.dynamics.stepper import Stepper
+from sim_core.dynamics.sweep import sweep
+from sim_core.validate import ParameterError
 
 KS, KR = 3.824e8, 7.922e8
 
@@ -157,7 +161,7 @@ def test_stepper_matches_simulate_and_accepts_changes():
 
 
 def test_symmetric_model_rejects_unequal_planets():
-    from sim_core.dynamics_params import PlanetMesh
+    from sim_core.dynamics.params import PlanetMesh
 
     d = replace(ReducerDynamics(), planets=(PlanetMesh(backlash_sun=2.0), PlanetMesh(), PlanetMesh()))
     with pytest.raises(ParameterError):

@@ -45,8 +45,8 @@ from sim_core.analysis.live import (
     window_verdict,
 )
 from sim_core.analysis.verdict import VerdictFilter
-from sim_core.dynamics_params import IntegrationSettings, OperatingPoint
-from sim_core.stepper import Stepper
+from sim_core.dynamics.params import IntegrationSettings, OperatingPoint
+from sim_core.dynamics.stepper import Stepper
 
 # pooled trajectories and thresholds of the chaotic points (module docstring)
 CHAOTIC_TRAJECTORIES = 3

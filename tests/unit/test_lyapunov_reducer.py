@@ -9,8 +9,8 @@ import pytest
 
 from sim_core.analysis.lyapunov import rosenstein
 from sim_core.analysis.tangent import benettin
-from sim_core.dynamics_params import IntegrationSettings, OperatingPoint
-from sim_core.integrate import simulate
+from sim_core.dynamics.params import IntegrationSettings, OperatingPoint
+from sim_core.dynamics.simulate import simulate
 
 SAMPLES_PER_PERIOD = 20
 

@@ -6,10 +6,20 @@ import numpy as np
 import pytest
 from jacobians import gen_fd, sym_fd
 
-from sim_core.dynamics_params import Backlash, OperatingPoint, ReducerDynamics, Shafts, StiffnessSeries, TransmissionError
-from sim_core.integrate import gen_excitation_at, static_equilibrium, sym_excitation_at
-from sim_core.model import gen_jacobian, gen_rhs, sym_jacobian, sym_rhs, sym_row, sym_to_general
-from sim_core.scaling import general_parameters, scales, symmetric_parameters
+from sim_core.dynamics.equations import gen_jacobian, gen_rhs, sym_jacobian, sym_rhs, sym_row, sym_to_general
+from sim_core.dynamics.models.equilibrium import static_equilibrium
+from sim_core.dynamics.models.general import general_parameters
+from sim_core.dynamics.models.symmetric import symmetric_parameters
+from sim_core.dynamics.params import (
+    Backlash,
+    OperatingPoint,
+    ReducerDynamics,
+    Shafts,
+    StiffnessSeries,
+    TransmissionError,
+)
+from sim_core.dynamics.scaling import scales
+from sim_core.dynamics.tables import gen_excitation_at, sym_excitation_at
 
 KS, KR = 3.824e8, 7.922e8
 

@@ -1,10 +1,10 @@
-"""The wear observer (sim_core.observer; issue #15 item 3) against known answers.
+"""The wear observer (sim_core.monitoring.observer; issue #15 item 3) against known answers.
 
 * a synthetic hysteresis D = a + c T + (L / 2) sgn(T): L exactly, with no sensor error; with
   correlated noise (20 ms) on D and white noise on T, the 90 % interval holds L in about 90 of
   100 trials (a binomial band); the interval's leverage correction against its explicit form;
 * the paper's model and the drive line at standstill under the active reversal test
-  (sim_core.reversal_test) with the car's default sensors: the equivalent clearance
+  (sim_core.monitoring.active_reversal) with the car's default sensors: the equivalent clearance
   b_sp + b_rp within 10 %, its 90 % interval narrower than 30 % of it; ideal sensors on the
   paper's model: to 0.1 %;
 * honest refusals: a turning wheel (ABS-class angle), too few reversals;
@@ -22,12 +22,12 @@ import numpy as np
 import pytest
 from scipy.signal import lfilter
 
-from sim_core.dynamics_params import Backlash, ReducerDynamics
-from sim_core.models import DRIVELINE
-from sim_core.observer import ObserverSettings, estimate_wear, samples_from_csv, samples_to_csv
-from sim_core.params import ParameterError
-from sim_core.reversal_test import ReversalTest, run_reversal_test
-from sim_core.sensors import ResolverSpec, SensorSamples, SensorSpec, TorqueEstimateSpec
+from sim_core.dynamics.models import DRIVELINE
+from sim_core.dynamics.params import Backlash, ReducerDynamics
+from sim_core.monitoring.active_reversal import ReversalTest, run_reversal_test
+from sim_core.monitoring.observer import ObserverSettings, estimate_wear, samples_from_csv, samples_to_csv
+from sim_core.monitoring.sensors import ResolverSpec, SensorSamples, SensorSpec, TorqueEstimateSpec
+from sim_core.validate import ParameterError
 
 IDEAL = SensorSpec(resolver=ResolverSpec(bits=24, noise_lsb=0.0, latency_s=0.0),
                    torque=TorqueEstimateSpec(gain_error=0.0, noise_nm=0.0, bandwidth_hz=1e5, latency_s=0.0))
@@ -83,7 +83,7 @@ def test_the_leverage_correction_is_cr2() -> None:
     # the interval's in-subspace algebra against the explicit X_q' (I - H_qq)^(-1/2) r_q
     from scipy.special import stdtrit
 
-    from sim_core.observer import _interval, _normal_equations
+    from sim_core.monitoring.observer import _interval, _normal_equations
 
     rng = np.random.default_rng(3)
     used = [np.arange(20 * q, 20 * q + 20) for q in range(6)]

@@ -1,4 +1,4 @@
-"""The observer's load-sharing check (sim_core.observer_checks; docs/observer.md, "Unequal wear
+"""The observer's load-sharing check (sim_core.monitoring.observer_checks; docs/observer.md, "Unequal wear
 over the planets"): a knee in D(T) inside the fitted torque range.
 
 * a synthetic hysteresis whose wind-up stiffens beyond 15 N m (a planet joining) is flagged
@@ -20,8 +20,8 @@ import numpy as np
 import pytest
 from scipy.signal import lfilter
 
-from sim_core.observer import ObserverSettings, WearEstimate, estimate_wear
-from sim_core.sensors import SensorSamples
+from sim_core.monitoring.observer import ObserverSettings, WearEstimate, estimate_wear
+from sim_core.monitoring.sensors import SensorSamples
 
 
 def hysteresis(seed: int, knee_nm: float | None = None, drop: float = 0.3, fs: float = 2000.0,
@@ -70,7 +70,7 @@ def test_a_linear_wind_up_is_not_flagged_beyond_the_binomial_band() -> None:
 
 
 def test_settings_of_the_check_are_checked() -> None:
-    from sim_core.params import ParameterError
+    from sim_core.validate import ParameterError
 
     with pytest.raises(ParameterError, match="stiffening_alpha"):
         ObserverSettings(stiffening_alpha=0.0)
@@ -85,7 +85,7 @@ def _general(cycles: list[float]):  # noqa: ANN202
     sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "bench"))
     from observer_unequal_wear import planet_at
 
-    from sim_core.dynamics_params import ReducerDynamics
+    from sim_core.dynamics.params import ReducerDynamics
 
     base = ReducerDynamics()
     cache: dict = {}
@@ -94,9 +94,9 @@ def _general(cycles: list[float]):  # noqa: ANN202
 
 @pytest.mark.parametrize("cycles,verdicts", [([2e12, 0.0, 0.0], ("unequal",)), ([2e12] * 3, ("linear", "unknown"))])
 def test_general_model_one_worn_planet_under_a_large_test(cycles, verdicts) -> None:
-    from sim_core.models import GENERAL
-    from sim_core.reversal_test import ReversalTest, run_reversal_test
-    from sim_core.sensors import ResolverSpec, SensorSpec
+    from sim_core.dynamics.models import GENERAL
+    from sim_core.monitoring.active_reversal import ReversalTest, run_reversal_test
+    from sim_core.monitoring.sensors import ResolverSpec, SensorSpec
 
     S = run_reversal_test(_general(cycles), GENERAL, ReversalTest(amplitude_nm=240.0, cycles=5),
                           SensorSpec(seed=3, resolver=ResolverSpec(bits=16)))
@@ -111,7 +111,7 @@ def test_the_cli_prints_the_check(tmp_path) -> None:
     import subprocess
     import sys
 
-    from sim_core.observer import samples_to_csv
+    from sim_core.monitoring.observer import samples_to_csv
 
     p = tmp_path / "signals.csv"
     samples_to_csv(hysteresis(2, knee_nm=15.0, fs=1000.0), str(p))

@@ -1,4 +1,4 @@
-"""What an operating-point sample may say (issue #24 item 2): sim_core.operating_limits.
+"""What an operating-point sample may say (issue #24 item 2): sim_core.vehicle.operating_limits.
 
 The top speed is the root of the road-load balance (L1); every sample of every shipped
 vehicle on every shipped cycle passes the vehicle's own limits without any widening (the
@@ -13,8 +13,8 @@ import math
 import numpy as np
 import pytest
 
-from sim_core.operating_limits import OperatingLimits, top_speed_m_s
-from sim_core.params import ParameterError
+from sim_core.validate import ParameterError
+from sim_core.vehicle.operating_limits import OperatingLimits, top_speed_m_s
 
 
 def test_top_speed_is_where_power_meets_the_road_load():
@@ -31,7 +31,7 @@ def test_top_speed_is_where_power_meets_the_road_load():
 @pytest.fixture(scope="module")
 def traces():
     pytest.importorskip("fastsim")
-    from sim_core.vehicle import VEHICLE_ALIASES, DriveCycleSpec, run_drive_cycle
+    from sim_core.vehicle.drive_cycle import VEHICLE_ALIASES, DriveCycleSpec, run_drive_cycle
 
     return {(v, c): run_drive_cycle(DriveCycleSpec(vehicle=v, cycle=c)) for v in VEHICLE_ALIASES for c in ("udds", "hwfet")}
 

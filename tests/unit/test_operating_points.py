@@ -10,9 +10,9 @@ from operating_points import dynamics_of as _dynamics
 
 from sim_core.analysis.classify import classify, motion_of
 from sim_core.analysis.tangent import benettin
-from sim_core.dynamics_params import IntegrationSettings, OperatingPoint, ReducerDynamics
-from sim_core.equilibrium import static_equilibrium
-from sim_core.stroboscopic import StroboscopicMap
+from sim_core.dynamics.models.equilibrium import static_equilibrium
+from sim_core.dynamics.params import IntegrationSettings, OperatingPoint, ReducerDynamics
+from sim_core.dynamics.stroboscopic import StroboscopicMap
 
 
 @pytest.fixture(scope="module", params=sorted(POINTS))

@@ -5,16 +5,12 @@ import math
 import numpy as np
 import pytest
 
-from sim_core.analysis.parametric import (
-    floquet_scan,
-    instability_tongues,
-    jacobian_table,
-    linear_system,
-    mean_frequencies,
-)
-from sim_core.dynamics_params import IntegrationSettings, OperatingPoint
-from sim_core.params import ParameterError
-from sim_core.stroboscopic import StroboscopicMap
+from sim_core.analysis.parametric import floquet_scan, instability_tongues
+from sim_core.dynamics.models.base import linear_system
+from sim_core.dynamics.models.symmetric import jacobian_table, mean_frequencies
+from sim_core.dynamics.params import IntegrationSettings, OperatingPoint
+from sim_core.dynamics.stroboscopic import StroboscopicMap
+from sim_core.validate import ParameterError
 
 
 @pytest.fixture(scope="module")

@@ -5,7 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from sim_core.params import Gear, Material, MeshPair, ParameterError, PlanetarySet, WearParams
+from sim_core.mesh.params import Gear, Material, MeshPair, PlanetarySet, WearParams
+from sim_core.validate import ParameterError
 
 
 def _raises(fn, name, *range_words):

@@ -1,5 +1,5 @@
 """The dynamic load by mesh phase and flank, and the wear under it (issue #13, item 3;
-sim_core.phase_load): sums that add up to the chunk's mean force, the profile points
+sim_core.mesh.phase_load): sums that add up to the chunk's mean force, the profile points
 mapped to the phase at which they are in contact, and Archard wear that is the scalar-load
 wear for a constant load and nothing where the mesh carries nothing."""
 
@@ -8,12 +8,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sim_core.dynamics_params import IntegrationSettings, OperatingPoint, ReducerDynamics
-from sim_core.geometry import mesh_geometry, planet_mesh_phases
-from sim_core.params import WearParams
-from sim_core.phase_load import flank_load_sums, load_on_path, phase_of_path
-from sim_core.stepper import Stepper
-from sim_core.wear import initial_wear_state, nominal_mesh_load, simulate_wear, wear_rates
+from sim_core.dynamics.params import IntegrationSettings, OperatingPoint, ReducerDynamics
+from sim_core.dynamics.stepper import Stepper
+from sim_core.mesh.geometry import mesh_geometry, planet_mesh_phases
+from sim_core.mesh.params import WearParams
+from sim_core.mesh.phase_load import flank_load_sums, load_on_path, phase_of_path
+from sim_core.mesh.wear import initial_wear_state, nominal_mesh_load, simulate_wear, wear_rates
 
 PSET = ReducerDynamics().pset
 
@@ -112,7 +112,7 @@ def test_coast_load_wears_the_coast_flanks_as_the_drive_load_the_drive_flanks():
 def test_a_planet_flank_carries_the_wear_of_both_meshes():
     """Drive then coast: the planet's sun-side flank is worn by the sun (drive) and by the
     ring (coast); its wear by radius is the sum, and it thins the planet in both meshes."""
-    from sim_core.wear import advance_wear
+    from sim_core.mesh.wear import advance_wear
 
     W = nominal_mesh_load(PSET, 1000 / 3)
     n = 64
@@ -144,13 +144,13 @@ def test_a_block_of_two_speeds_wears_as_the_two_blocks_worn_apart():
     Archard rate is linear in the per-phase load, so the block's mesh-cycle mean load gives
     sum_j rate(mean_j) P_j exactly.  Counting steps instead (the old weighting) would give
     the slow chunk 2^m times its share."""
-    from sim_core.phase_load import FlankLoadBlock
+    from sim_core.mesh.phase_load import FlankLoadBlock
 
     dyn = ReducerDynamics()
     w_slow, w_fast = 0.03, 0.25
     st = Stepper(dyn, OperatingPoint(w_slow, 150.0), IntegrationSettings())
     s = st.scales.sun_speed_rad_s(1.0)
-    from sim_core.schedule import OperatingSchedule
+    from sim_core.dynamics.schedule import OperatingSchedule
 
     slow = st.follow(OperatingSchedule((0.0, 100.0), (w_slow * s, w_slow * s), (150.0, 150.0)), 6)
     n_slow = st.steps_total // 6
@@ -195,7 +195,7 @@ def test_the_compiled_sums_are_the_bincounts_bit_for_bit():
     bincounts per planet): the same sums in the same order, so the same bits."""
     import numpy as np
 
-    from sim_core.phase_load import flank_load_sums
+    from sim_core.mesh.phase_load import flank_load_sums
 
     def bincounts(f, k, n_bins, ph, n):
         per_bin = np.bincount(np.arange(n) * n_bins // n, minlength=n_bins)

@@ -5,7 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from sim_core.dynamics_params import (
+from sim_core.dynamics.models.symmetric import symmetric_parameters
+from sim_core.dynamics.params import (
     Backlash,
     Inertias,
     IntegrationSettings,
@@ -15,8 +16,9 @@ from sim_core.dynamics_params import (
     StiffnessSeries,
     TransmissionError,
 )
-from sim_core.params import ParameterError, PlanetarySet
-from sim_core.scaling import scales, symmetric_parameters
+from sim_core.dynamics.scaling import scales
+from sim_core.mesh.params import PlanetarySet
+from sim_core.validate import ParameterError
 
 
 def test_radii_masses_and_time_scale_by_hand():

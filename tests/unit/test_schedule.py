@@ -1,4 +1,4 @@
-"""A time-varying operating point (issue #14, item 1; sim_core.schedule, Stepper.follow and
+"""A time-varying operating point (issue #14, item 1; sim_core.dynamics.schedule, Stepper.follow and
 Stepper.advance_standstill): the rigid-body balance against the model's own equations, the
 constant schedule against the constant operating point, continuous phase and time, the
 mesh force carrying the torque less the inertia of motor and sun, refined steps at low
@@ -11,14 +11,14 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from sim_core.dynamics_params import OperatingPoint, ReducerDynamics, TransmissionError
-from sim_core.equilibrium import static_equilibrium
-from sim_core.model import sym_forces, sym_row
-from sim_core.models.symmetric import symmetric_parameters
-from sim_core.params import ParameterError
-from sim_core.scaling import scales
-from sim_core.schedule import OperatingSchedule, rigid_body_balance
-from sim_core.stepper import Stepper
+from sim_core.dynamics.equations import sym_forces, sym_row
+from sim_core.dynamics.models.equilibrium import static_equilibrium
+from sim_core.dynamics.models.symmetric import symmetric_parameters
+from sim_core.dynamics.params import OperatingPoint, ReducerDynamics, TransmissionError
+from sim_core.dynamics.scaling import scales
+from sim_core.dynamics.schedule import OperatingSchedule, rigid_body_balance
+from sim_core.dynamics.stepper import Stepper
+from sim_core.validate import ParameterError
 
 DYN = ReducerDynamics()
 S = scales(DYN)
@@ -163,7 +163,7 @@ def test_bad_schedules_are_refused():
 def test_buffered_samples_give_the_same_curve_whenever_they_arrive():
     """The curve up to final_until() is the curve of the whole trace: a run that integrates
     no further than it does not depend on how many samples have arrived."""
-    from sim_core.schedule import ScheduleBuffer
+    from sim_core.dynamics.schedule import ScheduleBuffer
 
     rng = np.random.default_rng(2)
     t = np.cumsum(rng.uniform(0.5, 1.5, 40))

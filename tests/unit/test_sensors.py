@@ -1,4 +1,4 @@
-"""The sensors of a car (sim_core.sensors; issue #15 item 1) on synthetic true signals with known
+"""The sensors of a car (sim_core.monitoring.sensors; issue #15 item 1) on synthetic true signals with known
 answers: the resolver's quantisation and latency, the tone ring's edges and the speed from their
 intervals, the torque estimate's gain, low-pass and noise, and readings that do not depend on
 how a run is cut into chunks."""
@@ -10,9 +10,15 @@ import math
 import numpy as np
 import pytest
 
-from sim_core.params import ParameterError
-from sim_core.sensors import ResolverSpec, SensorBank, SensorSpec, TorqueEstimateSpec, WheelSpeedSpec
-from sim_core.stream import DriveSignals
+from sim_core.dynamics.stream import DriveSignals
+from sim_core.monitoring.sensors import (
+    ResolverSpec,
+    SensorBank,
+    SensorSpec,
+    TorqueEstimateSpec,
+    WheelSpeedSpec,
+)
+from sim_core.validate import ParameterError
 
 
 def signals(t: np.ndarray, w_wheel: float = 0.0, motor_extra: np.ndarray | None = None,
@@ -101,11 +107,11 @@ def test_bad_sensor_values_name_the_parameter(make, name) -> None:
 
 def test_housing_channel_samples_the_mcfadden_smith_signal() -> None:
     """The ring transducer on the sensors' clock: the housing model of the true forces
-    (sim_core.housing, Eq. H1) through its anti-aliasing filter (sim_core.antialias) at the
+    (sim_core.monitoring.housing, Eq. H1) through its anti-aliasing filter (sim_core.monitoring.antialias) at the
     sample times, its noise from the bank's own stream (the other readings are those of a bank
     without it), the same whatever the chunks."""
-    from sim_core.antialias import AntiAlias, AntiAliasState
-    from sim_core.housing import HousingSensor, housing_signal
+    from sim_core.monitoring.antialias import AntiAlias, AntiAliasState
+    from sim_core.monitoring.housing import HousingSensor, housing_signal
 
     t = np.arange(0, 0.2, 2e-5)
     s = signals(t, w_wheel=30.0)

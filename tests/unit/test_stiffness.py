@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from sim_core.excitation import planetary_excitation
-from sim_core.geometry import involute, mesh_geometry
-from sim_core.params import Gear, Material
-from sim_core.stiffness import (
+from sim_core.mesh.excitation import planetary_excitation
+from sim_core.mesh.geometry import involute, mesh_geometry
+from sim_core.mesh.params import Gear, Material
+from sim_core.mesh.stiffness import (
     FlankWear,
     fillet_coefficients,
     fourier_coefficients,
@@ -183,7 +183,7 @@ def test_kept_tooth_outline_serves_any_wear_and_any_caller():
     """tooth_compliance keeps the healthy outline of each (gear, radii) between calls (the wear
     updates reuse fixed grids): a call must give what a first call gives, whatever wear came
     between, and a caller changing its own arrays afterwards must not reach the kept outline."""
-    from sim_core.stiffness import TOOTH_OUTLINES
+    from sim_core.mesh.stiffness import TOOTH_OUTLINES
 
     for gear in (Gear(24), Gear(90, internal=True)):
         r = np.linspace(gear.base_radius * 1.01, gear.base_radius * 1.06, 41)

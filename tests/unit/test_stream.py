@@ -6,9 +6,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sim_core.dynamics_params import OperatingPoint, ReducerDynamics
-from sim_core.integrate import Stepper, simulate
-from sim_core.params import ParameterError
+from sim_core.dynamics.params import OperatingPoint, ReducerDynamics
+from sim_core.dynamics.simulate import simulate
+from sim_core.dynamics.stepper import Stepper
+from sim_core.validate import ParameterError
 
 FIELDS = ("t_s", "sun_planet_m", "sun_planet_m_s", "planet_ring_m", "planet_ring_m_s", "shaft_rad", "shaft_rad_s")
 
@@ -65,7 +66,7 @@ def test_times_and_indices_come_from_integer_counts():
 def test_mean_load_of_a_periodic_orbit_is_the_static_share():
     """Over whole periods of the steady period-1 orbit the dynamic part averages out: the
     mean sun-planet force is the static load share T_s / (N r_b,s) (the wear node's input)."""
-    from sim_core.wear import nominal_mesh_load
+    from sim_core.mesh.wear import nominal_mesh_load
 
     d, op = ReducerDynamics(), OperatingPoint(0.215)
     st = Stepper(d, op)

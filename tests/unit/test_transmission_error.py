@@ -4,10 +4,10 @@ the large-load limit, and the end-of-life peak-to-peak (docs/mesh-physics.md, se
 import numpy as np
 import pytest
 
-from sim_core.geometry import mesh_geometry
-from sim_core.params import WearParams
-from sim_core.stiffness import FlankWear, mesh_stiffness
-from sim_core.transmission_error import (
+from sim_core.mesh.geometry import mesh_geometry
+from sim_core.mesh.params import WearParams
+from sim_core.mesh.stiffness import FlankWear, mesh_stiffness
+from sim_core.mesh.transmission_error import (
     FLANKS,
     MeshFlankWear,
     mesh_flank_wear,
@@ -16,7 +16,7 @@ from sim_core.transmission_error import (
     transmission_error,
     transmission_error_report,
 )
-from sim_core.wear import advance_wear, initial_wear_state, load_sharing, nominal_mesh_load
+from sim_core.mesh.wear import advance_wear, initial_wear_state, load_sharing, nominal_mesh_load
 
 N = 200  # phases per mesh cycle
 
@@ -43,7 +43,7 @@ def test_healthy_unloaded_error_is_zero(pset, mesh, flank):
     geom = mesh_geometry(getattr(pset, mesh))
     te = transmission_error(geom, mesh_flank_wear(pset, None, mesh, flank), flank, N)
     assert np.max(np.abs(te.unloaded)) == 0.0
-    # The flank's stiffness is the TVMS of sim_core.stiffness (the coast flank in reverse time).
+    # The flank's stiffness is the TVMS of sim_core.mesh.stiffness (the coast flank in reverse time).
     k = mesh_stiffness(geom, N).k
     if flank == "drive":
         np.testing.assert_allclose(te.k, k, rtol=1e-12)
@@ -87,7 +87,7 @@ def test_load_sharing_sums_to_the_load_and_matches_the_wear_model(pset, worn_2e1
                 np.testing.assert_allclose(ld.pair_force.sum(axis=1), f, rtol=1e-12)
                 assert np.all(ld.pair_force >= 0)
                 assert np.all(ld.loaded_pairs >= 1)
-    # Same sharing as sim_core.wear.load_sharing on the drive flank of the sun mesh.
+    # Same sharing as sim_core.mesh.wear.load_sharing on the drive flank of the sun mesh.
     geom = mesh_geometry(pset.sun_planet)
     sp = te["sun_planet"]["drive"]
     ld = sp.loaded(load)

@@ -21,15 +21,22 @@ import dataclasses
 import numpy as np
 import pytest
 
-from sim_core.coupling import dynamics_at_wear
-from sim_core.dynamics_params import OperatingPoint, ReducerDynamics
-from sim_core.equilibrium import static_equilibrium
-from sim_core.geometry import MeshGeometry, mesh_geometry, planet_mesh_phases
-from sim_core.params import WearParams
-from sim_core.phase_load import flank_load_sums, load_on_path
-from sim_core.stiffness import PROFILE_END_RTOL, FlankWear, mesh_stiffness, pair_stiffness
-from sim_core.transmission_error import FLANKS, MESHES, mesh_flank_wear, transmission_error
-from sim_core.wear import MeshWear, WearState, advance_wear, initial_wear_state, nominal_mesh_load, wear_rates
+from sim_core.dynamics.coupling import dynamics_at_wear
+from sim_core.dynamics.models.equilibrium import static_equilibrium
+from sim_core.dynamics.params import OperatingPoint, ReducerDynamics
+from sim_core.mesh.geometry import MeshGeometry, mesh_geometry, planet_mesh_phases
+from sim_core.mesh.params import WearParams
+from sim_core.mesh.phase_load import flank_load_sums, load_on_path
+from sim_core.mesh.stiffness import PROFILE_END_RTOL, FlankWear, mesh_stiffness, pair_stiffness
+from sim_core.mesh.transmission_error import FLANKS, MESHES, mesh_flank_wear, transmission_error
+from sim_core.mesh.wear import (
+    MeshWear,
+    WearState,
+    advance_wear,
+    initial_wear_state,
+    nominal_mesh_load,
+    wear_rates,
+)
 
 RTOL = 1e-9
 ULPS = (-3, -1, 1, 3)

@@ -1,4 +1,4 @@
-"""The drive-cycle source (sim_core.vehicle, docs/drive-cycle.md): one in-wheel reducer on a FASTSim run.
+"""The drive-cycle source (sim_core.vehicle.drive_cycle, docs/drive-cycle.md): one in-wheel reducer on a FASTSim run.
 
 Physics, not shapes: the motor speed follows FASTSim's speed through the wheel radius and
 the ratio, the energy through one reducer is FASTSim's wheel energy of that wheel,
@@ -18,8 +18,9 @@ import sys
 import numpy as np
 import pytest
 
-from sim_core.params import Gear, ParameterError, PlanetarySet
-from sim_core.vehicle import (
+from sim_core.mesh.params import Gear, PlanetarySet
+from sim_core.validate import ParameterError
+from sim_core.vehicle.drive_cycle import (
     SHIPPED_CYCLES,
     VEHICLE_ALIASES,
     VEHICLES,
@@ -251,9 +252,9 @@ def test_schedule_is_c1_and_reproduces_its_samples(udds):
 
 
 def test_schedule_for_the_stepper_is_the_same_curve(hwfet):
-    # sim_core.schedule.OperatingSchedule (item 1) on the trace's samples: the same PCHIP
-    from sim_core.dynamics_params import ReducerDynamics
-    from sim_core.scaling import scales
+    # sim_core.dynamics.schedule.OperatingSchedule (item 1) on the trace's samples: the same PCHIP
+    from sim_core.dynamics.params import ReducerDynamics
+    from sim_core.dynamics.scaling import scales
 
     sch = hwfet.schedule()
     t = np.linspace(-2.0, hwfet.time_s[-1] + 2.0, 20001)
@@ -265,7 +266,7 @@ def test_schedule_for_the_stepper_is_the_same_curve(hwfet):
     np.testing.assert_allclose(sch.omega_m(scales(dyn), hwfet.time_s), hwfet.omega_m(dyn), rtol=1e-12)
     # the Stepper's wheel load: V5's quasi-steady i T_m less the drive line's inertia times
     # the wheel acceleration of this trace (T_w = i T_m - J_eq dw_w/dt)
-    from sim_core.schedule import rigid_body_balance
+    from sim_core.dynamics.schedule import rigid_body_balance
 
     rb = rigid_body_balance(dyn)
     assert rb.ratio == pytest.approx(hwfet.ratio)
@@ -334,7 +335,7 @@ def test_bad_input_names_the_parameter_and_what_is_allowed(tmp_path):
 
 def test_sim_core_imports_without_fastsim():
     code = ("import sys; sys.modules['fastsim'] = None\n"
-            "import sim_core.vehicle as v\n"
+            "import sim_core.vehicle.drive_cycle as v\n"
             "try:\n    v.run_drive_cycle(v.DriveCycleSpec())\nexcept ImportError as e:\n    print(e)\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert out.returncode == 0, out.stderr

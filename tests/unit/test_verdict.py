@@ -142,9 +142,9 @@ def test_the_slow_transient_at_0534_reads_converging_then_period_1():
     sweep's classifier says "converging", not quasi-periodic; after 9000 periods, period-1."""
     from sim_core.analysis.classify import classify
     from sim_core.analysis.tangent import benettin
-    from sim_core.dynamics_params import IntegrationSettings, OperatingPoint, ReducerDynamics
-    from sim_core.equilibrium import static_equilibrium
-    from sim_core.stroboscopic import StroboscopicMap
+    from sim_core.dynamics.models.equilibrium import static_equilibrium
+    from sim_core.dynamics.params import IntegrationSettings, OperatingPoint, ReducerDynamics
+    from sim_core.dynamics.stroboscopic import StroboscopicMap
 
     sm = StroboscopicMap(ReducerDynamics(), OperatingPoint(0.534), IntegrationSettings())
     y = static_equilibrium(sm.dyn, sm.op)

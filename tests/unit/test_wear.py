@@ -6,10 +6,10 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from sim_core.backlash import dead_zone, dead_zone_array, dead_zone_slope, worn_backlash
-from sim_core.geometry import mesh_geometry
-from sim_core.params import WearParams
-from sim_core.wear import (
+from sim_core.mesh.backlash import dead_zone, dead_zone_array, dead_zone_slope, worn_backlash
+from sim_core.mesh.geometry import mesh_geometry
+from sim_core.mesh.params import WearParams
+from sim_core.mesh.wear import (
     MeshWear,
     advance_wear,
     calibrate_wear_coefficient,
@@ -183,7 +183,7 @@ def test_dead_zone():
 def test_table4_calibration_implies_implausible_wear(pset, wear_params):
     """Tables 4 and 5 cannot share one k_w: the Table 4 coefficient (-5.5 % stiffness at 2e12)
     gives wear ~700 um deep and b_bar ~140 instead of 2."""
-    from sim_core.wear import TABLE4_COEFFICIENT_M2_PER_N
+    from sim_core.mesh.wear import TABLE4_COEFFICIENT_M2_PER_N
     p = replace(wear_params, coefficient_m2_per_n=TABLE4_COEFFICIENT_M2_PER_N)
     st = advance_wear(pset, initial_wear_state(pset), 2e12, p)
     k0 = worn_mesh_stiffness(pset, initial_wear_state(pset), 200)[0].mean

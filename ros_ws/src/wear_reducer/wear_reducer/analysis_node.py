@@ -298,7 +298,7 @@ class AnalysisNode(ManagedNode):
         self._dispatch()
 
     def _op_final_until(self) -> float:
-        """The time up to which the schedule through the samples is final (sim_core.schedule.
+        """The time up to which the schedule through the samples is final (sim_core.dynamics.schedule.
         ScheduleBuffer.final_until: PCHIP's slope at a sample depends on its neighbours)."""
         ts = self._op[0]
         if self._op_ended:

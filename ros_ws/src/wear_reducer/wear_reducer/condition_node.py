@@ -1,5 +1,5 @@
 """condition_node: condition indicators of gear diagnostics from the sensors (issue #15 item 5;
-sim_core.condition_stream, docs/condition.md).
+sim_core.monitoring.condition_stream, docs/condition.md).
 
 It subscribes to ``reducer/sensors`` (SensorSamples; the housing channel needs sim_node's
 ``housing_sensor``) and publishes ``reducer/condition`` (ConditionIndicators, latched): for
@@ -53,7 +53,7 @@ PARAMS = (
 
 
 def condition_to_msg(rec: Any, settings: Any, frame_id: str = "") -> Any:
-    """ConditionIndicators message of a sim_core.condition_stream.ConditionRecord."""
+    """ConditionIndicators message of a sim_core.monitoring.condition_stream.ConditionRecord."""
     from wear_reducer.msg_convert import stamp_from_seconds
     from wear_reducer_interfaces.msg import ConditionIndicators
 
@@ -77,8 +77,8 @@ class ConditionNode(Node):
 
     def __init__(self, overrides: dict | None = None, node_name: str = NODE_NAME, **kw: Any):
         super().__init__(node_name, **kw)
-        from sim_core.condition import ConditionSettings
-        from sim_core.condition_stream import ConditionMonitor
+        from sim_core.monitoring.condition import ConditionSettings
+        from sim_core.monitoring.condition_stream import ConditionMonitor
         from wear_reducer.flow import sensor_reader
         from wear_reducer.topics import qos_profile
         from wear_reducer_interfaces.msg import ConditionIndicators, SensorSamples

@@ -1,16 +1,16 @@
 """drive_cycle_node: the operating point of one in-wheel reducer of a car on a drive cycle
-(FASTSim through :func:`sim_core.vehicle.run_drive_cycle`), published on simulation time.
+(FASTSim through :func:`sim_core.vehicle.drive_cycle.run_drive_cycle`), published on simulation time.
 
 It publishes the trace's samples (motor speed, motor torque, the cycle's speed as the
 demand) on ``reducer/operating_point`` (OperatingPoint, reliable, transient local), each
 stamped with the simulation time it belongs to (``start_time_s`` + its time in the
 trace), as far as ``lookahead_s`` ahead of ``/clock``: sim_node integrates only as far as
-the samples it has make its schedule final (sim_core.schedule.ScheduleBuffer), so the run
+the samples it has make its schedule final (sim_core.dynamics.schedule.ScheduleBuffer), so the run
 does not depend on how fast either node is.  The last sample has ``last`` set.
 
 Parameters: ``vehicle`` (zoe, leaf, bolt, model3 or a FASTSim name), ``cycle`` (udds,
 hwfet or a CSV path, docs/drive-cycle.md; or ``reversal-test``: the active test at standstill
-of the ``test_*`` parameters, sim_core.reversal_test), ``repeat``, ``start_time_s``,
+of the ``test_*`` parameters, sim_core.monitoring.active_reversal), ``repeat``, ``start_time_s``,
 ``lookahead_s``.
 """
 
@@ -48,14 +48,14 @@ PARAMS = (
 
 
 def reversal_trace(cfg: dict) -> Any:
-    """The active reversal test (sim_core.reversal_test.ReversalTest of the test_* parameters) as
+    """The active reversal test (sim_core.monitoring.active_reversal.ReversalTest of the test_* parameters) as
     the samples the node publishes: motor speed 0, A sin(2 pi f t) after the lead, no demand."""
     from types import SimpleNamespace
 
     import numpy as np
 
-    from sim_core.params import ParameterError
-    from sim_core.reversal_test import ReversalTest
+    from sim_core.monitoring.active_reversal import ReversalTest
+    from sim_core.validate import ParameterError
 
     try:
         test = ReversalTest(cfg["test_amplitude_nm"], cfg["test_frequency_hz"], cfg["test_cycles"], cfg["test_lead_s"])
@@ -73,13 +73,13 @@ class DriveCycleNode(Node):
         super().__init__(node_name, **kw)
         from rosgraph_msgs.msg import Clock
 
-        from sim_core.vehicle import DriveCycleSpec, run_drive_cycle
+        from sim_core.vehicle.drive_cycle import DriveCycleSpec, run_drive_cycle
         from wear_reducer.topics import qos_profile
         from wear_reducer_interfaces.msg import OperatingPoint
 
         cfg = declare(self, PARAMS, overrides)
         self._cfg = cfg
-        if cfg["cycle"] == "reversal-test":  # the active test at standstill (sim_core.reversal_test)
+        if cfg["cycle"] == "reversal-test":  # the active test at standstill (sim_core.monitoring.active_reversal)
             self.trace = reversal_trace(cfg)
         else:
             try:

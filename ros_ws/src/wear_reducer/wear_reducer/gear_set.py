@@ -1,7 +1,7 @@
 """The one gear set of the twin: sim_node's dynamics and wear_node's Archard state are built
 on it, so that the meshes whose wear is accumulated are the meshes that are integrated.
 
-It is the paper's reducer (sim_core.params.PlanetarySet's defaults, Tables 1-3); a twin of
+It is the paper's reducer (sim_core.mesh.params.PlanetarySet's defaults, Tables 1-3); a twin of
 another reducer changes it here and nowhere else.
 """
 
@@ -15,8 +15,8 @@ __all__ = ["gear_set", "base_dynamics", "dynamics_from_wear_message", "reducer_m
 
 @lru_cache(maxsize=1)
 def gear_set() -> Any:
-    """The twin's sim_core.params.PlanetarySet (validated once, shared)."""
-    from sim_core.params import PlanetarySet
+    """The twin's sim_core.mesh.params.PlanetarySet (validated once, shared)."""
+    from sim_core.mesh.params import PlanetarySet
 
     return PlanetarySet()
 
@@ -24,7 +24,7 @@ def gear_set() -> Any:
 def base_dynamics(cfg: dict) -> Any:
     """The healthy sim_core ReducerDynamics of the twin's gear set with sim_node's
     parameters ``cfg`` (damping_ratio, te_amplitude, backlash_sun_planet, backlash_planet_ring)."""
-    from sim_core.dynamics_params import Backlash, ReducerDynamics, TransmissionError
+    from sim_core.dynamics.params import Backlash, ReducerDynamics, TransmissionError
 
     return ReducerDynamics(pset=gear_set(), damping_ratio=cfg["damping_ratio"],
                            transmission_error=TransmissionError(amplitude=cfg["te_amplitude"]),
@@ -33,13 +33,13 @@ def base_dynamics(cfg: dict) -> Any:
 
 def reducer_model(cfg: dict) -> Any:
     """The model sim_node integrates: "symmetric" (drive_line paper, the constant torques) or
-    the reducer in its drive line (drive_line vehicle: sim_core.models.DriveLineModel with the
+    the reducer in its drive line (drive_line vehicle: sim_core.dynamics.models.DriveLineModel with the
     node's motor_control and tyre_rolling_radius_m, the other drive-line values the documented
-    defaults of sim_core.driveline.DriveLine)."""
+    defaults of sim_core.dynamics.driveline_equations.DriveLine)."""
     if cfg.get("drive_line", "paper") == "paper":
         return "symmetric"
-    from sim_core.driveline import DriveLine
-    from sim_core.models import DriveLineModel
+    from sim_core.dynamics.driveline_equations import DriveLine
+    from sim_core.dynamics.models import DriveLineModel
 
     return DriveLineModel(DriveLine(rolling_radius_m=cfg["tyre_rolling_radius_m"], motor_control=cfg["motor_control"]))
 
@@ -52,8 +52,8 @@ def deflection_limit_m(cfg: dict, base: Any) -> float:
 
     if not cfg.get("deflection_limit", 0.0):
         return math.inf
-    from sim_core.dynamics_params import OperatingPoint
-    from sim_core.equilibrium import static_equilibrium
+    from sim_core.dynamics.models.equilibrium import static_equilibrium
+    from sim_core.dynamics.params import OperatingPoint
 
     y = static_equilibrium(base, OperatingPoint(0.25, 1000.0 / 3.0, 1000.0))
     b = base.backlash.sun_planet
@@ -63,12 +63,12 @@ def deflection_limit_m(cfg: dict, base: Any) -> float:
 
 def dynamics_from_wear_message(base, wear: dict, healthy_means: dict, coupling: str = "symmetric"):
     """``base`` with the wear of a WearState (``msg_convert.wear_state_from_msg`` dict):
-    :func:`sim_core.coupling.apply_mesh_wear`, the coupling ``dynamics_at_wear`` uses, in
+    :func:`sim_core.dynamics.coupling.apply_mesh_wear`, the coupling ``dynamics_at_wear`` uses, in
     its ``coupling`` ("symmetric" or "flanks"; the latter needs the message's per-flank
     series, wear_node's ``flank_series``: ValueError without them)."""
     from types import SimpleNamespace
 
-    from sim_core.coupling import MESHES, FlankSeries, apply_mesh_wear
+    from sim_core.dynamics.coupling import MESHES, FlankSeries, apply_mesh_wear
 
     worn, gaps, flanks = {}, {}, {}
     for key in MESHES:

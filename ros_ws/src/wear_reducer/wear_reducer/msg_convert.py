@@ -22,22 +22,9 @@ import numpy as np
 import numpy.typing as npt
 from builtin_interfaces.msg import Time
 
-from wear_reducer.recording.fields import MOTION_NAMES, verdict_fields
-from wear_reducer_interfaces.msg import (
-    LyapunovEstimate,
-    MeshForces,
-    MeshWear,
-    OperatingPoint,
-    PoincareBatch,
-    PoincareSample,
-    ReaderProgress,
-    ReducerState,
-    WearLoad,
-    WearState,
-)
-
-from .recording.fields import (
+from wear_reducer.recording.fields import (
     FLANK_SERIES_FIELDS,
+    MOTION_NAMES,
     WEAR_FLOATS,
     ForcesFields,
     LyapunovEstimateFields,
@@ -51,6 +38,19 @@ from .recording.fields import (
     WearStateFields,
     flank_fields,
     flank_loads_of,
+    verdict_fields,
+)
+from wear_reducer_interfaces.msg import (
+    LyapunovEstimate,
+    MeshForces,
+    MeshWear,
+    OperatingPoint,
+    PoincareBatch,
+    PoincareSample,
+    ReaderProgress,
+    ReducerState,
+    WearLoad,
+    WearState,
 )
 
 __all__ = [
@@ -273,7 +273,7 @@ def mesh_wear_to_msg(mesh: str, *, planet_index: int = -1, harmonic_amplitude: n
     """MeshWear of one mesh ("sun_planet" or "planet_ring"); ``values`` are the float fields
     (driver_wear_mean, ... [m], mean_stiffness [N/m], backlash [m]); missing ones are NaN.
     ``flanks``: the per-flank series {name: (mean, amplitudes, phases)} of
-    recording.fields.FLANK_SERIES_FIELDS (sim_core.coupling.FlankSeries._asdict()), or None
+    recording.fields.FLANK_SERIES_FIELDS (sim_core.dynamics.coupling.FlankSeries._asdict()), or None
     (NaN means, empty harmonics)."""
     if mesh not in _MESHES:
         raise ValueError(f"mesh = {mesh!r} is invalid: allowed {' or '.join(map(repr, _MESHES))}")
@@ -324,7 +324,7 @@ def wear_state_to_msg(sim_time: float, mesh_cycles: float, meshes: Iterable[Mesh
 
     meshes: MeshWear messages or dicts of :func:`mesh_wear_to_msg` keyword arguments
     (with "mesh").  contacts: contacts per tooth of each gear, keys as
-    ``sim_core.params.PlanetarySet.contacts_per_mesh_cycle`` ("sun", "planet_sun_flank",
+    ``sim_core.mesh.params.PlanetarySet.contacts_per_mesh_cycle`` ("sun", "planet_sun_flank",
     "planet_ring_flank", "ring") times the mesh cycles; missing ones are NaN.
     """
     m = WearState()
@@ -468,7 +468,7 @@ def poincare_batch_to_msg(samples: Any, first_period_index: int, period_stride: 
                           section_phase: float, shaft_names: Sequence[str], motor_speed: float,
                           mesh_frequency: float, frame_id: str = "", model_revision: int = 0,
                           model_since_period: int = 0) -> PoincareBatch:
-    """PoincareBatch of the crossings in ``samples`` (a ``sim_core.stream.StateSamples``
+    """PoincareBatch of the crossings in ``samples`` (a ``sim_core.dynamics.stream.StateSamples``
     with at least one point): the header is stamped with the last crossing's time;
     ``model_revision`` holds since period ``model_since_period``."""
     m = PoincareBatch()

@@ -13,14 +13,14 @@ from wear_reducer.msg_convert import MessageLayoutError, _f64, _np, stamp_from_s
 
 __all__ = ["SENSOR_FIELDS", "sensor_samples_to_msg", "sensor_samples_from_msg", "wear_estimate_to_msg"]
 
-#: (message field, sim_core.sensors.SensorSamples field)
+#: (message field, sim_core.monitoring.sensors.SensorSamples field)
 SENSOR_FIELDS = (("time", "time_s"), ("motor_angle", "motor_angle_rad"), ("motor_speed", "motor_speed_rad_s"),
                  ("wheel_angle", "wheel_angle_rad"), ("wheel_speed", "wheel_speed_rad_s"),
                  ("motor_torque", "motor_torque_nm"))
 
 
 def sensor_samples_to_msg(s: Any, frame_id: str = "") -> Any:
-    """SensorSamples message of a sim_core.sensors.SensorSamples (>= 1 sample)."""
+    """SensorSamples message of a sim_core.monitoring.sensors.SensorSamples (>= 1 sample)."""
     from wear_reducer_interfaces.msg import SensorSamples
 
     n = len(s)
@@ -42,9 +42,9 @@ def sensor_samples_to_msg(s: Any, frame_id: str = "") -> Any:
 
 
 def sensor_samples_from_msg(msg: Any) -> Any:
-    """sim_core.sensors.SensorSamples of a SensorSamples message (MessageLayoutError when the
+    """sim_core.monitoring.sensors.SensorSamples of a SensorSamples message (MessageLayoutError when the
     arrays' lengths differ)."""
-    from sim_core.sensors import SensorSamples
+    from sim_core.monitoring.sensors import SensorSamples
 
     cols = {a: _np(getattr(msg, f)) for f, a in SENSOR_FIELDS}
     n = cols["time_s"].size
@@ -58,7 +58,7 @@ def sensor_samples_from_msg(msg: Any) -> Any:
 
 
 def wear_estimate_to_msg(est: Any, stamp_s: float, window_start_s: float, frame_id: str = "") -> Any:
-    """WearEstimate message of a sim_core.observer.WearEstimate over [window_start_s, stamp_s]."""
+    """WearEstimate message of a sim_core.monitoring.observer.WearEstimate over [window_start_s, stamp_s]."""
     from wear_reducer_interfaces.msg import WearEstimate
 
     m = WearEstimate()

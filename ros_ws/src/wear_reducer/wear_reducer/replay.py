@@ -17,10 +17,10 @@ from __future__ import annotations
 
 import sys
 
-from .recording import PROG
-from .recording.cli import main, register, run
-from .recording.decode import _FAST_FIELDS, _FastCdr, fast_decoder, make_decoder
-from .recording.fields import (
+from wear_reducer.recording import PROG
+from wear_reducer.recording.cli import main, register, run
+from wear_reducer.recording.decode import _FAST_FIELDS, _FastCdr, fast_decoder, make_decoder
+from wear_reducer.recording.fields import (
     MESHES,
     MOTION_NAMES,
     T_FORCES,
@@ -41,8 +41,8 @@ from .recording.fields import (
     wear_fields,
     wear_load_fields,
 )
-from .recording.play import play
-from .recording.read import (
+from wear_reducer.recording.play import play
+from wear_reducer.recording.read import (
     MCAP_MAGIC,
     ChannelDesc,
     FileReport,
@@ -52,7 +52,7 @@ from .recording.read import (
     decode_twin,
     read_recording,
 )
-from .recording.report import sliding_mle, spectra, write_report
+from wear_reducer.recording.report import sliding_mle, spectra, write_report
 
 __all__ = [
     "ReplayError",

@@ -14,8 +14,14 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from .recording.fields import CONDITION_INDICATORS, T_COND, T_EST, condition_fields, wear_estimate_fields
-from .recording.observer import clearance, held_at
+from wear_reducer.recording.fields import (
+    CONDITION_INDICATORS,
+    T_COND,
+    T_EST,
+    condition_fields,
+    wear_estimate_fields,
+)
+from wear_reducer.recording.observer import clearance, held_at
 
 __all__ = ["ReaderLog"]
 

@@ -48,8 +48,8 @@ from urllib.parse import urlparse
 import numpy as np
 import numpy.typing as npt
 
-from .recording.decode import Decoder, live_decoder, make_decoder
-from .recording.fields import (
+from wear_reducer.recording.decode import Decoder, live_decoder, make_decoder
+from wear_reducer.recording.fields import (
     T_COND,
     T_EST,
     T_FORCES,
@@ -69,9 +69,9 @@ from .recording.fields import (
     tvms_curve,
     wear_fields,
 )
-from .recording.read import ReplayError, decode_twin, read_recording  # noqa: F401 - decode_twin: re-exported
-from .runtime import take_waiting, wall_timer
-from .topics import canonical
+from wear_reducer.recording.read import ReplayError, decode_twin, read_recording  # noqa: F401 - decode_twin: re-exported
+from wear_reducer.runtime import take_waiting, wall_timer
+from wear_reducer.topics import canonical
 
 if TYPE_CHECKING:
     import rerun as rr
@@ -422,8 +422,8 @@ class RerunSinkNode(_Node):
     def __init__(self, rrd_path: str | None = None, grpc_url: str | None = None, *, flush_period: float = 0.25,
                  qos_depth: int = 1000, node_name: str = "rerun_sink",
                  log: Callable[[str], Any] | None = None, profile: dict[str, Any] | None = None) -> None:
-        from .ros2msg import import_message
-        from .topics import TWIN_QOS, qos_profile, rel
+        from wear_reducer.ros2msg import import_message
+        from wear_reducer.topics import TWIN_QOS, qos_profile, rel
 
         if not (isinstance(flush_period, (int, float)) and 0.01 <= flush_period <= 60):
             raise ValueError(f"flush_period = {flush_period!r} is invalid: allowed a number in [0.01, 60] s")
@@ -439,8 +439,8 @@ class RerunSinkNode(_Node):
         self.recording = _recording(rrd_path, grpc_url)
         self.logger = TwinRerunLogger(self.recording)
         # the recorder's profile (``profile``: RecordingProfile settings), so that a live .rrd keeps what the MCAP keeps
-        from .recorder_profile import ProfileGate
-        from .recording_profile import RecordingProfile
+        from wear_reducer.recorder_profile import ProfileGate
+        from wear_reducer.recording_profile import RecordingProfile
 
         prof = RecordingProfile(**(profile or {}))
         self.gate = None if prof.full else ProfileGate(prof, self._log)
@@ -465,7 +465,7 @@ class RerunSinkNode(_Node):
         TAKE_BATCH more waiting messages itself: one executor wake-up per batch, as the
         recorder does, so the sink keeps up with sim_node's Poincare and state rates."""
 
-        from .seal import SEALED_TOPICS, admit, guard
+        from wear_reducer.seal import SEALED_TOPICS, admit, guard
 
         sealed = guard(self)[0].enforced and topic in SEALED_TOPICS
 
@@ -567,7 +567,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.rrd is None and args.connect is None:
         return fail("give --rrd FILE and/or --connect URL (or --from-mcap RUN.mcap --rrd FILE)")
     try:
-        from .runtime import ros_session, serve_until_stopped
+        from wear_reducer.runtime import ros_session, serve_until_stopped
     except ImportError as exc:
         return fail(f"the live sink needs rclpy ({exc}); build the ROS workspace and source scripts/ros-env.sh")
 

@@ -88,7 +88,7 @@ def build_config(a: argparse.Namespace) -> dict[str, Any]:
     condition = bool(getattr(a, "condition", False))
     nodes = NODES + (OBSERVER,) * (OBSERVER in sc) + (CONDITION,) * condition
     params = {n: dict(sc.get(n, {})) for n in nodes}
-    if condition:  # the sensors with the ring's transducer (sim_core.sensors; sim_node parameters)
+    if condition:  # the sensors with the ring's transducer (sim_core.monitoring.sensors; sim_node parameters)
         params["sim_node"].setdefault("sensor_rate_hz", 10000.0)
         params["sim_node"].setdefault("housing_sensor", True)
     shortcuts = {"omega_m": ("sim_node", a.omega_m), "motor_speed_rpm": ("sim_node", a.motor_speed_rpm),
@@ -121,8 +121,8 @@ def build_config(a: argparse.Namespace) -> dict[str, Any]:
                 raise ValueError(f"{node}.{exc}") from None
     drive = None
     if a.scenario == "reversal-test":  # its length from the test; the source publishes it (drive_cycle_node)
-        from sim_core.params import ParameterError
-        from sim_core.reversal_test import ReversalTest
+        from sim_core.monitoring.active_reversal import ReversalTest
+        from sim_core.validate import ParameterError
 
         flags = {"amplitude_nm": "test_amplitude", "frequency_hz": "test_frequency", "cycles": "test_cycles"}
         kw = {k: getattr(a, f, None) for k, f in flags.items()}
@@ -136,16 +136,16 @@ def build_config(a: argparse.Namespace) -> dict[str, Any]:
         if a.sim_duration is None:
             a.sim_duration = test.duration_s
     if a.scenario == "drive-cycle":  # the trace fixes the run's length and the speed its rates are set for
-        from sim_core.dynamics_params import ReducerDynamics
-        from sim_core.scaling import scales as _scales
-        from sim_core.vehicle import DriveCycleSpec, run_drive_cycle
+        from sim_core.dynamics.params import ReducerDynamics
+        from sim_core.dynamics.scaling import scales as _scales
+        from sim_core.vehicle.drive_cycle import DriveCycleSpec, run_drive_cycle
 
         spec = DriveCycleSpec(vehicle=a.vehicle, cycle=a.cycle, repeat=a.repeat)
         trace = run_drive_cycle(spec)
         top = float(max(trace.motor_speed_rad_s)) / _scales(ReducerDynamics()).sun_speed_rad_s(1.0)
         params["sim_node"].setdefault("omega_m", top)
         params["sim_node"].setdefault("tyre_rolling_radius_m", trace.wheel_radius_m)
-        # what a sample of this car may say (sim_core.operating_limits): the vehicle's bounds
+        # what a sample of this car may say (sim_core.vehicle.operating_limits): the vehicle's bounds
         lim = trace.operating_limits()
         for name, v in (("speed_rad_s", lim.motor_speed_max_rad_s), ("torque_nm", lim.motor_torque_max_nm),
                         ("power_w", lim.power_max_w),
@@ -167,7 +167,7 @@ def build_config(a: argparse.Namespace) -> dict[str, Any]:
         raise ValueError(f"--duration = {a.duration!r} is invalid: allowed a time > 0 s")
     if sim_dur > 0:
         params["sim_node"]["duration_s"] = float(sim_dur)
-    from sim_core.scaling import omega_m_from_motor_speed, scales
+    from sim_core.dynamics.scaling import omega_m_from_motor_speed, scales
     from wear_reducer.gear_set import base_dynamics
 
     sim = {**{s.name: s.default for s in specs["sim_node"].values()}, **params["sim_node"]}
@@ -230,10 +230,10 @@ def wire(params: dict, record: bool) -> None:
 
 def _samples_per_period(specs: dict, params: dict, f_mesh: float) -> float:
     """The samples per excitation period that sim_node publishes on /reducer/state at its
-    starting speed (steps_per_period / sim_core.stream.publish_decimation, as the node
+    starting speed (steps_per_period / sim_core.dynamics.stream.publish_decimation, as the node
     computes it): what the analysis must read and, times the mesh frequency, the recorder must
     store.  ValueError naming sim_node's setting."""
-    from sim_core.stream import publish_decimation
+    from sim_core.dynamics.stream import publish_decimation
 
     def value(name: str) -> Any:
         return params["sim_node"].get(name, specs["sim_node"][name].default)

@@ -1,8 +1,8 @@
 """sim_node's operating-point input (a mixin of :class:`wear_reducer.sim_node.SimNode`;
 issue #14 item 1): with ``operating_point_input`` the node follows the OperatingPoint
 samples on ``reducer/operating_point`` as a schedule in simulated time
-(:class:`sim_core.schedule.ScheduleBuffer` -> :meth:`sim_core.stepper.Stepper.follow`, or
-:meth:`~sim_core.stepper.Stepper.advance_standstill` where the schedule stands still).
+(:class:`sim_core.dynamics.schedule.ScheduleBuffer` -> :meth:`sim_core.dynamics.stepper.Stepper.follow`, or
+:meth:`~sim_core.dynamics.stepper.Stepper.advance_standstill` where the schedule stands still).
 
 It integrates a chunk only once the schedule is final beyond the chunk's end plus the
 chunk's own length (the period plan evaluates the schedule a little beyond the periods it
@@ -18,14 +18,14 @@ import math
 import threading
 from typing import Any
 
-from sim_core.operating_limits import OperatingLimits
-from sim_core.schedule_run import MAX_CHUNK_S, advance_chunk, decide_chunk
-from sim_core.schedule_run import STOP_SEARCH_S as _STOP_SEARCH_S
+from sim_core.vehicle.operating_limits import OperatingLimits
+from sim_core.vehicle.schedule_run import MAX_CHUNK_S, advance_chunk, decide_chunk
+from sim_core.vehicle.schedule_run import STOP_SEARCH_S as _STOP_SEARCH_S
 
 __all__ = ["SimInput", "T_OPERATING_POINT"]
 
 T_OPERATING_POINT = "/reducer/operating_point"
-#: the chunk cap and the stop search of every schedule run (sim_core.schedule_run)
+#: the chunk cap and the stop search of every schedule run (sim_core.vehicle.schedule_run)
 STANDSTILL_CHUNK_S = MAX_CHUNK_S
 STOP_SEARCH_S = _STOP_SEARCH_S
 
@@ -34,7 +34,7 @@ class SimInput:
     """The operating-point input of sim_node; the node's state lives in SimNode."""
 
     def _make_input(self, cfg: dict) -> None:
-        from sim_core.schedule import ScheduleBuffer
+        from sim_core.dynamics.schedule import ScheduleBuffer
         from wear_reducer.seal import sealed_subscription
         from wear_reducer.topics import qos_profile
         from wear_reducer_interfaces.msg import OperatingPoint
@@ -58,7 +58,7 @@ class SimInput:
                                                   qos_profile("latched", 1000))
 
     def _on_operating_point(self, msg: Any) -> None:
-        """A sample for the schedule, once it passes sim_core.operating_limits (the vehicle's
+        """A sample for the schedule, once it passes sim_core.vehicle.operating_limits (the vehicle's
         limits, the look-ahead bound) and comes after the last one; else rejected and counted."""
         from wear_reducer.msg_convert import MessageLayoutError, operating_point_from_msg
 

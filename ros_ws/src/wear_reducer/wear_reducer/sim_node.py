@@ -3,14 +3,14 @@
     sim_node [--ros-args -p omega_m:=0.3731 -p publish_rate_hz:=20000.0 ...]
 
 Simulation time is the only clock of what it computes.  An integration thread advances
-:meth:`sim_core.integrate.Stepper.advance_periods` in chunks of ``chunk_periods`` whole
+:meth:`sim_core.dynamics.stepper.Stepper.advance_periods` in chunks of ``chunk_periods`` whole
 excitation periods (cut at wear-block boundaries and at ``duration_s``) and publishes per
 chunk:
 
 * ``/reducer/state`` (ReducerState) and ``/reducer/mesh_forces`` (MeshForces): samples
   every ``decimation`` RK4 steps of the run, decimation = round(step rate /
   ``publish_rate_hz``) but at least ``min_samples_per_period`` samples per excitation period
-  (sim_core.stream.publish_decimation), at most ``samples_per_message`` per message;
+  (sim_core.dynamics.stream.publish_decimation), at most ``samples_per_message`` per message;
 * ``/reducer/poincare`` (PoincareBatch): the state at phase 0 of every
   ``poincare_every``-th period of the chunk, one message;
 * ``/clock`` (simulation time, reliable), after the chunk's data;
@@ -49,7 +49,7 @@ activate starts or resumes the integration, deactivate holds it at a chunk bound
 paused); ``autostart`` (default true) does configure and activate at start.
 
 Parameter changes are applied at the next chunk boundary.  On
-:class:`sim_core.integrate.DivergenceError` the node publishes an ERROR diagnostic,
+:class:`sim_core.dynamics.divergence.DivergenceError` the node publishes an ERROR diagnostic,
 publishes nothing of the diverging chunk and stops integrating (it keeps answering).
 """
 
@@ -63,9 +63,9 @@ from typing import Any
 
 import numpy as np
 
-from sim_core.phase_load import FlankLoadBlock
-from sim_core.stepper import model_change
-from sim_core.stream import publish_decimation
+from sim_core.dynamics.stepper import model_change
+from sim_core.dynamics.stream import publish_decimation
+from sim_core.mesh.phase_load import FlankLoadBlock
 from wear_reducer.gear_set import base_dynamics, deflection_limit_m, dynamics_from_wear_message, reducer_model
 from wear_reducer.params import ParamError
 from wear_reducer.runtime import run_node, wall_timer
@@ -88,8 +88,8 @@ T_SENSORS, T_WEAR = "/reducer/sensors", "/reducer/wear_state"
 
 
 def _operating_point(cfg: dict, dyn, speed_from: str):
-    from sim_core.dynamics_params import OperatingPoint
-    from sim_core.scaling import omega_m_from_motor_speed
+    from sim_core.dynamics.params import OperatingPoint
+    from sim_core.dynamics.scaling import omega_m_from_motor_speed
 
     if speed_from == "rpm" and cfg["motor_speed_rpm"] > 0:
         om = omega_m_from_motor_speed(dyn, cfg["motor_speed_rpm"] * math.pi / 30.0)
@@ -100,8 +100,8 @@ def _operating_point(cfg: dict, dyn, speed_from: str):
 
 def state_samples_now(st, y=None):
     """The Stepper's state ``y`` (default its current one) at its current phase and time as
-    one :class:`sim_core.stream.StateSamples` sample, converted as the chunks are."""
-    from sim_core.stream import state_samples_si
+    one :class:`sim_core.dynamics.stream.StateSamples` sample, converted as the chunks are."""
+    from sim_core.dynamics.stream import state_samples_si
 
     y = st.y if y is None else y
     S = st.series(np.asarray(y, dtype=float)[None, :], np.array([st.k], dtype=np.int64))
@@ -142,7 +142,7 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
         self.status = "unconfigured"
         self.waiting = ""
         self.error: str | None = None
-        import sim_core.equilibrium  # noqa: F401  (configure's compiled code, loaded at start in parallel
+        import sim_core.dynamics.models.equilibrium  # noqa: F401  (configure's compiled code, loaded at start in parallel
         import sim_core.integrate  # noqa: F401  with the twin's other processes: configure only builds)
         self.autostart()
 
@@ -150,9 +150,9 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
         from diagnostic_msgs.msg import DiagnosticArray
         from rosgraph_msgs.msg import Clock
 
-        from sim_core.dynamics_params import IntegrationSettings
-        from sim_core.excitation import planetary_excitation
-        from sim_core.integrate import Stepper
+        from sim_core.dynamics.params import IntegrationSettings
+        from sim_core.dynamics.stepper import Stepper
+        from sim_core.mesh.excitation import planetary_excitation
         from wear_reducer.flow import FlowGate
         from wear_reducer.topics import qos_profile
         from wear_reducer_interfaces.msg import LyapunovEstimate, MeshForces, PoincareBatch, ReducerState, WearLoad, WearState
@@ -213,13 +213,13 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
         self.pub_diag = sealed_publisher(self, self.create_publisher(DiagnosticArray, "/diagnostics",
                                                                      qos_profile("latched", 1)), "/diagnostics")
         sealed_subscription(self, WearState, T_WEAR, self._on_wear, qos_profile("latched", 100))
-        self.sensors = None  # sim_core.sensors.SensorBank with sensor_rate_hz > 0
+        self.sensors = None  # sim_core.monitoring.sensors.SensorBank with sensor_rate_hz > 0
         if cfg["housing_sensor"] and cfg["sensor_rate_hz"] <= 0:
             raise ParamError("housing_sensor = true needs the sensors: allowed with sensor_rate_hz > 0")
         self.stepper.drive_signals = cfg["sensor_rate_hz"] > 0  # the chunks' true signals only for the sensors
         if cfg["sensor_rate_hz"] > 0:
-            from sim_core.housing import HousingSensor
-            from sim_core.sensors import SensorBank, SensorSpec
+            from sim_core.monitoring.housing import HousingSensor
+            from sim_core.monitoring.sensors import SensorBank, SensorSpec
             from wear_reducer_interfaces.msg import SensorSamples
 
             fc, nyq = cfg["housing_anti_alias_hz"], 0.5 * cfg["sensor_rate_hz"]
@@ -355,7 +355,7 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
     def _rebuild(self, cfg: dict, speed_from: str, wear_only: bool = False) -> None:
         """Run on the model of ``cfg`` and the current wear state.  A new model revision (the
         analysis then judges only what follows it) unless the change is a wear update that
-        moved the model by at most ``model_change_rtol`` (sim_core.stepper.model_change):
+        moved the model by at most ``model_change_rtol`` (sim_core.dynamics.stepper.model_change):
         such an update is applied, and counted, but the attractor is the same one."""
         base = base_dynamics(cfg)
         dyn = base if self._wear is None else dynamics_from_wear_message(base, self._wear, self._healthy_means,
@@ -472,7 +472,7 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
     def _chunk(self, cap: int | None = None) -> int:
         """Integrate and publish one chunk (at most ``cap`` periods); its periods, 0 when
         duration_s is reached, -1 when nothing was integrated (stop, divergence)."""
-        from sim_core.integrate import DivergenceError
+        from sim_core.dynamics.divergence import DivergenceError
 
         try:
             follow = self._cfg["operating_point_input"]

@@ -27,17 +27,17 @@ PARAMS = (
     Param("publish_rate_hz", "float", 25000.0, "sample rate of /reducer/state and /reducer/mesh_forces in "
           "simulation time (decimated from the RK4 steps; at most the step rate)", 1.0, 1e7, "Hz"),
     Param("min_samples_per_period", "float", 12.0, "fewest samples per excitation period on /reducer/state: "
-          "at high speed the publish rate rises above publish_rate_hz to keep them (sim_core.stream."
+          "at high speed the publish rate rises above publish_rate_hz to keep them (sim_core.dynamics.stream."
           "publish_decimation; analysis_node needs its own min_samples_per_period)", 1.0, 100000.0, "1"),
     Param("model_change_rtol", "float", 1e-6, "a wear update that changes the model (excitation table, parameter "
           "vector) by at most this, relatively, keeps the model revision: the analysis windows across it are "
-          "judged whole (sim_core.stepper.model_change)", 0.0, 1.0, "1"),
+          "judged whole (sim_core.dynamics.stepper.model_change)", 0.0, 1.0, "1"),
     Param("samples_per_message", "int", 4000, "most samples batched into one state/force message", 1, 100000, "1"),
     Param("operating_point_input", "bool", False, "follow the OperatingPoint samples of reducer/operating_point "
           "(motor speed and torque against simulation time; omega_m / motor_speed_rpm and the torques are then the "
           "start only): a drive cycle, a vehicle's bag", read_only=True),
     Param("operating_point_max_speed_rad_s", "float", 0.0, "operating_point_input: the vehicle's top motor speed "
-          "(sim_core.operating_limits; a faster sample is rejected and counted); 0 = no bound", 1e-3, 1e6, "rad/s",
+          "(sim_core.vehicle.operating_limits; a faster sample is rejected and counted); 0 = no bound", 1e-3, 1e6, "rad/s",
           zero_ok=True, read_only=True),
     Param("operating_point_max_torque_nm", "float", 0.0, "operating_point_input: the largest |motor torque|; 0 = no "
           "bound", 1e-3, 1e7, "N m", zero_ok=True, read_only=True),
@@ -97,7 +97,7 @@ PARAMS = (
     Param("lyapunov_units", "str", "1/s", "units of the ground-truth estimate", choices=("1/s", "1/T_ex")),
     Param("drive_line", "str", "paper", "the reducer's boundaries: 'paper' (constant motor and wheel torques, one "
           "rigid wheel: the reproduction's) or 'vehicle' (hub, tyre belt on the sidewall, tyre-road slip with a "
-          "relaxation length, the inverter's torque: sim_core.driveline, docs/model.md 'The drive line')",
+          "relaxation length, the inverter's torque: sim_core.dynamics.driveline_equations, docs/model.md 'The drive line')",
           choices=("paper", "vehicle"), read_only=True),
     Param("motor_control", "str", "torque", "with drive_line vehicle: the motor's torque 'ideal' (the reference), "
           "'torque' (current loop, 1 kHz) or 'speed' (PI speed loop, 30 Hz, reference torque fed forward)",
@@ -105,14 +105,14 @@ PARAMS = (
     Param("tyre_rolling_radius_m", "float", 0.31045, "with drive_line vehicle: the tyre's rolling radius (the "
           "drive cycle's vehicle sets it)", 0.05, 2.0, "m", read_only=True),
     Param("sensor_rate_hz", "float", 0.0, "publish reducer/sensors (SensorSamples: what a car's resolver, ABS "
-          "wheel-speed sensor and torque estimate read, sim_core.sensors) at this rate in simulation time; 0 = off",
+          "wheel-speed sensor and torque estimate read, sim_core.monitoring.sensors) at this rate in simulation time; 0 = off",
           1.0, 1e6, "Hz", zero_ok=True, read_only=True),
     Param("housing_sensor", "bool", False, "with sensor_rate_hz: a vibration transducer on the ring (McFadden-Smith, "
-          "sim_core.housing) in SensorSamples.housing, what condition_node's indicators need", read_only=True),
+          "sim_core.monitoring.housing) in SensorSamples.housing, what condition_node's indicators need", read_only=True),
     Param("housing_noise_n", "float", 0.0, "white noise of the housing transducer (weighted force at the transducer)",
           0.0, 1e6, "N", zero_ok=True, read_only=True),
     Param("housing_anti_alias_order", "int", 8, "order of the housing channel's Butterworth anti-aliasing filter "
-          "(sim_core.antialias); 0 = none (the signal is read as it is and folds)", 1, 12, "1", zero_ok=True,
+          "(sim_core.monitoring.antialias); 0 = none (the signal is read as it is and folds)", 1, 12, "1", zero_ok=True,
           read_only=True),
     Param("housing_anti_alias_hz", "float", 0.0, "its cutoff, below half of sensor_rate_hz; 0 = sensor_rate_hz / 2.56 "
           "(the acquisition convention)", 1.0, 5e5, "Hz", zero_ok=True, read_only=True,

@@ -16,7 +16,7 @@ class SimReports:
     """Chunk messages, ground truth and diagnostics of sim_node; the node's state lives in SimNode."""
 
     def _publish(self, c) -> None:
-        from sim_core.stream import SHAFT_NAMES
+        from sim_core.dynamics.stream import SHAFT_NAMES
         from wear_reducer.msg_convert import mesh_forces_to_msg, poincare_batch_to_msg, reducer_state_to_msg, stamp_from_seconds
         from wear_reducer.sim_node import T_CLOCK, T_FORCES, T_POINCARE, T_STATE
 
@@ -48,7 +48,7 @@ class SimReports:
         if every and len(c.poincare):
             keep = np.nonzero(c.poincare_period_index % every == 0)[0]
             if keep.size:
-                from sim_core.stream import StateSamples
+                from sim_core.dynamics.stream import StateSamples
 
                 p = c.poincare
                 pts = StateSamples(*(getattr(p, f)[keep] for f in StateSamples.__dataclass_fields__))
@@ -62,8 +62,8 @@ class SimReports:
 
 
     def _publish_sensors(self, c: Any) -> None:
-        """The sensors' readings of the chunk (sim_core.sensors) on reducer/sensors, batched as the state."""
-        from sim_core.sensors import SensorSamples
+        """The sensors' readings of the chunk (sim_core.monitoring.sensors) on reducer/sensors, batched as the state."""
+        from sim_core.monitoring.sensors import SensorSamples
         from wear_reducer.msg_sensors import sensor_samples_to_msg
         from wear_reducer.sim_node import T_SENSORS
 
@@ -86,7 +86,7 @@ class SimReports:
         own Poincare points over ``ground_truth_periods`` (sim_core's classify, as the sweep)."""
         from sim_core.analysis.classify import classify, motion_of
         from sim_core.analysis.tangent import benettin
-        from sim_core.stroboscopic import StroboscopicMap
+        from sim_core.dynamics.stroboscopic import StroboscopicMap
         from wear_reducer.msg_convert import lyapunov_to_msg
         from wear_reducer.sim_node import T_TRUTH
 

@@ -119,7 +119,7 @@ class SimServices:
             fut.set_result(out)
 
     def _state_msg(self):
-        from sim_core.stream import SHAFT_NAMES
+        from sim_core.dynamics.stream import SHAFT_NAMES
         from wear_reducer.msg_convert import reducer_state_to_msg
         from wear_reducer.sim_node import state_samples_now
 
@@ -129,7 +129,7 @@ class SimServices:
                                     self.mesh_frequency_hz)
 
     def _do_reset(self) -> tuple[bool, str, Any]:
-        from sim_core.equilibrium import static_equilibrium
+        from sim_core.dynamics.models.equilibrium import static_equilibrium
 
         keep = bool(self._cfg["reset_keeps_wear"])
         with self._lock:

@@ -115,8 +115,8 @@ def resolve_rrd(run: str | os.PathLike[str], rrd_out: str | os.PathLike[str] | N
             what = "the file is empty (0 bytes)" if not head else f"it starts with {head!r}"
             raise ViewError(f"RUN = {str(run)!r} is neither an .rrd nor an MCAP file ({what})")
         mcap_source = p
-    from .recording.read import ReplayError
-    from .rerun_sink import mcap_to_rrd
+    from wear_reducer.recording.read import ReplayError
+    from wear_reducer.rerun_sink import mcap_to_rrd
 
     if rrd_out is not None:
         out = Path(rrd_out)

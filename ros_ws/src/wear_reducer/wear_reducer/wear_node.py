@@ -1,4 +1,4 @@
-"""wear_node: Archard tooth wear of the reducer (sim_core.wear) driven by the simulation.
+"""wear_node: Archard tooth wear of the reducer (sim_core.mesh.wear) driven by the simulation.
 
     wear_node [--ros-args -p wear_acceleration:=1e8 ...]
 
@@ -8,7 +8,7 @@ the wear by the block's mesh cycles times ``wear_acceleration`` (worn mesh cycle
 simulated mesh cycle), capped at ``max_cycles``, under the block's mean sun-planet force
 (``use_measured_load``; else, or when that mean is not compressive, the nominal load of
 sim_core's ``nominal_mesh_load`` at ``sun_torque_nm``), through
-:func:`sim_core.wear.advance_wear` (``n_blocks`` Archard blocks per update), and publishes
+:func:`sim_core.mesh.wear.advance_wear` (``n_blocks`` Archard blocks per update), and publishes
 the WearState of that block on ``/reducer/wear_state`` (reliable, transient-local: a late
 joiner gets the recent states).  sim_node applies it at the simulated time it is due, so
 the wear history does not depend on how fast either node runs.  A block index that goes
@@ -20,10 +20,10 @@ are held, not counted as taken, and answered at the next activation, so sim_node
 waits for them, holds instead of missing one).
 
 Per mesh the message carries the wear summary, the TVMS mean and harmonics of
-:func:`sim_core.excitation.planetary_excitation` at the worn state (the series the
+:func:`sim_core.mesh.excitation.planetary_excitation` at the worn state (the series the
 dynamics use; the ring mesh's phases are counted from the sun mesh's pitch passage as
-there), the backlash of :func:`sim_core.backlash.worn_backlash` and, with ``flank_series``,
-each flank's stiffness and unloaded profile error (:func:`sim_core.coupling.flank_series`:
+there), the backlash of :func:`sim_core.mesh.backlash.worn_backlash` and, with ``flank_series``,
+each flank's stiffness and unloaded profile error (:func:`sim_core.dynamics.coupling.flank_series`:
 what sim_node's ``wear_coupling`` "flanks" applies).
 """
 
@@ -63,7 +63,7 @@ PARAMS = (
           "(false: always the nominal load)"),
     Param("load_model", "str", "mean", "with use_measured_load: 'mean' (the block's mean sun-planet force at every "
           "profile point) or 'phase' (each point under the mean drive-flank load at the mesh phase when it is in "
-          "contact, both meshes: the dynamic load where it acts, sim_core.phase_load)", choices=("mean", "phase")),
+          "contact, both meshes: the dynamic load where it acts, sim_core.mesh.phase_load)", choices=("mean", "phase")),
     Param("base_backlash_m", "float", 5e-6, "healthy half clearance b of both meshes (b_bar x b_d)", 0.0, 1e-2, "m"),
     Param("initial_cycles", "float", 0.0, "mesh cycles of the state the node starts from (0: healthy)", 0.0, 1e16,
           "1", read_only=True),
@@ -77,12 +77,12 @@ def mesh_wear_fields(pset: Any, state: Any, n_harmonics: int = 10, base_backlash
                      flanks: bool = True) -> list[dict]:
     """The MeshWear entries (keyword dicts of :func:`wear_reducer.msg_convert.mesh_wear_to_msg`)
     of a sim_core WearState: the wear summary, the worn TVMS of
-    :func:`sim_core.excitation.planetary_excitation` (healthy at 0 cycles), the backlash of
-    :func:`sim_core.backlash.worn_backlash` and, with ``flanks``, the per-flank series of
-    :func:`sim_core.coupling.flank_series`: what wear_node publishes and sim_node reads back."""
-    from sim_core.backlash import worn_backlash
-    from sim_core.coupling import flank_series
-    from sim_core.excitation import planetary_excitation
+    :func:`sim_core.mesh.excitation.planetary_excitation` (healthy at 0 cycles), the backlash of
+    :func:`sim_core.mesh.backlash.worn_backlash` and, with ``flanks``, the per-flank series of
+    :func:`sim_core.dynamics.coupling.flank_series`: what wear_node publishes and sim_node reads back."""
+    from sim_core.dynamics.coupling import flank_series
+    from sim_core.mesh.backlash import worn_backlash
+    from sim_core.mesh.excitation import planetary_excitation
 
     worn = state if state.mesh_cycles > 0 else None
     ex = planetary_excitation(pset, worn, n_harmonics)
@@ -114,13 +114,13 @@ class WearNode(ManagedNode):
         self.progress = self.diagnostics = None
         self._held: list = []  # WearLoads that arrived while inactive
         self._initial_published = False
-        import sim_core.backlash  # noqa: F401  (loaded at start, in parallel with the twin's other processes)
-        import sim_core.excitation  # noqa: F401
-        import sim_core.wear  # noqa: F401
+        import sim_core.mesh.backlash  # noqa: F401  (loaded at start, in parallel with the twin's other processes)
+        import sim_core.mesh.excitation  # noqa: F401
+        import sim_core.mesh.wear  # noqa: F401
         self.autostart()
 
     def _configure(self, cfg: dict) -> None:
-        from sim_core.wear import advance_wear, initial_wear_state
+        from sim_core.mesh.wear import advance_wear, initial_wear_state
         from wear_reducer.flow import ProgressReporter, subscriptions_matched
         from wear_reducer.topics import qos_profile
         from wear_reducer_interfaces.msg import WearLoad, WearState
@@ -184,7 +184,7 @@ class WearNode(ManagedNode):
 
     @staticmethod
     def _wear_params(cfg):
-        from sim_core.params import WearParams
+        from sim_core.mesh.params import WearParams
 
         return WearParams(coefficient_m2_per_n=cfg["coefficient_m2_per_n"], sun_torque_nm=cfg["sun_torque_nm"],
                           n_blocks=cfg["n_blocks"])
@@ -203,7 +203,7 @@ class WearNode(ManagedNode):
     # -- update --------------------------------------------------------------------------
     def load_n(self, measured: float) -> tuple[float, str]:
         """The load [N] of an update: the block's mean sun-planet force, else the nominal load."""
-        from sim_core.wear import nominal_mesh_load
+        from sim_core.mesh.wear import nominal_mesh_load
 
         cfg = self._cfg
         if cfg["use_measured_load"] and np.isfinite(measured) and measured > 0:
@@ -253,7 +253,7 @@ class WearNode(ManagedNode):
         WearLoad's per-phase drive/coast loads) are used with load_model 'phase'."""
         from dataclasses import replace
 
-        from sim_core.wear import advance_wear
+        from sim_core.mesh.wear import advance_wear
 
         with self._lock:
             cfg, wp = self._cfg, self._wp

@@ -1,5 +1,5 @@
 """wear_observer_node: the reducer's clearance and mean flank wear from the signals a car has
-(issue #15; sim_core.observer, docs/observer.md).
+(issue #15; sim_core.monitoring.observer, docs/observer.md).
 
 It subscribes only to ``reducer/sensors`` (SensorSamples: never to the wear or state topics)
 and publishes ``reducer/wear_estimate`` (WearEstimate, latched): every ``every_s`` of
@@ -48,7 +48,7 @@ class WearObserverNode(Node):
 
     def __init__(self, overrides: dict | None = None, node_name: str = NODE_NAME, **kw: Any):
         super().__init__(node_name, **kw)
-        from sim_core.observer import ObserverSettings
+        from sim_core.monitoring.observer import ObserverSettings
         from wear_reducer.flow import sensor_reader
         from wear_reducer.topics import qos_profile
         from wear_reducer_interfaces.msg import SensorSamples, WearEstimate
@@ -93,7 +93,7 @@ class WearObserverNode(Node):
     def _window(self, until_s: float) -> Any:
         import numpy as np
 
-        from sim_core.sensors import SensorSamples
+        from sim_core.monitoring.sensors import SensorSamples
 
         t0 = until_s - self._cfg["window_s"]
         while self._parts and float(self._parts[0].time_s[-1]) < t0:
@@ -105,7 +105,7 @@ class WearObserverNode(Node):
         return SensorSamples(**{f: v[keep] if v.size == keep.size else v[:0] for f, v in cols.items()}), t0
 
     def _estimate(self, until_s: float) -> None:
-        from sim_core.observer import estimate_wear
+        from sim_core.monitoring.observer import estimate_wear
         from wear_reducer.msg_sensors import wear_estimate_to_msg
 
         with self.margin.work():

@@ -28,10 +28,10 @@ import sys
 import traceback
 from pathlib import Path
 
-from . import PROG
-from .play import play
-from .read import ReplayError
-from .report import write_report
+from wear_reducer.recording import PROG
+from wear_reducer.recording.play import play
+from wear_reducer.recording.read import ReplayError
+from wear_reducer.recording.report import write_report
 
 __all__ = ["register", "main", "run"]
 
@@ -72,7 +72,7 @@ def _reexec_with_ros_environment() -> None:
     twin does."""
     import os
 
-    from ..twin import ENV_MARK, ros_environment
+    from wear_reducer.twin import ENV_MARK, ros_environment
 
     if os.environ.get(ENV_MARK) == "1":
         return
@@ -93,7 +93,7 @@ def run(args) -> int:
     try:
         rc = 0
         if args.export_sensors:
-            from .sensors_export import export_sensors
+            from wear_reducer.recording.sensors_export import export_sensors
 
             n = export_sensors(args.recording, args.export_sensors)
             print(f"{PROG}: {n} sensor samples written to {args.export_sensors}")

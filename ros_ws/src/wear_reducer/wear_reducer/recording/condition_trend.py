@@ -20,10 +20,9 @@ from typing import Any
 import numpy as np
 
 from sim_core.figures import pyplot
-
-from .fields import CONDITION_INDICATORS
-from .observer import held_at
-from .read import TwinData
+from wear_reducer.recording.fields import CONDITION_INDICATORS
+from wear_reducer.recording.observer import held_at
+from wear_reducer.recording.read import TwinData
 
 __all__ = ["condition_trend", "fig_condition", "MOVES_RHO", "MOVES_SPREADS", "MOVES_FRACTION"]
 

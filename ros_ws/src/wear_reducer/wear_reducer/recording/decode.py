@@ -14,7 +14,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from .fields import T_FORCES, T_POINCARE, T_POINCARE_BATCH, T_STATE
+from wear_reducer.recording.fields import T_FORCES, T_POINCARE, T_POINCARE_BATCH, T_STATE
 
 __all__ = ["Decoder", "fast_decoder", "make_decoder"]
 
@@ -206,7 +206,7 @@ def live_decoder(type_name: str, cls: type) -> Decoder:
     Rerun sink and analysis_node).  Needs rclpy; the rest of this module does not."""
     from rclpy.serialization import deserialize_message
 
-    from ..ros2msg import schema_text
+    from wear_reducer.ros2msg import schema_text
 
     try:
         fast = fast_decoder(_SchemaText(type_name, schema_text(type_name).encode("utf-8")))

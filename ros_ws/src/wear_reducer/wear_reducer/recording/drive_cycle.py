@@ -18,8 +18,7 @@ from typing import Any
 import numpy as np
 
 from sim_core.figures import pyplot
-
-from .read import TwinData
+from wear_reducer.recording.read import TwinData
 
 __all__ = ["EXTRAPOLATE_KM", "drive_cycle_summary", "fig_drive_cycle"]
 
@@ -37,7 +36,7 @@ def _op_arrays(data: TwinData) -> dict[str, np.ndarray] | None:
 
 def _distance(t: np.ndarray, v: np.ndarray, at: np.ndarray) -> np.ndarray:
     """Distance [m] at times ``at``: the integral of the monotone cubic through the speed
-    samples (the curve sim_node follows, sim_core.schedule), from the first sample."""
+    samples (the curve sim_node follows, sim_core.dynamics.schedule), from the first sample."""
     from scipy.interpolate import PchipInterpolator
 
     return np.asarray(PchipInterpolator(t, v).antiderivative()(np.clip(at, t[0], t[-1])))

@@ -12,7 +12,7 @@ from typing import Any, TypedDict, cast
 import numpy as np
 import numpy.typing as npt
 
-from sim_core.fourier import cosine_series
+from sim_core.mesh.fourier import cosine_series
 
 __all__ = [
     "FLANK_SERIES_FIELDS",
@@ -78,7 +78,7 @@ T_OP = "wear_reducer_interfaces/msg/OperatingPoint"
 T_EST = "wear_reducer_interfaces/msg/WearEstimate"
 T_COND = "wear_reducer_interfaces/msg/ConditionIndicators"
 TWIN_TYPES = (T_STATE, T_FORCES, T_WEAR, T_LYAP, T_POINCARE, T_POINCARE_BATCH, T_LOAD, T_OP, T_EST, T_COND)
-#: the indicators of a ConditionIndicators message (sim_core.condition.INDICATOR_NAMES)
+#: the indicators of a ConditionIndicators message (sim_core.monitoring.condition.INDICATOR_NAMES)
 CONDITION_INDICATORS = ("rms", "crest_factor", "kurtosis", "fm0", "fm4", "na4", "energy_ratio", "sideband_ratio")
 MESHES = ("sun_planet", "planet_ring")
 MOTION_NAMES = {0: "unknown", 1: "periodic", 2: "quasi_periodic", 3: "chaotic", 4: "diverged", 5: "transient"}
@@ -140,7 +140,7 @@ class MeshWearFields(TypedDict):
     harmonic_amplitude: np.ndarray  # [N/m] stiffness harmonics u = 1..n, (n,)
     harmonic_phase: np.ndarray  # [rad] (n,)
     # per-flank series {"coast_stiffness" [N/m], "drive_error" [m], "coast_error" [m]:
-    # (mean, amplitudes, phases [rad])} (sim_core.coupling.FlankSeries); None: not in the message
+    # (mean, amplitudes, phases [rad])} (sim_core.dynamics.coupling.FlankSeries); None: not in the message
     flanks: dict[str, tuple[float, np.ndarray, np.ndarray]] | None
 
 
@@ -201,7 +201,7 @@ class WearLoadValues(TypedDict):
     mean_sun_planet_force: float  # [N]
     mean_planet_ring_force: float  # [N]
     # {"sun_planet", "planet_ring": (2, n) mean drive (row 0) / coast (row 1) load per
-    # mesh-phase bin [N]} (sim_core.phase_load); None in recordings without the fields
+    # mesh-phase bin [N]} (sim_core.mesh.phase_load); None in recordings without the fields
     flank_loads: dict[str, np.ndarray] | None
 
 
@@ -451,7 +451,7 @@ def wear_load_fields(msg: Any) -> WearLoadFields:
 
 def tvms_curve(mean: float, amplitude: npt.ArrayLike, phase: npt.ArrayLike, n: int = 200) -> tuple[np.ndarray, np.ndarray]:
     """(tau, k) of k(tau) = mean + sum_u a_u cos(2 pi u tau + phi_u), tau in [0, 1) of a mesh
-    cycle from the pitch-point passage (``sim_core.stiffness.MeshStiffness.harmonics``)."""
+    cycle from the pitch-point passage (``sim_core.mesh.stiffness.MeshStiffness.harmonics``)."""
     tau = np.arange(n) / n
     return tau, cosine_series(mean, amplitude, phase, tau)
 

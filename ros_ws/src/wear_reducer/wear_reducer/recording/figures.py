@@ -12,9 +12,8 @@ from pathlib import Path
 import numpy as np
 
 from sim_core.figures import pyplot
-
-from .fields import WEAR_FLOATS, class_name, tvms_curve
-from .read import TwinData
+from wear_reducer.recording.fields import WEAR_FLOATS, class_name, tvms_curve
+from wear_reducer.recording.read import TwinData
 
 __all__ = ["fig_time", "poincare_points", "fig_poincare", "fig_mle", "fig_spectrum", "wear_series", "fig_wear",
            "fig_tvms"]

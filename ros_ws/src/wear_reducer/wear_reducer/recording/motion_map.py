@@ -31,8 +31,8 @@ from typing import Any
 
 import numpy as np
 
-from .fields import class_name
-from .read import TwinData
+from wear_reducer.recording.fields import class_name
+from wear_reducer.recording.read import TwinData
 
 __all__ = ["CATEGORIES", "window_label", "window_category", "windows_of", "motion_shares", "motion_map_points",
            "fig_motion_map"]

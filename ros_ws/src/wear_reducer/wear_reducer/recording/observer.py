@@ -22,8 +22,7 @@ from typing import Any
 import numpy as np
 
 from sim_core.figures import pyplot
-
-from .read import TwinData
+from wear_reducer.recording.read import TwinData
 
 __all__ = ["clearance", "clearance_truth", "held_at", "observer_summary", "fig_observer"]
 

@@ -12,9 +12,9 @@ import signal
 import time
 from typing import TYPE_CHECKING, Any, Callable, Iterable, TypedDict
 
-from ..runtime import StopFlag, install_signal_handlers
-from . import PROG
-from .read import ReplayError, read_recording
+from wear_reducer.recording import PROG
+from wear_reducer.recording.read import ReplayError, read_recording
+from wear_reducer.runtime import StopFlag, install_signal_handlers
 
 if TYPE_CHECKING:
     from rclpy.qos import QoSProfile
@@ -32,7 +32,7 @@ class PlayResult(TypedDict):
 
 
 def _qos_from_yaml(text: str, fallback: str, depth: int) -> QoSProfile:
-    from ..topics import keep_last, qos_profile
+    from wear_reducer.topics import keep_last, qos_profile
 
     try:
         import yaml
@@ -68,8 +68,8 @@ def play(mcap_path: str | os.PathLike[str], rate: float = 1.0, topics: Iterable[
     except ImportError as exc:
         raise ReplayError(f"--play needs rclpy ({exc}): build the ROS workspace (scripts/build-ros.sh) and "
                           "source scripts/ros-env.sh") from None
-    from ..ros2msg import TypeNameError, import_message
-    from ..topics import TWIN_QOS
+    from wear_reducer.ros2msg import TypeNameError, import_message
+    from wear_reducer.topics import TWIN_QOS
 
     rec = read_recording(mcap_path)
     for n in rec.notes:

@@ -16,9 +16,8 @@ from typing import TYPE_CHECKING, Any, Collection, Iterable, Iterator, Mapping, 
 
 import numpy as np
 
-from ..topics import canonical
-from .decode import Decoder, make_decoder
-from .fields import (
+from wear_reducer.recording.decode import Decoder, make_decoder
+from wear_reducer.recording.fields import (
     T_COND,
     T_EST,
     T_FORCES,
@@ -47,11 +46,12 @@ from .fields import (
     wear_fields,
     wear_load_fields,
 )
+from wear_reducer.topics import canonical
 
 if TYPE_CHECKING:
     from mcap.records import Message, Schema
 
-    from ..mcap_sink import RecoveredMcap
+    from wear_reducer.mcap_sink import RecoveredMcap
 
 __all__ = ["MCAP_MAGIC", "ReplayError", "FileReport", "ChannelDesc", "Recording", "read_recording", "TwinData",
            "decode_twin", "profile_text", "decimated", "full_rate_runs"]
@@ -274,7 +274,7 @@ def read_recording(path: str | os.PathLike[str]) -> Recording:
     """
     from mcap.reader import make_reader
 
-    from ..mcap_sink import recover_mcap
+    from wear_reducer.mcap_sink import recover_mcap
 
     path = Path(path)
     rec = Recording(source=path)
@@ -353,7 +353,7 @@ def _profiles(reader: Any) -> list[dict[str, Any]]:
     """What the recording profile kept, from the file's Metadata records."""
     import json
 
-    from ..recording_profile import METADATA_NAME
+    from wear_reducer.recording_profile import METADATA_NAME
 
     out = []
     for m in reader.iter_metadata():
@@ -367,7 +367,7 @@ def _profiles(reader: Any) -> list[dict[str, Any]]:
 
 def profile_text(rec: Recording) -> str:
     """What the recording profile kept, in words (every recorder of the run)."""
-    from ..recording_profile import describe
+    from wear_reducer.recording_profile import describe
 
     if not rec.profiles:
         return describe(None)

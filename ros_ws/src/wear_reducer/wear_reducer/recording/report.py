@@ -26,13 +26,35 @@ from pathlib import Path
 
 import numpy as np
 
-from .condition_trend import MOVES_FRACTION, MOVES_RHO, MOVES_SPREADS, condition_trend, fig_condition
-from .drive_cycle import EXTRAPOLATE_KM, drive_cycle_summary, fig_drive_cycle
-from .fields import TWIN_TYPES, class_name
-from .figures import fig_mle, fig_poincare, fig_spectrum, fig_time, fig_tvms, fig_wear, poincare_points
-from .motion_map import fig_motion_map, motion_shares
-from .observer import fig_observer, observer_summary
-from .read import ReplayError, TwinData, decimated, decode_twin, full_rate_runs, profile_text, read_recording
+from wear_reducer.recording.condition_trend import (
+    MOVES_FRACTION,
+    MOVES_RHO,
+    MOVES_SPREADS,
+    condition_trend,
+    fig_condition,
+)
+from wear_reducer.recording.drive_cycle import EXTRAPOLATE_KM, drive_cycle_summary, fig_drive_cycle
+from wear_reducer.recording.fields import TWIN_TYPES, class_name
+from wear_reducer.recording.figures import (
+    fig_mle,
+    fig_poincare,
+    fig_spectrum,
+    fig_time,
+    fig_tvms,
+    fig_wear,
+    poincare_points,
+)
+from wear_reducer.recording.motion_map import fig_motion_map, motion_shares
+from wear_reducer.recording.observer import fig_observer, observer_summary
+from wear_reducer.recording.read import (
+    ReplayError,
+    TwinData,
+    decimated,
+    decode_twin,
+    full_rate_runs,
+    profile_text,
+    read_recording,
+)
 
 __all__ = ["write_report", "sliding_mle", "spectra"]
 

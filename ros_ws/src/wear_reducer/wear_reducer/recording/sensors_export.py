@@ -1,5 +1,5 @@
 """``wear-reducer replay RUN --export-sensors FILE.csv``: a recording's reducer/sensors as the
-CSV ``wear-reducer estimate-wear --signals`` reads (sim_core.observer.CSV_COLUMNS), so the
+CSV ``wear-reducer estimate-wear --signals`` reads (sim_core.monitoring.observer.CSV_COLUMNS), so the
 observer runs offline on what a twin (or a car's logger, converted) recorded."""
 
 from __future__ import annotations
@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .read import ReplayError, read_recording
+from wear_reducer.recording.read import ReplayError, read_recording
 
 __all__ = ["export_sensors"]
 
@@ -19,8 +19,8 @@ def export_sensors(recording: str | Path, csv_path: str | Path) -> int:
     recording has none (sim_node publishes them with sensor_rate_hz > 0)."""
     from mcap_ros2.decoder import DecoderFactory
 
-    from sim_core.observer import samples_to_csv
-    from sim_core.sensors import SENSOR_COLUMNS, SensorSamples
+    from sim_core.monitoring.observer import samples_to_csv
+    from sim_core.monitoring.sensors import SENSOR_COLUMNS, SensorSamples
     from wear_reducer.msg_sensors import SENSOR_FIELDS  # (message field, SensorSamples field)
 
     rec = read_recording(recording)
