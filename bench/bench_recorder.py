@@ -45,8 +45,8 @@ def publisher(count: int, samples: int, rate: float = 0.0) -> int:
     from rclpy.duration import Duration
     from rclpy.serialization import serialize_message
 
-    from wear_reducer.msg_convert import reducer_state_to_msg
-    from wear_reducer.topics import qos_profile
+    from wear_reducer.messages.convert import reducer_state_to_msg
+    from wear_reducer.messages.topics import qos_profile
     from wear_reducer_interfaces.msg import ReducerState
 
     rclpy.init()

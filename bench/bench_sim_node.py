@@ -29,7 +29,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def _env():
-    from wear_reducer.twin import ros_environment  # the environment of scripts/ros-env.sh
+    from wear_reducer.framework.ros_env import ros_environment  # the environment of scripts/ros-env.sh
 
     env = ros_environment(ROOT)
     env["ROS_DOMAIN_ID"] = str(150 + os.getpid() % 50)
@@ -71,7 +71,7 @@ def delivery_and_latency(env, rate, sim_s, per_msg, rtf):
     from rclpy.executors import MultiThreadedExecutor
 
     from wear_reducer.analysis_node import AnalysisNode
-    from wear_reducer.topics import qos_profile
+    from wear_reducer.messages.topics import qos_profile
     from wear_reducer_interfaces.msg import ReducerState
 
     probe = rclpy.create_node("bench_probe")

@@ -40,7 +40,7 @@ CLK_TCK = os.sysconf("SC_CLK_TCK")
 
 
 def _env() -> dict:
-    from wear_reducer.twin import ros_environment  # the environment of scripts/ros-env.sh
+    from wear_reducer.framework.ros_env import ros_environment  # the environment of scripts/ros-env.sh
 
     env = ros_environment(ROOT)
     env["ROS_DOMAIN_ID"] = str(100 + os.getpid() % 50)

@@ -29,7 +29,7 @@ from sim_core.dynamics.models.equilibrium import static_equilibrium
 from sim_core.dynamics.params import Backlash, IntegrationSettings, OperatingPoint, ReducerDynamics
 from sim_core.dynamics.scaling import Scales, scales
 from sim_core.dynamics.schedule import rigid_body_balance
-from sim_core.dynamics.stream import Chunk, DriveSignals, state_samples_si
+from sim_core.dynamics.stream import Chunk, DriveSignals, StateSamples, state_samples_si
 from sim_core.mesh.phase_load import flank_load_sums
 from sim_core.validate import ParameterError
 
@@ -38,7 +38,7 @@ if TYPE_CHECKING:
     from sim_core.dynamics.schedule import OperatingSchedule, PeriodPlan
     from sim_core.dynamics.stream import Chunk, DriveSignals
 
-__all__ = ["Stepper"]
+__all__ = ["Stepper", "state_samples_now"]
 
 
 class MeshForcesN(TypedDict):
@@ -440,3 +440,18 @@ def model_change(a: tuple[Any, Any], b: tuple[Any, Any]) -> float:
     d_tab = rel(tab_a, tab_b, float(np.max(np.abs(tab_a))) if tab_a.size else 0.0)
     d_prm = rel(prm_a, prm_b, np.abs(prm_a))
     return max(d_tab, d_prm)
+
+
+def state_samples_now(st: Stepper, y: npt.ArrayLike | None = None) -> StateSamples:
+    """The Stepper's state ``y`` (default its current one) at its current phase and time as
+    one :class:`sim_core.dynamics.stream.StateSamples` sample, converted as the chunks are (what
+    sim_node publishes on a reset or a step, between chunks)."""
+    y = st.y if y is None else y
+    S = st.series(np.asarray(y, dtype=float)[None, :], np.array([st.k], dtype=np.int64))
+    N = st.dyn.pset.n_planets
+
+    def planets(a: np.ndarray) -> np.ndarray:  # the symmetric model's planets move alike
+        return np.repeat(a, N, axis=1) if a.shape[1] == 1 and N > 1 else np.ascontiguousarray(a)
+
+    return state_samples_si(np.array([st.time_s]), planets(S.x_sp), planets(S.v_sp), planets(S.x_rp),
+                            planets(S.v_rp), S.x_ms, S.v_ms, S.x_cw, S.v_cw, st.scales)

@@ -1,5 +1,5 @@
 """Following a schedule chunk by chunk: the one set of decisions (motion, standstill, rolling
-to a stop, end) that sim_node's operating-point input (wear_reducer.sim_input) and an offline
+to a stop, end) that sim_node's operating-point input (wear_reducer.sim.input) and an offline
 run of a whole drive cycle (:func:`run_schedule`; bench/drive_cycle_bounded.py) share.
 
 A chunk is at most :data:`MAX_CHUNK_S` of simulated time (a chunk's message carries one motor

@@ -61,12 +61,12 @@ class Client:
         return fut.result()
 
     def change(self, node, transition, proc=None, seal=None) -> bool:
-        """Request ``transition`` of ``node``; ``seal``: a wear_reducer.seal.Seal with the twin's
+        """Request ``transition`` of ``node``; ``seal``: a wear_reducer.messages.seal.Seal with the twin's
         run key, for a twin's node (which takes only sealed requests)."""
         from lifecycle_msgs.msg import Transition
         from lifecycle_msgs.srv import ChangeState
 
-        from wear_reducer.twin_manager import GOAL
+        from wear_reducer.orchestration.manager import GOAL
 
         ids = {"configure": Transition.TRANSITION_CONFIGURE, "activate": Transition.TRANSITION_ACTIVATE,
                "deactivate": Transition.TRANSITION_DEACTIVATE, "cleanup": Transition.TRANSITION_CLEANUP}

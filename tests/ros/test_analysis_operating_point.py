@@ -24,9 +24,9 @@ def test_windows_of_a_changing_operating_point_are_not_classified(ros_domain):
     from sim_core.dynamics.scaling import scales
     from sim_core.dynamics.schedule import OperatingSchedule
     from wear_reducer.analysis_node import AnalysisNode
-    from wear_reducer.msg_convert import operating_point_to_msg
+    from wear_reducer.messages.convert import operating_point_to_msg
+    from wear_reducer.messages.topics import qos_profile
     from wear_reducer.sim_node import SimNode
-    from wear_reducer.topics import qos_profile
     from wear_reducer_interfaces.msg import LyapunovEstimate, OperatingPoint
 
     w_per_om = scales(ReducerDynamics()).sun_speed_rad_s(1.0)

@@ -1,4 +1,4 @@
-"""The executor of a node process (wear_reducer.runtime.make_executor, issue #20 item 8).
+"""The executor of a node process (wear_reducer.framework.runtime.make_executor, issue #20 item 8).
 
 wear_node and analysis_node run on rclpy's EventsExecutor (no Python wait-set rebuild per
 callback); sim_node and the recorder keep the SingleThreadedExecutor (async services, MessageInfo);
@@ -19,7 +19,7 @@ def test_the_choice_and_its_override(ros_domain, monkeypatch):
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
 
-    from wear_reducer.runtime import EXECUTOR_ENV, make_executor
+    from wear_reducer.framework.runtime import EXECUTOR_ENV, make_executor
 
     rclpy.init()
     try:
@@ -43,8 +43,8 @@ def test_a_sealed_stream_timers_and_lifecycle_work_on_the_events_executor(ros_do
     from diagnostic_msgs.msg import DiagnosticArray
     from rclpy.lifecycle import LifecycleNode, TransitionCallbackReturn
 
-    from wear_reducer.runtime import EXECUTOR_ENV, make_executor, wall_timer
-    from wear_reducer.seal import ENV_KEY, new_key, sealed_publisher, sealed_subscription
+    from wear_reducer.framework.runtime import EXECUTOR_ENV, make_executor, wall_timer
+    from wear_reducer.messages.seal import ENV_KEY, new_key, sealed_publisher, sealed_subscription
 
     monkeypatch.delenv(EXECUTOR_ENV, raising=False)
     monkeypatch.setenv(ENV_KEY, new_key())

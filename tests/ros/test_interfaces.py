@@ -13,7 +13,7 @@ from twin_samples import make_message, state_arrays
 def mods():
     from rclpy.serialization import deserialize_message, serialize_message
 
-    from wear_reducer import msg_convert as mc
+    from wear_reducer.messages import convert as mc
     from wear_reducer_interfaces import msg
 
     return msg, mc, serialize_message, deserialize_message
@@ -136,7 +136,7 @@ def test_stamp_conversion_is_exact_to_the_nanosecond(mods):
 
 
 def test_schema_text_has_nested_definitions_with_short_names():
-    from wear_reducer.ros2msg import SEPARATOR, nested_types, schema_text
+    from wear_reducer.messages.ros2msg import SEPARATOR, nested_types, schema_text
 
     assert nested_types("wear_reducer_interfaces/msg/PoincareSample") == [
         "std_msgs/msg/Header", "builtin_interfaces/msg/Time", "wear_reducer_interfaces/msg/ReducerState"]

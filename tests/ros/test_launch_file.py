@@ -4,7 +4,7 @@ The launch package is not on PyPI: the file is read as Python (ast) and its node
 computed without it (launch and launch_ros are imported only inside its functions).  The
 expected nodes, parameters, arguments and remappings come from wear_reducer.twin
 (PROCESS_NODES, RECORDER, RERUN_SINK, recorder_arguments) and
-wear_reducer.scenarios.build_config / wire, so a change of either that the launch file
+wear_reducer.orchestration.scenarios.build_config / wire, so a change of either that the launch file
 does not follow fails here.  Where launch and launch_ros are importable,
 generate_launch_description() is called too.
 """
@@ -49,7 +49,7 @@ def _expected(scenario: str, record: bool, run_dir: str, namespace: str = "", si
               rerun: bool = False) -> list:
     """What the twin starts for ``wear-reducer twin --scenario S [--no-record] [--rerun]``."""
     from wear_reducer import twin
-    from wear_reducer.scenarios import build_config, wire
+    from wear_reducer.orchestration.scenarios import build_config, wire
 
     p = argparse.ArgumentParser()
     twin.add_arguments(p)
@@ -65,11 +65,11 @@ def _expected(scenario: str, record: bool, run_dir: str, namespace: str = "", si
                                                                profile=cfg["record_profile"])))
     if rerun:
         out.append((twin.RERUN_SINK, {}, twin.rerun_arguments(os.path.join(run_dir, "twin.rrd"), cfg["record_profile"])))
-    from wear_reducer.topics import namespace_remappings
+    from wear_reducer.messages.topics import namespace_remappings
 
     drive = cfg.get("drive_cycle")
     if drive:  # the source first, with its own three parameters
-        from wear_reducer.twin_children import DRIVE_CYCLE
+        from wear_reducer.orchestration.children import DRIVE_CYCLE
 
         out.append((DRIVE_CYCLE, {**{k: v for k, v in drive.items() if k in ("vehicle", "cycle", "repeat") or
                                      k.startswith("test_")}, **twin.NODE_COMMON_PARAMS}, []))
@@ -108,13 +108,13 @@ def test_uses_launch_ros_node_with_every_field():
     assert {"package", "executable", "name", "namespace", "parameters", "arguments", "remappings"} <= kw
     froms = {(n.module, a.name) for n in ast.walk(_tree()) if isinstance(n, ast.ImportFrom) for a in n.names}
     assert ("launch_ros.actions", "Node") in froms
-    assert {("wear_reducer.scenarios", "build_config"), ("wear_reducer.scenarios", "wire")} <= froms
+    assert {("wear_reducer.orchestration.scenarios", "build_config"), ("wear_reducer.orchestration.scenarios", "wire")} <= froms
     assert ("launch.actions", "DeclareLaunchArgument") in froms
 
 
 def test_launch_arguments():
     from wear_reducer import twin
-    from wear_reducer.scenarios import SCENARIOS
+    from wear_reducer.orchestration.scenarios import SCENARIOS
 
     args = _literal("ARGUMENTS")
     assert {"scenario", "namespace", "record"} <= set(args)

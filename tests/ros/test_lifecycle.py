@@ -1,4 +1,4 @@
-"""The nodes as managed (lifecycle) nodes (wear_reducer.managed, docs/twin.md "Managed nodes").
+"""The nodes as managed (lifecycle) nodes (wear_reducer.framework.managed, docs/twin.md "Managed nodes").
 
 sim_node as a process with autostart:=false, driven over DDS from a client node through the
 standard lifecycle services (lifecycle_msgs ~/change_state, ~/get_state): unconfigured it
@@ -36,8 +36,8 @@ def test_sim_node_driven_through_the_lifecycle_services(ros_env, client):
     from diagnostic_msgs.msg import DiagnosticArray
     from rosgraph_msgs.msg import Clock
 
-    from wear_reducer.msg_convert import reducer_state_from_msg
-    from wear_reducer.topics import qos_profile
+    from wear_reducer.messages.convert import reducer_state_from_msg
+    from wear_reducer.messages.topics import qos_profile
     from wear_reducer_interfaces.msg import ReducerState
 
     states, clocks, diags = [], [], []
@@ -130,9 +130,9 @@ def test_wear_node_publishes_on_activation_and_holds_loads_while_inactive(ros):
     import rclpy
     from rclpy.lifecycle import TransitionCallbackReturn
 
-    from wear_reducer.managed import lifecycle_state
-    from wear_reducer.msg_convert import wear_load_to_msg, wear_state_from_msg
-    from wear_reducer.topics import qos_profile
+    from wear_reducer.framework.managed import lifecycle_state
+    from wear_reducer.messages.convert import wear_load_to_msg, wear_state_from_msg
+    from wear_reducer.messages.topics import qos_profile
     from wear_reducer.wear_node import WearNode
     from wear_reducer_interfaces.msg import WearLoad, WearState
 
@@ -168,9 +168,9 @@ def test_wear_node_publishes_on_activation_and_holds_loads_while_inactive(ros):
 def test_twin_stops_when_a_node_is_cleaned_up_from_outside(ros_env, client, tmp_path):
     """The twin's manager follows its nodes' transition events: sim_node deactivated from
     outside holds the run, cleaned up (unconfigured) it ends the run, named (exit 1).  The
-    twin's nodes take only requests sealed with the run key (wear_reducer.seal): one without
+    twin's nodes take only requests sealed with the run key (wear_reducer.messages.seal): one without
     is refused and changes nothing; this test holds the key, as an operator's tool would."""
-    from wear_reducer.seal import ENV_KEY, Seal, new_key
+    from wear_reducer.messages.seal import ENV_KEY, Seal, new_key
 
     e = dict(ros_env)
     e["WEAR_REDUCER_TWIN_ENV"] = "1"
@@ -222,7 +222,7 @@ def test_recorder_deactivated_holds_and_loses_nothing(ros_env, client, tmp_path)
     from mcap_ros2.decoder import DecoderFactory
     from std_msgs.msg import String
 
-    from wear_reducer.topics import qos_profile
+    from wear_reducer.messages.topics import qos_profile
 
     diags = []
     with client._lock:

@@ -18,8 +18,8 @@ def ser():
 
 
 def _sink(tmp_path, **kw):
-    from wear_reducer.mcap_sink import ChannelInfo, McapSink
-    from wear_reducer.ros2msg import schema_text
+    from wear_reducer.messages.ros2msg import schema_text
+    from wear_reducer.recorder.mcap_sink import ChannelInfo, McapSink
 
     sink = McapSink(tmp_path / "run", **kw)
     sink.set_channel(ChannelInfo("/reducer/state", STATE_TYPE, schema_text(STATE_TYPE),
@@ -84,7 +84,7 @@ def test_split_by_duration(tmp_path, ser):
 
 
 def test_bad_settings_name_the_parameter_and_range(tmp_path):
-    from wear_reducer.mcap_sink import McapSink, SinkError
+    from wear_reducer.recorder.mcap_sink import McapSink, SinkError
 
     with pytest.raises(SinkError, match=r"max_bytes = 1000 is invalid: allowed 0 .* \[65536, 1099511627776\]"):
         McapSink(tmp_path / "a", max_bytes=1000)
@@ -97,7 +97,7 @@ def test_bad_settings_name_the_parameter_and_range(tmp_path):
 
 
 def test_existing_recording_is_never_overwritten(tmp_path, ser):
-    from wear_reducer.mcap_sink import SinkError
+    from wear_reducer.recorder.mcap_sink import SinkError
 
     sink = _sink(tmp_path)
     sink.write("/reducer/state", 1, ser(make_message("state", 0, 2)))
@@ -113,7 +113,7 @@ def test_existing_recording_is_never_overwritten(tmp_path, ser):
 def test_truncated_file_recovers_every_finished_chunk(tmp_path, ser):
     from mcap_ros2.decoder import DecoderFactory
 
-    from wear_reducer.mcap_sink import recover_mcap
+    from wear_reducer.recorder.mcap_sink import recover_mcap
 
     sink = _sink(tmp_path, chunk_size=4096)
     for i in range(50):
@@ -148,8 +148,8 @@ def test_a_full_disk_ends_the_sink_with_whole_records_and_no_empty_file(tmp_path
 
     from mcap_ros2.decoder import DecoderFactory
 
-    from wear_reducer import mcap_sink
-    from wear_reducer.mcap_sink import recover_mcap
+    from wear_reducer.recorder import mcap_sink
+    from wear_reducer.recorder.mcap_sink import recover_mcap
 
     real = os.write
     budget = {"left": 0}

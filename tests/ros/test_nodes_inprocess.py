@@ -29,7 +29,7 @@ def test_wear_message_carries_what_the_coupling_needs():
     from sim_core.dynamics.params import ReducerDynamics
     from sim_core.mesh.excitation import planetary_excitation
     from sim_core.mesh.wear import advance_wear, initial_wear_state
-    from wear_reducer.msg_convert import wear_state_from_msg, wear_state_to_msg
+    from wear_reducer.messages.convert import wear_state_from_msg, wear_state_to_msg
     from wear_reducer.sim_node import dynamics_from_wear_message
     from wear_reducer.wear_node import mesh_wear_fields
 
@@ -58,7 +58,7 @@ def test_wear_message_carries_the_flank_coupling():
     from sim_core.dynamics.params import ReducerDynamics
     from sim_core.mesh.excitation import planetary_excitation
     from sim_core.mesh.wear import advance_wear, initial_wear_state
-    from wear_reducer.msg_convert import wear_state_from_msg, wear_state_to_msg
+    from wear_reducer.messages.convert import wear_state_from_msg, wear_state_to_msg
     from wear_reducer.sim_node import dynamics_from_wear_message
     from wear_reducer.wear_node import mesh_wear_fields
 
@@ -85,8 +85,8 @@ def test_mean_mesh_force_equals_static_load_share(ros):
     periods equals sim_core's static load share T_m / (N R_s) within 0.5 %."""
     from sim_core.dynamics.params import ReducerDynamics
     from sim_core.mesh.wear import nominal_mesh_load
-    from wear_reducer.msg_convert import mesh_forces_from_msg
-    from wear_reducer.topics import qos_profile
+    from wear_reducer.messages.convert import mesh_forces_from_msg
+    from wear_reducer.messages.topics import qos_profile
     from wear_reducer_interfaces.msg import MeshForces
 
     ctx, add = ros
@@ -118,9 +118,9 @@ def test_wear_grows_stiffness_falls_backlash_grows_and_reaches_sim_when_due(ros)
     block; sim_node applies the state of block b at period (b + 2) P exactly (lag 1)."""
     import rclpy
 
-    from wear_reducer.msg_convert import wear_state_from_msg
+    from wear_reducer.messages.convert import wear_state_from_msg
+    from wear_reducer.messages.topics import qos_profile
     from wear_reducer.sim_node import SimNode
-    from wear_reducer.topics import qos_profile
     from wear_reducer.wear_node import WearNode
     from wear_reducer_interfaces.msg import WearState
 
@@ -172,7 +172,7 @@ def test_live_verdict_against_ground_truth(ros, name):
     omega = point["omega_m"]
     an = add(AnalysisNode({"window_periods": 500, "estimate_every_periods": 500, "units": "1/T_ex"}, context=ctx))
     sub_msgs = []
-    from wear_reducer.topics import qos_profile
+    from wear_reducer.messages.topics import qos_profile
     from wear_reducer_interfaces.msg import LyapunovEstimate
 
     an.create_subscription(LyapunovEstimate, "/reducer/lyapunov", sub_msgs.append, qos_profile("reliable", 100))
@@ -225,8 +225,8 @@ def test_divergence_reports_error_and_stops(ros):
     import rclpy
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 
+    from wear_reducer.messages.topics import qos_profile
     from wear_reducer.sim_node import SimNode
-    from wear_reducer.topics import qos_profile
     from wear_reducer_interfaces.msg import ReducerState
 
     ctx, add = ros
@@ -254,8 +254,8 @@ def test_drive_line_node_carries_the_load_and_stops_at_its_deflection_bound(ros)
 
     from sim_core.dynamics.params import ReducerDynamics
     from sim_core.mesh.wear import nominal_mesh_load
-    from wear_reducer.msg_convert import mesh_forces_from_msg
-    from wear_reducer.topics import qos_profile
+    from wear_reducer.messages.convert import mesh_forces_from_msg
+    from wear_reducer.messages.topics import qos_profile
     from wear_reducer_interfaces.msg import MeshForces
 
     ctx, add = ros

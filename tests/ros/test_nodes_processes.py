@@ -48,8 +48,8 @@ def test_processes_topics_types_rates_and_restart(ros_env):
     import rclpy
     from rclpy.executors import MultiThreadedExecutor
 
-    from wear_reducer.msg_convert import reducer_state_from_msg
-    from wear_reducer.topics import TWIN_TOPICS, qos_profile
+    from wear_reducer.messages.convert import reducer_state_from_msg
+    from wear_reducer.messages.topics import TWIN_TOPICS, qos_profile
     from wear_reducer_interfaces.msg import LyapunovEstimate, MeshForces, ReducerState, WearState
 
     ctx = rclpy.context.Context()

@@ -38,9 +38,14 @@ def _feed_and_follow(r: InProcessRos, lookahead_s: float):
 
     from sim_core.dynamics.params import ReducerDynamics
     from sim_core.dynamics.scaling import scales
-    from wear_reducer.msg_convert import mesh_forces_from_msg, operating_point_to_msg, reducer_state_from_msg, seconds_from_stamp
+    from wear_reducer.messages.convert import (
+        mesh_forces_from_msg,
+        operating_point_to_msg,
+        reducer_state_from_msg,
+        seconds_from_stamp,
+    )
+    from wear_reducer.messages.topics import qos_profile
     from wear_reducer.sim_node import SimNode
-    from wear_reducer.topics import qos_profile
     from wear_reducer_interfaces.msg import MeshForces, OperatingPoint, ReducerState
 
     ctx, add = r.ctx, r.add

@@ -228,7 +228,7 @@ def test_sigkill_leaves_every_finished_chunk_recoverable(ros_env, tmp_path):
     from mcap.writer import MCAP0_MAGIC
     from mcap_ros2.decoder import DecoderFactory
 
-    from wear_reducer.mcap_sink import recover_mcap
+    from wear_reducer.recorder.mcap_sink import recover_mcap
 
     out = tmp_path / "killed"
     rec = start_recorder(ros_env, out, "--no-twin", "/reducer/mesh_forces:wear_reducer_interfaces/msg/MeshForces",

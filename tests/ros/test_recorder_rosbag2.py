@@ -72,7 +72,7 @@ def test_empty_topic_has_a_channel_metadata_record_and_diagnostics(ros_env, tmp_
     from rosbags.highlevel import AnyReader
     from std_msgs.msg import String
 
-    from wear_reducer.topics import keep_last
+    from wear_reducer.messages.topics import keep_last
 
     out = tmp_path / "run"
     peer = InProcess()
@@ -148,8 +148,8 @@ def test_split_files_repeat_every_channel_and_the_metadata_record(tmp_path):
     from rclpy.serialization import serialize_message
     from twin_samples import make_message
 
-    from wear_reducer.mcap_sink import ChannelInfo, McapSink
-    from wear_reducer.ros2msg import schema_text
+    from wear_reducer.messages.ros2msg import schema_text
+    from wear_reducer.recorder.mcap_sink import ChannelInfo, McapSink
 
     t_state = "wear_reducer_interfaces/msg/ReducerState"
     sink = McapSink(tmp_path / "b", max_duration=1.0)
@@ -179,7 +179,7 @@ def test_use_sim_time_log_times_are_the_simulated_clock(ros_env, tmp_path):
     from rosgraph_msgs.msg import Clock
     from std_msgs.msg import Header
 
-    from wear_reducer.topics import keep_last
+    from wear_reducer.messages.topics import keep_last
 
     out = tmp_path / "sim"
     peer = InProcess()
@@ -227,13 +227,13 @@ def test_use_sim_time_log_times_are_the_simulated_clock(ros_env, tmp_path):
     (last,) = [yaml.safe_load(r.metadata["serialized_metadata"]) for r in rosbag2_records(f)][-1:]
     assert last["starting_time"]["nanoseconds_since_epoch"] < 10**12  # simulated time, not wall time
     # the project's replay reads it too
-    from wear_reducer.replay import read_recording
+    from wear_reducer.recording.read import read_recording
 
     assert read_recording(out).channels["/rec_test/header"].type == "std_msgs/msg/Header"
 
 
 def test_replay_reads_a_recording_with_empty_channels(ros_env, tmp_path):
-    from wear_reducer.replay import decode_twin, read_recording
+    from wear_reducer.recording.read import decode_twin, read_recording
 
     out = tmp_path / "rp"
     rec = start_recorder(ros_env, out)

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from wear_reducer.recording_profile import (
+from wear_reducer.messages.recording_profile import (
     EventDetector,
     ProfileError,
     ProfileFilter,
@@ -129,7 +129,7 @@ def test_the_rule_is_per_message_index_so_state_and_forces_match():
 
 
 def test_uses_no_clock():
-    src = Path(__import__("wear_reducer.recording_profile", fromlist=["x"]).__file__).read_text()
+    src = Path(__import__("wear_reducer.messages.recording_profile", fromlist=["x"]).__file__).read_text()
     for word in ("import time", "monotonic", "datetime", "time.time"):
         assert word not in src
 
@@ -168,7 +168,7 @@ def test_settings_are_validated(kw, words):
 
 
 def test_recorder_config_names_the_bad_setting():
-    from wear_reducer.recorder_config import RecorderConfig, RecorderConfigError
+    from wear_reducer.recorder.config import RecorderConfig, RecorderConfigError
 
     RecorderConfig(profile="events").validate()
     with pytest.raises(RecorderConfigError, match=r"pre_trigger_s = 100.0 is invalid: allowed a number in \[0, 60\]"):
@@ -186,9 +186,9 @@ def _twin_args(*argv):
 
 
 def test_twin_profile_defaults_and_overrides():
-    from wear_reducer.recording_profile import DRIVE_CYCLE_PROFILE
-    from wear_reducer.scenarios import SCENARIOS, record_profile
-    from wear_reducer.twin_children import recorder_arguments, rerun_arguments
+    from wear_reducer.messages.recording_profile import DRIVE_CYCLE_PROFILE
+    from wear_reducer.orchestration.children import recorder_arguments, rerun_arguments
+    from wear_reducer.orchestration.scenarios import SCENARIOS, record_profile
 
     a = _twin_args()
     a.recorder_set = {}
@@ -217,7 +217,7 @@ def test_twin_profile_defaults_and_overrides():
 
 
 def test_twin_set_recorder_through_build_config():
-    from wear_reducer.scenarios import build_config
+    from wear_reducer.orchestration.scenarios import build_config
 
     cfg = build_config(_twin_args("--scenario", "steady", "--record-profile", "events",
                                   "--set", "recorder.post_trigger_s=0.05"))

@@ -1,4 +1,4 @@
-"""wear_reducer.replay on recordings it cannot fully read: a clear message, never a traceback.
+"""`wear-reducer replay` (wear_reducer.recording.cli) on recordings it cannot fully read: a clear message, never a traceback.
 
 Truncated file (cut by hand, and left by a SIGKILLed recorder): a partial report from the
 recovered chunks that says what was lost, exit status 1.  Empty file, a file that is not
@@ -24,7 +24,7 @@ HERE = Path(__file__).resolve().parent
 
 
 def replay_cli(env, *args, timeout=180):
-    r = subprocess.run([sys.executable, "-m", "wear_reducer.replay", *map(str, args)], env=env,
+    r = subprocess.run([sys.executable, "-m", "wear_reducer.recording.cli", *map(str, args)], env=env,
                        capture_output=True, text=True, timeout=timeout)
     assert no_traceback(r.stdout + r.stderr), r.stdout + r.stderr
     return r
@@ -38,7 +38,7 @@ def small_run(tmp_path_factory):
 
 
 def test_truncated_file_gives_a_partial_report_that_says_what_was_lost(small_run, tmp_path, ros_env):
-    from wear_reducer.replay import write_report
+    from wear_reducer.recording.report import write_report
 
     full = small_run["path"].read_bytes()
     cut = tmp_path / "cut" / "cut_0.mcap"
@@ -130,8 +130,8 @@ def test_empty_file_not_mcap_missing_and_foreign(tmp_path, ros_env):
     assert "not a ROS 2 cdr channel, skipped" in r.stderr
     assert not (tmp_path / "report").exists()
     # mcap_to_rrd says the same kind of thing.
-    from wear_reducer.replay import ReplayError
-    from wear_reducer.rerun_sink import mcap_to_rrd
+    from wear_reducer.recording.read import ReplayError
+    from wear_reducer.viewing.logger import mcap_to_rrd
 
     with pytest.raises(ReplayError, match=r"no twin topics .* /pose \(example.Pose, json\)"):
         mcap_to_rrd(foreign, tmp_path / "x.rrd")
@@ -153,7 +153,7 @@ def _lines(proc, sink):
 
 def test_replay_of_a_sigkilled_recording_says_what_was_lost(tmp_path, ros_env):
     """recorder_node killed with SIGKILL mid-run: replay recovers the finished chunks and names the loss."""
-    from wear_reducer.mcap_sink import recover_mcap
+    from wear_reducer.recorder.mcap_sink import recover_mcap
 
     out = tmp_path / "killed"
     rec = subprocess.Popen([sys.executable, "-m", "wear_reducer.recorder_node", "-o", str(out), "--no-twin",

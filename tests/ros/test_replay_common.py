@@ -57,7 +57,7 @@ def v_sp(t, p):
 
 def twin_messages(batches: int = 200, samples: int = 100, wear_every: int = 10):
     """(topic, log_time_ns, message) of a synthetic run, in publication order."""
-    from wear_reducer import msg_convert as mc
+    from wear_reducer.messages import convert as mc
 
     out = []
     p = np.arange(N_PLANETS)
@@ -106,8 +106,8 @@ def write_twin_recording(folder: Path, batches: int = 200, samples: int = 100, c
     """Write the synthetic run to folder/<name>_0.mcap; returns {"path", "counts", "messages"}."""
     from rclpy.serialization import serialize_message
 
-    from wear_reducer.mcap_sink import ChannelInfo, McapSink
-    from wear_reducer.ros2msg import schema_text
+    from wear_reducer.messages.ros2msg import schema_text
+    from wear_reducer.recorder.mcap_sink import ChannelInfo, McapSink
 
     sink = McapSink(folder, chunk_size=chunk_size)
     for topic, ty in TOPIC_TYPES.items():

@@ -49,7 +49,7 @@ EXPECTED = {
 
 @pytest.mark.parametrize("name", sorted(EXPECTED))
 def test_old_and_current_recordings_decode_to_the_pinned_values(name):
-    from wear_reducer.replay import decode_twin, read_recording
+    from wear_reducer.recording.read import decode_twin, read_recording
 
     exp = EXPECTED[name]
     rec = read_recording(FIXTURES / name)
@@ -75,7 +75,7 @@ def test_fast_reader_and_mcap_ros2_agree_on_every_bulk_message(name):
     from mcap.reader import make_reader
     from mcap_ros2.decoder import DecoderFactory
 
-    from wear_reducer.replay import fast_decoder
+    from wear_reducer.recording.decode import fast_decoder
 
     factory = DecoderFactory()
     n = 0
@@ -93,7 +93,7 @@ def test_fast_reader_and_mcap_ros2_agree_on_every_bulk_message(name):
 
 
 def test_current_recording_makes_a_complete_report(tmp_path):
-    from wear_reducer.replay import write_report
+    from wear_reducer.recording.report import write_report
 
     for name in EXPECTED:
         res = write_report(FIXTURES / name, tmp_path / name)
@@ -111,7 +111,7 @@ def test_verdict_fields_of_format3_and_their_defaults_in_older_recordings():
     (NaN interval, the class alone) instead of failing."""
     import math
 
-    from wear_reducer.replay import decode_twin, read_recording
+    from wear_reducer.recording.read import decode_twin, read_recording
 
     d = decode_twin(read_recording(FIXTURES / "format3"))
     live = d.lyapunov["/reducer/lyapunov"]

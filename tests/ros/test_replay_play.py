@@ -19,8 +19,8 @@ class RawCounter:
         import rclpy
         from rclpy.executors import SingleThreadedExecutor
 
-        from wear_reducer.ros2msg import import_message
-        from wear_reducer.topics import qos_profile
+        from wear_reducer.messages.ros2msg import import_message
+        from wear_reducer.messages.topics import qos_profile
 
         self.rclpy = rclpy
         self.ctx = rclpy.Context()
@@ -73,7 +73,7 @@ def test_play_republishes_every_message_to_a_subscriber(recording, ros_env, ros_
     assert expected["/reducer/poincare"] == 288 and expected["/reducer/wear_state"] == 3
     counter = RawCounter(ros_domain, TOPIC_TYPES)
     try:
-        r = subprocess.run([sys.executable, "-m", "wear_reducer.replay", str(recording["path"]), "--play",
+        r = subprocess.run([sys.executable, "-m", "wear_reducer.recording.cli", str(recording["path"]), "--play",
                             "--rate", rate, "--wait-subscribers", "30", "--json"],
                            env=ros_env, capture_output=True, text=True, timeout=120)
         assert r.returncode == 0, r.stdout + r.stderr
@@ -96,7 +96,7 @@ def test_play_only_the_topics_asked_for(recording, ros_env, ros_domain, tmp_path
     counter = RawCounter(ros_domain, {"/reducer/wear_state": TOPIC_TYPES["/reducer/wear_state"],
                                       "/reducer/lyapunov": TOPIC_TYPES["/reducer/lyapunov"]})
     try:
-        r = subprocess.run([sys.executable, "-m", "wear_reducer.replay", str(recording["path"]), "--play",
+        r = subprocess.run([sys.executable, "-m", "wear_reducer.recording.cli", str(recording["path"]), "--play",
                             "--rate", "0", "--topics", "/reducer/wear_state", "/reducer/lyapunov",
                             "--wait-subscribers", "30", "--out", str(tmp_path / "rep")],
                            env=ros_env, capture_output=True, text=True, timeout=120)

@@ -1,4 +1,4 @@
-"""wear_reducer.replay: the offline report of a recorded run (figures, report.md, numbers)."""
+"""`wear-reducer replay` (wear_reducer.recording.cli): the offline report of a recorded run (figures, report.md, numbers)."""
 
 from __future__ import annotations
 
@@ -17,7 +17,7 @@ FIGURES = {"time_histories.png", "poincare.png", "mle.png", "spectrum.png", "wea
 @pytest.fixture(scope="module")
 def run(tmp_path_factory):
     """A synthetic twin run (4 s, 2360 messages), written by McapSink, and its report."""
-    from wear_reducer.replay import write_report
+    from wear_reducer.recording.report import write_report
 
     d = tmp_path_factory.mktemp("replay")
     rec = write_twin_recording(d / "run")
@@ -104,7 +104,7 @@ def test_cli_main_register_and_process(run, tmp_path, ros_env):
     assert "| `/reducer/wear_state` |" in text and "wear.png" in text
     assert "time_histories.png" not in text  # no state/forces asked for
     # The console script's main, with --json, on the recording folder (default --out: <folder>/report).
-    r = subprocess.run([sys.executable, "-m", "wear_reducer.replay", str(rec["path"].parent), "--json",
+    r = subprocess.run([sys.executable, "-m", "wear_reducer.recording.cli", str(rec["path"].parent), "--json",
                         "--topics", "/reducer/wear_state"],
                        env=ros_env, capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
@@ -120,7 +120,15 @@ def test_fast_decoder_equals_mcap_ros2(run):
     from mcap.records import Schema
     from mcap_ros2.decoder import DecoderFactory
 
-    from wear_reducer.replay import T_FORCES, T_POINCARE, T_STATE, fast_decoder, forces_fields, poincare_fields, state_fields
+    from wear_reducer.recording.decode import fast_decoder
+    from wear_reducer.recording.fields import (
+        T_FORCES,
+        T_POINCARE,
+        T_STATE,
+        forces_fields,
+        poincare_fields,
+        state_fields,
+    )
 
     rec, _, _ = run
     factory = DecoderFactory()

@@ -24,16 +24,16 @@ def points_at_last(path, entity):
 
 
 def test_motion_share_after_each_window(tmp_path):
-    from wear_reducer.msg_convert import lyapunov_to_msg
+    from wear_reducer.messages.convert import lyapunov_to_msg
     from wear_reducer.recording.motion_map import CATEGORIES, CHANGING
-    from wear_reducer.rerun_sink import TwinRerunLogger, _close_recording, _recording
+    from wear_reducer.viewing.logger import TwinRerunLogger, close_recording, open_recording
     from wear_reducer_interfaces.msg import LyapunovEstimate
 
     T = "wear_reducer_interfaces/msg/LyapunovEstimate"
     assert LyapunovEstimate  # the type the sink dispatches on
-    from wear_reducer.msg_convert import operating_point_to_msg
+    from wear_reducer.messages.convert import operating_point_to_msg
 
-    rec = _recording(tmp_path / "share.rrd", None)
+    rec = open_recording(tmp_path / "share.rrd", None)
     log = TwinRerunLogger(rec)
     # the operating point: 100 rad/s and 20 N m to 2 s, then 200 rad/s and -30 N m from 2.5 s (PCHIP: flat on each)
     for t, w, q in ((0.0, 100.0, 20.0), (2.0, 100.0, 20.0), (2.5, 200.0, -30.0), (5.0, 200.0, -30.0)):
@@ -47,7 +47,7 @@ def test_motion_share_after_each_window(tmp_path):
                                                         window_motion_class=wm, verdict=verdict,
                                                         method="rosenstein+kantz"))
     log.flush()
-    _close_recording(rec)
+    close_recording(rec)
     t, v = scalar_column(tmp_path / "share.rrd", "/twin/motion_share")
     assert t.tolist() == [1_000_000_000, 2_000_000_000, 3_000_000_000, 4_000_000_000]
     col = {c: i for i, c in enumerate(CATEGORIES)}

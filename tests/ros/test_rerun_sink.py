@@ -49,7 +49,7 @@ def scalar_column(path, entity):
 
 @pytest.fixture(scope="module")
 def converted(tmp_path_factory):
-    from wear_reducer.rerun_sink import mcap_to_rrd
+    from wear_reducer.viewing.logger import mcap_to_rrd
 
     d = tmp_path_factory.mktemp("rrd")
     rec = write_twin_recording(d / "run")
@@ -105,7 +105,8 @@ def test_from_mcap_command_line(converted, tmp_path, ros_env):
 
 
 def test_grpc_url_must_be_loopback_and_a_sink_is_required():
-    from wear_reducer.rerun_sink import RerunSinkNode, check_grpc_url
+    from wear_reducer.rerun_sink import RerunSinkNode
+    from wear_reducer.viewing.logger import check_grpc_url
 
     assert check_grpc_url("rerun+http://127.0.0.1:9876/proxy")
     for bad in ("rerun+http://0.0.0.0:9876/proxy", "rerun+http://10.1.2.3:9876/proxy", "http//x"):

@@ -18,7 +18,7 @@ FIXTURE = Path(__file__).resolve().parents[1] / "fixtures" / "recordings" / "for
 
 
 def test_each_ending_is_one_outcome_with_its_exit_status():
-    from wear_reducer import run_outcome as ro
+    from wear_reducer.framework import run_outcome as ro
 
     running = {"status": "running", "sim_time_s": "3.7", "message": "running"}
     cases = [  # (ending, sim_node's last diagnostics, asked) -> (status, exit status, complete, text)
@@ -60,8 +60,8 @@ def test_the_report_reads_the_outcome_from_the_runs_summary(tmp_path):
     """A whole recording of a run that ended early: ``write_report`` on ``RUN/mcap`` finds
     RUN/summary.json, and its status line says "incomplete" with the span and the reason
     instead of "complete" (the files themselves are whole: ``complete`` stays true)."""
-    from wear_reducer import run_outcome as ro
-    from wear_reducer.replay import write_report
+    from wear_reducer.framework import run_outcome as ro
+    from wear_reducer.recording.report import write_report
 
     run = tmp_path / "run"
     shutil.copytree(FIXTURE, run / "mcap")
@@ -77,7 +77,7 @@ def test_the_report_reads_the_outcome_from_the_runs_summary(tmp_path):
 
 
 def test_summary_is_written_whole_or_not_at_all_and_the_sweep_removes_what_is_cut_short(tmp_path, monkeypatch):
-    from wear_reducer import run_outcome as ro
+    from wear_reducer.framework import run_outcome as ro
 
     path = tmp_path / "summary.json"
     ro.atomic_write_text(path, '{"old": 1}')
@@ -119,7 +119,7 @@ def test_summary_is_written_whole_or_not_at_all_and_the_sweep_removes_what_is_cu
 
 
 def test_a_recording_that_cannot_fit_is_refused_with_what_it_needs(tmp_path):
-    from wear_reducer import run_outcome as ro
+    from wear_reducer.framework import run_outcome as ro
 
     rate = ro.recording_rate(25000.0, 3, {"profile": "full", "decimation": 10})
     assert rate == 25000.0 * 8 * (13 + 7)  # state and forces of 3 planets

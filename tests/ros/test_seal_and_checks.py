@@ -1,5 +1,5 @@
 """Who may write the twin's inputs, and what even a trusted writer may say (issue #24 items
-1-3): the seal on the bytes (wear_reducer.seal), the WearState checks (wear_reducer.
+1-3): the seal on the bytes (wear_reducer.messages.seal), the WearState checks (wear_reducer.
 wear_checks), sim_node's operating-point bounds and its stall bound, in-process.
 """
 
@@ -13,7 +13,7 @@ from sim_node_helpers import InProcessRos, until
 
 
 def _state_msg(n=100):
-    from wear_reducer.msg_convert import reducer_state_to_msg
+    from wear_reducer.messages.convert import reducer_state_to_msg
 
     t = np.arange(n) * 1e-4
     a = np.random.default_rng(0).random((n, 3))
@@ -22,8 +22,8 @@ def _state_msg(n=100):
 
 
 def test_a_seal_binds_content_topic_and_key(ros_domain):
-    from wear_reducer.msg_convert import operating_point_to_msg
-    from wear_reducer.seal import Seal, new_key
+    from wear_reducer.messages.convert import operating_point_to_msg
+    from wear_reducer.messages.seal import Seal, new_key
 
     s, other = Seal(new_key()), Seal(new_key())
     for msg, topic in ((_state_msg(), "/reducer/state"), (operating_point_to_msg(1.0, 2.0, 3.0), "/reducer/operating_point")):
@@ -47,7 +47,7 @@ def test_a_seal_binds_content_topic_and_key(ros_domain):
 
 
 def test_a_lifecycle_token_is_bound_to_node_transition_and_order():
-    from wear_reducer.seal import Seal, new_key
+    from wear_reducer.messages.seal import Seal, new_key
 
     s = Seal(new_key())
     tok = s.token("sim_node", 3, 100)
@@ -69,7 +69,7 @@ def _wear(block, cycles=1e9, depth=1e-6, k=3e8, backlash=6e-6):
 
 
 def test_wear_states_are_checked_against_the_wear_nodes_sequence():
-    from wear_reducer.wear_checks import wear_state_problem
+    from wear_reducer.sim.wear_checks import wear_state_problem
 
     kw = dict(module_m=2.5e-3, healthy_means={"sun_planet": 3.2e8, "planet_ring": 3.5e8})
     last = _wear(1, cycles=1e9, depth=1e-6)
@@ -102,9 +102,9 @@ def test_sim_node_takes_only_samples_within_its_bounds_and_never_waits_for_ever(
 
     from sim_core.dynamics.params import ReducerDynamics
     from sim_core.dynamics.scaling import scales
-    from wear_reducer.msg_convert import operating_point_to_msg
+    from wear_reducer.messages.convert import operating_point_to_msg
+    from wear_reducer.messages.topics import qos_profile
     from wear_reducer.sim_node import SimNode
-    from wear_reducer.topics import qos_profile
     from wear_reducer_interfaces.msg import OperatingPoint
 
     w1 = 0.25 * scales(ReducerDynamics()).sun_speed_rad_s(1.0)
@@ -143,9 +143,9 @@ def test_the_wear_nodes_own_states_pass_from_healthy_to_fully_worn():
     sequence, from healthy to the wear story's 2e12 cycles."""
     from sim_core.mesh.excitation import planetary_excitation
     from sim_core.mesh.wear import WearParams, advance_wear, initial_wear_state
-    from wear_reducer.gear_set import gear_set
-    from wear_reducer.msg_convert import wear_state_from_msg, wear_state_to_msg
-    from wear_reducer.wear_checks import wear_state_problem
+    from wear_reducer.framework.gear_set import gear_set
+    from wear_reducer.messages.convert import wear_state_from_msg, wear_state_to_msg
+    from wear_reducer.sim.wear_checks import wear_state_problem
     from wear_reducer.wear_node import mesh_wear_fields
 
     pset = gear_set()

@@ -1,7 +1,7 @@
 """sim_node's services ~/pause, ~/reset and ~/step, in this process (own domain).
 
 The nodes spin as in a node process (a SingleThreadedExecutor, ``spin_once`` at a time,
-wear_reducer.runtime) and, for the step across wear blocks, also on the
+wear_reducer.framework.runtime) and, for the step across wear blocks, also on the
 MultiThreadedExecutor of test_nodes_inprocess.py: ~/step waits for the integration
 thread, which waits for wear_node's WearState, which the same executor delivers (no
 deadlock either way).  Verdicts are conditions on the data; deadlines only fail a hang.
@@ -33,7 +33,7 @@ class Probe:
         from rosgraph_msgs.msg import Clock
         from std_srvs.srv import SetBool, Trigger
 
-        from wear_reducer.topics import qos_profile
+        from wear_reducer.messages.topics import qos_profile
         from wear_reducer_interfaces.srv import Step
 
         self.node = add(rclpy.create_node("probe", context=ctx))
@@ -129,8 +129,8 @@ def test_step_while_paused_advances_exactly_n_periods_across_wear_blocks(ros):
     integration waits for each block's WearState right after its WearLoad): steps of 7 and
     120 periods end exactly at period 7 and 127; the second crosses the block boundaries at
     50 and 100, where it waits for the WearState of blocks 0 and 1 and applies them."""
-    from wear_reducer.msg_convert import reducer_state_from_msg
-    from wear_reducer.topics import qos_profile
+    from wear_reducer.messages.convert import reducer_state_from_msg
+    from wear_reducer.messages.topics import qos_profile
     from wear_reducer.wear_node import WearNode
     from wear_reducer_interfaces.msg import PoincareBatch
 
@@ -175,7 +175,7 @@ def _equilibrium_state(sim, dyn, op):
 
 def test_reset_returns_to_static_equilibrium_time_goes_on(ros):
     from sim_core.dynamics.params import OperatingPoint
-    from wear_reducer.gear_set import base_dynamics
+    from wear_reducer.framework.gear_set import base_dynamics
     from wear_reducer.sim_node import state_samples_now
 
     ctx, add = ros
@@ -210,7 +210,7 @@ def test_reset_returns_to_static_equilibrium_time_goes_on(ros):
 def _wear_message():
     from sim_core.dynamics.params import ReducerDynamics
     from sim_core.mesh.wear import advance_wear, initial_wear_state
-    from wear_reducer.msg_convert import wear_state_to_msg
+    from wear_reducer.messages.convert import wear_state_to_msg
     from wear_reducer.wear_node import mesh_wear_fields
 
     dyn = ReducerDynamics()
@@ -222,7 +222,7 @@ def test_reset_keeps_or_resets_wear_per_parameter(ros):
     from rclpy.parameter import Parameter
 
     from sim_core.dynamics.models.equilibrium import static_equilibrium
-    from wear_reducer.topics import qos_profile
+    from wear_reducer.messages.topics import qos_profile
     from wear_reducer_interfaces.msg import WearState
 
     ctx, add = ros

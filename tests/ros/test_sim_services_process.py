@@ -1,4 +1,4 @@
-"""sim_node's services against the node process itself (wear_reducer.runtime: a
+"""sim_node's services against the node process itself (wear_reducer.framework.runtime: a
 SingleThreadedExecutor spun with spin_once in the main thread), under a namespace, with
 wear_node as a process too: ~/step across wear blocks (the handshake between the two
 processes inside a step), ~/pause, ~/reset, and a clean SIGINT afterwards."""
@@ -19,7 +19,7 @@ def test_services_of_the_sim_node_process(ros_env):
     from rclpy.executors import SingleThreadedExecutor
     from std_srvs.srv import SetBool, Trigger
 
-    from wear_reducer.topics import namespace_args
+    from wear_reducer.messages.topics import namespace_args
     from wear_reducer_interfaces.srv import Step
 
     ctx = rclpy.context.Context()

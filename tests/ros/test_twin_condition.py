@@ -21,8 +21,8 @@ def test_condition_node_windows_are_the_monitors_on_the_recorded_sensors(tmp_pat
     from sim_core.monitoring.condition import ConditionSettings
     from sim_core.monitoring.condition_stream import ConditionMonitor
     from sim_core.monitoring.sensors import SensorSamples
-    from wear_reducer.msg_sensors import SENSOR_FIELDS
-    from wear_reducer.recording.decode import make_decoder
+    from wear_reducer.messages.decode import make_decoder
+    from wear_reducer.messages.sensors import SENSOR_FIELDS
     from wear_reducer.recording.read import decode_twin, read_recording
     from wear_reducer.recording.report import write_report
 
@@ -58,7 +58,7 @@ def test_condition_node_windows_are_the_monitors_on_the_recorded_sensors(tmp_pat
     assert ct["windows"] == len(d.condition) and ct["mesh_cycles"][1] > ct["mesh_cycles"][0]
     assert (run / "report" / "condition.png").is_file()
     assert "### Condition indicators against wear" in Path(rep["report"]).read_text()
-    from wear_reducer.rerun_sink import mcap_to_rrd  # and in Rerun: one row per window and indicator
+    from wear_reducer.viewing.logger import mcap_to_rrd  # and in Rerun: one row per window and indicator
 
     rows = mcap_to_rrd(run / "mcap", run / "twin.rrd")["rows"]
     assert rows.get("twin/condition/housing/fm4") == rows.get("twin/condition/housing/na4") == len(d.condition)

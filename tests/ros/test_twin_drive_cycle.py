@@ -22,7 +22,7 @@ def test_udds_start_followed_and_recorded(tmp_path, ros_env):
     from sim_node_helpers import run_twin
 
     from sim_core.vehicle.drive_cycle import DriveCycleSpec, run_drive_cycle
-    from wear_reducer.replay import decode_twin, read_recording
+    from wear_reducer.recording.read import decode_twin, read_recording
 
     run = run_twin(tmp_path, "dc", ["--scenario", "drive-cycle", "--sim-duration", "30", "--no-report"], ros_env)
     summary = json.loads((run / "summary.json").read_text())

@@ -2,7 +2,7 @@
 operating points, wear states, wear loads, reader progress and diagnostics, and calls the
 twin's services, during a short drive-cycle run.
 
-Before the run key (wear_reducer.seal) one forged OperatingPoint drove the reducer at
+Before the run key (wear_reducer.messages.seal) one forged OperatingPoint drove the reducer at
 160 rad/s where the cycle was at 97, a future-stamped one hung the run, a forged WearState
 with a 1 m backlash ended it "diverged" and one with NaN stiffness silently fell back to
 healthy meshes.  Now: the recording's physics is bit-equal to a clean run of the same
@@ -45,7 +45,7 @@ class Forger:
         self.genuine_wear = []
         from rosgraph_msgs.msg import Clock
 
-        from wear_reducer.topics import qos_profile
+        from wear_reducer.messages.topics import qos_profile
         from wear_reducer_interfaces.msg import OperatingPoint, WearState
 
         self.clock = 0.0
@@ -97,8 +97,8 @@ def forge(f: Forger) -> None:
     from rcl_interfaces.srv import SetParameters
     from std_srvs.srv import SetBool, Trigger
 
-    from wear_reducer.msg_convert import operating_point_to_msg, reader_progress_to_msg, wear_load_to_msg
-    from wear_reducer.topics import qos_profile
+    from wear_reducer.messages.convert import operating_point_to_msg, reader_progress_to_msg, wear_load_to_msg
+    from wear_reducer.messages.topics import qos_profile
     from wear_reducer_interfaces.msg import OperatingPoint, ReaderProgress, WearLoad, WearState
 
     # the run is under way (the wear node's starting state is in; HWFET's launch has begun)

@@ -35,7 +35,7 @@ import math
 def test_main_job_windows_against_their_ground_truth(tmp_path, ros_env):
     from sim_node_helpers import run_twin
 
-    from wear_reducer.replay import decode_twin, read_recording
+    from wear_reducer.recording.read import decode_twin, read_recording
 
     run = run_twin(tmp_path, "truth", ["--set", "sim_node.ground_truth_every_periods=1392",
                                        "--set", "sim_node.ground_truth_periods=2000", "--no-report"], ros_env, timeout=600)

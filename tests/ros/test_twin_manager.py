@@ -14,7 +14,7 @@ import pytest
 
 pytest.importorskip("lifecycle_msgs")
 
-from wear_reducer.twin_manager import Manager  # noqa: E402
+from wear_reducer.orchestration.manager import Manager  # noqa: E402
 
 
 class FakeFuture:

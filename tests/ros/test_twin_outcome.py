@@ -139,7 +139,7 @@ def test_a_killed_node_is_the_outcome_of_the_run_in_the_summary_the_report_and_t
     md = (run / "report" / "report.md").read_text()
     assert f"**Status: incomplete: {t:.3g} of 2 s, wear_node exited -9 (SIGKILL)**" in md
     assert "Status: complete" not in md
-    from wear_reducer.replay import decode_twin, read_recording
+    from wear_reducer.recording.read import decode_twin, read_recording
 
     rec = read_recording(run / "mcap")
     assert all(f.complete for f in rec.files)  # closed cleanly after the crash
@@ -238,7 +238,7 @@ def test_a_full_disk_is_refused_at_the_start_and_ends_a_run_cleanly(ros_env, tmp
     assert summary["recorder_restarts"] == 0
     assert not _leftovers(run), _leftovers(run)
     assert not (run / "twin.rrd").exists() and not (run / "report").exists()
-    from wear_reducer.mcap_sink import recover_mcap
+    from wear_reducer.recorder.mcap_sink import recover_mcap
 
     files = sorted((run / "mcap").glob("*.mcap"))
     assert len(files) == 1  # no second recorder started into the full disk

@@ -38,7 +38,7 @@ def _batches(run: Path) -> dict[str, list[tuple]]:
     """Every ReducerState / MeshForces message of a run as a tuple of its decoded fields (the
     CDR padding bytes are not deterministic, so bytes are not compared), in log order; other
     topics' messages as their header stamps."""
-    from wear_reducer.recording.decode import make_decoder
+    from wear_reducer.messages.decode import make_decoder
     from wear_reducer.recording.read import read_recording
 
     out: dict[str, list[tuple]] = {}
@@ -79,7 +79,7 @@ def runs(tmp_path_factory):
 
 
 def test_events_profile_keeps_whole_batches_in_order(runs):
-    from wear_reducer.replay import decode_twin, read_recording
+    from wear_reducer.recording.read import decode_twin, read_recording
 
     full_run, ev_run = runs
     full, ev = _batches(full_run), _batches(ev_run)

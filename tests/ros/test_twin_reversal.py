@@ -45,7 +45,7 @@ def test_reversal_test_estimates_the_clearance(tmp_path, ros_env):
     assert last.backlash_sum_high - last.backlash_sum_low < 0.3 * truth and last.reversals >= 8
     # offline, on the recorded sensors of the same window
     csv = tmp_path / "signals.csv"
-    r = subprocess.run([sys.executable, "-m", "wear_reducer.replay", str(run / "mcap"), "--export-sensors", str(csv)],
+    r = subprocess.run([sys.executable, "-m", "wear_reducer.recording.cli", str(run / "mcap"), "--export-sensors", str(csv)],
                        env=env, capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
     r = subprocess.run([sys.executable, "-m", "sim_core.cli", "estimate-wear", "--signals", str(csv), "--json"],
@@ -88,7 +88,7 @@ def test_a_held_worn_state_is_the_plant_from_the_start(tmp_path, ros_env):
     assert ob["last"]["truth_m"] == pytest.approx(truth) and abs(ob["last"]["error"]) < 0.10
     assert (run / "report" / "wear_estimate.png").is_file()
     assert "### Wear observer" in Path(rep["report"]).read_text()
-    from wear_reducer.rerun_sink import mcap_to_rrd  # and in Rerun: each observable estimate with the truth
+    from wear_reducer.viewing.logger import mcap_to_rrd  # and in Rerun: each observable estimate with the truth
 
     rows = mcap_to_rrd(run / "mcap", run / "twin.rrd")["rows"]
     n_obs = sum(e["observable"] for e in d.wear_estimate)

@@ -36,7 +36,7 @@ def twin(env, logs: Path, name: str, *extra, timeout=240):
 
 
 def load(run: Path):
-    from wear_reducer.replay import decode_twin, read_recording
+    from wear_reducer.recording.read import decode_twin, read_recording
 
     d = decode_twin(read_recording(run / "mcap"))
     summary = json.loads((run / "summary.json").read_text())
@@ -82,9 +82,9 @@ def twin_env():
     env["ROS_DOMAIN_ID"] = str(domain)
     env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     env["PYTHONUNBUFFERED"] = "1"
-    # the runs' key (wear_reducer.seal): the twin's nodes take lifecycle requests sealed with it
+    # the runs' key (wear_reducer.messages.seal): the twin's nodes take lifecycle requests sealed with it
     # only; the deactivation test holds it, as an operator's tool would
-    from wear_reducer.seal import ENV_KEY, new_key
+    from wear_reducer.messages.seal import ENV_KEY, new_key
 
     env[ENV_KEY] = new_key()
     return env
@@ -163,7 +163,7 @@ def _start(env, logs: Path, name: str, *extra):
 
 def _wait_recording(run: Path, sim_s: float, timeout: float = 90.0) -> None:
     """Until the recording holds more than sim_s of simulated time (read from the file)."""
-    from wear_reducer.mcap_sink import recover_mcap  # noqa: F401 - the module loads mcap
+    from wear_reducer.recorder.mcap_sink import recover_mcap  # noqa: F401 - the module loads mcap
 
     t0 = time.monotonic()
     while time.monotonic() - t0 < timeout:
@@ -196,7 +196,7 @@ def test_same_recording_with_every_node_deactivated_for_a_while(runs, twin_env, 
     (what an inactive reader holds is taken later, sim_node holds while inactive)."""
     from lifecycle_helpers import Client
 
-    from wear_reducer.seal import ENV_KEY, Seal
+    from wear_reducer.messages.seal import ENV_KEY, Seal
 
     seal = Seal(twin_env[ENV_KEY])
 
@@ -242,7 +242,7 @@ def test_ctrl_c_stops_within_a_second_closes_the_file_and_writes_the_report(twin
     assert clock.max() - t_int <= 1.0  # integration stopped within 1 s
     mcap = sorted((run / "mcap").glob("*.mcap"))
     assert mcap and all(f.stat().st_mtime - t_int <= 5.0 for f in mcap)  # file closed within 5 s
-    from wear_reducer.replay import read_recording
+    from wear_reducer.recording.read import read_recording
 
     rec = read_recording(run / "mcap")
     assert all(f.complete for f in rec.files)  # summary and indexes written: a clean close
@@ -264,7 +264,7 @@ def test_second_ctrl_c_skips_the_report(twin_env, tmp_path):
     assert p.returncode == 0, out[-2000:] + err[-2000:]
     assert "report skipped" in err
     assert not (run / "report" / "report.md").exists()
-    from wear_reducer.replay import read_recording
+    from wear_reducer.recording.read import read_recording
 
     assert all(f.complete for f in read_recording(run / "mcap").files)
     _quiet(err, "twin stderr")

@@ -1,7 +1,7 @@
 """``wear-reducer view`` as a person sees it: the served recording in a real (headless) browser.
 
 A small .rrd is made from the committed format-3 fixture (``rerun_sink.mcap_to_rrd``), served
-with :func:`wear_reducer.view.serve_rrd` on loopback, and opened in Debian's chromium driven by
+with :func:`wear_reducer.viewing.view.serve_rrd` on loopback, and opened in Debian's chromium driven by
 Playwright (no browser download: ``executable_path``) with software WebGL (SwiftShader) and
 ``&renderer=webgl``.  The page is screenshot every 2 s until every view of the twin's
 blueprint shows data in two screenshots in a row, or the deadline (150 s) passes.
@@ -99,7 +99,7 @@ def blueprint_rects(container: object, box: tuple[float, float, float, float]) -
 
 def view_rects() -> list[tuple[str, tuple[int, int, int, int]]]:
     """Pixel rectangles of the plot areas of the twin blueprint's views in the screenshot."""
-    from wear_reducer.rerun_sink import blueprint
+    from wear_reducer.viewing.logger import blueprint
 
     w, h = WINDOW
     rects = blueprint_rects(blueprint().root_container, (0.0, TOP_BAR_PX, float(w), float(h - TIME_PANEL_PX)))
@@ -131,7 +131,7 @@ def _short(fractions: dict[str, float]) -> dict[str, float]:
 
 @pytest.fixture(scope="module")
 def small_rrd(tmp_path_factory):
-    from wear_reducer.rerun_sink import mcap_to_rrd
+    from wear_reducer.viewing.logger import mcap_to_rrd
 
     out = tmp_path_factory.mktemp("view") / "twin.rrd"
     conv = mcap_to_rrd(FIXTURE / "mcap_0.mcap", out)
@@ -161,7 +161,7 @@ def test_blueprint_layout_covers_the_viewport():
 
 def test_served_recording_shows_data_in_every_view(small_rrd):
     exe, sync_api = _need_browser()
-    from wear_reducer.view import serve_rrd, viewer_url
+    from wear_reducer.viewing.view import serve_rrd, viewer_url
 
     ARTIFACTS.mkdir(parents=True, exist_ok=True)
     rects = view_rects()
@@ -203,7 +203,7 @@ def test_served_recording_shows_data_in_every_view(small_rrd):
 def test_view_command_prints_the_url_and_stops_cleanly_on_sigint(ros_env, small_rrd):
     import urllib.request
 
-    proc = subprocess.Popen([sys.executable, "-m", "wear_reducer.view", str(FIXTURE / "mcap_0.mcap"), "--port", "0",
+    proc = subprocess.Popen([sys.executable, "-m", "wear_reducer.viewing.view", str(FIXTURE / "mcap_0.mcap"), "--port", "0",
                              "--grpc-port", "0"], env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         lines = []

@@ -45,7 +45,7 @@ def state_arrays(i: int, samples: int) -> dict:
 
 
 def make_message(kind: str, i: int, samples: int):
-    from wear_reducer import msg_convert as mc
+    from wear_reducer.messages import convert as mc
 
     if kind == "state":
         a = state_arrays(i, samples)
@@ -92,7 +92,7 @@ def main(argv=None) -> int:
     import rclpy
     from rclpy.duration import Duration
 
-    from wear_reducer.topics import qos_profile
+    from wear_reducer.messages.topics import qos_profile
 
     ap = argparse.ArgumentParser()
     ap.add_argument("--count", type=int, required=True)

@@ -32,7 +32,7 @@ setup(
             "analysis_node = wear_reducer.analysis_node:main",
             "twin = wear_reducer.twin:main",
             "rerun_sink = wear_reducer.rerun_sink:main",
-            "replay = wear_reducer.replay:main",
+            "replay = wear_reducer.recording.cli:main",
             "drive_cycle_node = wear_reducer.drive_cycle_node:main",
             "wear_observer_node = wear_reducer.wear_observer_node:main",
             "condition_node = wear_reducer.condition_node:main",

@@ -7,7 +7,7 @@
     output: "logs/recording"      # output folder; files <folder>/<name>_<i>.mcap
     topics: [""]                  # extra topics (string array), "/name" or "/name:pkg/msg/Type"; [""] = none
                                   # (a params file has no typed empty list: [] is rejected, [""] means empty)
-    twin: true                    # record every topic of the twin (wear_reducer.topics.TWIN_TOPICS)
+    twin: true                    # record every topic of the twin (wear_reducer.messages.topics.TWIN_TOPICS)
     all_topics: false             # also record every other topic that appears
     max_bytes: 0                  # split when a file reaches this size [B]; 0 = never; else [65536, 1099511627776]
     max_duration: 0.0             # split after this many seconds of recording [s]; 0 = never; else [1, 1e7]

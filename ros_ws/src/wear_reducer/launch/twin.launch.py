@@ -6,7 +6,7 @@
 
 Starts what ``wear-reducer twin --layout processes`` starts: the recorder (unless
 ``record:=false``) on ``RUN_DIR/mcap``, wear_node, analysis_node and sim_node with the
-parameters that ``wear_reducer.scenarios.build_config`` and ``wire`` give the scenario (the
+parameters that ``wear_reducer.orchestration.scenarios.build_config`` and ``wire`` give the scenario (the
 functions the twin calls), and with ``rerun:=true`` the Rerun sink on ``RUN_DIR/twin.rrd``.
 When sim_node exits (the end of the scenario's simulated time) the launch
 shuts down and the recorder closes its file on the SIGINT.  What only the twin's own
@@ -14,7 +14,7 @@ process does: the progress display, restarting a dead recorder, the report and t
 at the end (afterwards: ``wear-reducer replay RUN_DIR/mcap``).
 
 ``namespace`` moves the nodes and their topics (relative names: ``/NS/reducer/...``) and
-remaps /clock and /diagnostics into it (``wear_reducer.topics.namespace_remappings``), as
+remaps /clock and /diagnostics into it (``wear_reducer.messages.topics.namespace_remappings``), as
 ``wear-reducer twin --namespace NS`` does: two twins can share a ROS domain.
 
 launch and launch_ros are imported inside the functions, so that the node table can be
@@ -27,7 +27,7 @@ import os
 import time
 
 PACKAGE = "wear_reducer"
-# (executable, node name): wear_reducer.twin.PROCESS_NODES, RECORDER, RERUN_SINK
+# (executable, node name): wear_reducer.orchestration.children.PROCESS_NODES, RECORDER, RERUN_SINK
 NODES = (("wear_node", "wear_node"), ("analysis_node", "analysis_node"), ("sim_node", "sim_node"))
 RECORDER = ("recorder_node", "recorder")
 RERUN_SINK = ("rerun_sink", "rerun_sink")
@@ -64,9 +64,10 @@ def twin_nodes(scenario: str = "wear-story", record: bool = True, namespace: str
     namespace, parameters (a dict), arguments (a list), remappings."""
     import argparse
 
-    from wear_reducer.scenarios import SCENARIOS, build_config, wire
-    from wear_reducer.topics import namespace_remappings
-    from wear_reducer.twin import NODE_COMMON_PARAMS, add_arguments, recorder_arguments, rerun_arguments
+    from wear_reducer.messages.topics import namespace_remappings
+    from wear_reducer.orchestration.children import NODE_COMMON_PARAMS, recorder_arguments, rerun_arguments
+    from wear_reducer.orchestration.scenarios import SCENARIOS, build_config, wire
+    from wear_reducer.twin import add_arguments
 
     if scenario not in SCENARIOS:
         raise ValueError(f"scenario:={scenario} is invalid: allowed {', '.join(sorted(SCENARIOS))}")

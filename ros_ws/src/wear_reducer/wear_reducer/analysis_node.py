@@ -41,7 +41,7 @@ no more messages until the estimator has caught up, so that, as a gated reader o
 the machine's speed; "skip" drops the new window and counts it
 (``windows_skipped_behind``), for live use where the twin must never wait for it.
 
-A managed node (:mod:`wear_reducer.managed`): its compiled code is loaded at start,
+A managed node (:mod:`wear_reducer.framework.managed`): its compiled code is loaded at start,
 configure builds the estimator, activate starts taking messages.  While inactive, what arrives is held (not
 counted as taken, so a sim_node that waits for this node holds within its in-flight window)
 and an estimate finished meanwhile is held too (a lifecycle publisher would drop it); both
@@ -57,17 +57,17 @@ from collections import deque
 
 import numpy as np
 
-from wear_reducer.managed import AUTOSTART, ManagedNode
-from wear_reducer.params import Param
-from wear_reducer.runtime import Worker, run_node
-from wear_reducer.seal import admit
-from wear_reducer.topics import rel as topic_name
+from wear_reducer.framework.managed import AUTOSTART, ManagedNode
+from wear_reducer.framework.params import Param
+from wear_reducer.framework.runtime import Worker, run_node
+from wear_reducer.messages.seal import admit
+from wear_reducer.messages.topics import TOPIC_LYAPUNOV, TOPIC_OPERATING_POINT, TOPIC_POINCARE, TOPIC_STATE
+from wear_reducer.messages.topics import rel as topic_name
 
 __all__ = ["AnalysisNode", "PARAMS", "SIGNALS", "main"]
 
 NODE_NAME = "analysis_node"
 SIGNALS = ("sun_planet_displacement", "planet_ring_displacement", "sun_planet_velocity", "planet_ring_velocity")
-T_STATE, T_POINCARE, T_OPERATING_POINT = "/reducer/state", "/reducer/poincare", "/reducer/operating_point"
 # the coordinates of a Poincare point, in order (then the shafts' twists and twist rates)
 _POINT_FIELDS = ("sun_planet_displacement", "sun_planet_velocity", "planet_ring_displacement", "planet_ring_velocity")
 # each displacement signal's time derivative in the same message (the velocities have none there)
@@ -134,9 +134,9 @@ class AnalysisNode(ManagedNode):
         self.autostart()
 
     def _configure(self, cfg: dict) -> None:
-        from wear_reducer.flow import ProgressReporter, subscriptions_matched
-        from wear_reducer.recording.decode import live_decoder
-        from wear_reducer.topics import qos_profile
+        from wear_reducer.framework.flow import ProgressReporter, subscriptions_matched
+        from wear_reducer.messages.decode import live_decoder
+        from wear_reducer.messages.topics import qos_profile
         from wear_reducer_interfaces.msg import LyapunovEstimate, OperatingPoint, PoincareBatch, ReducerState
 
         self._cfg = cfg
@@ -158,35 +158,35 @@ class AnalysisNode(ManagedNode):
         self._op_ended = False
         self.last_error: str | None = None
         self.on_state_hook = None  # called with (msg) after each state message (benchmarks)
-        self.counts = {T_STATE: 0, T_POINCARE: 0}
+        self.counts = {TOPIC_STATE: 0, TOPIC_POINCARE: 0}
         if cfg["operating_point_input"]:
-            self.counts[T_OPERATING_POINT] = 0
+            self.counts[TOPIC_OPERATING_POINT] = 0
         from sim_core.analysis.verdict import VerdictFilter
 
         self.verdicts = VerdictFilter(self._cfg["confirm_windows"])
-        from wear_reducer.seal import guard, sealed_publisher, sealed_subscription
+        from wear_reducer.messages.seal import guard, sealed_publisher, sealed_subscription
 
-        self.seal, self.rejected = guard(self)  # the run key (wear_reducer.seal)
-        self.pub = sealed_publisher(self, self.create_lifecycle_publisher(LyapunovEstimate, topic_name("/reducer/lyapunov"),
-                                                                          qos_profile("reliable", 100)), "/reducer/lyapunov")
-        # Raw subscriptions read with numpy (wear_reducer.recording.decode.fast_decoder): rclpy's
+        self.seal, self.rejected = guard(self)  # the run key (wear_reducer.messages.seal)
+        self.pub = sealed_publisher(self, self.create_lifecycle_publisher(LyapunovEstimate, topic_name(TOPIC_LYAPUNOV),
+                                                                          qos_profile("reliable", 100)), TOPIC_LYAPUNOV)
+        # Raw subscriptions read with numpy (wear_reducer.messages.decode.fast_decoder): rclpy's
         # deserialisation of every float64[] element of ~80 kB messages was most of this
         # node's time.
         self._dec_state = live_decoder("wear_reducer_interfaces/msg/ReducerState", ReducerState)
         self._dec_poincare = live_decoder("wear_reducer_interfaces/msg/PoincareBatch", PoincareBatch)
-        subs = [self.create_subscription(ReducerState, topic_name(T_STATE), self._on_state_raw, qos_profile("reliable", 1000),
+        subs = [self.create_subscription(ReducerState, topic_name(TOPIC_STATE), self._on_state_raw, qos_profile("reliable", 1000),
                                          raw=True),
-                self.create_subscription(PoincareBatch, topic_name(T_POINCARE), self._on_poincare_raw,
+                self.create_subscription(PoincareBatch, topic_name(TOPIC_POINCARE), self._on_poincare_raw,
                                          qos_profile("reliable", 1000), raw=True)]
         if cfg["operating_point_input"]:
-            subs.append(sealed_subscription(self, OperatingPoint, T_OPERATING_POINT, self._on_operating_point_msg,
+            subs.append(sealed_subscription(self, OperatingPoint, TOPIC_OPERATING_POINT, self._on_operating_point_msg,
                                             qos_profile("latched", 1000)))
         self.progress = ProgressReporter(
             self, self.counts,
             lambda: self.active and subscriptions_matched(subs) and
             self.pub.get_subscription_count() >= self._cfg["ready_subscribers"])
         self._worker = Worker("analysis_node-estimator", self._estimate_window, self._warn)
-        from wear_reducer.diagnostics import WARN, NodeDiagnostics
+        from wear_reducer.framework.diagnostics import WARN, NodeDiagnostics
 
         self.diagnostics = NodeDiagnostics(self, "analysis", self._diagnostic_values,
                                            lambda: (WARN, self.last_error) if self.last_error else self.rejected.health())
@@ -261,25 +261,25 @@ class AnalysisNode(ManagedNode):
 
     # -- inputs --------------------------------------------------------------------------
     def _on_state_raw(self, data: bytes, replay: bool = False) -> None:
-        if not replay and (not admit(self, data, T_STATE) or self._hold(self._on_state_raw, data)):
+        if not replay and (not admit(self, data, TOPIC_STATE) or self._hold(self._on_state_raw, data)):
             return
         self._on_state(self._dec_state(data))
 
     def _on_poincare_raw(self, data: bytes, replay: bool = False) -> None:
-        if not replay and (not admit(self, data, T_POINCARE) or self._hold(self._on_poincare_raw, data)):
+        if not replay and (not admit(self, data, TOPIC_POINCARE) or self._hold(self._on_poincare_raw, data)):
             return
         self._on_poincare(self._dec_poincare(data))
 
     def _on_operating_point_msg(self, msg, replay: bool = False) -> None:
         if not replay and self._hold(self._on_operating_point_msg, msg):
             return
-        from wear_reducer.msg_convert import MessageLayoutError, operating_point_from_msg
+        from wear_reducer.messages.convert import MessageLayoutError, operating_point_from_msg
 
-        self.counts[T_OPERATING_POINT] += 1
+        self.counts[TOPIC_OPERATING_POINT] += 1
         try:
             d = operating_point_from_msg(msg)
         except MessageLayoutError as exc:
-            self.rejected.count(T_OPERATING_POINT, f"undecodable: {exc}")
+            self.rejected.count(TOPIC_OPERATING_POINT, f"undecodable: {exc}")
             return
         with self._lock:
             ts, ws, qs = self._op
@@ -292,7 +292,7 @@ class AnalysisNode(ManagedNode):
                 qs.append(d["motor_torque"])
                 self._op_ended = bool(d["last"])
         if stale:  # as sim_node's ScheduleBuffer: only increasing stamps, nothing after the last
-            self.rejected.count(T_OPERATING_POINT, "a sample after the one flagged last" if self._op_ended else
+            self.rejected.count(TOPIC_OPERATING_POINT, "a sample after the one flagged last" if self._op_ended else
                                 f"stamp {d['stamp']:.9g} s not after the last sample's {ts[-1]:.9g} s")
             return
         self._dispatch()
@@ -308,7 +308,7 @@ class AnalysisNode(ManagedNode):
     def _on_state(self, msg) -> None:
         n, N = int(msg.num_samples), int(msg.num_planets)
         vals = getattr(msg, self._cfg["signal"])
-        self.counts[T_STATE] += 1
+        self.counts[TOPIC_STATE] += 1
         if n == 0 or N == 0 or len(msg.time) != n or len(vals) != n * N:
             return
         t = np.array(msg.time, dtype=np.float64)
@@ -340,9 +340,9 @@ class AnalysisNode(ManagedNode):
             hook(msg)
 
     def _on_poincare(self, msg) -> None:
-        from wear_reducer.msg_convert import poincare_batch_from_msg
+        from wear_reducer.messages.convert import poincare_batch_from_msg
 
-        self.counts[T_POINCARE] += 1
+        self.counts[TOPIC_POINCARE] += 1
         try:
             d = poincare_batch_from_msg(msg)
         except ValueError:
@@ -484,7 +484,7 @@ class AnalysisNode(ManagedNode):
         (both model-free exponents with their interval, the verdict on the window's Poincare
         points) and the hysteresis of sim_core.analysis.verdict.VerdictFilter."""
         from sim_core.analysis.live import published_exponent, samples_per_period_error, window_verdict
-        from wear_reducer.msg_convert import lyapunov_to_msg
+        from wear_reducer.messages.convert import lyapunov_to_msg
 
         if "changing" in w:
             return self._publish_changing(w)
@@ -537,7 +537,7 @@ class AnalysisNode(ManagedNode):
         """A window whose operating point changes: class unknown, verdict operating-point-changing,
         no estimate; the hysteresis starts again (the class before belongs to another operating point)."""
         from sim_core.analysis.live import changing_verdict
-        from wear_reducer.msg_convert import lyapunov_to_msg
+        from wear_reducer.messages.convert import lyapunov_to_msg
 
         opw = w["changing"]
         v = changing_verdict(opw.reason)

@@ -21,14 +21,14 @@ from typing import Any
 
 from rclpy.node import Node
 
-from wear_reducer.params import Param, ParamError, declare
-from wear_reducer.runtime import run_node
-from wear_reducer.topics import rel as topic_name
+from wear_reducer.framework.params import Param, ParamError, declare
+from wear_reducer.framework.runtime import run_node
+from wear_reducer.messages.topics import TOPIC_CONDITION, TOPIC_SENSORS
+from wear_reducer.messages.topics import rel as topic_name
 
 __all__ = ["ConditionNode", "PARAMS", "main", "condition_to_msg"]
 
 NODE_NAME = "condition_node"
-T_SENSORS, T_CONDITION = "/reducer/sensors", "/reducer/condition"
 
 PARAMS = (
     Param("signals", "str", "housing", "comma-separated signals: 'housing' (the ring transducer: sim_node "
@@ -54,7 +54,7 @@ PARAMS = (
 
 def condition_to_msg(rec: Any, settings: Any, frame_id: str = "") -> Any:
     """ConditionIndicators message of a sim_core.monitoring.condition_stream.ConditionRecord."""
-    from wear_reducer.msg_convert import stamp_from_seconds
+    from wear_reducer.messages.convert import stamp_from_seconds
     from wear_reducer_interfaces.msg import ConditionIndicators
 
     m = ConditionIndicators()
@@ -79,8 +79,8 @@ class ConditionNode(Node):
         super().__init__(node_name, **kw)
         from sim_core.monitoring.condition import ConditionSettings
         from sim_core.monitoring.condition_stream import ConditionMonitor
-        from wear_reducer.flow import sensor_reader
-        from wear_reducer.topics import qos_profile
+        from wear_reducer.framework.flow import sensor_reader
+        from wear_reducer.messages.topics import qos_profile
         from wear_reducer_interfaces.msg import ConditionIndicators, SensorSamples
 
         cfg = declare(self, PARAMS, overrides)
@@ -96,17 +96,17 @@ class ConditionNode(Node):
             raise ParamError(str(exc)) from None
         self.published = 0
         self.errors = 0
-        from wear_reducer.seal import sealed_publisher, sealed_subscription
+        from wear_reducer.messages.seal import sealed_publisher, sealed_subscription
 
-        self.pub = sealed_publisher(self, self.create_publisher(ConditionIndicators, topic_name(T_CONDITION),
-                                                                qos_profile("latched", 1000)), T_CONDITION)
-        sub = sealed_subscription(self, SensorSamples, T_SENSORS, self._on_sensors, qos_profile("reliable", 1000))
+        self.pub = sealed_publisher(self, self.create_publisher(ConditionIndicators, topic_name(TOPIC_CONDITION),
+                                                                qos_profile("latched", 1000)), TOPIC_CONDITION)
+        sub = sealed_subscription(self, SensorSamples, TOPIC_SENSORS, self._on_sensors, qos_profile("reliable", 1000))
         self.counts, self.margin, self.diagnostics, self.progress = sensor_reader(
-            self, sub, T_SENSORS, self.pub, "condition", lambda: {"published": self.published}, cfg["ready_subscribers"])
+            self, sub, TOPIC_SENSORS, self.pub, "condition", lambda: {"published": self.published}, cfg["ready_subscribers"])
 
     def _on_sensors(self, msg: Any) -> None:
-        from wear_reducer.msg_convert import MessageLayoutError
-        from wear_reducer.msg_sensors import sensor_samples_from_msg
+        from wear_reducer.messages.convert import MessageLayoutError
+        from wear_reducer.messages.sensors import sensor_samples_from_msg
 
         try:
             s = sensor_samples_from_msg(msg)
@@ -120,7 +120,7 @@ class ConditionNode(Node):
                 self.get_logger().warning(f"sensor samples not used: {exc}")
             return
         finally:
-            self.counts[T_SENSORS] += 1
+            self.counts[TOPIC_SENSORS] += 1
         for r in recs:
             self.pub.publish(condition_to_msg(r, self.settings))
             self.published += 1

@@ -21,50 +21,15 @@ from typing import Any
 
 from rclpy.node import Node
 
-from wear_reducer.params import Param, ParamError, declare
-from wear_reducer.runtime import run_node
-from wear_reducer.topics import rel as topic_name
+from wear_reducer.framework.params import ParamError, declare
+from wear_reducer.framework.runtime import run_node
+from wear_reducer.messages.topics import TOPIC_CLOCK, TOPIC_OPERATING_POINT
+from wear_reducer.messages.topics import rel as topic_name
+from wear_reducer.sim.drive_cycle_source import PARAMS, reversal_trace
 
-__all__ = ["DriveCycleNode", "PARAMS", "main"]
+__all__ = ["DriveCycleNode", "main"]
 
 NODE_NAME = "drive_cycle_node"
-T_OP = "/reducer/operating_point"
-
-PARAMS = (
-    Param("vehicle", "str", "zoe", "vehicle: zoe, leaf, bolt, model3 or a FASTSim vehicle name", read_only=True),
-    Param("cycle", "str", "udds", "drive cycle: udds, hwfet or a CSV file (docs/drive-cycle.md)", read_only=True),
-    Param("repeat", "int", 1, "times the cycle is driven back to back", 1, 1000, "1", read_only=True),
-    Param("start_time_s", "float", 0.0, "simulation time of the trace's start", 0.0, 1e9, "s", zero_ok=True,
-          read_only=True),
-    Param("lookahead_s", "float", 5.0, "simulation time the samples are published ahead of /clock", 0.5, 1e6, "s",
-          read_only=True),
-    Param("test_amplitude_nm", "float", 20.0, "cycle reversal-test: the motor's alternating torque amplitude", 0.01,
-          1e4, "N m", read_only=True),
-    Param("test_frequency_hz", "float", 0.5, "cycle reversal-test: its frequency", 0.001, 100.0, "Hz", read_only=True),
-    Param("test_cycles", "int", 8, "cycle reversal-test: its count", 1, 100000, "1", read_only=True),
-    Param("test_lead_s", "float", 0.5, "cycle reversal-test: rest before it", 0.0, 60.0, "s", zero_ok=True,
-          read_only=True),
-)
-
-
-def reversal_trace(cfg: dict) -> Any:
-    """The active reversal test (sim_core.monitoring.active_reversal.ReversalTest of the test_* parameters) as
-    the samples the node publishes: motor speed 0, A sin(2 pi f t) after the lead, no demand."""
-    from types import SimpleNamespace
-
-    import numpy as np
-
-    from sim_core.monitoring.active_reversal import ReversalTest
-    from sim_core.validate import ParameterError
-
-    try:
-        test = ReversalTest(cfg["test_amplitude_nm"], cfg["test_frequency_hz"], cfg["test_cycles"], cfg["test_lead_s"])
-    except ParameterError as exc:
-        raise ParamError(str(exc)) from None
-    t, w, T = test.samples()
-    return SimpleNamespace(time_s=t, motor_speed_rad_s=w, motor_torque_nm=T, vehicle_speed_m_s=np.full(t.size, np.nan),
-                           duration_s=test.duration_s)
-
 
 class DriveCycleNode(Node):
     """Publishes a drive cycle's operating point on simulation time."""
@@ -74,7 +39,7 @@ class DriveCycleNode(Node):
         from rosgraph_msgs.msg import Clock
 
         from sim_core.vehicle.drive_cycle import DriveCycleSpec, run_drive_cycle
-        from wear_reducer.topics import qos_profile
+        from wear_reducer.messages.topics import qos_profile
         from wear_reducer_interfaces.msg import OperatingPoint
 
         cfg = declare(self, PARAMS, overrides)
@@ -87,11 +52,11 @@ class DriveCycleNode(Node):
             except ValueError as exc:
                 raise ParamError(str(exc)) from None
             self.trace = run_drive_cycle(spec)
-        from wear_reducer.seal import sealed_publisher
+        from wear_reducer.messages.seal import sealed_publisher
 
-        self.pub = sealed_publisher(self, self.create_publisher(OperatingPoint, topic_name(T_OP),
-                                                                qos_profile("latched", 1000)), T_OP)
-        self.create_subscription(Clock, "/clock", self._on_clock, qos_profile("reliable", 10))
+        self.pub = sealed_publisher(self, self.create_publisher(OperatingPoint, topic_name(TOPIC_OPERATING_POINT),
+                                                                qos_profile("latched", 1000)), TOPIC_OPERATING_POINT)
+        self.create_subscription(Clock, TOPIC_CLOCK, self._on_clock, qos_profile("reliable", 10))
         self.sent = 0
         self.sim_time = 0.0
         self._publish_until(0.0)
@@ -101,13 +66,13 @@ class DriveCycleNode(Node):
         return len(self.trace.time_s)
 
     def _on_clock(self, msg: Any) -> None:
-        from wear_reducer.msg_convert import seconds_from_stamp
+        from wear_reducer.messages.convert import seconds_from_stamp
 
         self.sim_time = seconds_from_stamp(msg.clock)
         self._publish_until(self.sim_time)
 
     def _publish_until(self, now_s: float) -> None:
-        from wear_reducer.msg_convert import operating_point_to_msg
+        from wear_reducer.messages.convert import operating_point_to_msg
 
         tr = self.trace
         t0 = self._cfg["start_time_s"]

@@ -26,7 +26,7 @@ chunk:
   sim_core from the state at every ``ground_truth_every_periods``-th period;
 * ``/diagnostics`` every ``diagnostics_period_s`` of wall time (for people).
 
-Start-up and back-pressure (:mod:`wear_reducer.flow`): nothing is integrated before every
+Start-up and back-pressure (:mod:`wear_reducer.framework.flow`): nothing is integrated before every
 node named in ``wait_for`` reports ready and this node's publishers are matched to it; the
 node never runs more than ``max_in_flight`` messages per topic ahead of any of them.  At
 ``duration_s`` it waits (at most ``finish_timeout_s``) until they have taken everything,
@@ -44,7 +44,7 @@ so that WearState and reader-progress messages keep arriving while an answer wai
   ``periods`` excitation periods (published as in a run, wear handshake included) and
   answers with the time, the period index and the state at the end.
 
-A managed (lifecycle) node (:mod:`wear_reducer.managed`): configure builds the model,
+A managed (lifecycle) node (:mod:`wear_reducer.framework.managed`): configure builds the model,
 activate starts or resumes the integration, deactivate holds it at a chunk boundary (as
 paused); ``autostart`` (default true) does configure and activate at start.
 
@@ -61,30 +61,41 @@ import time
 from types import SimpleNamespace
 from typing import Any
 
-import numpy as np
-
 from sim_core.dynamics.stepper import model_change
 from sim_core.dynamics.stream import publish_decimation
 from sim_core.mesh.phase_load import FlankLoadBlock
-from wear_reducer.gear_set import base_dynamics, deflection_limit_m, dynamics_from_wear_message, reducer_model
-from wear_reducer.params import ParamError
-from wear_reducer.runtime import run_node, wall_timer
-from wear_reducer.seal import guard, sealed_publisher, sealed_subscription
-from wear_reducer.sim_input import SimInput
-from wear_reducer.sim_lifecycle import SimLifecycle
-from wear_reducer.sim_reports import SimReports
-from wear_reducer.sim_services import SimServices
-from wear_reducer.topics import rel as topic_name
+from wear_reducer.framework.gear_set import (
+    base_dynamics,
+    deflection_limit_m,
+    dynamics_from_wear_message,
+    reducer_model,
+)
+from wear_reducer.framework.params import ParamError
+from wear_reducer.framework.runtime import run_node, wall_timer
+from wear_reducer.messages.seal import guard, sealed_publisher, sealed_subscription
+from wear_reducer.messages.topics import (
+    TOPIC_CLOCK,
+    TOPIC_DIAGNOSTICS,
+    TOPIC_FORCES,
+    TOPIC_POINCARE,
+    TOPIC_SENSORS,
+    TOPIC_STATE,
+    TOPIC_TRUTH,
+    TOPIC_WEAR_LOAD,
+    TOPIC_WEAR_STATE,
+)
+from wear_reducer.messages.topics import rel as topic_name
+from wear_reducer.sim.input import SimInput
+from wear_reducer.sim.lifecycle import SimLifecycle
+from wear_reducer.sim.loop import SimLoop
+from wear_reducer.sim.reports import SimReports
+from wear_reducer.sim.services import SimServices
 
-__all__ = ["SimNode", "PARAMS", "main", "base_dynamics", "dynamics_from_wear_message", "state_samples_now"]
+__all__ = ["SimNode", "PARAMS", "main", "base_dynamics", "dynamics_from_wear_message"]
 
 NODE_NAME = "sim_node"
 
-from wear_reducer.sim_params import PARAMS  # noqa: E402  (the node's parameter specs, re-exported)
-
-T_STATE, T_FORCES, T_POINCARE = "/reducer/state", "/reducer/mesh_forces", "/reducer/poincare"
-T_CLOCK, T_LOAD, T_TRUTH = "/clock", "/reducer/wear_load", "/reducer/lyapunov_ground_truth"
-T_SENSORS, T_WEAR = "/reducer/sensors", "/reducer/wear_state"
+from wear_reducer.sim.params import PARAMS  # noqa: E402  (the node's parameter specs, re-exported)
 
 
 def _operating_point(cfg: dict, dyn, speed_from: str):
@@ -98,29 +109,13 @@ def _operating_point(cfg: dict, dyn, speed_from: str):
     return OperatingPoint(om, cfg["motor_torque_nm"], cfg["wheel_torque_nm"])
 
 
-def state_samples_now(st, y=None):
-    """The Stepper's state ``y`` (default its current one) at its current phase and time as
-    one :class:`sim_core.dynamics.stream.StateSamples` sample, converted as the chunks are."""
-    from sim_core.dynamics.stream import state_samples_si
-
-    y = st.y if y is None else y
-    S = st.series(np.asarray(y, dtype=float)[None, :], np.array([st.k], dtype=np.int64))
-    N = st.dyn.pset.n_planets
-
-    def planets(a):  # the symmetric model's planets move alike
-        return np.repeat(a, N, axis=1) if a.shape[1] == 1 and N > 1 else np.ascontiguousarray(a)
-
-    return state_samples_si(np.array([st.time_s]), planets(S.x_sp), planets(S.v_sp), planets(S.x_rp),
-                            planets(S.v_rp), S.x_ms, S.v_ms, S.x_cw, S.v_cw, st.scales)
-
-
-from wear_reducer.managed import AUTOSTART, ManagedNode  # noqa: E402  (the docstring and pure helpers above need no ROS)
+from wear_reducer.framework.managed import AUTOSTART, ManagedNode  # noqa: E402  (the docstring and pure helpers above need no ROS)
 
 PARAMS = (*PARAMS, AUTOSTART)
 
 
-class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
-    """The simulation node, a managed (lifecycle) node (:mod:`wear_reducer.managed`):
+class SimNode(SimLoop, SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
+    """The simulation node, a managed (lifecycle) node (:mod:`wear_reducer.framework.managed`):
     configure builds the model, the publishers and the services; activate starts (or
     resumes) the integration; deactivate holds it at a chunk boundary (the state is kept:
     the same as paused); cleanup stops the integration thread.  ``overrides``: parameter
@@ -153,8 +148,8 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
         from sim_core.dynamics.params import IntegrationSettings
         from sim_core.dynamics.stepper import Stepper
         from sim_core.mesh.excitation import planetary_excitation
-        from wear_reducer.flow import FlowGate
-        from wear_reducer.topics import qos_profile
+        from wear_reducer.framework.flow import FlowGate
+        from wear_reducer.messages.topics import qos_profile
         from wear_reducer_interfaces.msg import LyapunovEstimate, MeshForces, PoincareBatch, ReducerState, WearLoad, WearState
 
         self._speed_from = "rpm" if cfg["motor_speed_rpm"] > 0 else "omega_m"
@@ -193,7 +188,7 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
 
         depth = max(1000, 4 * cfg["max_in_flight"])
         rel = qos_profile("reliable", depth)
-        # the run's key seals what the node publishes and checks what it takes (wear_reducer.seal)
+        # the run's key seals what the node publishes and checks what it takes (wear_reducer.messages.seal)
         self.seal, self.rejected = guard(self)
         self._module_m = base.pset.sun.module_m  # the set has one module (coaxial standard gears)
 
@@ -202,17 +197,17 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
         def pub(kind, name, qos):
             return sealed_publisher(self, self.create_lifecycle_publisher(kind, topic_name(name), qos), name)
 
-        self.pub_clock = self.create_lifecycle_publisher(Clock, T_CLOCK, rel)
-        self.pub_state = pub(ReducerState, T_STATE, rel)
-        self.pub_forces = pub(MeshForces, T_FORCES, rel)
-        self.pub_poincare = pub(PoincareBatch, T_POINCARE, rel)
-        self.pub_load = pub(WearLoad, T_LOAD, rel)
-        self.pub_truth = pub(LyapunovEstimate, T_TRUTH, qos_profile("reliable", 100))
+        self.pub_clock = self.create_lifecycle_publisher(Clock, TOPIC_CLOCK, rel)
+        self.pub_state = pub(ReducerState, TOPIC_STATE, rel)
+        self.pub_forces = pub(MeshForces, TOPIC_FORCES, rel)
+        self.pub_poincare = pub(PoincareBatch, TOPIC_POINCARE, rel)
+        self.pub_load = pub(WearLoad, TOPIC_WEAR_LOAD, rel)
+        self.pub_truth = pub(LyapunovEstimate, TOPIC_TRUTH, qos_profile("reliable", 100))
         # /diagnostics for people, also while inactive; latched: a reader that joins late (the
         # twin's monitor, after a short run) still gets the last report
-        self.pub_diag = sealed_publisher(self, self.create_publisher(DiagnosticArray, "/diagnostics",
-                                                                     qos_profile("latched", 1)), "/diagnostics")
-        sealed_subscription(self, WearState, T_WEAR, self._on_wear, qos_profile("latched", 100))
+        self.pub_diag = sealed_publisher(self, self.create_publisher(DiagnosticArray, TOPIC_DIAGNOSTICS,
+                                                                     qos_profile("latched", 1)), TOPIC_DIAGNOSTICS)
+        sealed_subscription(self, WearState, TOPIC_WEAR_STATE, self._on_wear, qos_profile("latched", 100))
         self.sensors = None  # sim_core.monitoring.sensors.SensorBank with sensor_rate_hz > 0
         if cfg["housing_sensor"] and cfg["sensor_rate_hz"] <= 0:
             raise ParamError("housing_sensor = true needs the sensors: allowed with sensor_rate_hz > 0")
@@ -230,13 +225,14 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
                                     anti_alias_hz=fc) if cfg["housing_sensor"] else None
             self.sensors = SensorBank(SensorSpec(sample_rate_hz=cfg["sensor_rate_hz"], seed=cfg["sensor_seed"],
                                                  housing=housing))
-            self.pub_sensors = pub(SensorSamples, T_SENSORS, rel)
-        self.published = {T_STATE: 0, T_FORCES: 0, T_POINCARE: 0, T_LOAD: 0, T_CLOCK: 0, T_TRUTH: 0, T_SENSORS: 0}
+            self.pub_sensors = pub(SensorSamples, TOPIC_SENSORS, rel)
+        self.published = dict.fromkeys((TOPIC_STATE, TOPIC_FORCES, TOPIC_POINCARE, TOPIC_WEAR_LOAD, TOPIC_CLOCK, TOPIC_TRUTH,
+                                        TOPIC_SENSORS), 0)
         readers = [r.strip() for r in cfg["wait_for"].split(",") if r.strip()]
-        pubs = {T_STATE: self.pub_state, T_FORCES: self.pub_forces, T_POINCARE: self.pub_poincare,
-                T_LOAD: self.pub_load, T_CLOCK: self.pub_clock, T_TRUTH: self.pub_truth}
+        pubs = {TOPIC_STATE: self.pub_state, TOPIC_FORCES: self.pub_forces, TOPIC_POINCARE: self.pub_poincare,
+                TOPIC_WEAR_LOAD: self.pub_load, TOPIC_CLOCK: self.pub_clock, TOPIC_TRUTH: self.pub_truth}
         if self.sensors is not None:
-            pubs[T_SENSORS] = self.pub_sensors
+            pubs[TOPIC_SENSORS] = self.pub_sensors
         self.gate = FlowGate(self, readers, pubs, self.published, cfg["max_in_flight"])
 
         self._Clock = Clock
@@ -314,12 +310,12 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
     def _on_wear(self, msg) -> None:
         """A WearState, held for its block once it passes wear_checks (else rejected and
         counted): before the start only as the starting state (a running wear node's newest)."""
-        from wear_reducer.msg_convert import MessageLayoutError, wear_state_from_msg
+        from wear_reducer.messages.convert import MessageLayoutError, wear_state_from_msg
 
         try:
             d = wear_state_from_msg(msg)
         except (MessageLayoutError, ValueError) as exc:
-            self.rejected.count(T_WEAR, f"undecodable: {exc}")
+            self.rejected.count(TOPIC_WEAR_STATE, f"undecodable: {exc}")
             return
         with self._lock:
             started = self._started
@@ -336,12 +332,12 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
                 if self._cfg["wear_block_periods"] == 0:
                     self._wear_live = d
         if why:
-            self.rejected.count(T_WEAR, why)
+            self.rejected.count(TOPIC_WEAR_STATE, why)
 
     def _wear_problem(self, d: dict, started: bool) -> str:
         """wear_checks.wear_state_problem against this run's sequence (before the start: only
         the content, the state a running wear node has reached being the one to start from)."""
-        from wear_reducer.wear_checks import wear_state_problem
+        from wear_reducer.sim.wear_checks import wear_state_problem
 
         why = wear_state_problem(d, blocks_published=self.wear_blocks if started else None,
                                  held=self._wear_in if started else {},
@@ -396,239 +392,6 @@ class SimNode(SimLifecycle, SimServices, SimReports, SimInput, ManagedNode):
             t.join(timeout=10)
         self._answer_pending("the node is closing")
 
-    def _wait(self, what: str, blocked, timeout: float | None = None) -> bool:
-        """Wait while ``blocked()`` returns a non-empty reason; False on stop or timeout, and
-        (but the start) when the node is deactivated: nothing has been done yet then.  Without
-        a ``timeout`` of its own a wait is bounded by stall_timeout_s (wall time): past it
-        the run ends "stalled" with what it waited for, at ERROR (nothing waits for ever)."""
-        t0 = time.monotonic()
-        since = None  # blocked from then on: what wait_wall_s counts (not the checks' own work)
-        stall = self._cfg["stall_timeout_s"] if timeout is None else None
-        try:
-            while True:
-                why = blocked()
-                if not why:
-                    return True
-                now = time.monotonic()
-                since = now if since is None else since
-                self.waiting = f"{what}: {why}"
-                if self._stop.is_set() or (what != "start" and not self._active.is_set()):
-                    return False
-                if timeout is not None and now - t0 > timeout:
-                    return False
-                if stall is not None and now - since > stall:
-                    self._fail(f"stalled: waiting for {why} since t = {self.stepper.time_s:.9g} s (stall_timeout_s = "
-                               f"{stall:g} s of wall time)", status="stalled")
-                    return False
-                self.gate.changed.wait(0.005)
-                self.gate.changed.clear()
-        finally:
-            self.wait_wall_s[what] = self.wait_wall_s.get(what, 0.0) + (time.monotonic() - since if since else 0.0)
-            self.check_wall_s[what] = self.check_wall_s.get(what, 0.0) + time.monotonic() - t0
-            self.waiting = ""
-
-    def _run(self) -> None:
-        try:
-            self._run_integration()
-        finally:  # a request that came in as the thread ended (start time-out, stop) gets its answer
-            self._answer_pending("the integration thread has stopped", ended=True)
-            self.write_report()
-
-    def _run_integration(self) -> None:
-        self.status = "waiting for readers"
-        if not self._wait("start", lambda: ", ".join(self.gate.not_ready()), self._cfg["start_timeout_s"]):
-            if not self._stop.is_set():
-                self.error = f"readers not ready after {self._cfg['start_timeout_s']:g} s: " + \
-                    ", ".join(self.gate.not_ready())
-                self.status = "failed"
-                self.get_logger().error(self.error)
-                self.publish_diagnostics()
-            return
-        self._rtf_window = [time.perf_counter(), self.stepper.time_s]
-        while not self._stop.is_set():
-            if self._requests:
-                with self._chunk_lock:
-                    self._serve_requests()
-                continue
-            cfg = self._cfg
-            active = self._active.is_set()
-            if self.error is not None or cfg["paused"] or self.finished.is_set() or not active:
-                self.status = self._end_status if self.error else ("finished" if self.finished.is_set() else
-                                                                   "paused" if active else "inactive")
-                self._throttle_ref = None
-                self._wake.wait(0.02)
-                self._wake.clear()
-                continue
-            with self._chunk_lock:
-                if not self._active.is_set():
-                    continue
-                self.status = "running"
-                n = self._chunk()
-                if n == 0:
-                    self._finish()
-            if n > 0:
-                self._throttle()
-
-    def _chunk(self, cap: int | None = None) -> int:
-        """Integrate and publish one chunk (at most ``cap`` periods); its periods, 0 when
-        duration_s is reached, -1 when nothing was integrated (stop, divergence)."""
-        from sim_core.dynamics.divergence import DivergenceError
-
-        try:
-            follow = self._cfg["operating_point_input"]
-            periods = self._next_chunk_periods(cap)
-            if periods == 0 or (follow and self._input_finished()):
-                return 0
-            if not self._before_chunk():
-                return -1
-            chunk = self._advance_input(periods, self.decimation) if follow else \
-                self.stepper.advance_periods(periods, self.decimation)
-            if chunk is None:  # a wait for operating-point samples given up
-                return -1
-        except DivergenceError as exc:
-            self._fail(f"divergence: {exc}")
-            return -1
-        except Exception as exc:  # noqa: BLE001 - report, do not publish garbage
-            self._fail(f"integration failed: {type(exc).__name__}: {exc}")
-            return -1
-        self._publish(chunk)
-        self._after_chunk(chunk)
-        if chunk.peak_mesh_deflection_m > self._deflection_limit_m:  # published: it happened; then stop
-            self._fail(f"deflection bound: a mesh deflection of {chunk.peak_mesh_deflection_m * 1e6:.4g} um in "
-                       f"{chunk.start_s:.6g}-{chunk.end_s:.6g} s exceeds the {self._deflection_limit_m * 1e6:.4g} um "
-                       f"of deflection_limit = {self._cfg['deflection_limit']:g} x the static deflection")
-            return -1
-        return max(chunk.periods, 1)  # a standstill chunk has none but took time
-
-    def _fail(self, why: str, status: str = "diverged") -> None:
-        """End the integration: ``status`` "diverged" (the physics left its bounds) or
-        "stalled" (a wait past stall_timeout_s); the node keeps answering."""
-        self.error = why
-        self._end_status = status
-        self.status = status
-        self.get_logger().error(f"{self.error}; integration stopped")
-        self.publish_diagnostics()
-
-    def _next_chunk_periods(self, cap: int | None = None) -> int:
-        """Periods of the next chunk: chunk_periods (at most ``cap``), cut at the next wear-block
-        boundary and at duration_s (0 when the duration is reached)."""
-        cfg = self._cfg
-        st = self.stepper
-        n = cfg["chunk_periods"] if cap is None else min(cfg["chunk_periods"], cap)
-        B = cfg["wear_block_periods"]
-        if B:
-            n = min(n, B - st.periods_total % B)
-        dur = cfg["duration_s"]
-        if dur > 0:
-            T = 1.0 / self.mesh_frequency_hz
-            left = math.ceil((dur - st.time_s) / T - 1e-9)
-            n = min(n, max(0, left))
-        return n
-
-    def _before_chunk(self) -> bool:
-        """At a chunk boundary: back-pressure, parameter changes, the wear due now."""
-        if not self._wait("readers", lambda: ", ".join(self.gate.behind())):
-            return False
-        B, lag = self._cfg["wear_block_periods"], self._cfg["wear_lag_blocks"]
-        p = self.stepper.periods_total
-        if B and not self._started:
-            # The first chunk runs on the wear node's state (its initial_cycles, or the wear a
-            # running node has accumulated), not on the healthy reducer: a held worn state at
-            # standstill, where no block ever ends, is the reversal test's plant.
-            if not self._wait("wear", lambda: "" if self._wear_start is not None else "the starting WearState"):
-                return False
-            with self._lock:
-                self._started = True
-                start, self._wear_start = self._wear_start, None
-                self._wear_in.clear()  # a running node's earlier blocks are not this run's
-            self.start_wear_cycles = float(start["mesh_cycles"])
-            if start["mesh_cycles"] > 0:  # a healthy start keeps the base model (bit for bit)
-                self._wear = start
-                self._rebuild(self._cfg, self._speed_from)
-        due = p // B - 1 - lag if B and p % B == 0 and p // B >= 1 + lag else None
-        if due is not None and self.wear_log and self.wear_log[-1][0] == p:
-            due = None  # applied at this period already (standstill chunks pass no period)
-        # every wait first: a wait given up (stop, deactivation) leaves nothing half done
-        if due is not None and not self._wait("wear", lambda: "" if due in self._wear_in else
-                                              f"WearState of block {due}"):
-            return False
-        with self._lock:
-            cfg, self._pending_cfg = self._pending_cfg, None
-            speed_from = self._speed_from
-            live, self._wear_live = self._wear_live, None
-            if due is not None:
-                self._wear = self._wear_in.pop(due)
-                for k in [k for k in self._wear_in if k < due]:
-                    del self._wear_in[k]
-        changed = cfg is not None
-        if due is not None:
-            self.wear_applied += 1
-            self.wear_log.append((p, due))
-            changed = True
-        elif not B and live is not None:
-            self._wear = live
-            self.wear_applied += 1
-            changed = True
-        if changed:
-            self._rebuild(cfg or self._cfg, speed_from, wear_only=cfg is None)
-        return True
-
-    def _after_chunk(self, chunk) -> None:
-        cfg = self._cfg
-        st = self.stepper
-        B = cfg["wear_block_periods"]
-        if B and chunk.periods:  # a standstill chunk passes no period: no wear block ends in it
-            acc = self._block_force
-            acc[0] += chunk.mean_sun_planet_force_n * chunk.periods
-            acc[1] += chunk.mean_planet_ring_force_n * chunk.periods
-            acc[2] += chunk.periods
-            # every chunk's bins are the steps_per_period phases, weighted per mesh cycle (Stepper._assemble)
-            self._block_flank.add(chunk.sun_planet_flank_load_sum_n, chunk.planet_ring_flank_load_sum_n,
-                                  chunk.flank_load_count)
-            if st.periods_total % B == 0:
-                from wear_reducer.msg_convert import wear_load_to_msg
-
-                b = st.periods_total // B - 1
-                self.wear_blocks += 1  # first: the answer may come before publish returns
-                self.pub_load.publish(wear_load_to_msg(b, self._block_start_s, chunk.end_s, float(acc[2]),
-                                                       acc[0] / acc[2], acc[1] / acc[2],
-                                                       flank_loads=self._block_flank.means()))
-                self.published[T_LOAD] += 1
-                self._block_force = [0.0, 0.0, 0]
-                self._block_flank = FlankLoadBlock()
-                self._block_start_s = chunk.end_s
-        g = cfg["ground_truth_every_periods"]
-        if g and st.periods_total // g != (st.periods_total - chunk.periods) // g:
-            self._ground_truth(chunk)
-
-    def _finish(self) -> None:
-        """duration_s reached: wait until the gated readers have everything, then finished."""
-        done = self._wait("readers", lambda: ", ".join(self.gate.caught_up()), self._cfg["finish_timeout_s"])
-        if not done and not self._active.is_set() and not self._stop.is_set():
-            return  # deactivated meanwhile: finished once active again and the readers have it all
-        self.finished.set()
-        self.status = "finished"
-        self.publish_diagnostics()
-
-    def _throttle(self) -> None:
-        rtf = self._cfg["real_time_factor"]
-        now = time.perf_counter()
-        t = self.stepper.time_s
-        w0, s0 = self._rtf_window
-        if now - w0 >= 0.5:
-            self.real_time_factor = (t - s0) / (now - w0)
-            self._rtf_window = [now, t]
-        if rtf <= 0:
-            return
-        if self._throttle_ref is None:
-            self._throttle_ref = (now, t)
-            return
-        wr, sr = self._throttle_ref
-        lag = (t - sr) / rtf - (now - wr)
-        if lag > 0:
-            self._stop.wait(min(lag, 1.0))
-        elif lag < -1.0:  # far behind (slower than the target): do not try to catch up
-            self._throttle_ref = (now, t)
 
 
 def main(argv=None) -> int:

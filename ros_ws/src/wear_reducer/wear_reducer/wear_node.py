@@ -14,7 +14,7 @@ joiner gets the recent states).  sim_node applies it at the simulated time it is
 the wear history does not depend on how fast either node runs.  A block index that goes
 backwards (sim_node restarted) starts a new epoch; the wear already accumulated is kept.
 The initial (or healthy) state is published when the node is activated, with block index -1
-(a managed node: :mod:`wear_reducer.managed`; configure builds the wear model, activate
+(a managed node: :mod:`wear_reducer.framework.managed`; configure builds the wear model, activate
 publishes the latched state and takes WearLoads; while inactive the WearLoads that arrive
 are held, not counted as taken, and answered at the next activation, so sim_node, which
 waits for them, holds instead of missing one).
@@ -35,17 +35,17 @@ from typing import Any
 
 import numpy as np
 
-from wear_reducer.gear_set import gear_set
-from wear_reducer.managed import AUTOSTART, ManagedNode
-from wear_reducer.params import Param, ParamError
-from wear_reducer.runtime import run_node
-from wear_reducer.seal import guard, sealed_publisher, sealed_subscription
-from wear_reducer.topics import rel as topic_name
+from wear_reducer.framework.gear_set import gear_set
+from wear_reducer.framework.managed import AUTOSTART, ManagedNode
+from wear_reducer.framework.params import Param, ParamError
+from wear_reducer.framework.runtime import run_node
+from wear_reducer.messages.seal import guard, sealed_publisher, sealed_subscription
+from wear_reducer.messages.topics import TOPIC_WEAR_LOAD, TOPIC_WEAR_STATE
+from wear_reducer.messages.topics import rel as topic_name
 
 __all__ = ["WearNode", "PARAMS", "main", "mesh_wear_fields"]
 
 NODE_NAME = "wear_node"
-T_LOAD = "/reducer/wear_load"
 
 PARAMS = (
     Param("wear_acceleration", "float", 1e6, "wear acceleration factor: worn mesh cycles per simulated mesh cycle",
@@ -75,7 +75,7 @@ PARAMS = (
 
 def mesh_wear_fields(pset: Any, state: Any, n_harmonics: int = 10, base_backlash_m: float = 5e-6,
                      flanks: bool = True) -> list[dict]:
-    """The MeshWear entries (keyword dicts of :func:`wear_reducer.msg_convert.mesh_wear_to_msg`)
+    """The MeshWear entries (keyword dicts of :func:`wear_reducer.messages.convert.mesh_wear_to_msg`)
     of a sim_core WearState: the wear summary, the worn TVMS of
     :func:`sim_core.mesh.excitation.planetary_excitation` (healthy at 0 cycles), the backlash of
     :func:`sim_core.mesh.backlash.worn_backlash` and, with ``flanks``, the per-flank series of
@@ -121,8 +121,8 @@ class WearNode(ManagedNode):
 
     def _configure(self, cfg: dict) -> None:
         from sim_core.mesh.wear import advance_wear, initial_wear_state
-        from wear_reducer.flow import ProgressReporter, subscriptions_matched
-        from wear_reducer.topics import qos_profile
+        from wear_reducer.framework.flow import ProgressReporter, subscriptions_matched
+        from wear_reducer.messages.topics import qos_profile
         from wear_reducer_interfaces.msg import WearLoad, WearState
 
         self._cfg = cfg
@@ -140,24 +140,24 @@ class WearNode(ManagedNode):
         self.updates = 0
         self.last_load_n = float("nan")
         self.load_source = "nominal"
-        self.counts = {T_LOAD: 0}
+        self.counts = {TOPIC_WEAR_LOAD: 0}
         self._held = []
         self._initial_published = False
-        self.seal, self.rejected = guard(self)  # the run key (wear_reducer.seal)
-        self.pub = sealed_publisher(self, self.create_lifecycle_publisher(WearState, topic_name("/reducer/wear_state"),
+        self.seal, self.rejected = guard(self)  # the run key (wear_reducer.messages.seal)
+        self.pub = sealed_publisher(self, self.create_lifecycle_publisher(WearState, topic_name(TOPIC_WEAR_STATE),
                                                                           qos_profile("latched", 16)),
-                                    "/reducer/wear_state")
-        sub = sealed_subscription(self, WearLoad, T_LOAD, self._on_load, qos_profile("reliable", 1000))
+                                    TOPIC_WEAR_STATE)
+        sub = sealed_subscription(self, WearLoad, TOPIC_WEAR_LOAD, self._on_load, qos_profile("reliable", 1000))
         self.progress = ProgressReporter(
             self, self.counts,
             lambda: self.active and subscriptions_matched([sub]) and
             self.pub.get_subscription_count() >= self._cfg["ready_subscribers"])
-        from wear_reducer.diagnostics import NodeDiagnostics
+        from wear_reducer.framework.diagnostics import NodeDiagnostics
 
         self.diagnostics = NodeDiagnostics(self, "wear", lambda: {
             "sim_time_s": f"{self.sim_time:.9g}", "block_index": self.block_index, "updates": self.updates,
             "mesh_cycles": f"{self.state.mesh_cycles:.6g}", "load_source": self.load_source,
-            "last_load_n": f"{self.last_load_n:.6g}", "loads_received": self.counts[T_LOAD],
+            "last_load_n": f"{self.last_load_n:.6g}", "loads_received": self.counts[TOPIC_WEAR_LOAD],
             **self.rejected.values()},
             self.rejected.health)
 
@@ -211,7 +211,7 @@ class WearNode(ManagedNode):
         return nominal_mesh_load(self.pset, cfg["sun_torque_nm"]), "nominal"
 
     def _on_load(self, msg) -> None:
-        from wear_reducer.msg_convert import MessageLayoutError, wear_load_from_msg
+        from wear_reducer.messages.convert import MessageLayoutError, wear_load_from_msg
 
         if not self.active:  # held (not taken) until the next activation
             self._held.append(msg)
@@ -219,13 +219,13 @@ class WearNode(ManagedNode):
         try:
             d = wear_load_from_msg(msg)
         except MessageLayoutError as exc:
-            self.rejected.count(T_LOAD, f"undecodable: {exc}")
+            self.rejected.count(TOPIC_WEAR_LOAD, f"undecodable: {exc}")
             return
         why = self.load_problem(d)
         if why:
-            self.rejected.count(T_LOAD, why)
+            self.rejected.count(TOPIC_WEAR_LOAD, why)
             return
-        self.counts[T_LOAD] += 1
+        self.counts[TOPIC_WEAR_LOAD] += 1
         self.update(d["block_index"], d["mesh_cycles"], d["mean_sun_planet_force"], d["end_time"], d["flank_loads"])
 
     def load_problem(self, d: dict) -> str:
@@ -281,7 +281,7 @@ class WearNode(ManagedNode):
         self.publish_state()
 
     def wear_message(self):
-        from wear_reducer.msg_convert import wear_state_to_msg
+        from wear_reducer.messages.convert import wear_state_to_msg
 
         st = self.state
         cfg = self._cfg

@@ -20,14 +20,14 @@ from typing import Any
 
 from rclpy.node import Node
 
-from wear_reducer.params import Param, declare
-from wear_reducer.runtime import run_node
-from wear_reducer.topics import rel as topic_name
+from wear_reducer.framework.params import Param, declare
+from wear_reducer.framework.runtime import run_node
+from wear_reducer.messages.topics import TOPIC_SENSORS, TOPIC_WEAR_ESTIMATE
+from wear_reducer.messages.topics import rel as topic_name
 
 __all__ = ["WearObserverNode", "PARAMS", "main"]
 
 NODE_NAME = "wear_observer_node"
-T_SENSORS, T_ESTIMATE = "/reducer/sensors", "/reducer/wear_estimate"
 
 PARAMS = (
     Param("window_s", "float", 60.0, "simulation time of sensor samples each estimate uses (the latest)", 0.1, 1e6,
@@ -49,8 +49,8 @@ class WearObserverNode(Node):
     def __init__(self, overrides: dict | None = None, node_name: str = NODE_NAME, **kw: Any):
         super().__init__(node_name, **kw)
         from sim_core.monitoring.observer import ObserverSettings
-        from wear_reducer.flow import sensor_reader
-        from wear_reducer.topics import qos_profile
+        from wear_reducer.framework.flow import sensor_reader
+        from wear_reducer.messages.topics import qos_profile
         from wear_reducer_interfaces.msg import SensorSamples, WearEstimate
 
         cfg = declare(self, PARAMS, overrides)
@@ -62,17 +62,17 @@ class WearObserverNode(Node):
         self._t_last = 0.0
         self.estimates = 0
         self.latest: dict | None = None
-        from wear_reducer.seal import sealed_publisher, sealed_subscription
+        from wear_reducer.messages.seal import sealed_publisher, sealed_subscription
 
-        self.pub = sealed_publisher(self, self.create_publisher(WearEstimate, topic_name(T_ESTIMATE),
-                                                                qos_profile("latched", 100)), T_ESTIMATE)
-        sub = sealed_subscription(self, SensorSamples, T_SENSORS, self._on_sensors, qos_profile("reliable", 1000))
+        self.pub = sealed_publisher(self, self.create_publisher(WearEstimate, topic_name(TOPIC_WEAR_ESTIMATE),
+                                                                qos_profile("latched", 100)), TOPIC_WEAR_ESTIMATE)
+        sub = sealed_subscription(self, SensorSamples, TOPIC_SENSORS, self._on_sensors, qos_profile("reliable", 1000))
         self.counts, self.margin, self.diagnostics, self.progress = sensor_reader(
-            self, sub, T_SENSORS, self.pub, "observer", lambda: {"estimates": self.estimates}, cfg["ready_subscribers"])
+            self, sub, TOPIC_SENSORS, self.pub, "observer", lambda: {"estimates": self.estimates}, cfg["ready_subscribers"])
 
     def _on_sensors(self, msg: Any) -> None:
-        from wear_reducer.msg_convert import MessageLayoutError
-        from wear_reducer.msg_sensors import sensor_samples_from_msg
+        from wear_reducer.messages.convert import MessageLayoutError
+        from wear_reducer.messages.sensors import sensor_samples_from_msg
 
         try:
             s = sensor_samples_from_msg(msg)
@@ -80,7 +80,7 @@ class WearObserverNode(Node):
             self.get_logger().warning(f"sensor samples dropped: {exc}")
             return
         finally:
-            self.counts[T_SENSORS] += 1
+            self.counts[TOPIC_SENSORS] += 1
         if not len(s):
             return
         self._parts.append(s)
@@ -106,7 +106,7 @@ class WearObserverNode(Node):
 
     def _estimate(self, until_s: float) -> None:
         from sim_core.monitoring.observer import estimate_wear
-        from wear_reducer.msg_sensors import wear_estimate_to_msg
+        from wear_reducer.messages.sensors import wear_estimate_to_msg
 
         with self.margin.work():
             s, t0 = self._window(until_s)

@@ -5,7 +5,7 @@
 * :mod:`.read`: reading files and folders of split files, loss accounting, TwinData;
 * :mod:`.figures` and :mod:`.report`: the figures and report.md (``write_report``);
 * :mod:`.play`: publishing a recording again (``--play``, needs rclpy);
-* :mod:`.cli`: the ``replay`` command line (``wear_reducer.replay`` re-exports it).
+* :mod:`.cli`: the ``replay`` command line.
 
 The analyses behind the report that are not about files are in
 :mod:`sim_core.analysis.windows` and :mod:`sim_core.analysis.spectrum`.

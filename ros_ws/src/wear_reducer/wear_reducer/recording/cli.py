@@ -11,12 +11,12 @@ without the ROS workspace.  ``--play`` needs rclpy and the built message package
 Reading is forgiving: an empty file, a file that is not MCAP, or an MCAP from another
 source (no ROS 2 ``cdr`` twin topics) gives a one-line reason and exit status 2; a file
 without summary (the recorder was killed, or the file was cut) is read record by record
-with :func:`wear_reducer.mcap_sink.recover_mcap`, the report is written from what was
+with :func:`wear_reducer.recorder.mcap_sink.recover_mcap`, the report is written from what was
 recovered and says what was lost (exit status 1).
 
-The report is described in :mod:`wear_reducer.recording.report`.  ``wear_reducer.replay``
-re-exports :func:`register` (the ``replay`` subcommand of ``wear-reducer``) and
-:func:`main` (the ``replay`` console script, ``python -m wear_reducer.replay``).
+The report is described in :mod:`wear_reducer.recording.report`.  Entry points:
+:func:`register` (the ``replay`` subcommand of ``wear-reducer``) and :func:`main` (the
+``replay`` console script, ``python -m wear_reducer.recording.cli``).
 """
 
 from __future__ import annotations
@@ -72,7 +72,7 @@ def _reexec_with_ros_environment() -> None:
     twin does."""
     import os
 
-    from wear_reducer.twin import ENV_MARK, ros_environment
+    from wear_reducer.framework.ros_env import ENV_MARK, ros_environment
 
     if os.environ.get(ENV_MARK) == "1":
         return
@@ -83,7 +83,7 @@ def _reexec_with_ros_environment() -> None:
     argv = sys.argv[2:] if len(sys.argv) > 1 and sys.argv[1] == "replay" else sys.argv[1:]
     sys.stdout.flush()
     sys.stderr.flush()
-    os.execve(sys.executable, [sys.executable, "-m", "wear_reducer.replay", *argv], env)
+    os.execve(sys.executable, [sys.executable, "-m", "wear_reducer.recording.cli", *argv], env)
 
 
 def run(args) -> int:

@@ -21,6 +21,8 @@ from typing import Any
 
 import numpy as np
 
+from wear_reducer.messages.topics import TOPIC_LYAPUNOV
+
 __all__ = ["physics", "first_difference"]
 
 
@@ -52,7 +54,7 @@ def physics(d: Any) -> dict[str, Any]:
                         for w in d.wear_load]
     # a periodic window publishes NaN (no exponent): compared as the string, NaN != NaN
     out["lyapunov"] = [(x["stamp"], "nan" if math.isnan(x["value"]) else x["value"], x["motion_class"], x["period"],
-                        x["window_duration"]) for x in d.lyapunov.get("/reducer/lyapunov", [])]
+                        x["window_duration"]) for x in d.lyapunov.get(TOPIC_LYAPUNOV, [])]
     return out
 
 

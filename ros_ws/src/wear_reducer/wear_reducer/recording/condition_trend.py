@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from sim_core.figures import pyplot
-from wear_reducer.recording.fields import CONDITION_INDICATORS
+from wear_reducer.messages.fields import CONDITION_INDICATORS
 from wear_reducer.recording.observer import held_at
 from wear_reducer.recording.read import TwinData
 

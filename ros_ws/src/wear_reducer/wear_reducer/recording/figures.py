@@ -12,7 +12,8 @@ from pathlib import Path
 import numpy as np
 
 from sim_core.figures import pyplot
-from wear_reducer.recording.fields import WEAR_FLOATS, class_name, tvms_curve
+from wear_reducer.messages.fields import WEAR_FLOATS, class_name, tvms_curve
+from wear_reducer.messages.topics import TOPIC_LYAPUNOV, TOPIC_TRUTH
 from wear_reducer.recording.read import TwinData
 
 __all__ = ["fig_time", "poincare_points", "fig_poincare", "fig_mle", "fig_spectrum", "wear_series", "fig_wear",
@@ -127,7 +128,7 @@ def fig_mle(mle, data: TwinData, path: Path) -> bool:
     for topic, est in data.lyapunov.items():
         si = [e for e in est if e["units"] == "1/s"]
         if si:
-            what = "published, with the hysteresis" if topic.endswith("/reducer/lyapunov") else "recorded"
+            what = "published, with the hysteresis" if topic.endswith(TOPIC_LYAPUNOV) else "recorded"
             a.plot([e["stamp"] for e in si], [e["value"] for e in si], ".", ms=3, label=f"{topic} ({what})")
     a.axhline(0.0, color="k", lw=0.5)
     a.set_ylabel("MLE [1/s]")
@@ -140,7 +141,7 @@ def fig_mle(mle, data: TwinData, path: Path) -> bool:
     if mle is not None:
         series.append(("this report's windows, each alone", [r["t_end"] for r in mle["windows"]],
                        [r["label"] for r in mle["windows"]], "s"))
-    for topic, mark in (("/reducer/lyapunov", "o"), ("/reducer/lyapunov_ground_truth", "x")):
+    for topic, mark in ((TOPIC_LYAPUNOV, "o"), (TOPIC_TRUTH, "x")):
         est = data.lyapunov.get(topic)
         if est:
             series.append((f"{topic} (recorded)", [e["stamp"] for e in est],

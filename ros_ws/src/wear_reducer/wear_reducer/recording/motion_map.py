@@ -31,7 +31,8 @@ from typing import Any
 
 import numpy as np
 
-from wear_reducer.recording.fields import class_name
+from wear_reducer.messages.fields import class_name
+from wear_reducer.messages.topics import TOPIC_LYAPUNOV
 from wear_reducer.recording.read import TwinData
 
 __all__ = ["CATEGORIES", "window_label", "window_category", "windows_of", "motion_shares", "motion_map_points",
@@ -64,7 +65,7 @@ def window_category(e: dict) -> str:
 
 def windows_of(data: TwinData) -> list[dict[str, Any]]:
     """The live windows: start, end [s], label and category, in stamp order."""
-    live = data.lyapunov.get("/reducer/lyapunov") or []
+    live = data.lyapunov.get(TOPIC_LYAPUNOV) or []
     out = [{"start": float(e["stamp"]) - float(e["window_duration"]), "end": float(e["stamp"]),
             "label": window_label(e), "category": window_category(e)} for e in live]
     return sorted(out, key=lambda w: w["end"])

@@ -12,9 +12,9 @@ import signal
 import time
 from typing import TYPE_CHECKING, Any, Callable, Iterable, TypedDict
 
+from wear_reducer.framework.runtime import StopFlag, install_signal_handlers
 from wear_reducer.recording import PROG
 from wear_reducer.recording.read import ReplayError, read_recording
-from wear_reducer.runtime import StopFlag, install_signal_handlers
 
 if TYPE_CHECKING:
     from rclpy.qos import QoSProfile
@@ -32,7 +32,7 @@ class PlayResult(TypedDict):
 
 
 def _qos_from_yaml(text: str, fallback: str, depth: int) -> QoSProfile:
-    from wear_reducer.topics import keep_last, qos_profile
+    from wear_reducer.messages.topics import keep_last, qos_profile
 
     try:
         import yaml
@@ -68,8 +68,8 @@ def play(mcap_path: str | os.PathLike[str], rate: float = 1.0, topics: Iterable[
     except ImportError as exc:
         raise ReplayError(f"--play needs rclpy ({exc}): build the ROS workspace (scripts/build-ros.sh) and "
                           "source scripts/ros-env.sh") from None
-    from wear_reducer.ros2msg import TypeNameError, import_message
-    from wear_reducer.topics import TWIN_QOS
+    from wear_reducer.messages.ros2msg import TypeNameError, import_message
+    from wear_reducer.messages.topics import TWIN_QOS
 
     rec = read_recording(mcap_path)
     for n in rec.notes:

@@ -1,7 +1,7 @@
 """Reading a recording: an .mcap file or a folder of split files, what was lost, and arrays.
 
 :func:`read_recording` opens the files (indexed reading when a file has its summary,
-record-by-record recovery with :func:`wear_reducer.mcap_sink.recover_mcap` when it was
+record-by-record recovery with :func:`wear_reducer.recorder.mcap_sink.recover_mcap` when it was
 cut) and says per file what could not be read; :func:`decode_twin` decodes the twin's
 topics into :class:`TwinData` (arrays sorted by simulation time).  Messages are decoded
 from the schemas in the file, never through rclpy.
@@ -16,19 +16,8 @@ from typing import TYPE_CHECKING, Any, Collection, Iterable, Iterator, Mapping, 
 
 import numpy as np
 
-from wear_reducer.recording.decode import Decoder, make_decoder
-from wear_reducer.recording.fields import (
-    T_COND,
-    T_EST,
-    T_FORCES,
-    T_LOAD,
-    T_LYAP,
-    T_OP,
-    T_POINCARE,
-    T_POINCARE_BATCH,
-    T_STATE,
-    T_WEAR,
-    TWIN_TYPES,
+from wear_reducer.messages.decode import Decoder, make_decoder
+from wear_reducer.messages.fields import (
     ForcesFields,
     LyapunovFields,
     PoincareFields,
@@ -46,12 +35,25 @@ from wear_reducer.recording.fields import (
     wear_fields,
     wear_load_fields,
 )
-from wear_reducer.topics import canonical
+from wear_reducer.messages.topics import (
+    TWIN_TYPES,
+    TYPE_COND,
+    TYPE_EST,
+    TYPE_FORCES,
+    TYPE_LOAD,
+    TYPE_LYAP,
+    TYPE_OP,
+    TYPE_POINCARE,
+    TYPE_POINCARE_BATCH,
+    TYPE_STATE,
+    TYPE_WEAR,
+    canonical,
+)
 
 if TYPE_CHECKING:
     from mcap.records import Message, Schema
 
-    from wear_reducer.mcap_sink import RecoveredMcap
+    from wear_reducer.recorder.mcap_sink import RecoveredMcap
 
 __all__ = ["MCAP_MAGIC", "ReplayError", "FileReport", "ChannelDesc", "Recording", "read_recording", "TwinData",
            "decode_twin", "profile_text", "decimated", "full_rate_runs"]
@@ -95,7 +97,7 @@ class Recording:
     files: list[FileReport] = field(default_factory=list)
     channels: dict[str, ChannelDesc] = field(default_factory=dict)  # topic -> ChannelDesc
     notes: list[str] = field(default_factory=list)  # human-readable remarks (skips, losses)
-    # what each recorder's profile kept (the Metadata records of wear_reducer.recording_profile),
+    # what each recorder's profile kept (the Metadata records of wear_reducer.messages.recording_profile),
     # one per recorder of the run; none for a recording of the full profile or one cut short
     profiles: list[dict[str, Any]] = field(default_factory=list)
     # per file: ("complete", path, FileReport, summary) or ("recovered", schemas, channels, messages)
@@ -274,7 +276,7 @@ def read_recording(path: str | os.PathLike[str]) -> Recording:
     """
     from mcap.reader import make_reader
 
-    from wear_reducer.mcap_sink import recover_mcap
+    from wear_reducer.recorder.mcap_sink import recover_mcap
 
     path = Path(path)
     rec = Recording(source=path)
@@ -353,7 +355,7 @@ def _profiles(reader: Any) -> list[dict[str, Any]]:
     """What the recording profile kept, from the file's Metadata records."""
     import json
 
-    from wear_reducer.recording_profile import METADATA_NAME
+    from wear_reducer.messages.recording_profile import METADATA_NAME
 
     out = []
     for m in reader.iter_metadata():
@@ -367,7 +369,7 @@ def _profiles(reader: Any) -> list[dict[str, Any]]:
 
 def profile_text(rec: Recording) -> str:
     """What the recording profile kept, in words (every recorder of the run)."""
-    from wear_reducer.recording_profile import describe
+    from wear_reducer.messages.recording_profile import describe
 
     if not rec.profiles:
         return describe(None)
@@ -443,30 +445,30 @@ class TwinData:
         self.motor_speed = float("nan")
 
     def add(self, topic: str, type_name: str, msg: Any) -> None:
-        if type_name == T_STATE:
+        if type_name == TYPE_STATE:
             d = state_fields(msg)
             # the message's motor speed on each of its samples (a drive cycle's speed varies)
             d = {**d, "motor_speed_rad_s": np.full((d["time"].size, 1), float(d["motor_speed"]))}
             self._state.append(d)
             if d["shaft_names"]:
                 self.shaft_names = d["shaft_names"]
-        elif type_name == T_FORCES:
+        elif type_name == TYPE_FORCES:
             self._forces.append(forces_fields(msg))
-        elif type_name == T_POINCARE:
+        elif type_name == TYPE_POINCARE:
             self.poincare.append(poincare_fields(msg))
-        elif type_name == T_POINCARE_BATCH:
+        elif type_name == TYPE_POINCARE_BATCH:
             self.poincare.extend(poincare_batch_fields(msg))
-        elif type_name == T_LOAD:
+        elif type_name == TYPE_LOAD:
             self.wear_load.append(wear_load_fields(msg))
-        elif type_name == T_OP:
+        elif type_name == TYPE_OP:
             self.operating_point.append(operating_point_fields(msg))
-        elif type_name == T_WEAR:
+        elif type_name == TYPE_WEAR:
             self.wear.append(wear_fields(msg))
-        elif type_name == T_EST:
+        elif type_name == TYPE_EST:
             self.wear_estimate.append(wear_estimate_fields(msg))
-        elif type_name == T_COND:
+        elif type_name == TYPE_COND:
             self.condition.append(condition_fields(msg))
-        elif type_name == T_LYAP:
+        elif type_name == TYPE_LYAP:
             self.lyapunov.setdefault(canonical(topic), []).append(lyapunov_fields(msg))
         self.counts[topic] = self.counts.get(topic, 0) + 1
 

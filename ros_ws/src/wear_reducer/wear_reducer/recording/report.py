@@ -26,6 +26,8 @@ from pathlib import Path
 
 import numpy as np
 
+from wear_reducer.messages.fields import class_name
+from wear_reducer.messages.topics import TOPIC_LYAPUNOV, TOPIC_TRUTH, TWIN_TYPES
 from wear_reducer.recording.condition_trend import (
     MOVES_FRACTION,
     MOVES_RHO,
@@ -34,7 +36,6 @@ from wear_reducer.recording.condition_trend import (
     fig_condition,
 )
 from wear_reducer.recording.drive_cycle import EXTRAPOLATE_KM, drive_cycle_summary, fig_drive_cycle
-from wear_reducer.recording.fields import TWIN_TYPES, class_name
 from wear_reducer.recording.figures import (
     fig_mle,
     fig_poincare,
@@ -95,7 +96,7 @@ def sliding_mle(data: TwinData, max_windows: int = 30, window_periods: float | N
     s = data.state
     if s is None:
         return None
-    live = [e for e in data.lyapunov.get("/reducer/lyapunov", []) if e.get("window_duration", 0) > 0]
+    live = [e for e in data.lyapunov.get(TOPIC_LYAPUNOV, []) if e.get("window_duration", 0) > 0]
     ends = None
     if live and data.mesh_frequency > 0 and window_periods is None:
         window_periods = float(np.median([e["window_duration"] for e in live])) * data.mesh_frequency
@@ -121,7 +122,7 @@ def live_vs_truth(data: TwinData):
     (:func:`sim_core.analysis.agreement.class_agreement`)."""
     from sim_core.analysis.agreement import class_agreement
 
-    live, truth = data.lyapunov.get("/reducer/lyapunov"), data.lyapunov.get("/reducer/lyapunov_ground_truth")
+    live, truth = data.lyapunov.get(TOPIC_LYAPUNOV), data.lyapunov.get(TOPIC_TRUTH)
     if not live or not truth or not data.mesh_frequency > 0:
         return None
     return class_agreement([e["stamp"] for e in live], [class_name(e) for e in live],
@@ -188,7 +189,7 @@ def write_report(mcap_path, out_dir=None, topics=None, outcome=None) -> dict:
     decoded count}, "files": [...], "notes": [...], "summary": {...}}.  Raises
     :class:`ReplayError` when nothing can be read (empty file, not MCAP, no readable twin data).
     """
-    from wear_reducer.run_outcome import report_status
+    from wear_reducer.framework.run_outcome import report_status
 
     src = Path(mcap_path)
     run = report_status(outcome if outcome is not None else run_outcome_of(src))

@@ -21,7 +21,7 @@ def export_sensors(recording: str | Path, csv_path: str | Path) -> int:
 
     from sim_core.monitoring.observer import samples_to_csv
     from sim_core.monitoring.sensors import SENSOR_COLUMNS, SensorSamples
-    from wear_reducer.msg_sensors import SENSOR_FIELDS  # (message field, SensorSamples field)
+    from wear_reducer.messages.sensors import SENSOR_FIELDS  # (message field, SensorSamples field)
 
     rec = read_recording(recording)
     topics = [t for t in rec.channels if t.rstrip("/").endswith("reducer/sensors")]
