@@ -1,26 +1,21 @@
 """sim_core: physics and analysis of the wheel-side planetary reducer with tooth wear.
 
-A plain Python package (no ROS).  Modules, in the order of the data flow:
+Modules:
 
-* :mod:`sim_core.mesh.params`          frozen, validated gear-set parameters (SI units)
-* :mod:`sim_core.mesh.geometry`        involute geometry, line of action, contact zones, mesh phasing
-* :mod:`sim_core.mesh.stiffness`       potential-energy mesh stiffness, healthy or worn
-* :mod:`sim_core.mesh.wear`            Archard wear along the profiles
-* :mod:`sim_core.mesh.backlash`        dead zone and its growth with wear
-* :mod:`sim_core.mesh.excitation`      TVMS Fourier series handed to the dynamics
-* :mod:`sim_core.dynamics.params` frozen parameters of the torsional model
-* :mod:`sim_core.dynamics.scaling`         every dimensional <-> dimensionless conversion
-* :mod:`sim_core.dynamics.equations`           the right-hand sides and Jacobians (numba), written once
-* :mod:`sim_core.dynamics.models`          the models as objects (symmetric, general): what the integrator asks of a model
-* :mod:`sim_core.integrate`       RK4: simulate, streaming Stepper, parallel sweep (re-exports of
-                                  tables, kernels, simulate, stepper, sweep, equilibrium, divergence)
-* :mod:`sim_core.dynamics.stroboscopic`    the stroboscopic map and its monodromy matrix
-* :mod:`sim_core.dynamics.coupling`        wear state -> stiffness and backlash of the model
-* :mod:`sim_core.analysis`        Poincare/bifurcation, Lyapunov (Rosenstein, tangent space),
-                                  periodic orbits and Floquet, classification, spectrum
-* :mod:`sim_core.dynamics.distributed`     the sweep on a Dask cluster
-* :mod:`sim_core.figures`         the paper-equivalent figures
-* :mod:`sim_core.cli`             the ``wear-reducer`` command
+* ``analysis/``      What a trajectory or a model does: Poincare sections and bifurcation, the largest Lyapunov ...
+* ``cli``            The ``wear-reducer`` command line
+* ``commands/``      The subcommands of ``wear-reducer`` (sim_core.cli), one module each
+* ``dynamics/``      The torsional model in time: parameters and scaling, the equations and their numba kernels, ...
+* ``figures/``       Figures equivalent to the paper's, one module per group, each a function from results to files
+* ``mesh/``          The gear physics of one mesh and of the planetary set, static (no time integration): ...
+* ``monitoring/``    What a car can know of its reducer: sensors, the housing transducer and its anti-aliasing, ...
+* ``paper``          The paper's published numbers, in one place (Shi et al., Mathematics 2025, 13, 2885)
+* ``validate``       What every parameter set of sim_core raises on bad input, and the two range checks they use
+* ``vehicle/``       A car around the reducer: drive cycles through FASTSim, the operating-point schedule and its ...
+
+A plain Python package (no ROS), in layers that are folders; a module imports only its own
+layer and the layers below (tests/unit/test_import_graph.py; docs/architecture.md), bottom up:
+paper and validate, mesh/, dynamics/, analysis/, vehicle/, monitoring/, figures/, commands/, cli.
 """
 
 __version__ = "0.1.0"

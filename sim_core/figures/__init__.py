@@ -1,4 +1,10 @@
-"""Figures equivalent to the paper's, one module per group, each a function from results to files."""
+"""Figures equivalent to the paper's, one module per group, each a function from results to files.
+
+Modules:
+
+* ``mesh_figures``     Figures 4-6, 8 and 9 of the paper (mesh physics), from sim_core results
+* ``paper_figures``    Figures 10-21 of the paper (nonlinear dynamics), from sim_core results
+"""
 
 from typing import TYPE_CHECKING
 

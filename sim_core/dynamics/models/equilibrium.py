@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from sim_core.dynamics.models import ReducerModel, resolve_model
+from sim_core.dynamics.models.base import ReducerModel, resolve_model
 from sim_core.dynamics.params import OperatingPoint, ReducerDynamics
 
 __all__ = ["static_equilibrium"]
