@@ -143,7 +143,7 @@ def compile_times(tmpdir):
     with the cache it left: [(imports, first sweep call)] for the cold and the cached
     run, and the cached first call of a trivial njit function (numba's fixed cost)."""
     code = ("import time; t0 = time.perf_counter(); import numpy as np; "
-            "from sim_core.integrate import sweep; from sim_core.dynamics.params import IntegrationSettings; "
+            "from sim_core.dynamics.sweep import sweep; from sim_core.dynamics.params import IntegrationSettings; "
             "t1 = time.perf_counter(); "
             "sweep(None, np.array([0.3, 0.4]), IntegrationSettings(transient_periods=1, record_periods=1)); "
             "print(t1 - t0, time.perf_counter() - t1)")

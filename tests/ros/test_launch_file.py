@@ -49,6 +49,7 @@ def _expected(scenario: str, record: bool, run_dir: str, namespace: str = "", si
               rerun: bool = False) -> list:
     """What the twin starts for ``wear-reducer twin --scenario S [--no-record] [--rerun]``."""
     from wear_reducer import twin
+    from wear_reducer.orchestration import children
     from wear_reducer.orchestration.scenarios import build_config, wire
 
     p = argparse.ArgumentParser()
@@ -61,10 +62,10 @@ def _expected(scenario: str, record: bool, run_dir: str, namespace: str = "", si
     wire(params, record)
     out = []
     if record:
-        out.append((twin.RECORDER, {}, twin.recorder_arguments(os.path.join(run_dir, "mcap"), params,
+        out.append((children.RECORDER, {}, children.recorder_arguments(os.path.join(run_dir, "mcap"), params,
                                                                profile=cfg["record_profile"])))
     if rerun:
-        out.append((twin.RERUN_SINK, {}, twin.rerun_arguments(os.path.join(run_dir, "twin.rrd"), cfg["record_profile"])))
+        out.append((children.RERUN_SINK, {}, children.rerun_arguments(os.path.join(run_dir, "twin.rrd"), cfg["record_profile"])))
     from wear_reducer.messages.topics import namespace_remappings
 
     drive = cfg.get("drive_cycle")
@@ -72,11 +73,11 @@ def _expected(scenario: str, record: bool, run_dir: str, namespace: str = "", si
         from wear_reducer.orchestration.children import DRIVE_CYCLE
 
         out.append((DRIVE_CYCLE, {**{k: v for k, v in drive.items() if k in ("vehicle", "cycle", "repeat") or
-                                     k.startswith("test_")}, **twin.NODE_COMMON_PARAMS}, []))
+                                     k.startswith("test_")}, **children.NODE_COMMON_PARAMS}, []))
     if "wear_observer_node" in params:  # the observer, not a managed node (the twin's child order)
         out.append((("wear_observer_node", "wear_observer_node"), {**params["wear_observer_node"],
-                                                                   **twin.NODE_COMMON_PARAMS}, []))
-    out += [((exe, name), {**params[name], **twin.NODE_COMMON_PARAMS}, []) for exe, name in twin.PROCESS_NODES]
+                                                                   **children.NODE_COMMON_PARAMS}, []))
+    out += [((exe, name), {**params[name], **children.NODE_COMMON_PARAMS}, []) for exe, name in children.PROCESS_NODES]
     return [{"package": "wear_reducer", "executable": e[0], "name": e[1], "namespace": namespace, "parameters": prm,
              "arguments": args, "remappings": namespace_remappings(namespace)} for e, prm, args in out]
 
@@ -90,14 +91,14 @@ def test_module_level_imports_need_no_launch():
 
 
 def test_names_the_twins_executables_and_remappings():
-    from wear_reducer import twin
+    from wear_reducer.orchestration import children
 
-    assert tuple(_literal("NODES")) == twin.PROCESS_NODES
-    assert tuple(_literal("RECORDER")) == twin.RECORDER
-    assert tuple(_literal("RERUN_SINK")) == twin.RERUN_SINK
+    assert tuple(_literal("NODES")) == children.PROCESS_NODES
+    assert tuple(_literal("RECORDER")) == children.RECORDER
+    assert tuple(_literal("RERUN_SINK")) == children.RERUN_SINK
     assert _literal("REMAPPINGS") == []  # in the root namespace the twin remaps nothing
     assert _literal("PACKAGE") == "wear_reducer"
-    exes = {e for e, _ in twin.PROCESS_NODES} | {twin.RECORDER[0], twin.RERUN_SINK[0]}
+    exes = {e for e, _ in children.PROCESS_NODES} | {children.RECORDER[0], children.RERUN_SINK[0]}
     assert exes <= set(console_scripts()), "an executable of the launch file is not a console script of setup.py"
 
 

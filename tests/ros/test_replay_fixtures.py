@@ -75,7 +75,7 @@ def test_fast_reader_and_mcap_ros2_agree_on_every_bulk_message(name):
     from mcap.reader import make_reader
     from mcap_ros2.decoder import DecoderFactory
 
-    from wear_reducer.recording.decode import fast_decoder
+    from wear_reducer.messages.decode import fast_decoder
 
     factory = DecoderFactory()
     n = 0

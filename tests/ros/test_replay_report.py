@@ -90,7 +90,7 @@ def test_report_numbers_follow_the_recorded_signals(run):
 
 
 def test_cli_main_register_and_process(run, tmp_path, ros_env):
-    from wear_reducer import replay
+    from wear_reducer.recording import cli as replay
 
     rec, _, _ = run
     # The subcommand as the wear-reducer CLI registers it (entry point group wear_reducer.commands).
@@ -120,15 +120,11 @@ def test_fast_decoder_equals_mcap_ros2(run):
     from mcap.records import Schema
     from mcap_ros2.decoder import DecoderFactory
 
-    from wear_reducer.recording.decode import fast_decoder
-    from wear_reducer.recording.fields import (
-        T_FORCES,
-        T_POINCARE,
-        T_STATE,
-        forces_fields,
-        poincare_fields,
-        state_fields,
-    )
+    from wear_reducer.messages.decode import fast_decoder
+    from wear_reducer.messages.fields import forces_fields, poincare_fields, state_fields
+    from wear_reducer.messages.topics import TYPE_FORCES as T_FORCES
+    from wear_reducer.messages.topics import TYPE_POINCARE as T_POINCARE
+    from wear_reducer.messages.topics import TYPE_STATE as T_STATE
 
     rec, _, _ = run
     factory = DecoderFactory()
@@ -163,7 +159,7 @@ def test_wear_reducer_cli_runs_replay_as_a_plugin(run, tmp_path, monkeypatch):
     from importlib.metadata import entry_points
 
     import sim_core.cli as cli
-    from wear_reducer import replay
+    from wear_reducer.recording import cli as replay
 
     declared = [e for e in entry_points(group=cli.PLUGIN_GROUP) if e.name == "replay"]
     if declared:

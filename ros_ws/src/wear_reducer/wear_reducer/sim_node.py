@@ -137,8 +137,10 @@ class SimNode(SimLoop, SimLifecycle, SimServices, SimReports, SimInput, ManagedN
         self.status = "unconfigured"
         self.waiting = ""
         self.error: str | None = None
-        import sim_core.dynamics.models.equilibrium  # noqa: F401  (configure's compiled code, loaded at start in parallel
-        import sim_core.integrate  # noqa: F401  with the twin's other processes: configure only builds)
+        # configure's compiled code, loaded at start in parallel with the twin's other processes
+        # (configure then only builds): the stepper and its kernels, the equilibrium solver
+        import sim_core.dynamics.models.equilibrium  # noqa: F401
+        import sim_core.dynamics.stepper  # noqa: F401
         self.autostart()
 
     def _configure(self, cfg: dict) -> None:

@@ -187,7 +187,7 @@ def watch(a, cfg, monitor, ex, nodes, children, sim_child, recorders, stop, t_st
                 info = progress_info(d, monitor) if status not in ("starting", "waiting for readers") else status
                 progress.update(task, completed=100 * frac, t=t, info=info)
             if d.get("level") == 2 or (sim_node is not None and sim_node.error):
-                msg = d.get("message") or sim_node.error
+                msg = d.get("message") or (sim_node.error if sim_node is not None else "")
                 print(f"twin: sim_node reports an error: {msg}", file=sys.stderr)
                 ending = ro.Ending("node_error", "sim_node", message=str(msg))
                 break

@@ -1,4 +1,5 @@
-"""Twin recordings (MCAP, ROS 2 profile): reading, decoding, the offline report and the player.
+"""Twin recordings (MCAP, ROS 2 profile), replay only: reading, the offline report and the player (the
+message readers it shares with the live nodes are wear_reducer.messages: fields, decode).
 
 Modules:
 
