@@ -168,7 +168,7 @@ def test_step_while_paused_advances_exactly_n_periods_across_wear_blocks(ros):
 
 def _equilibrium_state(sim, dyn, op):
     from sim_core.dynamics.models.equilibrium import static_equilibrium
-    from wear_reducer.sim_node import state_samples_now
+    from sim_core.dynamics.stepper import state_samples_now
 
     return state_samples_now(sim.stepper, static_equilibrium(dyn, op))
 
@@ -176,7 +176,7 @@ def _equilibrium_state(sim, dyn, op):
 def test_reset_returns_to_static_equilibrium_time_goes_on(ros):
     from sim_core.dynamics.params import OperatingPoint
     from wear_reducer.framework.gear_set import base_dynamics
-    from wear_reducer.sim_node import state_samples_now
+    from sim_core.dynamics.stepper import state_samples_now
 
     ctx, add = ros
     probe = Probe(ctx, add)

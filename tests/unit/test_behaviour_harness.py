@@ -29,18 +29,18 @@ def bh():
 
 # pure-numpy cases of several modules (no numba compile), each well under a second
 FEW = [
-    "sim_core.mesh.params:Gear[sun]",
-    "sim_core.mesh.params:PlanetarySet[surface]",
-    "sim_core.mesh.geometry:mesh_geometry[sun_planet]",
-    "sim_core.mesh.stiffness:mesh_stiffness[planet_ring-healthy]",
-    "sim_core.mesh.stiffness:tooth_compliance[planet]",
-    "sim_core.mesh.fourier:fourier_coefficients[n5]",
-    "sim_core.mesh.wear:advance_wear[2e11]",
-    "sim_core.mesh.backlash:worn_backlash[2e11-mean]",
-    "sim_core.mesh.excitation:planetary_excitation[healthy]",
-    "sim_core.dynamics.coupling:dynamics_with_means[paper-2e12]",
-    "sim_core.dynamics.scaling:scales[default]",
-    "sim_core.monitoring.condition:kurtosis[gauss]",
+    "sim_core.params:Gear[sun]",
+    "sim_core.params:PlanetarySet[surface]",
+    "sim_core.geometry:mesh_geometry[sun_planet]",
+    "sim_core.stiffness:mesh_stiffness[planet_ring-healthy]",
+    "sim_core.stiffness:tooth_compliance[planet]",
+    "sim_core.fourier:fourier_coefficients[n5]",
+    "sim_core.wear:advance_wear[2e11]",
+    "sim_core.backlash:worn_backlash[2e11-mean]",
+    "sim_core.excitation:planetary_excitation[healthy]",
+    "sim_core.coupling:dynamics_with_means[paper-2e12]",
+    "sim_core.scaling:scales[default]",
+    "sim_core.condition:kurtosis[gauss]",
     "sim_core.analysis.spectrum:spectrum[sine]",
 ]
 
@@ -110,36 +110,36 @@ def test_moved_maps_old_paths_to_new_ones(bh):
 
 
 def test_a_case_resolves_through_moved_and_an_unresolvable_one_is_missing(bh, monkeypatch):
-    c = bh.CASES["sim_core.mesh.fourier:fourier_coefficients[n5]"]
+    c = bh.CASES["sim_core.fourier:fourier_coefficients[n5]"]
     want = bh.run_case(c)["sha256"]
-    moved = bh.Case(c.id, c.target.replace("sim_core.mesh.fourier", "sim_core.old_fourier"), c.run)
+    moved = bh.Case(c.id, c.target.replace("sim_core.fourier", "sim_core.old_fourier"), c.run)
     assert bh.run_case(moved)["status"] == "missing"
     monkeypatch.setitem(bh.MOVED, "sim_core.old_fourier", "sim_core.mesh.fourier")
     r = bh.run_case(moved)
     assert r["status"] == "ok" and r["sha256"] == want
     # an input the case needs that no longer resolves makes it missing too, never an error
-    monkeypatch.setitem(bh.MOVED, "sim_core.mesh.params", "sim_core.nowhere.params")
+    monkeypatch.setitem(bh.MOVED, "sim_core.params", "sim_core.nowhere.params")
     bh.reset_fixtures()
-    r = bh.run_case(bh.CASES["sim_core.mesh.geometry:mesh_geometry[sun_planet]"])
-    assert r["status"] == "missing" and "sim_core.mesh.params" in r["summary"]
+    r = bh.run_case(bh.CASES["sim_core.geometry:mesh_geometry[sun_planet]"])
+    assert r["status"] == "missing" and "sim_core.params" in r["summary"]
     bh.reset_fixtures()
 
 
 def test_save_then_check_finds_a_difference(bh, tmp_path, capsys):
     f = tmp_path / "h.json"
-    assert bh.main(["--save", str(f), "--only", "sim_core.mesh.params:Gear"]) == 0
+    assert bh.main(["--save", str(f), "--only", "sim_core.params:Gear"]) == 0
     doc = json.loads(f.read_text())
     assert len(doc["cases"]) >= 5 and all(len(v["sha256"]) == 64 for v in doc["cases"].values())
-    assert doc["cases_by_module"] == {"sim_core.mesh.params": len(doc["cases"])}
-    assert bh.main(["--check", str(f), "--only", "sim_core.mesh.params:Gear"]) == 0
+    assert doc["cases_by_module"] == {"sim_core.params": len(doc["cases"])}
+    assert bh.main(["--check", str(f), "--only", "sim_core.params:Gear"]) == 0
     assert "bit-identical; 0 differ" in capsys.readouterr().out
-    cid = "sim_core.mesh.params:Gear[sun]"
+    cid = "sim_core.params:Gear[sun]"
     doc["cases"][cid]["sha256"] = "0" * 64
-    doc["cases"]["sim_core.mesh.params:Gear[gone]"] = {"sha256": "1" * 64, "summary": "", "status": "ok"}
+    doc["cases"]["sim_core.params:Gear[gone]"] = {"sha256": "1" * 64, "summary": "", "status": "ok"}
     f.write_text(json.dumps(doc))
-    assert bh.main(["--check", str(f), "--only", "sim_core.mesh.params:Gear"]) == 1
+    assert bh.main(["--check", str(f), "--only", "sim_core.params:Gear"]) == 1
     out = capsys.readouterr().out
-    assert f"differs  {cid}" in out and "absent   sim_core.mesh.params:Gear[gone]" in out
+    assert f"differs  {cid}" in out and "absent   sim_core.params:Gear[gone]" in out
 
 
 def test_recordings_compare_field_by_field():
