@@ -70,7 +70,7 @@ from sim_core.dynamics.kernels import table_row
 from sim_core.validate import ParameterError, check_range
 
 __all__ = ["DriveLine", "DL_STATE", "DL_PARAMS", "MOTOR_CONTROLS", "driveline_vector", "dl_rhs", "dl_run",
-           "dl_run_periods", "dl_jacobian"]
+           "dl_run_periods", "dl_jacobian", "dl_step", "dl_sane", "dl_dtuple"]
 
 #: The drive line's states after the reducer's eight (module docstring).
 DL_STATE = ("X_wb", "V_wb", "W_b", "U_t", "T_m", "Z_w", "Th_b")
@@ -203,7 +203,7 @@ def _lin(y: tuple[float, ...], a: float, k: tuple[float, ...]) -> tuple[float, .
 
 
 @njit(cache=True, inline="always")
-def _step(y: tuple[float, ...], h: float, tab: np.ndarray, i0: int, i1: int, i2: int, p: tuple[float, ...],
+def dl_step(y: tuple[float, ...], h: float, tab: np.ndarray, i0: int, i1: int, i2: int, p: tuple[float, ...],
           d: tuple[float, ...], om: float) -> tuple[float, ...]:
     """One RK4 step on the table rows i0, i1, i2 (t, t + h/2, t + h)."""
     r0, r1, r2 = table_row(tab, i0), table_row(tab, i1), table_row(tab, i2)
@@ -225,7 +225,7 @@ def _step(y: tuple[float, ...], h: float, tab: np.ndarray, i0: int, i1: int, i2:
 
 
 @njit(cache=True)
-def _sane(y: tuple[float, ...], bound: float) -> bool:
+def dl_sane(y: tuple[float, ...], bound: float) -> bool:
     """Displacements (the reducer's, the sidewall's, the contact's) below bound, velocities
     below 1e3 bound, the controller's states and the belt's angle (it grows with the slip)
     finite."""
@@ -241,7 +241,8 @@ def _sane(y: tuple[float, ...], bound: float) -> bool:
 
 
 @njit(cache=True)
-def _dtuple(d: np.ndarray) -> tuple[float, ...]:
+def dl_dtuple(d: np.ndarray) -> tuple[float, ...]:
+    """The drive line's parameter vector d (layout DL_PARAMS) as a tuple, for the step."""
     return (d[0], d[1], d[2], d[3], d[4], d[5], d[6], d[7], d[8], d[9], d[10], d[11])
 
 
@@ -252,7 +253,7 @@ def dl_run(y0: np.ndarray, tab: np.ndarray, p: np.ndarray, d: np.ndarray, n_per:
     of h = 2 pi / (p[16] n_per) from phase index k0, every dec-th state to out, checked once
     per period and at the end (standstill: :func:`dl_run_periods` with ``frozen``)."""
     pt = sym_ptuple(p)
-    dt = _dtuple(d)
+    dt = dl_dtuple(d)
     om = p[16]
     h = 2.0 * math.pi / (p[16] * n_per)
     y: tuple[float, ...] = (y0[0], y0[1], y0[2], y0[3], y0[4], y0[5], y0[6], y0[7], y0[8], y0[9], y0[10], y0[11],
@@ -263,19 +264,19 @@ def dl_run(y0: np.ndarray, tab: np.ndarray, p: np.ndarray, d: np.ndarray, n_per:
     status = 0
     done = 0
     for s in range(nsteps):
-        y = _step(y, h, tab, 2 * k, 2 * k + 1, 2 * k + 2, pt, dt, om)
+        y = dl_step(y, h, tab, 2 * k, 2 * k + 1, 2 * k + 2, pt, dt, om)
         done += 1
         k += 1
         if k == n_per:
             k = 0
-            if not _sane(y, bound):
+            if not dl_sane(y, bound):
                 status = 1
                 break
         if (s + 1) % dec == 0 and r < rec:
             for c in range(15):
                 out[r, c] = y[c]
             r += 1
-    if status == 0 and not _sane(y, bound):
+    if status == 0 and not dl_sane(y, bound):
         status = 1
     for c in range(15):
         y0[c] = y[c]
@@ -305,17 +306,17 @@ def dl_run_periods(y0: np.ndarray, tab: np.ndarray, p: np.ndarray, d: np.ndarray
         e[5] = a_nom[j]
         e[10] = f_ref[j]
         pt = sym_ptuple(q)
-        dt = _dtuple(e)
+        dt = dl_dtuple(e)
         h = 2.0 * math.pi / (omegas[j] * n_per)
         om = 0.0 if frozen else omegas[j]
         for k in range(n_per):
             i = 0 if frozen else 2 * k
-            y = _step(y, h, tab, i, i if frozen else i + 1, i if frozen else i + 2, pt, dt, om)
+            y = dl_step(y, h, tab, i, i if frozen else i + 1, i if frozen else i + 2, pt, dt, om)
             if r < rec:
                 for c in range(15):
                     out[r, c] = y[c]
                 r += 1
-        if not _sane(y, bound):
+        if not dl_sane(y, bound):
             status = 1
             break
         done += 1
@@ -331,7 +332,7 @@ def dl_jacobian(y: np.ndarray, r: np.ndarray, p: np.ndarray, d: np.ndarray, om: 
     r (SYM_ROW) and the vehicle speed's Omega_m om: exact up to rounding where the meshes stay
     on one flank (the model is then linear in y)."""
     pt = sym_ptuple(p)
-    dt = _dtuple(d)
+    dt = dl_dtuple(d)
     rt = table_row(r.reshape(1, r.shape[0]), 0)
     for c in range(15):
         a = y.copy()

@@ -118,7 +118,11 @@ def sym_run(y0: np.ndarray, tab: np.ndarray, p: np.ndarray, n_per: int, k0: int,
     out[r] (out may have 0 rows).  The state is checked once per period and
     at the end.  Returns (status, steps_done, k_final): status 0 ok, 1
     diverged (y0 then holds the offending state).
-    """
+
+    Its twins, the same loop over another state: :func:`sim_core.dynamics.kernels_general.gen_run`
+    (arrays, N planets) and :func:`sim_core.dynamics.driveline_equations.dl_run` (15-tuple).  One
+    generic loop was measured (bench/bench_stepping_loops.py): bit-equal, but 5-20 % slower with
+    the step as a function argument, or not cacheable by numba as a closure; so the copies stay."""
     pt = sym_ptuple(p)
     h = 2.0 * math.pi / (p[16] * n_per)
     y = (y0[0], y0[1], y0[2], y0[3], y0[4], y0[5], y0[6], y0[7])
@@ -154,7 +158,9 @@ def sym_run_periods(y0: np.ndarray, tab: np.ndarray, p: np.ndarray, n_per: int, 
     its own speed Omega_m = omegas[j] and torques tm_bar[j], tw_bar[j] (dimensionless), in
     n_per steps of h_j = 2 pi / (omegas[j] n_per): the phase advances one cycle per period
     whatever the speed (sim_core.dynamics.schedule).  Every step's state goes to out[r] (out may have
-    0 rows).  Returns (status, periods_done); y0 holds the final state."""
+    0 rows).  Returns (status, periods_done); y0 holds the final state.  Twins (see :func:`sym_run`):
+    :func:`sim_core.dynamics.kernels_general.gen_run_periods`,
+    :func:`sim_core.dynamics.driveline_equations.dl_run_periods`."""
     q = p.copy()
     y = (y0[0], y0[1], y0[2], y0[3], y0[4], y0[5], y0[6], y0[7])
     rec = out.shape[0]

@@ -175,8 +175,8 @@ def _equilibrium_state(sim, dyn, op):
 
 def test_reset_returns_to_static_equilibrium_time_goes_on(ros):
     from sim_core.dynamics.params import OperatingPoint
-    from wear_reducer.framework.gear_set import base_dynamics
     from sim_core.dynamics.stepper import state_samples_now
+    from wear_reducer.framework.gear_set import base_dynamics
 
     ctx, add = ros
     probe = Probe(ctx, add)
