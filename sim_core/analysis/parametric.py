@@ -48,8 +48,8 @@ import numpy.typing as npt
 from numba import njit, prange
 
 from sim_core.dynamics.models.symmetric import jacobian_table, mean_frequencies
-from sim_core.dynamics.params import ReducerDynamics
-from sim_core.validate import ParameterError
+from sim_core.dynamics.params import STEPS_PER_PERIOD, ReducerDynamics
+from sim_core.validate import ParameterError, check_int
 
 __all__ = [
     "FloquetScan",
@@ -61,8 +61,7 @@ __all__ = [
 
 
 def _check_steps(steps_per_period: int) -> int:
-    if int(steps_per_period) != steps_per_period or not 8 <= steps_per_period <= 100000:
-        raise ParameterError("steps_per_period", steps_per_period, "an integer in [8, 100000]")
+    check_int("steps_per_period", steps_per_period, *STEPS_PER_PERIOD)
     return int(steps_per_period)
 
 

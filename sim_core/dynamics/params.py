@@ -47,6 +47,7 @@ __all__ = [
     "Flanks",
     "PlanetMesh",
     "IntegrationSettings",
+    "STEPS_PER_PERIOD",
     "ReducerDynamics",
     "PAPER_K_SUN_PLANET",
     "PAPER_K_PLANET_RING",
@@ -424,6 +425,10 @@ class PlanetMesh:
             check_range("phase_cycles", self.phase_cycles, 0.0, 1.0, lo_open=False)
 
 
+#: The allowed RK4 steps per excitation period, [min, max] (IntegrationSettings, the linear system's tables).
+STEPS_PER_PERIOD = (8, 100000)
+
+
 @dataclass(frozen=True)
 class IntegrationSettings:
     """Fixed-step RK4 settings (Sec. 5).
@@ -445,9 +450,7 @@ class IntegrationSettings:
     divergence_bound: float = 1e4
 
     def __post_init__(self) -> None:
-        check_int("steps_per_period", self.steps_per_period, 8)
-        if self.steps_per_period > 100000:
-            raise ParameterError("steps_per_period", self.steps_per_period, "an integer in [8, 100000]")
+        check_int("steps_per_period", self.steps_per_period, *STEPS_PER_PERIOD)
         check_int("transient_periods", self.transient_periods, 0)
         check_int("record_periods", self.record_periods, 1)
         check_int("decimation", self.decimation, 1)

@@ -183,11 +183,12 @@ class ReducerModel(ABC):
         :meth:`equilibrium_problem`."""
         return None
 
+    @abstractmethod
     def natural_frequencies(self, dyn: ReducerDynamics) -> np.ndarray:
         """Natural frequencies w_i / w_d (ascending) of the linear system with the mean
         stiffness: the step bound of a schedule uses the highest.  Each model gives its own
         (the symmetric one: sim_core.dynamics.models.symmetric.mean_frequencies)."""
-        raise NotImplementedError(f"{type(self).__name__} has no natural_frequencies")
+        ...
 
     def boundary_work(self, A: np.ndarray, dt_s: np.ndarray, omega_m: np.ndarray,
                       dyn: ReducerDynamics) -> dict[str, float] | None:

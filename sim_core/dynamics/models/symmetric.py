@@ -27,7 +27,7 @@ from sim_core.dynamics.models.base import (
     linear_system,
     register_model,
 )
-from sim_core.dynamics.params import OperatingPoint, ReducerDynamics
+from sim_core.dynamics.params import STEPS_PER_PERIOD, OperatingPoint, ReducerDynamics
 from sim_core.dynamics.scaling import (
     PARAM_INDEX,
     common_parameters,
@@ -95,7 +95,7 @@ def _col(A: np.ndarray, c: int) -> np.ndarray:
 def jacobian_table(dyn: ReducerDynamics | None = None, steps_per_period: int = 400) -> np.ndarray:
     """J (8x8) of the linear system at the 2n + 1 half-step phases k / (2n) of a period,
     shape (2n + 1, 8, 8): sym_jacobian with the TVMS of the table and slope 1."""
-    check_int("steps_per_period", steps_per_period, 8, 100000)
+    check_int("steps_per_period", steps_per_period, *STEPS_PER_PERIOD)
     n = int(steps_per_period)
     lin = linear_system(dyn)
     p = symmetric_parameters(lin, OperatingPoint())
