@@ -12,7 +12,10 @@ from __future__ import annotations
 import ast
 from pathlib import Path
 
+import numpy as np
 import pytest
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
 
 ROOT = Path(__file__).resolve().parents[2]
 PACKAGES = {"sim_core": ROOT / "sim_core", "wear_reducer": ROOT / "ros_ws/src/wear_reducer/wear_reducer"}
@@ -100,39 +103,14 @@ def test_every_module_has_a_layer():
 
 
 def test_no_import_loops():
-    edges = {m: {t for t, _, _ in GRAPH[m] if t in MODULES and t != m} for m in MODULES}
-    index: dict[str, int] = {}
-    low: dict[str, int] = {}
-    stack: list[str] = []
-    on: set[str] = set()
-    loops: list[list[str]] = []
-    counter = [0]
-
-    def strong(v: str) -> None:  # Tarjan, iterative enough for ~150 modules
-        index[v] = low[v] = counter[0]
-        counter[0] += 1
-        stack.append(v)
-        on.add(v)
-        for w in edges[v]:
-            if w not in index:
-                strong(w)
-                low[v] = min(low[v], low[w])
-            elif w in on:
-                low[v] = min(low[v], index[w])
-        if low[v] == index[v]:
-            comp = []
-            while True:
-                w = stack.pop()
-                on.discard(w)
-                comp.append(w)
-                if w == v:
-                    break
-            if len(comp) > 1:
-                loops.append(sorted(comp))
-
-    for v in sorted(edges):
-        if v not in index:
-            strong(v)
+    """No strongly connected component of more than one module (scipy's csgraph finds them)."""
+    names = sorted(MODULES)
+    at = {m: i for i, m in enumerate(names)}
+    edges = [(at[m], at[t]) for m in names for t, _, _ in GRAPH[m] if t in at and t != m]
+    rows, cols = zip(*edges)
+    adj = coo_matrix((np.ones(len(edges)), (rows, cols)), shape=(len(names), len(names)))
+    _, label = connected_components(adj, directed=True, connection="strong")
+    loops = [sorted(names[i] for i in np.flatnonzero(label == c)) for c in np.unique(label) if np.sum(label == c) > 1]
     assert loops == [], "import loops: " + "; ".join(" <-> ".join(c) for c in loops)
 
 
