@@ -450,7 +450,10 @@ class IntegrationSettings:
     divergence_bound: float = 1e4
 
     def __post_init__(self) -> None:
-        check_int("steps_per_period", self.steps_per_period, *STEPS_PER_PERIOD)
+        lo, hi = STEPS_PER_PERIOD
+        check_int("steps_per_period", self.steps_per_period, lo)
+        if self.steps_per_period > hi:
+            raise ParameterError("steps_per_period", self.steps_per_period, f"an integer in [{lo}, {hi}]")
         check_int("transient_periods", self.transient_periods, 0)
         check_int("record_periods", self.record_periods, 1)
         check_int("decimation", self.decimation, 1)
