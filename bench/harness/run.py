@@ -221,7 +221,7 @@ def compare_recordings(a: str, b: str) -> int:
     first differing topic/field, exit 1; exit 0 when identical (module docstring)."""
     try:
         from wear_reducer.recording.compare import first_difference, physics
-        from wear_reducer.replay import decode_twin, read_recording
+        from wear_reducer.recording.read import decode_twin, read_recording
     except ImportError as exc:
         print(f"--recording needs wear_reducer (ros_ws/src/wear_reducer on sys.path) and mcap ({exc})", file=sys.stderr)
         return 2
