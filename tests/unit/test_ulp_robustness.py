@@ -182,3 +182,25 @@ def test_worn_dynamics_and_static_equilibrium(worn, ulps):
     ya = static_equilibrium(da, op)
     yb = static_equilibrium(db, OperatingPoint(nudge(0.25, ulps), nudge(op.motor_torque_nm, -ulps)))
     close(yb, ya)
+
+
+@pytest.mark.parametrize("ulps", ULPS)
+def test_the_linear_system_of_each_model(ulps):
+    """The models' own linear systems (dynamics/models: natural frequencies of the symmetric,
+    general and drive-line models; the symmetric Floquet multipliers at speeds inside and
+    outside a tongue), with the mean stiffnesses and the speed moved by ulps.  Smooth in their
+    inputs: no comparison at an end here, so they stay within RTOL."""
+    from sim_core.analysis.parametric import floquet_scan
+    from sim_core.dynamics.models import DRIVELINE, GENERAL, SYMMETRIC
+
+    dyn = ReducerDynamics()
+    sp, pr = dyn.sun_planet, dyn.planet_ring
+    moved = dataclasses.replace(dyn, sun_planet=dataclasses.replace(sp, mean_n_per_m=nudge(sp.mean_n_per_m, ulps)),
+                                planet_ring=dataclasses.replace(pr, mean_n_per_m=nudge(pr.mean_n_per_m, -ulps)))
+    for model in (SYMMETRIC, GENERAL):
+        close(model.natural_frequencies(moved), model.natural_frequencies(dyn))
+    close(DRIVELINE.natural_frequencies(moved, nudge(0.15, ulps)), DRIVELINE.natural_frequencies(dyn, 0.15))
+    om = np.array([0.15, 0.39, 0.197])  # stable, inside the u = 1 tongue, inside the narrow u = 2 tongue
+    a, b = floquet_scan(om, dyn, 200), floquet_scan(nudge(om, ulps), moved, 200)
+    close(b.max_modulus, a.max_modulus)
+    close(np.sort_complex(b.multipliers).view(float), np.sort_complex(a.multipliers).view(float))
