@@ -59,7 +59,7 @@ import math
 import threading
 import time
 from types import SimpleNamespace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from sim_core.dynamics.stepper import model_change
 from sim_core.dynamics.stream import publish_decimation
@@ -93,12 +93,19 @@ from wear_reducer.sim.services import SimServices
 
 __all__ = ["SimNode", "PARAMS", "main", "base_dynamics", "dynamics_from_wear_message"]
 
+if TYPE_CHECKING:
+    from rclpy.qos import QoSProfile
+
+    from sim_core.dynamics.params import OperatingPoint
+    from wear_reducer.messages.fields import WearStateFields
+    from wear_reducer_interfaces.msg import WearState
+
 NODE_NAME = "sim_node"
 
 from wear_reducer.sim.params import PARAMS  # noqa: E402  (the node's parameter specs, re-exported)
 
 
-def _operating_point(cfg: dict, dyn, speed_from: str):
+def _operating_point(cfg: dict, dyn: Any, speed_from: str) -> OperatingPoint:
     from sim_core.dynamics.params import OperatingPoint
     from sim_core.dynamics.scaling import omega_m_from_motor_speed
 
@@ -122,7 +129,7 @@ class SimNode(SimLoop, SimLifecycle, SimServices, SimReports, SimInput, ManagedN
     values (over the defaults, under --ros-args); with ``autostart`` (the default) the
     constructor configures and activates."""
 
-    def __init__(self, overrides: dict | None = None, node_name: str = NODE_NAME, **kw):
+    def __init__(self, overrides: dict | None = None, node_name: str = NODE_NAME, **kw: Any) -> None:
         super().__init__(node_name, PARAMS, overrides, self._apply, **kw)
         self.finished = threading.Event()
         self._stop = threading.Event()
@@ -157,11 +164,11 @@ class SimNode(SimLoop, SimLifecycle, SimServices, SimReports, SimInput, ManagedN
         self._speed_from = "rpm" if cfg["motor_speed_rpm"] > 0 else "omega_m"
         self._cfg = cfg
         self._pending_cfg: dict | None = None
-        self._wear_in: dict[int, dict] = {}  # WearState by block index, until applied
-        self._wear_live: dict | None = None  # wear_block_periods = 0: the latest WearState
-        self._wear: dict | None = None  # the wear state in the model
-        self._wear_start: dict | None = None  # wear_block_periods > 0: the state to start from (newest block)
-        self._wear_taken: dict | None = None  # the last WearState taken (wear_checks: wear only grows)
+        self._wear_in: dict[int, WearStateFields] = {}  # WearState by block index, until applied
+        self._wear_live: WearStateFields | None = None  # wear_block_periods = 0: the latest WearState
+        self._wear: WearStateFields | None = None  # the wear state in the model
+        self._wear_start: WearStateFields | None = None  # wear_block_periods > 0: the state to start from (newest block)
+        self._wear_taken: WearStateFields | None = None  # the last WearState taken (wear_checks: wear only grows)
         self._started = False  # the start state has been applied
         self.model_revision = 0  # +1 at every change of the model's parameters (PoincareBatch)
         self._revision_model: tuple | None = None  # Stepper.model_snapshot when the revision began
@@ -196,7 +203,7 @@ class SimNode(SimLoop, SimLifecycle, SimServices, SimReports, SimInput, ManagedN
 
         # lifecycle publishers: they drop what is published while the node is not active, so the
         # integration holds before deactivation (_deactivate) and nothing is published then
-        def pub(kind, name, qos):
+        def pub(kind: Any, name: str, qos: QoSProfile) -> Any:
             return sealed_publisher(self, self.create_lifecycle_publisher(kind, topic_name(name), qos), name)
 
         self.pub_clock = self.create_lifecycle_publisher(Clock, TOPIC_CLOCK, rel)
@@ -309,7 +316,7 @@ class SimNode(SimLoop, SimLifecycle, SimServices, SimReports, SimInput, ManagedN
             self._throttle_ref = None
         return None
 
-    def _on_wear(self, msg) -> None:
+    def _on_wear(self, msg: WearState) -> None:
         """A WearState, held for its block once it passes wear_checks (else rejected and
         counted): before the start only as the starting state (a running wear node's newest)."""
         from wear_reducer.messages.convert import MessageLayoutError, wear_state_from_msg
@@ -336,7 +343,7 @@ class SimNode(SimLoop, SimLifecycle, SimServices, SimReports, SimInput, ManagedN
         if why:
             self.rejected.count(TOPIC_WEAR_STATE, why)
 
-    def _wear_problem(self, d: dict, started: bool) -> str:
+    def _wear_problem(self, d: WearStateFields, started: bool) -> str:
         """wear_checks.wear_state_problem against this run's sequence (before the start: only
         the content, the state a running wear node has reached being the one to start from)."""
         from wear_reducer.sim.wear_checks import wear_state_problem
@@ -396,7 +403,7 @@ class SimNode(SimLoop, SimLifecycle, SimServices, SimReports, SimInput, ManagedN
 
 
 
-def main(argv=None) -> int:
+def main(argv: list[str] | None = None) -> int:
     return run_node(lambda: SimNode(), argv, NODE_NAME, description=(__doc__ or "").split("\n\n")[0], specs=PARAMS)
 
 

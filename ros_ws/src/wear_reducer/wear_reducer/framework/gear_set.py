@@ -7,6 +7,7 @@ another reducer changes it here and nowhere else.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from functools import lru_cache
 from typing import Any
 
@@ -61,7 +62,8 @@ def deflection_limit_m(cfg: dict, base: Any) -> float:
     return (b + cfg["deflection_limit"] * (y[2] - b)) * b_d
 
 
-def dynamics_from_wear_message(base, wear: dict, healthy_means: dict, coupling: str = "symmetric"):
+def dynamics_from_wear_message(base: Any, wear: Mapping[str, Any], healthy_means: Mapping[str, float],
+                               coupling: str = "symmetric") -> Any:
     """``base`` with the wear of a WearState (``msg_convert.wear_state_from_msg`` dict):
     :func:`sim_core.dynamics.coupling.apply_mesh_wear`, the coupling ``dynamics_at_wear`` uses, in
     its ``coupling`` ("symmetric" or "flanks"; the latter needs the message's per-flank

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 import threading
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from sim_core.vehicle.operating_limits import OperatingLimits
 from sim_core.vehicle.schedule_run import MAX_CHUNK_S, advance_chunk, decide_chunk
@@ -25,12 +25,17 @@ from wear_reducer.messages.topics import TOPIC_OPERATING_POINT
 
 __all__ = ["SimInput", "TOPIC_OPERATING_POINT"]
 
+if TYPE_CHECKING:
+    from wear_reducer.sim.state import SimNodeState as _Host
+else:
+    _Host = object  # a plain mixin at run time; for the type checker, SimNode's state
+
 #: the chunk cap and the stop search of every schedule run (sim_core.vehicle.schedule_run)
 STANDSTILL_CHUNK_S = MAX_CHUNK_S
 STOP_SEARCH_S = _STOP_SEARCH_S
 
 
-class SimInput:
+class SimInput(_Host):
     """The operating-point input of sim_node; the node's state lives in SimNode."""
 
     def _make_input(self, cfg: dict) -> None:
@@ -65,7 +70,7 @@ class SimInput:
         try:
             d = operating_point_from_msg(msg)
         except MessageLayoutError as exc:
-            self.rejected.count(TOPIC_OPERATING_POINT, f"undecodable: {exc}")  # type: ignore[attr-defined]
+            self.rejected.count(TOPIC_OPERATING_POINT, f"undecodable: {exc}")
             return
         with self._input_lock:
             buf = self.input_buffer
@@ -76,30 +81,30 @@ class SimInput:
                 why = f"stamp {d['stamp']:.9g} s not after the last sample's {prev[0]:.9g} s"
             else:
                 why = self.operating_limits.check(d["stamp"], d["motor_speed"], d["motor_torque"],
-                                                  self.stepper.time_s, prev)  # type: ignore[attr-defined]
+                                                  self.stepper.time_s, prev)
             if not why:
                 self.input_received += 1
                 buf.add(d["stamp"], d["motor_speed"], d["motor_torque"])
                 if d["last"]:
                     buf.ended = True
         if why:
-            self.rejected.count(TOPIC_OPERATING_POINT, why)  # type: ignore[attr-defined]
+            self.rejected.count(TOPIC_OPERATING_POINT, why)
             return
-        self.gate.changed.set()  # type: ignore[attr-defined]  # wakes a _wait on the input
+        self.gate.changed.set()  # wakes a _wait on the input
 
     def _input_finished(self) -> bool:
         """The schedule has ended and the run has reached its last sample, or no further whole
         period fits before duration_s."""
         with self._input_lock:
             buf = self.input_buffer
-            return self._input_done or (buf.ended and self.stepper.time_s >= buf.final_until() - 1e-12)  # type: ignore[attr-defined]
+            return self._input_done or (buf.ended and self.stepper.time_s >= buf.final_until() - 1e-12)
 
     def _advance_input(self, periods: int, decimation: int) -> Any:
         """The next chunk of the schedule (None: a wait given up, stop or deactivation).  The
         schedule is read only where it is final (deterministic); without enough of it the
         node waits, as for a WearState."""
-        st = self.stepper  # type: ignore[attr-defined]
-        cfg = self._cfg  # type: ignore[attr-defined]
+        st = self.stepper
+        cfg = self._cfg
         dur = cfg["duration_s"]
         state: dict[str, Any] = {}
 
@@ -121,7 +126,7 @@ class SimInput:
             state["schedule"], state["decision"] = sch, d
             return ""
 
-        if not self._wait("operating point", blocked):  # type: ignore[attr-defined]
+        if not self._wait("operating point", blocked):
             return None
         d = state["decision"]
         if d.kind == "end":

@@ -6,10 +6,17 @@ nothing is published that they would drop), cleanup stops it.  Configure is
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 __all__ = ["SimLifecycle"]
 
+if TYPE_CHECKING:
+    from wear_reducer.sim.state import SimNodeState as _Host
+else:
+    _Host = object  # a plain mixin at run time; for the type checker, SimNode's state
 
-class SimLifecycle:
+
+class SimLifecycle(_Host):
     """The transition hooks of sim_node; the node's state lives in SimNode."""
 
     def _activate(self) -> None:

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import math
 import time
+from typing import TYPE_CHECKING, Callable
 
 from sim_core.mesh.phase_load import FlankLoadBlock
 from wear_reducer.messages.topics import (
@@ -15,11 +16,17 @@ from wear_reducer.messages.topics import (
 
 __all__ = ["SimLoop"]
 
+if TYPE_CHECKING:
+    from sim_core.dynamics.stream import Chunk
+    from wear_reducer.sim.state import SimNodeState as _Host
+else:
+    _Host = object  # a plain mixin at run time; for the type checker, SimNode's state
 
-class SimLoop:
+
+class SimLoop(_Host):
     """The integration thread of sim_node; the node's state lives in SimNode."""
 
-    def _wait(self, what: str, blocked, timeout: float | None = None) -> bool:
+    def _wait(self, what: str, blocked: Callable[[], str], timeout: float | None = None) -> bool:
         """Wait while ``blocked()`` returns a non-empty reason; False on stop or timeout, and
         (but the start) when the node is deactivated: nothing has been done yet then.  Without
         a ``timeout`` of its own a wait is bounded by stall_timeout_s (wall time): past it
@@ -163,6 +170,7 @@ class SimLoop:
             with self._lock:
                 self._started = True
                 start, self._wear_start = self._wear_start, None
+                assert start is not None  # the wait above returns once it is set; nothing clears it
                 self._wear_in.clear()  # a running node's earlier blocks are not this run's
             self.start_wear_cycles = float(start["mesh_cycles"])
             if start["mesh_cycles"] > 0:  # a healthy start keeps the base model (bit for bit)
@@ -196,7 +204,7 @@ class SimLoop:
             self._rebuild(cfg or self._cfg, speed_from, wear_only=cfg is None)
         return True
 
-    def _after_chunk(self, chunk) -> None:
+    def _after_chunk(self, chunk: Chunk) -> None:
         cfg = self._cfg
         st = self.stepper
         B = cfg["wear_block_periods"]
@@ -206,8 +214,9 @@ class SimLoop:
             acc[1] += chunk.mean_planet_ring_force_n * chunk.periods
             acc[2] += chunk.periods
             # every chunk's bins are the steps_per_period phases, weighted per mesh cycle (Stepper._assemble)
-            self._block_flank.add(chunk.sun_planet_flank_load_sum_n, chunk.planet_ring_flank_load_sum_n,
-                                  chunk.flank_load_count)
+            sp, rp, cnt = chunk.sun_planet_flank_load_sum_n, chunk.planet_ring_flank_load_sum_n, chunk.flank_load_count
+            assert sp is not None and rp is not None and cnt is not None  # Stepper's chunks always carry them
+            self._block_flank.add(sp, rp, cnt)
             if st.periods_total % B == 0:
                 from wear_reducer.messages.convert import wear_load_to_msg
 

@@ -7,7 +7,7 @@ from wear_reducer.framework.params import Param
 
 __all__ = ["PARAMS"]
 
-PARAMS = (
+PARAMS: tuple[Param, ...] = (
     Param("omega_m", "float", 0.251, "operating point: dimensionless mesh frequency Omega_m = w_mesh / w_d "
           "(used unless motor_speed_rpm > 0)", 1e-3, 20.0, "1"),
     Param("motor_speed_rpm", "float", 0.0, "operating point as motor (sun) speed; 0 = use omega_m; setting "

@@ -5,7 +5,7 @@ a copy of the state) and the node's ``/diagnostics``."""
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -21,11 +21,17 @@ from wear_reducer.messages.topics import (
 
 __all__ = ["SimReports"]
 
+if TYPE_CHECKING:
+    from sim_core.dynamics.stream import Chunk
+    from wear_reducer.sim.state import SimNodeState as _Host
+else:
+    _Host = object  # a plain mixin at run time; for the type checker, SimNode's state
 
-class SimReports:
+
+class SimReports(_Host):
     """Chunk messages, ground truth and diagnostics of sim_node; the node's state lives in SimNode."""
 
-    def _publish(self, c) -> None:
+    def _publish(self, c: Chunk) -> None:
         from sim_core.dynamics.stream import SHAFT_NAMES
         from wear_reducer.messages.convert import (
             mesh_forces_to_msg,
@@ -80,7 +86,9 @@ class SimReports:
         from sim_core.monitoring.sensors import SensorSamples
         from wear_reducer.messages.sensors import sensor_samples_to_msg
 
-        r = self.sensors.measure(c.signals, c.planet_ring_force_n if self.sensors.spec.housing is not None else None)
+        bank = self.sensors
+        assert bank is not None  # _publish calls this only with the sensors
+        r = bank.measure(c.signals, c.planet_ring_force_n if bank.spec.housing is not None else None)
         n = len(r)
         if not n:
             return

@@ -7,14 +7,24 @@ step never blocks the executor that delivers the wear states it may wait for."""
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from sim_core.dynamics.stepper import state_samples_now
 
 __all__ = ["SimServices"]
 
+if TYPE_CHECKING:
+    from rclpy.task import Future
+    from std_srvs.srv import SetBool, Trigger
 
-class SimServices:
+    from wear_reducer.sim.state import SimNodeState as _Host
+    from wear_reducer_interfaces.msg import ReducerState
+    from wear_reducer_interfaces.srv import Step
+else:
+    _Host = object  # a plain mixin at run time; for the type checker, SimNode's state
+
+
+class SimServices(_Host):
     """The services of sim_node; the node's state lives in SimNode."""
 
     def _make_services(self) -> None:
@@ -33,7 +43,7 @@ class SimServices:
         self.srv_reset = self.create_service(Trigger, "~/reset", self._srv_reset, callback_group=self._service_group)
         self.srv_step = self.create_service(Step, "~/step", self._srv_step, callback_group=self._service_group)
 
-    def _srv_pause(self, req, resp):
+    def _srv_pause(self, req: SetBool.Request, resp: SetBool.Response) -> SetBool.Response:
         from rclpy.parameter import Parameter
 
         from wear_reducer.messages.seal import refuse_remote_control
@@ -48,7 +58,7 @@ class SimServices:
         resp.message = ("paused" if req.data else "running") if r.successful else r.reason
         return resp
 
-    def _request(self, kind: str, periods: int = 0):
+    def _request(self, kind: str, periods: int = 0) -> Future:
         """A future the integration thread completes with (success, message, state or None)
         at its next chunk boundary."""
         from rclpy.task import Future
@@ -66,7 +76,7 @@ class SimServices:
         self._wake.set()
         return fut
 
-    async def _srv_reset(self, req, resp):
+    async def _srv_reset(self, req: Trigger.Request, resp: Trigger.Response) -> Trigger.Response:
         from wear_reducer.messages.seal import refuse_remote_control
 
         why = refuse_remote_control(self, "~/reset", "a reset")
@@ -95,7 +105,7 @@ class SimServices:
             return "step is allowed only while paused (call ~/pause or set the parameter paused first)"
         return None
 
-    async def _srv_step(self, req, resp):
+    async def _srv_step(self, req: Step.Request, resp: Step.Response) -> Step.Response:
         n = int(req.periods)
         why = self._step_refusal(n)
         if why is None:
@@ -120,7 +130,7 @@ class SimServices:
                 out = (False, f"{kind} failed: {type(exc).__name__}: {exc}", None)
             fut.set_result(out)
 
-    def _state_msg(self):
+    def _state_msg(self) -> ReducerState:
         from sim_core.dynamics.stream import SHAFT_NAMES
         from wear_reducer.messages.convert import reducer_state_to_msg
 
