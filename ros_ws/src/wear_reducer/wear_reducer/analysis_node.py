@@ -54,6 +54,8 @@ import math
 import threading
 import time
 from collections import deque
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
@@ -65,6 +67,11 @@ from wear_reducer.messages.topics import TOPIC_LYAPUNOV, TOPIC_OPERATING_POINT, 
 from wear_reducer.messages.topics import rel as topic_name
 
 __all__ = ["AnalysisNode", "PARAMS", "SIGNALS", "main"]
+
+if TYPE_CHECKING:
+    from sim_core.analysis.live import WindowSettings
+    from wear_reducer.framework.diagnostics import NodeDiagnostics
+    from wear_reducer.framework.flow import ProgressReporter
 
 NODE_NAME = "analysis_node"
 SIGNALS = ("sun_planet_displacement", "planet_ring_displacement", "sun_planet_velocity", "planet_ring_velocity")
@@ -122,10 +129,12 @@ PARAMS = (
 class AnalysisNode(ManagedNode):
     """The analysis node; ``overrides`` as SimNode's.  ``latest`` holds the last estimate (dict)."""
 
-    def __init__(self, overrides: dict | None = None, node_name: str = NODE_NAME, **kw):
+    def __init__(self, overrides: dict | None = None, node_name: str = NODE_NAME, **kw: Any) -> None:
         super().__init__(node_name, PARAMS, overrides, self._apply, **kw)
         self._lock = threading.Lock()
-        self.progress = self.diagnostics = self._worker = None
+        self.progress: ProgressReporter | None = None
+        self.diagnostics: NodeDiagnostics | None = None
+        self._worker: Worker | None = None
         self._held_in: list = []  # (handler, raw message) that arrived while inactive
         self._held_out: list = []  # estimates finished while inactive
         self.latest: dict | None = None
@@ -193,6 +202,7 @@ class AnalysisNode(ManagedNode):
 
     def _diagnostic_values(self) -> dict:
         la = self.latest or {}
+        assert self._worker is not None  # configured: the diagnostics exist only then
         return {"estimates": self.estimates, "windows_skipped_gap": self.windows_skipped_gap,
                 "windows_operating_point_changing": self.windows_changing,
                 "windows_skipped_behind": self.windows_skipped_behind, "waited_behind": self.waited_behind,
@@ -230,7 +240,7 @@ class AnalysisNode(ManagedNode):
             for handler, data in held_in:
                 handler(data, replay=True)
 
-    def _hold(self, handler, data) -> bool:
+    def _hold(self, handler: Callable[..., None], data: Any) -> bool:
         """Hold a message that arrives while the node is not taking them (True: held)."""
         with self._state_lock:
             if self.active:
@@ -246,7 +256,7 @@ class AnalysisNode(ManagedNode):
         self.close()
         self.progress = self.diagnostics = self._worker = None
 
-    def _publish(self, msg) -> None:
+    def _publish(self, msg: Any) -> None:
         """Publish an estimate, or hold it while the node is inactive (from the worker thread)."""
         with self._state_lock:
             if self.active:
@@ -270,7 +280,7 @@ class AnalysisNode(ManagedNode):
             return
         self._on_poincare(self._dec_poincare(data))
 
-    def _on_operating_point_msg(self, msg, replay: bool = False) -> None:
+    def _on_operating_point_msg(self, msg: Any, replay: bool = False) -> None:
         if not replay and self._hold(self._on_operating_point_msg, msg):
             return
         from wear_reducer.messages.convert import MessageLayoutError, operating_point_from_msg
@@ -305,7 +315,7 @@ class AnalysisNode(ManagedNode):
             return ts[-1] if ts else -math.inf
         return ts[-2] if len(ts) >= 3 else -math.inf
 
-    def _on_state(self, msg) -> None:
+    def _on_state(self, msg: Any) -> None:
         n, N = int(msg.num_samples), int(msg.num_planets)
         vals = getattr(msg, self._cfg["signal"])
         self.counts[TOPIC_STATE] += 1
@@ -339,7 +349,7 @@ class AnalysisNode(ManagedNode):
         if hook is not None:
             hook(msg)
 
-    def _on_poincare(self, msg) -> None:
+    def _on_poincare(self, msg: Any) -> None:
         from wear_reducer.messages.convert import poincare_batch_from_msg
 
         self.counts[TOPIC_POINCARE] += 1
@@ -389,6 +399,7 @@ class AnalysisNode(ManagedNode):
             if cap == 0:
                 self._estimate_window(win)
                 continue
+            assert self._worker is not None  # configured: messages are taken only then
             if self._worker.pending() >= cap:
                 if self._cfg["when_behind"] == "skip":
                     self.windows_skipped_behind += 1
@@ -400,7 +411,7 @@ class AnalysisNode(ManagedNode):
                     time.sleep(0.002)  # back-pressure: no message is taken meanwhile
             self._worker.put(win)
 
-    def _cut(self, t_a: float, t_b: float, e: int, W: int):
+    def _cut(self, t_a: float, t_b: float, e: int, W: int) -> dict[str, Any] | None:
         """Samples with t_a < t <= t_b (complete, uniform, one operating point) or None; with
         operating_point_input a window whose operating point changes gives {"changing": ...}
         and a quasi-steady one may span several mesh frequencies."""
@@ -426,7 +437,7 @@ class AnalysisNode(ManagedNode):
         if not ts or (len(fs) != 1 and opw is None):
             return None
         t, x = np.concatenate(ts), np.concatenate(xs)
-        dxdt = None if any(d is None for d in dxs) else np.concatenate(dxs)
+        dxdt = None if any(d is None for d in dxs) else np.concatenate(cast("list[np.ndarray]", dxs))
         if t.size < 3:
             return None
         d = np.diff(t)
@@ -472,7 +483,7 @@ class AnalysisNode(ManagedNode):
         self._changes = [c for c in self._changes if c >= ref - self._cfg["window_periods"]]
 
     # -- estimate ------------------------------------------------------------------------
-    def _settings(self):
+    def _settings(self) -> WindowSettings:
         from sim_core.analysis.live import WindowSettings
 
         c = self._cfg
@@ -571,7 +582,7 @@ def _warm_up() -> None:
     zero_one_k(x[:100])
 
 
-def main(argv=None) -> int:
+def main(argv: list[str] | None = None) -> int:
     # all callbacks synchronous, none takes a MessageInfo: the EventsExecutor (runtime.make_executor)
     return run_node(lambda: AnalysisNode(), argv, NODE_NAME, description=(__doc__ or "").split("\n\n")[0], specs=PARAMS,
                     events=True)

@@ -31,7 +31,8 @@ from __future__ import annotations
 
 import math
 import threading
-from typing import Any
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -44,6 +45,12 @@ from wear_reducer.messages.topics import TOPIC_WEAR_LOAD, TOPIC_WEAR_STATE
 from wear_reducer.messages.topics import rel as topic_name
 
 __all__ = ["WearNode", "PARAMS", "main", "mesh_wear_fields"]
+
+if TYPE_CHECKING:
+    from sim_core.mesh.params import WearParams
+    from wear_reducer.framework.diagnostics import NodeDiagnostics
+    from wear_reducer.framework.flow import ProgressReporter
+    from wear_reducer_interfaces.msg import WearLoad, WearState
 
 NODE_NAME = "wear_node"
 
@@ -109,9 +116,10 @@ def mesh_wear_fields(pset: Any, state: Any, n_harmonics: int = 10, base_backlash
 class WearNode(ManagedNode):
     """The wear node; ``overrides`` as SimNode's.  Runs on simulation time (/clock)."""
 
-    def __init__(self, overrides: dict | None = None, node_name: str = NODE_NAME, **kw):
+    def __init__(self, overrides: dict | None = None, node_name: str = NODE_NAME, **kw: Any) -> None:
         super().__init__(node_name, PARAMS, overrides, self._apply, **kw)
-        self.progress = self.diagnostics = None
+        self.progress: ProgressReporter | None = None
+        self.diagnostics: NodeDiagnostics | None = None
         self._held: list = []  # WearLoads that arrived while inactive
         self._initial_published = False
         import sim_core.mesh.backlash  # noqa: F401  (loaded at start, in parallel with the twin's other processes)
@@ -183,7 +191,7 @@ class WearNode(ManagedNode):
             self.diagnostics.close()
 
     @staticmethod
-    def _wear_params(cfg):
+    def _wear_params(cfg: Mapping[str, Any]) -> WearParams:
         from sim_core.mesh.params import WearParams
 
         return WearParams(coefficient_m2_per_n=cfg["coefficient_m2_per_n"], sun_torque_nm=cfg["sun_torque_nm"],
@@ -210,7 +218,7 @@ class WearNode(ManagedNode):
             return float(measured), "measured"
         return nominal_mesh_load(self.pset, cfg["sun_torque_nm"]), "nominal"
 
-    def _on_load(self, msg) -> None:
+    def _on_load(self, msg: WearLoad) -> None:
         from wear_reducer.messages.convert import MessageLayoutError, wear_load_from_msg
 
         if not self.active:  # held (not taken) until the next activation
@@ -228,7 +236,7 @@ class WearNode(ManagedNode):
         self.counts[TOPIC_WEAR_LOAD] += 1
         self.update(d["block_index"], d["mesh_cycles"], d["mean_sun_planet_force"], d["end_time"], d["flank_loads"])
 
-    def load_problem(self, d: dict) -> str:
+    def load_problem(self, d: Mapping[str, Any]) -> str:
         """'' when a WearLoad may wear the reducer: the next block in sim_node's sequence (one
         answer per block, never one back: a replay), finite loads and cycles >= 0, a block
         that ends after it starts and not before the last one ended."""
@@ -265,7 +273,7 @@ class WearNode(ManagedNode):
         self.last_load_n, self.load_source = load, src
         if cycles > 0:
             phase = cfg["use_measured_load"] and cfg["load_model"] == "phase" and flank_loads is not None
-            if phase:
+            if phase and flank_loads is not None:  # (phase implies flank_loads)
                 # each flank under its dynamic load by mesh phase (coast: negative force)
                 self.load_source = "measured by phase"
                 self.state = advance_wear(self.pset, self.state, cycles, wp, phase_load_n={
@@ -280,7 +288,7 @@ class WearNode(ManagedNode):
         self.sim_time = float(end_time_s)
         self.publish_state()
 
-    def wear_message(self):
+    def wear_message(self) -> WearState:
         from wear_reducer.messages.convert import wear_state_to_msg
 
         st = self.state
@@ -298,7 +306,7 @@ class WearNode(ManagedNode):
         self.pub.publish(self.wear_message())
 
 
-def main(argv=None) -> int:
+def main(argv: list[str] | None = None) -> int:
     # all callbacks synchronous, none takes a MessageInfo: the EventsExecutor (runtime.make_executor)
     return run_node(lambda: WearNode(), argv, NODE_NAME, description=(__doc__ or "").split("\n\n")[0], specs=PARAMS,
                     events=True)

@@ -26,10 +26,18 @@ from __future__ import annotations
 import random
 import threading
 import time
+from collections.abc import Iterable
 from dataclasses import dataclass, field
-from typing import Callable, Mapping
+from typing import TYPE_CHECKING, Any, Callable, Mapping
 
 from wear_reducer.messages.topics import TOPIC_READER_PROGRESS, canonical, rel
+
+if TYPE_CHECKING:
+    from rclpy.node import Node
+    from rclpy.qos import QoSProfile
+
+    from wear_reducer.framework.diagnostics import NodeDiagnostics, WorkMargin
+    from wear_reducer_interfaces.msg import ReaderProgress
 
 __all__ = ["PROGRESS_TOPIC", "ProgressReporter", "FlowGate", "ReaderView", "sensor_reader"]
 
@@ -37,7 +45,7 @@ PROGRESS_TOPIC = TOPIC_READER_PROGRESS  # canonical; relative on the wire (topic
 RESTART_SETTLE_S = 0.5  # wall time between a restarted reader's ready and the next message to it
 
 
-def _qos():
+def _qos() -> QoSProfile:
     from wear_reducer.messages.topics import qos_profile
 
     return qos_profile("reliable", 50)
@@ -48,8 +56,8 @@ class ProgressReporter:
     integer increments, so no lock is needed for a reader in one thread); ``ready``: a
     predicate evaluated at each report until it first returns True."""
 
-    def __init__(self, node, counts: Mapping[str, int], ready: Callable[[], bool], period_s: float = 0.05,
-                 last_sequence: Mapping[str, int] | None = None):
+    def __init__(self, node: Node, counts: Mapping[str, int], ready: Callable[[], bool], period_s: float = 0.05,
+                 last_sequence: Mapping[str, int] | None = None) -> None:
         from wear_reducer.framework.runtime import wall_timer
         from wear_reducer_interfaces.msg import ReaderProgress
 
@@ -92,12 +100,13 @@ class ProgressReporter:
             pass
 
 
-def subscriptions_matched(subs) -> bool:
+def subscriptions_matched(subs: Iterable[Any]) -> bool:
     """Every subscription in ``subs`` has at least one matched publisher."""
     return all(s.get_publisher_count() >= 1 for s in subs)
 
 
-def sensor_reader(node, sub, topic: str, pub, name: str, values: Callable[[], dict], ready_subscribers: int):
+def sensor_reader(node: Node, sub: Any, topic: str, pub: Any, name: str, values: Callable[[], dict],
+                  ready_subscribers: int) -> tuple[dict[str, int], WorkMargin, NodeDiagnostics, ProgressReporter]:
     """The wiring both gated readers of reducer/sensors share (wear_observer_node,
     condition_node), around their own subscription ``sub`` of ``topic`` (kept in each node,
     where a reader sees what it takes): its message count, the real-time margin of the node's
@@ -144,8 +153,8 @@ class FlowGate:
     last component); ``publishers``: {topic: rclpy Publisher} of sim_node; ``published``:
     {topic: messages published}, updated by sim_node."""
 
-    def __init__(self, node, readers, publishers: Mapping[str, object], published: Mapping[str, int],
-                 max_in_flight: int):
+    def __init__(self, node: Node, readers: Iterable[str], publishers: Mapping[str, Any], published: Mapping[str, int],
+                 max_in_flight: int) -> None:
         from wear_reducer_interfaces.msg import ReaderProgress
 
         self.node = node
@@ -166,7 +175,7 @@ class FlowGate:
             v = self.views.get(fqn.rsplit("/", 1)[-1])
         return v
 
-    def _on_progress(self, msg) -> None:
+    def _on_progress(self, msg: ReaderProgress) -> None:
         from wear_reducer.messages.convert import reader_progress_from_msg
 
         d = reader_progress_from_msg(msg)

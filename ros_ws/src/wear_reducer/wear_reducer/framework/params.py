@@ -39,7 +39,7 @@ class Param:
 
     name: str
     kind: str
-    default: object
+    default: bool | int | float | str
     description: str
     lo: float | None = None
     hi: float | None = None

@@ -200,7 +200,7 @@ def atomic_write_text(path: str | os.PathLike[str], text: str) -> None:
 def sweep(folder: str | os.PathLike[str]) -> list[Path]:
     """Remove what writes cut short leave in a run folder: temporary files (``*.tmp``) and
     empty files (but the nodes' logs: an empty log is a quiet node); returns what was removed."""
-    removed = []
+    removed: list[Path] = []
     root = Path(folder)
     if not root.is_dir():
         return removed

@@ -125,7 +125,7 @@ class Worker:
     also ``fn(None)`` that often).  Exceptions are reported through ``log`` and the
     loop goes on; :meth:`stop` ends it after the item in hand."""
 
-    def __init__(self, name: str, fn: Callable[[Any], None], log: Callable[[str], None],
+    def __init__(self, name: str, fn: Callable[[Any], object], log: Callable[[str], None],
                  period_s: float | None = None) -> None:
         self._fn, self._log, self._period = fn, log, period_s
         self._q: queue.Queue = queue.Queue()

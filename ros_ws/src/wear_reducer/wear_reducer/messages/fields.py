@@ -7,6 +7,7 @@ mcap_ros2 decoded messages, on rclpy messages and on the numpy views of
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any, TypedDict, cast
 
 import numpy as np
@@ -358,7 +359,7 @@ def lyapunov_fields(msg: Any) -> LyapunovFields:
             **verdict_fields(msg)}
 
 
-def class_name(e: LyapunovFields) -> str:
+def class_name(e: Mapping[str, Any]) -> str:
     """A decoded estimate's class as the figures and the report name it: "period-n" for a
     periodic one with a known period, else its motion class."""
     return f"period-{e['period']}" if e["motion_class"] == "periodic" and e["period"] else e["motion_class"]

@@ -38,7 +38,7 @@ def normalize_type(type_name: str) -> str:
     return f"{m.group(1)}/msg/{m.group(2)}"
 
 
-def import_message(type_name: str):
+def import_message(type_name: str) -> type:
     """The Python class of a message type 'pkg/msg/Type'."""
     full = normalize_type(type_name)
     pkg, _, name = full.split("/")
@@ -63,8 +63,9 @@ def msg_definition(type_name: str) -> str:
     # Fall back to the Python package's location (<prefix>/lib/pythonX/site-packages/pkg -> <prefix>/share/pkg).
     try:
         mod = importlib.import_module(pkg)
-        for parent in Path(mod.__file__).resolve().parents:
-            candidates.append(parent / "share" / pkg / "msg" / f"{name}.msg")
+        if mod.__file__ is not None:  # (Path(None): the TypeError below)
+            for parent in Path(mod.__file__).resolve().parents:
+                candidates.append(parent / "share" / pkg / "msg" / f"{name}.msg")
     except (ImportError, TypeError):
         pass
     for c in candidates:
@@ -103,7 +104,7 @@ def nested_types(type_name: str) -> list[str]:
     root = normalize_type(type_name)
     seen, order = {root}, []
 
-    def visit(t):
+    def visit(t: str) -> None:
         for dep in _field_types(msg_definition(t), t.split("/")[0]):
             if dep not in seen:
                 seen.add(dep)

@@ -17,7 +17,10 @@ what ``wear-reducer twin --namespace twin_a`` does), so that their clocks do not
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
+
+if TYPE_CHECKING:
+    from rclpy.qos import QoSProfile
 
 #: The twin's topic names (canonical: absolute, without a namespace), each declared here only.
 TOPIC_CLOCK = "/clock"
@@ -146,7 +149,7 @@ def namespace_args(namespace: str, shared_domain: bool = True) -> list[str]:
     return out
 
 
-def keep_last(depth: int, reliable: bool = True, transient_local: bool = False):
+def keep_last(depth: int, reliable: bool = True, transient_local: bool = False) -> QoSProfile:
     """The one QoS builder of the package: keep-last ``depth``, reliable or best effort,
     transient-local or volatile (what the twin, the recorder and the player all use)."""
     from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -156,7 +159,7 @@ def keep_last(depth: int, reliable: bool = True, transient_local: bool = False):
                       durability=DurabilityPolicy.TRANSIENT_LOCAL if transient_local else DurabilityPolicy.VOLATILE)
 
 
-def qos_profile(kind: str, depth: int = 10):
+def qos_profile(kind: str, depth: int = 10) -> QoSProfile:
     """The rclpy QoSProfile of a QoS kind of this module ("reliable", "latched", "sensor")."""
     if kind == "reliable":
         return keep_last(depth)

@@ -27,6 +27,8 @@ if TYPE_CHECKING:
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
     from rclpy.subscription import Subscription
 
+    from wear_reducer.framework.flow import ProgressReporter
+
 __all__ = ["RecorderNode", "NODE_NAME"]
 
 NODE_NAME = "recorder"
@@ -118,7 +120,7 @@ class RecorderNode:
         self.taking = False
         self._held: list[tuple[str, int, bytes, dict[str, Any]]] = []  # arrived while not taking
         self._discovery_timer = None
-        self.progress = None
+        self.progress: ProgressReporter | None = None
         self._flush_timer = wall_timer(self.node, config.flush_interval, self.sink.flush)
         self._diag_timer = None
         if self._diag_pub is not None:
@@ -245,7 +247,7 @@ class RecorderNode:
             self.log(f"recorder: cannot record {topic}: {exc}")
             return
         qos = self._choose_qos(topic)
-        callbacks = SubscriptionEventCallbacks(incompatible_qos=lambda ev, t=topic: self._on_incompatible(t, ev),
+        callbacks = SubscriptionEventCallbacks(incompatible_qos=lambda ev: self._on_incompatible(topic, ev),
                                                message_lost=self._on_message_lost)
         holder: list[Subscription] = []
         sub = self.node.create_subscription(cls, topic, self._make_callback(topic, holder), qos, raw=True,
