@@ -41,7 +41,9 @@ import os
 import subprocess
 import sys
 import time
+from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from wear_reducer.framework import run_outcome as ro
 from wear_reducer.framework.ros_env import ENV_MARK, repository_root, ros_environment
@@ -69,13 +71,16 @@ from wear_reducer.orchestration.session import (
     watch,
 )
 
+if TYPE_CHECKING:
+    from rclpy.node import Node
+
 __all__ = ["register", "run", "main", "add_arguments"]
 
 
 
 
 
-def reader_node(name: str, params: dict):
+def reader_node(name: str, params: dict) -> Node:
     """The node object of a reader of reducer/sensors (wear_observer_node, condition_node) for
     the single-process layout."""
     if name == "wear_observer_node":
@@ -137,7 +142,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                         "after this flag until the end of the command line")
 
 
-def register(subparsers) -> None:
+def register(subparsers: Any) -> None:
     p = subparsers.add_parser("twin", help="run the ROS 2 digital twin (sim, wear, analysis nodes; recorded)",
                               description=__doc__.split("\n\n")[0] + " See docs/twin.md.")
     add_arguments(p)
@@ -149,7 +154,7 @@ def _in_twin_env() -> bool:
     return os.environ.get(ENV_MARK) == "1"
 
 
-def run(a) -> int:
+def run(a: argparse.Namespace) -> int:
     """func of the subcommand: re-exec with the ROS environment when needed, then run."""
     if not _in_twin_env():
         try:
@@ -166,7 +171,7 @@ def run(a) -> int:
     return _run(a)
 
 
-def _run(a) -> int:
+def _run(a: argparse.Namespace) -> int:
     import rclpy
 
     from wear_reducer.framework.params import ParamError
@@ -322,7 +327,7 @@ def _run(a) -> int:
         manager = Manager(monitor_node, ex, stop)
         targets = [manager.remote(RECORDER[1], lambda: recorders.child)] if recorders is not None else []
         if a.layout == "processes":
-            targets += [manager.remote(c.name, lambda c=c: c) for c in children if c.name in params
+            targets += [manager.remote(c.name, _returns(c)) for c in children if c.name in params
                         and c.name not in READERS]
         else:
             targets += [manager.local(n) for n in built]
@@ -345,6 +350,9 @@ def _run(a) -> int:
     return finish_run(a, cfg, ending, summary, stop, old, recorders, run_dir, mcap_dir, rrd_path, t_start)
 
 
+def _returns(child: Child) -> Callable[[], Child]:
+    """A function that returns ``child`` (Manager.remote's ``child``: a fixed process)."""
+    return lambda: child
 
 
 
@@ -371,7 +379,9 @@ def _run(a) -> int:
 
 
 
-def main(argv=None) -> int:
+
+
+def main(argv: Sequence[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="wear-reducer twin", description=__doc__.split("\n\n")[0])
     add_arguments(p)
     argv = sys.argv[1:] if argv is None else list(argv)

@@ -8,7 +8,9 @@ from __future__ import annotations
 
 import signal
 import subprocess
+from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from wear_reducer.messages.topics import (
     TOPIC_CONDITION,
@@ -21,6 +23,12 @@ from wear_reducer.messages.topics import (
     TOPIC_WEAR_STATE,
     TWIN_TOPICS,
 )
+
+if TYPE_CHECKING:
+    from rclpy.node import Node
+
+    from wear_reducer.messages.fields import LyapunovEstimateFields, WearStateFields
+    from wear_reducer_interfaces.msg import LyapunovEstimate, WearState
 
 __all__ = ["Child", "Recorders", "Monitor", "ros_args_of", "with_ros_args", "without_param", "PROCESS_NODES",
            "RECORDER", "RERUN_SINK", "NODE_COMMON_PARAMS", "ready_topics", "recorder_arguments", "rerun_arguments"]
@@ -54,7 +62,7 @@ def ready_topics(params: dict) -> list:
             and (observer or t != TOPIC_WEAR_ESTIMATE) and (condition or t != TOPIC_CONDITION)]
 
 
-def recorder_arguments(mcap_dir, params: dict, split_start: int = 0, profile: dict | None = None) -> list:
+def recorder_arguments(mcap_dir: str | Path, params: dict, split_start: int = 0, profile: dict | None = None) -> list:
     """recorder_node's command line in a twin run (gated reader: --progress); ``profile``: the
     recording profile's settings by name (recording_profile.RecordingProfile), none for full."""
     out = ["-o", str(mcap_dir), "--progress", "--ready-topics", ",".join(ready_topics(params)),
@@ -68,7 +76,7 @@ def recorder_arguments(mcap_dir, params: dict, split_start: int = 0, profile: di
     return out
 
 
-def rerun_arguments(rrd_path, profile: dict | None = None) -> list:
+def rerun_arguments(rrd_path: str | Path, profile: dict | None = None) -> list:
     """rerun_sink's command line in a twin run (--rerun); the recorder's profile unless full."""
     import json
 
@@ -158,7 +166,7 @@ def ros_args_of(params: dict) -> list:
 class Monitor:
     """Subscribes to what the progress display shows (any layout); not a gated reader."""
 
-    def __init__(self, node, lag_s: float = 0.0):
+    def __init__(self, node: Node, lag_s: float = 0.0) -> None:
         from diagnostic_msgs.msg import DiagnosticArray
 
         from wear_reducer.messages.topics import qos_profile
@@ -166,10 +174,10 @@ class Monitor:
 
         self.diag: dict = {}
         self.readers: dict = {}  # the sensors' readers' last /diagnostics (observer, condition): their margins
-        self.wear: dict | None = None
-        self.lyap: dict | None = None
+        self.wear: WearStateFields | None = None
+        self.lyap: LyapunovEstimateFields | None = None
         self.history: list = []
-        self.states: list = []  # every wear state received, by stamp
+        self.states: list[WearStateFields] = []  # every wear state received, by stamp
         self.lag_s = lag_s  # a wear state stamped t is in the model from t + lag_s on
         self.role = ": integrator"  # sim_node's status, whatever the node is named
         from wear_reducer.messages.seal import guard, sealed_subscription
@@ -181,7 +189,7 @@ class Monitor:
         sealed_subscription(node, WearState, TOPIC_WEAR_STATE, self._on_wear, qos_profile("latched", 16))
         sealed_subscription(node, LyapunovEstimate, TOPIC_LYAPUNOV, self._on_lyap, qos_profile("reliable", 100))
 
-    def _on_diag(self, msg):
+    def _on_diag(self, msg: Any) -> None:  # diagnostic_msgs.msg.DiagnosticArray
         import json
 
         for s in msg.status:
@@ -198,7 +206,7 @@ class Monitor:
                 self.diag["level"] = int.from_bytes(s.level, "little") if isinstance(s.level, bytes) else int(s.level)
                 self.diag["message"] = s.message
 
-    def _on_wear(self, msg):
+    def _on_wear(self, msg: WearState) -> None:
         from wear_reducer.messages.convert import MessageLayoutError, wear_state_from_msg
 
         try:
@@ -210,22 +218,22 @@ class Monitor:
         if self.wear is None or w["block_index"] >= self.wear["block_index"]:
             self.wear = w
 
-    def wear_at(self, t: float) -> dict | None:
+    def wear_at(self, t: float) -> WearStateFields | None:
         """The wear state the model ran on at simulated time t."""
         before = [w for w in self.states if w["stamp"] + self.lag_s <= t + 1e-9]
         return max(before, key=lambda w: w["stamp"]) if before else None
 
-    def _on_lyap(self, msg):
+    def _on_lyap(self, msg: LyapunovEstimate) -> None:
         from wear_reducer.messages.convert import lyapunov_from_msg
 
-        self.lyap = lyapunov_from_msg(msg)
-        w = self.wear_at(self.lyap["stamp"] - self.lyap["window_duration"])  # at the window's start
+        self.lyap = ly = lyapunov_from_msg(msg)
+        w = self.wear_at(ly["stamp"] - ly["window_duration"])  # at the window's start
         m = w["meshes"].get(("sun_planet", -1)) if w else None
-        self.history.append({"sim_time_s": self.lyap["stamp"], "mle": self.lyap["value"], "units": self.lyap["units"],
-                             "motion": self.lyap["motion_class"], "mesh_cycles": w["mesh_cycles"] if w else 0.0,
+        self.history.append({"sim_time_s": ly["stamp"], "mle": ly["value"], "units": ly["units"],
+                             "motion": ly["motion_class"], "mesh_cycles": w["mesh_cycles"] if w else 0.0,
                              "backlash_sun_planet_m": m["backlash"] if m else None,
-                             "verdict": self.lyap["verdict"], "window_motion": self.lyap["window_motion_class"],
-                             "reason": self.lyap["reason"]})
+                             "verdict": ly["verdict"], "window_motion": ly["window_motion_class"],
+                             "reason": ly["reason"]})
 
 
 class Recorders:
@@ -233,8 +241,8 @@ class Recorders:
     disk: a recorder whose write failed (it exits with run_outcome.EXIT_DISK_FULL) or one that
     died with less than ``min_free_bytes`` free is not replaced, and ``write_failed`` says why."""
 
-    def __init__(self, py: str, env: dict, run_dir: Path, mcap_dir: Path, params: dict, node_args=(),
-                 profile: dict | None = None, min_free_bytes: float = 0.0):
+    def __init__(self, py: str, env: dict, run_dir: Path, mcap_dir: Path, params: dict, node_args: Sequence[str] = (),
+                 profile: dict | None = None, min_free_bytes: float = 0.0) -> None:
         self.py, self.env, self.run_dir, self.mcap_dir = py, env, run_dir, mcap_dir
         self.params = params
         self.profile = profile

@@ -28,7 +28,10 @@ activated again.
 from __future__ import annotations
 
 import time
-from typing import Any, Callable
+from typing import TYPE_CHECKING, Any, Callable
+
+if TYPE_CHECKING:
+    from rclpy.client import Client
 
 __all__ = ["Manager", "Target"]
 
@@ -43,6 +46,8 @@ VIA = {"configure": "configuring", "activate": "activating", "deactivate": "deac
 class Target:
     """A managed node of the twin: in this process (``node``) or a child process (``child``:
     a callable giving the current twin_children.Child, which may be replaced)."""
+
+    get_client: Client  # the GetState client, set by Manager.remote (remote targets only)
 
     def __init__(self, name: str, node: Any = None, child: Callable[[], Any] | None = None) -> None:
         self.name, self.node, self.child = name, node, child

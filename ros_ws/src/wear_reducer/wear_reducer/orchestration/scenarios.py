@@ -11,9 +11,12 @@ from __future__ import annotations
 
 import argparse
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from wear_reducer.sim.drive_cycle_source import PARAMS as SOURCE_PARAMS
+
+if TYPE_CHECKING:
+    from wear_reducer.framework.params import Param
 
 __all__ = ["SCENARIOS", "NODES", "OBSERVER", "CONDITION", "READERS", "build_config", "wire", "parse_value"]
 
@@ -21,7 +24,7 @@ __all__ = ["SCENARIOS", "NODES", "OBSERVER", "CONDITION", "READERS", "build_conf
 #: docs/drive-cycle.md, "Bounded": the largest a default drive line reaches on UDDS and HWFET is far below)
 DRIVE_CYCLE_DEFLECTION_LIMIT = 20.0
 
-SCENARIOS = {
+SCENARIOS: dict[str, dict[str, Any]] = {
     "wear-story": {
         "description": "healthy -> 2e12 mesh cycles at Omega_m = 0.215: period-1 orbit -> chaos",
         "sim_duration_s": 20.0, "wear_fraction": 0.8, "target_cycles": 2e12, "wear_update_s": 1.0,
@@ -62,7 +65,7 @@ CONDITION = "condition_node"  # with --condition: indicators from the housing se
 READERS = (OBSERVER, CONDITION)  # readers of reducer/sensors: not managed nodes, started beside the others
 
 
-def parse_value(text: str):
+def parse_value(text: str) -> bool | int | float | str:
     low = text.lower()
     if low in ("true", "false"):
         return low == "true"
@@ -76,7 +79,7 @@ def parse_value(text: str):
         return text
 
 
-def _specs(nodes=NODES):
+def _specs(nodes: tuple[str, ...] = NODES) -> dict[str, dict[str, Param]]:
     import importlib
 
     return {n: {s.name: s for s in importlib.import_module(f"wear_reducer.{n}").PARAMS} for n in nodes}

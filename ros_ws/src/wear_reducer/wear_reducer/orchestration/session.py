@@ -11,16 +11,26 @@ import math
 import signal
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from wear_reducer.framework import run_outcome as ro
 from wear_reducer.messages.status import ENDED
+
+if TYPE_CHECKING:
+    import argparse
+
+    from rclpy.executors import Executor
+
+    from wear_reducer.framework.runtime import SignalHandler, StopFlag
+    from wear_reducer.orchestration.children import Child, Monitor, Recorders
 
 __all__ = ["recording_rate", "finish_run", "write_summary", "kept_settings", "shutdown", "progress_info", "watch",
            "window_counts", "rejected_of", "final_outcome", "postprocess", "make_rrd", "make_report"]
 
 
-def recording_rate(a, cfg: dict) -> float:
+def recording_rate(a: argparse.Namespace, cfg: dict) -> float:
     """Bytes per simulated second of the run's recording (run_outcome.recording_rate) from
     sim_node's sample rate at its starting speed (scenarios.build_config) and the recording
     profile."""
@@ -30,8 +40,9 @@ def recording_rate(a, cfg: dict) -> float:
                              cfg["record_profile"] if not a.no_record else None)
 
 
-def finish_run(a, cfg, ending, summary, stop, old, recorders, run_dir: Path, mcap_dir: Path, rrd_path: Path,
-            t_start: float) -> int:
+def finish_run(a: argparse.Namespace, cfg: dict, ending: ro.Ending, summary: dict, stop: StopFlag,
+               old: dict[signal.Signals, SignalHandler], recorders: Recorders | None, run_dir: Path, mcap_dir: Path,
+               rrd_path: Path, t_start: float) -> int:
     """After the nodes are down: the outcome (summary.json, the report's status line, the exit
     status), summary.json written before the report (whole or not at all: a report written
     later reads the outcome from it) and again with the outputs, the report unless the disk is
@@ -101,7 +112,8 @@ def kept_settings(mcap_dir: Path, settings: dict) -> dict:
     return out
 
 
-def shutdown(ex, nodes, children, sim_child, recorders) -> None:
+def shutdown(ex: Executor, nodes: list[Any], children: list[Child], sim_child: Child | None,
+             recorders: Recorders | None) -> None:
     """Stop in order: sim_node (integration ends within a chunk), then the other nodes
     (they finish what they hold: the last wear state, pending estimates), then the
     recorder (it drains what is in flight and closes its file)."""
@@ -132,7 +144,7 @@ def shutdown(ex, nodes, children, sim_child, recorders) -> None:
         recorders.child.stop(timeout=60)
 
 
-def progress_info(d: dict, monitor) -> str:
+def progress_info(d: dict, monitor: Monitor) -> str:
     cyc = monitor.wear["mesh_cycles"] if monitor.wear else 0.0
     bl = ""
     if monitor.wear and ("sun_planet", -1) in monitor.wear["meshes"]:
@@ -142,8 +154,10 @@ def progress_info(d: dict, monitor) -> str:
     return f"RTF {float(d.get('real_time_factor', 0) or 0):5.1f}  cycles {cyc:.3g}  {bl}  {mle}"
 
 
-def watch(a, cfg, monitor, ex, nodes, children, sim_child, recorders, stop, t_start, summary,
-           bring_up_recorder=None, left=None, run_dir: Path | None = None, rate: float = 0.0) -> ro.Ending:
+def watch(a: argparse.Namespace, cfg: dict, monitor: Monitor, ex: Executor, nodes: list[Any], children: list[Child],
+          sim_child: Child | None, recorders: Recorders | None, stop: StopFlag, t_start: float, summary: dict,
+          bring_up_recorder: Callable[[], str | None] | None = None, left: Callable[[], str | None] | None = None,
+          run_dir: Path | None = None, rate: float = 0.0) -> ro.Ending:
     """Spin the twin's own nodes and show progress until the end (the scenario's simulated
     duration, --duration, a signal, or a failure); returns what ended the run.  A dead
     recorder is replaced and the new one brought up (``bring_up_recorder``: configure,
@@ -178,7 +192,7 @@ def watch(a, cfg, monitor, ex, nodes, children, sim_child, recorders, stop, t_st
             now = time.monotonic()
             el = now - t_start
             d = monitor.diag
-            if progress is not None and now - last_ui > 0.25:
+            if progress is not None and task is not None and now - last_ui > 0.25:  # (task: set with progress)
                 last_ui = now
                 sim_t = float(d.get("sim_time_s", 0.0) or 0.0)
                 status = d.get("status", "starting")
@@ -260,7 +274,7 @@ def window_counts(history: list, sim: dict) -> dict:
             "model_revision": int(sim.get("model_revision", 0) or 0)}
 
 
-def rejected_of(monitor, sim: dict) -> list[dict]:
+def rejected_of(monitor: Monitor, sim: dict) -> list[dict]:
     """Every message and request the run's nodes took from nobody (wear_reducer.messages.seal): one
     entry {node, topic, writer, reason, count} per node, topic, writer and reason.  sim_node's
     from its report_file (its last word), the others' from their last /diagnostics, and the
@@ -281,7 +295,7 @@ def rejected_of(monitor, sim: dict) -> list[dict]:
     return out
 
 
-def final_outcome(monitor, report_path: Path) -> dict:
+def final_outcome(monitor: Monitor, report_path: Path) -> dict:
     """The summary's end of run: sim_node's report_file (written as the node ended, after the
     monitor's last /diagnostics sample), else what the monitor received."""
     diag = monitor.diag
@@ -308,7 +322,8 @@ def final_outcome(monitor, report_path: Path) -> dict:
     return out
 
 
-def postprocess(a, mcap_dir: Path, rrd_path: Path, run_dir: Path, stop=None, outcome: dict | None = None) -> dict:
+def postprocess(a: argparse.Namespace, mcap_dir: Path, rrd_path: Path, run_dir: Path, stop: StopFlag | None = None,
+                outcome: dict | None = None) -> dict:
     """The replay report (its status line from ``outcome``) and the .rrd of the recording (all
     its split files), with progress.  A Ctrl-C (SIGINT, SIGTERM) while a step runs skips the
     rest at once, that step included: the signal handler's callback raises KeyboardInterrupt
