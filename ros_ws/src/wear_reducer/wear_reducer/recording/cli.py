@@ -26,7 +26,9 @@ import json
 import math
 import sys
 import traceback
+from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 from wear_reducer.recording import PROG
 from wear_reducer.recording.play import play
@@ -86,7 +88,7 @@ def _reexec_with_ros_environment() -> None:
     os.execve(sys.executable, [sys.executable, "-m", "wear_reducer.recording.cli", *argv], env)
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     """Run the parsed command; returns the exit status (0 complete, 1 partial, 2 nothing read / error)."""
     if args.play:
         _reexec_with_ros_environment()
@@ -112,22 +114,22 @@ def run(args) -> int:
                 rc = 130
             if args.out is None:
                 return rc
-        res = write_report(args.recording, args.out, topics=args.topics)
-        for n in res["notes"]:
+        rep = write_report(args.recording, args.out, topics=args.topics)
+        for n in rep["notes"]:
             print(f"{PROG}: note: {n}", file=sys.stderr)
-        total = sum(res["messages"].values())
-        print(f"{PROG}: {'partial ' if not res['complete'] else ''}report {res['report']} "
-              f"({len(res['figures'])} figure(s), {total} message(s) read)")
-        if res.get("run_status"):
-            print(f"{PROG}: warning: the run was {res['run_status']} (its summary.json)", file=sys.stderr)
-        if not res["complete"]:
+        total = sum(rep["messages"].values())
+        print(f"{PROG}: {'partial ' if not rep['complete'] else ''}report {rep['report']} "
+              f"({len(rep['figures'])} figure(s), {total} message(s) read)")
+        if rep.get("run_status"):
+            print(f"{PROG}: warning: the run was {rep['run_status']} (its summary.json)", file=sys.stderr)
+        if not rep["complete"]:
             print(f"{PROG}: warning: the recording is incomplete; the report shows what could be read "
-                  f"(see 'What was lost' in {res['report']})", file=sys.stderr)
+                  f"(see 'What was lost' in {rep['report']})", file=sys.stderr)
         if args.json:
-            print(json.dumps({"report": str(res["report"]), "figures": [str(f) for f in res["figures"]],
-                              "status": res["status"], "messages": res["messages"], "files": res["files"],
-                              "notes": res["notes"]}, default=str))
-        return max(rc, 0 if res["complete"] else 1)
+            print(json.dumps({"report": str(rep["report"]), "figures": [str(f) for f in rep["figures"]],
+                              "status": rep["status"], "messages": rep["messages"], "files": rep["files"],
+                              "notes": rep["notes"]}, default=str))
+        return max(rc, 0 if rep["complete"] else 1)
     except ReplayError as exc:
         print(f"{PROG}: error: {exc}", file=sys.stderr)
         return 2
@@ -141,7 +143,7 @@ def run(args) -> int:
         return 2
 
 
-def register(subparsers) -> None:
+def register(subparsers: Any) -> None:
     """Add the ``replay`` subcommand to the wear-reducer CLI (entry-point group wear_reducer.commands)."""
     p = subparsers.add_parser("replay", help="analyse a recording into a report, or publish it again (--play)",
                               description=__doc__.split("\n\n")[0])
@@ -149,7 +151,7 @@ def register(subparsers) -> None:
     p.set_defaults(func=run)
 
 
-def main(argv=None) -> int:
+def main(argv: Sequence[str] | None = None) -> int:
     """The ``replay`` console script (same arguments as ``wear-reducer replay``)."""
     p = argparse.ArgumentParser(prog=PROG, description="Analyse a twin recording into a report (PNG figures + "
                                 "report.md), or publish it back onto its topics with --play.")

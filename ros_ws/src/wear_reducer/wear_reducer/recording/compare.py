@@ -101,8 +101,8 @@ def first_difference(a: dict[str, Any], b: dict[str, Any]) -> str | None:
             idx = np.argwhere(neq)
             if idx.size == 0:  # equal values, different NaN payloads
                 return f"{k}: NaN payloads differ"
-            i = tuple(int(j) for j in idx[0])
-            return f"{k}[{', '.join(map(str, i))}]: {x[i]!r} vs {y[i]!r} ({idx.shape[0]} of {x.size} values differ)"
+            at = tuple(int(j) for j in idx[0])
+            return f"{k}[{', '.join(map(str, at))}]: {x[at]!r} vs {y[at]!r} ({idx.shape[0]} of {x.size} values differ)"
         if _same(x, y):
             continue
         if isinstance(x, list) and isinstance(y, list):

@@ -13,7 +13,7 @@ linear in kilometres (Archard at the cycle's load history: the rate of the last 
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -73,7 +73,7 @@ def drive_cycle_summary(data: TwinData) -> dict[str, Any] | None:
         meshes: dict[str, Any] = {}
         for key in sorted({k for w in ws for k in w["meshes"]}):
             gap = np.array([w["meshes"][key]["gap_mean"] if key in w["meshes"] else np.nan for w in ws])
-            m: dict[str, Any] = {f: float(ws[-1]["meshes"][key].get(f, np.nan)) for f, _ in _FLANKS}
+            m: dict[str, Any] = {f: float(cast(float, ws[-1]["meshes"][key].get(f, np.nan))) for f, _ in _FLANKS}
             if km.size >= 2 and km[-1] > km[0] and np.all(np.isfinite(gap[[0, -1]])):
                 rate = (gap[-1] - gap[0]) / ((km[-1] - km[0]) * acc)  # m per real km
                 m["gap_growth_um_per_1000_real_km"] = float(rate * 1e6 * 1e3)

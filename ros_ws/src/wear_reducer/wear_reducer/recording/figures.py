@@ -7,20 +7,25 @@ whether they wrote the figure (False when the recording holds nothing to draw).
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
+from typing import Any, Optional, cast
 
 import numpy as np
 
 from sim_core.figures import pyplot
-from wear_reducer.messages.fields import WEAR_FLOATS, class_name, tvms_curve
+from wear_reducer.messages.fields import WEAR_FLOATS, MeshKey, class_name, tvms_curve
 from wear_reducer.messages.topics import TOPIC_LYAPUNOV, TOPIC_TRUTH
 from wear_reducer.recording.read import TwinData
 
 __all__ = ["fig_time", "poincare_points", "fig_poincare", "fig_mle", "fig_spectrum", "wear_series", "fig_wear",
            "fig_tvms"]
 
+#: (t, x, v, source) of the Poincare points (poincare_points)
+PoincarePoints = Optional[tuple[np.ndarray, np.ndarray, np.ndarray, str]]
 
-def _decimate(t, y, nmax=2000):
+
+def _decimate(t: np.ndarray, y: np.ndarray, nmax: int = 2000) -> tuple[np.ndarray, np.ndarray]:
     """(t, y) with at most ~2*nmax points: per bin its min and max (an envelope that keeps peaks)."""
     n = t.size
     if n <= 2 * nmax:
@@ -48,6 +53,7 @@ def fig_time(data: TwinData, path: Path) -> bool:
     fig, axes = plt.subplots(n, 1, figsize=(10, 2.4 * n), sharex=True, squeeze=False)
     i = 0
     for key in rows:
+        assert s is not None  # rows only with the state
         ax = axes[i, 0]
         for p in range(s[key].shape[1]):
             tt, yy = _decimate(s["time"], s[key][:, p] * 1e6)
@@ -56,6 +62,7 @@ def fig_time(data: TwinData, path: Path) -> bool:
         ax.legend(fontsize=7, loc="upper right")
         i += 1
     for key in frows:
+        assert f is not None  # frows only with the forces
         ax = axes[i, 0]
         for p in range(f[key].shape[1]):
             tt, yy = _decimate(f["time"], f[key][:, p] * 1e-3)
@@ -71,7 +78,7 @@ def fig_time(data: TwinData, path: Path) -> bool:
     return True
 
 
-def poincare_points(data: TwinData):
+def poincare_points(data: TwinData) -> PoincarePoints:
     """(t, x, v, source) of the Poincare points: recorded ones, else computed from the state."""
     if data.poincare:
         t = np.array([d["stamp"] for d in data.poincare])
@@ -93,7 +100,7 @@ def poincare_points(data: TwinData):
     return None
 
 
-def fig_poincare(pp, path: Path) -> bool:
+def fig_poincare(pp: PoincarePoints, path: Path) -> bool:
     if pp is None or pp[0].size == 0:
         return False
     plt = pyplot()
@@ -115,7 +122,7 @@ def fig_poincare(pp, path: Path) -> bool:
     return True
 
 
-def fig_mle(mle, data: TwinData, path: Path) -> bool:
+def fig_mle(mle: dict[str, Any] | None, data: TwinData, path: Path) -> bool:
     if mle is None and not data.lyapunov:
         return False
     plt = pyplot()
@@ -142,10 +149,10 @@ def fig_mle(mle, data: TwinData, path: Path) -> bool:
         series.append(("this report's windows, each alone", [r["t_end"] for r in mle["windows"]],
                        [r["label"] for r in mle["windows"]], "s"))
     for topic, mark in ((TOPIC_LYAPUNOV, "o"), (TOPIC_TRUTH, "x")):
-        est = data.lyapunov.get(topic)
-        if est:
-            series.append((f"{topic} (recorded)", [e["stamp"] for e in est],
-                           [class_name(e) for e in est], mark))
+        rec = data.lyapunov.get(topic)
+        if rec:
+            series.append((f"{topic} (recorded)", [e["stamp"] for e in rec],
+                           [class_name(e) for e in rec], mark))
     labels = {l_ for _, _, ls, _ in series for l_ in ls}
     seen = [c for c in order if c in labels] + sorted(labels - set(order))
     for name, ts, ls, mark in series:
@@ -162,7 +169,7 @@ def fig_mle(mle, data: TwinData, path: Path) -> bool:
     return True
 
 
-def fig_spectrum(spec, path: Path) -> bool:
+def fig_spectrum(spec: dict[str, Any] | None, path: Path) -> bool:
     if spec is None:
         return False
     plt = pyplot()
@@ -189,13 +196,13 @@ def fig_spectrum(spec, path: Path) -> bool:
     return True
 
 
-def wear_series(data: TwinData):
+def wear_series(data: TwinData) -> tuple[np.ndarray, np.ndarray, dict[MeshKey, dict[str, np.ndarray]]]:
     keys = sorted({k for w in data.wear for k in w["meshes"]})
     t = np.array([w["stamp"] for w in data.wear])
     cyc = np.array([w["mesh_cycles"] for w in data.wear])
-    series = {}
+    series: dict[MeshKey, dict[str, np.ndarray]] = {}
     for k in keys:
-        series[k] = {f: np.array([w["meshes"][k][f] if k in w["meshes"] else np.nan for w in data.wear])
+        series[k] = {f: np.array([cast(Mapping[str, Any], w["meshes"][k])[f] if k in w["meshes"] else np.nan for w in data.wear])
                      for f in WEAR_FLOATS}
         series[k]["harmonic_1"] = np.array([w["meshes"][k]["harmonic_amplitude"][0]
                                             if k in w["meshes"] and w["meshes"][k]["harmonic_amplitude"].size

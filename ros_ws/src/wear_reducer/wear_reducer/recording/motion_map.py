@@ -26,6 +26,7 @@ shares say what each stretch of the cycle looked like, not how the display lagge
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -46,13 +47,13 @@ _COLOURS = {"periodic": "C0", "converging": "C9", "quasi_periodic": "C2", "chaot
             "unknown": "C7", CHANGING: "0.75", "diverged": "k"}
 
 
-def window_label(e: dict) -> str:
+def window_label(e: Mapping[str, Any]) -> str:
     """A window's own verdict ("period-2", "converging", "operating-point-changing", ...);
     for an older recording without one, its class."""
     return str(e.get("verdict") or "") or class_name(e)
 
 
-def window_category(e: dict) -> str:
+def window_category(e: Mapping[str, Any]) -> str:
     """A window's coarse class, one of :data:`CATEGORIES`."""
     label = window_label(e)
     if label == CHANGING or label == "converging":
@@ -141,10 +142,11 @@ def motion_shares(data: TwinData, span: tuple[float, float] | None = None) -> di
     total = b - a
     analysed = sum(v for k, v in secs.items() if k not in (STANDSTILL, NOT_ANALYSED))
     order = {c: i for i, c in enumerate((*CATEGORIES, STANDSTILL, NOT_ANALYSED))}
-    rows = [{"label": k, "category": cats[k], "seconds": v, "share": v / total if total > 0 else float("nan"),
-             "share_of_analysed": v / analysed if analysed > 0 and cats[k] in CATEGORIES else float("nan"),
-             "windows": sum(1 for w in wins if w["label"] == k)}
-            for k, v in sorted(secs.items(), key=lambda kv: (order.get(cats[kv[0]], 99), kv[0]))]
+    rows: list[dict[str, Any]] = [
+        {"label": k, "category": cats[k], "seconds": v, "share": v / total if total > 0 else float("nan"),
+         "share_of_analysed": v / analysed if analysed > 0 and cats[k] in CATEGORIES else float("nan"),
+         "windows": sum(1 for w in wins if w["label"] == k)}
+        for k, v in sorted(secs.items(), key=lambda kv: (order.get(cats[kv[0]], 99), kv[0]))]
     by_cat: dict[str, float] = {}
     for r in rows:
         by_cat[r["category"]] = by_cat.get(r["category"], 0.0) + r["share"]

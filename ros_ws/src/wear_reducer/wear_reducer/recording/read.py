@@ -420,6 +420,12 @@ def _add_channel(rec: Recording, ch: Any, schema: Schema | None) -> None:
 # ======================================================================================
 # Decoding into arrays
 # ======================================================================================
+class _StateRows(StateFields):
+    """A ReducerState's fields as TwinData holds them: with the motor speed on each sample."""
+
+    motor_speed_rad_s: np.ndarray  # [rad/s] (S, 1)
+
+
 class TwinData:
     """The twin's streams of a recording as arrays (sorted by simulation time)."""
 
@@ -431,7 +437,7 @@ class TwinData:
         self.counts: dict[str, int] = {}  # messages decoded per topic
         self.failed: dict[str, int] = {}  # messages that failed to decode per topic
         self.fail_reason: dict[str, str] = {}
-        self._state: list[StateFields] = []
+        self._state: list[_StateRows] = []
         self._forces: list[ForcesFields] = []
         self.poincare: list[PoincareFields] = []
         self.wear: list[WearFields] = []
@@ -446,9 +452,9 @@ class TwinData:
 
     def add(self, topic: str, type_name: str, msg: Any) -> None:
         if type_name == TYPE_STATE:
-            d = state_fields(msg)
+            f = state_fields(msg)
             # the message's motor speed on each of its samples (a drive cycle's speed varies)
-            d = {**d, "motor_speed_rad_s": np.full((d["time"].size, 1), float(d["motor_speed"]))}
+            d: _StateRows = {**f, "motor_speed_rad_s": np.full((f["time"].size, 1), float(f["motor_speed"]))}
             self._state.append(d)
             if d["shaft_names"]:
                 self.shaft_names = d["shaft_names"]
@@ -489,8 +495,13 @@ class TwinData:
         # A recorder restarted within a run receives the latched recent wear states again
         # (transient local): keep one of each.
         seen: set[tuple[float, float]] = set()
-        self.wear = [w for w in self.wear if not ((w["stamp"], w["mesh_cycles"]) in seen
-                                                  or seen.add((w["stamp"], w["mesh_cycles"])))]
+        kept = []
+        for w in self.wear:
+            key = (w["stamp"], w["mesh_cycles"])
+            if key not in seen:
+                seen.add(key)
+                kept.append(w)
+        self.wear = kept
         for v in self.lyapunov.values():
             v.sort(key=lambda d: d["stamp"])
         self._state = []

@@ -21,8 +21,11 @@ The analyses themselves are plain numpy functions of sim_core
 from __future__ import annotations
 
 import math
+import os
 from collections import Counter
+from collections.abc import Callable, Collection
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -57,14 +60,20 @@ from wear_reducer.recording.read import (
     read_recording,
 )
 
+if TYPE_CHECKING:
+    from sim_core.analysis.agreement import Agreement
+
+    from .read import Recording
+
 __all__ = ["write_report", "sliding_mle", "spectra"]
 
 
-def _poincare_matrix(data: TwinData):
+def _poincare_matrix(data: TwinData) -> tuple[np.ndarray, np.ndarray] | None:
     """(times, points) of the recorded Poincare samples: every mesh coordinate of every planet."""
     if not data.poincare:
         return None
-    rows, ts = [], []
+    rows: list[np.ndarray] = []
+    ts: list[float] = []
     for d in data.poincare:
         v = np.concatenate([d["sun_planet_displacement"].ravel(), d["sun_planet_velocity"].ravel(),
                             d["planet_ring_displacement"].ravel(), d["planet_ring_velocity"].ravel()])
@@ -116,7 +125,7 @@ def sliding_mle(data: TwinData, max_windows: int = 30, window_periods: float | N
     return out
 
 
-def live_vs_truth(data: TwinData):
+def live_vs_truth(data: TwinData) -> Agreement | None:
     """Confusion matrix, agreement and latency of the recorded live classes (/reducer/lyapunov)
     against the recorded ground truth (/reducer/lyapunov_ground_truth), or None without both
     (:func:`sim_core.analysis.agreement.class_agreement`)."""
@@ -156,7 +165,7 @@ def _longest_run(data: TwinData) -> tuple[TwinData, str]:
     return out, note
 
 
-def _g(x, fmt=".4g"):
+def _g(x: object, fmt: str = ".4g") -> str:
     return "n/a" if x is None or (isinstance(x, float) and not math.isfinite(x)) else format(x, fmt)
 
 
@@ -177,7 +186,8 @@ def run_outcome_of(src: Path) -> dict | None:
     return None
 
 
-def write_report(mcap_path, out_dir=None, topics=None, outcome=None) -> dict:
+def write_report(mcap_path: str | os.PathLike[str], out_dir: str | os.PathLike[str] | None = None,
+                 topics: Collection[str] | None = None, outcome: dict[str, Any] | None = None) -> dict:
     """Analyse a recording offline into ``out_dir`` (PNG figures and report.md).
 
     mcap_path: an .mcap file or a recording folder; out_dir: default ``<folder>/report``;
@@ -209,7 +219,7 @@ def write_report(mcap_path, out_dir=None, topics=None, outcome=None) -> dict:
     figures, summary = [], {}
     analysis_notes = []
 
-    def step(name, fn):
+    def step(name: str, fn: Callable[[], Any]) -> Any:
         try:
             return fn()
         except Exception as exc:  # noqa: BLE001 - a figure that cannot be made is reported, not raised
@@ -310,8 +320,8 @@ def write_report(mcap_path, out_dir=None, topics=None, outcome=None) -> dict:
                       for k, v in spec["parts"].items()}}
     if data.wear:
         a, b = data.wear[0], data.wear[-1]
-        ws = {"states": len(data.wear), "mesh_cycles_first": a["mesh_cycles"], "mesh_cycles_last": b["mesh_cycles"],
-              "meshes": {}}
+        ws: dict[str, Any] = {"states": len(data.wear), "mesh_cycles_first": a["mesh_cycles"],
+                              "mesh_cycles_last": b["mesh_cycles"], "meshes": {}}
         for k in sorted(set(a["meshes"]) & set(b["meshes"])):
             ma, mb = a["meshes"][k], b["meshes"][k]
             ws["meshes"][f"{k[0]}[{k[1]}]"] = {
@@ -334,7 +344,8 @@ def write_report(mcap_path, out_dir=None, topics=None, outcome=None) -> dict:
             "notes": notes, "summary": summary}
 
 
-def _markdown(src, rec, data, figures, summary, mle, spec, notes, complete, run=None) -> str:
+def _markdown(src: Path, rec: Recording, data: TwinData, figures: list[Path], summary: dict, mle: dict | None,
+              spec: dict | None, notes: list[str], complete: bool, run: str | None = None) -> str:
     L = [f"# Replay report: `{src}`", ""]
     files = ("every file was closed cleanly and every message decoded" if complete else
              "some data could not be read; the figures show what was recovered (see *What was lost*)")
@@ -389,9 +400,9 @@ def _markdown(src, rec, data, figures, summary, mle, spec, notes, complete, run=
                  "without the live rule for a window across a model change); a periodic window's value is its "
                  "contraction rate or none, as live.")
         if m["labels"]:
-            src = {r["class_from"] for r in mle["windows"]} - {""}
-            how = ("recorded Poincare points and the exponent" if src == {"poincare"} else
-                   "the exponent alone (no recorded Poincare points)" if src == {"exponent"} else
+            sources = {r["class_from"] for r in mle["windows"]} - {""}
+            how = ("recorded Poincare points and the exponent" if sources == {"poincare"} else
+                   "the exponent alone (no recorded Poincare points)" if sources == {"exponent"} else
                    "Poincare points where recorded, else the exponent")
             L.append(f"- Motion class of the windows (from {how}): first `{m['labels'][0]}`, last "
                      f"`{m['labels'][-1]}` (all: {', '.join(sorted(set(m['labels'])))}).")
@@ -439,10 +450,10 @@ def _markdown(src, rec, data, figures, summary, mle, spec, notes, complete, run=
               "backlash [um] |", "| --- | --- | --- | --- | --- | --- |"]
         for k, m in ws["meshes"].items():
             k0, k1 = m["mean_stiffness"]
-            ch = f"{100 * (k1 - k0) / k0:+.3g} %" if k0 and math.isfinite(k0) and math.isfinite(k1) else "n/a"
+            rel_change = f"{100 * (k1 - k0) / k0:+.3g} %" if k0 and math.isfinite(k0) and math.isfinite(k1) else "n/a"
             L.append(f"| {k} | {_g(m['driver_wear_max'][0] * 1e6)} -> {_g(m['driver_wear_max'][1] * 1e6)} | "
                      f"{_g(m['driven_wear_max'][0] * 1e6)} -> {_g(m['driven_wear_max'][1] * 1e6)} | "
-                     f"{_g(k0 * 1e-6)} -> {_g(k1 * 1e-6)} | {ch} | "
+                     f"{_g(k0 * 1e-6)} -> {_g(k1 * 1e-6)} | {rel_change} | "
                      f"{_g(m['backlash'][0] * 1e6)} -> {_g(m['backlash'][1] * 1e6)} |")
     dc = summary.get("drive_cycle")
     if dc:

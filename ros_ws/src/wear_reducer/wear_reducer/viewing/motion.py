@@ -13,6 +13,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -38,7 +39,7 @@ class MotionLog:
             for col, k in zip(self._op, ("stamp", "motor_speed", "motor_torque")):
                 col.append(float(op[k]))
 
-    def window(self, ly: dict) -> None:
+    def window(self, ly: Mapping[str, Any]) -> None:
         """A live LyapunovEstimate (decoded fields)."""
         from wear_reducer.recording.motion_map import CATEGORIES, window_category
 

@@ -12,6 +12,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from typing import Any
 
 from wear_reducer.messages.fields import CONDITION_INDICATORS, condition_fields, wear_estimate_fields
@@ -28,7 +29,7 @@ class ReaderLog:
         self.log = logger
         self._truth: list[tuple[float, float]] = []  # (stamp, b_sp + b_rp [m]) of the wear states seen
 
-    def wear_state(self, w: dict) -> None:
+    def wear_state(self, w: Mapping[str, Any]) -> None:
         b = clearance(w["meshes"])
         if math.isfinite(b):  # both meshes present
             self._truth.append((w["stamp"], b))
