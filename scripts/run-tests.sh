@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Set up .venv, then lint (ruff), type-check (mypy on sim_core) and run the whole test suite.
+# Set up .venv, then lint (ruff), type-check (mypy on sim_core and the ROS package) and run the whole test suite.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
