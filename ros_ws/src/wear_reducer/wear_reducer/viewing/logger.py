@@ -51,6 +51,8 @@ from wear_reducer.messages.topics import (
     canonical,
 )
 from wear_reducer.recording.read import ReplayError, read_recording
+from wear_reducer.viewing.motion import MotionLog
+from wear_reducer.viewing.readers import ReaderLog
 from wear_reducer.viewing.timeline import TIMELINE, ns
 
 if TYPE_CHECKING:
@@ -101,9 +103,6 @@ class TwinRerunLogger:
         self.messages: dict[str, int] = {}
         self.errors: dict[str, str] = {}
         self.mesh_frequency = float("nan")
-        from wear_reducer.viewing.motion import MotionLog
-        from wear_reducer.viewing.readers import ReaderLog
-
         self.motion = MotionLog(self)  # twin/motion_share and twin/motion_map (the live windows' classes)
         self.readers = ReaderLog(self)  # twin/observer and twin/condition (the sensors' readers)
 

@@ -18,6 +18,10 @@ from typing import Any
 
 import numpy as np
 
+from sim_core.analysis.steady import operating_window
+from wear_reducer.recording.motion_map import CATEGORIES, window_category
+from wear_reducer.viewing.timeline import TIMELINE, ns
+
 __all__ = ["MotionLog", "CLASS_RGB"]
 
 #: colours of the classes, in the order of recording.motion_map.CATEGORIES
@@ -41,8 +45,6 @@ class MotionLog:
 
     def window(self, ly: Mapping[str, Any]) -> None:
         """A live LyapunovEstimate (decoded fields)."""
-        from wear_reducer.recording.motion_map import CATEGORIES, window_category
-
         cat = window_category(ly)
         t, dur = float(ly["stamp"]), max(float(ly["window_duration"]), 0.0)
         self.seconds[cat] = self.seconds.get(cat, 0.0) + dur
@@ -52,9 +54,6 @@ class MotionLog:
                              [f"{c} [% of analysed time]" for c in CATEGORIES])
         if not self._op[0]:
             return
-        from sim_core.analysis.steady import operating_window
-        from wear_reducer.viewing.timeline import TIMELINE, ns
-
         o = operating_window(*self._op, t - dur, t)
         self.points.append((o.motor_speed_mean, o.motor_torque_mean, cat))
         rgb = dict(zip(CATEGORIES, CLASS_RGB))
