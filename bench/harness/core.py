@@ -280,6 +280,12 @@ MOVED_NAMES: dict[str, str] = {
     "wear_reducer.twin_children:reader_node": "wear_reducer.twin:reader_node",
     "wear_reducer.twin:window_counts": "wear_reducer.orchestration.session:window_counts",
     "wear_reducer.twin:rejected_of": "wear_reducer.orchestration.session:rejected_of",
+    "wear_reducer.msg_convert:reducer_state_from_msg": "wear_reducer.messages.fields:state_fields",
+    "wear_reducer.msg_convert:mesh_forces_from_msg": "wear_reducer.messages.fields:forces_fields",
+    "wear_reducer.msg_convert:poincare_from_msg": "wear_reducer.messages.fields:poincare_fields",
+    "wear_reducer.msg_convert:poincare_batch_from_msg": "wear_reducer.messages.fields:poincare_batch_arrays",
+    "wear_reducer.msg_convert:seconds_from_stamp": "wear_reducer.messages.fields:stamp_seconds",
+    "wear_reducer.msg_convert:MessageLayoutError": "wear_reducer.messages.fields:MessageLayoutError",
 }
 
 

@@ -8,6 +8,8 @@ import numpy as np
 import pytest
 from twin_samples import make_message, state_arrays
 
+from wear_reducer.messages import fields  # the readers: ROS-free
+
 
 @pytest.fixture(scope="module")
 def mods():
@@ -40,7 +42,7 @@ def test_every_message_type_imports_and_round_trips(mods):
 def test_reducer_state_round_trip_keeps_every_value(mods):
     _, mc, _, _ = mods
     m = make_message("state", 7, 25)
-    back = mc.reducer_state_from_msg(_roundtrip(mods, m))
+    back = fields.state_fields(_roundtrip(mods, m))
     a = state_arrays(7, 25)
     for key in ("time", "sun_planet_displacement", "sun_planet_velocity", "planet_ring_displacement",
                 "planet_ring_velocity", "shaft_displacement", "shaft_velocity"):
@@ -55,7 +57,7 @@ def test_reducer_state_round_trip_keeps_every_value(mods):
 
 def test_mesh_forces_wear_lyapunov_poincare_round_trip(mods):
     _, mc, _, _ = mods
-    f = mc.mesh_forces_from_msg(_roundtrip(mods, make_message("forces", 3, 4)))
+    f = fields.forces_fields(_roundtrip(mods, make_message("forces", 3, 4)))
     a = state_arrays(3, 4)
     np.testing.assert_allclose(f["sun_planet_force"], 1e3 + a["sun_planet_displacement"] * 1e9, rtol=0, atol=0)
     assert f["sun_planet_stiffness"].shape == (0, 3)
@@ -73,12 +75,12 @@ def test_mesh_forces_wear_lyapunov_poincare_round_trip(mods):
     assert ly["value"] == pytest.approx(-0.17) and ly["motion_class"] == "chaotic"
     assert ly["units"] == "1/s" and ly["method"] == "rosenstein" and ly["window_samples"] == 4000
 
-    p = mc.poincare_batch_from_msg(_roundtrip(mods, make_message("poincare", 9, 1)))
+    p = fields.poincare_batch_arrays(_roundtrip(mods, make_message("poincare", 9, 1)))
     assert list(p["period_index"]) == [9] and p["excitation_period"] == 2e-3
     np.testing.assert_array_equal(p["sun_planet_displacement"], state_arrays(9, 1)["sun_planet_displacement"])
     # format 1 (one PoincareSample per period) still converts: old recordings replay
     a = state_arrays(9, 1)
-    old = mc.poincare_from_msg(_roundtrip(mods, mc.poincare_to_msg(
+    old = fields.poincare_fields(_roundtrip(mods, mc.poincare_to_msg(
         0.018, 9, 2e-3, 0.0, a["sun_planet_displacement"][0], a["sun_planet_velocity"][0],
         a["planet_ring_displacement"][0], a["planet_ring_velocity"][0])))
     assert old["period_index"] == 9
@@ -121,7 +123,7 @@ def test_layout_errors_name_the_field(mods):
     m = make_message("state", 1, 4)
     m.planet_ring_velocity = m.planet_ring_velocity[:-1]
     with pytest.raises(mc.MessageLayoutError, match="planet_ring_velocity"):
-        mc.reducer_state_from_msg(m)
+        fields.state_fields(m)
     with pytest.raises(ValueError, match="motion_class"):
         mc.lyapunov_to_msg(0.0, 1.0, motion_class="wobbly")
     with pytest.raises(ValueError, match=r"t = -1.0 is invalid"):
@@ -132,7 +134,7 @@ def test_stamp_conversion_is_exact_to_the_nanosecond(mods):
     _, mc, _, _ = mods
     s = mc.stamp_from_seconds(12.345678901)
     assert (s.sec, s.nanosec) == (12, 345678901)
-    assert mc.seconds_from_stamp(s) == pytest.approx(12.345678901, abs=1e-12)
+    assert fields.stamp_seconds(s) == pytest.approx(12.345678901, abs=1e-12)
 
 
 def test_schema_text_has_nested_definitions_with_short_names():

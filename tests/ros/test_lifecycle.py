@@ -36,14 +36,14 @@ def test_sim_node_driven_through_the_lifecycle_services(ros_env, client):
     from diagnostic_msgs.msg import DiagnosticArray
     from rosgraph_msgs.msg import Clock
 
-    from wear_reducer.messages.convert import reducer_state_from_msg
+    from wear_reducer.messages.fields import state_fields
     from wear_reducer.messages.topics import qos_profile
     from wear_reducer_interfaces.msg import ReducerState
 
     states, clocks, diags = [], [], []
     with client._lock:
         n = client.node
-        n.create_subscription(ReducerState, "/reducer/state", lambda m: states.append(reducer_state_from_msg(m)["time"]),
+        n.create_subscription(ReducerState, "/reducer/state", lambda m: states.append(state_fields(m)["time"]),
                               qos_profile("reliable", 1000))
         n.create_subscription(Clock, "/clock", clocks.append, qos_profile("reliable", 1000))
         n.create_subscription(DiagnosticArray, "/diagnostics", lambda m: diags.append(

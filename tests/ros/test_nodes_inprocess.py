@@ -85,7 +85,7 @@ def test_mean_mesh_force_equals_static_load_share(ros):
     periods equals sim_core's static load share T_m / (N R_s) within 0.5 %."""
     from sim_core.dynamics.params import ReducerDynamics
     from sim_core.mesh.wear import nominal_mesh_load
-    from wear_reducer.messages.convert import mesh_forces_from_msg
+    from wear_reducer.messages.fields import forces_fields
     from wear_reducer.messages.topics import qos_profile
     from wear_reducer_interfaces.msg import MeshForces
 
@@ -94,7 +94,7 @@ def test_mean_mesh_force_equals_static_load_share(ros):
 
     got = []
     sub_node = add(rclpy.create_node("probe", context=ctx))
-    sub_node.create_subscription(MeshForces, "/reducer/mesh_forces", lambda m: got.append(mesh_forces_from_msg(m)),
+    sub_node.create_subscription(MeshForces, "/reducer/mesh_forces", lambda m: got.append(forces_fields(m)),
                                  qos_profile("reliable", 1000))
     # exactly 20 samples per period (decimation 10 at 200 steps/period) so that a whole number of periods is averaged
     from sim_node_helpers import rate_for
@@ -254,7 +254,7 @@ def test_drive_line_node_carries_the_load_and_stops_at_its_deflection_bound(ros)
 
     from sim_core.dynamics.params import ReducerDynamics
     from sim_core.mesh.wear import nominal_mesh_load
-    from wear_reducer.messages.convert import mesh_forces_from_msg
+    from wear_reducer.messages.fields import forces_fields
     from wear_reducer.messages.topics import qos_profile
     from wear_reducer_interfaces.msg import MeshForces
 
@@ -264,7 +264,7 @@ def test_drive_line_node_carries_the_load_and_stops_at_its_deflection_bound(ros)
     SimNode = __import__("wear_reducer.sim_node", fromlist=["SimNode"]).SimNode
     got = []
     probe = add(rclpy.create_node("probe_dl", context=ctx))
-    probe.create_subscription(MeshForces, "/reducer/mesh_forces", lambda m: got.append(mesh_forces_from_msg(m)),
+    probe.create_subscription(MeshForces, "/reducer/mesh_forces", lambda m: got.append(forces_fields(m)),
                               qos_profile("reliable", 1000))
     sim = add(SimNode({"omega_m": 0.9, "publish_rate_hz": rate_for(0.9, 20), "poincare_every": 0, "duration_s": 0.2,
                        "drive_line": "vehicle"}, context=ctx))

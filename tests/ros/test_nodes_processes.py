@@ -48,7 +48,7 @@ def test_processes_topics_types_rates_and_restart(ros_env):
     import rclpy
     from rclpy.executors import MultiThreadedExecutor
 
-    from wear_reducer.messages.convert import reducer_state_from_msg
+    from wear_reducer.messages.fields import state_fields
     from wear_reducer.messages.topics import TWIN_TOPICS, qos_profile
     from wear_reducer_interfaces.msg import LyapunovEstimate, MeshForces, ReducerState, WearState
 
@@ -56,7 +56,7 @@ def test_processes_topics_types_rates_and_restart(ros_env):
     rclpy.init(context=ctx)
     node = rclpy.create_node("plain_subscriber", context=ctx)
     got = {"state": [], "forces": 0, "wear": [], "lyap": []}
-    node.create_subscription(ReducerState, "/reducer/state", lambda m: got["state"].append(reducer_state_from_msg(m)),
+    node.create_subscription(ReducerState, "/reducer/state", lambda m: got["state"].append(state_fields(m)),
                              qos_profile("reliable", 1000))
     node.create_subscription(MeshForces, "/reducer/mesh_forces",
                              lambda m: got.__setitem__("forces", got["forces"] + 1), qos_profile("reliable", 1000))

@@ -38,12 +38,8 @@ def _feed_and_follow(r: InProcessRos, lookahead_s: float):
 
     from sim_core.dynamics.params import ReducerDynamics
     from sim_core.dynamics.scaling import scales
-    from wear_reducer.messages.convert import (
-        mesh_forces_from_msg,
-        operating_point_to_msg,
-        reducer_state_from_msg,
-        seconds_from_stamp,
-    )
+    from wear_reducer.messages.convert import operating_point_to_msg
+    from wear_reducer.messages.fields import forces_fields, stamp_seconds, state_fields
     from wear_reducer.messages.topics import qos_profile
     from wear_reducer.sim_node import SimNode
     from wear_reducer_interfaces.msg import MeshForces, OperatingPoint, ReducerState
@@ -64,11 +60,11 @@ def _feed_and_follow(r: InProcessRos, lookahead_s: float):
                                                    last=i == len(SCHEDULE_T) - 1))
                 sent[0] += 1
 
-    feeder.create_subscription(Clock, "/clock", lambda m: feed(seconds_from_stamp(m.clock)), qos_profile("reliable", 10))
+    feeder.create_subscription(Clock, "/clock", lambda m: feed(stamp_seconds(m.clock)), qos_profile("reliable", 10))
     probe = add(rclpy.create_node("probe", context=ctx))
-    probe.create_subscription(ReducerState, "/reducer/state", lambda m: states.append(reducer_state_from_msg(m)),
+    probe.create_subscription(ReducerState, "/reducer/state", lambda m: states.append(state_fields(m)),
                               qos_profile("reliable", 10000))
-    probe.create_subscription(MeshForces, "/reducer/mesh_forces", lambda m: forces.append(mesh_forces_from_msg(m)),
+    probe.create_subscription(MeshForces, "/reducer/mesh_forces", lambda m: forces.append(forces_fields(m)),
                               qos_profile("reliable", 10000))
     feed(0.0)
     sim = add(SimNode({"operating_point_input": True, "omega_m": 0.25, "publish_rate_hz": 5000.0,

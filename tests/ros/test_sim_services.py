@@ -129,7 +129,7 @@ def test_step_while_paused_advances_exactly_n_periods_across_wear_blocks(ros):
     integration waits for each block's WearState right after its WearLoad): steps of 7 and
     120 periods end exactly at period 7 and 127; the second crosses the block boundaries at
     50 and 100, where it waits for the WearState of blocks 0 and 1 and applies them."""
-    from wear_reducer.messages.convert import reducer_state_from_msg
+    from wear_reducer.messages.fields import state_fields
     from wear_reducer.messages.topics import qos_profile
     from wear_reducer.wear_node import WearNode
     from wear_reducer_interfaces.msg import PoincareBatch
@@ -151,7 +151,7 @@ def test_step_while_paused_advances_exactly_n_periods_across_wear_blocks(ros):
     T = 1.0 / sim.mesh_frequency_hz
     assert r.period_index == 7 and sim.stepper.periods_total == 7
     assert r.sim_time == pytest.approx(7 * T, rel=1e-12)
-    s = reducer_state_from_msg(r.state)
+    s = state_fields(r.state)
     assert r.state.num_samples == 1 and s["time"][0] == pytest.approx(r.sim_time, abs=1e-9)
     assert np.all(np.isfinite(s["sun_planet_displacement"])) and s["sun_planet_displacement"].shape == (1, 3)
     r = probe.step(120)

@@ -283,7 +283,8 @@ class AnalysisNode(ManagedNode):
     def _on_operating_point_msg(self, msg: Any, replay: bool = False) -> None:
         if not replay and self._hold(self._on_operating_point_msg, msg):
             return
-        from wear_reducer.messages.convert import MessageLayoutError, operating_point_from_msg
+        from wear_reducer.messages.convert import operating_point_from_msg
+        from wear_reducer.messages.fields import MessageLayoutError
 
         self.counts[TOPIC_OPERATING_POINT] += 1
         try:
@@ -350,11 +351,11 @@ class AnalysisNode(ManagedNode):
             hook(msg)
 
     def _on_poincare(self, msg: Any) -> None:
-        from wear_reducer.messages.convert import poincare_batch_from_msg
+        from wear_reducer.messages.fields import poincare_batch_arrays
 
         self.counts[TOPIC_POINCARE] += 1
         try:
-            d = poincare_batch_from_msg(msg)
+            d = poincare_batch_arrays(msg)
         except ValueError:
             return
         if d["time"].size == 0:

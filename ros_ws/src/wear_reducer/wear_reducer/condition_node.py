@@ -105,7 +105,7 @@ class ConditionNode(Node):
             self, sub, TOPIC_SENSORS, self.pub, "condition", lambda: {"published": self.published}, cfg["ready_subscribers"])
 
     def _on_sensors(self, msg: Any) -> None:
-        from wear_reducer.messages.convert import MessageLayoutError
+        from wear_reducer.messages.fields import MessageLayoutError
         from wear_reducer.messages.sensors import sensor_samples_from_msg
 
         try:

@@ -66,9 +66,9 @@ class DriveCycleNode(Node):
         return len(self.trace.time_s)
 
     def _on_clock(self, msg: Any) -> None:
-        from wear_reducer.messages.convert import seconds_from_stamp
+        from wear_reducer.messages.fields import stamp_seconds
 
-        self.sim_time = seconds_from_stamp(msg.clock)
+        self.sim_time = stamp_seconds(msg.clock)
         self._publish_until(self.sim_time)
 
     def _publish_until(self, now_s: float) -> None:

@@ -219,7 +219,8 @@ class WearNode(ManagedNode):
         return nominal_mesh_load(self.pset, cfg["sun_torque_nm"]), "nominal"
 
     def _on_load(self, msg: WearLoad) -> None:
-        from wear_reducer.messages.convert import MessageLayoutError, wear_load_from_msg
+        from wear_reducer.messages.convert import wear_load_from_msg
+        from wear_reducer.messages.fields import MessageLayoutError
 
         if not self.active:  # held (not taken) until the next activation
             self._held.append(msg)

@@ -71,7 +71,7 @@ class WearObserverNode(Node):
             self, sub, TOPIC_SENSORS, self.pub, "observer", lambda: {"estimates": self.estimates}, cfg["ready_subscribers"])
 
     def _on_sensors(self, msg: Any) -> None:
-        from wear_reducer.messages.convert import MessageLayoutError
+        from wear_reducer.messages.fields import MessageLayoutError
         from wear_reducer.messages.sensors import sensor_samples_from_msg
 
         try:

@@ -1,5 +1,7 @@
-"""Conversions between the twin's messages and numpy arrays (the only place that knows
-the wire layout of wear_reducer_interfaces).
+"""The writer of every twin message, and the readers of the messages the replay does not read
+(wear state and load, operating point, reader progress): numpy arrays <-> the wire layout of
+wear_reducer_interfaces.  The readers of the bulk messages (ReducerState, MeshForces,
+PoincareSample/Batch), live and in replay alike, are wear_reducer.messages.fields.
 
 Layout on the wire (see the .msg files): per-mesh arrays row-major [sample][planet],
 per-shaft arrays row-major [sample][shaft], SI units.  Here the arrays are 2-D numpy
@@ -8,8 +10,8 @@ sample may be given as a 1-D array of length num_planets.  Float arrays are move
 through ``array.array('d')`` (the generated setters' fast path) and read back with
 ``numpy.frombuffer`` (copied, so the result does not alias the message).
 
-Every ``*_from_msg`` checks the array lengths against the counts in the message and
-raises :class:`MessageLayoutError` naming the field when they disagree.
+Every reader checks the array lengths against the counts in the message and raises
+:class:`wear_reducer.messages.fields.MessageLayoutError` naming the field when they disagree.
 """
 
 from __future__ import annotations
@@ -26,18 +28,16 @@ from wear_reducer.messages.fields import (
     FLANK_SERIES_FIELDS,
     MOTION_NAMES,
     WEAR_FLOATS,
-    ForcesFields,
     LyapunovEstimateFields,
     MeshKey,
     MeshWearMsgFields,
-    PoincareBatchFields,
-    PoincareFields,
+    MessageLayoutError,
     ReaderProgressFields,
-    StateFields,
     WearLoadValues,
     WearStateFields,
     flank_fields,
     flank_loads_of,
+    stamp_seconds,
     verdict_fields,
 )
 from wear_reducer_interfaces.msg import (
@@ -54,13 +54,9 @@ from wear_reducer_interfaces.msg import (
 )
 
 __all__ = [
-    "MessageLayoutError",
     "stamp_from_seconds",
-    "seconds_from_stamp",
     "reducer_state_to_msg",
-    "reducer_state_from_msg",
     "mesh_forces_to_msg",
-    "mesh_forces_from_msg",
     "mesh_wear_to_msg",
     "mesh_wear_from_msg",
     "wear_state_to_msg",
@@ -68,9 +64,7 @@ __all__ = [
     "lyapunov_to_msg",
     "lyapunov_from_msg",
     "poincare_to_msg",
-    "poincare_from_msg",
     "poincare_batch_to_msg",
-    "poincare_batch_from_msg",
     "wear_load_to_msg",
     "wear_load_from_msg",
     "operating_point_to_msg",
@@ -94,10 +88,6 @@ assert _MOTION_NAMES == MOTION_NAMES, "recording.fields.MOTION_NAMES must list L
 _NS = 1_000_000_000
 
 
-class MessageLayoutError(ValueError):
-    """A message's arrays do not match its counts (or given arrays do not match each other)."""
-
-
 # -- time ------------------------------------------------------------------------------
 def stamp_from_seconds(t: float) -> Time:
     """builtin_interfaces/Time of a simulation time t [s] >= 0 (rounded to the nearest ns)."""
@@ -106,11 +96,6 @@ def stamp_from_seconds(t: float) -> Time:
         raise ValueError(f"t = {t!r} is invalid: allowed a finite time in [0, inf) s")
     ns = int(round(t * _NS))
     return Time(sec=ns // _NS, nanosec=ns % _NS)
-
-
-def seconds_from_stamp(stamp: Time) -> float:
-    """Seconds [s] of a builtin_interfaces/Time."""
-    return stamp.sec + stamp.nanosec * 1e-9
 
 
 # -- helpers ---------------------------------------------------------------------------
@@ -137,17 +122,6 @@ def _as_2d(name: str, values: Any, n_samples: int | None, n_cols: int | None) ->
     if n_cols is not None and a.shape[1] != n_cols:
         raise MessageLayoutError(f"{name}: {a.shape[1]} columns, expected {n_cols}")
     return a
-
-
-def _rows(msg: Any, field: str, n_samples: int, n_cols: int, allow_empty: bool = False) -> np.ndarray:
-    v = getattr(msg, field)
-    if allow_empty and len(v) == 0:
-        return np.zeros((0, n_cols))
-    if len(v) != n_samples * n_cols:
-        raise MessageLayoutError(
-            f"{type(msg).__name__}.{field}: {len(v)} values, expected num_samples * columns = {n_samples} * {n_cols}"
-        )
-    return from_float64_field(v).reshape(n_samples, n_cols)
 
 
 def _times(name: str, time: npt.ArrayLike, n_samples: int) -> np.ndarray:
@@ -207,24 +181,6 @@ def reducer_state_to_msg(
     return m
 
 
-def reducer_state_from_msg(msg: ReducerState) -> StateFields:
-    """Arrays of a ReducerState: time (S,), mesh arrays (S, N), shaft arrays (S, n_shafts)."""
-    n_s, n_p, n_sh = int(msg.num_samples), int(msg.num_planets), len(msg.shaft_names)
-    return {
-        "time": _times("ReducerState.time", from_float64_field(msg.time), n_s),
-        "sun_planet_displacement": _rows(msg, "sun_planet_displacement", n_s, n_p),
-        "sun_planet_velocity": _rows(msg, "sun_planet_velocity", n_s, n_p),
-        "planet_ring_displacement": _rows(msg, "planet_ring_displacement", n_s, n_p),
-        "planet_ring_velocity": _rows(msg, "planet_ring_velocity", n_s, n_p),
-        "shaft_names": list(msg.shaft_names),
-        "shaft_displacement": _rows(msg, "shaft_displacement", n_s, n_sh),
-        "shaft_velocity": _rows(msg, "shaft_velocity", n_s, n_sh),
-        "motor_speed": float(msg.motor_speed),
-        "mesh_frequency": float(msg.mesh_frequency),
-        "stamp": seconds_from_stamp(msg.header.stamp),
-    }
-
-
 # -- MeshForces ------------------------------------------------------------------------
 def mesh_forces_to_msg(time: npt.ArrayLike, sun_planet_force: npt.ArrayLike, planet_ring_force: npt.ArrayLike,
                        sun_planet_stiffness: npt.ArrayLike | None = None,
@@ -247,19 +203,6 @@ def mesh_forces_to_msg(time: npt.ArrayLike, sun_planet_force: npt.ArrayLike, pla
         m.sun_planet_stiffness = to_float64_field(_as_2d("sun_planet_stiffness", sun_planet_stiffness, n_s, n_p))
         m.planet_ring_stiffness = to_float64_field(_as_2d("planet_ring_stiffness", planet_ring_stiffness, n_s, n_p))
     return m
-
-
-def mesh_forces_from_msg(msg: MeshForces) -> ForcesFields:
-    """Arrays of a MeshForces: time (S,), forces (S, N); stiffness (S, N) or (0, N) when absent."""
-    n_s, n_p = int(msg.num_samples), int(msg.num_planets)
-    return {
-        "time": _times("MeshForces.time", from_float64_field(msg.time), n_s),
-        "sun_planet_force": _rows(msg, "sun_planet_force", n_s, n_p),
-        "planet_ring_force": _rows(msg, "planet_ring_force", n_s, n_p),
-        "sun_planet_stiffness": _rows(msg, "sun_planet_stiffness", n_s, n_p, allow_empty=True),
-        "planet_ring_stiffness": _rows(msg, "planet_ring_stiffness", n_s, n_p, allow_empty=True),
-        "stamp": seconds_from_stamp(msg.header.stamp),
-    }
 
 
 # -- WearState -------------------------------------------------------------------------
@@ -359,7 +302,7 @@ def wear_state_from_msg(msg: WearState) -> WearStateFields:
         d = mesh_wear_from_msg(w)
         meshes[(d["mesh"], d["planet_index"])] = d
     return {
-        "stamp": seconds_from_stamp(msg.header.stamp),
+        "stamp": stamp_seconds(msg.header.stamp),
         "block_index": int(getattr(msg, "block_index", -1)),
         "mesh_cycles": float(msg.mesh_cycles),
         "wear_acceleration": float(msg.wear_acceleration),
@@ -419,7 +362,7 @@ def lyapunov_to_msg(sim_time: float, value: float, *, motion_class: str = "unkno
 
 def lyapunov_from_msg(msg: LyapunovEstimate) -> LyapunovEstimateFields:
     return {
-        "stamp": seconds_from_stamp(msg.header.stamp),
+        "stamp": stamp_seconds(msg.header.stamp),
         "value": float(msg.value),
         "units": msg.units,
         "window_duration": float(msg.window_duration),
@@ -457,12 +400,6 @@ def poincare_to_msg(sim_time: float, period_index: int, excitation_period: float
     return m
 
 
-def poincare_from_msg(msg: PoincareSample) -> PoincareFields:
-    d = reducer_state_from_msg(msg.state)
-    return {**d, "stamp": seconds_from_stamp(msg.header.stamp), "period_index": int(msg.period_index),
-            "excitation_period": float(msg.excitation_period), "section_phase": float(msg.section_phase)}
-
-
 # -- PoincareBatch (one message per integration chunk) ---------------------------------
 def poincare_batch_to_msg(samples: Any, first_period_index: int, period_stride: int, excitation_period: float,
                           section_phase: float, shaft_names: Sequence[str], motor_speed: float,
@@ -483,17 +420,6 @@ def poincare_batch_to_msg(samples: Any, first_period_index: int, period_stride: 
     m.model_revision = int(model_revision)
     m.model_since_period = int(model_since_period)
     return m
-
-
-def poincare_batch_from_msg(msg: PoincareBatch) -> PoincareBatchFields:
-    """reducer_state_from_msg of the points plus "period_index" (S,) and the section data."""
-    d = reducer_state_from_msg(msg.states)
-    n = d["time"].size
-    return {**d, "period_index": int(msg.first_period_index) + int(msg.period_stride) * np.arange(n, dtype=np.int64),
-            "excitation_period": float(msg.excitation_period), "section_phase": float(msg.section_phase),
-            "stamp": seconds_from_stamp(msg.header.stamp),
-            "model_revision": int(getattr(msg, "model_revision", 0)),  # format 2 lacks them
-            "model_since_period": int(getattr(msg, "model_since_period", 0))}
 
 
 # -- WearLoad --------------------------------------------------------------------------
@@ -561,7 +487,7 @@ def operating_point_from_msg(msg: OperatingPoint) -> dict[str, Any]:
         raise MessageLayoutError(f"OperatingPoint.motor_speed = {w!r} is invalid: allowed a finite speed >= 0 rad/s")
     if not math.isfinite(tq):
         raise MessageLayoutError(f"OperatingPoint.motor_torque = {tq!r} is invalid: allowed a finite torque")
-    return {"stamp": seconds_from_stamp(msg.header.stamp), "motor_speed": w, "motor_torque": tq,
+    return {"stamp": stamp_seconds(msg.header.stamp), "motor_speed": w, "motor_torque": tq,
             "speed_demand": float(msg.speed_demand), "last": bool(msg.last)}
 
 

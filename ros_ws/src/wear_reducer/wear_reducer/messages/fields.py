@@ -51,6 +51,8 @@ __all__ = [
     "lyapunov_fields",
     "poincare_fields",
     "poincare_batch_fields",
+    "poincare_batch_arrays",
+    "MessageLayoutError",
     "wear_load_fields",
     "tvms_curve",
 ]
@@ -60,6 +62,10 @@ CONDITION_INDICATORS = ("rms", "crest_factor", "kurtosis", "fm0", "fm4", "na4", 
 MESHES = ("sun_planet", "planet_ring")
 MOTION_NAMES = {0: "unknown", 1: "periodic", 2: "quasi_periodic", 3: "chaotic", 4: "diverged", 5: "transient"}
 _NAN = float("nan")
+
+
+class MessageLayoutError(ValueError):
+    """A message's arrays do not match its counts (or given arrays do not match each other)."""
 
 
 # ======================================================================================
@@ -226,7 +232,7 @@ class LyapunovEstimateFields(LyapunovFields):
 
 
 class PoincareBatchFields(StateFields):
-    """Fields of a PoincareBatch (:func:`wear_reducer.messages.convert.poincare_batch_from_msg`): the S
+    """Fields of a PoincareBatch (:func:`wear_reducer.messages.fields.poincare_batch_arrays`): the S
     points' states plus the section."""
 
     period_index: np.ndarray  # [1] int64 index of each point, (S,)
@@ -265,19 +271,24 @@ def _rows(msg: Any, name: str, n_s: int, n_c: int, allow_empty: bool = False) ->
     if allow_empty and a.size == 0:
         return np.zeros((0, n_c))
     if a.size != n_s * n_c:
-        raise ValueError(f"{name}: {a.size} values, expected num_samples * columns = {n_s} * {n_c}")
+        raise MessageLayoutError(f"{type(msg).__name__}.{name}: {a.size} values, expected num_samples * columns = "
+                                 f"{n_s} * {n_c}")
     return a.reshape(n_s, n_c)
+
+
+def _times(msg: Any, n_s: int) -> np.ndarray:
+    t = _arr(msg.time)
+    if t.size != n_s:
+        raise MessageLayoutError(f"{type(msg).__name__}.time: {t.size} times, expected one per sample ({n_s})")
+    return t
 
 
 def state_fields(msg: Any) -> StateFields:
     """Arrays of a ReducerState: time (S,), mesh arrays (S, planets), shaft arrays (S, shafts)."""
     n_s, n_p = int(msg.num_samples), int(msg.num_planets)
     names = [str(s) for s in msg.shaft_names]
-    t = _arr(msg.time)
-    if t.size != n_s:
-        raise ValueError(f"time: {t.size} values, expected num_samples = {n_s}")
     return {
-        "time": t,
+        "time": _times(msg, n_s),
         "sun_planet_displacement": _rows(msg, "sun_planet_displacement", n_s, n_p),
         "sun_planet_velocity": _rows(msg, "sun_planet_velocity", n_s, n_p),
         "planet_ring_displacement": _rows(msg, "planet_ring_displacement", n_s, n_p),
@@ -294,11 +305,8 @@ def state_fields(msg: Any) -> StateFields:
 def forces_fields(msg: Any) -> ForcesFields:
     """Arrays of a MeshForces: time (S,), forces (S, planets), stiffness (S, planets) or (0, planets)."""
     n_s, n_p = int(msg.num_samples), int(msg.num_planets)
-    t = _arr(msg.time)
-    if t.size != n_s:
-        raise ValueError(f"time: {t.size} values, expected num_samples = {n_s}")
     return {
-        "time": t,
+        "time": _times(msg, n_s),
         "sun_planet_force": _rows(msg, "sun_planet_force", n_s, n_p),
         "planet_ring_force": _rows(msg, "planet_ring_force", n_s, n_p),
         "sun_planet_stiffness": _rows(msg, "sun_planet_stiffness", n_s, n_p, True),
@@ -384,6 +392,17 @@ def poincare_fields(msg: Any) -> PoincareFields:
     d = state_fields(msg.state)
     return {**d, "stamp": stamp_seconds(msg.header.stamp), "period_index": int(msg.period_index),
             "excitation_period": float(msg.excitation_period), "section_phase": float(msg.section_phase)}
+
+
+def poincare_batch_arrays(msg: Any) -> PoincareBatchFields:
+    """state_fields of the points plus "period_index" (S,) and the section data (the live reader)."""
+    d = state_fields(msg.states)
+    n = d["time"].size
+    return {**d, "period_index": int(msg.first_period_index) + int(msg.period_stride) * np.arange(n, dtype=np.int64),
+            "excitation_period": float(msg.excitation_period), "section_phase": float(msg.section_phase),
+            "stamp": stamp_seconds(msg.header.stamp),
+            "model_revision": int(getattr(msg, "model_revision", 0)),  # format 2 lacks them
+            "model_since_period": int(getattr(msg, "model_since_period", 0))}
 
 
 def poincare_batch_fields(msg: Any) -> list[PoincareFields]:

@@ -9,12 +9,8 @@ from typing import Any
 
 import numpy as np
 
-from wear_reducer.messages.convert import (
-    MessageLayoutError,
-    from_float64_field,
-    stamp_from_seconds,
-    to_float64_field,
-)
+from wear_reducer.messages.convert import from_float64_field, stamp_from_seconds, to_float64_field
+from wear_reducer.messages.fields import MessageLayoutError
 
 __all__ = ["SENSOR_FIELDS", "sensor_samples_to_msg", "sensor_samples_from_msg", "wear_estimate_to_msg"]
 

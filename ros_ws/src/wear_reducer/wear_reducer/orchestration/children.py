@@ -207,7 +207,8 @@ class Monitor:
                 self.diag["message"] = s.message
 
     def _on_wear(self, msg: WearState) -> None:
-        from wear_reducer.messages.convert import MessageLayoutError, wear_state_from_msg
+        from wear_reducer.messages.convert import wear_state_from_msg
+        from wear_reducer.messages.fields import MessageLayoutError
 
         try:
             w = wear_state_from_msg(msg)

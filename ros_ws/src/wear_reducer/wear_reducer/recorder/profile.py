@@ -12,6 +12,7 @@ from __future__ import annotations
 import json
 from typing import Any, Callable
 
+from wear_reducer.messages.fields import stamp_seconds
 from wear_reducer.messages.recording_profile import (
     METADATA_NAME,
     EventDetector,
@@ -34,10 +35,6 @@ __all__ = ["ProfileGate", "METADATA_NAME"]
 
 
 Item = tuple[str, int, bytes, dict[str, Any]]  # (topic, log_time_ns, data, message info): the recorder's write
-
-
-def _stamp(h: Any) -> float:
-    return float(h.stamp.sec) + 1e-9 * float(h.stamp.nanosec)
 
 
 class ProfileGate:
@@ -113,7 +110,7 @@ def _times(msg: Any) -> tuple[float, float]:
     t = msg.time
     n = len(t)
     if n == 0:
-        s = _stamp(msg.header)
+        s = stamp_seconds(msg.header.stamp)
         return s, s
     return float(t[0]), float(t[n - 1])
 
@@ -135,21 +132,21 @@ def _forces(gate: ProfileGate, msg: Any) -> tuple[float, float]:
 
 
 def _lyapunov(gate: ProfileGate, msg: Any) -> None:
-    ev = gate.detect.lyapunov(_stamp(msg.header), float(msg.window_duration), int(msg.motion_class))
+    ev = gate.detect.lyapunov(stamp_seconds(msg.header.stamp), float(msg.window_duration), int(msg.motion_class))
     if ev is not None:
         gate.filter.event(*ev)
     return None
 
 
 def _operating_point(gate: ProfileGate, msg: Any) -> None:
-    ev = gate.detect.operating_point(_stamp(msg.header), float(msg.motor_torque))
+    ev = gate.detect.operating_point(stamp_seconds(msg.header.stamp), float(msg.motor_torque))
     if ev is not None:
         gate.filter.event(*ev)
     return None
 
 
 def _wear(gate: ProfileGate, msg: Any) -> None:
-    gate.filter.event(*gate.detect.wear(_stamp(msg.header)))
+    gate.filter.event(*gate.detect.wear(stamp_seconds(msg.header.stamp)))
     return None
 
 

@@ -62,8 +62,7 @@ from wear_reducer.recording.read import (
 
 if TYPE_CHECKING:
     from sim_core.analysis.agreement import Agreement
-
-    from .read import Recording
+    from wear_reducer.recording.read import Recording
 
 __all__ = ["write_report", "sliding_mle", "spectra"]
 

@@ -65,7 +65,8 @@ class SimInput(_Host):
     def _on_operating_point(self, msg: Any) -> None:
         """A sample for the schedule, once it passes sim_core.vehicle.operating_limits (the vehicle's
         limits, the look-ahead bound) and comes after the last one; else rejected and counted."""
-        from wear_reducer.messages.convert import MessageLayoutError, operating_point_from_msg
+        from wear_reducer.messages.convert import operating_point_from_msg
+        from wear_reducer.messages.fields import MessageLayoutError
 
         try:
             d = operating_point_from_msg(msg)
