@@ -286,6 +286,7 @@ MOVED_NAMES: dict[str, str] = {
     "wear_reducer.msg_convert:poincare_batch_from_msg": "wear_reducer.messages.fields:poincare_batch_arrays",
     "wear_reducer.msg_convert:seconds_from_stamp": "wear_reducer.messages.fields:stamp_seconds",
     "wear_reducer.msg_convert:MessageLayoutError": "wear_reducer.messages.fields:MessageLayoutError",
+    "wear_reducer.msg_convert:lyapunov_from_msg": "wear_reducer.messages.fields:lyapunov_estimate_fields",
 }
 
 

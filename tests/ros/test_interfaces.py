@@ -71,7 +71,7 @@ def test_mesh_forces_wear_lyapunov_poincare_round_trip(mods):
     pr = w["meshes"][("planet_ring", -1)]
     assert math.isnan(pr["driver_wear_mean"])  # not given -> NaN, not a fake zero
 
-    ly = mc.lyapunov_from_msg(_roundtrip(mods, make_message("lyapunov", 3, 1)))
+    ly = fields.lyapunov_estimate_fields(_roundtrip(mods, make_message("lyapunov", 3, 1)))
     assert ly["value"] == pytest.approx(-0.17) and ly["motion_class"] == "chaotic"
     assert ly["units"] == "1/s" and ly["method"] == "rosenstein" and ly["window_samples"] == 4000
 

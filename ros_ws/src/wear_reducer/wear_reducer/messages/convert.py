@@ -28,7 +28,6 @@ from wear_reducer.messages.fields import (
     FLANK_SERIES_FIELDS,
     MOTION_NAMES,
     WEAR_FLOATS,
-    LyapunovEstimateFields,
     MeshKey,
     MeshWearMsgFields,
     MessageLayoutError,
@@ -38,7 +37,6 @@ from wear_reducer.messages.fields import (
     flank_fields,
     flank_loads_of,
     stamp_seconds,
-    verdict_fields,
 )
 from wear_reducer_interfaces.msg import (
     LyapunovEstimate,
@@ -62,7 +60,6 @@ __all__ = [
     "wear_state_to_msg",
     "wear_state_from_msg",
     "lyapunov_to_msg",
-    "lyapunov_from_msg",
     "poincare_to_msg",
     "poincare_batch_to_msg",
     "wear_load_to_msg",
@@ -358,24 +355,6 @@ def lyapunov_to_msg(sim_time: float, value: float, *, motion_class: str = "unkno
     m.contraction_per_period = float(contraction_per_period)
     m.poincare_points = int(poincare_points)
     return m
-
-
-def lyapunov_from_msg(msg: LyapunovEstimate) -> LyapunovEstimateFields:
-    return {
-        "stamp": stamp_seconds(msg.header.stamp),
-        "value": float(msg.value),
-        "units": msg.units,
-        "window_duration": float(msg.window_duration),
-        "window_samples": int(msg.window_samples),
-        "method": msg.method,
-        "signal": msg.signal,
-        "embedding_dimension": int(msg.embedding_dimension),
-        "embedding_delay": float(msg.embedding_delay),
-        "fit_quality": float(msg.fit_quality),
-        "motion_class": _MOTION_NAMES.get(int(msg.motion_class), "unknown"),
-        "period": int(msg.period),
-        **verdict_fields(msg),
-    }
 
 
 # -- PoincareSample --------------------------------------------------------------------

@@ -49,6 +49,7 @@ __all__ = [
     "forces_fields",
     "wear_fields",
     "lyapunov_fields",
+    "lyapunov_estimate_fields",
     "poincare_fields",
     "poincare_batch_fields",
     "poincare_batch_arrays",
@@ -224,7 +225,7 @@ class WearStateFields(WearTotals):
 
 
 class LyapunovEstimateFields(LyapunovFields):
-    """Fields of a LyapunovEstimate (:func:`wear_reducer.messages.convert.lyapunov_from_msg`): the recordings' plus the window."""
+    """Fields of a LyapunovEstimate (:func:`lyapunov_estimate_fields`): the recordings' plus the window."""
 
     window_samples: int  # [1] samples in the window
     embedding_dimension: int  # [1] (0 for tangent space)
@@ -365,6 +366,13 @@ def lyapunov_fields(msg: Any) -> LyapunovFields:
             "window_duration": float(msg.window_duration),
             "motion_class": MOTION_NAMES.get(int(msg.motion_class), "unknown"), "period": int(msg.period),
             **verdict_fields(msg)}
+
+
+def lyapunov_estimate_fields(msg: Any) -> LyapunovEstimateFields:
+    """:func:`lyapunov_fields` plus the window's samples and embedding: what the twin's monitor
+    reads live (the recordings' reader needs only the former)."""
+    return {**lyapunov_fields(msg), "window_samples": int(msg.window_samples),
+            "embedding_dimension": int(msg.embedding_dimension), "embedding_delay": float(msg.embedding_delay)}
 
 
 def class_name(e: Mapping[str, Any]) -> str:

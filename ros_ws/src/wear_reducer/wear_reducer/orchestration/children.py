@@ -225,9 +225,9 @@ class Monitor:
         return max(before, key=lambda w: w["stamp"]) if before else None
 
     def _on_lyap(self, msg: LyapunovEstimate) -> None:
-        from wear_reducer.messages.convert import lyapunov_from_msg
+        from wear_reducer.messages.fields import lyapunov_estimate_fields
 
-        self.lyap = ly = lyapunov_from_msg(msg)
+        self.lyap = ly = lyapunov_estimate_fields(msg)
         w = self.wear_at(ly["stamp"] - ly["window_duration"])  # at the window's start
         m = w["meshes"].get(("sun_planet", -1)) if w else None
         self.history.append({"sim_time_s": ly["stamp"], "mle": ly["value"], "units": ly["units"],
