@@ -287,6 +287,7 @@ MOVED_NAMES: dict[str, str] = {
     "wear_reducer.msg_convert:seconds_from_stamp": "wear_reducer.messages.fields:stamp_seconds",
     "wear_reducer.msg_convert:MessageLayoutError": "wear_reducer.messages.fields:MessageLayoutError",
     "wear_reducer.msg_convert:lyapunov_from_msg": "wear_reducer.messages.fields:lyapunov_estimate_fields",
+    "wear_reducer.msg_convert:wear_load_from_msg": "wear_reducer.messages.fields:wear_load_fields",
 }
 
 

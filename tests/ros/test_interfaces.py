@@ -86,13 +86,13 @@ def test_mesh_forces_wear_lyapunov_poincare_round_trip(mods):
     assert old["period_index"] == 9
     np.testing.assert_array_equal(old["sun_planet_displacement"], a["sun_planet_displacement"])
 
-    load = mc.wear_load_from_msg(_roundtrip(mods, mc.wear_load_to_msg(3, 1.0, 1.5, 700.0, 1971.5, 1970.25)))
-    assert load == {"block_index": 3, "start_time": 1.0, "end_time": 1.5, "mesh_cycles": 700.0,
+    load = fields.wear_load_fields(_roundtrip(mods, mc.wear_load_to_msg(3, 1.0, 1.5, 700.0, 1971.5, 1970.25)))
+    assert load == {"stamp": 1.5, "block_index": 3, "start_time": 1.0, "end_time": 1.5, "mesh_cycles": 700.0,
                     "mean_sun_planet_force": 1971.5, "mean_planet_ring_force": 1970.25, "flank_loads": None}
     fl = {"sun_planet": np.array([[1.0, 2.0, 3.0], [0.0, 0.5, 0.0]]), "planet_ring": np.array([[4.0, 5.0, 6.0],
                                                                                                [0.0, 0.0, 7.0]])}
-    load = mc.wear_load_from_msg(_roundtrip(mods, mc.wear_load_to_msg(3, 1.0, 1.5, 700.0, 1971.5, 1970.25,
-                                                                       flank_loads=fl)))
+    load = fields.wear_load_fields(_roundtrip(mods, mc.wear_load_to_msg(3, 1.0, 1.5, 700.0, 1971.5, 1970.25,
+                                                                        flank_loads=fl)))
     for k in fl:
         np.testing.assert_array_equal(load["flank_loads"][k], fl[k])
     with pytest.raises(mc.MessageLayoutError, match="flank_loads"):

@@ -219,14 +219,13 @@ class WearNode(ManagedNode):
         return nominal_mesh_load(self.pset, cfg["sun_torque_nm"]), "nominal"
 
     def _on_load(self, msg: WearLoad) -> None:
-        from wear_reducer.messages.convert import wear_load_from_msg
-        from wear_reducer.messages.fields import MessageLayoutError
+        from wear_reducer.messages.fields import MessageLayoutError, wear_load_fields
 
         if not self.active:  # held (not taken) until the next activation
             self._held.append(msg)
             return
         try:
-            d = wear_load_from_msg(msg)
+            d = wear_load_fields(msg)
         except MessageLayoutError as exc:
             self.rejected.count(TOPIC_WEAR_LOAD, f"undecodable: {exc}")
             return

@@ -32,10 +32,9 @@ from wear_reducer.messages.fields import (
     MeshWearMsgFields,
     MessageLayoutError,
     ReaderProgressFields,
-    WearLoadValues,
     WearStateFields,
     flank_fields,
-    flank_loads_of,
+    operating_point_fields,
     stamp_seconds,
 )
 from wear_reducer_interfaces.msg import (
@@ -63,7 +62,6 @@ __all__ = [
     "poincare_to_msg",
     "poincare_batch_to_msg",
     "wear_load_to_msg",
-    "wear_load_from_msg",
     "operating_point_to_msg",
     "operating_point_from_msg",
     "reader_progress_to_msg",
@@ -425,19 +423,6 @@ def wear_load_to_msg(block_index: int, start_time: float, end_time: float, mesh_
     return m
 
 
-def wear_load_from_msg(msg: WearLoad) -> WearLoadValues:
-    """The fields of a WearLoad; ``flank_loads`` {mesh: (2, n) drive/coast load per phase bin
-    [N]} or None when the message has none."""
-    try:
-        fl = flank_loads_of(msg)
-    except ValueError as exc:
-        raise MessageLayoutError(str(exc)) from exc
-    return {"block_index": int(msg.block_index), "start_time": float(msg.start_time),
-            "end_time": float(msg.end_time), "mesh_cycles": float(msg.mesh_cycles),
-            "mean_sun_planet_force": float(msg.mean_sun_planet_force),
-            "mean_planet_ring_force": float(msg.mean_planet_ring_force), "flank_loads": fl}
-
-
 # -- OperatingPoint --------------------------------------------------------------------
 def operating_point_to_msg(sim_time: float, motor_speed_rad_s: float, motor_torque_nm: float,
                            speed_demand_m_s: float = math.nan, last: bool = False, frame_id: str = "") -> OperatingPoint:
@@ -461,13 +446,13 @@ def operating_point_to_msg(sim_time: float, motor_speed_rad_s: float, motor_torq
 def operating_point_from_msg(msg: OperatingPoint) -> dict[str, Any]:
     """{"stamp" [s], "motor_speed" [rad/s], "motor_torque" [N m], "speed_demand" [m/s], "last"};
     MessageLayoutError for a negative or non-finite speed or a non-finite torque."""
-    w, tq = float(msg.motor_speed), float(msg.motor_torque)
+    d = operating_point_fields(msg)
+    w, tq = d["motor_speed"], d["motor_torque"]
     if not (math.isfinite(w) and w >= 0):
         raise MessageLayoutError(f"OperatingPoint.motor_speed = {w!r} is invalid: allowed a finite speed >= 0 rad/s")
     if not math.isfinite(tq):
         raise MessageLayoutError(f"OperatingPoint.motor_torque = {tq!r} is invalid: allowed a finite torque")
-    return {"stamp": stamp_seconds(msg.header.stamp), "motor_speed": w, "motor_torque": tq,
-            "speed_demand": float(msg.speed_demand), "last": bool(msg.last)}
+    return d
 
 
 # -- ReaderProgress --------------------------------------------------------------------

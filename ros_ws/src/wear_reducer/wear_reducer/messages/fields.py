@@ -439,7 +439,7 @@ def flank_loads_of(msg: Any) -> dict[str, np.ndarray] | None:
         d = _arr(getattr(msg, f"{mesh}_drive_load", ()))
         c = _arr(getattr(msg, f"{mesh}_coast_load", ()))
         if d.size != c.size:
-            raise ValueError(f"WearLoad.{mesh}_drive_load and {mesh}_coast_load differ in length")
+            raise MessageLayoutError(f"WearLoad.{mesh}_drive_load and {mesh}_coast_load differ in length")
         if d.size == 0:
             return None
         out[mesh] = np.vstack([d, c])
@@ -460,10 +460,13 @@ def tvms_curve(mean: float, amplitude: npt.ArrayLike, phase: npt.ArrayLike, n: i
     return tau, cosine_series(mean, amplitude, phase, tau)
 
 
-def operating_point_fields(msg: Any) -> dict[str, float]:
-    """An OperatingPoint: stamp [s], motor_speed [rad/s], motor_torque [N m], speed_demand [m/s]."""
+def operating_point_fields(msg: Any) -> dict[str, Any]:
+    """An OperatingPoint: stamp [s], motor_speed [rad/s], motor_torque [N m], speed_demand [m/s],
+    last (no samples follow).  As recorded: the live input checks the values on top
+    (wear_reducer.messages.convert.operating_point_from_msg)."""
     return {"stamp": stamp_seconds(msg.header.stamp), "motor_speed": float(msg.motor_speed),
-            "motor_torque": float(msg.motor_torque), "speed_demand": float(msg.speed_demand)}
+            "motor_torque": float(msg.motor_torque), "speed_demand": float(msg.speed_demand),
+            "last": bool(getattr(msg, "last", False))}
 
 
 def wear_estimate_fields(msg: Any) -> dict[str, Any]:
