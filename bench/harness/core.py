@@ -288,6 +288,8 @@ MOVED_NAMES: dict[str, str] = {
     "wear_reducer.msg_convert:MessageLayoutError": "wear_reducer.messages.fields:MessageLayoutError",
     "wear_reducer.msg_convert:lyapunov_from_msg": "wear_reducer.messages.fields:lyapunov_estimate_fields",
     "wear_reducer.msg_convert:wear_load_from_msg": "wear_reducer.messages.fields:wear_load_fields",
+    "wear_reducer.msg_convert:wear_state_from_msg": "wear_reducer.messages.fields:wear_state_fields",
+    "wear_reducer.msg_convert:mesh_wear_from_msg": "wear_reducer.messages.fields:mesh_wear_msg_fields",
 }
 
 

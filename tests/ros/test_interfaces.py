@@ -62,7 +62,7 @@ def test_mesh_forces_wear_lyapunov_poincare_round_trip(mods):
     np.testing.assert_allclose(f["sun_planet_force"], 1e3 + a["sun_planet_displacement"] * 1e9, rtol=0, atol=0)
     assert f["sun_planet_stiffness"].shape == (0, 3)
 
-    w = mc.wear_state_from_msg(_roundtrip(mods, make_message("wear", 5, 1)))
+    w = fields.wear_state_fields(_roundtrip(mods, make_message("wear", 5, 1)))
     assert w["mesh_cycles"] == 5e10 and w["wear_acceleration"] == 1e8
     assert w["contacts"]["ring"] == pytest.approx(5e10 / 32)
     sp = w["meshes"][("sun_planet", -1)]

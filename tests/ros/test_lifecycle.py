@@ -131,7 +131,8 @@ def test_wear_node_publishes_on_activation_and_holds_loads_while_inactive(ros):
     from rclpy.lifecycle import TransitionCallbackReturn
 
     from wear_reducer.framework.managed import lifecycle_state
-    from wear_reducer.messages.convert import wear_load_to_msg, wear_state_from_msg
+    from wear_reducer.messages.convert import wear_load_to_msg
+    from wear_reducer.messages.fields import wear_state_fields
     from wear_reducer.messages.topics import qos_profile
     from wear_reducer.wear_node import WearNode
     from wear_reducer_interfaces.msg import WearLoad, WearState
@@ -139,7 +140,7 @@ def test_wear_node_publishes_on_activation_and_holds_loads_while_inactive(ros):
     ctx, add = ros
     got = []
     probe = add(rclpy.create_node("wear_probe", context=ctx))
-    probe.create_subscription(WearState, "/reducer/wear_state", lambda m: got.append(wear_state_from_msg(m)),
+    probe.create_subscription(WearState, "/reducer/wear_state", lambda m: got.append(wear_state_fields(m)),
                               qos_profile("latched", 16))  # latched: it would get a state published before
     loads = probe.create_publisher(WearLoad, "/reducer/wear_load", qos_profile("reliable", 1000))
     wear = add(WearNode({"autostart": False, "wear_acceleration": 1e8, "ready_subscribers": 0}, context=ctx))

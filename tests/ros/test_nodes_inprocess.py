@@ -29,14 +29,15 @@ def test_wear_message_carries_what_the_coupling_needs():
     from sim_core.dynamics.params import ReducerDynamics
     from sim_core.mesh.excitation import planetary_excitation
     from sim_core.mesh.wear import advance_wear, initial_wear_state
-    from wear_reducer.messages.convert import wear_state_from_msg, wear_state_to_msg
+    from wear_reducer.messages.convert import wear_state_to_msg
+    from wear_reducer.messages.fields import wear_state_fields
     from wear_reducer.sim_node import dynamics_from_wear_message
     from wear_reducer.wear_node import mesh_wear_fields
 
     dyn = ReducerDynamics()
     ws = advance_wear(dyn.pset, initial_wear_state(dyn.pset), 1e12, n_blocks=4)
     meshes = mesh_wear_fields(dyn.pset, ws, 10)  # what wear_node publishes
-    d = wear_state_from_msg(wear_state_to_msg(1.0, ws.mesh_cycles, meshes))
+    d = wear_state_fields(wear_state_to_msg(1.0, ws.mesh_cycles, meshes))
     healthy = planetary_excitation(dyn.pset, None, 10)
     got = dynamics_from_wear_message(dyn, d, {k: healthy[k].mean_n_per_m for k in ("sun_planet", "planet_ring")})
     want = dynamics_at_wear(dyn, ws)
@@ -58,14 +59,15 @@ def test_wear_message_carries_the_flank_coupling():
     from sim_core.dynamics.params import ReducerDynamics
     from sim_core.mesh.excitation import planetary_excitation
     from sim_core.mesh.wear import advance_wear, initial_wear_state
-    from wear_reducer.messages.convert import wear_state_from_msg, wear_state_to_msg
+    from wear_reducer.messages.convert import wear_state_to_msg
+    from wear_reducer.messages.fields import wear_state_fields
     from wear_reducer.sim_node import dynamics_from_wear_message
     from wear_reducer.wear_node import mesh_wear_fields
 
     dyn = ReducerDynamics()
     ws = advance_wear(dyn.pset, initial_wear_state(dyn.pset), 1e12, n_blocks=4)
     meshes = mesh_wear_fields(dyn.pset, ws, 10)  # what wear_node publishes, flank series included
-    d = wear_state_from_msg(wear_state_to_msg(1.0, ws.mesh_cycles, meshes))
+    d = wear_state_fields(wear_state_to_msg(1.0, ws.mesh_cycles, meshes))
     healthy = planetary_excitation(dyn.pset, None, 10)
     means = {k: healthy[k].mean_n_per_m for k in ("sun_planet", "planet_ring")}
     got = dynamics_from_wear_message(dyn, d, means, "flanks")
@@ -74,7 +76,7 @@ def test_wear_message_carries_the_flank_coupling():
     assert got == want
     for m in meshes:
         m["flanks"] = None
-    bare = wear_state_from_msg(wear_state_to_msg(1.0, ws.mesh_cycles, meshes))
+    bare = wear_state_fields(wear_state_to_msg(1.0, ws.mesh_cycles, meshes))
     assert bare["meshes"][("sun_planet", -1)]["flanks"] is None
     with pytest.raises(ValueError, match="flank_series"):
         dynamics_from_wear_message(dyn, bare, means, "flanks")
@@ -118,7 +120,7 @@ def test_wear_grows_stiffness_falls_backlash_grows_and_reaches_sim_when_due(ros)
     block; sim_node applies the state of block b at period (b + 2) P exactly (lag 1)."""
     import rclpy
 
-    from wear_reducer.messages.convert import wear_state_from_msg
+    from wear_reducer.messages.fields import wear_state_fields
     from wear_reducer.messages.topics import qos_profile
     from wear_reducer.sim_node import SimNode
     from wear_reducer.wear_node import WearNode
@@ -131,7 +133,7 @@ def test_wear_grows_stiffness_falls_backlash_grows_and_reaches_sim_when_due(ros)
     sim = add(SimNode({"omega_m": 0.251, "publish_rate_hz": 5000.0, "poincare_every": 0, "wear_block_periods": P,
                        "wait_for": "wear_node", "duration_s": 7 * P / 1630.0}, context=ctx))
     probe = add(rclpy.create_node("probe_wear", context=ctx))
-    probe.create_subscription(WearState, "/reducer/wear_state", lambda m: states.append(wear_state_from_msg(m)),
+    probe.create_subscription(WearState, "/reducer/wear_state", lambda m: states.append(wear_state_fields(m)),
                               qos_profile("latched", 16))
     until(lambda: sim.finished.is_set(), 120, "sim_node to finish")
     until(lambda: len(states) >= 1 + sim.wear_blocks, 30, "a wear state per block")

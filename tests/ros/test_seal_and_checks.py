@@ -144,7 +144,8 @@ def test_the_wear_nodes_own_states_pass_from_healthy_to_fully_worn():
     from sim_core.mesh.excitation import planetary_excitation
     from sim_core.mesh.wear import WearParams, advance_wear, initial_wear_state
     from wear_reducer.framework.gear_set import gear_set
-    from wear_reducer.messages.convert import wear_state_from_msg, wear_state_to_msg
+    from wear_reducer.messages.convert import wear_state_to_msg
+    from wear_reducer.messages.fields import wear_state_fields
     from wear_reducer.sim.wear_checks import wear_state_problem
     from wear_reducer.wear_node import mesh_wear_fields
 
@@ -154,7 +155,7 @@ def test_the_wear_nodes_own_states_pass_from_healthy_to_fully_worn():
     state, last = initial_wear_state(pset, 60), None
     for b, cycles in enumerate((1e10, 1e12 - 1e10, 1e12)):
         state = advance_wear(pset, state, cycles, WearParams())
-        d = wear_state_from_msg(wear_state_to_msg(float(b), state.mesh_cycles, mesh_wear_fields(pset, state),
+        d = wear_state_fields(wear_state_to_msg(float(b), state.mesh_cycles, mesh_wear_fields(pset, state),
                                                   block_index=b))
         assert wear_state_problem(d, blocks_published=b + 1, held={}, applied_through=b - 1, last=last,
                                   module_m=pset.sun.module_m, healthy_means=means) == "", b

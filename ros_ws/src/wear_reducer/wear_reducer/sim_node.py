@@ -319,11 +319,10 @@ class SimNode(SimLoop, SimLifecycle, SimServices, SimReports, SimInput, ManagedN
     def _on_wear(self, msg: WearState) -> None:
         """A WearState, held for its block once it passes wear_checks (else rejected and
         counted): before the start only as the starting state (a running wear node's newest)."""
-        from wear_reducer.messages.convert import wear_state_from_msg
-        from wear_reducer.messages.fields import MessageLayoutError
+        from wear_reducer.messages.fields import MessageLayoutError, wear_state_fields
 
         try:
-            d = wear_state_from_msg(msg)
+            d = wear_state_fields(msg)
         except (MessageLayoutError, ValueError) as exc:
             self.rejected.count(TOPIC_WEAR_STATE, f"undecodable: {exc}")
             return

@@ -64,7 +64,7 @@ def deflection_limit_m(cfg: dict, base: Any) -> float:
 
 def dynamics_from_wear_message(base: Any, wear: Mapping[str, Any], healthy_means: Mapping[str, float],
                                coupling: str = "symmetric") -> Any:
-    """``base`` with the wear of a WearState (``msg_convert.wear_state_from_msg`` dict):
+    """``base`` with the wear of a WearState (``messages.fields.wear_state_fields`` dict):
     :func:`sim_core.dynamics.coupling.apply_mesh_wear`, the coupling ``dynamics_at_wear`` uses, in
     its ``coupling`` ("symmetric" or "flanks"; the latter needs the message's per-flank
     series, wear_node's ``flank_series``: ValueError without them)."""

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import array
 import math
-from typing import Any, Iterable, Mapping, Sequence, cast
+from typing import Any, Iterable, Mapping, Sequence
 
 import numpy as np
 import numpy.typing as npt
@@ -28,14 +28,9 @@ from wear_reducer.messages.fields import (
     FLANK_SERIES_FIELDS,
     MOTION_NAMES,
     WEAR_FLOATS,
-    MeshKey,
-    MeshWearMsgFields,
     MessageLayoutError,
     ReaderProgressFields,
-    WearStateFields,
-    flank_fields,
     operating_point_fields,
-    stamp_seconds,
 )
 from wear_reducer_interfaces.msg import (
     LyapunovEstimate,
@@ -55,9 +50,7 @@ __all__ = [
     "reducer_state_to_msg",
     "mesh_forces_to_msg",
     "mesh_wear_to_msg",
-    "mesh_wear_from_msg",
     "wear_state_to_msg",
-    "wear_state_from_msg",
     "lyapunov_to_msg",
     "poincare_to_msg",
     "poincare_batch_to_msg",
@@ -240,21 +233,6 @@ def mesh_wear_to_msg(mesh: str, *, planet_index: int = -1, harmonic_amplitude: n
     return w
 
 
-def mesh_wear_from_msg(w: MeshWear) -> MeshWearMsgFields:
-    if len(w.stiffness_harmonic_amplitude) != len(w.stiffness_harmonic_phase):
-        raise MessageLayoutError("MeshWear.stiffness_harmonic_amplitude and stiffness_harmonic_phase differ in length")
-    out = cast(MeshWearMsgFields, {k: float(getattr(w, k)) for k in _MESH_WEAR_FLOATS})
-    out["mesh"] = w.mesh
-    out["planet_index"] = int(w.planet_index)
-    out["harmonic_amplitude"] = from_float64_field(w.stiffness_harmonic_amplitude)
-    out["harmonic_phase"] = from_float64_field(w.stiffness_harmonic_phase)
-    try:
-        out["flanks"] = flank_fields(w)
-    except ValueError as exc:
-        raise MessageLayoutError(f"MeshWear: {exc}") from exc
-    return out
-
-
 def wear_state_to_msg(sim_time: float, mesh_cycles: float, meshes: Iterable[MeshWear | Mapping[str, Any]],
                       wear_acceleration: float = 1.0, contacts: Mapping[str, float] | None = None,
                       frame_id: str = "", block_index: int = -1) -> WearState:
@@ -288,23 +266,6 @@ def wear_state_to_msg(sim_time: float, mesh_cycles: float, meshes: Iterable[Mesh
             out.append(mesh_wear_to_msg(d.pop("mesh"), **d))
     m.meshes = out
     return m
-
-
-def wear_state_from_msg(msg: WearState) -> WearStateFields:
-    """Dict of a WearState; "meshes" maps (mesh, planet_index) to :func:`mesh_wear_from_msg` dicts."""
-    meshes: dict[MeshKey, MeshWearMsgFields] = {}
-    for w in msg.meshes:
-        d = mesh_wear_from_msg(w)
-        meshes[(d["mesh"], d["planet_index"])] = d
-    return {
-        "stamp": stamp_seconds(msg.header.stamp),
-        "block_index": int(getattr(msg, "block_index", -1)),
-        "mesh_cycles": float(msg.mesh_cycles),
-        "wear_acceleration": float(msg.wear_acceleration),
-        "contacts": {"sun": msg.sun_contacts, "planet_sun_flank": msg.planet_sun_flank_contacts,
-                     "planet_ring_flank": msg.planet_ring_flank_contacts, "ring": msg.ring_contacts},
-        "meshes": meshes,
-    }
 
 
 # -- LyapunovEstimate ------------------------------------------------------------------

@@ -48,6 +48,9 @@ __all__ = [
     "state_fields",
     "forces_fields",
     "wear_fields",
+    "mesh_wear_msg_fields",
+    "mesh_wear_values",
+    "wear_state_fields",
     "lyapunov_fields",
     "lyapunov_estimate_fields",
     "poincare_fields",
@@ -108,7 +111,7 @@ class PoincareFields(StateFields):
 
 
 class MeshWearFields(TypedDict):
-    """Fields of one MeshWear (in :func:`wear_fields`)."""
+    """Fields of one MeshWear (:func:`mesh_wear_values`)."""
 
     driver_wear_mean: float  # [m]
     driver_wear_max: float  # [m]
@@ -201,7 +204,7 @@ class WearLoadFields(WearLoadValues):
 
 # -- the dicts of msg_convert's *_from_msg that the recordings' reader does not share -------
 class MeshWearMsgFields(MeshWearFields):
-    """Fields of a MeshWear (:func:`wear_reducer.messages.convert.mesh_wear_from_msg`): the recordings' plus its key."""
+    """Fields of a MeshWear (:func:`mesh_wear_msg_fields`): the recordings' plus its key."""
 
     mesh: str  # "sun_planet" or "planet_ring"
     planet_index: int  # [1] planet 0..N-1, or -1 when all planets wear alike
@@ -217,7 +220,7 @@ class GearContacts(TypedDict):
 
 
 class WearStateFields(WearTotals):
-    """Fields of a WearState (:func:`wear_reducer.messages.convert.wear_state_from_msg`)."""
+    """Fields of a WearState (:func:`wear_state_fields`)."""
 
     block_index: int  # [1] wear block of this state; -1: the initial state
     contacts: GearContacts
@@ -344,20 +347,56 @@ def flank_fields(w: Any) -> dict[str, tuple[float, np.ndarray, np.ndarray]] | No
     return out
 
 
-def wear_fields(msg: Any) -> WearFields:
-    """A WearState: stamp, mesh_cycles, wear_acceleration, meshes {(mesh, planet_index): {...}}."""
-    meshes: dict[MeshKey, MeshWearFields] = {}
-    for w in msg.meshes:
-        # (recordings older than the coast fields: NaN)
-        d = cast(MeshWearFields, {k: float(getattr(w, k, float("nan"))) for k in WEAR_FLOATS})
-        d["harmonic_amplitude"] = _arr(w.stiffness_harmonic_amplitude)
-        d["harmonic_phase"] = _arr(w.stiffness_harmonic_phase)
-        if d["harmonic_amplitude"].size != d["harmonic_phase"].size:
-            raise ValueError("stiffness_harmonic_amplitude and stiffness_harmonic_phase differ in length")
-        d["flanks"] = flank_fields(w)
-        meshes[(str(w.mesh), int(w.planet_index))] = d
+def mesh_wear_values(w: Any) -> MeshWearFields:
+    """One MeshWear: the wear floats (NaN where a recording is older than a field), the
+    stiffness harmonics and the per-flank series."""
+    d = cast(MeshWearFields, {k: float(getattr(w, k, float("nan"))) for k in WEAR_FLOATS})
+    d["harmonic_amplitude"] = _arr(w.stiffness_harmonic_amplitude)
+    d["harmonic_phase"] = _arr(w.stiffness_harmonic_phase)
+    if d["harmonic_amplitude"].size != d["harmonic_phase"].size:
+        raise MessageLayoutError("MeshWear.stiffness_harmonic_amplitude and stiffness_harmonic_phase differ in length")
+    d["flanks"] = flank_fields(w)
+    return d
+
+
+def mesh_wear_msg_fields(w: Any) -> MeshWearMsgFields:
+    """:func:`mesh_wear_values` with its mesh and planet index, every layout error a
+    MessageLayoutError (what the live readers count as undecodable)."""
+    try:
+        d = cast(MeshWearMsgFields, mesh_wear_values(w))
+    except MessageLayoutError:
+        raise
+    except ValueError as exc:
+        raise MessageLayoutError(f"MeshWear: {exc}") from exc
+    d["mesh"] = str(w.mesh)
+    d["planet_index"] = int(w.planet_index)
+    return d
+
+
+def _wear_totals(msg: Any) -> WearTotals:
     return {"stamp": stamp_seconds(msg.header.stamp), "mesh_cycles": float(msg.mesh_cycles),
-            "wear_acceleration": float(msg.wear_acceleration), "meshes": meshes}
+            "wear_acceleration": float(msg.wear_acceleration)}
+
+
+def wear_fields(msg: Any) -> WearFields:
+    """A WearState as the recordings' readers take it: stamp, mesh_cycles, wear_acceleration,
+    meshes {(mesh, planet_index): mesh_wear_values}."""
+    meshes = {(str(w.mesh), int(w.planet_index)): mesh_wear_values(w) for w in msg.meshes}
+    return {**_wear_totals(msg), "meshes": meshes}
+
+
+def wear_state_fields(msg: Any) -> WearStateFields:
+    """A WearState as sim_node and the twin's monitor take it live: the totals, the block index
+    (-1: the initial state, or a recording older than it), the contacts per tooth and
+    meshes {(mesh, planet_index): mesh_wear_msg_fields}."""
+    meshes: dict[MeshKey, MeshWearMsgFields] = {}
+    for w in msg.meshes:
+        d = mesh_wear_msg_fields(w)
+        meshes[(d["mesh"], d["planet_index"])] = d
+    return {**_wear_totals(msg), "block_index": int(getattr(msg, "block_index", -1)),
+            "contacts": {"sun": msg.sun_contacts, "planet_sun_flank": msg.planet_sun_flank_contacts,
+                         "planet_ring_flank": msg.planet_ring_flank_contacts, "ring": msg.ring_contacts},
+            "meshes": meshes}
 
 
 def lyapunov_fields(msg: Any) -> LyapunovFields:

@@ -207,11 +207,10 @@ class Monitor:
                 self.diag["message"] = s.message
 
     def _on_wear(self, msg: WearState) -> None:
-        from wear_reducer.messages.convert import wear_state_from_msg
-        from wear_reducer.messages.fields import MessageLayoutError
+        from wear_reducer.messages.fields import MessageLayoutError, wear_state_fields
 
         try:
-            w = wear_state_from_msg(msg)
+            w = wear_state_fields(msg)
         except MessageLayoutError as exc:
             self.rejected.count(TOPIC_WEAR_STATE, f"undecodable: {exc}")
             return

@@ -73,7 +73,7 @@ def _finite(v: Any) -> bool:
 def wear_state_problem(d: Mapping[str, Any], *, blocks_published: int | None, held: Mapping[int, Any],
                        applied_through: int, last: Mapping[str, Any] | None, module_m: float,
                        healthy_means: Mapping[str, float]) -> str:
-    """'' when the WearState ``d`` (msg_convert.wear_state_from_msg) may be held for its
+    """'' when the WearState ``d`` (messages.fields.wear_state_fields) may be held for its
     block, else why not (module docstring).  ``blocks_published``: WearLoads sim_node has
     published (None before its stream starts: no sequence yet, only the content is checked);
     ``held``: states held by block, not yet applied; ``applied_through``: the last block
