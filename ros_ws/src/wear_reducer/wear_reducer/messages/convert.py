@@ -1,7 +1,7 @@
-"""The writer of every twin message, and the readers of the messages the replay does not read
-(wear state and load, operating point, reader progress): numpy arrays <-> the wire layout of
-wear_reducer_interfaces.  The readers of the bulk messages (ReducerState, MeshForces,
-PoincareSample/Batch), live and in replay alike, are wear_reducer.messages.fields.
+"""The writer of every twin message (numpy arrays -> the wire layout of wear_reducer_interfaces),
+the live input's check of an OperatingPoint on top of its reader, and the reader of
+ReaderProgress (a control message no recording reader needs).  Every other message has one
+reader, live and in replay alike: wear_reducer.messages.fields (and messages.sensors).
 
 Layout on the wire (see the .msg files): per-mesh arrays row-major [sample][planet],
 per-shaft arrays row-major [sample][shaft], SI units.  Here the arrays are 2-D numpy
