@@ -7,8 +7,9 @@ Layout on the wire (see the .msg files): per-mesh arrays row-major [sample][plan
 per-shaft arrays row-major [sample][shaft], SI units.  Here the arrays are 2-D numpy
 float64 arrays shaped (num_samples, num_planets) / (num_samples, num_shafts); a single
 sample may be given as a 1-D array of length num_planets.  Float arrays are moved
-through ``array.array('d')`` (the generated setters' fast path) and read back with
-``numpy.frombuffer`` (copied, so the result does not alias the message).
+through ``array.array('d')`` (the generated setters' fast path); the readers of
+messages.fields return numpy arrays that may share memory with the message (callers read
+them and copy what they keep; nothing writes into a received message).
 
 Every reader checks the array lengths against the counts in the message and raises
 :class:`wear_reducer.messages.fields.MessageLayoutError` naming the field when they disagree.

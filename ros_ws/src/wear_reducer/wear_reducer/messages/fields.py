@@ -1,8 +1,11 @@
-"""Fields of the twin's messages as dicts of floats and numpy arrays.
+"""Fields of the twin's messages as dicts of floats and numpy arrays: the one reader of each
+message, used by the live nodes and by the replay alike (the writers are messages.convert).
 
 Duck-typed: the functions read any object with the message's attributes, so they work on
 mcap_ros2 decoded messages, on rclpy messages and on the numpy views of
-:mod:`wear_reducer.messages.decode`.  No ROS import here.
+:mod:`wear_reducer.messages.decode`; the arrays they return may share memory with the message.
+A layout that does not match the message's counts raises :class:`MessageLayoutError`.
+No ROS import here.
 """
 
 from __future__ import annotations
