@@ -385,7 +385,6 @@ class Flanks:
 
 @functools.lru_cache(maxsize=4)
 def _paper_tvms(pset: PlanetarySet, n_harmonics: int = 10) -> tuple[StiffnessSeries, StiffnessSeries]:
-
     ex = planetary_excitation(pset, None, n_harmonics)
     return (StiffnessSeries.from_excitation(ex["sun_planet"], PAPER_K_SUN_PLANET),
             StiffnessSeries.from_excitation(ex["planet_ring"], PAPER_K_PLANET_RING))

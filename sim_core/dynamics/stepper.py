@@ -126,7 +126,6 @@ class Stepper:
         return self._tab, self._prm
 
     def set_backlash(self, sun_planet: float, planet_ring: float) -> None:
-
         self._set(replace(self.dyn, backlash=Backlash(sun_planet, planet_ring)))
 
     def set_stiffness(self, sun_planet: StiffnessSeries | None = None, planet_ring: StiffnessSeries | None = None) -> None:

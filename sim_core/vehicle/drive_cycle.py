@@ -391,7 +391,6 @@ class DriveCycleTrace:
         return self._schedule if min_omega_m == _MIN_OMEGA_M else self._make_schedule(min_omega_m)
 
     def _make_schedule(self, min_omega_m: float) -> Any:
-
         return OperatingSchedule(tuple(self.time_s.tolist()), tuple(self.motor_speed_rad_s.tolist()),
                                  tuple(self.motor_torque_nm.tolist()), min_omega_m)
 

@@ -77,7 +77,6 @@ class DriveLineModel(ReducerModel):
         return replace(dyn, inertias=replace(dyn.inertias, wheel_kg_m2=self.drive_line.wheel_inertia_kg_m2))
 
     def parameters(self, dyn: ReducerDynamics, op: OperatingPoint) -> ModelParams:
-
         (p,) = SYMMETRIC.parameters(self.hub_dynamics(dyn), op)
         s = scales(dyn)
         rb = rigid_body_balance(self.wheel_dynamics(dyn))
@@ -107,7 +106,6 @@ class DriveLineModel(ReducerModel):
 
     def run_schedule(self, y: np.ndarray, tab: np.ndarray, prm: ModelParams, n_per: int, plan: "PeriodPlan",
                      dyn: ReducerDynamics, bound: float, out: np.ndarray) -> tuple[int, int]:
-
         p, d = prm
         s = scales(dyn)
         # the schedule's wheel acceleration, from the balance its wheel torques were made with

@@ -190,7 +190,6 @@ class SymmetricModel(ReducerModel):
 
     def run_schedule(self, y: np.ndarray, tab: np.ndarray, prm: ModelParams, n_per: int, plan: "PeriodPlan",
                      dyn: ReducerDynamics, bound: float, out: np.ndarray) -> tuple[int, int]:
-
         (p,) = prm
         sc = scales(dyn)
         tm = motor_torque_bar(np.asarray(plan.motor_torque_nm, dtype=float), sc)
@@ -201,7 +200,6 @@ class SymmetricModel(ReducerModel):
     def run_standstill(self, y: np.ndarray, row: np.ndarray, prm: ModelParams, h: float,
                        motor_torque_nm: np.ndarray, wheel_torque_nm: np.ndarray, dyn: ReducerDynamics, bound: float,
                        out: np.ndarray) -> tuple[int, int]:
-
         (p,) = prm
         sc = scales(dyn)
         tm = motor_torque_bar(np.asarray(motor_torque_nm, dtype=float), sc)
