@@ -32,8 +32,8 @@ import numpy as np  # noqa: E402
 # The import map
 # ---------------------------------------------------------------------------------------------
 
-#: Old module path -> new module path.  Empty before the issue-21 restructure; the restructure
-#: fills it (one entry per moved module or package, e.g. ``"sim_core.stiffness":
+#: Old module path -> new module path, as the issue-21 restructure moved them (the case ids keep
+#: the paths of bench-before; one entry per moved module or package, e.g. ``"sim_core.stiffness":
 #: "sim_core.mesh.stiffness"``, ``"sim_core.analysis": "sim_core.analysis"`` needs no entry).
 #: The resolver maps a case's module through the longest matching key (a key also maps its
 #: submodules: ``"sim_core.models"`` maps ``"sim_core.models.base"`` to ``<new>.base`` unless
